@@ -1,0 +1,190 @@
+"""Reading and validating configuration tables.
+
+Every user error is a :class:`ConfigError` naming the dotted key, the value
+found and what is allowed; the command line turns it into one line and exit
+code 2.  Layers build their frozen config dataclasses with :class:`Table`,
+which also rejects keys it was never asked for (typos must not pass silently).
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+_MISSING = object()
+
+
+class ConfigError(ValueError):
+    """A user error in a configuration value.
+
+    Parameters
+    ----------
+    key : str
+        Dotted key, e.g. ``planter.design.L1``.
+    value : Any
+        The offending value (``None`` when missing).
+    allowed : str
+        What would be accepted, e.g. ``"a number > 0 (mm)"``.
+    """
+
+    def __init__(self, key: str, value: Any, allowed: str):
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(f"{key} = {_show(value)}: {allowed}")
+
+
+def _show(value: Any) -> str:
+    if value is _MISSING:
+        return "(missing)"
+    if isinstance(value, float):
+        return f"{value:g}"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def load_toml(path: str | Path) -> dict:
+    """Read a TOML file; unreadable or malformed files become ConfigError."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError("config", str(path), f"a readable TOML file ({exc.strerror})") from None
+    return parse_toml(raw.decode("utf-8", errors="replace"), source=str(path))
+
+
+def parse_toml(text: str, source: str = "config") -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(source, "(file)", f"valid TOML ({exc})") from None
+
+
+def _range_text(lo, hi, lo_open, hi_open, unit) -> str:
+    parts = []
+    if lo is not None and hi is not None:
+        parts.append(f"in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}")
+    elif lo is not None:
+        parts.append(f"{'>' if lo_open else '>='} {lo:g}")
+    elif hi is not None:
+        parts.append(f"{'<' if hi_open else '<='} {hi:g}")
+    text = " ".join(parts)
+    return f"{text} {unit}".strip() if unit else text
+
+
+def check_range(key: str, value: float, lo=None, hi=None, lo_open=False, hi_open=False,
+                unit: str = "", what: str = "a number") -> float:
+    """Raise ConfigError unless ``value`` is finite and inside the interval."""
+    ok = math.isfinite(value)
+    if ok and lo is not None:
+        ok = value > lo if lo_open else value >= lo
+    if ok and hi is not None:
+        ok = value < hi if hi_open else value <= hi
+    if not ok:
+        rng = _range_text(lo, hi, lo_open, hi_open, unit)
+        raise ConfigError(key, value, f"{what} {rng}".strip() if rng else f"a finite {what}")
+    return value
+
+
+@dataclass
+class Table:
+    """A config table being read, with its dotted path and the keys used.
+
+    Call :meth:`done` at the end so that unknown keys are reported.
+    """
+
+    data: dict
+    path: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.data, dict):
+            raise ConfigError(self.path or "config", self.data, "a table")
+        self._used: set[str] = set()
+
+    def key(self, name: str) -> str:
+        return f"{self.path}.{name}" if self.path else name
+
+    def has(self, name: str) -> bool:
+        return name in self.data
+
+    def raw(self, name: str, default: Any = _MISSING) -> Any:
+        self._used.add(name)
+        if name not in self.data:
+            if default is _MISSING:
+                raise ConfigError(self.key(name), _MISSING, "required")
+            return default
+        return self.data[name]
+
+    def number(self, name: str, default: Any = _MISSING, *, lo=None, hi=None, lo_open=False,
+               hi_open=False, unit: str = "", integer: bool = False) -> float | int | None:
+        value = self.raw(name, default)
+        if value is None and default is None:
+            return None
+        what = "an integer" if integer else "a number"
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or (
+                integer and not isinstance(value, int)):
+            rng = _range_text(lo, hi, lo_open, hi_open, unit)
+            raise ConfigError(self.key(name), value, f"{what} {rng}".strip())
+        check_range(self.key(name), float(value), lo, hi, lo_open, hi_open, unit, what)
+        return int(value) if integer else float(value)
+
+    def boolean(self, name: str, default: Any = _MISSING) -> bool:
+        value = self.raw(name, default)
+        if not isinstance(value, bool):
+            raise ConfigError(self.key(name), value, "true or false")
+        return value
+
+    def string(self, name: str, default: Any = _MISSING, *, choices: Sequence[str] | None = None) -> str:
+        value = self.raw(name, default)
+        if value is None and default is None:
+            return None
+        if not isinstance(value, str) or (choices is not None and value not in choices):
+            allowed = "one of " + ", ".join(f'"{c}"' for c in choices) if choices else "a string"
+            raise ConfigError(self.key(name), value, allowed)
+        return value
+
+    def numbers(self, name: str, default: Any = _MISSING, *, length: int | None = None,
+                min_length: int = 0, lo=None, hi=None, lo_open=False, hi_open=False,
+                unit: str = "", increasing: bool = False) -> tuple[float, ...] | None:
+        """A list of numbers, optionally of fixed length, bounded, strictly increasing."""
+        value = self.raw(name, default)
+        if value is None and default is None:
+            return None
+        rng = _range_text(lo, hi, lo_open, hi_open, unit)
+        shape = f"{length} numbers" if length is not None else (
+            f"a list of at least {min_length} numbers" if min_length else "a list of numbers")
+        allowed = f"{shape} {rng}".strip()
+        if increasing:
+            allowed += ", strictly increasing"
+        if not isinstance(value, (list, tuple)) or any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
+            raise ConfigError(self.key(name), value, allowed)
+        if (length is not None and len(value) != length) or len(value) < min_length:
+            raise ConfigError(self.key(name), value, allowed)
+        for i, v in enumerate(value):
+            check_range(f"{self.key(name)}[{i}]", float(v), lo, hi, lo_open, hi_open, unit)
+        if increasing:
+            for i in range(1, len(value)):
+                if not value[i] > value[i - 1]:
+                    raise ConfigError(self.key(name), list(value), allowed)
+        return tuple(float(v) for v in value)
+
+    def table(self, name: str, required: bool = False) -> "Table":
+        if required and name not in self.data:
+            raise ConfigError(self.key(name), _MISSING, "a table (required)")
+        return Table(self.raw(name, {}), self.key(name))
+
+    def tables(self, name: str) -> list["Table"]:
+        """An array of tables (``[[name]]``)."""
+        value = self.raw(name, [])
+        if not isinstance(value, list) or any(not isinstance(v, dict) for v in value):
+            raise ConfigError(self.key(name), value, "an array of tables ([[...]])")
+        return [Table(v, f"{self.key(name)}[{i}]") for i, v in enumerate(value)]
+
+    def done(self, also_allowed: Iterable[str] = ()) -> None:
+        """Reject keys that were never read."""
+        unknown = sorted(set(self.data) - self._used - set(also_allowed))
+        if unknown:
+            known = sorted(self._used | set(also_allowed))
+            raise ConfigError(self.key(unknown[0]), self.data[unknown[0]],
+                              "unknown key; known keys here: " + ", ".join(known))

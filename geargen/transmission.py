@@ -1,0 +1,227 @@
+"""Closed 1:1 transmission functions phi(chi) of a non-circular gear pair.
+
+In the carrier frame, when the idler (driver) turns ``chi`` the sun (driven)
+turns ``phi(chi)``.  A law is closed when ``phi(chi + 2 pi) = phi(chi) + 2 pi``
+(quasi-periodic) and valid when its ratio ``phi'(chi)`` is positive everywhere.
+All angles are radians.  Every law evaluates vectorised; the spline law also
+holds a batch of ``N`` designs at once (knots of shape ``(N, n)``), which is how
+the synthesis evaluates a whole population in one call.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+class TransmissionLaw:
+    """A quasi-periodic map chi -> phi with analytic derivatives up to order 3.
+
+    Subclasses implement :meth:`_deviation`, returning the periodic part
+    ``g = phi - chi`` (or its derivative of the given order) at ``c`` in ``[0, 2 pi)``.
+    """
+
+    #: Number of designs held; ``None`` for a single law.
+    batch: int | None = None
+
+    def _deviation(self, c: np.ndarray, order: int) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError
+
+    def _prepare(self, chi) -> np.ndarray:
+        chi = np.asarray(chi, dtype=float)
+        if self.batch is not None and chi.ndim <= 1:
+            chi = np.broadcast_to(chi, (self.batch,) + chi.shape)
+        return chi
+
+    def derivative(self, chi, order: int = 0) -> np.ndarray:
+        """Phi (order 0) or its ``order``-th derivative at ``chi``.
+
+        Parameters
+        ----------
+        chi : array_like
+            Idler angles (rad): shape ``(M,)``; for a batch also ``(N, M)``.
+        order : int
+            0, 1, 2 or 3.
+
+        Returns
+        -------
+        ndarray
+            Shape ``(M,)`` for a single law, ``(N, M)`` for a batch.
+        """
+        if order not in (0, 1, 2, 3):
+            raise ValueError("order must be 0..3")
+        chi = self._prepare(chi)
+        g = self._deviation(np.mod(chi, TWO_PI), order)
+        if order == 0:
+            return chi + g
+        if order == 1:
+            return 1.0 + g
+        return g
+
+    def phi(self, chi) -> np.ndarray:
+        """Sun angle Phi(chi) (rad), quasi-periodically extended."""
+        return self.derivative(chi, 0)
+
+    def ratio(self, chi) -> np.ndarray:
+        """Ratio i(chi) = phi'(chi): sun speed over idler speed."""
+        return self.derivative(chi, 1)
+
+    @property
+    def omega(self):
+        """omega = Phi(pi), the sun's turn while the idler makes half a turn.
+
+        A float, or shape ``(N,)`` for a batch.
+        """
+        value = self.phi(np.array([math.pi]))[..., 0]
+        return value if self.batch is not None else float(value)
+
+    def beta(self, chi) -> np.ndarray:
+        """Planet turn relative to the carrier: beta(chi) = Phi(chi + pi) - omega."""
+        chi = self._prepare(chi)
+        return self.phi(chi + math.pi) - np.asarray(self.omega)[..., None] \
+            if self.batch is not None else self.phi(chi + math.pi) - self.omega
+
+    def min_ratio(self, samples: int = 2048):
+        """Smallest ratio over a turn (shape ``(N,)`` for a batch)."""
+        chi = np.linspace(0.0, TWO_PI, samples, endpoint=False)
+        return self.ratio(chi).min(axis=-1)
+
+
+@dataclass(frozen=True)
+class CircularLaw(TransmissionLaw):
+    """phi = chi: two equal circular gears."""
+
+    def _deviation(self, c, order):
+        return np.zeros_like(c)
+
+
+@dataclass(frozen=True)
+class LobedLaw(TransmissionLaw):
+    """n-lobed law; ``lobes = 1`` is two equal ellipses turning about their foci.
+
+    ``i(chi) = (1 - e^2) / (1 + e^2 - 2 e cos(n chi))``, integrated in closed form:
+    ``phi = chi + (2/n) atan2((k - 1) s c, c^2 + k s^2)`` with
+    ``s, c = sin, cos(n chi / 2)`` and ``k = (1 + e)/(1 - e)``.  For ``n = 1``
+    the idler's pitch curve is ``r = A (1 - e^2)/(1 - e cos chi)`` with ``a = 2A``.
+    """
+
+    eccentricity: float
+    lobes: int = 1
+
+    def __post_init__(self):
+        if not 0.0 <= self.eccentricity < 1.0:
+            raise ValueError("eccentricity must be in [0, 1)")
+        if int(self.lobes) != self.lobes or self.lobes < 1:
+            raise ValueError("lobes must be a positive integer")
+
+    def _deviation(self, c, order):
+        e, n = self.eccentricity, self.lobes
+        if order == 0:
+            k = (1.0 + e) / (1.0 - e)
+            s, co = np.sin(n * c / 2.0), np.cos(n * c / 2.0)
+            return (2.0 / n) * np.arctan2((k - 1.0) * s * co, co * co + k * s * s)
+        q = 1.0 - e * e
+        D = 1.0 + e * e - 2.0 * e * np.cos(n * c)
+        if order == 1:
+            return q / D - 1.0
+        dD = 2.0 * e * n * np.sin(n * c)
+        if order == 2:  # i' = -q D' / D^2
+            return -q * dD / D**2
+        ddD = 2.0 * e * n * n * np.cos(n * c)  # i'' = q (2 D'^2 / D^3 - D'' / D^2)
+        return q * (2.0 * dD**2 / D**3 - ddD / D**2)
+
+
+def EllipticalLaw(eccentricity: float) -> LobedLaw:
+    """Two equal ellipses about their foci (the one-lobed law)."""
+    return LobedLaw(eccentricity, 1)
+
+
+class PeriodicSplineLaw(TransmissionLaw):
+    """The planter's law: a periodic cubic spline through design knots.
+
+    The spline interpolates ``g = phi - chi`` through ``(0, 0)``,
+    ``(chi_j, phi_j - chi_j)`` and ``(2 pi, 0)`` with periodic end conditions, so
+    the ratio and its derivatives are continuous across the seam.
+
+    Parameters
+    ----------
+    chi, phi : array_like
+        Knot angles (rad), strictly increasing inside ``(0, 2 pi)``: shape ``(n,)``
+        for one design or ``(N, n)`` for a batch of ``N`` designs.
+    """
+
+    def __init__(self, chi, phi):
+        chi = np.asarray(chi, dtype=float)
+        phi = np.asarray(phi, dtype=float)
+        if chi.shape != phi.shape or chi.ndim not in (1, 2) or chi.shape[-1] < 1:
+            raise ValueError("chi and phi must have the same shape (n,) or (N, n)")
+        self.batch = None if chi.ndim == 1 else chi.shape[0]
+        c2 = np.atleast_2d(chi)
+        p2 = np.atleast_2d(phi)
+        N, n = c2.shape
+        x = np.concatenate([np.zeros((N, 1)), c2, np.full((N, 1), TWO_PI)], axis=1)
+        y = np.concatenate([np.zeros((N, 1)), p2 - c2, np.zeros((N, 1))], axis=1)
+        h = np.diff(x, axis=1)                                  # (N, K), K = n + 1
+        if np.any(h <= 0):
+            raise ValueError("knots must be strictly increasing inside (0, 2 pi)")
+        K = n + 1
+        slope = np.diff(y, axis=1) / h                          # (N, K)
+        # Periodic second-derivative system, cyclic in the K interior nodes 0..K-1.
+        h_prev = np.roll(h, 1, axis=1)
+        A = np.zeros((N, K, K))
+        rows = np.arange(K)
+        A[:, rows, rows] = 2.0 * (h_prev + h)
+        A[:, rows, (rows + 1) % K] += h
+        A[:, rows, (rows - 1) % K] += h_prev
+        rhs = 6.0 * (slope - np.roll(slope, 1, axis=1))
+        M = np.linalg.solve(A, rhs[..., None])[..., 0]          # (N, K)
+        M_next = np.roll(M, -1, axis=1)
+        coef = np.stack([y[:, :-1],
+                         slope - h * (2.0 * M + M_next) / 6.0,
+                         M / 2.0,
+                         (M_next - M) / (6.0 * h)], axis=-1)     # (N, K, 4)
+        self.knots_chi = chi
+        self.knots_phi = phi
+        self._x = x                                             # (N, K + 1)
+        self._coef = coef
+
+    @classmethod
+    def from_table(cls, chi, phi) -> "PeriodicSplineLaw":
+        """A sampled law from a table of (chi, phi) over one turn (rad).
+
+        The table is shifted so its first pair is (0, 0); pairs at the end of the
+        turn (chi >= 2 pi) are dropped, as the closure supplies them.
+        """
+        chi = np.asarray(chi, dtype=float)
+        phi = np.asarray(phi, dtype=float)
+        chi, phi = chi - chi[0], phi - phi[0]
+        keep = (chi > 0) & (chi < TWO_PI - 1e-12)
+        return cls(chi[keep], phi[keep])
+
+    def _deviation(self, c, order):
+        squeeze = self.batch is None
+        c2 = np.atleast_2d(c) if squeeze else c
+        if squeeze and c.ndim == 0:
+            c2 = c.reshape(1, 1)
+        inner = self._x[:, 1:-1]
+        idx = np.sum(c2[..., None] >= inner[:, None, :], axis=-1)  # (N, M)
+        t = c2 - np.take_along_axis(self._x, idx, axis=1)
+        a, b, cc, d = (np.take_along_axis(self._coef[..., k], idx, axis=1) for k in range(4))
+        if order == 0:
+            out = a + t * (b + t * (cc + t * d))
+        elif order == 1:
+            out = b + t * (2.0 * cc + 3.0 * t * d)
+        elif order == 2:
+            out = 2.0 * cc + 6.0 * t * d
+        else:
+            out = 6.0 * d
+        return out.reshape(c.shape) if squeeze else out
+
+    def select(self, index) -> "PeriodicSplineLaw":
+        """The single design ``index`` of a batch."""
+        if self.batch is None:
+            return self
+        return PeriodicSplineLaw(self.knots_chi[index], self.knots_phi[index])
