@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 _MISSING = object()
+_WHOLE_FILE = object()
 
 
 class ConfigError(ValueError):
@@ -31,7 +32,13 @@ class ConfigError(ValueError):
 
     def __init__(self, key: str, value: Any, allowed: str):
         self.key, self.value, self.allowed = key, value, allowed
-        super().__init__(f"{key} = {_show(value)}: {allowed}")
+        text = f"{key}: {allowed}" if value is _WHOLE_FILE else f"{key} = {_show(value)}: {allowed}"
+        super().__init__(text)
+
+    @classmethod
+    def file(cls, path: str, problem: str) -> "ConfigError":
+        """An error about a whole file (unreadable, not TOML, not CSV)."""
+        return cls(path, _WHOLE_FILE, problem)
 
 
 def _show(value: Any) -> str:
@@ -49,7 +56,7 @@ def load_toml(path: str | Path) -> dict:
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise ConfigError("config", str(path), f"a readable TOML file ({exc.strerror})") from None
+        raise ConfigError.file(str(path), f"cannot read the config file ({exc.strerror})") from None
     return parse_toml(raw.decode("utf-8", errors="replace"), source=str(path))
 
 
@@ -57,7 +64,7 @@ def parse_toml(text: str, source: str = "config") -> dict:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(source, "(file)", f"valid TOML ({exc})") from None
+        raise ConfigError.file(source, f"not valid TOML: {exc}") from None
 
 
 def _range_text(lo, hi, lo_open, hi_open, unit) -> str:
@@ -152,7 +159,7 @@ class Table:
             return None
         rng = _range_text(lo, hi, lo_open, hi_open, unit)
         shape = f"{length} numbers" if length is not None else (
-            f"a list of at least {min_length} numbers" if min_length else "a list of numbers")
+            f"a list of at least {min_length} numbers" if min_length > 1 else "a list of numbers")
         allowed = f"{shape} {rng}".strip()
         if increasing:
             allowed += ", strictly increasing"

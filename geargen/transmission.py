@@ -84,6 +84,29 @@ class TransmissionLaw:
         return self.phi(chi + math.pi) - np.asarray(self.omega)[..., None] \
             if self.batch is not None else self.phi(chi + math.pi) - self.omega
 
+    def inverse(self, phi, iterations: int = 60) -> np.ndarray:
+        """chi with Phi(chi) = phi, by safeguarded Newton steps (Phi is increasing).
+
+        ``phi`` has the shape :meth:`derivative` returns; requires a valid law.
+        """
+        phi = self._prepare(phi)
+        laps = np.floor(phi / TWO_PI)
+        target = phi - laps * TWO_PI                 # in [0, 2 pi): chi in [0, 2 pi) too
+        lo, hi = np.zeros_like(target), np.full_like(target, TWO_PI)
+        chi = target.copy()
+        for _ in range(iterations):
+            f = self.phi(chi) - target
+            lo = np.where(f < 0, chi, lo)
+            hi = np.where(f > 0, chi, hi)
+            step = chi - f / self.ratio(chi)
+            inside = (step > lo) & (step < hi)
+            chi_new = np.where(inside, step, 0.5 * (lo + hi))
+            if np.all(np.abs(chi_new - chi) < 1e-15):
+                chi = chi_new
+                break
+            chi = chi_new
+        return chi + laps * TWO_PI
+
     def min_ratio(self, samples: int = 2048):
         """Smallest ratio over a turn (shape ``(N,)`` for a batch)."""
         chi = np.linspace(0.0, TWO_PI, samples, endpoint=False)

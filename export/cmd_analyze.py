@@ -1,0 +1,28 @@
+"""``geargen analyze CONFIG [--json] [--plot FILE.png]``: the planter's kinematics."""
+from __future__ import annotations
+
+import json
+
+from geargen.config import load_toml
+from export.files import atomic_output_file
+from export.planter_report import planter_summary, planter_text
+from linkage.planter_config import planter_config
+
+
+def add_parser(sub):
+    p = sub.add_parser("analyze", help="analyse the planter design of a config")
+    p.add_argument("config", metavar="CONFIG", help="TOML file with a [planter] table")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE.png", help="draw trajectories, beak poses and ratio")
+    return p
+
+
+def run(args) -> int:
+    cfg = planter_config(load_toml(args.config))
+    summary = planter_summary(cfg)
+    if args.plot:
+        from export.plots import plot_planter
+        with atomic_output_file(args.plot) as tmp:
+            plot_planter(tmp, cfg)
+    print(json.dumps(summary, indent=2) if args.json else planter_text(summary))
+    return 0

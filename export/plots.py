@@ -1,0 +1,72 @@
+"""Plots as PNG files: matplotlib's Agg backend, fixed size, no metadata, so bytes repeat."""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from geargen.pitch import turn_samples  # noqa: E402
+from linkage.planter import (DesignBatch, beak_corners, hinge_A0,  # noqa: E402
+                             planter_pose, segment_chi, soil_frame)
+from linkage.planter_config import PlanterConfig  # noqa: E402
+
+
+def save_figure(fig, path) -> None:
+    """Write ``fig`` as PNG with no timestamp or version metadata, then close it."""
+    fig.savefig(path, format="png", dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
+    """Static and soil-frame trajectories with targets and beak poses, and the ratio."""
+    design, case = cfg.design, cfg.case
+    batch = DesignBatch.of(design)
+    law = batch.law()
+    chi = turn_samples(720)
+    pose = planter_pose(batch, case.planting_point, chi, law)
+    fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 5.2))
+    tip = pose.tip[0]
+    ax.plot(*np.vstack([tip, tip[:1]]).T, lw=1.6, label="static trajectory")
+    seg = segment_chi(batch, case.in_soil, 181)
+    p2 = planter_pose(batch, case.planting_point, seg, law)
+    ax.plot(*p2.tip[0].T, lw=3, alpha=0.5, label="in-soil segment")
+    for j in range(0, 720, 45):
+        tri = beak_corners(batch, case.beak, planter_pose(batch, case.planting_point, chi[j:j + 1], law))
+        ax.fill(*tri[0, 0].T, alpha=0.15, color="tab:brown")
+    knots = np.concatenate([[0.0], np.radians(design.chi)])
+    kp = planter_pose(batch, case.planting_point, knots, law).tip[0]
+    ax.plot(*kp.T, "ko", ms=4, label="tip at knots")
+    for j, p in enumerate(kp):
+        ax.annotate(str(j + 1), p, textcoords="offset points", xytext=(4, 4))
+    for r in case.positions:
+        if r.frame == "machine":
+            ax.plot(r.x, r.y, "rx", ms=8)
+    for r in case.heights:
+        ax.axhline(r.y_min, color="g", ls=":", lw=1)
+    ax.axhline(case.soil_y, color="saddlebrown", lw=1, label="soil line")
+    ax.plot(*hinge_A0(batch, case.planting_point)[0], "k^", ms=8, label="A0")
+    ax.set_aspect("equal"); ax.grid(alpha=0.3); ax.legend(fontsize=7, loc="best")
+    ax.set_title(f"{title}: static trajectory (mm)")
+
+    turns = np.linspace(-1.0, 2.0, 1441) * 2 * math.pi
+    pd = planter_pose(batch, case.planting_point, turns, law)
+    dyn = soil_frame(pd.tip[0], pd.Phi[0], case.S0, case.travel_direction)
+    ax2.plot(*dyn.T, lw=1.2)
+    ax2.axhline(case.soil_y, color="saddlebrown", lw=1)
+    for r in case.positions:
+        if r.frame == "soil":
+            ax2.plot(r.x, r.y, "rx", ms=8)
+    ax2.set_aspect("equal"); ax2.grid(alpha=0.3)
+    ax2.set_title("soil-frame (dynamic) trajectory, 3 turns (mm)")
+
+    single = design.law()
+    ax3.plot(np.degrees(chi), single.ratio(chi))
+    ax3.plot(design.chi, single.ratio(np.radians(design.chi)), "ko", ms=4)
+    ax3.set_xlabel("idler angle chi (deg)"); ax3.set_ylabel("ratio phi'(chi)")
+    ax3.grid(alpha=0.3); ax3.set_title("transmission ratio")
+    fig.tight_layout()
+    save_figure(fig, path)

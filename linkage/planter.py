@@ -1,0 +1,443 @@
+"""Kinematic model of the single-row planetary non-circular gear planting mechanism.
+
+SPEC §1 (seed 000, eq. 1-5 and 12, as corrected there).  The carrier turns
+about the fixed hinge A0; in one row it carries the sun (fixed to the frame,
+centre A0), an idler and a planet; the planet carries the planting arm of
+length ``L2`` ending at the beak tip R::
+
+    A0   = P1 - L1 u(psi_a) - L2 u(psi_b)
+    R(x) = A0 + L1 u(psi_a + Phi(x)) + L2 u(psi_b + Phi(x) - beta(x))
+
+Everything is vectorised over ``N`` designs (a :class:`DesignBatch`) and ``M``
+idler angles.  Lengths are mm; the design dataclass holds degrees (the config's
+units) and the batch radians (the maths' units).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geargen.pitch import (convexity, idler_pitch_curve, min_radius_of_curvature,
+                           sun_pitch_curve, turn_samples)
+from geargen.transmission import TWO_PI, PeriodicSplineLaw
+
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class PlanterDesign:
+    """One design, in the units of ``[planter.design]``.
+
+    Attributes
+    ----------
+    L1, L2 : float
+        Carrier arm A0 -> planet centre and planting arm planet centre -> tip (mm).
+    psi_a, psi_b : float
+        Carrier and planting-arm angles from +x at target 1 (deg).
+    phi, chi : tuple of float
+        Knots of the transmission function (deg), strictly increasing in (0, 360).
+    """
+
+    L1: float
+    L2: float
+    psi_a: float
+    psi_b: float
+    phi: tuple[float, ...]
+    chi: tuple[float, ...]
+
+    @property
+    def center_distance(self) -> float:
+        """Centre distance of both meshes, a = L1/2 (mm)."""
+        return self.L1 / 2.0
+
+    @property
+    def knots(self) -> int:
+        return len(self.phi)
+
+    def law(self) -> PeriodicSplineLaw:
+        """The transmission function phi(chi), radians."""
+        return PeriodicSplineLaw(np.radians(self.chi), np.radians(self.phi))
+
+
+@dataclass(frozen=True)
+class DesignBatch:
+    """``N`` designs with the same number of knots ``n``, in radians.
+
+    Attributes
+    ----------
+    L1, L2, psi_a, psi_b : ndarray, shape (N,)
+    phi, chi : ndarray, shape (N, n)
+    """
+
+    L1: np.ndarray
+    L2: np.ndarray
+    psi_a: np.ndarray
+    psi_b: np.ndarray
+    phi: np.ndarray
+    chi: np.ndarray
+
+    @classmethod
+    def of(cls, *designs: PlanterDesign) -> "DesignBatch":
+        return cls(L1=np.array([d.L1 for d in designs], float),
+                   L2=np.array([d.L2 for d in designs], float),
+                   psi_a=np.radians([d.psi_a for d in designs]),
+                   psi_b=np.radians([d.psi_b for d in designs]),
+                   phi=np.radians([d.phi for d in designs]),
+                   chi=np.radians([d.chi for d in designs]))
+
+    @property
+    def size(self) -> int:
+        return self.L1.shape[0]
+
+    def design(self, k: int) -> PlanterDesign:
+        """Design ``k`` back in config units."""
+        return PlanterDesign(L1=float(self.L1[k]), L2=float(self.L2[k]),
+                             psi_a=float(np.degrees(self.psi_a[k])),
+                             psi_b=float(np.degrees(self.psi_b[k])),
+                             phi=tuple(float(v) for v in np.degrees(self.phi[k])),
+                             chi=tuple(float(v) for v in np.degrees(self.chi[k])))
+
+    def law(self) -> PeriodicSplineLaw:
+        return PeriodicSplineLaw(self.chi, self.phi)
+
+
+# --------------------------------------------------------------------------- requirements
+@dataclass(frozen=True)
+class PositionTarget:
+    """Tip at ``target`` should be at (x, y); in the soil frame x is shifted by the travel."""
+    target: int
+    x: float
+    y: float
+    frame: str = "machine"          # "machine" or "soil"
+    role: str = "objective"         # "objective" (summed into the deviation) or "constraint"
+    tolerance: float = 0.0          # mm, for a constraint
+    lap: int | None = None          # revolution of the soil shift; None: from the in-soil segment
+
+
+@dataclass(frozen=True)
+class HeightTarget:
+    """Tip at ``target`` must reach at least ``y_min`` (a one-sided constraint)."""
+    target: int
+    y_min: float
+
+
+@dataclass(frozen=True)
+class CoincideTarget:
+    """Tips at two targets must coincide in the soil frame (a narrow hole)."""
+    targets: tuple[int, int]
+    role: str = "objective"
+    tolerance: float = 0.0
+    laps: tuple[int, int] | None = None
+
+
+@dataclass(frozen=True)
+class AttitudeTarget:
+    """Beak axis direction at ``target`` (deg from +x)."""
+    target: int
+    angle: float
+    role: str = "constraint"
+    tolerance: float = 5.0          # deg, for a constraint
+
+
+@dataclass(frozen=True)
+class SwingLimit:
+    """Range of the arm's absolute angle over a segment of targets (deg)."""
+    segment: tuple[int, int]
+    role: str = "objective"
+    max: float = 180.0              # deg, for a constraint
+
+
+@dataclass(frozen=True)
+class Beak:
+    """Wedge in the plane of motion: tip at R, ``width`` across at ``length`` from the tip.
+
+    ``attitude`` is the direction (deg from +x) from the arm towards the tip at
+    target 1; the mounting angle to the arm follows from it.
+    """
+    width: float = 45.0
+    length: float = 90.0
+    attitude: float = -90.0
+
+
+@dataclass(frozen=True)
+class PlanterCase:
+    """The working requirements: everything of ``[planter]`` except the design."""
+    planting_point: tuple[float, float] = (65.5, -278.0)
+    S0: float = 180.0
+    travel_direction: tuple[float, float] = (-1.0, 0.0)
+    soil_y: float = -198.0
+    in_soil: tuple[int, int] = (4, 2)
+    beak: Beak = field(default_factory=Beak)
+    positions: tuple[PositionTarget, ...] = ()
+    heights: tuple[HeightTarget, ...] = ()
+    coincidences: tuple[CoincideTarget, ...] = ()
+    attitudes: tuple[AttitudeTarget, ...] = ()
+    swing_limits: tuple[SwingLimit, ...] = ()
+
+    @property
+    def plant_spacing(self) -> float:
+        """Two beaks plant twice per revolution of the carrier."""
+        return self.S0 / 2.0
+
+    def soil_lap(self, target: int, n_targets: int) -> int:
+        """Revolution (0 or -1) of a target's soil-frame shift.
+
+        Targets in the in-soil segment that come before the seam were reached
+        in the previous revolution of the carrier, measured from target 1.
+        """
+        start, end = self.in_soil
+        if start > end and target >= start and target != 1:
+            return -1
+        return 0
+
+
+# --------------------------------------------------------------------------- kinematics
+def _u(theta):
+    return np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+
+
+def hinge_A0(designs: DesignBatch, planting_point) -> np.ndarray:
+    """Fixed hinge A0 (mm), shape (N, 2) (seed eq. 4)."""
+    p1 = np.asarray(planting_point, float)
+    return p1 - designs.L1[:, None] * _u(designs.psi_a) - designs.L2[:, None] * _u(designs.psi_b)
+
+
+@dataclass(frozen=True)
+class PlanterPose:
+    """State of every design at idler angles ``chi`` (arrays (N, M) unless noted).
+
+    Attributes
+    ----------
+    chi : idler angle relative to the carrier (rad).
+    Phi : carrier turn from target 1 (rad); the carrier angle is psi_a + Phi.
+    beta : planet turn relative to the carrier (rad).
+    arm_angle : absolute angle of the planting arm, psi_b + Phi - beta (rad).
+    planet : planet centre (mm), (N, M, 2).
+    tip : beak tip R (mm), (N, M, 2).
+    """
+    chi: np.ndarray
+    Phi: np.ndarray
+    beta: np.ndarray
+    arm_angle: np.ndarray
+    planet: np.ndarray
+    tip: np.ndarray
+
+
+def planter_pose(designs: DesignBatch, planting_point, chi, law=None) -> PlanterPose:
+    """Branch-1 pose at idler angles ``chi`` (rad), shape (M,) or (N, M) (seed eq. 5)."""
+    law = law if law is not None else designs.law()
+    chi = np.broadcast_to(np.asarray(chi, float), (designs.size,) + np.shape(chi)[-1:]) \
+        if np.ndim(chi) <= 1 else np.asarray(chi, float)
+    Phi = law.phi(chi)
+    beta = law.beta(chi)
+    a0 = hinge_A0(designs, planting_point)[:, None, :]
+    carrier = designs.psi_a[:, None] + Phi
+    arm = designs.psi_b[:, None] + Phi - beta
+    planet = a0 + designs.L1[:, None, None] * _u(carrier)
+    tip = planet + designs.L2[:, None, None] * _u(arm)
+    return PlanterPose(chi=chi, Phi=Phi, beta=beta, arm_angle=arm, planet=planet, tip=tip)
+
+
+def second_branch_chi(law, chi) -> np.ndarray:
+    """Idler angle of branch 2 when branch 1 is at ``chi``: Phi(chi2) = Phi(chi) + pi."""
+    return law.inverse(law.phi(chi) + math.pi)
+
+
+def soil_frame(points, Phi, S0, travel_direction) -> np.ndarray:
+    """Machine-frame points (..., 2) at carrier turns Phi (...) seen from the soil."""
+    d = np.asarray(travel_direction, float)
+    d = d / np.linalg.norm(d)
+    return points + (S0 * np.asarray(Phi)[..., None] / TWO_PI) * d
+
+
+def segment_chi(designs: DesignBatch, segment, samples: int) -> np.ndarray:
+    """Idler angles (N, samples) running from one target to another.
+
+    Targets are numbered 1..n+1 with target 1 at chi = 0 and target j at knot
+    j-1; a segment from a later to an earlier target runs through the seam.
+    """
+    start, end = segment
+    N = designs.size
+    knots = np.concatenate([np.zeros((N, 1)), designs.chi], axis=1)
+    lo, hi = knots[:, start - 1], knots[:, end - 1]
+    lo = np.where(start > end, lo - TWO_PI, lo) if start != end else lo
+    if start == end:
+        hi = lo + TWO_PI
+    s = np.linspace(0.0, 1.0, samples)
+    return lo[:, None] + (hi - lo)[:, None] * s
+
+
+def beak_corners(designs: DesignBatch, beak: Beak, pose: PlanterPose) -> np.ndarray:
+    """Wedge vertices (tip, two rear corners), shape (N, M, 3, 2)."""
+    axis = _u(beak_axis_angle(designs, beak, pose.arm_angle))       # from arm towards tip
+    normal = np.stack([-axis[..., 1], axis[..., 0]], axis=-1)
+    rear = pose.tip - beak.length * axis
+    half = 0.5 * beak.width * normal
+    return np.stack([pose.tip, rear + half, rear - half], axis=-2)
+
+
+def beak_axis_angle(designs: DesignBatch, beak: Beak, arm_angle) -> np.ndarray:
+    """Direction (rad) from the arm towards the tip; equals ``beak.attitude`` at target 1."""
+    return arm_angle - designs.psi_b[:, None] + beak.attitude * np.pi / 180.0
+
+
+def hole_width(designs: DesignBatch, case: PlanterCase, samples: int = 1440, law=None) -> np.ndarray:
+    """Span along the soil line, in the soil frame, of all the beak cuts below it (mm), (N,).
+
+    The wedge is clipped against the half-plane below the soil line at each
+    sample; the soil-frame x extent of all clipped pieces is the hole.
+    """
+    law = law if law is not None else designs.law()
+    # One turn centred on the in-soil segment, so the travel shift is continuous
+    # while the beak is in the soil (it passes the seam at target 1).
+    seg = segment_chi(designs, case.in_soil, 2)
+    centre = seg.mean(axis=-1, keepdims=True)
+    chi = centre - np.pi + turn_samples(samples)[None, :]
+    pose = planter_pose(designs, case.planting_point, chi, law)
+    tri = beak_corners(designs, case.beak, pose)                      # (N, M, 3, 2)
+    tri = soil_frame(tri, pose.Phi[..., None], case.S0, case.travel_direction)
+    x, y = tri[..., 0], tri[..., 1]
+    below = y < case.soil_y
+    cand_lo = np.where(below, x, np.inf).min(axis=-1)
+    cand_hi = np.where(below, x, -np.inf).max(axis=-1)
+    x2, y2 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
+    crosses = (y - case.soil_y) * (y2 - case.soil_y) < 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (case.soil_y - y) / (y2 - y)
+    xc = x + t * (x2 - x)
+    cand_lo = np.minimum(cand_lo, np.where(crosses, xc, np.inf).min(axis=-1))
+    cand_hi = np.maximum(cand_hi, np.where(crosses, xc, -np.inf).max(axis=-1))
+    lo, hi = cand_lo.min(axis=-1), cand_hi.max(axis=-1)
+    return np.where(np.isfinite(lo) & np.isfinite(hi), hi - lo, 0.0)
+
+
+# --------------------------------------------------------------------------- metrics
+@dataclass(frozen=True)
+class PlanterMetrics:
+    """Everything the analysis and the synthesis judge a design by (arrays over N designs).
+
+    Attributes
+    ----------
+    A0 : (N, 2) fixed hinge (mm).
+    tips : (N, n+1, 2) tip at each target's knot, target 1 first (mm).
+    deviations : (N, n+1) distance of each tip from its position target (mm); NaN where none.
+    deviation_sum : (N,) sum of the position and coincidence errors that are objectives (mm).
+    position_errors, coincidence_errors : (N, P), (N, C) per requirement (mm).
+    height_margins : (N, H) tip y minus the required y_min (mm); negative is a violation.
+    attitude_errors : (N, A) |beak axis - required| (deg).
+    swing : (N,) range of the arm's absolute angle over the in-soil segment (deg).
+    swings : (N, S) the same over each swing requirement's segment (deg).
+    height : (N,) vertical extent of the static trajectory (mm).
+    convexity_sun, convexity_idler : (N,) convexity value k of each pitch curve.
+    rho_min_sun, rho_min_idler : (N,) smallest convex radius of curvature (mm).
+    min_ratio : (N,) smallest phi'(chi) over the turn; the design is valid only if > 0.
+    hole_width : (N,) or None, hole span in the soil frame (mm).
+    """
+    A0: np.ndarray
+    tips: np.ndarray
+    deviations: np.ndarray
+    deviation_sum: np.ndarray
+    position_errors: np.ndarray
+    coincidence_errors: np.ndarray
+    height_margins: np.ndarray
+    attitude_errors: np.ndarray
+    swing: np.ndarray
+    swings: np.ndarray
+    height: np.ndarray
+    convexity_sun: np.ndarray
+    convexity_idler: np.ndarray
+    rho_min_sun: np.ndarray
+    rho_min_idler: np.ndarray
+    min_ratio: np.ndarray
+    hole_width: np.ndarray | None
+
+    @property
+    def convexity(self) -> np.ndarray:
+        """The worse of the two pitch curves' convexity values, (N,)."""
+        return np.minimum(self.convexity_sun, self.convexity_idler)
+
+
+#: Sample counts: dense enough that sampled extremes are within 0.01 of the continuum.
+TRAJECTORY_SAMPLES = 720
+PITCH_SAMPLES = 1024
+SEGMENT_SAMPLES = 361
+HOLE_SAMPLES = 1440
+
+
+def _wrap(angle):
+    return (angle + np.pi) % TWO_PI - np.pi
+
+
+def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = True
+                     ) -> PlanterMetrics:
+    """Judge ``N`` designs against the case's requirements in one vectorised pass."""
+    law = designs.law()
+    N, n = designs.chi.shape
+    targets = n + 1
+    for req in case.positions + case.heights + case.attitudes:
+        if not 1 <= req.target <= targets:
+            raise ValueError(f"target {req.target} outside 1..{targets}")
+    knots = np.concatenate([np.zeros((N, 1)), designs.chi], axis=1)
+    at_knots = planter_pose(designs, case.planting_point, knots, law)
+    tips = at_knots.tip
+
+    def soil_tip(target, lap):
+        lap = case.soil_lap(target, targets) if lap is None else lap
+        Phi = at_knots.Phi[:, target - 1] + lap * TWO_PI
+        return soil_frame(tips[:, target - 1], Phi, case.S0, case.travel_direction)
+
+    deviations = np.full((N, targets), np.nan)
+    deviations[:, 0] = np.linalg.norm(tips[:, 0] - np.asarray(case.planting_point), axis=-1)
+    position_errors = np.zeros((N, len(case.positions)))
+    for k, req in enumerate(case.positions):
+        where = soil_tip(req.target, req.lap) if req.frame == "soil" else tips[:, req.target - 1]
+        position_errors[:, k] = np.linalg.norm(where - np.array([req.x, req.y]), axis=-1)
+        deviations[:, req.target - 1] = position_errors[:, k]
+    coincidence_errors = np.zeros((N, len(case.coincidences)))
+    for k, req in enumerate(case.coincidences):
+        laps = req.laps or (None, None)
+        p = soil_tip(req.targets[0], laps[0])
+        q = soil_tip(req.targets[1], laps[1])
+        coincidence_errors[:, k] = np.linalg.norm(p - q, axis=-1)
+    deviation_sum = sum((position_errors[:, k] for k, r in enumerate(case.positions)
+                         if r.role == "objective"), np.zeros(N))
+    deviation_sum = deviation_sum + sum((coincidence_errors[:, k] for k, r in
+                                         enumerate(case.coincidences) if r.role == "objective"),
+                                        np.zeros(N))
+    height_margins = np.stack([tips[:, r.target - 1, 1] - r.y_min for r in case.heights],
+                              axis=-1) if case.heights else np.zeros((N, 0))
+    attitude_errors = np.zeros((N, len(case.attitudes)))
+    for k, req in enumerate(case.attitudes):
+        axis = beak_axis_angle(designs, case.beak, at_knots.arm_angle[:, req.target - 1:req.target])
+        attitude_errors[:, k] = np.degrees(np.abs(_wrap(axis[:, 0] - np.radians(req.angle))))
+
+    def swing_over(segment):
+        chi = segment_chi(designs, segment, SEGMENT_SAMPLES)
+        arm = planter_pose(designs, case.planting_point, chi, law).arm_angle
+        return np.degrees(arm.max(axis=-1) - arm.min(axis=-1))
+
+    swing = swing_over(case.in_soil)
+    swings = np.stack([swing if tuple(s.segment) == tuple(case.in_soil) else swing_over(s.segment)
+                       for s in case.swing_limits], axis=-1) if case.swing_limits \
+        else np.zeros((N, 0))
+    path = planter_pose(designs, case.planting_point, turn_samples(TRAJECTORY_SAMPLES), law).tip
+    height = path[..., 1].max(axis=-1) - path[..., 1].min(axis=-1)
+
+    a = designs.L1 / 2.0
+    chi = turn_samples(PITCH_SAMPLES)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sun = sun_pitch_curve(law, a, chi)
+        idler = idler_pitch_curve(law, a, chi)
+        k_sun, k_idler = convexity(sun, a), convexity(idler, a)
+        rho_sun, rho_idler = min_radius_of_curvature(sun), min_radius_of_curvature(idler)
+    min_ratio = law.ratio(chi).min(axis=-1)
+    return PlanterMetrics(
+        A0=hinge_A0(designs, case.planting_point), tips=tips, deviations=deviations,
+        deviation_sum=deviation_sum, position_errors=position_errors,
+        coincidence_errors=coincidence_errors, height_margins=height_margins,
+        attitude_errors=attitude_errors, swing=swing, swings=swings, height=height,
+        convexity_sun=k_sun, convexity_idler=k_idler, rho_min_sun=rho_sun,
+        rho_min_idler=rho_idler, min_ratio=min_ratio,
+        hole_width=hole_width(designs, case, HOLE_SAMPLES, law) if with_hole else None)

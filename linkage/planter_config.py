@@ -1,0 +1,146 @@
+"""The ``[planter]`` configuration table -> :class:`PlanterCase` and :class:`PlanterDesign`.
+
+Every key is validated here, with its unit and range; errors name the dotted key.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from geargen.config import ConfigError, Table
+from geargen.transmission import PeriodicSplineLaw
+from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, HeightTarget,
+                             PlanterCase, PlanterDesign, PositionTarget, SwingLimit)
+
+#: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
+OTHER_PLANTER_KEYS = ("synthesis",)
+ROLES = ("objective", "constraint")
+RATIO_SAMPLES = 4096
+
+
+@dataclass(frozen=True)
+class PlanterConfig:
+    design: PlanterDesign
+    case: PlanterCase
+
+
+def planter_design_from_table(t: Table) -> PlanterDesign:
+    """Read and validate ``[planter.design]``, including phi'(chi) > 0 over the turn."""
+    L1 = t.number("L1", lo=0, lo_open=True, unit="mm")
+    L2 = t.number("L2", lo=0, lo_open=True, unit="mm")
+    psi_a = t.number("psi_a", lo=-360, hi=360, unit="deg")
+    psi_b = t.number("psi_b", lo=-360, hi=360, unit="deg")
+    phi = t.numbers("phi", min_length=1, lo=0, hi=360, lo_open=True, hi_open=True,
+                    unit="deg", increasing=True)
+    chi = t.numbers("chi", min_length=1, lo=0, hi=360, lo_open=True, hi_open=True,
+                    unit="deg", increasing=True)
+    t.done()
+    if len(chi) != len(phi):
+        raise ConfigError(t.key("chi"), list(chi), f"as many knots as phi ({len(phi)})")
+    design = PlanterDesign(L1=L1, L2=L2, psi_a=psi_a, psi_b=psi_b, phi=phi, chi=chi)
+    check_ratio_positive(design.law(), t.key("phi"), list(phi))
+    return design
+
+
+def check_ratio_positive(law: PeriodicSplineLaw, key: str, value) -> None:
+    """Refuse a law whose ratio phi'(chi) is not positive over the whole turn."""
+    chi = np.linspace(0.0, 2.0 * math.pi, RATIO_SAMPLES, endpoint=False)
+    ratio = law.ratio(chi)
+    k = int(np.argmin(ratio))
+    if not ratio[k] > 0:
+        raise ConfigError(key, value, (
+            f"knots whose spline has ratio phi'(chi) > 0 over the whole turn "
+            f"(it is {ratio[k]:.4g} at chi = {math.degrees(chi[k]):.1f} deg; "
+            f"space the phi and chi knots more evenly)"))
+
+
+def _target(t: Table, name: str, n_targets: int, first: int = 1) -> int:
+    return t.number(name, lo=first, hi=n_targets, unit="(target number)", integer=True)
+
+
+def _pair(t: Table, name: str, n_targets: int, default=None) -> tuple[int, int]:
+    value = t.raw(name, default)
+    ok = (isinstance(value, (list, tuple)) and len(value) == 2 and
+          all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= n_targets
+              for v in value))
+    if not ok:
+        raise ConfigError(t.key(name), value, f"two target numbers in [1, {n_targets}]")
+    return int(value[0]), int(value[1])
+
+
+def _role(t: Table, default: str) -> str:
+    return t.string("role", default, choices=ROLES)
+
+
+def _requirement(t: Table, n_targets: int, in_soil):
+    kind = t.string("kind", choices=("position", "height", "coincide", "attitude", "swing"))
+    if kind == "position":
+        req = PositionTarget(
+            target=_target(t, "target", n_targets, 2), x=t.number("x", unit="mm"),
+            y=t.number("y", unit="mm"),
+            frame=t.string("frame", "machine", choices=("machine", "soil")),
+            role=_role(t, "objective"), tolerance=t.number("tolerance", 0.0, lo=0, unit="mm"),
+            lap=t.number("lap", None, lo=-1, hi=1, integer=True))
+    elif kind == "height":
+        req = HeightTarget(target=_target(t, "target", n_targets, 2), y_min=t.number("y_min", unit="mm"))
+    elif kind == "coincide":
+        pair = _pair(t, "targets", n_targets)
+        if pair[0] == pair[1]:
+            raise ConfigError(t.key("targets"), list(pair), "two different target numbers")
+        laps = t.raw("laps", None)
+        if laps is not None and not (isinstance(laps, list) and len(laps) == 2 and
+                                     all(v in (-1, 0, 1) and not isinstance(v, bool) for v in laps)):
+            raise ConfigError(t.key("laps"), laps, "two revolutions, each -1, 0 or 1")
+        req = CoincideTarget(targets=pair, role=_role(t, "objective"),
+                             tolerance=t.number("tolerance", 0.0, lo=0, unit="mm"),
+                             laps=tuple(laps) if laps else None)
+    elif kind == "attitude":
+        req = AttitudeTarget(target=_target(t, "target", n_targets), angle=t.number(
+            "angle", lo=-360, hi=360, unit="deg"), role=_role(t, "constraint"),
+            tolerance=t.number("tolerance", 5.0, lo=0, hi=180, unit="deg"))
+    else:
+        req = SwingLimit(segment=_pair(t, "segment", n_targets, list(in_soil)),
+                         role=_role(t, "objective"),
+                         max=t.number("max", 180.0, lo=0, lo_open=True, hi=360, unit="deg"))
+    t.done()
+    return kind, req
+
+
+def planter_config_from_table(t: Table) -> PlanterConfig:
+    """Read the whole ``[planter]`` table (``t`` is that table)."""
+    design = planter_design_from_table(t.table("design", required=True))
+    n_targets = design.knots + 1
+    point = t.numbers("planting_point", [65.5, -278.0], length=2, unit="mm")
+    S0 = t.number("S0", 180.0, lo=0, lo_open=True, unit="mm")
+    direction = t.numbers("travel_direction", [-1.0, 0.0], length=2)
+    if math.hypot(*direction) < 1e-9:
+        raise ConfigError(t.key("travel_direction"), list(direction), "a non-zero 2D vector")
+    soil_y = t.number("soil_y", -198.0, unit="mm")
+    in_soil = _pair(t, "in_soil", n_targets, [n_targets, 2])
+    if in_soil[0] == in_soil[1]:
+        raise ConfigError(t.key("in_soil"), list(in_soil), "two different target numbers")
+    bt = t.table("beak")
+    beak = Beak(width=bt.number("width", 45.0, lo=0, lo_open=True, unit="mm"),
+                length=bt.number("length", 90.0, lo=0, lo_open=True, unit="mm"),
+                attitude=bt.number("attitude", -90.0, lo=-180, hi=180, unit="deg"))
+    bt.done()
+    groups: dict[str, list] = {k: [] for k in ("position", "height", "coincide", "attitude", "swing")}
+    for rt in t.tables("requirements"):
+        kind, req = _requirement(rt, n_targets, in_soil)
+        groups[kind].append(req)
+    t.done(OTHER_PLANTER_KEYS)
+    case = PlanterCase(planting_point=point, S0=S0, travel_direction=direction, soil_y=soil_y,
+                       in_soil=in_soil, beak=beak, positions=tuple(groups["position"]),
+                       heights=tuple(groups["height"]), coincidences=tuple(groups["coincide"]),
+                       attitudes=tuple(groups["attitude"]), swing_limits=tuple(groups["swing"]))
+    return PlanterConfig(design=design, case=case)
+
+
+def planter_config(config: dict) -> PlanterConfig:
+    """``[planter]`` of a whole parsed config file."""
+    root = Table(config)
+    if not root.has("planter"):
+        raise ConfigError("planter", None, "a [planter] table (see `geargen example planter`)")
+    return planter_config_from_table(root.table("planter"))

@@ -1,0 +1,103 @@
+"""`geargen analyze` and `geargen example`: output contract and user errors."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from export.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def write(tmp_path, text, name="c.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_analyze_json_contract(capsys, planter_example_path):
+    code, out, err = run(capsys, "analyze", str(planter_example_path), "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["A0"] == pytest.approx([12.725, 15.429], abs=0.02)
+    assert len(s["tips"]) == 4 and s["tips"][0] == pytest.approx([65.5, -278.0], abs=1e-6)
+    assert s["deviations"][2] is None
+    assert s["deviations"][1] == pytest.approx(5.425, abs=0.02)
+    assert s["deviation_sum"] == pytest.approx(21.50, abs=0.02)
+    assert s["swing_deg"] == pytest.approx(45.43, abs=0.02)
+    assert s["convexity"]["sun"] == pytest.approx(0.715, abs=0.02)
+    assert set(s["rho_min"]) == {"sun", "idler"} and s["rho_min"]["sun"] > 0
+    assert s["hole_width"] > 45.0
+    assert s["height"] == pytest.approx(230.2, abs=0.5)
+
+
+def test_analyze_plot_is_a_png_and_repeatable(capsys, planter_example_path, tmp_path):
+    png = tmp_path / "p.png"
+    assert run(capsys, "analyze", str(planter_example_path), "--plot", str(png))[0] == 0
+    first = png.read_bytes()
+    assert first[:8] == b"\x89PNG\r\n\x1a\n"
+    assert run(capsys, "analyze", str(planter_example_path), "--plot", str(png))[0] == 0
+    assert png.read_bytes() == first
+    assert [p.name for p in tmp_path.iterdir()] == ["p.png"]  # no temporary left behind
+
+
+def test_example_prints_valid_config(capsys, tmp_path):
+    code, out, _ = run(capsys, "example", "planter")
+    assert code == 0
+    assert run(capsys, "analyze", write(tmp_path, out))[0] == 0
+
+
+EXAMPLE = (ROOT / "export" / "examples" / "planter.toml").read_text()
+
+BAD = {
+    "unknown key": (EXAMPLE.replace("L2 = 200.93", "L2 = 200.93\nL3 = 5"), "planter.design.L3"),
+    "knots out of order": (EXAMPLE.replace("phi = [46.07, 155.61, 266.22]",
+                                           "phi = [46.07, 266.22, 155.61]"), "planter.design.phi"),
+    "ratio not positive": (EXAMPLE.replace("chi = [52.35, 145.63, 249.71]",
+                                           "chi = [52.35, 60.0, 249.71]"), "planter.design.phi"),
+    "negative length": (EXAMPLE.replace("L1 = 114.0", "L1 = -114.0"), "planter.design.L1"),
+    "malformed toml": (EXAMPLE.replace("[planter.design]", "[planter.design"), "c.toml"),
+    "wrong type": (EXAMPLE.replace("L1 = 114.0", 'L1 = "114"'), "planter.design.L1"),
+    "knot count mismatch": (EXAMPLE.replace("chi = [52.35, 145.63, 249.71]",
+                                            "chi = [52.35, 145.63]"), "planter.design.chi"),
+    "target out of range": (EXAMPLE.replace("target = 4", "target = 7"),
+                            "planter.requirements[2].target"),
+    "unknown kind": (EXAMPLE.replace('kind = "height"', 'kind = "hieght"'),
+                     "planter.requirements[1].kind"),
+    "missing design": ("[planter]\nS0 = 180.0\n", "planter.design"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_config_one_line_error_exit_2(capsys, tmp_path, case):
+    text, key = BAD[case]
+    code, out, err = run(capsys, "analyze", write(tmp_path, text))
+    assert code == 2
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("geargen: error: ") and key in lines[0]
+    assert "Traceback" not in err
+
+
+def test_missing_file_is_a_user_error(capsys, tmp_path):
+    code, _, err = run(capsys, "analyze", str(tmp_path / "nope.toml"))
+    assert code == 2 and "nope.toml" in err and len(err.strip().splitlines()) == 1
+
+
+def test_console_script_exit_code_through_a_real_process(tmp_path):
+    bad = write(tmp_path, EXAMPLE.replace("L1 = 114.0", "L1 = 0"))
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-m", "export.cli", "analyze", bad],
+                          capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "geargen: error: planter.design.L1 = 0: a number > 0 mm"

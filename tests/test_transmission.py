@@ -1,0 +1,90 @@
+"""Transmission laws: the periodic spline against scipy, derivatives against finite differences."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy.interpolate import CubicSpline
+
+from geargen.transmission import (TWO_PI, CircularLaw, EllipticalLaw, LobedLaw,
+                                  PeriodicSplineLaw)
+
+SEED_CHI = np.radians([52.35, 145.63, 249.71])
+SEED_PHI = np.radians([46.07, 155.61, 266.22])
+LAWS = [CircularLaw(), EllipticalLaw(0.3), LobedLaw(0.15, 3), PeriodicSplineLaw(SEED_CHI, SEED_PHI)]
+
+
+def test_spline_equals_scipy_periodic_spline_of_phi_minus_chi():
+    law = PeriodicSplineLaw(SEED_CHI, SEED_PHI)
+    x = np.r_[0.0, SEED_CHI, TWO_PI]
+    ref = CubicSpline(x, np.r_[0.0, SEED_PHI - SEED_CHI, 0.0], bc_type="periodic")
+    q = np.linspace(0.0, TWO_PI, 997)
+    assert np.allclose(law.phi(q), q + ref(q), atol=1e-13)
+    for order in (1, 2, 3):
+        assert np.allclose(law.derivative(q, order), (order == 1) + ref(q, order), atol=1e-12)
+
+
+def test_spline_interpolates_knots_and_is_quasi_periodic():
+    law = PeriodicSplineLaw(SEED_CHI, SEED_PHI)
+    assert np.allclose(law.phi(SEED_CHI), SEED_PHI, atol=1e-14)
+    q = np.linspace(-3.0, 3.0, 31)
+    assert np.allclose(law.phi(q + TWO_PI), law.phi(q) + TWO_PI, atol=1e-12)
+    assert np.allclose(law.phi(q + 2 * TWO_PI), law.phi(q) + 2 * TWO_PI, atol=1e-12)
+    for order in (1, 2):  # ratio and its derivative continuous across the seam
+        eps = 1e-9
+        assert law.derivative(np.array([TWO_PI - eps]), order)[0] == pytest.approx(
+            law.derivative(np.array([eps]), order)[0], abs=1e-6)
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda l: type(l).__name__)
+def test_derivatives_match_central_differences(law):
+    q = np.linspace(0.01, TWO_PI - 0.01, 301)
+    h = 1e-5
+    for order in (0, 1, 2):
+        fd = (law.derivative(q + h, order) - law.derivative(q - h, order)) / (2 * h)
+        assert np.allclose(fd, law.derivative(q, order + 1), rtol=1e-6, atol=1e-6), order
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda l: type(l).__name__)
+def test_inverse_and_beta_closure(law):
+    q = np.linspace(-4.0, 10.0, 57)
+    assert np.allclose(law.inverse(law.phi(q)), q, atol=1e-12)
+    assert law.beta(np.array([0.0]))[0] == pytest.approx(0.0, abs=1e-14)
+    assert law.beta(np.array([TWO_PI]))[0] == pytest.approx(TWO_PI, abs=1e-12)
+
+
+def test_elliptical_closed_form():
+    e = 0.3
+    law = EllipticalLaw(e)
+    q = np.linspace(-math.pi + 1e-3, math.pi - 1e-3, 101)
+    k = (1 + e) / (1 - e)
+    assert np.allclose(law.phi(q), 2 * np.arctan(k * np.tan(q / 2)), atol=1e-13)
+    assert np.allclose(law.ratio(q), (1 - e * e) / (1 + e * e - 2 * e * np.cos(q)), atol=1e-14)
+
+
+def test_batch_equals_single_designs():
+    chi = np.stack([SEED_CHI, SEED_CHI + 0.05])
+    phi = np.stack([SEED_PHI, SEED_PHI - 0.03])
+    batch = PeriodicSplineLaw(chi, phi)
+    q = np.linspace(0, 7, 50)
+    for k in range(2):
+        single = PeriodicSplineLaw(chi[k], phi[k])
+        assert np.allclose(batch.phi(q)[k], single.phi(q), atol=1e-14)
+        assert np.allclose(batch.beta(q)[k], single.beta(q), atol=1e-13)
+        assert batch.omega[k] == pytest.approx(single.omega, abs=1e-14)
+
+
+def test_table_law_matches_spline_through_the_same_points():
+    law = PeriodicSplineLaw(SEED_CHI, SEED_PHI)
+    table = PeriodicSplineLaw.from_table(np.r_[0.0, SEED_CHI, TWO_PI] + 0.0,
+                                         np.r_[0.0, SEED_PHI, TWO_PI])
+    q = np.linspace(0, TWO_PI, 200)
+    assert np.allclose(table.phi(q), law.phi(q), atol=1e-14)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.0, 0.6), st.integers(1, 4))
+def test_lobed_laws_close_after_one_turn(e, lobes):
+    law = LobedLaw(e, lobes)
+    assert law.phi(np.array([TWO_PI]))[0] == pytest.approx(TWO_PI, abs=1e-12)
+    assert law.min_ratio() > 0
