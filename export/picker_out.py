@@ -93,7 +93,7 @@ def summary_text(s: dict) -> str:
         f"alpha0 = {s['alpha0']:.2f}  alpha1 = {s['alpha1']:.2f}  alpha2 = {s['alpha2']:.2f}  "
         f"beta0 = {s['beta0']:.3f} deg",
         f"              F = ({s['F'][0]:.2f}, {s['F'][1]:.2f}) mm  slide {s['slide_range'][0]:.2f} .. "
-        f"{s['slide_range'][1]:.2f} mm  rail at throw {s["rail_at_throw_from_vertical"] + 0.0:+.3f} deg "
+        f"{s['slide_range'][1]:.2f} mm  rail at throw {s['rail_at_throw_from_vertical'] + 0.0:+.3f} deg "
         "from vertical",
         f"timing        {s['speed_rpm']:g} r/min, period {s['period']:.3f} s, throw at t = 0, "
         f"pick ({s['pick_at']} dead point) at t = {s['pick_time']:.4f} s",
