@@ -241,7 +241,8 @@ def _mismatch(key: str, given: float, derived: float, unit: str, source: str) ->
     return ConfigError(
         f"picker.{key}", given,
         f"incompatible with {source}, which gives {key} = {derived:.6g} {unit} "
-        f"(off by {given - derived:+.6g} {unit}); give only one of them")
+        f"(off by {given - derived:+.6g} {unit}; they must agree within "
+        f"{LENGTH_TOL if unit == 'mm' else ANGLE_TOL_DEG:g} {unit}); give only one of them")
 
 
 def design_picker(cfg: PickerConfig) -> PickerDesign:
@@ -295,6 +296,12 @@ def design_picker(cfg: PickerConfig) -> PickerDesign:
         raise _mismatch("f1", cfg.f1, rail.f1, "mm", source)
     if cfg.f2 is not None and abs(rail.f2 - cfg.f2) > LENGTH_TOL:
         raise _mismatch("f2", cfg.f2, rail.f2, "mm", source)
+    if cfg.F is not None and abs(math.hypot(*cfg.F) - rail.DF) > LENGTH_TOL:
+        raise ConfigError(
+            "picker.F", list(cfg.F),
+            f"incompatible with {source}, which puts F at |DF| = {rail.DF:.6g} mm from D "
+            f"(this F is at {math.hypot(*cfg.F):.6g} mm, off by "
+            f"{math.hypot(*cfg.F) - rail.DF:+.6g} mm); give only one of them")
     # -- placement ---------------------------------------------------------------
     fl = rail.F_local
     if cfg.F is not None:
