@@ -137,8 +137,22 @@ def _grashof_text(a, b, c, d) -> str:
             f"crank a = {a:.6g} shortest: crank-rocker")
 
 
-def _acos(x):
-    return np.arccos(np.clip(x, -1.0, 1.0))
+def _tri_angle(p, q, r):
+    """Angle between sides p and q of a triangle with opposite side r (rad), vectorised.
+
+    atan2(4 * area, p^2 + q^2 - r^2) with Kahan's stable Heron area: accurate
+    also for needle-like triangles, where arccos loses half the digits.
+    Returns NaN where no triangle exists.
+    """
+    p, q, r = np.broadcast_arrays(*(np.asarray(v, float) for v in (p, q, r)))
+    x = np.maximum(np.maximum(p, q), r)
+    z = np.minimum(np.minimum(p, q), r)
+    y = p + q + r - x - z
+    with np.errstate(invalid="ignore"):
+        prod = (x + (y + z)) * (z - (x - y)) * (z + (x - y)) * (x + (y - z))
+        area4 = np.sqrt(prod)          # NaN if the triangle inequality fails
+    ang = np.arctan2(area4, (p - r) * (p + r) + q * q)
+    return np.where(prod >= 0, ang, np.nan)
 
 
 def _forward_arrays(a, b, c, d):
@@ -146,14 +160,14 @@ def _forward_arrays(a, b, c, d):
     a, b, c, d = np.broadcast_arrays(*(np.asarray(v, float) for v in (a, b, c, d)))
     ok = (a > 0) & (d - a > np.abs(b - c)) & (d + a < b + c)
     with np.errstate(invalid="ignore", divide="ignore"):
-        pf = _acos((c * c + d * d - (b - a) ** 2) / (2 * c * d))
-        pe = _acos((c * c + d * d - (b + a) ** 2) / (2 * c * d))
+        pf = _tri_angle(c, d, b - a)
+        pe = _tri_angle(c, d, b + a)
         psi = pe - pf
         vfx, vfy = c * np.cos(pf) - d, c * np.sin(pf)
         vex, vey = c * np.cos(pe) - d, c * np.sin(pe)
         theta = np.arctan2(vfx * vey - vfy * vex, vfx * vex + vfy * vey)
-        mu_min = _acos((b * b + c * c - (d - a) ** 2) / (2 * b * c))
-        mu_max = _acos((b * b + c * c - (d + a) ** 2) / (2 * b * c))
+        mu_min = _tri_angle(b, c, d - a)
+        mu_max = _tri_angle(b, c, d + a)
         gmin = np.minimum(mu_min, np.pi - mu_max)
     return ok, psi, theta, gmin
 
@@ -172,14 +186,14 @@ def analyse_crank_rocker(cr: CrankRocker) -> CrankRockerAnalysis:
     why = grashof_check(a, b, c, d)
     if why:
         raise InfeasibleDesign("d", d, why)
-    pf = math.acos(max(-1.0, min(1.0, (c * c + d * d - (b - a) ** 2) / (2 * c * d))))
-    pe = math.acos(max(-1.0, min(1.0, (c * c + d * d - (b + a) ** 2) / (2 * c * d))))
+    pf = float(_tri_angle(c, d, b - a))
+    pe = float(_tri_angle(c, d, b + a))
     rf, re = s * pf, s * pe
     cf = np.array([c * math.cos(rf) - d, c * math.sin(rf)])   # C_folded - A
     ce = np.array([c * math.cos(re) - d, c * math.sin(re)])   # C_extended - A
     theta = math.atan2(cf[0] * ce[1] - cf[1] * ce[0], float(cf @ ce))
-    mu_min = math.acos((b * b + c * c - (d - a) ** 2) / (2 * b * c))
-    mu_max = math.acos((b * b + c * c - (d + a) ** 2) / (2 * b * c))
+    mu_min = float(_tri_angle(b, c, d - a))
+    mu_max = float(_tri_angle(b, c, d + a))
     gmin = min(mu_min, math.pi - mu_max)
     if mu_min <= math.pi / 2 <= mu_max:
         gmax = math.pi / 2
@@ -360,8 +374,8 @@ def transmission_angle(cr: CrankRocker, delta1: np.ndarray) -> np.ndarray:
     ndarray, shape (M,)
     """
     a, b, c, d = cr.a, cr.b, cr.c, cr.d
-    bd2 = a * a + d * d + 2 * a * d * np.cos(delta1)
-    mu = _acos((b * b + c * c - bd2) / (2 * b * c))
+    bd = np.sqrt(a * a + d * d + 2 * a * d * np.cos(np.asarray(delta1, float)))
+    mu = _tri_angle(b, c, bd)
     return np.minimum(mu, np.pi - mu)
 
 
@@ -432,13 +446,13 @@ def fourbar_kinematics(cr: CrankRocker, delta1: np.ndarray, omega1: float,
     d1 = np.asarray(delta1, dtype=float).reshape(-1)
     B = np.column_stack([d + a * np.cos(d1), a * np.sin(d1)])
     r = np.hypot(B[:, 0], B[:, 1])
-    ceta = (c * c + r * r - b * b) / (2 * c * r)
-    bad = ~(np.abs(ceta) < 1.0 - 1e-12)
+    eta = _tri_angle(c, r, b)                      # angle B D C
+    bad = ~((eta > 1e-9) & (eta < np.pi - 1e-9))   # NaN (cannot close) or folded flat
     if np.any(bad):
         i = int(np.nonzero(bad)[0][0])
         raise BranchError(f"the coupler and rocker cannot close (or fold flat, where the branch "
                           f"could flip) at crank angle {math.degrees(d1[i]):.6g} deg")
-    d3 = np.arctan2(B[:, 1], B[:, 0]) + sgn * np.arccos(ceta)
+    d3 = np.arctan2(B[:, 1], B[:, 0]) + sgn * eta
     C = np.column_stack([c * np.cos(d3), c * np.sin(d3)])
     CB = B - C
     d2 = np.arctan2(CB[:, 1], CB[:, 0])
@@ -457,6 +471,6 @@ def fourbar_kinematics(cr: CrankRocker, delta1: np.ndarray, omega1: float,
           - c * w3 ** 2 * np.cos(d3 - d2)) / (c * s32)
     e2 = (a * e1 * np.sin(d3 - d1) - a * w1 ** 2 * np.cos(d1 - d3) + c * w3 ** 2
           + b * w2 ** 2 * np.cos(d2 - d3)) / (b * s32)
-    mu = _acos((b * b + c * c - r * r) / (2 * b * c))
+    mu = _tri_angle(b, c, r)
     return FourBarMotion(B=B, C=C, delta1=d1, delta2=d2, delta3=d3, omega1=w1, omega2=w2,
                          omega3=w3, eps1=e1, eps2=e2, eps3=e3, mu=mu)
