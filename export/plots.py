@@ -70,3 +70,31 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     ax3.grid(alpha=0.3); ax3.set_title("transmission ratio")
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def plot_pareto(path, names, F, chosen: int) -> None:
+    """The Pareto front: 3D view of the first three objectives and every pair in 2D."""
+    k = F.shape[1]
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    cols = len(pairs) + (1 if k >= 3 else 0)
+    fig = plt.figure(figsize=(4.6 * max(cols, 1), 4.4))
+    pos = 1
+    if k >= 3:
+        ax = fig.add_subplot(1, cols, pos, projection="3d")
+        ax.scatter(F[:, 0], F[:, 1], F[:, 2], s=8, c=F[:, 0], cmap="viridis")
+        ax.scatter(*F[chosen, :3], s=60, c="red", marker="*")
+        ax.set_xlabel(names[0]); ax.set_ylabel(names[1]); ax.set_zlabel(names[2])
+        ax.set_title("Pareto front")
+        pos += 1
+    for i, j in pairs:
+        ax = fig.add_subplot(1, cols, pos)
+        ax.scatter(F[:, i], F[:, j], s=8)
+        ax.scatter(F[chosen, i], F[chosen, j], s=80, c="red", marker="*", label="chosen")
+        ax.set_xlabel(names[i]); ax.set_ylabel(names[j]); ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        pos += 1
+    if not pairs and k < 3:
+        ax = fig.add_subplot(1, 1, 1)
+        ax.plot(F[:, 0], "o"); ax.set_ylabel(names[0])
+    fig.tight_layout()
+    save_figure(fig, path)

@@ -8,6 +8,7 @@ vectorised over samples and, for batched laws, over designs.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -43,12 +44,14 @@ class PolarCurve:
         """Arc length per unit chi, ``ds/dchi`` (mm/rad)."""
         return np.sqrt(self.dr**2 + (self.r * self.dtheta) ** 2)
 
-    @property
+    @functools.cached_property
     def curvature(self) -> np.ndarray:
         """Signed curvature (1/mm), positive where the curve is convex."""
         r, dr, ddr, t1, t2 = self.r, self.dr, self.ddr, self.dtheta, self.ddtheta
-        num = r * r * t1**3 + 2.0 * dr * dr * t1 - r * ddr * t1 + r * dr * t2
-        return num / self.speed**3
+        rt1 = r * t1
+        num = t1 * (rt1 * rt1 + 2.0 * dr * dr - r * ddr) + r * dr * t2
+        s2 = dr * dr + rt1 * rt1
+        return num / (s2 * np.sqrt(s2))
 
 
 def idler_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
@@ -70,6 +73,24 @@ def sun_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
     return PolarCurve(theta=phi, dtheta=i, ddtheta=di,
                       r=a / one, dr=-a * di / one**2,
                       ddr=-a * (ddi / one**2 - 2.0 * di * di / one**3))
+
+
+def pair_pitch_curves(law: TransmissionLaw, a, chi) -> tuple[PolarCurve, PolarCurve]:
+    """(sun, idler) pitch curves from one evaluation of the law (the synthesis's hot path)."""
+    return pitch_curves_from_derivatives(a, chi, *law.derivatives(chi, (0, 1, 2, 3)))
+
+
+def pitch_curves_from_derivatives(a, chi, phi, i, di, ddi) -> tuple[PolarCurve, PolarCurve]:
+    """(sun, idler) from phi and the ratio's derivatives i, i', i'' already evaluated at chi."""
+    a = np.asarray(a, dtype=float)[..., None] if np.ndim(a) else float(a)
+    one = 1.0 + i
+    dr = a * di / one**2
+    ddr = a * (ddi / one**2 - 2.0 * di * di / one**3)
+    sun = PolarCurve(theta=phi, dtheta=i, ddtheta=di, r=a / one, dr=-dr, ddr=-ddr)
+    # The idler's polar angle is chi itself: theta' = 1 and theta'' = 0 as scalars.
+    idler = PolarCurve(theta=np.broadcast_to(np.asarray(chi, dtype=float), i.shape),
+                       dtheta=1.0, ddtheta=0.0, r=a * i / one, dr=dr, ddr=ddr)
+    return sun, idler
 
 
 def turn_samples(count: int) -> np.ndarray:

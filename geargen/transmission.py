@@ -61,6 +61,17 @@ class TransmissionLaw:
             return 1.0 + g
         return g
 
+    def derivatives(self, chi, orders=(0, 1, 2, 3)) -> tuple[np.ndarray, ...]:
+        """Several orders at once (the spline law finds its intervals only once)."""
+        chi = self._prepare(chi)
+        c = np.mod(chi, TWO_PI)
+        gs = self._deviations(c, tuple(orders))
+        return tuple(chi + g if k == 0 else (1.0 + g if k == 1 else g)
+                     for k, g in zip(orders, gs))
+
+    def _deviations(self, c, orders):
+        return tuple(self._deviation(c, k) for k in orders)
+
     def phi(self, chi) -> np.ndarray:
         """Sun angle Phi(chi) (rad), quasi-periodically extended."""
         return self.derivative(chi, 0)
@@ -210,6 +221,8 @@ class PeriodicSplineLaw(TransmissionLaw):
         self.knots_phi = phi
         self._x = x                                             # (N, K + 1)
         self._coef = coef
+        self._x_start = np.ascontiguousarray(x[:, :-1]).ravel()   # flat, for take()
+        self._coef_flat = tuple(np.ascontiguousarray(coef[..., k]).ravel() for k in range(4))
 
     @classmethod
     def from_table(cls, chi, phi) -> "PeriodicSplineLaw":
@@ -225,23 +238,31 @@ class PeriodicSplineLaw(TransmissionLaw):
         return cls(chi[keep], phi[keep])
 
     def _deviation(self, c, order):
+        return self._deviations(c, (order,))[0]
+
+    def _deviations(self, c, orders):
         squeeze = self.batch is None
-        c2 = np.atleast_2d(c) if squeeze else c
-        if squeeze and c.ndim == 0:
-            c2 = c.reshape(1, 1)
+        c2 = c.reshape(1, -1) if squeeze else c
+        N, K = self._coef.shape[:2]
         inner = self._x[:, 1:-1]
-        idx = np.sum(c2[..., None] >= inner[:, None, :], axis=-1)  # (N, M)
-        t = c2 - np.take_along_axis(self._x, idx, axis=1)
-        a, b, cc, d = (np.take_along_axis(self._coef[..., k], idx, axis=1) for k in range(4))
-        if order == 0:
-            out = a + t * (b + t * (cc + t * d))
-        elif order == 1:
-            out = b + t * (2.0 * cc + 3.0 * t * d)
-        elif order == 2:
-            out = 2.0 * cc + 6.0 * t * d
-        else:
-            out = 6.0 * d
-        return out.reshape(c.shape) if squeeze else out
+        idx = np.zeros(c2.shape, dtype=np.intp)
+        for j in range(inner.shape[1]):          # n comparisons, vectorised over (N, M)
+            idx += c2 >= inner[:, j:j + 1]
+        flat = idx + (np.arange(N) * K)[:, None]
+        t = c2 - self._x_start.take(flat)
+        a, b, cc, d = (coef.take(flat) for coef in self._coef_flat)
+        out = []
+        for order in orders:
+            if order == 0:
+                v = a + t * (b + t * (cc + t * d))
+            elif order == 1:
+                v = b + t * (2.0 * cc + 3.0 * t * d)
+            elif order == 2:
+                v = 2.0 * cc + 6.0 * t * d
+            else:
+                v = 6.0 * d
+            out.append(v.reshape(c.shape) if squeeze else v)
+        return tuple(out)
 
     def select(self, index) -> "PeriodicSplineLaw":
         """The single design ``index`` of a batch."""

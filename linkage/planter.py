@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geargen.pitch import (convexity, idler_pitch_curve, min_radius_of_curvature,
-                           sun_pitch_curve, turn_samples)
+from geargen.pitch import (pair_pitch_curves,
+                           pitch_curves_from_derivatives, turn_samples)
 from geargen.transmission import TWO_PI, PeriodicSplineLaw
 
 DEG = math.pi / 180.0
@@ -225,19 +225,32 @@ class PlanterPose:
     tip: np.ndarray
 
 
-def planter_pose(designs: DesignBatch, planting_point, chi, law=None) -> PlanterPose:
-    """Branch-1 pose at idler angles ``chi`` (rad), shape (M,) or (N, M) (seed eq. 5)."""
-    law = law if law is not None else designs.law()
+def _carrier_and_arm(designs: DesignBatch, chi, law):
+    """(chi, Phi, beta, carrier angle, arm angle), each (N, M): angles only, no positions."""
     chi = np.broadcast_to(np.asarray(chi, float), (designs.size,) + np.shape(chi)[-1:]) \
         if np.ndim(chi) <= 1 else np.asarray(chi, float)
     Phi = law.phi(chi)
     beta = law.beta(chi)
-    a0 = hinge_A0(designs, planting_point)[:, None, :]
     carrier = designs.psi_a[:, None] + Phi
     arm = designs.psi_b[:, None] + Phi - beta
+    return chi, Phi, beta, carrier, arm
+
+
+def planter_pose(designs: DesignBatch, planting_point, chi, law=None) -> PlanterPose:
+    """Branch-1 pose at idler angles ``chi`` (rad), shape (M,) or (N, M) (seed eq. 5)."""
+    law = law if law is not None else designs.law()
+    chi, Phi, beta, carrier, arm = _carrier_and_arm(designs, chi, law)
+    a0 = hinge_A0(designs, planting_point)[:, None, :]
     planet = a0 + designs.L1[:, None, None] * _u(carrier)
     tip = planet + designs.L2[:, None, None] * _u(arm)
     return PlanterPose(chi=chi, Phi=Phi, beta=beta, arm_angle=arm, planet=planet, tip=tip)
+
+
+def tip_height(designs: DesignBatch, planting_point, chi, law) -> np.ndarray:
+    """Tip y only (mm), (N, M): the synthesis needs no x for the path height."""
+    _, _, _, carrier, arm = _carrier_and_arm(designs, chi, law)
+    a0y = hinge_A0(designs, planting_point)[:, 1:2]
+    return a0y + designs.L1[:, None] * np.sin(carrier) + designs.L2[:, None] * np.sin(arm)
 
 
 def second_branch_chi(law, chi) -> np.ndarray:
@@ -334,6 +347,8 @@ class PlanterMetrics:
     rho_min_sun, rho_min_idler : (N,) smallest convex radius of curvature (mm).
     min_ratio : (N,) smallest phi'(chi) over the turn; the design is valid only if > 0.
     hole_width : (N,) or None, hole span in the soil frame (mm).
+    housing_clearance : (N,) lowest point of the planet centres' circle above the soil line
+        (mm); the gearbox must stay out of the soil.
     """
     A0: np.ndarray
     tips: np.ndarray
@@ -352,6 +367,7 @@ class PlanterMetrics:
     rho_min_idler: np.ndarray
     min_ratio: np.ndarray
     hole_width: np.ndarray | None
+    housing_clearance: np.ndarray
 
     @property
     def convexity(self) -> np.ndarray:
@@ -359,11 +375,53 @@ class PlanterMetrics:
         return np.minimum(self.convexity_sun, self.convexity_idler)
 
 
-#: Sample counts: dense enough that sampled extremes are within 0.01 of the continuum.
-TRAJECTORY_SAMPLES = 720
-PITCH_SAMPLES = 1024
-SEGMENT_SAMPLES = 361
+#: One grid of idler angles over the turn serves the pitch curves, the path and the
+#: swing (the half-turn shift of beta is a roll of the grid, so it must be even).
+#: Sampled extremes of smooth curves are refined by a parabola through the three
+#: samples around them; curvature minima also look at both sides of
+#: each knot, where it jumps.
+GRID_SAMPLES = 180
 HOLE_SAMPLES = 1440
+KNOT_SIDE = 1e-9   # rad: evaluates the left-hand piece at a knot
+
+
+def refined_extreme(values: np.ndarray, kind: str = "max", periodic: bool = True,
+                    mask: np.ndarray | None = None, refine: np.ndarray | None = None
+                    ) -> np.ndarray:
+    """Extreme of uniformly sampled smooth curves along the last axis, (N, M) -> (N,).
+
+    A parabola through the extreme sample and its neighbours gives the
+    continuum's extreme to third order in the spacing.  With ``mask`` only the
+    samples where it is true count, and only neighbours inside it refine;
+    ``refine`` (same shape) says at which samples the curve is smooth enough to.
+    """
+    v = values if kind == "max" else -values
+    if mask is not None:
+        v = np.where(mask, v, -np.inf)
+    k = np.argmax(v, axis=-1)[..., None]
+    m = v.shape[-1]
+    if periodic:
+        lo, hi = (k - 1) % m, (k + 1) % m
+    else:
+        lo, hi = np.maximum(k - 1, 0), np.minimum(k + 1, m - 1)
+    y0, y1, y2 = (np.take_along_axis(v, j, axis=-1)[..., 0] for j in (lo, k, hi))
+    curv = y0 - 2.0 * y1 + y2
+    interior = (curv < 0) & np.isfinite(curv) & ((lo != k) & (hi != k))[..., 0]
+    if refine is not None:
+        interior &= np.take_along_axis(refine, k, axis=-1)[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        delta = np.where(interior, 0.5 * (y0 - y2) / np.where(interior, curv, 1.0), 0.0)
+        best = np.where(interior, y1 - 0.25 * (y0 - y2) * delta, y1)
+    best = np.maximum(best, y1)
+    return best if kind == "max" else -best
+
+
+def _min_convex_radius(grid_curvature, knot_curvature, smooth) -> np.ndarray:
+    """1 / largest curvature (mm), from the refined grid and both sides of the knots."""
+    kmax = np.maximum(refined_extreme(grid_curvature, "max", refine=smooth),
+                      knot_curvature.max(axis=-1))
+    with np.errstate(divide="ignore"):
+        return np.where(kmax > 0, 1.0 / np.where(kmax > 0, kmax, 1.0), np.inf)
 
 
 def _wrap(angle):
@@ -413,28 +471,52 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         axis = beak_axis_angle(designs, case.beak, at_knots.arm_angle[:, req.target - 1:req.target])
         attitude_errors[:, k] = np.degrees(np.abs(_wrap(axis[:, 0] - np.radians(req.angle))))
 
+    # Everything else from one evaluation of the law on a shared grid.
+    grid = turn_samples(GRID_SAMPLES)
+    half = GRID_SAMPLES // 2
+    Phi, i, di, ddi = law.derivatives(grid, (0, 1, 2, 3))
+    Phi_half = np.concatenate([Phi[:, half:], Phi[:, :half] + TWO_PI], axis=1)  # Phi(chi + pi)
+    arm = designs.psi_b[:, None] + Phi - (Phi_half - Phi[:, half:half + 1])     # grid[half] = pi
+    carrier = designs.psi_a[:, None] + Phi
+
     def swing_over(segment):
-        chi = segment_chi(designs, segment, SEGMENT_SAMPLES)
-        arm = planter_pose(designs, case.planting_point, chi, law).arm_angle
-        return np.degrees(arm.max(axis=-1) - arm.min(axis=-1))
+        start, end = segment
+        lo, hi = knots[:, start - 1:start], knots[:, end - 1:end]
+        inside = ((grid >= lo) | (grid <= hi)) if start > end else ((grid >= lo) & (grid <= hi))
+        ends = at_knots.arm_angle[:, [start - 1, end - 1]]
+        top = np.maximum(refined_extreme(arm, "max", mask=inside), ends.max(axis=1))
+        bottom = np.minimum(refined_extreme(arm, "min", mask=inside), ends.min(axis=1))
+        return np.degrees(top - bottom)
 
     swing = swing_over(case.in_soil)
     swings = np.stack([swing if tuple(s.segment) == tuple(case.in_soil) else swing_over(s.segment)
                        for s in case.swing_limits], axis=-1) if case.swing_limits \
         else np.zeros((N, 0))
-    path = planter_pose(designs, case.planting_point, turn_samples(TRAJECTORY_SAMPLES), law).tip
-    height = path[..., 1].max(axis=-1) - path[..., 1].min(axis=-1)
+    y = designs.L1[:, None] * np.sin(carrier) + designs.L2[:, None] * np.sin(arm)
+    height = refined_extreme(y, "max") - refined_extreme(y, "min")   # A0's y cancels
 
     a = designs.L1 / 2.0
-    chi = turn_samples(PITCH_SAMPLES)
     with np.errstate(divide="ignore", invalid="ignore"):
-        sun = sun_pitch_curve(law, a, chi)
-        idler = idler_pitch_curve(law, a, chi)
-        k_sun, k_idler = convexity(sun, a), convexity(idler, a)
-        rho_sun, rho_idler = min_radius_of_curvature(sun), min_radius_of_curvature(idler)
-    min_ratio = law.ratio(chi).min(axis=-1)
+        sun, idler = pitch_curves_from_derivatives(a, grid, Phi, i, di, ddi)
+        # r'' involves the spline's third derivative, which jumps at its knots: the
+        # curvature jumps there, so both one-sided values count.
+        sides = np.concatenate([knots, knots - KNOT_SIDE], axis=1)
+        sun_k, idler_k = pair_pitch_curves(law, a, sides)
+        # Refine grid minima only where the three samples lie on one spline piece.
+        piece = np.zeros(Phi.shape, dtype=np.int8)
+        for j in range(n):
+            piece += grid >= designs.chi[:, j:j + 1]
+        smooth = np.roll(piece, 1, axis=1) == np.roll(piece, -1, axis=1)
+        k_sun = np.minimum(refined_extreme(sun.curvature, "min", refine=smooth),
+                           sun_k.curvature.min(axis=-1)) * a / 2.0
+        k_idler = np.minimum(refined_extreme(idler.curvature, "min", refine=smooth),
+                             idler_k.curvature.min(axis=-1)) * a / 2.0
+        rho_sun = _min_convex_radius(sun.curvature, sun_k.curvature, smooth)
+        rho_idler = _min_convex_radius(idler.curvature, idler_k.curvature, smooth)
+    min_ratio = np.minimum(i.min(axis=-1), sun_k.dtheta.min(axis=-1))
+    A0 = hinge_A0(designs, case.planting_point)
     return PlanterMetrics(
-        A0=hinge_A0(designs, case.planting_point), tips=tips, deviations=deviations,
+        A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y, deviations=deviations,
         deviation_sum=deviation_sum, position_errors=position_errors,
         coincidence_errors=coincidence_errors, height_margins=height_margins,
         attitude_errors=attitude_errors, swing=swing, swings=swings, height=height,

@@ -131,6 +131,13 @@ def rail_from_DF(e: float, swing: float, DF: float, alpha2: float = math.pi / 2)
     _kappa(e, swing, alpha2)
     disc = DF * DF - (e * math.sin(alpha2)) ** 2
     f1 = e * math.cos(alpha2) + math.sqrt(disc) if disc >= 0 else float("nan")
+    other = e * math.cos(alpha2) - math.sqrt(disc) if disc >= 0 else float("nan")
+    if math.isfinite(other) and other > 0 and f1 - other > 1e-9 * e:
+        # F inside the upper rocker's circle: two rail lengths reach it from E1.
+        raise InfeasibleDesign(
+            "F", round(DF, 6),
+            f"ambiguous: |DF| = {DF:.6g} mm < e = {e:g} mm gives two rail lengths, "
+            f"f1 = {other:.6g} or {f1:.6g} mm; give f1 instead of F")
     if not (math.isfinite(f1) and f1 > 0):
         raise InfeasibleDesign(
             "F", round(DF, 6),

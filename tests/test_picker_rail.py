@@ -50,10 +50,15 @@ def test_round_trips(e, psi, alpha2, frac):
     alpha0 = frac * (180 - kappa)
     r = rail_from_alpha0(e, R(psi), R(alpha0), R(alpha2))
     r1 = rail_from_f1(e, R(psi), r.f1, R(alpha2))
-    r2 = rail_from_DF(e, R(psi), r.DF, R(alpha2))
     assert D(r1.alpha0) == pytest.approx(alpha0, abs=1e-7)
-    assert r2.f1 == pytest.approx(r.f1, rel=1e-9)
     assert r1.f2 == pytest.approx(r.f2, rel=1e-9)
+    if r.DF < e and alpha2 < 90:
+        # F inside the upper rocker's circle: two rail lengths reach it; refused.
+        with pytest.raises(InfeasibleDesign, match="ambiguous"):
+            rail_from_DF(e, R(psi), r.DF, R(alpha2))
+        return
+    r2 = rail_from_DF(e, R(psi), r.DF, R(alpha2))
+    assert r2.f1 == pytest.approx(r.f1, rel=1e-9)
 
 
 def test_alpha0_out_of_range():

@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Benchmark of the planter synthesis (issue: vectorised pymoo problem).
+
+Prints, in one process (the machine is noisy, so only ratios are meaningful):
+  1. evaluations per second of the vectorised problem (whole population per call);
+  2. the same model evaluated one individual at a time, the straightforward way
+     (scipy's periodic CubicSpline per design, numpy over the sample angles),
+     and geargen's own code called with one design at a time;
+  3. the wall time of a full default `synth` run.
+Run from the repository root:  python bench/synth.py [--no-full]
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from geargen.config import load_toml  # noqa: E402
+from linkage import planter as P  # noqa: E402
+from linkage.planter_config import planter_config  # noqa: E402
+from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,  # noqa: E402
+                               VALIDITY_PENALTY, SynthesisConfig, run_synthesis)
+
+EXAMPLE = Path(__file__).resolve().parent.parent / "export" / "examples" / "planter.toml"
+
+
+def straightforward_evaluation(x, case, n, settings):
+    """F and G of one design, written plainly (scipy spline, numpy over angles only).
+
+    Same model and same outputs as PlanterProblem: F = (deviation sum, -convexity,
+    in-soil swing), G = (knot spacing x2, ratio, convexity, carrier height, per-target
+    deviation limits, height targets).
+    """
+    L1, L2, pa, pb = x[0], x[1], math.radians(x[2]), math.radians(x[3])
+    phi, chi = np.radians(x[4:4 + n]), np.radians(x[4 + n:])
+    g = CubicSpline(np.r_[0, chi, 2 * np.pi], np.r_[0, phi - chi, 0], bc_type="periodic")
+    Phi = lambda c: c + g(np.mod(c, 2 * np.pi))                   # noqa: E731
+    om = Phi(math.pi)
+    beta = lambda c: Phi(c + math.pi) - om                         # noqa: E731
+    u = lambda t: np.array([math.cos(t), math.sin(t)])             # noqa: E731
+    a0 = np.array(case.planting_point) - L1 * u(pa) - L2 * u(pb)
+    d = np.array(case.travel_direction) / np.linalg.norm(case.travel_direction)
+    knots = np.r_[0, chi]
+
+    def tip(c):
+        return a0 + L1 * u(pa + Phi(c)) + L2 * u(pb + Phi(c) - beta(c))
+
+    errors = []
+    for r in case.positions:
+        c = knots[r.target - 1]
+        p = tip(c)
+        if r.frame == "soil":
+            p = p + case.S0 * (Phi(c) + case.soil_lap(r.target, n + 1) * 2 * np.pi) / (2 * np.pi) * d
+        errors.append(float(np.hypot(*(p - [r.x, r.y]))))
+    s, e = case.in_soil
+    seg = np.linspace(knots[s - 1] - 2 * np.pi, knots[e - 1], 2001)
+    arm = pb + Phi(seg) - beta(seg)
+    swing = math.degrees(arm.max() - arm.min())
+    c = np.r_[np.linspace(0, 2 * np.pi, 4 * P.GRID_SAMPLES, endpoint=False), knots, knots - 1e-9]
+    i, di, ddi = 1 + g(np.mod(c, 2 * np.pi), 1), g(np.mod(c, 2 * np.pi), 2), g(np.mod(c, 2 * np.pi), 3)
+    a = L1 / 2
+    ks = []
+    for r, dr, ddr, t1, t2 in ((a / (1 + i), -a * di / (1 + i) ** 2,
+                                -a * (ddi / (1 + i) ** 2 - 2 * di * di / (1 + i) ** 3), i, di),
+                               (a * i / (1 + i), a * di / (1 + i) ** 2,
+                                a * (ddi / (1 + i) ** 2 - 2 * di * di / (1 + i) ** 3), 1.0, 0.0)):
+        k = (r * r * t1 ** 3 + 2 * dr * dr * t1 - r * ddr * t1 + r * dr * t2) / \
+            (dr * dr + (r * t1) ** 2) ** 1.5
+        ks.append(k.min() * a / 2)
+    F = [sum(errors), -min(ks), swing]
+    gaps = lambda k: np.diff(np.r_[0.0, k, 360.0]).min()          # noqa: E731
+    G = [settings.min_knot_gap - gaps(x[4:4 + n]), settings.min_knot_gap - gaps(x[4 + n:]),
+         settings.min_ratio - i.min(), settings.min_convexity - min(ks),
+         settings.min_housing_clearance - (a0[1] - L1 - case.soil_y)]
+    G += [err - settings.max_deviation for err in errors]
+    G += [r.y_min - tip(knots[r.target - 1])[1] for r in case.heights]
+    return np.array(F), np.array(G)
+
+
+def rate(fn, count, repeat):
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return count / best
+
+
+def main(full: bool = True) -> None:
+    cfg = planter_config(load_toml(EXAMPLE))
+    n = cfg.design.knots
+    problem = PlanterProblem(cfg.case, n, SynthesisConfig())
+    rng = np.random.default_rng(7)
+    X = SortedKnots(n)._do(problem, NearIdentitySampling(n)._do(problem, 400, random_state=rng))
+
+    def vectorised():
+        out = {}
+        problem._evaluate(X, out)
+        return out
+
+    def plain():
+        return [straightforward_evaluation(x, cfg.case, n, problem.settings) for x in X]
+
+    def own_one_at_a_time():
+        for x in X[:, None, :]:
+            problem._evaluate(x, {})
+
+    out = vectorised()
+    m = problem.metrics(X)
+    valid = (m.min_ratio > problem.settings.min_ratio) & (m.convexity > 0)
+    ref = plain()
+    G = out["G"][:, :len(ref[0][1])]
+    G = np.where(G > VALIDITY_PENALTY / 2, G - VALIDITY_PENALTY, G)
+    dF = np.abs(np.array([f for f, _ in ref])[valid] - out["F"][valid]).max(axis=0)
+    dG = np.abs(np.array([g for _, g in ref])[valid] - G[valid]).max()
+    v = rate(vectorised, len(X), 5)
+    s = rate(plain, len(X), 2)
+    o = rate(own_one_at_a_time, len(X), 2)
+    print(f"population 400, {n} knots, {valid.sum()} valid designs compared: max |F_vectorised - "
+          f"F_plain| = {', '.join(f'{d:.1e}' for d in dF)} (deviation, -convexity, swing); "
+          f"max |G - G_plain| = {dG:.1e}")
+    print(f"vectorised problem          {v:10.0f} evaluations/s")
+    print(f"per-individual (scipy)      {s:10.0f} evaluations/s   ratio {v / s:6.1f}x  (goal >= 30x)")
+    print(f"per-individual (own, N=1)   {o:10.0f} evaluations/s   ratio {v / o:6.1f}x")
+    if full:
+        t = time.perf_counter()
+        r = run_synthesis(cfg.case, n, SynthesisConfig())
+        wall = time.perf_counter() - t
+        print(f"full default run: {wall:.1f} s wall ({r.generations} generations, "
+              f"{r.evaluations} evaluations, {len(r.X)} Pareto designs; goal < 20 s)")
+
+
+if __name__ == "__main__":
+    main(full="--no-full" not in sys.argv)

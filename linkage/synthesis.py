@@ -1,0 +1,449 @@
+"""Multi-objective synthesis of the planter under hybrid kinematic conditions (SPEC §1).
+
+A pymoo :class:`~pymoo.core.problem.Problem` that evaluates the whole
+population in one vectorised call of :func:`linkage.planter.evaluate_planter`
+and writes the named arrays ``out["F"]`` and ``out["G"]`` (``G <= 0`` feasible).
+The design vector is ``[L1, L2, psi_a, psi_b, phi_1..phi_n, chi_1..chi_n]``
+in mm and degrees.  Requirements the config declares as objectives become
+columns of F; those declared as constraints, and the validity of a design
+(knot spacing, phi' > 0, rack-cuttable pitch curves), become columns of G.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from pymoo.core.callback import Callback
+from pymoo.core.problem import Problem
+from pymoo.core.repair import Repair
+from pymoo.core.sampling import Sampling
+
+from geargen.config import ConfigError, Table
+from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, evaluate_planter
+
+OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min")
+ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
+
+#: Human names for objective columns (as in pareto.csv) and how to read them back.
+OBJECTIVE_COLUMNS = {"deviation": "deviation_sum", "convexity": "convexity",
+                     "swing": "swing_deg", "attitude": "attitude_error_deg",
+                     "hole_width": "hole_width", "rho_min": "rho_min"}
+#: Objectives that are maximised (pymoo minimises their negative).
+MAXIMISED = ("convexity", "rho_min")
+#: How many of the least-violating designs a run with no feasible design reports.
+INFEASIBLE_REPORTED = 20
+#: The first G columns say whether a design is a valid mechanism (knot spacing, ratio).
+VALIDITY_COLUMNS = 3
+VALIDITY_PENALTY = 1e6
+
+
+@dataclass(frozen=True)
+class Bounds:
+    L1: tuple[float, float] = (100.0, 130.0)
+    L2: tuple[float, float] = (180.0, 240.0)
+    psi_a: tuple[float, float] = (-180.0, 180.0)
+    psi_b: tuple[float, float] = (-180.0, 180.0)
+    knots: tuple[float, float] = (0.0, 360.0)
+
+
+@dataclass(frozen=True)
+class SynthesisConfig:
+    """``[planter.synthesis]``: the search, its objectives and validity limits."""
+    algorithm: str = "nsga2"
+    pop: int = 400
+    gens: int = 150
+    stall: int = 40
+    seed: int = 1
+    objectives: tuple[str, ...] | None = None      # None: derived from the requirements
+    weights: tuple[float, ...] | None = None       # None: the knee point
+    min_convexity: float = 0.05
+    min_ratio: float = 0.05
+    min_knot_gap: float = 5.0
+    max_deviation: float = 10.0                    # mm per target; beyond it the target is missed
+    min_housing_clearance: float = 50.0            # mm of the carrier circle above the soil
+    bounds: Bounds = field(default_factory=Bounds)
+
+
+def _interval(t: Table, name: str, default, lo=None, hi=None, unit="") -> tuple[float, float]:
+    v = t.numbers(name, list(default), length=2, lo=lo, hi=hi, unit=unit)
+    if not v[0] < v[1]:
+        raise ConfigError(t.key(name), list(v), "[low, high] with low < high")
+    return v
+
+
+def synthesis_config_from_table(t: Table) -> SynthesisConfig:
+    """Read ``[planter.synthesis]`` (``t`` is that table; it may be empty)."""
+    b = t.table("bounds")
+    bounds = Bounds(L1=_interval(b, "L1", Bounds.L1, lo=0, unit="mm"),
+                    L2=_interval(b, "L2", Bounds.L2, lo=0, unit="mm"),
+                    psi_a=_interval(b, "psi_a", Bounds.psi_a, -360, 360, "deg"),
+                    psi_b=_interval(b, "psi_b", Bounds.psi_b, -360, 360, "deg"),
+                    knots=_interval(b, "knots", Bounds.knots, 0, 360, "deg"))
+    b.done()
+    objectives = t.raw("objectives", None)
+    if objectives is not None:
+        if (not isinstance(objectives, list) or not objectives or
+                any(o not in OBJECTIVES for o in objectives) or len(set(objectives)) != len(objectives)):
+            raise ConfigError(t.key("objectives"), objectives,
+                              "a list of distinct names from " + ", ".join(OBJECTIVES))
+        objectives = tuple(objectives)
+    weights = t.numbers("weights", None, lo=0)
+    cfg = SynthesisConfig(
+        algorithm=t.string("algorithm", "nsga2", choices=ALGORITHMS),
+        pop=t.number("pop", 400, lo=8, hi=100000, integer=True),
+        gens=t.number("gens", 150, lo=1, hi=100000, integer=True),
+        stall=t.number("stall", 40, lo=1, hi=100000, integer=True),
+        seed=t.number("seed", 1, lo=0, hi=2**32 - 1, integer=True),
+        objectives=objectives, weights=weights,
+        min_convexity=t.number("min_convexity", 0.05, lo=-10, hi=1),
+        min_ratio=t.number("min_ratio", 0.05, lo=0, lo_open=True, hi=1),
+        min_knot_gap=t.number("min_knot_gap", 5.0, lo=0, lo_open=True, hi=60, unit="deg"),
+        max_deviation=t.number("max_deviation", 10.0, lo=0, lo_open=True, unit="mm"),
+        min_housing_clearance=t.number("min_housing_clearance", 50.0, unit="mm"),
+        bounds=bounds)
+    t.done()
+    return cfg
+
+
+# --------------------------------------------------------------------------- problem
+def default_objectives(case: PlanterCase) -> tuple[str, ...]:
+    """The seed's f1, f2, f3 where the requirements ask for them, plus any others declared."""
+    names = []
+    if any(r.role == "objective" for r in case.positions + case.coincidences):
+        names.append("deviation")
+    names.append("convexity")
+    if any(r.role == "objective" for r in case.swing_limits):
+        names.append("swing")
+    if any(r.role == "objective" for r in case.attitudes):
+        names.append("attitude")
+    return tuple(names)
+
+
+def design_columns(n: int) -> list[str]:
+    return ["L1", "L2", "psi_a", "psi_b"] + [f"phi_{j}" for j in range(1, n + 1)] + \
+        [f"chi_{j}" for j in range(1, n + 1)]
+
+
+def batch_from_vectors(X: np.ndarray, n: int) -> DesignBatch:
+    """Design vectors (N, 4 + 2n) in mm/deg -> a batch in radians."""
+    return DesignBatch(L1=X[:, 0], L2=X[:, 1], psi_a=np.radians(X[:, 2]),
+                       psi_b=np.radians(X[:, 3]), phi=np.radians(X[:, 4:4 + n]),
+                       chi=np.radians(X[:, 4 + n:4 + 2 * n]))
+
+
+def design_from_vector(x: np.ndarray, n: int) -> PlanterDesign:
+    x = [float(v) for v in x]
+    return PlanterDesign(L1=x[0], L2=x[1], psi_a=x[2], psi_b=x[3],
+                         phi=tuple(x[4:4 + n]), chi=tuple(x[4 + n:4 + 2 * n]))
+
+
+def vector_from_design(d: PlanterDesign) -> np.ndarray:
+    return np.array([d.L1, d.L2, d.psi_a, d.psi_b, *d.phi, *d.chi], float)
+
+
+class PlanterProblem(Problem):
+    """The planter synthesis as a pymoo problem, vectorised over the population.
+
+    Parameters
+    ----------
+    case : PlanterCase
+        Requirements; its targets fix the number of knots ``n = targets - 1``.
+    n_knots : int
+    settings : SynthesisConfig
+    """
+
+    def __init__(self, case: PlanterCase, n_knots: int, settings: SynthesisConfig):
+        self.case, self.n, self.settings = case, n_knots, settings
+        self.objective_names = settings.objectives or default_objectives(case)
+        b = settings.bounds
+        xl = [b.L1[0], b.L2[0], b.psi_a[0], b.psi_b[0]] + [b.knots[0]] * (2 * n_knots)
+        xu = [b.L1[1], b.L2[1], b.psi_a[1], b.psi_b[1]] + [b.knots[1]] * (2 * n_knots)
+        self.constraint_names = self._constraint_names()
+        self.evaluations = 0
+        super().__init__(n_var=4 + 2 * n_knots, n_obj=len(self.objective_names),
+                         n_ieq_constr=len(self.constraint_names), xl=np.array(xl),
+                         xu=np.array(xu))
+
+    def _constraint_names(self) -> list[str]:
+        c = self.case
+        names = ["knot spacing of phi", "knot spacing of chi", "ratio phi'(chi) > 0",
+                 "pitch curves convex enough for a rack cutter",
+                 f"carrier at least {self.settings.min_housing_clearance:g} mm above the soil"]
+        limit = self.settings.max_deviation
+        names += [f"position target {r.target} reached within {limit:g} mm (max_deviation)"
+                  for r in c.positions if r.role == "objective"]
+        names += [f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
+                  f"(max_deviation)" for r in c.coincidences if r.role == "objective"]
+        names += [f"height target {r.target} (y >= {r.y_min:g} mm)" for r in c.heights]
+        names += [f"position target {r.target} within {r.tolerance:g} mm" for r in c.positions
+                  if r.role == "constraint"]
+        names += [f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm"
+                  for r in c.coincidences if r.role == "constraint"]
+        names += [f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}"
+                  for r in c.attitudes if r.role == "constraint"]
+        names += [f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg"
+                  for r in c.swing_limits if r.role == "constraint"]
+        return names
+
+    def metrics(self, X: np.ndarray):
+        return evaluate_planter(self.case, batch_from_vectors(X, self.n),
+                                with_hole="hole_width" in self.objective_names)
+
+    def objectives_of(self, m) -> np.ndarray:
+        """F columns (N, n_obj), minimised."""
+        cols = []
+        for name in self.objective_names:
+            if name == "deviation":
+                cols.append(m.deviation_sum)
+            elif name == "convexity":
+                cols.append(-m.convexity)
+            elif name == "swing":
+                objective = [k for k, r in enumerate(self.case.swing_limits) if r.role == "objective"]
+                cols.append(m.swings[:, objective].sum(axis=1) if objective else m.swing)
+            elif name == "attitude":
+                objective = [k for k, r in enumerate(self.case.attitudes) if r.role == "objective"]
+                cols.append(m.attitude_errors[:, objective].sum(axis=1))
+            elif name == "hole_width":
+                cols.append(m.hole_width)
+            else:
+                cols.append(-np.minimum(m.rho_min_sun, m.rho_min_idler))
+        return np.stack(cols, axis=1)
+
+    def constraints_of(self, X: np.ndarray, m) -> np.ndarray:
+        """G columns (N, n_constr); a design is feasible where all are <= 0."""
+        s, c, n = self.settings, self.case, self.n
+        span = (0.0, 360.0)
+        gaps_phi = np.diff(np.concatenate([np.full((len(X), 1), span[0]), X[:, 4:4 + n],
+                                           np.full((len(X), 1), span[1])], axis=1), axis=1)
+        gaps_chi = np.diff(np.concatenate([np.full((len(X), 1), span[0]), X[:, 4 + n:],
+                                           np.full((len(X), 1), span[1])], axis=1), axis=1)
+        cols = [s.min_knot_gap - gaps_phi.min(axis=1), s.min_knot_gap - gaps_chi.min(axis=1),
+                s.min_ratio - m.min_ratio, s.min_convexity - m.convexity,
+                s.min_housing_clearance - m.housing_clearance]
+        cols += [m.position_errors[:, k] - s.max_deviation for k, r in enumerate(c.positions)
+                 if r.role == "objective"]
+        cols += [m.coincidence_errors[:, k] - s.max_deviation
+                 for k, r in enumerate(c.coincidences) if r.role == "objective"]
+        cols += [-m.height_margins[:, k] for k in range(len(c.heights))]
+        cols += [m.position_errors[:, k] - r.tolerance for k, r in enumerate(c.positions)
+                 if r.role == "constraint"]
+        cols += [m.coincidence_errors[:, k] - r.tolerance for k, r in enumerate(c.coincidences)
+                 if r.role == "constraint"]
+        cols += [m.attitude_errors[:, k] - r.tolerance for k, r in enumerate(c.attitudes)
+                 if r.role == "constraint"]
+        cols += [m.swings[:, k] - r.max for k, r in enumerate(c.swing_limits)
+                 if r.role == "constraint"]
+        G = np.stack(cols, axis=1)
+        G = np.where(np.isfinite(G), G, VALIDITY_PENALTY)
+        # pymoo sums violations; a design that is no valid mechanism at all (knots
+        # crossing, ratio <= 0) must never win over one that merely misses a target.
+        G[:, :VALIDITY_COLUMNS] = np.where(G[:, :VALIDITY_COLUMNS] > 0,
+                                           VALIDITY_PENALTY + G[:, :VALIDITY_COLUMNS],
+                                           G[:, :VALIDITY_COLUMNS])
+        return G
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        with np.errstate(all="ignore"):
+            m = self.metrics(X)
+            F = self.objectives_of(m)
+        self.evaluations += len(X)
+        out["F"] = np.where(np.isfinite(F), F, 1e9)
+        out["G"] = self.constraints_of(X, m)
+
+
+class SortedKnots(Repair):
+    """Keep each knot list increasing, so every individual is a spline that exists."""
+
+    def __init__(self, n: int):
+        super().__init__()
+        self.n = n
+
+    def _do(self, problem, X, **kwargs):
+        X = np.array(X, dtype=float, copy=True)
+        n = self.n
+        X[:, 4:4 + n] = np.sort(X[:, 4:4 + n], axis=1)
+        X[:, 4 + n:] = np.sort(X[:, 4 + n:], axis=1)
+        return X
+
+
+class NearIdentitySampling(Sampling):
+    """Initial designs whose phi knots lie near their chi knots (ratio near 1).
+
+    A uniform draw of both knot lists gives mostly negative ratios; drawing
+    phi as chi plus a spread keeps most of the first population valid.
+    """
+
+    def __init__(self, n: int, spread_deg: float = 25.0):
+        super().__init__()
+        self.n, self.spread = n, spread_deg
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        rng = random_state if random_state is not None else np.random.default_rng()
+        n, xl, xu = self.n, problem.xl, problem.xu
+        X = xl + rng.random((n_samples, problem.n_var)) * (xu - xl)
+        chi = np.sort(X[:, 4 + n:], axis=1)
+        phi = np.sort(np.clip(chi + rng.normal(0.0, self.spread, chi.shape), xl[4], xu[4]), axis=1)
+        X[:, 4:4 + n], X[:, 4 + n:] = phi, chi
+        return X
+
+
+class Progress(Callback):
+    """Prints generation, best value of each objective among feasible designs, elapsed time."""
+
+    def __init__(self, names, stream, every: int = 10):
+        super().__init__()
+        self.names, self.stream, self.every = names, stream, every
+        self.start = time.perf_counter()
+
+    def notify(self, algorithm):
+        gen = algorithm.n_gen
+        if self.stream is None or (gen % self.every and gen != 1):
+            return
+        pop = algorithm.pop
+        F, cv = pop.get("F"), pop.get("CV")[:, 0]
+        ok = cv <= 0
+        if ok.any():
+            best = F[ok].min(axis=0)
+            shown = ", ".join(f"{n} {(-v if n in MAXIMISED else v):.3f}"
+                              for n, v in zip(self.names, best))
+        else:
+            shown = f"no feasible design yet (smallest violation {cv.min():.3g})"
+        print(f"gen {gen:4d}  {shown}  [{time.perf_counter() - self.start:.1f} s]",
+              file=self.stream, flush=True)
+
+
+def make_algorithm(settings: SynthesisConfig, n: int, n_obj: int):
+    """The configured pymoo algorithm, with the knot-aware sampling and repair."""
+    common = dict(pop_size=settings.pop, sampling=NearIdentitySampling(n), repair=SortedKnots(n),
+                  eliminate_duplicates=True)
+    name = settings.algorithm
+    if name in ("nsga3", "unsga3"):
+        from pymoo.algorithms.moo.nsga3 import NSGA3
+        from pymoo.algorithms.moo.unsga3 import UNSGA3
+        from pymoo.util.ref_dirs import get_reference_directions
+        parts = {1: 1, 2: 99, 3: 12, 4: 7}.get(n_obj, 4)
+        refs = get_reference_directions("das-dennis", n_obj, n_partitions=parts)
+        return (NSGA3 if name == "nsga3" else UNSGA3)(ref_dirs=refs, **common)
+    if name == "spea2":
+        from pymoo.algorithms.moo.spea2 import SPEA2
+        return SPEA2(**common)
+    if name == "smsemoa":
+        from pymoo.algorithms.moo.sms import SMSEMOA
+        return SMSEMOA(**common)
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    return NSGA2(**common)
+
+
+# --------------------------------------------------------------------------- result
+@dataclass(frozen=True)
+class SynthesisResult:
+    """What a run found; no files are touched here.
+
+    Attributes
+    ----------
+    X : (P, 4 + 2n) Pareto designs (mm, deg), sorted by the first objective.
+    F : (P, n_obj) their objectives, in the user's sense (convexity and rho_min positive).
+    CV : (P,) constraint violation (0 for feasible designs).
+    G : (P, n_constr) constraint values.
+    chosen : index into X of the selected design.
+    feasible : whether any feasible design was found.
+    """
+    problem: PlanterProblem
+    X: np.ndarray
+    F: np.ndarray
+    CV: np.ndarray
+    G: np.ndarray
+    chosen: int
+    feasible: bool
+    generations: int
+    evaluations: int
+    seconds: float
+
+    @property
+    def objective_names(self):
+        return self.problem.objective_names
+
+    def design(self, k: int | None = None) -> PlanterDesign:
+        return design_from_vector(self.X[self.chosen if k is None else k], self.problem.n)
+
+    def unmet(self) -> list[tuple[str, float]]:
+        """Requirements no design met, with the smallest violation found (when infeasible)."""
+        if self.feasible:
+            return []
+        best = np.maximum(self.G, 0.0).min(axis=0)
+        return [(name, float(v)) for name, v in zip(self.problem.constraint_names, best) if v > 0]
+
+
+def reevaluate(problem: PlanterProblem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """F and G of each design evaluated alone (N = 1), as the analysis evaluates it."""
+    F, G = [], []
+    with np.errstate(all="ignore"):
+        for x in X:
+            m = problem.metrics(x[None, :])
+            F.append(problem.objectives_of(m)[0])
+            G.append(problem.constraints_of(x[None, :], m)[0])
+    return np.array(F), np.array(G)
+
+
+def select_design(F_min: np.ndarray, weights=None) -> int:
+    """Index of the knee point (or the best weighted compromise) of a front.
+
+    Objectives are normalised to [0, 1] over the front; the knee is the point
+    farthest below the hyperplane through the normalised extremes
+    (sum f = 1), i.e. the smallest equal-weight sum.  ``weights`` replaces the
+    equal weights.  Ties go to the lower index, so the choice is deterministic.
+    """
+    lo, hi = F_min.min(axis=0), F_min.max(axis=0)
+    span = np.where(hi - lo > 1e-12, hi - lo, 1.0)
+    norm = (F_min - lo) / span
+    w = np.ones(F_min.shape[1]) if weights is None else np.asarray(weights, float)
+    return int(np.argmin(norm @ w))
+
+
+def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
+                  progress_stream=None) -> SynthesisResult:
+    """Run the GA; return the Pareto set and the chosen design (no side effects)."""
+    from pymoo.optimize import minimize
+    from pymoo.termination.default import DefaultMultiObjectiveTermination
+
+    if settings.weights is not None:
+        n_obj = len(settings.objectives or default_objectives(case))
+        if len(settings.weights) != n_obj:
+            raise ConfigError("planter.synthesis.weights", list(settings.weights),
+                              f"{n_obj} weights, one per objective")
+    problem = PlanterProblem(case, n_knots, settings)
+    algorithm = make_algorithm(settings, n_knots, problem.n_obj)
+    termination = DefaultMultiObjectiveTermination(n_max_gen=settings.gens, period=settings.stall,
+                                                   ftol=1e-4, xtol=1e-8)
+    start = time.perf_counter()
+    res = minimize(problem, algorithm, termination, seed=settings.seed, verbose=False,
+                   callback=Progress(problem.objective_names, progress_stream),
+                   copy_algorithm=False)
+    seconds = time.perf_counter() - start
+    opt = res.opt
+    if opt is None or len(opt) == 0:
+        # Nothing feasible: report the least-violating designs of the last population.
+        pop = res.algorithm.pop
+        opt = pop[np.argsort(pop.get("CV")[:, 0], kind="stable")[:INFEASIBLE_REPORTED]]
+    X = np.atleast_2d(opt.get("X"))
+    F = np.atleast_2d(opt.get("F"))
+    G = np.atleast_2d(opt.get("G"))
+    CV = np.atleast_1d(opt.get("CV")).reshape(-1)
+    feasible = bool(np.any(CV <= 0))
+    if feasible:
+        keep = CV <= 0
+        X, F, G, CV = X[keep], F[keep], G[keep], CV[keep]
+    # Judge each reported design on its own, exactly as `geargen analyze` will.
+    F, G = reevaluate(problem, X)
+    CV = np.maximum(G, 0.0).sum(axis=1)
+    if feasible and np.any(CV <= 0):
+        X, F, G, CV = X[CV <= 0], F[CV <= 0], G[CV <= 0], CV[CV <= 0]
+    order = np.lexsort(tuple(X.T[::-1]) + (F[:, 0],))   # by objective 1, ties by design
+    X, F, G, CV = X[order], F[order], G[order], CV[order]
+    chosen = select_design(F, settings.weights) if feasible else int(np.argmin(CV))
+    sign = np.array([-1.0 if n in MAXIMISED else 1.0 for n in problem.objective_names])
+    return SynthesisResult(problem=problem, X=X, F=F * sign, CV=CV, G=G, chosen=chosen,
+                           feasible=feasible, generations=int(res.algorithm.n_gen),
+                           evaluations=problem.evaluations, seconds=seconds)
