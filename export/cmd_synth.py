@@ -113,7 +113,8 @@ def run(args) -> int:
         print(json.dumps(s, indent=2))
     else:
         chosen = ", ".join(f"{k} {v}" for k, v in s["chosen"].items() if k != "design")
-        print(f"{s['pareto_size']} Pareto designs after {s['generations']} generations "
+        what = "Pareto designs" if result.feasible else "least-violating designs (none feasible)"
+        print(f"{s['pareto_size']} {what} after {s['generations']} generations "
               f"({s['evaluations']} evaluations, {s['seconds']} s); chosen: {chosen}")
         print(f"wrote {out}/pareto.csv, chosen.toml, pareto.png, chosen.png")
     if not result.feasible:
