@@ -83,13 +83,15 @@ def pair_pitch_curves(law: TransmissionLaw, a, chi) -> tuple[PolarCurve, PolarCu
 def pitch_curves_from_derivatives(a, chi, phi, i, di, ddi) -> tuple[PolarCurve, PolarCurve]:
     """(sun, idler) from phi and the ratio's derivatives i, i', i'' already evaluated at chi."""
     a = np.asarray(a, dtype=float)[..., None] if np.ndim(a) else float(a)
-    one = 1.0 + i
-    dr = a * di / one**2
-    ddr = a * (ddi / one**2 - 2.0 * di * di / one**3)
-    sun = PolarCurve(theta=phi, dtheta=i, ddtheta=di, r=a / one, dr=-dr, ddr=-ddr)
+    inv = 1.0 / (1.0 + i)
+    r_sun = a * inv
+    a_inv2 = r_sun * inv
+    dr = a_inv2 * di                                  # r_idler = a - r_sun
+    ddr = a_inv2 * (ddi - 2.0 * di * di * inv)
+    sun = PolarCurve(theta=phi, dtheta=i, ddtheta=di, r=r_sun, dr=-dr, ddr=-ddr)
     # The idler's polar angle is chi itself: theta' = 1 and theta'' = 0 as scalars.
     idler = PolarCurve(theta=np.broadcast_to(np.asarray(chi, dtype=float), i.shape),
-                       dtheta=1.0, ddtheta=0.0, r=a * i / one, dr=dr, ddr=ddr)
+                       dtheta=1.0, ddtheta=0.0, r=a - r_sun, dr=dr, ddr=ddr)
     return sun, idler
 
 
