@@ -15,6 +15,27 @@ from pathlib import Path
 from geargen.config import ConfigError
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_partials(target: Path) -> None:
+    """Delete temporary folders a killed run left beside ``target`` (their process is gone)."""
+    for p in target.parent.glob(f".{target.name}.partial-*"):
+        try:
+            pid = int(p.name.rsplit(".partial-", 1)[1].split("-", 1)[0])
+        except ValueError:
+            continue
+        if p.is_dir() and not _alive(pid):
+            shutil.rmtree(p, ignore_errors=True)
+
+
 @contextlib.contextmanager
 def atomic_output_dir(target: str | Path, force: bool = False):
     """Yield a temporary folder; on success it replaces ``target``.
@@ -27,7 +48,8 @@ def atomic_output_dir(target: str | Path, force: bool = False):
     if target.is_dir() and any(target.iterdir()) and not force:
         raise ConfigError("output", str(target), "an empty or new folder (use --force to replace it)")
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
+    remove_stale_partials(target)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-{os.getpid()}-", dir=target.parent))
     try:
         yield tmp
     except BaseException:

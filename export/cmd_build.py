@@ -1,0 +1,37 @@
+"""``geargen build [CONFIG] [-o OUT]``: the whole fabrication package (the main job)."""
+from __future__ import annotations
+
+import json
+import sys
+
+from export.build import DEFAULT_OUTPUT, build
+
+
+def add_parser(sub):
+    p = sub.add_parser("build", help="write the complete fabrication package (default: the seed case)")
+    p.add_argument("config", metavar="CONFIG", nargs="?",
+                   help="TOML config (default: the built-in seed case, `geargen example seed`)")
+    p.add_argument("-o", "--output", metavar="OUT", default=DEFAULT_OUTPUT,
+                   help=f"output folder (default: {DEFAULT_OUTPUT})")
+    p.add_argument("--synth", action="store_true", help="synthesise the planter design first")
+    p.add_argument("--seed", type=int, help="random seed of the synthesis")
+    p.add_argument("--force", action="store_true", help="replace a non-empty OUT")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    return p
+
+
+def run(args) -> int:
+    progress = None if (args.quiet or args.json) else (lambda m: print(m, file=sys.stderr, flush=True))
+    result = build(args.config, args.output, synth=args.synth, seed=args.seed, force=args.force,
+                   progress=progress)
+    if args.json:
+        print(json.dumps({"out": str(result.out), "clean": result.clean,
+                          "verdicts": result.summary["verdicts"],
+                          "files": [e.as_dict() for e in result.files]}, indent=2))
+    else:
+        failed = [k for k, ok in result.summary["verdicts"].items() if not ok]
+        print(f"wrote {len(result.files) + 1} files to {result.out}/ "
+              f"(report.md, manifest.json, summary.json); verdict: "
+              + ("clean" if result.clean else "NOT CLEAN: " + "; ".join(failed)))
+    return result.exit_code
