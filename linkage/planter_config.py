@@ -40,7 +40,8 @@ def planter_design_from_table(t: Table) -> PlanterDesign:
     if len(chi) != len(phi):
         raise ConfigError(t.key("chi"), list(chi), f"as many knots as phi ({len(phi)})")
     design = PlanterDesign(L1=L1, L2=L2, psi_a=psi_a, psi_b=psi_b, phi=phi, chi=chi)
-    check_ratio_positive(design.law(), t.key("phi"), list(phi))
+    check_ratio_positive(design.law(), f"{t.key('phi')}, {t.key('chi')}",
+                         {"phi": list(phi), "chi": list(chi)})
     return design
 
 
@@ -65,8 +66,8 @@ def _pair(t: Table, name: str, n_targets: int, default=None) -> tuple[int, int]:
     ok = (isinstance(value, (list, tuple)) and len(value) == 2 and
           all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= n_targets
               for v in value))
-    if not ok:
-        raise ConfigError(t.key(name), value, f"two target numbers in [1, {n_targets}]")
+    if not ok or value[0] == value[1]:
+        raise ConfigError(t.key(name), value, f"two different target numbers in [1, {n_targets}]")
     return int(value[0]), int(value[1])
 
 
@@ -87,8 +88,6 @@ def _requirement(t: Table, n_targets: int, in_soil):
         req = HeightTarget(target=_target(t, "target", n_targets, 2), y_min=t.number("y_min", unit="mm"))
     elif kind == "coincide":
         pair = _pair(t, "targets", n_targets)
-        if pair[0] == pair[1]:
-            raise ConfigError(t.key("targets"), list(pair), "two different target numbers")
         laps = t.raw("laps", None)
         if laps is not None and not (isinstance(laps, list) and len(laps) == 2 and
                                      all(v in (-1, 0, 1) and not isinstance(v, bool) for v in laps)):
@@ -119,8 +118,6 @@ def planter_config_from_table(t: Table) -> PlanterConfig:
         raise ConfigError(t.key("travel_direction"), list(direction), "a non-zero 2D vector")
     soil_y = t.number("soil_y", -198.0, unit="mm")
     in_soil = _pair(t, "in_soil", n_targets, [n_targets, 2])
-    if in_soil[0] == in_soil[1]:
-        raise ConfigError(t.key("in_soil"), list(in_soil), "two different target numbers")
     bt = t.table("beak")
     beak = Beak(width=bt.number("width", 45.0, lo=0, lo_open=True, unit="mm"),
                 length=bt.number("length", 90.0, lo=0, lo_open=True, unit="mm"),

@@ -37,6 +37,8 @@ INFEASIBLE_REPORTED = 20
 #: The first G columns say whether a design is a valid mechanism (knot spacing, ratio).
 VALIDITY_COLUMNS = 3
 VALIDITY_PENALTY = 1e6
+#: deg: the smallest spacing the repair keeps between knots and from 0 and 360.
+KNOT_EPSILON = 1e-6
 
 
 @dataclass(frozen=True)
@@ -63,11 +65,13 @@ class SynthesisConfig:
     min_knot_gap: float = 5.0
     max_deviation: float = 10.0                    # mm per target; beyond it the target is missed
     min_housing_clearance: float = 50.0            # mm of the carrier circle above the soil
+    target_tolerance: float = 2.5                  # mm per target, for choosing the design
     bounds: Bounds = field(default_factory=Bounds)
 
 
-def _interval(t: Table, name: str, default, lo=None, hi=None, unit="") -> tuple[float, float]:
-    v = t.numbers(name, list(default), length=2, lo=lo, hi=hi, unit=unit)
+def _interval(t: Table, name: str, default, lo=None, hi=None, unit="", lo_open=False
+              ) -> tuple[float, float]:
+    v = t.numbers(name, list(default), length=2, lo=lo, hi=hi, unit=unit, lo_open=lo_open)
     if not v[0] < v[1]:
         raise ConfigError(t.key(name), list(v), "[low, high] with low < high")
     return v
@@ -76,8 +80,8 @@ def _interval(t: Table, name: str, default, lo=None, hi=None, unit="") -> tuple[
 def synthesis_config_from_table(t: Table) -> SynthesisConfig:
     """Read ``[planter.synthesis]`` (``t`` is that table; it may be empty)."""
     b = t.table("bounds")
-    bounds = Bounds(L1=_interval(b, "L1", Bounds.L1, lo=0, unit="mm"),
-                    L2=_interval(b, "L2", Bounds.L2, lo=0, unit="mm"),
+    bounds = Bounds(L1=_interval(b, "L1", Bounds.L1, lo=0, lo_open=True, unit="mm"),
+                    L2=_interval(b, "L2", Bounds.L2, lo=0, lo_open=True, unit="mm"),
                     psi_a=_interval(b, "psi_a", Bounds.psi_a, -360, 360, "deg"),
                     psi_b=_interval(b, "psi_b", Bounds.psi_b, -360, 360, "deg"),
                     knots=_interval(b, "knots", Bounds.knots, 0, 360, "deg"))
@@ -90,6 +94,8 @@ def synthesis_config_from_table(t: Table) -> SynthesisConfig:
                               "a list of distinct names from " + ", ".join(OBJECTIVES))
         objectives = tuple(objectives)
     weights = t.numbers("weights", None, lo=0)
+    if weights is not None and not any(w > 0 for w in weights):
+        raise ConfigError(t.key("weights"), list(weights), "weights >= 0, at least one > 0")
     cfg = SynthesisConfig(
         algorithm=t.string("algorithm", "nsga2", choices=ALGORITHMS),
         pop=t.number("pop", 400, lo=8, hi=100000, integer=True),
@@ -102,6 +108,7 @@ def synthesis_config_from_table(t: Table) -> SynthesisConfig:
         min_knot_gap=t.number("min_knot_gap", 5.0, lo=0, lo_open=True, hi=60, unit="deg"),
         max_deviation=t.number("max_deviation", 10.0, lo=0, lo_open=True, unit="mm"),
         min_housing_clearance=t.number("min_housing_clearance", 50.0, unit="mm"),
+        target_tolerance=t.number("target_tolerance", 2.5, lo=0, unit="mm"),
         bounds=bounds)
     t.done()
     return cfg
@@ -119,6 +126,16 @@ def default_objectives(case: PlanterCase) -> tuple[str, ...]:
     if any(r.role == "objective" for r in case.attitudes):
         names.append("attitude")
     return tuple(names)
+
+
+def check_objectives_have_requirements(names, case: PlanterCase) -> None:
+    """An objective that no requirement feeds would be a constant: refuse it."""
+    needs = {"deviation": (case.positions + case.coincidences, "a position or coincide"),
+             "swing": (case.swing_limits, "a swing"), "attitude": (case.attitudes, "an attitude")}
+    for name in names:
+        if name in needs and not any(r.role == "objective" for r in needs[name][0]):
+            raise ConfigError("planter.synthesis.objectives", list(names),
+                              f'"{name}" needs {needs[name][1]} requirement with role = "objective"')
 
 
 def design_columns(n: int) -> list[str]:
@@ -157,6 +174,7 @@ class PlanterProblem(Problem):
     def __init__(self, case: PlanterCase, n_knots: int, settings: SynthesisConfig):
         self.case, self.n, self.settings = case, n_knots, settings
         self.objective_names = settings.objectives or default_objectives(case)
+        check_objectives_have_requirements(self.objective_names, case)
         b = settings.bounds
         xl = [b.L1[0], b.L2[0], b.psi_a[0], b.psi_b[0]] + [b.knots[0]] * (2 * n_knots)
         xu = [b.L1[1], b.L2[1], b.psi_a[1], b.psi_b[1]] + [b.knots[1]] * (2 * n_knots)
@@ -263,8 +281,15 @@ class SortedKnots(Repair):
     def _do(self, problem, X, **kwargs):
         X = np.array(X, dtype=float, copy=True)
         n = self.n
-        X[:, 4:4 + n] = np.sort(X[:, 4:4 + n], axis=1)
-        X[:, 4 + n:] = np.sort(X[:, 4 + n:], axis=1)
+        lo, hi = problem.xl[4], problem.xu[4]
+        # Strictly inside (0, 360) and strictly increasing, even where a variation
+        # operator clipped two knots onto the same bound.
+        step = KNOT_EPSILON * np.arange(1, n + 1)
+        for block in (slice(4, 4 + n), slice(4 + n, 4 + 2 * n)):
+            k = np.sort(X[:, block], axis=1)
+            k = np.maximum(k, max(lo, 0.0) + step)
+            k = np.maximum.accumulate(k - step, axis=1) + step
+            X[:, block] = np.minimum(k, min(hi, 360.0) - step[::-1])
         return X
 
 
@@ -296,9 +321,11 @@ class Progress(Callback):
         super().__init__()
         self.names, self.stream, self.every = names, stream, every
         self.start = time.perf_counter()
+        self.generations = 0
 
     def notify(self, algorithm):
         gen = algorithm.n_gen
+        self.generations = gen
         if self.stream is None or (gen % self.every and gen != 1):
             return
         pop = algorithm.pop
@@ -372,19 +399,35 @@ class SynthesisResult:
         """Requirements no design met, with the smallest violation found (when infeasible)."""
         if self.feasible:
             return []
-        best = np.maximum(self.G, 0.0).min(axis=0)
+        G = self.G.copy()
+        G[:, :VALIDITY_COLUMNS] = np.where(G[:, :VALIDITY_COLUMNS] >= VALIDITY_PENALTY / 2,
+                                           G[:, :VALIDITY_COLUMNS] - VALIDITY_PENALTY,
+                                           G[:, :VALIDITY_COLUMNS])
+        best = np.maximum(G, 0.0).min(axis=0)
         return [(name, float(v)) for name, v in zip(self.problem.constraint_names, best) if v > 0]
 
 
-def reevaluate(problem: PlanterProblem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """F and G of each design evaluated alone (N = 1), as the analysis evaluates it."""
-    F, G = [], []
+def reevaluate(problem: PlanterProblem, X: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """F, G and the worst target miss of each design evaluated alone (N = 1).
+
+    Alone, as the analysis evaluates it, so ``geargen analyze`` reproduces the
+    reported numbers exactly.  The target miss is the largest error of the
+    position and coincidence objectives (mm; 0 where there are none).
+    """
+    F, G, miss = [], [], []
+    case = problem.case
     with np.errstate(all="ignore"):
         for x in X:
             m = problem.metrics(x[None, :])
             F.append(problem.objectives_of(m)[0])
             G.append(problem.constraints_of(x[None, :], m)[0])
-    return np.array(F), np.array(G)
+            errors = [m.position_errors[0, k] for k, r in enumerate(case.positions)
+                      if r.role == "objective"]
+            errors += [m.coincidence_errors[0, k] for k, r in enumerate(case.coincidences)
+                       if r.role == "objective"]
+            miss.append(max(errors, default=0.0))
+    return np.array(F), np.array(G), np.array(miss)
 
 
 def select_design(F_min: np.ndarray, weights=None) -> int:
@@ -413,14 +456,19 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
         if len(settings.weights) != n_obj:
             raise ConfigError("planter.synthesis.weights", list(settings.weights),
                               f"{n_obj} weights, one per objective")
+    span = settings.bounds.knots[1] - settings.bounds.knots[0]
+    if (n_knots + 1) * settings.min_knot_gap > span + 1e-9:
+        raise ConfigError("planter.synthesis.min_knot_gap", settings.min_knot_gap,
+                          f"at most {span / (n_knots + 1):g} deg: {n_knots} knots must fit, "
+                          f"spaced by it, within bounds.knots")
     problem = PlanterProblem(case, n_knots, settings)
     algorithm = make_algorithm(settings, n_knots, problem.n_obj)
     termination = DefaultMultiObjectiveTermination(n_max_gen=settings.gens, period=settings.stall,
                                                    ftol=1e-4, xtol=1e-8)
     start = time.perf_counter()
+    progress = Progress(problem.objective_names, progress_stream)
     res = minimize(problem, algorithm, termination, seed=settings.seed, verbose=False,
-                   callback=Progress(problem.objective_names, progress_stream),
-                   copy_algorithm=False)
+                   callback=progress, copy_algorithm=False)
     seconds = time.perf_counter() - start
     opt = res.opt
     if opt is None or len(opt) == 0:
@@ -436,14 +484,22 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
         keep = CV <= 0
         X, F, G, CV = X[keep], F[keep], G[keep], CV[keep]
     # Judge each reported design on its own, exactly as `geargen analyze` will.
-    F, G = reevaluate(problem, X)
+    F, G, miss = reevaluate(problem, X)
     CV = np.maximum(G, 0.0).sum(axis=1)
     if feasible and np.any(CV <= 0):
-        X, F, G, CV = X[CV <= 0], F[CV <= 0], G[CV <= 0], CV[CV <= 0]
+        keep = CV <= 0
+        X, F, G, CV, miss = X[keep], F[keep], G[keep], CV[keep], miss[keep]
     order = np.lexsort(tuple(X.T[::-1]) + (F[:, 0],))   # by objective 1, ties by design
-    X, F, G, CV = X[order], F[order], G[order], CV[order]
-    chosen = select_design(F, settings.weights) if feasible else int(np.argmin(CV))
+    X, F, G, CV, miss = X[order], F[order], G[order], CV[order], miss[order]
+    if feasible:
+        # The choice is made among the designs that hit every target within the
+        # tolerance a workshop would accept; the knee of all of them otherwise.
+        hits = np.flatnonzero(miss <= settings.target_tolerance)
+        pool = hits if len(hits) else np.arange(len(X))
+        chosen = int(pool[select_design(F[pool], settings.weights)])
+    else:
+        chosen = int(np.argmin(CV))
     sign = np.array([-1.0 if n in MAXIMISED else 1.0 for n in problem.objective_names])
     return SynthesisResult(problem=problem, X=X, F=F * sign, CV=CV, G=G, chosen=chosen,
-                           feasible=feasible, generations=int(res.algorithm.n_gen),
+                           feasible=feasible, generations=progress.generations,
                            evaluations=problem.evaluations, seconds=seconds)

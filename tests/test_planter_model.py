@@ -47,9 +47,9 @@ def test_hole_width_is_converged_and_bounded_by_the_tip_path(seed_metrics):
     batch = DesignBatch.of(cfg.design)
     fine = hole_width(batch, cfg.case, samples=8 * 1440)[0]
     assert m.hole_width[0] == pytest.approx(fine, abs=0.05)
-    # The hole is at least the beak's width at the soil line and no wider than the
-    # whole in-soil wedge could reach.
-    assert 45.0 * (198 - 190) / 90 < m.hole_width[0] < 2 * 90 + 45
+    # An independent computation (the wedge's crossings of the soil line only, with
+    # scipy's periodic spline) gave 75.73 mm for the printed design.
+    assert m.hole_width[0] == pytest.approx(75.73, abs=0.05)
 
 
 def _polar_radius_spline(theta_of_chi, r_of_chi, law):

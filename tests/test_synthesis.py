@@ -46,7 +46,7 @@ def test_sampling_gives_sorted_mostly_valid_designs(problem):
     assert (problem.metrics(X).min_ratio > 0).mean() > 0.5
 
 
-def test_seed_design_is_feasible_but_its_constraint_values_are_right(problem):
+def test_constraint_values_of_the_seed_design(problem):
     from linkage.synthesis import vector_from_design
     from tests.conftest import SEED_DESIGN
     out = {}
@@ -59,6 +59,18 @@ def test_seed_design_is_feasible_but_its_constraint_values_are_right(problem):
     # target 4 is 16.07 mm off: more than the 10 mm a target may be missed by
     assert G[names.index("position target 4 reached within 10 mm (max_deviation)")] == \
         pytest.approx(6.07, abs=0.02)
+
+
+def test_repair_keeps_knots_strictly_inside_and_increasing(problem):
+    X = population(problem, 8)
+    X[:, 4:7] = [0.0, 0.0, 360.0]       # clipped onto the bounds by a variation operator
+    X[:, 7:10] = [200.0, 200.0, 200.0]
+    R = SortedKnots(problem.n)._do(problem, X)
+    for block in (R[:, 4:7], R[:, 7:10]):
+        assert np.all(np.diff(block, axis=1) > 0) and np.all(block > 0) and np.all(block < 360)
+    out = {}
+    problem._evaluate(R, out)           # evaluates; the spacing constraint flags them
+    assert np.all(out["G"][:, 0] > 0) and np.all(np.isfinite(out["F"]))
 
 
 def test_knee_and_weights():
@@ -103,7 +115,8 @@ def test_default_run_beats_every_seed_claim(default_run, capsys):
 
     # analyze reproduces the chosen design's row of pareto.csv exactly
     d = s["design"]
-    row = next(r for r in rows if float(r["L1"]) == d["L1"] and float(r["psi_b"]) == d["psi_b"])
+    values = [d["L1"], d["L2"], d["psi_a"], d["psi_b"], *d["phi"], *d["chi"]]
+    row = next(r for r in rows if [float(v) for v in list(r.values())[:10]] == values)
     assert float(row["deviation_sum"]) == s["deviation_sum"]
     assert float(row["swing_deg"]) == s["swing_deg"]
     assert float(row["convexity"]) == min(s["convexity"].values())
@@ -154,6 +167,10 @@ def test_unreachable_requirements_exit_1_and_still_write(tmp_path, capsys, plant
     ("objectives = [\"speed\"]", "planter.synthesis.objectives"),
     ("bounds = { L1 = [130.0, 100.0] }", "planter.synthesis.bounds.L1"),
     ("colour = 3", "planter.synthesis.colour"),
+    ('objectives = ["attitude", "deviation"]', "planter.synthesis.objectives"),
+    ("weights = [0.0, 0.0, 0.0]", "planter.synthesis.weights"),
+    ("min_knot_gap = 60.0\nbounds = { knots = [0.0, 200.0] }", "planter.synthesis.min_knot_gap"),
+    ("bounds = { L1 = [0.0, 130.0] }", "planter.synthesis.bounds.L1"),
 ])
 def test_bad_synthesis_settings_exit_2(tmp_path, capsys, planter_example_path, table, key):
     cfg = tmp_path / "c.toml"
