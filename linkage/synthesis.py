@@ -19,6 +19,7 @@ from pymoo.core.callback import Callback
 from pymoo.core.problem import Problem
 from pymoo.core.repair import Repair
 from pymoo.core.sampling import Sampling
+from pymoo.core.termination import Termination
 
 from geargen.config import ConfigError, Table
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, evaluate_planter
@@ -341,6 +342,38 @@ class Progress(Callback):
               file=self.stream, flush=True)
 
 
+class StallTermination(Termination):
+    """Stop at ``n_max_gen``, or when the front's best values stop improving.
+
+    The front has stalled when, for ``stall`` generations, no objective's best
+    feasible value (nor, before any design is feasible, the smallest violation)
+    improved by more than ``rtol`` of its range in the population.
+    """
+
+    def __init__(self, n_max_gen: int, stall: int, rtol: float = 1e-3):
+        super().__init__()
+        self.n_max_gen, self.stall, self.rtol = n_max_gen, stall, rtol
+        self.best = None
+        self.last_improvement = 0
+
+    def _update(self, algorithm):
+        gen = algorithm.n_gen or 0
+        pop = algorithm.pop
+        if pop is not None and len(pop):
+            F, cv = pop.get("F"), pop.get("CV")[:, 0]
+            ok = cv <= 0
+            now = F[ok].min(axis=0) if ok.any() else np.array([cv.min()])
+            scale = (np.ptp(F[ok], axis=0) if ok.sum() > 1 else np.abs(now)) + 1e-12
+            if self.best is None or self.best.shape != now.shape or \
+                    np.any(now < self.best - self.rtol * scale):
+                self.best = now if self.best is None or self.best.shape != now.shape \
+                    else np.minimum(self.best, now)
+                self.last_improvement = gen
+        if gen - self.last_improvement >= self.stall:
+            return 1.0
+        return min(1.0, gen / self.n_max_gen)
+
+
 def make_algorithm(settings: SynthesisConfig, n: int, n_obj: int):
     """The configured pymoo algorithm, with the knot-aware sampling and repair."""
     common = dict(pop_size=settings.pop, sampling=NearIdentitySampling(n), repair=SortedKnots(n),
@@ -449,7 +482,6 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
                   progress_stream=None) -> SynthesisResult:
     """Run the GA; return the Pareto set and the chosen design (no side effects)."""
     from pymoo.optimize import minimize
-    from pymoo.termination.default import DefaultMultiObjectiveTermination
 
     if settings.weights is not None:
         n_obj = len(settings.objectives or default_objectives(case))
@@ -463,8 +495,7 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
                           f"spaced by it, within bounds.knots")
     problem = PlanterProblem(case, n_knots, settings)
     algorithm = make_algorithm(settings, n_knots, problem.n_obj)
-    termination = DefaultMultiObjectiveTermination(n_max_gen=settings.gens, period=settings.stall,
-                                                   ftol=1e-4, xtol=1e-8)
+    termination = StallTermination(settings.gens, settings.stall)
     start = time.perf_counter()
     progress = Progress(problem.objective_names, progress_stream)
     res = minimize(problem, algorithm, termination, seed=settings.seed, verbose=False,

@@ -187,3 +187,13 @@ def test_nsga3_is_selectable(tmp_path, planter_example_path):
     assert main(["synth", str(cfg), "-o", str(tmp_path / "o"), "--pop", "92", "--gens", "5",
                  "--quiet"]) in (0, 1)
     assert len(_read_csv(tmp_path / "o" / "pareto.csv")) >= 1
+
+
+def test_stall_ends_the_run_before_the_generation_limit(planter_example):
+    from linkage.synthesis import run_synthesis
+    cfg = planter_config(planter_example)
+    r = run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=3000, stall=3))
+    assert 3 < r.generations < 3000
+    assert r.evaluations <= 40 * r.generations
+    limited = run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=7, stall=100))
+    assert limited.generations == 7
