@@ -108,6 +108,19 @@ def manifest_entries(ctx: BuildContext) -> tuple[FileEntry, ...]:
     return tuple(entries)
 
 
+def is_geargen_package(folder: Path) -> bool:
+    """True for a folder an earlier build wrote (so re-running the main job replaces it)."""
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return False
+    if not isinstance(manifest, dict) or manifest.get("generator") != "geargen":
+        return False
+    listed = {e.get("path") for e in manifest.get("files", []) if isinstance(e, dict)}
+    present = {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
+    return present - {"manifest.json"} <= listed     # nothing of the user's inside
+
+
 def default_config() -> dict:
     """The seed case: both mechanisms, gears and parts (``geargen example seed``)."""
     from export.cmd_example import example_text
@@ -253,7 +266,7 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     data = resolve_config(config)
     say = progress or (lambda message: None)
     out = Path(out)
-    with atomic_output_dir(out, force=force) as tmp:
+    with atomic_output_dir(out, force=force, replaceable=is_geargen_package) as tmp:
         ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, progress=say)
         for k, (name, stage) in enumerate(STAGES, 1):
             t = time.perf_counter()

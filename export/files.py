@@ -37,15 +37,17 @@ def remove_stale_partials(target: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_output_dir(target: str | Path, force: bool = False):
+def atomic_output_dir(target: str | Path, force: bool = False, replaceable=None):
     """Yield a temporary folder; on success it replaces ``target``.
 
-    Raises ConfigError if ``target`` exists, is not empty and ``force`` is false.
+    Raises ConfigError if ``target`` exists, is not empty and neither ``force``
+    is set nor ``replaceable(target)`` says it is an earlier output of ours.
     """
     target = Path(target)
     if target.exists() and not target.is_dir():
         raise ConfigError("output", str(target), "a folder path (a file of that name exists)")
-    if target.is_dir() and any(target.iterdir()) and not force:
+    if target.is_dir() and any(target.iterdir()) and not force and not (
+            replaceable is not None and replaceable(target)):
         raise ConfigError("output", str(target), "an empty or new folder (use --force to replace it)")
     target.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_partials(target)

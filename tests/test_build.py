@@ -59,6 +59,16 @@ def test_existing_output_needs_force(tmp_path, capsys):
     assert (out / "keep.txt").read_text() == "mine"
 
 
+def test_a_previous_package_is_replaced_but_not_one_with_user_files(two_builds, tmp_path, capsys):
+    import shutil
+    out = tmp_path / "pkg"
+    shutil.copytree(two_builds[0], out)
+    assert main(["build", "-o", str(out), "--quiet"]) == 0      # our own output: replaced
+    (out / "notes.txt").write_text("user's")
+    assert main(["build", "-o", str(out), "--quiet"]) == 2      # a user's file inside: refused
+    assert (out / "notes.txt").exists()
+
+
 def test_bad_config_writes_nothing(tmp_path, capsys):
     cfg = tmp_path / "c.toml"
     cfg.write_text((ROOT / "export" / "examples" / "planter.toml").read_text().replace(
