@@ -101,3 +101,139 @@ def min_radius_of_curvature(curve: PolarCurve) -> np.ndarray:
     kmax = np.max(np.where(k > 0, k, 0.0), axis=-1)
     with np.errstate(divide="ignore"):
         return np.where(kmax > 0, 1.0 / np.where(kmax > 0, kmax, 1.0), math.inf)
+
+
+# --------------------------------------------------------------------------
+# Arc-length parametrised pitch curves (used by tooth generation and meshing)
+# --------------------------------------------------------------------------
+
+from geargen import tolerances as _tol  # noqa: E402
+
+ROLES = ("idler", "sun")
+
+
+def _polar(law: TransmissionLaw, a: float, role: str, chi) -> PolarCurve:
+    if role == "idler":
+        return idler_pitch_curve(law, a, chi)
+    if role == "sun":
+        return sun_pitch_curve(law, a, chi)
+    raise ValueError(f"role must be one of {ROLES}")
+
+
+class PitchCurve:
+    """One closed pitch curve of a single (non-batched) law, by arc length.
+
+    The curve is the CCW polar plot ``r(theta)`` of the idler (``theta = chi``)
+    or the sun/planet (``theta = phi(chi)``).  Arc length ``s`` is measured
+    CCW from the point ``chi = 0``; because the two curves of a pair roll
+    without slip, ``s(chi)`` is the same function for both roles, which is what
+    makes tooth positions in ``s`` a common coordinate of the pair.
+
+    Parameters
+    ----------
+    law : TransmissionLaw
+        A single law (``law.batch is None``).
+    center_distance : float
+        Centre distance ``a`` (mm).
+    role : {"idler", "sun"}
+    """
+
+    def __init__(self, law: TransmissionLaw, center_distance: float, role: str):
+        if law.batch is not None:
+            raise ValueError("PitchCurve needs a single law, not a batch")
+        if role not in ROLES:
+            raise ValueError(f"role must be one of {ROLES}")
+        self.law = law
+        self.center_distance = float(center_distance)
+        self.role = role
+        K, G = _tol.ARC_INTERVALS, _tol.ARC_GAUSS_POINTS
+        self._h = TWO_PI / K
+        self._gx, self._gw = np.polynomial.legendre.leggauss(G)
+        nodes = (np.arange(K)[:, None] + (self._gx[None, :] + 1.0) / 2.0) * self._h
+        speed = self.polar(nodes.ravel()).speed.reshape(K, G)
+        pieces = speed @ self._gw * (self._h / 2.0)
+        self._s_nodes = np.concatenate([[0.0], np.cumsum(pieces)])   # (K + 1,)
+        #: Perimeter (mm).
+        self.perimeter = float(self._s_nodes[-1])
+
+    def polar(self, chi) -> PolarCurve:
+        """Polar samples at parameters ``chi`` (rad), shape ``(M,)``."""
+        return _polar(self.law, self.center_distance, self.role, chi)
+
+    def scaled(self, center_distance: float) -> "PitchCurve":
+        """The same curve at another centre distance (radii scale linearly)."""
+        return PitchCurve(self.law, center_distance, self.role)
+
+    def arclength(self, chi) -> np.ndarray:
+        """Arc length ``s(chi)`` (mm), quasi-periodic: ``s(chi + 2 pi) = s + L``."""
+        chi = np.asarray(chi, dtype=float)
+        turns = np.floor(chi / TWO_PI)
+        c = chi - turns * TWO_PI
+        k = np.minimum((c / self._h).astype(int), _tol.ARC_INTERVALS - 1)
+        c0 = k * self._h
+        half = (c - c0) / 2.0
+        nodes = c0[..., None] + half[..., None] * (self._gx + 1.0)
+        speed = self.polar(nodes.reshape(-1)).speed.reshape(nodes.shape)
+        return turns * self.perimeter + self._s_nodes[k] + (speed @ self._gw) * half
+
+    def chi_at(self, s) -> np.ndarray:
+        """Inverse of :meth:`arclength` (Newton from the tabulated guess)."""
+        s = np.asarray(s, dtype=float)
+        turns = np.floor(s / self.perimeter)
+        sr = s - turns * self.perimeter
+        grid = np.arange(_tol.ARC_INTERVALS + 1) * self._h
+        chi = np.interp(sr, self._s_nodes, grid)
+        for _ in range(_tol.ARC_NEWTON_ITERATIONS):
+            step = (self.arclength(chi) - sr) / self.polar(chi).speed
+            chi = chi - step
+            if np.max(np.abs(step), initial=0.0) < _tol.ARC_NEWTON_STEP:
+                break
+        return chi + turns * TWO_PI
+
+    def frame(self, s):
+        """Point, unit tangent (CCW), outward unit normal and curvature at ``s``.
+
+        Parameters
+        ----------
+        s : array_like, shape (M,)
+            Arc lengths (mm).
+
+        Returns
+        -------
+        P, T, N : ndarray, shape (M, 2)
+        kappa : ndarray, shape (M,)
+            Signed curvature (1/mm), positive where convex.
+        """
+        chi = self.chi_at(s)
+        c = self.polar(chi)
+        u = np.stack([np.cos(c.theta), np.sin(c.theta)], axis=-1)
+        w = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+        P = c.r[..., None] * u
+        dP = c.dr[..., None] * u + (c.r * c.dtheta)[..., None] * w
+        T = dP / c.speed[..., None]
+        N = np.stack([T[..., 1], -T[..., 0]], axis=-1)
+        return P, T, N, c.curvature
+
+    def points(self, s) -> np.ndarray:
+        """Pitch points at arc lengths ``s``, shape ``(M, 2)``."""
+        c = self.polar(self.chi_at(s))
+        return c.xy
+
+
+def pitch_pair(law: TransmissionLaw, center_distance: float) -> tuple[PitchCurve, PitchCurve]:
+    """The (idler, sun) pitch curves of a pair at centre distance ``a``."""
+    return (PitchCurve(law, center_distance, "idler"), PitchCurve(law, center_distance, "sun"))
+
+
+def closure_error(law: TransmissionLaw, center_distance: float) -> float:
+    """Largest gap (mm) between the start and end of both pitch curves over a turn.
+
+    Zero (to rounding) for any quasi-periodic law; a table law that does not
+    return to ``phi = chi + 2 pi`` would show its mismatch here.
+    """
+    ends = np.array([0.0, TWO_PI])
+    gaps = []
+    for role in ROLES:
+        xy = _polar(law, center_distance, role, ends).xy
+        gaps.append(float(np.hypot(*(xy[1] - xy[0]))))
+    return max(gaps)

@@ -1,0 +1,417 @@
+"""Teeth of a non-circular gear: the envelope of a rack cutter rolling on its pitch curve.
+
+Rack coordinates ``(u, v)``: ``u`` along the rack's pitch line, ``v`` along the
+gear's outward normal.  Rolling without slip, the rack's pitch line is tangent
+to the pitch curve at the pitch point ``P(s)`` and the rack point ``(u, v)``
+sits at ``X = P(s) + (u - s) T(s) + v N(s)`` (``T`` CCW tangent, ``N`` outward
+normal, ``s`` arc length).  The gear profile is the envelope of the rack
+profile over ``s``: a rack point is in contact when its profile normal passes
+through the pitch point (the instantaneous centre of the relative motion).
+
+For a straight flank crossing the pitch line at ``u0`` with pressure angle
+``alpha`` this gives, in closed form,
+
+    X(s) = P(s) + (u0 - s) cos(alpha) (cos(alpha) T  -/+  sin(alpha) N)
+
+(an exact involute when the pitch curve is a circle).  The envelope has a cusp
+(undercut) where ``lambda kappa(s) = tan(alpha)``, ``lambda`` the distance of the
+pitch point from the flank's pitch-line crossing and ``kappa`` the curvature.
+The root fillet is the envelope of the rack's tip-corner arcs (radius
+``fillet * m``), the root the envelope of its tip line (the offset curve at
+``-dedendum``), the tip the blank (offset curve at ``+addendum``).
+
+Tooth ``gaps`` are centred at arc lengths ``s = phase + k p`` (``p = pi m``);
+the sun is cut with phase 0 and the idler with phase ``p/2`` so that, at every
+contact, a sun gap faces an idler tooth.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geargen import tolerances as tol
+from geargen.pitch import PitchCurve
+from geargen.polyline import adaptive_sample, remove_loops, segment_intersections, polygon_area
+
+#: Vertex kinds of a generated outline.
+TIP, FLANK, FILLET, ROOT, JOIN = 0, 1, 2, 3, 4
+KIND_NAMES = ("tip", "flank", "fillet", "root", "join")
+
+
+class ConcavePitchCurveError(ValueError):
+    """The pitch curve is concave somewhere: a rack cannot generate it."""
+
+
+@dataclass(frozen=True)
+class RackCutter:
+    """A standard basic rack, as cutter for a gear of the given module.
+
+    Parameters
+    ----------
+    module : float
+        m (mm).
+    pressure_angle : float
+        alpha (degrees), default 20.
+    addendum, dedendum, fillet : float
+        Gear addendum, gear dedendum (= cutter addendum) and cutter tip-corner
+        fillet radius, all as multiples of m (1.0, 1.25, 0.38).
+    backlash : float
+        Total circumferential backlash of a pair (mm, at the pitch curve); each
+        gear's tooth is thinned by ``backlash / 2``.
+    """
+
+    module: float
+    pressure_angle: float = 20.0
+    addendum: float = 1.0
+    dedendum: float = 1.25
+    fillet: float = 0.38
+    backlash: float = 0.0
+
+    def __post_init__(self):
+        if not self.module > 0:
+            raise ValueError("module must be > 0")
+        if not 0 < self.pressure_angle < 45:
+            raise ValueError("pressure_angle must be in (0, 45) degrees")
+        if self.fillet < 0 or self.dedendum <= self.fillet or self.addendum <= 0:
+            raise ValueError("need addendum > 0 and dedendum > fillet >= 0")
+        if self.fillet_center_u < 0:
+            raise ValueError("fillet too large for the rack tooth tip "
+                             f"(max {self.max_fillet:.4f} m)")
+        if not 0 <= self.backlash < self.pitch / 2:
+            raise ValueError("backlash must be in [0, p/2)")
+
+    @property
+    def alpha(self) -> float:
+        return math.radians(self.pressure_angle)
+
+    @property
+    def pitch(self) -> float:
+        return math.pi * self.module
+
+    @property
+    def half_width(self) -> float:
+        """Half the cutter tooth width at the pitch line (mm) = half the gear gap."""
+        return self.pitch / 4.0 + self.backlash / 4.0
+
+    @property
+    def fillet_center_v(self) -> float:
+        return (-self.dedendum + self.fillet) * self.module
+
+    @property
+    def fillet_center_u(self) -> float:
+        """u of the right tip-corner fillet centre, from the tooth centre (mm)."""
+        a = self.alpha
+        return self.half_width + (self.fillet_center_v * math.sin(a)
+                                  - self.fillet * self.module) / math.cos(a)
+
+    @property
+    def max_fillet(self) -> float:
+        a = self.alpha
+        w_tip = self.half_width - self.dedendum * self.module * math.tan(a)
+        return w_tip * math.cos(a) / (1 - math.sin(a)) / self.module
+
+    @property
+    def flank_bottom_v(self) -> float:
+        """v where the straight flank meets the fillet (mm, negative)."""
+        return self.fillet_center_v - self.fillet * self.module * math.sin(self.alpha)
+
+
+@dataclass(frozen=True)
+class GearProfile:
+    """A generated gear outline in its pitch-curve (CCW polar plot) frame.
+
+    Attributes
+    ----------
+    name : str
+    role : {"idler", "sun"}
+    teeth : int
+    cutter : RackCutter
+    curve : PitchCurve
+    phase : float
+        Arc length (mm) of the centre of gap 0.
+    outline : ndarray (M, 2)
+        Closed CCW outline (first vertex not repeated), mm.
+    kind : ndarray (M,) int8
+        TIP, FLANK, FILLET, ROOT or JOIN (an intersection vertex) per vertex.
+    gap : ndarray (M,) int
+        Index of the tooth gap the vertex belongs to (tip lands take the gap before).
+    s : ndarray (M,)
+        Rolling arc length at which the vertex was generated (mm), monotone.
+    undercut : ndarray (z, 2) bool
+        Per gap: [CCW-facing flank of the tooth before it, CW-facing flank of the tooth after it].
+    top_land : ndarray (z,)
+        Top land (mm) of the tooth after gap k (between gap k and k+1).
+    mirror : bool
+        True when the part's body is this outline mirrored (y -> -y): the idler.
+    warnings : tuple of str
+    """
+
+    name: str
+    role: str
+    teeth: int
+    cutter: RackCutter
+    curve: PitchCurve = field(repr=False)
+    phase: float
+    outline: np.ndarray = field(repr=False)
+    kind: np.ndarray = field(repr=False)
+    gap: np.ndarray = field(repr=False)
+    s: np.ndarray = field(repr=False)
+    undercut: np.ndarray = field(repr=False)
+    top_land: np.ndarray = field(repr=False)
+    mirror: bool
+    tolerance: float
+    warnings: tuple = ()
+
+    @property
+    def module(self) -> float:
+        return self.cutter.module
+
+    @property
+    def undercut_flanks(self) -> int:
+        return int(self.undercut.sum())
+
+    @property
+    def top_land_min(self) -> float:
+        return float(self.top_land.min())
+
+    @property
+    def body(self) -> np.ndarray:
+        """The part outline in its body frame (mirrored for the idler), CCW, (M, 2)."""
+        if not self.mirror:
+            return self.outline
+        return (self.outline * np.array([1.0, -1.0]))[::-1]
+
+    @property
+    def body_kind(self) -> np.ndarray:
+        return self.kind[::-1] if self.mirror else self.kind
+
+    @property
+    def body_s(self) -> np.ndarray:
+        """Rolling arc length per body vertex (mm)."""
+        return self.s[::-1] if self.mirror else self.s
+
+    def body_pitch(self, samples: int = 720) -> np.ndarray:
+        """The pitch curve in the body frame, (samples, 2), for the REFERENCE layer."""
+        chi = np.linspace(0.0, 2 * math.pi, samples, endpoint=False)
+        xy = self.curve.polar(chi).xy
+        return xy * np.array([1.0, -1.0]) if self.mirror else xy
+
+    @property
+    def area(self) -> float:
+        return polygon_area(self.outline)
+
+    def radii(self) -> tuple[float, float]:
+        """Smallest and largest vertex radius (mm)."""
+        r = np.hypot(self.outline[:, 0], self.outline[:, 1])
+        return float(r.min()), float(r.max())
+
+
+def _rack_offsets(c: RackCutter):
+    a = c.alpha
+    ca, sa = math.cos(a), math.sin(a)
+    m = c.module
+    rho = c.fillet * m
+    vc = c.fillet_center_v
+    uc = c.fillet_center_u
+    v_t = c.flank_bottom_v
+    v_top = (c.addendum + 0.6) * m          # beyond the blank, trimmed by the tip curve
+    return dict(ca=ca, sa=sa, rho=rho, vc=vc, uc=uc, w0=c.half_width, v_t=v_t,
+                v_top=v_top, hf=c.dedendum * m, ha=c.addendum * m)
+
+
+def flank_undercut(curve: PitchCurve, cutter: RackCutter, gap_centers: np.ndarray,
+                   samples: int = 64) -> np.ndarray:
+    """Per-flank undercut by the envelope-cusp criterion ``lambda kappa >= tan(alpha)``.
+
+    Parameters
+    ----------
+    gap_centers : ndarray (z,)
+        Arc lengths of the gap centres (mm).
+
+    Returns
+    -------
+    ndarray (z, 2) bool
+        [left flank (s > u0'), right flank (s < u0)] of every gap.
+    """
+    k = _rack_offsets(cutter)
+    lam = np.linspace(0.0, -k["v_t"] / (k["ca"] * k["sa"]), samples)   # dedendum contacts
+    left_s = (gap_centers - k["w0"])[:, None] + lam[None, :]
+    right_s = (gap_centers + k["w0"])[:, None] - lam[None, :]
+    out = []
+    for s in (left_s, right_s):
+        kappa = curve.frame(s.ravel())[3].reshape(s.shape)
+        out.append(np.any(lam[None, :] * kappa >= math.tan(cutter.alpha), axis=1))
+    return np.stack(out, axis=1)
+
+
+def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance: float):
+    """Envelope pieces of every gap, in CCW order: list per gap of (xy, kind, s)."""
+    k = _rack_offsets(c)
+    ca, sa, rho, vc, uc, w0 = k["ca"], k["sa"], k["rho"], k["vc"], k["uc"], k["w0"]
+    z = centers.size
+
+    def at(s, du, dv):
+        P, T, N, _ = curve.frame(s)
+        return P + du[:, None] * T + dv[:, None] * N
+
+    def left_flank(b, s):
+        lam = centers[b] - w0 - s
+        return at(s, lam * ca * ca, lam * ca * sa)
+
+    def right_flank(b, s):
+        lam = centers[b] + w0 - s
+        return at(s, lam * ca * ca, -lam * ca * sa)
+
+    def fillet(sign):
+        def f(b, s):
+            cu = centers[b] + sign * uc
+            du, dv = cu - s, np.full_like(s, vc)
+            L = np.hypot(du, dv)
+            qu, qv = cu + rho * du / L, vc + rho * dv / L
+            return at(s, qu - s, qv)
+        return f
+
+    def root(b, s):
+        return at(s, np.zeros_like(s), np.full_like(s, -k["hf"]))
+
+    cl, cr = centers - uc, centers + uc
+    d_t = -k["v_t"] / (ca * sa)              # pitch point offset at the flank/fillet tangency
+    d_top = k["v_top"] / (ca * sa)
+    spans = [  # (function, start s, end s, kind) in CCW spatial order
+        (left_flank, centers - w0 - d_top, centers - w0 + d_t, FLANK),
+        (fillet(-1), cl + (-vc) * ca / sa, cl, FILLET),
+        (root, cl, cr, ROOT),
+        (fillet(+1), cr, cr - (-vc) * ca / sa, FILLET),
+        (right_flank, centers + w0 - d_t, centers + w0 + d_top, FLANK),
+    ]
+    pieces = []
+    for f, lo, hi, kind in spans:
+        if kind == ROOT and np.all(hi - lo <= 0):
+            continue
+        pieces.append([(t, xy, kind) for t, xy in adaptive_sample(f, lo, hi, tolerance)])
+    gaps = []
+    for g in range(z):
+        xy = np.concatenate([p[g][1][(1 if n else 0):] for n, p in enumerate(pieces)])
+        kind = np.concatenate([np.full(len(p[g][0]) - (1 if n else 0), p[g][2], np.int8)
+                               for n, p in enumerate(pieces)])
+        s = np.concatenate([p[g][0][(1 if n else 0):] for n, p in enumerate(pieces)])
+        gaps.append((xy, kind, s))
+    return gaps
+
+
+def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: float = 0.0,
+                  tolerance: float = tol.CHORDAL_TOLERANCE, name: str = "",
+                  mirror: bool | None = None) -> GearProfile:
+    """Cut a gear on ``curve`` with ``teeth`` teeth by rolling ``cutter`` on it.
+
+    Parameters
+    ----------
+    curve : PitchCurve
+        Its perimeter must equal ``pi m z`` (see :func:`geargen.gears.size_pair`).
+    teeth : int
+    cutter : RackCutter
+    phase : float
+        Arc length of gap 0's centre (mm).
+    tolerance : float
+        Chordal tolerance of the outline (mm).
+    mirror : bool, optional
+        Body is the mirror image (default: True for the idler).
+
+    Raises
+    ------
+    ConcavePitchCurveError
+        If the pitch curve has a concave stretch.
+    ValueError
+        If the perimeter does not match ``pi m z``.
+    """
+    p = cutter.pitch
+    L = curve.perimeter
+    if abs(L - p * teeth) > tol.TOOTH_COUNT_RTOL * L * 1e3:
+        raise ValueError(f"perimeter {L:.9g} mm != pi m z = {p * teeth:.9g} mm")
+    s_check = np.linspace(0.0, L, 4096, endpoint=False)
+    kappa = curve.frame(s_check)[3]
+    if kappa.min() <= 0:
+        bad = s_check[kappa <= 0]
+        chi = np.degrees(curve.chi_at(bad[[0, -1]]))
+        raise ConcavePitchCurveError(
+            f"{name or curve.role} pitch curve is concave for chi in about "
+            f"[{chi[0]:.1f}, {chi[1]:.1f}] deg (min curvature {kappa.min():.4g} 1/mm): "
+            "a rack cutter cannot generate it; change the law or use a pinion-shaper "
+            "cutter (not implemented)")
+    warnings = []
+    rho_min = 1.0 / kappa.max()
+    if cutter.dedendum * cutter.module >= rho_min:
+        warnings.append(f"dedendum {cutter.dedendum * cutter.module:.4g} mm exceeds the smallest "
+                        f"pitch radius of curvature {rho_min:.4g} mm: root loops trimmed")
+    centers = phase + p * np.arange(teeth)
+    gaps = _gap_pieces(curve, cutter, centers, tolerance)
+    undercut = flank_undercut(curve, cutter, centers)
+
+    # tip curve (blank) sampled over one turn plus a pitch either side
+    ha = cutter.addendum * cutter.module
+
+    def tip_f(b, s):
+        P, T, N, _ = curve.frame(s)
+        return P + ha * N
+    tip_s, tip_xy = adaptive_sample(tip_f, np.array([phase - 1.5 * p]),
+                                    np.array([phase + L + 1.5 * p]), tolerance, n0=8 * teeth)[0]
+
+    trimmed = []
+    for g, (xy, kind, s) in enumerate(gaps):
+        xy, kind, s, loops = remove_loops(xy, kind, s)
+        w = (tip_s > centers[g] - p) & (tip_s < centers[g] + p)
+        idx = np.nonzero(w)[0]
+        tip_local = tip_xy[idx[0] - 1: idx[-1] + 2]
+        tip_local_s = tip_s[idx[0] - 1: idx[-1] + 2]
+        i, j, ta, tb = segment_intersections(xy, tip_local)
+        if i.size < 2:
+            raise ValueError(f"gap {g}: flanks do not reach the tip curve (tooth too thin?)")
+        first, last = np.argmin(i + ta), np.argmax(i + ta)
+        pa = xy[i[first]] + ta[first] * (xy[i[first] + 1] - xy[i[first]])
+        pb = xy[i[last]] + ta[last] * (xy[i[last] + 1] - xy[i[last]])
+        sa_tip = tip_local_s[j[first]] + tb[first] * (tip_local_s[j[first] + 1] - tip_local_s[j[first]])
+        sb_tip = tip_local_s[j[last]] + tb[last] * (tip_local_s[j[last] + 1] - tip_local_s[j[last]])
+        seg = slice(i[first] + 1, i[last] + 1)
+        trimmed.append(dict(xy=np.vstack([pa, xy[seg], pb]),
+                            kind=np.concatenate([[JOIN], kind[seg], [JOIN]]).astype(np.int8),
+                            s=np.concatenate([[s[i[first]]], s[seg], [s[i[last]]]]),
+                            tip_a=sa_tip, tip_b=sb_tip, loops=loops))
+
+    out_xy, out_kind, out_gap, out_s, top_land = [], [], [], [], np.zeros(teeth)
+    for g, t in enumerate(trimmed):
+        nxt = trimmed[(g + 1) % teeth]
+        sa_next = nxt["tip_a"] + (L if g == teeth - 1 else 0.0)
+        out_xy.append(t["xy"])
+        out_kind.append(t["kind"])
+        out_gap.append(np.full(len(t["xy"]), g))
+        out_s.append(t["s"])
+        inside = (tip_s > t["tip_b"]) & (tip_s < sa_next)
+        land = tip_xy[inside]
+        out_xy.append(land)
+        out_kind.append(np.full(len(land), TIP, np.int8))
+        out_gap.append(np.full(len(land), g))
+        out_s.append(tip_s[inside])
+        if sa_next > t["tip_b"]:
+            pts = np.vstack([t["xy"][-1], land, nxt["xy"][0] if g < teeth - 1 else nxt["xy"][0]])
+            top_land[g] = float(np.sum(np.hypot(*np.diff(pts, axis=0).T)))
+        else:
+            top_land[g] = sa_next - t["tip_b"]     # negative: pointed, flanks cross below the tip
+    if np.any(top_land <= 0):
+        raise ValueError(f"pointed teeth (flanks cross below the tip curve, top land "
+                         f"{top_land.min():.4g} mm): reduce the addendum or the backlash")
+    if top_land.min() < tol.top_land_warning(cutter.module):
+        warnings.append(f"top land {top_land.min():.4g} mm < {tol.TOP_LAND_MIN_MODULE} m")
+    n_under = int(undercut.sum())
+    if n_under:
+        warnings.append(f"{n_under} of {2 * teeth} flanks undercut")
+    s_all = np.concatenate(out_s)
+    # the last tip land runs past the end of the turn; wrap its s back
+    outline = np.concatenate(out_xy)
+    return GearProfile(name=name or curve.role, role=curve.role, teeth=teeth, cutter=cutter,
+                       curve=curve, phase=phase, outline=outline,
+                       kind=np.concatenate(out_kind), gap=np.concatenate(out_gap),
+                       s=s_all, undercut=undercut, top_land=top_land,
+                       mirror=(curve.role == "idler") if mirror is None else mirror,
+                       tolerance=tolerance, warnings=tuple(warnings))

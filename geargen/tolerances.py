@@ -1,0 +1,54 @@
+"""Numerical tolerances of the gear engine, in one place.
+
+Lengths are millimetres; where a tolerance scales with tooth size it is given
+as a multiple of the module ``m`` and turned into millimetres by the helper
+functions below, so a 0.5 mm and a 10 mm gear are judged alike.
+"""
+from __future__ import annotations
+
+#: Default chordal tolerance of written outlines (mm): the largest distance
+#: between a chord of the outline polygon and the true envelope curve.
+CHORDAL_TOLERANCE = 0.002
+
+#: Arc fitting in DXF: an arc replaces a run of outline vertices only if every
+#: vertex and every chord midpoint lies within this distance of the arc (mm).
+#: Kept below 1 um so fitted flanks still equal the analytic involute to 1 um.
+ARC_FIT_TOLERANCE = 0.0005
+
+#: Outlines used for meshing verification are sampled this much finer than
+#: written ones, so polygon chords do not masquerade as transmission error.
+VERIFY_TOLERANCE_FACTOR = 0.25
+
+#: Overlap area counted as zero, per unit module squared (mm^2 / m^2).
+OVERLAP_AREA_PER_MODULE2 = 1e-4
+
+#: Top land narrower than this (x module) is a "pointed tooth" warning.
+TOP_LAND_MIN_MODULE = 0.25
+
+#: Relative tolerance of the tooth-count condition perimeter = pi m z.
+TOOTH_COUNT_RTOL = 1e-9
+
+#: Arc-length table: Gauss-Legendre points per interval and intervals per turn.
+ARC_GAUSS_POINTS = 8
+ARC_INTERVALS = 2048
+
+#: Newton iterations (and stopping step, rad) when inverting arc length.
+ARC_NEWTON_ITERATIONS = 12
+ARC_NEWTON_STEP = 1e-14
+
+#: Clearance below which a flank pair is taken to be in contact (x module),
+#: for the measured contact ratio.
+CONTACT_CLEARANCE_MODULE = 2e-3
+
+#: Sample poses per tooth pitch when verifying a mesh through a turn.
+VERIFY_POSES_PER_PITCH = 12
+
+
+def overlap_area_tolerance(module: float) -> float:
+    """Overlap area (mm^2) treated as zero for a gear of module ``module``."""
+    return OVERLAP_AREA_PER_MODULE2 * module * module
+
+
+def top_land_warning(module: float) -> float:
+    """Top land (mm) below which a tooth is reported as pointed."""
+    return TOP_LAND_MIN_MODULE * module
