@@ -1,0 +1,235 @@
+"""Meshing verification: place two tooth outlines at their poses and measure.
+
+For a pose of gear A (centre ``cA``, rotation ``qA``) and gear B, the local
+teeth of both (those within a few pitches of the contact, selected by their
+rolling arc length) are placed in the world and
+
+- their overlap area is measured by polygon intersection (manifold3d
+  ``CrossSection``, Clipper2 underneath);
+- the angular play of A about its centre is found exactly for the polygons:
+  the first vertex-to-edge contact when A turns by ``+delta`` and by ``-delta``
+  (circle/segment intersections, both ways round).
+
+From the play ``delta+ >= 0 >= delta-`` we report the backlash
+``(delta+ - delta-) r_A`` at A's pitch point and the transmission error
+``(delta+ + delta-) / 2`` (the deviation of the middle of the play from the
+law; zero for conjugate teeth whatever their thinning).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import manifold3d
+import numpy as np
+
+from geargen.teeth import GearProfile
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Pose:
+    """World placement of a gear body: centre (mm) and rotation (rad, CCW)."""
+
+    center: tuple
+    rotation: float
+
+    def apply(self, xy: np.ndarray) -> np.ndarray:
+        c, s = math.cos(self.rotation), math.sin(self.rotation)
+        return xy @ np.array([[c, s], [-s, c]]) + np.asarray(self.center, dtype=float)
+
+
+def local_chain(gear: GearProfile, s_contact: float, window: float) -> np.ndarray:
+    """Body vertices whose rolling arc length is within ``window`` of ``s_contact``.
+
+    Returns the chain in outline order, shape (K, 2); the arc-length coordinate
+    is taken modulo the perimeter so the seam of the outline is handled.
+    """
+    L = gear.curve.perimeter
+    s = gear.body_s
+    d = np.mod(s - s_contact + L / 2.0, L) - L / 2.0
+    idx = np.nonzero(np.abs(d) <= window)[0]
+    if idx.size == 0:
+        raise ValueError("empty verification window")
+    # the chain may wrap around the outline's start: rotate it to be contiguous
+    gaps = np.diff(idx)
+    if np.any(gaps > 1):
+        k = int(np.argmax(gaps)) + 1
+        idx = np.concatenate([idx[k:], idx[:k]])
+    return gear.body[idx]
+
+
+def _sector(chain: np.ndarray, center) -> manifold3d.CrossSection:
+    poly = np.vstack([np.asarray(center, dtype=float)[None, :], chain])
+    return manifold3d.CrossSection([poly], manifold3d.FillRule.NonZero)
+
+
+def overlap_area(chain_a, center_a, chain_b, center_b) -> float:
+    """Intersection area (mm^2) of two local sectors (chain + own centre)."""
+    return float((_sector(chain_a, center_a) ^ _sector(chain_b, center_b)).area())
+
+
+def _circle_hits(points, center, seg0, seg1, max_angle):
+    """Rotation angles taking each point (about ``center``) onto each segment.
+
+    Returns an array of angles (rad) in ``(-max_angle, max_angle)``: for every
+    point ``q`` and segment, the rotations ``delta`` with ``R(delta) q`` on it.
+    """
+    q = points - center
+    R2 = np.einsum("ij,ij->i", q, q)
+    th_q = np.arctan2(q[:, 1], q[:, 0])
+    e0, e1 = seg0 - center, seg1 - center
+    d = e1 - e0
+    dd = np.einsum("ij,ij->i", d, d)
+    r0 = np.einsum("ij,ij->i", e0, e0)
+    r1 = np.einsum("ij,ij->i", e1, e1)
+    # radial range of each segment: [closest distance, farthest endpoint]
+    tc = np.clip(-np.einsum("ij,ij->i", e0, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    pc = e0 + tc[:, None] * d
+    rmin2 = np.einsum("ij,ij->i", pc, pc)
+    rmax2 = np.maximum(r0, r1)
+    ok = (R2[:, None] >= rmin2[None, :]) & (R2[:, None] <= rmax2[None, :])
+    i, j = np.nonzero(ok)
+    if i.size == 0:
+        return np.zeros(0)
+    A = dd[j]
+    B = 2.0 * np.einsum("ij,ij->i", e0[j], d[j])
+    C = r0[j] - R2[i]
+    disc = np.maximum(B * B - 4.0 * A * C, 0.0)
+    sq = np.sqrt(disc)
+    out = []
+    for t in ((-B - sq) / (2.0 * A), (-B + sq) / (2.0 * A)):
+        good = (t >= 0.0) & (t <= 1.0)
+        p = e0[j[good]] + t[good, None] * d[j[good]]
+        ang = np.arctan2(p[:, 1], p[:, 0]) - th_q[i[good]]
+        ang = np.mod(ang + math.pi, TWO_PI) - math.pi
+        out.append(ang[np.abs(ang) < max_angle])
+    return np.concatenate(out)
+
+
+def angular_play(chain_a, center_a, chain_b, max_angle: float) -> tuple[float, float]:
+    """Smallest turns ``(delta+, delta-)`` of A about its centre that touch B.
+
+    Both chains are open polylines in world coordinates.  ``delta+ = inf`` (or
+    ``delta- = -inf``) when no contact happens within ``max_angle``.
+    """
+    c = np.asarray(center_a, dtype=float)
+    hits = np.concatenate([
+        _circle_hits(chain_a, c, chain_b[:-1], chain_b[1:], max_angle),
+        -_circle_hits(chain_b, c, chain_a[:-1], chain_a[1:], max_angle),
+    ])
+    pos = hits[hits > 0]
+    neg = hits[hits < 0]
+    zero = np.any(hits == 0)
+    dp = 0.0 if zero else (pos.min() if pos.size else math.inf)
+    dn = 0.0 if zero else (neg.max() if neg.size else -math.inf)
+    return float(dp), float(dn)
+
+
+@dataclass(frozen=True)
+class MeshVerification:
+    """A mesh checked through a full turn (arrays over the K sample poses).
+
+    Attributes
+    ----------
+    name : str
+    chi : ndarray (K,)
+        Law parameter of each pose (rad).
+    overlap : ndarray (K,)
+        Overlap area (mm^2).
+    play_pos, play_neg : ndarray (K,)
+        Angular play of gear A (rad).
+    backlash : ndarray (K,)
+        Circumferential backlash at A's pitch point (mm).
+    transmission_error : ndarray (K,)
+        Mid-play deviation of gear A from the law (rad).
+    contact_ratio : ndarray (K,)
+        Local equivalent-spur contact-ratio estimate.
+    overlap_tolerance : float
+        Overlap area counted as zero (mm^2).
+    """
+
+    name: str
+    chi: np.ndarray = field(repr=False)
+    overlap: np.ndarray = field(repr=False)
+    play_pos: np.ndarray = field(repr=False)
+    play_neg: np.ndarray = field(repr=False)
+    backlash: np.ndarray = field(repr=False)
+    transmission_error: np.ndarray = field(repr=False)
+    contact_ratio: np.ndarray = field(repr=False)
+    overlap_tolerance: float
+
+    @property
+    def max_overlap_area(self) -> float:
+        return float(self.overlap.max())
+
+    @property
+    def min_backlash(self) -> float:
+        return float(self.backlash.min())
+
+    @property
+    def max_transmission_error(self) -> float:
+        return float(np.abs(self.transmission_error).max())
+
+    @property
+    def contact_ratio_min(self) -> float:
+        return float(self.contact_ratio.min())
+
+    @property
+    def ok(self) -> bool:
+        """No overlap beyond tolerance and play found on both sides at every pose."""
+        return bool(self.max_overlap_area <= self.overlap_tolerance
+                    and np.all(np.isfinite(self.play_pos)) and np.all(np.isfinite(self.play_neg)))
+
+    def summary(self) -> dict:
+        return {"name": self.name, "poses": int(self.chi.size),
+                "max_overlap_area": self.max_overlap_area,
+                "overlap_tolerance": self.overlap_tolerance,
+                "min_backlash": self.min_backlash,
+                "max_transmission_error": self.max_transmission_error,
+                "contact_ratio_min": self.contact_ratio_min,
+                "contact_ratio_mean": float(self.contact_ratio.mean()),
+                "ok": self.ok}
+
+
+def contact_ratio_estimate(kappa_a, kappa_b, cutter) -> np.ndarray:
+    """Contact ratio of the equivalent spur pair of local pitch radii ``1/kappa``.
+
+    ``eps = [sqrt(ra1^2 - rb1^2) + sqrt(ra2^2 - rb2^2) - (r1 + r2) sin a] / (pi m cos a)``
+    with ``r = 1/kappa``, ``ra = r + ha m``, ``rb = r cos a``.
+    """
+    a, m = cutter.alpha, cutter.module
+    ha = cutter.addendum * m
+    r1, r2 = 1.0 / np.asarray(kappa_a), 1.0 / np.asarray(kappa_b)
+    path = (np.sqrt((r1 + ha) ** 2 - (r1 * math.cos(a)) ** 2)
+            + np.sqrt((r2 + ha) ** 2 - (r2 * math.cos(a)) ** 2) - (r1 + r2) * math.sin(a))
+    return path / (math.pi * m * math.cos(a))
+
+
+def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, overlap_tolerance: float,
+                window_pitches: float = 2.5) -> MeshVerification:
+    """Check a mesh at a sequence of poses.
+
+    Parameters
+    ----------
+    poses : iterable of (chi, s_contact, pose_a, pose_b, r_a)
+        Law parameter, rolling arc length at the contact (mm), the two world
+        poses and gear A's pitch radius at the contact (mm).
+    """
+    p = gear_a.cutter.pitch
+    window = window_pitches * p
+    rows = []
+    for chi, s_c, pa, pb, r_a in poses:
+        ca = pa.apply(local_chain(gear_a, s_c, window))
+        cb = pb.apply(local_chain(gear_b, s_c, window))
+        area = overlap_area(ca, pa.center, cb, pb.center)
+        dp, dn = angular_play(ca, pa.center, cb, max_angle=2.0 * p / r_a)
+        rows.append((chi, area, dp, dn, r_a, s_c))
+    chi, area, dp, dn, r_a, s_c = (np.array(v) for v in zip(*rows))
+    ka = gear_a.curve.frame(s_c)[3]
+    kb = gear_b.curve.frame(s_c)[3]
+    return MeshVerification(name=name, chi=chi, overlap=area, play_pos=dp, play_neg=dn,
+                            backlash=(dp - dn) * r_a, transmission_error=0.5 * (dp + dn),
+                            contact_ratio=contact_ratio_estimate(ka, kb, gear_a.cutter),
+                            overlap_tolerance=overlap_tolerance)
