@@ -115,22 +115,24 @@ def remove_loops(xy: np.ndarray, *extra: np.ndarray):
 
     Returns
     -------
-    xy : ndarray (K, 2), extras..., and the number of loops removed.
+    xy : ndarray (K, 2), extras..., and the indices of the inserted crossing
+    points (a list, one per loop removed).
     """
-    loops = 0
+    inserted = []
     extra = list(extra)
     while True:
         i, j, ta, _ = segment_intersections(xy, xy)
         keep = j > i + 1
         i, j, ta = i[keep], j[keep], ta[keep]
         if i.size == 0:
-            return (xy, *extra, loops)
+            return (xy, *extra, inserted)
         k = np.argmin(i * (len(xy) + 1) - j)       # earliest start, widest loop
         i0, j0, t0 = i[k], j[k], ta[k]
         p = xy[i0] + t0 * (xy[i0 + 1] - xy[i0])
         xy = np.concatenate([xy[:i0 + 1], p[None], xy[j0 + 1:]])
         extra = [np.concatenate([e[:i0 + 1], e[j0:j0 + 1], e[j0 + 1:]]) for e in extra]
-        loops += 1
+        inserted = [q if q <= i0 else q - (j0 - i0 - 1) for q in inserted if not i0 < q <= j0]
+        inserted.append(i0 + 1)
 
 
 def polygon_area(xy: np.ndarray) -> float:

@@ -360,7 +360,9 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
 
     trimmed = []
     for g, (xy, kind, s) in enumerate(gaps):
-        xy, kind, s, loops = remove_loops(xy, kind, s)
+        xy, kind, s, inserted = remove_loops(xy, kind, s)
+        kind[inserted] = JOIN
+        loops = len(inserted)
         w = (tip_s > centers[g] - p) & (tip_s < centers[g] + p)
         idx = np.nonzero(w)[0]
         tip_local = tip_xy[idx[0] - 1: idx[-1] + 2]
