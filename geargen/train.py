@@ -51,16 +51,9 @@ MESHES = (("sun-idler1", "sun", "idler1"), ("planet1-idler1", "planet1", "idler1
           ("sun-idler2", "sun", "idler2"), ("planet2-idler2", "planet2", "idler2"))
 
 
-def phi_inverse(law: TransmissionLaw, phi) -> np.ndarray:
-    """chi with Phi(chi) = phi (Newton; Phi is strictly increasing)."""
-    phi = np.asarray(phi, dtype=float)
-    chi = phi.copy()
-    for _ in range(50):
-        step = (law.phi(chi) - phi) / law.ratio(chi)
-        chi = chi - step
-        if np.max(np.abs(step), initial=0.0) < 1e-15:
-            break
-    return chi
+def second_branch_chi(law: TransmissionLaw, chi) -> np.ndarray:
+    """Idler-2 state chi2 with Phi(chi2) = Phi(chi) + pi (as ``linkage.planter``)."""
+    return law.inverse(law.phi(chi) + math.pi)
 
 
 @dataclass(frozen=True)
@@ -158,7 +151,7 @@ def train_pose(law: TransmissionLaw, a: float, psi_a: float, chi: float,
     """World poses of the five bodies at idler angle ``chi`` (see module doc)."""
     chi = float(chi)
     phi = float(law.phi(np.array([chi]))[0])
-    chi2 = float(phi_inverse(law, np.array([phi + math.pi]))[0])
+    chi2 = float(second_branch_chi(law, np.array([chi]))[0])
     omega = law.omega
     beta1 = float(law.beta(np.array([chi]))[0])
     beta2 = float(law.beta(np.array([chi2]))[0])

@@ -1,0 +1,86 @@
+"""Files for generated gears: DXF and STL per gear, a pitch-curve/ratio plot, a report."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from export.dxf import check_dxf, write_profile_dxf
+from export.solids import circle_polygon, extrude_profile, to_trimesh
+from export.stl import check_stl, write_stl
+from geargen.teeth import JOIN, GearProfile
+
+
+def phase_mark(gear: GearProfile, bore: float) -> np.ndarray:
+    """A small triangle between bore and root pointing along the body's +x axis.
+
+    Body +x is the direction of the pitch point chi = 0: the centre of the sun's
+    gap 0 and of the idler's tooth 0.  Shape (3, 2), CCW.
+    """
+    r_root = float(np.hypot(*gear.body.T).min())
+    r_in = bore / 2.0
+    if r_root - r_in <= 0.5 * gear.module:
+        raise ValueError(f"{gear.name}: bore {bore:g} mm leaves no web inside the root "
+                         f"(root radius {r_root:.3f} mm)")
+    r0, r1 = r_in + 0.3 * (r_root - r_in), r_in + 0.7 * (r_root - r_in)
+    h = 0.25 * (r1 - r0)
+    return np.array([[r1, 0.0], [r0, -h], [r0, h]])
+
+
+def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
+    """DXF of one gear body: OUTLINE (arcs where they fit), bore, phase mark, pitch curve."""
+    holes = [("circle", (0.0, 0.0), bore / 2.0)] if bore > 0 else []
+    return write_profile_dxf(path, gear.body, holes=holes, marks=[phase_mark(gear, bore)],
+                             reference=[gear.body_pitch()], fit_mask=gear.body_kind != JOIN)
+
+
+def gear_solid(gear: GearProfile, face_width: float, bore: float):
+    holes = [circle_polygon((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
+    return extrude_profile(gear.body, holes, face_width, marks=[phase_mark(gear, bore)],
+                           mark_depth=min(0.5, face_width / 4.0))
+
+
+def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float) -> Path:
+    """Binary STL of the gear extruded to ``face_width`` with bore and engraved phase mark."""
+    return write_stl(path, to_trimesh(gear_solid(gear, face_width, bore)))
+
+
+def plot_gears(path, sun: GearProfile, idler: GearProfile, law, title: str = "") -> None:
+    """Both pitch curves with the cut outlines (body frames), and the ratio i(chi)."""
+    from export.plots import plt, save_figure
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 5.2))
+    for ax, g in ((a1, sun), (a2, idler)):
+        o = np.vstack([g.body, g.body[:1]])
+        ax.plot(*o.T, lw=0.6, color="tab:blue", label="outline")
+        pc = g.body_pitch()
+        ax.plot(*np.vstack([pc, pc[:1]]).T, "--", lw=0.8, color="tab:orange", label="pitch curve")
+        ax.plot([0], [0], "k+")
+        ax.set_aspect("equal")
+        ax.set_title(f"{g.name}: z = {g.teeth}, m = {g.module:.4g} mm")
+        ax.legend(loc="lower right", fontsize=8)
+    chi = np.linspace(0.0, 2 * math.pi, 721)
+    a3.plot(np.degrees(chi), law.ratio(chi), label="i = phi'(chi)")
+    a3.plot(np.degrees(chi), np.degrees(law.phi(chi)) / 360.0, label="phi / 360 deg")
+    a3.set_xlabel("chi (deg)")
+    a3.set_xlim(0, 360)
+    a3.grid(alpha=0.3)
+    a3.legend()
+    a3.set_title("transmission function")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def write_gear_files(folder, gear: GearProfile, face_width: float, bore: float, stem: str):
+    """DXF + STL of one gear in ``folder``, both re-read and checked.
+
+    Returns
+    -------
+    dict with ``dxf``, ``stl`` (file names) and the two check results.
+    """
+    folder = Path(folder)
+    dxf = write_gear_dxf(folder / f"{stem}.dxf", gear, bore)
+    stl = write_gear_stl(folder / f"{stem}.stl", gear, face_width, bore)
+    return {"dxf": dxf.name, "stl": stl.name, "dxf_check": check_dxf(dxf), "stl_check": check_stl(stl)}
