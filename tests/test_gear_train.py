@@ -1,0 +1,123 @@
+"""The planter's five-gear train and the ``geargen gears`` command."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from export.cli import main
+from geargen.config import ConfigError, Table
+from geargen.gear_config import gear_config_from_table
+from geargen.pitch import PitchCurve, sun_pitch_curve, idler_pitch_curve
+from geargen.teeth import RackCutter
+from geargen.train import build_train, train_pose
+from linkage.planter import DesignBatch, planter_pose, second_branch_chi
+
+
+@pytest.fixture(scope="module")
+def seed_train():
+    from tests.conftest import SEED_DESIGN
+    law = SEED_DESIGN.law()
+    return SEED_DESIGN, build_train(law, SEED_DESIGN.center_distance, RackCutter(1.5),
+                                    math.radians(SEED_DESIGN.psi_a), poses_per_pitch=3)
+
+
+def test_seed_train_sizes_and_meshes(seed_train):
+    design, train = seed_train
+    sz = train.pair.sizing
+    assert sz.teeth == 38                                   # nearest integer at m = 1.5
+    assert sz.module == pytest.approx(1.496679, abs=1e-6)
+    assert sz.center_distance == 57.0
+    assert sz.nearest_standard_module == 1.5
+    assert len(train.verification) == 4
+    for v in train.verification:
+        assert v.max_overlap_area <= v.overlap_tolerance
+        assert v.ok
+        assert v.max_transmission_error < 1e-4
+    assert train.pair.sun.undercut_flanks == 0 and train.pair.idler.undercut_flanks == 0
+
+
+def test_train_contacts_on_carrier_line_and_agree_with_planter_model(seed_train):
+    design, train = seed_train
+    law, a = train.law, train.center_distance
+    for chi in (0.0, 0.7, 2.9, 5.1):
+        tp = train.pose(chi)
+        u = np.array([math.cos(tp.carrier_angle), math.sin(tp.carrier_angle)])
+        # branch 2 state agrees with the planter model
+        assert tp.chi2 == pytest.approx(float(second_branch_chi(law, np.array([chi]))[0]), abs=1e-12)
+        # the pitch points of each mesh coincide in the world
+        for ga, gb, pa in (("sun", "idler1", chi), ("planet1", "idler1", chi + math.pi),
+                           ("sun", "idler2", tp.chi2), ("planet2", "idler2", tp.chi2 + math.pi)):
+            sa = sun_pitch_curve(law, a, np.array([pa]))
+            ia = idler_pitch_curve(law, a, np.array([pa]))
+            pA = tp.poses[ga].apply(sa.xy)
+            pB = tp.poses[gb].apply(ia.xy * np.array([1.0, -1.0]))      # idler body is mirrored
+            assert np.allclose(pA, pB, atol=1e-9)
+        # planet-1 rotation follows Phi - beta (the planting-arm angle) up to a constant
+        pose = planter_pose(DesignBatch.of(design), (65.5, -278.0), np.array([chi]), law)
+        arm = float(pose.arm_angle[0, 0]) if np.ndim(pose.arm_angle) == 2 else float(pose.arm_angle[0])
+        const = tp.poses["planet1"].rotation - arm
+        if chi == 0.0:
+            const0 = const
+        assert math.remainder(const - const0, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_installation_report(seed_train):
+    _, train = seed_train
+    ins = train.installation()
+    assert set(ins["gears"]) == {"sun", "idler1", "planet1", "idler2", "planet2"}
+    assert ins["carrier_deg"] == pytest.approx(-54.61)
+    assert ins["gears"]["sun"]["rotation_deg"] == pytest.approx(360 - 54.61)
+    assert ins["meshes"]["sun-idler1"]["contact_phase"] == pytest.approx(0.0)
+
+
+def test_gear_config_errors_name_keys():
+    with pytest.raises(ConfigError, match="gears.module"):
+        gear_config_from_table(Table({"law": "circular", "module": -1, "teeth": 20}, "gears"))
+    with pytest.raises(ConfigError, match="gears.size_mode"):
+        gear_config_from_table(Table({"law": "circular", "teeth": 20, "size_mode": "x"}, "gears"))
+    with pytest.raises(ConfigError, match="gears.colour"):
+        gear_config_from_table(Table({"law": "circular", "teeth": 20, "colour": 1}, "gears"))
+    with pytest.raises(ConfigError, match="gears.center_distance"):
+        gear_config_from_table(Table({"law": "elliptical"}, "gears"))
+
+
+def test_cli_elliptical_json(tmp_path, capsys):
+    from tests.conftest import EXAMPLES
+    rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out"), "--json"])
+    assert rc == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["center_distance"] == pytest.approx(31.72636, abs=1e-4)
+    assert res["module"] == 1.0 and res["teeth"] == 31
+    assert [g["name"] for g in res["gears"]] == ["sun", "idler"]
+    for g in res["gears"]:
+        assert g["undercut_flanks"] == 0 and g["top_land_min"] > 0.25
+        assert (tmp_path / "out" / g["dxf"]).is_file() and (tmp_path / "out" / g["stl"]).is_file()
+        assert g["dxf_ok"] and g["stl_ok"]
+    mc = res["mesh_check"]
+    assert mc["max_overlap_area"] <= mc["overlap_tolerance"]
+    assert mc["max_transmission_error"] < 1e-4
+    assert mc["min_backlash"] >= 0
+
+
+def test_cli_circular_undercut_and_bad_input(tmp_path, capsys):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[gears]\nlaw = "circular"\nteeth = 6\nbore = 0\nface_width = 4\n')
+    assert main(["gears", str(cfg), "-o", str(tmp_path / "o6"), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [g["undercut_flanks"] for g in res["gears"]] == [12, 12]
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[gears]\nlaw = "lobed"\neccentricity = 0.45\nlobes = 3\ncenter_distance = 40\n')
+    assert main(["gears", str(bad), "-o", str(tmp_path / "ob")]) == 2
+    assert "concave" in capsys.readouterr().err
+    assert not (tmp_path / "ob").exists()
+
+
+@pytest.mark.slow
+def test_cli_planter_full(tmp_path, capsys):
+    from tests.conftest import EXAMPLES
+    rc = main(["gears", str(EXAMPLES / "planter_gears.toml"), "-o", str(tmp_path / "p"), "--json"])
+    assert rc == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["teeth"] == 38 and len(res["mesh_check"]["meshes"]) == 4
+    assert res["mesh_check"]["ok"]
