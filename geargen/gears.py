@@ -139,8 +139,8 @@ class GearPair:
     """A generated sun/idler pair with its verification through a turn.
 
     ``sun`` is also the planet's shape.  ``verification`` is computed on
-    outlines sampled ``VERIFY_TOLERANCE_FACTOR`` finer than the written ones
-    (``verify_sun``, ``verify_idler``).
+    outlines ``verify_sun``, ``verify_idler`` sampled at
+    ``tolerances.verify_tolerance`` (the written ones when those are finer).
     """
 
     law: TransmissionLaw = field(repr=False)
@@ -212,7 +212,8 @@ def build_pair(law: TransmissionLaw, center_distance: float, cutter: RackCutter,
         cutter = RackCutter(sizing.module, cutter.pressure_angle, cutter.addendum,
                             cutter.dedendum, cutter.fillet, cutter.backlash)
     sun, idler = cut_pair(law, sizing, cutter, tolerance)
-    vs, vi = cut_pair(law, sizing, cutter, tolerance * tol.VERIFY_TOLERANCE_FACTOR)
+    vtol = tol.verify_tolerance(tolerance, cutter.module)
+    vs, vi = (sun, idler) if vtol >= tolerance else cut_pair(law, sizing, cutter, vtol)
     ver = verify_pair(law, vs, vi, poses_per_pitch) if verify else None
     return GearPair(law=law, sizing=sizing, cutter=cutter,
                     pitch=pitch_report(law, sizing.center_distance),

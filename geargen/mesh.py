@@ -41,22 +41,24 @@ class Pose:
 
 
 def local_chain(gear: GearProfile, s_contact: float, window: float) -> np.ndarray:
-    """Body vertices whose rolling arc length is within ``window`` of ``s_contact``.
+    """Body vertices of the tooth gaps within ``window`` (mm) of the contact.
 
-    Returns the chain in outline order, shape (K, 2); the arc-length coordinate
-    is taken modulo the perimeter so the seam of the outline is handled.
+    Gaps are taken whole (each gap with the tip land after it), so the chain is
+    contiguous along the outline; the outline's seam is handled.  Shape (K, 2).
     """
-    L = gear.curve.perimeter
-    s = gear.body_s
-    d = np.mod(s - s_contact + L / 2.0, L) - L / 2.0
-    idx = np.nonzero(np.abs(d) <= window)[0]
-    if idx.size == 0:
-        raise ValueError("empty verification window")
-    # the chain may wrap around the outline's start: rotate it to be contiguous
-    gaps = np.diff(idx)
-    if np.any(gaps > 1):
-        k = int(np.argmax(gaps)) + 1
-        idx = np.concatenate([idx[k:], idx[:k]])
+    p = gear.cutter.pitch
+    z = gear.teeth
+    k_c = int(round((s_contact - gear.phase) / p))
+    w = max(int(math.ceil(window / p)), 1)
+    wanted = np.mod(np.arange(k_c - w, k_c + w + 1), z)
+    ranges = gear.body_gap_ranges[wanted]
+    ranges = ranges[np.argsort(ranges[:, 0])]
+    # the gaps are contiguous along the outline except across its start
+    breaks = np.nonzero(ranges[1:, 0] != ranges[:-1, 1])[0]
+    if breaks.size:
+        k = int(breaks[0]) + 1
+        ranges = np.concatenate([ranges[k:], ranges[:k]])
+    idx = np.concatenate([np.arange(a, b) for a, b in ranges])
     return gear.body[idx]
 
 
@@ -89,8 +91,21 @@ def _circle_hits(points, center, seg0, seg1, max_angle):
     pc = e0 + tc[:, None] * d
     rmin2 = np.einsum("ij,ij->i", pc, pc)
     rmax2 = np.maximum(r0, r1)
-    ok = (R2[:, None] >= rmin2[None, :]) & (R2[:, None] <= rmax2[None, :])
-    i, j = np.nonzero(ok)
+    # candidate pairs by sorting: segments whose rmin^2 lies in [R^2 - span, R^2],
+    # span the widest radial range of any segment; then the exact rmax test
+    order = np.argsort(rmin2)
+    rs = rmin2[order]
+    span = float(np.max(rmax2 - rmin2, initial=0.0))
+    lo = np.searchsorted(rs, R2 - span, side="left")
+    hi = np.searchsorted(rs, R2, side="right")
+    counts = hi - lo
+    i = np.repeat(np.arange(R2.size), counts)
+    if i.size == 0:
+        return np.zeros(0)
+    offs = np.arange(i.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    j = order[np.repeat(lo, counts) + offs]
+    keep = rmax2[j] >= R2[i]
+    i, j = i[keep], j[keep]
     if i.size == 0:
         return np.zeros(0)
     A = dd[j]
@@ -208,8 +223,11 @@ def contact_ratio_estimate(kappa_a, kappa_b, cutter) -> np.ndarray:
 
 
 def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, overlap_tolerance: float,
-                window_pitches: float = 2.5) -> MeshVerification:
+                window_pitches: float = 2.0, play_window_pitches: float = 1.0) -> MeshVerification:
     """Check a mesh at a sequence of poses.
+
+    Overlap is measured on the gaps within ``window_pitches`` of the contact,
+    the angular play on those within ``play_window_pitches``.
 
     Parameters
     ----------
@@ -218,13 +236,17 @@ def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, over
         poses and gear A's pitch radius at the contact (mm).
     """
     p = gear_a.cutter.pitch
-    window = window_pitches * p
+    window, play_window = window_pitches * p, play_window_pitches * p
     rows = []
     for chi, s_c, pa, pb, r_a in poses:
         ca = pa.apply(local_chain(gear_a, s_c, window))
         cb = pb.apply(local_chain(gear_b, s_c, window))
         area = overlap_area(ca, pa.center, cb, pb.center)
-        dp, dn = angular_play(ca, pa.center, cb, max_angle=2.0 * p / r_a)
+        # first contacts under rotation lie on the teeth next to the pitch point
+        # (contact ratio < 3); a narrower chain keeps the pair search small
+        pa_chain = pa.apply(local_chain(gear_a, s_c, play_window))
+        pb_chain = pb.apply(local_chain(gear_b, s_c, play_window))
+        dp, dn = angular_play(pa_chain, pa.center, pb_chain, max_angle=p / r_a)
         rows.append((chi, area, dp, dn, r_a, s_c))
     chi, area, dp, dn, r_a, s_c = (np.array(v) for v in zip(*rows))
     ka = gear_a.curve.frame(s_c)[3]

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -176,7 +177,7 @@ class GearProfile:
     def top_land_min(self) -> float:
         return float(self.top_land.min())
 
-    @property
+    @cached_property
     def body(self) -> np.ndarray:
         """The part outline in its body frame (mirrored for the idler), CCW, (M, 2)."""
         if not self.mirror:
@@ -186,6 +187,21 @@ class GearProfile:
     @property
     def body_kind(self) -> np.ndarray:
         return self.kind[::-1] if self.mirror else self.kind
+
+    @cached_property
+    def body_gap(self) -> np.ndarray:
+        """Gap index per body vertex."""
+        return self.gap[::-1] if self.mirror else self.gap
+
+    @cached_property
+    def body_gap_ranges(self) -> np.ndarray:
+        """``(z, 2)`` start and stop body index of each gap's contiguous run."""
+        g = self.body_gap
+        starts = np.nonzero(np.concatenate([[True], g[1:] != g[:-1]]))[0]
+        stops = np.concatenate([starts[1:], [g.size]])
+        out = np.zeros((self.teeth, 2), dtype=int)
+        out[g[starts]] = np.stack([starts, stops], axis=1)
+        return out
 
     @property
     def body_s(self) -> np.ndarray:

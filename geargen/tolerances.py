@@ -15,9 +15,10 @@ CHORDAL_TOLERANCE = 0.002
 #: Kept below 1 um so fitted flanks still equal the analytic involute to 1 um.
 ARC_FIT_TOLERANCE = 0.0005
 
-#: Outlines used for meshing verification are sampled this much finer than
-#: written ones, so polygon chords do not masquerade as transmission error.
-VERIFY_TOLERANCE_FACTOR = 0.25
+#: Outlines used for meshing verification are sampled at no more than this
+#: chordal tolerance (x module), so polygon chords do not masquerade as
+#: transmission error; written outlines finer than this are used as they are.
+VERIFY_TOLERANCE_MODULE = 5e-4
 
 #: Overlap area counted as zero, per unit module squared (mm^2 / m^2).
 OVERLAP_AREA_PER_MODULE2 = 1e-4
@@ -47,6 +48,11 @@ VERIFY_POSES_PER_PITCH = 12
 def overlap_area_tolerance(module: float) -> float:
     """Overlap area (mm^2) treated as zero for a gear of module ``module``."""
     return OVERLAP_AREA_PER_MODULE2 * module * module
+
+
+def verify_tolerance(tolerance: float, module: float) -> float:
+    """Chordal tolerance (mm) of the outlines a mesh is verified with."""
+    return min(tolerance, VERIFY_TOLERANCE_MODULE * module)
 
 
 def top_land_warning(module: float) -> float:
