@@ -22,7 +22,9 @@ from dataclasses import dataclass, field
 
 import manifold3d
 import numpy as np
+from scipy.spatial import cKDTree
 
+from geargen import tolerances as tol
 from geargen.teeth import GearProfile
 
 TWO_PI = 2.0 * math.pi
@@ -92,19 +94,33 @@ def _circle_hits(points, center, seg0, seg1, max_angle):
     rmin2 = np.einsum("ij,ij->i", pc, pc)
     rmax2 = np.maximum(r0, r1)
     # candidate pairs by sorting: segments whose rmin^2 lies in [R^2 - span, R^2],
-    # span the widest radial range of any segment; then the exact rmax test
-    order = np.argsort(rmin2)
+    # span the widest radial range of the "short" segments; the few long ones
+    # (over 8x the median range) are paired with every point
+    rng = rmax2 - rmin2
+    long_seg = rng > 8.0 * np.median(rng)
+    short = np.nonzero(~long_seg)[0]
+    order = short[np.argsort(rmin2[short])]
     rs = rmin2[order]
-    span = float(np.max(rmax2 - rmin2, initial=0.0))
+    span = float(np.max(rng[short], initial=0.0))
     lo = np.searchsorted(rs, R2 - span, side="left")
     hi = np.searchsorted(rs, R2, side="right")
     counts = hi - lo
     i = np.repeat(np.arange(R2.size), counts)
-    if i.size == 0:
-        return np.zeros(0)
     offs = np.arange(i.size) - np.repeat(np.cumsum(counts) - counts, counts)
     j = order[np.repeat(lo, counts) + offs]
-    keep = rmax2[j] >= R2[i]
+    big = np.nonzero(long_seg)[0]
+    if big.size:
+        ib, jb = np.meshgrid(np.arange(R2.size), big, indexing="ij")
+        i, j = np.concatenate([i, ib.ravel()]), np.concatenate([j, jb.ravel()])
+    keep = (rmax2[j] >= R2[i]) & (rmin2[j] <= R2[i])
+    i, j = i[keep], j[keep]
+    # cheap angular prune before the exact solve: the segment must come within
+    # max_angle of the point's polar angle (half its own angular extent allowed)
+    mid = 0.5 * (e0 + e1)
+    th_mid = np.arctan2(mid[:, 1], mid[:, 0])
+    half = 0.5 * np.sqrt(dd) / np.sqrt(np.maximum(rmin2, 1e-300)) + 1e-12
+    dth = np.abs(np.mod(th_mid[j] - th_q[i] + math.pi, TWO_PI) - math.pi)
+    keep = dth <= max_angle + half[j]
     i, j = i[keep], j[keep]
     if i.size == 0:
         return np.zeros(0)
@@ -126,8 +142,9 @@ def _circle_hits(points, center, seg0, seg1, max_angle):
 def angular_play(chain_a, center_a, chain_b, max_angle: float) -> tuple[float, float]:
     """Smallest turns ``(delta+, delta-)`` of A about its centre that touch B.
 
-    Both chains are open polylines in world coordinates.  ``delta+ = inf`` (or
-    ``delta- = -inf``) when no contact happens within ``max_angle``.
+    Both chains are open polylines in world coordinates.  Only contacts within
+    ``|delta| < max_angle`` are searched: ``delta+ = inf`` (or ``delta- = -inf``)
+    when there is none.
     """
     c = np.asarray(center_a, dtype=float)
     hits = np.concatenate([
@@ -237,6 +254,7 @@ def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, over
     """
     p = gear_a.cutter.pitch
     window, play_window = window_pitches * p, play_window_pitches * p
+    play_limit = tol.play_search_limit(gear_a.cutter.backlash, gear_a.cutter.module)
     rows = []
     for chi, s_c, pa, pb, r_a in poses:
         ca = pa.apply(local_chain(gear_a, s_c, window))
@@ -246,7 +264,7 @@ def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, over
         # (contact ratio < 3); a narrower chain keeps the pair search small
         pa_chain = pa.apply(local_chain(gear_a, s_c, play_window))
         pb_chain = pb.apply(local_chain(gear_b, s_c, play_window))
-        dp, dn = angular_play(pa_chain, pa.center, pb_chain, max_angle=p / r_a)
+        dp, dn = angular_play(pa_chain, pa.center, pb_chain, max_angle=play_limit / r_a)
         rows.append((chi, area, dp, dn, r_a, s_c))
     chi, area, dp, dn, r_a, s_c = (np.array(v) for v in zip(*rows))
     ka = gear_a.curve.frame(s_c)[3]

@@ -55,6 +55,16 @@ def verify_tolerance(tolerance: float, module: float) -> float:
     return min(tolerance, VERIFY_TOLERANCE_MODULE * module)
 
 
+#: Angular play is searched up to a circumferential (2 x backlash + this x module)
+#: at the pitch point; a mesh with more play than that is reported as not closing.
+PLAY_SEARCH_MODULE = 0.2
+
+
+def play_search_limit(backlash: float, module: float) -> float:
+    """Circumferential play (mm) up to which the verification looks for contact."""
+    return 2.0 * backlash + PLAY_SEARCH_MODULE * module
+
+
 def top_land_warning(module: float) -> float:
     """Top land (mm) below which a tooth is reported as pointed."""
     return TOP_LAND_MIN_MODULE * module
