@@ -204,7 +204,12 @@ class PitchCurve:
         kappa : ndarray, shape (M,)
             Signed curvature (1/mm), positive where convex.
         """
-        chi = self.chi_at(s)
+        P, T, N, kappa, _ = self.frame_chi(self.chi_at(s), with_arclength=False)
+        return P, T, N, kappa
+
+    def frame_chi(self, chi, with_arclength: bool = True):
+        """Like :meth:`frame` at parameters ``chi``; also returns ``s(chi)`` (or None)."""
+        chi = np.asarray(chi, dtype=float)
         c = self.polar(chi)
         u = np.stack([np.cos(c.theta), np.sin(c.theta)], axis=-1)
         w = np.stack([-u[..., 1], u[..., 0]], axis=-1)
@@ -212,7 +217,7 @@ class PitchCurve:
         dP = c.dr[..., None] * u + (c.r * c.dtheta)[..., None] * w
         T = dP / c.speed[..., None]
         N = np.stack([T[..., 1], -T[..., 0]], axis=-1)
-        return P, T, N, c.curvature
+        return P, T, N, c.curvature, (self.arclength(chi) if with_arclength else None)
 
     def points(self, s) -> np.ndarray:
         """Pitch points at arc lengths ``s``, shape ``(M, 2)``."""

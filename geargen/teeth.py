@@ -268,29 +268,33 @@ def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance
     ca, sa, rho, vc, uc, w0 = k["ca"], k["sa"], k["rho"], k["vc"], k["uc"], k["w0"]
     z = centers.size
 
-    def at(s, du, dv):
-        P, T, N, _ = curve.frame(s)
-        return P + du[:, None] * T + dv[:, None] * N
-
+    # offsets (du, dv) of the contact point from the pitch point, in the rolling
+    # frame, for each rack piece; pieces are sampled in chi (no arc-length inversion)
     def left_flank(b, s):
         lam = centers[b] - w0 - s
-        return at(s, lam * ca * ca, lam * ca * sa)
+        return lam * ca * ca, lam * ca * sa
 
     def right_flank(b, s):
         lam = centers[b] + w0 - s
-        return at(s, lam * ca * ca, -lam * ca * sa)
+        return lam * ca * ca, -lam * ca * sa
 
     def fillet(sign):
         def f(b, s):
             cu = centers[b] + sign * uc
             du, dv = cu - s, np.full_like(s, vc)
             L = np.hypot(du, dv)
-            qu, qv = cu + rho * du / L, vc + rho * dv / L
-            return at(s, qu - s, qv)
+            return cu + rho * du / L - s, vc + rho * dv / L
         return f
 
     def root(b, s):
-        return at(s, np.zeros_like(s), np.full_like(s, -k["hf"]))
+        return np.zeros_like(s), np.full_like(s, -k["hf"])
+
+    def by_chi(offsets):
+        def f(b, chi):
+            P, T, N, _, s = curve.frame_chi(chi)
+            du, dv = offsets(b, s)
+            return P + du[:, None] * T + dv[:, None] * N
+        return f
 
     cl, cr = centers - uc, centers + uc
     d_t = -k["v_t"] / (ca * sa)              # pitch point offset at the flank/fillet tangency
@@ -306,7 +310,8 @@ def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance
     for f, lo, hi, kind in spans:
         if kind == ROOT and np.all(hi - lo <= 0):
             continue
-        pieces.append([(t, xy, kind) for t, xy in adaptive_sample(f, lo, hi, tolerance)])
+        sampled = adaptive_sample(by_chi(f), curve.chi_at(lo), curve.chi_at(hi), tolerance)
+        pieces.append([(curve.arclength(t), xy, kind) for t, xy in sampled])
     gaps = []
     for g in range(z):
         xy = np.concatenate([p[g][1][(1 if n else 0):] for n, p in enumerate(pieces)])
@@ -368,11 +373,13 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
     # tip curve (blank) sampled over one turn plus a pitch either side
     ha = cutter.addendum * cutter.module
 
-    def tip_f(b, s):
-        P, T, N, _ = curve.frame(s)
+    def tip_f(b, chi):
+        P, T, N, _, _ = curve.frame_chi(chi)
         return P + ha * N
-    tip_s, tip_xy = adaptive_sample(tip_f, np.array([phase - 1.5 * p]),
-                                    np.array([phase + L + 1.5 * p]), tolerance, n0=8 * teeth)[0]
+    tip_chi, tip_xy = adaptive_sample(tip_f, curve.chi_at(np.array([phase - 1.5 * p])),
+                                      curve.chi_at(np.array([phase + L + 1.5 * p])), tolerance,
+                                      n0=8 * teeth)[0]
+    tip_s = curve.arclength(tip_chi)
 
     trimmed = []
     for g, (xy, kind, s) in enumerate(gaps):
