@@ -122,18 +122,59 @@ def bulge_polyline_points(vertices: np.ndarray, bulges: np.ndarray, max_step: fl
         out.append(p0[None, :])
         if b == 0:
             continue
-        chord = p1 - p0
-        c = np.hypot(*chord)
-        theta = 4.0 * math.atan(b)
-        R = c / (2.0 * math.sin(abs(theta) / 2.0))
-        mid = (p0 + p1) / 2.0
-        nrm = np.array([-chord[1], chord[0]]) / c
-        centre = mid + nrm * (c / 2.0) / math.tan(theta / 2.0)   # left of the chord if CCW
+        centre, R, theta = _bulge_arc(p0, p1, b)
         a0 = math.atan2(p0[1] - centre[1], p0[0] - centre[0])
         n = max(int(math.ceil(abs(theta) * R / max_step)), 1)
         t = a0 + theta * np.arange(1, n) / n
         out.append(centre + R * np.stack([np.cos(t), np.sin(t)], axis=-1))
     return np.concatenate(out)
+
+
+def _bulge_arc(p0, p1, b):
+    """Centre, radius and included angle (rad, signed, CCW > 0) of a bulge segment."""
+    chord = p1 - p0
+    c = float(np.hypot(*chord))
+    theta = 4.0 * math.atan(b)
+    R = c / (2.0 * math.sin(abs(theta) / 2.0))
+    nrm = np.array([-chord[1], chord[0]]) / c
+    centre = (p0 + p1) / 2.0 + nrm * (c / 2.0) / math.tan(theta / 2.0)   # left of the chord if CCW
+    return centre, R, theta
+
+
+def _add_chain(msp, layer: str, v: np.ndarray, b: np.ndarray):
+    """A closed contour as ARC entities (fitted arcs) joined by open LWPOLYLINE runs.
+
+    Consecutive entities share their end points exactly (same floats for the
+    polylines; ARC ends are within ~1e-12 mm), so readers that chain entities
+    (OpenSCAD, LibreCAD, FreeCAD, CAM) close the loop; OpenSCAD ignores bulges,
+    which is why arcs are not written as bulges here.
+    """
+    K = len(v)
+    arcs = np.nonzero(b != 0)[0]
+    if arcs.size == 0:
+        _add_closed(msp, layer, (v, np.zeros(K)))
+        return
+    start = int(arcs[0])
+    order = [(start + k) % K for k in range(K)]
+    run = []
+    for k in order:
+        p0, p1 = v[k], v[(k + 1) % K]
+        if b[k] == 0:
+            if not run:
+                run.append(p0)
+            run.append(p1)
+            continue
+        if len(run) >= 2:
+            msp.add_lwpolyline([(float(x), float(y)) for x, y in run], dxfattribs={"layer": layer})
+        run = []
+        centre, R, theta = _bulge_arc(p0, p1, b[k])
+        a0 = math.degrees(math.atan2(p0[1] - centre[1], p0[0] - centre[0]))
+        a1 = math.degrees(math.atan2(p1[1] - centre[1], p1[0] - centre[0]))
+        s_ang, e_ang = (a0, a1) if theta > 0 else (a1, a0)
+        msp.add_arc((float(centre[0]), float(centre[1])), float(R), s_ang, e_ang,
+                    dxfattribs={"layer": layer})
+    if len(run) >= 2:
+        msp.add_lwpolyline([(float(x), float(y)) for x, y in run], dxfattribs={"layer": layer})
 
 
 def _new_doc():
@@ -163,7 +204,7 @@ def _add_closed(msp, layer: str, contour):
 
 def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_mask=None,
                       arc_tolerance: float = tol.ARC_FIT_TOLERANCE, fit_arcs_on_outline=True,
-                      reference_closed=True) -> Path:
+                      reference_closed=True, arcs: str = "entities") -> Path:
     """Write one plate profile to ``path``.
 
     Parameters
@@ -178,22 +219,30 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
         Construction polylines (REFERENCE), closed unless ``reference_closed`` is false.
     fit_mask : ndarray (M,) bool, optional
         Outline vertices that may be absorbed into fitted arcs.
+    arcs : {"entities", "bulge"}
+        "entities" (default): fitted arcs as ARC entities chained with open
+        LWPOLYLINE runs (imports into OpenSCAD, which ignores bulges);
+        "bulge": one closed LWPOLYLINE with bulges.
     """
+    if arcs not in ("entities", "bulge"):
+        raise ValueError('arcs must be "entities" or "bulge"')
     saved = ezdxf.options.write_fixed_meta_data_for_testing
     try:  # fixed dates, GUIDs and ezdxf markers: equal input gives equal bytes
         ezdxf.options.write_fixed_meta_data_for_testing = True
         return _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                              fit_arcs_on_outline, reference_closed)
+                              fit_arcs_on_outline, reference_closed, arcs)
     finally:
         ezdxf.options.write_fixed_meta_data_for_testing = saved
 
 
 def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                   fit_arcs_on_outline, reference_closed) -> Path:
+                   fit_arcs_on_outline, reference_closed, arcs) -> Path:
     doc = _new_doc()
     msp = doc.modelspace()
     outline = np.asarray(outline, dtype=float)
-    if fit_arcs_on_outline:
+    if fit_arcs_on_outline and arcs == "entities":
+        _add_chain(msp, "OUTLINE", *fit_arcs(outline, fit_mask, arc_tolerance))
+    elif fit_arcs_on_outline:
         _add_closed(msp, "OUTLINE", fit_arcs(outline, fit_mask, arc_tolerance))
     else:
         _add_closed(msp, "OUTLINE", outline)
@@ -224,25 +273,73 @@ class DxfCheck:
     outline_area: float
 
 
-def read_contours(path, layer: str, max_step: float = 0.01):
-    """Closed contours of ``layer`` as flattened point arrays, plus open-entity count."""
-    doc = ezdxf.readfile(str(path))
-    contours, open_count = [], 0
-    for e in doc.modelspace().query(f'*[layer=="{layer}"]'):
-        if e.dxftype() == "LWPOLYLINE":
-            if not e.closed:
-                open_count += 1
-                continue
-            data = np.array(e.get_points("xyb"), dtype=float)
-            contours.append(bulge_polyline_points(data[:, :2], data[:, 2], max_step))
-        elif e.dxftype() == "CIRCLE":
-            c, r = e.dxf.center, e.dxf.radius
-            n = max(int(2 * math.pi * r / max_step), 16)
-            t = np.linspace(0, 2 * math.pi, n, endpoint=False)
-            contours.append(np.stack([c[0] + r * np.cos(t), c[1] + r * np.sin(t)], axis=-1))
+def _entity_points(e, max_step: float):
+    """(points (K, 2), closed) of a LWPOLYLINE, LINE, ARC or CIRCLE; None otherwise."""
+    t = e.dxftype()
+    if t == "LWPOLYLINE":
+        data = np.array(e.get_points("xyb"), dtype=float)
+        if e.closed:
+            return bulge_polyline_points(data[:, :2], data[:, 2], max_step), True
+        # open: no closing segment (zero bulge after the last vertex, which ends the run)
+        return bulge_polyline_points(data[:, :2], np.append(data[:-1, 2], 0.0), max_step), False
+    if t == "LINE":
+        return np.array([[e.dxf.start.x, e.dxf.start.y], [e.dxf.end.x, e.dxf.end.y]]), False
+    if t in ("ARC", "CIRCLE"):
+        c, r = np.array([e.dxf.center.x, e.dxf.center.y]), float(e.dxf.radius)
+        if t == "CIRCLE":
+            a0, sweep = 0.0, 2 * math.pi
         else:
-            open_count += 1
-    return doc, contours, open_count
+            a0 = math.radians(e.dxf.start_angle)
+            sweep = math.radians((e.dxf.end_angle - e.dxf.start_angle) % 360.0)
+        n = max(int(math.ceil(sweep * r / max_step)), 16 if t == "CIRCLE" else 1)
+        if t == "CIRCLE":
+            tt = a0 + sweep * np.arange(n) / n
+        else:
+            tt = a0 + sweep * np.arange(n + 1) / n
+        return c + r * np.stack([np.cos(tt), np.sin(tt)], axis=-1), t == "CIRCLE"
+    return None
+
+
+def _chain(pieces, eps: float):
+    """Join open point runs end to end (reversing as needed) into closed loops."""
+    loops, open_left = [], 0
+    pieces = [p for p in pieces]
+    while pieces:
+        cur = pieces.pop(0)
+        while True:
+            if np.hypot(*(cur[-1] - cur[0])) <= eps and len(cur) > 2:
+                loops.append(cur[:-1])
+                break
+            for k, p in enumerate(pieces):
+                if np.hypot(*(p[0] - cur[-1])) <= eps:
+                    cur = np.vstack([cur, p[1:]])
+                elif np.hypot(*(p[-1] - cur[-1])) <= eps:
+                    cur = np.vstack([cur, p[::-1][1:]])
+                else:
+                    continue
+                pieces.pop(k)
+                break
+            else:
+                open_left += 1
+                break
+    return loops, open_left
+
+
+def read_contours(path, layer: str, max_step: float = 0.01, eps: float = 1e-6):
+    """Closed contours of ``layer`` as flattened point arrays (entities chained by
+    their end points within ``eps`` mm), the document, and the count of pieces
+    that do not close."""
+    doc = ezdxf.readfile(str(path))
+    contours, pieces, unsupported = [], [], 0
+    for e in doc.modelspace().query(f'*[layer=="{layer}"]'):
+        got = _entity_points(e, max_step)
+        if got is None:
+            unsupported += 1
+            continue
+        pts, closed = got
+        (contours if closed else pieces).append(pts)
+    loops, open_left = _chain(pieces, eps)
+    return doc, contours + loops, open_left + unsupported
 
 
 def check_dxf(path) -> DxfCheck:

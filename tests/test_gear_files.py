@@ -22,12 +22,11 @@ def spur20():
 def test_dxf_flanks_equal_involute_within_1um(spur20, tmp_path):
     path = write_gear_dxf(tmp_path / "spur.dxf", spur20, bore=6.0)
     doc = ezdxf.readfile(str(path))
-    (pl,) = [e for e in doc.modelspace() if e.dxf.layer == "OUTLINE"]
-    data = np.array(pl.get_points("xyb"))
-    v, b = data[:, :2], data[:, 2]
-    assert (b != 0).sum() > 0                                   # arcs were fitted
-    # every flank vertex written, plus dense points along every fitted arc
-    pts = bulge_polyline_points(v, b, max_step=0.002)
+    kinds = [e.dxftype() for e in doc.modelspace() if e.dxf.layer == "OUTLINE"]
+    assert "ARC" in kinds                                       # arcs were fitted
+    # every vertex written, plus dense points along every fitted arc
+    _, (pts,), n_open = read_contours(path, "OUTLINE", max_step=0.002)
+    assert n_open == 0
     rho = np.hypot(pts[:, 0], pts[:, 1])
     r_flank = (rho > 9.5) & (rho < 10.9)      # strictly between fillet and tip: flank only
     dev, _, _ = involute_deviation(pts[r_flank], 20, 1.0, 20.0)
@@ -63,6 +62,23 @@ def test_check_dxf_rejects_open_and_crossing(tmp_path):
     bow = np.array([[0, 0], [1, 1], [1, 0], [0, 1.0]])
     write_profile_dxf(tmp_path / "bow.dxf", bow, fit_arcs_on_outline=False)
     assert not check_dxf(tmp_path / "bow.dxf").ok
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    doc.layers.add("OUTLINE")
+    doc.modelspace().add_lwpolyline([(0, 0), (1, 0), (1, 1)], dxfattribs={"layer": "OUTLINE"})
+    doc.saveas(tmp_path / "open.dxf")
+    chk = check_dxf(tmp_path / "open.dxf")
+    assert not chk.ok and any("open" in p for p in chk.problems)
+
+
+@pytest.mark.parametrize("arcs", ["entities", "bulge"])
+def test_both_arc_styles_read_back_equal(tmp_path, spur20, arcs):
+    path = write_profile_dxf(tmp_path / f"{arcs}.dxf", spur20.outline, fit_mask=spur20.kind != JOIN,
+                             arcs=arcs)
+    chk = check_dxf(path)
+    assert chk.ok, chk.problems
+    # area of the fitted contour: between the inscribed polygon and the true gear
+    assert spur20.area < chk.outline_area < spur20.area + 0.05
 
 
 def test_stl_watertight_positive_volume_deterministic(tmp_path):
