@@ -219,9 +219,60 @@ def stage_picker(ctx: BuildContext) -> None:
         "![transmission angle](picker/transmission_angle.png)\n")
 
 
+def stage_gears(ctx: BuildContext) -> None:
+    """Gears: the five-gear train of the planter (or the [gears] law), verified through a turn."""
+    from export.cmd_gears import build as build_gears, report_text, results
+    from export.gear_files import plot_gears, write_gear_files
+    from geargen.config import Table
+    from geargen.gear_config import gear_config_from_table
+
+    cfg = gear_config_from_table(Table(ctx.config.get("gears", {}), "gears"))
+    pair, train, law = build_gears(cfg, ctx.config)
+    folder = ctx.path("gears/x").parent
+    names = {"sun": "sun_planet" if train else "sun", "idler": "idler"}
+    quantity = {"sun": 3 if train else 1, "idler": 2 if train else 1}
+    files = {}
+    for key, gear in (("sun", pair.sun), ("idler", pair.idler)):
+        try:
+            files[key] = write_gear_files(folder, gear, cfg.face_width, cfg.bore, names[key])
+        except ValueError as exc:
+            raise ConfigError("gears.bore", cfg.bore, str(exc)) from None
+        files[key]["name"] = names[key]
+        for kind in ("dxf", "stl"):
+            ctx.meta[f"gears/{files[key][kind]}"] = dict(
+                part=f"gear {names[key]}", material=ctx.config.get("gears", {}).get(
+                    "material", "POM (acetal) or steel"), thickness=cfg.face_width,
+                count=quantity[key])
+    plot_gears(folder / "gears.png", pair.sun, pair.idler, law, f"law = {cfg.law}")
+    res = results(cfg, pair, train, files)
+    (folder / "gears.json").write_text(json.dumps(res, indent=2, sort_keys=True) + "\n")
+    text = report_text(res)
+    (folder / "report.txt").write_text(text)
+    mc = res["mesh_check"]
+    ctx.sections["gears"] = {k: res[k] for k in ("law", "center_distance", "module", "teeth",
+                                                 "size_mode", "sizing", "mesh_check")}
+    ctx.verdicts["gears mesh without overlap through a turn"] = bool(mc["ok"])
+    rows = "\n".join(f"| {m['name']} | {m['max_overlap_area']:.2e} | {m['min_backlash']:.4f} | "
+                     f"{m['max_transmission_error']:.2e} | {m['contact_ratio_min']:.3f} |"
+                     for m in mc["meshes"])
+    gears_rows = "\n".join(f"| {g['name']} | {g['quantity']} | {g['teeth']} | "
+                           f"{g['undercut_flanks']} | {g['top_land_min']:.3f} |"
+                           for g in res["gears"])
+    ctx.report.append(
+        "## Gears\n\n"
+        f"Sizing ({res['size_mode']}): {res['sizing']}.  z = {res['teeth']}, "
+        f"m = {res['module']:.4f} mm, a = {res['center_distance']:.4f} mm.\n\n"
+        f"| gear | count | teeth | undercut flanks | top land min (mm) |\n|---|---|---|---|---|\n"
+        f"{gears_rows}\n\n"
+        f"| mesh | overlap area (mm²) | min backlash (mm) | max transmission error (rad) | "
+        f"contact ratio ≥ |\n|---|---|---|---|---|\n{rows}\n\n"
+        "![pitch curves and ratio](gears/gears.png)\n")
+
+
 #: The stages of a build, in order.  Later capabilities add theirs here.
 STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("planter", stage_planter),
+    ("gears", stage_gears),
     ("picker", stage_picker),
 ]
 
