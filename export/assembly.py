@@ -1,0 +1,151 @@
+"""Poses of every part from the kinematic models, as planar rigid transforms.
+
+Input angles (one convention everywhere: ``geargen assemble --angle``, the
+sweep's ``angle`` fields, the animation):
+
+- **planter**: the carrier turn Phi (deg) of branch 1 from target 1, the
+  planting point (Phi = 0: beak 1's tip at the planting point).  The carrier's
+  world angle is psi_a + Phi.  A cycle is Phi in [-180, 180) deg: one carrier
+  turn, both beaks plant once (branch 2 at Phi = +-180).
+- **picker**: the crank turn (deg) from the throwing dead point, in the crank's
+  running direction; a cycle is [0, 360).
+
+A transform ``T`` (3, 3) maps part-frame xy to machine-frame xy (z is kept).
+Transforms are vectorised: arrays of shape ``(K, 3, 3)`` for K angles.
+
+Gear train poses (thin adapter until the gear engine's five-gear train
+lands): the engine's pair pose puts, in the carrier frame, the sun turned by
+``-phi(chi)`` and the idler at ``(a, 0)`` turned by ``pi + chi``.  Hence in the
+machine frame, with carrier angle ``c = psi_a + Phi``:
+
+    sun      A0,              rotation psi_a (fixed)
+    idler 1  A0 + a u(c),     c + pi + chi1
+    planet 1 A0 + 2a u(c),    c + pi - Phi(chi1 + pi)
+    idler 2  A0 - a u(c),     c + chi2                 (Phi(chi2) = Phi(chi1) + pi)
+    planet 2 A0 - 2a u(c),    c - Phi(chi2 + pi)
+
+Every mesh is then the engine's sun/idler pair at its own law parameter, so
+tooth phasing needs no extra offset.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from export.geom2d import rigid
+from linkage.planter import DesignBatch, planter_pose
+
+DEG = math.pi / 180.0
+
+
+def wrap_deg(x):
+    """Angles (deg) wrapped to [-180, 180)."""
+    return (np.asarray(x, float) + 180.0) % 360.0 - 180.0
+
+
+def planter_cycle(poses: int) -> np.ndarray:
+    """``poses`` carrier turns (deg) equally spaced over [-180, 180)."""
+    return -180.0 + 360.0 * np.arange(poses) / poses
+
+
+def planter_transforms(model, angles_deg) -> dict:
+    """Transforms of every planter part (and the seedling) at carrier turns ``angles_deg``.
+
+    Parameters
+    ----------
+    model : export.parts_planter.PlanterModel
+    angles_deg : array_like, shape (K,)
+        Carrier turn Phi of branch 1 (deg).
+
+    Returns
+    -------
+    dict
+        Part name -> ndarray (K, 3, 3); also ``"planter.seedling"``: the
+        seedling planted one spacing earlier, placed where the soil frame puts it.
+    """
+    cfg = model.cfg
+    design, case = cfg.design, cfg.case
+    law = design.law()
+    Phi = np.radians(np.atleast_1d(np.asarray(angles_deg, float)))
+    chi1 = law.inverse(Phi)
+    chi2 = law.inverse(Phi + math.pi)
+    batch = DesignBatch.of(design)
+    p1 = planter_pose(batch, case.planting_point, chi1[None, :], law)
+    p2 = planter_pose(batch, case.planting_point, chi2[None, :], law)
+    a = model.dims.a
+    A0 = np.asarray(model.A0)
+    c = math.radians(design.psi_a) + Phi
+    u = np.stack([np.cos(c), np.sin(c)], axis=-1)
+    K = Phi.size
+    T = {}
+    const = lambda ang, xy: rigid(np.full(K, ang), np.full(K, xy[0]), np.full(K, xy[1]))  # noqa
+    T["planter.frame"] = const(0.0, A0)
+    T["planter.housing"] = rigid(c, A0[0] + 0 * c, A0[1] + 0 * c)
+    T["planter.sun"] = const(math.radians(design.psi_a), A0)
+    T["planter.sun_shaft"] = T["planter.sun"]
+    for name, off, rot in (("idler1", a, c + math.pi + chi1),
+                           ("planet1", 2 * a, c + math.pi - law.phi(chi1 + math.pi)),
+                           ("idler2", -a, c + chi2),
+                           ("planet2", -2 * a, c - law.phi(chi2 + math.pi))):
+        xy = A0 + off * u
+        T[f"planter.{name}"] = rigid(rot, xy[:, 0], xy[:, 1])
+        T[f"planter.{name}_shaft"] = T[f"planter.{name}"]
+    for k, p in ((1, p1), (2, p2)):
+        t = rigid(p.arm_angle[0], p.planet[0, :, 0], p.planet[0, :, 1])
+        T[f"planter.arm{k}"] = t
+        T[f"planter.beak{k}"] = t
+    # seedling: soil-frame position fixed; machine-frame x moves back with the travel
+    d = np.asarray(case.travel_direction, float)
+    d = d / np.linalg.norm(d)
+    Phi_w = np.radians(wrap_deg(np.degrees(Phi)))
+    soil = np.asarray(case.planting_point) - 0.5 * case.S0 * d          # one spacing back
+    xy = soil[None, :] - (case.S0 * Phi_w / (2 * math.pi))[:, None] * d[None, :]
+    T["planter.seedling"] = rigid(np.zeros(K), xy[:, 0], xy[:, 1])
+    return T
+
+
+def planter_tips(model, angles_deg) -> np.ndarray:
+    """Beak-1 tip (mm) at carrier turns ``angles_deg``, (K, 2), from the kinematic model."""
+    design, case = model.cfg.design, model.cfg.case
+    law = design.law()
+    chi = law.inverse(np.radians(np.atleast_1d(np.asarray(angles_deg, float))))
+    return planter_pose(DesignBatch.of(design), case.planting_point, chi[None, :], law).tip[0]
+
+
+# ------------------------------------------------------------------------------- picker
+def picker_cycle(poses: int) -> np.ndarray:
+    """``poses`` crank turns (deg) over [0, 360)."""
+    return 360.0 * np.arange(poses) / poses
+
+
+def picker_transforms(model, angles_deg) -> dict:
+    """Transforms of every picker part at crank turns ``angles_deg`` from the throw.
+
+    Part frames (see :mod:`export.parts_picker`): crank at A along A->B; coupler
+    at C along C->B; rocker at D along D->C; rail, claw bar and claws at E along
+    E->F; block at F along the rail; frame and tray fixed.
+    """
+    from linkage.picker import picker_kinematics
+    des = model.design
+    turn = np.radians(np.atleast_1d(np.asarray(angles_deg, float)))
+    sgn = 1.0 if des.omega1 > 0 else -1.0
+    mo = picker_kinematics(des, des.crank_throw + sgn * turn)
+    K = turn.size
+    z = np.zeros(K)
+    T = {"picker.frame": rigid(z, z, z), "picker.tray": rigid(z, z, z)}
+    T["picker.crank"] = rigid(mo.delta1, mo.A[:, 0], mo.A[:, 1])
+    T["picker.coupler"] = rigid(mo.delta2, mo.C[:, 0], mo.C[:, 1])
+    T["picker.rocker"] = rigid(mo.delta3, z, z)
+    T["picker.rail"] = rigid(mo.delta6, mo.E[:, 0], mo.E[:, 1])
+    T["picker.claw_bar"] = T["picker.rail"]
+    T["picker.claws"] = T["picker.rail"]
+    T["picker.block"] = rigid(mo.delta6, mo.F[:, 0], mo.F[:, 1])
+    return T
+
+
+def transforms(model, angles_deg) -> dict:
+    """Dispatch on the model kind (planter or picker)."""
+    if getattr(model, "kind", "planter") == "picker":
+        return picker_transforms(model, angles_deg)
+    return planter_transforms(model, angles_deg)

@@ -1,0 +1,116 @@
+"""Interference checks of whole mechanisms: which pairs, which check objects, the verdict.
+
+- Planter: every pair of its 16 parts except those joined to each other and
+  the gear pairs in mesh (listed in ``excluded`` with the reason); the gear
+  meshes through a full turn with the gear engine's 2D check; beak 1 against
+  the seedling planted one spacing earlier (by beak 2), in the soil frame.
+- Picker: every pair of its parts except joined ones; the claws against the
+  tray (walls and bottom of the cells the claws enter, and the walls between
+  cells).
+"""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from export import geom2d as g2
+from export.assembly import planter_cycle, planter_transforms, picker_cycle, picker_transforms
+from export.geom2d import Part, Prism, Profile
+from export.interference import SweepResult, sweep
+from export.parts_config import CheckConfig
+from export.parts_planter import COLORS, PLANTER_JOINS, PLANTER_MESHES, PlanterModel
+
+
+def _key(a, b):
+    return (a, b) if (a, b) in PLANTER_JOINS or (a, b) in PLANTER_MESHES else (b, a)
+
+
+def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
+    """The seedling planted one spacing earlier: its side view (d x h) as a prism.
+
+    The cylinder (axis vertical, diameter d, from the planting point up by h)
+    is checked only against beak 1, whose z range contains the cylinder's axis;
+    then the 3D clearance equals the plane clearance to the cylinder's
+    side-view rectangle, which is what this prism is.
+    """
+    d, h = check.seedling_diameter, check.seedling_height
+    z0, z1 = model.dims.z["beak1"]
+    zc = 0.5 * (z0 + z1)
+    prof = Profile.of(g2.polygon(np.array([[-d / 2, 0.0], [d / 2, 0.0], [d / 2, h], [-d / 2, h]])))
+    return Part("planter.seedling", (Prism(prof, zc - d / 2, zc + d / 2),), plate=False,
+                note="check object: seedling planted one spacing earlier", color=COLORS["seedling"])
+
+
+def planter_pairs(model: PlanterModel, check: CheckConfig):
+    """(pairs to sweep, excluded pairs with reasons)."""
+    names = model.names
+    pairs, excluded = [], []
+    for a, b in itertools.combinations(names, 2):
+        reason = PLANTER_JOINS.get((a, b)) or PLANTER_JOINS.get((b, a)) or \
+            PLANTER_MESHES.get((a, b)) or PLANTER_MESHES.get((b, a))
+        if reason:
+            excluded.append((a, b, reason))
+        else:
+            pairs.append((a, b))
+    pairs.append(("planter.beak1", "planter.seedling"))
+    excluded.append(("planter.beak2", "planter.seedling",
+                     "beak 2 planted this seedling; beak 2 against the seedling of beak 1 is "
+                     "the same geometry half a turn later"))
+    excluded.append(("planter.*", "planter.seedling",
+                     "only the beaks reach the seedling's height band; checked against beak 1"))
+    return pairs, excluded
+
+
+def gear_mesh_check(model: PlanterModel) -> dict:
+    """The five-gear train's four meshes, verified by the gear engine (2D).
+
+    All four meshes (sun-idler 1/2, idler 1/2-planet 1/2) are the same pair of
+    shapes (sun/planet and idler) running through a full turn of the law, so
+    one verification through the turn covers them.
+    """
+    if model.pair is None:
+        return {"ok": True, "skipped": "placeholder gears (gear_source = \"pitch\"): no teeth to mesh"}
+    from geargen.gears import verify_pair
+    p = model.pair
+    v = verify_pair(p.law, p.verify_sun, p.verify_idler)
+    s = v.summary()
+    s["meshes"] = ["sun-idler1", "sun-idler2", "idler1-planet1", "idler2-planet2"]
+    s["center_distance_error"] = abs(p.sizing.center_distance - model.dims.a)
+    s["ok"] = bool(s["ok"] and s["center_distance_error"] < 1e-6)
+    if s["center_distance_error"] >= 1e-6:
+        s["problem"] = (f"gears sized for a = {p.sizing.center_distance:.4f} mm but the carrier "
+                        f"puts them at L1/2 = {model.dims.a:.4f} mm (use size_mode = \"keep-center\")")
+    return s
+
+
+def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = None,
+                  verify_3d: bool = True, gear_mesh: bool | None = None) -> SweepResult:
+    parts = list(model.parts) + [seedling_part(model, check)]
+    pairs, excluded = planter_pairs(model, check)
+    angles = planter_cycle(poses or check.poses)
+    res = sweep("planter", parts, lambda a: planter_transforms(model, a), pairs, excluded, angles,
+                check=check, angle_name="carrier turn from target 1 (deg)", verify_3d=verify_3d,
+                refine_below=check.refine_below)
+    if check.gear_mesh if gear_mesh is None else gear_mesh:
+        res.extra_checks["gear_mesh"] = gear_mesh_check(model)
+    return res
+
+
+def check_picker(model, check: CheckConfig, poses: int | None = None,
+                 verify_3d: bool = True) -> SweepResult:
+    from export.parts_picker import PICKER_JOINS, tray_part
+    parts = list(model.parts) + [tray_part(model, check)]
+    names = [p.name for p in parts]
+    pairs, excluded = [], []
+    for a, b in itertools.combinations(names, 2):
+        reason = PICKER_JOINS.get((a, b)) or PICKER_JOINS.get((b, a))
+        if reason:
+            excluded.append((a, b, reason))
+        else:
+            pairs.append((a, b))
+    angles = picker_cycle(poses or check.poses)
+    return sweep("picker", parts, lambda a: picker_transforms(model, a), pairs, excluded, angles,
+                 check=check, angle_name="crank turn from the throwing dead point (deg)",
+                 verify_3d=verify_3d, refine_below=check.refine_below)

@@ -1,0 +1,193 @@
+"""Plane profiles of plate parts and the prisms made from them.
+
+Every part of both mechanisms is a union of *prisms*: a plane profile (outer
+boundary plus holes, in the part's own frame, mm) extruded along z between
+``z0`` and ``z1``.  A profile is built with manifold3d ``CrossSection``
+booleans and kept as vertex arrays, so one source feeds the DXF outline, the
+STL solid and the interference sweep.
+
+Ring convention: each ring is an ``(n, 2)`` float array, first vertex not
+repeated; outer rings counter-clockwise, holes clockwise (Clipper's output).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import manifold3d as m3d
+import numpy as np
+
+#: Default chordal tolerance of arcs in part profiles (mm).
+ARC_TOLERANCE = 0.05
+
+
+def circle_segments(radius: float, tol: float = ARC_TOLERANCE) -> int:
+    """Segments for a circle of ``radius`` so the chord error is below ``tol`` (>= 12)."""
+    if radius <= tol:
+        return 12
+    return max(12, int(math.ceil(math.pi / math.acos(1.0 - tol / radius))))
+
+
+def circle(center, radius: float, tol: float = ARC_TOLERANCE) -> m3d.CrossSection:
+    """A circle (polygon with chord error <= tol) centred at ``center``."""
+    n = circle_segments(radius, tol)
+    t = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    # vertices on the circle scaled so the polygon's inscribed error splits either side
+    xy = np.column_stack([np.cos(t), np.sin(t)]) * radius + np.asarray(center, float)
+    return m3d.CrossSection([xy])
+
+
+def polygon(xy) -> m3d.CrossSection:
+    """A cross-section from one ring (any orientation)."""
+    xy = np.asarray(xy, float)
+    if _signed_area(xy) < 0:
+        xy = xy[::-1]
+    return m3d.CrossSection([xy])
+
+
+def hull_circles(centers, radii, tol: float = ARC_TOLERANCE) -> m3d.CrossSection:
+    """Convex hull of circles: a link bar, a rounded plate."""
+    return m3d.CrossSection.batch_hull([circle(c, r, tol) for c, r in zip(centers, radii)])
+
+
+def union(sections) -> m3d.CrossSection:
+    return m3d.CrossSection.batch_boolean(list(sections), m3d.OpType.Add)
+
+
+def _signed_area(xy: np.ndarray) -> float:
+    x, y = xy[:, 0], xy[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A plane region: outer rings and holes (mm), in a part frame.
+
+    Attributes
+    ----------
+    rings : tuple of ndarray, each (n, 2)
+        Closed rings, first vertex not repeated; CCW = material on the left.
+    """
+
+    rings: tuple
+
+    @classmethod
+    def of(cls, section: m3d.CrossSection) -> "Profile":
+        rings = tuple(np.asarray(p, float) for p in section.to_polygons() if len(p) >= 3)
+        if not rings:
+            raise ValueError("empty profile")
+        return cls(rings)
+
+    def section(self) -> m3d.CrossSection:
+        return m3d.CrossSection([r for r in self.rings], m3d.FillRule.NonZero)
+
+    @property
+    def outer(self) -> tuple:
+        return tuple(r for r in self.rings if _signed_area(r) > 0)
+
+    @property
+    def holes(self) -> tuple:
+        return tuple(r for r in self.rings if _signed_area(r) < 0)
+
+    @property
+    def area(self) -> float:
+        return sum(_signed_area(r) for r in self.rings)
+
+    @property
+    def vertices(self) -> np.ndarray:
+        return np.concatenate(self.rings)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        v = self.vertices
+        return v.min(axis=0), v.max(axis=0)
+
+    def segments(self) -> np.ndarray:
+        """All boundary edges, shape (S, 2, 2)."""
+        return np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in self.rings])
+
+
+@dataclass(frozen=True)
+class Prism:
+    """``profile`` extruded from ``z0`` to ``z1`` (mm) in the part frame."""
+
+    profile: Profile
+    z0: float
+    z1: float
+    label: str = ""
+
+    def solid(self) -> m3d.Manifold:
+        s = self.profile.section().extrude(self.z1 - self.z0)
+        return s.translate((0.0, 0.0, self.z0))
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part: prisms in its own frame plus what the workshop needs to know.
+
+    Attributes
+    ----------
+    name : str
+        Unique id, e.g. ``"planter.arm1"``.
+    prisms : tuple of Prism
+    plate : bool
+        True when the part is one plate of uniform thickness (a DXF profile is written).
+    material, note : str
+    color : tuple of 4 int
+        RGBA for the assembly view.
+    placeholder : bool
+        True when the shape stands in for geometry not generated yet (e.g. gears from pitch curves).
+    """
+
+    name: str
+    prisms: tuple
+    plate: bool = True
+    material: str = "steel"
+    note: str = ""
+    color: tuple = (160, 160, 170, 255)
+    placeholder: bool = False
+    extra: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def solid(self) -> m3d.Manifold:
+        solids = [p.solid() for p in self.prisms]
+        return solids[0] if len(solids) == 1 else m3d.Manifold.batch_boolean(solids, m3d.OpType.Add)
+
+    @property
+    def z_range(self) -> tuple[float, float]:
+        return min(p.z0 for p in self.prisms), max(p.z1 for p in self.prisms)
+
+    @property
+    def thickness(self) -> float:
+        z0, z1 = self.z_range
+        return z1 - z0
+
+
+# ---------------------------------------------------------------------- transforms
+def rigid(angle, tx, ty) -> np.ndarray:
+    """Planar rigid transforms, shape (..., 3, 3): rotate by ``angle`` (rad) then translate."""
+    angle, tx, ty = np.broadcast_arrays(np.asarray(angle, float), np.asarray(tx, float),
+                                        np.asarray(ty, float))
+    c, s = np.cos(angle), np.sin(angle)
+    T = np.zeros(angle.shape + (3, 3))
+    T[..., 0, 0], T[..., 0, 1], T[..., 0, 2] = c, -s, tx
+    T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = s, c, ty
+    T[..., 2, 2] = 1.0
+    return T
+
+
+def apply(T: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Points ``xy`` (n, 2) under transforms ``T`` (..., 3, 3) -> (..., n, 2)."""
+    return xy @ np.swapaxes(T[..., :2, :2], -1, -2) + T[..., None, :2, 2]
+
+
+def matrix4(T: np.ndarray) -> np.ndarray:
+    """A planar transform (3, 3) as a 4x4 homogeneous matrix about z."""
+    M = np.eye(4)
+    M[:2, :2] = T[:2, :2]
+    M[:2, 3] = T[:2, 2]
+    return M
+
+
+def place(solid: m3d.Manifold, T: np.ndarray) -> m3d.Manifold:
+    """A part solid moved by planar transform ``T`` (3, 3)."""
+    M = matrix4(T)
+    return solid.transform(M[:3, :4])

@@ -1,0 +1,204 @@
+"""The ``[parts]`` and ``[check]`` tables as frozen dataclasses.
+
+Every dimension has a default derived from the design (``None`` here means
+"derive it"; :mod:`export.parts_planter` and :mod:`export.parts_picker` say
+how).  Every key is validated with :class:`geargen.config.Table`: unknown keys
+and out-of-range values are a :class:`ConfigError` naming the dotted key.
+
+The ``[gears]`` table belongs to the gear engine; :func:`gear_settings` reads
+only the keys the parts need from it (a thin adapter, without rejecting the
+engine's other keys).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+from geargen.config import ConfigError, Table
+
+
+@dataclass(frozen=True)
+class PlanterParts:
+    """``[parts.planter]`` (mm; ``None`` = derived from the design)."""
+
+    gear_face: float | None = None        # gear face width; default 8 m
+    plate_thickness: float = 5.0          # housing front/back plate
+    wall_thickness: float = 4.0           # housing side wall
+    housing_margin: float = 4.0           # radial room between gear tips and the housing wall
+    axial_gap: float = 1.0                # gear face to housing plate
+    shaft_diameter: float | None = None   # all five gear shafts; default 0.5 x smallest root radius
+    bore_clearance: float = 0.0           # diametral play of bores on shafts (0: nominal fit)
+    arm_width: float | None = None        # planting arm; default 0.6 x sun's smallest pitch diameter
+    arm_thickness: float = 8.0
+    arm_gap: float = 3.0                  # housing front plate to arms
+    arm_layers: str = "same"              # "same": both arms in one plane; "split": arm 2 one layer out
+    beak_depth: float | None = None       # beak extent along z; default the beak width
+    beak_z_offset: float = 0.0            # beak back face relative to the arm's back face (z)
+    frame_thickness: float = 8.0
+    frame_gap: float = 3.0                # frame plate to housing back plate
+    frame_height: float = 120.0           # frame plate reaches this far above A0
+    frame_width: float | None = None      # default 2 x shaft diameter + 40
+    gear_source: str = "teeth"            # "teeth" (gear engine) or "pitch" (placeholder: pitch curves)
+
+
+@dataclass(frozen=True)
+class PickerParts:
+    """``[parts.picker]`` (mm; ``None`` = derived)."""
+
+    link_width: float | None = None       # crank, coupler, rocker; default max(20, c/6)
+    link_thickness: float = 8.0
+    layer_gap: float = 2.0                # axial gap between link layers
+    pin_diameter: float | None = None     # joint pins and bores; default 0.4 x link width
+    rail_width: float = 24.0
+    rail_overhang: float = 60.0           # rail length beyond F at its longest
+    block_length: float = 60.0            # pivot block along the rail
+    block_width: float = 44.0
+    claw_length: float = 70.0             # claw bar to claw tip
+    claw_width: float = 10.0              # claw finger in the plane of motion
+    claw_thickness: float = 6.0           # claw finger across the row (z)
+    bar_size: float = 20.0                # claw bar cross-section (square)
+    frame_thickness: float = 10.0
+    frame_margin: float = 40.0            # frame plate beyond the fixed pivots
+
+
+@dataclass(frozen=True)
+class PartsConfig:
+    planter: PlanterParts = field(default_factory=PlanterParts)
+    picker: PickerParts = field(default_factory=PickerParts)
+
+
+@dataclass(frozen=True)
+class CheckConfig:
+    """``[check]``: the interference sweep."""
+
+    poses: int = 720                      # coarse poses per cycle
+    refine: bool = True                   # golden-section refinement near minima, bisection of ranges
+    contact_tolerance: float = 0.05       # clearance (mm) at or below which parts interfere
+    warn_clearance: float = 1.0           # clearances below this (mm) are listed as tight
+    refine_below: float = 25.0            # refine the angle of pairs closer than this (mm)
+    sweep_tolerance: float = 0.02         # outline simplification allowed in the sweep (mm)
+    search_length: float = 1000.0         # clearances above this (mm) are reported as this
+    seedling_diameter: float = 20.0       # seedling planted one spacing earlier (mm)
+    seedling_height: float = 100.0        # from the planting point upward (mm)
+    tray_cell: float = 45.0               # tray cell opening (mm), square
+    tray_wall: float = 3.0                # wall between cells (mm)
+    tray_depth: float = 40.0              # cell depth (mm)
+    insertion: float = 15.0               # claw tip depth into the cell at picking (mm)
+    gear_mesh: bool = True                # verify the gear meshes (2D, gear engine)
+    planter: bool = True
+    picker: bool = True
+
+
+_PLANTER_SPEC = {
+    "gear_face": dict(lo=0, lo_open=True), "plate_thickness": dict(lo=0, lo_open=True),
+    "wall_thickness": dict(lo=0, lo_open=True), "housing_margin": dict(lo=0),
+    "axial_gap": dict(lo=0), "shaft_diameter": dict(lo=0, lo_open=True),
+    "bore_clearance": dict(lo=0, hi=5), "arm_width": dict(lo=0, lo_open=True),
+    "arm_thickness": dict(lo=0, lo_open=True), "arm_gap": dict(lo=0),
+    "beak_depth": dict(lo=0, lo_open=True), "beak_z_offset": dict(lo=-1000),
+    "frame_thickness": dict(lo=0, lo_open=True),
+    "frame_gap": dict(lo=0), "frame_height": dict(lo=0), "frame_width": dict(lo=0, lo_open=True),
+}
+_PICKER_SPEC = {
+    "link_width": dict(lo=0, lo_open=True), "link_thickness": dict(lo=0, lo_open=True),
+    "layer_gap": dict(lo=0), "pin_diameter": dict(lo=0, lo_open=True),
+    "rail_width": dict(lo=0, lo_open=True), "rail_overhang": dict(lo=0),
+    "block_length": dict(lo=0, lo_open=True), "block_width": dict(lo=0, lo_open=True),
+    "claw_length": dict(lo=0, lo_open=True), "claw_width": dict(lo=0, lo_open=True),
+    "claw_thickness": dict(lo=0, lo_open=True), "bar_size": dict(lo=0, lo_open=True),
+    "frame_thickness": dict(lo=0, lo_open=True), "frame_margin": dict(lo=0),
+}
+
+
+def _read_numbers(t: Table, cls, spec: dict):
+    values = {}
+    for f in fields(cls):
+        if f.name in spec:
+            values[f.name] = t.number(f.name, f.default, unit="mm", hi=10000, **spec[f.name])
+    return values
+
+
+def parts_config_from_table(t: Table) -> PartsConfig:
+    pt = t.table("planter")
+    pv = _read_numbers(pt, PlanterParts, _PLANTER_SPEC)
+    pv["arm_layers"] = pt.string("arm_layers", "same", choices=("same", "split"))
+    pv["gear_source"] = pt.string("gear_source", "teeth", choices=("teeth", "pitch"))
+    pt.done()
+    kt = t.table("picker")
+    kv = _read_numbers(kt, PickerParts, _PICKER_SPEC)
+    kt.done()
+    t.done()
+    planter = PlanterParts(**pv)
+    if planter.bore_clearance >= (planter.shaft_diameter or 1e9):
+        raise ConfigError(pt.key("bore_clearance"), planter.bore_clearance,
+                          "a number smaller than shaft_diameter (mm)")
+    return PartsConfig(planter=planter, picker=PickerParts(**kv))
+
+
+def check_config_from_table(t: Table) -> CheckConfig:
+    d = CheckConfig()
+    cfg = CheckConfig(
+        poses=t.number("poses", d.poses, lo=36, hi=100000, integer=True),
+        refine=t.boolean("refine", d.refine),
+        contact_tolerance=t.number("contact_tolerance", d.contact_tolerance, lo=0, hi=10, unit="mm"),
+        warn_clearance=t.number("warn_clearance", d.warn_clearance, lo=0, hi=1000, unit="mm"),
+        refine_below=t.number("refine_below", d.refine_below, lo=0, hi=1e6, unit="mm"),
+        sweep_tolerance=t.number("sweep_tolerance", d.sweep_tolerance, lo=0, hi=1, unit="mm"),
+        search_length=t.number("search_length", d.search_length, lo=1, hi=1e6, unit="mm"),
+        seedling_diameter=t.number("seedling_diameter", d.seedling_diameter, lo=0, lo_open=True,
+                                   hi=1000, unit="mm"),
+        seedling_height=t.number("seedling_height", d.seedling_height, lo=0, lo_open=True,
+                                 hi=2000, unit="mm"),
+        tray_cell=t.number("tray_cell", d.tray_cell, lo=0, lo_open=True, hi=1000, unit="mm"),
+        tray_wall=t.number("tray_wall", d.tray_wall, lo=0, lo_open=True, hi=100, unit="mm"),
+        tray_depth=t.number("tray_depth", d.tray_depth, lo=0, lo_open=True, hi=1000, unit="mm"),
+        insertion=t.number("insertion", d.insertion, lo=0, hi=1000, unit="mm"),
+        gear_mesh=t.boolean("gear_mesh", d.gear_mesh),
+        planter=t.boolean("planter", d.planter),
+        picker=t.boolean("picker", d.picker))
+    t.done()
+    if cfg.insertion >= cfg.tray_depth:
+        raise ConfigError(t.key("insertion"), cfg.insertion,
+                          f"a depth below tray_depth = {cfg.tray_depth:g} mm")
+    return cfg
+
+
+@dataclass(frozen=True)
+class GearSettings:
+    """What the parts need from ``[gears]`` (the gear engine owns that table)."""
+
+    module: float = 1.5
+    pressure_angle: float = 20.0
+    addendum: float = 1.0
+    dedendum: float = 1.25
+    fillet: float = 0.38
+    backlash: float = 0.1
+    size_mode: str = "keep-center"
+    teeth: int | None = None
+
+
+def gear_settings(config: dict) -> GearSettings:
+    """Read ``[gears]`` leniently (other keys are the gear engine's to validate).
+
+    ``size_mode`` defaults to ``"keep-center"`` here: the planter's kinematics
+    fix the centre distance a = L1/2, so the module is adjusted instead.
+    """
+    t = Table(config.get("gears", {}), "gears")
+    d = GearSettings()
+    teeth = t.number("teeth", None, lo=3, hi=10000, integer=True) if t.has("teeth") else None
+    return GearSettings(
+        module=t.number("module", d.module, lo=0, lo_open=True, hi=100, unit="mm"),
+        pressure_angle=t.number("pressure_angle", d.pressure_angle, lo=0, hi=45, lo_open=True,
+                                hi_open=True, unit="deg"),
+        addendum=t.number("addendum", d.addendum, lo=0, lo_open=True, hi=3, unit="x module"),
+        dedendum=t.number("dedendum", d.dedendum, lo=0, lo_open=True, hi=3, unit="x module"),
+        fillet=t.number("fillet", d.fillet, lo=0, hi=1, unit="x module"),
+        backlash=t.number("backlash", d.backlash, lo=0, hi=5, unit="mm"),
+        size_mode=t.string("size_mode", d.size_mode, choices=("keep-module", "keep-center")),
+        teeth=teeth)
+
+
+def parts_and_check(config: dict) -> tuple[PartsConfig, CheckConfig]:
+    root = Table(config)
+    parts = parts_config_from_table(root.table("parts"))
+    check = check_config_from_table(root.table("check"))
+    return parts, check

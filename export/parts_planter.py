@@ -1,0 +1,281 @@
+"""Part solids of the planetary non-circular gear planting mechanism (SPEC §1, §4).
+
+Parts (ids ``planter.<name>``), each in its own frame:
+
+======================  =================================================  =========
+part                    frame origin / x axis                              moves as
+======================  =================================================  =========
+frame                   A0 / +x world                                      fixed
+housing                 A0 / along the carrier towards idler 1, planet 1   carrier
+sun, idler1..2, planet  gear centre / the gear engine's body frame         gear
+sun_shaft, *_shaft      shaft axis                                         its gear
+arm1, arm2              planet centre / towards the beak tip (x = L2)      arm
+beak1, beak2            same frame as their arm                            arm
+======================  =================================================  =========
+
+Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
+
+    frame plate      [-frame_gap - frame_thickness, -frame_gap]
+    housing back     [0, t]                               t = plate_thickness
+    gears            [t + g, t + g + face]                g = axial_gap
+    housing wall     [t, t + 2g + face]
+    housing front    [t + 2g + face, H]                   H = 2t + 2g + face
+    arms             [H + arm_gap, H + arm_gap + arm_thickness]   (arm 2 one layer
+                     further out with ``arm_layers = "split"``)
+    beaks            [arm z0 + beak_z_offset, ... + beak_depth]: from the arm's back face
+                     forward (a negative ``beak_z_offset`` reaches back into the housing's
+                     planes, where the beak would have to miss the housing in the plane)
+
+Gears are cut by the gear engine (:func:`geargen.gears.build_pair`) with the
+centre distance fixed at a = L1/2 (``size_mode = "keep-center"`` adjusts the
+module).  ``gear_source = "pitch"`` extrudes the pitch curves instead, marked
+as placeholders.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from export import geom2d as g2
+from export.geom2d import Part, Prism, Profile
+from export.parts_config import GearSettings, PlanterParts
+from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
+from linkage.planter import DesignBatch, hinge_A0
+from linkage.planter_config import PlanterConfig
+
+COLORS = {"frame": (120, 120, 130, 255), "housing": (90, 140, 200, 160),
+          "gear": (220, 170, 60, 255), "shaft": (60, 60, 60, 255),
+          "arm": (200, 80, 60, 255), "beak": (80, 170, 90, 255), "seedling": (40, 160, 40, 255)}
+
+
+@dataclass(frozen=True)
+class PlanterDims:
+    """Every derived dimension of the planter's parts (mm).
+
+    Attributes
+    ----------
+    a : centre distance L1/2.
+    module, teeth : of the gear pair (after sizing).
+    r_tip_sun, r_tip_idler, r_root_min : gear tip radii (max) and smallest root radius.
+    face, shaft_d, bore_d, arm_w, beak_depth : widths.
+    z : dict of layer name -> (z0, z1).
+    beak_local : (3, 2) beak wedge (tip, rear corners) in the arm frame.
+    """
+
+    a: float
+    module: float
+    teeth: int
+    sizing: str
+    r_tip_sun: float
+    r_tip_idler: float
+    r_root_min: float
+    face: float
+    shaft_d: float
+    bore_d: float
+    arm_w: float
+    beak_depth: float
+    frame_w: float
+    z: dict
+    beak_local: np.ndarray
+
+
+@dataclass(frozen=True)
+class PlanterModel:
+    """The planter's parts, dimensions, gear pair and the config they came from."""
+
+    cfg: PlanterConfig
+    settings: PlanterParts
+    gears: GearSettings
+    dims: PlanterDims
+    parts: tuple
+    pair: object            # geargen.gears.GearPair, or None for placeholder gears
+    A0: tuple
+
+    def part(self, name: str) -> Part:
+        for p in self.parts:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.parts]
+
+
+def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
+    """(sun body, idler body, pair or None, module, teeth, sizing text) in body frames."""
+    law = cfg.design.law()
+    a = cfg.design.center_distance
+    if source == "pitch":
+        chi = turn_samples(720)
+        sun = sun_pitch_curve(law, a, chi).xy
+        idler = idler_pitch_curve(law, a, chi).xy * np.array([1.0, -1.0])
+        return sun, idler[::-1], None, gs.module, 0, "placeholder: pitch curves (no teeth)"
+    from geargen.gears import build_pair
+    from geargen.teeth import RackCutter
+    cutter = RackCutter(gs.module, gs.pressure_angle, gs.addendum, gs.dedendum, gs.fillet,
+                        gs.backlash)
+    pair = build_pair(law, a, cutter, teeth=gs.teeth, size_mode=gs.size_mode, verify=False)
+    return (pair.sun.body, pair.idler.body, pair, pair.cutter.module, pair.teeth,
+            pair.sizing.change)
+
+
+def planter_dims(cfg: PlanterConfig, pp: PlanterParts, sun_body, idler_body, module, teeth,
+                 sizing) -> PlanterDims:
+    design, beak = cfg.design, cfg.case.beak
+    a = design.center_distance
+    r_sun = np.hypot(*sun_body.T)
+    r_idl = np.hypot(*idler_body.T)
+    r_root = float(min(r_sun.min(), r_idl.min()))
+    chi = turn_samples(720)
+    r_pitch_min = float(sun_pitch_curve(design.law(), a, chi).r.min())
+    face = pp.gear_face if pp.gear_face is not None else round(8.0 * module, 1)
+    shaft_d = pp.shaft_diameter if pp.shaft_diameter is not None else float(
+        max(4.0, math.floor(0.5 * r_root)))
+    arm_w = pp.arm_width if pp.arm_width is not None else float(round(0.6 * 2 * r_pitch_min))
+    depth = pp.beak_depth if pp.beak_depth is not None else beak.width
+    frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
+    t, g = pp.plate_thickness, pp.axial_gap
+    H = 2 * t + 2 * g + face
+    arm0 = H + pp.arm_gap
+    z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
+         "housing_back": (0.0, t), "gears": (t + g, t + g + face),
+         "housing_wall": (t, t + 2 * g + face), "housing_front": (t + 2 * g + face, H),
+         "arm1": (arm0, arm0 + pp.arm_thickness)}
+    z["arm2"] = z["arm1"] if pp.arm_layers == "same" else (
+        arm0 + pp.arm_thickness + pp.arm_gap, arm0 + 2 * pp.arm_thickness + pp.arm_gap)
+    for k in (1, 2):
+        z0 = z[f"arm{k}"][0] + pp.beak_z_offset
+        z[f"beak{k}"] = (z0, z0 + depth)
+    # beak wedge in the arm frame: its axis makes a fixed angle with the arm
+    rel = math.radians(beak.attitude - design.psi_b)
+    axis = np.array([math.cos(rel), math.sin(rel)])
+    normal = np.array([-axis[1], axis[0]])
+    tip = np.array([design.L2, 0.0])
+    rear = tip - beak.length * axis
+    wedge = np.array([tip, rear + 0.5 * beak.width * normal, rear - 0.5 * beak.width * normal])
+    return PlanterDims(a=a, module=module, teeth=teeth, sizing=sizing,
+                       r_tip_sun=float(r_sun.max()), r_tip_idler=float(r_idl.max()),
+                       r_root_min=r_root, face=face, shaft_d=shaft_d,
+                       bore_d=shaft_d + pp.bore_clearance, arm_w=arm_w, beak_depth=depth,
+                       frame_w=frame_w, z=z, beak_local=wedge)
+
+
+def _check_dims(d: PlanterDims, pp: PlanterParts):
+    from geargen.config import ConfigError
+    if d.bore_d >= 2 * d.r_root_min - 2.0:
+        raise ConfigError("parts.planter.shaft_diameter", d.shaft_d,
+                          f"a diameter that leaves 1 mm of gear body round the bore "
+                          f"(< {2 * d.r_root_min - 2.0 - pp.bore_clearance:.1f} mm)")
+    if d.arm_w <= d.bore_d + 2.0:
+        raise ConfigError("parts.planter.arm_width", d.arm_w,
+                          f"wider than the planet shaft bore + 2 mm ({d.bore_d + 2:.1f} mm)")
+
+
+def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> PlanterModel:
+    """All planter parts from the design and the ``[parts.planter]`` settings."""
+    sun_body, idler_body, pair, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source)
+    d = planter_dims(cfg, pp, sun_body, idler_body, module, teeth, sizing)
+    _check_dims(d, pp)
+    a, z, placeholder = d.a, d.z, pair is None
+    A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
+    bore = lambda c=(0.0, 0.0): g2.circle(c, d.bore_d / 2)     # noqa: E731
+    parts = []
+
+    # -- gears: body outline minus the shaft bore
+    note = "gear engine: rack-cutter envelope teeth" if not placeholder else \
+        "PLACEHOLDER: extruded pitch curve, no teeth"
+    for name, body in (("sun", sun_body), ("idler1", idler_body), ("idler2", idler_body),
+                       ("planet1", sun_body), ("planet2", sun_body)):
+        prof = Profile.of(g2.polygon(body) - bore())
+        kind = "sun/planet shape" if body is sun_body else "idler shape"
+        parts.append(Part(f"planter.{name}", (Prism(prof, *z["gears"]),), plate=True,
+                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder))
+
+    # -- housing: back plate, side wall, front plate (carrier frame)
+    m = pp.housing_margin
+    centres = [(-2 * a, 0.0), (-a, 0.0), (0.0, 0.0), (a, 0.0), (2 * a, 0.0)]
+    radii = [d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m]
+    cavity = g2.hull_circles(centres, radii)
+    outer = g2.hull_circles(centres, [r + pp.wall_thickness for r in radii])
+    shaft_pos = [(-2 * a, 0.0), (-a, 0.0), (a, 0.0), (2 * a, 0.0)]
+    back = outer - g2.union([bore(c) for c in shaft_pos + [(0.0, 0.0)]])
+    front = outer - g2.union([bore(c) for c in shaft_pos])
+    parts.append(Part("planter.housing", (
+        Prism(Profile.of(back), *z["housing_back"], "back"),
+        Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
+        Prism(Profile.of(front), *z["housing_front"], "front")),
+        plate=False, note="three plates: back, wall, front", color=COLORS["housing"]))
+
+    # -- shafts (their own gear's frame; the sun shaft is fixed with the sun)
+    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2))      # noqa: E731
+    zf0 = z["frame"][0]
+    H = z["housing_front"][1]
+    parts.append(Part("planter.sun_shaft", (Prism(shaft(), zf0, z["gears"][1]),), plate=False,
+                      note="fixed: frame -> sun", color=COLORS["shaft"]))
+    for k in (1, 2):
+        parts.append(Part(f"planter.idler{k}_shaft", (Prism(shaft(), 0.0, H),), plate=False,
+                          note="housing bearings -> idler", color=COLORS["shaft"]))
+    for k in (1, 2):
+        parts.append(Part(f"planter.planet{k}_shaft", (Prism(shaft(), 0.0, z[f"arm{k}"][1]),),
+                          plate=False, note=f"housing bearings -> planet {k} -> arm {k}",
+                          color=COLORS["shaft"]))
+
+    # -- arms and beaks (arm frame)
+    wedge = d.beak_local
+    rear_c = 0.5 * (wedge[1] + wedge[2])
+    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
+    for k in (1, 2):
+        parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
+                          note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
+    beak_prof = Profile.of(g2.polygon(wedge))
+    for k in (1, 2):
+        parts.append(Part(f"planter.beak{k}", (Prism(beak_prof, *z[f"beak{k}"]),), plate=False,
+                          note="duckbill envelope (solid wedge)", color=COLORS["beak"]))
+
+    # -- frame plate (A0 frame, fixed)
+    fw = d.frame_w
+    frame = g2.hull_circles([(0.0, 0.0), (0.0, pp.frame_height)], [fw / 2, fw / 2]) - \
+        g2.circle((0.0, 0.0), d.shaft_d / 2)
+    parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
+                      note="holds the sun shaft", color=COLORS["frame"]))
+    order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
+             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
+             "beak1", "beak2"]
+    by = {p.name: p for p in parts}
+    parts = tuple(by[f"planter.{n}"] for n in order)
+    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0)
+
+
+#: Pairs joined to each other (never swept) and why.
+PLANTER_JOINS = {
+    ("planter.frame", "planter.sun_shaft"): "shaft clamped in the frame",
+    ("planter.housing", "planter.sun_shaft"): "housing turns on the sun shaft (bearing)",
+    ("planter.housing", "planter.idler1_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.idler2_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.planet1_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.planet2_shaft"): "shaft in housing bearings",
+    ("planter.sun", "planter.sun_shaft"): "gear keyed on its shaft",
+    ("planter.idler1", "planter.idler1_shaft"): "gear keyed on its shaft",
+    ("planter.idler2", "planter.idler2_shaft"): "gear keyed on its shaft",
+    ("planter.planet1", "planter.planet1_shaft"): "gear keyed on its shaft",
+    ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
+    ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
+    ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
+    ("planter.arm1", "planter.beak1"): "beak bolted to its arm",
+    ("planter.arm2", "planter.beak2"): "beak bolted to its arm",
+}
+#: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
+PLANTER_MESHES = {
+    ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",
+    ("planter.sun", "planter.idler2"): "in mesh (gear engine mesh check)",
+    ("planter.idler1", "planter.planet1"): "in mesh (gear engine mesh check)",
+    ("planter.idler2", "planter.planet2"): "in mesh (gear engine mesh check)",
+}
+
+
+def with_settings(model_cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, **changes):
+    """Rebuild with some ``[parts.planter]`` values changed (for variants and tests)."""
+    return build_planter(model_cfg, replace(pp, **changes), gs)
