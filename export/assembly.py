@@ -133,7 +133,9 @@ def picker_transforms(model, angles_deg) -> dict:
     mo = picker_kinematics(des, des.crank_throw + sgn * turn)
     K = turn.size
     z = np.zeros(K)
-    T = {"picker.frame": rigid(z, z, z), "picker.tray": rigid(z, z, z)}
+    from export.parts_picker import tray_transform
+    T = {"picker.frame": rigid(z, z, z),
+         "picker.tray": np.broadcast_to(tray_transform(model), (K, 3, 3)).copy()}
     T["picker.crank"] = rigid(mo.delta1, mo.A[:, 0], mo.A[:, 1])
     T["picker.coupler"] = rigid(mo.delta2, mo.C[:, 0], mo.C[:, 1])
     T["picker.rocker"] = rigid(mo.delta3, z, z)

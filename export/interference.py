@@ -437,7 +437,7 @@ class Sweeper:
                     zover = max(0.0, min(A.z1, B.z1) - max(A.z0, B.z0))
                     if dz <= self.search:
                         lst.append(_PrismTask(ia, ib, pa, pb, dz, zover))
-            self.tasks[(a, b)] = lst
+            self.tasks[(a, b)] = sorted(lst, key=lambda t: t.dz)
         self.counter = {"segment_pairs": 0, "poses": 0}
 
     def clearance(self, pair, T: dict) -> np.ndarray:
@@ -449,7 +449,9 @@ class Sweeper:
         rigid = K > 1 and float(np.abs(R - R[:1]).max()) < 1e-9
         if rigid:                       # same rigid body: one pose tells it all
             R = R[:1]
-        for task in self.tasks[pair]:
+        for task in self.tasks[pair]:          # sorted by z gap
+            if task.dz > self.tol and task.dz >= best.min():
+                break                   # cannot lower the minimum nor collide
             A = self.shapes[task.ia][task.pa]
             B = self.shapes[task.ib][task.pb]
             if task.dz > self.tol:

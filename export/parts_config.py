@@ -113,7 +113,9 @@ def _read_numbers(t: Table, cls, spec: dict):
     values = {}
     for f in fields(cls):
         if f.name in spec:
-            values[f.name] = t.number(f.name, f.default, unit="mm", hi=10000, **spec[f.name])
+            kw = dict(hi=10000.0)
+            kw.update(spec[f.name])
+            values[f.name] = t.number(f.name, f.default, unit="mm", **kw)
     return values
 
 

@@ -187,12 +187,16 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
     # -- gears: body outline minus the shaft bore
     note = "gear engine: rack-cutter envelope teeth" if not placeholder else \
         "PLACEHOLDER: extruded pitch curve, no teeth"
-    for name, body in (("sun", sun_body), ("idler1", idler_body), ("idler2", idler_body),
-                       ("planet1", sun_body), ("planet2", sun_body)):
+    ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
+    ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
+    for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
+                            ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
+                            ("planet2", sun_body, ref_sun)):
         prof = Profile.of(g2.polygon(body) - bore())
         kind = "sun/planet shape" if body is sun_body else "idler shape"
         parts.append(Part(f"planter.{name}", (Prism(prof, *z["gears"]),), plate=True,
-                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder))
+                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
+                          extra={"reference": (ref,)}))
 
     # -- housing: back plate, side wall, front plate (carrier frame)
     m = pp.housing_margin

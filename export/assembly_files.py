@@ -1,0 +1,122 @@
+"""Assembly files: meshes at a pose (GLB, STL) and a side-view animation (GIF).
+
+3MF is not written: trimesh's 3MF exporter needs lxml, which is not a
+dependency; ``.3mf`` requests fall back to a merged binary STL (said so in the
+command's output).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from export.assembly import transforms
+from export.geom2d import apply, matrix4, place
+from export.part_io import manifold_to_trimesh, stl_bytes
+
+#: Where the picker sits beside the planter when both are in one assembly (mm).
+PICKER_OFFSET = (900.0, 0.0)
+
+
+def posed_solids(models, angle_deg: float, extra=()):
+    """(name, manifold solid in the machine frame, rgba) of every part at one angle.
+
+    ``models`` is a list of planter/picker models; each is posed at its own
+    input angle ``angle_deg`` (see :mod:`export.assembly`).  A picker placed
+    with a planter is shifted by ``PICKER_OFFSET``.
+    """
+    out = []
+    several = len(models) > 1
+    for model in models:
+        T = transforms(model, np.array([float(angle_deg)]))
+        shift = np.eye(3)
+        if several and getattr(model, "kind", "planter") == "picker":
+            shift[:2, 2] = PICKER_OFFSET
+        for part in list(model.parts) + [p for p in extra if p.name in T]:
+            out.append((part.name, place(part.solid(), shift @ T[part.name][0]), part.color))
+    return out
+
+
+def scene(solids) -> trimesh.Scene:
+    sc = trimesh.Scene()
+    for name, solid, rgba in solids:
+        mesh = manifold_to_trimesh(solid)
+        mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=np.tile(rgba, (len(mesh.faces), 1)))
+        sc.add_geometry(mesh, node_name=name, geom_name=name)
+    return sc
+
+
+def glb_bytes(solids) -> bytes:
+    return scene(solids).export(file_type="glb")
+
+
+def merged_stl_bytes(solids) -> bytes:
+    """One binary STL of the whole assembly (parts as separate shells)."""
+    import manifold3d as m3d
+    whole = m3d.Manifold.compose([s for _, s, _ in solids])
+    return stl_bytes(whole)
+
+
+def write_assembly(path, solids, fmt: str | None = None) -> str:
+    """Write as ``fmt`` ("glb" or "stl"; default by extension, .3mf -> STL). Returns the format."""
+    path = Path(path)
+    ext = fmt or path.suffix.lower().lstrip(".")
+    if ext == "glb":
+        path.write_bytes(glb_bytes(solids))
+        return "glb"
+    path.write_bytes(merged_stl_bytes(solids))
+    return "stl"
+
+
+def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int:
+    """Animate one cycle in side view (xy, parts drawn back to front by z). Returns frames."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import PillowWriter
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MPath
+
+    kind = getattr(model, "kind", "planter")
+    if kind == "picker":
+        angles = 360.0 * np.arange(frames) / frames
+        label = "crank turn from the throw"
+    else:
+        angles = -180.0 + 360.0 * np.arange(frames) / frames
+        label = "carrier turn from target 1"
+    parts = list(model.parts) + list(extra)
+    T = transforms(model, angles)
+    parts = [p for p in parts if p.name in T]
+    order = sorted(parts, key=lambda p: p.z_range[0])
+    pts = []
+    for p in order:
+        for pr in p.prisms:
+            for ring in pr.profile.rings:
+                pts.append(apply(T[p.name], ring).reshape(-1, 2))
+    allp = np.concatenate(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = 0.05 * float(np.max(hi - lo))
+    fig, ax = plt.subplots(figsize=(6, 6), dpi=80)
+    writer = PillowWriter(fps=fps)
+    with writer.saving(fig, str(path), dpi=80):
+        for k, ang in enumerate(angles):
+            ax.clear()
+            ax.set_xlim(lo[0] - pad, hi[0] + pad)
+            ax.set_ylim(lo[1] - pad, hi[1] + pad)
+            ax.set_aspect("equal")
+            ax.set_title(f"{kind}: {label} {ang:+.1f} deg", fontsize=9)
+            for p in order:
+                rgba = np.asarray(p.color, float) / 255.0
+                for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
+                    verts, codes = [], []
+                    for ring in pr.profile.rings:
+                        r = apply(T[p.name][k], ring)
+                        verts += list(r) + [r[0]]
+                        codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
+                    ax.add_patch(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
+                                           edgecolor="k", linewidth=0.3, alpha=0.85))
+            writer.grab_frame()
+    plt.close(fig)
+    return frames

@@ -1,0 +1,60 @@
+"""``geargen assemble CONFIG --angle DEG -o FILE``: the assembly at one pose, or a cycle.
+
+``FILE`` by extension: ``.glb`` (coloured parts), ``.stl`` (one merged binary
+STL), ``.3mf`` (falls back to STL: trimesh's 3MF writer needs lxml, which
+geargen does not depend on), ``.gif`` (side-view animation over one cycle,
+``--frames`` frames).  The input angle is the planter's carrier turn from
+target 1 and the picker's crank turn from the throwing dead point (deg); with
+both mechanisms in the config the picker is placed beside the planter.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from geargen.config import ConfigError, load_toml
+from export.files import atomic_output_file
+from export.parts_build import assemble, load_mechanisms
+
+FORMATS = (".glb", ".stl", ".3mf", ".gif")
+
+
+def add_parser(sub):
+    p = sub.add_parser("assemble", help="assembly mesh at an input angle (GLB/STL) or a GIF of a cycle")
+    p.add_argument("config", metavar="CONFIG", help="TOML file with [planter] and/or [picker]")
+    p.add_argument("--angle", type=float, default=0.0, metavar="DEG",
+                   help="input angle (deg): planter carrier turn from target 1, picker crank "
+                        "turn from the throw (default 0)")
+    p.add_argument("-o", "--output", metavar="FILE", required=True,
+                   help="output file: .glb, .stl, .3mf (written as STL) or .gif")
+    p.add_argument("--mechanism", choices=("all", "planter", "picker"), default="all")
+    p.add_argument("--frames", type=int, default=36, help="GIF frames per cycle (default 36)")
+    return p
+
+
+def run(args) -> int:
+    ext = Path(args.output).suffix.lower()
+    if ext not in FORMATS:
+        raise ConfigError("--output", args.output, "a file name ending in " + ", ".join(FORMATS))
+    if not 2 <= args.frames <= 720:
+        raise ConfigError("--frames", args.frames, "an integer in [2, 720]")
+    mech = load_mechanisms(load_toml(args.config),
+                           need="any" if args.mechanism == "all" else args.mechanism)
+    if args.mechanism == "planter":
+        mech.picker = None
+    elif args.mechanism == "picker":
+        mech.planter = None
+    if ext == ".gif":
+        from export.assembly_files import side_view_gif
+        if len(mech.models) > 1:
+            raise ConfigError("--mechanism", "all", "planter or picker for a GIF (one mechanism per animation)")
+        with atomic_output_file(args.output) as tmp:
+            n = side_view_gif(tmp, mech.models[0], args.frames, extra=mech.check_objects())
+        print(f"{args.output}: side-view animation, {n} frames over one cycle")
+        return 0
+    from export.assembly_files import write_assembly
+    solids = assemble(mech, args.angle)
+    with atomic_output_file(args.output) as tmp:
+        fmt = write_assembly(tmp, solids, "glb" if ext == ".glb" else "stl")
+    note = " (3MF needs lxml: written as binary STL)" if ext == ".3mf" else ""
+    print(f"{args.output}: {fmt.upper()}{note}, {len(solids)} parts at {args.angle:g} deg")
+    return 0

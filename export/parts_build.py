@@ -1,0 +1,229 @@
+"""Public API of the parts capability (what ``geargen build`` calls).
+
+>>> mech = load_mechanisms(config)            # parsed TOML dict
+>>> files = write_parts(mech, folder)         # STL per part, DXF per plate, parts.json
+>>> solids = assemble(mech, angle_deg)        # posed solids; write_assembly(path, solids)
+>>> report = check(mech)                      # CheckReport: .clean, .exit_code, .as_dict()
+
+A config may hold ``[planter]`` and/or ``[picker]``; ``[gears]``, ``[parts]`` and
+``[check]`` are optional (defaults derived from the design).
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from geargen.config import ConfigError, Table
+from export.geom2d import Part
+from export.parts_config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
+                                 parts_and_check)
+
+
+@dataclass
+class Mechanisms:
+    """The models built from one config."""
+
+    planter: object | None        # export.parts_planter.PlanterModel
+    picker: object | None         # export.parts_picker.PickerModel
+    parts: PartsConfig
+    check: CheckConfig
+    gears: GearSettings
+
+    @property
+    def models(self) -> list:
+        return [m for m in (self.planter, self.picker) if m is not None]
+
+    def check_objects(self) -> list[Part]:
+        from export.checks import seedling_part
+        from export.parts_picker import tray_part
+        out = []
+        if self.planter is not None:
+            out.append(seedling_part(self.planter, self.check))
+        if self.picker is not None:
+            out.append(tray_part(self.picker, self.check))
+        return out
+
+
+def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
+    """Build every mechanism the config describes.
+
+    Parameters
+    ----------
+    config : dict
+        A parsed TOML config.
+    need : {"any", "planter", "picker"}
+        Which mechanism must be present (ConfigError otherwise).
+    """
+    parts_cfg, check_cfg = parts_and_check(config)
+    gs = gear_settings(config)
+    planter = picker = None
+    if "planter" in config:
+        from export.parts_planter import build_planter
+        from linkage.planter_config import planter_config
+        planter = build_planter(planter_config(config), parts_cfg.planter, gs)
+    if "picker" in config:
+        from export.parts_picker import build_picker
+        from linkage.picker import design_picker, picker_config_from_table
+        des = design_picker(picker_config_from_table(Table(config["picker"], "picker")))
+        picker = build_picker(des, parts_cfg.picker)
+    if planter is None and picker is None or (need == "planter" and planter is None) or (
+            need == "picker" and picker is None):
+        what = "a [planter] or [picker] table" if need == "any" else f"a [{need}] table"
+        raise ConfigError(need if need != "any" else "planter", None,
+                          f"{what} (see `geargen example seed`)")
+    return Mechanisms(planter=planter, picker=picker, parts=parts_cfg, check=check_cfg, gears=gs)
+
+
+# ------------------------------------------------------------------------------ parts
+def part_files(part: Part):
+    """(file name, bytes) of one part: its STL, and a DXF per plate prism."""
+    from export.part_io import dxf_bytes, stl_bytes
+    stem = part.name.split(".", 1)[1]
+    files = [(f"{stem}.stl", stl_bytes(part.solid()))]
+    reference = part.extra.get("reference", ())
+    if part.plate:
+        files.append((f"{stem}.dxf", dxf_bytes(part.prisms[0].profile, reference=reference)))
+    elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
+        for pr in part.prisms:
+            files.append((f"{stem}_{pr.label.replace(' ', '_')}.dxf", dxf_bytes(pr.profile)))
+    return files
+
+
+#: Parts built as a stack of plates: one DXF per plate.
+PLATE_STACKS = {"planter.housing", "picker.block"}
+
+
+def parts_manifest(mech: Mechanisms, written: dict) -> dict:
+    out = {"units": "mm", "mechanisms": {}}
+    for model in mech.models:
+        kind = getattr(model, "kind", "planter")
+        entry = {"parts": []}
+        if kind == "planter":
+            d = model.dims
+            entry["dimensions"] = {"center_distance": d.a, "module": d.module, "teeth": d.teeth,
+                                   "gear_sizing": d.sizing, "gear_face": d.face,
+                                   "shaft_diameter": d.shaft_d, "bore_diameter": d.bore_d,
+                                   "arm_width": d.arm_w, "beak_depth": d.beak_depth,
+                                   "layers_z": {k: list(v) for k, v in d.z.items()},
+                                   "A0": list(model.A0)}
+            entry["input_angle"] = "carrier turn from target 1 (deg)"
+        else:
+            d = model.dims
+            entry["dimensions"] = {"link_width": d.link_w, "pin_diameter": d.pin_d,
+                                   "layers_z": {k: list(v) for k, v in d.z.items()},
+                                   "claw_z": [float(v) for v in d.row_z]}
+            entry["input_angle"] = "crank turn from the throwing dead point (deg)"
+        for p in model.parts:
+            z0, z1 = p.z_range
+            entry["parts"].append({"name": p.name, "files": written.get(p.name, []),
+                                   "z": [z0, z1], "plate": p.plate, "note": p.note,
+                                   "placeholder": p.placeholder,
+                                   "volume": round(p.solid().volume(), 3)})
+        out["mechanisms"][kind] = entry
+    return out
+
+
+def write_parts(mech: Mechanisms, folder) -> dict:
+    """Write every part's files into ``folder`` (which must exist). Returns the manifest."""
+    folder = Path(folder)
+    written = {}
+    for model in mech.models:
+        kind = getattr(model, "kind", "planter")
+        sub = folder / kind
+        sub.mkdir(parents=True, exist_ok=True)
+        for part in model.parts:
+            names = []
+            for name, data in part_files(part):
+                (sub / name).write_bytes(data)
+                names.append(f"{kind}/{name}")
+            written[part.name] = names
+    manifest = parts_manifest(mech, written)
+    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    return manifest
+
+
+# ------------------------------------------------------------------------------ assembly
+def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True):
+    """Posed solids ``[(name, Manifold, rgba)]`` of every part at one input angle."""
+    from export.assembly_files import posed_solids
+    extra = mech.check_objects() if with_check_objects else ()
+    return posed_solids(mech.models, angle_deg, extra)
+
+
+# ------------------------------------------------------------------------------ check
+@dataclass
+class CheckReport:
+    """Sweep results of every mechanism in the config."""
+
+    results: list = field(default_factory=list)        # SweepResult per mechanism
+    seconds: float = 0.0
+
+    @property
+    def clean(self) -> bool:
+        return all(r.clean for r in self.results)
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.clean else 1
+
+    def as_dict(self) -> dict:
+        pairs, collisions, excluded, tight, extra = [], [], [], [], {}
+        for r in self.results:
+            for p in r.pairs:
+                d = p.as_dict()
+                d["mechanism"] = r.mechanism
+                pairs.append(d)
+                if p.collisions:
+                    collisions.append({"mechanism": r.mechanism, "a": p.a, "b": p.b,
+                                       "ranges": [c.as_dict() for c in p.collisions],
+                                       "overlap_volume": round(max(c.overlap_volume
+                                                                   for c in p.collisions), 4)})
+            tight += [{"mechanism": r.mechanism, "a": p.a, "b": p.b,
+                       "min_clearance": round(p.min_clearance, 4)} for p in r.tight()]
+            excluded += [{"mechanism": r.mechanism, "a": a, "b": b, "reason": why}
+                         for a, b, why in r.excluded]
+            for k, v in r.extra_checks.items():
+                extra[f"{r.mechanism}.{k}"] = v
+        return {"clean": self.clean, "pairs": pairs, "collisions": collisions, "tight": tight,
+                "excluded": excluded, "checks": extra,
+                "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
+                            "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
+                            "contact_tolerance": r.contact_tolerance}
+                           for r in self.results]}
+
+    def text(self) -> str:
+        lines = []
+        for r in self.results:
+            lines.append(f"{r.mechanism}: {len(r.pairs)} pairs swept over {r.poses} poses "
+                         f"(+{r.evaluations - r.poses} refinement), {r.seconds:.2f} s; "
+                         f"angle = {r.angle_name}")
+            lines.append(f"  {'part a':24s} {'part b':24s} {'clearance mm':>12s} {'at deg':>9s}")
+            for p in sorted(r.pairs, key=lambda p: (p.min_clearance, p.a, p.b)):
+                flag = " COLLISION" if p.collisions else (" tight" if p.min_clearance <
+                                                          r.warn_clearance else "")
+                lines.append(f"  {p.a:24s} {p.b:24s} {p.min_clearance:12.3f} {p.angle:9.2f}{flag}")
+                for c in p.collisions:
+                    lines.append(f"      interferes from {c.start:.2f} to {c.end:.2f} deg, "
+                                 f"overlap up to {c.overlap_volume:.1f} mm^3 at {c.angle_max:.1f} deg")
+            for k, v in r.extra_checks.items():
+                lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
+                             + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
+                                         if isinstance(vv, float)))
+            lines.append(f"  excluded (joined or in mesh): {len(r.excluded)} pairs")
+        lines.append("verdict: " + ("clean" if self.clean else "INTERFERENCE"))
+        return "\n".join(lines)
+
+
+def check(mech: Mechanisms, poses: int | None = None) -> CheckReport:
+    """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings)."""
+    from export.checks import check_picker, check_planter
+    t0 = time.perf_counter()
+    rep = CheckReport()
+    if mech.planter is not None and mech.check.planter:
+        rep.results.append(check_planter(mech.planter, mech.check, poses))
+    if mech.picker is not None and mech.check.picker:
+        rep.results.append(check_picker(mech.picker, mech.check, poses))
+    rep.seconds = time.perf_counter() - t0
+    return rep

@@ -1,0 +1,219 @@
+"""Part solids of the crank-rocker + guide-rail seedling picker (SPEC §3, §4).
+
+Parts (ids ``picker.<name>``), each in its own frame (the picker's D frame:
+origin at the rocker pivot D, A at (d, 0), y up):
+
+==========  ===========================================  ==================
+part        frame origin / x axis                        joined to
+==========  ===========================================  ==================
+frame       D / +x (fixed)                               crank, rocker, block
+crank       A / A -> B                                   frame (A), coupler (B)
+coupler     C / C -> B                                   crank (B), rocker (C)
+rocker      D / D -> C (with the upper rocker D -> E)    frame (D), coupler, rail (E)
+rail        E / E -> F                                   rocker (E), block (slides), claw bar
+block       F / along the rail                           frame (F), rail
+claw_bar    E / E -> F (rigid with the rail)             rail, claws
+claws       E / E -> F (rigid with the rail)             claw bar
+==========  ===========================================  ==================
+
+Layer stacking along z (t = link_thickness, s = layer_gap)::
+
+    frame       [-s - frame_thickness, -s]
+    crank, rocker (layer 1)   [0, t]
+    coupler     (layer 2)     [t + s, 2t + s]
+    rail        (layer 3)     [2t + 2s, 3t + 2s]; the block's side pieces in the same
+                              layer, its cheeks one gap behind and in front
+    claw bar    from the rail layer forward across the row; claws at the row
+                positions of :func:`linkage.picker.claw_row`, centred on the bar
+
+Joint pins are represented by their bores (pins are bought parts).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from export import geom2d as g2
+from export.geom2d import Part, Prism, Profile
+from export.parts_config import CheckConfig, PickerParts
+
+COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
+          "coupler": (220, 170, 60, 255), "rocker": (90, 140, 200, 255),
+          "rail": (80, 170, 90, 255), "block": (60, 60, 60, 255), "claw": (170, 90, 170, 255),
+          "tray": (150, 110, 70, 200)}
+
+
+@dataclass(frozen=True)
+class PickerDims:
+    link_w: float
+    pin_d: float
+    z: dict
+    row_z: np.ndarray          # claw z positions (mm)
+    rail_x: tuple              # rail extent along its own x (mm)
+
+
+@dataclass(frozen=True)
+class PickerModel:
+    design: object             # linkage.picker.PickerDesign
+    settings: PickerParts
+    dims: PickerDims
+    parts: tuple
+    kind: str = "picker"
+
+    def part(self, name: str) -> Part:
+        for p in self.parts:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.parts]
+
+
+def _bar(p0, p1, width, bores, bore_d):
+    """A link bar (hull of two circles) minus pin bores."""
+    s = g2.hull_circles([p0, p1], [width / 2, width / 2])
+    return s - g2.union([g2.circle(b, bore_d / 2) for b in bores])
+
+
+def _rect(x0, x1, y0, y1):
+    return g2.polygon(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
+
+
+def build_picker(design, kp: PickerParts) -> PickerModel:
+    """All picker parts from the designed picker and ``[parts.picker]``."""
+    from geargen.config import ConfigError
+    from linkage.picker import claw_row
+    a, b, c, e, g = design.a, design.b, design.c, design.e, design.g
+    w = kp.link_width if kp.link_width is not None else float(round(max(20.0, c / 6.0)))
+    pin = kp.pin_diameter if kp.pin_diameter is not None else float(round(0.4 * w))
+    if pin >= w - 4.0:
+        raise ConfigError("parts.picker.pin_diameter", pin,
+                          f"a diameter that leaves 2 mm of link round the bore (< {w - 4:g} mm)")
+    if kp.claw_length >= g:
+        raise ConfigError("parts.picker.claw_length", kp.claw_length,
+                          f"shorter than the rail hinge to claw tip distance g = {g:g} mm")
+    t, s = kp.link_thickness, kp.layer_gap
+    z = {"frame": (-s - kp.frame_thickness, -s), "layer1": (0.0, t), "layer2": (t + s, 2 * t + s),
+         "rail": (2 * t + 2 * s, 3 * t + 2 * s)}
+    z["block_back"] = (z["rail"][0] - s - t, z["rail"][0] - s)
+    z["block_front"] = (z["rail"][1] + s, z["rail"][1] + s + t)
+    rows = claw_row(design)
+    margin = 20.0
+    width = float(rows.max() - rows.min()) + kp.bar_size + 2 * margin
+    z0 = z["rail"][0]
+    z["claw_bar"] = (z0, z0 + width)
+    row_z = z0 + width / 2 + rows
+    # the claws start in front of the block's front cheek so they can pass under it
+    parts = []
+    parts.append(Part("picker.crank", (Prism(Profile.of(_bar((0, 0), (a, 0), w, [(0, 0), (a, 0)], pin)),
+                                             *z["layer1"]),), color=COLORS["crank"],
+                      note=f"AB = {a:.3f} mm"))
+    parts.append(Part("picker.coupler", (Prism(Profile.of(_bar((0, 0), (b, 0), w, [(0, 0), (b, 0)], pin)),
+                                               *z["layer2"]),), color=COLORS["coupler"],
+                      note=f"BC = {b:.3f} mm"))
+    E = (e * math.cos(design.beta0), e * math.sin(design.beta0))
+    rocker = g2.union([g2.hull_circles([(0, 0), (c, 0)], [w / 2, w / 2]),
+                       g2.hull_circles([(0, 0), E], [w / 2, w / 2])]) - \
+        g2.union([g2.circle(p, pin / 2) for p in [(0, 0), (c, 0), E]])
+    parts.append(Part("picker.rocker", (Prism(Profile.of(rocker), *z["layer1"]),),
+                      color=COLORS["rocker"], note=f"CD = {c:g} mm, DE = {e:g} mm, "
+                      f"beta0 = {math.degrees(design.beta0):.3f} deg"))
+    # rail: from the claw bar to beyond F at the longest slide
+    x_bar = -g + kp.claw_length + kp.bar_size / 2
+    x_end = design.f_max + kp.block_length / 2 + kp.rail_overhang
+    rw = kp.rail_width
+    rail = _rect(x_bar - kp.bar_size / 2, x_end, -rw / 2, rw / 2) - g2.circle((0, 0), pin / 2)
+    parts.append(Part("picker.rail", (Prism(Profile.of(rail), *z["rail"]),), color=COLORS["rail"],
+                      note=f"slides {design.f_min:.1f} .. {design.f_max:.1f} mm through the block"))
+    # pivot block: side pieces either side of the rail slot, cheeks behind and in front
+    L, W = kp.block_length, kp.block_width
+    slot = rw + 1.0
+    if W <= slot + 4.0:
+        raise ConfigError("parts.picker.block_width", W, f"wider than the rail + 5 mm ({rw + 5:g} mm)")
+    sides = _rect(-L / 2, L / 2, -W / 2, W / 2) - _rect(-L, L, -slot / 2, slot / 2)
+    cheek = _rect(-L / 2, L / 2, -W / 2, W / 2)
+    back = cheek - g2.circle((0, 0), pin / 2)
+    parts.append(Part("picker.block", (Prism(Profile.of(back), *z["block_back"], "back cheek"),
+                                       Prism(Profile.of(sides), *z["rail"], "sides"),
+                                       Prism(Profile.of(cheek), *z["block_front"], "front cheek")),
+                      plate=False, color=COLORS["block"], note="rail slides in its slot; pivots at F"))
+    bs = kp.bar_size
+    bar = _rect(x_bar - bs / 2, x_bar + bs / 2, -bs / 2, bs / 2)
+    parts.append(Part("picker.claw_bar", (Prism(Profile.of(bar), *z["claw_bar"]),), plate=False,
+                      color=COLORS["claw"], note=f"{design.claws} claws at {design.claw_pitch:g} mm"))
+    cw = kp.claw_width
+    tip = -g
+    finger = g2.polygon(np.array([[tip, -cw / 4], [tip + 10.0, -cw / 2], [x_bar - bs / 2, -cw / 2],
+                                  [x_bar - bs / 2, cw / 2], [tip + 10.0, cw / 2], [tip, cw / 4]]))
+    fp = Profile.of(finger)
+    ct = kp.claw_thickness
+    parts.append(Part("picker.claws", tuple(Prism(fp, zc - ct / 2, zc + ct / 2, f"claw {n + 1}")
+                                            for n, zc in enumerate(row_z)),
+                      plate=False, color=COLORS["claw"], note="claw fingers (one plate profile)"))
+    # frame: plate round the fixed pivots A, D, F
+    pts = [(0.0, 0.0), (design.d, 0.0), tuple(design.F)]
+    fm = kp.frame_margin
+    frame = g2.hull_circles(pts, [fm] * 3) - g2.union([g2.circle(p, pin / 2) for p in pts])
+    parts.append(Part("picker.frame", (Prism(Profile.of(frame), *z["frame"]),),
+                      color=COLORS["frame"], note="pivots A, D, F"))
+    order = ["frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
+    by = {p.name: p for p in parts}
+    dims = PickerDims(link_w=w, pin_d=pin, z=z, row_z=row_z, rail_x=(x_bar - bs / 2, x_end))
+    return PickerModel(design=design, settings=kp, dims=dims,
+                       parts=tuple(by[f"picker.{n}"] for n in order))
+
+
+PICKER_JOINS = {
+    ("picker.frame", "picker.crank"): "crank pivot A",
+    ("picker.crank", "picker.coupler"): "pin B",
+    ("picker.coupler", "picker.rocker"): "pin C",
+    ("picker.frame", "picker.rocker"): "rocker pivot D",
+    ("picker.rocker", "picker.rail"): "rail hinge E",
+    ("picker.rail", "picker.block"): "rail slides in the block",
+    ("picker.frame", "picker.block"): "block pivot F",
+    ("picker.rail", "picker.claw_bar"): "claw bar fixed to the rail",
+    ("picker.claw_bar", "picker.claws"): "claws fixed to the bar",
+}
+
+
+def tray_part(model: PickerModel, check: CheckConfig) -> Part:
+    """The seedling tray at the picking dead point, as a check object.
+
+    Tray frame: origin at the claw tip at picking, x along the rail towards E
+    (out of the tray), y along the tray surface in the plane of motion.  The
+    tray surface is at x = insertion; its cells (``tray_cell`` square, walls
+    ``tray_wall``, depth ``tray_depth``, floor ``tray_wall`` thick) are
+    pockets; in each claw's z slice the claw enters the cell centred on it; the
+    walls between cells across the row are full slabs.
+    """
+    des, ck = model.design, check
+    x1 = ck.insertion
+    x0 = x1 - ck.tray_depth - ck.tray_wall
+    pitch = ck.tray_cell + ck.tray_wall
+    n = 3
+    Y = (n + 0.5) * pitch
+    slab = _rect(x0, x1, -Y, Y)
+    pockets = g2.union([_rect(x1 - ck.tray_depth, x1 + 1.0, k * pitch - ck.tray_cell / 2,
+                              k * pitch + ck.tray_cell / 2) for k in range(-n, n + 1)])
+    cells = Profile.of(slab - pockets)
+    wall = Profile.of(slab)
+    prisms = []
+    for k, zc in enumerate(model.dims.row_z):
+        h = ck.tray_cell / 2
+        prisms.append(Prism(cells, zc - h, zc + h, f"cells of claw {k + 1}"))
+        prisms.append(Prism(wall, zc - h - ck.tray_wall, zc - h, f"wall before claw {k + 1}"))
+        prisms.append(Prism(wall, zc + h, zc + h + ck.tray_wall, f"wall after claw {k + 1}"))
+    return Part("picker.tray", tuple(prisms), plate=False, color=COLORS["tray"],
+                note="check object: seedling tray at the picking dead point")
+
+
+def tray_transform(model: PickerModel) -> np.ndarray:
+    """The tray frame in the D frame (3, 3): at G_pick, x along the rail at picking."""
+    des = model.design
+    E, G = np.asarray(des.E_pick), np.asarray(des.G_pick)
+    u = (E - G) / np.linalg.norm(E - G)
+    return g2.rigid(math.atan2(u[1], u[0]), G[0], G[1])
