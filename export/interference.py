@@ -45,6 +45,8 @@ from export.geom2d import Part, Profile, apply, place
 CHUNK = 8
 #: Chunks per group (the upper level of the two-level bounding-circle tree).
 GROUP = 4
+#: Clearances above ``refine_below`` are resolved to this fraction of their value.
+FAR_RELATIVE = 0.05
 #: Group triples evaluated first to seed the upper bound.
 SEED_GROUPS = 8
 #: Edges longer than this are split for the sweep, so chunk circles stay tight (mm).
@@ -235,12 +237,15 @@ def _inside(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
 
 
 def profile_distance(A: SweepShape, B: SweepShape, R: np.ndarray, tol: float,
-                     stop_at_zero: bool = False, counter=None) -> np.ndarray:
+                     stop_at_zero: bool = False, counter=None, far: float = math.inf) -> np.ndarray:
     """Plane distance between A (moved by ``R`` into B's frame) and B at K poses.
 
     The distance of two polygons is attained at a vertex of one and an edge of
     the other (or is 0 where edges cross or one lies inside the other), so
     vertex-to-edge distances both ways plus crossing and inside tests are exact.
+
+    Distances above ``far`` are only resolved to ``FAR_RELATIVE`` of their value
+    (the search stops once no candidate can beat the best by more than that).
 
     Returns
     -------
@@ -248,6 +253,10 @@ def profile_distance(A: SweepShape, B: SweepShape, R: np.ndarray, tol: float,
         Exact distance where it is at most ``max(global minimum, tol)``; elsewhere
         a value above that.  0 where the regions overlap.
     """
+
+    def cut(U):
+        return max(U - (FAR_RELATIVE * U if U > far else 0.0), tol)
+
     K = R.shape[0]
     Rinv = _invert(R)
     exact = np.full(K, np.inf)
@@ -311,14 +320,14 @@ def profile_distance(A: SweepShape, B: SweepShape, R: np.ndarray, tol: float,
     U = min(U, evaluate(k[take], i[take], j[take], lbs[take]))
     if stop_at_zero and U == 0.0:
         return np.where(exact == 0.0, 0.0, np.inf)
-    kg, ig, jg = np.unravel_index(np.nonzero(lbg <= max(U, tol))[0], Dg.shape)
-    k, i, j, lbs = expand(kg, ig, jg, max(U, tol))
-    keep = np.nonzero(lbs <= max(U, tol))[0]
+    kg, ig, jg = np.unravel_index(np.nonzero(lbg <= cut(U))[0], Dg.shape)
+    k, i, j, lbs = expand(kg, ig, jg, cut(U))
+    keep = np.nonzero(lbs <= cut(U))[0]
     keep = keep[np.argsort(lbs[keep], kind="stable")]          # best first
     k, i, j, lbs = k[keep], i[keep], j[keep], lbs[keep]
     pos = 0
     while pos < k.size:
-        bound = max(U, tol)
+        bound = cut(U)
         if lbs[pos] > bound or (stop_at_zero and U == 0.0):
             break
         end = pos + int(np.searchsorted(lbs[pos:pos + BATCH], bound, side="right"))
@@ -418,7 +427,8 @@ class Sweeper:
     """
 
     def __init__(self, parts, pose_fn, pairs, *, sweep_tolerance=0.02, contact_tolerance=0.05,
-                 search_length=1000.0):
+                 search_length=1000.0, far=math.inf):
+        self.far = far
         self.parts = list(parts)
         self.index = {p.name: k for k, p in enumerate(self.parts)}
         self.pose_fn = pose_fn
@@ -456,9 +466,10 @@ class Sweeper:
             B = self.shapes[task.ib][task.pb]
             if task.dz > self.tol:
                 # only the minimum over poses matters: stop as soon as overlap is seen
-                d = profile_distance(A, B, R, 0.0, stop_at_zero=True, counter=self.counter)
+                d = profile_distance(A, B, R, 0.0, stop_at_zero=True, counter=self.counter,
+                                     far=self.far)
             else:
-                d = profile_distance(A, B, R, self.tol, counter=self.counter)
+                d = profile_distance(A, B, R, self.tol, counter=self.counter, far=self.far)
             best = np.minimum(best, np.sqrt(task.dz ** 2 + d ** 2))
         return np.minimum(best, self.search)
 
@@ -571,7 +582,8 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
     """
     t0 = time.perf_counter()
     sw = Sweeper(parts, pose_fn, pairs, sweep_tolerance=check.sweep_tolerance,
-                 contact_tolerance=check.contact_tolerance, search_length=check.search_length)
+                 contact_tolerance=check.contact_tolerance, search_length=check.search_length,
+                 far=refine_below)
     best, curves, T = sw.run(np.asarray(angles, float), refine=check.refine,
                              refine_below=refine_below, period=period)
     by_name = {p.name: p for p in parts}
@@ -602,13 +614,16 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
         results.append(res)
     seconds = time.perf_counter() - t0
     if verify_3d:
-        close = [r for r in results if r.min_clearance < refine_below and not r.collisions]
+        # in-plane clearances (not a pure axial gap) are re-measured on the full solids;
+        # min_gap's search length is kept just above the expected answer (it is slow when large)
+        close = [r for r in results if r.min_clearance < refine_below and not r.collisions
+                 and r.min_clearance > r.z_gap + 1e-9]
         if close:
             Tv = pose_fn(np.array([r.angle for r in close]))
             for n, r in enumerate(close):
                 sa = place(by_name[r.a].solid(), Tv[r.a][n])
                 sb = place(by_name[r.b].solid(), Tv[r.b][n])
-                r.min_gap_3d = float(sa.min_gap(sb, check.search_length))
+                r.min_gap_3d = float(sa.min_gap(sb, r.min_clearance + 1.0))
     return SweepResult(mechanism=mechanism, angle_name=angle_name, poses=int(angles.size),
                        pairs=results, excluded=list(excluded),
                        contact_tolerance=check.contact_tolerance,
