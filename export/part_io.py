@@ -65,8 +65,6 @@ def dxf_document(profile: Profile, marks=(), reference=()):
     doc = ezdxf.new("R2010", setup=False)
     doc.header["$INSUNITS"] = 4
     doc.header["$MEASUREMENT"] = 1
-    for name in ("$TDCREATE", "$TDUPDATE", "$TDINDWG", "$TDUSRTIMER"):
-        doc.header[name] = 2451545.0 if name in ("$TDCREATE", "$TDUPDATE") else 0.0
     for name, color in LAYERS.items():
         doc.layers.add(name, color=color)
     msp = doc.modelspace()
@@ -84,12 +82,15 @@ def dxf_document(profile: Profile, marks=(), reference=()):
 
 
 def dxf_bytes(profile: Profile, marks=(), reference=()) -> bytes:
-    doc = dxf_document(profile, marks, reference)
-    # fixed document GUIDs so the bytes are deterministic
-    doc.header["$FINGERPRINTGUID"] = "{00000000-0000-0000-0000-000000000000}"
-    doc.header["$VERSIONGUID"] = "{00000000-0000-0000-0000-000000000001}"
-    stream = io.StringIO()
-    doc.write(stream)
+    # ezdxf's switch for fixed dates, GUIDs and metadata: the bytes depend on the geometry only
+    old = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        doc = dxf_document(profile, marks, reference)
+        stream = io.StringIO()
+        doc.write(stream)
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = old
     return stream.getvalue().encode("utf-8")
 
 

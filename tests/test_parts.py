@@ -1,0 +1,145 @@
+"""Part solids and files: watertight STL, closed DXF, derived defaults, [parts] validation."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from geargen.config import ConfigError, load_toml
+from export.part_io import check_dxf, check_stl
+from export.parts_build import load_mechanisms, write_parts
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
+
+
+@pytest.fixture(scope="module")
+def seed_config():
+    return load_toml(EXAMPLES / "seed.toml")
+
+
+@pytest.fixture(scope="module")
+def mech(seed_config):
+    return load_mechanisms(seed_config)
+
+
+@pytest.fixture(scope="module")
+def written(mech, tmp_path_factory):
+    out = tmp_path_factory.mktemp("parts")
+    manifest = write_parts(mech, out)
+    return out, manifest
+
+
+def test_seed_has_both_mechanisms_and_every_part(mech):
+    assert [p.name.split(".")[1] for p in mech.planter.parts] == [
+        "frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
+        "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
+        "beak1", "beak2"]
+    assert [p.name.split(".")[1] for p in mech.picker.parts] == [
+        "frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
+    assert not any(p.placeholder for p in mech.planter.parts)
+
+
+def test_defaults_derived_from_the_design(mech):
+    d = mech.planter.dims
+    assert d.a == pytest.approx(57.0, abs=1e-12)                 # L1 / 2, kept
+    assert d.teeth == 38 and d.module == pytest.approx(1.49668, abs=1e-5)
+    assert d.face == pytest.approx(8 * d.module, abs=0.05)
+    assert d.shaft_d == math.floor(0.5 * d.r_root_min)          # 11 mm
+    assert d.bore_d == d.shaft_d
+    # arms and beaks are in front of the housing; gears inside it
+    assert d.z["arm1"][0] >= d.z["housing_front"][1]
+    assert d.z["gears"][0] > d.z["housing_back"][1] and d.z["gears"][1] < d.z["housing_front"][0]
+    k = mech.picker.dims
+    assert k.link_w == 28.0 and k.pin_d == 11.0
+    # crank/rocker, coupler and rail on three distinct layers
+    assert k.z["layer1"][1] < k.z["layer2"][0] < k.z["layer2"][1] < k.z["rail"][0]
+
+
+def test_gear_parts_are_the_gear_engine_outlines(mech):
+    pair = mech.planter.pair
+    sun = mech.planter.part("planter.sun").prisms[0].profile
+    outer = sun.outer[0]
+    # the part outline is the engine's body outline (bore added as a hole)
+    assert len(outer) == len(pair.sun.body)
+    assert np.abs(np.sort(np.hypot(*outer.T)) - np.sort(np.hypot(*pair.sun.body.T))).max() < 1e-6
+    assert len(sun.holes) == 1
+
+
+def test_every_stl_watertight_wound_positive(written):
+    out, manifest = written
+    stls = sorted(out.rglob("*.stl"))
+    assert len(stls) == 24
+    for f in stls:
+        info = check_stl(f)
+        assert info["watertight"] and info["winding"] and info["volume"] > 0, (f.name, info)
+
+
+def test_every_dxf_closed_mm_r2010(written):
+    out, _ = written
+    dxfs = sorted(out.rglob("*.dxf"))
+    names = {f.name for f in dxfs}
+    assert {"sun.dxf", "idler1.dxf", "arm1.dxf", "frame.dxf", "housing_back.dxf",
+            "housing_wall.dxf", "housing_front.dxf", "crank.dxf", "coupler.dxf", "rocker.dxf",
+            "rail.dxf"} <= names
+    for f in dxfs:
+        info = check_dxf(f)
+        assert info["ok"] and info["closed"], (f.name, info)
+
+
+def test_stl_volume_matches_the_solid(written, mech):
+    out, manifest = written
+    vol = {p["name"]: p["volume"] for p in manifest["mechanisms"]["planter"]["parts"]}
+    info = check_stl(out / "planter" / "arm1.stl")
+    assert info["volume"] == pytest.approx(vol["planter.arm1"], rel=1e-6)
+    # arm: hull of two circles of the arm width, 8 mm thick, less the bore (within 0.5 %)
+    d = mech.planter.dims
+    wedge = d.beak_local
+    L = float(np.hypot(*(0.5 * (wedge[1] + wedge[2]))))
+    w = d.arm_w
+    expected = (L * w + math.pi * w * w / 4 - math.pi * d.bore_d ** 2 / 4) * 8.0
+    assert vol["planter.arm1"] == pytest.approx(expected, rel=5e-3)
+
+
+def test_files_are_deterministic(mech, tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    write_parts(mech, a)
+    write_parts(mech, b)
+    for f in sorted(a.rglob("*")):
+        if f.is_file():
+            assert f.read_bytes() == (b / f.relative_to(a)).read_bytes(), f.name
+
+
+def test_placeholder_gears_from_pitch_curves(seed_config):
+    cfg = dict(seed_config)
+    cfg["parts"] = {"planter": {"gear_source": "pitch"}}
+    mech = load_mechanisms(cfg)
+    sun = mech.planter.part("planter.sun")
+    assert sun.placeholder and "PLACEHOLDER" in sun.note
+    assert mech.planter.pair is None
+
+
+@pytest.mark.parametrize("table, key, value, text", [
+    ({"planter": {"arm_widht": 30}}, "parts.planter.arm_widht", 30, "unknown key"),
+    ({"planter": {"arm_width": -3}}, "parts.planter.arm_width", -3, "in (0, 10000] mm"),
+    ({"planter": {"arm_layers": "both"}}, "parts.planter.arm_layers", "both", "one of"),
+    ({"picker": {"claw_length": 500}}, "parts.picker.claw_length", 500, "shorter than"),
+    ({"planter": {"shaft_diameter": 60}}, "parts.planter.shaft_diameter", 60, "1 mm of gear body"),
+])
+def test_bad_parts_values_name_the_key(seed_config, table, key, value, text):
+    cfg = dict(seed_config)
+    cfg["parts"] = table
+    with pytest.raises(ConfigError) as exc:
+        load_mechanisms(cfg)
+    assert exc.value.key == key and text in str(exc.value)
+
+
+def test_bad_check_values_name_the_key(seed_config):
+    cfg = dict(seed_config)
+    cfg["check"] = {"insertion": 50.0}
+    with pytest.raises(ConfigError) as exc:
+        load_mechanisms(cfg)
+    assert exc.value.key == "check.insertion"
+    cfg["check"] = {"poses": 10}
+    with pytest.raises(ConfigError) as exc:
+        load_mechanisms(cfg)
+    assert exc.value.key == "check.poses"
