@@ -1,0 +1,227 @@
+"""The full-cycle interference sweep: seed clean, bad variants caught, engine exact."""
+import itertools
+import json
+import math
+from pathlib import Path
+
+import manifold3d as m3d
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from geargen.config import load_toml
+from export import geom2d as g2
+from export.cli import main
+from export.geom2d import Profile, place, rigid
+from export.interference import SweepShape, Sweeper, profile_distance, seg_seg_distance
+from export.parts_build import check, load_mechanisms
+from export.checks import planter_pairs, seedling_part
+from export.assembly import planter_transforms
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
+SEED = EXAMPLES / "seed.toml"
+
+
+def _variant(tmp_path, name, **edits):
+    text = SEED.read_text()
+    for old, new in edits.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    p = tmp_path / f"{name}.toml"
+    p.write_text(text)
+    return p
+
+
+# ------------------------------------------------------------------ engine
+def _brute(A: Profile, B: Profile, T: np.ndarray) -> float:
+    """Exact polygon distance by all edge pairs plus inside tests."""
+    ea = A.segments() @ T[:2, :2].T + T[:2, 2]
+    eb = B.segments()
+    d = seg_seg_distance(ea[:, None, 0], ea[:, None, 1], eb[None, :, 0], eb[None, :, 1]).min()
+    from export.interference import _inside
+    if _inside(ea[:1, 0], B.segments())[0] or _inside(
+            (eb[:1, 0] - T[:2, 2]) @ T[:2, :2], A.segments())[0]:
+        return 0.0
+    return float(d)
+
+
+SHAPE_A = Profile.of(g2.hull_circles([(0, 0), (60, 0)], [8, 5]) - g2.circle((0, 0), 3))
+SHAPE_B = Profile.of(g2.polygon(np.array([[0, 0], [40, -10], [35, 30], [10, 12]])) -
+                     g2.circle((25, 8), 4))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-math.pi, math.pi), st.floats(-80, 80), st.floats(-60, 60))
+def test_profile_distance_equals_brute_force(angle, tx, ty):
+    T = rigid(angle, tx, ty)
+    A, B = SweepShape.of(SHAPE_A, 0.0), SweepShape.of(SHAPE_B, 0.0)
+    d = profile_distance(A, B, T[None], 0.05)[0]
+    assert d == pytest.approx(_brute(SHAPE_A, SHAPE_B, T), abs=1e-9)
+
+
+def test_profile_distance_matches_manifold_min_gap():
+    # prisms in one layer: the 3D gap is the plane gap; one layer apart: sqrt(dz^2 + d^2)
+    for angle, tx, ty in [(0.3, 50.0, 30.0), (2.0, -40.0, 20.0), (-1.0, 10.0, -30.0)]:
+        T = rigid(angle, tx, ty)
+        d = profile_distance(SweepShape.of(SHAPE_A, 0.0), SweepShape.of(SHAPE_B, 0.0), T[None],
+                             0.05)[0]
+        a = place(g2.Prism(SHAPE_A, 0, 10).solid(), T)
+        for z0, dz in ((2.0, 0.0), (13.0, 3.0)):
+            b = g2.Prism(SHAPE_B, z0, z0 + 10).solid()
+            gap = a.min_gap(b, 200.0)
+            assert gap == pytest.approx(math.hypot(d, dz), abs=1e-6)
+
+
+def test_overlap_volume_from_plane_areas_equals_manifold_intersection():
+    from export.interference import overlap_volume
+    pa = g2.Part("x.a", (g2.Prism(SHAPE_A, 0, 10),))
+    pb = g2.Part("x.b", (g2.Prism(SHAPE_B, 4, 20),))
+    T = rigid(0.4, 5.0, 2.0)
+    v3, v2 = overlap_volume({"x.a": pa, "x.b": pb}, "x.a", "x.b", T, np.eye(3))
+    assert v3 > 100 and v3 == pytest.approx(v2, rel=1e-6)
+
+
+# ------------------------------------------------------------------ seed: clean, every pair
+@pytest.fixture(scope="module")
+def seed_mech():
+    return load_mechanisms(load_toml(SEED))
+
+
+@pytest.fixture(scope="module")
+def seed_report(seed_mech):
+    return check(seed_mech)
+
+
+def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
+    assert seed_report.clean and seed_report.exit_code == 0
+    d = seed_report.as_dict()
+    planter = [p for p in d["pairs"] if p["mechanism"] == "planter"]
+    picker = [p for p in d["pairs"] if p["mechanism"] == "picker"]
+    # 16 planter parts: 120 pairs - 15 joined - 4 in mesh = 101, + beak 1 / seedling
+    assert len(planter) == 102
+    names = seed_mech.planter.names
+    listed = {(p["a"], p["b"]) for p in planter}
+    excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}
+    for a, b in itertools.combinations(names, 2):
+        assert ((a, b) in listed) != ((a, b) in excluded), (a, b)
+    # 8 picker parts + tray: 36 pairs - 9 joined
+    assert len(picker) == 27
+    for p in d["pairs"]:
+        assert 0 < p["min_clearance"] < 1000 and -180 <= p["angle"] <= 360
+    assert d["collisions"] == []
+    assert d["checks"]["planter.gear_mesh"]["ok"]
+
+
+def test_seed_clearances_are_the_designed_gaps(seed_report):
+    d = {(p["a"], p["b"]): p for p in seed_report.as_dict()["pairs"]}
+    # axial gaps from [parts.planter]
+    assert d[("planter.housing", "planter.sun")]["min_clearance"] == pytest.approx(1.0, abs=1e-9)
+    assert d[("planter.frame", "planter.housing")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
+    assert d[("planter.housing", "planter.beak1")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
+    # in-plane: the other arm passes beak 1 at 11.6 mm (two branches: same number)
+    a = d[("planter.arm2", "planter.beak1")]
+    b = d[("planter.arm1", "planter.beak2")]
+    assert a["min_clearance"] == pytest.approx(11.607, abs=0.01)
+    assert b["min_clearance"] == pytest.approx(a["min_clearance"], abs=1e-6)
+    assert (a["angle"] - b["angle"]) % 360 == pytest.approx(180.0, abs=0.05)
+    # the full solids agree (manifold3d min_gap at the worst angle)
+    assert a["min_gap_3d"] == pytest.approx(a["min_clearance"], abs=2 * 0.02 + 1e-6)
+    assert d[("planter.beak1", "planter.seedling")]["min_clearance"] > 20
+    assert d[("picker.claws", "picker.tray")]["min_clearance"] == pytest.approx(17.41, abs=0.05)
+
+
+def test_refinement_only_lowers_the_coarse_minimum(seed_mech):
+    from export.checks import check_planter
+    from dataclasses import replace
+    ck = replace(seed_mech.check, refine=False)
+    coarse = {(p.a, p.b): p.min_clearance for p in
+              check_planter(seed_mech.planter, ck, verify_3d=False, gear_mesh=False).pairs}
+    fine = {(p.a, p.b): p.min_clearance for p in
+            check_planter(seed_mech.planter, seed_mech.check, verify_3d=False, gear_mesh=False).pairs}
+    for k in coarse:
+        assert fine[k] <= coarse[k] + 1e-12
+    k = ("planter.arm2", "planter.beak1")
+    assert coarse[k] - fine[k] < 0.05                      # 0.5 deg poses already close
+
+
+# ------------------------------------------------------------------ bad variants
+def test_beak_reaching_back_into_the_housing_is_caught(tmp_path, capsys):
+    cfg = _variant(tmp_path, "bad", **{"beak_z_offset = 0.0": "beak_z_offset = -10.0",
+                                       "gear_mesh = true": "gear_mesh = false"})
+    rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 1 and out["clean"] is False
+    hits = {(c["a"], c["b"]): c for c in out["collisions"]}
+    c = hits[("planter.housing", "planter.beak1")]
+    (r,) = c["ranges"]
+    # beak 1 passes through the housing while it is high in its path (wraps through 180 deg)
+    assert r["start"] == pytest.approx(110.6, abs=0.5) and r["end"] == pytest.approx(-156.3, abs=0.5)
+    assert c["overlap_volume"] > 1000
+    c2 = hits[("planter.housing", "planter.beak2")]
+    assert (c2["ranges"][0]["start"] - r["start"]) % 360 == pytest.approx(180, abs=0.1)
+
+
+def _arm_beak(mech):
+    from export.checks import check_planter
+    parts = list(mech.planter.parts)
+    sw = Sweeper(parts, lambda a: planter_transforms(mech.planter, a),
+                 [("planter.arm2", "planter.beak1")], sweep_tolerance=0.02)
+    best, curves, _ = sw.run(-180 + 0.5 * np.arange(720), refine=True)
+    return best[("planter.arm2", "planter.beak1")][0]
+
+
+def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
+    base = load_mechanisms(load_toml(SEED))
+    w0, c0 = base.planter.dims.arm_w, _arm_beak(base)
+    # widen the arms until the other beak passes at 0.5 mm (polygon arcs: two steps)
+    w = w0 + 2 * (c0 - 0.5)
+    for _ in range(2):
+        cfg = load_toml(SEED)
+        cfg["parts"]["planter"]["arm_width"] = w
+        w += 2 * (_arm_beak(load_mechanisms(cfg)) - 0.5)
+    text = SEED.read_text().replace("# arm_width = 31.0", f"arm_width = {w:.6f}").replace(
+        "gear_mesh = true", "gear_mesh = false")
+    ok = tmp_path / "gap05.toml"
+    ok.write_text(text)
+    rc = main(["check", str(ok), "--json", "--mechanism", "planter"])
+    out = json.loads(capsys.readouterr().out)
+    pair = next(p for p in out["pairs"] if (p["a"], p["b"]) == ("planter.arm2", "planter.beak1"))
+    assert rc == 0 and out["clean"]
+    assert pair["min_clearance"] == pytest.approx(0.5, abs=0.01)
+    assert {"a": "planter.arm2", "b": "planter.beak1", "min_clearance": pair["min_clearance"],
+            "mechanism": "planter"} in out["tight"] or pair["min_clearance"] >= 1.0
+    # 1 mm wider on each side: the arm now sweeps through the other beak
+    bad = tmp_path / "gap-05.toml"
+    bad.write_text(text.replace(f"arm_width = {w:.6f}", f"arm_width = {w + 2.0:.6f}"))
+    rc = main(["check", str(bad), "--json", "--mechanism", "planter"])
+    out = json.loads(capsys.readouterr().out)
+    hits = {(c["a"], c["b"]) for c in out["collisions"]}
+    assert rc == 1 and ("planter.arm2", "planter.beak1") in hits
+    r = next(c for c in out["collisions"] if (c["a"], c["b"]) == ("planter.arm2", "planter.beak1"))
+    assert r["ranges"][0]["start"] < pair["angle"] < r["ranges"][0]["end"]
+
+
+def test_seedling_too_wide_is_hit_by_the_next_beak(tmp_path, capsys):
+    cfg = _variant(tmp_path, "seedling", **{"seedling_diameter = 20.0": "seedling_diameter = 150.0",
+                                            "gear_mesh = true": "gear_mesh = false"})
+    rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 1
+    assert [(c["a"], c["b"]) for c in out["collisions"]] == [("planter.beak1", "planter.seedling")]
+
+
+def test_tray_cells_narrower_than_the_claws_are_caught(tmp_path, capsys):
+    cfg = _variant(tmp_path, "tray", **{"tray_cell = 45.0": "tray_cell = 9.0"})
+    rc = main(["check", str(cfg), "--json", "--mechanism", "picker"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 1
+    hits = {(c["a"], c["b"]): c for c in out["collisions"]}
+    r = hits[("picker.claws", "picker.tray")]["ranges"][0]
+    assert r["start"] < 180.0 < r["end"]           # around the picking dead point (crank 180 deg)
+
+
+def test_bad_input_exits_2(tmp_path, capsys):
+    cfg = _variant(tmp_path, "typo", **{"tray_cell = 45.0": "tray_cel = 45.0"})
+    assert main(["check", str(cfg)]) == 2
+    assert "check.tray_cel" in capsys.readouterr().err
+    assert main(["check", str(tmp_path / "missing.toml")]) == 2
