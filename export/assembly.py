@@ -80,7 +80,7 @@ def planter_transforms(model, angles_deg) -> dict:
     K = Phi.size
     T = {}
     const = lambda ang, xy: rigid(np.full(K, ang), np.full(K, xy[0]), np.full(K, xy[1]))  # noqa
-    T["planter.frame"] = const(0.0, A0)
+    T["planter.frame"] = const(math.radians(design.psi_a), A0)
     T["planter.housing"] = rigid(c, A0[0] + 0 * c, A0[1] + 0 * c)
     T["planter.sun"] = const(math.radians(design.psi_a), A0)
     T["planter.sun_shaft"] = T["planter.sun"]

@@ -53,9 +53,13 @@ def glb_bytes(solids) -> bytes:
 
 
 def merged_stl_bytes(solids) -> bytes:
-    """One binary STL of the whole assembly (parts as separate shells)."""
+    """One binary STL of the whole assembly: the boolean union of the posed parts.
+
+    (A plain collection of shells would not be watertight where parts touch,
+    e.g. a shaft in its bore.)
+    """
     import manifold3d as m3d
-    whole = m3d.Manifold.compose([s for _, s, _ in solids])
+    whole = m3d.Manifold.batch_boolean([s for _, s, _ in solids], m3d.OpType.Add)
     return stl_bytes(whole)
 
 
@@ -100,7 +104,9 @@ def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int
     pad = 0.05 * float(np.max(hi - lo))
     fig, ax = plt.subplots(figsize=(6, 6), dpi=80)
     writer = PillowWriter(fps=fps)
-    with writer.saving(fig, str(path), dpi=80):
+    target = Path(path)
+    tmp = target.with_name(target.name + ".gif")          # Pillow picks the format by suffix
+    with writer.saving(fig, str(tmp), dpi=80):
         for k, ang in enumerate(angles):
             ax.clear()
             ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -119,4 +125,5 @@ def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int
                                            edgecolor="k", linewidth=0.3, alpha=0.85))
             writer.grab_frame()
     plt.close(fig)
+    tmp.replace(target)
     return frames

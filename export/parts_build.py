@@ -105,6 +105,7 @@ def parts_manifest(mech: Mechanisms, written: dict) -> dict:
             entry["dimensions"] = {"center_distance": d.a, "module": d.module, "teeth": d.teeth,
                                    "gear_sizing": d.sizing, "gear_face": d.face,
                                    "shaft_diameter": d.shaft_d, "bore_diameter": d.bore_d,
+                                   "running_bore_diameter": d.run_bore_d,
                                    "arm_width": d.arm_w, "beak_depth": d.beak_depth,
                                    "layers_z": {k: list(v) for k, v in d.z.items()},
                                    "A0": list(model.A0)}

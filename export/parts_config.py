@@ -26,7 +26,7 @@ class PlanterParts:
     housing_margin: float = 4.0           # radial room between gear tips and the housing wall
     axial_gap: float = 1.0                # gear face to housing plate
     shaft_diameter: float | None = None   # all five gear shafts; default 0.5 x smallest root radius
-    bore_clearance: float = 0.0           # diametral play of bores on shafts (0: nominal fit)
+    bore_clearance: float = 0.2           # diametral play of the housing's running bores
     arm_width: float | None = None        # planting arm; default 0.6 x sun's smallest pitch diameter
     arm_thickness: float = 8.0
     arm_gap: float = 3.0                  # housing front plate to arms
@@ -130,9 +130,6 @@ def parts_config_from_table(t: Table) -> PartsConfig:
     kt.done()
     t.done()
     planter = PlanterParts(**pv)
-    if planter.bore_clearance >= (planter.shaft_diameter or 1e9):
-        raise ConfigError(pt.key("bore_clearance"), planter.bore_clearance,
-                          "a number smaller than shaft_diameter (mm)")
     return PartsConfig(planter=planter, picker=PickerParts(**kv))
 
 

@@ -5,7 +5,7 @@ Parts (ids ``planter.<name>``), each in its own frame:
 ======================  =================================================  =========
 part                    frame origin / x axis                              moves as
 ======================  =================================================  =========
-frame                   A0 / +x world                                      fixed
+frame                   A0 / the sun's x axis (psi_a from +x)              fixed
 housing                 A0 / along the carrier towards idler 1, planet 1   carrier
 sun, idler1..2, planet  gear centre / the gear engine's body frame         gear
 sun_shaft, *_shaft      shaft axis                                         its gear
@@ -59,7 +59,8 @@ class PlanterDims:
     a : centre distance L1/2.
     module, teeth : of the gear pair (after sizing).
     r_tip_sun, r_tip_idler, r_root_min : gear tip radii (max) and smallest root radius.
-    face, shaft_d, bore_d, arm_w, beak_depth : widths.
+    face, shaft_d, bore_d, arm_w, beak_depth : widths; bore_d is the keyed/clamped bore
+        (= shaft), run_bore_d the housing's running bores (shaft + bore_clearance).
     z : dict of layer name -> (z0, z1).
     beak_local : (3, 2) beak wedge (tip, rear corners) in the arm frame.
     """
@@ -74,6 +75,7 @@ class PlanterDims:
     face: float
     shaft_d: float
     bore_d: float
+    run_bore_d: float
     arm_w: float
     beak_depth: float
     frame_w: float
@@ -159,13 +161,13 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, sun_body, idler_body, mod
     return PlanterDims(a=a, module=module, teeth=teeth, sizing=sizing,
                        r_tip_sun=float(r_sun.max()), r_tip_idler=float(r_idl.max()),
                        r_root_min=r_root, face=face, shaft_d=shaft_d,
-                       bore_d=shaft_d + pp.bore_clearance, arm_w=arm_w, beak_depth=depth,
+                       bore_d=shaft_d, run_bore_d=shaft_d + pp.bore_clearance, arm_w=arm_w, beak_depth=depth,
                        frame_w=frame_w, z=z, beak_local=wedge)
 
 
 def _check_dims(d: PlanterDims, pp: PlanterParts):
     from geargen.config import ConfigError
-    if d.bore_d >= 2 * d.r_root_min - 2.0:
+    if d.run_bore_d >= 2 * d.r_root_min - 2.0:
         raise ConfigError("parts.planter.shaft_diameter", d.shaft_d,
                           f"a diameter that leaves 1 mm of gear body round the bore "
                           f"(< {2 * d.r_root_min - 2.0 - pp.bore_clearance:.1f} mm)")
@@ -182,6 +184,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
     a, z, placeholder = d.a, d.z, pair is None
     A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
     bore = lambda c=(0.0, 0.0): g2.circle(c, d.bore_d / 2)     # noqa: E731
+    run_bore = lambda c=(0.0, 0.0): g2.circle(c, d.run_bore_d / 2)     # noqa: E731
     parts = []
 
     # -- gears: body outline minus the shaft bore
@@ -205,8 +208,8 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
     cavity = g2.hull_circles(centres, radii)
     outer = g2.hull_circles(centres, [r + pp.wall_thickness for r in radii])
     shaft_pos = [(-2 * a, 0.0), (-a, 0.0), (a, 0.0), (2 * a, 0.0)]
-    back = outer - g2.union([bore(c) for c in shaft_pos + [(0.0, 0.0)]])
-    front = outer - g2.union([bore(c) for c in shaft_pos])
+    back = outer - g2.union([run_bore(c) for c in shaft_pos + [(0.0, 0.0)]])
+    front = outer - g2.union([run_bore(c) for c in shaft_pos])
     parts.append(Part("planter.housing", (
         Prism(Profile.of(back), *z["housing_back"], "back"),
         Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
@@ -240,9 +243,11 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
                           note="duckbill envelope (solid wedge)", color=COLORS["beak"]))
 
     # -- frame plate (A0 frame, fixed)
+    # (in the sun's frame, turned by psi_a, so the clamp bore and the sun shaft coincide)
     fw = d.frame_w
-    frame = g2.hull_circles([(0.0, 0.0), (0.0, pp.frame_height)], [fw / 2, fw / 2]) - \
-        g2.circle((0.0, 0.0), d.shaft_d / 2)
+    up = pp.frame_height * np.array([math.sin(math.radians(cfg.design.psi_a)),
+                                     math.cos(math.radians(cfg.design.psi_a))])
+    frame = g2.hull_circles([(0.0, 0.0), tuple(up)], [fw / 2, fw / 2]) - bore()
     parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
                       note="holds the sun shaft", color=COLORS["frame"]))
     order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",

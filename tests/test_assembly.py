@@ -1,0 +1,112 @@
+"""Poses from the kinematic models, assembly files and the animation."""
+import math
+from pathlib import Path
+
+import manifold3d as m3d
+import numpy as np
+import pytest
+import trimesh
+
+from geargen.config import load_toml
+from export.assembly import planter_tips, planter_transforms, picker_transforms
+from export.cli import main
+from export.geom2d import apply
+from export.parts_build import assemble, load_mechanisms
+from linkage.picker import cycle_crank_angles, picker_kinematics
+
+SEED = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
+ANGLES = np.array([-180.0, -97.3, -20.0, 0.0, 33.3, 90.0, 151.0])
+
+
+@pytest.fixture(scope="module")
+def mech():
+    return load_mechanisms(load_toml(SEED))
+
+
+def test_beak_tips_follow_the_kinematic_model(mech):
+    m = mech.planter
+    T = planter_transforms(m, ANGLES)
+    tip_local = m.dims.beak_local[:1]
+    tip1 = apply(T["planter.beak1"], tip_local)[:, 0]
+    assert np.abs(tip1 - planter_tips(m, ANGLES)).max() < 1e-9
+    # branch 2 is branch 1 half a carrier turn later
+    tip2 = apply(T["planter.beak2"], tip_local)[:, 0]
+    assert np.abs(tip2 - planter_tips(m, ANGLES + 180.0)).max() < 1e-9
+    # at Phi = 0 the tip is on the planting point
+    assert np.hypot(*(tip1[3] - np.array(m.cfg.case.planting_point))) < 1e-9
+
+
+def test_gear_centres_on_the_carrier_and_teeth_in_mesh(mech):
+    m = mech.planter
+    T = planter_transforms(m, ANGLES)
+    A0 = np.array(m.A0)
+    a = m.dims.a
+    for name, dist in (("sun", 0), ("idler1", a), ("idler2", a), ("planet1", 2 * a), ("planet2", 2 * a)):
+        c = T[f"planter.{name}"][:, :2, 2]
+        assert np.abs(np.hypot(*(c - A0).T) - dist).max() < 1e-9
+    # the adapter's poses put the engine's teeth in mesh: no overlap, but within 0.2 mm
+    def section(name, k):
+        prof = m.part(f"planter.{name}").prisms[0].profile
+        return m3d.CrossSection([apply(T[f"planter.{name}"][k], r) for r in prof.rings],
+                                m3d.FillRule.NonZero)
+    for k in range(len(ANGLES)):
+        for g1, g2 in (("sun", "idler1"), ("sun", "idler2"), ("idler1", "planet1"), ("idler2", "planet2")):
+            a1, a2 = section(g1, k), section(g2, k)
+            assert (a1 ^ a2).area() < 1e-3, (g1, g2, ANGLES[k])
+            # grown by 0.2 mm they do overlap: the teeth are engaged
+            assert (a1.offset(0.2, m3d.JoinType.Round) ^ a2).area() > 0.5, (g1, g2, ANGLES[k])
+
+
+def test_picker_poses_follow_the_kinematics(mech):
+    m = mech.picker
+    des = m.design
+    turn = np.array([0.0, 45.0, 180.0, 250.0])
+    T = picker_transforms(m, turn)
+    mo = picker_kinematics(des, des.crank_throw + np.radians(turn) * np.sign(des.omega1))
+    # crank pin B, coupler pin C, rocker pin E, claw tip G from the part frames
+    assert np.abs(apply(T["picker.crank"], np.array([[des.a, 0.0]]))[:, 0] - mo.B).max() < 1e-9
+    assert np.abs(apply(T["picker.coupler"], np.array([[des.b, 0.0]]))[:, 0] - mo.B).max() < 1e-6
+    E = np.array([[des.e * math.cos(des.beta0), des.e * math.sin(des.beta0)]])
+    assert np.abs(apply(T["picker.rocker"], E)[:, 0] - mo.E).max() < 1e-9
+    assert np.abs(apply(T["picker.claws"], np.array([[-des.g, 0.0]]))[:, 0] - mo.G).max() < 1e-9
+    # at the pick (crank turn 180 deg here) the claw tip is at G_pick
+    assert np.abs(mo.G[2] - np.array(des.G_pick)).max() < 1e-6
+
+
+def test_assembly_files(tmp_path, capsys):
+    glb = tmp_path / "seed.glb"
+    assert main(["assemble", str(SEED), "--angle", "30", "-o", str(glb)]) == 0
+    scene = trimesh.load(str(glb))
+    assert len(scene.geometry) == 16 + 8 + 2          # parts + seedling and tray
+    stl = tmp_path / "seed.stl"
+    assert main(["assemble", str(SEED), "--angle", "30", "-o", str(stl)]) == 0
+    mesh = trimesh.load_mesh(str(stl))
+    assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
+    three = tmp_path / "seed.3mf"
+    assert main(["assemble", str(SEED), "--angle", "30", "-o", str(three)]) == 0
+    assert "written as binary STL" in capsys.readouterr().out
+    assert trimesh.load_mesh(str(three), file_type="stl").is_watertight
+    # same pose, same bytes
+    again = tmp_path / "again.glb"
+    main(["assemble", str(SEED), "--angle", "30", "-o", str(again)])
+    assert again.read_bytes() == glb.read_bytes()
+
+
+def test_side_view_animation(tmp_path):
+    from PIL import Image
+    gif = tmp_path / "planter.gif"
+    assert main(["assemble", str(SEED), "--mechanism", "planter", "--frames", "6",
+                 "-o", str(gif)]) == 0
+    with Image.open(gif) as im:
+        assert im.n_frames == 6
+    assert main(["assemble", str(SEED), "-o", str(tmp_path / "both.gif")]) == 2
+    assert main(["assemble", str(SEED), "-o", str(tmp_path / "x.obj")]) == 2
+
+
+def test_parts_command_writes_atomically(tmp_path, capsys):
+    out = tmp_path / "parts"
+    assert main(["parts", str(SEED), "-o", str(out)]) == 0
+    assert (out / "parts.json").exists() and (out / "planter" / "sun.dxf").exists()
+    assert main(["parts", str(SEED), "-o", str(out)]) == 2       # not empty, no --force
+    assert main(["parts", str(SEED), "-o", str(out), "--force"]) == 0
+    assert not any(p.name.startswith(".parts") for p in tmp_path.iterdir())
