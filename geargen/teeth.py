@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -176,7 +177,7 @@ class GearProfile:
     def top_land_min(self) -> float:
         return float(self.top_land.min())
 
-    @property
+    @cached_property
     def body(self) -> np.ndarray:
         """The part outline in its body frame (mirrored for the idler), CCW, (M, 2)."""
         if not self.mirror:
@@ -186,6 +187,21 @@ class GearProfile:
     @property
     def body_kind(self) -> np.ndarray:
         return self.kind[::-1] if self.mirror else self.kind
+
+    @cached_property
+    def body_gap(self) -> np.ndarray:
+        """Gap index per body vertex."""
+        return self.gap[::-1] if self.mirror else self.gap
+
+    @cached_property
+    def body_gap_ranges(self) -> np.ndarray:
+        """``(z, 2)`` start and stop body index of each gap's contiguous run."""
+        g = self.body_gap
+        starts = np.nonzero(np.concatenate([[True], g[1:] != g[:-1]]))[0]
+        stops = np.concatenate([starts[1:], [g.size]])
+        out = np.zeros((self.teeth, 2), dtype=int)
+        out[g[starts]] = np.stack([starts, stops], axis=1)
+        return out
 
     @property
     def body_s(self) -> np.ndarray:
@@ -252,29 +268,33 @@ def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance
     ca, sa, rho, vc, uc, w0 = k["ca"], k["sa"], k["rho"], k["vc"], k["uc"], k["w0"]
     z = centers.size
 
-    def at(s, du, dv):
-        P, T, N, _ = curve.frame(s)
-        return P + du[:, None] * T + dv[:, None] * N
-
+    # offsets (du, dv) of the contact point from the pitch point, in the rolling
+    # frame, for each rack piece; pieces are sampled in chi (no arc-length inversion)
     def left_flank(b, s):
         lam = centers[b] - w0 - s
-        return at(s, lam * ca * ca, lam * ca * sa)
+        return lam * ca * ca, lam * ca * sa
 
     def right_flank(b, s):
         lam = centers[b] + w0 - s
-        return at(s, lam * ca * ca, -lam * ca * sa)
+        return lam * ca * ca, -lam * ca * sa
 
     def fillet(sign):
         def f(b, s):
             cu = centers[b] + sign * uc
             du, dv = cu - s, np.full_like(s, vc)
             L = np.hypot(du, dv)
-            qu, qv = cu + rho * du / L, vc + rho * dv / L
-            return at(s, qu - s, qv)
+            return cu + rho * du / L - s, vc + rho * dv / L
         return f
 
     def root(b, s):
-        return at(s, np.zeros_like(s), np.full_like(s, -k["hf"]))
+        return np.zeros_like(s), np.full_like(s, -k["hf"])
+
+    def by_chi(offsets):
+        def f(b, chi):
+            P, T, N, _, s = curve.frame_chi(chi)
+            du, dv = offsets(b, s)
+            return P + du[:, None] * T + dv[:, None] * N
+        return f
 
     cl, cr = centers - uc, centers + uc
     d_t = -k["v_t"] / (ca * sa)              # pitch point offset at the flank/fillet tangency
@@ -290,7 +310,8 @@ def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance
     for f, lo, hi, kind in spans:
         if kind == ROOT and np.all(hi - lo <= 0):
             continue
-        pieces.append([(t, xy, kind) for t, xy in adaptive_sample(f, lo, hi, tolerance)])
+        sampled = adaptive_sample(by_chi(f), curve.chi_at(lo), curve.chi_at(hi), tolerance)
+        pieces.append([(curve.arclength(t), xy, kind) for t, xy in sampled])
     gaps = []
     for g in range(z):
         xy = np.concatenate([p[g][1][(1 if n else 0):] for n, p in enumerate(pieces)])
@@ -352,15 +373,19 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
     # tip curve (blank) sampled over one turn plus a pitch either side
     ha = cutter.addendum * cutter.module
 
-    def tip_f(b, s):
-        P, T, N, _ = curve.frame(s)
+    def tip_f(b, chi):
+        P, T, N, _, _ = curve.frame_chi(chi)
         return P + ha * N
-    tip_s, tip_xy = adaptive_sample(tip_f, np.array([phase - 1.5 * p]),
-                                    np.array([phase + L + 1.5 * p]), tolerance, n0=8 * teeth)[0]
+    tip_chi, tip_xy = adaptive_sample(tip_f, curve.chi_at(np.array([phase - 1.5 * p])),
+                                      curve.chi_at(np.array([phase + L + 1.5 * p])), tolerance,
+                                      n0=8 * teeth)[0]
+    tip_s = curve.arclength(tip_chi)
 
     trimmed = []
     for g, (xy, kind, s) in enumerate(gaps):
-        xy, kind, s, loops = remove_loops(xy, kind, s)
+        xy, kind, s, inserted = remove_loops(xy, kind, s)
+        kind[inserted] = JOIN
+        loops = len(inserted)
         w = (tip_s > centers[g] - p) & (tip_s < centers[g] + p)
         idx = np.nonzero(w)[0]
         tip_local = tip_xy[idx[0] - 1: idx[-1] + 2]
