@@ -64,25 +64,30 @@ def planter_pairs(model: PlanterModel, check: CheckConfig):
 
 
 def gear_mesh_check(model: PlanterModel) -> dict:
-    """The five-gear train's four meshes, verified by the gear engine (2D).
+    """The five-gear train's four meshes through a full turn: the gear engine's 2D check.
 
-    All four meshes (sun-idler 1/2, idler 1/2-planet 1/2) are the same pair of
-    shapes (sun/planet and idler) running through a full turn of the law, so
-    one verification through the turn covers them.
+    :func:`geargen.train.verify_train` places the actual outlines at their world
+    poses (sun-idler 1/2, planet 1/2-idler 1/2) and measures overlap area,
+    backlash and transmission error at every pose.
     """
-    if model.pair is None:
+    if model.train is None:
         return {"ok": True, "skipped": "placeholder gears (gear_source = \"pitch\"): no teeth to mesh"}
-    from geargen.gears import verify_pair
-    p = model.pair
-    v = verify_pair(p.law, p.verify_sun, p.verify_idler)
-    s = v.summary()
-    s["meshes"] = ["sun-idler1", "sun-idler2", "idler1-planet1", "idler2-planet2"]
-    s["center_distance_error"] = abs(p.sizing.center_distance - model.dims.a)
-    s["ok"] = bool(s["ok"] and s["center_distance_error"] < 1e-6)
-    if s["center_distance_error"] >= 1e-6:
-        s["problem"] = (f"gears sized for a = {p.sizing.center_distance:.4f} mm but the carrier "
-                        f"puts them at L1/2 = {model.dims.a:.4f} mm (use size_mode = \"keep-center\")")
-    return s
+    from geargen.train import verify_train
+    g = model.gears.config
+    ver = verify_train(model.train, g.verify_poses_per_pitch)
+    meshes = {v.name: v.summary() for v in ver}
+    out = {"ok": all(v.ok for v in ver), "meshes": sorted(meshes),
+           "max_overlap_area": max(v.max_overlap_area for v in ver),
+           "min_backlash": min(v.min_backlash for v in ver),
+           "max_transmission_error": max(v.max_transmission_error for v in ver),
+           "contact_ratio_min": min(v.contact_ratio_min for v in ver),
+           "poses_per_mesh": int(ver[0].chi.size), "details": meshes}
+    err = abs(model.train.center_distance - model.dims.a)
+    if err >= 1e-6:
+        out["ok"] = False
+        out["problem"] = (f"gears sized for a = {model.train.center_distance:.4f} mm but the carrier "
+                          f"puts them at L1/2 = {model.dims.a:.4f} mm (use size_mode = \"keep-center\")")
+    return out
 
 
 def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = None,

@@ -1,13 +1,12 @@
 """Writing part files: STL solids and DXF plate profiles, and checking them.
 
-A minimal private writer until the gear engine's ``export/dxf.py`` and
-``export/stl.py`` land on this branch (then these functions delegate there).
-
-- STL: binary, mm, written with trimesh from the manifold3d mesh (which is
-  watertight and outward-wound by construction); bytes are deterministic.
-- DXF: R2010, ``$INSUNITS = 4`` (mm), layers OUTLINE, HOLES, MARKS and
-  REFERENCE, closed LWPOLYLINEs; the header timestamps and handles seed are
-  fixed so the bytes depend only on the geometry.
+The files themselves are written by the gear engine's writers
+(:func:`export.dxf.write_profile_dxf`: R2010, mm, layers OUTLINE / HOLES /
+MARKS / REFERENCE, fitted arcs, fixed metadata; :func:`export.stl.write_stl`:
+binary, deterministic) and checked by their checkers (``check_dxf``,
+``check_stl``).  This module adds what plate *parts* need on top: profiles
+with several outer contours become one DXF per piece (the writer takes one
+outline), and ``dxf_bytes`` / ``stl_bytes`` for in-memory use.
 """
 from __future__ import annotations
 
@@ -110,3 +109,43 @@ def check_dxf(path) -> dict:
             "closed": bool(closed),
             "ok": bool(closed and polys and doc.dxfversion == "AC1024"
                        and int(doc.header.get("$INSUNITS", 0)) == 4)}
+
+
+# ------------------------------------------------------------------ the gear engine's writers
+def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
+    """(outer ring, its holes) for each outer contour of a profile."""
+    from export.interference import _inside
+    outers = list(profile.outer)
+    holes = list(profile.holes)
+    pieces = [(o, []) for o in outers]
+    for h in holes:
+        for o, hs in pieces:
+            edges = np.stack([o, np.roll(o, -1, axis=0)], axis=1)
+            if _inside(h[:1], edges)[0]:
+                hs.append(h[::-1])
+                break
+    return pieces
+
+
+def write_profile(path, profile: Profile, reference=()) -> list[Path]:
+    """Write a plate profile with the gear engine's DXF writer: one file per piece.
+
+    Returns the paths written (``path``; or ``stem_1.dxf``, ``stem_2.dxf``... when the
+    profile has several separate pieces).
+    """
+    from export.dxf import write_profile_dxf
+    path = Path(path)
+    pieces = profile_pieces(profile)
+    out = []
+    for k, (outer, holes) in enumerate(pieces):
+        p = path if len(pieces) == 1 else path.with_name(f"{path.stem}_{k + 1}{path.suffix}")
+        write_profile_dxf(p, outer, holes=holes, reference=reference if k == 0 else ())
+        out.append(p)
+    return out
+
+
+def write_solid_stl(path, solid: m3d.Manifold) -> Path:
+    """Binary STL of a solid with the gear engine's writer."""
+    from export.solids import to_trimesh
+    from export.stl import write_stl as engine_write_stl
+    return engine_write_stl(path, to_trimesh(solid))

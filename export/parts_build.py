@@ -77,18 +77,20 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
 
 
 # ------------------------------------------------------------------------------ parts
-def part_files(part: Part):
-    """(file name, bytes) of one part: its STL, and a DXF per plate prism."""
-    from export.part_io import dxf_bytes, stl_bytes
+def write_part_files(part: Part, folder: Path) -> list[str]:
+    """Write one part: its STL, and a DXF per plate (per plate piece). Returns file names."""
+    from export.part_io import write_profile, write_solid_stl
     stem = part.name.split(".", 1)[1]
-    files = [(f"{stem}.stl", stl_bytes(part.solid()))]
+    names = [write_solid_stl(folder / f"{stem}.stl", part.solid()).name]
     reference = part.extra.get("reference", ())
     if part.plate:
-        files.append((f"{stem}.dxf", dxf_bytes(part.prisms[0].profile, reference=reference)))
+        names += [p.name for p in write_profile(folder / f"{stem}.dxf", part.prisms[0].profile,
+                                                reference)]
     elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
         for pr in part.prisms:
-            files.append((f"{stem}_{pr.label.replace(' ', '_')}.dxf", dxf_bytes(pr.profile)))
-    return files
+            names += [p.name for p in write_profile(
+                folder / f"{stem}_{pr.label.replace(' ', '_')}.dxf", pr.profile)]
+    return names
 
 
 #: Parts built as a stack of plates: one DXF per plate.
@@ -135,11 +137,7 @@ def write_parts(mech: Mechanisms, folder) -> dict:
         sub = folder / kind
         sub.mkdir(parents=True, exist_ok=True)
         for part in model.parts:
-            names = []
-            for name, data in part_files(part):
-                (sub / name).write_bytes(data)
-                names.append(f"{kind}/{name}")
-            written[part.name] = names
+            written[part.name] = [f"{kind}/{n}" for n in write_part_files(part, sub)]
     manifest = parts_manifest(mech, written)
     (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return manifest

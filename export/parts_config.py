@@ -163,37 +163,41 @@ def check_config_from_table(t: Table) -> CheckConfig:
 
 @dataclass(frozen=True)
 class GearSettings:
-    """What the parts need from ``[gears]`` (the gear engine owns that table)."""
+    """What the parts take from ``[gears]``, read by the gear engine's own validator.
 
-    module: float = 1.5
-    pressure_angle: float = 20.0
-    addendum: float = 1.0
-    dedendum: float = 1.25
-    fillet: float = 0.38
-    backlash: float = 0.1
-    size_mode: str = "keep-center"
-    teeth: int | None = None
+    Attributes
+    ----------
+    config : geargen.gear_config.GearConfig
+    face_width, bore : float or None
+        ``[gears].face_width`` / ``bore`` when the config gives them (else the
+        parts derive them from the design).
+    """
+
+    config: object
+    face_width: float | None = None
+    bore: float | None = None
+
+    @property
+    def module(self) -> float:
+        return self.config.module
 
 
 def gear_settings(config: dict) -> GearSettings:
-    """Read ``[gears]`` leniently (other keys are the gear engine's to validate).
+    """``[gears]`` via :func:`geargen.gear_config.gear_config_from_table` (all keys validated).
 
-    ``size_mode`` defaults to ``"keep-center"`` here: the planter's kinematics
-    fix the centre distance a = L1/2, so the module is adjusted instead.
+    Without a ``[gears]`` table the parts use module 1.5 mm and 0.1 mm backlash
+    (the seed example's values) rather than the engine's generic defaults.
     """
-    t = Table(config.get("gears", {}), "gears")
-    d = GearSettings()
-    teeth = t.number("teeth", None, lo=3, hi=10000, integer=True) if t.has("teeth") else None
-    return GearSettings(
-        module=t.number("module", d.module, lo=0, lo_open=True, hi=100, unit="mm"),
-        pressure_angle=t.number("pressure_angle", d.pressure_angle, lo=0, hi=45, lo_open=True,
-                                hi_open=True, unit="deg"),
-        addendum=t.number("addendum", d.addendum, lo=0, lo_open=True, hi=3, unit="x module"),
-        dedendum=t.number("dedendum", d.dedendum, lo=0, lo_open=True, hi=3, unit="x module"),
-        fillet=t.number("fillet", d.fillet, lo=0, hi=1, unit="x module"),
-        backlash=t.number("backlash", d.backlash, lo=0, hi=5, unit="mm"),
-        size_mode=t.string("size_mode", d.size_mode, choices=("keep-module", "keep-center")),
-        teeth=teeth)
+    from geargen.gear_config import gear_config_from_table
+    raw = config.get("gears")
+    data = dict(raw) if isinstance(raw, dict) else {"module": 1.5, "backlash": 0.1}
+    cfg = gear_config_from_table(Table(data, "gears"))
+    if cfg.law != "planter":
+        raise ConfigError("gears.law", cfg.law,
+                          '"planter" when the config builds planter parts (the gears are the '
+                          "planter's five-gear train)")
+    return GearSettings(config=cfg, face_width=cfg.face_width if "face_width" in data else None,
+                        bore=cfg.bore if "bore" in data else None)
 
 
 def parts_and_check(config: dict) -> tuple[PartsConfig, CheckConfig]:

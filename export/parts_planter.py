@@ -26,7 +26,7 @@ Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
                      forward (a negative ``beak_z_offset`` reaches back into the housing's
                      planes, where the beak would have to miss the housing in the plane)
 
-Gears are cut by the gear engine (:func:`geargen.gears.build_pair`) with the
+Gears are cut by the gear engine (:func:`geargen.train.build_train`) with the
 centre distance fixed at a = L1/2 (``size_mode = "keep-center"`` adjusts the
 module).  ``gear_source = "pitch"`` extrudes the pitch curves instead, marked
 as placeholders.
@@ -94,6 +94,8 @@ class PlanterModel:
     parts: tuple
     pair: object            # geargen.gears.GearPair, or None for placeholder gears
     A0: tuple
+    train: object = None    # geargen.train.PlanterTrain, or None for placeholder gears
+    kind: str = "planter"
 
     def part(self, name: str) -> Part:
         for p in self.parts:
@@ -107,7 +109,11 @@ class PlanterModel:
 
 
 def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
-    """(sun body, idler body, pair or None, module, teeth, sizing text) in body frames."""
+    """(sun body, idler body, train or None, module, teeth, sizing text) in body frames.
+
+    The teeth come from the gear engine's five-gear train
+    (:func:`geargen.train.build_train`, centre distance a = L1/2).
+    """
     law = cfg.design.law()
     a = cfg.design.center_distance
     if source == "pitch":
@@ -115,17 +121,26 @@ def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
         sun = sun_pitch_curve(law, a, chi).xy
         idler = idler_pitch_curve(law, a, chi).xy * np.array([1.0, -1.0])
         return sun, idler[::-1], None, gs.module, 0, "placeholder: pitch curves (no teeth)"
-    from geargen.gears import build_pair
-    from geargen.teeth import RackCutter
-    cutter = RackCutter(gs.module, gs.pressure_angle, gs.addendum, gs.dedendum, gs.fillet,
-                        gs.backlash)
-    pair = build_pair(law, a, cutter, teeth=gs.teeth, size_mode=gs.size_mode, verify=False)
-    return (pair.sun.body, pair.idler.body, pair, pair.cutter.module, pair.teeth,
+    from geargen.teeth import ConcavePitchCurveError
+    from geargen.train import build_train
+    from geargen.config import ConfigError
+    g = gs.config
+    A0 = hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0]
+    try:
+        train = build_train(law, g.requested_center_distance(a), g.cutter(),
+                            math.radians(cfg.design.psi_a), teeth=g.teeth,
+                            size_mode=g.resolved_size_mode, origin=tuple(A0),
+                            tolerance=g.tolerance, verify=False,
+                            poses_per_pitch=g.verify_poses_per_pitch)
+    except ConcavePitchCurveError as exc:
+        raise ConfigError("planter.design", "phi/chi", f"convex pitch curves ({exc})") from None
+    pair = train.pair
+    return (pair.sun.body, pair.idler.body, train, pair.cutter.module, pair.teeth,
             pair.sizing.change)
 
 
-def planter_dims(cfg: PlanterConfig, pp: PlanterParts, sun_body, idler_body, module, teeth,
-                 sizing) -> PlanterDims:
+def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_body, idler_body,
+                 module, teeth, sizing) -> PlanterDims:
     design, beak = cfg.design, cfg.case.beak
     a = design.center_distance
     r_sun = np.hypot(*sun_body.T)
@@ -133,9 +148,10 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, sun_body, idler_body, mod
     r_root = float(min(r_sun.min(), r_idl.min()))
     chi = turn_samples(720)
     r_pitch_min = float(sun_pitch_curve(design.law(), a, chi).r.min())
-    face = pp.gear_face if pp.gear_face is not None else round(8.0 * module, 1)
-    shaft_d = pp.shaft_diameter if pp.shaft_diameter is not None else float(
-        max(4.0, math.floor(0.5 * r_root)))
+    face = pp.gear_face if pp.gear_face is not None else (
+        gs.face_width if gs.face_width is not None else round(8.0 * module, 1))
+    shaft_d = pp.shaft_diameter if pp.shaft_diameter is not None else (
+        gs.bore if gs.bore else float(max(4.0, math.floor(0.5 * r_root))))
     arm_w = pp.arm_width if pp.arm_width is not None else float(round(0.6 * 2 * r_pitch_min))
     depth = pp.beak_depth if pp.beak_depth is not None else beak.width
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
@@ -178,8 +194,9 @@ def _check_dims(d: PlanterDims, pp: PlanterParts):
 
 def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> PlanterModel:
     """All planter parts from the design and the ``[parts.planter]`` settings."""
-    sun_body, idler_body, pair, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source)
-    d = planter_dims(cfg, pp, sun_body, idler_body, module, teeth, sizing)
+    sun_body, idler_body, train, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source)
+    pair = train.pair if train is not None else None
+    d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing)
     _check_dims(d, pp)
     a, z, placeholder = d.a, d.z, pair is None
     A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
@@ -255,7 +272,8 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
              "beak1", "beak2"]
     by = {p.name: p for p in parts}
     parts = tuple(by[f"planter.{n}"] for n in order)
-    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0)
+    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
+                        train=train)
 
 
 #: Pairs joined to each other (never swept) and why.

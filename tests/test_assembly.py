@@ -57,6 +57,22 @@ def test_gear_centres_on_the_carrier_and_teeth_in_mesh(mech):
             assert (a1.offset(0.2, m3d.JoinType.Round) ^ a2).area() > 0.5, (g1, g2, ANGLES[k])
 
 
+def test_gear_poses_equal_the_gear_engine_train(mech):
+    """The vectorised poses used by the sweep are geargen.train's five-gear poses."""
+    m = mech.planter
+    T = planter_transforms(m, ANGLES)
+    law = m.cfg.design.law()
+    chi = law.inverse(np.radians(ANGLES))
+    for k, c in enumerate(chi):
+        tp = m.train.pose(float(c))
+        for name in ("sun", "idler1", "planet1", "idler2", "planet2"):
+            pose = tp.poses[name]
+            t = T[f"planter.{name}"][k]
+            assert np.abs(t[:2, 2] - np.array(pose.center)).max() < 1e-9
+            d = (math.atan2(t[1, 0], t[0, 0]) - pose.rotation + math.pi) % (2 * math.pi) - math.pi
+            assert abs(d) < 1e-9, (name, ANGLES[k])
+
+
 def test_picker_poses_follow_the_kinematics(mech):
     m = mech.picker
     des = m.design

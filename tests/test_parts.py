@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from geargen.config import ConfigError, load_toml
-from export.part_io import check_dxf, check_stl
+from export.dxf import check_dxf
+from export.stl import check_stl
 from export.parts_build import load_mechanisms, write_parts
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
@@ -43,6 +44,7 @@ def test_defaults_derived_from_the_design(mech):
     d = mech.planter.dims
     assert d.a == pytest.approx(57.0, abs=1e-12)                 # L1 / 2, kept
     assert d.teeth == 38 and d.module == pytest.approx(1.49668, abs=1e-5)
+    assert mech.planter.train.center_distance == pytest.approx(57.0, abs=1e-12)
     assert d.face == pytest.approx(8 * d.module, abs=0.05)
     assert d.shaft_d == math.floor(0.5 * d.r_root_min)          # 11 mm
     assert d.bore_d == d.shaft_d
@@ -71,7 +73,8 @@ def test_every_stl_watertight_wound_positive(written):
     assert len(stls) == 24
     for f in stls:
         info = check_stl(f)
-        assert info["watertight"] and info["winding"] and info["volume"] > 0, (f.name, info)
+        assert info.ok and info.watertight and info.winding_consistent and info.volume > 0, \
+            (f.name, info)
 
 
 def test_every_dxf_closed_mm_r2010(written):
@@ -80,17 +83,19 @@ def test_every_dxf_closed_mm_r2010(written):
     names = {f.name for f in dxfs}
     assert {"sun.dxf", "idler1.dxf", "arm1.dxf", "frame.dxf", "housing_back.dxf",
             "housing_wall.dxf", "housing_front.dxf", "crank.dxf", "coupler.dxf", "rocker.dxf",
-            "rail.dxf"} <= names
+            "rail.dxf", "block_sides_1.dxf", "block_sides_2.dxf"} <= names
     for f in dxfs:
         info = check_dxf(f)
-        assert info["ok"] and info["closed"], (f.name, info)
+        assert info.ok and info.units_mm, (f.name, info.problems)
+    # outline plus holes: the housing back plate has its five bearing bores
+    assert check_dxf(out / "planter" / "housing_back.dxf").closed_contours == 6
 
 
 def test_stl_volume_matches_the_solid(written, mech):
     out, manifest = written
     vol = {p["name"]: p["volume"] for p in manifest["mechanisms"]["planter"]["parts"]}
     info = check_stl(out / "planter" / "arm1.stl")
-    assert info["volume"] == pytest.approx(vol["planter.arm1"], rel=1e-6)
+    assert info.volume == pytest.approx(vol["planter.arm1"], rel=1e-6)
     # arm: hull of two circles of the arm width, 8 mm thick, less the bore (within 0.5 %)
     d = mech.planter.dims
     wedge = d.beak_local
