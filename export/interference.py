@@ -364,11 +364,14 @@ class PairResult:
     z_gap: float = 0.0
     min_gap_3d: float | None = None      # manifold3d min_gap on the full solids at ``angle``
     collisions: list = field(default_factory=list)
+    approximate: bool = False            # above refine_below: resolved to FAR_RELATIVE
 
     def as_dict(self):
         d = {"a": self.a, "b": self.b, "min_clearance": round(self.min_clearance, 4),
              "angle": round(self.angle, 4), "z_gap": round(self.z_gap, 4),
              "refined": self.refined}
+        if self.approximate:
+            d["approximate"] = True
         if self.min_gap_3d is not None:
             d["min_gap_3d"] = round(self.min_gap_3d, 4)
         if self.collisions:
@@ -592,7 +595,8 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
         a, b = pair
         mn, ang, refined = best[pair]
         zg = min((t.dz for t in sw.tasks[pair]), default=check.search_length)
-        res = PairResult(a=a, b=b, min_clearance=mn, angle=ang, refined=refined, z_gap=zg)
+        res = PairResult(a=a, b=b, min_clearance=mn, angle=ang, refined=refined, z_gap=zg,
+                         approximate=mn > refine_below and mn > zg + 1e-9)
         mask = curves[pair] <= check.contact_tolerance
         for first, last in _ranges(mask):
             K = angles.size

@@ -189,7 +189,9 @@ class CheckReport:
                 "excluded": excluded, "checks": extra,
                 "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
                             "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
-                            "contact_tolerance": r.contact_tolerance}
+                            "contact_tolerance": r.contact_tolerance,
+                            "resolution": "exact (sweep outlines within sweep_tolerance) up to "
+                                          "refine_below; pairs marked approximate to 5 %"}
                            for r in self.results]}
 
     def text(self) -> str:
@@ -210,7 +212,9 @@ class CheckReport:
                 lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
                              + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
                                          if isinstance(vv, float)))
-            lines.append(f"  excluded (joined or in mesh): {len(r.excluded)} pairs")
+            lines.append(f"  not swept ({len(r.excluded)} pairs):")
+            for a, b, why in r.excluded:
+                lines.append(f"    {a:24s} {b:24s} {why}")
         lines.append("verdict: " + ("clean" if self.clean else "INTERFERENCE"))
         return "\n".join(lines)
 

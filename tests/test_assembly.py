@@ -126,3 +126,11 @@ def test_parts_command_writes_atomically(tmp_path, capsys):
     assert main(["parts", str(SEED), "-o", str(out)]) == 2       # not empty, no --force
     assert main(["parts", str(SEED), "-o", str(out), "--force"]) == 0
     assert not any(p.name.startswith(".parts") for p in tmp_path.iterdir())
+
+
+def test_example_seed_prints_a_config_with_both_mechanisms(capsys):
+    import tomllib
+    assert main(["example", "seed"]) == 0
+    data = tomllib.loads(capsys.readouterr().out)
+    assert {"planter", "gears", "picker", "parts", "check"} <= set(data)
+    assert set(data["parts"]) == {"planter", "picker"}
