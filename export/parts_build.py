@@ -211,7 +211,9 @@ class CheckReport:
             for k, v in r.extra_checks.items():
                 lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
                              + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
-                                         if isinstance(vv, float)))
+                                         if isinstance(vv, float))
+                             + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem")
+                                       if kk in v))
             lines.append(f"  not swept ({len(r.excluded)} pairs):")
             for a, b, why in r.excluded:
                 lines.append(f"    {a:24s} {b:24s} {why}")

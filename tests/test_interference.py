@@ -127,6 +127,11 @@ def test_seed_clearances_are_the_designed_gaps(seed_report):
     # the full solids agree (manifold3d min_gap at the worst angle)
     assert a["min_gap_3d"] == pytest.approx(a["min_clearance"], abs=2 * 0.02 + 1e-6)
     assert d[("planter.beak1", "planter.seedling")]["min_clearance"] > 20
+    # every in-plane clearance re-measured on the full solids agrees
+    verified = [p for p in d.values() if "min_gap_3d" in p]
+    assert len(verified) >= 20
+    for p in verified:
+        assert abs(p["min_gap_3d"] - p["min_clearance"]) <= 2 * 0.02 + 1e-6, p
     assert d[("picker.claws", "picker.tray")]["min_clearance"] == pytest.approx(17.41, abs=0.05)
 
 
