@@ -186,7 +186,9 @@ def _check_dims(d: PlanterDims, pp: PlanterParts):
     if d.run_bore_d >= 2 * d.r_root_min - 2.0:
         raise ConfigError("parts.planter.shaft_diameter", d.shaft_d,
                           f"a diameter that leaves 1 mm of gear body round the bore "
-                          f"(< {2 * d.r_root_min - 2.0 - pp.bore_clearance:.1f} mm)")
+                          f"(< {2 * d.r_root_min - 2.0 - pp.bore_clearance:.1f} mm: the gears' "
+                          f"smallest root radius is {d.r_root_min:.2f} mm with {d.teeth} teeth of "
+                          f"module {d.module:.4g} mm; a smaller gears.module leaves more body)")
     if d.arm_w <= d.bore_d + 2.0:
         raise ConfigError("parts.planter.arm_width", d.arm_w,
                           f"wider than the planet shaft bore + 2 mm ({d.bore_d + 2:.1f} mm)")

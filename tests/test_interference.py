@@ -230,3 +230,31 @@ def test_bad_input_exits_2(tmp_path, capsys):
     assert main(["check", str(cfg)]) == 2
     assert "check.tray_cel" in capsys.readouterr().err
     assert main(["check", str(tmp_path / "missing.toml")]) == 2
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(8, 400), st.floats(0.001, 0.5), st.floats(0.0, 0.3))
+def test_simplified_outline_stays_within_tolerance(n, tol, wobble):
+    from export.interference import simplify_ring
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = 30 + 5 * np.sin(7 * t) * wobble
+    ring = np.column_stack([r * np.cos(t), r * np.sin(t)])
+    s = simplify_ring(ring, tol)
+    assert len(s) >= 3
+    # every original vertex is within tol of the simplified polygon's boundary
+    e = np.stack([s, np.roll(s, -1, axis=0)], axis=1)
+    from export.interference import _point_seg
+    d = _point_seg(ring[:, None, :], e[None, :, 0], e[None, :, 1]).min(axis=1)
+    assert d.max() <= tol + 1e-9
+
+
+@pytest.mark.slow
+def test_twice_the_poses_finds_the_same_minima(seed_mech):
+    from export.checks import check_planter
+    a = {(p.a, p.b): p for p in check_planter(seed_mech.planter, seed_mech.check,
+                                              verify_3d=False, gear_mesh=False).pairs}
+    b = {(p.a, p.b): p for p in check_planter(seed_mech.planter, seed_mech.check, poses=1440,
+                                              verify_3d=False, gear_mesh=False).pairs}
+    for k, p in a.items():
+        if p.min_clearance < seed_mech.check.refine_below:
+            assert b[k].min_clearance == pytest.approx(p.min_clearance, abs=2e-3), k
