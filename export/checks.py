@@ -28,12 +28,14 @@ def _key(a, b):
 
 
 def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
-    """The seedling planted one spacing earlier: its side view (d x h) as a prism.
+    """The seedling planted one spacing earlier: the bounding box of its cylinder.
 
     The cylinder (axis vertical, diameter d, from the planting point up by h)
-    is checked only against beak 1, whose z range contains the cylinder's axis;
-    then the 3D clearance equals the plane clearance to the cylinder's
-    side-view rectangle, which is what this prism is.
+    sits on the mid-plane of beak 1.  Against beak 1, whose z range contains
+    the axis, the 3D clearance to the cylinder equals the clearance to this box
+    (the plane clearance to its side view), so it is exact; against parts in
+    other layers the box is conservative (never a larger clearance than the
+    cylinder's).
     """
     d, h = check.seedling_diameter, check.seedling_height
     z0, z1 = model.dims.z["beak1"]
@@ -54,12 +56,10 @@ def planter_pairs(model: PlanterModel, check: CheckConfig):
             excluded.append((a, b, reason))
         else:
             pairs.append((a, b))
-    pairs.append(("planter.beak1", "planter.seedling"))
+    pairs += [(n, "planter.seedling") for n in names if n != "planter.beak2"]
     excluded.append(("planter.beak2", "planter.seedling",
                      "beak 2 planted this seedling; beak 2 against the seedling of beak 1 is "
                      "the same geometry half a turn later"))
-    excluded.append(("planter.*", "planter.seedling",
-                     "only the beaks reach the seedling's height band; checked against beak 1"))
     return pairs, excluded
 
 

@@ -97,8 +97,8 @@ def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
     d = seed_report.as_dict()
     planter = [p for p in d["pairs"] if p["mechanism"] == "planter"]
     picker = [p for p in d["pairs"] if p["mechanism"] == "picker"]
-    # 16 planter parts: 120 pairs - 15 joined - 4 in mesh = 101, + beak 1 / seedling
-    assert len(planter) == 102
+    # 16 planter parts: 120 pairs - 15 joined - 4 in mesh = 101, + 15 parts / seedling
+    assert len(planter) == 116
     names = seed_mech.planter.names
     listed = {(p["a"], p["b"]) for p in planter}
     excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}
