@@ -86,6 +86,9 @@ def write_part_files(part: Part, folder: Path) -> list[str]:
     if part.plate:
         names += [p.name for p in write_profile(folder / f"{stem}.dxf", part.prisms[0].profile,
                                                 reference)]
+    elif len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms):
+        # identical plates (the claws): one profile, cut len(prisms) times
+        names += [p.name for p in write_profile(folder / f"{stem}.dxf", part.prisms[0].profile)]
     elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
         for pr in part.prisms:
             names += [p.name for p in write_profile(
@@ -121,6 +124,8 @@ def parts_manifest(mech: Mechanisms, written: dict) -> dict:
         for p in model.parts:
             z0, z1 = p.z_range
             entry["parts"].append({"name": p.name, "files": written.get(p.name, []),
+                                   "quantity_of_profile": len(p.prisms) if len(p.prisms) > 1 and all(
+                                       pr.profile is p.prisms[0].profile for pr in p.prisms) else 1,
                                    "z": [z0, z1], "plate": p.plate, "note": p.note,
                                    "placeholder": p.placeholder,
                                    "volume": round(p.solid().volume(), 3)})
