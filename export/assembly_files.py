@@ -6,14 +6,13 @@ command's output).
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from export.assembly import transforms
-from export.geom2d import apply, matrix4, place
+from export.geom2d import apply, place
 from export.part_io import manifold_to_trimesh, stl_bytes
 
 #: Where the picker sits beside the planter when both are in one assembly (mm).

@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 
@@ -21,10 +20,6 @@ from export.geom2d import Part, Prism, Profile
 from export.interference import SweepResult, sweep
 from export.parts_config import CheckConfig
 from export.parts_planter import COLORS, PLANTER_JOINS, PLANTER_MESHES, PlanterModel
-
-
-def _key(a, b):
-    return (a, b) if (a, b) in PLANTER_JOINS or (a, b) in PLANTER_MESHES else (b, a)
 
 
 def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:

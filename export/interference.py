@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import manifold3d as m3d
 import numpy as np
 
-from export.geom2d import Part, Profile, apply, place
+from export.geom2d import Profile, apply, place
 
 #: Boundary edges per chunk (bounding circle) of a sweep shape.
 CHUNK = 8

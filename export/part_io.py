@@ -6,21 +6,17 @@ MARKS / REFERENCE, fitted arcs, fixed metadata; :func:`export.stl.write_stl`:
 binary, deterministic) and checked by their checkers (``check_dxf``,
 ``check_stl``).  This module adds what plate *parts* need on top: profiles
 with several outer contours become one DXF per piece (the writer takes one
-outline), and ``dxf_bytes`` / ``stl_bytes`` for in-memory use.
+outline), and ``stl_bytes`` for the merged assembly STL.
 """
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
-import ezdxf
 import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from export.geom2d import Profile, _signed_area
-
-LAYERS = {"OUTLINE": 7, "HOLES": 1, "MARKS": 3, "REFERENCE": 8}
+from export.geom2d import Profile
 
 
 def manifold_to_trimesh(solid: m3d.Manifold) -> trimesh.Trimesh:
@@ -36,79 +32,6 @@ def stl_bytes(solid: m3d.Manifold) -> bytes:
     mesh = manifold_to_trimesh(solid)
     data = trimesh.exchange.stl.export_stl(mesh)
     return b"geargen binary STL, mm".ljust(80, b" ") + data[80:]
-
-
-def write_stl(path, solid: m3d.Manifold) -> None:
-    Path(path).write_bytes(stl_bytes(solid))
-
-
-def check_stl(path) -> dict:
-    """Watertight, consistently wound, positive volume? Returns the facts found."""
-    mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)
-    return {"watertight": bool(mesh.is_watertight), "winding": bool(mesh.is_winding_consistent),
-            "volume": float(mesh.volume), "triangles": int(len(mesh.faces)),
-            "ok": bool(mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0)}
-
-
-def dxf_document(profile: Profile, marks=(), reference=()):
-    """An R2010 DXF document of a plate: outer rings on OUTLINE, holes on HOLES.
-
-    Parameters
-    ----------
-    profile : Profile
-    marks : sequence of ndarray (n, 2)
-        Open polylines on MARKS (e.g. a phase mark).
-    reference : sequence of ndarray (n, 2)
-        Closed polylines on REFERENCE (not to be cut, e.g. a pitch curve).
-    """
-    doc = ezdxf.new("R2010", setup=False)
-    doc.header["$INSUNITS"] = 4
-    doc.header["$MEASUREMENT"] = 1
-    for name, color in LAYERS.items():
-        doc.layers.add(name, color=color)
-    msp = doc.modelspace()
-    for ring in profile.rings:
-        layer = "OUTLINE" if _signed_area(ring) > 0 else "HOLES"
-        msp.add_lwpolyline([tuple(map(float, p)) for p in ring], close=True,
-                           dxfattribs={"layer": layer})
-    for pl in marks:
-        msp.add_lwpolyline([tuple(map(float, p)) for p in pl], close=False,
-                           dxfattribs={"layer": "MARKS"})
-    for pl in reference:
-        msp.add_lwpolyline([tuple(map(float, p)) for p in pl], close=True,
-                           dxfattribs={"layer": "REFERENCE"})
-    return doc
-
-
-def dxf_bytes(profile: Profile, marks=(), reference=()) -> bytes:
-    # ezdxf's switch for fixed dates, GUIDs and metadata: the bytes depend on the geometry only
-    old = ezdxf.options.write_fixed_meta_data_for_testing
-    ezdxf.options.write_fixed_meta_data_for_testing = True
-    try:
-        doc = dxf_document(profile, marks, reference)
-        stream = io.StringIO()
-        doc.write(stream)
-    finally:
-        ezdxf.options.write_fixed_meta_data_for_testing = old
-    return stream.getvalue().encode("utf-8")
-
-
-def write_dxf(path, profile: Profile, marks=(), reference=()) -> None:
-    Path(path).write_bytes(dxf_bytes(profile, marks, reference))
-
-
-def check_dxf(path) -> dict:
-    """Every OUTLINE/HOLES polyline closed, units mm, version R2010."""
-    doc = ezdxf.readfile(str(path))
-    polys = [e for e in doc.modelspace() if e.dxftype() == "LWPOLYLINE"
-             and e.dxf.layer in ("OUTLINE", "HOLES")]
-    closed = all(p.closed for p in polys)
-    return {"version": doc.dxfversion, "insunits": int(doc.header.get("$INSUNITS", 0)),
-            "outlines": sum(p.dxf.layer == "OUTLINE" for p in polys),
-            "holes": sum(p.dxf.layer == "HOLES" for p in polys),
-            "closed": bool(closed),
-            "ok": bool(closed and polys and doc.dxfversion == "AC1024"
-                       and int(doc.header.get("$INSUNITS", 0)) == 4)}
 
 
 # ------------------------------------------------------------------ the gear engine's writers

@@ -34,7 +34,7 @@ as placeholders.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -303,8 +303,3 @@ PLANTER_MESHES = {
     ("planter.idler1", "planter.planet1"): "in mesh (gear engine mesh check)",
     ("planter.idler2", "planter.planet2"): "in mesh (gear engine mesh check)",
 }
-
-
-def with_settings(model_cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, **changes):
-    """Rebuild with some ``[parts.planter]`` values changed (for variants and tests)."""
-    return build_planter(model_cfg, replace(pp, **changes), gs)
