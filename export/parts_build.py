@@ -29,7 +29,7 @@ class Mechanisms:
     picker: object | None         # export.parts_picker.PickerModel
     parts: PartsConfig
     check: CheckConfig
-    gears: GearSettings
+    gears: GearSettings | None
 
     @property
     def models(self) -> list:
@@ -57,9 +57,10 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
         Which mechanism must be present (ConfigError otherwise).
     """
     parts_cfg, check_cfg = parts_and_check(config)
-    gs = gear_settings(config)
+    gs = None
     planter = picker = None
     if "planter" in config:
+        gs = gear_settings(config)
         from export.parts_planter import build_planter
         from linkage.planter_config import planter_config
         planter = build_planter(planter_config(config), parts_cfg.planter, gs)
@@ -71,8 +72,7 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
     if planter is None and picker is None or (need == "planter" and planter is None) or (
             need == "picker" and picker is None):
         what = "a [planter] or [picker] table" if need == "any" else f"a [{need}] table"
-        raise ConfigError(need if need != "any" else "planter", None,
-                          f"{what} (see `geargen example seed`)")
+        raise ConfigError.file("config", f"needs {what} (see `geargen example seed`)")
     return Mechanisms(planter=planter, picker=picker, parts=parts_cfg, check=check_cfg, gears=gs)
 
 
