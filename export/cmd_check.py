@@ -9,6 +9,7 @@ angle ranges and overlap volume), ``tight``, ``excluded`` (with reasons),
 from __future__ import annotations
 
 import json
+import sys
 
 from geargen.config import ConfigError, load_toml
 from export.parts_build import check, load_mechanisms
@@ -32,6 +33,7 @@ def run(args) -> int:
         mech.picker = None
     elif args.mechanism == "picker":
         mech.planter = None
-    report = check(mech, args.poses)
+    report = check(mech, args.poses,
+                   progress=lambda text: print(f"geargen check: {text}", file=sys.stderr))
     print(json.dumps(report.as_dict(), indent=2) if args.json else report.text())
     return report.exit_code

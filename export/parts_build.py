@@ -3,6 +3,7 @@
 >>> mech = load_mechanisms(config)            # parsed TOML dict
 >>> files = write_parts(mech, folder)         # STL per part, DXF per plate, parts.json
 >>> solids = assemble(mech, angle_deg)        # posed solids; write_assembly(path, solids)
+>>> names = write_assembly_package(mech, folder)  # assembly.glb/.stl, planter.gif, picker.gif
 >>> report = check(mech)                      # CheckReport: .clean, .exit_code, .as_dict()
 
 A config may hold ``[planter]`` and/or ``[picker]``; ``[gears]``, ``[parts]`` and
@@ -156,6 +157,24 @@ def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True
     return posed_solids(mech.models, angle_deg, extra)
 
 
+def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
+                           frames: int = 36) -> list[str]:
+    """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and ``<mechanism>.gif`` per
+    mechanism (side view over one cycle), into the existing ``folder``. Returns file names."""
+    from export.assembly_files import side_view_gif, write_assembly
+    folder = Path(folder)
+    solids = assemble(mech, angle_deg)
+    write_assembly(folder / "assembly.glb", solids, "glb")
+    write_assembly(folder / "assembly.stl", solids, "stl")
+    names = ["assembly.glb", "assembly.stl"]
+    objects = mech.check_objects()
+    for model in mech.models:
+        kind = getattr(model, "kind", "planter")
+        side_view_gif(folder / f"{kind}.gif", model, frames, extra=objects)
+        names.append(f"{kind}.gif")
+    return names
+
+
 # ------------------------------------------------------------------------------ check
 @dataclass
 class CheckReport:
@@ -226,14 +245,21 @@ class CheckReport:
         return "\n".join(lines)
 
 
-def check(mech: Mechanisms, poses: int | None = None) -> CheckReport:
-    """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings)."""
+def check(mech: Mechanisms, poses: int | None = None, progress=None) -> CheckReport:
+    """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
+
+    ``progress``: optional callable taking one line of text (e.g. print to stderr).
+    """
     from export.checks import check_picker, check_planter
+    say = progress or (lambda text: None)
     t0 = time.perf_counter()
     rep = CheckReport()
     if mech.planter is not None and mech.check.planter:
+        say(f"planter: sweeping {poses or mech.check.poses} poses"
+            + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
         rep.results.append(check_planter(mech.planter, mech.check, poses))
     if mech.picker is not None and mech.check.picker:
+        say(f"picker: sweeping {poses or mech.check.poses} poses")
         rep.results.append(check_picker(mech.picker, mech.check, poses))
     rep.seconds = time.perf_counter() - t0
     return rep

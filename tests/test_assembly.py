@@ -134,3 +134,11 @@ def test_example_seed_prints_a_config_with_both_mechanisms(capsys):
     data = tomllib.loads(capsys.readouterr().out)
     assert {"planter", "gears", "picker", "parts", "check"} <= set(data)
     assert set(data["parts"]) == {"planter", "picker"}
+
+
+def test_assembly_package_for_the_build(mech, tmp_path):
+    from export.parts_build import write_assembly_package
+    from export.stl import check_stl
+    names = write_assembly_package(mech, tmp_path, 15.0, frames=4)
+    assert names == ["assembly.glb", "assembly.stl", "planter.gif", "picker.gif"]
+    assert check_stl(tmp_path / "assembly.stl").ok
