@@ -45,6 +45,8 @@ from export.geom2d import Profile, apply, place
 CHUNK = 8
 #: Chunks per group (the upper level of the two-level bounding-circle tree).
 GROUP = 4
+#: Poses per block of the coarse sweep (bounds memory for large ``poses``).
+POSE_BLOCK = 2048
 #: Clearances above ``refine_below`` are resolved to this fraction of their value.
 FAR_RELATIVE = 0.05
 #: Group triples evaluated first to seed the upper bound.
@@ -454,9 +456,16 @@ class Sweeper:
         self.counter = {"segment_pairs": 0, "poses": 0}
 
     def clearance(self, pair, T: dict) -> np.ndarray:
-        """3D clearance of a pair at the poses of ``T`` (K,), capped at search_length."""
-        a, b = pair
+        """3D clearance of a pair at the poses of ``T`` (K,), capped at search_length.
+
+        Poses are processed in blocks of ``POSE_BLOCK`` to bound memory.
+        """
         K = next(iter(T.values())).shape[0]
+        if K > POSE_BLOCK:
+            return np.concatenate([self.clearance(pair, {n: v[s:s + POSE_BLOCK] for n, v in T.items()
+                                                         if n in pair})
+                                   for s in range(0, K, POSE_BLOCK)])
+        a, b = pair
         best = np.full(K, self.search)
         R = _relative(T[a], T[b])
         rigid = K > 1 and float(np.abs(R - R[:1]).max()) < 1e-9
