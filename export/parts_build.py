@@ -78,23 +78,33 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
 
 
 # ------------------------------------------------------------------------------ parts
-def write_part_files(part: Part, folder: Path) -> list[str]:
-    """Write one part: its STL, and a DXF per plate (per plate piece). Returns file names."""
+def write_part_files(part: Part, folder: Path) -> list[dict]:
+    """Write one part: its STL, and a DXF per plate (per plate piece).
+
+    Returns one entry per file: ``name``, ``kind`` ("stl"/"dxf"), ``part``,
+    ``material``, ``thickness`` (mm, plates) and ``count`` (how many to cut).
+    """
     from export.part_io import write_profile, write_solid_stl
     stem = part.name.split(".", 1)[1]
-    names = [write_solid_stl(folder / f"{stem}.stl", part.solid()).name]
-    reference = part.extra.get("reference", ())
+    z0, z1 = part.z_range
+    files = [{"name": write_solid_stl(folder / f"{stem}.stl", part.solid()).name, "kind": "stl",
+              "part": part.name, "material": part.material, "thickness": None, "count": 1}]
+
+    def dxf(path, prism, count=1, reference=()):
+        for p in write_profile(path, prism.profile, reference):
+            files.append({"name": p.name, "kind": "dxf", "part": part.name,
+                          "material": part.material, "thickness": round(float(prism.z1 - prism.z0), 6),
+                          "count": count})
+
     if part.plate:
-        names += [p.name for p in write_profile(folder / f"{stem}.dxf", part.prisms[0].profile,
-                                                reference)]
+        dxf(folder / f"{stem}.dxf", part.prisms[0], 1, part.extra.get("reference", ()))
     elif len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms):
         # identical plates (the claws): one profile, cut len(prisms) times
-        names += [p.name for p in write_profile(folder / f"{stem}.dxf", part.prisms[0].profile)]
+        dxf(folder / f"{stem}.dxf", part.prisms[0], len(part.prisms))
     elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
         for pr in part.prisms:
-            names += [p.name for p in write_profile(
-                folder / f"{stem}_{pr.label.replace(' ', '_')}.dxf", pr.profile)]
-    return names
+            dxf(folder / f"{stem}_{pr.label.replace(' ', '_')}.dxf", pr)
+    return files
 
 
 #: Parts built as a stack of plates: one DXF per plate.
@@ -124,7 +134,8 @@ def parts_manifest(mech: Mechanisms, written: dict) -> dict:
             entry["input_angle"] = "crank turn from the throwing dead point (deg)"
         for p in model.parts:
             z0, z1 = p.z_range
-            entry["parts"].append({"name": p.name, "files": written.get(p.name, []),
+            entry["parts"].append({"name": p.name,
+                                   "files": [e["path"] for e in written.get(p.name, [])],
                                    "quantity_of_profile": len(p.prisms) if len(p.prisms) > 1 and all(
                                        pr.profile is p.prisms[0].profile for pr in p.prisms) else 1,
                                    "z": [z0, z1], "plate": p.plate, "note": p.note,
@@ -143,8 +154,12 @@ def write_parts(mech: Mechanisms, folder) -> dict:
         sub = folder / kind
         sub.mkdir(parents=True, exist_ok=True)
         for part in model.parts:
-            written[part.name] = [f"{kind}/{n}" for n in write_part_files(part, sub)]
+            entries = write_part_files(part, sub)
+            for e in entries:
+                e["path"] = f"{kind}/{e.pop('name')}"
+            written[part.name] = entries
     manifest = parts_manifest(mech, written)
+    manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
     (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return manifest
 

@@ -34,7 +34,7 @@ as placeholders.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -44,6 +44,11 @@ from export.parts_config import GearSettings, PlanterParts
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_config import PlanterConfig
+
+#: Default materials (a suggestion written to the manifest; not used in any check).
+MATERIALS = {"frame": "steel plate", "housing": "aluminium plate", "sun": "steel",
+             "idler": "steel", "planet": "steel", "shaft": "steel bar", "arm": "aluminium plate",
+             "beak": "stainless steel sheet"}
 
 COLORS = {"frame": (120, 120, 130, 255), "housing": (90, 140, 200, 160),
           "gear": (220, 170, 60, 255), "shaft": (60, 60, 60, 255),
@@ -273,7 +278,9 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
              "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
              "beak1", "beak2"]
     by = {p.name: p for p in parts}
-    parts = tuple(by[f"planter.{n}"] for n in order)
+    parts = tuple(replace(by[f"planter.{n}"], material=MATERIALS[n.rstrip("12").replace("_shaft", "")
+                                                                   if "shaft" not in n else "shaft"])
+                  for n in order)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
                         train=train)
 

@@ -148,3 +148,14 @@ def test_bad_check_values_name_the_key(seed_config):
     with pytest.raises(ConfigError) as exc:
         load_mechanisms(cfg)
     assert exc.value.key == "check.poses"
+
+
+def test_manifest_lists_every_file_with_thickness_and_count(written):
+    out, manifest = written
+    files = manifest["files"]
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.suffix in (".stl", ".dxf")}
+    assert {f["path"] for f in files} == on_disk
+    claws = next(f for f in files if f["path"] == "picker/claws.dxf")
+    assert claws["count"] == 6 and claws["thickness"] == 6.0
+    arm = next(f for f in files if f["path"] == "planter/arm1.dxf")
+    assert arm["thickness"] == 8.0 and arm["material"] == "aluminium plate"
