@@ -69,6 +69,7 @@ class BuildContext:
     sections: dict = field(default_factory=dict)    # stage name -> summary dict
     report: list = field(default_factory=list)      # markdown blocks, in order
     verdicts: dict = field(default_factory=dict)    # check name -> bool (True = passed)
+    cache: dict = field(default_factory=dict)       # models shared between stages
 
     def path(self, relative: str) -> Path:
         p = self.folder / relative
@@ -207,7 +208,11 @@ def stage_picker(ctx: BuildContext) -> None:
     write_motion_csv(motion, ctx.path("picker/motion.csv"))
     write_picker_plots(design, motion, ctx.path("picker/x").parent)
     ctx.sections["picker"] = summary
-    ctx.verdicts["picker designed"] = True
+    rest = max(p["speed_G"] for p in summary["dead_points"].values())
+    ctx.verdicts["picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)"] = rest < 1e-9
+    gmin, gmax = summary["transmission_angle"]
+    ctx.verdicts["picker transmission angle >= gamma_min over the cycle"] = \
+        summary["transmission_angle_sampled"][0] >= gmin - 1e-6
     ctx.report.append(
         "## Picker\n\n"
         f"| quantity | value |\n|---|---|\n"
@@ -220,53 +225,133 @@ def stage_picker(ctx: BuildContext) -> None:
 
 
 def stage_gears(ctx: BuildContext) -> None:
-    """Gears: the five-gear train of the planter (or the [gears] law), verified through a turn."""
-    from export.cmd_gears import build as build_gears, report_text, results
-    from export.gear_files import plot_gears, write_gear_files
+    """Gears: the five-gear train (or the [gears] law) verified through a full turn.
+
+    The gear DXF and STL files are written by the parts stage, one per gear in
+    the assembly; this stage sizes the gears and proves they mesh.
+    """
+    from export.cmd_gears import build as build_gears
+    from export.gear_files import plot_gears
     from geargen.config import Table
     from geargen.gear_config import gear_config_from_table
 
     cfg = gear_config_from_table(Table(ctx.config.get("gears", {}), "gears"))
     pair, train, law = build_gears(cfg, ctx.config)
-    folder = ctx.path("gears/x").parent
-    names = {"sun": "sun_planet" if train else "sun", "idler": "idler"}
-    quantity = {"sun": 3 if train else 1, "idler": 2 if train else 1}
-    files = {}
-    for key, gear in (("sun", pair.sun), ("idler", pair.idler)):
-        try:
-            files[key] = write_gear_files(folder, gear, cfg.face_width, cfg.bore, names[key])
-        except ValueError as exc:
-            raise ConfigError("gears.bore", cfg.bore, str(exc)) from None
-        files[key]["name"] = names[key]
-        for kind in ("dxf", "stl"):
-            ctx.meta[f"gears/{files[key][kind]}"] = dict(
-                part=f"gear {names[key]}", material=ctx.config.get("gears", {}).get(
-                    "material", "POM (acetal) or steel"), thickness=cfg.face_width,
-                count=quantity[key])
-    plot_gears(folder / "gears.png", pair.sun, pair.idler, law, f"law = {cfg.law}")
-    res = results(cfg, pair, train, files)
-    (folder / "gears.json").write_text(json.dumps(res, indent=2, sort_keys=True) + "\n")
-    text = report_text(res)
-    (folder / "report.txt").write_text(text)
-    mc = res["mesh_check"]
-    ctx.sections["gears"] = {k: res[k] for k in ("law", "center_distance", "module", "teeth",
-                                                 "size_mode", "sizing", "mesh_check")}
-    ctx.verdicts["gears mesh without overlap through a turn"] = bool(mc["ok"])
+    plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
+    checks = train.verification if train is not None else (pair.verification,)
+    sz = pair.sizing
+    gears = [{"name": name, "quantity": qty, "teeth": g.teeth,
+              "undercut_flanks": g.undercut_flanks, "top_land_min": g.top_land_min,
+              "warnings": list(g.warnings)}
+             for name, g, qty in (("sun_planet" if train else "sun", pair.sun, 3 if train else 1),
+                                  ("idler", pair.idler, 2 if train else 1))]
+    mesh = {"ok": all(v.ok for v in checks),
+            "max_overlap_area": max(v.max_overlap_area for v in checks),
+            "min_backlash": min(v.min_backlash for v in checks),
+            "max_transmission_error": max(v.max_transmission_error for v in checks),
+            "meshes": [v.summary() for v in checks]}
+    section = {"law": cfg.law, "center_distance": sz.center_distance, "module": sz.module,
+               "teeth": sz.teeth, "size_mode": sz.mode, "sizing": sz.change, "gears": gears,
+               "mesh_check": mesh}
+    if train is not None:
+        section["installation"] = train.installation()
+    ctx.register("gears/gears.json").write_text(json.dumps(section, indent=2, sort_keys=True) + "\n")
+    ctx.sections["gears"] = section
+    ctx.verdicts["gears mesh without overlap through a turn"] = bool(mesh["ok"])
     rows = "\n".join(f"| {m['name']} | {m['max_overlap_area']:.2e} | {m['min_backlash']:.4f} | "
                      f"{m['max_transmission_error']:.2e} | {m['contact_ratio_min']:.3f} |"
-                     for m in mc["meshes"])
-    gears_rows = "\n".join(f"| {g['name']} | {g['quantity']} | {g['teeth']} | "
-                           f"{g['undercut_flanks']} | {g['top_land_min']:.3f} |"
-                           for g in res["gears"])
+                     for m in mesh["meshes"])
+    gear_rows = "\n".join(f"| {g['name']} | {g['quantity']} | {g['teeth']} | "
+                          f"{g['undercut_flanks']} | {g['top_land_min']:.3f} |" for g in gears)
     ctx.report.append(
         "## Gears\n\n"
-        f"Sizing ({res['size_mode']}): {res['sizing']}.  z = {res['teeth']}, "
-        f"m = {res['module']:.4f} mm, a = {res['center_distance']:.4f} mm.\n\n"
-        f"| gear | count | teeth | undercut flanks | top land min (mm) |\n|---|---|---|---|---|\n"
-        f"{gears_rows}\n\n"
-        f"| mesh | overlap area (mm²) | min backlash (mm) | max transmission error (rad) | "
+        f"Sizing ({sz.mode}): {sz.change}.  z = {sz.teeth}, m = {sz.module:.4f} mm, "
+        f"a = {sz.center_distance:.4f} mm.\n\n"
+        "| gear | count | teeth | undercut flanks | top land min (mm) |\n|---|---|---|---|---|\n"
+        f"{gear_rows}\n\n"
+        "| mesh | overlap area (mm²) | min backlash (mm) | max transmission error (rad) | "
         f"contact ratio ≥ |\n|---|---|---|---|---|\n{rows}\n\n"
         "![pitch curves and ratio](gears/gears.png)\n")
+
+
+def _mechanisms(ctx: BuildContext):
+    from export.parts_build import load_mechanisms
+    if "mechanisms" not in ctx.cache:
+        ctx.cache["mechanisms"] = load_mechanisms(ctx.config)
+    return ctx.cache["mechanisms"]
+
+
+def stage_parts(ctx: BuildContext) -> None:
+    """Parts: STL per part and DXF per plate, each file re-read and checked."""
+    from export.dxf import check_dxf
+    from export.parts_build import write_parts
+    from export.stl import check_stl
+
+    mech = _mechanisms(ctx)
+    manifest = write_parts(mech, ctx.path("parts/x").parent)
+    ctx.meta["parts/parts.json"] = {"kind": "data"}
+    for e in manifest["files"]:
+        ctx.meta[f"parts/{e['path']}"] = {k: e[k] for k in ("kind", "part", "material",
+                                                           "thickness", "count")
+                                          if e.get(k) is not None}
+    stl = [check_stl(p) for p in sorted(ctx.path("parts/x").parent.rglob("*.stl"))]
+    dxf = [check_dxf(p) for p in sorted(ctx.path("parts/x").parent.rglob("*.dxf"))]
+    bad = [Path(c.path).name + ": " + ", ".join(c.problems) for c in stl + dxf if not c.ok]
+    ctx.verdicts[f"{len(stl)} STL files watertight, consistently wound, positive volume"] = \
+        all(c.ok for c in stl)
+    ctx.verdicts[f"{len(dxf)} DXF files in mm with closed, simple outlines"] = all(c.ok for c in dxf)
+    ctx.sections["parts"] = {"stl": len(stl), "dxf": len(dxf), "problems": bad,
+                             "parts": sorted({e["part"] for e in manifest["files"]})}
+    rows = "\n".join(f"| {e['part']} | {e['path']} | {e['kind']} | {e.get('material') or ''} | "
+                     f"{'' if e.get('thickness') is None else e['thickness']} | {e['count']} |"
+                     for e in manifest["files"])
+    ctx.report.append("## Parts\n\n"
+                      f"{len(stl)} STL and {len(dxf)} DXF files, each re-read and checked"
+                      + (f"; problems: {'; '.join(bad)}" if bad else "") + ".\n\n"
+                      "| part | file | kind | material | thickness (mm) | count |\n"
+                      f"|---|---|---|---|---|---|\n{rows}\n")
+
+
+def stage_assembly(ctx: BuildContext) -> None:
+    """Assembly: GLB and STL at the assembly pose, side-view animation per mechanism."""
+    from export.parts_build import write_assembly_package
+    names = write_assembly_package(_mechanisms(ctx), ctx.path("assembly/x").parent, 0.0)
+    ctx.sections["assembly"] = {"files": [f"assembly/{n}" for n in names], "angle": 0.0}
+    ctx.report.append("## Assembly\n\nAt input angle 0 (target 1 for the planter, the "
+                      "throwing dead point for the picker): `assembly/assembly.glb`, "
+                      "`assembly/assembly.stl`.\n\n"
+                      + "\n\n".join(f"![{n}](assembly/{n})" for n in names if n.endswith(".gif"))
+                      + "\n")
+
+
+def stage_check(ctx: BuildContext) -> None:
+    """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
+    from export.parts_build import check
+    from export.plots import plot_clearances
+    report = check(_mechanisms(ctx))
+    data = report.as_dict()
+    for s in data.get("sweeps", []):
+        s.pop("seconds", None)                   # wall time would break byte-identity
+    ctx.register("check/check.json").write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+    plot_clearances(ctx.register("check/clearance.png"), report.results)
+    ctx.verdicts["no interference over a full cycle"] = report.clean
+    ctx.sections["check"] = {"clean": report.clean, "pairs": len(data["pairs"]),
+                             "collisions": data["collisions"], "tight": data["tight"],
+                             "excluded": len(data["excluded"]), "checks": data["checks"]}
+    tightest = sorted(data["pairs"], key=lambda p: p["min_clearance"])[:12]
+    rows = "\n".join(f"| {p['mechanism']} | {p['a']} | {p['b']} | {p['min_clearance']:.3f} | "
+                     f"{p['angle']:.2f} |" for p in tightest)
+    coll = "\n".join(f"- **{c['a']} / {c['b']}** ({c['mechanism']}): "
+                      + ", ".join(f"{r['start']:.2f}..{r['end']:.2f} deg" for r in c["ranges"])
+                      + f", overlap {c['overlap_volume']:.1f} mm³" for c in data["collisions"])
+    ctx.report.append(
+        "## Interference check\n\n"
+        f"{len(data['pairs'])} part pairs swept ({len(data['excluded'])} joined or meshing pairs "
+        "excluded, with reasons, in `check/check.json`).  Verdict: "
+        f"**{'clean' if report.clean else 'INTERFERENCE'}**.\n\n"
+        + (f"Collisions:\n\n{coll}\n\n" if coll else "")
+        + "Tightest pairs:\n\n| mechanism | part | part | smallest clearance (mm) | at angle (deg) |\n"
+          f"|---|---|---|---|---|\n{rows}\n\n![clearance against angle](check/clearance.png)\n")
 
 
 #: The stages of a build, in order.  Later capabilities add theirs here.
@@ -274,6 +359,9 @@ STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("planter", stage_planter),
     ("gears", stage_gears),
     ("picker", stage_picker),
+    ("parts", stage_parts),
+    ("assembly", stage_assembly),
+    ("interference check", stage_check),
 ]
 
 

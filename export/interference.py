@@ -396,6 +396,8 @@ class SweepResult:
     evaluations: int = 0                # poses evaluated (coarse + refinement)
     extra_checks: dict = field(default_factory=dict)   # e.g. gear meshes
     stats: dict = field(default_factory=dict)
+    angles: np.ndarray | None = None    # (K,) coarse sweep angles (deg)
+    curves: dict = field(default_factory=dict)         # tightest same-layer pair -> (K,) mm
 
     @property
     def collisions(self) -> list:
@@ -572,6 +574,10 @@ def overlap_volume(parts_by_name, a: str, b: str, Ta: np.ndarray, Tb: np.ndarray
     return float(vol3d), float(vol2d)
 
 
+#: How many of the tightest same-layer pairs get an exact clearance curve.
+CURVE_PAIRS = 6
+
+
 def _moved_section(profile: Profile, T: np.ndarray) -> m3d.CrossSection:
     return m3d.CrossSection([apply(T, r) for r in profile.rings], m3d.FillRule.NonZero)
 
@@ -625,6 +631,13 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
         if res.collisions:
             res.min_clearance = 0.0
         results.append(res)
+    # Exact clearance-against-angle curves (no far-field shortcut) for the tightest
+    # pairs that share a layer: the coarse sweep's curves are exact only near minima.
+    tight = sorted((r for r in results if r.z_gap <= 1e-9), key=lambda r: r.min_clearance)
+    tight_pairs = [(r.a, r.b) for r in tight[:CURVE_PAIRS]]
+    exact = Sweeper(parts, pose_fn, tight_pairs, sweep_tolerance=check.sweep_tolerance,
+                    contact_tolerance=check.contact_tolerance, search_length=check.search_length)
+    curves = {pair: exact.clearance(pair, {n: T[n] for n in pair}) for pair in tight_pairs}
     seconds = time.perf_counter() - t0
     if verify_3d:
         # in-plane clearances (not a pure axial gap) are re-measured on the full solids;
@@ -643,4 +656,5 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
                        warn_clearance=check.warn_clearance, seconds=seconds,
                        evaluations=sw.counter["poses"],
                        stats={"segment_pairs": sw.counter["segment_pairs"],
-                              "prism_pairs": sum(len(v) for v in sw.tasks.values())})
+                              "prism_pairs": sum(len(v) for v in sw.tasks.values())},
+                       angles=np.asarray(angles, float), curves=curves)

@@ -98,3 +98,28 @@ def plot_pareto(path, names, F, chosen: int) -> None:
         ax.plot(F[:, 0], "o"); ax.set_ylabel(names[0])
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def plot_clearances(path, results, most: int = 6, cap: float = 300.0) -> None:
+    """Clearance against input angle of the tightest part pairs of each mechanism.
+
+    Only pairs that share a layer (no axial gap between them) are drawn: for
+    parts in different layers the clearance is the layer gap wherever their
+    outlines overlap, which says nothing about where in the cycle they come close.
+    """
+    results = [r for r in results if r.angles is not None]
+    fig, axes = plt.subplots(1, max(len(results), 1), figsize=(7.5 * max(len(results), 1), 4.6),
+                             squeeze=False)
+    for ax, r in zip(axes[0], results):
+        order = np.argsort(r.angles)
+        for _, pair in sorted((float(np.min(c)), pair) for pair, c in r.curves.items())[:most]:
+            ax.plot(r.angles[order], np.minimum(r.curves[pair][order], cap), lw=1.2,
+                    label=f"{pair[0]} / {pair[1]}")
+        ax.axhline(r.contact_tolerance, color="r", ls=":", lw=1, label="contact tolerance")
+        ax.set_xlabel(f"{r.mechanism} input angle ({r.angle_name})")
+        ax.set_ylabel("clearance (mm)")
+        ax.set_title(f"{r.mechanism}: tightest clearances between parts in one layer")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    save_figure(fig, path)

@@ -83,7 +83,7 @@ def test_killed_build_leaves_the_target_untouched(tmp_path):
     out.mkdir()
     (out / "old.txt").write_text("previous package")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen([sys.executable, "-m", "export.cli", "build", "--synth", "-o", str(out),
+    proc = subprocess.Popen([sys.executable, "-m", "export.cli", "build", "-o", str(out),
                              "--force", "--quiet"], cwd=tmp_path, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
