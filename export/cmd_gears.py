@@ -74,6 +74,14 @@ def results(cfg: GearConfig, pair, train, files: dict) -> dict:
                       "dxf": f["dxf"], "stl": f["stl"], "undercut_flanks": g.undercut_flanks,
                       "top_land_min": g.top_land_min, "root_radius_min": rmin, "tip_radius_max": rmax,
                       "mirrored_body": g.mirror, "warnings": list(g.warnings),
+                      # per flank: tooth t lies between gaps t and t+1; its CW-facing
+                      # flank is cut by gap t's right rack flank, its CCW-facing one by
+                      # gap t+1's left rack flank
+                      "undercut_teeth": [
+                          {"tooth": t, "cw_flank": bool(g.undercut[t, 1]),
+                           "ccw_flank": bool(g.undercut[(t + 1) % g.teeth, 0])}
+                          for t in range(g.teeth)
+                          if g.undercut[t, 1] or g.undercut[(t + 1) % g.teeth, 0]],
                       "dxf_ok": f["dxf_check"].ok, "stl_ok": f["stl_check"].ok,
                       "stl_volume": f["stl_check"].volume})
     pr = pair.pitch
@@ -139,10 +147,17 @@ def report_text(res: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _progress(msg: str) -> None:
+    print(f"geargen gears: {msg}", file=sys.stderr, flush=True)
+
+
 def run(args) -> int:
     data = load_toml(args.config)
     cfg = gear_config_from_table(Table(data.get("gears", {}), "gears"))
+    _progress(f"cutting and verifying ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
+              f"law = {cfg.law}) ...")
     pair, train, law = build(cfg, data)
+    _progress("writing DXF, STL, plot and report ...")
     with atomic_output_dir(args.output, args.force) as tmp:
         from export.gear_files import plot_gears, write_gear_files
         files = {}

@@ -237,33 +237,58 @@ def _rack_offsets(c: RackCutter):
                 v_top=v_top, hf=c.dedendum * m, ha=c.addendum * m)
 
 
-def flank_undercut(curve: PitchCurve, cutter: RackCutter, gap_centers: np.ndarray,
-                   samples: int = 64) -> np.ndarray:
-    """Per-flank undercut by the envelope-cusp criterion ``lambda kappa >= tan(alpha)``.
+def flank_cusps(curve: PitchCurve, cutter: RackCutter, gap_centers: np.ndarray,
+                samples: int = 64, bisections: int = 40) -> np.ndarray:
+    """Depth parameter of each flank's first envelope cusp (undercut), or NaN.
 
-    Parameters
-    ----------
-    gap_centers : ndarray (z,)
-        Arc lengths of the gap centres (mm).
+    Along a flank's dedendum contacts the pitch point sits ``lambda`` (mm)
+    from the flank's pitch-line crossing; the envelope is singular where
+    ``lambda kappa(s) = tan(alpha)`` first happens going down the flank.
 
     Returns
     -------
-    ndarray (z, 2) bool
-        [left flank (s > u0'), right flank (s < u0)] of every gap.
+    ndarray (z, 2)
+        ``lambda`` at the cusp for [left, right] flank of every gap; NaN where the
+        flank reaches the fillet without a cusp (no undercut).
     """
     k = _rack_offsets(cutter)
-    lam = np.linspace(0.0, -k["v_t"] / (k["ca"] * k["sa"]), samples)   # dedendum contacts
-    left_s = (gap_centers - k["w0"])[:, None] + lam[None, :]
-    right_s = (gap_centers + k["w0"])[:, None] - lam[None, :]
-    out = []
-    for s in (left_s, right_s):
-        kappa = curve.frame(s.ravel())[3].reshape(s.shape)
-        out.append(np.any(lam[None, :] * kappa >= math.tan(cutter.alpha), axis=1))
-    return np.stack(out, axis=1)
+    t_a = math.tan(cutter.alpha)
+    lam_t = -k["v_t"] / (k["ca"] * k["sa"])
+    lam = np.linspace(0.0, lam_t, samples)
+    out = np.full((gap_centers.size, 2), np.nan)
+    for side, (base, sign) in enumerate(((gap_centers - k["w0"], 1.0), (gap_centers + k["w0"], -1.0))):
+        def g(l):                      # lambda kappa - tan(alpha) at depth l, shape like l
+            s = base[:, None] + sign * l
+            return l * curve.frame(s.ravel())[3].reshape(s.shape) - t_a
+        val = g(np.broadcast_to(lam, (base.size, samples)))
+        hit = val >= 0
+        has = hit.any(axis=1)
+        if not has.any():
+            continue
+        j = np.argmax(hit, axis=1)                       # first sample at or past the cusp
+        lo = lam[np.maximum(j - 1, 0)].astype(float)
+        hi = lam[j].astype(float)
+        for _ in range(bisections):
+            mid = 0.5 * (lo + hi)
+            past = g(mid[:, None])[:, 0] >= 0
+            hi = np.where(past, mid, hi)
+            lo = np.where(past, lo, mid)
+        out[has, side] = hi[has]
+    return out
 
 
-def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance: float):
-    """Envelope pieces of every gap, in CCW order: list per gap of (xy, kind, s)."""
+def flank_undercut(curve: PitchCurve, cutter: RackCutter, gap_centers: np.ndarray) -> np.ndarray:
+    """Per-flank undercut ``(z, 2)`` bool: [left, right] flank of every gap has a cusp."""
+    return np.isfinite(flank_cusps(curve, cutter, gap_centers))
+
+
+def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance: float,
+                cusps: np.ndarray | None = None):
+    """Envelope pieces of every gap in CCW order: per gap a list of (xy, kind, s).
+
+    Undercut flanks (``cusps`` not NaN) are generated only down to their cusp:
+    the branch beyond it lies inside the cut.
+    """
     k = _rack_offsets(c)
     ca, sa, rho, vc, uc, w0 = k["ca"], k["sa"], k["rho"], k["vc"], k["uc"], k["w0"]
     z = centers.size
@@ -299,12 +324,13 @@ def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance
     cl, cr = centers - uc, centers + uc
     d_t = -k["v_t"] / (ca * sa)              # pitch point offset at the flank/fillet tangency
     d_top = k["v_top"] / (ca * sa)
+    lam_end = np.full((centers.size, 2), d_t) if cusps is None else np.where(np.isnan(cusps), d_t, cusps)
     spans = [  # (function, start s, end s, kind) in CCW spatial order
-        (left_flank, centers - w0 - d_top, centers - w0 + d_t, FLANK),
+        (left_flank, centers - w0 - d_top, centers - w0 + lam_end[:, 0], FLANK),
         (fillet(-1), cl + (-vc) * ca / sa, cl, FILLET),
         (root, cl, cr, ROOT),
         (fillet(+1), cr, cr - (-vc) * ca / sa, FILLET),
-        (right_flank, centers + w0 - d_t, centers + w0 + d_top, FLANK),
+        (right_flank, centers + w0 - lam_end[:, 1], centers + w0 + d_top, FLANK),
     ]
     pieces = []
     for f, lo, hi, kind in spans:
@@ -314,12 +340,68 @@ def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance
         pieces.append([(curve.arclength(t), xy, kind) for t, xy in sampled])
     gaps = []
     for g in range(z):
-        xy = np.concatenate([p[g][1][(1 if n else 0):] for n, p in enumerate(pieces)])
-        kind = np.concatenate([np.full(len(p[g][0]) - (1 if n else 0), p[g][2], np.int8)
-                               for n, p in enumerate(pieces)])
-        s = np.concatenate([p[g][0][(1 if n else 0):] for n, p in enumerate(pieces)])
-        gaps.append((xy, kind, s))
+        gaps.append([(p[g][1], np.full(len(p[g][0]), p[g][2], np.int8), p[g][0]) for p in pieces])
     return gaps
+
+
+def _join_gap(pieces, undercut_lr):
+    """Concatenate a gap's pieces; at an undercut flank the fillet starts at its
+    point nearest the cusp (its stretch before that lies in the swallowtail,
+    inside the cut), and any remaining crossing is removed by the caller."""
+    pieces = list(pieces)
+    fl = [n for n, (_, kind, _) in enumerate(pieces) if kind[0] == FILLET]
+
+    def nearest_on(xy, q):
+        """Segment index and point of polyline ``xy`` nearest to ``q``."""
+        a, d = xy[:-1], np.diff(xy, axis=0)
+        t = np.clip(np.einsum("ij,ij->i", q - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
+        p = a + t[:, None] * d
+        k = int(np.argmin(np.hypot(*(p - q).T)))
+        return k, p[k]
+
+    def cut(piece, k, t, q, keep_tail):
+        """Split a piece at the point ``q`` on segment ``k`` (fraction ``t``)."""
+        xy, kind, s = piece
+        sq = s[k] + t * (s[k + 1] - s[k])
+        if keep_tail:
+            return (np.vstack([q, xy[k + 1:]]), np.concatenate([[JOIN], kind[k + 1:]]),
+                    np.concatenate([[sq], s[k + 1:]]))
+        return (np.vstack([xy[:k + 1], q]), np.concatenate([kind[:k + 1], [JOIN]]),
+                np.concatenate([s[:k + 1], [sq]]))
+
+    # where the fillet envelope crosses the flank above its cusp, both are cut at
+    # the crossing (the swallowtail between is inside the cut); where it passes
+    # the cusp without a resolvable crossing, it starts at its point nearest the cusp
+    if undercut_lr[0] and fl:
+        n = fl[0]
+        F, Fi = pieces[n - 1], pieces[n]
+        i, j, ta, tb = segment_intersections(F[0], Fi[0])
+        if i.size:
+            m = int(np.argmin(j + tb))
+            q = F[0][i[m]] + ta[m] * (F[0][i[m] + 1] - F[0][i[m]])
+            pieces[n - 1] = cut(F, i[m], ta[m], q, keep_tail=False)
+            pieces[n] = cut(Fi, j[m], tb[m], q, keep_tail=True)
+        else:
+            k, q = nearest_on(Fi[0], F[0][-1])
+            pieces[n] = cut(Fi, k, 0.0, q, keep_tail=True)
+    if undercut_lr[1] and fl:
+        n = fl[-1]
+        Fi, F = pieces[n], pieces[n + 1]
+        j, i, tb, ta = segment_intersections(Fi[0], F[0])
+        if i.size:
+            m = int(np.argmax(j + tb))
+            q = F[0][i[m]] + ta[m] * (F[0][i[m] + 1] - F[0][i[m]])
+            pieces[n] = cut(Fi, j[m], tb[m], q, keep_tail=False)
+            pieces[n + 1] = cut(F, i[m], ta[m], q, keep_tail=True)
+        else:
+            k, q = nearest_on(Fi[0], F[0][0])
+            pieces[n] = cut(Fi, k, 1.0, q, keep_tail=False)
+    xy = np.concatenate([p[0] for p in pieces])
+    kind = np.concatenate([p[1] for p in pieces])
+    s = np.concatenate([p[2] for p in pieces])
+    # pieces meet end to start: drop the repeated junction vertices
+    keep = np.concatenate([[True], np.hypot(*np.diff(xy, axis=0).T) > 1e-12])
+    return xy[keep], kind[keep], s[keep]
 
 
 def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: float = 0.0,
@@ -367,8 +449,10 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
         warnings.append(f"dedendum {cutter.dedendum * cutter.module:.4g} mm exceeds the smallest "
                         f"pitch radius of curvature {rho_min:.4g} mm: root loops trimmed")
     centers = phase + p * np.arange(teeth)
-    gaps = _gap_pieces(curve, cutter, centers, tolerance)
-    undercut = flank_undercut(curve, cutter, centers)
+    cusps = flank_cusps(curve, cutter, centers)
+    undercut = np.isfinite(cusps)
+    gaps = [_join_gap(pcs, undercut[g]) for g, pcs in enumerate(
+        _gap_pieces(curve, cutter, centers, tolerance, cusps))]
 
     # tip curve (blank) sampled over one turn plus a pitch either side
     ha = cutter.addendum * cutter.module

@@ -121,3 +121,37 @@ def test_cli_planter_full(tmp_path, capsys):
     res = json.loads(capsys.readouterr().out)
     assert res["teeth"] == 38 and len(res["mesh_check"]["meshes"]) == 4
     assert res["mesh_check"]["ok"]
+
+
+def test_cli_outputs_are_deterministic(tmp_path, capsys):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[gears]\nlaw = "lobed"\neccentricity = 0.1\nlobes = 2\nmodule = 1.0\n'
+                   'teeth = 36\nsize_mode = "keep-module"\nverify_poses_per_pitch = 2\n'
+                   'backlash = 0.05\n')
+    for name in ("a", "b"):
+        assert main(["gears", str(cfg), "-o", str(tmp_path / name)]) == 0
+    files = sorted(p.name for p in (tmp_path / "a").iterdir())
+    assert {"sun.dxf", "sun.stl", "idler.dxf", "idler.stl", "gears.png", "report.txt",
+            "results.json"} == set(files)
+    for f in files:
+        assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes(), f
+    res = json.loads((tmp_path / "a" / "results.json").read_text())
+    assert res["mesh_check"]["ok"]
+    # 0.05 mm backlash: the measured play at the pitch point is about that
+    assert res["mesh_check"]["min_backlash"] == pytest.approx(0.05, abs=0.01)
+
+
+def test_table_law_matches_spline_law(tmp_path, capsys):
+    cfg = tmp_path / "t.toml"
+    cfg.write_text('[gears]\nlaw = "table"\nmodule = 1.0\ncenter_distance = 40.0\n'
+                   'size_mode = "keep-center"\nverify_poses_per_pitch = 2\n'
+                   '[gears.table]\nchi = [0, 90, 180, 270]\nphi = [0, 80, 180, 280]\n')
+    assert main(["gears", str(cfg), "-o", str(tmp_path / "o"), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["center_distance"] == 40.0
+    assert res["mesh_check"]["ok"]
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[gears]\nlaw = "table"\ncenter_distance = 40.0\n'
+                   '[gears.table]\nchi = [0, 90, 180]\nphi = [0, 80]\n')
+    assert main(["gears", str(bad), "-o", str(tmp_path / "ob")]) == 2
+    assert "gears.table.phi" in capsys.readouterr().err
