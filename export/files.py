@@ -15,19 +15,43 @@ from pathlib import Path
 from geargen.config import ConfigError
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_partials(target: Path) -> None:
+    """Delete temporary folders a killed run left beside ``target`` (their process is gone)."""
+    for p in target.parent.glob(f".{target.name}.partial-*"):
+        try:
+            pid = int(p.name.rsplit(".partial-", 1)[1].split("-", 1)[0])
+        except ValueError:
+            continue
+        if p.is_dir() and not _alive(pid):
+            shutil.rmtree(p, ignore_errors=True)
+
+
 @contextlib.contextmanager
-def atomic_output_dir(target: str | Path, force: bool = False):
+def atomic_output_dir(target: str | Path, force: bool = False, replaceable=None):
     """Yield a temporary folder; on success it replaces ``target``.
 
-    Raises ConfigError if ``target`` exists, is not empty and ``force`` is false.
+    Raises ConfigError if ``target`` exists, is not empty and neither ``force``
+    is set nor ``replaceable(target)`` says it is an earlier output of ours.
     """
     target = Path(target)
     if target.exists() and not target.is_dir():
         raise ConfigError("output", str(target), "a folder path (a file of that name exists)")
-    if target.is_dir() and any(target.iterdir()) and not force:
+    if target.is_dir() and any(target.iterdir()) and not force and not (
+            replaceable is not None and replaceable(target)):
         raise ConfigError("output", str(target), "an empty or new folder (use --force to replace it)")
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
+    remove_stale_partials(target)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-{os.getpid()}-", dir=target.parent))
     try:
         yield tmp
     except BaseException:

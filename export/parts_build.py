@@ -1,0 +1,280 @@
+"""Public API of the parts capability (what ``geargen build`` calls).
+
+>>> mech = load_mechanisms(config)            # parsed TOML dict
+>>> files = write_parts(mech, folder)         # STL per part, DXF per plate, parts.json
+>>> solids = assemble(mech, angle_deg)        # posed solids; write_assembly(path, solids)
+>>> names = write_assembly_package(mech, folder)  # assembly.glb/.stl, planter.gif, picker.gif
+>>> report = check(mech)                      # CheckReport: .clean, .exit_code, .as_dict()
+
+A config may hold ``[planter]`` and/or ``[picker]``; ``[gears]``, ``[parts]`` and
+``[check]`` are optional (defaults derived from the design).
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from geargen.config import ConfigError, Table
+from export.geom2d import Part
+from export.parts_config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
+                                 parts_and_check)
+
+
+@dataclass
+class Mechanisms:
+    """The models built from one config."""
+
+    planter: object | None        # export.parts_planter.PlanterModel
+    picker: object | None         # export.parts_picker.PickerModel
+    parts: PartsConfig
+    check: CheckConfig
+    gears: GearSettings | None
+
+    @property
+    def models(self) -> list:
+        return [m for m in (self.planter, self.picker) if m is not None]
+
+    def check_objects(self) -> list[Part]:
+        from export.checks import seedling_part
+        from export.parts_picker import tray_part
+        out = []
+        if self.planter is not None:
+            out.append(seedling_part(self.planter, self.check))
+        if self.picker is not None:
+            out.append(tray_part(self.picker, self.check))
+        return out
+
+
+def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
+    """Build every mechanism the config describes.
+
+    Parameters
+    ----------
+    config : dict
+        A parsed TOML config.
+    need : {"any", "planter", "picker"}
+        Which mechanism must be present (ConfigError otherwise).
+    """
+    parts_cfg, check_cfg = parts_and_check(config)
+    gs = None
+    planter = picker = None
+    if "planter" in config:
+        gs = gear_settings(config)
+        from export.parts_planter import build_planter
+        from linkage.planter_config import planter_config
+        planter = build_planter(planter_config(config), parts_cfg.planter, gs)
+    if "picker" in config:
+        from export.parts_picker import build_picker
+        from linkage.picker import design_picker, picker_config_from_table
+        des = design_picker(picker_config_from_table(Table(config["picker"], "picker")))
+        picker = build_picker(des, parts_cfg.picker)
+    if planter is None and picker is None or (need == "planter" and planter is None) or (
+            need == "picker" and picker is None):
+        what = "a [planter] or [picker] table" if need == "any" else f"a [{need}] table"
+        raise ConfigError.file("config", f"needs {what} (see `geargen example seed`)")
+    return Mechanisms(planter=planter, picker=picker, parts=parts_cfg, check=check_cfg, gears=gs)
+
+
+# ------------------------------------------------------------------------------ parts
+def write_part_files(part: Part, folder: Path) -> list[dict]:
+    """Write one part: its STL, and a DXF per plate (per plate piece).
+
+    Returns one entry per file: ``name``, ``kind`` ("stl"/"dxf"), ``part``,
+    ``material``, ``thickness`` (mm, plates) and ``count`` (how many to cut).
+    """
+    from export.part_io import write_profile, write_solid_stl
+    stem = part.name.split(".", 1)[1]
+    z0, z1 = part.z_range
+    files = [{"name": write_solid_stl(folder / f"{stem}.stl", part.solid()).name, "kind": "stl",
+              "part": part.name, "material": part.material, "thickness": None, "count": 1}]
+
+    def dxf(path, prism, count=1, reference=()):
+        for p in write_profile(path, prism.profile, reference):
+            files.append({"name": p.name, "kind": "dxf", "part": part.name,
+                          "material": part.material, "thickness": round(float(prism.z1 - prism.z0), 6),
+                          "count": count})
+
+    if part.plate:
+        dxf(folder / f"{stem}.dxf", part.prisms[0], 1, part.extra.get("reference", ()))
+    elif len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms):
+        # identical plates (the claws): one profile, cut len(prisms) times
+        dxf(folder / f"{stem}.dxf", part.prisms[0], len(part.prisms))
+    elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
+        for pr in part.prisms:
+            dxf(folder / f"{stem}_{pr.label.replace(' ', '_')}.dxf", pr)
+    return files
+
+
+#: Parts built as a stack of plates: one DXF per plate.
+PLATE_STACKS = {"planter.housing", "picker.block"}
+
+
+def parts_manifest(mech: Mechanisms, written: dict) -> dict:
+    out = {"units": "mm", "mechanisms": {}}
+    for model in mech.models:
+        kind = getattr(model, "kind", "planter")
+        entry = {"parts": []}
+        if kind == "planter":
+            d = model.dims
+            entry["dimensions"] = {"center_distance": d.a, "module": d.module, "teeth": d.teeth,
+                                   "gear_sizing": d.sizing, "gear_face": d.face,
+                                   "shaft_diameter": d.shaft_d, "bore_diameter": d.bore_d,
+                                   "running_bore_diameter": d.run_bore_d,
+                                   "arm_width": d.arm_w, "beak_depth": d.beak_depth,
+                                   "layers_z": {k: list(v) for k, v in d.z.items()},
+                                   "A0": list(model.A0)}
+            entry["input_angle"] = "carrier turn from target 1 (deg)"
+        else:
+            d = model.dims
+            entry["dimensions"] = {"link_width": d.link_w, "pin_diameter": d.pin_d,
+                                   "layers_z": {k: list(v) for k, v in d.z.items()},
+                                   "claw_z": [float(v) for v in d.row_z]}
+            entry["input_angle"] = "crank turn from the throwing dead point (deg)"
+        for p in model.parts:
+            z0, z1 = p.z_range
+            entry["parts"].append({"name": p.name,
+                                   "files": [e["path"] for e in written.get(p.name, [])],
+                                   "quantity_of_profile": len(p.prisms) if len(p.prisms) > 1 and all(
+                                       pr.profile is p.prisms[0].profile for pr in p.prisms) else 1,
+                                   "z": [z0, z1], "plate": p.plate, "note": p.note,
+                                   "placeholder": p.placeholder,
+                                   "volume": round(p.solid().volume(), 3)})
+        out["mechanisms"][kind] = entry
+    return out
+
+
+def write_parts(mech: Mechanisms, folder) -> dict:
+    """Write every part's files into ``folder`` (which must exist). Returns the manifest."""
+    folder = Path(folder)
+    written = {}
+    for model in mech.models:
+        kind = getattr(model, "kind", "planter")
+        sub = folder / kind
+        sub.mkdir(parents=True, exist_ok=True)
+        for part in model.parts:
+            entries = write_part_files(part, sub)
+            for e in entries:
+                e["path"] = f"{kind}/{e.pop('name')}"
+            written[part.name] = entries
+    manifest = parts_manifest(mech, written)
+    manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
+    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    return manifest
+
+
+# ------------------------------------------------------------------------------ assembly
+def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True):
+    """Posed solids ``[(name, Manifold, rgba)]`` of every part at one input angle."""
+    from export.assembly_files import posed_solids
+    extra = mech.check_objects() if with_check_objects else ()
+    return posed_solids(mech.models, angle_deg, extra)
+
+
+def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
+                           frames: int = 36) -> list[str]:
+    """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and ``<mechanism>.gif`` per
+    mechanism (side view over one cycle), into the existing ``folder``. Returns file names."""
+    from export.assembly_files import side_view_gif, write_assembly
+    folder = Path(folder)
+    solids = assemble(mech, angle_deg)
+    write_assembly(folder / "assembly.glb", solids, "glb")
+    write_assembly(folder / "assembly.stl", solids, "stl")
+    names = ["assembly.glb", "assembly.stl"]
+    objects = mech.check_objects()
+    for model in mech.models:
+        kind = getattr(model, "kind", "planter")
+        side_view_gif(folder / f"{kind}.gif", model, frames, extra=objects)
+        names.append(f"{kind}.gif")
+    return names
+
+
+# ------------------------------------------------------------------------------ check
+@dataclass
+class CheckReport:
+    """Sweep results of every mechanism in the config."""
+
+    results: list = field(default_factory=list)        # SweepResult per mechanism
+    seconds: float = 0.0
+
+    @property
+    def clean(self) -> bool:
+        return all(r.clean for r in self.results)
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.clean else 1
+
+    def as_dict(self) -> dict:
+        pairs, collisions, excluded, tight, extra = [], [], [], [], {}
+        for r in self.results:
+            for p in r.pairs:
+                d = p.as_dict()
+                d["mechanism"] = r.mechanism
+                pairs.append(d)
+                if p.collisions:
+                    collisions.append({"mechanism": r.mechanism, "a": p.a, "b": p.b,
+                                       "ranges": [c.as_dict() for c in p.collisions],
+                                       "overlap_volume": round(max(c.overlap_volume
+                                                                   for c in p.collisions), 4)})
+            tight += [{"mechanism": r.mechanism, "a": p.a, "b": p.b,
+                       "min_clearance": round(p.min_clearance, 4)} for p in r.tight()]
+            excluded += [{"mechanism": r.mechanism, "a": a, "b": b, "reason": why}
+                         for a, b, why in r.excluded]
+            for k, v in r.extra_checks.items():
+                extra[f"{r.mechanism}.{k}"] = v
+        return {"clean": self.clean, "pairs": pairs, "collisions": collisions, "tight": tight,
+                "excluded": excluded, "checks": extra,
+                "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
+                            "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
+                            "contact_tolerance": r.contact_tolerance,
+                            "resolution": "exact (sweep outlines within sweep_tolerance) up to "
+                                          "refine_below; pairs marked approximate to 5 %"}
+                           for r in self.results]}
+
+    def text(self) -> str:
+        lines = []
+        for r in self.results:
+            lines.append(f"{r.mechanism}: {len(r.pairs)} pairs swept over {r.poses} poses "
+                         f"(+{r.evaluations - r.poses} refinement), {r.seconds:.2f} s; "
+                         f"angle = {r.angle_name}")
+            lines.append(f"  {'part a':24s} {'part b':24s} {'clearance mm':>12s} {'at deg':>9s}")
+            for p in sorted(r.pairs, key=lambda p: (p.min_clearance, p.a, p.b)):
+                flag = " COLLISION" if p.collisions else (" tight" if p.min_clearance <
+                                                          r.warn_clearance else "")
+                lines.append(f"  {p.a:24s} {p.b:24s} {p.min_clearance:12.3f} {p.angle:9.2f}{flag}")
+                for c in p.collisions:
+                    lines.append(f"      interferes from {c.start:.2f} to {c.end:.2f} deg, "
+                                 f"overlap up to {c.overlap_volume:.1f} mm^3 at {c.angle_max:.1f} deg")
+            for k, v in r.extra_checks.items():
+                lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
+                             + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
+                                         if isinstance(vv, float))
+                             + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem")
+                                       if kk in v))
+            lines.append(f"  not swept ({len(r.excluded)} pairs):")
+            for a, b, why in r.excluded:
+                lines.append(f"    {a:24s} {b:24s} {why}")
+        lines.append("verdict: " + ("clean" if self.clean else "INTERFERENCE"))
+        return "\n".join(lines)
+
+
+def check(mech: Mechanisms, poses: int | None = None, progress=None) -> CheckReport:
+    """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
+
+    ``progress``: optional callable taking one line of text (e.g. print to stderr).
+    """
+    from export.checks import check_picker, check_planter
+    say = progress or (lambda text: None)
+    t0 = time.perf_counter()
+    rep = CheckReport()
+    if mech.planter is not None and mech.check.planter:
+        say(f"planter: sweeping {poses or mech.check.poses} poses"
+            + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
+        rep.results.append(check_planter(mech.planter, mech.check, poses))
+    if mech.picker is not None and mech.check.picker:
+        say(f"picker: sweeping {poses or mech.check.poses} poses")
+        rep.results.append(check_picker(mech.picker, mech.check, poses))
+    rep.seconds = time.perf_counter() - t0
+    return rep
