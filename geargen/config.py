@@ -67,6 +67,42 @@ def parse_toml(text: str, source: str = "config") -> dict:
         raise ConfigError.file(source, f"not valid TOML: {exc}") from None
 
 
+def read_table_csv(path: str | Path, columns: tuple[str, str] = ("chi", "phi")
+                   ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Two numeric columns of a CSV file (an optional header line naming them).
+
+    Blank lines and lines starting with ``#`` are skipped.  Any other problem is
+    a ConfigError naming the file and the line.
+    """
+    import csv
+
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError.file(str(path), f"cannot read the CSV table ({exc})") from None
+    first, second = [], []
+    rows = [(n, r) for n, r in enumerate(csv.reader(text.splitlines()), 1)
+            if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    if rows and [c.strip().lower() for c in rows[0][1]] == list(columns):
+        rows = rows[1:]
+    for n, row in rows:
+        try:
+            if len(row) != 2:
+                raise ValueError
+            a, b = (float(c) for c in row)
+            if not (math.isfinite(a) and math.isfinite(b)):
+                raise ValueError
+        except ValueError:
+            raise ConfigError.file(str(path), f"line {n}: expected two finite numbers "
+                                              f"{columns[0]}, {columns[1]} (deg), got {row!r}") from None
+        first.append(a)
+        second.append(b)
+    if not first:
+        raise ConfigError.file(str(path), f"no rows of {columns[0]}, {columns[1]}")
+    return tuple(first), tuple(second)
+
+
 def _range_text(lo, hi, lo_open, hi_open, unit) -> str:
     parts = []
     if lo is not None and hi is not None:

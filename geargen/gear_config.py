@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen import tolerances as tol
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError, Table, read_table_csv
 from geargen.gears import SIZE_MODES
 from geargen.teeth import RackCutter
 from geargen.transmission import CircularLaw, LobedLaw, PeriodicSplineLaw, TransmissionLaw
@@ -82,7 +82,12 @@ def gear_config_from_table(t: Table) -> GearConfig:
     lobes = t.number("lobes", 2, lo=1, hi=12, integer=True)
     chi = phi = ()
     if law == "table":
-        tt = t.table("table", required=True)
+        if isinstance(t.data.get("table"), str):
+            # a CSV file of chi, phi rows (deg), relative to the working directory
+            chi_raw, phi_raw = read_table_csv(t.raw("table"))
+            tt = Table({"chi": list(chi_raw), "phi": list(phi_raw)}, t.key("table"))
+        else:
+            tt = t.table("table", required=True)
         chi = tt.numbers("chi", min_length=3, lo=0, hi=360, hi_open=True, unit="deg", increasing=True)
         phi = tt.numbers("phi", min_length=3, lo=0, hi=360, hi_open=True, unit="deg", increasing=True)
         tt.done()
