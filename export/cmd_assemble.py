@@ -13,7 +13,7 @@ from pathlib import Path
 
 from geargen.config import ConfigError, load_toml
 from export.files import atomic_output_file
-from export.parts_build import assemble, load_mechanisms
+from export.parts_build import assemble, load_selected
 
 FORMATS = (".glb", ".stl", ".3mf", ".gif")
 
@@ -37,12 +37,7 @@ def run(args) -> int:
         raise ConfigError("--output", args.output, "a file name ending in " + ", ".join(FORMATS))
     if not 2 <= args.frames <= 720:
         raise ConfigError("--frames", args.frames, "an integer in [2, 720]")
-    mech = load_mechanisms(load_toml(args.config),
-                           need="any" if args.mechanism == "all" else args.mechanism)
-    if args.mechanism == "planter":
-        mech.picker = None
-    elif args.mechanism == "picker":
-        mech.planter = None
+    mech = load_selected(load_toml(args.config), args.mechanism)
     if ext == ".gif":
         from export.assembly_files import side_view_gif
         if len(mech.models) > 1:

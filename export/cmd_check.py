@@ -12,7 +12,7 @@ import json
 import sys
 
 from geargen.config import ConfigError, load_toml
-from export.parts_build import check, load_mechanisms
+from export.parts_build import check, load_selected
 
 
 def add_parser(sub):
@@ -27,12 +27,7 @@ def add_parser(sub):
 def run(args) -> int:
     if args.poses is not None and not 36 <= args.poses <= 100000:
         raise ConfigError("--poses", args.poses, "an integer in [36, 100000]")
-    mech = load_mechanisms(load_toml(args.config),
-                           need="any" if args.mechanism == "all" else args.mechanism)
-    if args.mechanism == "planter":
-        mech.picker = None
-    elif args.mechanism == "picker":
-        mech.planter = None
+    mech = load_selected(load_toml(args.config), args.mechanism)
     report = check(mech, args.poses,
                    progress=lambda text: print(f"geargen check: {text}", file=sys.stderr))
     print(json.dumps(report.as_dict(), indent=2) if args.json else report.text())

@@ -191,3 +191,19 @@ def place(solid: m3d.Manifold, T: np.ndarray) -> m3d.Manifold:
     """A part solid moved by planar transform ``T`` (3, 3)."""
     M = matrix4(T)
     return solid.transform(M[:3, :4])
+
+
+class PartSet:
+    """Lookup of a mechanism model's parts by name (mixed into the models)."""
+
+    parts: tuple
+
+    def part(self, name: str) -> Part:
+        for p in self.parts:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.parts]

@@ -47,6 +47,16 @@ class Mechanisms:
         return out
 
 
+def load_selected(config: dict, mechanism: str = "all") -> Mechanisms:
+    """The mechanisms of ``config``, keeping only ``mechanism`` ("all", "planter", "picker")."""
+    mech = load_mechanisms(config, need="any" if mechanism == "all" else mechanism)
+    if mechanism == "planter":
+        mech.picker = None
+    elif mechanism == "picker":
+        mech.planter = None
+    return mech
+
+
 def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
     """Build every mechanism the config describes.
 

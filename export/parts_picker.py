@@ -36,7 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from export import geom2d as g2
-from export.geom2d import Part, Prism, Profile
+from export.geom2d import Part, PartSet, Prism, Profile
 from export.parts_config import CheckConfig, PickerParts
 
 #: Default materials (a suggestion written to the manifest; not used in any check).
@@ -60,22 +60,12 @@ class PickerDims:
 
 
 @dataclass(frozen=True)
-class PickerModel:
+class PickerModel(PartSet):
     design: object             # linkage.picker.PickerDesign
     settings: PickerParts
     dims: PickerDims
     parts: tuple
     kind: str = "picker"
-
-    def part(self, name: str) -> Part:
-        for p in self.parts:
-            if p.name == name:
-                return p
-        raise KeyError(name)
-
-    @property
-    def names(self) -> list[str]:
-        return [p.name for p in self.parts]
 
 
 def _bar(p0, p1, width, bores, bore_d):

@@ -39,7 +39,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from export import geom2d as g2
-from export.geom2d import Part, Prism, Profile
+from export.geom2d import Part, PartSet, Prism, Profile
 from export.parts_config import GearSettings, PlanterParts
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
 from linkage.planter import DesignBatch, hinge_A0
@@ -89,7 +89,7 @@ class PlanterDims:
 
 
 @dataclass(frozen=True)
-class PlanterModel:
+class PlanterModel(PartSet):
     """The planter's parts, dimensions, gear pair and the config they came from."""
 
     cfg: PlanterConfig
@@ -101,16 +101,6 @@ class PlanterModel:
     A0: tuple
     train: object = None    # geargen.train.PlanterTrain, or None for placeholder gears
     kind: str = "planter"
-
-    def part(self, name: str) -> Part:
-        for p in self.parts:
-            if p.name == name:
-                return p
-        raise KeyError(name)
-
-    @property
-    def names(self) -> list[str]:
-        return [p.name for p in self.parts]
 
 
 def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
