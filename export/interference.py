@@ -339,6 +339,99 @@ def profile_distance(A: SweepShape, B: SweepShape, R: np.ndarray, tol: float,
     return np.where(np.isfinite(exact), exact, max(U, tol) + 1e-9)
 
 
+def profile_distance_per_pose(A: SweepShape, B: SweepShape, R: np.ndarray, counter=None,
+                              cap: np.ndarray | None = None,
+                              seed_only: bool = False) -> np.ndarray:
+    """Exact plane distance between A (moved by ``R`` into B's frame) and B at *every* pose.
+
+    :func:`profile_distance` prunes with one bound shared by all poses (the
+    best distance found at any pose), so it is exact only at poses within
+    ``max(global minimum, tol)``; elsewhere it returns that bound.  This variant
+    keeps an upper bound per pose: each pose is seeded with the exact distance
+    of its closest group pair, and a (pose, chunk pair) triple is evaluated only
+    while its lower bound is below its own pose's best so far.  Use it where the
+    whole clearance-against-angle curve matters, not only its minimum.
+
+    Parameters
+    ----------
+    cap : ndarray (K,), optional
+        Distances are only wanted below ``cap`` (poses whose distance is at
+        least ``cap`` return ``cap``); it prunes like a known upper bound.
+    seed_only : bool
+        Stop after the inside tests and the seeds: an upper bound per pose.
+
+    Returns
+    -------
+    ndarray (K,)
+        The exact distance at every pose, or ``cap`` where that is smaller;
+        0 where the regions overlap.
+    """
+    K = R.shape[0]
+    Rinv = _invert(R)
+    exact = np.full(K, np.inf) if cap is None else np.array(cap, float)
+    cA = apply(R, A.c_all[None])[:, 0]
+    near = np.hypot(*(cA - B.c_all).T) < A.r_all + B.r_all
+    if near.any():                      # one profile wholly inside the other
+        idx = np.nonzero(near)[0]
+        inside = np.zeros(idx.size, bool)
+        for q in A.probe:
+            inside |= _inside(apply(R[idx], q[None])[:, 0], B.edges)
+        for q in B.probe:
+            inside |= _inside(apply(Rinv[idx], q[None])[:, 0], A.edges)
+        exact[idx[inside]] = 0.0
+
+    def evaluate(k, i, j, lbs):
+        for s in range(0, k.size, BATCH):
+            kk, ii, jj, ll = k[s:s + BATCH], i[s:s + BATCH], j[s:s + BATCH], lbs[s:s + BATCH]
+            pa = apply(R[kk], A.pts[ii])
+            pb = apply(Rinv[kk], B.pts[jj])
+            d2 = np.minimum(_vertex_edge(pa, B.pts[jj, :-1], B.ab[jj], B.L2[jj]).min(axis=(1, 2)),
+                            _vertex_edge(pb, A.pts[ii, :-1], A.ab[ii], A.L2[ii]).min(axis=(1, 2)))
+            dm = np.sqrt(d2)
+            t = np.nonzero(ll <= 0.0)[0]
+            if t.size:
+                dm[t[_chunks_cross(pa[t], B.pts[jj[t]])]] = 0.0
+            np.minimum.at(exact, kk, dm)
+            if counter is not None:
+                counter["segment_pairs"] += 2 * kk.size * CHUNK * (CHUNK + 1)
+
+    def expand(kg, ig, jg, bound):
+        """Chunk triples of group triples whose lower bound is at most ``bound`` (per triple)."""
+        cc = apply(R[kg], A.centre[A.members[ig]])
+        diff = cc[:, :, None, :] - B.centre[B.members[jg]][:, None, :, :]
+        lbc = (np.sqrt(np.einsum("tijx,tijx->tij", diff, diff))
+               - A.radius[A.members[ig]][:, :, None] - B.radius[B.members[jg]][:, None, :])
+        t, a_, b_ = np.nonzero(lbc <= bound[:, None, None])
+        return kg[t], A.members[ig[t], a_], B.members[jg[t], b_], lbc[t, a_, b_]
+
+    gc = apply(R, A.g_centre)                                   # (K, ga, 2)
+    diff = gc[:, :, None, :] - B.g_centre[None, None, :, :]
+    lbg = (np.sqrt(np.einsum("kijx,kijx->kij", diff, diff))
+           - A.g_radius[None, :, None] - B.g_radius[None, None, :])
+    ga, gb = lbg.shape[1:]
+    # seed: every chunk triple of each pose's group pair of least lower bound
+    g = lbg.reshape(K, -1).argmin(axis=1)
+    ig, jg = np.unravel_index(g, (ga, gb))
+    live = np.nonzero((exact > 0.0) & (lbg[np.arange(K), ig, jg] <= exact))[0]
+    if live.size:
+        ig, jg = ig[live], jg[live]
+        evaluate(*expand(live, ig, jg, np.full(live.size, np.inf)))
+        lbg[live, ig, jg] = np.inf                              # done
+    if seed_only:
+        return exact
+    # the rest, best first, each triple against its own pose's bound
+    kg, ig, jg = np.nonzero(lbg <= exact[:, None, None])
+    k, i, j, lbs = expand(kg, ig, jg, exact[kg])
+    order = np.argsort(lbs, kind="stable")
+    k, i, j, lbs = k[order], i[order], j[order], lbs[order]
+    for s in range(0, k.size, BATCH):
+        sl = slice(s, s + BATCH)
+        keep = np.nonzero(lbs[sl] <= exact[k[sl]])[0] + s
+        if keep.size:
+            evaluate(k[keep], i[keep], j[keep], lbs[keep])
+    return exact
+
+
 # --------------------------------------------------------------------- results
 @dataclass
 class Collision:
@@ -434,8 +527,9 @@ class Sweeper:
     """
 
     def __init__(self, parts, pose_fn, pairs, *, sweep_tolerance=0.02, contact_tolerance=0.05,
-                 search_length=1000.0, far=math.inf):
+                 search_length=1000.0, far=math.inf, per_pose=False):
         self.far = far
+        self.per_pose = per_pose
         self.parts = list(parts)
         self.index = {p.name: k for k, p in enumerate(self.parts)}
         self.pose_fn = pose_fn
@@ -460,6 +554,12 @@ class Sweeper:
     def clearance(self, pair, T: dict) -> np.ndarray:
         """3D clearance of a pair at the poses of ``T`` (K,), capped at search_length.
 
+        With ``per_pose=False`` (the coarse sweep) only the minimum over the poses
+        is exact, and every pose at or below ``contact_tolerance``; elsewhere the
+        value is only known to be above the minimum (``profile_distance`` shares
+        one bound between all poses).  With ``per_pose=True`` every pose is exact
+        (clearance-against-angle curves).
+
         Poses are processed in blocks of ``POSE_BLOCK`` to bound memory.
         """
         K = next(iter(T.values())).shape[0]
@@ -468,16 +568,33 @@ class Sweeper:
                                                          if n in pair})
                                    for s in range(0, K, POSE_BLOCK)])
         a, b = pair
-        best = np.full(K, self.search)
         R = _relative(T[a], T[b])
         rigid = K > 1 and float(np.abs(R - R[:1]).max()) < 1e-9
         if rigid:                       # same rigid body: one pose tells it all
             R = R[:1]
+        best = np.full(R.shape[0], self.search)
+        if self.per_pose:
+            # cheap upper bounds first (overlap in another layer, nearest group pair),
+            # so the exact pass can prune against every pose's final neighbourhood
+            for task in self.tasks[pair]:
+                u = profile_distance_per_pose(self.shapes[task.ia][task.pa],
+                                              self.shapes[task.ib][task.pb], R,
+                                              counter=self.counter, seed_only=True)
+                best = np.minimum(best, np.sqrt(task.dz ** 2 + u ** 2))
         for task in self.tasks[pair]:          # sorted by z gap
-            if task.dz > self.tol and task.dz >= best.min():
-                break                   # cannot lower the minimum nor collide
             A = self.shapes[task.ia][task.pa]
             B = self.shapes[task.ib][task.pb]
+            if self.per_pose:
+                live = np.nonzero(best > task.dz)[0]
+                if live.size == 0:
+                    break               # no pose can get closer than this layer gap
+                # only plane distances that would lower a pose's clearance are resolved
+                cap = np.sqrt(best[live] ** 2 - task.dz ** 2)
+                d = profile_distance_per_pose(A, B, R[live], counter=self.counter, cap=cap)
+                best[live] = np.minimum(best[live], np.sqrt(task.dz ** 2 + d ** 2))
+                continue
+            if task.dz > self.tol and task.dz >= best.min():
+                break                   # cannot lower the minimum nor collide
             if task.dz > self.tol:
                 # only the minimum over poses matters: stop as soon as overlap is seen
                 d = profile_distance(A, B, R, 0.0, stop_at_zero=True, counter=self.counter,
@@ -485,7 +602,7 @@ class Sweeper:
             else:
                 d = profile_distance(A, B, R, self.tol, counter=self.counter, far=self.far)
             best = np.minimum(best, np.sqrt(task.dz ** 2 + d ** 2))
-        return np.minimum(best, self.search)
+        return np.broadcast_to(np.minimum(best, self.search), (K,)).copy()
 
     def run(self, angles: np.ndarray, refine: bool = True, refine_below: float = 25.0,
             period: float = 360.0):
@@ -631,12 +748,15 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
         if res.collisions:
             res.min_clearance = 0.0
         results.append(res)
-    # Exact clearance-against-angle curves (no far-field shortcut) for the tightest
-    # pairs that share a layer: the coarse sweep's curves are exact only near minima.
+    # Exact clearance-against-angle curves for the tightest pairs that share a layer.
+    # The coarse sweep's curves are exact only at their minimum (profile_distance shares
+    # one bound between all poses, and clearance() stops at the minimum's layer gap),
+    # so these use the per-pose search (Sweeper(per_pose=True)).
     tight = sorted((r for r in results if r.z_gap <= 1e-9), key=lambda r: r.min_clearance)
     tight_pairs = [(r.a, r.b) for r in tight[:CURVE_PAIRS]]
     exact = Sweeper(parts, pose_fn, tight_pairs, sweep_tolerance=check.sweep_tolerance,
-                    contact_tolerance=check.contact_tolerance, search_length=check.search_length)
+                    contact_tolerance=check.contact_tolerance, search_length=check.search_length,
+                    per_pose=True)
     curves = {pair: exact.clearance(pair, {n: T[n] for n in pair}) for pair in tight_pairs}
     seconds = time.perf_counter() - t0
     if verify_3d:

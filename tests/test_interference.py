@@ -13,8 +13,9 @@ from geargen.config import load_toml
 from export import geom2d as g2
 from export.cli import main
 from export.geom2d import Profile, place, rigid
-from export.interference import SweepShape, Sweeper, profile_distance, seg_seg_distance
-from export.parts_build import check, load_mechanisms
+from export.interference import (FAR_RELATIVE, SweepShape, Sweeper, profile_distance, profile_distance_per_pose,
+                                 seg_seg_distance)
+from export.parts_build import assemble, check, load_mechanisms
 from export.checks import planter_pairs, seedling_part
 from export.assembly import planter_transforms
 
@@ -70,6 +71,28 @@ def test_profile_distance_matches_manifold_min_gap():
             b = g2.Prism(SHAPE_B, z0, z0 + 10).solid()
             gap = a.min_gap(b, 200.0)
             assert gap == pytest.approx(math.hypot(d, dz), abs=1e-6)
+
+
+def test_per_pose_distance_is_exact_at_every_pose():
+    # profile_distance shares one bound between poses (exact only near the minimum);
+    # the per-pose variant must be exact everywhere, near and far, with and without a cap
+    rng = np.random.default_rng(3)
+    Ts = np.stack([rigid(a, x, y) for a, x, y in zip(rng.uniform(-math.pi, math.pi, 40),
+                                                     rng.uniform(-150, 150, 40),
+                                                     rng.uniform(-120, 120, 40))]
+                  + [rigid(0.2, 5.0, 3.0), rigid(0.0, 0.0, 0.0)])      # overlapping poses
+    A, B = SweepShape.of(SHAPE_A, 0.0), SweepShape.of(SHAPE_B, 0.0)
+    brute = np.array([_brute(SHAPE_A, SHAPE_B, T) for T in Ts])
+    assert brute.max() > 50 * max(brute.min(), 1.0) and (brute == 0).any()
+    d = profile_distance_per_pose(A, B, Ts)
+    np.testing.assert_allclose(d, brute, atol=1e-9)
+    cap = np.full(len(Ts), 40.0)
+    np.testing.assert_allclose(profile_distance_per_pose(A, B, Ts, cap=cap),
+                               np.minimum(brute, 40.0), atol=1e-9)
+    ub = profile_distance_per_pose(A, B, Ts, seed_only=True)
+    assert (ub >= brute - 1e-9).all()
+    # the shared-bound search still finds the same minimum
+    assert profile_distance(A, B, Ts, 0.05).min() == pytest.approx(brute.min(), abs=1e-9)
 
 
 def test_overlap_volume_from_plane_areas_equals_manifold_intersection():
@@ -133,6 +156,40 @@ def test_seed_clearances_are_the_designed_gaps(seed_report):
     for p in verified:
         assert abs(p["min_gap_3d"] - p["min_clearance"]) <= 2 * 0.02 + 1e-6, p
     assert d[("picker.claws", "picker.tray")]["min_clearance"] == pytest.approx(17.41, abs=0.05)
+
+
+def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, seed_mech):
+    # SweepResult.curves are plotted as clearance against angle: every angle must
+    # match manifold3d min_gap on the posed solids, not only the angle of the minimum
+    tol = 2 * seed_mech.check.sweep_tolerance + 1e-6
+    by_pair = {(p.a, p.b): p for r in seed_report.results for p in r.pairs}
+    checked = 0
+    for r in seed_report.results:
+        assert r.curves and r.angles.shape == (r.poses,)
+        for pair, c in r.curves.items():
+            assert c.shape == r.angles.shape
+            # the curve's minimum is the pair's coarse minimum (refinement only lowers it);
+            # pairs far apart are only resolved to FAR_RELATIVE in the verdict sweep
+            mn = by_pair[pair].min_clearance
+            if by_pair[pair].approximate:
+                assert c.min() <= mn + 1e-9 and mn - c.min() <= FAR_RELATIVE * mn
+            else:
+                assert mn <= c.min() + 1e-9 and c.min() - mn < 0.05
+        pair = ("planter.arm2", "planter.beak1") if r.mechanism == "planter" else \
+            min(r.curves, key=lambda p: -np.ptp(r.curves[p]))
+        c = r.curves[pair]
+        kmin, kmax = int(np.argmin(c)), int(np.argmax(c))
+        picks = {kmin, kmax, (kmin + r.poses // 4) % r.poses, (kmin + r.poses // 2) % r.poses,
+                 (kmin + 3 * r.poses // 4) % r.poses, (kmin + 3) % r.poses}
+        for k in sorted(picks):
+            solids = {n: s for n, s, _ in assemble(seed_mech, float(r.angles[k]),
+                                                   with_check_objects=True)}
+            gap = solids[pair[0]].min_gap(solids[pair[1]], float(c[k]) + 1.0)
+            assert c[k] == pytest.approx(gap, abs=tol), (r.mechanism, pair, float(r.angles[k]))
+            checked += 1
+        if r.mechanism == "planter":
+            assert np.ptp(c) > 150            # 11.6 mm at the pass, ~212 mm across the cycle
+    assert checked >= 6
 
 
 def test_refinement_only_lowers_the_coarse_minimum(seed_mech):
