@@ -489,7 +489,7 @@ class SweepResult:
     evaluations: int = 0                # poses evaluated (coarse + refinement)
     extra_checks: dict = field(default_factory=dict)   # e.g. gear meshes
     stats: dict = field(default_factory=dict)
-    angles: np.ndarray | None = None    # (K,) coarse sweep angles (deg)
+    angles: np.ndarray | None = None    # (K,) angles of the curves (deg), a subset of the sweep's
     curves: dict = field(default_factory=dict)         # tightest same-layer pair -> (K,) mm
 
     @property
@@ -693,6 +693,8 @@ def overlap_volume(parts_by_name, a: str, b: str, Ta: np.ndarray, Tb: np.ndarray
 
 #: How many of the tightest same-layer pairs get an exact clearance curve.
 CURVE_PAIRS = 6
+CURVE_POSES = 180
+CURVE_MAX_CLEARANCE = 100.0   # mm
 
 
 def _moved_section(profile: Profile, T: np.ndarray) -> m3d.CrossSection:
@@ -752,12 +754,17 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
     # The coarse sweep's curves are exact only at their minimum (profile_distance shares
     # one bound between all poses, and clearance() stops at the minimum's layer gap),
     # so these use the per-pose search (Sweeper(per_pose=True)).
-    tight = sorted((r for r in results if r.z_gap <= 1e-9), key=lambda r: r.min_clearance)
+    # They are drawn, not judged: at most CURVE_POSES poses, pairs within CURVE_MAX_CLEARANCE.
+    tight = sorted((r for r in results if r.z_gap <= 1e-9 and
+                    r.min_clearance <= CURVE_MAX_CLEARANCE), key=lambda r: r.min_clearance)
     tight_pairs = [(r.a, r.b) for r in tight[:CURVE_PAIRS]]
     exact = Sweeper(parts, pose_fn, tight_pairs, sweep_tolerance=check.sweep_tolerance,
                     contact_tolerance=check.contact_tolerance, search_length=check.search_length,
                     per_pose=True)
-    curves = {pair: exact.clearance(pair, {n: T[n] for n in pair}) for pair in tight_pairs}
+    every = max(1, int(np.ceil(np.asarray(angles).size / CURVE_POSES)))
+    curve_angles = np.asarray(angles, float)[::every]
+    curves = {pair: exact.clearance(pair, {n: T[n][::every] for n in pair})
+              for pair in tight_pairs}
     seconds = time.perf_counter() - t0
     if verify_3d:
         # in-plane clearances (not a pure axial gap) are re-measured on the full solids;
@@ -777,4 +784,4 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
                        evaluations=sw.counter["poses"],
                        stats={"segment_pairs": sw.counter["segment_pairs"],
                               "prism_pairs": sum(len(v) for v in sw.tasks.values())},
-                       angles=np.asarray(angles, float), curves=curves)
+                       angles=curve_angles, curves=curves)

@@ -13,7 +13,7 @@ from geargen.config import load_toml
 from export import geom2d as g2
 from export.cli import main
 from export.geom2d import Profile, place, rigid
-from export.interference import (FAR_RELATIVE, SweepShape, Sweeper, profile_distance, profile_distance_per_pose,
+from export.interference import (CURVE_POSES, FAR_RELATIVE, SweepShape, Sweeper, profile_distance, profile_distance_per_pose,
                                  seg_seg_distance)
 from export.parts_build import assemble, check, load_mechanisms
 from export.checks import planter_pairs, seedling_part
@@ -165,22 +165,22 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
     by_pair = {(p.a, p.b): p for r in seed_report.results for p in r.pairs}
     checked = 0
     for r in seed_report.results:
-        assert r.curves and r.angles.shape == (r.poses,)
+        # curves are drawn at a subset of the sweep's poses, at most CURVE_POSES
+        assert r.curves and r.angles.shape == (min(r.poses, CURVE_POSES),)
         for pair, c in r.curves.items():
             assert c.shape == r.angles.shape
-            # the curve's minimum is the pair's coarse minimum (refinement only lowers it);
-            # pairs far apart are only resolved to FAR_RELATIVE in the verdict sweep
+            # never below the pair's verdict minimum (refinement only lowers that); pairs far
+            # apart are only resolved to FAR_RELATIVE in the verdict sweep
             mn = by_pair[pair].min_clearance
-            if by_pair[pair].approximate:
-                assert c.min() <= mn + 1e-9 and mn - c.min() <= FAR_RELATIVE * mn
-            else:
-                assert mn <= c.min() + 1e-9 and c.min() - mn < 0.05
+            slack = FAR_RELATIVE * mn if by_pair[pair].approximate else 1e-9
+            assert c.min() >= mn - slack
         pair = ("planter.arm2", "planter.beak1") if r.mechanism == "planter" else \
             min(r.curves, key=lambda p: -np.ptp(r.curves[p]))
         c = r.curves[pair]
         kmin, kmax = int(np.argmin(c)), int(np.argmax(c))
-        picks = {kmin, kmax, (kmin + r.poses // 4) % r.poses, (kmin + r.poses // 2) % r.poses,
-                 (kmin + 3 * r.poses // 4) % r.poses, (kmin + 3) % r.poses}
+        K = len(c)
+        picks = {kmin, kmax, (kmin + K // 4) % K, (kmin + K // 2) % K, (kmin + 3 * K // 4) % K,
+                 (kmin + 3) % K}
         for k in sorted(picks):
             solids = {n: s for n, s, _ in assemble(seed_mech, float(r.angles[k]),
                                                    with_check_objects=True)}
