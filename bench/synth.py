@@ -35,7 +35,7 @@ def straightforward_evaluation(x, case, n, settings):
 
     Same model and same outputs as PlanterProblem: F = (deviation sum, -convexity,
     in-soil swing), G = (knot spacing x2, ratio, convexity, carrier height, per-target
-    deviation limits, height targets).
+    deviation limits, height targets, beak clear of the other arm).
     """
     L1, L2, pa, pb = x[0], x[1], math.radians(x[2]), math.radians(x[3])
     phi, chi = np.radians(x[4:4 + n]), np.radians(x[4 + n:])
@@ -80,6 +80,24 @@ def straightforward_evaluation(x, case, n, settings):
          settings.min_housing_clearance - (a0[1] - L1 - case.soil_y)]
     G += [err - settings.max_deviation for err in errors]
     G += [r.y_min - tip(knots[r.target - 1])[1] for r in case.heights]
+    # beak vs the other arm: branch 2 is branch 1 half a carrier turn later
+    grid = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    Phi_g = Phi(grid)
+    chi2 = np.interp(Phi_g + math.pi, np.r_[Phi_g, Phi_g + 2 * np.pi], np.r_[grid, grid + 2 * np.pi])
+    att = math.radians(case.beak.attitude)
+
+    def frame(c):
+        car, armang = pa + Phi(c), pb + Phi(c) - beta(c)
+        planet = a0 + L1 * np.c_[np.cos(car), np.sin(car)]
+        tipp = planet + L2 * np.c_[np.cos(armang), np.sin(armang)]
+        ax = np.c_[np.cos(armang - pb + att), np.sin(armang - pb + att)]
+        return planet, tipp, tipp - case.beak.length * ax, np.c_[-ax[:, 1], ax[:, 0]]
+    _, tip1, mount1, n1 = frame(grid)
+    planet2, _, mount2, _ = frame(chi2)
+    wedge = np.stack([tip1, mount1 + 0.5 * case.beak.width * n1,
+                      mount1 - 0.5 * case.beak.width * n1], axis=1)
+    G.append(settings.min_branch_clearance -
+             P.triangle_segment_distance(wedge, planet2, mount2).min())
     return np.array(F), np.array(G)
 
 
@@ -115,7 +133,7 @@ def main(full: bool = True) -> None:
     m = problem.metrics(X)
     valid = (m.min_ratio > problem.settings.min_ratio) & (m.convexity > 0)
     ref = plain()
-    G = out["G"][:, :len(ref[0][1])]
+    G = out["G"]
     G = np.where(G > VALIDITY_PENALTY / 2, G - VALIDITY_PENALTY, G)
     dF = np.abs(np.array([f for f, _ in ref])[valid] - out["F"][valid]).max(axis=0)
     dG = np.abs(np.array([g for _, g in ref])[valid] - G[valid]).max()

@@ -191,7 +191,8 @@ def stage_planter(ctx: BuildContext) -> None:
         f"| convexity k (sun / idler) | {summary['convexity']['sun']:.3f} / {summary['convexity']['idler']:.3f} |\n"
         f"| rho_min (sun / idler) | {summary['rho_min']['sun']:.2f} / {summary['rho_min']['idler']:.2f} mm |\n"
         f"| hole width | {summary['hole_width']:.2f} mm |\n"
-        f"| carrier above soil | {summary['housing_clearance']:.2f} mm |\n\n"
+        f"| carrier above soil | {summary['housing_clearance']:.2f} mm |\n"
+        f"| beak to the other arm's centreline | {summary['branch_clearance']:.2f} mm |\n\n"
         f"| requirement | target | status | value |\n|---|---|---|---|\n{rows}\n\n"
         "![trajectories, beak poses and ratio](planter/trajectory.png)\n")
 

@@ -54,6 +54,7 @@ def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k
         "min_ratio": _num(m.min_ratio[k]),
         "hole_width": _num(m.hole_width[k]) if m.hole_width is not None else None,
         "housing_clearance": _num(m.housing_clearance[k]),
+        "branch_clearance": _num(m.branch_clearance[k]),
         "center_distance": d.center_distance,
         "plant_spacing": case.plant_spacing,
         "requirements": requirements,
@@ -75,6 +76,7 @@ def planter_text(summary: dict) -> str:
              f"rho_min            sun {s['rho_min']['sun']:.2f} mm, idler {s['rho_min']['idler']:.2f} mm",
              f"smallest ratio     {s['min_ratio']:.4f}",
              f"carrier above soil {s['housing_clearance']:.2f} mm (lowest planet centre)",
+             f"beak to other arm  {s['branch_clearance']:.2f} mm (to its centreline)",
              f"hole width         {s['hole_width']:.2f} mm" if s["hole_width"] is not None else ""]
     for r in s["requirements"]:
         what = {k: v for k, v in r.items() if k not in ("kind", "met")}

@@ -326,6 +326,88 @@ def hole_width(designs: DesignBatch, case: PlanterCase, samples: int = 1440, law
     return np.where(np.isfinite(lo) & np.isfinite(hi), hi - lo, 0.0)
 
 
+def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each grid sample, where branch 1 will be half a carrier turn later.
+
+    ``Phi`` (N, M) is Phi on the uniform grid over [0, 2 pi).  Returns the grid
+    interval ``j`` (N, M) and fraction ``f`` such that Phi at ``j + f`` (on the
+    grid, wrapping) equals ``Phi + pi``: branch 2's state by linear interpolation.
+    """
+    N, M = Phi.shape
+    ext = np.concatenate([Phi, Phi[:, :1] + TWO_PI], axis=1)         # (N, M + 1), increasing
+    target = Phi + math.pi
+    target = np.where(target >= TWO_PI, target - TWO_PI, target)
+    span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
+    offset = (np.arange(N) * span)[:, None]
+    j = np.searchsorted((ext + offset).ravel(), (target + offset).ravel(), side="right")
+    j = (j.reshape(N, M) - 1 - np.arange(N)[:, None] * (M + 1)).clip(0, M - 1)
+    lo = np.take_along_axis(ext, j, axis=1)
+    hi = np.take_along_axis(ext, j + 1, axis=1)
+    return j, (target - lo) / (hi - lo)
+
+
+def _point_segment_sq(px, py, ax, ay, bx, by):
+    """Squared distance from points to segments, coordinates as separate arrays.
+
+    Component arrays rather than (..., 2) stacks: reductions over an axis of
+    length 2 cost more than the arithmetic in the synthesis's hot path.
+    """
+    abx, aby = bx - ax, by - ay
+    t = ((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-300)
+    t = np.clip(t, 0.0, 1.0)
+    dx, dy = px - ax - t * abx, py - ay - t * aby
+    return dx * dx + dy * dy
+
+
+def _cross(ox, oy, px, py, qx, qy):
+    return (px - ox) * (qy - oy) - (py - oy) * (qx - ox)
+
+
+def triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance between triangles (..., 3, 2) and segments a-b (..., 2); 0 where they meet."""
+    X, Y = tri[..., 0], tri[..., 1]
+    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
+    d2 = _point_segment_sq(X[..., 0], Y[..., 0], ax, ay, bx, by)
+    touching = np.zeros(d2.shape, dtype=bool)
+    inside_a = inside_b = None
+    for k in range(3):
+        x0, y0, x1, y1 = X[..., k], Y[..., k], X[..., (k + 1) % 3], Y[..., (k + 1) % 3]
+        d2 = np.minimum(d2, _point_segment_sq(x0, y0, ax, ay, bx, by))
+        d2 = np.minimum(d2, _point_segment_sq(ax, ay, x0, y0, x1, y1))
+        d2 = np.minimum(d2, _point_segment_sq(bx, by, x0, y0, x1, y1))
+        sa, sb = _cross(x0, y0, x1, y1, ax, ay), _cross(x0, y0, x1, y1, bx, by)
+        touching |= (sa * sb < 0) & (_cross(ax, ay, bx, by, x0, y0) *
+                                     _cross(ax, ay, bx, by, x1, y1) < 0)
+        ia, ib = np.sign(sa), np.sign(sb)
+        inside_a = ia if inside_a is None else np.where(inside_a == ia, ia, 0)
+        inside_b = ib if inside_b is None else np.where(inside_b == ib, ib, 0)
+    touching |= (inside_a != 0) | (inside_b != 0)
+    return np.where(touching, 0.0, np.sqrt(d2))
+
+
+def min_triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Smallest triangle-segment distance along axis 1: (N, M, 3, 2), (N, M, 2) -> (N,).
+
+    Exact distances are computed only at the samples whose cheap lower bound
+    (centre distance less both radii) is below the design's best upper bound
+    (the tip's distance to the segment), so the sweep costs little more than
+    the bounds.
+    """
+    X, Y = tri[..., 0], tri[..., 1]
+    cx, cy = X.mean(axis=-1), Y.mean(axis=-1)
+    radius = np.sqrt(((X - cx[..., None]) ** 2 + (Y - cy[..., None]) ** 2).max(axis=-1))
+    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
+    lower = np.hypot(cx - 0.5 * (ax + bx), cy - 0.5 * (ay + by)) - radius \
+        - 0.5 * np.hypot(bx - ax, by - ay)
+    upper = np.sqrt(_point_segment_sq(X[..., 0], Y[..., 0], ax, ay, bx, by).min(axis=-1))
+    rows, cols = np.nonzero(lower < upper[:, None])
+    best = upper.copy()
+    if rows.size:
+        d = triangle_segment_distance(tri[rows, cols], a[rows, cols], b[rows, cols])
+        np.minimum.at(best, rows, d)
+    return best
+
+
 # --------------------------------------------------------------------------- metrics
 @dataclass(frozen=True)
 class PlanterMetrics:
@@ -349,6 +431,9 @@ class PlanterMetrics:
     hole_width : (N,) or None, hole span in the soil frame (mm).
     housing_clearance : (N,) lowest point of the planet centres' circle above the soil line
         (mm); the gearbox must stay out of the soil.
+    branch_clearance : (N,) smallest distance over the cycle between one beak's wedge and
+        the other branch's planting arm (its centreline, planet centre to beak mount), mm.
+        Both arms turn in one plane; a beak that sweeps through the other arm collides.
     """
     A0: np.ndarray
     tips: np.ndarray
@@ -368,6 +453,7 @@ class PlanterMetrics:
     min_ratio: np.ndarray
     hole_width: np.ndarray | None
     housing_clearance: np.ndarray
+    branch_clearance: np.ndarray
 
     @property
     def convexity(self) -> np.ndarray:
@@ -495,6 +581,24 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     y = designs.L1[:, None] * np.sin(carrier) + designs.L2[:, None] * np.sin(arm)
     height = refined_extreme(y, "max") - refined_extreme(y, "min")   # A0's y cancels
 
+    # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
+    a0 = hinge_A0(designs, case.planting_point)[:, None, :]
+    planet = a0 + designs.L1[:, None, None] * _u(carrier)
+    tip = planet + designs.L2[:, None, None] * _u(arm)
+    beak_axis = _u(beak_axis_angle(designs, case.beak, arm))
+    mount = tip - case.beak.length * beak_axis                       # arm end at the beak
+    normal = np.stack([-beak_axis[..., 1], beak_axis[..., 0]], axis=-1)
+    wedge = np.stack([tip, mount + 0.5 * case.beak.width * normal,
+                      mount - 0.5 * case.beak.width * normal], axis=-2)
+    j, f = _grid_states_half_a_carrier_turn_later(Phi)
+    jn = (j + 1) % GRID_SAMPLES
+
+    def later(x):
+        x0 = np.take_along_axis(x, j[..., None], axis=1)
+        x1 = np.take_along_axis(x, jn[..., None], axis=1)
+        return x0 + f[..., None] * (x1 - x0)
+    branch_clearance = min_triangle_segment_distance(wedge, later(planet), later(mount))
+
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
         sun, idler = pitch_curves_from_derivatives(a, grid, Phi, i, di, ddi)
@@ -516,7 +620,8 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     min_ratio = np.minimum(i.min(axis=-1), sun_k.dtheta.min(axis=-1))
     A0 = hinge_A0(designs, case.planting_point)
     return PlanterMetrics(
-        A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y, deviations=deviations,
+        A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y,
+        branch_clearance=branch_clearance, deviations=deviations,
         deviation_sum=deviation_sum, position_errors=position_errors,
         coincidence_errors=coincidence_errors, height_margins=height_margins,
         attitude_errors=attitude_errors, swing=swing, swings=swings, height=height,

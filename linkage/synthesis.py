@@ -67,6 +67,7 @@ class SynthesisConfig:
     max_deviation: float = 10.0                    # mm per target; beyond it the target is missed
     min_housing_clearance: float = 50.0            # mm of the carrier circle above the soil
     target_tolerance: float = 2.5                  # mm per target, for choosing the design
+    min_branch_clearance: float = 25.0             # mm from a beak to the other arm's centreline
     bounds: Bounds = field(default_factory=Bounds)
 
 
@@ -110,6 +111,7 @@ def synthesis_config_from_table(t: Table) -> SynthesisConfig:
         max_deviation=t.number("max_deviation", 10.0, lo=0, lo_open=True, unit="mm"),
         min_housing_clearance=t.number("min_housing_clearance", 50.0, unit="mm"),
         target_tolerance=t.number("target_tolerance", 2.5, lo=0, unit="mm"),
+        min_branch_clearance=t.number("min_branch_clearance", 25.0, lo=0, unit="mm"),
         bounds=bounds)
     t.done()
     return cfg
@@ -204,6 +206,8 @@ class PlanterProblem(Problem):
                   for r in c.attitudes if r.role == "constraint"]
         names += [f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg"
                   for r in c.swing_limits if r.role == "constraint"]
+        names.append(f"each beak at least {self.settings.min_branch_clearance:g} mm from the "
+                     f"other arm's centreline")
         return names
 
     def metrics(self, X: np.ndarray):
@@ -254,6 +258,7 @@ class PlanterProblem(Problem):
                  if r.role == "constraint"]
         cols += [m.swings[:, k] - r.max for k, r in enumerate(c.swing_limits)
                  if r.role == "constraint"]
+        cols.append(s.min_branch_clearance - m.branch_clearance)
         G = np.stack(cols, axis=1)
         G = np.where(np.isfinite(G), G, VALIDITY_PENALTY)
         # pymoo sums violations; a design that is no valid mechanism at all (knots

@@ -317,3 +317,17 @@ def test_twice_the_poses_finds_the_same_minima(seed_mech):
     for k, p in a.items():
         if p.min_clearance < seed_mech.check.refine_below:
             assert b[k].min_clearance == pytest.approx(p.min_clearance, abs=2e-3), k
+
+
+def test_planter_model_branch_clearance_agrees_with_the_part_sweep(seed_report, seed_mech):
+    # The synthesis's constraint (beak wedge to the other arm's centreline) and the
+    # part sweep (beak solid to the arm solid) differ by the arm's half width.
+    from linkage.planter import DesignBatch, evaluate_planter
+    model = seed_mech.planter
+    from linkage.planter_config import planter_config
+    cfg = planter_config(load_toml(SEED))
+    m = evaluate_planter(cfg.case, DesignBatch.of(cfg.design), with_hole=False)
+    pair = next(p for r in seed_report.results for p in r.pairs
+                if {p.a, p.b} == {"planter.arm2", "planter.beak1"})
+    half_width = model.dims.arm_w / 2.0
+    assert m.branch_clearance[0] - half_width == pytest.approx(pair.min_clearance, abs=0.3)
