@@ -15,6 +15,17 @@ from pathlib import Path
 from geargen.config import ConfigError
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _usual_permissions(path: Path, directory: bool) -> None:
+    """mkstemp/mkdtemp create private (0600/0700) entries; give outputs the usual mode."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -57,6 +68,7 @@ def atomic_output_dir(target: str | Path, force: bool = False, replaceable=None)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    _usual_permissions(tmp, directory=True)
     old = None
     if target.exists():
         old = target.with_name(f".{target.name}.old-{os.getpid()}")
@@ -79,4 +91,5 @@ def atomic_output_file(target: str | Path):
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+    _usual_permissions(tmp, directory=False)
     os.replace(tmp, target)

@@ -105,3 +105,14 @@ def test_killed_build_leaves_the_target_untouched(tmp_path):
     from export.files import remove_stale_partials
     remove_stale_partials(out)
     assert not any(p.name.startswith(".target.partial-") for p in tmp_path.iterdir())
+
+
+def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
+    import stat
+    out, _ = two_builds
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~mask
+    png = tmp_path / "p.png"
+    assert main(["analyze", str(ROOT / "export" / "examples" / "planter.toml"), "--plot", str(png)]) == 0
+    assert stat.S_IMODE(png.stat().st_mode) == 0o666 & ~mask
