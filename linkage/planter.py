@@ -365,8 +365,12 @@ def _cross(ox, oy, px, py, qx, qy):
 
 def triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance between triangles (..., 3, 2) and segments a-b (..., 2); 0 where they meet."""
-    X, Y = tri[..., 0], tri[..., 1]
-    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
+    return _triangle_segment_distance(tri[..., 0], tri[..., 1], a[..., 0], a[..., 1],
+                                      b[..., 0], b[..., 1])
+
+
+def _triangle_segment_distance(X, Y, ax, ay, bx, by) -> np.ndarray:
+    """The same with coordinates as separate arrays: X, Y (..., 3); ax .. by (...)."""
     d2 = _point_segment_sq(X[..., 0], Y[..., 0], ax, ay, bx, by)
     touching = np.zeros(d2.shape, dtype=bool)
     inside_a = inside_b = None
@@ -385,25 +389,24 @@ def triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> 
     return np.where(touching, 0.0, np.sqrt(d2))
 
 
-def min_triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Smallest triangle-segment distance along axis 1: (N, M, 3, 2), (N, M, 2) -> (N,).
+def min_triangle_segment_distance(X, Y, ax, ay, bx, by) -> np.ndarray:
+    """Smallest triangle-segment distance along axis 1, per design (N,).
 
-    Exact distances are computed only at the samples whose cheap lower bound
-    (centre distance less both radii) is below the design's best upper bound
-    (the tip's distance to the segment), so the sweep costs little more than
-    the bounds.
+    Triangles as vertex coordinates X, Y (N, M, 3); segments a-b as ax, ay, bx, by
+    (N, M).  Exact distances are computed only at the samples whose cheap lower
+    bound (centre distance less both radii) is below the design's best upper bound
+    (the first vertex's distance to the segment).
     """
-    X, Y = tri[..., 0], tri[..., 1]
     cx, cy = X.mean(axis=-1), Y.mean(axis=-1)
     radius = np.sqrt(((X - cx[..., None]) ** 2 + (Y - cy[..., None]) ** 2).max(axis=-1))
-    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]
     lower = np.hypot(cx - 0.5 * (ax + bx), cy - 0.5 * (ay + by)) - radius \
         - 0.5 * np.hypot(bx - ax, by - ay)
     upper = np.sqrt(_point_segment_sq(X[..., 0], Y[..., 0], ax, ay, bx, by).min(axis=-1))
     rows, cols = np.nonzero(lower < upper[:, None])
     best = upper.copy()
     if rows.size:
-        d = triangle_segment_distance(tri[rows, cols], a[rows, cols], b[rows, cols])
+        d = _triangle_segment_distance(X[rows, cols], Y[rows, cols], ax[rows, cols],
+                                       ay[rows, cols], bx[rows, cols], by[rows, cols])
         np.minimum.at(best, rows, d)
     return best
 
@@ -578,26 +581,32 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     swings = np.stack([swing if tuple(s.segment) == tuple(case.in_soil) else swing_over(s.segment)
                        for s in case.swing_limits], axis=-1) if case.swing_limits \
         else np.zeros((N, 0))
-    y = designs.L1[:, None] * np.sin(carrier) + designs.L2[:, None] * np.sin(arm)
+    cos_c, sin_c, cos_a, sin_a = np.cos(carrier), np.sin(carrier), np.cos(arm), np.sin(arm)
+    L1, L2 = designs.L1[:, None], designs.L2[:, None]
+    y = L1 * sin_c + L2 * sin_a
     height = refined_extreme(y, "max") - refined_extreme(y, "min")   # A0's y cancels
 
     # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
-    a0 = hinge_A0(designs, case.planting_point)[:, None, :]
-    planet = a0 + designs.L1[:, None, None] * _u(carrier)
-    tip = planet + designs.L2[:, None, None] * _u(arm)
-    beak_axis = _u(beak_axis_angle(designs, case.beak, arm))
-    mount = tip - case.beak.length * beak_axis                       # arm end at the beak
-    normal = np.stack([-beak_axis[..., 1], beak_axis[..., 0]], axis=-1)
-    wedge = np.stack([tip, mount + 0.5 * case.beak.width * normal,
-                      mount - 0.5 * case.beak.width * normal], axis=-2)
+    # (x and y as separate arrays: this is the synthesis's hot path.)
+    a0 = hinge_A0(designs, case.planting_point)
+    px, py = a0[:, :1] + L1 * cos_c, a0[:, 1:] + L1 * sin_c             # planet centre
+    tx, ty = px + L2 * cos_a, py + L2 * sin_a                           # beak tip
+    axis = beak_axis_angle(designs, case.beak, arm)
+    bx, by = np.cos(axis), np.sin(axis)
+    mx, my = tx - case.beak.length * bx, ty - case.beak.length * by      # arm end at the beak
+    hw = 0.5 * case.beak.width
+    wedge_x = np.stack([tx, mx - hw * by, mx + hw * by], axis=-1)
+    wedge_y = np.stack([ty, my + hw * bx, my - hw * bx], axis=-1)
     j, f = _grid_states_half_a_carrier_turn_later(Phi)
-    jn = (j + 1) % GRID_SAMPLES
+    rows = (np.arange(designs.size) * GRID_SAMPLES)[:, None]
+    j0, j1 = j + rows, (j + 1) % GRID_SAMPLES + rows
 
-    def later(x):
-        x0 = np.take_along_axis(x, j[..., None], axis=1)
-        x1 = np.take_along_axis(x, jn[..., None], axis=1)
-        return x0 + f[..., None] * (x1 - x0)
-    branch_clearance = min_triangle_segment_distance(wedge, later(planet), later(mount))
+    def later(v):
+        flat = v.ravel()
+        v0 = flat.take(j0)
+        return v0 + f * (flat.take(j1) - v0)
+    branch_clearance = min_triangle_segment_distance(wedge_x, wedge_y, later(px), later(py),
+                                                     later(mx), later(my))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
