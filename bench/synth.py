@@ -56,7 +56,7 @@ def straightforward_evaluation(x, case, n, settings):
         c = knots[r.target - 1]
         p = tip(c)
         if r.frame == "soil":
-            p = p + case.S0 * (Phi(c) + case.soil_lap(r.target, n + 1) * 2 * np.pi) / (2 * np.pi) * d
+            p = p + case.S0 * (Phi(c) + case.soil_lap(r.target) * 2 * np.pi) / (2 * np.pi) * d
         errors.append(float(np.hypot(*(p - [r.x, r.y]))))
     s, e = case.in_soil
     seg = np.linspace(knots[s - 1] - 2 * np.pi, knots[e - 1], 2001)

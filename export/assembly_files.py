@@ -13,7 +13,8 @@ import trimesh
 
 from export.assembly import transforms
 from export.geom2d import apply, place
-from export.part_io import manifold_to_trimesh, stl_bytes
+from export.part_io import stl_bytes
+from export.solids import to_trimesh
 
 #: Where the picker sits beside the planter when both are in one assembly (mm).
 PICKER_OFFSET = (900.0, 0.0)
@@ -41,7 +42,7 @@ def posed_solids(models, angle_deg: float, extra=()):
 def scene(solids) -> trimesh.Scene:
     sc = trimesh.Scene()
     for name, solid, rgba in solids:
-        mesh = manifold_to_trimesh(solid)
+        mesh = to_trimesh(solid)
         mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=np.tile(rgba, (len(mesh.faces), 1)))
         sc.add_geometry(mesh, node_name=name, geom_name=name)
     return sc

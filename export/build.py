@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -139,20 +138,14 @@ def resolve_config(config) -> dict:
 # --------------------------------------------------------------------------- stages
 def stage_planter(ctx: BuildContext) -> None:
     """Planter: optional synthesis, then the analysis of the design in use."""
-    from export.cmd_synth import settings_from, write_synthesis, summary as synth_summary
+    from export.cmd_synth import chosen_config, summary as synth_summary, synthesise, write_synthesis
     from export.planter_report import planter_summary
     from export.plots import plot_planter
     from linkage.planter_config import planter_config
-    from linkage.synthesis import run_synthesis
 
     config = ctx.config
     if ctx.synth:
-        cfg = planter_config(config)
-        settings = settings_from(config)
-        if ctx.seed is not None:
-            from dataclasses import replace
-            settings = replace(settings, seed=ctx.seed)
-        result = run_synthesis(cfg.case, cfg.design.knots, settings)
+        cfg, result = synthesise(config, {"seed": ctx.seed})
         folder = ctx.path("planter/synthesis/x").parent
         write_synthesis(folder, config, cfg, result)
         s = synth_summary(result)
@@ -162,7 +155,6 @@ def stage_planter(ctx: BuildContext) -> None:
         if not result.feasible:
             raise ConfigError("planter.requirements", "(synthesis)", "no design meets them all: " +
                               "; ".join(f"{n} (smallest violation {v:.4g})" for n, v in result.unmet()))
-        from export.cmd_synth import chosen_config
         config = chosen_config(config, result)
         ctx.config = config
         ctx.report.append("## Synthesis\n\n"
@@ -216,7 +208,7 @@ def stage_picker(ctx: BuildContext) -> None:
         summary["transmission_angle_sampled"][0] >= gmin - 1e-6
     ctx.report.append(
         "## Picker\n\n"
-        f"| quantity | value |\n|---|---|\n"
+        "| quantity | value |\n|---|---|\n"
         + "".join(f"| {k} | {summary[k]} |\n" for k in ("a", "b", "c", "d", "e", "f1", "f2",
                                                       "alpha1", "beta0", "K", "psi",
                                                       "pick_time", "throughput") if k in summary)
@@ -231,7 +223,7 @@ def stage_gears(ctx: BuildContext) -> None:
     The gear DXF and STL files are written by the parts stage, one per gear in
     the assembly; this stage sizes the gears and proves they mesh.
     """
-    from export.cmd_gears import build as build_gears
+    from export.cmd_gears import build as build_gears, mesh_summary
     from export.gear_files import plot_gears
     from geargen.config import Table
     from geargen.gear_config import gear_config_from_table
@@ -246,11 +238,7 @@ def stage_gears(ctx: BuildContext) -> None:
               "warnings": list(g.warnings)}
              for name, g, qty in (("sun_planet" if train else "sun", pair.sun, 3 if train else 1),
                                   ("idler", pair.idler, 2 if train else 1))]
-    mesh = {"ok": all(v.ok for v in checks),
-            "max_overlap_area": max(v.max_overlap_area for v in checks),
-            "min_backlash": min(v.min_backlash for v in checks),
-            "max_transmission_error": max(v.max_transmission_error for v in checks),
-            "meshes": [v.summary() for v in checks]}
+    mesh = mesh_summary(checks)
     section = {"law": cfg.law, "center_distance": sz.center_distance, "module": sz.module,
                "teeth": sz.teeth, "size_mode": sz.mode, "sizing": sz.change, "gears": gears,
                "mesh_check": mesh}
@@ -329,7 +317,7 @@ def stage_check(ctx: BuildContext) -> None:
     """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
     from export.parts_build import check
     from export.plots import plot_clearances
-    report = check(_mechanisms(ctx))
+    report = check(_mechanisms(ctx), curves=True)
     data = report.as_dict()
     for s in data.get("sweeps", []):
         s.pop("seconds", None)                   # wall time would break byte-identity

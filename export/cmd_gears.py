@@ -58,9 +58,20 @@ def build(cfg: GearConfig, data: dict):
     except ValueError as exc:
         if "pointed" in str(exc):
             raise ConfigError("gears.addendum", cfg.addendum, str(exc)) from None
-        if "bore" in str(exc):
-            raise ConfigError("gears.bore", cfg.bore, str(exc)) from None
         raise
+
+
+def mesh_summary(checks) -> dict:
+    """The worst values over a set of mesh verifications, and each mesh's own summary."""
+    return {
+        "max_overlap_area": max(v.max_overlap_area for v in checks),
+        "overlap_tolerance": checks[0].overlap_tolerance,
+        "min_backlash": min(v.min_backlash for v in checks),
+        "max_transmission_error": max(v.max_transmission_error for v in checks),
+        "contact_ratio_min": min(v.contact_ratio_min for v in checks),
+        "ok": all(v.ok for v in checks),
+        "meshes": [v.summary() for v in checks],
+    }
 
 
 def results(cfg: GearConfig, pair, train, files: dict) -> dict:
@@ -96,15 +107,7 @@ def results(cfg: GearConfig, pair, train, files: dict) -> dict:
                   "rho_min_idler": pr.rho_min_idler, "r_range_sun": list(pr.r_range_sun),
                   "r_range_idler": list(pr.r_range_idler)},
         "gears": gears,
-        "mesh_check": {
-            "max_overlap_area": max(v.max_overlap_area for v in checks),
-            "overlap_tolerance": checks[0].overlap_tolerance,
-            "min_backlash": min(v.min_backlash for v in checks),
-            "max_transmission_error": max(v.max_transmission_error for v in checks),
-            "contact_ratio_min": min(v.contact_ratio_min for v in checks),
-            "ok": all(v.ok for v in checks),
-            "meshes": [v.summary() for v in checks],
-        },
+        "mesh_check": mesh_summary(checks),
         "files": sorted([f["dxf"] for f in files.values()] + [f["stl"] for f in files.values()]
                         + ["gears.png", "report.txt", "results.json"]),
     }

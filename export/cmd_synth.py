@@ -8,7 +8,6 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 
 from geargen.config import Table, load_toml
 from export.files import atomic_output_dir
@@ -31,14 +30,10 @@ def add_parser(sub):
     return p
 
 
-def settings_from(config: dict, args=None):
-    """SynthesisConfig from ``[planter.synthesis]`` with command-line overrides."""
-    table = Table(config.get("planter", {}).get("synthesis", {}), "planter.synthesis")
-    data = dict(table.data)
-    for name in ("seed", "pop", "gens"):
-        value = getattr(args, name, None) if args is not None else None
-        if value is not None:
-            data[name] = value
+def settings_from(config: dict, overrides: dict | None = None):
+    """SynthesisConfig from ``[planter.synthesis]``; non-None ``overrides`` win (CLI flags)."""
+    data = dict(Table(config.get("planter", {}).get("synthesis", {}), "planter.synthesis").data)
+    data.update({k: v for k, v in (overrides or {}).items() if v is not None})
     return synthesis_config_from_table(Table(data, "planter.synthesis"))
 
 
@@ -95,9 +90,11 @@ def write_synthesis(folder: Path, config: dict, cfg: PlanterConfig, result: Synt
     return ["pareto.csv", "chosen.toml", "pareto.png", "chosen.png"]
 
 
-def synthesise(config: dict, args=None, stream=None) -> tuple[PlanterConfig, SynthesisResult]:
+def synthesise(config: dict, overrides: dict | None = None, stream=None
+               ) -> tuple[PlanterConfig, SynthesisResult]:
+    """Validate the planter and its synthesis settings, then run the GA."""
     cfg = planter_config(config)
-    settings = settings_from(config, args)
+    settings = settings_from(config, overrides)
     return cfg, run_synthesis(cfg.case, cfg.design.knots, settings, progress_stream=stream)
 
 
@@ -106,7 +103,8 @@ def run(args) -> int:
     out = Path(args.output)
     stream = None if args.quiet else sys.stderr
     with atomic_output_dir(out, force=args.force) as tmp:
-        cfg, result = synthesise(config, args, stream)
+        cfg, result = synthesise(config, {k: getattr(args, k) for k in ("seed", "pop", "gens")},
+                                 stream)
         write_synthesis(tmp, config, cfg, result)
     s = summary(result)
     if args.json:

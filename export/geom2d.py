@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 import manifold3d as m3d
 import numpy as np
 
+from geargen.polyline import polygon_area
+
 #: Default chordal tolerance of arcs in part profiles (mm).
 ARC_TOLERANCE = 0.05
 
@@ -40,7 +42,7 @@ def circle(center, radius: float, tol: float = ARC_TOLERANCE) -> m3d.CrossSectio
 def polygon(xy) -> m3d.CrossSection:
     """A cross-section from one ring (any orientation)."""
     xy = np.asarray(xy, float)
-    if _signed_area(xy) < 0:
+    if polygon_area(xy) < 0:
         xy = xy[::-1]
     return m3d.CrossSection([xy])
 
@@ -52,11 +54,6 @@ def hull_circles(centers, radii, tol: float = ARC_TOLERANCE) -> m3d.CrossSection
 
 def union(sections) -> m3d.CrossSection:
     return m3d.CrossSection.batch_boolean(list(sections), m3d.OpType.Add)
-
-
-def _signed_area(xy: np.ndarray) -> float:
-    x, y = xy[:, 0], xy[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 @dataclass(frozen=True)
@@ -83,15 +80,15 @@ class Profile:
 
     @property
     def outer(self) -> tuple:
-        return tuple(r for r in self.rings if _signed_area(r) > 0)
+        return tuple(r for r in self.rings if polygon_area(r) > 0)
 
     @property
     def holes(self) -> tuple:
-        return tuple(r for r in self.rings if _signed_area(r) < 0)
+        return tuple(r for r in self.rings if polygon_area(r) < 0)
 
     @property
     def area(self) -> float:
-        return sum(_signed_area(r) for r in self.rings)
+        return sum(polygon_area(r) for r in self.rings)
 
     @property
     def vertices(self) -> np.ndarray:

@@ -703,7 +703,7 @@ def _moved_section(profile: Profile, T: np.ndarray) -> m3d.CrossSection:
 
 def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, period=360.0,
           angle_name="deg", verify_3d: bool = True, refine_below: float = 25.0,
-          extra_parts=()) -> SweepResult:
+          curves: bool = False) -> SweepResult:
     """Sweep ``pairs`` over ``angles`` (deg) and collect a :class:`SweepResult`.
 
     Parameters
@@ -755,16 +755,19 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
     # one bound between all poses, and clearance() stops at the minimum's layer gap),
     # so these use the per-pose search (Sweeper(per_pose=True)).
     # They are drawn, not judged: at most CURVE_POSES poses, pairs within CURVE_MAX_CLEARANCE.
-    tight = sorted((r for r in results if r.z_gap <= 1e-9 and
-                    r.min_clearance <= CURVE_MAX_CLEARANCE), key=lambda r: r.min_clearance)
-    tight_pairs = [(r.a, r.b) for r in tight[:CURVE_PAIRS]]
-    exact = Sweeper(parts, pose_fn, tight_pairs, sweep_tolerance=check.sweep_tolerance,
-                    contact_tolerance=check.contact_tolerance, search_length=check.search_length,
-                    per_pose=True)
-    every = max(1, int(np.ceil(np.asarray(angles).size / CURVE_POSES)))
-    curve_angles = np.asarray(angles, float)[::every]
-    curves = {pair: exact.clearance(pair, {n: T[n][::every] for n in pair})
-              for pair in tight_pairs}
+    # Only computed when asked (``curves=True``: the build's report plots them).
+    curve_angles, curve_data = None, {}
+    if curves:
+        tight = sorted((r for r in results if r.z_gap <= 1e-9 and
+                        r.min_clearance <= CURVE_MAX_CLEARANCE), key=lambda r: r.min_clearance)
+        tight_pairs = [(r.a, r.b) for r in tight[:CURVE_PAIRS]]
+        exact = Sweeper(parts, pose_fn, tight_pairs, sweep_tolerance=check.sweep_tolerance,
+                        contact_tolerance=check.contact_tolerance,
+                        search_length=check.search_length, per_pose=True)
+        every = max(1, int(np.ceil(np.asarray(angles).size / CURVE_POSES)))
+        curve_angles = np.asarray(angles, float)[::every]
+        curve_data = {pair: exact.clearance(pair, {n: T[n][::every] for n in pair})
+                      for pair in tight_pairs}
     seconds = time.perf_counter() - t0
     if verify_3d:
         # in-plane clearances (not a pure axial gap) are re-measured on the full solids;
@@ -784,4 +787,4 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
                        evaluations=sw.counter["poses"],
                        stats={"segment_pairs": sw.counter["segment_pairs"],
                               "prism_pairs": sum(len(v) for v in sw.tasks.values())},
-                       angles=curve_angles, curves=curves)
+                       angles=curve_angles, curves=curve_data)

@@ -17,19 +17,12 @@ import numpy as np
 import trimesh
 
 from export.geom2d import Profile
-
-
-def manifold_to_trimesh(solid: m3d.Manifold) -> trimesh.Trimesh:
-    """A manifold3d solid as a trimesh (float64 vertices, faces as given)."""
-    mesh = solid.to_mesh()
-    verts = np.asarray(mesh.vert_properties, float)[:, :3]
-    faces = np.asarray(mesh.tri_verts, np.int64)
-    return trimesh.Trimesh(vertices=verts, faces=faces, process=False)
+from export.solids import to_trimesh
 
 
 def stl_bytes(solid: m3d.Manifold) -> bytes:
     """Binary STL of a solid (deterministic: fixed header, no timestamp)."""
-    mesh = manifold_to_trimesh(solid)
+    mesh = to_trimesh(solid)
     data = trimesh.exchange.stl.export_stl(mesh)
     return b"geargen binary STL, mm".ljust(80, b" ") + data[80:]
 

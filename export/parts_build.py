@@ -270,10 +270,13 @@ class CheckReport:
         return "\n".join(lines)
 
 
-def check(mech: Mechanisms, poses: int | None = None, progress=None) -> CheckReport:
+def check(mech: Mechanisms, poses: int | None = None, progress=None,
+          curves: bool = False) -> CheckReport:
     """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
 
     ``progress``: optional callable taking one line of text (e.g. print to stderr).
+    ``curves``: also compute exact clearance-against-angle curves of the tightest
+    pairs (``SweepResult.curves``), for plotting.
     """
     from export.checks import check_picker, check_planter
     say = progress or (lambda text: None)
@@ -282,9 +285,9 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None) -> CheckRep
     if mech.planter is not None and mech.check.planter:
         say(f"planter: sweeping {poses or mech.check.poses} poses"
             + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
-        rep.results.append(check_planter(mech.planter, mech.check, poses))
+        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves))
     if mech.picker is not None and mech.check.picker:
         say(f"picker: sweeping {poses or mech.check.poses} poses")
-        rep.results.append(check_picker(mech.picker, mech.check, poses))
+        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
     rep.seconds = time.perf_counter() - t0
     return rep

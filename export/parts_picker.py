@@ -185,7 +185,7 @@ def tray_part(model: PickerModel, check: CheckConfig) -> Part:
     pockets; in each claw's z slice the claw enters the cell centred on it; the
     walls between cells across the row are full slabs.
     """
-    des, ck = model.design, check
+    ck = check
     x1 = ck.insertion
     x0 = x1 - ck.tray_depth - ck.tray_wall
     pitch = ck.tray_cell + ck.tray_wall

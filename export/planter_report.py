@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from linkage.planter import DesignBatch, PlanterMetrics, evaluate_planter
 from linkage.planter_config import PlanterConfig

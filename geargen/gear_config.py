@@ -6,7 +6,6 @@ module (as in gear standards); ``backlash`` is mm.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,8 +113,6 @@ def gear_config_from_table(t: Table) -> GearConfig:
                           f"required for law = \"{law}\" unless teeth is given (mm, > 0)")
     if hf <= rho:
         raise ConfigError(t.key("fillet"), rho, f"less than dedendum ({hf:g} x module)")
-    if law == "elliptical" and ecc >= 0.9:
-        raise ConfigError(t.key("eccentricity"), ecc, "in [0, 0.9)")
     cfg = GearConfig(law=law, eccentricity=ecc, lobes=lobes, table_chi=chi, table_phi=phi,
                      module=module, teeth=teeth, center_distance=a, size_mode=mode,
                      pressure_angle=alpha, addendum=ha, dedendum=hf, fillet=rho,

@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 
 import manifold3d
 import numpy as np
-from scipy.spatial import cKDTree
 
 from geargen import tolerances as tol
 from geargen.teeth import GearProfile

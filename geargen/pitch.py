@@ -183,10 +183,6 @@ class PitchCurve:
         """Polar samples at parameters ``chi`` (rad), shape ``(M,)``."""
         return _polar(self.law, self.center_distance, self.role, chi)
 
-    def scaled(self, center_distance: float) -> "PitchCurve":
-        """The same curve at another centre distance (radii scale linearly)."""
-        return PitchCurve(self.law, center_distance, self.role)
-
     def arclength(self, chi) -> np.ndarray:
         """Arc length ``s(chi)`` (mm), quasi-periodic: ``s(chi + 2 pi) = s + L``."""
         chi = np.asarray(chi, dtype=float)
@@ -241,16 +237,6 @@ class PitchCurve:
         T = dP / c.speed[..., None]
         N = np.stack([T[..., 1], -T[..., 0]], axis=-1)
         return P, T, N, c.curvature, (self.arclength(chi) if with_arclength else None)
-
-    def points(self, s) -> np.ndarray:
-        """Pitch points at arc lengths ``s``, shape ``(M, 2)``."""
-        c = self.polar(self.chi_at(s))
-        return c.xy
-
-
-def pitch_pair(law: TransmissionLaw, center_distance: float) -> tuple[PitchCurve, PitchCurve]:
-    """The (idler, sun) pitch curves of a pair at centre distance ``a``."""
-    return (PitchCurve(law, center_distance, "idler"), PitchCurve(law, center_distance, "sun"))
 
 
 def closure_error(law: TransmissionLaw, center_distance: float) -> float:

@@ -38,7 +38,6 @@ from geargen.polyline import adaptive_sample, remove_loops, segment_intersection
 
 #: Vertex kinds of a generated outline.
 TIP, FLANK, FILLET, ROOT, JOIN = 0, 1, 2, 3, 4
-KIND_NAMES = ("tip", "flank", "fillet", "root", "join")
 
 
 class ConcavePitchCurveError(ValueError):
@@ -203,11 +202,6 @@ class GearProfile:
         out[g[starts]] = np.stack([starts, stops], axis=1)
         return out
 
-    @property
-    def body_s(self) -> np.ndarray:
-        """Rolling arc length per body vertex (mm)."""
-        return self.s[::-1] if self.mirror else self.s
-
     def body_pitch(self, samples: int = 720) -> np.ndarray:
         """The pitch curve in the body frame, (samples, 2), for the REFERENCE layer."""
         chi = np.linspace(0.0, 2 * math.pi, samples, endpoint=False)
@@ -275,11 +269,6 @@ def flank_cusps(curve: PitchCurve, cutter: RackCutter, gap_centers: np.ndarray,
             lo = np.where(past, lo, mid)
         out[has, side] = hi[has]
     return out
-
-
-def flank_undercut(curve: PitchCurve, cutter: RackCutter, gap_centers: np.ndarray) -> np.ndarray:
-    """Per-flank undercut ``(z, 2)`` bool: [left, right] flank of every gap has a cusp."""
-    return np.isfinite(flank_cusps(curve, cutter, gap_centers))
 
 
 def _gap_pieces(curve: PitchCurve, c: RackCutter, centers: np.ndarray, tolerance: float,
@@ -469,7 +458,6 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
     for g, (xy, kind, s) in enumerate(gaps):
         xy, kind, s, inserted = remove_loops(xy, kind, s)
         kind[inserted] = JOIN
-        loops = len(inserted)
         w = (tip_s > centers[g] - p) & (tip_s < centers[g] + p)
         idx = np.nonzero(w)[0]
         tip_local = tip_xy[idx[0] - 1: idx[-1] + 2]
@@ -486,7 +474,7 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
         trimmed.append(dict(xy=np.vstack([pa, xy[seg], pb]),
                             kind=np.concatenate([[JOIN], kind[seg], [JOIN]]).astype(np.int8),
                             s=np.concatenate([[s[i[first]]], s[seg], [s[i[last]]]]),
-                            tip_a=sa_tip, tip_b=sb_tip, loops=loops))
+                            tip_a=sa_tip, tip_b=sb_tip))
 
     out_xy, out_kind, out_gap, out_s, top_land = [], [], [], [], np.zeros(teeth)
     for g, t in enumerate(trimmed):
@@ -503,7 +491,7 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
         out_gap.append(np.full(len(land), g))
         out_s.append(tip_s[inside])
         if sa_next > t["tip_b"]:
-            pts = np.vstack([t["xy"][-1], land, nxt["xy"][0] if g < teeth - 1 else nxt["xy"][0]])
+            pts = np.vstack([t["xy"][-1], land, nxt["xy"][0]])
             top_land[g] = float(np.sum(np.hypot(*np.diff(pts, axis=0).T)))
         else:
             top_land[g] = sa_next - t["tip_b"]     # negative: pointed, flanks cross below the tip
@@ -516,7 +504,6 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
     if n_under:
         warnings.append(f"{n_under} of {2 * teeth} flanks undercut")
     s_all = np.concatenate(out_s)
-    # the last tip land runs past the end of the turn; wrap its s back
     outline = np.concatenate(out_xy)
     return GearProfile(name=name or curve.role, role=curve.role, teeth=teeth, cutter=cutter,
                        curve=curve, phase=phase, outline=outline,

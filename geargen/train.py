@@ -41,19 +41,14 @@ import numpy as np
 
 from geargen import tolerances as tol
 from geargen.gears import GearPair, build_pair
-from geargen.mesh import MeshVerification, Pose, verify_mesh
+from geargen.mesh import Pose, verify_mesh
 from geargen.pitch import sun_pitch_curve
 from geargen.teeth import GearProfile, RackCutter
-from geargen.transmission import TWO_PI, TransmissionLaw
+from geargen.transmission import TWO_PI, TransmissionLaw, second_branch_chi
 
 GEAR_NAMES = ("sun", "idler1", "planet1", "idler2", "planet2")
 MESHES = (("sun-idler1", "sun", "idler1"), ("planet1-idler1", "planet1", "idler1"),
           ("sun-idler2", "sun", "idler2"), ("planet2-idler2", "planet2", "idler2"))
-
-
-def second_branch_chi(law: TransmissionLaw, chi) -> np.ndarray:
-    """Idler-2 state chi2 with Phi(chi2) = Phi(chi) + pi (as ``linkage.planter``)."""
-    return law.inverse(law.phi(chi) + math.pi)
 
 
 @dataclass(frozen=True)
@@ -75,10 +70,6 @@ class TrainPose:
     chi2: float
     carrier_angle: float
     poses: dict
-
-    def placed(self, train: "PlanterTrain", name: str) -> np.ndarray:
-        """The world outline of gear ``name``, (M, 2)."""
-        return self.poses[name].apply(train.profile(name).body)
 
 
 @dataclass(frozen=True)
@@ -125,7 +116,7 @@ class PlanterTrain:
         (fraction 0 = a sun gap centre facing an idler tooth centre).
         """
         tp = self.pose(chi)
-        law, p, L = self.law, self.pair.cutter.pitch, self.pair.sun.curve.perimeter
+        p, L = self.pair.cutter.pitch, self.pair.sun.curve.perimeter
         gears = {n: {"center": [float(v) for v in tp.poses[n].center],
                      "rotation_deg": float(np.degrees(np.mod(tp.poses[n].rotation, TWO_PI)))}
                  for n in GEAR_NAMES}

@@ -17,6 +17,14 @@ import numpy as np
 TWO_PI = 2.0 * math.pi
 
 
+def second_branch_chi(law: "TransmissionLaw", chi) -> np.ndarray:
+    """Branch-2 idler state chi2 when branch 1 is at ``chi``: Phi(chi2) = Phi(chi) + pi.
+
+    The second idler meshes the sun on the opposite side, half a carrier turn on.
+    """
+    return law.inverse(law.phi(chi) + math.pi)
+
+
 class TransmissionLaw:
     """A quasi-periodic map chi -> phi with analytic derivatives up to order 3.
 
@@ -263,9 +271,3 @@ class PeriodicSplineLaw(TransmissionLaw):
                 v = 6.0 * d
             out.append(v.reshape(c.shape) if squeeze else v)
         return tuple(out)
-
-    def select(self, index) -> "PeriodicSplineLaw":
-        """The single design ``index`` of a batch."""
-        if self.batch is None:
-            return self
-        return PeriodicSplineLaw(self.knots_chi[index], self.knots_phi[index])

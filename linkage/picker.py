@@ -34,7 +34,7 @@ from geargen.config import ConfigError, Table
 
 from .crank_rocker import (BranchError, CrankRocker, InfeasibleDesign, analyse_crank_rocker,
                            fourbar_kinematics, synthesize_crank_rocker, transmission_angle)
-from .rail import RailGeometry, rail_from_alpha0, rail_from_DF, rail_from_f1
+from .rail import rail_from_alpha0, rail_from_DF, rail_from_f1
 
 __all__ = ["PickerConfig", "picker_config_from_table", "PickerDesign", "design_picker",
            "PickerMotion", "picker_kinematics", "cycle_crank_angles", "pick_time",

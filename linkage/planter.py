@@ -21,7 +21,7 @@ import numpy as np
 
 from geargen.pitch import (pair_pitch_curves,
                            pitch_curves_from_derivatives, turn_samples)
-from geargen.transmission import TWO_PI, PeriodicSplineLaw
+from geargen.transmission import TWO_PI, PeriodicSplineLaw, second_branch_chi  # noqa: F401 (re-exported)
 
 DEG = math.pi / 180.0
 
@@ -181,7 +181,7 @@ class PlanterCase:
         """Two beaks plant twice per revolution of the carrier."""
         return self.S0 / 2.0
 
-    def soil_lap(self, target: int, n_targets: int) -> int:
+    def soil_lap(self, target: int) -> int:
         """Revolution (0 or -1) of a target's soil-frame shift.
 
         Targets in the in-soil segment that come before the seam were reached
@@ -244,18 +244,6 @@ def planter_pose(designs: DesignBatch, planting_point, chi, law=None) -> Planter
     planet = a0 + designs.L1[:, None, None] * _u(carrier)
     tip = planet + designs.L2[:, None, None] * _u(arm)
     return PlanterPose(chi=chi, Phi=Phi, beta=beta, arm_angle=arm, planet=planet, tip=tip)
-
-
-def tip_height(designs: DesignBatch, planting_point, chi, law) -> np.ndarray:
-    """Tip y only (mm), (N, M): the synthesis needs no x for the path height."""
-    _, _, _, carrier, arm = _carrier_and_arm(designs, chi, law)
-    a0y = hinge_A0(designs, planting_point)[:, 1:2]
-    return a0y + designs.L1[:, None] * np.sin(carrier) + designs.L2[:, None] * np.sin(arm)
-
-
-def second_branch_chi(law, chi) -> np.ndarray:
-    """Idler angle of branch 2 when branch 1 is at ``chi``: Phi(chi2) = Phi(chi) + pi."""
-    return law.inverse(law.phi(chi) + math.pi)
 
 
 def soil_frame(points, Phi, S0, travel_direction) -> np.ndarray:
@@ -531,7 +519,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     tips = at_knots.tip
 
     def soil_tip(target, lap):
-        lap = case.soil_lap(target, targets) if lap is None else lap
+        lap = case.soil_lap(target) if lap is None else lap
         Phi = at_knots.Phi[:, target - 1] + lap * TWO_PI
         return soil_frame(tips[:, target - 1], Phi, case.S0, case.travel_direction)
 

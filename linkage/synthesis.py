@@ -10,9 +10,8 @@ columns of F; those declared as constraints, and the validity of a design
 """
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from pymoo.core.callback import Callback

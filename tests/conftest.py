@@ -1,11 +1,9 @@
-import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from geargen.config import load_toml
-from linkage.planter import DesignBatch, PlanterDesign
+from linkage.planter import PlanterDesign
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
 

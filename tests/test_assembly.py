@@ -11,8 +11,8 @@ from geargen.config import load_toml
 from export.assembly import planter_tips, planter_transforms, picker_transforms
 from export.cli import main
 from export.geom2d import apply
-from export.parts_build import assemble, load_mechanisms
-from linkage.picker import cycle_crank_angles, picker_kinematics
+from export.parts_build import load_mechanisms
+from linkage.picker import picker_kinematics
 
 SEED = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
 ANGLES = np.array([-180.0, -97.3, -20.0, 0.0, 33.3, 90.0, 151.0])

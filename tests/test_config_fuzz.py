@@ -4,7 +4,6 @@ Every command's config reading goes through the validators exercised here; a
 wrong value of any kind must end as a ConfigError (one line, exit code 2).
 """
 import copy
-import math
 from pathlib import Path
 
 import pytest

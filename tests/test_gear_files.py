@@ -9,7 +9,7 @@ from export.dxf import check_dxf, fit_arcs, read_contours, write_profile_dxf, bu
 from export.gear_files import write_gear_dxf, write_gear_files, write_gear_stl
 from export.stl import check_stl
 from geargen.pitch import PitchCurve
-from geargen.teeth import FLANK, JOIN, RackCutter, generate_gear
+from geargen.teeth import JOIN, RackCutter, generate_gear
 from geargen.transmission import CircularLaw, EllipticalLaw
 from tests.test_gear_teeth import involute_deviation
 

@@ -80,7 +80,10 @@ def test_backlash_thins_teeth():
 
 def test_elliptical_pitch_curve_and_centre_distance():
     sz = size_pair(EllipticalLaw(0.3), 31.0, 1.0, teeth=31, mode="keep-module")
-    assert sz.center_distance == pytest.approx(31.72636, abs=1e-4)
+    assert sz.center_distance == pytest.approx(31.72636, abs=1e-4)      # the figure
+    # exact: the ellipse's perimeter 4 A E(e^2) = pi m z, centre distance 2 A
+    from scipy.special import ellipe
+    assert sz.center_distance == pytest.approx(math.pi * 31 / (2 * ellipe(0.09)), rel=1e-12)
     assert sz.perimeter == pytest.approx(math.pi * 31, rel=1e-12)
     c = PitchCurve(EllipticalLaw(0.3), sz.center_distance, "idler")
     chi = np.linspace(0, 2 * math.pi, 1001)

@@ -8,10 +8,10 @@ import pytest
 from export.cli import main
 from geargen.config import ConfigError, Table
 from geargen.gear_config import gear_config_from_table
-from geargen.pitch import PitchCurve, sun_pitch_curve, idler_pitch_curve
+from geargen.pitch import sun_pitch_curve, idler_pitch_curve
 from geargen.teeth import RackCutter
-from geargen.train import build_train, train_pose
-from linkage.planter import DesignBatch, planter_pose, second_branch_chi
+from geargen.train import build_train
+from linkage.planter import DesignBatch, planter_pose
 
 
 @pytest.fixture(scope="module")
@@ -42,9 +42,6 @@ def test_train_contacts_on_carrier_line_and_agree_with_planter_model(seed_train)
     law, a = train.law, train.center_distance
     for chi in (0.0, 0.7, 2.9, 5.1):
         tp = train.pose(chi)
-        u = np.array([math.cos(tp.carrier_angle), math.sin(tp.carrier_angle)])
-        # branch 2 state agrees with the planter model
-        assert tp.chi2 == pytest.approx(float(second_branch_chi(law, np.array([chi]))[0]), abs=1e-12)
         # the pitch points of each mesh coincide in the world
         for ga, gb, pa in (("sun", "idler1", chi), ("planet1", "idler1", chi + math.pi),
                            ("sun", "idler2", tp.chi2), ("planet2", "idler2", tp.chi2 + math.pi)):

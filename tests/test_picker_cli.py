@@ -1,6 +1,5 @@
 """`geargen picker` and `geargen example picker` end to end (in-process)."""
 import json
-import math
 
 import pytest
 

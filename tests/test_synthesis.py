@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from export.cli import main
-from geargen.config import load_toml
 from linkage.planter_config import planter_config
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
                                SynthesisConfig, select_design)
