@@ -71,8 +71,10 @@ class TransmissionLaw:
 
     def derivatives(self, chi, orders=(0, 1, 2, 3)) -> tuple[np.ndarray, ...]:
         """Several orders at once (the spline law finds its intervals only once)."""
+        chi = np.asarray(chi, dtype=float)
+        # mod before broadcasting: a batch shares one grid of (M,) angles
+        c = self._prepare(np.mod(chi, TWO_PI))
         chi = self._prepare(chi)
-        c = np.mod(chi, TWO_PI)
         gs = self._deviations(c, tuple(orders))
         return tuple(chi + g if k == 0 else (1.0 + g if k == 1 else g)
                      for k, g in zip(orders, gs))

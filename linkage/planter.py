@@ -377,25 +377,44 @@ def _triangle_segment_distance(X, Y, ax, ay, bx, by) -> np.ndarray:
     return np.where(touching, 0.0, np.sqrt(d2))
 
 
-def min_triangle_segment_distance(X, Y, ax, ay, bx, by) -> np.ndarray:
-    """Smallest triangle-segment distance along axis 1, per design (N,).
+def wedge_circle(length: float, width: float) -> tuple[float, float]:
+    """Smallest circle holding the wedge: (its centre's distance from the tip along the
+    axis, its radius), mm.  The wedge is isosceles: tip, and two corners ``width``
+    apart at ``length`` behind it."""
+    hw = 0.5 * width
+    if hw >= length:                       # right or obtuse at the tip: the base's midpoint
+        return length, hw
+    s = (length * length + hw * hw) / (2.0 * length)   # circumcentre, on the axis
+    return s, s
 
-    Triangles as vertex coordinates X, Y (N, M, 3); segments a-b as ax, ay, bx, by
-    (N, M).  Exact distances are computed only at the samples whose cheap lower
-    bound (centre distance less both radii) is below the design's best upper bound
-    (the first vertex's distance to the segment).
+
+def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) -> np.ndarray:
+    """Smallest wedge-segment distance along axis 1, per design (N,).
+
+    Wedges by tip (tx, ty) and unit axis (ux, uy) from the arm towards the tip, all
+    (N, M); segments a-b as ax, ay, bx, by (N, M).  The wedge lies in a circle of
+    fixed radius R about a point c on its axis, and c lies in the wedge, so
+    ``d(c, seg) - R <= d(wedge, seg) <= d(c, seg)``: exact distances are needed only
+    at samples with ``d(c, seg) - R`` below the design's smallest ``d(c, seg)`` --
+    about one in seven -- and the wedge's corners only there.  The result is the
+    exact minimum over the samples (the same numbers as evaluating every sample).
     """
-    cx, cy = X.mean(axis=-1), Y.mean(axis=-1)
-    radius = np.sqrt(((X - cx[..., None]) ** 2 + (Y - cy[..., None]) ** 2).max(axis=-1))
-    lower = np.hypot(cx - 0.5 * (ax + bx), cy - 0.5 * (ay + by)) - radius \
-        - 0.5 * np.hypot(bx - ax, by - ay)
-    upper = np.sqrt(_point_segment_sq(X[..., 0], Y[..., 0], ax, ay, bx, by).min(axis=-1))
-    rows, cols = np.nonzero(lower < upper[:, None])
-    best = upper.copy()
+    s, R = wedge_circle(length, width)
+    d = np.sqrt(_point_segment_sq(tx - s * ux, ty - s * uy, ax, ay, bx, by))
+    upper = d.min(axis=-1)
+    rows, cols = np.nonzero(d - R < upper[:, None])
+    best = upper.copy()                    # NaN rows (no valid mechanism) stay NaN
     if rows.size:
-        d = _triangle_segment_distance(X[rows, cols], Y[rows, cols], ax[rows, cols],
-                                       ay[rows, cols], bx[rows, cols], by[rows, cols])
-        np.minimum.at(best, rows, d)
+        tx, ty, ux, uy = tx[rows, cols], ty[rows, cols], ux[rows, cols], uy[rows, cols]
+        mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
+        hw = 0.5 * width
+        X = np.stack([tx, mx - hw * uy, mx + hw * uy], axis=-1)
+        Y = np.stack([ty, my + hw * ux, my - hw * ux], axis=-1)
+        dist = _triangle_segment_distance(X, Y, ax[rows, cols], ay[rows, cols],
+                                          bx[rows, cols], by[rows, cols])
+        # rows come sorted (row-major nonzero): one reduction per design that has any
+        starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+        best[rows[starts]] = np.minimum.reduceat(dist, starts)
     return best
 
 
@@ -472,24 +491,31 @@ def refined_extreme(values: np.ndarray, kind: str = "max", periodic: bool = True
     samples where it is true count, and only neighbours inside it refine;
     ``refine`` (same shape) says at which samples the curve is smooth enough to.
     """
-    v = values if kind == "max" else -values
+    # Only the three samples around the extreme are gathered (flat takes; the
+    # sign flip of a minimum is applied to them, not to the whole array).
+    sign = 1.0 if kind == "max" else -1.0
     if mask is not None:
-        v = np.where(mask, v, -np.inf)
-    k = np.argmax(v, axis=-1)[..., None]
-    m = v.shape[-1]
+        values = np.where(mask, values, -np.inf if kind == "max" else np.inf)
+    m = values.shape[-1]
+    flat = values.reshape(-1, m)
+    k = np.argmax(flat, axis=-1) if kind == "max" else np.argmin(flat, axis=-1)
     if periodic:
-        lo, hi = (k - 1) % m, (k + 1) % m
+        lo, hi = k - 1, k + 1
+        lo[lo < 0] += m
+        hi[hi >= m] -= m
     else:
         lo, hi = np.maximum(k - 1, 0), np.minimum(k + 1, m - 1)
-    y0, y1, y2 = (np.take_along_axis(v, j, axis=-1)[..., 0] for j in (lo, k, hi))
+    base = np.arange(flat.shape[0]) * m
+    flat = flat.ravel()
+    y0, y1, y2 = (sign * flat.take(base + j) for j in (lo, k, hi))
     curv = y0 - 2.0 * y1 + y2
-    interior = (curv < 0) & np.isfinite(curv) & ((lo != k) & (hi != k))[..., 0]
+    interior = (curv < 0) & np.isfinite(curv) & (lo != k) & (hi != k)
     if refine is not None:
-        interior &= np.take_along_axis(refine, k, axis=-1)[..., 0]
+        interior &= refine.reshape(-1, m).ravel().take(base + k)
     with np.errstate(divide="ignore", invalid="ignore"):
         delta = np.where(interior, 0.5 * (y0 - y2) / np.where(interior, curv, 1.0), 0.0)
         best = np.where(interior, y1 - 0.25 * (y0 - y2) * delta, y1)
-    best = np.maximum(best, y1)
+    best = np.maximum(best, y1).reshape(values.shape[:-1])
     return best if kind == "max" else -best
 
 
@@ -582,9 +608,6 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     axis = beak_axis_angle(designs, case.beak, arm)
     bx, by = np.cos(axis), np.sin(axis)
     mx, my = tx - case.beak.length * bx, ty - case.beak.length * by      # arm end at the beak
-    hw = 0.5 * case.beak.width
-    wedge_x = np.stack([tx, mx - hw * by, mx + hw * by], axis=-1)
-    wedge_y = np.stack([ty, my + hw * bx, my - hw * bx], axis=-1)
     j, f = _grid_states_half_a_carrier_turn_later(Phi)
     rows = (np.arange(designs.size) * GRID_SAMPLES)[:, None]
     j0, j1 = j + rows, (j + 1) % GRID_SAMPLES + rows
@@ -593,8 +616,9 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         flat = v.ravel()
         v0 = flat.take(j0)
         return v0 + f * (flat.take(j1) - v0)
-    branch_clearance = min_triangle_segment_distance(wedge_x, wedge_y, later(px), later(py),
-                                                     later(mx), later(my))
+    branch_clearance = min_wedge_segment_distance(tx, ty, bx, by, case.beak.length,
+                                                  case.beak.width, later(px), later(py),
+                                                  later(mx), later(my))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
