@@ -6,8 +6,13 @@ Prints, in one process (the machine is noisy, so only ratios are meaningful):
   2. the same model evaluated one individual at a time, the straightforward way
      (scipy's periodic CubicSpline per design, numpy over the sample angles),
      and geargen's own code called with one design at a time;
-  3. the wall time of a full default `synth` run.
-Run from the repository root:  python bench/synth.py [--no-full]
+  3. the floor: pymoo's own NSGA-II (same algorithm object: pop, sampling, repair,
+     duplicate elimination) on a zero-cost problem of the same shapes (n_var, n_obj,
+     n_constr) for the same number of generations, against a full default `synth`
+     run; evaluations per second and the share of the run spent in evaluation.
+     Each pair runs back to back, ``--repeat`` times (default 3); the last line is
+     ``floor ratio X.XX``, the median of the pairs' ratios (goal <= 1.5).
+Run from the repository root:  python bench/synth.py [--no-full] [--repeat N]
 """
 from __future__ import annotations
 
@@ -25,7 +30,8 @@ from geargen.config import load_toml  # noqa: E402
 from linkage import planter as P  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,  # noqa: E402
-                               VALIDITY_PENALTY, SynthesisConfig, run_synthesis)
+                               VALIDITY_PENALTY, SynthesisConfig, make_algorithm, run_synthesis)
+from pymoo.core.problem import Problem  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "export" / "examples" / "planter.toml"
 
@@ -110,7 +116,7 @@ def rate(fn, count, repeat):
     return count / best
 
 
-def main(full: bool = True) -> None:
+def main(full: bool = True, repeat: int = 3) -> None:
     cfg = planter_config(load_toml(EXAMPLE))
     n = cfg.design.knots
     problem = PlanterProblem(cfg.case, n, SynthesisConfig())
@@ -147,12 +153,61 @@ def main(full: bool = True) -> None:
     print(f"per-individual (scipy)      {s:10.0f} evaluations/s   ratio {v / s:6.1f}x  (goal >= 30x)")
     print(f"per-individual (own, N=1)   {o:10.0f} evaluations/s   ratio {v / o:6.1f}x")
     if full:
+        floor(cfg, n, repeat)
+
+
+class ZeroCost(Problem):
+    """The synthesis problem's shapes and bounds, at no cost: F and G are slices of X.
+
+    G mixes feasible and infeasible designs (about a quarter feasible at random), F
+    three of the variables, so the non-dominated sorting has real fronts to sort.
+    """
+
+    def __init__(self, like):
+        super().__init__(n_var=like.n_var, n_obj=like.n_obj, n_ieq_constr=like.n_ieq_constr,
+                         xl=like.xl, xu=like.xu)
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        Z = (X - self.xl) / (self.xu - self.xl)
+        out["F"] = Z[:, :self.n_obj]
+        out["G"] = np.tile(Z, 2)[:, :self.n_ieq_constr] - 0.9
+
+
+def floor(cfg, n, repeat):
+    """Full default runs against pymoo's own cost, back to back in this process."""
+    from pymoo.optimize import minimize
+    settings = SynthesisConfig()
+    spent = [0.0]
+    evaluate = PlanterProblem._evaluate
+
+    def timed(self, X, out, *args, **kwargs):        # time spent inside the evaluation
         t = time.perf_counter()
-        r = run_synthesis(cfg.case, n, SynthesisConfig())
-        wall = time.perf_counter() - t
-        print(f"full default run: {wall:.1f} s wall ({r.generations} generations, "
-              f"{r.evaluations} evaluations, {len(r.X)} Pareto designs; goal < 20 s)")
+        evaluate(self, X, out, *args, **kwargs)
+        spent[0] += time.perf_counter() - t
+    ratios = []
+    for k in range(repeat):
+        spent[0] = 0.0
+        PlanterProblem._evaluate = timed
+        try:
+            t = time.perf_counter()
+            r = run_synthesis(cfg.case, n, settings)
+            wall = time.perf_counter() - t
+        finally:
+            PlanterProblem._evaluate = evaluate
+        like = PlanterProblem(cfg.case, n, settings)
+        t = time.perf_counter()
+        minimize(ZeroCost(like), make_algorithm(settings, n, like.n_obj), ("n_gen", r.generations),
+                 seed=settings.seed, verbose=False)
+        base = time.perf_counter() - t
+        ratios.append(wall / base)
+        print(f"run {k + 1}: zero-cost NSGA-II {base:5.2f} s, synth {wall:5.2f} s "
+              f"({r.generations} generations, {r.evaluations} evaluations, {len(r.X)} Pareto "
+              f"designs), ratio {wall / base:4.2f}; {r.evaluations / spent[0]:8.0f} evaluations/s, "
+              f"{100 * spent[0] / wall:4.1f} % of the run in evaluation", flush=True)
+    print(f"floor ratio {float(np.median(ratios)):.2f}")
 
 
 if __name__ == "__main__":
-    main(full="--no-full" not in sys.argv)
+    args = sys.argv[1:]
+    repeat = int(args[args.index("--repeat") + 1]) if "--repeat" in args else 3
+    main(full="--no-full" not in args, repeat=repeat)

@@ -63,6 +63,8 @@ class BuildContext:
     folder: Path
     synth: bool = False
     seed: int | None = None
+    poses: int | None = None                        # check poses; None: [check].poses
+    animation: bool = True                          # the assembly's side-view GIFs
     progress: Callable[[str], None] = lambda message: None
     meta: dict = field(default_factory=dict)        # relative path -> manifest metadata
     sections: dict = field(default_factory=dict)    # stage name -> summary dict
@@ -304,7 +306,8 @@ def stage_parts(ctx: BuildContext) -> None:
 def stage_assembly(ctx: BuildContext) -> None:
     """Assembly: GLB and STL at the assembly pose, side-view animation per mechanism."""
     from export.parts_build import write_assembly_package
-    names = write_assembly_package(_mechanisms(ctx), ctx.path("assembly/x").parent, 0.0)
+    names = write_assembly_package(_mechanisms(ctx), ctx.path("assembly/x").parent, 0.0,
+                                   animation=ctx.animation)
     ctx.sections["assembly"] = {"files": [f"assembly/{n}" for n in names], "angle": 0.0}
     ctx.report.append("## Assembly\n\nAt input angle 0 (target 1 for the planter, the "
                       "throwing dead point for the picker): `assembly/assembly.glb`, "
@@ -317,7 +320,7 @@ def stage_check(ctx: BuildContext) -> None:
     """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
     from export.parts_build import check
     from export.plots import plot_clearances
-    report = check(_mechanisms(ctx), curves=True)
+    report = check(_mechanisms(ctx), ctx.poses, curves=True)
     data = report.as_dict()
     for s in data.get("sweeps", []):
         s.pop("seconds", None)                   # wall time would break byte-identity
@@ -367,7 +370,8 @@ def _report(ctx: BuildContext) -> str:
 
 def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
           seed: int | None = None, force: bool = False,
-          progress: Callable[[str], None] | None = None) -> BuildResult:
+          progress: Callable[[str], None] | None = None, poses: int | None = None,
+          animation: bool = True) -> BuildResult:
     """Build the fabrication package into ``out``.
 
     Parameters
@@ -384,6 +388,10 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
         Replace a non-empty ``out``.
     progress : callable, optional
         Called with one line per stage.
+    poses : int, optional
+        Coarse poses per cycle of the interference check (default ``[check].poses``).
+    animation : bool
+        Write the assembly's side-view GIFs (the costliest part of the assembly stage).
 
     Raises
     ------
@@ -395,7 +403,8 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     say = progress or (lambda message: None)
     out = Path(out)
     with atomic_output_dir(out, force=force, replaceable=is_geargen_package) as tmp:
-        ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, progress=say)
+        ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, poses=poses,
+                           animation=animation, progress=say)
         for k, (name, stage) in enumerate(STAGES, 1):
             t = time.perf_counter()
             stage(ctx)

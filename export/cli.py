@@ -14,7 +14,7 @@ import sys
 from geargen.config import ConfigError
 
 #: Sub-command modules, in the order ``geargen --help`` lists them.
-COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "example"]
+COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "sweep", "example"]
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
 

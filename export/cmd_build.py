@@ -5,6 +5,7 @@ import json
 import sys
 
 from export.build import DEFAULT_OUTPUT, build
+from geargen.config import ConfigError
 
 
 def add_parser(sub):
@@ -15,6 +16,10 @@ def add_parser(sub):
                    help=f"output folder (default: {DEFAULT_OUTPUT})")
     p.add_argument("--synth", action="store_true", help="synthesise the planter design first")
     p.add_argument("--seed", type=int, help="random seed of the synthesis")
+    p.add_argument("--poses", type=int, default=None,
+                   help="interference-check poses per cycle (default [check].poses); fewer is cheaper")
+    p.add_argument("--no-animation", action="store_true",
+                   help="skip the assembly's side-view GIFs (a cheaper build)")
     p.add_argument("--force", action="store_true", help="replace a non-empty OUT")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -22,9 +27,11 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    if args.poses is not None and not 36 <= args.poses <= 100000:
+        raise ConfigError("--poses", args.poses, "an integer in [36, 100000]")
     progress = None if (args.quiet or args.json) else (lambda m: print(m, file=sys.stderr, flush=True))
     result = build(args.config, args.output, synth=args.synth, seed=args.seed, force=args.force,
-                   progress=progress)
+                   progress=progress, poses=args.poses, animation=not args.no_animation)
     if args.json:
         print(json.dumps({"out": str(result.out), "clean": result.clean,
                           "verdicts": result.summary["verdicts"],

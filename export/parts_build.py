@@ -183,9 +183,10 @@ def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True
 
 
 def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
-                           frames: int = 36) -> list[str]:
-    """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and ``<mechanism>.gif`` per
-    mechanism (side view over one cycle), into the existing ``folder``. Returns file names."""
+                           frames: int = 36, animation: bool = True) -> list[str]:
+    """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and (with ``animation``)
+    ``<mechanism>.gif`` per mechanism (side view over one cycle), into the existing
+    ``folder``. Returns file names."""
     from export.assembly_files import side_view_gif, write_assembly
     folder = Path(folder)
     solids = assemble(mech, angle_deg)
@@ -193,7 +194,7 @@ def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
     write_assembly(folder / "assembly.stl", solids, "stl")
     names = ["assembly.glb", "assembly.stl"]
     objects = mech.check_objects()
-    for model in mech.models:
+    for model in (mech.models if animation else ()):
         kind = getattr(model, "kind", "planter")
         side_view_gif(folder / f"{kind}.gif", model, frames, extra=objects)
         names.append(f"{kind}.gif")

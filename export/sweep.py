@@ -1,0 +1,500 @@
+"""``geargen sweep``: many cases of one base config, run on a Dask cluster.
+
+    from export.sweep import sweep
+    result = sweep("crops.toml", "out", workers=2)     # or scheduler="tcp://host:8786"
+    result.rows, result.ran, result.reused, result.failed
+
+The sweep file (TOML)::
+
+    base = "planter.toml"          # a config, relative to the sweep file
+    seed = 1                       # each case's synthesis seed derives from it and the case
+    [grid]                         # every combination of these values (in this order) ...
+    "planter.S0" = [180.0, 200.0]
+    "planter.beak.width" = [40.0, 45.0]
+    # ... or a list of cases instead:  [[cases]]  "planter.S0" = 180.0 ...
+    [run]
+    build = false                  # true: the whole build per case, into CASE/build
+    poses = 90                     # the build's interference-check poses (build only)
+    animation = false              # the build's GIFs (build only)
+
+Each case is the base with the case's keys set (dotted paths into the config, any key
+the config accepts).  Its seed is derived from the sweep seed and the case's values, and
+its *input hash* from its whole config and the run options: a case whose hash matches a
+finished case in ``OUT/cases`` is not run again (resume), so the results do not depend on
+the order cases run in nor on the number of workers.  ``OUT/sweep.csv`` has one row per
+case; wall times go to ``OUT/timing.csv`` only, so every other file is the same bytes on
+1 or N workers.  A failing case is recorded (status ``failed``, its error) and the sweep
+goes on.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from geargen.config import ConfigError, load_toml
+
+#: Objective columns of sweep.csv (the chosen design's; empty where a case has none).
+OBJECTIVES = ("deviation_sum", "convexity", "swing_deg")
+#: Statuses that finish a case for good (a resumed sweep does not run them again).
+FINISHED = ("ok", "infeasible", "not clean")
+INSTALL_HINT = ('geargen sweep needs Dask: pip install "dask[distributed]" '
+                '(or pip install -e ".[sweep]")')
+RESULT_FILE = "case.json"
+#: Bumped when what a case writes changes, so old results are not reused.
+FORMAT = 1
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    build: bool = False
+    poses: int | None = None
+    animation: bool = True
+
+    def as_dict(self) -> dict:
+        return {"build": self.build, "poses": self.poses, "animation": self.animation}
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case: its index, the values it sets, its full config, seed and input hash."""
+    index: int
+    values: dict
+    config: dict
+    seed: int
+    input_hash: str
+
+    @property
+    def name(self) -> str:
+        return f"case-{self.input_hash[:12]}"
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    source: Path
+    base: Path
+    seed: int
+    keys: tuple[str, ...]
+    cases: tuple[Case, ...]
+    run: RunOptions
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    out: Path
+    spec: SweepSpec
+    rows: tuple[dict, ...]           # one per case, in case order (sweep.csv)
+    ran: tuple[str, ...]             # case names run now
+    reused: tuple[str, ...]          # case names found finished in OUT
+    failed: tuple[str, ...]          # case names whose status is "failed"
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if all(r["status"] == "ok" for r in self.rows) else 1
+
+
+# ------------------------------------------------------------------------ the sweep file
+def _canonical(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def set_key(config: dict, dotted: str, value) -> None:
+    """Set ``a.b.c`` in a nested dict, creating tables on the way."""
+    parts = dotted.split(".")
+    node = config
+    for k, part in enumerate(parts[:-1]):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ConfigError(f"sweep key {dotted}", value,
+                              f"a key inside a table ({'.'.join(parts[:k + 1])} is a value)")
+        node = child
+    node[parts[-1]] = value
+
+
+def _check_key(key) -> str:
+    if not isinstance(key, str) or not key or any(not p for p in key.split(".")):
+        raise ConfigError("sweep key", key, 'a dotted config key such as "planter.S0"')
+    return key
+
+
+def case_seed(sweep_seed: int, values: dict) -> int:
+    """The synthesis seed of a case: from the sweep seed and the case's values only."""
+    digest = hashlib.sha256(f"{sweep_seed}:{_canonical(values)}".encode()).digest()
+    return int.from_bytes(digest[:4], "big")
+
+
+def load_sweep(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep file (ConfigError naming the key on bad input)."""
+    path = Path(path)
+    data = load_toml(path)
+    allowed = {"base", "seed", "grid", "cases", "run"}
+    for k in data:
+        if k not in allowed:
+            raise ConfigError(f"sweep.{k}", data[k], "one of " + ", ".join(sorted(allowed)))
+    base = data.get("base")
+    if not isinstance(base, str) or not base:
+        raise ConfigError("sweep.base", base, "a config file path, relative to the sweep file")
+    base_path = (path.parent / base).resolve()
+    if not base_path.is_file():
+        raise ConfigError("sweep.base", base, f"an existing file (looked for {base_path})")
+    seed = data.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+        raise ConfigError("sweep.seed", seed, "an integer in [0, 2^32)")
+    grid, listed = data.get("grid"), data.get("cases")
+    if (grid is None) == (listed is None):
+        raise ConfigError("sweep", sorted(data), "exactly one of [grid] or [[cases]]")
+    if grid is not None:
+        if not isinstance(grid, dict) or not grid:
+            raise ConfigError("sweep.grid", grid, "a table of key = [values]")
+        for k, v in grid.items():
+            _check_key(k)
+            if not isinstance(v, list) or not v:
+                raise ConfigError(f"sweep.grid.{k}", v, "a non-empty list of values")
+        keys = tuple(grid)
+        values = [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
+    else:
+        if not isinstance(listed, list) or not listed or not all(isinstance(c, dict) and c
+                                                                 for c in listed):
+            raise ConfigError("sweep.cases", listed, "a list of [[cases]] tables, each non-empty")
+        keys = tuple(dict.fromkeys(k for c in listed for k in c))
+        for k in keys:
+            _check_key(k)
+        values = [dict(c) for c in listed]
+    run_t = data.get("run", {})
+    if not isinstance(run_t, dict):
+        raise ConfigError("sweep.run", run_t, "a table")
+    for k in run_t:
+        if k not in ("build", "poses", "animation"):
+            raise ConfigError(f"sweep.run.{k}", run_t[k], "one of build, poses, animation")
+    for k in ("build", "animation"):
+        if k in run_t and not isinstance(run_t[k], bool):
+            raise ConfigError(f"sweep.run.{k}", run_t[k], "true or false")
+    poses = run_t.get("poses")
+    if poses is not None and (isinstance(poses, bool) or not isinstance(poses, int)
+                              or not 36 <= poses <= 100000):
+        raise ConfigError("sweep.run.poses", poses, "an integer in [36, 100000]")
+    run = RunOptions(build=run_t.get("build", False), poses=poses,
+                     animation=run_t.get("animation", True))
+    base_config = load_toml(base_path)
+    if "planter" not in base_config and not run.build:
+        raise ConfigError("sweep.run.build", run.build,
+                          "true for a base without [planter] (there is nothing to synthesise)")
+    seen, cases = {}, []
+    for index, v in enumerate(values, 1):
+        config = copy.deepcopy(base_config)
+        for k, value in v.items():
+            set_key(config, k, value)
+        seed_ = case_seed(seed, v)
+        if "planter" in config:
+            set_key(config, "planter.synthesis.seed", seed_)
+        h = hashlib.sha256(_canonical({"format": FORMAT, "config": config,
+                                       "run": run.as_dict()}).encode()).hexdigest()
+        if h in seen:
+            raise ConfigError("sweep", v, f"distinct cases (case {index} repeats case {seen[h]})")
+        seen[h] = index
+        cases.append(Case(index=index, values=v, config=config, seed=seed_, input_hash=h))
+    return SweepSpec(source=path, base=base_path, seed=seed, keys=keys, cases=tuple(cases),
+                     run=run)
+
+
+# ------------------------------------------------------------------------ one case (worker)
+def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
+    """Run one case into ``cases_dir/<name>``; return its result row (never raises).
+
+    Runs on a Dask worker.  The case folder is written beside its target and
+    renamed into place, so a worker killed mid-case leaves no half case behind.
+    """
+    from export.cmd_synth import synthesise, write_synthesis
+    target = Path(cases_dir) / case.name
+    tmp = Path(tempfile.mkdtemp(prefix=f".{case.name}.partial-", dir=cases_dir))
+    t = time.perf_counter()
+    row = {"status": "ok", "error": ""}
+    try:
+        config = case.config
+        if "planter" in config:
+            cfg, result = synthesise(config)
+            write_synthesis(tmp, config, cfg, result)
+            d = result.design()
+            objectives = dict(zip((_column(o) for o in result.objective_names),
+                                  (round(float(v), 6) for v in result.F[result.chosen])))
+            row.update({k: objectives.get(k, "") for k in OBJECTIVES})
+            row.update({"feasible": result.feasible, "pareto_size": int(len(result.X)),
+                        "L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
+                        "phi": list(d.phi), "chi": list(d.chi)})
+            if not result.feasible:
+                row["status"] = "infeasible"
+            if run.build:
+                from export.cmd_synth import chosen_config
+                config = chosen_config(config, result)
+        if run.build:
+            from export.build import build
+            b = build(config, tmp / "build", poses=run.poses, animation=run.animation)
+            row["build"] = "clean" if b.clean else "not clean"
+            if not b.clean and row["status"] == "ok":
+                row["status"] = "not clean"
+    except Exception as exc:          # a failing case is recorded; the sweep goes on
+        row = {"status": "failed", "error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
+    row.update({"case": case.index, "folder": f"cases/{case.name}", "seed": case.seed,
+                "input_hash": case.input_hash, "values": case.values})
+    (tmp / RESULT_FILE).write_text(json.dumps(row, indent=2, sort_keys=True) + "\n")
+    os.chmod(tmp, 0o777 & ~_umask())
+    if target.exists():
+        shutil.rmtree(target)
+    tmp.rename(target)
+    return {**row, "seconds": time.perf_counter() - t}
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _column(objective: str) -> str:
+    from linkage.synthesis import OBJECTIVE_COLUMNS
+    return OBJECTIVE_COLUMNS[objective]
+
+
+def finished_result(cases_dir: Path, case: Case) -> dict | None:
+    """The stored result of a case with the same input hash, if it finished."""
+    try:
+        row = json.loads((cases_dir / case.name / RESULT_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+    if row.get("input_hash") != case.input_hash or row.get("status") not in FINISHED:
+        return None
+    return row
+
+
+# ------------------------------------------------------------------------ outputs
+def _cell(v) -> str:
+    if v is None or v == "":
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return " ".join(_cell(x) for x in v)
+    return str(v)
+
+
+def sweep_csv(spec: SweepSpec, rows) -> str:
+    """One row per case: varied values, status, the chosen design and its objectives."""
+    head = (["case"] + list(spec.keys) + ["status"] + list(OBJECTIVES) +
+            ["feasible", "pareto_size"] + (["build"] if spec.run.build else []) +
+            ["L1", "L2", "psi_a", "psi_b", "phi", "chi", "seed", "folder", "input_hash", "error"])
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(head)
+    for r in rows:
+        w.writerow([_cell(r.get("values", {}).get(h)) if h in spec.keys else _cell(r.get(h))
+                    for h in head])
+    return buf.getvalue()
+
+
+def plot_sweep(path: Path, spec: SweepSpec, rows) -> None:
+    """Each objective (rows of panels) against each varied key (columns)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    keys = list(spec.keys)
+    fig, axes = plt.subplots(len(OBJECTIVES), len(keys), squeeze=False,
+                             figsize=(3.2 * len(keys) + 1, 2.4 * len(OBJECTIVES) + 0.6))
+    for i, obj in enumerate(OBJECTIVES):
+        for j, key in enumerate(keys):
+            ax = axes[i][j]
+            xs, ys, labels = [], [], []
+            for r in rows:
+                x, y = r.get("values", {}).get(key), r.get(obj)
+                if isinstance(y, (int, float)) and not isinstance(y, bool):
+                    xs.append(x if isinstance(x, (int, float)) else str(x))
+                    ys.append(y)
+                    labels.append(r["status"])
+            if xs and all(isinstance(x, (int, float)) for x in xs):
+                ok = [k for k, s in enumerate(labels) if s == "ok"]
+                bad = [k for k, s in enumerate(labels) if s != "ok"]
+                ax.plot([xs[k] for k in ok], [ys[k] for k in ok], "o", color="tab:blue",
+                        label="ok")
+                if bad:
+                    ax.plot([xs[k] for k in bad], [ys[k] for k in bad], "x", color="tab:red",
+                            label="not ok")
+            elif xs:
+                ax.plot(range(len(xs)), ys, "o", color="tab:blue")
+                ax.set_xticks(range(len(xs)), xs, fontsize=6, rotation=30)
+            if i == len(OBJECTIVES) - 1:
+                ax.set_xlabel(key, fontsize=8)
+            if j == 0:
+                ax.set_ylabel(obj, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+    fig.suptitle(f"{spec.source.name}: {len(rows)} cases", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90, metadata={"Software": None})
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------------ the driver
+def _format_eta(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    seconds = int(round(seconds))
+    return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"
+
+
+def _client(workers: int | None, scheduler: str | None):
+    """A Dask client: on ``scheduler``, or on a LocalCluster of worker processes."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise ModuleNotFoundError(INSTALL_HINT) from exc
+    import logging
+    for name in ("distributed", "distributed.nanny", "distributed.scheduler", "distributed.worker"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    if scheduler:
+        return Client(scheduler, timeout="30s"), None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def _worker_path():
+    """Make spawned worker processes import this very geargen (not another install)."""
+    root = str(Path(__file__).resolve().parent.parent)
+    old = os.environ.get("PYTHONPATH")
+    parts = [p for p in (old or "").split(os.pathsep) if p]
+    if root not in parts:
+        os.environ["PYTHONPATH"] = os.pathsep.join([root] + parts)
+    return old
+
+
+def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None,
+          scheduler: str | None = None, progress: Callable[[str], None] | None = None
+          ) -> SweepResult:
+    """Run every case of ``sweep_file`` into ``out`` (resuming finished cases).
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes of the LocalCluster (default: one per core).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://HOST:PORT``); then ``workers``
+        is ignored.
+    progress : callable, optional
+        Called with one line per finished case (done of total, ETA).
+
+    Raises
+    ------
+    ConfigError
+        For a bad sweep file (nothing is run then).
+    ModuleNotFoundError
+        Without Dask (the message says how to install it).
+    """
+    spec = load_sweep(sweep_file)
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("output", str(out), "a folder path (a file of that name exists)")
+    if out.is_dir() and any(out.iterdir()) and not (out / "sweep.json").is_file():
+        raise ConfigError("output", str(out), "an empty folder or an earlier sweep's folder")
+    say = progress or (lambda message: None)
+    cases_dir = out / "cases"
+    cases_dir.mkdir(parents=True, exist_ok=True)
+    for p in cases_dir.glob(".case-*.partial-*"):     # left by a killed sweep
+        shutil.rmtree(p, ignore_errors=True)
+    (out / "sweep.json").write_text(json.dumps(
+        {"generator": "geargen sweep", "sweep": spec.source.name, "base": spec.base.name,
+         "seed": spec.seed, "keys": list(spec.keys), "run": spec.run.as_dict(),
+         "cases": [{"case": c.index, "values": c.values, "folder": f"cases/{c.name}",
+                    "input_hash": c.input_hash} for c in spec.cases]},
+        indent=2, sort_keys=True) + "\n")
+    rows: dict[int, dict] = {}
+    seconds: dict[int, float] = {}
+    reused = []
+    todo = []
+    for c in spec.cases:
+        row = finished_result(cases_dir, c)
+        if row is None:
+            todo.append(c)
+        else:
+            rows[c.index] = row
+            reused.append(c.name)
+    total = len(spec.cases)
+    if reused:
+        say(f"{len(reused)} of {total} cases already finished in {out}; running {len(todo)}")
+    ran = []
+    if todo:
+        old_path = _worker_path()
+        client, cluster = _client(workers, scheduler)
+        try:
+            from distributed import as_completed
+            futures = {client.submit(run_case, c, spec.run, str(cases_dir.resolve()),
+                                     key=f"geargen-case-{c.input_hash}", pure=False,
+                                     retries=2): c for c in todo}
+            start, done = time.perf_counter(), 0
+            for fut in as_completed(futures):
+                c = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:      # the task itself died (e.g. killed too often)
+                    row = {"status": "failed", "case": c.index, "values": c.values,
+                           "folder": f"cases/{c.name}", "seed": c.seed,
+                           "input_hash": c.input_hash,
+                           "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
+                           "seconds": float("nan")}
+                seconds[c.index] = row.pop("seconds")
+                rows[c.index] = row
+                ran.append(c.name)
+                done += 1
+                elapsed = time.perf_counter() - start
+                eta = elapsed / done * (len(todo) - done)
+                say(f"{done + len(reused)}/{total} cases done (case {c.index}: {row['status']}"
+                    + (f", {row['error']}" if row.get("error") else "") +
+                    f"); ETA {_format_eta(eta)}")
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+            if old_path is None:
+                os.environ.pop("PYTHONPATH", None)
+            else:
+                os.environ["PYTHONPATH"] = old_path
+    ordered = tuple(rows[c.index] for c in spec.cases)
+    (out / "sweep.csv").write_text(sweep_csv(spec, ordered))
+    plot_sweep(out / "sweep.png", spec, ordered)
+    old_times = _read_timing(out / "timing.csv")
+    with open(out / "timing.csv", "w", newline="") as fh:   # wall times: not byte-compared
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["case", "folder", "seconds", "ran_now"])
+        for c in spec.cases:
+            s = seconds.get(c.index, old_times.get(f"cases/{c.name}"))
+            w.writerow([c.index, f"cases/{c.name}", "" if s is None else f"{s:.2f}",
+                        "true" if c.index in seconds else "false"])
+    failed = tuple(c.name for c in spec.cases if rows[c.index]["status"] == "failed")
+    return SweepResult(out=out, spec=spec, rows=ordered, ran=tuple(sorted(ran)),
+                       reused=tuple(reused), failed=failed)
+
+
+def _read_timing(path: Path) -> dict:
+    try:
+        with open(path, newline="") as fh:
+            return {r["folder"]: float(r["seconds"]) for r in csv.DictReader(fh)
+                    if r.get("seconds")}
+    except (OSError, ValueError, KeyError):
+        return {}
+
+
+def main_stream(message: str) -> None:
+    print(f"geargen sweep: {message}", file=sys.stderr, flush=True)
