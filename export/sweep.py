@@ -471,6 +471,8 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
                 os.environ.pop("PYTHONPATH", None)
             else:
                 os.environ["PYTHONPATH"] = old_path
+        for p in cases_dir.glob(".case-*.partial-*"):  # a lost worker's half-written case
+            shutil.rmtree(p, ignore_errors=True)
     ordered = tuple(rows[c.index] for c in spec.cases)
     (out / "sweep.csv").write_text(sweep_csv(spec, ordered))
     plot_sweep(out / "sweep.png", spec, ordered)
