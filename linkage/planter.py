@@ -323,14 +323,20 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     """
     N, M = Phi.shape
     ext = np.concatenate([Phi, Phi[:, :1] + TWO_PI], axis=1)         # (N, M + 1), increasing
+    # ... for a valid law.  An invalid one's (ratio <= 0 somewhere) is not, and one
+    # unsorted row spoils the search of every later row of the flat array: so a
+    # design's clearance would depend on its neighbours in the batch.  Each row is
+    # searched in its increasing envelope, kept within its turn (valid rows unchanged).
+    ext = np.minimum(np.maximum.accumulate(ext, axis=1), ext[:, -1:])
     target = Phi + math.pi
-    target = np.where(target >= TWO_PI, target - TWO_PI, target)
+    target = np.clip(target - TWO_PI * (target >= TWO_PI), 0.0, TWO_PI)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
     j = np.searchsorted((ext + offset).ravel(), (target + offset).ravel(), side="right")
     j = (j.reshape(N, M) - 1 - np.arange(N)[:, None] * (M + 1)).clip(0, M - 1)
-    lo = np.take_along_axis(ext, j, axis=1)
-    hi = np.take_along_axis(ext, j + 1, axis=1)
+    flat = ext.ravel()
+    lo = flat.take(j + (np.arange(N) * (M + 1))[:, None])
+    hi = flat.take(j + (np.arange(N) * (M + 1) + 1)[:, None])
     return j, (target - lo) / (hi - lo)
 
 

@@ -446,25 +446,23 @@ class SynthesisResult:
 
 def reevaluate(problem: PlanterProblem, X: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """F, G and the worst target miss of each design evaluated alone (N = 1).
+    """F, G and the worst target miss of each design, without the GA's 1e9 stand-ins.
 
-    Alone, as the analysis evaluates it, so ``geargen analyze`` reproduces the
-    reported numbers exactly.  The target miss is the largest error of the
-    position and coincidence objectives (mm; 0 where there are none).
+    In one batch: a design's numbers do not depend on the other designs in its
+    batch (tested bit for bit), so ``geargen analyze``, which evaluates one design
+    alone, reproduces the reported numbers exactly.  The target miss is the largest
+    error of the position and coincidence objectives (mm; 0 where there are none).
     """
-    F, G, miss = [], [], []
     case = problem.case
     with np.errstate(all="ignore"):
-        for x in X:
-            m = problem.metrics(x[None, :])
-            F.append(problem.objectives_of(m)[0])
-            G.append(problem.constraints_of(x[None, :], m)[0])
-            errors = [m.position_errors[0, k] for k, r in enumerate(case.positions)
-                      if r.role == "objective"]
-            errors += [m.coincidence_errors[0, k] for k, r in enumerate(case.coincidences)
-                       if r.role == "objective"]
-            miss.append(max(errors, default=0.0))
-    return np.array(F), np.array(G), np.array(miss)
+        m = problem.metrics(X)
+        F = problem.objectives_of(m)
+        G = problem.constraints_of(X, m)
+    errors = [m.position_errors[:, k] for k, r in enumerate(case.positions) if r.role == "objective"]
+    errors += [m.coincidence_errors[:, k] for k, r in enumerate(case.coincidences)
+               if r.role == "objective"]
+    miss = np.max(np.stack(errors, axis=1), axis=1) if errors else np.zeros(len(X))
+    return F, G, miss
 
 
 def select_design(F_min: np.ndarray, weights=None) -> int:

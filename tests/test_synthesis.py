@@ -37,6 +37,21 @@ def test_population_evaluation_equals_one_individual_at_a_time(problem):
         assert np.allclose(out["G"][k], one["G"][0], rtol=1e-12, atol=1e-12)
 
 
+def test_a_design_in_a_batch_has_the_same_bits_as_alone(problem):
+    """Invalid designs (ratio <= 0) in the batch must not leak into their neighbours'
+    numbers: once one non-monotone Phi spoiled the half-turn search of every later
+    row (a colliding design then read as 57 mm clear)."""
+    X = population(problem, 600, seed=7)
+    ok = problem.metrics(X).min_ratio > 0
+    assert 0 < ok.sum() < len(X)                     # both kinds in the batch
+    out = {}
+    problem._evaluate(X, out)
+    for k in range(len(X)):
+        one = {}
+        problem._evaluate(X[k:k + 1], one)
+        assert np.array_equal(out["F"][k], one["F"][0]) and np.array_equal(out["G"][k], one["G"][0]), k
+
+
 def test_sampling_gives_sorted_mostly_valid_designs(problem):
     X = population(problem, 400)
     n = problem.n
