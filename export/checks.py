@@ -87,20 +87,20 @@ def gear_mesh_check(model: PlanterModel) -> dict:
 
 def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = None,
                   verify_3d: bool = True, gear_mesh: bool | None = None,
-                  curves: bool = False) -> SweepResult:
+                  curves: bool = False, progress=None) -> SweepResult:
     parts = list(model.parts) + [seedling_part(model, check)]
     pairs, excluded = planter_pairs(model, check)
     angles = planter_cycle(poses or check.poses)
     res = sweep("planter", parts, lambda a: planter_transforms(model, a), pairs, excluded, angles,
                 check=check, angle_name="carrier turn from target 1 (deg)", verify_3d=verify_3d,
-                refine_below=check.refine_below, curves=curves)
+                refine_below=check.refine_below, curves=curves, progress=progress)
     if check.gear_mesh if gear_mesh is None else gear_mesh:
         res.extra_checks["gear_mesh"] = gear_mesh_check(model)
     return res
 
 
 def check_picker(model, check: CheckConfig, poses: int | None = None,
-                 verify_3d: bool = True, curves: bool = False) -> SweepResult:
+                 verify_3d: bool = True, curves: bool = False, progress=None) -> SweepResult:
     from export.parts_picker import PICKER_JOINS, tray_part
     parts = list(model.parts) + [tray_part(model, check)]
     names = [p.name for p in parts]
@@ -114,4 +114,5 @@ def check_picker(model, check: CheckConfig, poses: int | None = None,
     angles = picker_cycle(poses or check.poses)
     return sweep("picker", parts, lambda a: picker_transforms(model, a), pairs, excluded, angles,
                  check=check, angle_name="crank turn from the throwing dead point (deg)",
-                 verify_3d=verify_3d, refine_below=check.refine_below, curves=curves)
+                 verify_3d=verify_3d, refine_below=check.refine_below, curves=curves,
+                 progress=progress)

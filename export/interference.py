@@ -605,12 +605,24 @@ class Sweeper:
         return np.broadcast_to(np.minimum(best, self.search), (K,)).copy()
 
     def run(self, angles: np.ndarray, refine: bool = True, refine_below: float = 25.0,
-            period: float = 360.0):
-        """Coarse sweep, refinement; returns {pair: (min, angle, refined, coarse curve)}."""
+            period: float = 360.0, progress=None):
+        """Coarse sweep, refinement; returns {pair: (min, angle, refined, coarse curve)}.
+
+        ``progress``: optional callable taking one line (pairs swept of all, ETA),
+        called at most about once a second during the coarse sweep.
+        """
         K = angles.size
         T = self.pose_fn(angles)
         self.counter["poses"] += K
-        curves = {pair: self.clearance(pair, T) for pair in self.pairs}
+        curves = {}
+        start = last = time.perf_counter()
+        for n, pair in enumerate(self.pairs, 1):
+            curves[pair] = self.clearance(pair, T)
+            now = time.perf_counter()
+            if progress is not None and (now - last >= 1.0 or n == len(self.pairs)) and now > start:
+                last = now
+                eta = (now - start) / n * (len(self.pairs) - n)
+                progress(f"{n}/{len(self.pairs)} pairs swept over {K} poses, ETA {eta:.0f} s")
         step = period / K
         out = {}
         todo = []
@@ -703,7 +715,7 @@ def _moved_section(profile: Profile, T: np.ndarray) -> m3d.CrossSection:
 
 def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, period=360.0,
           angle_name="deg", verify_3d: bool = True, refine_below: float = 25.0,
-          curves: bool = False) -> SweepResult:
+          curves: bool = False, progress=None) -> SweepResult:
     """Sweep ``pairs`` over ``angles`` (deg) and collect a :class:`SweepResult`.
 
     Parameters
@@ -722,7 +734,9 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
                  contact_tolerance=check.contact_tolerance, search_length=check.search_length,
                  far=refine_below)
     best, curves, T = sw.run(np.asarray(angles, float), refine=check.refine,
-                             refine_below=refine_below, period=period)
+                             refine_below=refine_below, period=period,
+                             progress=None if progress is None else
+                             (lambda text: progress(f"{mechanism}: {text}")))
     by_name = {p.name: p for p in parts}
     results = []
     for pair in pairs:

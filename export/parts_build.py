@@ -286,9 +286,11 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     if mech.planter is not None and mech.check.planter:
         say(f"planter: sweeping {poses or mech.check.poses} poses"
             + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
-        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves))
+        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves,
+                                         progress=progress))
     if mech.picker is not None and mech.check.picker:
         say(f"picker: sweeping {poses or mech.check.poses} poses")
-        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
+        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves,
+                                        progress=progress))
     rep.seconds = time.perf_counter() - t0
     return rep

@@ -317,27 +317,35 @@ def hole_width(designs: DesignBatch, case: PlanterCase, samples: int = 1440, law
 def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For each grid sample, where branch 1 will be half a carrier turn later.
 
-    ``Phi`` (N, M) is Phi on the uniform grid over [0, 2 pi).  Returns the grid
-    interval ``j`` (N, M) and fraction ``f`` such that Phi at ``j + f`` (on the
-    grid, wrapping) equals ``Phi + pi``: branch 2's state by linear interpolation.
+    ``Phi`` (N, M) is Phi on the uniform grid over [0, 2 pi).  Returns ``J`` (N, M),
+    flat indices into the grid closed periodically to (N, M + 1) (see :func:`_closed`),
+    and fractions ``f`` such that Phi at ``J + f`` equals ``Phi + pi`` (wrapping):
+    branch 2's state by linear interpolation.
     """
     N, M = Phi.shape
-    ext = np.concatenate([Phi, Phi[:, :1] + TWO_PI], axis=1)         # (N, M + 1), increasing
+    ext = _closed(Phi, TWO_PI)                                          # (N, M + 1), increasing
     # ... for a valid law.  An invalid one's (ratio <= 0 somewhere) is not, and one
     # unsorted row spoils the search of every later row of the flat array: so a
     # design's clearance would depend on its neighbours in the batch.  Each row is
     # searched in its increasing envelope, kept within its turn (valid rows unchanged).
     ext = np.minimum(np.maximum.accumulate(ext, axis=1), ext[:, -1:])
     target = Phi + math.pi
-    target = np.clip(target - TWO_PI * (target >= TWO_PI), 0.0, TWO_PI)
+    np.subtract(target, TWO_PI, out=target, where=target >= TWO_PI)
+    target = np.clip(target, 0.0, TWO_PI)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
-    j = np.searchsorted((ext + offset).ravel(), (target + offset).ravel(), side="right")
-    j = (j.reshape(N, M) - 1 - np.arange(N)[:, None] * (M + 1)).clip(0, M - 1)
+    J = np.searchsorted((ext + offset).ravel(), (target + offset).ravel(), side="right")
+    base = np.arange(N)[:, None] * (M + 1)
+    J = np.clip(J.reshape(N, M) - 1, base, base + (M - 1))
     flat = ext.ravel()
-    lo = flat.take(j + (np.arange(N) * (M + 1))[:, None])
-    hi = flat.take(j + (np.arange(N) * (M + 1) + 1)[:, None])
-    return j, (target - lo) / (hi - lo)
+    lo, hi = flat.take(J), flat.take(J + 1)
+    return J, (target - lo) / (hi - lo)
+
+
+def _closed(v: np.ndarray, lap: float = 0.0) -> np.ndarray:
+    """(N, M) samples over a turn -> (N, M + 1), the first sample repeated at the end
+    (plus ``lap``), so interpolation between the last sample and the first needs no wrap."""
+    return np.concatenate([v, v[:, :1] + lap if lap else v[:, :1]], axis=1)
 
 
 def _point_segment_sq(px, py, ax, ay, bx, by):
@@ -614,12 +622,11 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     axis = beak_axis_angle(designs, case.beak, arm)
     bx, by = np.cos(axis), np.sin(axis)
     mx, my = tx - case.beak.length * bx, ty - case.beak.length * by      # arm end at the beak
-    j, f = _grid_states_half_a_carrier_turn_later(Phi)
-    rows = (np.arange(designs.size) * GRID_SAMPLES)[:, None]
-    j0, j1 = j + rows, (j + 1) % GRID_SAMPLES + rows
+    j0, f = _grid_states_half_a_carrier_turn_later(Phi)
+    j1 = j0 + 1
 
     def later(v):
-        flat = v.ravel()
+        flat = _closed(v).ravel()
         v0 = flat.take(j0)
         return v0 + f * (flat.take(j1) - v0)
     branch_clearance = min_wedge_segment_distance(tx, ty, bx, by, case.beak.length,

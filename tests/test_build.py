@@ -116,3 +116,29 @@ def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
     png = tmp_path / "p.png"
     assert main(["analyze", str(ROOT / "export" / "examples" / "planter.toml"), "--plot", str(png)]) == 0
     assert stat.S_IMODE(png.stat().st_mode) == 0o666 & ~mask
+
+
+def test_cheap_build_poses_and_no_animation(two_builds, tmp_path):
+    """`--poses 90 --no-animation`: the check sweeps 90 poses, no GIFs; the parts, gears
+    and planter files are the default build's bytes."""
+    full, _ = two_builds
+    out = tmp_path / "cheap"
+    assert main(["build", "-o", str(out), "--quiet", "--poses", "90", "--no-animation"]) in (0, 1)
+    files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+    assert not [f for f in files if f.endswith(".gif")]
+    assert {"assembly/planter.gif", "assembly/picker.gif"} <= \
+        {p.relative_to(full).as_posix() for p in full.rglob("*.gif")}
+    check = json.loads((out / "check" / "check.json").read_text())
+    assert {s["poses"] for s in check["sweeps"]} == {90}
+    assert {s["poses"] for s in json.loads((full / "check" / "check.json").read_text())["sweeps"]} \
+        != {90}
+    for f in files:
+        if f.split("/")[0] in ("parts", "gears", "planter", "picker") or f.startswith("assembly/assembly"):
+            assert (out / f).read_bytes() == (full / f).read_bytes(), f
+
+
+def test_build_poses_out_of_range_is_one_line_exit_2(tmp_path, capsys):
+    assert main(["build", "-o", str(tmp_path / "o"), "--poses", "5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--poses" in err and "[36, 100000]" in err
+    assert not (tmp_path / "o").exists()

@@ -25,5 +25,5 @@ def test_readme_python_example_runs(tmp_path, capsys):
 
 def test_readme_gives_the_two_setup_commands():
     text = README.read_text()
-    assert 'pip install -e ".[test]" && geargen build' in text
+    assert 'pip install -e ".[test,sweep]" && geargen build' in text
     assert "python -m pytest -q" in text
