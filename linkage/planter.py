@@ -334,9 +334,13 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     target = np.clip(target, 0.0, TWO_PI)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
-    J = np.searchsorted((ext + offset).ravel(), (target + offset).ravel(), side="right")
+    # The flat index of the interval holding each target.  np.interp finds it as a
+    # fractional index; on increasing queries it searches from its last answer, a third
+    # of the time of np.searchsorted.  The fraction itself is recomputed below, exactly.
+    keys = (ext + offset).ravel()
+    q = np.interp((target + offset).ravel(), keys, np.arange(keys.size, dtype=float))
     base = np.arange(N)[:, None] * (M + 1)
-    J = np.clip(J.reshape(N, M) - 1, base, base + (M - 1))
+    J = np.clip(q.astype(np.intp).reshape(N, M), base, base + (M - 1))
     flat = ext.ravel()
     lo, hi = flat.take(J), flat.take(J + 1)
     return J, (target - lo) / (hi - lo)
@@ -407,29 +411,55 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
 
     Wedges by tip (tx, ty) and unit axis (ux, uy) from the arm towards the tip, all
     (N, M); segments a-b as ax, ay, bx, by (N, M).  The wedge lies in a circle of
-    fixed radius R about a point c on its axis, and c lies in the wedge, so
-    ``d(c, seg) - R <= d(wedge, seg) <= d(c, seg)``: exact distances are needed only
-    at samples with ``d(c, seg) - R`` below the design's smallest ``d(c, seg)`` --
-    about one in seven -- and the wedge's corners only there.  The result is the
-    exact minimum over the samples (the same numbers as evaluating every sample).
+    fixed radius R about a point c on its axis, so ``d(wedge, seg) >= d(c, seg) - R``.
+    The exact distance at each design's sample of smallest ``d(c, seg)`` is an upper
+    bound of the minimum; exact distances are then needed only at samples whose lower
+    bound is below it -- a few in a hundred -- and the wedge's corners only there.
+    The result is the exact minimum over the samples, the same numbers as evaluating
+    every sample.
     """
     s, R = wedge_circle(length, width)
     d = np.sqrt(_point_segment_sq(tx - s * ux, ty - s * uy, ax, ay, bx, by))
-    upper = d.min(axis=-1)
-    rows, cols = np.nonzero(d - R < upper[:, None])
-    best = upper.copy()                    # NaN rows (no valid mechanism) stay NaN
+    N = d.shape[0]
+    first = np.argmin(d, axis=-1)
+    best = _wedge_segment_at(np.arange(N), first, tx, ty, ux, uy, length, width, ax, ay, bx, by)
+    rows, cols = np.nonzero(d - R < best[:, None])      # NaN rows (invalid designs) stay NaN
     if rows.size:
-        tx, ty, ux, uy = tx[rows, cols], ty[rows, cols], ux[rows, cols], uy[rows, cols]
-        mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
-        hw = 0.5 * width
-        X = np.stack([tx, mx - hw * uy, mx + hw * uy], axis=-1)
-        Y = np.stack([ty, my + hw * ux, my - hw * ux], axis=-1)
-        dist = _triangle_segment_distance(X, Y, ax[rows, cols], ay[rows, cols],
-                                          bx[rows, cols], by[rows, cols])
+        dist = _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
         # rows come sorted (row-major nonzero): one reduction per design that has any
         starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
-        best[rows[starts]] = np.minimum.reduceat(dist, starts)
+        r = rows[starts]
+        best[r] = np.minimum(best[r], np.minimum.reduceat(dist, starts))
     return best
+
+
+def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by):
+    """Exact wedge-segment distance at the samples (rows, cols)."""
+    tx, ty, ux, uy = tx[rows, cols], ty[rows, cols], ux[rows, cols], uy[rows, cols]
+    mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
+    hw = 0.5 * width
+    X = np.stack([tx, mx - hw * uy, mx + hw * uy])
+    Y = np.stack([ty, my + hw * ux, my - hw * ux])
+    return _triangle_segment_distance_rows(X, Y, ax[rows, cols], ay[rows, cols],
+                                           bx[rows, cols], by[rows, cols])
+
+
+def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
+    """:func:`_triangle_segment_distance` with the vertices as rows: X, Y (3, C).
+
+    The three edges in one call each (a third of the numpy calls, on contiguous rows);
+    the same numbers.
+    """
+    X1, Y1 = X[[1, 2, 0]], Y[[1, 2, 0]]                      # edge k runs vertex k -> k+1
+    d2 = _point_segment_sq(X, Y, ax, ay, bx, by).min(axis=0)
+    d2 = np.minimum(d2, _point_segment_sq(ax, ay, X, Y, X1, Y1).min(axis=0))
+    d2 = np.minimum(d2, _point_segment_sq(bx, by, X, Y, X1, Y1).min(axis=0))
+    sa, sb = _cross(X, Y, X1, Y1, ax, ay), _cross(X, Y, X1, Y1, bx, by)
+    touching = ((sa * sb < 0) & (_cross(ax, ay, bx, by, X, Y) *
+                                 _cross(ax, ay, bx, by, X1, Y1) < 0)).any(axis=0)
+    for v in (np.sign(sa), np.sign(sb)):                     # an end inside the triangle
+        touching |= (v[0] == v[1]) & (v[1] == v[2]) & (v[0] != 0)
+    return np.where(touching, 0.0, np.sqrt(d2))
 
 
 # --------------------------------------------------------------------------- metrics
