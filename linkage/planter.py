@@ -649,8 +649,11 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     a0 = hinge_A0(designs, case.planting_point)
     px, py = a0[:, :1] + L1 * cos_c, a0[:, 1:] + L1 * sin_c             # planet centre
     tx, ty = px + L2 * cos_a, py + L2 * sin_a                           # beak tip
-    axis = beak_axis_angle(designs, case.beak, arm)
-    bx, by = np.cos(axis), np.sin(axis)
+    # The beak axis is the arm turned by a fixed angle per design: a rotation, not
+    # two more cosines over the grid.
+    turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
+    ck, sk = np.cos(turn), np.sin(turn)
+    bx, by = cos_a * ck - sin_a * sk, sin_a * ck + cos_a * sk
     mx, my = tx - case.beak.length * bx, ty - case.beak.length * by      # arm end at the beak
     j0, f = _grid_states_half_a_carrier_turn_later(Phi)
     j1 = j0 + 1
@@ -659,9 +662,10 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         flat = _closed(v).ravel()
         v0 = flat.take(j0)
         return v0 + f * (flat.take(j1) - v0)
+    # Branch 2's planet is opposite branch 1's on the carrier, exactly: 2 A0 - planet.
     branch_clearance = min_wedge_segment_distance(tx, ty, bx, by, case.beak.length,
-                                                  case.beak.width, later(px), later(py),
-                                                  later(mx), later(my))
+                                                  case.beak.width, 2.0 * a0[:, :1] - px,
+                                                  2.0 * a0[:, 1:] - py, later(mx), later(my))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
