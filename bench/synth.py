@@ -10,8 +10,9 @@ Prints, in one process (the machine is noisy, so only ratios are meaningful):
      duplicate elimination) on a zero-cost problem of the same shapes (n_var, n_obj,
      n_constr) for the same number of generations, against a full default `synth`
      run; evaluations per second and the share of the run spent in evaluation.
-     Each pair runs back to back, ``--repeat`` times (default 3); the last line is
-     ``floor ratio X.XX``, the median of the pairs' ratios (goal <= 1.5).
+     Each pair runs back to back, ``--repeat`` times (default 3), timed in CPU time
+     of this process (wall time also shown); the last line is ``floor ratio X.XX``,
+     the median of the pairs' ratios (goal <= 1.5).
 Run from the repository root:  python bench/synth.py [--no-full] [--repeat N]
 """
 from __future__ import annotations
@@ -174,36 +175,42 @@ class ZeroCost(Problem):
 
 
 def floor(cfg, n, repeat):
-    """Full default runs against pymoo's own cost, back to back in this process."""
+    """Full default runs against pymoo's own cost, back to back in this process.
+
+    Times are this process's CPU time (the runs are single-threaded): on a machine
+    shared with other jobs, wall time measures the neighbours as much as the code.
+    Wall times are printed too.
+    """
     from pymoo.optimize import minimize
     settings = SynthesisConfig()
     spent = [0.0]
     evaluate = PlanterProblem._evaluate
 
-    def timed(self, X, out, *args, **kwargs):        # time spent inside the evaluation
-        t = time.perf_counter()
+    def timed(self, X, out, *args, **kwargs):        # CPU time spent inside the evaluation
+        t = time.process_time()
         evaluate(self, X, out, *args, **kwargs)
-        spent[0] += time.perf_counter() - t
+        spent[0] += time.process_time() - t
     ratios = []
     for k in range(repeat):
         spent[0] = 0.0
         PlanterProblem._evaluate = timed
         try:
-            t = time.perf_counter()
+            t, w = time.process_time(), time.perf_counter()
             r = run_synthesis(cfg.case, n, settings)
-            wall = time.perf_counter() - t
+            cpu, wall = time.process_time() - t, time.perf_counter() - w
         finally:
             PlanterProblem._evaluate = evaluate
         like = PlanterProblem(cfg.case, n, settings)
-        t = time.perf_counter()
+        t, w = time.process_time(), time.perf_counter()
         minimize(ZeroCost(like), make_algorithm(settings, n, like.n_obj), ("n_gen", r.generations),
                  seed=settings.seed, verbose=False)
-        base = time.perf_counter() - t
-        ratios.append(wall / base)
-        print(f"run {k + 1}: zero-cost NSGA-II {base:5.2f} s, synth {wall:5.2f} s "
-              f"({r.generations} generations, {r.evaluations} evaluations, {len(r.X)} Pareto "
-              f"designs), ratio {wall / base:4.2f}; {r.evaluations / spent[0]:8.0f} evaluations/s, "
-              f"{100 * spent[0] / wall:4.1f} % of the run in evaluation", flush=True)
+        base, base_wall = time.process_time() - t, time.perf_counter() - w
+        ratios.append(cpu / base)
+        print(f"run {k + 1}: zero-cost NSGA-II {base:5.2f} s, synth {cpu:5.2f} s CPU "
+              f"(wall {base_wall:.2f} s, {wall:.2f} s; {r.generations} generations, "
+              f"{r.evaluations} evaluations, {len(r.X)} Pareto designs): ratio {cpu / base:4.2f}; "
+              f"{r.evaluations / spent[0]:6.0f} evaluations/s, "
+              f"{100 * spent[0] / cpu:4.1f} % of the run in evaluation", flush=True)
     print(f"floor ratio {float(np.median(ratios)):.2f}")
 
 

@@ -197,8 +197,10 @@ def load_sweep(path: str | Path) -> SweepSpec:
         for k, value in v.items():
             set_key(config, k, value)
         seed_ = case_seed(seed, v)
-        if "planter" in config:
+        if "planter" in config and "planter.synthesis.seed" not in v:   # a varied seed is kept
             set_key(config, "planter.synthesis.seed", seed_)
+        elif "planter.synthesis.seed" in v:
+            seed_ = v["planter.synthesis.seed"]
         h = hashlib.sha256(_canonical({"format": FORMAT, "config": config,
                                        "run": run.as_dict()}).encode()).hexdigest()
         if h in seen:

@@ -343,7 +343,8 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     J = np.clip(q.astype(np.intp).reshape(N, M), base, base + (M - 1))
     flat = ext.ravel()
     lo, hi = flat.take(J), flat.take(J + 1)
-    return J, (target - lo) / (hi - lo)
+    with np.errstate(divide="ignore", invalid="ignore"):     # NaN: no valid mechanism
+        return J, (target - lo) / (hi - lo)
 
 
 def _closed(v: np.ndarray, lap: float = 0.0) -> np.ndarray:
