@@ -435,14 +435,15 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
 
 
 def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """Exact wedge-segment distance at the samples (rows, cols)."""
-    tx, ty, ux, uy = tx[rows, cols], ty[rows, cols], ux[rows, cols], uy[rows, cols]
+    """Exact wedge-segment distance at the samples (rows, cols) of (N, M) arrays."""
+    at = rows * tx.shape[1] + cols                       # flat takes: cheaper than [rows, cols]
+    tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at) for v in (tx, ty, ux, uy,
+                                                                     ax, ay, bx, by))
     mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
     hw = 0.5 * width
     X = np.stack([tx, mx - hw * uy, mx + hw * uy])
     Y = np.stack([ty, my + hw * ux, my - hw * ux])
-    return _triangle_segment_distance_rows(X, Y, ax[rows, cols], ay[rows, cols],
-                                           bx[rows, cols], by[rows, cols])
+    return _triangle_segment_distance_rows(X, Y, ax, ay, bx, by)
 
 
 def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
