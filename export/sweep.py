@@ -342,7 +342,8 @@ def plot_sweep(path: Path, spec: SweepSpec, rows) -> None:
                 ax.set_ylabel(obj, fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.3)
-    fig.suptitle(f"{spec.source.name}: {len(rows)} cases", fontsize=9)
+    fig.suptitle(f"{spec.source.name}: {len(rows)} cases, chosen design of each "
+                 "(o: ok, x: infeasible or not clean; failed cases have no point)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90, metadata={"Software": None})
     plt.close(fig)
