@@ -360,10 +360,11 @@ def _point_segment_sq(px, py, ax, ay, bx, by):
     length 2 cost more than the arithmetic in the synthesis's hot path.
     """
     abx, aby = bx - ax, by - ay
-    t = ((px - ax) * abx + (py - ay) * aby) / np.maximum(abx * abx + aby * aby, 1e-300)
+    wx, wy = px - ax, py - ay
+    t = (wx * abx + wy * aby) / np.maximum(abx * abx + aby * aby, 1e-300)
     t = np.clip(t, 0.0, 1.0)
-    dx, dy = px - ax - t * abx, py - ay - t * aby
-    return dx * dx + dy * dy
+    wx, wy = wx - t * abx, wy - t * aby  # p - a computed once (this runs on every sample)
+    return wx * wx + wy * wy
 
 
 def _cross(ox, oy, px, py, qx, qy):

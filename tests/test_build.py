@@ -118,6 +118,7 @@ def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
     assert stat.S_IMODE(png.stat().st_mode) == 0o666 & ~mask
 
 
+@pytest.mark.slow          # a third build (about 40 s)
 def test_cheap_build_poses_and_no_animation(two_builds, tmp_path):
     """`--poses 90 --no-animation`: the check sweeps 90 poses, no GIFs; the parts, gears
     and planter files are the default build's bytes."""

@@ -149,6 +149,7 @@ def _wait_for(predicate, timeout: float, what: str):
     raise AssertionError(f"timed out waiting for {what}")
 
 
+@pytest.mark.slow          # three dask processes and two sweeps: about a minute
 def test_scheduler_losing_a_worker_mid_sweep_still_gets_every_case(tmp_path):
     path = _write(tmp_path, '[grid]\n"planter.S0" = [170.0, 180.0, 190.0, 200.0, 210.0, 220.0]\n')
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
