@@ -416,7 +416,7 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
     fixed radius R about a point c on its axis, so ``d(wedge, seg) >= d(c, seg) - R``.
     The exact distance at each design's sample of smallest ``d(c, seg)`` is an upper
     bound of the minimum; exact distances are then needed only at samples whose lower
-    bound is below it -- a few in a hundred -- and the wedge's corners only there.
+    bound is below it -- about one in ten -- and the wedge's corners only there.
     The result is the exact minimum over the samples, the same numbers as evaluating
     every sample.
     """

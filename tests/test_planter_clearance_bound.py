@@ -1,0 +1,66 @@
+"""The pruned beak-arm clearance (the synthesis's hot path) against evaluating every sample."""
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from linkage.planter import (_triangle_segment_distance, min_wedge_segment_distance,
+                             triangle_segment_distance, wedge_circle)
+
+
+def _random_case(rng, N=40, M=90, length=90.0, width=45.0):
+    """Wedges wandering on a circle, segments on another: many near misses and crossings."""
+    t = np.linspace(0, 2 * np.pi, M, endpoint=False)
+    phase = rng.uniform(0, 2 * np.pi, (N, 1))
+    r1, r2 = rng.uniform(50, 200, (N, 1)), rng.uniform(50, 200, (N, 1))
+    tx, ty = r1 * np.cos(t + phase), r1 * np.sin(t + phase)
+    ang = rng.uniform(-np.pi, np.pi, (N, 1)) + 2.0 * t
+    ux, uy = np.cos(ang), np.sin(ang)
+    ax, ay = r2 * np.cos(-t), r2 * np.sin(-t)
+    bx, by = ax + 150.0 * np.cos(3 * t), ay + 150.0 * np.sin(3 * t)
+    return tx, ty, ux, uy, length, width, ax, ay, bx, by
+
+
+def _every_sample(tx, ty, ux, uy, length, width, ax, ay, bx, by):
+    mx, my = tx - length * ux, ty - length * uy
+    hw = 0.5 * width
+    tri = np.stack([np.stack([tx, ty], -1), np.stack([mx - hw * uy, my + hw * ux], -1),
+                    np.stack([mx + hw * uy, my - hw * ux], -1)], axis=-2)
+    a, b = np.stack([ax, ay], -1), np.stack([bx, by], -1)
+    return triangle_segment_distance(tri, a, b).min(axis=-1)
+
+
+def test_pruned_minimum_is_the_minimum_over_every_sample_bit_for_bit():
+    rng = np.random.default_rng(5)
+    for length, width in ((90.0, 45.0), (20.0, 60.0), (60.0, 2.0)):
+        case = _random_case(rng, length=length, width=width)
+        got = min_wedge_segment_distance(*case)
+        want = _every_sample(*case)
+        assert np.array_equal(got, want)
+        assert (want == 0).any() and (want > 0).any()          # crossings and misses both
+
+
+def test_nan_rows_stay_nan_and_do_not_touch_their_neighbours():
+    case = list(_random_case(np.random.default_rng(6), N=6))
+    case[0] = case[0].copy()
+    case[0][2] = np.nan                                        # one design without a mechanism
+    got = min_wedge_segment_distance(*case)
+    want = _every_sample(*case)
+    assert np.isnan(got[2]) and np.array_equal(np.delete(got, 2), np.delete(want, 2))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(1.0, 300.0), st.floats(0.5, 300.0))
+def test_wedge_circle_holds_the_wedge_and_its_centre_is_inside(length, width):
+    s, R = wedge_circle(length, width)
+    hw = 0.5 * width
+    corners = [(0.0, 0.0), (-length, hw), (-length, -hw)]      # tip at 0, axis along +x
+    assert max(np.hypot(x + s, y) for x, y in corners) <= R * (1 + 1e-12)
+    assert 0.0 < s <= length and R >= hw                       # centre on the axis, in the wedge
+
+
+def test_rows_form_equals_the_per_edge_form():
+    rng = np.random.default_rng(9)
+    X, Y = rng.uniform(-50, 50, (3, 500)), rng.uniform(-50, 50, (3, 500))
+    a, b = rng.uniform(-80, 80, (2, 500)), rng.uniform(-80, 80, (2, 500))
+    from linkage.planter import _triangle_segment_distance_rows
+    assert np.array_equal(_triangle_segment_distance_rows(X, Y, a[0], a[1], b[0], b[1]),
+                          _triangle_segment_distance(X.T, Y.T, a[0], a[1], b[0], b[1]))
