@@ -211,3 +211,14 @@ def _connectable(port: int) -> bool:
     with socket.socket() as s:
         s.settimeout(0.5)
         return s.connect_ex(("127.0.0.1", port)) == 0
+
+
+def test_the_readme_sweep_file_is_a_valid_sweep(tmp_path):
+    import re
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"### Sweeps.*?```toml\n(.*?)```", text, flags=re.S).group(1)
+    (tmp_path / "planter.toml").write_text(EXAMPLE.read_text())
+    (tmp_path / "crops.toml").write_text(block)
+    spec = load_sweep(tmp_path / "crops.toml")
+    assert len(spec.cases) == 4 and spec.keys == ("planter.S0", "planter.beak.width")
+    assert (spec.run.build, spec.run.poses, spec.run.animation) == (False, 90, False)
