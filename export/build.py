@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -69,6 +68,7 @@ class BuildContext:
     report: list = field(default_factory=list)      # markdown blocks, in order
     verdicts: dict = field(default_factory=dict)    # check name -> bool (True = passed)
     cache: dict = field(default_factory=dict)       # models shared between stages
+    settings: object = None                         # export.config.BuildConfig, validated first
 
     def path(self, relative: str) -> Path:
         p = self.folder / relative
@@ -135,6 +135,15 @@ def resolve_config(config) -> dict:
     return load_toml(config)
 
 
+def md_cell(value) -> str:
+    """A Markdown table cell: pipes escaped and line breaks flattened, so no cell is lost."""
+    return str(value).replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+
+
+def md_row(*cells) -> str:
+    return "| " + " | ".join(md_cell(c) for c in cells) + " |"
+
+
 # --------------------------------------------------------------------------- stages
 def stage_planter(ctx: BuildContext) -> None:
     """Planter: optional synthesis, then the analysis of the design in use."""
@@ -144,8 +153,13 @@ def stage_planter(ctx: BuildContext) -> None:
     from linkage.planter_config import planter_config
 
     config = ctx.config
+    if "planter" not in config:
+        return                                   # a picker-only config
     if ctx.synth:
-        cfg, result = synthesise(config, {"seed": ctx.seed})
+        import sys
+        from export import progress
+        stream = sys.stderr if progress.active() else None
+        cfg, result = synthesise(config, {"seed": ctx.seed}, stream)
         folder = ctx.path("planter/synthesis/x").parent
         write_synthesis(folder, config, cfg, result)
         s = synth_summary(result)
@@ -161,31 +175,47 @@ def stage_planter(ctx: BuildContext) -> None:
                           f"{s['pareto_size']} Pareto designs after {s['generations']} generations; "
                           "the chosen design (knee point) is used below.\n\n"
                           "![Pareto front](planter/synthesis/pareto.png)\n")
-    cfg = planter_config(config)
+    cfg = planter_config(config) if ctx.synth or ctx.settings is None else ctx.settings.planter
     summary = planter_summary(cfg)
     ctx.register("planter/analysis.json").write_text(json.dumps(summary, indent=2) + "\n")
     plot_planter(ctx.register("planter/trajectory.png"), cfg)
     ctx.sections["planter"] = summary
-    met = all(r["met"] for r in summary["requirements"])
-    ctx.verdicts["planter requirements met"] = met
-    rows = "\n".join(f"| {r['kind']} | {r.get('target', r.get('targets', r.get('segment')))} | "
-                     f"{'met' if r['met'] else '**missed**'} | "
-                     f"{', '.join(f'{k} {v}' for k, v in r.items() if k.endswith(('_mm', '_deg')))} |"
-                     for r in summary["requirements"])
+    from export.planter_report import requirement_where
+    constraints = [r for r in summary["requirements"] if r["role"] == "constraint"]
+    # objectives are minimised, never "met": only constraints make this verdict
+    ctx.verdicts[f"planter constraints met ({len(constraints)} constraints; objectives are "
+                 "reported with their values)"] = all(r["met"] for r in constraints)
+
+    def limit(r):
+        if r["limit"] is None:
+            return "none"
+        return f"{'>=' if r['kind'] == 'height' else '<='} {r['limit']:g}"
+
+    def status(r):
+        if r["status"] == "objective":
+            return "objective (minimised)" + ("" if r["within_limit"] is None else
+                                              " within limit" if r["within_limit"]
+                                              else " **beyond limit**")
+        return "met" if r["met"] else "**missed**"
+    rows = "\n".join(md_row(r["kind"], requirement_where(r), r["role"], status(r),
+                             "-" if r["value"] is None else f"{r['value']:.3f}", limit(r), r["unit"])
+                      for r in summary["requirements"])
     ctx.report.append(
         "## Planter\n\n"
         f"L1 = {cfg.design.L1:.3f} mm, L2 = {cfg.design.L2:.3f} mm, psi_a = {cfg.design.psi_a:.3f} deg, "
         f"psi_b = {cfg.design.psi_b:.3f} deg; A0 = ({summary['A0'][0]:.3f}, {summary['A0'][1]:.3f}) mm.\n\n"
         f"| quantity | value |\n|---|---|\n"
-        f"| deviation sum | {summary['deviation_sum']:.3f} mm |\n"
+        f"| deviation sum (objective position and coincide errors) | {summary['deviation_sum']:.3f} mm |\n"
         f"| in-soil swing | {summary['swing_deg']:.2f} deg |\n"
         f"| path height | {summary['height']:.2f} mm |\n"
+        f"| planting depth (deepest tip point below the soil line) | {summary['depth']:.2f} mm |\n"
         f"| convexity k (sun / idler) | {summary['convexity']['sun']:.3f} / {summary['convexity']['idler']:.3f} |\n"
         f"| rho_min (sun / idler) | {summary['rho_min']['sun']:.2f} / {summary['rho_min']['idler']:.2f} mm |\n"
         f"| hole width | {summary['hole_width']:.2f} mm |\n"
         f"| carrier above soil | {summary['housing_clearance']:.2f} mm |\n"
         f"| beak to the other arm's centreline | {summary['branch_clearance']:.2f} mm |\n\n"
-        f"| requirement | target | status | value |\n|---|---|---|---|\n{rows}\n\n"
+        f"| requirement | where | role | status | value | limit | unit |\n"
+        f"|---|---|---|---|---|---|---|\n{rows}\n\n"
         "![trajectories, beak poses and ratio](planter/trajectory.png)\n")
 
 
@@ -194,7 +224,7 @@ def stage_picker(ctx: BuildContext) -> None:
     if "picker" not in ctx.config:
         return
     from export.cmd_picker import solve
-    from export.picker_out import picker_summary, write_motion_csv, write_picker_plots
+    from export.picker_out import PICKER_UNITS, picker_summary, write_motion_csv, write_picker_plots
     _, design, motion = solve(ctx.config)
     summary = picker_summary(design, motion)
     ctx.register("picker/picker.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
@@ -208,11 +238,11 @@ def stage_picker(ctx: BuildContext) -> None:
         summary["transmission_angle_sampled"][0] >= gmin - 1e-6
     ctx.report.append(
         "## Picker\n\n"
-        "| quantity | value |\n|---|---|\n"
-        + "".join(f"| {k} | {summary[k]} |\n" for k in ("a", "b", "c", "d", "e", "f1", "f2",
-                                                      "alpha1", "beta0", "K", "psi",
-                                                      "pick_time", "throughput") if k in summary)
-        + f"| transmission angle | {summary['transmission_angle']} |\n\n"
+        "| quantity | value | unit |\n|---|---|---|\n"
+        + "".join(md_row(k, summary[k], PICKER_UNITS.get(k, "")) + "\n"
+                  for k in ("a", "b", "c", "d", "e", "f1", "f2", "alpha1", "beta0", "K", "psi",
+                            "pick_time", "throughput") if k in summary)
+        + md_row("transmission angle (min, max)", summary["transmission_angle"], "deg") + "\n\n"
         "![claw path](picker/path.png)\n\n![speed and acceleration](picker/speed_accel.png)\n\n"
         "![transmission angle](picker/transmission_angle.png)\n")
 
@@ -228,6 +258,8 @@ def stage_gears(ctx: BuildContext) -> None:
     from geargen.config import Table
     from geargen.gear_config import gear_config_from_table
 
+    if "planter" not in ctx.config and "gears" not in ctx.config:
+        return                                   # a picker-only config has no gears
     cfg = gear_config_from_table(Table(ctx.config.get("gears", {}), "gears"))
     pair, train, law = build_gears(cfg, ctx.config)
     plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
@@ -354,8 +386,13 @@ STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
 ]
 
 
+#: Each stage's usual share of a seed build's time, for the estimate of the time left.
+STAGE_WEIGHTS = {"planter": 0.02, "gears": 0.09, "picker": 0.01, "parts": 0.14, "assembly": 0.42,
+                 "interference check": 0.32}
+
+
 def _report(ctx: BuildContext) -> str:
-    verdict_rows = "\n".join(f"| {name} | {'pass' if ok else '**FAIL**'} |"
+    verdict_rows = "\n".join(md_row(name, "pass" if ok else "**FAIL**")
                              for name, ok in ctx.verdicts.items())
     clean = all(ctx.verdicts.values())
     head = ("# geargen fabrication package\n\n"
@@ -390,16 +427,23 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     ConfigError
         For any user error; nothing is written then.
     """
-    from export.files import atomic_output_dir
+    from export.config import build_config
+    from export.files import atomic_output_dir, check_output_dir
+    from export.progress import StageClock
     data = resolve_config(config)
+    settings = build_config(data)          # the whole config, before any computation
     say = progress or (lambda message: None)
-    out = Path(out)
+    out = check_output_dir(out, force=force, replaceable=is_geargen_package)
+    if synth and settings.planter is None:
+        raise ConfigError("planter", None, "a [planter] table (--synth synthesises the planter)")
+    clock = StageClock([(name, STAGE_WEIGHTS.get(name, 0.1)) for name, _ in STAGES], say)
     with atomic_output_dir(out, force=force, replaceable=is_geargen_package) as tmp:
-        ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, progress=say)
-        for k, (name, stage) in enumerate(STAGES, 1):
-            t = time.perf_counter()
+        ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, progress=say,
+                           settings=settings)
+        for k, (name, stage) in enumerate(STAGES):
+            clock.begin(k)
             stage(ctx)
-            say(f"[{k}/{len(STAGES)}] {name} done in {time.perf_counter() - t:.1f} s")
+            clock.end(k)
         clean = all(ctx.verdicts.values())
         summary = {"clean": clean, "verdicts": ctx.verdicts, **ctx.sections}
         ctx.register("summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True,

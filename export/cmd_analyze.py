@@ -1,16 +1,22 @@
-"""``geargen analyze CONFIG [--json] [--plot FILE.png]``: the planter's kinematics."""
+"""``geargen analyze CONFIG [--json] [--plot FILE.png]``: the planter's kinematics.
+
+Exit 0 when every constraint is met, 1 when one is missed (objectives are
+reported with their values; they have no pass/fail), 2 on bad input.
+"""
 from __future__ import annotations
 
 import json
 
 from geargen.config import load_toml
-from export.files import atomic_output_file
+from export.config import build_config
+from export.files import atomic_output_file, check_output_file
 from export.planter_report import planter_summary, planter_text
-from linkage.planter_config import planter_config
 
 
 def add_parser(sub):
-    p = sub.add_parser("analyze", help="analyse the planter design of a config")
+    p = sub.add_parser("analyze", help="analyse the planter design of a config",
+                       description="Analyse the planter design of a config: tips at the targets, "
+                                   "each requirement's status, depth, swing, pitch-curve shape.")
     p.add_argument("config", metavar="CONFIG", help="TOML file with a [planter] table")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE.png", help="draw trajectories, beak poses and ratio")
@@ -18,11 +24,13 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    cfg = planter_config(load_toml(args.config))
+    cfg = build_config(load_toml(args.config), need="planter").planter
+    if args.plot:
+        check_output_file(args.plot)
     summary = planter_summary(cfg)
     if args.plot:
         from export.plots import plot_planter
         with atomic_output_file(args.plot) as tmp:
             plot_planter(tmp, cfg)
     print(json.dumps(summary, indent=2) if args.json else planter_text(summary))
-    return 0
+    return 0 if all(r["met"] is not False for r in summary["requirements"]) else 1

@@ -2,13 +2,15 @@
 from __future__ import annotations
 
 import json
-import sys
 
 from export.build import DEFAULT_OUTPUT, build
 
 
 def add_parser(sub):
-    p = sub.add_parser("build", help="write the complete fabrication package (default: the seed case)")
+    p = sub.add_parser("build", help="write the complete fabrication package (default: the seed case)",
+                       description="Write the complete fabrication package: planter analysis, "
+                                   "gears, picker, parts (DXF/STL), assembly, interference check, "
+                                   "report.md. The whole config is validated before any work.")
     p.add_argument("config", metavar="CONFIG", nargs="?",
                    help="TOML config (default: the built-in seed case, `geargen example seed`)")
     p.add_argument("-o", "--output", metavar="OUT", default=DEFAULT_OUTPUT,
@@ -16,15 +18,19 @@ def add_parser(sub):
     p.add_argument("--synth", action="store_true", help="synthesise the planter design first")
     p.add_argument("--seed", type=int, help="random seed of the synthesis")
     p.add_argument("--force", action="store_true", help="replace a non-empty OUT")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress lines (stderr)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     return p
 
 
 def run(args) -> int:
-    progress = None if (args.quiet or args.json) else (lambda m: print(m, file=sys.stderr, flush=True))
-    result = build(args.config, args.output, synth=args.synth, seed=args.seed, force=args.force,
-                   progress=progress)
+    import contextlib
+    from export.progress import reporting, stderr_line
+    quiet = args.quiet or args.json
+    progress = None if quiet else stderr_line
+    with (contextlib.nullcontext() if quiet else reporting(stderr_line)):
+        result = build(args.config, args.output, synth=args.synth, seed=args.seed,
+                       force=args.force, progress=progress)
     if args.json:
         print(json.dumps({"out": str(result.out), "clean": result.clean,
                           "verdicts": result.summary["verdicts"],

@@ -610,7 +610,11 @@ class Sweeper:
         K = angles.size
         T = self.pose_fn(angles)
         self.counter["poses"] += K
-        curves = {pair: self.clearance(pair, T) for pair in self.pairs}
+        from export.progress import tick
+        curves = {}
+        for n, pair in enumerate(self.pairs):           # the long loop: report the time left
+            curves[pair] = self.clearance(pair, T)
+            tick(f"sweeping {len(self.pairs)} part pairs over {K} poses", n + 1, len(self.pairs))
         step = period / K
         out = {}
         todo = []

@@ -30,6 +30,14 @@ def _pt(p) -> list[float]:
     return [_r(p[0]), _r(p[1])]
 
 
+#: Units of the picker summary's scalar entries (the report's table gives them).
+PICKER_UNITS = {"a": "mm", "b": "mm", "c": "mm", "d": "mm", "e": "mm", "g": "mm", "f1": "mm",
+                "f2": "mm", "alpha0": "deg", "alpha1": "deg", "alpha2": "deg",
+                "tray_angle": "deg", "beta0": "deg", "K": "(ratio)", "psi": "deg",
+                "theta": "deg", "pick_time": "s", "period": "s", "speed_rpm": "r/min",
+                "throughput": "plants/min"}
+
+
 def picker_summary(design: PickerDesign, motion: PickerMotion) -> dict:
     """JSON-ready summary (mm, deg, s, mm/s, mm/s^2); never contains NaN.
 

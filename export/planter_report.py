@@ -18,26 +18,45 @@ def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k
     m = metrics if metrics is not None else evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
     case = cfg.case
     requirements = []
+
+    def add(entry, role, value, limit, ok, unit):
+        """Status: "met"/"missed" for a constraint; "objective" (minimised) with its value
+        and, where it has a limit, whether it is within it.  ``met`` is None for objectives."""
+        entry.update(role=role, value=_num(value), limit=limit, unit=unit)
+        if role == "constraint":
+            entry.update(status="met" if ok else "missed", met=bool(ok))
+        else:
+            entry.update(status="objective", met=None,
+                         within_limit=None if limit is None else bool(ok))
+        requirements.append(entry)
+
     for j, r in enumerate(case.positions):
-        requirements.append({"kind": "position", "target": r.target, "frame": r.frame,
-                             "role": r.role, "error_mm": _num(m.position_errors[k, j]),
-                             "met": bool(r.role == "objective" or m.position_errors[k, j] <= r.tolerance)})
+        e = m.position_errors[k, j]
+        add({"kind": "position", "target": r.target, "frame": r.frame, "error_mm": _num(e)},
+            r.role, e, r.tolerance if r.role == "constraint" or r.tolerance > 0 else None,
+            e <= r.tolerance, "mm")
     for j, r in enumerate(case.heights):
-        requirements.append({"kind": "height", "target": r.target, "y_min": r.y_min,
-                             "margin_mm": _num(m.height_margins[k, j]),
-                             "met": bool(m.height_margins[k, j] >= 0)})
+        e = m.height_margins[k, j]
+        add({"kind": "height", "target": r.target, "y_min": r.y_min, "margin_mm": _num(e)},
+            "constraint", e, 0.0, e >= 0, "mm")
     for j, r in enumerate(case.coincidences):
-        requirements.append({"kind": "coincide", "targets": list(r.targets), "role": r.role,
-                             "error_mm": _num(m.coincidence_errors[k, j]),
-                             "met": bool(r.role == "objective" or m.coincidence_errors[k, j] <= r.tolerance)})
+        e = m.coincidence_errors[k, j]
+        add({"kind": "coincide", "targets": list(r.targets), "error_mm": _num(e)},
+            r.role, e, r.tolerance if r.role == "constraint" or r.tolerance > 0 else None,
+            e <= r.tolerance, "mm")
     for j, r in enumerate(case.attitudes):
-        requirements.append({"kind": "attitude", "target": r.target, "role": r.role,
-                             "error_deg": _num(m.attitude_errors[k, j]),
-                             "met": bool(r.role == "objective" or m.attitude_errors[k, j] <= r.tolerance)})
+        e = m.attitude_errors[k, j]
+        add({"kind": "attitude", "target": r.target, "error_deg": _num(e)},
+            r.role, e, r.tolerance, e <= r.tolerance, "deg")
     for j, r in enumerate(case.swing_limits):
-        requirements.append({"kind": "swing", "segment": list(r.segment), "role": r.role,
-                             "swing_deg": _num(m.swings[k, j]),
-                             "met": bool(r.role == "objective" or m.swings[k, j] <= r.max)})
+        e = m.swings[k, j]
+        add({"kind": "swing", "segment": list(r.segment), "swing_deg": _num(e)},
+            r.role, e, r.max if r.role == "constraint" or r.max < 180 else None,
+            e <= r.max, "deg")
+    for j, r in enumerate(case.depths):
+        e = m.depth_errors[k, j]
+        add({"kind": "depth", "depth": r.depth, "depth_mm": _num(m.depth[k]),
+             "error_mm": _num(e)}, r.role, e, r.tolerance, e <= r.tolerance, "mm")
     d = cfg.design
     return {
         "design": {"L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
@@ -48,6 +67,7 @@ def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k
         "deviation_sum": _num(m.deviation_sum[k]),
         "swing_deg": _num(m.swing[k]),
         "height": _num(m.height[k]),
+        "depth": _num(m.depth[k]),
         "convexity": {"sun": _num(m.convexity_sun[k]), "idler": _num(m.convexity_idler[k])},
         "rho_min": {"sun": _num(m.rho_min_sun[k]), "idler": _num(m.rho_min_idler[k])},
         "min_ratio": _num(m.min_ratio[k]),
@@ -68,9 +88,11 @@ def planter_text(summary: dict) -> str:
                                                for j, p in enumerate(s["tips"])),
              "deviations         " + ", ".join(f"{j + 1}: {'-' if v is None else f'{v:.3f}'}"
                                                for j, v in enumerate(s["deviations"]))
-             + f"  (sum {s['deviation_sum']:.3f} mm)",
+             + f"  (sum of the objective position and coincide errors: "
+               f"{s['deviation_sum']:.3f} mm)",
              f"in-soil swing      {s['swing_deg']:.2f} deg",
              f"path height        {s['height']:.2f} mm",
+             f"planting depth     {s['depth']:.2f} mm (deepest tip point below the soil line)",
              f"convexity k        sun {s['convexity']['sun']:.3f}, idler {s['convexity']['idler']:.3f}",
              f"rho_min            sun {s['rho_min']['sun']:.2f} mm, idler {s['rho_min']['idler']:.2f} mm",
              f"smallest ratio     {s['min_ratio']:.4f}",
@@ -78,7 +100,32 @@ def planter_text(summary: dict) -> str:
              f"beak to other arm  {s['branch_clearance']:.2f} mm (to its centreline)",
              f"hole width         {s['hole_width']:.2f} mm" if s["hole_width"] is not None else ""]
     for r in s["requirements"]:
-        what = {k: v for k, v in r.items() if k not in ("kind", "met")}
-        lines.append(f"requirement {r['kind']:<8} {'met ' if r['met'] else 'MISSED'}  "
-                     + ", ".join(f"{k}={v}" for k, v in what.items()))
+        lines.append(f"requirement {r['kind']:<8} {status_text(r)}")
     return "\n".join(line for line in lines if line)
+
+
+def requirement_where(r: dict) -> str:
+    """Which target(s) a requirement is about, as text."""
+    if "target" in r:
+        return f"target {r['target']}"
+    if "targets" in r:
+        return f"targets {r['targets'][0]} and {r['targets'][1]}"
+    if "segment" in r:
+        return f"targets {r['segment'][0]}-{r['segment'][1]}"
+    return f"required {r['depth']:g} mm" if r["kind"] == "depth" else ""
+
+
+def status_text(r: dict) -> str:
+    """``MET``/``MISSED``/``objective`` with the figure and its limit, e.g.
+    ``objective  target 4: error 16.070 mm (minimised; no limit)``."""
+    what = {"position": "error", "coincide": "distance", "attitude": "error",
+            "swing": "swing", "height": "margin above y_min", "depth": "error"}[r["kind"]]
+    value = "-" if r["value"] is None else f"{r['value']:.3f} {r['unit']}"
+    extra = f", depth {r['depth_mm']:.3f} mm" if r["kind"] == "depth" else ""
+    if r["status"] == "objective":
+        limit = ("no limit" if r["limit"] is None else
+                 f"{'within' if r['within_limit'] else 'beyond'} its limit {r['limit']:g} {r['unit']}")
+        return f"objective {requirement_where(r)}: {what} {value}{extra} (minimised; {limit})"
+    cmp = ">=" if r["kind"] == "height" else "<="
+    return (f"{'met   ' if r['met'] else 'MISSED'}    {requirement_where(r)}: {what} {value}"
+            f"{extra} ({cmp} {r['limit']:g} {r['unit']} required)")

@@ -16,6 +16,17 @@ from typing import Any, Iterable, Sequence
 _MISSING = object()
 _WHOLE_FILE = object()
 
+#: Physical bounds for this machine class (a planter or picker fits in a few metres;
+#: a length beyond them is a typo, not a design).  Every length read with a unit of
+#: "mm" and no narrower bound is kept inside +-MAX_LENGTH.
+MAX_LENGTH = 10000.0            # mm
+#: Input limits: a config is a page of text, not a data set.
+MAX_CONFIG_BYTES = 1 << 20      # 1 MiB
+MAX_NESTING = 8                 # tables/arrays inside each other
+MAX_ARRAY = 10000               # items in one array (table CSVs are read separately)
+#: Config keys that name files: resolved against the config file's folder.
+PATH_KEYS = (("gears", "table"),)
+
 
 class ConfigError(ValueError):
     """A user error in a configuration value.
@@ -51,20 +62,62 @@ def _show(value: Any) -> str:
 
 
 def load_toml(path: str | Path) -> dict:
-    """Read a TOML file; unreadable or malformed files become ConfigError."""
+    """Read a TOML file; unreadable, oversized or malformed files become ConfigError.
+
+    Relative file paths inside (:data:`PATH_KEYS`) are resolved against the
+    config file's folder, so a config works from any working folder.
+    """
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_CONFIG_BYTES + 1)
     except OSError as exc:
         raise ConfigError.file(str(path), f"cannot read the config file ({exc.strerror})") from None
-    return parse_toml(raw.decode("utf-8", errors="replace"), source=str(path))
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError.file(str(path), f"larger than {MAX_CONFIG_BYTES // 1024} KiB "
+                                          "(a config is a page of settings)")
+    data = parse_toml(raw.decode("utf-8", errors="replace"), source=str(path))
+    return resolve_paths(data, path.parent)
+
+
+def resolve_paths(data: dict, base: Path) -> dict:
+    """Make the file-path keys of ``data`` relative to ``base`` (in place; returned)."""
+    for table, key in PATH_KEYS:
+        t = data.get(table)
+        if isinstance(t, dict) and isinstance(t.get(key), str) and t[key]:
+            p = Path(t[key]).expanduser()
+            t[key] = str(p if p.is_absolute() else base / p)
+    return data
 
 
 def parse_toml(text: str, source: str = "config") -> dict:
+    """Parse TOML text (a leading UTF-8 byte-order mark is allowed) within the input limits."""
+    text = text.removeprefix("\ufeff")      # Notepad writes a BOM; TOML itself forbids it
+    if len(text) > MAX_CONFIG_BYTES:
+        raise ConfigError.file(source, f"larger than {MAX_CONFIG_BYTES // 1024} KiB")
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError.file(source, f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError.file(source, f"nested deeper than {MAX_NESTING} levels") from None
+    check_shape(data, source)
+    return data
+
+
+def check_shape(value, source: str = "config", key: str = "", depth: int = 0) -> None:
+    """Refuse nesting deeper than MAX_NESTING and arrays longer than MAX_ARRAY."""
+    if depth > MAX_NESTING:
+        raise ConfigError.file(source, f"{key or 'a value'} is nested deeper than "
+                                       f"{MAX_NESTING} levels")
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_shape(v, source, f"{key}.{k}" if key else str(k), depth + 1)
+    elif isinstance(value, list):
+        if len(value) > MAX_ARRAY:
+            raise ConfigError(key, f"({len(value)} items)", f"at most {MAX_ARRAY} items")
+        for i, v in enumerate(value):
+            check_shape(v, source, f"{key}[{i}]", depth + 1)
 
 
 def read_table_csv(path: str | Path, columns: tuple[str, str] = ("chi", "phi")
@@ -78,7 +131,7 @@ def read_table_csv(path: str | Path, columns: tuple[str, str] = ("chi", "phi")
 
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError.file(str(path), f"cannot read the CSV table ({exc})") from None
     first, second = [], []
@@ -113,6 +166,43 @@ def _range_text(lo, hi, lo_open, hi_open, unit) -> str:
         parts.append(f"{'<' if hi_open else '<='} {hi:g}")
     text = " ".join(parts)
     return f"{text} {unit}".strip() if unit else text
+
+
+def physical_bounds(lo, hi, unit: str):
+    """Lengths (unit "mm...") without a bound get +-MAX_LENGTH: 1e12 mm is not a length."""
+    if unit.startswith("mm"):
+        if hi is None:
+            hi = MAX_LENGTH
+        if lo is None:
+            lo = -MAX_LENGTH
+    return lo, hi
+
+
+#: Set by :func:`recording_ranges`: dotted key (array indices removed) -> allowed text.
+_RANGES: dict | None = None
+
+
+def record_range(key: str, allowed: str) -> None:
+    if _RANGES is not None:
+        import re
+        _RANGES.setdefault(re.sub(r"\[\d+\]", "", key), allowed)
+
+
+class recording_ranges:
+    """``with recording_ranges() as ranges:`` collects what each validated key allows.
+
+    The example configs print these texts, so their comments are the validator's.
+    """
+
+    def __enter__(self) -> dict:
+        global _RANGES
+        self._saved, _RANGES = _RANGES, {}
+        return _RANGES
+
+    def __exit__(self, *exc):
+        global _RANGES
+        _RANGES = self._saved
+        return False
 
 
 def check_range(key: str, value: float, lo=None, hi=None, lo_open=False, hi_open=False,
@@ -160,14 +250,19 @@ class Table:
 
     def number(self, name: str, default: Any = _MISSING, *, lo=None, hi=None, lo_open=False,
                hi_open=False, unit: str = "", integer: bool = False) -> float | int | None:
+        lo, hi = physical_bounds(lo, hi, unit)
+        what = "an integer" if integer else "a number"
+        record_range(self.key(name), f"{what} {_range_text(lo, hi, lo_open, hi_open, unit)}".strip())
         value = self.raw(name, default)
         if value is None and default is None:
             return None
-        what = "an integer" if integer else "a number"
         if isinstance(value, bool) or not isinstance(value, (int, float)) or (
                 integer and not isinstance(value, int)):
             rng = _range_text(lo, hi, lo_open, hi_open, unit)
-            raise ConfigError(self.key(name), value, f"{what} {rng}".strip())
+            hint = ""
+            if integer and isinstance(value, float) and math.isfinite(value) and value.is_integer():
+                hint = f" (write {int(value)}, without a decimal point)"
+            raise ConfigError(self.key(name), value, f"{what} {rng}".strip() + hint)
         check_range(self.key(name), float(value), lo, hi, lo_open, hi_open, unit, what)
         return int(value) if integer else float(value)
 
@@ -178,6 +273,8 @@ class Table:
         return value
 
     def string(self, name: str, default: Any = _MISSING, *, choices: Sequence[str] | None = None) -> str:
+        if choices:
+            record_range(self.key(name), "one of " + ", ".join(f'"{c}"' for c in choices))
         value = self.raw(name, default)
         if value is None and default is None:
             return None
@@ -190,10 +287,12 @@ class Table:
                 min_length: int = 0, lo=None, hi=None, lo_open=False, hi_open=False,
                 unit: str = "", increasing: bool = False) -> tuple[float, ...] | None:
         """A list of numbers, optionally of fixed length, bounded, strictly increasing."""
+        lo, hi = physical_bounds(lo, hi, unit)
+        rng = _range_text(lo, hi, lo_open, hi_open, unit)
+        record_range(self.key(name), f"numbers {rng}".strip())
         value = self.raw(name, default)
         if value is None and default is None:
             return None
-        rng = _range_text(lo, hi, lo_open, hi_open, unit)
         shape = f"{length} numbers" if length is not None else (
             f"a list of at least {min_length} numbers" if min_length > 1 else "a list of numbers")
         allowed = f"{shape} {rng}".strip()

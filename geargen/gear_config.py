@@ -82,7 +82,7 @@ def gear_config_from_table(t: Table) -> GearConfig:
     chi = phi = ()
     if law == "table":
         if isinstance(t.data.get("table"), str):
-            # a CSV file of chi, phi rows (deg), relative to the working directory
+            # a CSV file of chi, phi rows (deg); load_toml made it relative to the config
             chi_raw, phi_raw = read_table_csv(t.raw("table"))
             tt = Table({"chi": list(chi_raw), "phi": list(phi_raw)}, t.key("table"))
         else:
@@ -118,12 +118,17 @@ def gear_config_from_table(t: Table) -> GearConfig:
                      pressure_angle=alpha, addendum=ha, dedendum=hf, fillet=rho,
                      backlash=backlash, face_width=face, bore=bore, tolerance=tolerance,
                      verify_poses_per_pitch=poses)
+    # cross-key rules name the key that is wrong: the backlash is judged against the
+    # module's pitch before the rack is built, so it is never blamed on the fillet
+    quarter = np.pi * module / 4
+    if backlash >= quarter:
+        raise ConfigError(t.key("backlash"), backlash,
+                          f"in [0, {quarter:.4g}) mm: less than a quarter pitch "
+                          f"(pi x gears.module / 4 at module {module:g} mm)")
     try:
-        c = cfg.cutter()
+        cfg.cutter()
     except ValueError as exc:
         raise ConfigError(t.key("fillet"), rho, f"a valid rack ({exc})") from None
-    if backlash >= c.pitch / 4:
-        raise ConfigError(t.key("backlash"), backlash, f"in [0, {c.pitch / 4:.4g}) mm (a quarter pitch)")
     if law == "table":
         try:
             lw = cfg.builtin_law()

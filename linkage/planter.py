@@ -150,6 +150,14 @@ class SwingLimit:
 
 
 @dataclass(frozen=True)
+class DepthTarget:
+    """Planting depth: the deepest point of the tip below the soil line should be ``depth`` (mm)."""
+    depth: float
+    role: str = "constraint"
+    tolerance: float = 5.0          # mm, for a constraint
+
+
+@dataclass(frozen=True)
 class Beak:
     """Wedge in the plane of motion: tip at R, ``width`` across at ``length`` from the tip.
 
@@ -175,6 +183,7 @@ class PlanterCase:
     coincidences: tuple[CoincideTarget, ...] = ()
     attitudes: tuple[AttitudeTarget, ...] = ()
     swing_limits: tuple[SwingLimit, ...] = ()
+    depths: tuple[DepthTarget, ...] = ()
 
     @property
     def plant_spacing(self) -> float:
@@ -445,6 +454,8 @@ class PlanterMetrics:
     hole_width: np.ndarray | None
     housing_clearance: np.ndarray
     branch_clearance: np.ndarray
+    depth: np.ndarray | None = None          # (N,) deepest tip point below the soil line (mm)
+    depth_errors: np.ndarray | None = None   # (N, D) |depth - required| per depth requirement
 
     @property
     def convexity(self) -> np.ndarray:
@@ -572,7 +583,8 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     cos_c, sin_c, cos_a, sin_a = np.cos(carrier), np.sin(carrier), np.cos(arm), np.sin(arm)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
     y = L1 * sin_c + L2 * sin_a
-    height = refined_extreme(y, "max") - refined_extreme(y, "min")   # A0's y cancels
+    y_low = refined_extreme(y, "min")
+    height = refined_extreme(y, "max") - y_low                        # A0's y cancels
 
     # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
     # (x and y as separate arrays: this is the synthesis's hot path.)
@@ -616,7 +628,11 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         rho_idler = _min_convex_radius(idler.curvature, idler_k.curvature, smooth)
     min_ratio = np.minimum(i.min(axis=-1), sun_k.dtheta.min(axis=-1))
     A0 = hinge_A0(designs, case.planting_point)
+    depth = case.soil_y - (A0[:, 1] + y_low)          # planting depth: lowest tip below the soil
+    depth_errors = np.stack([np.abs(depth - r.depth) for r in case.depths], axis=-1) \
+        if case.depths else np.zeros((N, 0))
     return PlanterMetrics(
+        depth=depth, depth_errors=depth_errors,
         A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y,
         branch_clearance=branch_clearance, deviations=deviations,
         deviation_sum=deviation_sum, position_errors=position_errors,

@@ -11,13 +11,16 @@ import numpy as np
 
 from geargen.config import ConfigError, Table
 from geargen.transmission import PeriodicSplineLaw
-from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, HeightTarget,
+from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
                              PlanterCase, PlanterDesign, PositionTarget, SwingLimit)
 
 #: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
 OTHER_PLANTER_KEYS = ("synthesis",)
 ROLES = ("objective", "constraint")
 RATIO_SAMPLES = 4096
+KINDS = ("position", "height", "coincide", "attitude", "swing", "depth")
+#: A design has a handful of requirements; thousands are a runaway generator.
+MAX_REQUIREMENTS = 100
 
 
 @dataclass(frozen=True)
@@ -76,7 +79,7 @@ def _role(t: Table, default: str) -> str:
 
 
 def _requirement(t: Table, n_targets: int, in_soil):
-    kind = t.string("kind", choices=("position", "height", "coincide", "attitude", "swing"))
+    kind = t.string("kind", choices=KINDS)
     if kind == "position":
         req = PositionTarget(
             target=_target(t, "target", n_targets, 2), x=t.number("x", unit="mm"),
@@ -99,6 +102,10 @@ def _requirement(t: Table, n_targets: int, in_soil):
         req = AttitudeTarget(target=_target(t, "target", n_targets), angle=t.number(
             "angle", lo=-360, hi=360, unit="deg"), role=_role(t, "constraint"),
             tolerance=t.number("tolerance", 5.0, lo=0, hi=180, unit="deg"))
+    elif kind == "depth":
+        req = DepthTarget(depth=t.number("depth", lo=0, lo_open=True, hi=1000, unit="mm"),
+                          role=_role(t, "constraint"),
+                          tolerance=t.number("tolerance", 5.0, lo=0, hi=1000, unit="mm"))
     else:
         req = SwingLimit(segment=_pair(t, "segment", n_targets, list(in_soil)),
                          role=_role(t, "objective"),
@@ -123,15 +130,20 @@ def planter_config_from_table(t: Table) -> PlanterConfig:
                 length=bt.number("length", 90.0, lo=0, lo_open=True, unit="mm"),
                 attitude=bt.number("attitude", -90.0, lo=-180, hi=180, unit="deg"))
     bt.done()
-    groups: dict[str, list] = {k: [] for k in ("position", "height", "coincide", "attitude", "swing")}
-    for rt in t.tables("requirements"):
+    groups: dict[str, list] = {k: [] for k in KINDS}
+    reqs = t.tables("requirements")
+    if len(reqs) > MAX_REQUIREMENTS:
+        raise ConfigError(t.key("requirements"), f"({len(reqs)} tables)",
+                          f"at most {MAX_REQUIREMENTS} requirements")
+    for rt in reqs:
         kind, req = _requirement(rt, n_targets, in_soil)
         groups[kind].append(req)
     t.done(OTHER_PLANTER_KEYS)
     case = PlanterCase(planting_point=point, S0=S0, travel_direction=direction, soil_y=soil_y,
                        in_soil=in_soil, beak=beak, positions=tuple(groups["position"]),
                        heights=tuple(groups["height"]), coincidences=tuple(groups["coincide"]),
-                       attitudes=tuple(groups["attitude"]), swing_limits=tuple(groups["swing"]))
+                       attitudes=tuple(groups["attitude"]), swing_limits=tuple(groups["swing"]),
+                       depths=tuple(groups["depth"]))
     return PlanterConfig(design=design, case=case)
 
 

@@ -23,13 +23,14 @@ from pymoo.core.termination import Termination
 from geargen.config import ConfigError, Table
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, evaluate_planter
 
-OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min")
+OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
 ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
 
 #: Human names for objective columns (as in pareto.csv) and how to read them back.
 OBJECTIVE_COLUMNS = {"deviation": "deviation_sum", "convexity": "convexity",
                      "swing": "swing_deg", "attitude": "attitude_error_deg",
-                     "hole_width": "hole_width", "rho_min": "rho_min"}
+                     "hole_width": "hole_width", "rho_min": "rho_min",
+                     "depth": "depth_error"}
 #: Objectives that are maximised (pymoo minimises their negative).
 MAXIMISED = ("convexity", "rho_min")
 #: How many of the least-violating designs a run with no feasible design reports.
@@ -127,13 +128,16 @@ def default_objectives(case: PlanterCase) -> tuple[str, ...]:
         names.append("swing")
     if any(r.role == "objective" for r in case.attitudes):
         names.append("attitude")
+    if any(r.role == "objective" for r in case.depths):
+        names.append("depth")
     return tuple(names)
 
 
 def check_objectives_have_requirements(names, case: PlanterCase) -> None:
     """An objective that no requirement feeds would be a constant: refuse it."""
     needs = {"deviation": (case.positions + case.coincidences, "a position or coincide"),
-             "swing": (case.swing_limits, "a swing"), "attitude": (case.attitudes, "an attitude")}
+             "swing": (case.swing_limits, "a swing"), "attitude": (case.attitudes, "an attitude"),
+             "depth": (case.depths, "a depth")}
     for name in names:
         if name in needs and not any(r.role == "objective" for r in needs[name][0]):
             raise ConfigError("planter.synthesis.objectives", list(names),
@@ -205,6 +209,8 @@ class PlanterProblem(Problem):
                   for r in c.attitudes if r.role == "constraint"]
         names += [f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg"
                   for r in c.swing_limits if r.role == "constraint"]
+        names += [f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm"
+                  for r in c.depths if r.role == "constraint"]
         names.append(f"each beak at least {self.settings.min_branch_clearance:g} mm from the "
                      f"other arm's centreline")
         return names
@@ -227,6 +233,9 @@ class PlanterProblem(Problem):
             elif name == "attitude":
                 objective = [k for k, r in enumerate(self.case.attitudes) if r.role == "objective"]
                 cols.append(m.attitude_errors[:, objective].sum(axis=1))
+            elif name == "depth":
+                objective = [k for k, r in enumerate(self.case.depths) if r.role == "objective"]
+                cols.append(m.depth_errors[:, objective].sum(axis=1))
             elif name == "hole_width":
                 cols.append(m.hole_width)
             else:
@@ -256,6 +265,8 @@ class PlanterProblem(Problem):
         cols += [m.attitude_errors[:, k] - r.tolerance for k, r in enumerate(c.attitudes)
                  if r.role == "constraint"]
         cols += [m.swings[:, k] - r.max for k, r in enumerate(c.swing_limits)
+                 if r.role == "constraint"]
+        cols += [m.depth_errors[:, k] - r.tolerance for k, r in enumerate(c.depths)
                  if r.role == "constraint"]
         cols.append(s.min_branch_clearance - m.branch_clearance)
         G = np.stack(cols, axis=1)
@@ -342,7 +353,11 @@ class Progress(Callback):
                               for n, v in zip(self.names, best))
         else:
             shown = f"no feasible design yet (smallest violation {cv.min():.3g})"
-        print(f"gen {gen:4d}  {shown}  [{time.perf_counter() - self.start:.1f} s]",
+        elapsed = time.perf_counter() - self.start
+        left = ""
+        if getattr(self, "total", None):   # at most total generations (a stall stops earlier)
+            left = f", at most {elapsed / gen * max(self.total - gen, 0):.0f} s left"
+        print(f"gen {gen:4d}/{getattr(self, 'total', '?')}  {shown}  [{elapsed:.1f} s{left}]",
               file=self.stream, flush=True)
 
 
@@ -502,6 +517,7 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
     termination = StallTermination(settings.gens, settings.stall)
     start = time.perf_counter()
     progress = Progress(problem.objective_names, progress_stream)
+    progress.total = settings.gens
     res = minimize(problem, algorithm, termination, seed=settings.seed, verbose=False,
                    callback=progress, copy_algorithm=False)
     seconds = time.perf_counter() - start

@@ -100,4 +100,4 @@ def test_console_script_exit_code_through_a_real_process(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "export.cli", "analyze", bad],
                           capture_output=True, text=True, env=env, cwd=tmp_path)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == "geargen: error: planter.design.L1 = 0: a number > 0 mm"
+    assert proc.stderr.strip() == "geargen: error: planter.design.L1 = 0: a number in (0, 10000] mm"

@@ -109,7 +109,7 @@ def test_default_run_beats_every_seed_claim(default_run, capsys):
     s = json.loads(capsys.readouterr().out)
     assert s["deviation_sum"] < SEED_DEVIATION and s["swing_deg"] < SEED_SWING
     assert min(s["convexity"].values()) > SEED_CONVEXITY
-    assert s["height"] > 200 and all(r["met"] for r in s["requirements"])
+    assert s["height"] > 200 and all(r["met"] for r in s["requirements"] if r["role"] == "constraint")
     assert 100 <= s["design"]["L1"] <= 130 and 180 <= s["design"]["L2"] <= 240
 
     # analyze reproduces the chosen design's row of pareto.csv exactly

@@ -1,0 +1,100 @@
+"""One config, read once: every table validated before any computation.
+
+:func:`build_config` reads a parsed TOML dict with each table's own reader
+(``linkage.planter_config``, the synthesis settings, ``geargen.gear_config``,
+the picker reader and its closed-form design, ``export.parts_config``) and
+returns a frozen :class:`BuildConfig`.  Unknown top-level tables are errors, so a
+typo such as ``[chek]`` cannot silently fall back to the defaults; a user error
+anywhere is found in well under a second, before the planter, the synthesis or
+the gears do any work.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from geargen.config import ConfigError, Table
+
+#: The top-level tables a config may hold.
+KNOWN_TABLES = ("planter", "gears", "picker", "parts", "check")
+
+
+@dataclass(frozen=True)
+class BuildConfig:
+    """The validated config; ``data`` is the parsed TOML the stages still read from."""
+
+    data: dict
+    planter: object | None          # linkage.planter_config.PlanterConfig
+    synthesis: object | None        # linkage.synthesis.SynthesisConfig
+    gears: object | None            # geargen.gear_config.GearConfig ([gears] as the engine reads it)
+    gear_settings: object | None    # export.parts_config.GearSettings (what the parts take)
+    picker: object | None           # linkage.picker.PickerConfig
+    picker_design: object | None    # linkage.picker.PickerDesign (closed form, cheap)
+    parts: object                   # export.parts_config.PartsConfig
+    check: object                   # export.parts_config.CheckConfig
+
+    @property
+    def mechanisms(self) -> tuple[str, ...]:
+        return tuple(k for k in ("planter", "picker") if getattr(self, k) is not None)
+
+
+def check_tables(data: dict) -> None:
+    """Refuse top-level keys that are no known table (``[chek]`` for ``[check]``)."""
+    if not isinstance(data, dict):
+        raise ConfigError("config", data, "a TOML table")
+    for key in data:
+        if key not in KNOWN_TABLES:
+            raise ConfigError(key, data[key] if not isinstance(data[key], dict) else "(table)",
+                              "unknown table; known tables: " + ", ".join(KNOWN_TABLES))
+        if not isinstance(data[key], dict):
+            raise ConfigError(key, data[key], f"a table ([{key}])")
+
+
+def build_config(data: dict, *, need: str = "any") -> BuildConfig:
+    """Validate the whole config (every table, every key, cross-key rules).
+
+    Parameters
+    ----------
+    data : dict
+        Parsed TOML (``geargen.config.load_toml``).
+    need : {"any", "planter", "picker", "none"}
+        Which mechanism must be present.
+
+    Raises
+    ------
+    ConfigError
+        The first problem found, naming its dotted key.
+    """
+    check_tables(data)
+    planter = synthesis = gears = gsettings = picker = picker_design = None
+    if "planter" in data:
+        from linkage.planter_config import planter_config
+        from linkage.synthesis import check_objectives_have_requirements
+        from export.cmd_synth import settings_from
+        planter = planter_config(data)
+        synthesis = settings_from(data)
+        if synthesis.objectives is not None:
+            check_objectives_have_requirements(synthesis.objectives, planter.case)
+    if "gears" in data or planter is not None:
+        from geargen.gear_config import gear_config_from_table
+        gears = gear_config_from_table(Table(data.get("gears", {}), "gears"))
+        if gears.law == "planter" and planter is None:
+            raise ConfigError("gears.law", "planter",
+                              'a [planter] table with [planter.design] (law = "planter" takes '
+                              "its transmission function), or another law")
+    if planter is not None:
+        from export.parts_config import gear_settings
+        gsettings = gear_settings(data)
+    if "picker" in data:
+        from linkage.picker import design_picker, picker_config_from_table
+        picker = picker_config_from_table(Table(data["picker"], "picker"))
+        picker_design = design_picker(picker)        # infeasible demands are user errors
+    from export.parts_config import parts_and_check
+    parts, check = parts_and_check(data)
+    if need in ("planter", "picker") and locals()[need] is None:
+        raise ConfigError(need, None, f"a [{need}] table (see `geargen example seed`)")
+    if need == "any" and planter is None and picker is None:
+        raise ConfigError.file("config", "needs a [planter] or [picker] table "
+                                         "(see `geargen example seed`)")
+    return BuildConfig(data=data, planter=planter, synthesis=synthesis, gears=gears,
+                       gear_settings=gsettings, picker=picker, picker_design=picker_design,
+                       parts=parts, check=check)

@@ -1,0 +1,74 @@
+"""Errors at the edge of the program, each with its own exit code (see ``geargen --help``).
+
+0 clean; 1 a design that fails a check; 2 a user error (:class:`geargen.config.ConfigError`);
+3 an environment error (:class:`EnvironmentProblem`: permission, disk full, a busy or
+locked path); 70 an internal bug (the traceback goes to a file); 128 + N a signal.
+"""
+from __future__ import annotations
+
+import errno
+import os
+
+EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_ENVIRONMENT, EXIT_BUG = 0, 1, 2, 3, 70
+
+EXIT_CODES_TEXT = """exit codes:
+  0    clean: every check passed
+  1    a design that fails a check (interference, a missed requirement, a mesh overlap)
+  2    a user error: bad config, option or output path (one line naming the key)
+  3    an environment error: permission, disk full, busy or locked path (one line naming it)
+  70   an internal bug: one line naming the file that holds the traceback (--debug shows it)
+  130  interrupted (Ctrl-C); 143 SIGTERM, 129 SIGHUP: nothing half-written is left behind"""
+
+
+class EnvironmentProblem(Exception):
+    """The machine, not the input, stopped the run: one line naming the path and the cause."""
+
+    def __init__(self, path, cause: str):
+        self.path, self.cause = str(path), cause
+        super().__init__(f"{self.path}: {cause}")
+
+    @classmethod
+    def from_os_error(cls, exc: OSError, path=None) -> "EnvironmentProblem":
+        where = path or exc.filename or "(unknown path)"
+        cause = exc.strerror or (errno.errorcode.get(exc.errno or 0) if exc.errno else None) \
+            or str(exc)
+        hint = {errno.EACCES: "; choose a folder you may write to",
+                errno.EPERM: "; choose a folder you may write to",
+                errno.EROFS: "; choose a writable file system",
+                errno.ENOSPC: "; free some space or write elsewhere",
+                errno.EDQUOT: "; free some space or write elsewhere",
+                errno.EBUSY: "; choose another output path"}.get(exc.errno, "")
+        return cls(where, f"{cause}{hint}")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread so every clean-up runs as for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def install_signal_handlers() -> None:
+    """SIGTERM and SIGHUP unwind like Ctrl-C (temporary folders are removed)."""
+    import signal
+
+    def handler(signum, frame):
+        raise Terminated(signum)
+
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            try:
+                signal.signal(sig, handler)
+            except (ValueError, OSError):     # not the main thread, or not allowed
+                pass
+
+
+def write_bug_report(text: str) -> str:
+    """Write a traceback to a file in the temp folder and return its path."""
+    import tempfile
+    fd, name = tempfile.mkstemp(prefix="geargen-bug-", suffix=".txt")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    return name
