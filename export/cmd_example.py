@@ -1,4 +1,8 @@
-"""``geargen example NAME``: print a ready configuration."""
+"""``geargen example NAME``: print a ready configuration.
+
+Every key's comment gives the range the validator enforces, filled in from the
+validator itself (:mod:`export.examples_render`).
+"""
 from __future__ import annotations
 
 from importlib import resources
@@ -15,7 +19,9 @@ def example_text(name: str) -> str:
     names = example_names()
     if name not in names:
         raise ConfigError("NAME", name, "one of " + ", ".join(names))
-    return (resources.files("export") / "examples" / f"{name}.toml").read_text(encoding="utf-8")
+    from export.examples_render import render
+    template = (resources.files("export") / "examples" / f"{name}.toml").read_text(encoding="utf-8")
+    return render(template, source=f"example {name}")
 
 
 def add_parser(sub):

@@ -155,8 +155,14 @@ def _progress(msg: str) -> None:
 
 
 def run(args) -> int:
+    from export.files import check_output_dir
     data = load_toml(args.config)
+    from export.config import check_tables
+    check_tables(data)
     cfg = gear_config_from_table(Table(data.get("gears", {}), "gears"))
+    if cfg.law == "planter":
+        _planter_design(data)                        # its errors before any cutting
+    check_output_dir(args.output, args.force)        # a bad -o before 2 s of cutting
     _progress(f"cutting and verifying ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
               f"law = {cfg.law}) ...")
     pair, train, law = build(cfg, data)

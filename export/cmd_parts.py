@@ -22,7 +22,12 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    mech = load_mechanisms(load_toml(args.config))
+    from export.config import build_config
+    from export.files import check_output_dir
+    data = load_toml(args.config)
+    build_config(data)                              # every table, before any solid is built
+    check_output_dir(args.output, args.force)
+    mech = load_mechanisms(data)
     with atomic_output_dir(args.output, args.force) as tmp:
         manifest = write_parts(mech, tmp)
     if args.json:

@@ -43,6 +43,9 @@ def solve(data: dict):
 
 
 def run(args) -> int:
+    if args.output:
+        from .files import check_output_dir
+        check_output_dir(args.output, args.force)
     _, design, motion = solve(load_toml(args.config))
     summary = picker_summary(design, motion)
     if args.output:

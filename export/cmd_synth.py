@@ -99,8 +99,12 @@ def synthesise(config: dict, overrides: dict | None = None, stream=None
 
 
 def run(args) -> int:
+    from export.config import build_config
+    from export.files import check_output_dir
     config = load_toml(args.config)
-    out = Path(args.output)
+    build_config(config, need="planter")              # the whole config, before the GA
+    settings_from(config, {k: getattr(args, k) for k in ("seed", "pop", "gens")})
+    out = check_output_dir(args.output, force=args.force)
     stream = None if args.quiet else sys.stderr
     with atomic_output_dir(out, force=args.force) as tmp:
         cfg, result = synthesise(config, {k: getattr(args, k) for k in ("seed", "pop", "gens")},

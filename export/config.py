@@ -57,7 +57,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     data : dict
         Parsed TOML (``geargen.config.load_toml``).
     need : {"any", "planter", "picker", "none"}
-        Which mechanism must be present.
+        Which mechanism must be present ("none": a gears-only or partial config).
 
     Raises
     ------

@@ -178,14 +178,13 @@ def physical_bounds(lo, hi, unit: str):
     return lo, hi
 
 
-#: Set by :func:`recording_ranges`: dotted key (array indices removed) -> allowed text.
+#: Set by :func:`recording_ranges`: dotted key (``a.b[2].c``) -> allowed text.
 _RANGES: dict | None = None
 
 
 def record_range(key: str, allowed: str) -> None:
     if _RANGES is not None:
-        import re
-        _RANGES.setdefault(re.sub(r"\[\d+\]", "", key), allowed)
+        _RANGES.setdefault(key, allowed)
 
 
 class recording_ranges:
@@ -267,6 +266,7 @@ class Table:
         return int(value) if integer else float(value)
 
     def boolean(self, name: str, default: Any = _MISSING) -> bool:
+        record_range(self.key(name), "true or false")
         value = self.raw(name, default)
         if not isinstance(value, bool):
             raise ConfigError(self.key(name), value, "true or false")

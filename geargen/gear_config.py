@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen import tolerances as tol
-from geargen.config import ConfigError, Table, read_table_csv
+from geargen.config import ConfigError, Table, read_table_csv, record_range
 from geargen.gears import SIZE_MODES
 from geargen.teeth import RackCutter
 from geargen.transmission import CircularLaw, LobedLaw, PeriodicSplineLaw, TransmissionLaw
@@ -102,6 +102,8 @@ def gear_config_from_table(t: Table) -> GearConfig:
     ha = t.number("addendum", 1.0, lo=0, hi=2, lo_open=True, unit="x module")
     hf = t.number("dedendum", 1.25, lo=0, hi=2.5, lo_open=True, unit="x module")
     rho = t.number("fillet", 0.38, lo=0, hi=0.5, unit="x module")
+    # its upper bound depends on the module (checked below): say so in the range text
+    record_range(t.key("backlash"), "a number >= 0 mm, below a quarter pitch (pi x module / 4)")
     backlash = t.number("backlash", 0.0, lo=0, unit="mm")
     face = t.number("face_width", 10.0, lo=0, lo_open=True, hi=1000, unit="mm")
     bore = t.number("bore", 6.0, lo=0, unit="mm (diameter; 0 = none)")

@@ -105,9 +105,14 @@ def picker_config_from_table(table: Table) -> PickerConfig:
         a = t.number("a", lo=0, lo_open=True, unit="mm")
         b = t.number("b", lo=0, lo_open=True, unit="mm")
         d = t.number("d", lo=0, lo_open=True, unit="mm")
-        psi = K = gamma_min = None
+        # (read though absent, so each key's range is known to `geargen example`)
+        psi = t.number("psi", None, lo=0, hi=180, lo_open=True, hi_open=True, unit="deg")
+        K = t.number("K", None, lo=1, hi=10, hi_open=True)
+        gamma_min = t.number("gamma_min", None, lo=0, hi=90, lo_open=True, hi_open=True, unit="deg")
     else:
-        a = b = d = None
+        a = t.number("a", None, lo=0, lo_open=True, unit="mm")      # all absent here
+        b = t.number("b", None, lo=0, lo_open=True, unit="mm")
+        d = t.number("d", None, lo=0, lo_open=True, unit="mm")
         psi = t.number("psi", lo=0, hi=180, lo_open=True, hi_open=True, unit="deg")
         K = t.number("K", 1.0, lo=1, hi=10, hi_open=True)
         gamma_min = t.number("gamma_min", lo=0, hi=90, lo_open=True, hi_open=True, unit="deg")

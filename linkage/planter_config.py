@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError, Table, record_range
 from geargen.transmission import PeriodicSplineLaw
 from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
                              PlanterCase, PlanterDesign, PositionTarget, SwingLimit)
@@ -65,6 +65,7 @@ def _target(t: Table, name: str, n_targets: int, first: int = 1) -> int:
 
 
 def _pair(t: Table, name: str, n_targets: int, default=None) -> tuple[int, int]:
+    record_range(t.key(name), f"two different target numbers in [1, {n_targets}]")
     value = t.raw(name, default)
     ok = (isinstance(value, (list, tuple)) and len(value) == 2 and
           all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= n_targets
@@ -91,6 +92,7 @@ def _requirement(t: Table, n_targets: int, in_soil):
         req = HeightTarget(target=_target(t, "target", n_targets, 2), y_min=t.number("y_min", unit="mm"))
     elif kind == "coincide":
         pair = _pair(t, "targets", n_targets)
+        record_range(t.key("laps"), "two revolutions, each -1, 0 or 1")
         laps = t.raw("laps", None)
         if laps is not None and not (isinstance(laps, list) and len(laps) == 2 and
                                      all(v in (-1, 0, 1) and not isinstance(v, bool) for v in laps)):
@@ -120,7 +122,7 @@ def planter_config_from_table(t: Table) -> PlanterConfig:
     n_targets = design.knots + 1
     point = t.numbers("planting_point", [65.5, -278.0], length=2, unit="mm")
     S0 = t.number("S0", 180.0, lo=0, lo_open=True, unit="mm")
-    direction = t.numbers("travel_direction", [-1.0, 0.0], length=2)
+    direction = t.numbers("travel_direction", [-1.0, 0.0], length=2, lo=-1000, hi=1000)
     if math.hypot(*direction) < 1e-9:
         raise ConfigError(t.key("travel_direction"), list(direction), "a non-zero 2D vector")
     soil_y = t.number("soil_y", -198.0, unit="mm")
