@@ -28,7 +28,8 @@ def key_lines(template: str):
     """(line number, dotted key, commented out) of every key line of a template.
 
     A ``[[table]]`` header starts a new array entry: its keys are ``table[i].key``.
-    Commented-out table headers (``# [gears.table]``) are skipped with their keys.
+    Commented-out table headers (``# [gears.table]``) are skipped with their
+    commented-out keys.
     """
     table, counts, skip = "", {}, False
     for n, line in enumerate(template.splitlines()):
@@ -46,7 +47,7 @@ def key_lines(template: str):
                 table = name
             continue
         m = _KEY.match(line)
-        if m and not skip:
+        if m and not (skip and m.group(1)):      # active keys still belong to ``table``
             yield n, f"{table}.{m.group(2)}" if table else m.group(2), m.group(1) is not None
 
 
