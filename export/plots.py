@@ -42,25 +42,30 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     ax.plot(*kp.T, "ko", ms=4, label="tip at knots")
     for j, p in enumerate(kp):
         ax.annotate(str(j + 1), p, textcoords="offset points", xytext=(4, 4))
-    for r in case.positions:
-        if r.frame == "machine":
-            ax.plot(r.x, r.y, "rx", ms=8)
-    for r in case.heights:
-        ax.axhline(r.y_min, color="g", ls=":", lw=1)
+    for n, r in enumerate([r for r in case.positions if r.frame == "machine"]):
+        ax.plot(r.x, r.y, "rx", ms=8, label="position target" if n == 0 else None)
+    for n, r in enumerate(case.heights):
+        ax.axhline(r.y_min, color="g", ls=":", lw=1,
+                   label=f"height target y >= {r.y_min:g} (target {r.target})")
     ax.axhline(case.soil_y, color="saddlebrown", lw=1, label="soil line")
+    low = float(tip[:, 1].min())
+    ax.axhline(low, color="saddlebrown", ls="--", lw=0.8,
+               label=f"deepest tip point ({case.soil_y - low:.1f} mm below the soil)")
     ax.plot(*hinge_A0(batch, case.planting_point)[0], "k^", ms=8, label="A0")
+    ax.fill([], [], alpha=0.15, color="tab:brown", label="beak poses")
     ax.set_aspect("equal"); ax.grid(alpha=0.3); ax.legend(fontsize=7, loc="best")
+    ax.set_xlabel("x (mm)"); ax.set_ylabel("y (mm)")
     ax.set_title(f"{title}: static trajectory (mm)")
 
     turns = np.linspace(-1.0, 2.0, 1441) * 2 * math.pi
     pd = planter_pose(batch, case.planting_point, turns, law)
     dyn = soil_frame(pd.tip[0], pd.Phi[0], case.S0, case.travel_direction)
-    ax2.plot(*dyn.T, lw=1.2)
-    ax2.axhline(case.soil_y, color="saddlebrown", lw=1)
-    for r in case.positions:
-        if r.frame == "soil":
-            ax2.plot(r.x, r.y, "rx", ms=8)
-    ax2.set_aspect("equal"); ax2.grid(alpha=0.3)
+    ax2.plot(*dyn.T, lw=1.2, label="tip seen from the soil")
+    ax2.axhline(case.soil_y, color="saddlebrown", lw=1, label="soil line")
+    for n, r in enumerate([r for r in case.positions if r.frame == "soil"]):
+        ax2.plot(r.x, r.y, "rx", ms=8, label="position target (soil frame)" if n == 0 else None)
+    ax2.set_aspect("equal"); ax2.grid(alpha=0.3); ax2.legend(fontsize=7, loc="best")
+    ax2.set_xlabel("x in the soil frame (mm)"); ax2.set_ylabel("y (mm)")
     ax2.set_title("soil-frame (dynamic) trajectory, 3 turns (mm)")
 
     single = design.law()

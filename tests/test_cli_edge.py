@@ -524,3 +524,62 @@ def test_build_stage_lines_say_the_time_left(capsys, tmp_path, monkeypatch):
     assert lines[3].startswith("geargen: [2/2] b done in")
     code, out, err = run(capsys, "build", write(tmp_path, PICKER), "-o", tmp_path / "o2", "--quiet")
     assert code == 0 and err == ""
+
+
+def test_plots_have_axis_labels_and_complete_legends(tmp_path, monkeypatch):
+    import matplotlib.figure
+    figs = []
+    real = matplotlib.figure.Figure.savefig
+    def keep(self, *a, **k):
+        figs.append(self)
+        return real(self, *a, **k)
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
+    from export.plots import plot_planter
+    from export.picker_out import write_picker_plots
+    from export.cmd_picker import solve
+    from linkage.planter_config import planter_config
+    plot_planter(tmp_path / "p.png", planter_config(parse_toml(SEED)))
+    _, design, motion = solve(parse_toml(PICKER))
+    write_picker_plots(design, motion, tmp_path)
+    assert len(figs) == 4
+    for fig in figs:
+        for ax in fig.axes:
+            assert ax.get_xlabel() and ax.get_ylabel(), (ax.get_title(), ax.get_xlabel())
+    planter_legends = [t.get_text() for ax in figs[0].axes if ax.get_legend()
+                       for t in ax.get_legend().get_texts()]
+    for want in ("position target (soil frame)", "height target y >= -68 (target 3)", "soil line",
+                 "deepest tip point (98.7 mm below the soil)", "beak poses"):
+        assert want in planter_legends, planter_legends
+    path_legend = [t.get_text() for t in figs[1].axes[0].get_legend().get_texts()]
+    assert "tray surface at the pick (50 deg)" in path_legend
+
+
+def test_unreplaceable_old_output_is_exit_3_before_any_work(capsys, tmp_path, monkeypatch):
+    """A package someone else owns (a folder inside not writable) is refused up front."""
+    import export.files as f
+    import export.cmd_picker as cp
+    out = tmp_path / "out"
+    (out / "locked").mkdir(parents=True)
+    (out / "locked" / "x").write_text("theirs")
+    real = os.access
+    monkeypatch.setattr(f.os, "access", lambda p, m: False if str(p).endswith("locked") else real(p, m))
+    monkeypatch.setattr(cp, "solve", lambda data: pytest.fail("computed before the check"))
+    code, _, err = run(capsys, "picker", write(tmp_path, PICKER), "-o", out, "--force")
+    assert code == 3
+    assert one_line(err) == f"geargen: error: {out / 'locked'}: permission denied (it cannot be replaced)"
+    assert (out / "locked" / "x").read_text() == "theirs"
+
+
+def test_old_output_that_cannot_be_removed_is_exit_3_not_silence(capsys, tmp_path, monkeypatch):
+    import export.files as f
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("old")
+    def stuck(path, onerror=None, **k):
+        onerror(os.rmdir, str(path), (PermissionError, PermissionError(13, "Permission denied"), None))
+    monkeypatch.setattr(f.shutil, "rmtree", stuck)
+    code, _, err = run(capsys, "picker", write(tmp_path, PICKER), "-o", out, "--force")
+    assert code == 3
+    line = one_line(err)
+    assert "the new output is in place but the previous one could not be removed" in line
+    assert (out / "picker.json").exists()
