@@ -1,7 +1,7 @@
 """``geargen picker CONFIG [-o OUT] [--json]``: crank-rocker + guide-rail picker.
 
-Reads only the ``[picker]`` table of CONFIG (other tables belong to other
-commands and are ignored).  Prints a short summary, or one JSON object with
+Reads only the ``[picker]`` table of CONFIG (other known tables belong to other
+commands and are not read; unknown top-level tables are errors).  Prints a short summary, or one JSON object with
 ``--json``; ``-o OUT`` writes ``picker.json``, ``motion.csv`` and the plots
 ``path.png``, ``speed_accel.png``, ``transmission_angle.png`` atomically.
 """
@@ -43,10 +43,13 @@ def solve(data: dict):
 
 
 def run(args) -> int:
+    from .config import check_tables
+    data = load_toml(args.config)
+    check_tables(data)                         # [pickr] for [picker] is an error, not ignored
     if args.output:
         from .files import check_output_dir
         check_output_dir(args.output, args.force)
-    _, design, motion = solve(load_toml(args.config))
+    _, design, motion = solve(data)
     summary = picker_summary(design, motion)
     if args.output:
         with atomic_output_dir(args.output, args.force) as tmp:

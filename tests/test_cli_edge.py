@@ -583,3 +583,15 @@ def test_old_output_that_cannot_be_removed_is_exit_3_not_silence(capsys, tmp_pat
     line = one_line(err)
     assert "the new output is in place but the previous one could not be removed" in line
     assert (out / "picker.json").exists()
+
+
+def test_interference_sweep_reports_progress_and_quiet_silences_it(capsys, tmp_path, monkeypatch):
+    from export import progress
+    monkeypatch.setattr(progress, "EVERY", 0.0)       # a line per step, for the test
+    cfg = write(tmp_path, PICKER)
+    code, out, err = run(capsys, "check", cfg, "--poses", "36")
+    assert code == 0, err
+    ticks = [l for l in err.splitlines() if "part pairs over 36 poses:" in l]
+    assert ticks and all(re.search(r": \d+% \(\d+/\d+\), about .* left$", l) for l in ticks[:-1])
+    code, out, err = run(capsys, "check", cfg, "--poses", "36", "--quiet")
+    assert code == 0 and err == ""
