@@ -482,7 +482,7 @@ def test_markdown_cells_are_escaped():
 
 
 def test_picker_only_config_builds_with_escaped_rows_and_units(capsys, tmp_path):
-    cfg = write(tmp_path, PICKER)
+    cfg = write(tmp_path, PICKER + "\n[check]\nposes = 36\n")       # a coarse sweep: quicker
     code, out, err = run(capsys, "build", cfg, "-o", tmp_path / "out", "--quiet")
     assert code == 0, err
     report = (tmp_path / "out" / "report.md").read_text()
