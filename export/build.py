@@ -436,7 +436,17 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     out = check_output_dir(out, force=force, replaceable=is_geargen_package)
     if synth and settings.planter is None:
         raise ConfigError("planter", None, "a [planter] table (--synth synthesises the planter)")
-    clock = StageClock([(name, STAGE_WEIGHTS.get(name, 0.1)) for name, _ in STAGES], say)
+    # shares of the time left: a synthesis is about as long as the rest of a build, and
+    # stages with nothing to do (a picker-only config) take none
+    weights = dict(STAGE_WEIGHTS)
+    if synth:
+        weights["planter"] = 0.45
+    if settings.planter is None:
+        weights.update(planter=0.0, gears=0.0 if settings.gears is None else weights.get("gears"),
+                       picker=0.1)                  # the picker's own share of its package
+    if settings.picker is None:
+        weights["picker"] = 0.0
+    clock = StageClock([(name, weights.get(name, 0.1)) for name, _ in STAGES], say)
     with atomic_output_dir(out, force=force, replaceable=is_geargen_package) as tmp:
         ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, progress=say,
                            settings=settings)

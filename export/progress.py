@@ -83,7 +83,7 @@ class StageClock:
         self.names = [n for n, _ in stages]
         self.weights = [w for _, w in stages]
         self.say = say
-        self.start = time.perf_counter()
+        self.spent = 0.0            # seconds in the finished stages that carry weight
         self.done_weight = 0.0
 
     def begin(self, k: int) -> None:
@@ -92,10 +92,11 @@ class StageClock:
 
     def end(self, k: int) -> None:
         now = time.perf_counter()
-        self.done_weight += self.weights[k]
+        if self.weights[k] > 0:
+            self.done_weight += self.weights[k]
+            self.spent += now - self.t
         left_w = sum(self.weights[k + 1:])
-        elapsed = now - self.start
         tail = ""
-        if left_w > 0 and self.done_weight > 0:
-            tail = f"; about {eta_text(elapsed / self.done_weight * left_w)} left"
+        if left_w > 0 and self.done_weight > 0 and self.spent > 0:
+            tail = f"; about {eta_text(self.spent / self.done_weight * left_w)} left"
         self.say(f"[{k + 1}/{len(self.names)}] {self.names[k]} done in {now - self.t:.1f} s{tail}")
