@@ -167,8 +167,10 @@ def stage_planter(ctx: BuildContext) -> None:
         ctx.sections["synthesis"] = s
         ctx.verdicts["synthesis found a feasible design"] = result.feasible
         if not result.feasible:
-            raise ConfigError("planter.requirements", "(synthesis)", "no design meets them all: " +
-                              "; ".join(f"{n} (smallest violation {v:.4g})" for n, v in result.unmet()))
+            from export.errors import DesignFailure       # exit 1: the design fails, not the input
+            raise DesignFailure("synthesis found no design that meets every requirement: " +
+                                "; ".join(f"{n} (smallest violation {v:.4g})"
+                                          for n, v in result.unmet()))
         config = chosen_config(config, result)
         ctx.config = config
         ctx.report.append("## Synthesis\n\n"
@@ -426,6 +428,10 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     ------
     ConfigError
         For any user error; nothing is written then.
+    export.errors.DesignFailure
+        With ``synth``, when no design meets every requirement (exit 1); nothing is written.
+    export.errors.EnvironmentProblem
+        When the output cannot be written or another run holds its lock (exit 3).
     """
     from export.config import build_config
     from export.files import atomic_output_dir, check_output_dir

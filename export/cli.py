@@ -15,8 +15,8 @@ import sys
 
 from geargen.config import ConfigError
 from export.errors import (EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK,
-                           EXIT_USAGE, EnvironmentProblem, Terminated, install_signal_handlers,
-                           write_bug_report)
+                           EXIT_USAGE, DesignFailure, EnvironmentProblem, Terminated,
+                           install_signal_handlers, write_bug_report)
 
 #: Sub-command modules, in the order ``geargen --help`` lists them.
 COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "example"]
@@ -82,6 +82,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         _say(f"error: {exc}")
         return EXIT_USAGE
+    except DesignFailure as exc:
+        _say(f"design fails: {exc}")
+        return EXIT_FAIL
     except EnvironmentProblem as exc:
         _say(f"error: {exc}")
         return EXIT_ENVIRONMENT

@@ -20,6 +20,10 @@ EXIT_CODES_TEXT = """exit codes:
   130  interrupted (Ctrl-C); 143 SIGTERM, 129 SIGHUP: nothing half-written is left behind"""
 
 
+class DesignFailure(Exception):
+    """The input is valid but the design cannot pass (e.g. no feasible synthesis): exit 1."""
+
+
 class EnvironmentProblem(Exception):
     """The machine, not the input, stopped the run: one line naming the path and the cause."""
 

@@ -595,3 +595,16 @@ def test_interference_sweep_reports_progress_and_quiet_silences_it(capsys, tmp_p
     assert ticks and all(re.search(r": \d+% \(\d+/\d+\), about .* left$", l) for l in ticks[:-1])
     code, out, err = run(capsys, "check", cfg, "--poses", "36", "--quiet")
     assert code == 0 and err == ""
+
+
+def test_infeasible_synthesis_in_build_is_exit_1_not_a_user_error(capsys, tmp_path):
+    """SPEC: exit 1 is a design that fails (a missed requirement); the input itself is valid."""
+    text = (PLANTER + DEPTH_REQ.format(d=5.0, t=0.01)
+            + "\n[planter.synthesis]\npop = 8\ngens = 2\n")
+    code, _, err = run(capsys, "build", write(tmp_path, text), "-o", tmp_path / "out", "--synth",
+                       "--quiet")
+    assert code == 1
+    line = one_line(err)
+    assert line.startswith("geargen: design fails: synthesis found no design that meets every "
+                           "requirement: ") and "planting depth within 0.01 mm of 5 mm" in line
+    assert not (tmp_path / "out").exists()
