@@ -227,7 +227,12 @@ def stage_picker(ctx: BuildContext) -> None:
         return
     from export.cmd_picker import solve
     from export.picker_out import PICKER_UNITS, picker_summary, write_motion_csv, write_picker_plots
-    _, design, motion = solve(ctx.config)
+    if ctx.settings is not None and ctx.settings.picker_design is not None:
+        from linkage.picker import cycle_crank_angles, picker_kinematics
+        design = ctx.settings.picker_design              # designed once, during validation
+        motion = picker_kinematics(design, cycle_crank_angles(design, ctx.settings.picker.samples))
+    else:
+        _, design, motion = solve(ctx.config)
     summary = picker_summary(design, motion)
     ctx.register("picker/picker.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
     write_motion_csv(motion, ctx.path("picker/motion.csv"))

@@ -49,6 +49,25 @@ def check_tables(data: dict) -> None:
             raise ConfigError(key, data[key], f"a table ([{key}])")
 
 
+#: The most teeth a gear may get (``[gears].teeth``'s own bound): a larger derived count means a
+#: module far too small for the centre distance, and the cutting would take hours.
+MAX_TEETH = 2000
+
+
+def check_tooth_count(gears, planter) -> None:
+    """Cross-key rule: the centre distance over the module sets the tooth count (z ~ a / m
+    for a pair of equal gears whose radii sum to a); name the module when it is too small."""
+    if gears.teeth is not None:
+        return
+    a = gears.center_distance
+    if a is None and planter is not None:
+        a = planter.design.center_distance
+    if a is not None and a / gears.module > MAX_TEETH:
+        raise ConfigError("gears.module", gears.module,
+                          f"at least {a / MAX_TEETH:.4g} mm for a centre distance of {a:g} mm "
+                          f"(at most {MAX_TEETH} teeth per gear)")
+
+
 def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     """Validate the whole config (every table, every key, cross-key rules).
 
@@ -84,6 +103,8 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     if planter is not None:
         from export.parts_config import gear_settings
         gsettings = gear_settings(data)
+    if gears is not None:
+        check_tooth_count(gears, planter)
     if "picker" in data:
         from linkage.picker import design_picker, picker_config_from_table
         picker = picker_config_from_table(Table(data["picker"], "picker"))

@@ -608,3 +608,12 @@ def test_infeasible_synthesis_in_build_is_exit_1_not_a_user_error(capsys, tmp_pa
     assert line.startswith("geargen: design fails: synthesis found no design that meets every "
                            "requirement: ") and "planting depth within 0.01 mm of 5 mm" in line
     assert not (tmp_path / "out").exists()
+
+
+def test_module_too_small_for_the_centre_distance_is_blamed_on_the_module(capsys, tmp_path):
+    """L1 = 9000 mm at module 1.5 would ask for ~3000 teeth per gear: refused up front."""
+    text = replace(SEED, "L1 = 114.0", "L1 = 9000.0")
+    code, _, err = run(capsys, "build", write(tmp_path, text), "-o", tmp_path / "out")
+    assert code == 2
+    assert one_line(err) == ("geargen: error: gears.module = 1.5: at least 2.25 mm for a centre "
+                             "distance of 4500 mm (at most 2000 teeth per gear)")
