@@ -185,7 +185,12 @@ def atomic_output_dir(target: str | Path, force: bool = False, replaceable=None)
         except OSError as exc:
             raise EnvironmentProblem.from_os_error(exc, target.parent) from None
         try:
-            yield tmp
+            try:
+                yield tmp
+            except OSError as exc:        # disk full, quota ...: name the output if the OS did not
+                if isinstance(exc, BrokenPipeError):
+                    raise
+                raise EnvironmentProblem.from_os_error(exc, exc.filename or target) from None
             _usual_permissions(tmp, directory=True)
             old = None
             if target.exists():
@@ -226,7 +231,12 @@ def atomic_output_file(target: str | Path, force: bool = True):
         os.close(fd)
         tmp = Path(name)
         try:
-            yield tmp
+            try:
+                yield tmp
+            except OSError as exc:
+                if isinstance(exc, BrokenPipeError):
+                    raise
+                raise EnvironmentProblem.from_os_error(exc, exc.filename or target) from None
             _usual_permissions(tmp, directory=False)
             os.replace(tmp, target)
         except BaseException:

@@ -617,3 +617,16 @@ def test_module_too_small_for_the_centre_distance_is_blamed_on_the_module(capsys
     assert code == 2
     assert one_line(err) == ("geargen: error: gears.module = 1.5: at least 2.25 mm for a centre "
                              "distance of 4500 mm (at most 2000 teeth per gear)")
+
+
+def test_disk_full_without_a_file_name_names_the_output(capsys, tmp_path, monkeypatch):
+    """A write that fails at flush carries no file name: the message names the output."""
+    import export.cmd_picker as cp
+    def full(motion, path):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(cp, "write_motion_csv", full)
+    code, _, err = run(capsys, "picker", write(tmp_path, PICKER), "-o", tmp_path / "out")
+    assert code == 3
+    assert one_line(err) == (f"geargen: error: {tmp_path / 'out'}: No space left on device; "
+                             "free some space or write elsewhere")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
