@@ -185,8 +185,9 @@ def stage_planter(ctx: BuildContext) -> None:
     from export.planter_report import requirement_where
     constraints = [r for r in summary["requirements"] if r["role"] == "constraint"]
     # objectives are minimised, never "met": only constraints make this verdict
-    ctx.verdicts[f"planter constraints met ({len(constraints)} constraints; objectives are "
-                 "reported with their values)"] = all(r["met"] for r in constraints)
+    n = len(constraints)
+    ctx.verdicts[f"planter constraints met ({n} constraint{'' if n == 1 else 's'}; objectives "
+                 "are reported with their values)"] = all(r["met"] for r in constraints)
 
     def limit(r):
         if r["limit"] is None:
