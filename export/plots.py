@@ -28,7 +28,7 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     law = batch.law()
     chi = turn_samples(720)
     pose = planter_pose(batch, case.planting_point, chi, law)
-    fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 5.2))
+    fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 6.4))
     tip = pose.tip[0]
     ax.plot(*np.vstack([tip, tip[:1]]).T, lw=1.6, label="static trajectory")
     seg = segment_chi(batch, case.in_soil, 181)
@@ -53,7 +53,9 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
                label=f"deepest tip point ({case.soil_y - low:.1f} mm below the soil)")
     ax.plot(*hinge_A0(batch, case.planting_point)[0], "k^", ms=8, label="A0")
     ax.fill([], [], alpha=0.15, color="tab:brown", label="beak poses")
-    ax.set_aspect("equal"); ax.grid(alpha=0.3); ax.legend(fontsize=7, loc="best")
+    ax.set_aspect("equal"); ax.grid(alpha=0.3)
+    # below the axes: inside, the legend would hide the top of the path and A0
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2)
     ax.set_xlabel("x (mm)"); ax.set_ylabel("y (mm)")
     ax.set_title(f"{title}: static trajectory (mm)")
 
