@@ -2,14 +2,16 @@
 from __future__ import annotations
 
 import json
-import sys
 
 from export.build import DEFAULT_OUTPUT, build
 from geargen.config import ConfigError
 
 
 def add_parser(sub):
-    p = sub.add_parser("build", help="write the complete fabrication package (default: the seed case)")
+    p = sub.add_parser("build", help="write the complete fabrication package (default: the seed case)",
+                       description="Write the complete fabrication package: planter analysis, "
+                                   "gears, picker, parts (DXF/STL), assembly, interference check, "
+                                   "report.md. The whole config is validated before any work.")
     p.add_argument("config", metavar="CONFIG", nargs="?",
                    help="TOML config (default: the built-in seed case, `geargen example seed`)")
     p.add_argument("-o", "--output", metavar="OUT", default=DEFAULT_OUTPUT,
@@ -21,7 +23,7 @@ def add_parser(sub):
     p.add_argument("--no-animation", action="store_true",
                    help="skip the assembly's side-view GIFs (a cheaper build)")
     p.add_argument("--force", action="store_true", help="replace a non-empty OUT")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress lines (stderr)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     return p
 
@@ -29,9 +31,14 @@ def add_parser(sub):
 def run(args) -> int:
     if args.poses is not None and not 36 <= args.poses <= 100000:
         raise ConfigError("--poses", args.poses, "an integer in [36, 100000]")
-    progress = None if (args.quiet or args.json) else (lambda m: print(m, file=sys.stderr, flush=True))
-    result = build(args.config, args.output, synth=args.synth, seed=args.seed, force=args.force,
-                   progress=progress, poses=args.poses, animation=not args.no_animation)
+    import contextlib
+    from export.progress import reporting, stderr_line
+    quiet = args.quiet or args.json
+    progress = None if quiet else stderr_line
+    with (contextlib.nullcontext() if quiet else reporting(stderr_line)):
+        result = build(args.config, args.output, synth=args.synth, seed=args.seed,
+                       force=args.force, progress=progress, poses=args.poses,
+                       animation=not args.no_animation)
     if args.json:
         print(json.dumps({"out": str(result.out), "clean": result.clean,
                           "verdicts": result.summary["verdicts"],

@@ -30,6 +30,14 @@ def _pt(p) -> list[float]:
     return [_r(p[0]), _r(p[1])]
 
 
+#: Units of the picker summary's scalar entries (the report's table gives them).
+PICKER_UNITS = {"a": "mm", "b": "mm", "c": "mm", "d": "mm", "e": "mm", "g": "mm", "f1": "mm",
+                "f2": "mm", "alpha0": "deg", "alpha1": "deg", "alpha2": "deg",
+                "tray_angle": "deg", "beta0": "deg", "K": "(ratio)", "psi": "deg",
+                "theta": "deg", "pick_time": "s", "period": "s", "speed_rpm": "r/min",
+                "throughput": "plants/min"}
+
+
 def picker_summary(design: PickerDesign, motion: PickerMotion) -> dict:
     """JSON-ready summary (mm, deg, s, mm/s, mm/s^2); never contains NaN.
 
@@ -161,6 +169,13 @@ def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path)
                 label=f"{lab} (t = {motion.t[i]:.3f} s)")
     ax.plot(*design.F, "ks", ms=5, label="block pivot F")
     ax.plot([0, design.d], [0, 0], "k^", ms=6, label="pivots D, A")
+    # the tray surface at the pick: square to the rail there, through the claw tip
+    rail = motion.G[i_pick] - motion.E[i_pick]
+    n = np.array([-rail[1], rail[0]]) / max(float(np.hypot(*rail)), 1e-12)
+    half = 0.5 * max(design.claw_pitch, 100.0)
+    tray = np.array([motion.G[i_pick] - half * n, motion.G[i_pick] + half * n])
+    ax.plot(tray[:, 0], tray[:, 1], "-", color="saddlebrown", lw=3, alpha=0.7,
+            label=f"tray surface at the pick ({_deg(design.tray_angle):.0f} deg)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
@@ -177,6 +192,7 @@ def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path)
     ax1.plot(motion.t, motion.vG[:, 0], color="C1", lw=0.8, label="vx")
     ax1.plot(motion.t, motion.vG[:, 1], color="C2", lw=0.8, label="vy")
     ax1.set_ylabel("velocity of G (mm/s)")
+    ax1.set_xlabel("time since throw (s)")
     ax2 = fig.add_subplot(2, 1, 2, sharex=ax1)
     ax2.plot(motion.t, motion.accel, color="C0", label="|a|")
     ax2.plot(motion.t, motion.aG[:, 0], color="C1", lw=0.8, label="ax")
