@@ -4,13 +4,18 @@ Layout (SPEC section 5): R2010, millimetres (``$INSUNITS = 4``), layers
 
 - ``OUTLINE``  the outer contour, one closed LWPOLYLINE;
 - ``HOLES``    inner contours (bores), closed LWPOLYLINEs or CIRCLEs;
-- ``MARKS``    engraving / phase marks (closed polylines, not through-cuts);
-- ``REFERENCE`` construction geometry, not to be cut (e.g. the pitch curve).
+- ``MARKS``    engraving / phase marks: OPEN polylines (an engraving path, not a cut);
+- ``REFERENCE`` construction geometry, not to be cut (e.g. the pitch curve): OPEN
+  polylines on a non-plotting layer.
 
-Runs of outline vertices may be replaced by circular arcs (LWPOLYLINE bulges)
-where an arc passes within ``arc_tolerance`` of every vertex of the run; the
-rest stays straight segments.  The output is byte-identical for equal input:
-ezdxf's creation/update dates and GUIDs are written as fixed values.
+Only OUTLINE and HOLES hold closed contours, so a reader that takes every closed
+path of every layer (OpenSCAD's plain ``import()``, CAM "cut all closed") gets
+exactly the part.  Runs of outline vertices are replaced by circular arcs only
+where the arc stays within ``arc_tolerance`` of the whole run and turns no
+corner (:func:`geargen.arcs.fit_arcs`); the rest stays straight segments.  The
+output is byte-identical for equal input: ezdxf's creation/update dates and
+GUIDs are written as fixed values and its CLASS order does not follow the
+process's hash seed.
 """
 from __future__ import annotations
 
@@ -22,123 +27,25 @@ from pathlib import Path
 import ezdxf
 import numpy as np
 
+from geargen import arcs as arcs_math
 from geargen import tolerances as tol
 from geargen.polyline import is_simple, polygon_area
 
 LAYERS = {"OUTLINE": 7, "HOLES": 1, "MARKS": 3, "REFERENCE": 8}
 
 
-def _circle3(p0, p1, p2):
-    """Centre and radius of the circle through three points (None if collinear)."""
-    ax, ay = p0
-    bx, by = p1
-    cx, cy = p2
-    d = 2.0 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by))
-    if abs(d) < 1e-300:
-        return None
-    a2, b2, c2 = ax * ax + ay * ay, bx * bx + by * by, cx * cx + cy * cy
-    ux = (a2 * (by - cy) + b2 * (cy - ay) + c2 * (ay - by)) / d
-    uy = (a2 * (cx - bx) + b2 * (ax - cx) + c2 * (bx - ax)) / d
-    return np.array([ux, uy]), math.hypot(ax - ux, ay - uy)
-
-
-def _arc_fits(pts: np.ndarray, arc_tol: float, max_radius: float):
-    """Bulge of one arc through ``pts[0]``, ``pts[-1]`` fitting all of ``pts``, or None."""
-    n = len(pts)
-    if n < 3:
-        return None
-    c = _circle3(pts[0], pts[n // 2], pts[-1])
-    if c is None:
-        return None
-    centre, R = c
-    if R > max_radius:
-        return None
-    d = np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1])
-    if np.max(np.abs(d - R)) > arc_tol:
-        return None
-    ang = np.unwrap(np.arctan2(pts[:, 1] - centre[1], pts[:, 0] - centre[0]))
-    step = np.diff(ang)
-    if not (np.all(step > 0) or np.all(step < 0)):
-        return None
-    sweep = ang[-1] - ang[0]
-    if abs(sweep) >= math.pi:
-        return None
-    return math.tan(sweep / 4.0)
-
-
 def fit_arcs(outline: np.ndarray, fit_mask: np.ndarray | None = None,
              arc_tolerance: float = tol.ARC_FIT_TOLERANCE, max_radius: float = 1e4):
-    """Reduce a closed polygon to vertices with bulges (LWPOLYLINE format).
-
-    Parameters
-    ----------
-    outline : ndarray (M, 2)
-        Closed polygon, first vertex not repeated.
-    fit_mask : ndarray (M,) bool, optional
-        Vertices that may be absorbed into an arc (default all).  A run of
-        masked vertices between two kept vertices is the candidate for arcs.
-
-    Returns
-    -------
-    vertices : ndarray (K, 2)
-    bulges : ndarray (K,)
-        Bulge of the segment from vertex k to k+1 (0 = straight).
-    """
-    M = len(outline)
-    mask = np.ones(M, bool) if fit_mask is None else np.asarray(fit_mask, bool)
-    pts = np.vstack([outline, outline[:1]])
-    mask = np.concatenate([mask, mask[:1]])
-    out_v, out_b = [], []
-    i = 0
-    while i < M:
-        # longest j such that vertices i..j fit one arc; interior ones must be masked
-        best_j, best_b = i + 1, 0.0
-        lo, hi = i + 2, i + 2
-        # exponential search for an upper bound, then bisection
-        while hi <= M and mask[hi - 1] and _arc_fits(pts[i:hi + 1], arc_tolerance, max_radius) is not None:
-            best_j, best_b = hi, _arc_fits(pts[i:hi + 1], arc_tolerance, max_radius)
-            lo = hi
-            hi = i + 2 * (hi - i)
-        hi = min(hi, M)
-        while lo + 1 < hi:
-            mid = (lo + hi) // 2
-            b = _arc_fits(pts[i:mid + 1], arc_tolerance, max_radius) if np.all(mask[i + 1:mid]) else None
-            if b is not None:
-                best_j, best_b, lo = mid, b, mid
-            else:
-                hi = mid
-        out_v.append(pts[i])
-        out_b.append(best_b)
-        i = best_j
-    return np.array(out_v), np.array(out_b)
+    """Closed polygon -> (vertices, bulges): :func:`geargen.arcs.fit_arcs`."""
+    return arcs_math.fit_arcs(outline, fit_mask, arc_tolerance, max_radius)
 
 
 def bulge_polyline_points(vertices: np.ndarray, bulges: np.ndarray, max_step: float = 0.01):
     """Flatten a closed bulged polyline into points (arcs sampled every ``max_step`` mm)."""
-    out = []
-    K = len(vertices)
-    for k in range(K):
-        p0, p1, b = vertices[k], vertices[(k + 1) % K], bulges[k]
-        out.append(p0[None, :])
-        if b == 0:
-            continue
-        centre, R, theta = _bulge_arc(p0, p1, b)
-        a0 = math.atan2(p0[1] - centre[1], p0[0] - centre[0])
-        n = max(int(math.ceil(abs(theta) * R / max_step)), 1)
-        t = a0 + theta * np.arange(1, n) / n
-        out.append(centre + R * np.stack([np.cos(t), np.sin(t)], axis=-1))
-    return np.concatenate(out)
+    return arcs_math.flatten(vertices, bulges, max_step, closed=True)
 
 
-def _bulge_arc(p0, p1, b):
-    """Centre, radius and included angle (rad, signed, CCW > 0) of a bulge segment."""
-    chord = p1 - p0
-    c = float(np.hypot(*chord))
-    theta = 4.0 * math.atan(b)
-    R = c / (2.0 * math.sin(abs(theta) / 2.0))
-    nrm = np.array([-chord[1], chord[0]]) / c
-    centre = (p0 + p1) / 2.0 + nrm * (c / 2.0) / math.tan(theta / 2.0)   # left of the chord if CCW
-    return centre, R, theta
+_bulge_arc = arcs_math.bulge_arc
 
 
 def _add_chain(msp, layer: str, v: np.ndarray, b: np.ndarray):
@@ -177,6 +84,21 @@ def _add_chain(msp, layer: str, v: np.ndarray, b: np.ndarray):
         msp.add_lwpolyline([(float(x), float(y)) for x, y in run], dxfattribs={"layer": layer})
 
 
+def _fix_class_order(doc) -> None:
+    """Register the CLASS entries of the entity types in use in sorted order.
+
+    ezdxf adds them while writing by iterating a ``set`` of type names, whose
+    order follows the process's string-hash seed (PYTHONHASHSEED), so the
+    CLASSES section -- and the file's bytes -- changed from run to run.  Adding
+    them first, sorted, fixes their order (a later re-add keeps the position).
+    """
+    from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
+    for name in REQUIRED_CLASSES.get(doc.dxfversion, REQ_R2004):
+        doc.classes.add_class(name)
+    for name in sorted(doc.entitydb.dxf_types_in_use()):
+        doc.classes.add_class(name)
+
+
 def _new_doc():
     doc = ezdxf.new("R2010", setup=False)
     doc.units = ezdxf.units.MM
@@ -184,7 +106,9 @@ def _new_doc():
     doc.header["$MEASUREMENT"] = 1
     doc.header["$LUNITS"] = 2
     for name, color in LAYERS.items():
-        doc.layers.add(name, color=color)
+        layer = doc.layers.add(name, color=color)
+        if name == "REFERENCE":
+            layer.dxf.plot = 0          # construction only: never plotted or cut
     return doc
 
 
@@ -204,7 +128,7 @@ def _add_closed(msp, layer: str, contour):
 
 def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_mask=None,
                       arc_tolerance: float = tol.ARC_FIT_TOLERANCE, fit_arcs_on_outline=True,
-                      reference_closed=True, arcs: str = "entities") -> Path:
+                      arcs: str = "entities") -> Path:
     """Write one plate profile to ``path``.
 
     Parameters
@@ -214,9 +138,10 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
     holes : sequence
         Inner contours: arrays (K, 2) or ``("circle", (x, y), radius)``.
     marks : sequence of ndarray (K, 2)
-        Closed engraving contours (MARKS).
+        Engraving paths (MARKS), written open.
     reference : sequence of ndarray (K, 2)
-        Construction polylines (REFERENCE), closed unless ``reference_closed`` is false.
+        Construction polylines (REFERENCE), written open (a closed curve loses
+        its closing chord) on a non-plotting layer.
     fit_mask : ndarray (M,) bool, optional
         Outline vertices that may be absorbed into fitted arcs.
     arcs : {"entities", "bulge"}
@@ -230,13 +155,13 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
     try:  # fixed dates, GUIDs and ezdxf markers: equal input gives equal bytes
         ezdxf.options.write_fixed_meta_data_for_testing = True
         return _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                              fit_arcs_on_outline, reference_closed, arcs)
+                              fit_arcs_on_outline, arcs)
     finally:
         ezdxf.options.write_fixed_meta_data_for_testing = saved
 
 
 def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                   fit_arcs_on_outline, reference_closed, arcs) -> Path:
+                   fit_arcs_on_outline, arcs) -> Path:
     doc = _new_doc()
     msp = doc.modelspace()
     outline = np.asarray(outline, dtype=float)
@@ -249,12 +174,18 @@ def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_toleran
     for h in holes:
         _add_closed(msp, "HOLES", h)
     for mk in marks:
-        _add_closed(msp, "MARKS", mk)
+        mk = np.asarray(mk, dtype=float)
+        msp.add_lwpolyline([tuple(map(float, p)) for p in mk], close=False,
+                           dxfattribs={"layer": "MARKS"})
     for ref in reference:
         ref = np.asarray(ref, dtype=float)
-        msp.add_lwpolyline([tuple(map(float, p)) for p in ref], close=reference_closed,
+        if np.array_equal(ref[0], ref[-1]):
+            ref = ref[:-1]
+        # open: from the first sample to the last, the closing chord left out
+        msp.add_lwpolyline([tuple(map(float, p)) for p in ref], close=False,
                            dxfattribs={"layer": "REFERENCE"})
     path = Path(path)
+    _fix_class_order(doc)
     stream = io.StringIO()
     doc.write(stream)
     path.write_bytes(stream.getvalue().encode("utf-8"))
@@ -342,8 +273,20 @@ def read_contours(path, layer: str, max_step: float = 0.01, eps: float = 1e-6):
     return doc, contours + loops, open_left + unsupported
 
 
+def closed_contours_by_layer(path, max_step: float = 0.01) -> dict:
+    """Number of closed contours (closed entities, and open pieces chained into
+    loops) on every layer of the drawing."""
+    doc = ezdxf.readfile(str(path))
+    out = {}
+    for layer in sorted({e.dxf.layer for e in doc.modelspace()}):
+        _, cs, _ = read_contours(path, layer, max_step)
+        out[layer] = len(cs)
+    return out
+
+
 def check_dxf(path) -> DxfCheck:
-    """Units are mm, R2010; every OUTLINE/HOLES/MARKS contour closed and simple."""
+    """Units are mm, R2010; one closed OUTLINE, closed HOLES, all simple; no closed
+    contour on any other layer (MARKS and REFERENCE are open paths)."""
     problems = []
     doc, outlines, open_outline = read_contours(path, "OUTLINE")
     units = doc.header.get("$INSUNITS", 0) == 4
@@ -356,11 +299,15 @@ def check_dxf(path) -> DxfCheck:
         problems.append(f"{open_outline} open or unsupported OUTLINE entities")
     if len(outlines) != 1:
         problems.append(f"{len(outlines)} closed OUTLINE contours (expected 1)")
-    for layer in ("HOLES", "MARKS"):
-        _, cs, n_open = read_contours(path, layer)
-        contours += cs
-        if n_open:
-            problems.append(f"{n_open} open or unsupported {layer} entities")
+    _, cs, n_open = read_contours(path, "HOLES")
+    contours += cs
+    if n_open:
+        problems.append(f"{n_open} open or unsupported HOLES entities")
+    for layer in sorted({e.dxf.layer for e in doc.modelspace()} - {"OUTLINE", "HOLES"}):
+        _, other, _ = read_contours(path, layer)
+        if other:
+            problems.append(f"{len(other)} closed contours on {layer} (only OUTLINE and HOLES "
+                            "may be closed)")
     for k, c in enumerate(contours):
         if not is_simple(c):
             problems.append(f"contour {k} self-intersects")

@@ -16,7 +16,8 @@ def phase_mark(gear: GearProfile, bore: float) -> np.ndarray:
     """A small triangle between bore and root pointing along the body's +x axis.
 
     Body +x is the direction of the pitch point chi = 0: the centre of the sun's
-    gap 0 and of the idler's tooth 0.  Shape (3, 2), CCW.
+    gap 0 and of the idler's tooth 0.  Shape (3, 2), CCW.  The STL engraves it as
+    a pocket; the DXF draws it as an open engraving path (:func:`phase_mark_path`).
     """
     r_root = float(np.hypot(*gear.body.T).min())
     r_in = bore / 2.0
@@ -28,10 +29,17 @@ def phase_mark(gear: GearProfile, bore: float) -> np.ndarray:
     return np.array([[r1, 0.0], [r0, -h], [r0, h]])
 
 
+def phase_mark_path(gear: GearProfile, bore: float) -> np.ndarray:
+    """The phase mark as an open engraving path: a chevron with its tip on +x."""
+    tri = phase_mark(gear, bore)
+    return np.array([tri[1], tri[0], tri[2]])
+
+
 def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
-    """DXF of one gear body: OUTLINE (arcs where they fit), bore, phase mark, pitch curve."""
+    """DXF of one gear body: OUTLINE (arcs where they fit), CIRCLE bore, the phase
+    mark (open, MARKS) and the pitch curve (open, non-plotting REFERENCE)."""
     holes = [("circle", (0.0, 0.0), bore / 2.0)] if bore > 0 else []
-    return write_profile_dxf(path, gear.body, holes=holes, marks=[phase_mark(gear, bore)],
+    return write_profile_dxf(path, gear.body, holes=holes, marks=[phase_mark_path(gear, bore)],
                              reference=[gear.body_pitch()], fit_mask=gear.body_kind != JOIN)
 
 

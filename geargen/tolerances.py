@@ -15,6 +15,28 @@ CHORDAL_TOLERANCE = 0.002
 #: Kept below 1 um so fitted flanks still equal the analytic involute to 1 um.
 ARC_FIT_TOLERANCE = 0.0005
 
+#: A polygon vertex where the contour turns by more than this (rad, = 10 deg) is a
+#: corner: a fitted arc may end there but never pass through it.  Smooth curves
+#: written at CHORDAL_TOLERANCE turn far less per vertex except on radii below
+#: ~0.5 mm, which then simply stay polygons.
+ARC_CORNER_ANGLE = 0.17453292519943295
+
+#: Shipped files against their design (the build re-reads every file it writes):
+#: the largest distance between the boundary of the region a DXF describes
+#: (OUTLINE minus HOLES, arcs flattened) and the boundary of the part's design
+#: profile, measured both ways (a Hausdorff distance, mm).  The design itself is
+#: a polygon of the part's curves; a CIRCLE bore in a gear DXF differs from its
+#: polygon at the gear's chordal tolerance (<= 2 um), hence 5 um.
+DXF_FIDELITY_TOLERANCE = 0.005
+
+#: The STL against the part's solid: relative volume difference, and the largest
+#: boundary distance (mm, both ways) of its section at mid-height against the profile.
+STL_VOLUME_RTOL = 1e-6
+STL_SECTION_TOLERANCE = 0.001
+
+#: Flattening step (mm) when a shipped DXF's arcs are read back for comparison.
+READBACK_STEP = 0.005
+
 #: Outlines used for meshing verification are sampled at no more than this
 #: chordal tolerance (x module), so polygon chords do not masquerade as
 #: transmission error; written outlines finer than this are used as they are.

@@ -52,7 +52,7 @@ def test_dxf_layers_units_closed_and_deterministic(tmp_path, spur20):
     assert a.read_bytes() == b.read_bytes()
     chk = check_dxf(a)
     assert chk.ok, chk.problems
-    assert chk.units_mm and chk.closed_contours == 3           # outline, bore, phase mark
+    assert chk.units_mm and chk.closed_contours == 2           # outline, bore (mark is open)
     doc = ezdxf.readfile(str(a))
     assert doc.dxfversion == "AC1024"
     assert {"OUTLINE", "HOLES", "MARKS", "REFERENCE"} <= {l.dxf.name for l in doc.layers}
