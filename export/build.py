@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+from geargen import tolerances as tol
 from geargen.config import ConfigError, load_toml, parse_toml
 
 #: Where the main job writes when no -o is given.
@@ -111,7 +112,7 @@ def manifest_entries(ctx: BuildContext) -> tuple[FileEntry, ...]:
 def is_geargen_package(folder: Path) -> bool:
     """True for a folder an earlier build wrote (so re-running the main job replaces it)."""
     try:
-        manifest = json.loads((folder / "manifest.json").read_text())
+        manifest = json.loads((folder / "manifest.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return False
     if not isinstance(manifest, dict) or manifest.get("generator") != "geargen":
@@ -163,7 +164,7 @@ def stage_planter(ctx: BuildContext) -> None:
                           "![Pareto front](planter/synthesis/pareto.png)\n")
     cfg = planter_config(config)
     summary = planter_summary(cfg)
-    ctx.register("planter/analysis.json").write_text(json.dumps(summary, indent=2) + "\n")
+    ctx.register("planter/analysis.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     plot_planter(ctx.register("planter/trajectory.png"), cfg)
     ctx.sections["planter"] = summary
     met = all(r["met"] for r in summary["requirements"])
@@ -197,7 +198,7 @@ def stage_picker(ctx: BuildContext) -> None:
     from export.picker_out import picker_summary, write_motion_csv, write_picker_plots
     _, design, motion = solve(ctx.config)
     summary = picker_summary(design, motion)
-    ctx.register("picker/picker.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    ctx.register("picker/picker.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     write_motion_csv(motion, ctx.path("picker/motion.csv"))
     write_picker_plots(design, motion, ctx.path("picker/x").parent)
     ctx.sections["picker"] = summary
@@ -225,13 +226,21 @@ def stage_gears(ctx: BuildContext) -> None:
     """
     from export.cmd_gears import build as build_gears, mesh_summary
     from export.gear_files import plot_gears
-    from geargen.config import Table
-    from geargen.gear_config import gear_config_from_table
+    from geargen.gear_config import gears_of
 
-    cfg = gear_config_from_table(Table(ctx.config.get("gears", {}), "gears"))
-    pair, train, law = build_gears(cfg, ctx.config)
+    cfg = gears_of(ctx.config)
+    shipped = _shipped_train(ctx)
+    if shipped is not None:
+        # the train the parts were cut from, verified on the outlines read back
+        # from the shipped gear DXFs (one train per build)
+        train, checks, source = shipped
+        pair, law = train.pair, train.law
+    else:       # no planter parts with teeth: the [gears] law alone, verified in memory
+        pair, train, law = build_gears(cfg, ctx.config)
+        checks = train.verification if train is not None else (pair.verification,)
+        source = "in-memory outlines (no gear files in the package)"
+    ctx.cache["gear_verification"] = checks if shipped is not None else None
     plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
-    checks = train.verification if train is not None else (pair.verification,)
     sz = pair.sizing
     gears = [{"name": name, "quantity": qty, "teeth": g.teeth,
               "undercut_flanks": g.undercut_flanks, "top_land_min": g.top_land_min,
@@ -241,10 +250,10 @@ def stage_gears(ctx: BuildContext) -> None:
     mesh = mesh_summary(checks)
     section = {"law": cfg.law, "center_distance": sz.center_distance, "module": sz.module,
                "teeth": sz.teeth, "size_mode": sz.mode, "sizing": sz.change, "gears": gears,
-               "mesh_check": mesh}
+               "mesh_check": mesh, "verified_on": source}
     if train is not None:
         section["installation"] = train.installation()
-    ctx.register("gears/gears.json").write_text(json.dumps(section, indent=2, sort_keys=True) + "\n")
+    ctx.register("gears/gears.json").write_text(json.dumps(section, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     ctx.sections["gears"] = section
     ctx.verdicts["gears mesh without overlap through a turn"] = bool(mesh["ok"])
     rows = "\n".join(f"| {m['name']} | {m['max_overlap_area']:.2e} | {m['min_backlash']:.4f} | "
@@ -258,9 +267,37 @@ def stage_gears(ctx: BuildContext) -> None:
         f"a = {sz.center_distance:.4f} mm.\n\n"
         "| gear | count | teeth | undercut flanks | top land min (mm) |\n|---|---|---|---|---|\n"
         f"{gear_rows}\n\n"
+        f"Meshes verified through a full turn on {source}.\n\n"
         "| mesh | overlap area (mm²) | min backlash (mm) | max transmission error (rad) | "
         f"contact ratio ≥ |\n|---|---|---|---|---|\n{rows}\n\n"
         "![pitch curves and ratio](gears/gears.png)\n")
+
+
+#: Which shipped gear DXF each gear of the train is verified with.
+GEAR_FILES = {"sun": "sun", "idler1": "idler1", "planet1": "planet1", "idler2": "idler2",
+              "planet2": "planet2"}
+
+
+def _shipped_train(ctx: BuildContext):
+    """(train, mesh verification, source text) for the planter's cut train, verified
+    on the outlines read back from ``parts/planter/<gear>.dxf``; None without one."""
+    from geargen.train import verify_train
+    from export.fidelity import readback_gear
+    if "planter" not in ctx.config:
+        return None
+    model = _mechanisms(ctx).planter
+    if model is None or model.train is None:
+        return None
+    train = model.train
+    profiles = {}
+    for name, stem in GEAR_FILES.items():
+        path = ctx.folder / "parts" / "planter" / f"{stem}.dxf"
+        if not path.exists():
+            return None
+        profiles[name] = readback_gear(train.profile(name), path)
+    checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles)
+    files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES.values())
+    return train, checks, f"the outlines read back from the shipped {files}"
 
 
 def _mechanisms(ctx: BuildContext):
@@ -276,8 +313,10 @@ def stage_parts(ctx: BuildContext) -> None:
     from export.parts_build import write_parts
     from export.stl import check_stl
 
+    from export.fidelity import check_files
     mech = _mechanisms(ctx)
-    manifest = write_parts(mech, ctx.path("parts/x").parent)
+    designs = {}
+    manifest = write_parts(mech, ctx.path("parts/x").parent, designs)
     ctx.meta["parts/parts.json"] = {"kind": "data"}
     for e in manifest["files"]:
         ctx.meta[f"parts/{e['path']}"] = {k: e[k] for k in ("kind", "part", "material",
@@ -289,8 +328,25 @@ def stage_parts(ctx: BuildContext) -> None:
     ctx.verdicts[f"{len(stl)} STL files watertight, consistently wound, positive volume"] = \
         all(c.ok for c in stl)
     ctx.verdicts[f"{len(dxf)} DXF files in mm with closed, simple outlines"] = all(c.ok for c in dxf)
+    # verify what ships: every file re-read from disk against its part's design
+    fid = check_files(ctx.path("parts/x").parent, designs)
+    for kind, label in (("dxf", "DXF region (OUTLINE minus HOLES) within {t} mm of the design "
+                                "profile, both ways"),
+                        ("stl", "STL one body, volume within {v:g} rel. and mid-plate section "
+                                "within {t} mm of the design")):
+        rows_k = [f for f in fid if f.kind == kind]
+        if not rows_k:
+            continue
+        worst = max(rows_k, key=lambda f: f.value)
+        missed = [f.path for f in rows_k if not f.ok]
+        t = tol.DXF_FIDELITY_TOLERANCE if kind == "dxf" else tol.STL_SECTION_TOLERANCE
+        name = (f"{len(rows_k)} {label.format(t=t, v=tol.STL_VOLUME_RTOL)}: worst "
+                f"{worst.value:.2e} mm ({worst.path})"
+                + (f"; MISSED: {', '.join(missed)}" if missed else ""))
+        ctx.verdicts[name] = not missed
     ctx.sections["parts"] = {"stl": len(stl), "dxf": len(dxf), "problems": bad,
-                             "parts": sorted({e["part"] for e in manifest["files"]})}
+                             "parts": sorted({e["part"] for e in manifest["files"]}),
+                             "readback": [f.as_dict() for f in fid]}
     rows = "\n".join(f"| {e['part']} | {e['path']} | {e['kind']} | {e.get('material') or ''} | "
                      f"{'' if e.get('thickness') is None else e['thickness']} | {e['count']} |"
                      for e in manifest["files"])
@@ -298,7 +354,13 @@ def stage_parts(ctx: BuildContext) -> None:
                       f"{len(stl)} STL and {len(dxf)} DXF files, each re-read and checked"
                       + (f"; problems: {'; '.join(bad)}" if bad else "") + ".\n\n"
                       "| part | file | kind | material | thickness (mm) | count |\n"
-                      f"|---|---|---|---|---|---|\n{rows}\n")
+                      f"|---|---|---|---|---|---|\n{rows}\n\n"
+                      "Every file read back from disk and compared with its design "
+                      "(figure: largest boundary distance both ways, mm):\n\n"
+                      "| file | measure | figure | tolerance | result |\n|---|---|---|---|---|\n"
+                      + "\n".join(f"| {f.path} | {f.measure} | {f.value:.2e} | {f.tolerance:g} | "
+                                   f"{'pass' if f.ok else '**MISS**: ' + '; '.join(f.problems)} |"
+                                   for f in fid) + "\n")
 
 
 def stage_assembly(ctx: BuildContext) -> None:
@@ -317,11 +379,12 @@ def stage_check(ctx: BuildContext) -> None:
     """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
     from export.parts_build import check
     from export.plots import plot_clearances
-    report = check(_mechanisms(ctx), curves=True)
+    report = check(_mechanisms(ctx), curves=True,
+                   gear_verification=ctx.cache.get("gear_verification"))
     data = report.as_dict()
     for s in data.get("sweeps", []):
         s.pop("seconds", None)                   # wall time would break byte-identity
-    ctx.register("check/check.json").write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+    ctx.register("check/check.json").write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     plot_clearances(ctx.register("check/clearance.png"), report.results)
     ctx.verdicts["no interference over a full cycle"] = report.clean
     ctx.sections["check"] = {"clean": report.clean, "pairs": len(data["pairs"]),
@@ -346,9 +409,9 @@ def stage_check(ctx: BuildContext) -> None:
 #: The stages of a build, in order.  Later capabilities add theirs here.
 STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("planter", stage_planter),
-    ("gears", stage_gears),
     ("picker", stage_picker),
     ("parts", stage_parts),
+    ("gears", stage_gears),          # after the parts: verified on the shipped gear DXFs
     ("assembly", stage_assembly),
     ("interference check", stage_check),
 ]
@@ -403,10 +466,10 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
         clean = all(ctx.verdicts.values())
         summary = {"clean": clean, "verdicts": ctx.verdicts, **ctx.sections}
         ctx.register("summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True,
-                                                           allow_nan=False) + "\n")
-        ctx.register("report.md").write_text(_report(ctx))
+                                                           allow_nan=False) + "\n", encoding="utf-8")
+        ctx.register("report.md").write_text(_report(ctx), encoding="utf-8")
         entries = manifest_entries(ctx)
         manifest = {"generator": "geargen", "clean": clean,
                     "files": [e.as_dict() for e in entries]}
-        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     return BuildResult(out=out, files=entries, summary=summary, clean=clean)

@@ -58,7 +58,7 @@ def planter_pairs(model: PlanterModel, check: CheckConfig):
     return pairs, excluded
 
 
-def gear_mesh_check(model: PlanterModel) -> dict:
+def gear_mesh_check(model: PlanterModel, verification=None) -> dict:
     """The five-gear train's four meshes through a full turn: the gear engine's 2D check.
 
     :func:`geargen.train.verify_train` places the actual outlines at their world
@@ -69,7 +69,8 @@ def gear_mesh_check(model: PlanterModel) -> dict:
         return {"ok": True, "skipped": "placeholder gears (gear_source = \"pitch\"): no teeth to mesh"}
     from geargen.train import verify_train
     g = model.gears.config
-    ver = verify_train(model.train, g.verify_poses_per_pitch)
+    ver = verification if verification is not None else \
+        verify_train(model.train, g.verify_poses_per_pitch)
     meshes = {v.name: v.summary() for v in ver}
     out = {"ok": all(v.ok for v in ver), "meshes": sorted(meshes),
            "max_overlap_area": max(v.max_overlap_area for v in ver),
@@ -87,7 +88,7 @@ def gear_mesh_check(model: PlanterModel) -> dict:
 
 def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = None,
                   verify_3d: bool = True, gear_mesh: bool | None = None,
-                  curves: bool = False) -> SweepResult:
+                  curves: bool = False, gear_verification=None) -> SweepResult:
     parts = list(model.parts) + [seedling_part(model, check)]
     pairs, excluded = planter_pairs(model, check)
     angles = planter_cycle(poses or check.poses)
@@ -95,7 +96,7 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
                 check=check, angle_name="carrier turn from target 1 (deg)", verify_3d=verify_3d,
                 refine_below=check.refine_below, curves=curves)
     if check.gear_mesh if gear_mesh is None else gear_mesh:
-        res.extra_checks["gear_mesh"] = gear_mesh_check(model)
+        res.extra_checks["gear_mesh"] = gear_mesh_check(model, gear_verification)
     return res
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from export.files import atomic_output_dir
 from geargen.config import ConfigError, Table, load_toml
-from geargen.gear_config import GearConfig, gear_config_from_table
+from geargen.gear_config import GearConfig, gears_of
 from geargen.gears import build_pair
 from geargen.teeth import ConcavePitchCurveError
 
@@ -156,7 +156,7 @@ def _progress(msg: str) -> None:
 
 def run(args) -> int:
     data = load_toml(args.config)
-    cfg = gear_config_from_table(Table(data.get("gears", {}), "gears"))
+    cfg = gears_of(data)
     _progress(f"cutting and verifying ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
               f"law = {cfg.law}) ...")
     pair, train, law = build(cfg, data)

@@ -79,11 +79,11 @@ def summary(result: SynthesisResult) -> dict:
 def write_synthesis(folder: Path, config: dict, cfg: PlanterConfig, result: SynthesisResult) -> list[str]:
     """Write pareto.csv, chosen.toml and the two plots into ``folder``; return their names."""
     from export.plots import plot_pareto, plot_planter
-    (folder / "pareto.csv").write_text(pareto_csv(result))
+    (folder / "pareto.csv").write_text(pareto_csv(result), encoding="utf-8")
     note = ("geargen synth: the chosen design of the Pareto front.\n"
             "Ready for `geargen analyze`, `geargen gears` and `geargen build`.")
     chosen = chosen_config(config, result)
-    (folder / "chosen.toml").write_text(dumps(chosen, note))
+    (folder / "chosen.toml").write_text(dumps(chosen, note), encoding="utf-8")
     plot_pareto(folder / "pareto.png", [OBJECTIVE_COLUMNS[o] for o in result.objective_names],
                 result.F, result.chosen)
     plot_planter(folder / "chosen.png", planter_config(chosen), title="chosen design")

@@ -57,7 +57,7 @@ def load_selected(config: dict, mechanism: str = "all") -> Mechanisms:
     return mech
 
 
-def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
+def load_mechanisms(config: dict, *, need: str = "any", train=None) -> Mechanisms:
     """Build every mechanism the config describes.
 
     Parameters
@@ -66,6 +66,8 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
         A parsed TOML config.
     need : {"any", "planter", "picker"}
         Which mechanism must be present (ConfigError otherwise).
+    train : geargen.train.PlanterTrain, optional
+        The planter's gear train when it is already cut (one train per build).
     """
     parts_cfg, check_cfg = parts_and_check(config)
     gs = None
@@ -74,7 +76,7 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
         gs = gear_settings(config)
         from export.parts_planter import build_planter
         from linkage.planter_config import planter_config
-        planter = build_planter(planter_config(config), parts_cfg.planter, gs)
+        planter = build_planter(planter_config(config), parts_cfg.planter, gs, train)
     if "picker" in config:
         from export.parts_picker import build_picker
         from linkage.picker import design_picker, picker_config_from_table
@@ -88,27 +90,68 @@ def load_mechanisms(config: dict, *, need: str = "any") -> Mechanisms:
 
 
 # ------------------------------------------------------------------------------ parts
-def write_part_files(part: Part, folder: Path) -> list[dict]:
-    """Write one part: its STL, and a DXF per plate (per plate piece).
+def _piece_profiles(profile):
+    """The separate pieces of a profile, each a Profile (outer ring + its holes)."""
+    from export.geom2d import Profile
+    from export.part_io import profile_pieces
+    return [Profile((outer, *[h[::-1] for h in holes])) for outer, holes in profile_pieces(profile)]
 
-    Returns one entry per file: ``name``, ``kind`` ("stl"/"dxf"), ``part``,
-    ``material``, ``thickness`` (mm, plates) and ``count`` (how many to cut).
+
+def write_part_files(part: Part, folder: Path) -> list[dict]:
+    """Write one part: STL per body, and a DXF per plate (per plate piece).
+
+    Every STL holds exactly one body: a part whose solid falls apart (the claws,
+    the picker block's cheeks and side pieces) gets one file per distinct piece
+    with its ``count``.  Returns one entry per file: ``name``, ``kind``
+    ("stl"/"dxf"), ``part``, ``material``, ``thickness`` (mm, plates), ``count``
+    (how many to make) and ``design`` (what the file must be: for a DXF the
+    profile rings, for an STL the solid and its prisms), which :func:`write_parts`
+    hands to the file verification and does not write.
     """
+    from export.geom2d import Prism
     from export.part_io import write_profile, write_solid_stl
     stem = part.name.split(".", 1)[1]
-    z0, z1 = part.z_range
-    files = [{"name": write_solid_stl(folder / f"{stem}.stl", part.solid()).name, "kind": "stl",
-              "part": part.name, "material": part.material, "thickness": None, "count": 1}]
+    files = []
+
+    def stl(path, prisms, count=1):
+        solid = prisms[0].solid() if len(prisms) == 1 else part.solid()
+        files.append({"name": write_solid_stl(path, solid).name, "kind": "stl",
+                      "part": part.name, "material": part.material, "thickness": None,
+                      "count": count, "design": {"solid": solid, "prisms": tuple(prisms)}})
+
+    solid = part.solid()
+    same = len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms)
+    if len(solid.decompose()) == 1:
+        stl(folder / f"{stem}.stl", part.prisms)
+    elif same and len(part.prisms[0].profile.outer) == 1:
+        # identical plates (the claws): one body, made len(prisms) times
+        stl(folder / f"{stem}.stl", part.prisms[:1], len(part.prisms))
+    else:
+        for pr in part.prisms:
+            pieces = _piece_profiles(pr.profile)
+            label = pr.label.replace(" ", "_") or "piece"
+            for k, prof in enumerate(pieces):
+                suffix = f"_{k + 1}" if len(pieces) > 1 else ""
+                stl(folder / f"{stem}_{label}{suffix}.stl", (Prism(prof, pr.z0, pr.z1, pr.label),))
 
     def dxf(path, prism, count=1, reference=()):
-        for p in write_profile(path, prism.profile, reference):
+        pieces = _piece_profiles(prism.profile)
+        for p, prof in zip(write_profile(path, prism.profile, reference), pieces):
             files.append({"name": p.name, "kind": "dxf", "part": part.name,
                           "material": part.material, "thickness": round(float(prism.z1 - prism.z0), 6),
-                          "count": count})
+                          "count": count, "design": {"rings": prof.rings}})
 
-    if part.plate:
+    if part.plate and "gear" in part.extra:
+        from export.gear_files import write_gear_dxf
+        prism = part.prisms[0]
+        files.append({"name": write_gear_dxf(folder / f"{stem}.dxf", part.extra["gear"],
+                                             part.extra["bore"]).name,
+                      "kind": "dxf", "part": part.name, "material": part.material,
+                      "thickness": round(float(prism.z1 - prism.z0), 6), "count": 1,
+                      "design": {"rings": prism.profile.rings}})
+    elif part.plate:
         dxf(folder / f"{stem}.dxf", part.prisms[0], 1, part.extra.get("reference", ()))
-    elif len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms):
+    elif same:
         # identical plates (the claws): one profile, cut len(prisms) times
         dxf(folder / f"{stem}.dxf", part.prisms[0], len(part.prisms))
     elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
@@ -155,8 +198,12 @@ def parts_manifest(mech: Mechanisms, written: dict) -> dict:
     return out
 
 
-def write_parts(mech: Mechanisms, folder) -> dict:
-    """Write every part's files into ``folder`` (which must exist). Returns the manifest."""
+def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
+    """Write every part's files into ``folder`` (which must exist). Returns the manifest.
+
+    ``designs``, when given, is filled with path (relative to ``folder``) -> what the
+    file must be (see :func:`write_part_files`), for the file verification.
+    """
     folder = Path(folder)
     written = {}
     for model in mech.models:
@@ -167,10 +214,13 @@ def write_parts(mech: Mechanisms, folder) -> dict:
             entries = write_part_files(part, sub)
             for e in entries:
                 e["path"] = f"{kind}/{e.pop('name')}"
+                design = e.pop("design")
+                if designs is not None:
+                    designs[e["path"]] = design
             written[part.name] = entries
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
-    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     return manifest
 
 
@@ -271,12 +321,14 @@ class CheckReport:
 
 
 def check(mech: Mechanisms, poses: int | None = None, progress=None,
-          curves: bool = False) -> CheckReport:
+          curves: bool = False, gear_verification=None) -> CheckReport:
     """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
 
     ``progress``: optional callable taking one line of text (e.g. print to stderr).
     ``curves``: also compute exact clearance-against-angle curves of the tightest
     pairs (``SweepResult.curves``), for plotting.
+    ``gear_verification``: the train's mesh verification when already done (the
+    build's, on the shipped gear files); else it is computed here.
     """
     from export.checks import check_picker, check_planter
     say = progress or (lambda text: None)
@@ -285,7 +337,8 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     if mech.planter is not None and mech.check.planter:
         say(f"planter: sweeping {poses or mech.check.poses} poses"
             + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
-        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves))
+        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves,
+                                         gear_verification=gear_verification))
     if mech.picker is not None and mech.check.picker:
         say(f"picker: sweeping {poses or mech.check.poses} poses")
         rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))

@@ -183,15 +183,12 @@ class GearSettings:
 
 
 def gear_settings(config: dict) -> GearSettings:
-    """``[gears]`` via :func:`geargen.gear_config.gear_config_from_table` (all keys validated).
-
-    Without a ``[gears]`` table the parts use module 1.5 mm and 0.1 mm backlash
-    (the seed example's values) rather than the engine's generic defaults.
-    """
-    from geargen.gear_config import gear_config_from_table
+    """``[gears]`` via :func:`geargen.gear_config.gears_of` (the one reader, the same
+    defaults as ``geargen gears`` and the build's gear stage)."""
+    from geargen.gear_config import gears_of
+    cfg = gears_of(config)
     raw = config.get("gears")
-    data = dict(raw) if isinstance(raw, dict) else {"module": 1.5, "backlash": 0.1}
-    cfg = gear_config_from_table(Table(data, "gears"))
+    data = raw if isinstance(raw, dict) else {}
     if cfg.law != "planter":
         raise ConfigError("gears.law", cfg.law,
                           '"planter" when the config builds planter parts (the gears are the '

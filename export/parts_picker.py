@@ -42,7 +42,7 @@ from export.parts_config import CheckConfig, PickerParts
 #: Default materials (a suggestion written to the manifest; not used in any check).
 MATERIALS = {"frame": "steel plate", "crank": "steel plate", "coupler": "aluminium plate",
              "rocker": "steel plate", "rail": "steel flat bar", "block": "POM",
-             "claw_bar": "steel square tube", "claws": "spring steel sheet"}
+             "claw_bar": "steel square bar", "claws": "spring steel sheet"}
 
 COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
           "coupler": (220, 170, 60, 255), "rocker": (90, 140, 200, 255),

@@ -103,11 +103,12 @@ class PlanterModel(PartSet):
     kind: str = "planter"
 
 
-def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
+def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str, train=None):
     """(sun body, idler body, train or None, module, teeth, sizing text) in body frames.
 
     The teeth come from the gear engine's five-gear train
-    (:func:`geargen.train.build_train`, centre distance a = L1/2).
+    (:func:`geargen.train.build_train`, centre distance a = L1/2); ``train``, when
+    given, is that train already cut (the build cuts it once and reuses it).
     """
     law = cfg.design.law()
     a = cfg.design.center_distance
@@ -121,6 +122,10 @@ def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
     from geargen.config import ConfigError
     g = gs.config
     A0 = hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0]
+    if train is not None:
+        pair = train.pair
+        return (pair.sun.body, pair.idler.body, train, pair.cutter.module, pair.teeth,
+                pair.sizing.change)
     try:
         train = build_train(law, g.requested_center_distance(a), g.cutter(),
                             math.radians(cfg.design.psi_a), teeth=g.teeth,
@@ -134,6 +139,24 @@ def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
             pair.sizing.change)
 
 
+def gear_shaft_face(pp: PlanterParts, gs: GearSettings, module: float, r_root: float):
+    """(shaft = gear bore diameter, gear face width) in mm: the one place they are
+    resolved, for the parts and for ``geargen gears`` on a planter config."""
+    face = pp.gear_face if pp.gear_face is not None else (
+        gs.face_width if gs.face_width is not None else round(8.0 * module, 1))
+    shaft_d = pp.shaft_diameter if pp.shaft_diameter is not None else (
+        gs.bore if gs.bore else float(max(4.0, math.floor(0.5 * r_root))))
+    return shaft_d, face
+
+
+def planter_gear_bore_face(config: dict, pair) -> tuple[float, float]:
+    """Bore and face width of the planter's gears for a whole config (as the parts cut them)."""
+    from export.parts_config import gear_settings, parts_and_check
+    pp = parts_and_check(config)[0].planter
+    r_root = float(min(np.hypot(*pair.sun.body.T).min(), np.hypot(*pair.idler.body.T).min()))
+    return gear_shaft_face(pp, gear_settings(config), pair.cutter.module, r_root)
+
+
 def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_body, idler_body,
                  module, teeth, sizing) -> PlanterDims:
     design, beak = cfg.design, cfg.case.beak
@@ -143,10 +166,7 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     r_root = float(min(r_sun.min(), r_idl.min()))
     chi = turn_samples(720)
     r_pitch_min = float(sun_pitch_curve(design.law(), a, chi).r.min())
-    face = pp.gear_face if pp.gear_face is not None else (
-        gs.face_width if gs.face_width is not None else round(8.0 * module, 1))
-    shaft_d = pp.shaft_diameter if pp.shaft_diameter is not None else (
-        gs.bore if gs.bore else float(max(4.0, math.floor(0.5 * r_root))))
+    shaft_d, face = gear_shaft_face(pp, gs, module, r_root)
     arm_w = pp.arm_width if pp.arm_width is not None else float(round(0.6 * 2 * r_pitch_min))
     depth = pp.beak_depth if pp.beak_depth is not None else beak.width
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
@@ -189,9 +209,12 @@ def _check_dims(d: PlanterDims, pp: PlanterParts):
                           f"wider than the planet shaft bore + 2 mm ({d.bore_d + 2:.1f} mm)")
 
 
-def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> PlanterModel:
-    """All planter parts from the design and the ``[parts.planter]`` settings."""
-    sun_body, idler_body, train, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source)
+def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
+                  train=None) -> PlanterModel:
+    """All planter parts from the design and the ``[parts.planter]`` settings
+    (``train``: the five-gear train when already cut, else it is cut here)."""
+    sun_body, idler_body, train, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source,
+                                                                        train)
     pair = train.pair if train is not None else None
     d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing)
     _check_dims(d, pp)
@@ -206,14 +229,19 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
         "PLACEHOLDER: extruded pitch curve, no teeth"
     ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
     ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
+    # the gear bore at the gear's own chordal tolerance: the DXF writes it as a CIRCLE
+    gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
     for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
                             ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
                             ("planet2", sun_body, ref_sun)):
-        prof = Profile.of(g2.polygon(body) - bore())
+        prof = Profile.of(g2.polygon(body) - g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol))
         kind = "sun/planet shape" if body is sun_body else "idler shape"
+        extra = {"reference": (ref,)}
+        if pair is not None:     # written by the gear writer, as `geargen gears` writes it
+            extra.update(gear=pair.sun if body is sun_body else pair.idler, bore=d.bore_d)
         parts.append(Part(f"planter.{name}", (Prism(prof, *z["gears"]),), plate=True,
                           note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
-                          extra={"reference": (ref,)}))
+                          extra=extra))
 
     # -- housing: back plate, side wall, front plate (carrier frame)
     m = pp.housing_margin

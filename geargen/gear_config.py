@@ -74,6 +74,13 @@ class GearConfig:
         return self.module * self.teeth
 
 
+def gears_of(config: dict) -> GearConfig:
+    """The ``[gears]`` table of a whole parsed config: THE reader every stage and
+    command uses (one set of defaults, :class:`GearConfig`'s, also when the table
+    is absent)."""
+    return gear_config_from_table(Table(config.get("gears", {}), "gears"))
+
+
 def gear_config_from_table(t: Table) -> GearConfig:
     """Read and validate ``[gears]``."""
     law = t.string("law", "planter", choices=LAWS)

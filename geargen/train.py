@@ -159,8 +159,14 @@ def train_pose(law: TransmissionLaw, a: float, psi_a: float, chi: float,
     return TrainPose(chi=chi, chi2=chi2, carrier_angle=th, poses=poses)
 
 
-def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PER_PITCH):
-    """All four meshes through a full turn, outlines placed at their world poses."""
+def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PER_PITCH,
+                 profiles: dict | None = None):
+    """All four meshes through a full turn, outlines placed at their world poses.
+
+    ``profiles`` (gear name -> GearProfile), when given, replaces the train's own
+    outlines for those gears, e.g. the outlines read back from the shipped files.
+    """
+    profiles = profiles or {}
     law, a = train.law, train.center_distance
     z = train.pair.teeth
     curve = train.pair.sun.curve
@@ -175,7 +181,8 @@ def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PE
         r_a = sun_pitch_curve(law, a, prm).r
         poses = [(float(c), float(s), tp.poses[ga], tp.poses[gb], float(r))
                  for c, s, r, tp in zip(chi, s_c, r_a, tps)]
-        out.append(verify_mesh(name, train.profile(ga, True), train.profile(gb, True), poses,
+        out.append(verify_mesh(name, profiles.get(ga) or train.profile(ga, True),
+                               profiles.get(gb) or train.profile(gb, True), poses,
                                tol.overlap_area_tolerance(train.pair.cutter.module)))
     return tuple(out)
 
