@@ -160,6 +160,12 @@ def run(args) -> int:
     _progress(f"cutting and verifying ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
               f"law = {cfg.law}) ...")
     pair, train, law = build(cfg, data)
+    face, bore = cfg.face_width, cfg.bore
+    if train is not None:
+        # the planter's gears: bore and face as the parts cut them, so these files are
+        # the build's gear files (parts/planter/sun.dxf, idler1.dxf, ...)
+        from export.parts_planter import planter_gear_bore_face
+        bore, face = planter_gear_bore_face(data, pair)
     _progress("writing DXF, STL, plot and report ...")
     with atomic_output_dir(args.output, args.force) as tmp:
         from export.gear_files import plot_gears, write_gear_files
@@ -167,9 +173,9 @@ def run(args) -> int:
         names = {"sun": "sun_planet" if train else "sun", "idler": "idler"}
         for key, g in (("sun", pair.sun), ("idler", pair.idler)):
             try:
-                files[key] = write_gear_files(tmp, g, cfg.face_width, cfg.bore, names[key])
+                files[key] = write_gear_files(tmp, g, face, bore, names[key])
             except ValueError as exc:
-                raise ConfigError("gears.bore", cfg.bore, str(exc)) from None
+                raise ConfigError("gears.bore", bore, str(exc)) from None
             files[key]["name"] = names[key]
         plot_gears(tmp / "gears.png", pair.sun, pair.idler, law, f"law = {cfg.law}")
         res = results(cfg, pair, train, files)

@@ -220,7 +220,11 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     _check_dims(d, pp)
     a, z, placeholder = d.a, d.z, pair is None
     A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
-    bore = lambda c=(0.0, 0.0): g2.circle(c, d.bore_d / 2)     # noqa: E731
+    # shafts and the bores they are keyed or clamped in are one polygon, at the gears'
+    # chordal tolerance (the gear DXF writes its bore as a CIRCLE; equal polygons keep
+    # the unions of the assembly exact)
+    gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
+    bore = lambda c=(0.0, 0.0): g2.circle(c, d.bore_d / 2, gear_tol)     # noqa: E731
     run_bore = lambda c=(0.0, 0.0): g2.circle(c, d.run_bore_d / 2)     # noqa: E731
     parts = []
 
@@ -229,12 +233,10 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
         "PLACEHOLDER: extruded pitch curve, no teeth"
     ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
     ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
-    # the gear bore at the gear's own chordal tolerance: the DXF writes it as a CIRCLE
-    gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
     for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
                             ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
                             ("planet2", sun_body, ref_sun)):
-        prof = Profile.of(g2.polygon(body) - g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol))
+        prof = Profile.of(g2.polygon(body) - bore())
         kind = "sun/planet shape" if body is sun_body else "idler shape"
         extra = {"reference": (ref,)}
         if pair is not None:     # written by the gear writer, as `geargen gears` writes it
@@ -259,7 +261,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
         plate=False, note="three plates: back, wall, front", color=COLORS["housing"]))
 
     # -- shafts (their own gear's frame; the sun shaft is fixed with the sun)
-    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2))      # noqa: E731
+    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2, gear_tol))      # noqa: E731
     zf0 = z["frame"][0]
     H = z["housing_front"][1]
     parts.append(Part("planter.sun_shaft", (Prism(shaft(), zf0, z["gears"][1]),), plate=False,

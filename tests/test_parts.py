@@ -70,7 +70,11 @@ def test_gear_parts_are_the_gear_engine_outlines(mech):
 def test_every_stl_watertight_wound_positive(written):
     out, manifest = written
     stls = sorted(out.rglob("*.stl"))
-    assert len(stls) == 24
+    # one body per file: the picker block is four plates (back and front cheek, two
+    # side pieces), one file each; the six claws are one file with count 6
+    assert len(stls) == 27
+    counts = {e["path"]: e["count"] for e in manifest["files"] if e["kind"] == "stl"}
+    assert counts["picker/claws.stl"] == 6 and counts["picker/block_sides_1.stl"] == 1
     for f in stls:
         info = check_stl(f)
         assert info.ok and info.watertight and info.winding_consistent and info.volume > 0, \

@@ -1,0 +1,292 @@
+"""What is cut is what was designed: the shipped package read back from disk.
+
+The package is built once per module (the seed case with a coarser interference
+sweep, which changes no part file).  The comparisons here are independent of the
+build's own verification (export.fidelity / geargen.compare): the DXF is read
+with ezdxf and flattened by ezdxf's own path tools, and boundaries are compared
+through dense point samples and a k-d tree.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import ezdxf
+import ezdxf.path
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial import cKDTree
+
+from export.build import build, default_config
+from export.toml_out import dumps
+from geargen import tolerances as tol
+
+ROOT = Path(__file__).resolve().parent.parent
+STEP = 0.004          # boundary sample spacing (mm): point distances over-estimate by <= STEP / 2
+
+
+def _config(gears=True, picker=True):
+    cfg = default_config()
+    cfg["check"]["poses"] = 72          # the sweep only; no part file depends on it
+    if not gears:
+        del cfg["gears"]
+    if not picker:
+        del cfg["picker"]
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def package(tmp_path_factory):
+    out = tmp_path_factory.mktemp("seed") / "out"
+    res = build(_config(), out)
+    return out, res
+
+
+def _dense(rings):
+    """Points every <= STEP mm along closed rings."""
+    pts = []
+    for r in rings:
+        a, b = r, np.roll(r, -1, axis=0)
+        L = np.hypot(*(b - a).T)
+        n = np.maximum(np.ceil(L / STEP).astype(int), 1)
+        rep = np.repeat(np.arange(len(a)), n)
+        t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / n[rep]
+        pts.append(a[rep] + t[:, None] * (b - a)[rep])
+    return np.concatenate(pts)
+
+
+def _ezdxf_rings(path, layer):
+    """Closed contours of a layer via ezdxf's own flattening (each entity closed here)."""
+    doc = ezdxf.readfile(str(path))
+    pieces = []
+    for e in doc.modelspace().query(f'*[layer=="{layer}"]'):
+        p = ezdxf.path.make_path(e)
+        pieces.append(np.array([(v.x, v.y) for v in p.flattening(1e-5)]))
+    # chain open pieces end to end (the writer joins arcs and polylines exactly)
+    rings = []
+    while pieces:
+        cur = pieces.pop(0)
+        while np.hypot(*(cur[-1] - cur[0])) > 1e-6:
+            for k, q in enumerate(pieces):
+                if np.hypot(*(q[0] - cur[-1])) <= 1e-6:
+                    cur = np.vstack([cur, q[1:]])
+                elif np.hypot(*(q[-1] - cur[-1])) <= 1e-6:
+                    cur = np.vstack([cur, q[::-1][1:]])
+                else:
+                    continue
+                pieces.pop(k)
+                break
+            else:
+                raise AssertionError(f"{path}: open piece on {layer}")
+        rings.append(cur[:-1])
+    return rings
+
+
+def _hausdorff(rings_a, rings_b):
+    pa, pb = _dense(rings_a), _dense(rings_b)
+    return max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max())
+
+
+def _area(ring):
+    x, y = ring.T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _design_rings(mech, entry):
+    """The profile rings a DXF entry of parts.json claims to be."""
+    from export.part_io import profile_pieces
+    part = next(p for m in mech.models for p in m.parts if p.name == entry["part"])
+    stem = Path(entry["path"]).stem
+    base = part.name.split(".", 1)[1]
+    prism = part.prisms[0]
+    suffix = stem[len(base):].lstrip("_")
+    for pr in part.prisms:
+        label = pr.label.replace(" ", "_")
+        if label and suffix.startswith(label):
+            prism, suffix = pr, suffix[len(label):].lstrip("_")
+    pieces = profile_pieces(prism.profile)
+    k = int(suffix) - 1 if suffix.isdigit() else 0
+    outer, holes = pieces[k]
+    return [outer] + list(holes)
+
+
+def test_every_dxf_region_is_its_part_profile(package):
+    from export.parts_build import load_mechanisms
+    out, res = package
+    assert res.clean
+    mech = load_mechanisms(_config())
+    parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))
+    dxfs = [e for e in parts["files"] if e["kind"] == "dxf"]
+    assert len(dxfs) == len(list((out / "parts").rglob("*.dxf"))) == 21
+    worst = 0.0
+    for e in dxfs:
+        path = out / "parts" / e["path"]
+        outline, holes = _ezdxf_rings(path, "OUTLINE"), _ezdxf_rings(path, "HOLES")
+        design = _design_rings(mech, e)
+        assert len(outline) == 1 and len(holes) == len(design) - 1, e["path"]
+        d = _hausdorff(outline + holes, design)
+        worst = max(worst, d)
+        assert d <= tol.DXF_FIDELITY_TOLERANCE + STEP / 2, (e["path"], d)
+        area = abs(_area(outline[0])) - sum(abs(_area(h)) for h in holes)
+        design_area = abs(_area(design[0])) - sum(abs(_area(h)) for h in design[1:])
+        perim = float(np.sum(np.hypot(*(np.roll(design[0], -1, 0) - design[0]).T)))
+        assert area == pytest.approx(design_area, abs=perim * tol.DXF_FIDELITY_TOLERANCE), e["path"]
+    # the build's own figures say the same, file by file
+    rows = {r["path"]: r for r in res.summary["parts"]["readback"]}
+    assert all(rows[e["path"]]["ok"] for e in dxfs)
+    assert max(rows[e["path"]]["value"] for e in dxfs) <= tol.DXF_FIDELITY_TOLERANCE
+    print(f"worst DXF boundary distance (independent check): {worst:.2e} mm")
+
+
+def test_rail_and_coupler_are_bars_not_discs(package):
+    # the issue's examples: rail.dxf was a half-disc, coupler.dxf a lens
+    out, _ = package
+    for name, half_width in (("rail", 12.0), ("coupler", None)):
+        (ring,) = _ezdxf_rings(out / "parts" / "picker" / f"{name}.dxf", "OUTLINE")
+        mesh = trimesh.load_mesh(str(out / "parts" / "picker" / f"{name}.stl"))
+        assert ring[:, 1].max() == pytest.approx(mesh.bounds[1][1], abs=1e-3)
+        assert ring[:, 1].min() == pytest.approx(mesh.bounds[0][1], abs=1e-3)
+        if half_width:
+            assert ring[:, 1].max() == pytest.approx(half_width, abs=1e-9)
+
+
+def test_only_outline_and_holes_are_closed(package):
+    from export.dxf import closed_contours_by_layer
+    out, _ = package
+    for path in sorted((out / "parts").rglob("*.dxf")):
+        counts = closed_contours_by_layer(path)
+        closed = {k for k, v in counts.items() if v}
+        assert closed <= {"OUTLINE", "HOLES"} and counts["OUTLINE"] == 1, (path.name, counts)
+        doc = ezdxf.readfile(str(path))
+        for e in doc.modelspace():
+            if e.dxf.layer in ("OUTLINE", "HOLES"):
+                continue
+            # marks and reference geometry: open polylines whose ends are apart
+            assert e.dxftype() == "LWPOLYLINE" and not e.closed, (path.name, e.dxftype())
+            pts = np.array(e.get_points("xy"))
+            assert np.hypot(*(pts[-1] - pts[0])) > 0.01, path.name
+        if path.stem in ("sun", "idler1", "idler2", "planet1", "planet2"):
+            layers = {e.dxf.layer: e.dxftype() for e in doc.modelspace()}
+            assert layers["MARKS"] == "LWPOLYLINE" and "REFERENCE" in layers
+            assert [e.dxftype() for e in doc.modelspace() if e.dxf.layer == "HOLES"] == ["CIRCLE"]
+            assert doc.layers.get("REFERENCE").dxf.plot == 0
+
+
+def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
+    out, res = package
+    stls = sorted((out / "parts").rglob("*.stl"))
+    assert len(stls) == 27
+    for path in stls:
+        mesh = trimesh.load_mesh(str(path), file_type="stl")
+        bodies = mesh.split(only_watertight=False)
+        assert len(bodies) == 1 and mesh.is_watertight and mesh.volume > 0, path.name
+    manifest = json.loads((out / "manifest.json").read_text(encoding="utf-8"))
+    by = {e["path"]: e for e in manifest["files"]}
+    assert by["parts/picker/claws.stl"]["count"] == 6
+    assert by["parts/picker/claw_bar.stl"]["material"] == "steel square bar"
+    scene = trimesh.load(str(out / "assembly" / "assembly.glb"))
+    ext = scene.extents                       # metres: the machine is about 1.7 m long
+    assert 0.5 < ext.max() < 5.0, ext
+    stl = trimesh.load_mesh(str(out / "assembly" / "assembly.stl"))
+    assert ext.max() == pytest.approx(stl.extents.max() / 1000.0, rel=1e-6)
+    names = set(scene.graph.nodes_geometry)
+    assert {"planter.sun", "planter.arm1", "picker.rail", "picker.claws"} <= names
+
+
+def _teeth_in_dxf(path):
+    """Teeth counted on the DXF: tips are where the outline rises above the pitch
+    curve (REFERENCE), counted round the turn."""
+    (ring,) = _ezdxf_rings(path, "OUTLINE")
+    doc = ezdxf.readfile(str(path))
+    (ref,) = [np.array(e.get_points("xy")) for e in doc.modelspace() if e.dxf.layer == "REFERENCE"]
+    th_r = np.arctan2(ref[:, 1], ref[:, 0])
+    o = np.argsort(th_r)
+    th_r, r_r = th_r[o], np.hypot(*ref.T)[o]
+    th = np.arctan2(ring[:, 1], ring[:, 0])
+    r_pitch = np.interp(th, th_r, r_r, period=2 * math.pi)
+    above = np.hypot(*ring.T) > r_pitch
+    rises = np.count_nonzero(above & ~np.roll(above, 1))
+    perim = float(np.sum(np.hypot(*(np.roll(ref, -1, 0) - ref).T)))
+    return rises, perim
+
+
+def test_seed_without_gears_table_agrees_everywhere(tmp_path):
+    out = tmp_path / "out"
+    res = build(_config(gears=False, picker=False), out)
+    gears = json.loads((out / "gears" / "gears.json").read_text(encoding="utf-8"))
+    dims = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))[
+        "mechanisms"]["planter"]["dimensions"]
+    assert gears["teeth"] == dims["teeth"]
+    assert gears["module"] == dims["module"]
+    assert gears["center_distance"] == pytest.approx(dims["center_distance"], abs=1e-9)
+    for stem in ("sun", "idler1", "planet2"):
+        z, perim = _teeth_in_dxf(out / "parts" / "planter" / f"{stem}.dxf")
+        assert z == gears["teeth"], stem
+        assert perim / (math.pi * z) == pytest.approx(gears["module"], rel=1e-4)
+    assert res.clean == gears["mesh_check"]["ok"]
+
+
+def test_package_gear_dxfs_are_what_geargen_gears_writes(package, tmp_path):
+    out, _ = package
+    cfg_path = tmp_path / "seed.toml"
+    cfg_path.write_text(dumps(_config()), encoding="utf-8")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-m", "export.cli", "gears", str(cfg_path), "-o",
+                          str(tmp_path / "g")], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    for ref, shipped in (("sun_planet", ("sun", "planet1", "planet2")),
+                         ("idler", ("idler1", "idler2"))):
+        a = tmp_path / "g" / f"{ref}.dxf"
+        ra = _ezdxf_rings(a, "OUTLINE") + _ezdxf_rings(a, "HOLES")
+        for stem in shipped:
+            b = out / "parts" / "planter" / f"{stem}.dxf"
+            rb = _ezdxf_rings(b, "OUTLINE") + _ezdxf_rings(b, "HOLES")
+            assert len(ra) == len(rb) == 2
+            assert _hausdorff(ra, rb) <= 2e-3, stem
+            assert a.read_bytes() == b.read_bytes(), stem     # in fact the same bytes
+
+
+def test_gear_meshes_were_verified_on_the_shipped_files(package):
+    out, res = package
+    g = json.loads((out / "gears" / "gears.json").read_text(encoding="utf-8"))
+    assert "parts/planter/sun.dxf" in g["verified_on"]
+    mc = g["mesh_check"]
+    assert mc["ok"] and len(mc["meshes"]) == 4
+    # the designed backlash is 0.1 mm; measured on the DXFs it stays within 5 %
+    assert 0.095 <= mc["min_backlash"] <= 0.105
+    check = json.loads((out / "check" / "check.json").read_text(encoding="utf-8"))
+    assert check["checks"]["planter.gear_mesh"]["min_backlash"] == mc["min_backlash"]
+
+
+def _subprocess_build(tmp_path, name, env_extra):
+    cfg_path = tmp_path / "cfg.toml"
+    if not cfg_path.exists():
+        cfg_path.write_text(dumps(_config()), encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "PYTHONUTF8",
+                                                                       "PYTHONIOENCODING"))}
+    env.update(PYTHONPATH=str(ROOT), **env_extra)
+    return subprocess.Popen([sys.executable, "-m", "export.cli", "build", str(cfg_path), "-o",
+                             str(tmp_path / name)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=env, cwd=tmp_path)
+
+
+@pytest.mark.slow
+def test_c_locale_build_and_hash_seed_independent_bytes(tmp_path, package):
+    # two builds at once: one in the C locale without UTF-8 mode, both with
+    # different string-hash seeds; both must succeed and write the same bytes
+    p1 = _subprocess_build(tmp_path, "c", {"LC_ALL": "C", "PYTHONCOERCECLOCALE": "0",
+                                           "PYTHONUTF8": "0", "PYTHONHASHSEED": "1"})
+    p2 = _subprocess_build(tmp_path, "h", {"PYTHONHASHSEED": "4"})
+    r1, r2 = p1.communicate(), p2.communicate()
+    assert p1.returncode == 0, r1[1].decode("utf-8", "replace")[-2000:]
+    assert p2.returncode == 0, r2[1].decode("utf-8", "replace")[-2000:]
+    assert (tmp_path / "c" / "report.md").read_text(encoding="utf-8").startswith(
+        "# geargen fabrication package")
+    m1 = (tmp_path / "c" / "manifest.json").read_bytes()
+    m2 = (tmp_path / "h" / "manifest.json").read_bytes()
+    assert m1 == m2
+    # and the in-process build (this interpreter's own hash seed) agrees too
+    assert (package[0] / "manifest.json").read_bytes() == m1
