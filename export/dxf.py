@@ -234,33 +234,45 @@ def _entity_points(e, max_step: float):
 def _chain(pieces, eps: float):
     """Join open point runs end to end (reversing as needed) into closed loops."""
     loops, open_left = [], 0
-    pieces = [p for p in pieces]
-    while pieces:
-        cur = pieces.pop(0)
+    n = len(pieces)
+    if n == 0:
+        return loops, 0
+    starts = np.array([p[0] for p in pieces], dtype=float)
+    ends = np.array([p[-1] for p in pieces], dtype=float)
+    used = np.zeros(n, bool)
+    for first in range(n):
+        if used[first]:
+            continue
+        used[first] = True
+        run = [pieces[first]]
+        head, tail = pieces[first][0], pieces[first][-1]
         while True:
-            if np.hypot(*(cur[-1] - cur[0])) <= eps and len(cur) > 2:
-                loops.append(cur[:-1])
+            if np.hypot(*(tail - head)) <= eps and sum(len(r) for r in run) > 2:
+                loops.append(np.concatenate([run[0]] + [r[1:] for r in run[1:]])[:-1])
                 break
-            for k, p in enumerate(pieces):
-                if np.hypot(*(p[0] - cur[-1])) <= eps:
-                    cur = np.vstack([cur, p[1:]])
-                elif np.hypot(*(p[-1] - cur[-1])) <= eps:
-                    cur = np.vstack([cur, p[::-1][1:]])
-                else:
-                    continue
-                pieces.pop(k)
-                break
+            free = ~used
+            d_s = np.where(free, np.hypot(*(starts - tail).T), np.inf)
+            d_e = np.where(free, np.hypot(*(ends - tail).T), np.inf)
+            ks, ke = int(np.argmin(d_s)), int(np.argmin(d_e))
+            if d_s[ks] <= eps:
+                nxt = pieces[ks]
+                used[ks] = True
+            elif d_e[ke] <= eps:
+                nxt = pieces[ke][::-1]
+                used[ke] = True
             else:
                 open_left += 1
                 break
+            run.append(nxt)
+            tail = nxt[-1]
     return loops, open_left
 
 
-def read_contours(path, layer: str, max_step: float = 0.01, eps: float = 1e-6):
+def read_contours(path, layer: str, max_step: float = 0.01, eps: float = 1e-6, doc=None):
     """Closed contours of ``layer`` as flattened point arrays (entities chained by
     their end points within ``eps`` mm), the document, and the count of pieces
-    that do not close."""
-    doc = ezdxf.readfile(str(path))
+    that do not close.  ``doc``: the drawing when already read from ``path``."""
+    doc = doc if doc is not None else ezdxf.readfile(str(path))
     contours, pieces, unsupported = [], [], 0
     for e in doc.modelspace().query(f'*[layer=="{layer}"]'):
         got = _entity_points(e, max_step)
@@ -279,16 +291,16 @@ def closed_contours_by_layer(path, max_step: float = 0.01) -> dict:
     doc = ezdxf.readfile(str(path))
     out = {}
     for layer in sorted({e.dxf.layer for e in doc.modelspace()}):
-        _, cs, _ = read_contours(path, layer, max_step)
+        _, cs, _ = read_contours(path, layer, max_step, doc=doc)
         out[layer] = len(cs)
     return out
 
 
-def check_dxf(path) -> DxfCheck:
+def check_dxf(path, doc=None) -> DxfCheck:
     """Units are mm, R2010; one closed OUTLINE, closed HOLES, all simple; no closed
     contour on any other layer (MARKS and REFERENCE are open paths)."""
     problems = []
-    doc, outlines, open_outline = read_contours(path, "OUTLINE")
+    doc, outlines, open_outline = read_contours(path, "OUTLINE", doc=doc)
     units = doc.header.get("$INSUNITS", 0) == 4
     if not units:
         problems.append(f"$INSUNITS = {doc.header.get('$INSUNITS', 0)}, not 4 (mm)")
@@ -299,12 +311,12 @@ def check_dxf(path) -> DxfCheck:
         problems.append(f"{open_outline} open or unsupported OUTLINE entities")
     if len(outlines) != 1:
         problems.append(f"{len(outlines)} closed OUTLINE contours (expected 1)")
-    _, cs, n_open = read_contours(path, "HOLES")
+    _, cs, n_open = read_contours(path, "HOLES", doc=doc)
     contours += cs
     if n_open:
         problems.append(f"{n_open} open or unsupported HOLES entities")
     for layer in sorted({e.dxf.layer for e in doc.modelspace()} - {"OUTLINE", "HOLES"}):
-        _, other, _ = read_contours(path, layer)
+        _, other, _ = read_contours(path, layer, doc=doc)
         if other:
             problems.append(f"{len(other)} closed contours on {layer} (only OUTLINE and HOLES "
                             "may be closed)")

@@ -46,11 +46,13 @@ class FileCheck:
         return d
 
 
-def read_region(path, step: float = tol.READBACK_STEP):
+def read_region(path, step: float = tol.READBACK_STEP, doc=None):
     """(outline contours, hole contours, problems) of a DXF, flattened."""
+    import ezdxf
     from export.dxf import read_contours
-    _, outlines, n_open = read_contours(path, "OUTLINE", step)
-    _, holes, h_open = read_contours(path, "HOLES", step)
+    doc = doc if doc is not None else ezdxf.readfile(str(path))
+    _, outlines, n_open = read_contours(path, "OUTLINE", step, doc=doc)
+    _, holes, h_open = read_contours(path, "HOLES", step, doc=doc)
     problems = []
     if n_open or h_open:
         problems.append(f"{n_open + h_open} open pieces on OUTLINE/HOLES")
@@ -63,9 +65,11 @@ def _region_area(outlines, holes) -> float:
 
 def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
     """The DXF region against the design profile rings (outer CCW, holes CW)."""
+    import ezdxf
     from export.dxf import check_dxf
-    fmt = check_dxf(path)
-    outlines, holes, problems = read_region(path)
+    doc = ezdxf.readfile(str(path))          # read once from disk, for both checks
+    fmt = check_dxf(path, doc)
+    outlines, holes, problems = read_region(path, doc=doc)
     problems = list(fmt.problems) + problems
     n_out = sum(1 for r in design_rings if polygon_area(r) > 0)
     n_hole = len(design_rings) - n_out

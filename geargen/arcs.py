@@ -111,6 +111,34 @@ def run_bulge(pts: np.ndarray, tolerance: float, max_radius: float) -> float | N
     return math.tan(sweep / 4.0)
 
 
+def _may_start_arc(pts: np.ndarray, tolerance: float, max_radius: float) -> np.ndarray:
+    """Per vertex i: False when no arc is tried from it (a vectorised pre-test).
+
+    The circle through p_i, p_i+1, p_i+2 deviates from its two chords by their
+    sagittas; when that exceeds the tolerance (by 1 %) and the three points are not
+    straight, or its radius exceeds ``max_radius``, the fitter does not try longer
+    arcs from p_i either.  This can only leave a few more straight segments (a
+    missed arc); it never lets anything out of tolerance, every arc written still
+    passes :func:`run_bulge`.
+    """
+    n = len(pts)
+    ok = np.ones(n, bool)
+    if n < 3:
+        return ok
+    a, b, c = pts[:-2], pts[1:-1], pts[2:]
+    ab, bc, ca = (np.hypot(*(b - a).T), np.hypot(*(c - b).T), np.hypot(*(a - c).T))
+    cross = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+    off = np.abs(cross) / np.where(ca > 0, ca, 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        R = ab * bc * ca / (2.0 * np.abs(cross))
+        sag = np.maximum(R - np.sqrt(np.maximum(R * R - (ab / 2) ** 2, 0.0)),
+                         R - np.sqrt(np.maximum(R * R - (bc / 2) ** 2, 0.0)))
+    straight = off <= tolerance
+    miss = ~straight & ((sag > 1.01 * tolerance) | (R > max_radius))
+    ok[:-2] = ~miss
+    return ok
+
+
 def fit_arcs(outline: np.ndarray, fit_mask: np.ndarray | None = None,
              tolerance: float = tol.ARC_FIT_TOLERANCE, max_radius: float = 1e4,
              corner_angle: float = tol.ARC_CORNER_ANGLE, closed: bool = True):
@@ -149,6 +177,7 @@ def fit_arcs(outline: np.ndarray, fit_mask: np.ndarray | None = None,
     else:
         order = np.arange(M)
         pts, end = pts0, M - 1
+    may3 = _may_start_arc(pts, tolerance, max_radius)
     # the farthest end of a run from each vertex: the next vertex that may not be interior
     blocked = np.nonzero(~mask)[0]
     out_v, out_b = [], []
@@ -158,6 +187,11 @@ def fit_arcs(outline: np.ndarray, fit_mask: np.ndarray | None = None,
             else end
         j_max = min(int(nxt), end)
         best_j, best_b = i + 1, 0.0
+        if j_max < i + 2 or not may3[i]:          # no arc can start here: one straight segment
+            out_v.append(pts[i])
+            out_b.append(0.0)
+            i += 1
+            continue
         # a probe "fits" when an arc or a straight line is within tolerance; the
         # longest run i..j that an arc fits: exponential probes, then bisection
         lo, hi, j = None, None, i + 2
