@@ -4,9 +4,9 @@ Layout (SPEC section 5): R2010, millimetres (``$INSUNITS = 4``), layers
 
 - ``OUTLINE``  the outer contour, one closed LWPOLYLINE;
 - ``HOLES``    inner contours (bores), closed LWPOLYLINEs or CIRCLEs;
-- ``MARKS``    engraving / phase marks: OPEN polylines (an engraving path, not a cut);
-- ``REFERENCE`` construction geometry, not to be cut (e.g. the pitch curve): OPEN
-  polylines on a non-plotting layer.
+- ``MARKS``    engraving / phase marks: separate LINEs (engraving strokes, not cuts);
+- ``REFERENCE`` construction geometry, not to be cut (e.g. the pitch curve): a dashed
+  chain line of separate LINEs on a non-plotting layer.
 
 Only OUTLINE and HOLES hold closed contours, so a reader that takes every closed
 path of every layer (OpenSCAD's plain ``import()``, CAM "cut all closed") gets
@@ -137,11 +137,11 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
         Closed outer contour (mm), first vertex not repeated.
     holes : sequence
         Inner contours: arrays (K, 2) or ``("circle", (x, y), radius)``.
-    marks : sequence of ndarray (K, 2)
-        Engraving paths (MARKS), written open.
+    marks : sequence of ndarray (2K, 2)
+        Engraving strokes (MARKS): point pairs, each written as one LINE.
     reference : sequence of ndarray (K, 2)
-        Construction polylines (REFERENCE), written open (a closed curve loses
-        its closing chord) on a non-plotting layer.
+        Construction curves (REFERENCE), written as a dashed line (every other
+        chord a LINE, no two touching) on a non-plotting layer.
     fit_mask : ndarray (M,) bool, optional
         Outline vertices that may be absorbed into fitted arcs.
     arcs : {"entities", "bulge"}
@@ -173,17 +173,21 @@ def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_toleran
         _add_closed(msp, "OUTLINE", outline)
     for h in holes:
         _add_closed(msp, "HOLES", h)
+    # Marks and reference geometry are separate LINEs that share no end point: a
+    # reader that joins touching lines into paths and closes every path (OpenSCAD's
+    # import() does) gets only zero-area paths from them, so the part stays whole.
     for mk in marks:
         mk = np.asarray(mk, dtype=float)
-        msp.add_lwpolyline([tuple(map(float, p)) for p in mk], close=False,
-                           dxfattribs={"layer": "MARKS"})
+        for p0, p1 in zip(mk[:-1:2], mk[1::2]):
+            msp.add_line(tuple(map(float, p0)), tuple(map(float, p1)), dxfattribs={"layer": "MARKS"})
     for ref in reference:
         ref = np.asarray(ref, dtype=float)
         if np.array_equal(ref[0], ref[-1]):
             ref = ref[:-1]
-        # open: from the first sample to the last, the closing chord left out
-        msp.add_lwpolyline([tuple(map(float, p)) for p in ref], close=False,
-                           dxfattribs={"layer": "REFERENCE"})
+        # a dashed chain line (as drawing standards draw pitch lines): every other chord
+        for p0, p1 in zip(ref[0:-1:2], ref[1::2]):
+            msp.add_line(tuple(map(float, p0)), tuple(map(float, p1)),
+                         dxfattribs={"layer": "REFERENCE"})
     path = Path(path)
     _fix_class_order(doc)
     stream = io.StringIO()

@@ -30,14 +30,15 @@ def phase_mark(gear: GearProfile, bore: float) -> np.ndarray:
 
 
 def phase_mark_path(gear: GearProfile, bore: float) -> np.ndarray:
-    """The phase mark as an open engraving path: a chevron with its tip on +x."""
+    """The phase mark as one engraving stroke: the radial line on +x from bore to root
+    side of the STL's triangle (a single LINE, so no reader can take it for an area)."""
     tri = phase_mark(gear, bore)
-    return np.array([tri[1], tri[0], tri[2]])
+    return np.array([[tri[1][0], 0.0], tri[0]])
 
 
 def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
     """DXF of one gear body: OUTLINE (arcs where they fit), CIRCLE bore, the phase
-    mark (open, MARKS) and the pitch curve (open, non-plotting REFERENCE)."""
+    mark (one LINE on MARKS) and the pitch curve (dashed, non-plotting REFERENCE)."""
     holes = [("circle", (0.0, 0.0), bore / 2.0)] if bore > 0 else []
     return write_profile_dxf(path, gear.body, holes=holes, marks=[phase_mark_path(gear, bore)],
                              reference=[gear.body_pitch()], fit_mask=gear.body_kind != JOIN)

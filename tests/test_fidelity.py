@@ -9,6 +9,7 @@ through dense point samples and a k-d tree.
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -153,6 +154,13 @@ def test_rail_and_coupler_are_bars_not_discs(package):
             assert ring[:, 1].max() == pytest.approx(half_width, abs=1e-9)
 
 
+def _endpoints(e):
+    if e.dxftype() == "LINE":
+        return np.array([[e.dxf.start.x, e.dxf.start.y], [e.dxf.end.x, e.dxf.end.y]])
+    p = ezdxf.path.make_path(e)
+    return np.array([[p.start.x, p.start.y], [p.end.x, p.end.y]])
+
+
 def test_only_outline_and_holes_are_closed(package):
     from export.dxf import closed_contours_by_layer
     out, _ = package
@@ -161,18 +169,30 @@ def test_only_outline_and_holes_are_closed(package):
         closed = {k for k, v in counts.items() if v}
         assert closed <= {"OUTLINE", "HOLES"} and counts["OUTLINE"] == 1, (path.name, counts)
         doc = ezdxf.readfile(str(path))
+        ends, other = [], []
         for e in doc.modelspace():
-            if e.dxf.layer in ("OUTLINE", "HOLES"):
-                continue
-            # marks and reference geometry: open polylines whose ends are apart
-            assert e.dxftype() == "LWPOLYLINE" and not e.closed, (path.name, e.dxftype())
-            pts = np.array(e.get_points("xy"))
-            assert np.hypot(*(pts[-1] - pts[0])) > 0.01, path.name
+            pts = _endpoints(e)
+            ends.append(pts)
+            if e.dxf.layer not in ("OUTLINE", "HOLES"):
+                # marks and reference geometry: single LINEs touching nothing, so a reader
+                # that joins touching entities and closes every path (OpenSCAD) gets only
+                # zero-area paths from them
+                assert e.dxftype() == "LINE", (path.name, e.dxf.layer, e.dxftype())
+                other.append(pts)
+        if other:
+            allp = np.concatenate(ends)
+            tree = cKDTree(allp)
+            for q in np.concatenate(other):
+                assert len(tree.query_ball_point(q, 1e-6)) == 1, path.name
         if path.stem in ("sun", "idler1", "idler2", "planet1", "planet2"):
-            layers = {e.dxf.layer: e.dxftype() for e in doc.modelspace()}
-            assert layers["MARKS"] == "LWPOLYLINE" and "REFERENCE" in layers
-            assert [e.dxftype() for e in doc.modelspace() if e.dxf.layer == "HOLES"] == ["CIRCLE"]
+            kinds = {}
+            for e in doc.modelspace():
+                kinds.setdefault(e.dxf.layer, set()).add(e.dxftype())
+            assert kinds["MARKS"] == {"LINE"} and kinds["REFERENCE"] == {"LINE"}
+            assert kinds["HOLES"] == {"CIRCLE"}
             assert doc.layers.get("REFERENCE").dxf.plot == 0
+            (mark,) = [e for e in doc.modelspace() if e.dxf.layer == "MARKS"]
+            assert mark.dxf.start.y == mark.dxf.end.y == 0.0 and mark.dxf.end.x > mark.dxf.start.x > 0
 
 
 def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
@@ -201,10 +221,10 @@ def _teeth_in_dxf(path):
     curve (REFERENCE), counted round the turn."""
     (ring,) = _ezdxf_rings(path, "OUTLINE")
     doc = ezdxf.readfile(str(path))
-    (ref,) = [np.array(e.get_points("xy")) for e in doc.modelspace() if e.dxf.layer == "REFERENCE"]
+    ref = np.concatenate([_endpoints(e) for e in doc.modelspace() if e.dxf.layer == "REFERENCE"])
     th_r = np.arctan2(ref[:, 1], ref[:, 0])
     o = np.argsort(th_r)
-    th_r, r_r = th_r[o], np.hypot(*ref.T)[o]
+    ref, th_r, r_r = ref[o], th_r[o], np.hypot(*ref.T)[o]
     th = np.arctan2(ring[:, 1], ring[:, 0])
     r_pitch = np.interp(th, th_r, r_r, period=2 * math.pi)
     above = np.hypot(*ring.T) > r_pitch
@@ -215,7 +235,9 @@ def _teeth_in_dxf(path):
 
 def test_seed_without_gears_table_agrees_everywhere(tmp_path):
     out = tmp_path / "out"
-    res = build(_config(gears=False, picker=False), out)
+    cfg = _config(gears=False, picker=False)
+    cfg["check"]["planter"] = False         # the sweep is not what this test is about
+    res = build(cfg, out)
     gears = json.loads((out / "gears" / "gears.json").read_text(encoding="utf-8"))
     dims = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))[
         "mechanisms"]["planter"]["dimensions"]
@@ -290,3 +312,42 @@ def test_c_locale_build_and_hash_seed_independent_bytes(tmp_path, package):
     assert m1 == m2
     # and the in-process build (this interpreter's own hash seed) agrees too
     assert (package[0] / "manifest.json").read_bytes() == m1
+
+
+# ---------------------------------------------------------------- as a workshop opens them
+@pytest.mark.skipif(shutil.which("openscad") is None, reason="OpenSCAD not installed")
+def test_openscad_plain_import_gets_the_part(package, tmp_path):
+    """``linear_extrude(5) import("x.dxf")`` reads every layer; the volume must be the part's."""
+    from export.parts_build import load_mechanisms
+    out, _ = package
+    mech = load_mechanisms(_config())
+    parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))
+    wanted = {"planter/sun.dxf", "planter/idler1.dxf", "planter/housing_back.dxf",
+              "planter/arm1.dxf", "picker/rail.dxf", "picker/coupler.dxf", "picker/frame.dxf"}
+    for e in (e for e in parts["files"] if e["path"] in wanted):
+        scad = tmp_path / "x.scad"
+        scad.write_text(f'$fa = 1; $fs = 0.05;\nlinear_extrude(5) import("{out / "parts" / e["path"]}");\n',
+                        encoding="utf-8")
+        stl = tmp_path / "x.stl"
+        run = subprocess.run(["openscad", "-o", str(stl), str(scad)], capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        mesh = trimesh.load_mesh(str(stl))
+        design = _design_rings(mech, e)
+        area = abs(_area(design[0])) - sum(abs(_area(h)) for h in design[1:])
+        perim = float(np.sum(np.hypot(*(np.roll(design[0], -1, 0) - design[0]).T)))
+        assert len(mesh.split(only_watertight=False)) == 1, e["path"]
+        assert mesh.volume / 5.0 == pytest.approx(area, abs=perim * tol.DXF_FIDELITY_TOLERANCE), e["path"]
+
+
+@pytest.mark.skipif(shutil.which("admesh") is None, reason="ADMesh not installed")
+def test_admesh_sees_one_closed_part_per_stl(package):
+    import re
+    out, _ = package
+    for path in sorted((out / "parts").rglob("*.stl")):
+        text = subprocess.run(["admesh", str(path)], capture_output=True, text=True).stdout
+        parts = int(re.search(r"Number of parts\s*:\s*(\d+)", text).group(1))
+        disconnected = int(re.search(r"Total disconnected facets\s*:\s*(\d+)", text).group(1))
+        volume = float(re.search(r"Volume\s*:\s*([-\d.]+)", text).group(1))
+        assert parts == 1 and disconnected == 0, path.name
+        mesh = trimesh.load_mesh(str(path))
+        assert volume == pytest.approx(mesh.volume, rel=1e-5), path.name
