@@ -256,7 +256,8 @@ def stage_gears(ctx: BuildContext) -> None:
     ctx.register("gears/gears.json").write_text(json.dumps(section, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     ctx.sections["gears"] = section
     ctx.verdicts["gears mesh without overlap through a turn"] = bool(mesh["ok"])
-    rows = "\n".join(f"| {m['name']} | {m['max_overlap_area']:.2e} | {m['min_backlash']:.4f} | "
+    rows = "\n".join(f"| {m['name']} | {m['max_overlap_area']:.2e} | "
+                     f"{m['min_backlash']:.4f} .. {m['max_backlash']:.4f} | "
                      f"{m['max_transmission_error']:.2e} | {m['contact_ratio_min']:.3f} |"
                      for m in mesh["meshes"])
     gear_rows = "\n".join(f"| {g['name']} | {g['quantity']} | {g['teeth']} | "
@@ -268,7 +269,7 @@ def stage_gears(ctx: BuildContext) -> None:
         "| gear | count | teeth | undercut flanks | top land min (mm) |\n|---|---|---|---|---|\n"
         f"{gear_rows}\n\n"
         f"Meshes verified through a full turn on {source}.\n\n"
-        "| mesh | overlap area (mm²) | min backlash (mm) | max transmission error (rad) | "
+        "| mesh | overlap area (mm²) | backlash (mm) | max transmission error (rad) | "
         f"contact ratio ≥ |\n|---|---|---|---|---|\n{rows}\n\n"
         "![pitch curves and ratio](gears/gears.png)\n")
 

@@ -218,6 +218,7 @@ class MeshVerification:
                 "max_overlap_area": self.max_overlap_area,
                 "overlap_tolerance": self.overlap_tolerance,
                 "min_backlash": self.min_backlash,
+                "max_backlash": float(self.backlash.max()),
                 "max_transmission_error": self.max_transmission_error,
                 "contact_ratio_min": self.contact_ratio_min,
                 "contact_ratio_mean": float(self.contact_ratio.mean()),
