@@ -129,8 +129,10 @@ def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int
                         r = apply(T[p.name][k], ring)
                         verts += list(r) + [r[0]]
                         codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
-                    ax.add_patch(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                           edgecolor="k", linewidth=0.3, alpha=0.85))
+                    # add_artist, not add_patch: the limits are fixed above, and
+                    # add_patch's data-limit update costs more than the drawing
+                    ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
+                                            edgecolor="k", linewidth=0.3, alpha=0.85))
             writer.grab_frame()
     plt.close(fig)
     tmp.replace(target)
