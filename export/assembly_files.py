@@ -40,17 +40,25 @@ def posed_solids(models, angle_deg: float, extra=()):
     return out
 
 
-def scene(solids) -> trimesh.Scene:
+#: glTF 2.0 lengths are metres; the parts are modelled in millimetres.
+GLB_SCALE = 0.001
+
+
+def scene(solids, scale: float = 1.0) -> trimesh.Scene:
+    """One named node per part; vertices multiplied by ``scale``."""
     sc = trimesh.Scene()
     for name, solid, rgba in solids:
         mesh = to_trimesh(solid)
+        if scale != 1.0:
+            mesh.apply_scale(scale)
         mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=np.tile(rgba, (len(mesh.faces), 1)))
         sc.add_geometry(mesh, node_name=name, geom_name=name)
     return sc
 
 
 def glb_bytes(solids) -> bytes:
-    return scene(solids).export(file_type="glb")
+    """The posed parts as binary glTF, in metres (glTF's unit), one node per part."""
+    return scene(solids, GLB_SCALE).export(file_type="glb")
 
 
 def merged_stl_bytes(solids) -> bytes:
@@ -176,8 +184,10 @@ def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int
                         r = apply(T[p.name][k], ring)
                         verts += list(r) + [r[0]]
                         codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
-                    ax.add_patch(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                           edgecolor="k", linewidth=0.3, alpha=0.85))
+                    # add_artist, not add_patch: the limits are fixed above, and
+                    # add_patch's data-limit update costs more than the drawing
+                    ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
+                                            edgecolor="k", linewidth=0.3, alpha=0.85))
             writer.grab_frame()
     plt.close(fig)
     tmp.replace(target)

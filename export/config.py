@@ -94,8 +94,8 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         if synthesis.objectives is not None:
             check_objectives_have_requirements(synthesis.objectives, planter.case)
     if "gears" in data or planter is not None:
-        from geargen.gear_config import gear_config_from_table
-        gears = gear_config_from_table(Table(data.get("gears", {}), "gears"))
+        from geargen.gear_config import gears_of
+        gears = gears_of(data)
         if gears.law == "planter" and planter is None:
             raise ConfigError("gears.law", "planter",
                               'a [planter] table with [planter.design] (law = "planter" takes '
