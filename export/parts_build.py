@@ -149,9 +149,12 @@ def parts_manifest(mech: Mechanisms, written: dict) -> dict:
                                    "quantity_of_profile": len(p.prisms) if len(p.prisms) > 1 and all(
                                        pr.profile is p.prisms[0].profile for pr in p.prisms) else 1,
                                    "z": [z0, z1], "plate": p.plate, "note": p.note,
+                                   "material": p.material,
                                    "placeholder": p.placeholder,
                                    "volume": round(p.solid().volume(), 3)})
         out["mechanisms"][kind] = entry
+    used = sorted({p.material for model in mech.models for p in model.parts})
+    out["materials"] = {n: mech.parts.library[n].as_dict() for n in used}
     return out
 
 

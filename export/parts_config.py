@@ -14,6 +14,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 from geargen.config import ConfigError, Table
+from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
+
+#: Default material of each part role (names from :mod:`geargen.materials`);
+#: ``[parts.planter.materials]`` / ``[parts.picker.materials]`` override them.
+PLANTER_MATERIALS = {"frame": "steel S235", "housing": "aluminium 6061-T6",
+                     "sun": "steel C45 normalised", "idler": "steel C45 normalised",
+                     "planet": "steel C45 normalised", "shaft": "steel C45 normalised",
+                     "arm": "aluminium 6061-T6", "beak": "stainless steel 1.4301"}
+PICKER_MATERIALS = {"frame": "steel S235", "crank": "steel S235", "coupler": "aluminium 6061-T6",
+                    "rocker": "steel S235", "rail": "steel S235", "block": "POM-C",
+                    "claw_bar": "steel S235", "claws": "spring steel 51CrV4"}
 
 
 @dataclass(frozen=True)
@@ -38,6 +49,10 @@ class PlanterParts:
     frame_height: float = 120.0           # frame plate reaches this far above A0
     frame_width: float | None = None      # default 2 x shaft diameter + 40
     gear_source: str = "teeth"            # "teeth" (gear engine) or "pitch" (placeholder: pitch curves)
+    materials: tuple = tuple(PLANTER_MATERIALS.items())   # (role, material name) pairs
+
+    def material(self, role: str) -> str:
+        return dict(self.materials)[role]
 
 
 @dataclass(frozen=True)
@@ -58,12 +73,17 @@ class PickerParts:
     bar_size: float = 20.0                # claw bar cross-section (square)
     frame_thickness: float = 10.0
     frame_margin: float = 40.0            # frame plate beyond the fixed pivots
+    materials: tuple = tuple(PICKER_MATERIALS.items())    # (role, material name) pairs
+
+    def material(self, role: str) -> str:
+        return dict(self.materials)[role]
 
 
 @dataclass(frozen=True)
 class PartsConfig:
     planter: PlanterParts = field(default_factory=PlanterParts)
     picker: PickerParts = field(default_factory=PickerParts)
+    library: dict = field(default_factory=lambda: dict(DEFAULT_MATERIALS))   # name -> Material
 
 
 @dataclass(frozen=True)
@@ -119,18 +139,31 @@ def _read_numbers(t: Table, cls, spec: dict):
     return values
 
 
-def parts_config_from_table(t: Table) -> PartsConfig:
+def _read_materials(t: Table, defaults: dict, library: dict) -> tuple:
+    """``[parts.<mechanism>.materials]``: part role -> a material name of the table."""
+    mt = t.table("materials")
+    out = {}
+    for role, name in defaults.items():
+        out[role] = lookup(library, mt.raw(role, name), mt.key(role)).name
+    mt.done()
+    return tuple(out.items())
+
+
+def parts_config_from_table(t: Table, library: dict | None = None) -> PartsConfig:
+    library = dict(DEFAULT_MATERIALS) if library is None else library
     pt = t.table("planter")
     pv = _read_numbers(pt, PlanterParts, _PLANTER_SPEC)
     pv["arm_layers"] = pt.string("arm_layers", "same", choices=("same", "split"))
     pv["gear_source"] = pt.string("gear_source", "teeth", choices=("teeth", "pitch"))
+    pv["materials"] = _read_materials(pt, PLANTER_MATERIALS, library)
     pt.done()
     kt = t.table("picker")
     kv = _read_numbers(kt, PickerParts, _PICKER_SPEC)
+    kv["materials"] = _read_materials(kt, PICKER_MATERIALS, library)
     kt.done()
     t.done()
     planter = PlanterParts(**pv)
-    return PartsConfig(planter=planter, picker=PickerParts(**kv))
+    return PartsConfig(planter=planter, picker=PickerParts(**kv), library=library)
 
 
 def check_config_from_table(t: Table) -> CheckConfig:
@@ -202,6 +235,6 @@ def gear_settings(config: dict) -> GearSettings:
 
 def parts_and_check(config: dict) -> tuple[PartsConfig, CheckConfig]:
     root = Table(config)
-    parts = parts_config_from_table(root.table("parts"))
+    parts = parts_config_from_table(root.table("parts"), material_table(root.table("materials")))
     check = check_config_from_table(root.table("check"))
     return parts, check

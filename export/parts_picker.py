@@ -39,11 +39,6 @@ from export import geom2d as g2
 from export.geom2d import Part, PartSet, Prism, Profile
 from export.parts_config import CheckConfig, PickerParts
 
-#: Default materials (a suggestion written to the manifest; not used in any check).
-MATERIALS = {"frame": "steel plate", "crank": "steel plate", "coupler": "aluminium plate",
-             "rocker": "steel plate", "rail": "steel flat bar", "block": "POM",
-             "claw_bar": "steel square tube", "claws": "spring steel sheet"}
-
 COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
           "coupler": (220, 170, 60, 255), "rocker": (90, 140, 200, 255),
           "rail": (80, 170, 90, 255), "block": (60, 60, 60, 255), "claw": (170, 90, 170, 255),
@@ -156,7 +151,7 @@ def build_picker(design, kp: PickerParts) -> PickerModel:
     parts.append(Part("picker.frame", (Prism(Profile.of(frame), *z["frame"]),),
                       color=COLORS["frame"], note="pivots A, D, F"))
     order = ["frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
-    by = {p.name: replace(p, material=MATERIALS[p.name.split(".")[1]]) for p in parts}
+    by = {p.name: replace(p, material=kp.material(p.name.split(".")[1])) for p in parts}
     dims = PickerDims(link_w=w, pin_d=pin, z=z, row_z=row_z, rail_x=(x_bar - bs / 2, x_end))
     return PickerModel(design=design, settings=kp, dims=dims,
                        parts=tuple(by[f"picker.{n}"] for n in order))

@@ -45,11 +45,6 @@ from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_config import PlanterConfig
 
-#: Default materials (a suggestion written to the manifest; not used in any check).
-MATERIALS = {"frame": "steel plate", "housing": "aluminium plate", "sun": "steel",
-             "idler": "steel", "planet": "steel", "shaft": "steel bar", "arm": "aluminium plate",
-             "beak": "stainless steel sheet"}
-
 COLORS = {"frame": (120, 120, 130, 255), "housing": (90, 140, 200, 160),
           "gear": (220, 170, 60, 255), "shaft": (60, 60, 60, 255),
           "arm": (200, 80, 60, 255), "beak": (80, 170, 90, 255), "seedling": (40, 160, 40, 255)}
@@ -268,8 +263,9 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
              "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
              "beak1", "beak2"]
     by = {p.name: p for p in parts}
-    parts = tuple(replace(by[f"planter.{n}"], material=MATERIALS[n.rstrip("12").replace("_shaft", "")
-                                                                   if "shaft" not in n else "shaft"])
+    # materials by part role from [parts.planter.materials] (names of the material table)
+    parts = tuple(replace(by[f"planter.{n}"],
+                          material=pp.material("shaft" if "shaft" in n else n.rstrip("12")))
                   for n in order)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
                         train=train)

@@ -158,4 +158,5 @@ def test_manifest_lists_every_file_with_thickness_and_count(written):
     claws = next(f for f in files if f["path"] == "picker/claws.dxf")
     assert claws["count"] == 6 and claws["thickness"] == 6.0
     arm = next(f for f in files if f["path"] == "planter/arm1.dxf")
-    assert arm["thickness"] == 8.0 and arm["material"] == "aluminium plate"
+    assert arm["thickness"] == 8.0 and arm["material"] == "aluminium 6061-T6"
+    assert manifest["materials"]["aluminium 6061-T6"]["density_kg_m3"] == 2700.0
