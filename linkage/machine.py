@@ -1,0 +1,135 @@
+"""The transplanter as one machine: the ``[machine]`` table and the speed chain (SPEC §4b).
+
+Speed chain: one carrier turn plants two seedlings (two beaks) over S0 of
+travel, so at forward speed v (mm/s)
+
+    carrier r/min          = 60 v / S0
+    plants/min per row     = 2 x carrier r/min          (= 60 v / plant spacing)
+    picker plants/min/row  = claws x crank r/min         (seed 001: 6 x 15 = 90)
+
+The picker must deliver at least what the planter plants:
+picker >= (1 - speed_margin) x planter.  Seed 000's field figures (80
+plants/min, 180 mm/s, 88.5 mm spacing) do not agree with each other; the
+chain reports what the design gives.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from geargen.config import Table
+
+#: Standard gravity (m/s^2).
+GRAVITY = 9.80665
+
+
+@dataclass(frozen=True)
+class MachineConfig:
+    """``[machine]`` (mm, s, kg, N).
+
+    Attributes
+    ----------
+    forward_speed : travel speed of the machine over the soil (mm/s).
+    rows : planting rows of the machine (one planter and one picker per row).
+    speed_margin : shortfall of the picker allowed, as a fraction of the planter's rate.
+    soil_resistance : soil force on the beak per mm of depth below the surface per mm of
+        beak width across the row (N/mm^2); the force opposes the tip's soil-frame velocity.
+    beak_width : beak width across the row the soil acts on (mm); None = the beak part's depth.
+    seedling_mass : pot seedling carried by the beak from target 3 to target 1 (kg).
+    application_factor : K_A on the mesh loads for the gear rating (ISO 6336-6).
+    target_safety : safety factor the face-width recommendation aims at.
+    samples : carrier / crank angles per cycle of the load analysis.
+    """
+
+    forward_speed: float
+    rows: int = 1
+    speed_margin: float = 0.0
+    soil_resistance: float = 0.02
+    beak_width: float | None = None
+    seedling_mass: float = 0.03
+    application_factor: float = 1.25
+    target_safety: float = 1.5
+    samples: int = 720
+
+
+def machine_config_from_table(t: Table) -> MachineConfig:
+    """Read and validate ``[machine]`` (pass ``Table(data, "machine")``)."""
+    d = MachineConfig(forward_speed=0.0)
+    cfg = MachineConfig(
+        forward_speed=t.number("forward_speed", lo=0, lo_open=True, hi=5000, unit="mm/s"),
+        rows=t.number("rows", d.rows, lo=1, hi=100, integer=True),
+        speed_margin=t.number("speed_margin", d.speed_margin, lo=0, hi=1, hi_open=True),
+        soil_resistance=t.number("soil_resistance", d.soil_resistance, lo=0, hi=10, unit="N/mm^2"),
+        beak_width=t.number("beak_width", None, lo=0, lo_open=True, hi=1000, unit="mm"),
+        seedling_mass=t.number("seedling_mass", d.seedling_mass, lo=0, hi=10, unit="kg"),
+        application_factor=t.number("application_factor", d.application_factor, lo=1, hi=5),
+        target_safety=t.number("target_safety", d.target_safety, lo=0, lo_open=True, hi=100),
+        samples=t.number("samples", d.samples, lo=36, hi=100000, integer=True))
+    t.done()
+    return cfg
+
+
+@dataclass(frozen=True)
+class SpeedChain:
+    """The machine's speeds (r/min, plants/min, mm/s) and the verdict."""
+
+    forward_speed: float
+    S0: float
+    carrier_rpm: float
+    plants_per_min_per_row: float
+    plant_spacing: float
+    rows: int
+    picker_crank_rpm: float | None
+    claws: int | None
+    picker_plants_per_min_per_row: float | None
+    speed_margin: float
+    crank_rpm_needed: float | None
+    shortfall_per_min: float | None
+
+    @property
+    def ok(self) -> bool:
+        """The picker delivers at least (1 - margin) x what the planter plants."""
+        return self.shortfall_per_min is not None and self.shortfall_per_min <= 0.0
+
+    @property
+    def plants_per_min(self) -> float:
+        return self.plants_per_min_per_row * self.rows
+
+    def text(self) -> str:
+        head = (f"planter {self.plants_per_min_per_row:.2f} plants/min per row "
+                f"(carrier {self.carrier_rpm:.2f} r/min at {self.forward_speed:g} mm/s, "
+                f"S0 = {self.S0:g} mm)")
+        if self.picker_plants_per_min_per_row is None:
+            return head + "; no picker"
+        rel = "<" if not self.ok else ">="
+        tail = (f"; picker {self.claws} claws x {self.picker_crank_rpm:g} r/min = "
+                f"{self.picker_plants_per_min_per_row:.2f} plants/min per row {rel} "
+                f"{(1 - self.speed_margin) * self.plants_per_min_per_row:.2f} needed")
+        if not self.ok:
+            tail += (f" (short by {self.shortfall_per_min:.2f} plants/min; the crank needs "
+                     f"{self.crank_rpm_needed:.2f} r/min)")
+        return head + tail
+
+
+def carrier_rpm(forward_speed: float, S0: float) -> float:
+    """Carrier r/min = 60 v / S0 (v in mm/s, S0 in mm per carrier turn)."""
+    return 60.0 * forward_speed / S0
+
+
+def speed_chain(forward_speed: float, S0: float, claws: int | None = None,
+                crank_rpm: float | None = None, rows: int = 1,
+                speed_margin: float = 0.0) -> SpeedChain:
+    """The speed chain of SPEC §4b (the picker part only when claws and crank_rpm are given)."""
+    n = carrier_rpm(forward_speed, S0)
+    plants = 2.0 * n
+    if claws is None or crank_rpm is None:
+        picker = needed = short = None
+    else:
+        picker = claws * crank_rpm
+        need = (1.0 - speed_margin) * plants
+        short = need - picker
+        needed = need / claws
+    return SpeedChain(forward_speed=forward_speed, S0=S0, carrier_rpm=n,
+                      plants_per_min_per_row=plants, plant_spacing=S0 / 2.0, rows=rows,
+                      picker_crank_rpm=crank_rpm, claws=claws,
+                      picker_plants_per_min_per_row=picker, speed_margin=speed_margin,
+                      crank_rpm_needed=needed, shortfall_per_min=short)
