@@ -1,0 +1,427 @@
+"""Loads of both mechanisms over a cycle: input torque by virtual work, mesh forces.
+
+Every moving part is a planar rigid body with its mass, centroid (in the part's
+own frame, the frames of :mod:`export.assembly`) and moment of inertia about the
+centroid (from the part solids and the material table, :mod:`export.mass_props`).
+With one degree of freedom q (the carrier turn or the crank angle) turning at
+a constant rate q', the power balance (virtual work with d'Alembert's inertia
+forces) gives the input torque
+
+    T q' = sum_bodies (m a_G . v_G + I_G alpha omega)      inertia
+         + sum_bodies m g v_Gy                             weight
+         - sum_loads F . v_P                               soil, ...
+
+Each term is kept as a *load power* (W), so the input power is their sum.
+
+Loads (SPEC §4b):
+
+- soil on the beak: a force at the tip opposing the tip's velocity relative
+  to the soil, of magnitude k * depth * width (k = ``soil_resistance`` N/mm^2,
+  depth = soil line - tip y when below it, width = the beak's width across the
+  row); zero above the soil.  A resultant at the tip is a simplification of the
+  pressure over the beak's wetted faces.
+- the seedling: a point mass at the beak tip from the receiving point
+  (target 3) down to the planting point (target 1), weight and inertia; on the
+  picker one seedling per claw at the claw tip from the pick to the throw.
+- gravity on every part (y up in both mechanisms' frames).
+
+Mesh forces (planter): the planet group (planet gear, its shaft, arm, beak,
+seedling) turns about its centre on the carrier; its moment balance about
+the planet centre gives the torque the idler must apply, and with the local
+pitch point, pitch tangent and pressure angle the normal tooth force.  The
+idler's moment balance then gives the sun-idler mesh.  The force on a gear at
+its pitch point P is F_n (sigma cos(alpha) t + sin(alpha) n_in): t the common
+pitch tangent, n_in the pitch-curve normal toward the gear's own centre (the
+separating component), sigma = +-1 the driving flank, chosen so the moment
+about the centre has the sign the balance needs.  One tooth pair carries the
+whole load (conservative; the contact ratio is not used).
+
+Units inside: m, kg, s, N (inputs in mm are converted).  Pure math: no I/O.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from linkage.machine import GRAVITY
+
+MM = 1e-3
+
+
+@dataclass(frozen=True)
+class BodyInertia:
+    """Mass properties of one part in its own frame.
+
+    Attributes
+    ----------
+    name : part name (e.g. ``"planter.arm1"``).
+    mass : kg.
+    centroid : (x, y) in the part frame, mm.
+    inertia : moment of inertia about the centroid, z axis, kg m^2.
+    """
+
+    name: str
+    mass: float
+    centroid: tuple
+    inertia: float
+
+
+@dataclass(frozen=True)
+class PlanarMotion:
+    """A body frame over K samples (SI): origin, its velocity and acceleration, angle rates."""
+
+    origin: np.ndarray      # (K, 2) m
+    v_origin: np.ndarray    # (K, 2) m/s
+    a_origin: np.ndarray    # (K, 2) m/s^2
+    angle: np.ndarray       # (K,) rad
+    omega: np.ndarray       # (K,) rad/s
+    alpha: np.ndarray       # (K,) rad/s^2
+
+    def point(self, local_mm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity, acceleration (SI) of a point fixed in the body (mm, body frame)."""
+        c = np.asarray(local_mm, float) * MM
+        cs, sn = np.cos(self.angle), np.sin(self.angle)
+        rel = np.stack([cs * c[0] - sn * c[1], sn * c[0] + cs * c[1]], axis=-1)
+        perp = np.stack([-rel[:, 1], rel[:, 0]], axis=-1)
+        p = self.origin + rel
+        v = self.v_origin + self.omega[:, None] * perp
+        a = self.a_origin + self.alpha[:, None] * perp - (self.omega ** 2)[:, None] * rel
+        return p, v, a
+
+
+def cross(a, b):
+    """z component of a x b for (..., 2) arrays."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _rot90(v):
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def body_load_powers(body: BodyInertia, motion: PlanarMotion, gravity: float = GRAVITY):
+    """(inertia power, weight power) of one body (W, arrays (K,))."""
+    _, v, a = motion.point(body.centroid)
+    inertia = body.mass * np.einsum("ij,ij->i", a, v) + body.inertia * motion.alpha * motion.omega
+    weight = body.mass * gravity * v[:, 1]
+    return inertia, weight
+
+
+def moment_demand(bodies, motions, about, gravity: float = GRAVITY):
+    """Moment (N m) the joints must supply about the moving point ``about`` (K, 2) m.
+
+    sum (I alpha + (G - about) x m a_G) - sum (G - about) x m g: the net external
+    moment about a moving point equals the rate of angular momentum about it for
+    bodies whose centroid accelerations are used (no assumption that ``about`` is fixed).
+    """
+    total = 0.0
+    for body, mo in zip(bodies, motions):
+        p, _, a = mo.point(body.centroid)
+        r = p - about
+        total = total + body.inertia * mo.alpha + body.mass * cross(r, a) \
+            + body.mass * gravity * r[:, 0]          # minus r x (0, -m g) = + m g r_x
+    return total
+
+
+def force_demand(bodies, motions, gravity: float = GRAVITY):
+    """Net force (N) the joints must supply to a group: sum m a_G - weight."""
+    total = 0.0
+    for body, mo in zip(bodies, motions):
+        _, _, a = mo.point(body.centroid)
+        total = total + body.mass * (a + np.array([0.0, gravity]))
+    return total
+
+
+def mesh_force(torque, P, O, t, pressure_angle: float):
+    """Normal tooth force on a gear (centre O) needing ``torque`` about O from its mate at P.
+
+    Parameters
+    ----------
+    torque : (K,) N m, the moment the mesh must apply about O.
+    P, O : (K, 2) m, pitch point and gear centre.
+    t : (K, 2) unit common pitch tangent at P (either orientation).
+    pressure_angle : rad.
+
+    Returns
+    -------
+    F_n : (K,) N (>= 0), force : (K, 2) N on the gear, sigma : (K,) the flank (+-1).
+    """
+    r = P - O
+    n_in = _rot90(t)
+    n_in = np.where((np.einsum("ij,ij->i", n_in, -r) < 0)[:, None], -n_in, n_in)
+    ca, sa = math.cos(pressure_angle), math.sin(pressure_angle)
+    d_plus = ca * t + sa * n_in
+    d_minus = -ca * t + sa * n_in
+    m_plus, m_minus = cross(r, d_plus), cross(r, d_minus)
+    use_plus = np.sign(m_plus) == np.sign(torque)
+    arm = np.where(use_plus, m_plus, m_minus)
+    d = np.where(use_plus[:, None], d_plus, d_minus)
+    F_n = np.where(torque == 0, 0.0, torque / arm)
+    return F_n, F_n[:, None] * d, np.where(use_plus, 1.0, -1.0)
+
+
+# ------------------------------------------------------------------------------ planter
+@dataclass(frozen=True)
+class MeshLoad:
+    """One gear mesh over the cycle (arrays (K,)).
+
+    ``driven`` is the gear whose balance gave the torque (the planet or the
+    idler); ``param_*`` are the law parameters chi of the contact on each gear's
+    pitch curve (sun-shaped gears: the sun pitch curve at that chi; idlers: the
+    idler pitch curve at that chi), for the strength rating.
+    """
+
+    name: str
+    driven: str
+    mate: str
+    torque: np.ndarray          # on the driven gear about its centre, N m
+    F_n: np.ndarray             # normal tooth force, N
+    force: np.ndarray           # (K, 2) on the driven gear, N
+    point: np.ndarray           # (K, 2) pitch point, m
+    param_sun: np.ndarray       # chi of the contact on the sun-shaped gear
+    param_idler: np.ndarray     # chi of the contact on the idler
+
+
+@dataclass(frozen=True)
+class PlanterLoads:
+    """Loads over one carrier turn (Phi from target 1) at a constant carrier speed."""
+
+    Phi: np.ndarray                 # (K,) rad
+    carrier_speed: float            # rad/s
+    torque: np.ndarray              # input torque on the carrier, N m
+    power: np.ndarray               # W
+    load_powers: dict               # name -> (K,) W; their sum is ``power``
+    meshes: tuple                   # MeshLoad x 4
+    soil_force: np.ndarray          # (K, 2) N on beak 1 (branch 2 is this at Phi + pi)
+    motions: dict = field(repr=False, default_factory=dict)   # part name -> PlanarMotion
+    tips: dict = field(repr=False, default_factory=dict)      # "beak1"/"beak2" -> (p, v, a)
+
+
+def _frame(angle, d1, d2, origin_fn, speed):
+    """PlanarMotion from an angle and its q-derivatives, origin (and derivatives) in m."""
+    o, do, ddo = origin_fn
+    return PlanarMotion(origin=o, v_origin=do * speed, a_origin=ddo * speed ** 2,
+                        angle=angle, omega=d1 * speed, alpha=d2 * speed ** 2)
+
+
+def planter_motions(design, case, Phi, speed: float):
+    """Planar motions of the planter's moving parts (assembly frames) at carrier turns Phi.
+
+    Returns a dict part name -> PlanarMotion, with names as in
+    :mod:`export.parts_planter`; the sun and the frame do not move.
+    """
+    law = design.law()
+    a = design.center_distance * MM
+    L1 = design.L1 * MM
+    from linkage.planter import DesignBatch, hinge_A0
+    A0 = hinge_A0(DesignBatch.of(design), case.planting_point)[0] * MM
+    Phi = np.asarray(Phi, float)
+    K = Phi.size
+    c = math.radians(design.psi_a) + Phi
+    u = np.stack([np.cos(c), np.sin(c)], axis=-1)
+    n = _rot90(u)
+    zero = np.zeros((K, 2))
+
+    def at(s):        # origin A0 + s u(c) and its Phi-derivatives
+        return A0 + s * u, s * n, -s * u
+
+    out = {"planter.housing": _frame(c, np.ones(K), np.zeros(K), (A0 + zero, zero, zero), speed)}
+    omega = law.omega
+    for k, shift in ((1, 0.0), (2, math.pi)):
+        chi = law.inverse(Phi + shift)
+        i, di = law.ratio(chi), law.derivative(chi, 2)
+        d1 = 1.0 / i                         # dchi/dPhi
+        d2 = -di / i ** 3                    # d2chi/dPhi2
+        ip, dip = law.ratio(chi + math.pi), law.derivative(chi + math.pi, 2)
+        planet1 = 1.0 - ip * d1
+        planet2 = -(dip * d1 ** 2 + ip * d2)
+        sgn = 1.0 if k == 1 else -1.0
+        idler_angle = c + (math.pi if k == 1 else 0.0) + chi
+        planet_angle = c + (math.pi if k == 1 else 0.0) - law.phi(chi + math.pi)
+        arm_angle = math.radians(design.psi_b) + Phi + shift - (law.phi(chi + math.pi) - omega)
+        idler = _frame(idler_angle, 1.0 + d1, d2, at(sgn * a), speed)
+        planet = _frame(planet_angle, planet1, planet2, at(sgn * L1), speed)
+        arm = _frame(arm_angle, planet1, planet2, at(sgn * L1), speed)
+        out[f"planter.idler{k}"] = out[f"planter.idler{k}_shaft"] = idler
+        out[f"planter.planet{k}"] = out[f"planter.planet{k}_shaft"] = planet
+        out[f"planter.arm{k}"] = out[f"planter.beak{k}"] = arm
+        out[f"_chi{k}"] = chi
+    return out
+
+
+PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}")
+IDLER_GROUP = ("idler{k}", "idler{k}_shaft")
+
+
+def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: int = 720,
+                  soil_resistance: float = 0.02, beak_width: float = 45.0,
+                  seedling_mass: float = 0.03, receive_target: int = 3,
+                  pressure_angle: float = math.radians(20.0), gravity: float = GRAVITY,
+                  Phi=None) -> PlanterLoads:
+    """Input torque, load powers and the four mesh forces of the planter over a carrier turn.
+
+    Parameters
+    ----------
+    design, case : linkage.planter.PlanterDesign, PlanterCase
+    inertia : dict part name -> BodyInertia (moving parts; missing parts are massless).
+    carrier_rpm : carrier speed (r/min, from the speed chain).
+    soil_resistance : N per mm of depth per mm of beak width (N/mm^2).
+    beak_width : beak width across the row (mm).
+    seedling_mass : kg, carried from ``receive_target`` to target 1.
+    Phi : optional carrier turns (rad); default ``samples`` over [0, 2 pi).
+    """
+    speed = carrier_rpm * 2 * math.pi / 60.0
+    if Phi is None:
+        Phi = 2 * math.pi * np.arange(samples) / samples
+    Phi = np.asarray(Phi, float)
+    mo = planter_motions(design, case, Phi, speed)
+    law = design.law()
+    d = np.asarray(case.travel_direction, float)
+    d = d / np.linalg.norm(d)
+    v_travel = d * case.S0 * MM / (2 * math.pi) * speed        # soil frame minus machine frame
+    chi_receive = math.radians(design.chi[receive_target - 2]) if receive_target >= 2 else 0.0
+    powers = {}
+    for name, body in sorted(inertia.items()):
+        if name in mo:
+            p_in, p_w = body_load_powers(body, mo[name], gravity)
+            powers[f"inertia {name}"] = p_in
+            powers[f"weight {name}"] = p_w
+    tips, soil, seedling_bodies = {}, {}, {}
+    for k in (1, 2):
+        arm = mo[f"planter.arm{k}"]
+        p, v, acc = arm.point((design.L2, 0.0))
+        tips[f"beak{k}"] = (p, v, acc)
+        depth = np.maximum(case.soil_y * MM - p[:, 1], 0.0) / MM          # mm
+        vs = v + v_travel
+        vn = np.linalg.norm(vs, axis=1)
+        dirn = np.divide(vs, vn[:, None], out=np.zeros_like(vs), where=vn[:, None] > 0)
+        F = -(soil_resistance * depth * beak_width)[:, None] * dirn       # N
+        soil[k] = F
+        powers[f"soil beak{k}"] = -np.einsum("ij,ij->i", F, v)
+        chi = np.mod(mo[f"_chi{k}"], 2 * math.pi)
+        carried = (chi >= chi_receive).astype(float) if seedling_mass > 0 else np.zeros_like(chi)
+        m = seedling_mass * carried
+        powers[f"seedling beak{k}"] = m * (np.einsum("ij,ij->i", acc, v) + gravity * v[:, 1])
+        seedling_bodies[k] = m
+    power = sum(powers.values())
+    torque = power / speed
+
+    # ---- mesh forces: planet group about its centre, then the idler about its centre
+    meshes = []
+    ca = np.stack([np.cos(math.radians(design.psi_a) + Phi),
+                   np.sin(math.radians(design.psi_a) + Phi)], axis=-1)
+    a = design.center_distance
+    A0 = mo["planter.housing"].origin
+    for k in (1, 2):
+        sgn = 1.0 if k == 1 else -1.0
+        u = sgn * ca                              # carrier direction of branch k
+        chi = mo[f"_chi{k}"]
+        planet_mo = mo[f"planter.planet{k}"]
+        Op = planet_mo.origin
+        Oi = mo[f"planter.idler{k}"].origin
+        names = [n.format(k=k) for n in PLANET_GROUP]
+        bodies = [inertia[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
+        motions = [mo[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
+        tau_p = moment_demand(bodies, motions, Op, gravity)
+        p_tip, _, a_tip = tips[f"beak{k}"]
+        r_tip = p_tip - Op
+        m_s = seedling_bodies[k]
+        tau_p = tau_p + m_s * cross(r_tip, a_tip) + m_s * gravity * r_tip[:, 0] - cross(r_tip, soil[k])
+        # planet-idler pitch point: planet's pitch radius at law parameter chi + pi
+        i_p, di_p = law.ratio(chi + math.pi), law.derivative(chi + math.pi, 2)
+        r_p = a / (1 + i_p) * MM
+        dr_p = -a * di_p / ((1 + i_p) ** 2 * i_p) * MM          # d r / d theta (planet body)
+        e_pi = -u                                                 # planet -> idler
+        P_pi = Op + r_p[:, None] * e_pi
+        t_pi = dr_p[:, None] * e_pi + r_p[:, None] * _rot90(e_pi)
+        t_pi /= np.linalg.norm(t_pi, axis=1)[:, None]
+        Fn, f_on_planet, _ = mesh_force(tau_p, P_pi, Op, t_pi, pressure_angle)
+        meshes.append(MeshLoad(name=f"idler{k}-planet{k}", driven=f"planet{k}",
+                               mate=f"idler{k}", torque=tau_p, F_n=Fn, force=f_on_planet,
+                               point=P_pi, param_sun=chi + math.pi, param_idler=chi + math.pi))
+        # idler: needs the sun's moment against the planet's reaction
+        names = [n.format(k=k) for n in IDLER_GROUP]
+        bodies = [inertia[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
+        motions = [mo[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
+        tau_i = moment_demand(bodies, motions, Oi, gravity) + cross(P_pi - Oi, f_on_planet)
+        i_s, di_s = law.ratio(chi), law.derivative(chi, 2)
+        r_s = a / (1 + i_s) * MM
+        dr_s = -a * di_s / ((1 + i_s) ** 2 * i_s) * MM
+        P_si = A0 + r_s[:, None] * u
+        t_si = dr_s[:, None] * u + r_s[:, None] * _rot90(u)
+        t_si /= np.linalg.norm(t_si, axis=1)[:, None]
+        Fn, f_on_idler, _ = mesh_force(tau_i, P_si, Oi, t_si, pressure_angle)
+        meshes.append(MeshLoad(name=f"sun-idler{k}", driven=f"idler{k}", mate="sun",
+                               torque=tau_i, F_n=Fn, force=f_on_idler, point=P_si,
+                               param_sun=chi, param_idler=chi))
+    return PlanterLoads(Phi=Phi, carrier_speed=speed, torque=torque, power=power,
+                        load_powers=powers, meshes=tuple(meshes), soil_force=soil[1],
+                        motions=mo, tips=tips)
+
+
+# ------------------------------------------------------------------------------- picker
+@dataclass(frozen=True)
+class PickerLoads:
+    """Loads over one crank turn from the throw at the design's crank speed."""
+
+    crank_angle: np.ndarray         # (K,) absolute delta1, rad
+    t: np.ndarray                   # (K,) s since the throw
+    omega1: float
+    torque: np.ndarray              # N m on the crank (sign of omega1 = driving)
+    power: np.ndarray               # W
+    load_powers: dict
+    motions: dict = field(repr=False, default_factory=dict)
+
+
+def picker_motions(design, mo) -> dict:
+    """Planar motions of the picker's moving parts (assembly frames) from a PickerMotion."""
+    K = mo.delta1.size
+    zero = np.zeros((K, 2))
+
+    def body(origin, v, a, angle, w, e):
+        return PlanarMotion(origin=origin * MM, v_origin=v * MM, a_origin=a * MM,
+                            angle=angle, omega=w, alpha=e)
+
+    u3 = np.stack([np.cos(mo.delta3), np.sin(mo.delta3)], axis=-1)
+    u5 = np.stack([np.cos(mo.delta5), np.sin(mo.delta5)], axis=-1)
+    vC = design.c * mo.omega3[:, None] * _rot90(u3)
+    aC = design.c * (mo.eps3[:, None] * _rot90(u3) - (mo.omega3 ** 2)[:, None] * u3)
+    vE = design.e * mo.omega5[:, None] * _rot90(u5)
+    aE = design.e * (mo.eps5[:, None] * _rot90(u5) - (mo.omega5 ** 2)[:, None] * u5)
+    rail = body(mo.E, vE, aE, mo.delta6, mo.omega6, mo.eps6)
+    return {"picker.crank": body(mo.A, zero, zero, mo.delta1, mo.omega1, mo.eps1),
+            "picker.coupler": body(mo.C, vC, aC, mo.delta2, mo.omega2, mo.eps2),
+            "picker.rocker": body(mo.D, zero, zero, mo.delta3, mo.omega3, mo.eps3),
+            "picker.rail": rail, "picker.claw_bar": rail, "picker.claws": rail,
+            "picker.block": body(mo.F, zero, zero, mo.delta6, mo.omega6, mo.eps6)}
+
+
+def seedling_carried(design, t) -> np.ndarray:
+    """1 where the claws hold seedlings: from the pick to the throw (t from the throw, s)."""
+    tc = np.mod(np.asarray(t, float), design.period)
+    return (tc >= design.pick_time - 1e-12).astype(float)
+
+
+def picker_loads(design, inertia: dict, *, samples: int = 720, seedling_mass: float = 0.03,
+                 gravity: float = GRAVITY, crank_angles=None) -> PickerLoads:
+    """Crank torque and load powers over a crank turn (virtual work), seedlings from pick to throw."""
+    from linkage.picker import picker_kinematics
+    sgn = 1.0 if design.omega1 > 0 else -1.0
+    if crank_angles is None:
+        crank_angles = design.crank_throw + sgn * 2 * math.pi * np.arange(samples) / samples
+    mo = picker_kinematics(design, np.asarray(crank_angles, float))
+    motions = picker_motions(design, mo)
+    powers = {}
+    for name, b in sorted(inertia.items()):
+        if name in motions:
+            p_in, p_w = body_load_powers(b, motions[name], gravity)
+            powers[f"inertia {name}"] = p_in
+            powers[f"weight {name}"] = p_w
+    m = design.claws * seedling_mass * seedling_carried(design, mo.t)
+    vG, aG = mo.vG * MM, mo.aG * MM
+    powers["seedlings"] = m * (np.einsum("ij,ij->i", aG, vG) + gravity * vG[:, 1])
+    power = sum(powers.values()) if powers else np.zeros(mo.delta1.size)
+    return PickerLoads(crank_angle=mo.delta1, t=mo.t, omega1=design.omega1,
+                       torque=power / design.omega1, power=power, load_powers=powers,
+                       motions=motions)
