@@ -19,8 +19,8 @@ from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 #: Default material of each part role (names from :mod:`geargen.materials`);
 #: ``[parts.planter.materials]`` / ``[parts.picker.materials]`` override them.
 PLANTER_MATERIALS = {"frame": "steel S235", "housing": "aluminium 6061-T6",
-                     "sun": "steel C45 normalised", "idler": "steel C45 normalised",
-                     "planet": "steel C45 normalised", "shaft": "steel C45 normalised",
+                     "sun": "steel 18CrNiMo7-6 case hardened", "idler": "steel 18CrNiMo7-6 case hardened",
+                     "planet": "steel 18CrNiMo7-6 case hardened", "shaft": "steel C45 normalised",
                      "arm": "aluminium 6061-T6", "beak": "stainless steel 1.4301"}
 PICKER_MATERIALS = {"frame": "steel S235", "crank": "steel S235", "coupler": "aluminium 6061-T6",
                     "rocker": "steel S235", "rail": "steel S235", "block": "POM-C",

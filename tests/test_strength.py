@@ -1,0 +1,104 @@
+"""Gear strength: Lewis and Hertz on a circular pair against the textbook formulas."""
+import math
+
+import numpy as np
+import pytest
+
+from geargen.materials import DEFAULT_MATERIALS
+from geargen.strength import (Contacts, hertz_contact_stress, iso_contact_stress_circular,
+                              lewis_form_factor, lewis_root_stress, rate_gear)
+
+
+def test_lewis_form_factor_table_and_rack():
+    assert lewis_form_factor(20) == pytest.approx(0.322, abs=1e-12)
+    assert lewis_form_factor(100) == pytest.approx(0.447, abs=1e-12)
+    assert lewis_form_factor(1e9) == pytest.approx(0.485, abs=1e-6)
+    z = np.linspace(12, 2000, 500)
+    assert np.all(np.diff(lewis_form_factor(z)) >= 0)
+
+
+def test_circular_pair_gives_the_textbook_root_and_contact_stress():
+    """z1 = 20, z2 = 40, m = 2 mm, b = 16 mm, torque 30 N m on the pinion."""
+    m, z1, z2, b, alpha = 2.0, 20, 40, 16.0, math.radians(20)
+    d1 = m * z1
+    T1 = 30.0e3                                  # N mm
+    Ft = 2 * T1 / d1                             # tangential load at the pitch circle (N)
+    Fn = Ft / math.cos(alpha)
+    steel = DEFAULT_MATERIALS["steel C45 normalised"]
+    # pitch circles as pitch curves of constant curvature, a full turn of contacts
+    K = 40
+    R1, R2 = d1 / 2, m * z2 / 2
+    c = Contacts(rho=np.full(K, R1), rho_mate=np.full(K, R2), F_n=np.full(K, Fn),
+                 tooth=np.arange(K) % z1, position=np.linspace(0, 2 * math.pi * R1, K),
+                 E_mate=np.full(K, steel.E), nu_mate=np.full(K, steel.nu))
+    r = rate_gear("pinion", c, teeth=z1, module=m, face=b, pressure_angle=alpha, material=steel,
+                  target_safety=1.5)
+    # Lewis (Shigley eq. 14-7 in SI): sigma = Ft / (b m Y), Y(20) = 0.322
+    lewis = Ft / (b * m * 0.322)
+    np.testing.assert_allclose(r.root_stress, lewis, rtol=1e-12)
+    assert lewis == pytest.approx(145.57, abs=0.01)
+    # Hertz = ISO 6336-2 sigma_H0 = Z_H Z_E sqrt(Ft (u+1) / (d1 b u))
+    iso = iso_contact_stress_circular(Ft, b, d1, z2 / z1, alpha, steel.E, steel.nu, steel.E, steel.nu)
+    np.testing.assert_allclose(r.contact_stress, iso, rtol=1e-12)
+    # the tabulated constants: Z_H = 2.495 at 20 deg; Z_E = 191.6 sqrt(MPa) for steel on steel
+    # at E = 210 GPa, nu = 0.3 (the familiar 189.8 is for E = 206 GPa)
+    assert iso == pytest.approx(191.65 * 2.4946 * math.sqrt(Ft / (d1 * b) * 1.5), rel=2e-4)
+    assert r.safety_bending == pytest.approx(steel.sigma_Flim / lewis, rel=1e-12)
+    assert r.safety_contact == pytest.approx(steel.sigma_Hlim / iso, rel=1e-12)
+    # the face width that reaches the target: bending ~ 1/b, contact ~ 1/sqrt(b)
+    b_need = r.face_needed
+    r2 = rate_gear("pinion", c, teeth=z1, module=m, face=b_need, pressure_angle=alpha,
+                   material=steel, target_safety=1.5)
+    assert min(r2.safety_bending, r2.safety_contact) == pytest.approx(1.5, rel=1e-9)
+
+
+def test_weakest_tooth_is_the_most_loaded():
+    steel = DEFAULT_MATERIALS["steel C45 normalised"]
+    F = np.array([100.0, 300.0, 200.0, 250.0])
+    c = Contacts(rho=np.full(4, 30.0), rho_mate=np.full(4, 30.0), F_n=F,
+                 tooth=np.array([0, 3, 1, 3]), position=np.zeros(4),
+                 E_mate=np.full(4, steel.E), nu_mate=np.full(4, steel.nu))
+    r = rate_gear("g", c, teeth=5, module=1.5, face=10.0, pressure_angle=math.radians(20),
+                  material=steel)
+    assert r.weakest_tooth == 3
+    assert r.tooth_root_max[2] == 0 and r.tooth_root_max[3] == r.root_stress_max
+    # a hertz stress of a concave mate (internal contact) is lower than convex
+    assert hertz_contact_stress(100, 10, 5, -20, 2e5, .3, 2e5, .3) < hertz_contact_stress(100, 10, 5, 20, 2e5, .3, 2e5, .3)
+    assert lewis_root_stress(100, 10, 2, 20) == pytest.approx(100 / (10 * 2 * 0.322))
+
+
+def test_replacement_cylinder_of_a_circular_pair_is_the_spur_gear():
+    """The planter rating on circular pitch curves: z_eq = z, Lewis and Hertz of the spur pair."""
+    from geargen.gears import build_pair
+    from geargen.teeth import RackCutter
+    from geargen.transmission import CircularLaw
+    from linkage.gear_rating import planter_gear_ratings
+    from linkage.loads import MeshLoad
+    m, z = 2.0, 30
+    pair = build_pair(CircularLaw(), m * z, RackCutter(m), verify=False)       # a = m z
+    K = 90
+    chi = 2 * math.pi * np.arange(K) / K
+    Fn = 500.0 + 100.0 * np.sin(chi)
+
+    def mesh(name, mate, param):
+        return MeshLoad(name=name, driven="x", mate=mate, torque=np.zeros(K), F_n=Fn,
+                        force=np.zeros((K, 2)), point=np.zeros((K, 2)), param_sun=param,
+                        param_idler=param)
+
+    class L:            # the two fields the rating reads
+        meshes = (mesh("idler1-planet1", "idler1", chi + math.pi), mesh("sun-idler1", "sun", chi))
+
+    steel = DEFAULT_MATERIALS["steel C45 normalised"]
+    mats = {"sun": steel, "planet": steel, "idler": steel}
+    alpha = math.radians(20)
+    sun, planet, idler = planter_gear_ratings(L, pair, mats, face=20.0, pressure_angle=alpha)
+    np.testing.assert_allclose(sun.z_eq, z, rtol=1e-9)
+    np.testing.assert_allclose(idler.z_eq, z, rtol=1e-9)
+    Ft = Fn * math.cos(alpha)
+    np.testing.assert_allclose(sun.root_stress, Ft / (20.0 * m * lewis_form_factor(z)), rtol=1e-9)
+    iso = [iso_contact_stress_circular(f, 20.0, m * z, 1.0, alpha, steel.E, steel.nu, steel.E, steel.nu)
+           for f in Ft]
+    np.testing.assert_allclose(sun.contact_stress, iso, rtol=1e-9)
+    assert idler.root_stress.size == 2 * K and sun.root_stress.size == K
+    # every tooth of the sun is loaded once per turn (3 contacts per tooth)
+    assert np.all(sun.tooth_root_max > 0)
