@@ -263,6 +263,12 @@ def stage_gears(ctx: BuildContext) -> None:
         "![pitch curves and ratio](gears/gears.png)\n")
 
 
+def stage_machine(ctx: BuildContext) -> None:
+    """Machine: speed chain, loads and gear strength (``[machine]``; :mod:`export.machine_stage`)."""
+    from export.machine_stage import stage_machine as run
+    run(ctx)
+
+
 def _mechanisms(ctx: BuildContext):
     from export.parts_build import load_mechanisms
     if "mechanisms" not in ctx.cache:
@@ -348,6 +354,7 @@ STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("planter", stage_planter),
     ("gears", stage_gears),
     ("picker", stage_picker),
+    ("machine", stage_machine),
     ("parts", stage_parts),
     ("assembly", stage_assembly),
     ("interference check", stage_check),

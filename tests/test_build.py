@@ -1,5 +1,7 @@
 """`geargen build`: the fabrication package, its manifest, determinism and atomicity."""
 import hashlib
+import math
+import re
 import json
 import os
 import signal
@@ -116,3 +118,66 @@ def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
     png = tmp_path / "p.png"
     assert main(["analyze", str(ROOT / "export" / "examples" / "planter.toml"), "--plot", str(png)]) == 0
     assert stat.S_IMODE(png.stat().st_mode) == 0o666 & ~mask
+
+
+def test_summary_has_the_machine_loads_and_strength(two_builds):
+    """SPEC §4b contract for scripts: machine, loads, strength (one entry per distinct gear)."""
+    out, _ = two_builds
+    s = json.loads((out / "summary.json").read_text())
+    m = s["machine"]
+    # seed example: 135 mm/s at S0 = 180 mm -> 45 r/min, 90 plants/min; picker 6 x 15 = 90
+    assert m["carrier_rpm"] == pytest.approx(45.0, abs=1e-9)
+    assert m["plants_per_min_per_row"] == pytest.approx(90.0, abs=1e-9)
+    assert m["picker_plants_per_min_per_row"] == pytest.approx(90.0, abs=1e-9)
+    assert m["speed_chain_ok"] is True
+    loads = s["loads"]
+    for k in ("carrier_torque_peak_Nm", "carrier_torque_rms_Nm", "crank_torque_peak_Nm", "power_W"):
+        assert isinstance(loads[k], float) and math.isfinite(loads[k])
+    assert loads["carrier_torque_peak_Nm"] >= loads["carrier_torque_rms_Nm"] > 0
+    assert [g["name"] for g in s["strength"]] == ["sun", "planet", "idler"]
+    for g in s["strength"]:
+        assert set(g) >= {"name", "root_stress_max_MPa", "contact_stress_max_MPa", "safety_bending",
+                          "safety_contact", "weakest_tooth"}
+        assert 0 <= g["weakest_tooth"] < g["teeth"]
+        assert g["safety_bending"] * g["root_stress_max_MPa"] == pytest.approx(500.0, rel=1e-5)
+    report = (out / "report.md").read_text()
+    assert "## Machine: speed chain, loads, gear strength" in report and "weakest tooth" in report
+    for f in ("machine/machine.json", "machine/loads.csv", "machine/torque.png", "machine/stress.png"):
+        assert (out / f).is_file()
+
+
+def _fast_config(tmp_path, **machine):
+    """The seed case without the sweep, with [machine] overrides."""
+    text = (ROOT / "export" / "examples" / "seed.toml").read_text()
+    text = text.replace("planter = true           # check the planter", "planter = false")
+    text = text.replace("picker = true            # check the picker", "picker = false")
+    text = text.replace("gear_mesh = true ", "gear_mesh = false ")
+    for k, v in machine.items():
+        text, n = re.subn(rf"^{k} = .*$", f"{k} = {v}", text, count=1, flags=re.M)
+        assert n == 1
+    cfg = tmp_path / "fast.toml"
+    cfg.write_text(text)
+    return cfg
+
+
+def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
+    cfg = _fast_config(tmp_path, forward_speed=180.0)
+    out = tmp_path / "slow"
+    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 1
+    line = capsys.readouterr().out.strip()
+    assert len(line.splitlines()) == 1
+    assert "picker 90.00 plants/min per row >= 120.00 needed (short by 30.00/min; crank needs 20.00 r/min)" in line
+    s = json.loads((out / "summary.json").read_text())
+    assert s["machine"]["speed_chain_ok"] is False and s["machine"]["shortfall_per_min"] == 30.0
+
+
+def test_gear_of_a_material_not_rated_for_gears_is_refused(tmp_path, capsys):
+    cfg = _fast_config(tmp_path)
+    cfg.write_text(cfg.read_text().replace("[parts.planter]\n",
+                                           '[parts.planter]\nmaterials = {idler = "steel S235"}\n'))
+    out = tmp_path / "o"
+    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "parts.planter.materials.idler" in err
+    assert "rated for gears" in err and '"POM-C"' in err
+    assert not out.exists()
