@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -187,6 +188,90 @@ def plot_stress(path, res: dict) -> None:
     save_figure(fig, path)
 
 
+def plan_handover(mech, mc, chain):
+    """Placement, timing and layout of the hand-over (ConfigError when the drop point is out of reach)."""
+    from export.handover_files import MachineLayout, sweep_top
+    from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
+    planter, picker = mech.planter, mech.picker
+    design, case = planter.cfg.design, planter.cfg.case
+    h = mc.drop_height
+    phi3 = receiving_turn(design)
+    p3 = beak_opening(design, case, np.array([phi3]))[0]
+    z0, z1 = planter.dims.z["beak1"]
+    zc = 0.5 * (z0 + z1)
+    half = 0.5 * mc.guide_width
+    top, who = sweep_top(planter, float(p3[0]), half, (zc - half, zc + half))
+    h_min = top + mc.guide_clearance - float(p3[1])
+    if h < h_min:
+        raise ConfigError("machine.drop_height", h,
+                          f"at least {h_min:.1f} mm: a lower drop point puts the seedling guide "
+                          f"inside the sweep of {who} (it reaches y = {top:.1f} mm above the beak "
+                          f"opening at target 3, y = {p3[1]:.1f} mm; guide_clearance "
+                          f"{mc.guide_clearance:g} mm); short by {h_min - h:.1f} mm")
+    pl = place_picker(picker.design.G_throw, p3, h)
+    if mc.picker_D is not None:
+        off = math.hypot(mc.picker_D[0] - pl.picker_origin[0], mc.picker_D[1] - pl.picker_origin[1])
+        if off > mc.reach_tolerance:
+            raise ConfigError("machine.picker_D", list(mc.picker_D),
+                              f"puts the claw's drop point {off:.1f} mm from the point {h:g} mm "
+                              f"above the beak opening at target 3 ({pl.drop_point[0]:.1f}, "
+                              f"{pl.drop_point[1]:.1f}); the picker cannot reach it (allowed "
+                              f"{mc.reach_tolerance:g} mm): D = [{pl.picker_origin[0]:.2f}, "
+                              f"{pl.picker_origin[1]:.2f}] or leave picker_D out")
+        pl = replace(pl, picker_origin=tuple(float(v) for v in mc.picker_D))
+    arrival = arrival_check(design, case, chain.carrier_rpm, h, window=mc.arrival_window)
+    dz = zc - float(np.mean(picker.dims.row_z))
+    layout = MachineLayout(dx=pl.picker_origin[0], dy=pl.picker_origin[1], dz=dz,
+                           ratio=chain.carrier_rpm / picker.design.speed_rpm,
+                           arrival_turn=arrival.arrival_turn, fall_time=arrival.fall_time,
+                           carrier_rpm=chain.carrier_rpm)
+    return {"placement": pl, "arrival": arrival, "layout": layout, "h_min": h_min,
+            "sweep_top": top, "sweep_top_part": who}
+
+
+def handover_summary(ho: dict) -> dict:
+    pl, ar, lay = ho["placement"], ho["arrival"], ho["layout"]
+    return {"drop_height_mm": pl.drop_height, "drop_height_min_mm": _finite(ho["h_min"], 3),
+            "receive_point_mm": [_finite(v, 4) for v in pl.receive_point],
+            "drop_point_mm": [_finite(v, 4) for v in pl.drop_point],
+            "picker_D_mm": [_finite(v, 4) for v in pl.picker_origin], "picker_dz_mm": _finite(lay.dz, 4),
+            "fall_time_s": _finite(ar.fall_time), "arrival_turn_deg": _finite(ar.arrival_turn, 4),
+            "window_s": ar.window, "window_turn_deg": [_finite(v, 4) for v in ar.window_turn],
+            "drift_mm": _finite(ar.drift, 4), "capture_radius_mm": ar.capture_radius,
+            "miss_mm": _finite(ar.miss, 4), "window_ok": bool(ar.ok),
+            "closed_interval_checked": ar.closed_ok is not None,
+            "speed_ratio": _finite(lay.ratio), "throw_carrier_turn_deg": _finite(float(lay.carrier_turn(0.0)), 4)}
+
+
+def plot_handover(path, mech, ho: dict) -> None:
+    from export.plots import plt, save_figure
+    from linkage.handover import beak_opening
+    from linkage.picker import cycle_crank_angles, picker_kinematics
+    planter, picker = mech.planter, mech.picker
+    design, case = planter.cfg.design, planter.cfg.case
+    pl, lay = ho["placement"], ho["layout"]
+    Phi = np.linspace(0, 2 * math.pi, 361)
+    from export.assembly import planter_tips
+    tips = planter_tips(planter, np.degrees(Phi))
+    opening = beak_opening(design, case, Phi)
+    mo = picker_kinematics(picker.design, cycle_crank_angles(picker.design, 360))
+    G = mo.G + np.array([lay.dx, lay.dy])
+    fig, ax = plt.subplots(figsize=(8, 7))
+    ax.plot(*tips.T, label="beak tip (machine frame)")
+    ax.plot(*opening.T, lw=0.9, label="beak opening")
+    ax.plot(*G.T, label="claw tip G (picker placed)")
+    ax.plot(*pl.receive_point, "o", color="tab:green", label="receiving point (target 3)")
+    ax.plot(*pl.drop_point, "v", color="tab:red", label=f"drop point ({pl.drop_height:g} mm above)")
+    ax.axhline(ho["sweep_top"], color="0.5", lw=0.8, ls=":", label="top of the planter's sweep in the guide")
+    ax.axhline(case.soil_y, color="tab:brown", lw=1, label="soil")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title("hand-over: picker placed from the planter's receiving point")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
 def stage_machine(ctx) -> None:
     """Speed chain, loads and gear strength; needs ``[machine]`` (skipped without it)."""
     if "machine" not in ctx.config:
@@ -213,6 +298,10 @@ def stage_machine(ctx) -> None:
                      f">= {(1 - ch.speed_margin) * ch.plants_per_min_per_row:.2f} needed"
                      + ("" if ch.ok else f" (short by {ch.shortfall_per_min:.2f}/min; crank needs "
                         f"{ch.crank_rpm_needed:.2f} r/min)")] = ch.ok
+    handover_md = ""
+    mech = _mechanisms(ctx)
+    if mc.drop_height is not None and mech.picker is not None:
+        handover_md = _handover_stage(ctx, mech, mc, ch)
     for r in res["ratings"]:
         ctx.verdicts[f"gear {r.name}: safety bending {r.safety_bending:.2f} and contact "
                      f"{r.safety_contact:.2f} >= {r.target_safety:g} (weakest tooth {r.weakest_tooth})"] = r.ok
@@ -256,4 +345,58 @@ def stage_machine(ctx) -> None:
            "S_F | S_H | weakest tooth | z_eq min | face for target (mm) |\n"
            f"|---|---|---|---|---|---|---|---|---|---|\n{srows}\n\n" if strength else
            "Gear strength: not rated (placeholder gears without teeth).\n\n")
-        + "\n\n".join(images) + "\n")
+        + "\n\n".join(images) + "\n" + handover_md)
+
+
+def _handover_stage(ctx, mech, mc, ch) -> str:
+    """Placement, arrival window, combined sweep and GLB; returns the report block."""
+    from export.assembly_files import write_assembly
+    from export.handover_files import check_machine, handover_solids
+    ho = plan_handover(mech, mc, ch)
+    s = handover_summary(ho)
+    ar, lay = ho["arrival"], ho["layout"]
+    ctx.verdicts[f"hand-over: beak opening within {ar.capture_radius:g} mm of the receiving point "
+                 f"for +-{ar.window:g} s around the seedling's arrival (moves {ar.drift:.1f} mm)"] = ar.ok
+    plot_handover(ctx.register("machine/handover.png"), mech, ho)
+    arrival_crank = 360.0 * ar.fall_time / mech.picker.design.period
+    write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
+    sweep_md = ""
+    if mech.check.planter and mech.check.picker:
+        res = check_machine(mech, lay, mech.check.poses)
+        data = res.pairs
+        tight = sorted(data, key=lambda p: p.min_clearance)[:8]
+        s["check"] = {"clean": res.clean, "pairs": len(data),
+                      "smallest": [{"a": p.a, "b": p.b, "min_clearance": _finite(p.min_clearance, 4),
+                                    "crank_turn": _finite(p.angle, 4)} for p in tight],
+                      "collisions": [{"a": p.a, "b": p.b, "ranges": [c.as_dict() for c in p.collisions]}
+                                     for p in res.collisions]}
+        best = tight[0] if tight else None
+        ctx.verdicts[f"no interference between picker and planter over a crank turn ({len(data)} pairs"
+                     + (f"; smallest {best.min_clearance:.2f} mm, {best.a} / {best.b})" if best else ")")] = res.clean
+        rows = "\n".join(f"| {p.a} | {p.b} | {p.min_clearance:.3f} | {p.angle:.2f} |" for p in tight)
+        sweep_md = ("Both mechanisms together, every picker part against every planter part over one "
+                    f"crank turn ({mech.check.poses} poses, carrier at {lay.ratio:.4g} turns per crank "
+                    f"turn): **{'clean' if res.clean else 'INTERFERENCE'}**.\n\n"
+                    "| planter part | picker part | smallest clearance (mm) | crank turn (deg) |\n"
+                    f"|---|---|---|---|\n{rows}\n\n")
+    ctx.sections["handover"] = s
+    ctx.register("machine/handover.json").write_text(json.dumps(s, indent=2, sort_keys=True,
+                                                                allow_nan=False) + "\n")
+    return ("\n### Hand-over\n\n"
+            f"The claw releases the seedling at the throw {s['drop_height_mm']:g} mm above the beak "
+            f"opening at target 3 ({s['receive_point_mm'][0]:.2f}, {s['receive_point_mm'][1]:.2f}) mm "
+            f"(at least {s['drop_height_min_mm']:.1f} mm keeps the seedling guide out of the sweep of "
+            f"{ho['sweep_top_part']}): the picker's D goes to ({s['picker_D_mm'][0]:.2f}, "
+            f"{s['picker_D_mm'][1]:.2f}) mm, its claw row centred on the beak (z shift {s['picker_dz_mm']:.2f} mm). "
+            f"Fall time sqrt(2h/g) = {ar.fall_time:.4f} s; the drive is phased so the crank throws at "
+            f"carrier turn {s['throw_carrier_turn_deg']:.2f} deg and the seedling arrives at "
+            f"{ar.arrival_turn:.2f} deg (target 3). Within +-{ar.window:g} s of the arrival "
+            f"(carrier {ar.window_turn[0]:.2f} .. {ar.window_turn[1]:.2f} deg) the opening moves "
+            f"{ar.drift:.2f} mm (capture radius {ar.capture_radius:g} mm): "
+            f"**{'met' if ar.ok else f'missed by {ar.miss:.2f} mm'}**. The duckbill's closed interval is "
+            + ("checked" if ar.closed_ok is not None else "not yet known (not checked)")
+            + f". The picker throws {mech.picker.design.claws} seedlings per crank turn and the beaks "
+              f"pass target 3 {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
+            + sweep_md
+            + "![hand-over placement](machine/handover.png)\n\n`machine/handover.glb`: both mechanisms "
+              "at the seedling's arrival.\n")

@@ -38,6 +38,14 @@ class MachineConfig:
     application_factor : K_A on the mesh loads for the gear rating (ISO 6336-6).
     target_safety : safety factor the face-width recommendation aims at.
     samples : carrier / crank angles per cycle of the load analysis.
+    drop_height : free fall from the claw at the throw to the beak opening at target 3 (mm);
+        None = no hand-over placement.
+    arrival_window : +- s around the seedling's arrival the beak must stay under the guide.
+    picker_D : the picker's rocker pivot D in the planter frame (mm), if the user fixes it;
+        None = placed from the drop point.
+    reach_tolerance : how far a given picker_D may put the drop point off (mm).
+    guide_width : width of the seedling guide's column above the beak (mm).
+    guide_clearance : the guide's exit above the highest point the planter sweeps in it (mm).
     """
 
     forward_speed: float
@@ -49,6 +57,12 @@ class MachineConfig:
     application_factor: float = 1.25
     target_safety: float = 1.5
     samples: int = 720
+    drop_height: float | None = None
+    arrival_window: float = 0.05
+    picker_D: tuple | None = None
+    reach_tolerance: float = 1.0
+    guide_width: float = 40.0
+    guide_clearance: float = 5.0
 
 
 def machine_config_from_table(t: Table) -> MachineConfig:
@@ -63,7 +77,13 @@ def machine_config_from_table(t: Table) -> MachineConfig:
         seedling_mass=t.number("seedling_mass", d.seedling_mass, lo=0, hi=10, unit="kg"),
         application_factor=t.number("application_factor", d.application_factor, lo=1, hi=5),
         target_safety=t.number("target_safety", d.target_safety, lo=0, lo_open=True, hi=100),
-        samples=t.number("samples", d.samples, lo=36, hi=100000, integer=True))
+        samples=t.number("samples", d.samples, lo=36, hi=100000, integer=True),
+        drop_height=t.number("drop_height", None, lo=0, lo_open=True, hi=5000, unit="mm"),
+        arrival_window=t.number("arrival_window", d.arrival_window, lo=0, hi=10, unit="s"),
+        picker_D=t.numbers("picker_D", None, length=2, unit="mm"),
+        reach_tolerance=t.number("reach_tolerance", d.reach_tolerance, lo=0, hi=1000, unit="mm"),
+        guide_width=t.number("guide_width", d.guide_width, lo=0, lo_open=True, hi=1000, unit="mm"),
+        guide_clearance=t.number("guide_clearance", d.guide_clearance, lo=0, hi=1000, unit="mm"))
     t.done()
     return cfg
 

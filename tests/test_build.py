@@ -142,8 +142,13 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
         assert g["safety_bending"] * g["root_stress_max_MPa"] == pytest.approx(500.0, rel=1e-5)
     report = (out / "report.md").read_text()
     assert "## Machine: speed chain, loads, gear strength" in report and "weakest tooth" in report
-    for f in ("machine/machine.json", "machine/loads.csv", "machine/torque.png", "machine/stress.png"):
+    for f in ("machine/machine.json", "machine/loads.csv", "machine/torque.png", "machine/stress.png",
+              "machine/handover.json", "machine/handover.glb", "machine/handover.png"):
         assert (out / f).is_file()
+    ho = s["handover"]
+    assert ho["window_ok"] is True and ho["check"]["clean"] is True and ho["check"]["pairs"] == 128
+    assert ho["fall_time_s"] == pytest.approx(math.sqrt(2 * 0.2 / 9.80665), rel=1e-6)
+    assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(200.0, abs=1e-3)
 
 
 def _fast_config(tmp_path, **machine):
