@@ -205,9 +205,9 @@ def plan_handover(mech, mc, chain):
     if h < h_min:
         raise ConfigError("machine.drop_height", h,
                           f"at least {h_min:.1f} mm: a lower drop point puts the seedling guide "
-                          f"inside the sweep of {who} (it reaches y = {top:.1f} mm above the beak "
-                          f"opening at target 3, y = {p3[1]:.1f} mm; guide_clearance "
-                          f"{mc.guide_clearance:g} mm); short by {h_min - h:.1f} mm")
+                          f"inside the sweep of {who} (which reaches y = {top:.1f} mm in the "
+                          f"guide's column; the beak opening at target 3 is at y = {p3[1]:.1f} mm, "
+                          f"guide_clearance {mc.guide_clearance:g} mm); short by {h_min - h:.1f} mm")
     pl = place_picker(picker.design.G_throw, p3, h)
     if mc.picker_D is not None:
         off = math.hypot(mc.picker_D[0] - pl.picker_origin[0], mc.picker_D[1] - pl.picker_origin[1])

@@ -186,3 +186,12 @@ def test_gear_of_a_material_not_rated_for_gears_is_refused(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "parts.planter.materials.idler" in err
     assert "rated for gears" in err and '"POM-C"' in err
     assert not out.exists()
+
+
+def test_drop_point_the_picker_cannot_use_is_one_line_exit_2(tmp_path, capsys):
+    cfg = _fast_config(tmp_path, drop_height=60.0)
+    out = tmp_path / "o"
+    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "machine.drop_height = 60" in err and "short by" in err
+    assert not out.exists()
