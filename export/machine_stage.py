@@ -351,7 +351,7 @@ def stage_machine(ctx) -> None:
 def _handover_stage(ctx, mech, mc, ch) -> str:
     """Placement, arrival window, combined sweep and GLB; returns the report block."""
     from export.assembly_files import write_assembly
-    from export.handover_files import check_machine, handover_solids
+    from export.handover_files import check_machine, handover_gif, handover_solids
     ho = plan_handover(mech, mc, ch)
     s = handover_summary(ho)
     ar, lay = ho["arrival"], ho["layout"]
@@ -360,6 +360,7 @@ def _handover_stage(ctx, mech, mc, ch) -> str:
     plot_handover(ctx.register("machine/handover.png"), mech, ho)
     arrival_crank = 360.0 * ar.fall_time / mech.picker.design.period
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
+    handover_gif(ctx.register("machine/handover.gif"), mech, lay)
     sweep_md = ""
     if mech.check.planter and mech.check.picker:
         res = check_machine(mech, lay, mech.check.poses)
@@ -399,4 +400,5 @@ def _handover_stage(ctx, mech, mc, ch) -> str:
               f"pass target 3 {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
             + sweep_md
             + "![hand-over placement](machine/handover.png)\n\n`machine/handover.glb`: both mechanisms "
-              "at the seedling's arrival.\n")
+              "at the seedling's arrival; the animation turns them at their speed ratio over one crank "
+              "turn:\n\n![both mechanisms](machine/handover.gif)\n")
