@@ -32,7 +32,8 @@ class ConfigError(ValueError):
 
     def __init__(self, key: str, value: Any, allowed: str):
         self.key, self.value, self.allowed = key, value, allowed
-        text = f"{key}: {allowed}" if value is _WHOLE_FILE else f"{key} = {_show(value)}: {allowed}"
+        shown = key if key.isprintable() else repr(key)[1:-1]     # a key with a newline stays one line
+        text = f"{shown}: {allowed}" if value is _WHOLE_FILE else f"{shown} = {_show(value)}: {allowed}"
         super().__init__(text)
 
     @classmethod

@@ -23,9 +23,11 @@ def validate_everything(config: dict) -> None:
     from export.parts_config import parts_and_check
     from geargen.gear_config import gear_config_from_table
     from linkage.picker import design_picker, picker_config_from_table
+    from linkage.machine import machine_config_from_table
     from linkage.planter_config import planter_config
 
     planter_config(config)
+    machine_config_from_table(Table(config.get("machine", {}), "machine"))
     settings_from(config)
     gear_config_from_table(Table(config.get("gears", {}), "gears"))
     design_picker(picker_config_from_table(Table(config.get("picker", {}), "picker")))
