@@ -152,9 +152,11 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
     assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(200.0, abs=1e-3)
 
 
-def _fast_config(tmp_path, **machine):
-    """The seed case without the sweep, with [machine] overrides."""
+def _fast_config(tmp_path, handover=True, **machine):
+    """The seed case without the sweep (and without the hand-over), with [machine] overrides."""
     text = (ROOT / "export" / "examples" / "seed.toml").read_text()
+    if not handover:
+        text = re.sub(r"^drop_height = ", "# drop_height = ", text, flags=re.M)
     text = text.replace("planter = true           # check the planter", "planter = false")
     text = text.replace("picker = true            # check the picker", "picker = false")
     text = text.replace("gear_mesh = true ", "gear_mesh = false ")
@@ -167,7 +169,7 @@ def _fast_config(tmp_path, **machine):
 
 
 def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
-    cfg = _fast_config(tmp_path, forward_speed=180.0)
+    cfg = _fast_config(tmp_path, handover=False, forward_speed=180.0)
     out = tmp_path / "slow"
     assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 1
     line = capsys.readouterr().out.strip()
