@@ -343,6 +343,12 @@ def _shipped_train(ctx: BuildContext):
     return train, checks, f"the outlines read back from the shipped {files}"
 
 
+def stage_machine(ctx: BuildContext) -> None:
+    """Machine: speed chain, loads and gear strength (``[machine]``; :mod:`export.machine_stage`)."""
+    from export.machine_stage import stage_machine as run
+    run(ctx)
+
+
 def _mechanisms(ctx: BuildContext):
     from export.parts_build import load_mechanisms
     if "mechanisms" not in ctx.cache:
@@ -454,6 +460,7 @@ def stage_check(ctx: BuildContext) -> None:
 STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("planter", stage_planter),
     ("picker", stage_picker),
+    ("machine", stage_machine),
     ("parts", stage_parts),
     ("gears", stage_gears),          # after the parts: verified on the shipped gear DXFs
     ("assembly", stage_assembly),

@@ -1,0 +1,141 @@
+"""Both mechanisms together at the hand-over placement: drop height limit, poses, sweep, GLB.
+
+The picker is placed by :func:`linkage.handover.place_picker` (in the plane)
+and across the row so that the middle of its claw row is on the beak's
+mid-plane.  Its crank turns at the speed-chain ratio to the carrier, phased so
+the seedling thrown at crank turn 0 reaches the beak at the receiving target
+(:func:`linkage.handover.carrier_turn_at`).  The combined sweep covers every
+picker part against every planter part over one crank turn.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from export.assembly import picker_transforms, planter_transforms
+from export.geom2d import apply, place
+
+
+@dataclass(frozen=True)
+class MachineLayout:
+    """The picker's placement in the planter frame and the drive phase."""
+
+    dx: float
+    dy: float
+    dz: float
+    ratio: float                # carrier turns per crank turn
+    arrival_turn: float         # deg
+    fall_time: float            # s
+    carrier_rpm: float
+
+    def carrier_turn(self, crank_turn_deg) -> np.ndarray:
+        from linkage.handover import carrier_turn_at
+        return carrier_turn_at(crank_turn_deg, ratio=self.ratio, arrival_turn=self.arrival_turn,
+                               fall_time_s=self.fall_time, carrier_rpm=self.carrier_rpm)
+
+
+def sweep_top(planter, x_center: float, half_width: float, z_range, poses: int = 720):
+    """Highest point (y, part name) any planter part in ``z_range`` reaches over a carrier turn
+    within |x - x_center| <= half_width (the column the seedling guide occupies)."""
+    from export.assembly import planter_cycle
+    T = planter_transforms(planter, planter_cycle(poses))
+    best, who = -math.inf, None
+    for part in planter.parts:
+        z0, z1 = part.z_range
+        if z1 <= z_range[0] or z0 >= z_range[1]:
+            continue
+        pts = np.concatenate([pr.profile.vertices for pr in part.prisms])
+        xy = apply(T[part.name], pts)                        # (K, n, 2)
+        near = np.abs(xy[..., 0] - x_center) <= half_width
+        if near.any():
+            y = float(xy[..., 1][near].max())
+            if y > best:
+                best, who = y, part.name
+    return best, who
+
+
+def shifted_picker_parts(picker, dz: float):
+    """The picker's parts moved by ``dz`` along z (across the row)."""
+    return [replace(p, prisms=tuple(replace(pr, z0=pr.z0 + dz, z1=pr.z1 + dz) for pr in p.prisms))
+            for p in picker.parts]
+
+
+def machine_poses(mech, layout: MachineLayout):
+    """pose_fn(crank turns deg) -> transforms of every planter and (placed) picker part."""
+    shift = np.eye(3)
+    shift[:2, 2] = (layout.dx, layout.dy)
+
+    def pose_fn(crank_turn):
+        crank_turn = np.atleast_1d(np.asarray(crank_turn, float))
+        T = dict(planter_transforms(mech.planter, layout.carrier_turn(crank_turn)))
+        for name, t in picker_transforms(mech.picker, crank_turn).items():
+            T[name] = shift @ t
+        return T
+    return pose_fn
+
+
+def check_machine(mech, layout: MachineLayout, poses: int):
+    """Sweep every picker part against every planter part over one crank turn."""
+    from export.interference import sweep
+    parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
+    pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
+    angles = 360.0 * np.arange(poses) / poses
+    return sweep("machine", parts, machine_poses(mech, layout), pairs, [], angles,
+                 check=mech.check, angle_name="crank turn from the throw (deg); carrier at the "
+                 "speed-chain ratio", refine_below=mech.check.refine_below)
+
+
+def handover_solids(mech, layout: MachineLayout, crank_turn: float):
+    """(name, solid, rgba) of both mechanisms at one crank turn, picker placed."""
+    pose = machine_poses(mech, layout)(np.array([crank_turn]))
+    parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
+    return [(p.name, place(p.solid(), pose[p.name][0]), p.color) for p in parts]
+
+
+def handover_gif(path, mech, layout: MachineLayout, frames: int = 36, fps: int = 12) -> int:
+    """Side view of both mechanisms over one crank turn, the carrier at the speed ratio."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import PillowWriter
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MPath
+    from pathlib import Path
+
+    angles = 360.0 * np.arange(frames) / frames
+    T = machine_poses(mech, layout)(angles)
+    parts = sorted(list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz),
+                   key=lambda p: p.z_range[0])
+    allp = np.concatenate([apply(T[p.name], ring).reshape(-1, 2)
+                           for p in parts for pr in p.prisms for ring in pr.profile.rings])
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = 0.05 * float(np.max(hi - lo))
+    phi = layout.carrier_turn(angles)
+    fig, ax = plt.subplots(figsize=(7, 6), dpi=80)
+    writer = PillowWriter(fps=fps)
+    target = Path(path)
+    tmp = target.with_name(target.name + ".gif")
+    with writer.saving(fig, str(tmp), dpi=80):
+        for k in range(frames):
+            ax.clear()
+            ax.set_xlim(lo[0] - pad, hi[0] + pad)
+            ax.set_ylim(lo[1] - pad, hi[1] + pad)
+            ax.set_aspect("equal")
+            ax.set_title(f"crank {angles[k]:.1f} deg from the throw, carrier "
+                         f"{(phi[k] + 180) % 360 - 180:+.1f} deg from target 1", fontsize=9)
+            for p in parts:
+                rgba = np.asarray(p.color, float) / 255.0
+                for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
+                    verts, codes = [], []
+                    for ring in pr.profile.rings:
+                        r = apply(T[p.name][k], ring)
+                        verts += list(r) + [r[0]]
+                        codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
+                    ax.add_patch(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
+                                           edgecolor="k", linewidth=0.3, alpha=0.85))
+            writer.grab_frame()
+    plt.close(fig)
+    tmp.replace(target)
+    return frames
