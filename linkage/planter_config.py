@@ -14,8 +14,9 @@ from geargen.transmission import PeriodicSplineLaw
 from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, HeightTarget,
                              PlanterCase, PlanterDesign, PositionTarget, SwingLimit)
 
-#: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
-OTHER_PLANTER_KEYS = ("synthesis",)
+#: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``,
+#: linkage/duckbill_config.py reads ``duckbill``).
+OTHER_PLANTER_KEYS = ("synthesis", "duckbill")
 ROLES = ("objective", "constraint")
 RATIO_SAMPLES = 4096
 

@@ -1,0 +1,333 @@
+"""The duckbill: motion laws, cam synthesis, independent contact check, timing, bad input."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy.optimize import brentq
+from scipy.spatial import cKDTree
+
+from geargen.config import ConfigError, Table
+from linkage.cam_laws import LAWS, CamProgram, motion_law
+from linkage.duckbill import (DuckbillSpec, JawGeometry, design_duckbill, jaw_polygons)
+from linkage.duckbill_config import duckbill_spec, duckbill_spec_from_table
+from linkage.planter import DesignBatch, planter_pose
+from linkage.planter_config import planter_config
+
+
+# --------------------------------------------------------------------------- motion laws
+PEAKS = {"cycloidal": (2.0, 2.0 * math.pi), "3-4-5": (1.875, 10.0 / math.sqrt(3.0)),
+         "modified-sine": (4.0 * math.pi / (math.pi + 4.0), 4.0 * math.pi ** 2 / (math.pi + 4.0))}
+
+
+@pytest.mark.parametrize("name", LAWS)
+def test_law_textbook_peaks_and_ends(name):
+    u = np.linspace(0.0, 1.0, 400001)
+    s, v, a, j = motion_law(name, u)
+    vmax, amax = PEAKS[name]
+    # textbook: cycloidal 2 h/b, 2 pi h/b^2; 3-4-5 1.875, 5.7735; modified sine 1.76, 5.53
+    assert v.max() == pytest.approx(vmax, abs=1e-9)
+    assert np.abs(a).max() == pytest.approx(amax, abs=1e-8)
+    assert (s[0], s[-1]) == (pytest.approx(0.0, abs=1e-15), pytest.approx(1.0, abs=1e-14))
+    assert np.abs([v[0], v[-1], a[0], a[-1]]).max() < 1e-12
+    assert s[200000] == pytest.approx(0.5, abs=1e-14)
+    assert np.all(np.diff(s) >= -1e-15)                      # a rise never goes back
+
+
+@pytest.mark.parametrize("name", LAWS)
+def test_law_derivatives_by_finite_differences(name):
+    u = np.linspace(0.003, 0.997, 997)
+    h = 1e-6
+    for k in range(3):
+        f = lambda x: motion_law(name, x)[k]      # noqa: E731
+        fd = (f(u + h) - f(u - h)) / (2 * h)
+        exact = motion_law(name, u)[k + 1]
+        assert np.abs(fd - exact).max() < 2e-6 * max(1.0, np.abs(exact).max()), (name, k)
+
+
+PROGRAM = CamProgram(0.3, 1.2, 2.0, 3.9, 0.25, "modified-sine", "3-4-5")
+
+
+@pytest.mark.parametrize("prog", [PROGRAM, CamProgram(5.5, 6.6, 7.0, 8.0, 0.2),
+                                  CamProgram(0.0, 0.5, 0.5, 2.0, 0.1, "3-4-5", "cycloidal")])
+def test_program_continuous_at_every_joint(prog):
+    """s, s', s'' continuous at each joint (one-sided limits agree, FD slopes match)."""
+    joints = [prog.rise_start, prog.rise_end, prog.return_start, prog.return_end]
+    eps = 1e-7
+    for g in joints:
+        left = prog.evaluate(np.array([g - eps]))
+        right = prog.evaluate(np.array([g + eps]))
+        for p in range(3):                                   # s, v, a
+            bound = 4 * eps * max(1.0, float(np.abs(prog.evaluate(np.linspace(0, 7, 7001))[p + 1]).max()))
+            assert abs(left[p][0] - right[p][0]) < bound, (g, p)
+        # finite-difference velocity and acceleration across the joint equal the law's
+        # (the jerk may jump at a joint: the central difference of v is off by <= h |j|)
+        h = 1e-5
+        jmax = float(np.abs(prog.evaluate(np.linspace(0, 7, 7001))[3]).max())
+        s = lambda x: prog.evaluate(np.array([x]))[0][0]    # noqa: E731
+        v = lambda x: prog.evaluate(np.array([x]))[1][0]    # noqa: E731
+        assert (s(g + h) - s(g - h)) / (2 * h) == pytest.approx(v(g), abs=1e-6)
+        assert (v(g + h) - v(g - h)) / (2 * h) == pytest.approx(
+            prog.evaluate(np.array([g]))[2][0], abs=h * jmax)
+
+
+def test_program_dwells_exactly_constant():
+    p = PROGRAM
+    closed = np.concatenate([np.linspace(p.return_end, p.rise_start + 2 * math.pi, 500)[1:-1]])
+    opened = np.linspace(p.rise_end, p.return_start, 500)
+    s, v, a, j = p.evaluate(closed)
+    assert np.all(s == 0.0) and np.all(v == 0.0) and np.all(a == 0.0) and np.all(j == 0.0)
+    s, v, a, j = p.evaluate(opened)
+    assert np.all(s == p.lift) and np.all(v == 0.0) and np.all(a == 0.0)
+    # periodic: one turn later the same
+    g = np.linspace(0, 2 * math.pi, 777)
+    assert np.allclose(p.evaluate(g)[0], p.evaluate(g + 2 * math.pi)[0], rtol=0, atol=1e-13)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(LAWS), st.sampled_from(LAWS), st.floats(0.0, 6.0),
+       st.floats(0.05, 1.5), st.floats(0.0, 1.0), st.floats(0.05, 1.5), st.floats(0.01, 0.5))
+def test_program_velocity_is_slope_of_displacement(law1, law2, start, rise, dwell, fall, lift):
+    if start + rise + dwell + fall > start + 2 * math.pi:
+        return
+    p = CamProgram(start, start + rise, start + rise + dwell, start + rise + dwell + fall, lift,
+                   law1, law2)
+    g = np.linspace(0.0, 2 * math.pi, 3001)
+    h = 1e-6
+    fd = (p.evaluate(g + h)[0] - p.evaluate(g - h)[0]) / (2 * h)
+    assert np.abs(fd - p.evaluate(g)[1]).max() < 1e-5 * max(1.0, lift / min(rise, fall) ** 2)
+    s = p.evaluate(g)[0]
+    assert s.min() >= -1e-15 and s.max() <= lift + 1e-15
+
+
+# --------------------------------------------------------------------------- the seed design
+@pytest.fixture(scope="module")
+def seed():
+    from geargen.config import load_toml
+    from tests.conftest import EXAMPLES
+    cfg = planter_config(load_toml(EXAMPLES / "planter.toml"))
+    return cfg, design_duckbill(DuckbillSpec(), cfg.design, cfg.case)
+
+
+def _signed_distance(tree, ring, p):
+    """Signed distance of point p from the closed polygon ``ring`` (negative inside)."""
+    _, k = tree.query(p)
+    n = len(ring)
+    best = np.inf
+    sign = 1.0
+    for a, b in ((ring[k - 1], ring[k]), (ring[k], ring[(k + 1) % n])):
+        ab = b - a
+        t = np.clip(np.dot(p - a, ab) / np.dot(ab, ab), 0.0, 1.0)
+        d = np.hypot(*(p - a - t * ab))
+        if d < best:
+            best = d
+            cross = ab[0] * (p - a)[1] - ab[1] * (p - a)[0]
+            sign = -1.0 if cross > 0 else 1.0           # ring is counter-clockwise
+    return sign * best
+
+
+def test_independent_contact_check(seed):
+    """Rotate the cam profile through a turn; 1-D search for the touching follower angle.
+
+    Only the profile points (dense, the shipped shape) and the follower's
+    pivot, lever and roller radius are used: no motion law, no synthesis formula.
+    """
+    _, d = seed
+    cam = d.cam
+    gam_fine = np.linspace(0.0, 2 * math.pi, 1 << 16, endpoint=False)
+    ring = cam.profile(gam_fine)[::-1]                       # counter-clockwise
+    assert np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1]) > 0
+    P = np.asarray(cam.pivot)
+    r, l = cam.roller_radius, cam.lever
+    lo_a, hi_a = cam.alpha_closed - 0.6, cam.alpha_closed + 0.25
+    worst = 0.0
+    for g in np.linspace(0.0, 2 * math.pi, 360, endpoint=False):
+        c, s = math.cos(g), math.sin(g)
+        # plate-frame point p -> cam frame R(-g) p
+        def gap(alpha):
+            p = P + l * np.array([math.cos(alpha), math.sin(alpha)])
+            q = np.array([c * p[0] + s * p[1], -s * p[0] + c * p[1]])
+            return _signed_distance(tree, ring, q) - r
+        tree = cKDTree(ring)
+        scan = np.linspace(lo_a, hi_a, 60)
+        vals = np.array([gap(a) for a in scan])
+        # roller moves outwards as alpha decreases: contact = the sign change nearest
+        # the outside (smallest alpha with the roller clear before it)
+        k = np.nonzero((vals[:-1] > 0) & (vals[1:] <= 0))[0]
+        assert k.size, g
+        found = brentq(gap, scan[k[0]], scan[k[0] + 1], xtol=1e-13)
+        designed = cam.follower(np.array([g]))[0][0]
+        worst = max(worst, abs(found - designed))
+    assert worst < 1e-6, worst
+
+
+def test_pressure_angle_two_ways(seed):
+    """From the law's derivative, and from the profile's normal at the contact point."""
+    _, d = seed
+    cam = d.cam
+    M = 1 << 16
+    gam_fine = np.linspace(0.0, 2 * math.pi, M, endpoint=False)
+    prof = cam.profile(gam_fine)
+    tree = cKDTree(prof)
+    gam = np.linspace(0.0, 2 * math.pi, 720, endpoint=False)
+    formula = np.degrees(cam.pressure_angle(gam))
+    alpha = cam.follower(gam)[0]
+    C = cam.roller_centre(alpha)                                 # plate frame
+    c, s = np.cos(gam), np.sin(gam)
+    Cc = np.stack([c * C[:, 0] + s * C[:, 1], -s * C[:, 0] + c * C[:, 1]], axis=-1)
+    _, k = tree.query(Cc)                                        # contact: profile point nearest
+    tang = prof[(k + 1) % M] - prof[k - 1]                       # profile tangent (central diff.)
+    normal = np.stack([-tang[:, 1], tang[:, 0]], axis=-1)
+    normal /= np.hypot(normal[:, 0], normal[:, 1])[:, None]
+    # to the plate frame, compare with the roller centre's velocity direction (perp. to lever)
+    nx, ny = c * normal[:, 0] - s * normal[:, 1], s * normal[:, 0] + c * normal[:, 1]
+    vel = np.stack([-np.sin(alpha), np.cos(alpha)], axis=-1)
+    geometric = np.degrees(np.arccos(np.clip(np.abs(nx * vel[:, 0] + ny * vel[:, 1]), 0, 1)))
+    assert np.abs(geometric - formula).max() < 0.01
+    assert formula.max() > 20.0                                  # the test sees real angles
+
+
+def test_pitch_derivatives_and_curvature_by_finite_differences(seed):
+    _, d = seed
+    cam = d.cam
+    g = np.linspace(0.01, 2 * math.pi - 0.01, 997)
+    h = 1e-6
+    Q, Qp, Qpp = cam.pitch(g)
+    assert np.abs((cam.pitch(g + h)[0] - cam.pitch(g - h)[0]) / (2 * h) - Qp).max() < 1e-5
+    assert np.abs((cam.pitch(g + h)[1] - cam.pitch(g - h)[1]) / (2 * h) - Qpp).max() < 1e-4
+    # on a dwell the pitch curve is the base circle: curvature 1 / base radius
+    dwell = np.linspace(d.timing.gamma[3] + 0.05, 2 * math.pi - 0.05, 50)
+    assert np.allclose(cam.pitch_curvature(dwell), 1.0 / cam.base_radius, rtol=1e-12)
+    assert np.allclose(np.hypot(*cam.profile(dwell).T), cam.base_radius - cam.roller_radius)
+
+
+def test_jaw_gap_closed_form():
+    j = JawGeometry(width=45.0, length=90.0, hinge=(22.5, 90.0), thickness=1.0)
+    delta = np.radians([0.0, 5.0, 11.0])
+    # tip point about (e, H): x = e (1 - cos d) + H sin d, both jaws
+    exact = 2 * (22.5 * (1 - np.cos(delta)) + 90.0 * np.sin(delta))
+    assert np.allclose(j.tip_gap(delta), exact, atol=1e-12)
+    assert j.clear_opening(np.array([0.0]))[0] == 0.0
+
+
+def test_seed_design_meets_default_windows(seed):
+    """Numbers (seed 000 printed design, default [planter.duckbill])."""
+    cfg, d = seed
+    t = d.timing
+    chi = dict(zip(("open_start", "fully_open", "close_start", "closed"), np.degrees(t.chi)))
+    assert chi["open_start"] == 0.0                                # opens at target 1
+    assert chi["fully_open"] == pytest.approx(25.0)
+    assert chi["close_start"] == pytest.approx(54.92, abs=0.01)    # open beak out of the soil
+    assert chi["closed"] == pytest.approx(145.63 - 15.0)           # before target 3
+    assert math.degrees(t.receiving) == pytest.approx(145.63)
+    # the jaws over the cycle: closed from the receiving point to target 1 ...
+    closed = (d.chi >= t.chi[3]) | (d.chi <= t.chi[0])
+    assert np.all(d.tip_gap[closed] == 0.0)
+    # ... fully open from fully_open until the beak is out of the soil
+    fully = (d.chi >= t.chi[1]) & (d.chi <= t.chi[2])
+    assert np.allclose(np.degrees(d.jaw[fully]), d.jaw_angle, atol=1e-12)
+    # the open beak is below the soil line before the exit, entirely above after it
+    from linkage.duckbill import open_beak_bottom
+    bottom = open_beak_bottom(cfg.design, cfg.case, d.jaws, math.radians(d.jaw_angle))
+    assert bottom(np.array([t.chi[2] - 0.01]))[0] < cfg.case.soil_y < \
+        bottom(np.array([t.chi[2] + 0.01]))[0]
+    assert d.gap_at_receiving == 0.0
+    assert d.jaw_angle == 11.0 and d.jaw_angle_needed == pytest.approx(10.806, abs=1e-3)
+    assert d.open_gap == pytest.approx(33.599, abs=1e-3) and d.open_gap >= 33.0
+    assert d.max_pressure_angle == pytest.approx(30.56, abs=0.01)
+    assert d.min_convex_radius == pytest.approx(12.30, abs=0.01)
+    assert d.min_convex_radius > d.spec.roller_radius + d.spec.curvature_margin
+    assert d.ok, d.checks
+
+
+def test_hole_entering_equals_closed_wedge(seed):
+    """Entering the soil the jaws are closed: the cut equals today's wedge hole (one side)."""
+    cfg, d = seed
+    from linkage.planter import hole_width
+    total = float(hole_width(DesignBatch.of(cfg.design), cfg.case)[0])
+    assert d.hole_entering <= total + 1e-6
+    assert d.hole_span >= total - 0.2                    # the opening jaws only add to the hole
+    assert max(d.hole_entering, d.hole_leaving) <= d.hole_span + 1e-9
+
+
+def test_jaw_polygons_closed_are_the_beak_wedge(seed):
+    cfg, d = seed
+    from linkage.planter import beak_corners
+    chi = np.linspace(0, 2 * math.pi, 13)
+    L, R, pose = jaw_polygons(cfg.design, cfg.case, d.jaws, chi, np.zeros(13))
+    wedge = beak_corners(DesignBatch.of(cfg.design), cfg.case.beak,
+                         planter_pose(DesignBatch.of(cfg.design), cfg.case.planting_point, chi))[0]
+    assert np.allclose(L[:, 0], wedge[:, 0]) and np.allclose(R[:, 0], wedge[:, 0])
+    corners = np.concatenate([L[:, 1:2], R[:, 1:2]], axis=1)
+    assert np.allclose(np.sort(corners[..., 0], axis=1), np.sort(wedge[:, 1:, 0], axis=1))
+
+
+# --------------------------------------------------------------------------- bad input
+def _spec(**kw):
+    return DuckbillSpec(**kw)
+
+
+@pytest.mark.parametrize("timing, key, words", [
+    (("target 1 - 5", "target 1 + 25", "soil exit", "target 3 - 15"), "open_start",
+     "misses by 5.00 deg"),
+    (("target 1", "target 1 + 60", "soil exit + 10", "target 3 - 15"), "fully_open",
+     "before it leaves"),
+    (("target 1", "target 1 + 25", "soil exit - 4", "target 3 - 15"), "close_start",
+     "misses by 4.00 deg"),
+    (("target 1", "target 1 + 25", "soil exit", "target 3 + 10"), "closed",
+     "misses by 10.00 deg"),
+    (("target 1", "target 1 + 25", "target 3 - 15", "soil exit"), "closed", "after close_start"),
+])
+def test_contradictory_windows_are_config_errors(seed, timing, key, words):
+    cfg, _ = seed
+    with pytest.raises(ConfigError) as e:
+        design_duckbill(_spec(timing=timing), cfg.design, cfg.case)
+    assert e.value.key == f"planter.duckbill.{key}"
+    assert words in str(e.value)
+
+
+def test_pot_the_hinge_cannot_pass(seed):
+    cfg, _ = seed
+    with pytest.raises(ConfigError) as e:
+        design_duckbill(_spec(pot_diameter=36.0, max_jaw_angle=12.0), cfg.design, cfg.case)
+    assert e.value.key == "planter.duckbill.pot_diameter"
+    assert "deg more than max_jaw_angle = 12 deg" in str(e.value)
+    assert "mm short" in str(e.value)
+    with pytest.raises(ConfigError) as e:        # wider than the wedge can ever open
+        design_duckbill(_spec(pot_diameter=45.0), cfg.design, cfg.case)
+    assert "no jaw angle below 89 deg passes it" in str(e.value)
+
+
+def test_failing_design_is_returned_with_failed_checks(seed):
+    cfg, _ = seed
+    d = design_duckbill(_spec(timing=("target 1", "target 1 + 8", "soil exit", "target 3 - 15")),
+                        cfg.design, cfg.case)
+    assert not d.ok
+    failed = [k for k, v in d.checks.items() if not v]
+    assert any("pressure angle" in k for k in failed)
+    assert d.max_pressure_angle > 35.0
+    small_jaw = design_duckbill(_spec(jaw_angle=6.0), cfg.design, cfg.case)
+    assert [k for k, v in small_jaw.checks.items() if not v][0].startswith("duckbill clear opening")
+
+
+def test_config_reader_keys_and_errors():
+    spec = duckbill_spec({"planter": {"duckbill": {"open_start": 2.5, "rise_law": "3-4-5",
+                                                   "pot_diameter": 28}}})
+    assert spec.timing[0] == 2.5 and spec.rise_law == "3-4-5" and spec.pot_diameter == 28.0
+    assert duckbill_spec({}) == DuckbillSpec()
+    for table, key in (({"rise_law": "harmonic"}, "rise_law"), ({"pot_diameter": -1}, "pot_diameter"),
+                       ({"closed": True}, "closed"), ({"typo": 1}, "typo"),
+                       ({"roller_radius": 50.0}, "roller_radius")):
+        with pytest.raises(ConfigError) as e:
+            duckbill_spec_from_table(Table(table, "planter.duckbill"))
+        assert e.value.key == f"planter.duckbill.{key}"
+
+
+def test_bad_timing_string(seed):
+    cfg, _ = seed
+    with pytest.raises(ConfigError) as e:
+        design_duckbill(_spec(timing=("when ready", "target 1 + 25", "soil exit", "target 3 - 15")),
+                        cfg.design, cfg.case)
+    assert e.value.key == "planter.duckbill.open_start" and "soil exit" in str(e.value)
