@@ -18,11 +18,15 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    from export.duckbill_report import duckbill_design, duckbill_summary, duckbill_text
     cfg = planter_config(load_toml(args.config))
     summary = planter_summary(cfg)
+    duck = duckbill_summary(duckbill_design(cfg))       # ConfigError: contradictory windows
+    summary["duckbill"] = duck
     if args.plot:
         from export.plots import plot_planter
         with atomic_output_file(args.plot) as tmp:
             plot_planter(tmp, cfg)
-    print(json.dumps(summary, indent=2) if args.json else planter_text(summary))
-    return 0
+    print(json.dumps(summary, indent=2) if args.json else
+          planter_text(summary) + "\n" + duckbill_text(duck))
+    return 0 if duck["ok"] else 1      # a duckbill that fails its checks: exit 1

@@ -362,8 +362,8 @@ class DuckbillDesign:
     max_pressure_at: float            # deg of cam angle
     min_convex_radius: float          # mm, pitch curve
     min_profile_radius: float         # mm, smallest distance of the profile from O
-    hole_entering: float              # mm, soil-line span while entering
-    hole_leaving: float               # mm
+    hole_entering: float              # mm, soil-line (hole mouth) span while entering (chi < 0)
+    hole_leaving: float               # mm, the same while leaving (chi > 0), jaws opening
     hole_span: float                  # mm, everything cut below the soil line
     exit_clear_depth: float           # mm, lowest open-jaw point above the soil at close_start
 
@@ -423,11 +423,16 @@ def jaw_polygons(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry, ch
     return world(left), world(right), pose
 
 
-def _soil_spans(polys, soil_x_shift, soil_y) -> tuple[np.ndarray, np.ndarray]:
-    """Per sample: x range (soil frame) of polygon parts below the soil line (lo, hi)."""
+def _soil_spans(polys, soil_x_shift, soil_y, line_only: bool = False):
+    """Per sample: x range (soil frame) of what the polygons cut (lo, hi).
+
+    ``line_only``: only where their edges cross the soil line (the hole mouth,
+    seed 000's "width of the beak's sides' intersection with the soil surface");
+    otherwise also every vertex below it.
+    """
     x = polys[..., 0] + soil_x_shift[:, None]
     y = polys[..., 1]
-    below = y < soil_y
+    below = (y < soil_y) & (not line_only)
     lo = np.where(below, x, np.inf).min(axis=-1)
     hi = np.where(below, x, -np.inf).max(axis=-1)
     x2, y2 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
@@ -513,10 +518,12 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     hd = spec.jaw_ratio * (alpha_c - cam.follower(law.beta(hchi))[0])
     L, R, pose = jaw_polygons(design, case, jaws, hchi, hd)
     shift = soil_frame(np.zeros((hchi.size, 2)), pose.Phi[0], case.S0, case.travel_direction)[:, 0]
-    lo, hi = _soil_spans(np.concatenate([L, R], axis=1), shift, case.soil_y)
+    both = np.concatenate([L, R], axis=1)
+    cut = _soil_spans(both, shift, case.soil_y)
+    mouth = _soil_spans(both, shift, case.soil_y, line_only=True)
 
-    def span(mask):
-        a, b = lo[mask].min(initial=np.inf), hi[mask].max(initial=-np.inf)
+    def span(mask, spans=mouth):
+        a, b = spans[0][mask].min(initial=np.inf), spans[1][mask].max(initial=-np.inf)
         return float(b - a) if np.isfinite(a) and np.isfinite(b) else 0.0
     # lowest point of the open jaws at close_start: must be above the soil line
     d_cs = spec.jaw_ratio * program.evaluate(np.array([timing.gamma[2]]))[0]
@@ -532,5 +539,5 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
         gap_at_receiving=gap_recv, max_pressure_angle=math.degrees(p_max),
         max_pressure_at=math.degrees(p_at) % 360.0, min_convex_radius=rho,
         min_profile_radius=float(np.hypot(prof[:, 0], prof[:, 1]).min()),
-        hole_entering=span(hchi <= 0), hole_leaving=span(hchi > 0), hole_span=span(hchi == hchi),
+        hole_entering=span(hchi <= 0), hole_leaving=span(hchi > 0), hole_span=span(hchi == hchi, cut),
         exit_clear_depth=exit_clear)

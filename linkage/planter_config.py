@@ -11,12 +11,12 @@ import numpy as np
 
 from geargen.config import ConfigError, Table
 from geargen.transmission import PeriodicSplineLaw
+from linkage.duckbill import DuckbillSpec
 from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, HeightTarget,
                              PlanterCase, PlanterDesign, PositionTarget, SwingLimit)
 
-#: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``,
-#: linkage/duckbill_config.py reads ``duckbill``).
-OTHER_PLANTER_KEYS = ("synthesis", "duckbill")
+#: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
+OTHER_PLANTER_KEYS = ("synthesis",)
 ROLES = ("objective", "constraint")
 RATIO_SAMPLES = 4096
 
@@ -25,6 +25,7 @@ RATIO_SAMPLES = 4096
 class PlanterConfig:
     design: PlanterDesign
     case: PlanterCase
+    duckbill: DuckbillSpec = DuckbillSpec()     # [planter.duckbill] (SPEC §1b)
 
 
 def planter_design_from_table(t: Table) -> PlanterDesign:
@@ -128,12 +129,14 @@ def planter_config_from_table(t: Table) -> PlanterConfig:
     for rt in t.tables("requirements"):
         kind, req = _requirement(rt, n_targets, in_soil)
         groups[kind].append(req)
+    from linkage.duckbill_config import duckbill_spec_from_table
+    duckbill = duckbill_spec_from_table(t.table("duckbill"))
     t.done(OTHER_PLANTER_KEYS)
     case = PlanterCase(planting_point=point, S0=S0, travel_direction=direction, soil_y=soil_y,
                        in_soil=in_soil, beak=beak, positions=tuple(groups["position"]),
                        heights=tuple(groups["height"]), coincidences=tuple(groups["coincide"]),
                        attitudes=tuple(groups["attitude"]), swing_limits=tuple(groups["swing"]))
-    return PlanterConfig(design=design, case=case)
+    return PlanterConfig(design=design, case=case, duckbill=duckbill)
 
 
 def planter_config(config: dict) -> PlanterConfig:

@@ -331,3 +331,50 @@ def test_bad_timing_string(seed):
         design_duckbill(_spec(timing=("when ready", "target 1 + 25", "soil exit", "target 3 - 15")),
                         cfg.design, cfg.case)
     assert e.value.key == "planter.duckbill.open_start" and "soil exit" in str(e.value)
+
+
+# --------------------------------------------------------------------------- command line
+def _cli(capsys, *argv):
+    from export.cli import main
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _config_with(tmp_path, planter_example_path, extra: str) -> str:
+    p = tmp_path / "c.toml"
+    p.write_text(planter_example_path.read_text() + "\n[planter.duckbill]\n" + extra + "\n")
+    return str(p)
+
+
+def test_analyze_json_duckbill_contract(capsys, planter_example_path):
+    import json
+    code, out, err = _cli(capsys, "analyze", str(planter_example_path), "--json")
+    assert code == 0, err
+    d = json.loads(out)["duckbill"]
+    assert set(d["timing_deg"]) == {"open_start", "fully_open", "close_start", "closed"}
+    assert d["timing_deg"]["close_start"] == pytest.approx(54.924, abs=1e-3)
+    assert d["open_gap_mm"] >= d["pot_diameter_mm"] + d["pot_clearance_mm"]
+    assert d["max_pressure_angle_deg"] <= d["pressure_angle_limit_deg"] == 35.0
+    assert d["min_pitch_radius_of_curvature_mm"] > d["roller_radius_mm"] + d["curvature_margin_mm"]
+    assert d["gap_at_receiving_mm"] == 0.0 and d["ok"] is True
+    code, out, _ = _cli(capsys, "analyze", str(planter_example_path))
+    assert "duckbill timing" in out and "check pass  duckbill pressure angle" in out
+
+
+def test_analyze_exit_2_for_a_window_that_cannot_be_met(capsys, tmp_path, planter_example_path):
+    path = _config_with(tmp_path, planter_example_path, 'closed = "target 3 + 12"')
+    code, out, err = _cli(capsys, "analyze", path)
+    assert code == 2 and out == ""
+    assert "planter.duckbill.closed" in err and "misses by 12.00 deg" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, planter_example_path):
+    import json
+    path = _config_with(tmp_path, planter_example_path, 'fully_open = "target 1 + 8"')
+    code, out, err = _cli(capsys, "analyze", path, "--json")
+    assert code == 1
+    d = json.loads(out)["duckbill"]                      # the partial results are all there
+    assert d["ok"] is False and d["max_pressure_angle_deg"] > 35.0
+    assert [c for c in d["checks"] if not c["passed"]][0]["check"].startswith("duckbill pressure")

@@ -1,0 +1,136 @@
+"""The duckbill's design as plain data (JSON), text for people, and plots (SPEC §1b)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from linkage.duckbill import EVENTS, DuckbillDesign, design_duckbill
+from linkage.planter_config import PlanterConfig
+
+
+def _r(v, nd=6):
+    v = float(v)
+    return None if not math.isfinite(v) else round(v, nd)
+
+
+def duckbill_design(cfg: PlanterConfig) -> DuckbillDesign:
+    """The duckbill of a planter config (ConfigError for contradictory inputs)."""
+    return design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+
+
+def duckbill_summary(d: DuckbillDesign) -> dict:
+    """JSON-ready summary: the contract keys of ``geargen analyze --json`` plus detail."""
+    s, t = d.spec, d.timing
+    return {
+        "timing_deg": {k: _r(math.degrees(v)) for k, v in zip(EVENTS, t.chi)},
+        "timing_spec": {k: v for k, v in zip(EVENTS, s.timing)},
+        "cam_angle_deg": {k: _r(math.degrees(v)) for k, v in zip(EVENTS, t.gamma)},
+        "soil_exit_deg": _r(math.degrees(t.soil_exit)),
+        "receiving_target": t.receiving_target,
+        "receiving_deg": _r(math.degrees(t.receiving)),
+        "open_gap_mm": _r(d.open_gap),
+        "tip_gap_open_mm": _r(d.tip_gap_open),
+        "pot_diameter_mm": s.pot_diameter,
+        "pot_clearance_mm": s.pot_clearance,
+        "jaw_angle_deg": _r(d.jaw_angle),
+        "jaw_angle_needed_deg": _r(d.jaw_angle_needed),
+        "max_jaw_angle_deg": s.max_jaw_angle,
+        "follower_swing_deg": _r(math.degrees(d.cam.program.lift)),
+        "max_pressure_angle_deg": _r(d.max_pressure_angle),
+        "max_pressure_at_cam_deg": _r(d.max_pressure_at),
+        "pressure_angle_limit_deg": s.pressure_angle_limit,
+        "min_pitch_radius_of_curvature_mm": _r(d.min_convex_radius),
+        "roller_radius_mm": s.roller_radius,
+        "curvature_margin_mm": s.curvature_margin,
+        "min_profile_radius_mm": _r(d.min_profile_radius),
+        "gap_at_receiving_mm": _r(d.gap_at_receiving),
+        "hole": {"entering_mm": _r(d.hole_entering), "leaving_mm": _r(d.hole_leaving),
+                 "width_mm": _r(max(d.hole_entering, d.hole_leaving)),
+                 "span_mm": _r(d.hole_span)},
+        "laws": {"rise": s.rise_law, "return": s.return_law},
+        "cam": {"base_radius_mm": s.base_radius, "pivot_mm": [_r(v) for v in d.cam.pivot],
+                "lever_length_mm": s.lever_length, "jaw_ratio": s.jaw_ratio,
+                "closed_lever_angle_deg": _r(math.degrees(d.cam.alpha_closed))},
+        "jaws": {"hinge_mm": [_r(v) for v in d.jaws.hinge], "sheet_thickness_mm": s.sheet_thickness},
+        "checks": [{"check": k, "passed": bool(v)} for k, v in d.checks.items()],
+        "ok": d.ok,
+    }
+
+
+def duckbill_text(s: dict) -> str:
+    t, c = s["timing_deg"], s["cam_angle_deg"]
+    lines = ["duckbill timing    chi " + ", ".join(f"{k} {t[k]:.2f}" for k in EVENTS) + " deg",
+             "  cam angle        " + ", ".join(f"{k} {c[k]:.2f}" for k in EVENTS) + " deg"
+             f"  (soil exit chi {s['soil_exit_deg']:.2f}, receiving target {s['receiving_target']} "
+             f"chi {s['receiving_deg']:.2f})",
+             f"duckbill opening   jaw {s['jaw_angle_deg']:.2f} deg (needs "
+             f"{s['jaw_angle_needed_deg']:.2f}), clear gap {s['open_gap_mm']:.2f} mm for pot "
+             f"{s['pot_diameter_mm']:g} + {s['pot_clearance_mm']:g} mm, tip gap "
+             f"{s['tip_gap_open_mm']:.2f} mm; gap at receiving {s['gap_at_receiving_mm']:.3g} mm",
+             f"duckbill cam       max pressure angle {s['max_pressure_angle_deg']:.2f} deg "
+             f"(limit {s['pressure_angle_limit_deg']:g}), min pitch radius of curvature "
+             f"{s['min_pitch_radius_of_curvature_mm']:.2f} mm (roller {s['roller_radius_mm']:g} + "
+             f"{s['curvature_margin_mm']:g})",
+             f"duckbill hole      entering {s['hole']['entering_mm']:.2f} mm, leaving "
+             f"{s['hole']['leaving_mm']:.2f} mm (all cuts span {s['hole']['span_mm']:.2f} mm)"]
+    for ch in s["checks"]:
+        lines.append(f"check {'pass' if ch['passed'] else 'FAIL'}  {ch['check']}")
+    return "\n".join(lines)
+
+
+def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
+    """Three PNGs: jaw angle and gap against chi, pressure angle against cam angle, the cam."""
+    from export.plots import plt, save_figure
+    from pathlib import Path
+    folder = Path(folder)
+    chi = np.degrees(d.chi)
+    names = []
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    ax.plot(chi, np.degrees(d.jaw), lw=1.6, label="jaw angle (deg)")
+    ax2 = ax.twinx()
+    ax2.plot(chi, d.clear_gap, color="tab:green", lw=1.2, label="clear gap (mm)")
+    ax2.plot(chi, d.tip_gap, color="tab:olive", lw=1.0, ls="--", label="tip gap (mm)")
+    ax2.axhline(d.spec.pot_diameter + d.spec.pot_clearance, color="tab:red", lw=0.8, ls=":",
+                label="pot + clearance")
+    for name, v in zip(EVENTS, d.timing.chi):
+        ax.axvline(math.degrees(v), color="0.5", lw=0.8, ls="--")
+        ax.text(math.degrees(v), ax.get_ylim()[1] * 0.98, name, rotation=90, va="top", fontsize=7)
+    ax.axvline(math.degrees(d.timing.soil_exit), color="tab:brown", lw=0.8)
+    ax.axvline(math.degrees(d.timing.receiving), color="tab:purple", lw=0.8)
+    ax.set_xlabel("idler angle chi (deg from target 1)")
+    ax.set_ylabel("jaw angle (deg)")
+    ax2.set_ylabel("gap (mm)")
+    ax.set_title("duckbill opening (brown: soil exit, purple: receiving point)")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
+    save_figure(fig, folder / "duckbill_opening.png")
+    names.append("duckbill_opening.png")
+
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    ax.plot(np.degrees(d.gamma), np.degrees(d.pressure), lw=1.4, label="pressure angle")
+    ax.axhline(d.spec.pressure_angle_limit, color="tab:red", ls=":", label="limit")
+    ax.set_xlabel("cam angle (deg, cam turn relative to the fixing plate)")
+    ax.set_ylabel("pressure angle (deg)")
+    ax.set_title(f"max {d.max_pressure_angle:.2f} deg at cam angle {d.max_pressure_at:.1f} deg")
+    ax.legend(fontsize=8)
+    save_figure(fig, folder / "duckbill_pressure.png")
+    names.append("duckbill_pressure.png")
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    Q, P = d.pitch_curve, d.profile
+    ax.plot(*np.vstack([Q, Q[:1]]).T, lw=0.8, ls="--", label="pitch curve (roller centre)")
+    ax.fill(*P.T, alpha=0.3, label="cam profile")
+    ax.plot(0, 0, "k+")
+    piv = np.asarray(d.cam.pivot)
+    C = d.cam.roller_centre(d.cam.alpha_closed)
+    ax.plot(*np.vstack([piv, C]).T, "k-", lw=2, label="follower lever (closed, target 1)")
+    t = np.linspace(0, 2 * math.pi, 90)
+    ax.plot(C[0] + d.spec.roller_radius * np.cos(t), C[1] + d.spec.roller_radius * np.sin(t), "k-", lw=1)
+    ax.set_aspect("equal")
+    ax.set_title(f"cam (plate frame at target 1); convex rho_min {d.min_convex_radius:.2f} mm")
+    ax.legend(fontsize=8, loc="lower left")
+    save_figure(fig, folder / "duckbill_cam.png")
+    names.append("duckbill_cam.png")
+    return names
