@@ -189,6 +189,12 @@ def stage_planter(ctx: BuildContext) -> None:
         "![trajectories, beak poses and ratio](planter/trajectory.png)\n")
 
 
+def stage_duckbill(ctx: BuildContext) -> None:
+    """Duckbill: cam, follower and jaws of the planting beak (export/duckbill_stage.py)."""
+    from export.duckbill_stage import stage_duckbill as run
+    run(ctx)
+
+
 def stage_picker(ctx: BuildContext) -> None:
     """Picker: crank-rocker + rail design, motion table and plots."""
     if "picker" not in ctx.config:
@@ -346,6 +352,7 @@ def stage_check(ctx: BuildContext) -> None:
 #: The stages of a build, in order.  Later capabilities add theirs here.
 STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("planter", stage_planter),
+    ("duckbill", stage_duckbill),
     ("gears", stage_gears),
     ("picker", stage_picker),
     ("parts", stage_parts),
