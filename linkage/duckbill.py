@@ -63,19 +63,27 @@ class DuckbillSpec:
     return_law: str = "cycloidal"
     pot_diameter: float = 30.0
     pot_clearance: float = 3.0
-    hinge_height: float | None = None     # from the tip along the axis; None: beak length
-    hinge_offset: float | None = None     # from the axis; None: half the beak width
+    hinge_height: float | None = None     # from the tip along the axis; None: length - hinge_margin
+    hinge_offset: float | None = None     # from the axis; None: hinge_margin inside the outer edge
     sheet_thickness: float = 1.0
     max_jaw_angle: float = 30.0
     jaw_angle: float | None = None        # None: the angle the pot needs, rounded up to 0.5 deg
     jaw_ratio: float = 1.0
-    base_radius: float = 40.0
+    base_radius: float = 45.0
     roller_radius: float = 6.0
-    pivot_distance: float = 47.0
+    pivot_distance: float = 51.5          # ~ sqrt(base^2 + lever^2): lever square to the radius when closed
     pivot_angle: float = 0.0
     lever_length: float = 25.0
     pressure_angle_limit: float = 35.0
     curvature_margin: float = 3.0
+    # parts (export/parts_duckbill.py)
+    pin_diameter: float = 6.0             # hinge pins, lever pivot and roller axle
+    hinge_margin: float = 8.0             # default hinge: this far inside the jaw's flange edges
+    cam_thickness: float = 8.0
+    lever_thickness: float = 5.0
+    lever_width: float = 14.0
+    fixing_hole_diameter: float = 5.5     # cam to housing, fixing plate to arm
+    jaw_slit: float = 0.5                 # gap between the closed jaws' flanges at the axis
 
 
 # --------------------------------------------------------------------------- jaws
@@ -396,8 +404,11 @@ class DuckbillDesign:
 
 def jaw_geometry(spec: DuckbillSpec, case: PlanterCase) -> JawGeometry:
     b = case.beak
-    H = spec.hinge_height if spec.hinge_height is not None else b.length
-    e = spec.hinge_offset if spec.hinge_offset is not None else 0.5 * b.width
+    # default hinge: inside each jaw's side flange, hinge_margin from its rear and outer edges
+    H = spec.hinge_height if spec.hinge_height is not None else b.length - spec.hinge_margin
+    a = math.atan2(0.5 * b.width, b.length)
+    e = spec.hinge_offset if spec.hinge_offset is not None else \
+        0.5 * b.width * H / b.length - spec.hinge_margin / math.cos(a)
     return JawGeometry(width=b.width, length=b.length, hinge=(e, H), thickness=spec.sheet_thickness)
 
 
@@ -461,9 +472,9 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
         far = jaw_angle_needed(jaws, need, math.radians(89.0))
         more = (f"needs {math.degrees(far):.2f} deg, {math.degrees(far) - spec.max_jaw_angle:.2f} "
                 f"deg more than max_jaw_angle = {spec.max_jaw_angle:g} deg" if math.isfinite(far)
-                else "no jaw angle below 89 deg passes it, the wedge is too narrow")
+                else "passes at no jaw angle below 89 deg, the wedge is too narrow")
         raise ConfigError(f"{key}.pot_diameter", spec.pot_diameter,
-                          f"a pot the open jaws pass: pot + clearance = {need:g} mm {more}; "
+                          f"a pot the open jaws pass: pot + clearance = {need:g} mm; it {more} "
                           f"(the clear opening at {spec.max_jaw_angle:g} deg is {best:.2f} mm, "
                           f"{need - best:.2f} mm short)")
     jaw_deg = spec.jaw_angle if spec.jaw_angle is not None else \

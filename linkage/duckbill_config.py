@@ -44,11 +44,23 @@ def duckbill_spec_from_table(t: Table) -> DuckbillSpec:
         lever_length=t.number("lever_length", _D.lever_length, lo=0, lo_open=True, unit="mm"),
         pressure_angle_limit=t.number("pressure_angle_limit", _D.pressure_angle_limit, lo=0,
                                       hi=89, lo_open=True, unit="deg"),
-        curvature_margin=t.number("curvature_margin", _D.curvature_margin, lo=0, unit="mm"))
+        curvature_margin=t.number("curvature_margin", _D.curvature_margin, lo=0, unit="mm"),
+        pin_diameter=t.number("pin_diameter", _D.pin_diameter, lo=1, hi=30, unit="mm"),
+        hinge_margin=t.number("hinge_margin", _D.hinge_margin, lo=0, unit="mm"),
+        cam_thickness=t.number("cam_thickness", _D.cam_thickness, lo=0, lo_open=True, unit="mm"),
+        lever_thickness=t.number("lever_thickness", _D.lever_thickness, lo=0, lo_open=True,
+                                 unit="mm"),
+        lever_width=t.number("lever_width", _D.lever_width, lo=0, lo_open=True, unit="mm"),
+        fixing_hole_diameter=t.number("fixing_hole_diameter", _D.fixing_hole_diameter, lo=1,
+                                      hi=30, unit="mm"),
+        jaw_slit=t.number("jaw_slit", _D.jaw_slit, lo=0, hi=5, unit="mm"))
     t.done()
     if spec.roller_radius >= spec.base_radius:
         raise ConfigError(t.key("roller_radius"), spec.roller_radius,
                           f"smaller than base_radius = {spec.base_radius:g} mm")
+    if spec.lever_width <= spec.pin_diameter + 2.0:
+        raise ConfigError(t.key("lever_width"), spec.lever_width,
+                          f"wider than pin_diameter + 2 mm ({spec.pin_diameter + 2:g} mm)")
     return spec
 
 

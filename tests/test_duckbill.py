@@ -204,10 +204,10 @@ def test_pitch_derivatives_and_curvature_by_finite_differences(seed):
 
 
 def test_jaw_gap_closed_form():
-    j = JawGeometry(width=45.0, length=90.0, hinge=(22.5, 90.0), thickness=1.0)
+    j = JawGeometry(width=45.0, length=90.0, hinge=(12.25, 82.0), thickness=1.0)
     delta = np.radians([0.0, 5.0, 11.0])
     # tip point about (e, H): x = e (1 - cos d) + H sin d, both jaws
-    exact = 2 * (22.5 * (1 - np.cos(delta)) + 90.0 * np.sin(delta))
+    exact = 2 * (12.25 * (1 - np.cos(delta)) + 82.0 * np.sin(delta))
     assert np.allclose(j.tip_gap(delta), exact, atol=1e-12)
     assert j.clear_opening(np.array([0.0]))[0] == 0.0
 
@@ -219,7 +219,7 @@ def test_seed_design_meets_default_windows(seed):
     chi = dict(zip(("open_start", "fully_open", "close_start", "closed"), np.degrees(t.chi)))
     assert chi["open_start"] == 0.0                                # opens at target 1
     assert chi["fully_open"] == pytest.approx(25.0)
-    assert chi["close_start"] == pytest.approx(54.92, abs=0.01)    # open beak out of the soil
+    assert chi["close_start"] == pytest.approx(54.00, abs=0.01)    # open beak out of the soil
     assert chi["closed"] == pytest.approx(145.63 - 15.0)           # before target 3
     assert math.degrees(t.receiving) == pytest.approx(145.63)
     # the jaws over the cycle: closed from the receiving point to target 1 ...
@@ -234,10 +234,10 @@ def test_seed_design_meets_default_windows(seed):
     assert bottom(np.array([t.chi[2] - 0.01]))[0] < cfg.case.soil_y < \
         bottom(np.array([t.chi[2] + 0.01]))[0]
     assert d.gap_at_receiving == 0.0
-    assert d.jaw_angle == 11.0 and d.jaw_angle_needed == pytest.approx(10.806, abs=1e-3)
-    assert d.open_gap == pytest.approx(33.599, abs=1e-3) and d.open_gap >= 33.0
-    assert d.max_pressure_angle == pytest.approx(30.56, abs=0.01)
-    assert d.min_convex_radius == pytest.approx(12.30, abs=0.01)
+    assert d.jaw_angle == 12.5 and d.jaw_angle_needed == pytest.approx(12.030, abs=1e-3)
+    assert d.open_gap == pytest.approx(34.292, abs=1e-3) and d.open_gap >= 33.0
+    assert d.max_pressure_angle == pytest.approx(31.01, abs=0.01)
+    assert d.min_convex_radius == pytest.approx(13.87, abs=0.01)
     assert d.min_convex_radius > d.spec.roller_radius + d.spec.curvature_margin
     assert d.ok, d.checks
 
@@ -291,13 +291,13 @@ def test_contradictory_windows_are_config_errors(seed, timing, key, words):
 def test_pot_the_hinge_cannot_pass(seed):
     cfg, _ = seed
     with pytest.raises(ConfigError) as e:
-        design_duckbill(_spec(pot_diameter=36.0, max_jaw_angle=12.0), cfg.design, cfg.case)
+        design_duckbill(_spec(pot_diameter=32.0, max_jaw_angle=12.0), cfg.design, cfg.case)
     assert e.value.key == "planter.duckbill.pot_diameter"
     assert "deg more than max_jaw_angle = 12 deg" in str(e.value)
     assert "mm short" in str(e.value)
     with pytest.raises(ConfigError) as e:        # wider than the wedge can ever open
         design_duckbill(_spec(pot_diameter=45.0), cfg.design, cfg.case)
-    assert "no jaw angle below 89 deg passes it" in str(e.value)
+    assert "passes at no jaw angle below 89 deg" in str(e.value)
 
 
 def test_failing_design_is_returned_with_failed_checks(seed):
@@ -353,7 +353,7 @@ def test_analyze_json_duckbill_contract(capsys, planter_example_path):
     assert code == 0, err
     d = json.loads(out)["duckbill"]
     assert set(d["timing_deg"]) == {"open_start", "fully_open", "close_start", "closed"}
-    assert d["timing_deg"]["close_start"] == pytest.approx(54.924, abs=1e-3)
+    assert d["timing_deg"]["close_start"] == pytest.approx(53.997, abs=1e-3)
     assert d["open_gap_mm"] >= d["pot_diameter_mm"] + d["pot_clearance_mm"]
     assert d["max_pressure_angle_deg"] <= d["pressure_angle_limit_deg"] == 35.0
     assert d["min_pitch_radius_of_curvature_mm"] > d["roller_radius_mm"] + d["curvature_margin_mm"]
