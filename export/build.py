@@ -195,6 +195,12 @@ def stage_duckbill(ctx: BuildContext) -> None:
     run(ctx)
 
 
+def stage_duckbill_parts(ctx: BuildContext) -> None:
+    """Duckbill parts (export/duckbill_stage.py), checked again by the parts stage."""
+    from export.duckbill_stage import stage_duckbill_parts as run
+    run(ctx)
+
+
 def stage_picker(ctx: BuildContext) -> None:
     """Picker: crank-rocker + rail design, motion table and plots."""
     if "picker" not in ctx.config:
@@ -355,6 +361,7 @@ STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("duckbill", stage_duckbill),
     ("gears", stage_gears),
     ("picker", stage_picker),
+    ("duckbill parts", stage_duckbill_parts),
     ("parts", stage_parts),
     ("assembly", stage_assembly),
     ("interference check", stage_check),

@@ -1,0 +1,285 @@
+"""Parts of the duckbill (seed 000 Fig. 1 parts 5-8): cam, follower, roller, jaws, pins, plate.
+
+Each part in its own frame (mm):
+
+================  ==========================================================
+part              frame
+================  ==========================================================
+cam               cam frame: origin the planet centre (cam bore), SPEC §1b
+follower          lever pivot; x towards the roller centre when closed
+roller            roller axle
+jaw_left/right    beak frame: origin the closed tip, y up the beak axis, x towards
+                  the left jaw; the right jaw is the mirror image
+hinge_pin         pin axis
+fixing_plate      beak frame (holds both hinge pins; one plate each side of the jaws)
+================  ==========================================================
+
+The jaws are sheet metal: a face strip along the wedge's outer edge and two
+side flanges bent at 90 deg, each carrying the hinge hole.  The flat pattern
+uses an inside bend radius equal to the sheet thickness and a K-factor of
+0.44: each bend takes the bend deduction ``BD = 2 (R + t) - pi/2 (R + K t)``
+off the face, so the flat's total length equals the bent sheet's neutral length.
+Bend lines are open LINE entities on their own layer ``BEND`` (never cut).
+"""
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from export import geom2d as g2
+from export.geom2d import Part, Prism, Profile
+from linkage.duckbill import DuckbillDesign
+
+K_FACTOR = 0.44
+BEND_LAYER = "BEND"
+#: How many of each part one planter needs (two beaks).
+COUNTS = {"planter.cam": 2, "planter.follower": 2, "planter.roller": 2, "planter.jaw_left": 2,
+          "planter.jaw_right": 2, "planter.hinge_pin": 4, "planter.fixing_plate": 4}
+MATERIALS = {"planter.cam": "hardened steel plate", "planter.follower": "steel plate",
+             "planter.roller": "hardened steel", "planter.jaw_left": "stainless steel sheet",
+             "planter.jaw_right": "stainless steel sheet", "planter.hinge_pin": "steel bar",
+             "planter.fixing_plate": "steel plate"}
+
+
+def bend_deduction(t: float) -> float:
+    """Bend deduction of a 90 deg bend with inside radius t and K = 0.44 (mm)."""
+    R = t
+    return 2.0 * (R + t) - 0.5 * math.pi * (R + K_FACTOR * t)
+
+
+def _flange_section(d: DuckbillDesign):
+    """Left jaw's side flange in the beak frame: half wedge (slit at the axis) with the hinge hole."""
+    j, s = d.jaws, d.spec
+    w, h, g = j.width, j.length, 0.5 * s.jaw_slit
+    edge_y = g * 2.0 * h / w
+    tri = g2.polygon(np.array([[g, edge_y], [0.5 * w, h], [g, h]]))
+    return tri - g2.circle(j.hinge, 0.5 * s.pin_diameter)
+
+
+def _strip_section(d: DuckbillDesign):
+    """Left jaw's face (the sheet along the wedge's outer edge), in the beak frame."""
+    j, s = d.jaws, d.spec
+    w, h, t, g = j.width, j.length, j.thickness, 0.5 * s.jaw_slit
+    a = j.half_angle
+    k = 2.0 * h / w
+    return g2.polygon(np.array([[g, g * k], [0.5 * w, h], [0.5 * w - t / math.cos(a), h],
+                                [g, t / math.sin(a) + g * k]]))
+
+
+def jaw_flat_pattern(d: DuckbillDesign, depth: float):
+    """(flat profile, bend lines [(p0, p1), ...]) of the left jaw (the right one is its mirror)."""
+    j, s = d.jaws, d.spec
+    w, h, t, g = j.width, j.length, j.thickness, 0.5 * s.jaw_slit
+    E = np.array([g, g * 2.0 * h / w])                  # face edge start (slit) ...
+    B = np.array([0.5 * w, h])                          # ... to the rear corner
+    L = float(np.hypot(*(B - E)))
+    e_hat = (B - E) / L
+    n_in = np.array([-e_hat[1], e_hat[0]])              # towards the axis (the flange side)
+    if np.dot(n_in, np.array([g, h]) - E) < 0:
+        n_in = -n_in
+    D = depth - 2.0 * bend_deduction(t)                 # the face between the two bends
+    face = g2.polygon(np.array([[0.0, 0.0], [L, 0.0], [L, D], [0.0, D]]))
+    pieces = [face]
+    for side in (-1.0, 1.0):
+        rings = []
+        for ring in _flange_section(d).to_polygons():
+            r = np.asarray(ring, float) - E
+            u, v = r @ e_hat, r @ n_in
+            y = -v if side < 0 else D + v
+            rings.append(np.column_stack([u, y]))
+        import manifold3d as m3d
+        pieces.append(m3d.CrossSection(rings, m3d.FillRule.EvenOdd))
+    flat = g2.union(pieces)
+    bends = [((0.0, 0.0), (L, 0.0)), ((0.0, D), (L, D))]
+    return Profile.of(flat), bends
+
+
+def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float,
+                   plate_thickness: float = 4.0) -> list[Part]:
+    """The duckbill's parts (one of each shape; :data:`COUNTS` says how many)."""
+    from geargen.config import ConfigError
+    s, cam, j = d.spec, d.cam, d.jaws
+    key = "planter.duckbill"
+    parts = []
+    # -- cam: profile minus the planet shaft's running bore and three fixing holes
+    gamma = np.linspace(0.0, 2.0 * math.pi, 1440, endpoint=False)
+    prof = cam.profile(gamma)
+    r_min = d.min_profile_radius
+    hole = 0.5 * s.fixing_hole_diameter
+    r_bolt = 0.5 * (0.5 * run_bore_d + r_min)
+    if r_bolt - hole - 0.5 * run_bore_d < 2.0 or r_min - r_bolt - hole < 2.0:
+        raise ConfigError(f"{key}.base_radius", s.base_radius,
+                          f"a cam with room for its bore ({run_bore_d:g} mm) and fixing holes "
+                          f"({s.fixing_hole_diameter:g} mm): smallest profile radius {r_min:.2f} mm")
+    holes = [g2.circle((r_bolt * math.cos(a), r_bolt * math.sin(a)), hole)
+             for a in np.radians([90.0, 210.0, 330.0])]
+    cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * run_bore_d) - g2.union(holes)
+    parts.append(Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
+                      plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
+                      material=MATERIALS["planter.cam"], color=(200, 120, 40, 255),
+                      extra={"reference": (d.pitch_curve,)}))
+    # -- follower lever and roller
+    pin = 0.5 * s.pin_diameter
+    lever = g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)], [0.5 * s.lever_width] * 2) - \
+        g2.circle((0.0, 0.0), pin) - g2.circle((s.lever_length, 0.0), pin)
+    parts.append(Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
+                      plate=True, note="oscillating follower lever (pivot, roller axle)",
+                      material=MATERIALS["planter.follower"], color=(90, 90, 200, 255)))
+    if s.roller_radius <= pin + 1.5:
+        raise ConfigError(f"{key}.roller_radius", s.roller_radius,
+                          f"> pin_diameter / 2 + 1.5 mm ({pin + 1.5:g} mm) to carry its axle")
+    roller = g2.circle((0.0, 0.0), s.roller_radius) - g2.circle((0.0, 0.0), pin)
+    parts.append(Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness),),
+                      plate=True, note="cam roller", material=MATERIALS["planter.roller"],
+                      color=(60, 60, 60, 255)))
+    # -- jaws: face strip over the depth, flanges at both ends (bent sheet)
+    t = j.thickness
+    flange = Profile.of(_flange_section(d))
+    strip = Profile.of(_strip_section(d))
+    mirror = lambda p: Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in p.rings))  # noqa
+    for name, fl, st in (("planter.jaw_left", flange, strip),
+                         ("planter.jaw_right", mirror(flange), mirror(strip))):
+        parts.append(Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
+                                 Prism(fl, depth - t, depth, "front flange")), plate=False,
+                          note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
+                          material=MATERIALS[name], color=(80, 170, 90, 255)))
+    # -- hinge pins and the fixing plate (one each side of the jaws)
+    pin_sec = g2.circle((0.0, 0.0), pin)
+    parts.append(Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
+                                                  depth + plate_thickness),),
+                      plate=False, note="through both flanges and both fixing plates",
+                      material=MATERIALS["planter.hinge_pin"], color=(60, 60, 60, 255)))
+    e, H = j.hinge
+    top = (0.0, j.length + 2.5 * s.pin_diameter + 10.0)
+    plate = g2.hull_circles([(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]) - \
+        g2.circle((e, H), pin) - g2.circle((-e, H), pin) - \
+        g2.circle(top, hole) - g2.circle((0.0, top[1] - 2.0 * hole - 6.0), hole)
+    parts.append(Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
+                      plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
+                      material=MATERIALS["planter.fixing_plate"], color=(120, 120, 130, 255)))
+    return parts
+
+
+# ------------------------------------------------------------------------------ files
+def write_plate_dxf(path, profile: Profile, reference=()) -> Path:
+    """One-piece plate profile with the package's DXF writer, as polylines only.
+
+    Arc fitting is off: on main the writer's arc fitter turns straight runs of
+    simple polygons into arcs (a hexagon's area grows by 22 %), which the
+    read-back below would catch; the polylines are within the profile's own
+    chord tolerance (geom2d.ARC_TOLERANCE) of the true circles.
+    """
+    from export.dxf import write_profile_dxf
+    from export.part_io import profile_pieces
+    pieces = profile_pieces(profile)
+    if len(pieces) != 1:
+        raise ValueError(f"{path}: {len(pieces)} separate pieces, expected one")
+    outer, holes = pieces[0]
+    return write_profile_dxf(Path(path), outer, holes=holes, reference=reference,
+                             fit_arcs_on_outline=False)
+
+
+def write_flat_pattern(path, profile: Profile, bends) -> Path:
+    """Flat pattern DXF: the part writer's outline and holes, plus open bend LINEs on BEND."""
+    import ezdxf
+    path = Path(path)
+    written = write_plate_dxf(path, profile)
+    saved = ezdxf.options.write_fixed_meta_data_for_testing
+    try:
+        ezdxf.options.write_fixed_meta_data_for_testing = True
+        doc = ezdxf.readfile(str(written))
+        if BEND_LAYER not in doc.layers:
+            doc.layers.add(BEND_LAYER, color=5, linetype="DASHED" if "DASHED" in doc.linetypes
+                           else "CONTINUOUS")
+        msp = doc.modelspace()
+        for p0, p1 in bends:
+            msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
+                         dxfattribs={"layer": BEND_LAYER})
+        stream = io.StringIO()
+        doc.write(stream)
+        path.write_bytes(stream.getvalue().encode("utf-8"))
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = saved
+    return path
+
+
+def read_back_flat(path) -> dict:
+    """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
+    import ezdxf
+    from export.dxf import read_contours
+    from geargen.polyline import polygon_area
+    doc, outlines, _ = read_contours(path, "OUTLINE")
+    _, holes, _ = read_contours(path, "HOLES")
+    lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
+             for e in ezdxf.readfile(str(path)).modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
+    area = sum(abs(polygon_area(o)) for o in outlines) - sum(abs(polygon_area(h)) for h in holes)
+    return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines}
+
+
+def _vertex_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest distance from a vertex of either ring to the nearest vertex of the other (mm)."""
+    from scipy.spatial import cKDTree
+    return float(max(cKDTree(b).query(a)[0].max(), cKDTree(a).query(b)[0].max()))
+
+
+def _dxf_matches(path, profile: Profile) -> dict:
+    """Read a plate DXF back: region area and outline vertices against the design profile."""
+    from export.dxf import read_contours
+    from geargen.polyline import polygon_area
+    _, outl, _ = read_contours(path, "OUTLINE")
+    _, hol, _ = read_contours(path, "HOLES")
+    area = sum(abs(polygon_area(o)) for o in outl) - sum(abs(polygon_area(h)) for h in hol)
+    err = abs(area - profile.area)
+    dist = _vertex_distance(outl[0], profile.outer[0]) if len(outl) == 1 else float("inf")
+    return {"area_error_mm2": err, "outline_vertex_distance_mm": dist,
+            "holes": len(hol), "ok": bool(err < 1e-6 * profile.area and dist < 1e-6
+                                          and len(hol) == len(profile.holes))}
+
+
+def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: float,
+                         plate_thickness: float = 4.0) -> list[dict]:
+    """STL per part, DXF per plate, flat pattern per jaw; every file re-read and compared.
+
+    Returns manifest entries: path (relative to ``folder``), kind, part, material,
+    thickness, count, and ``verified`` (what the read-back compared).
+    """
+    from export.part_io import write_solid_stl
+    import trimesh
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for part in duckbill_parts(d, run_bore_d, depth, plate_thickness):
+        stem = part.name.split(".", 1)[1]
+        count, mat = COUNTS[part.name], part.material
+        solid = part.solid()
+        p = write_solid_stl(folder / f"{stem}.stl", solid)
+        mesh = trimesh.load_mesh(str(p), file_type="stl", process=True)
+        vol_err = abs(float(mesh.volume) - solid.volume()) / solid.volume()
+        out.append({"path": p.name, "kind": "stl", "part": part.name, "material": mat,
+                    "thickness": None, "count": count,
+                    "verified": {"volume_rel_error": vol_err, "ok": vol_err < 1e-6}})
+        if part.plate:
+            prism = part.prisms[0]
+            q = write_plate_dxf(folder / f"{stem}.dxf", prism.profile, part.extra.get("reference", ()))
+            out.append({"path": q.name, "kind": "dxf", "part": part.name, "material": mat,
+                        "thickness": round(float(prism.z1 - prism.z0), 6), "count": count,
+                        "verified": _dxf_matches(q, prism.profile)})
+    # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
+    flat, bends = jaw_flat_pattern(d, depth)
+    mirror = Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in flat.rings))
+    mbends = [((-a[0], a[1]), (-b[0], b[1])) for a, b in bends]
+    for name, prof, bl in (("planter.jaw_left", flat, bends), ("planter.jaw_right", mirror, mbends)):
+        stem = name.split(".", 1)[1] + "_flat"
+        q = write_flat_pattern(folder / f"{stem}.dxf", prof, bl)
+        back = read_back_flat(q)
+        ver = _dxf_matches(q, prof)
+        ver["bend_lines"] = len(back["bends"])
+        ver["ok"] = ver["ok"] and len(back["bends"]) == len(bl) and all(
+            np.allclose(np.array(got), np.array(want), atol=1e-9)
+            for got, want in zip(back["bends"], bl))
+        out.append({"path": q.name, "kind": "dxf", "part": name, "material": MATERIALS[name],
+                    "thickness": d.spec.sheet_thickness, "count": COUNTS[name], "verified": ver})
+    return out
