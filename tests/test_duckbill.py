@@ -378,3 +378,107 @@ def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, plan
     d = json.loads(out)["duckbill"]                      # the partial results are all there
     assert d["ok"] is False and d["max_pressure_angle_deg"] > 35.0
     assert [c for c in d["checks"] if not c["passed"]][0]["check"].startswith("duckbill pressure")
+
+
+# --------------------------------------------------------------------------- parts and files
+@pytest.fixture(scope="module")
+def part_files(seed, tmp_path_factory):
+    from export.parts_duckbill import write_duckbill_parts
+    _, d = seed
+    folder = tmp_path_factory.mktemp("duckbill_parts")
+    return d, folder, write_duckbill_parts(d, folder, 14.0, 45.0)
+
+
+def test_part_files_pass_the_package_checks(part_files):
+    from export.dxf import check_dxf
+    from export.stl import check_stl
+    d, folder, entries = part_files
+    names = {e["part"] for e in entries}
+    assert {"planter.cam", "planter.follower", "planter.jaw_left", "planter.jaw_right",
+            "planter.hinge_pin", "planter.fixing_plate"} <= names
+    for e in entries:
+        c = check_dxf(folder / e["path"]) if e["kind"] == "dxf" else check_stl(folder / e["path"])
+        assert c.ok, (e["path"], c.problems)
+        assert e["verified"]["ok"], (e["path"], e["verified"])
+
+
+def test_shipped_cam_dxf_touches_the_roller_at_the_designed_follower_angle(part_files):
+    """The contact check again, on the cam profile read back from the shipped DXF.
+
+    The file holds a 1440-vertex polyline, so the chordal sag (< 0.5 um) bounds the
+    agreement at 1e-4 rad (the 1e-6 rad test above uses the dense design profile).
+    """
+    from export.dxf import read_contours
+    d, folder, _ = part_files
+    cam = d.cam
+    _, outl, _ = read_contours(folder / "cam.dxf", "OUTLINE")
+    ring = np.asarray(outl[0], float)
+    if np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1]) < 0:
+        ring = ring[::-1]
+    tree = cKDTree(ring)
+    P = np.asarray(cam.pivot)
+    worst = 0.0
+    for g in np.linspace(0.0, 2 * math.pi, 72, endpoint=False):
+        c, s = math.cos(g), math.sin(g)
+
+        def gap(alpha):
+            p = P + cam.lever * np.array([math.cos(alpha), math.sin(alpha)])
+            return _signed_distance(tree, ring, np.array([c * p[0] + s * p[1],
+                                                          -s * p[0] + c * p[1]])) - cam.roller_radius
+        scan = np.linspace(cam.alpha_closed - 0.6, cam.alpha_closed + 0.25, 60)
+        vals = np.array([gap(a) for a in scan])
+        k = np.nonzero((vals[:-1] > 0) & (vals[1:] <= 0))[0]
+        found = brentq(gap, scan[k[0]], scan[k[0] + 1], xtol=1e-12)
+        worst = max(worst, abs(found - cam.follower(np.array([g]))[0][0]))
+    assert worst < 1e-4, worst
+
+
+def test_jaw_flat_pattern_bend_lines_and_length(part_files):
+    from export.parts_duckbill import BEND_LAYER, bend_deduction, read_back_flat
+    import ezdxf
+    d, folder, _ = part_files
+    back = read_back_flat(folder / "jaw_left_flat.dxf")
+    assert back["outlines"] == 1 and back["holes"] == 2 and len(back["bends"]) == 2
+    doc = ezdxf.readfile(str(folder / "jaw_left_flat.dxf"))
+    bend = doc.modelspace().query(f'*[layer=="{BEND_LAYER}"]')
+    assert len(bend) == 2 and all(e.dxftype() == "LINE" for e in bend)      # open, never cut
+    # face width between the bends = depth - 2 BD; BD of R = t = 1, K = 0.44: 4 - pi/2 * 1.44
+    bd = bend_deduction(1.0)
+    assert bd == pytest.approx(4.0 - 0.5 * math.pi * 1.44, abs=1e-12)
+    (a0, _), (b0, _) = back["bends"]
+    assert b0[1] - a0[1] == pytest.approx(45.0 - 2 * bd, abs=1e-9)
+    # the bend lines are as long as the jaw's outer edge from the slit to the rear corner
+    j = d.jaws
+    g = 0.5 * d.spec.jaw_slit
+    edge = math.hypot(0.5 * j.width - g, j.length - g * 2 * j.length / j.width)
+    assert math.hypot(*np.subtract(back["bends"][0][1], back["bends"][0][0])) == pytest.approx(edge)
+
+
+def test_bent_jaw_volume_equals_its_sheet(part_files):
+    """Bent STL volume = face strip x depth + two flanges x thickness (sharp-corner model)."""
+    import trimesh
+    from export.parts_duckbill import _flange_section, _strip_section
+    d, folder, _ = part_files
+    t = d.jaws.thickness
+    strip = _strip_section(d).area()
+    flange = _flange_section(d).area()
+    # flanges overlap the strip in the corners: count that overlap once
+    overlap = (_strip_section(d) ^ _flange_section(d)).area()
+    expected = strip * 45.0 + 2 * t * (flange - overlap)
+    mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"), file_type="stl")
+    assert mesh.volume == pytest.approx(expected, rel=1e-6)
+
+
+def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
+    import json
+    from export.build import BuildContext, default_config
+    from export.duckbill_stage import stage_duckbill
+    ctx = BuildContext(config=default_config(), folder=tmp_path)
+    stage_duckbill(ctx)
+    data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
+    assert data == ctx.sections["duckbill"]
+    for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png"):
+        assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = [k for k in ctx.verdicts if "pressure angle" in k]
+    assert rows == ["duckbill pressure angle 31.01 deg <= 35 deg over the cam turn"]
+    assert all(ctx.verdicts.values()) and "## Duckbill" in ctx.report[0]
