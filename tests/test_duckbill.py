@@ -342,8 +342,14 @@ def _cli(capsys, *argv):
 
 
 def _config_with(tmp_path, planter_example_path, extra: str) -> str:
+    import re
     p = tmp_path / "c.toml"
-    p.write_text(planter_example_path.read_text() + "\n[planter.duckbill]\n" + extra + "\n")
+    text = planter_example_path.read_text()
+    key = extra.split("=")[0].strip()
+    text = re.sub(rf"^{key} = .*$", "", text, flags=re.M)        # the example sets the defaults
+    if "[planter.duckbill]" not in text:
+        text += "\n[planter.duckbill]\n"
+    p.write_text(text.replace("[planter.duckbill]\n", "[planter.duckbill]\n" + extra + "\n"))
     return str(p)
 
 
