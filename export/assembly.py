@@ -94,7 +94,9 @@ def planter_transforms(model, angles_deg) -> dict:
     for k, p in ((1, p1), (2, p2)):
         t = rigid(p.arm_angle[0], p.planet[0, :, 0], p.planet[0, :, 1])
         T[f"planter.arm{k}"] = t
-        T[f"planter.beak{k}"] = t
+    if getattr(model, "duckbill", None) is not None:
+        from export.parts_duckbill import duckbill_transforms
+        T.update(duckbill_transforms(model, law, chi1, chi2, p1, p2, c))
     # seedling: soil-frame position fixed; machine-frame x moves back with the travel
     d = np.asarray(case.travel_direction, float)
     d = d / np.linalg.norm(d)

@@ -195,12 +195,6 @@ def stage_duckbill(ctx: BuildContext) -> None:
     run(ctx)
 
 
-def stage_duckbill_parts(ctx: BuildContext) -> None:
-    """Duckbill parts (export/duckbill_stage.py), checked again by the parts stage."""
-    from export.duckbill_stage import stage_duckbill_parts as run
-    run(ctx)
-
-
 def stage_picker(ctx: BuildContext) -> None:
     """Picker: crank-rocker + rail design, motion table and plots."""
     if "picker" not in ctx.config:
@@ -295,6 +289,9 @@ def stage_parts(ctx: BuildContext) -> None:
         ctx.meta[f"parts/{e['path']}"] = {k: e[k] for k in ("kind", "part", "material",
                                                            "thickness", "count")
                                           if e.get(k) is not None}
+    if manifest.get("duckbill_files"):
+        from export.duckbill_stage import report_duckbill_parts
+        report_duckbill_parts(ctx, manifest["duckbill_files"])
     stl = [check_stl(p) for p in sorted(ctx.path("parts/x").parent.rglob("*.stl"))]
     dxf = [check_dxf(p) for p in sorted(ctx.path("parts/x").parent.rglob("*.dxf"))]
     bad = [Path(c.path).name + ": " + ", ".join(c.problems) for c in stl + dxf if not c.ok]
@@ -361,7 +358,6 @@ STAGES: list[tuple[str, Callable[[BuildContext], None]]] = [
     ("duckbill", stage_duckbill),
     ("gears", stage_gears),
     ("picker", stage_picker),
-    ("duckbill parts", stage_duckbill_parts),
     ("parts", stage_parts),
     ("assembly", stage_assembly),
     ("interference check", stage_check),

@@ -51,10 +51,11 @@ def planter_pairs(model: PlanterModel, check: CheckConfig):
             excluded.append((a, b, reason))
         else:
             pairs.append((a, b))
-    pairs += [(n, "planter.seedling") for n in names if n != "planter.beak2"]
-    excluded.append(("planter.beak2", "planter.seedling",
-                     "beak 2 planted this seedling; beak 2 against the seedling of beak 1 is "
-                     "the same geometry half a turn later"))
+    branch2 = ("planter.jaw_left2", "planter.jaw_right2")
+    pairs += [(n, "planter.seedling") for n in names if n not in branch2]
+    excluded += [(n, "planter.seedling",
+                  "beak 2 planted this seedling; beak 2 against the seedling of beak 1 is "
+                  "the same geometry half a turn later") for n in branch2]
     return pairs, excluded
 
 

@@ -59,37 +59,24 @@ def stage_duckbill(ctx) -> None:
         "![cam profile](planter/duckbill_cam.png)\n")
 
 
-def stage_duckbill_parts(ctx) -> None:
-    """Duckbill parts into ``parts/planter/``, before the parts stage (whose file checks
-    then cover them too); each file re-read here against its design."""
-    from export.build import _mechanisms
-    from export.parts_duckbill import write_duckbill_parts
-    d = ctx.cache.get("duckbill")
-    mech = _mechanisms(ctx)
-    if d is None or mech.planter is None:
-        return
-    dims = mech.planter.dims
-    folder = ctx.path("parts/planter/x").parent
-    entries = write_duckbill_parts(d, folder, dims.run_bore_d, dims.beak_depth)
-    for e in entries:
-        ctx.meta[f"parts/planter/{e['path']}"] = {k: e[k] for k in ("kind", "part", "material",
-                                                                  "thickness", "count")
-                                                  if e.get(k) is not None}
+def report_duckbill_parts(ctx, entries) -> None:
+    """Verdict row and report section for the duckbill's part files (written by
+    :func:`export.parts_build.write_parts`, each re-read against its design there)."""
     ok = all(e["verified"]["ok"] for e in entries)
     ctx.verdicts[f"{len(entries)} duckbill part files re-read equal their design (STL volume, "
                  "DXF region and outline vertices, flat-pattern bend lines)"] = ok
-    ctx.register("parts/duckbill_parts.json").write_text(
-        json.dumps({"files": entries}, indent=2, sort_keys=True) + "\n")
     ctx.sections["duckbill_parts"] = {"files": len(entries), "ok": ok,
-                                      "parts": sorted({e["part"] for e in entries})}
-    rows = "\n".join(f"| {e['part']} | parts/planter/{e['path']} | {e['kind']} | {e['material']} | "
+                                      "parts": sorted({e["part"] for e in entries}),
+                                      "verified": {e["path"]: e["verified"] for e in entries}}
+    rows = "\n".join(f"| {e['part']} | parts/{e['path']} | {e['kind']} | {e['material']} | "
                      f"{'' if e['thickness'] is None else e['thickness']} | {e['count']} | "
                      f"{'yes' if e['verified']['ok'] else '**NO**'} |" for e in entries)
     ctx.report.append(
         "## Duckbill parts\n\n"
-        "Cam plate (profile, running bore for the planet shaft, three fixing holes), follower "
+        "Cam plate (profile, bore clearing the planet shaft, three fixing holes), follower "
         "lever, roller, the two sheet-metal jaws (bent STL; flat pattern DXF with bend lines as "
         "open lines on layer BEND), hinge pins and the beak fixing plate.  Counts are per planter "
-        "(two beaks).\n\n"
+        "(two beaks).  In the assembly, the GIF and the interference sweep each beak's cam, "
+        "roller, lever and jaws are posed by the cam design: the jaws at their opening.\n\n"
         "| part | file | kind | material | thickness (mm) | count | re-read matches |\n"
         f"|---|---|---|---|---|---|---|\n{rows}\n")

@@ -95,6 +95,8 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     ``material``, ``thickness`` (mm, plates) and ``count`` (how many to cut).
     """
     from export.part_io import write_profile, write_solid_stl
+    if part.extra.get("files") is False:      # a posed instance; its files come from elsewhere
+        return []
     stem = part.name.split(".", 1)[1]
     z0, z1 = part.z_range
     files = [{"name": write_solid_stl(folder / f"{stem}.stl", part.solid()).name, "kind": "stl",
@@ -170,6 +172,17 @@ def write_parts(mech: Mechanisms, folder) -> dict:
             written[part.name] = entries
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
+    duck = getattr(mech.planter, "duckbill", None) if mech.planter is not None else None
+    if duck is not None:
+        # the duckbill's shapes once each (instances in the model carry files = False),
+        # every file re-read against its design by the writer
+        from export.parts_duckbill import write_duckbill_parts
+        dims = mech.planter.dims
+        entries = write_duckbill_parts(duck, folder / "planter", dims.run_bore_d, dims.beak_depth)
+        for e in entries:
+            e["path"] = f"planter/{e['path']}"
+        manifest["duckbill_files"] = entries
+        manifest["files"] += [{k: v for k, v in e.items() if k != "verified"} for e in entries]
     (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return manifest
 

@@ -51,12 +51,20 @@ def bend_deduction(t: float) -> float:
 
 
 def _flange_section(d: DuckbillDesign):
-    """Left jaw's side flange in the beak frame: half wedge (slit at the axis) with the hinge hole."""
+    """Left jaw's side flange in the beak frame: the half wedge (slit at the axis) up to the
+    hinge's height, and an ear round the hinge hole.
+
+    Nothing of the flange lies above the hinge near the axis: such material would swing
+    inwards, into the other jaw, as the jaws open.
+    """
     j, s = d.jaws, d.spec
     w, h, g = j.width, j.length, 0.5 * s.jaw_slit
-    edge_y = g * 2.0 * h / w
-    tri = g2.polygon(np.array([[g, edge_y], [0.5 * w, h], [g, h]]))
-    return tri - g2.circle(j.hinge, 0.5 * s.pin_diameter)
+    e, H = j.hinge
+    k = 2.0 * h / w                                   # outer edge: y = k x
+    top = min(H, h)
+    tri = g2.polygon(np.array([[g, g * k], [top / k, top], [g, top]]))
+    ear = g2.circle((e, H), 0.5 * s.pin_diameter + 4.0)
+    return g2.union([tri, ear]) - g2.circle((e, H), 0.5 * s.pin_diameter)
 
 
 def _strip_section(d: DuckbillDesign):
@@ -109,14 +117,16 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float,
     prof = cam.profile(gamma)
     r_min = d.min_profile_radius
     hole = 0.5 * s.fixing_hole_diameter
-    r_bolt = 0.5 * (0.5 * run_bore_d + r_min)
-    if r_bolt - hole - 0.5 * run_bore_d < 2.0 or r_min - r_bolt - hole < 2.0:
+    # the housing carries the cam: its bore clears the turning planet shaft by 1 mm radially
+    cam_bore = run_bore_d + 2.0
+    r_bolt = 0.5 * (0.5 * cam_bore + r_min)
+    if r_bolt - hole - 0.5 * cam_bore < 2.0 or r_min - r_bolt - hole < 2.0:
         raise ConfigError(f"{key}.base_radius", s.base_radius,
-                          f"a cam with room for its bore ({run_bore_d:g} mm) and fixing holes "
+                          f"a cam with room for its bore ({cam_bore:g} mm) and fixing holes "
                           f"({s.fixing_hole_diameter:g} mm): smallest profile radius {r_min:.2f} mm")
     holes = [g2.circle((r_bolt * math.cos(a), r_bolt * math.sin(a)), hole)
              for a in np.radians([90.0, 210.0, 330.0])]
-    cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * run_bore_d) - g2.union(holes)
+    cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
     parts.append(Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
                       plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
                       material=MATERIALS["planter.cam"], color=(200, 120, 40, 255),
@@ -283,3 +293,96 @@ def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: fl
         out.append({"path": q.name, "kind": "dxf", "part": name, "material": MATERIALS[name],
                     "thickness": d.spec.sheet_thickness, "count": COUNTS[name], "verified": ver})
     return out
+
+
+# ------------------------------------------------------------------------------ in the machine
+#: Axial gap between the duckbill's layers (mm): cam face to lever, housing plate to roller.
+LAYER_GAP = 1.0
+
+
+def duckbill_stack(spec) -> float:
+    """Axial room the cam and lever take between the housing front plate and the arms (mm)."""
+    return spec.cam_thickness + LAYER_GAP + spec.lever_thickness
+
+
+def duckbill_layers(H: float, spec) -> dict:
+    """z ranges: cam on the housing front plate (z = H), roller in its plane, lever in front."""
+    c1 = H + spec.cam_thickness
+    return {"cam": (H, c1), "roller": (H + LAYER_GAP, c1),
+            "lever": (c1 + LAYER_GAP, c1 + LAYER_GAP + spec.lever_thickness)}
+
+
+def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float) -> list[Part]:
+    """Posed instances for the assembly and the sweep, per branch k = 1, 2.
+
+    Same shapes as the shipped files (:func:`duckbill_parts`); the files themselves are
+    written once by the duckbill parts stage, so these carry ``extra["files"] = False``.
+    """
+    shapes = {p.name: p for p in duckbill_parts(d, run_bore_d, depth)}
+    out = []
+    for k in (1, 2):
+        for name, layer in (("cam", "cam"), ("roller", "roller"), ("follower", "lever"),
+                            ("jaw_left", f"beak{k}"), ("jaw_right", f"beak{k}")):
+            src = shapes[f"planter.{name}"]
+            z0 = z[layer][0]
+            prisms = tuple(Prism(p.profile, p.z0 + z0, p.z1 + z0, p.label) for p in src.prisms)
+            if name == "roller":
+                prisms = (Prism(src.prisms[0].profile, *z[layer]),)
+            out.append(Part(f"planter.{name}{k}", prisms, plate=src.plate, material=src.material,
+                            note=src.note + f" (branch {k})", color=src.color,
+                            extra={"files": False, "shape": src.name}))
+    return out
+
+
+def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
+    """Transforms (K, 3, 3) of the duckbill instances; jaws at their opening for each pose."""
+    from export.geom2d import rigid
+    d = model.duckbill
+    cfg = model.cfg
+    design, case = cfg.design, cfg.case
+    A0 = np.asarray(model.A0)
+    a = model.dims.a
+    out = {}
+    rel = math.radians(design.psi_b - design.psi_a)
+    e, Hh = d.jaws.hinge
+    beak_rot = math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi   # ex in arm frame
+    for k, chi, p, off, extra in ((1, chi1, p1, 2 * a, 0.0), (2, chi2, p2, -2 * a, math.pi)):
+        cam_gamma = law.beta(chi)
+        alpha, _, _ = d.cam.follower(cam_gamma)
+        delta = d.spec.jaw_ratio * (d.cam.alpha_closed - alpha)
+        centre = A0 + off * np.stack([np.cos(carrier), np.sin(carrier)], axis=-1)
+        out[f"planter.cam{k}"] = rigid(carrier + rel + extra, centre[:, 0], centre[:, 1])
+        T_arm = rigid(p.arm_angle[0], p.planet[0, :, 0], p.planet[0, :, 1])
+        P = np.asarray(d.cam.pivot)
+        C = d.cam.roller_centre(alpha)
+        out[f"planter.follower{k}"] = T_arm @ rigid(alpha, np.full_like(alpha, P[0]),
+                                                    np.full_like(alpha, P[1]))
+        out[f"planter.roller{k}"] = T_arm @ rigid(alpha, C[:, 0], C[:, 1])
+        T_beak = T_arm @ rigid(np.full_like(alpha, beak_rot), np.full_like(alpha, design.L2),
+                               np.zeros_like(alpha))
+        for name, sgn in (("jaw_left", 1.0), ("jaw_right", -1.0)):
+            h = np.array([sgn * e, Hh])
+            turn = rigid(sgn * delta, *(h[:, None] - _rot_np(sgn * delta, h)))
+            out[f"planter.{name}{k}"] = T_beak @ turn
+    return out
+
+
+def _rot_np(angle, v):
+    """R(angle) v for angles (K,) and one vector v -> two arrays (K,)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+#: Pairs of duckbill instances joined by design (never swept), per branch.
+def duckbill_joins() -> dict:
+    j = {}
+    for k in (1, 2):
+        j[("planter.housing", f"planter.cam{k}")] = "cam bolted to the housing front plate"
+        j[(f"planter.cam{k}", f"planter.roller{k}")] = \
+            "roller rides on the cam (contact verified by the independent contact check)"
+        j[(f"planter.follower{k}", f"planter.roller{k}")] = "roller on its axle in the lever"
+        j[(f"planter.arm{k}", f"planter.follower{k}")] = "lever pivoted on the arm (fixing plate)"
+        for side in ("jaw_left", "jaw_right"):
+            j[(f"planter.arm{k}", f"planter.{side}{k}")] = \
+                "jaw hinged on the fixing plate bolted to the arm's end (the arm's end stands in for it)"
+    return j

@@ -101,6 +101,7 @@ class PlanterModel(PartSet):
     A0: tuple
     train: object = None    # geargen.train.PlanterTrain, or None for placeholder gears
     kind: str = "planter"
+    duckbill: object = None  # linkage.duckbill.DuckbillDesign: cam, follower and jaws (SPEC §1b)
 
 
 def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str):
@@ -152,7 +153,8 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
     t, g = pp.plate_thickness, pp.axial_gap
     H = 2 * t + 2 * g + face
-    arm0 = H + pp.arm_gap
+    from export.parts_duckbill import duckbill_layers, duckbill_stack
+    arm0 = H + duckbill_stack(cfg.duckbill) + pp.arm_gap    # the cam and lever sit in front of H
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
          "housing_wall": (t, t + 2 * g + face), "housing_front": (t + 2 * g + face, H),
@@ -162,6 +164,7 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     for k in (1, 2):
         z0 = z[f"arm{k}"][0] + pp.beak_z_offset
         z[f"beak{k}"] = (z0, z0 + depth)
+    z.update(duckbill_layers(H, cfg.duckbill))
     # beak wedge in the arm frame: its axis makes a fixed angle with the arm
     rel = math.radians(beak.attitude - design.psi_b)
     axis = np.array([math.cos(rel), math.sin(rel)])
@@ -251,10 +254,11 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
     for k in (1, 2):
         parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
                           note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
-    beak_prof = Profile.of(g2.polygon(wedge))
-    for k in (1, 2):
-        parts.append(Part(f"planter.beak{k}", (Prism(beak_prof, *z[f"beak{k}"]),), plate=False,
-                          note="duckbill envelope (solid wedge)", color=COLORS["beak"]))
+    # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
+    from export.parts_duckbill import model_parts
+    from linkage.duckbill import design_duckbill
+    duck = design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth)
 
     # -- frame plate (A0 frame, fixed)
     # (in the sun's frame, turned by psi_a, so the clamp bore and the sun shaft coincide)
@@ -265,14 +269,13 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings) -> Pla
     parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
                       note="holds the sun shaft", color=COLORS["frame"]))
     order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
-             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
-             "beak1", "beak2"]
+             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2"]
     by = {p.name: p for p in parts}
     parts = tuple(replace(by[f"planter.{n}"], material=MATERIALS[n.rstrip("12").replace("_shaft", "")
                                                                    if "shaft" not in n else "shaft"])
-                  for n in order)
+                  for n in order) + tuple(duck_parts)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
-                        train=train)
+                        train=train, duckbill=duck)
 
 
 #: Pairs joined to each other (never swept) and why.
@@ -290,9 +293,9 @@ PLANTER_JOINS = {
     ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
     ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
     ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
-    ("planter.arm1", "planter.beak1"): "beak bolted to its arm",
-    ("planter.arm2", "planter.beak2"): "beak bolted to its arm",
 }
+from export.parts_duckbill import duckbill_joins  # noqa: E402  (the duckbill's joined pairs)
+PLANTER_JOINS.update(duckbill_joins())
 #: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
 PLANTER_MESHES = {
     ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",

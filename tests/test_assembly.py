@@ -24,16 +24,43 @@ def mech():
 
 
 def test_beak_tips_follow_the_kinematic_model(mech):
+    """The jaws' poses (opened by the cam) are the duckbill model's jaws at the same chi."""
+    from linkage.duckbill import jaw_polygons
     m = mech.planter
+    d = m.duckbill
     T = planter_transforms(m, ANGLES)
-    tip_local = m.dims.beak_local[:1]
-    tip1 = apply(T["planter.beak1"], tip_local)[:, 0]
-    assert np.abs(tip1 - planter_tips(m, ANGLES)).max() < 1e-9
-    # branch 2 is branch 1 half a carrier turn later
-    tip2 = apply(T["planter.beak2"], tip_local)[:, 0]
-    assert np.abs(tip2 - planter_tips(m, ANGLES + 180.0)).max() < 1e-9
-    # at Phi = 0 the tip is on the planting point
-    assert np.hypot(*(tip1[3] - np.array(m.cfg.case.planting_point))) < 1e-9
+    law = m.cfg.design.law()
+    outline = d.jaws.left_outline()                          # beak frame = the jaw's frame
+    for k, shift in ((1, 0.0), (2, 180.0)):                  # branch 2: half a turn later
+        chi = law.inverse(np.radians(ANGLES + shift))
+        delta = d.spec.jaw_ratio * (d.cam.alpha_closed - d.cam.follower(law.beta(chi))[0])
+        L, R, _ = jaw_polygons(m.cfg.design, m.cfg.case, d.jaws, chi, delta)
+        assert np.abs(apply(T[f"planter.jaw_left{k}"], outline) - L).max() < 1e-9
+        assert np.abs(apply(T[f"planter.jaw_right{k}"], outline * [-1.0, 1.0]) - R).max() < 1e-9
+    # closed jaws: both tips on the kinematic tip; at Phi = 0 on the planting point
+    tip1 = apply(T["planter.jaw_left1"], outline[:1])[:, 0]
+    chi1 = law.inverse(np.radians(ANGLES))
+    closed = d.cam.follower(law.beta(chi1))[0] == d.cam.alpha_closed
+    assert closed.any() and (~closed).any()                  # the sample sees the jaws open
+    assert np.abs(tip1 - planter_tips(m, ANGLES))[closed].max() < 1e-9
+    assert np.hypot(*(tip1[list(ANGLES).index(0.0)] - np.array(m.cfg.case.planting_point))) < 1e-9
+
+
+def test_follower_roller_touches_the_posed_cam(mech):
+    """Posed in the machine, the roller centre sits on the cam's pitch curve at every angle."""
+    m = mech.planter
+    d = m.duckbill
+    angles = np.linspace(-180.0, 180.0, 73)
+    T = planter_transforms(m, angles)
+    for k in (1, 2):
+        C = apply(T[f"planter.roller{k}"], np.zeros((1, 2)))[:, 0]
+        # machine -> cam frame, then distance to the dense pitch curve
+        Tc = T[f"planter.cam{k}"]
+        local = np.einsum("kji,kj->ki", Tc[:, :2, :2], C - Tc[:, :2, 2])
+        from scipy.spatial import cKDTree
+        pitch = d.cam.pitch(np.linspace(0, 2 * np.pi, 1 << 16, endpoint=False))[0]
+        dist = cKDTree(pitch).query(local)[0]
+        assert dist.max() < 5e-3, (k, dist.max())
 
 
 def test_gear_centres_on_the_carrier_and_teeth_in_mesh(mech):
@@ -93,7 +120,7 @@ def test_assembly_files(tmp_path, capsys):
     glb = tmp_path / "seed.glb"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(glb)]) == 0
     scene = trimesh.load(str(glb))
-    assert len(scene.geometry) == 16 + 8 + 2          # parts + seedling and tray
+    assert len(scene.geometry) == 24 + 8 + 2          # parts (beaks: cam, roller, lever, 2 jaws each) + seedling and tray
     stl = tmp_path / "seed.stl"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(stl)]) == 0
     mesh = trimesh.load_mesh(str(stl))

@@ -138,16 +138,16 @@ def test_seed_clearances_are_the_designed_gaps(seed_report):
     # axial gaps from [parts.planter]
     assert d[("planter.housing", "planter.sun")]["min_clearance"] == pytest.approx(1.0, abs=1e-9)
     assert d[("planter.frame", "planter.housing")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
-    assert d[("planter.housing", "planter.beak1")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
+    assert d[("planter.housing", "planter.jaw_right1")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
     # in-plane: the other arm passes beak 1 at 11.6 mm (two branches: same number)
-    a = d[("planter.arm2", "planter.beak1")]
-    b = d[("planter.arm1", "planter.beak2")]
+    a = d[("planter.arm2", "planter.jaw_right1")]
+    b = d[("planter.arm1", "planter.jaw_right2")]
     assert a["min_clearance"] == pytest.approx(11.607, abs=0.01)
     assert b["min_clearance"] == pytest.approx(a["min_clearance"], abs=1e-6)
     assert (a["angle"] - b["angle"]) % 360 == pytest.approx(180.0, abs=0.05)
     # the full solids agree (manifold3d min_gap at the worst angle)
     assert a["min_gap_3d"] == pytest.approx(a["min_clearance"], abs=2 * 0.02 + 1e-6)
-    assert d[("planter.beak1", "planter.seedling")]["min_clearance"] > 20
+    assert d[("planter.jaw_right1", "planter.seedling")]["min_clearance"] > 20
     # every in-plane clearance re-measured on the full solids agrees
     verified = [p for p in d.values() if "min_gap_3d" in p]
     assert len(verified) >= 20
@@ -172,7 +172,7 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
             mn = by_pair[pair].min_clearance
             slack = FAR_RELATIVE * mn if by_pair[pair].approximate else 1e-9
             assert c.min() >= mn - slack
-        pair = ("planter.arm2", "planter.beak1") if r.mechanism == "planter" else \
+        pair = ("planter.arm2", "planter.jaw_right1") if r.mechanism == "planter" else \
             min(r.curves, key=lambda p: -np.ptp(r.curves[p]))
         c = r.curves[pair]
         kmin, kmax = int(np.argmin(c)), int(np.argmax(c))
@@ -198,33 +198,33 @@ def test_coarse_poses_already_bracket_the_refined_minimum(seed_mech):
               check_planter(seed_mech.planter, ck, verify_3d=False, gear_mesh=False).pairs}
     fine = {(p.a, p.b): p.min_clearance for p in
             check_planter(seed_mech.planter, seed_mech.check, verify_3d=False, gear_mesh=False).pairs}
-    k = ("planter.arm2", "planter.beak1")
+    k = ("planter.arm2", "planter.jaw_right1")
     assert coarse[k] - fine[k] < 0.05                      # 0.5 deg poses already close
 
 
 # ------------------------------------------------------------------ bad variants
 def test_beak_reaching_back_into_the_housing_is_caught(tmp_path, capsys):
-    cfg = _variant(tmp_path, "bad", **{"beak_z_offset = 0.0": "beak_z_offset = -10.0",
+    cfg = _variant(tmp_path, "bad", **{"beak_z_offset = 0.0": "beak_z_offset = -20.0",
                                        "gear_mesh = true": "gear_mesh = false"})
     rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
     out = json.loads(capsys.readouterr().out)
     assert rc == 1 and out["clean"] is False
     hits = {(c["a"], c["b"]): c for c in out["collisions"]}
-    c = hits[("planter.housing", "planter.beak1")]
+    c = hits[("planter.housing", "planter.jaw_right1")]
     (r,) = c["ranges"]
     # beak 1 passes through the housing while it is high in its path (wraps through 180 deg)
     assert r["start"] == pytest.approx(110.6, abs=0.5) and r["end"] == pytest.approx(-156.3, abs=0.5)
     assert c["overlap_volume"] > 1000
-    c2 = hits[("planter.housing", "planter.beak2")]
+    c2 = hits[("planter.housing", "planter.jaw_right2")]
     assert (c2["ranges"][0]["start"] - r["start"]) % 360 == pytest.approx(180, abs=0.1)
 
 
 def _arm_beak(mech):
     parts = list(mech.planter.parts)
     sw = Sweeper(parts, lambda a: planter_transforms(mech.planter, a),
-                 [("planter.arm2", "planter.beak1")], sweep_tolerance=0.02)
+                 [("planter.arm2", "planter.jaw_right1")], sweep_tolerance=0.02)
     best, curves, _ = sw.run(-180 + 0.5 * np.arange(720), refine=True)
-    return best[("planter.arm2", "planter.beak1")][0]
+    return best[("planter.arm2", "planter.jaw_right1")][0]
 
 
 def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
@@ -242,10 +242,10 @@ def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
     ok.write_text(text)
     rc = main(["check", str(ok), "--json", "--mechanism", "planter"])
     out = json.loads(capsys.readouterr().out)
-    pair = next(p for p in out["pairs"] if (p["a"], p["b"]) == ("planter.arm2", "planter.beak1"))
+    pair = next(p for p in out["pairs"] if (p["a"], p["b"]) == ("planter.arm2", "planter.jaw_right1"))
     assert rc == 0 and out["clean"]
     assert pair["min_clearance"] == pytest.approx(0.5, abs=0.01)
-    assert {"a": "planter.arm2", "b": "planter.beak1", "min_clearance": pair["min_clearance"],
+    assert {"a": "planter.arm2", "b": "planter.jaw_right1", "min_clearance": pair["min_clearance"],
             "mechanism": "planter"} in out["tight"] or pair["min_clearance"] >= 1.0
     # 1 mm wider on each side: the arm now sweeps through the other beak
     bad = tmp_path / "gap-05.toml"
@@ -253,8 +253,8 @@ def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
     rc = main(["check", str(bad), "--json", "--mechanism", "planter"])
     out = json.loads(capsys.readouterr().out)
     hits = {(c["a"], c["b"]) for c in out["collisions"]}
-    assert rc == 1 and ("planter.arm2", "planter.beak1") in hits
-    r = next(c for c in out["collisions"] if (c["a"], c["b"]) == ("planter.arm2", "planter.beak1"))
+    assert rc == 1 and ("planter.arm2", "planter.jaw_right1") in hits
+    r = next(c for c in out["collisions"] if (c["a"], c["b"]) == ("planter.arm2", "planter.jaw_right1"))
     assert r["ranges"][0]["start"] < pair["angle"] < r["ranges"][0]["end"]
 
 
@@ -265,7 +265,7 @@ def test_seedling_too_wide_is_hit_by_the_next_beak(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert rc == 1
     hits = [(c["a"], c["b"]) for c in out["collisions"]]
-    assert ("planter.beak1", "planter.seedling") in hits
+    assert ("planter.jaw_right1", "planter.seedling") in hits
     assert all(b == "planter.seedling" for _, b in hits)          # nothing else changed
 
 
@@ -323,6 +323,6 @@ def test_planter_model_branch_clearance_agrees_with_the_part_sweep(seed_report, 
     cfg = planter_config(load_toml(SEED))
     m = evaluate_planter(cfg.case, DesignBatch.of(cfg.design), with_hole=False)
     pair = next(p for r in seed_report.results for p in r.pairs
-                if {p.a, p.b} == {"planter.arm2", "planter.beak1"})
+                if {p.a, p.b} == {"planter.arm2", "planter.jaw_right1"})
     half_width = model.dims.arm_w / 2.0
     assert m.branch_clearance[0] - half_width == pytest.approx(pair.min_clearance, abs=0.3)

@@ -34,7 +34,8 @@ def test_seed_has_both_mechanisms_and_every_part(mech):
     assert [p.name.split(".")[1] for p in mech.planter.parts] == [
         "frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
         "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
-        "beak1", "beak2"]
+        "cam1", "roller1", "follower1", "jaw_left1", "jaw_right1",
+        "cam2", "roller2", "follower2", "jaw_left2", "jaw_right2"]
     assert [p.name.split(".")[1] for p in mech.picker.parts] == [
         "frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
     assert not any(p.placeholder for p in mech.planter.parts)
@@ -70,7 +71,8 @@ def test_gear_parts_are_the_gear_engine_outlines(mech):
 def test_every_stl_watertight_wound_positive(written):
     out, manifest = written
     stls = sorted(out.rglob("*.stl"))
-    assert len(stls) == 24
+    # 22 + the duckbill's 7 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate)
+    assert len(stls) == 29
     for f in stls:
         info = check_stl(f)
         assert info.ok and info.watertight and info.winding_consistent and info.volume > 0, \
@@ -83,7 +85,8 @@ def test_every_dxf_closed_mm_r2010(written):
     names = {f.name for f in dxfs}
     assert {"sun.dxf", "idler1.dxf", "arm1.dxf", "frame.dxf", "housing_back.dxf",
             "housing_wall.dxf", "housing_front.dxf", "crank.dxf", "coupler.dxf", "rocker.dxf",
-            "rail.dxf", "block_sides_1.dxf", "block_sides_2.dxf"} <= names
+            "rail.dxf", "block_sides_1.dxf", "block_sides_2.dxf", "cam.dxf", "follower.dxf",
+            "jaw_left_flat.dxf", "jaw_right_flat.dxf", "fixing_plate.dxf"} <= names
     for f in dxfs:
         info = check_dxf(f)
         assert info.ok and info.units_mm, (f.name, info.problems)
