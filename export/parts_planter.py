@@ -10,8 +10,14 @@ housing                 A0 / along the carrier towards idler 1, planet 1   carri
 sun, idler1..2, planet  gear centre / the gear engine's body frame         gear
 sun_shaft, *_shaft      shaft axis                                         its gear
 arm1, arm2              planet centre / towards the beak tip (x = L2)      arm
-beak1, beak2            same frame as their arm                            arm
+cam1, cam2              planet centre / the cam frame (SPEC §1b)           housing
+follower1, follower2    lever pivot / towards the roller                   its cam
+roller1, roller2        roller axle                                        its lever
+jaw_left1 .. right2     closed beak tip / beak frame (y up the axis)       jaw hinge
 ======================  =================================================  =========
+
+The duckbill's shapes and poses are in :mod:`export.parts_duckbill`; the jaws
+replace the solid beak wedge (closed, they are that wedge).
 
 Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
 
@@ -20,9 +26,11 @@ Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
     gears            [t + g, t + g + face]                g = axial_gap
     housing wall     [t, t + 2g + face]
     housing front    [t + 2g + face, H]                   H = 2t + 2g + face
-    arms             [H + arm_gap, H + arm_gap + arm_thickness]   (arm 2 one layer
+    cam, roller      [H, H + cam_thickness] (roller 1 mm off the housing plate)
+    follower lever   [H + cam_thickness + 1, ... + lever_thickness]
+    arms             [H + S + arm_gap, ... + arm_thickness], S = the cam and lever stack (arm 2 one layer
                      further out with ``arm_layers = "split"``)
-    beaks            [arm z0 + beak_z_offset, ... + beak_depth]: from the arm's back face
+    beaks (jaws)     [arm z0 + beak_z_offset, ... + beak_depth]: from the arm's back face
                      forward (a negative ``beak_z_offset`` reaches back into the housing's
                      planes, where the beak would have to miss the housing in the plane)
 

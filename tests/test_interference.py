@@ -118,8 +118,9 @@ def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
     d = seed_report.as_dict()
     planter = [p for p in d["pairs"] if p["mechanism"] == "planter"]
     picker = [p for p in d["pairs"] if p["mechanism"] == "picker"]
-    # 16 planter parts: 120 pairs - 15 joined - 4 in mesh = 101, + 15 parts / seedling
-    assert len(planter) == 116
+    # 24 planter parts (14 + per beak: cam, roller, lever, two jaws): 276 pairs - 25 joined
+    # - 4 in mesh = 247, + 22 parts / seedling (not beak 2's jaws)
+    assert len(planter) == 269
     names = seed_mech.planter.names
     listed = {(p["a"], p["b"]) for p in planter}
     excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}
@@ -138,16 +139,20 @@ def test_seed_clearances_are_the_designed_gaps(seed_report):
     # axial gaps from [parts.planter]
     assert d[("planter.housing", "planter.sun")]["min_clearance"] == pytest.approx(1.0, abs=1e-9)
     assert d[("planter.frame", "planter.housing")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
-    assert d[("planter.housing", "planter.jaw_right1")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
-    # in-plane: the other arm passes beak 1 at 11.6 mm (two branches: same number)
+    # the jaws sit arm_gap (3) in front of the cam (8) + 1 + lever (5) stack on the housing
+    assert d[("planter.housing", "planter.jaw_right1")]["min_clearance"] == pytest.approx(17.0, abs=1e-9)
+    # in-plane: the other arm passes beak 1's right jaw at 12.6 mm (two branches: same number)
     a = d[("planter.arm2", "planter.jaw_right1")]
     b = d[("planter.arm1", "planter.jaw_right2")]
-    assert a["min_clearance"] == pytest.approx(11.607, abs=0.01)
+    assert a["min_clearance"] == pytest.approx(12.585, abs=0.01)
     assert b["min_clearance"] == pytest.approx(a["min_clearance"], abs=1e-6)
     assert (a["angle"] - b["angle"]) % 360 == pytest.approx(180.0, abs=0.05)
     # the full solids agree (manifold3d min_gap at the worst angle)
     assert a["min_gap_3d"] == pytest.approx(a["min_clearance"], abs=2 * 0.02 + 1e-6)
     assert d[("planter.jaw_right1", "planter.seedling")]["min_clearance"] > 20
+    assert d[("planter.jaw_left1", "planter.seedling")]["min_clearance"] > 20
+    # the opening jaws of one beak never touch each other (the 0.5 mm slit when closed)
+    assert d[("planter.jaw_left1", "planter.jaw_right1")]["min_clearance"] == pytest.approx(0.5, abs=1e-6)
     # every in-plane clearance re-measured on the full solids agrees
     verified = [p for p in d.values() if "min_gap_3d" in p]
     assert len(verified) >= 20
@@ -172,8 +177,7 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
             mn = by_pair[pair].min_clearance
             slack = FAR_RELATIVE * mn if by_pair[pair].approximate else 1e-9
             assert c.min() >= mn - slack
-        pair = ("planter.arm2", "planter.jaw_right1") if r.mechanism == "planter" else \
-            min(r.curves, key=lambda p: -np.ptp(r.curves[p]))
+        pair = min(r.curves, key=lambda p: -np.ptp(r.curves[p]))      # the widest-ranging curve
         c = r.curves[pair]
         kmin, kmax = int(np.argmin(c)), int(np.argmax(c))
         K = len(c)
@@ -186,7 +190,9 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
             assert c[k] == pytest.approx(gap, abs=tol), (r.mechanism, pair, float(r.angles[k]))
             checked += 1
         if r.mechanism == "planter":
-            assert np.ptp(c) > 150            # 11.6 mm at the pass, ~212 mm across the cycle
+            # the tightest planter pairs are the jaws of one beak: 0.5 mm slit when closed,
+            # opening and closing over the cycle
+            assert pair == ("planter.jaw_left1", "planter.jaw_right1") and np.ptp(c) > 0.5
     assert checked >= 6
 
 
@@ -213,7 +219,7 @@ def test_beak_reaching_back_into_the_housing_is_caught(tmp_path, capsys):
     c = hits[("planter.housing", "planter.jaw_right1")]
     (r,) = c["ranges"]
     # beak 1 passes through the housing while it is high in its path (wraps through 180 deg)
-    assert r["start"] == pytest.approx(110.6, abs=0.5) and r["end"] == pytest.approx(-156.3, abs=0.5)
+    assert r["start"] == pytest.approx(110.6, abs=0.5) and r["end"] == pytest.approx(-173.8, abs=0.5)
     assert c["overlap_volume"] > 1000
     c2 = hits[("planter.housing", "planter.jaw_right2")]
     assert (c2["ranges"][0]["start"] - r["start"]) % 360 == pytest.approx(180, abs=0.1)
@@ -265,7 +271,7 @@ def test_seedling_too_wide_is_hit_by_the_next_beak(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert rc == 1
     hits = [(c["a"], c["b"]) for c in out["collisions"]]
-    assert ("planter.jaw_right1", "planter.seedling") in hits
+    assert ("planter.jaw_left1", "planter.seedling") in hits
     assert all(b == "planter.seedling" for _, b in hits)          # nothing else changed
 
 
@@ -322,7 +328,12 @@ def test_planter_model_branch_clearance_agrees_with_the_part_sweep(seed_report, 
     from linkage.planter_config import planter_config
     cfg = planter_config(load_toml(SEED))
     m = evaluate_planter(cfg.case, DesignBatch.of(cfg.design), with_hole=False)
-    pair = next(p for r in seed_report.results for p in r.pairs
-                if {p.a, p.b} == {"planter.arm2", "planter.jaw_right1"})
+    sweep = min(p.min_clearance for r in seed_report.results for p in r.pairs
+                if {p.a, p.b} in ({"planter.arm2", "planter.jaw_right1"},
+                                  {"planter.arm2", "planter.jaw_left1"}))
     half_width = model.dims.arm_w / 2.0
-    assert m.branch_clearance[0] - half_width == pytest.approx(pair.min_clearance, abs=0.3)
+    # the model's solid wedge holds the closed jaws (whose flanges stop at the hinges and
+    # leave the slit), and the opening jaws pass the other arm while it is far: the
+    # synthesis's constraint is conservative here, by about 1 mm
+    assert m.branch_clearance[0] - half_width <= sweep + 0.3
+    assert sweep - (m.branch_clearance[0] - half_width) < 1.5
