@@ -57,12 +57,13 @@ TIMING_FORMS = ('a number (idler angle chi, deg from target 1), "target N", "soi
 @dataclass(frozen=True)
 class DuckbillSpec:
     """``[planter.duckbill]``, validated (lengths mm, angles deg as in the config)."""
-    timing: tuple = ("target 1", "target 1 + 25", "soil exit", "target 3 - 15")
+    timing: tuple = ("target 1", "target 1 + 40", "soil exit", "target 3 - 15")
     receiving_target: int = 3
     rise_law: str = "cycloidal"
     return_law: str = "cycloidal"
     pot_diameter: float = 30.0
     pot_clearance: float = 3.0
+    pot_height: float = 40.0              # 128-cell tray cells are about 40-45 mm deep
     hinge_height: float | None = None     # from the tip along the axis; None: length - hinge_margin
     hinge_offset: float | None = None     # from the axis; None: hinge_margin inside the outer edge
     sheet_thickness: float = 1.0
@@ -374,6 +375,7 @@ class DuckbillDesign:
     hole_leaving: float               # mm, the same while leaving (chi > 0), jaws opening
     hole_span: float                  # mm, everything cut below the soil line
     exit_clear_depth: float           # mm, lowest open-jaw point above the soil at close_start
+    released_pot_clearance: float     # mm, open jaws to the pot just released (soil frame)
 
     @property
     def checks(self) -> dict:
@@ -395,6 +397,8 @@ class DuckbillDesign:
                 self.jaw_angle <= s.max_jaw_angle,
             f"open jaws out of the soil when they start to close (lowest point "
             f"{self.exit_clear_depth:.2f} mm above the soil line)": self.exit_clear_depth >= -1e-6,
+            f"open jaws clear the pot just released by {self.released_pot_clearance:.2f} mm "
+            f"(soil frame, from the release to close_start)": self.released_pot_clearance > 0.0,
         }
 
     @property
@@ -551,4 +555,47 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
         max_pressure_at=math.degrees(p_at) % 360.0, min_convex_radius=rho,
         min_profile_radius=float(np.hypot(prof[:, 0], prof[:, 1]).min()),
         hole_entering=span(hchi <= 0), hole_leaving=span(hchi > 0), hole_span=span(hchi == hchi, cut),
-        exit_clear_depth=exit_clear)
+        exit_clear_depth=exit_clear,
+        released_pot_clearance=released_pot_clearance(design, case, jaws, spec, timing, cam))
+
+
+def released_pot_clearance(design, case, jaws, spec, timing, cam, samples: int = 721) -> float:
+    """Smallest distance (mm) from the open jaws to the pot they have just released.
+
+    The pot (width ``pot_diameter``, height ``pot_height``, in the plane of motion) stands
+    upright in the soil frame with its bottom centre where the tip was at target 1 (the
+    bottom of the hole).  From the release (the clear opening first reaches pot +
+    clearance) to ``close_start`` the jaws' face sheets
+    (the side flanges lie beyond the pot along z), opened as the cam gives, must stay
+    clear of it in the soil frame; 0 where they touch or overlap.
+    """
+    from linkage.planter import triangle_segment_distance
+    law = design.law()
+    grid = np.linspace(timing.chi[0], timing.chi[1], 2001)
+    gap = jaws.clear_opening(spec.jaw_ratio * (cam.alpha_closed - cam.follower(law.beta(grid))[0]))
+    released = grid[np.argmax(gap >= spec.pot_diameter + spec.pot_clearance - 1e-9)]
+    chi = np.linspace(released, timing.chi[2], samples)
+    delta = spec.jaw_ratio * (cam.alpha_closed - cam.follower(law.beta(chi))[0])
+    pose = planter_pose(DesignBatch.of(design), case.planting_point, chi)
+    ex, ey = beak_frame(design, case, pose.arm_angle[0])
+    inner = jaws.inner_face()
+    face = np.array([[0.0, 0.0], [0.5 * jaws.width, jaws.length], inner[1], inner[0]])
+    left = jaws.open_left(face, delta)                                   # (M, 4, 2)
+    shift = soil_frame(np.zeros((chi.size, 2)), pose.Phi[0], case.S0, case.travel_direction)
+    tris = []
+    for q in (left, left * np.array([-1.0, 1.0])):
+        w = pose.tip[0][:, None, :] + q[..., :1] * ex[:, None, :] + q[..., 1:] * ey[:, None, :] \
+            + shift[:, None, :]
+        tris += [w[:, [0, 1, 2]], w[:, [0, 2, 3]]]
+    tri = np.concatenate(tris, axis=0)
+    shift = np.zeros((tri.shape[0], 2))
+    p1 = np.asarray(case.planting_point, float)
+    r, hgt = 0.5 * spec.pot_diameter, spec.pot_height
+    box = np.array([[p1[0] - r, p1[1]], [p1[0] + r, p1[1]], [p1[0] + r, p1[1] + hgt],
+                    [p1[0] - r, p1[1] + hgt]])
+    best = np.inf
+    for k in range(4):
+        a = np.broadcast_to(box[k], (tri.shape[0], 2))
+        b = np.broadcast_to(box[(k + 1) % 4], (tri.shape[0], 2))
+        best = min(best, float(triangle_segment_distance(tri, a, b).min()))
+    return best

@@ -30,6 +30,7 @@ def duckbill_spec_from_table(t: Table) -> DuckbillSpec:
         return_law=t.string("return_law", _D.return_law, choices=LAWS),
         pot_diameter=t.number("pot_diameter", _D.pot_diameter, lo=0, lo_open=True, unit="mm"),
         pot_clearance=t.number("pot_clearance", _D.pot_clearance, lo=0, unit="mm"),
+        pot_height=t.number("pot_height", _D.pot_height, lo=0, lo_open=True, unit="mm"),
         hinge_height=t.number("hinge_height", None, lo=0, lo_open=True, unit="mm"),
         hinge_offset=t.number("hinge_offset", None, lo=0, unit="mm"),
         sheet_thickness=t.number("sheet_thickness", _D.sheet_thickness, lo=0.2, hi=5.0, unit="mm"),

@@ -218,7 +218,7 @@ def test_seed_design_meets_default_windows(seed):
     t = d.timing
     chi = dict(zip(("open_start", "fully_open", "close_start", "closed"), np.degrees(t.chi)))
     assert chi["open_start"] == 0.0                                # opens at target 1
-    assert chi["fully_open"] == pytest.approx(25.0)
+    assert chi["fully_open"] == pytest.approx(40.0)
     assert chi["close_start"] == pytest.approx(54.00, abs=0.01)    # open beak out of the soil
     assert chi["closed"] == pytest.approx(145.63 - 15.0)           # before target 3
     assert math.degrees(t.receiving) == pytest.approx(145.63)
@@ -236,8 +236,9 @@ def test_seed_design_meets_default_windows(seed):
     assert d.gap_at_receiving == 0.0
     assert d.jaw_angle == 12.5 and d.jaw_angle_needed == pytest.approx(12.030, abs=1e-3)
     assert d.open_gap == pytest.approx(34.292, abs=1e-3) and d.open_gap >= 33.0
-    assert d.max_pressure_angle == pytest.approx(31.01, abs=0.01)
-    assert d.min_convex_radius == pytest.approx(13.87, abs=0.01)
+    assert d.max_pressure_angle == pytest.approx(23.16, abs=0.01)
+    assert d.min_convex_radius == pytest.approx(23.42, abs=0.01)
+    assert d.released_pot_clearance == pytest.approx(0.92, abs=0.01)
     assert d.min_convex_radius > d.spec.roller_radius + d.spec.curvature_margin
     assert d.ok, d.checks
 
@@ -298,6 +299,18 @@ def test_pot_the_hinge_cannot_pass(seed):
     with pytest.raises(ConfigError) as e:        # wider than the wedge can ever open
         design_duckbill(_spec(pot_diameter=45.0), cfg.design, cfg.case)
     assert "passes at no jaw angle below 89 deg" in str(e.value)
+
+
+def test_jaws_opening_too_early_drag_the_released_pot(seed):
+    """Fully open 25 deg after target 1: the beak still drifts sideways in the soil frame
+    while the pot's top is between the faces near the tip, and a face reaches it."""
+    cfg, _ = seed
+    d = design_duckbill(_spec(timing=("target 1", "target 1 + 25", "soil exit", "target 3 - 15")),
+                        cfg.design, cfg.case)
+    assert d.released_pot_clearance == 0.0
+    assert [k for k, v in d.checks.items() if not v] == [
+        "open jaws clear the pot just released by 0.00 mm (soil frame, from the release to "
+        "close_start)"]
 
 
 def test_failing_design_is_returned_with_failed_checks(seed):
@@ -486,5 +499,5 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png"):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = [k for k in ctx.verdicts if "pressure angle" in k]
-    assert rows == ["duckbill pressure angle 31.01 deg <= 35 deg over the cam turn"]
+    assert rows == ["duckbill pressure angle 23.16 deg <= 35 deg over the cam turn"]
     assert all(ctx.verdicts.values()) and "## Duckbill" in ctx.report[0]
