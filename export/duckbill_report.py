@@ -45,6 +45,8 @@ def duckbill_summary(d: DuckbillDesign) -> dict:
         "curvature_margin_mm": s.curvature_margin,
         "min_profile_radius_mm": _r(d.min_profile_radius),
         "gap_at_receiving_mm": _r(d.gap_at_receiving),
+        "released_pot_clearance_mm": _r(d.released_pot_clearance),
+        "pot_height_mm": s.pot_height,
         "hole": {"entering_mm": _r(d.hole_entering), "leaving_mm": _r(d.hole_leaving),
                  "width_mm": _r(max(d.hole_entering, d.hole_leaving)),
                  "span_mm": _r(d.hole_span)},

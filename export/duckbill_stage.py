@@ -50,6 +50,7 @@ def stage_duckbill(ctx) -> None:
         f"| min convex radius of curvature of the pitch curve | "
         f"{s['min_pitch_radius_of_curvature_mm']:.2f} mm |\n"
         f"| gap at the receiving point | {s['gap_at_receiving_mm']:.3g} mm |\n"
+        f"| open jaws to the pot just released (soil frame) | {s['released_pot_clearance_mm']:.2f} mm |\n"
         f"| hole mouth entering / leaving | {s['hole']['entering_mm']:.2f} / "
         f"{s['hole']['leaving_mm']:.2f} mm (hole width {s['hole']['width_mm']:.2f} mm; all cuts "
         f"span {s['hole']['span_mm']:.2f} mm) |\n\n"
