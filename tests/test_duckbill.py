@@ -501,3 +501,40 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     rows = [k for k in ctx.verdicts if "pressure angle" in k]
     assert rows == ["duckbill pressure angle 23.16 deg <= 35 deg over the cam turn"]
     assert all(ctx.verdicts.values()) and "## Duckbill" in ctx.report[0]
+
+
+def test_failing_duckbill_keeps_its_results_and_fails_the_build_verdict(tmp_path):
+    """A cam over the pressure limit: the stage still writes every figure, the verdict fails
+    (build exit 1), and the report names the check with its figure."""
+    import json
+    from export.build import BuildContext, default_config
+    from export.duckbill_stage import stage_duckbill
+    cfg = default_config()
+    cfg["planter"]["duckbill"] = {"fully_open": "target 1 + 8"}
+    ctx = BuildContext(config=cfg, folder=tmp_path)
+    stage_duckbill(ctx)
+    data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
+    assert data["ok"] is False and data["max_pressure_angle_deg"] > 35.0
+    failed = [k for k, v in ctx.verdicts.items() if not v]
+    assert failed and failed[0].startswith("duckbill pressure angle")
+    assert "**FAIL**" in ctx.report[0]
+
+
+def test_lever_that_cannot_reach_the_base_circle(seed):
+    cfg, _ = seed
+    with pytest.raises(ConfigError) as e:
+        design_duckbill(_spec(base_radius=90.0), cfg.design, cfg.case)
+    assert e.value.key == "planter.duckbill.base_radius" and "76.5" in str(e.value)
+
+
+def test_build_exit_2_and_nothing_written_for_a_contradictory_window(tmp_path, capsys):
+    from export.cli import main
+    from tests.conftest import EXAMPLES
+    text = (EXAMPLES / "seed.toml").read_text() + '\n[planter.duckbill]\nclosed = "target 3 + 12"\n'
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(text)
+    out = tmp_path / "out"
+    rc = main(["build", str(cfg), "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists()
+    assert "planter.duckbill.closed" in err and "misses by 12.00 deg" in err
