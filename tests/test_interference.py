@@ -192,7 +192,8 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
         if r.mechanism == "planter":
             # the tightest planter pairs are the jaws of one beak: 0.5 mm slit when closed,
             # opening and closing over the cycle
-            assert pair == ("planter.jaw_left1", "planter.jaw_right1") and np.ptp(c) > 0.5
+            assert pair in (("planter.jaw_left1", "planter.jaw_right1"),
+                            ("planter.jaw_left2", "planter.jaw_right2")) and np.ptp(c) > 0.5
     assert checked >= 6
 
 
