@@ -24,13 +24,18 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    from export.duckbill_report import duckbill_design, duckbill_summary, duckbill_text
     cfg = build_config(load_toml(args.config), need="planter").planter
     if args.plot:
         check_output_file(args.plot)
     summary = planter_summary(cfg)
+    duck = duckbill_summary(duckbill_design(cfg))       # ConfigError: contradictory windows
+    summary["duckbill"] = duck
     if args.plot:
         from export.plots import plot_planter
         with atomic_output_file(args.plot) as tmp:
             plot_planter(tmp, cfg)
-    print(json.dumps(summary, indent=2) if args.json else planter_text(summary))
-    return 0 if all(r["met"] is not False for r in summary["requirements"]) else 1
+    print(json.dumps(summary, indent=2) if args.json else
+          planter_text(summary) + "\n" + duckbill_text(duck))
+    constraints_met = all(r["met"] is not False for r in summary["requirements"])
+    return 0 if constraints_met and duck["ok"] else 1    # a missed constraint or a failing duckbill

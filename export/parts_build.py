@@ -110,6 +110,8 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     """
     from export.geom2d import Prism
     from export.part_io import write_profile, write_solid_stl
+    if part.extra.get("files") is False:      # a posed instance; its files come from elsewhere
+        return []
     stem = part.name.split(".", 1)[1]
     files = []
 
@@ -223,7 +225,21 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
             written[part.name] = entries
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
-    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    duck = getattr(mech.planter, "duckbill", None) if mech.planter is not None else None
+    if duck is not None:
+        # the duckbill's shapes once each (instances in the model carry files = False)
+        from export.parts_duckbill import write_duckbill_parts
+        dims = mech.planter.dims
+        entries = write_duckbill_parts(duck, folder / "planter", dims.run_bore_d, dims.beak_depth,
+                                       mech.planter.settings.material)
+        for e in entries:
+            e["path"] = f"planter/{e.pop('name')}"
+            design = e.pop("design")
+            if designs is not None:
+                designs[e["path"]] = design
+        manifest["files"] += entries
+    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n",
+                                       encoding="utf-8")
     return manifest
 
 

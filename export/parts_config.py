@@ -21,7 +21,11 @@ from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 PLANTER_MATERIALS = {"frame": "steel S235", "housing": "aluminium 6061-T6",
                      "sun": "steel 18CrNiMo7-6 case hardened", "idler": "steel 18CrNiMo7-6 case hardened",
                      "planet": "steel 18CrNiMo7-6 case hardened", "shaft": "steel C45 normalised",
-                     "arm": "aluminium 6061-T6", "beak": "stainless steel 1.4301"}
+                     "arm": "aluminium 6061-T6", "beak": "stainless steel 1.4301",
+                     # the duckbill (SPEC §1b)
+                     "cam": "steel 42CrMo4 QT", "follower": "steel S235", "roller": "steel 42CrMo4 QT",
+                     "jaw": "stainless steel 1.4301", "hinge_pin": "steel C45 normalised",
+                     "fixing_plate": "steel S235"}
 PICKER_MATERIALS = {"frame": "steel S235", "crank": "steel S235", "coupler": "aluminium 6061-T6",
                     "rocker": "steel S235", "rail": "steel S235", "block": "POM-C",
                     "claw_bar": "steel S235", "claws": "spring steel 51CrV4"}

@@ -10,8 +10,14 @@ housing                 A0 / along the carrier towards idler 1, planet 1   carri
 sun, idler1..2, planet  gear centre / the gear engine's body frame         gear
 sun_shaft, *_shaft      shaft axis                                         its gear
 arm1, arm2              planet centre / towards the beak tip (x = L2)      arm
-beak1, beak2            same frame as their arm                            arm
+cam1, cam2              planet centre / the cam frame (SPEC §1b)           housing
+follower1, follower2    lever pivot / towards the roller                   its cam
+roller1, roller2        roller axle                                        its lever
+jaw_left1 .. right2     closed beak tip / beak frame (y up the axis)       jaw hinge
 ======================  =================================================  =========
+
+The duckbill's shapes and poses are in :mod:`export.parts_duckbill`; the jaws
+replace the solid beak wedge (closed, they are that wedge).
 
 Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
 
@@ -20,9 +26,11 @@ Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
     gears            [t + g, t + g + face]                g = axial_gap
     housing wall     [t, t + 2g + face]
     housing front    [t + 2g + face, H]                   H = 2t + 2g + face
-    arms             [H + arm_gap, H + arm_gap + arm_thickness]   (arm 2 one layer
+    cam, roller      [H, H + cam_thickness] (roller 1 mm off the housing plate)
+    follower lever   [H + cam_thickness + 1, ... + lever_thickness]
+    arms             [H + S + arm_gap, ... + arm_thickness], S = the cam and lever stack (arm 2 one layer
                      further out with ``arm_layers = "split"``)
-    beaks            [arm z0 + beak_z_offset, ... + beak_depth]: from the arm's back face
+    beaks (jaws)     [arm z0 + beak_z_offset, ... + beak_depth]: from the arm's back face
                      forward (a negative ``beak_z_offset`` reaches back into the housing's
                      planes, where the beak would have to miss the housing in the plane)
 
@@ -96,6 +104,7 @@ class PlanterModel(PartSet):
     A0: tuple
     train: object = None    # geargen.train.PlanterTrain, or None for placeholder gears
     kind: str = "planter"
+    duckbill: object = None  # linkage.duckbill.DuckbillDesign: cam, follower and jaws (SPEC §1b)
 
 
 def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str, train=None):
@@ -167,7 +176,8 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
     t, g = pp.plate_thickness, pp.axial_gap
     H = 2 * t + 2 * g + face
-    arm0 = H + pp.arm_gap
+    from export.parts_duckbill import duckbill_layers, duckbill_stack
+    arm0 = H + duckbill_stack(cfg.duckbill) + pp.arm_gap    # the cam and lever sit in front of H
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
          "housing_wall": (t, t + 2 * g + face), "housing_front": (t + 2 * g + face, H),
@@ -177,6 +187,7 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     for k in (1, 2):
         z0 = z[f"arm{k}"][0] + pp.beak_z_offset
         z[f"beak{k}"] = (z0, z0 + depth)
+    z.update(duckbill_layers(H, cfg.duckbill))
     # beak wedge in the arm frame: its axis makes a fixed angle with the arm
     rel = math.radians(beak.attitude - design.psi_b)
     axis = np.array([math.cos(rel), math.sin(rel)])
@@ -276,10 +287,11 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     for k in (1, 2):
         parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
                           note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
-    beak_prof = Profile.of(g2.polygon(wedge))
-    for k in (1, 2):
-        parts.append(Part(f"planter.beak{k}", (Prism(beak_prof, *z[f"beak{k}"]),), plate=False,
-                          note="duckbill envelope (solid wedge)", color=COLORS["beak"]))
+    # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
+    from export.parts_duckbill import model_parts
+    from linkage.duckbill import design_duckbill
+    duck = design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth, pp.material)
 
     # -- frame plate (A0 frame, fixed)
     # (in the sun's frame, turned by psi_a, so the clamp bore and the sun shaft coincide)
@@ -290,15 +302,14 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
                       note="holds the sun shaft", color=COLORS["frame"]))
     order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
-             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
-             "beak1", "beak2"]
+             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2"]
     by = {p.name: p for p in parts}
     # materials by part role from [parts.planter.materials] (names of the material table)
     parts = tuple(replace(by[f"planter.{n}"],
                           material=pp.material("shaft" if "shaft" in n else n.rstrip("12")))
-                  for n in order)
+                  for n in order) + tuple(duck_parts)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
-                        train=train)
+                        train=train, duckbill=duck)
 
 
 #: Pairs joined to each other (never swept) and why.
@@ -316,9 +327,9 @@ PLANTER_JOINS = {
     ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
     ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
     ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
-    ("planter.arm1", "planter.beak1"): "beak bolted to its arm",
-    ("planter.arm2", "planter.beak2"): "beak bolted to its arm",
 }
+from export.parts_duckbill import duckbill_joins  # noqa: E402  (the duckbill's joined pairs)
+PLANTER_JOINS.update(duckbill_joins())
 #: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
 PLANTER_MESHES = {
     ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",

@@ -9,7 +9,6 @@ contact, and rates them with :func:`geargen.strength.rate_gear`.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

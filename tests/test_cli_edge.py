@@ -455,7 +455,7 @@ def test_example_comments_are_the_validators_ranges(name):
         m = re.fullmatch(r"an? (?:number|integer) in ([\[(])(-?[\d.e+]+), (-?[\d.e+]+)([\])]).*",
                          ranges[key])
         if m and not commented:
-            lo, hi = float(m.group(2)), float(m.group(3))
+            hi = float(m.group(3))
             outside = hi if m.group(4) == ")" else hi + max(1.0, abs(hi))
             bad = lines[:n] + [re.sub(r"=\s*[^#]+", f"= {outside!r} ", lines[n], count=1)] + lines[n + 1:]
             with pytest.raises(ConfigError) as exc:

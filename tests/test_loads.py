@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from export.geom2d import Prism, Profile, circle, hull_circles, polygon
+from export.geom2d import Prism, Profile, circle, polygon
 from export.mass_props import solid_integrals
 from geargen.config import load_toml
 from linkage.loads import (BodyInertia, cross, force_demand, mesh_force, moment_demand, picker_loads,
-                           planter_loads, planter_motions)
+                           planter_loads)
 from linkage.machine import GRAVITY
 from linkage.picker import design_picker, picker_config_from_table, picker_kinematics
 from geargen.config import Table
@@ -104,7 +104,6 @@ def _newton_euler_crank_torque(design, bodies, seedling, delta1):
 
     frames = {"crank": "crank", "coupler": "coupler", "rocker": "rocker", "rail": "rail",
               "claw_bar": "rail", "claws": "rail", "block": "block"}
-    dt = h / w1                                  # d/dt = w1 d/ddelta1
     groups = {"crank": [], "coupler": [], "rocker": [], "rail": [], "block": []}
     for name, b in bodies.items():
         frame = frames[name.split(".")[1]]

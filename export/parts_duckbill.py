@@ -1,0 +1,341 @@
+"""Parts of the duckbill (seed 000 Fig. 1 parts 5-8): cam, follower, roller, jaws, pins, plate.
+
+Each part in its own frame (mm):
+
+================  ==========================================================
+part              frame
+================  ==========================================================
+cam               cam frame: origin the planet centre (cam bore), SPEC §1b
+follower          lever pivot; x towards the roller centre when closed
+roller            roller axle
+jaw_left/right    beak frame: origin the closed tip, y up the beak axis, x towards
+                  the left jaw; the right jaw is the mirror image
+hinge_pin         pin axis
+fixing_plate      beak frame (holds both hinge pins; one plate each side of the jaws)
+================  ==========================================================
+
+The jaws are sheet metal: a face strip along the wedge's outer edge and two
+side flanges bent at 90 deg, each carrying the hinge hole.  The flat pattern
+uses an inside bend radius equal to the sheet thickness and a K-factor of
+0.44: each bend takes the bend deduction ``BD = 2 (R + t) - pi/2 (R + K t)``
+off the face, so the flat's total length equals the bent sheet's neutral length.
+Bend lines are open LINE entities on their own layer ``BEND`` (never cut).
+"""
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from export import geom2d as g2
+from export.geom2d import Part, Prism, Profile
+from linkage.duckbill import DuckbillDesign
+
+K_FACTOR = 0.44
+BEND_LAYER = "BEND"
+#: How many of each part one planter needs (two beaks).
+COUNTS = {"planter.cam": 2, "planter.follower": 2, "planter.roller": 2, "planter.jaw_left": 2,
+          "planter.jaw_right": 2, "planter.hinge_pin": 4, "planter.fixing_plate": 4}
+#: Material role of each duckbill part (``[parts.planter.materials]`` names the material).
+ROLES = {"planter.cam": "cam", "planter.follower": "follower", "planter.roller": "roller",
+         "planter.jaw_left": "jaw", "planter.jaw_right": "jaw", "planter.hinge_pin": "hinge_pin",
+         "planter.fixing_plate": "fixing_plate"}
+
+
+def bend_deduction(t: float) -> float:
+    """Bend deduction of a 90 deg bend with inside radius t and K = 0.44 (mm)."""
+    R = t
+    return 2.0 * (R + t) - 0.5 * math.pi * (R + K_FACTOR * t)
+
+
+def _flange_section(d: DuckbillDesign):
+    """Left jaw's side flange in the beak frame: the half wedge (slit at the axis) up to the
+    hinge's height, and an ear round the hinge hole.
+
+    Nothing of the flange lies above the hinge near the axis: such material would swing
+    inwards, into the other jaw, as the jaws open.
+    """
+    j, s = d.jaws, d.spec
+    w, h, g = j.width, j.length, 0.5 * s.jaw_slit
+    e, H = j.hinge
+    k = 2.0 * h / w                                   # outer edge: y = k x
+    top = min(H, h)
+    tri = g2.polygon(np.array([[g, g * k], [top / k, top], [g, top]]))
+    ear = g2.circle((e, H), 0.5 * s.pin_diameter + 4.0)
+    return g2.union([tri, ear]) - g2.circle((e, H), 0.5 * s.pin_diameter)
+
+
+def _strip_section(d: DuckbillDesign):
+    """Left jaw's face (the sheet along the wedge's outer edge), in the beak frame."""
+    j, s = d.jaws, d.spec
+    w, h, t, g = j.width, j.length, j.thickness, 0.5 * s.jaw_slit
+    a = j.half_angle
+    k = 2.0 * h / w
+    return g2.polygon(np.array([[g, g * k], [0.5 * w, h], [0.5 * w - t / math.cos(a), h],
+                                [g, t / math.sin(a) + g * k]]))
+
+
+def jaw_flat_pattern(d: DuckbillDesign, depth: float):
+    """(flat profile, bend lines [(p0, p1), ...]) of the left jaw (the right one is its mirror)."""
+    j, s = d.jaws, d.spec
+    w, h, t, g = j.width, j.length, j.thickness, 0.5 * s.jaw_slit
+    E = np.array([g, g * 2.0 * h / w])                  # face edge start (slit) ...
+    B = np.array([0.5 * w, h])                          # ... to the rear corner
+    L = float(np.hypot(*(B - E)))
+    e_hat = (B - E) / L
+    n_in = np.array([-e_hat[1], e_hat[0]])              # towards the axis (the flange side)
+    if np.dot(n_in, np.array([g, h]) - E) < 0:
+        n_in = -n_in
+    D = depth - 2.0 * bend_deduction(t)                 # the face between the two bends
+    face = g2.polygon(np.array([[0.0, 0.0], [L, 0.0], [L, D], [0.0, D]]))
+    pieces = [face]
+    for side in (-1.0, 1.0):
+        rings = []
+        for ring in _flange_section(d).to_polygons():
+            r = np.asarray(ring, float) - E
+            u, v = r @ e_hat, r @ n_in
+            y = -v if side < 0 else D + v
+            rings.append(np.column_stack([u, y]))
+        import manifold3d as m3d
+        pieces.append(m3d.CrossSection(rings, m3d.FillRule.EvenOdd))
+    flat = g2.union(pieces)
+    bends = [((0.0, 0.0), (L, 0.0)), ((0.0, D), (L, D))]
+    return Profile.of(flat), bends
+
+
+def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
+                   plate_thickness: float = 4.0) -> list[Part]:
+    """The duckbill's parts (one of each shape; :data:`COUNTS` says how many).
+
+    ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
+    """
+    from geargen.config import ConfigError
+    s, cam, j = d.spec, d.cam, d.jaws
+    key = "planter.duckbill"
+    parts = []
+    # -- cam: profile minus the planet shaft's running bore and three fixing holes
+    gamma = np.linspace(0.0, 2.0 * math.pi, 1440, endpoint=False)
+    prof = cam.profile(gamma)
+    r_min = d.min_profile_radius
+    hole = 0.5 * s.fixing_hole_diameter
+    # the housing carries the cam: its bore clears the turning planet shaft by 1 mm radially
+    cam_bore = run_bore_d + 2.0
+    r_bolt = 0.5 * (0.5 * cam_bore + r_min)
+    if r_bolt - hole - 0.5 * cam_bore < 2.0 or r_min - r_bolt - hole < 2.0:
+        raise ConfigError(f"{key}.base_radius", s.base_radius,
+                          f"a cam with room for its bore ({cam_bore:g} mm) and fixing holes "
+                          f"({s.fixing_hole_diameter:g} mm): smallest profile radius {r_min:.2f} mm")
+    holes = [g2.circle((r_bolt * math.cos(a), r_bolt * math.sin(a)), hole)
+             for a in np.radians([90.0, 210.0, 330.0])]
+    cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
+    parts.append(Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
+                      plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
+                      material=material(ROLES["planter.cam"]), color=(200, 120, 40, 255),
+                      extra={"reference": (d.pitch_curve,)}))
+    # -- follower lever and roller
+    pin = 0.5 * s.pin_diameter
+    lever = g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)], [0.5 * s.lever_width] * 2) - \
+        g2.circle((0.0, 0.0), pin) - g2.circle((s.lever_length, 0.0), pin)
+    parts.append(Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
+                      plate=True, note="oscillating follower lever (pivot, roller axle)",
+                      material=material(ROLES["planter.follower"]), color=(90, 90, 200, 255)))
+    if s.roller_radius <= pin + 1.5:
+        raise ConfigError(f"{key}.roller_radius", s.roller_radius,
+                          f"> pin_diameter / 2 + 1.5 mm ({pin + 1.5:g} mm) to carry its axle")
+    roller = g2.circle((0.0, 0.0), s.roller_radius) - g2.circle((0.0, 0.0), pin)
+    parts.append(Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness),),
+                      plate=True, note="cam roller", material=material(ROLES["planter.roller"]),
+                      color=(60, 60, 60, 255)))
+    # -- jaws: face strip over the depth, flanges at both ends (bent sheet)
+    t = j.thickness
+    flange = Profile.of(_flange_section(d))
+    strip = Profile.of(_strip_section(d))
+    mirror = lambda p: Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in p.rings))  # noqa
+    for name, fl, st in (("planter.jaw_left", flange, strip),
+                         ("planter.jaw_right", mirror(flange), mirror(strip))):
+        parts.append(Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
+                                 Prism(fl, depth - t, depth, "front flange")), plate=False,
+                          note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
+                          material=material(ROLES[name]), color=(80, 170, 90, 255)))
+    # -- hinge pins and the fixing plate (one each side of the jaws)
+    pin_sec = g2.circle((0.0, 0.0), pin)
+    parts.append(Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
+                                                  depth + plate_thickness),),
+                      plate=False, note="through both flanges and both fixing plates",
+                      material=material(ROLES["planter.hinge_pin"]), color=(60, 60, 60, 255)))
+    e, H = j.hinge
+    top = (0.0, j.length + 2.5 * s.pin_diameter + 10.0)
+    plate = g2.hull_circles([(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]) - \
+        g2.circle((e, H), pin) - g2.circle((-e, H), pin) - \
+        g2.circle(top, hole) - g2.circle((0.0, top[1] - 2.0 * hole - 6.0), hole)
+    parts.append(Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
+                      plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
+                      material=material(ROLES["planter.fixing_plate"]), color=(120, 120, 130, 255)))
+    return parts
+
+
+# ------------------------------------------------------------------------------ files
+def write_flat_pattern(path, profile: Profile, bends) -> Path:
+    """Flat pattern DXF: the part writer's outline and holes, plus open bend LINEs on BEND."""
+    import ezdxf
+    from export.part_io import write_profile
+    path = Path(path)
+    (written,) = write_profile(path, profile)
+    saved = ezdxf.options.write_fixed_meta_data_for_testing
+    try:
+        ezdxf.options.write_fixed_meta_data_for_testing = True
+        doc = ezdxf.readfile(str(written))
+        if BEND_LAYER not in doc.layers:
+            doc.layers.add(BEND_LAYER, color=5, linetype="DASHED" if "DASHED" in doc.linetypes
+                           else "CONTINUOUS")
+        msp = doc.modelspace()
+        for p0, p1 in bends:
+            msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
+                         dxfattribs={"layer": BEND_LAYER})
+        stream = io.StringIO()
+        doc.write(stream)
+        path.write_bytes(stream.getvalue().encode("utf-8"))
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = saved
+    return path
+
+
+def read_back_flat(path) -> dict:
+    """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
+    import ezdxf
+    from export.dxf import read_contours
+    from geargen.polyline import polygon_area
+    doc, outlines, _ = read_contours(path, "OUTLINE")
+    _, holes, _ = read_contours(path, "HOLES")
+    lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
+             for e in ezdxf.readfile(str(path)).modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
+    area = sum(abs(polygon_area(o)) for o in outlines) - sum(abs(polygon_area(h)) for h in holes)
+    return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines}
+
+
+def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: float, material,
+                         plate_thickness: float = 4.0) -> list[dict]:
+    """STL per part, DXF per plate (the package's part writer), flat pattern per jaw.
+
+    Returns the part writer's entries (``name``, kind, part, material, thickness,
+    count per planter, ``design`` for the file verification).  The flat patterns'
+    bend lines are read back here: a flat pattern without them is not shipped.
+    """
+    from export.parts_build import write_part_files
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for part in duckbill_parts(d, run_bore_d, depth, material, plate_thickness):
+        for e in write_part_files(part, folder):
+            e["count"] *= COUNTS[part.name]
+            out.append(e)
+    # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
+    flat, bends = jaw_flat_pattern(d, depth)
+    mirror = Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in flat.rings))
+    mbends = [((-a[0], a[1]), (-b[0], b[1])) for a, b in bends]
+    for name, prof, bl in (("planter.jaw_left", flat, bends), ("planter.jaw_right", mirror, mbends)):
+        q = write_flat_pattern(folder / f"{name.split('.', 1)[1]}_flat.dxf", prof, bl)
+        back = read_back_flat(q)["bends"]
+        if len(back) != len(bl) or not all(np.allclose(np.array(got), np.array(want), atol=1e-9)
+                                           for got, want in zip(back, bl)):
+            raise RuntimeError(f"{q.name}: bend lines read back {back}, designed {bl}")
+        out.append({"name": q.name, "kind": "dxf", "part": name, "material": material(ROLES[name]),
+                    "thickness": d.spec.sheet_thickness, "count": COUNTS[name],
+                    "design": {"rings": prof.rings}})
+    return out
+
+
+# ------------------------------------------------------------------------------ in the machine
+#: Axial gap between the duckbill's layers (mm): cam face to lever, housing plate to roller.
+LAYER_GAP = 1.0
+
+
+def duckbill_stack(spec) -> float:
+    """Axial room the cam and lever take between the housing front plate and the arms (mm)."""
+    return spec.cam_thickness + LAYER_GAP + spec.lever_thickness
+
+
+def duckbill_layers(H: float, spec) -> dict:
+    """z ranges: cam on the housing front plate (z = H), roller in its plane, lever in front."""
+    c1 = H + spec.cam_thickness
+    return {"cam": (H, c1), "roller": (H + LAYER_GAP, c1),
+            "lever": (c1 + LAYER_GAP, c1 + LAYER_GAP + spec.lever_thickness)}
+
+
+def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float,
+                material) -> list[Part]:
+    """Posed instances for the assembly and the sweep, per branch k = 1, 2.
+
+    Same shapes as the shipped files (:func:`duckbill_parts`); the files themselves are
+    written once by the duckbill parts stage, so these carry ``extra["files"] = False``.
+    """
+    shapes = {p.name: p for p in duckbill_parts(d, run_bore_d, depth, material)}
+    out = []
+    for k in (1, 2):
+        for name, layer in (("cam", "cam"), ("roller", "roller"), ("follower", "lever"),
+                            ("jaw_left", f"beak{k}"), ("jaw_right", f"beak{k}")):
+            src = shapes[f"planter.{name}"]
+            z0 = z[layer][0]
+            prisms = tuple(Prism(p.profile, p.z0 + z0, p.z1 + z0, p.label) for p in src.prisms)
+            if name == "roller":
+                prisms = (Prism(src.prisms[0].profile, *z[layer]),)
+            out.append(Part(f"planter.{name}{k}", prisms, plate=src.plate, material=src.material,
+                            note=src.note + f" (branch {k})", color=src.color,
+                            extra={"files": False, "shape": src.name}))
+    return out
+
+
+def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
+    """Transforms (K, 3, 3) of the duckbill instances; jaws at their opening for each pose."""
+    from export.geom2d import rigid
+    d = model.duckbill
+    cfg = model.cfg
+    design, case = cfg.design, cfg.case
+    A0 = np.asarray(model.A0)
+    a = model.dims.a
+    out = {}
+    rel = math.radians(design.psi_b - design.psi_a)
+    e, Hh = d.jaws.hinge
+    beak_rot = math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi   # ex in arm frame
+    for k, chi, p, off, extra in ((1, chi1, p1, 2 * a, 0.0), (2, chi2, p2, -2 * a, math.pi)):
+        cam_gamma = law.beta(chi)
+        alpha, _, _ = d.cam.follower(cam_gamma)
+        delta = d.spec.jaw_ratio * (d.cam.alpha_closed - alpha)
+        centre = A0 + off * np.stack([np.cos(carrier), np.sin(carrier)], axis=-1)
+        out[f"planter.cam{k}"] = rigid(carrier + rel + extra, centre[:, 0], centre[:, 1])
+        T_arm = rigid(p.arm_angle[0], p.planet[0, :, 0], p.planet[0, :, 1])
+        P = np.asarray(d.cam.pivot)
+        C = d.cam.roller_centre(alpha)
+        out[f"planter.follower{k}"] = T_arm @ rigid(alpha, np.full_like(alpha, P[0]),
+                                                    np.full_like(alpha, P[1]))
+        out[f"planter.roller{k}"] = T_arm @ rigid(alpha, C[:, 0], C[:, 1])
+        T_beak = T_arm @ rigid(np.full_like(alpha, beak_rot), np.full_like(alpha, design.L2),
+                               np.zeros_like(alpha))
+        for name, sgn in (("jaw_left", 1.0), ("jaw_right", -1.0)):
+            h = np.array([sgn * e, Hh])
+            turn = rigid(sgn * delta, *(h[:, None] - _rot_np(sgn * delta, h)))
+            out[f"planter.{name}{k}"] = T_beak @ turn
+    return out
+
+
+def _rot_np(angle, v):
+    """R(angle) v for angles (K,) and one vector v -> two arrays (K,)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+#: Pairs of duckbill instances joined by design (never swept), per branch.
+def duckbill_joins() -> dict:
+    j = {}
+    for k in (1, 2):
+        j[("planter.housing", f"planter.cam{k}")] = "cam bolted to the housing front plate"
+        j[(f"planter.cam{k}", f"planter.roller{k}")] = \
+            "roller rides on the cam (contact verified by the independent contact check)"
+        j[(f"planter.follower{k}", f"planter.roller{k}")] = "roller on its axle in the lever"
+        j[(f"planter.arm{k}", f"planter.follower{k}")] = "lever pivoted on the arm (fixing plate)"
+        for side in ("jaw_left", "jaw_right"):
+            j[(f"planter.arm{k}", f"planter.{side}{k}")] = \
+                "jaw hinged on the fixing plate bolted to the arm's end (the arm's end stands in for it)"
+    return j
