@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from geargen.config import ConfigError, Table
 
 #: The top-level tables a config may hold.
-KNOWN_TABLES = ("planter", "gears", "picker", "parts", "check")
+KNOWN_TABLES = ("planter", "gears", "picker", "parts", "check", "machine", "materials")
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,7 @@ class BuildConfig:
     picker_design: object | None    # linkage.picker.PickerDesign (closed form, cheap)
     parts: object                   # export.parts_config.PartsConfig
     check: object                   # export.parts_config.CheckConfig
+    machine: object | None = None   # linkage.machine.MachineConfig
 
     @property
     def mechanisms(self) -> tuple[str, ...]:
@@ -111,6 +112,13 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         picker_design = design_picker(picker)        # infeasible demands are user errors
     from export.parts_config import parts_and_check
     parts, check = parts_and_check(data)
+    machine = None
+    if "machine" in data:
+        from linkage.machine import machine_config_from_table
+        machine = machine_config_from_table(Table(data["machine"], "machine"))
+        if planter is None:
+            raise ConfigError("machine", "(table)", "needs a [planter] table (the speed chain "
+                                                    "starts at the planter's S0)")
     if need in ("planter", "picker") and locals()[need] is None:
         raise ConfigError(need, None, f"a [{need}] table (see `geargen example seed`)")
     if need == "any" and planter is None and picker is None:
@@ -118,4 +126,4 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
                                          "(see `geargen example seed`)")
     return BuildConfig(data=data, planter=planter, synthesis=synthesis, gears=gears,
                        gear_settings=gsettings, picker=picker, picker_design=picker_design,
-                       parts=parts, check=check)
+                       parts=parts, check=check, machine=machine)

@@ -93,6 +93,19 @@ def _ring_segments(rings) -> np.ndarray:
     return np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in rings])
 
 
+def _section_rings(prisms, pr, z: float):
+    """Rings of the design's section at height ``z`` inside ``pr``: its profile, or the
+    union with every other prism that spans ``z`` too (a bent sheet's face and flanges)."""
+    over = [q for q in prisms if q is not pr and q.z0 < z < q.z1]
+    if not over:
+        return pr.profile.rings
+    import manifold3d as m3d
+    sec = m3d.CrossSection(list(pr.profile.rings), m3d.FillRule.NonZero)
+    for q in over:
+        sec = sec + m3d.CrossSection(list(q.profile.rings), m3d.FillRule.NonZero)
+    return [np.asarray(r, float) for r in sec.to_polygons()]
+
+
 def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
     """The STL against the design solid: one watertight body, volume, sections."""
     from export.stl import check_stl
@@ -114,7 +127,7 @@ def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
             d = float("inf")
             continue
         d = max(d, segment_set_distance(np.asarray(lines)[:, :, :2],
-                                        _ring_segments(pr.profile.rings),
+                                        _ring_segments(_section_rings(prisms, pr, zm)),
                                         tol.STL_SECTION_TOLERANCE / 20))
     if not d <= tol.STL_SECTION_TOLERANCE:
         problems.append(f"section {d:.4g} mm from the design profile")

@@ -96,11 +96,26 @@ def _area(ring):
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
+def _duckbill_designs(mech):
+    """Stem -> rings of the duckbill's plate shapes and the jaws' flat patterns."""
+    from export.parts_duckbill import duckbill_parts, jaw_flat_pattern
+    pm = mech.planter
+    shapes = duckbill_parts(pm.duckbill, pm.dims.run_bore_d, pm.dims.beak_depth, pm.settings.material)
+    out = {p.name.split(".", 1)[1]: list(p.prisms[0].profile.rings) for p in shapes if p.plate}
+    flat, _ = jaw_flat_pattern(pm.duckbill, pm.dims.beak_depth)
+    out["jaw_left_flat"] = list(flat.rings)
+    out["jaw_right_flat"] = [r[::-1] * np.array([-1.0, 1.0]) for r in flat.rings]
+    return out
+
+
 def _design_rings(mech, entry):
     """The profile rings a DXF entry of parts.json claims to be."""
     from export.part_io import profile_pieces
-    part = next(p for m in mech.models for p in m.parts if p.name == entry["part"])
     stem = Path(entry["path"]).stem
+    duck = _duckbill_designs(mech)
+    if stem in duck:
+        return duck[stem]
+    part = next(p for m in mech.models for p in m.parts if p.name == entry["part"])
     base = part.name.split(".", 1)[1]
     prism = part.prisms[0]
     suffix = stem[len(base):].lstrip("_")
@@ -121,7 +136,9 @@ def test_every_dxf_region_is_its_part_profile(package):
     mech = load_mechanisms(_config())
     parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))
     dxfs = [e for e in parts["files"] if e["kind"] == "dxf"]
-    assert len(dxfs) == len(list((out / "parts").rglob("*.dxf"))) == 21
+    # 21 plates of the mechanisms + the duckbill's cam, follower, roller, fixing plate and
+    # the two jaws' flat patterns
+    assert len(dxfs) == len(list((out / "parts").rglob("*.dxf"))) == 27
     worst = 0.0
     for e in dxfs:
         path = out / "parts" / e["path"]
@@ -198,7 +215,7 @@ def test_only_outline_and_holes_are_closed(package):
 def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
     out, res = package
     stls = sorted((out / "parts").rglob("*.stl"))
-    assert len(stls) == 27
+    assert len(stls) == 32          # 25 of the mechanisms + the duckbill's 7 shapes
     for path in stls:
         mesh = trimesh.load_mesh(str(path), file_type="stl")
         bodies = mesh.split(only_watertight=False)
@@ -206,7 +223,10 @@ def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
     manifest = json.loads((out / "manifest.json").read_text(encoding="utf-8"))
     by = {e["path"]: e for e in manifest["files"]}
     assert by["parts/picker/claws.stl"]["count"] == 6
-    assert by["parts/picker/claw_bar.stl"]["material"] == "steel square bar"
+    # the claw bar is a solid square bar: its material is a grade of the table, no "tube"
+    from geargen.materials import DEFAULT_MATERIALS
+    bar = by["parts/picker/claw_bar.stl"]["material"]
+    assert bar in DEFAULT_MATERIALS and "tube" not in bar
     scene = trimesh.load(str(out / "assembly" / "assembly.glb"))
     ext = scene.extents                       # metres: the machine is about 1.7 m long
     assert 0.5 < ext.max() < 5.0, ext
@@ -248,7 +268,9 @@ def test_seed_without_gears_table_agrees_everywhere(tmp_path):
         z, perim = _teeth_in_dxf(out / "parts" / "planter" / f"{stem}.dxf")
         assert z == gears["teeth"], stem
         assert perim / (math.pi * z) == pytest.approx(gears["module"], rel=1e-4)
-    assert res.clean == gears["mesh_check"]["ok"]
+    # the mesh verdict is the one made on these gears (the strength rows judge the load)
+    assert res.summary["verdicts"]["gears mesh without overlap through a turn"] == \
+        gears["mesh_check"]["ok"]
 
 
 def test_package_gear_dxfs_are_what_geargen_gears_writes(package, tmp_path):
