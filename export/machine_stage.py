@@ -188,6 +188,18 @@ def plot_stress(path, res: dict) -> None:
     save_figure(fig, path)
 
 
+def duckbill_closed_turns(planter):
+    """(start, end) carrier turns (deg from target 1) over which the duckbill is closed:
+    from its ``closed`` event to the next ``open_start``; None without a duckbill."""
+    duck = getattr(planter, "duckbill", None)
+    if duck is None:
+        return None
+    chi = duck.timing.chi                       # open_start, fully_open, close_start, closed (rad)
+    law = planter.cfg.design.law()
+    start, end = law.phi(np.array([chi[3], chi[0] + 2.0 * math.pi]))
+    return math.degrees(float(start)), math.degrees(float(end))
+
+
 def plan_handover(mech, mc, chain):
     """Placement, timing and layout of the hand-over (ConfigError when the drop point is out of reach)."""
     from export.handover_files import MachineLayout, sweep_top
@@ -219,13 +231,15 @@ def plan_handover(mech, mc, chain):
                               f"{mc.reach_tolerance:g} mm): D = [{pl.picker_origin[0]:.2f}, "
                               f"{pl.picker_origin[1]:.2f}] or leave picker_D out")
         pl = replace(pl, picker_origin=tuple(float(v) for v in mc.picker_D))
-    arrival = arrival_check(design, case, chain.carrier_rpm, h, window=mc.arrival_window)
+    closed = duckbill_closed_turns(planter)
+    arrival = arrival_check(design, case, chain.carrier_rpm, h, window=mc.arrival_window,
+                            closed=closed)
     dz = zc - float(np.mean(picker.dims.row_z))
     layout = MachineLayout(dx=pl.picker_origin[0], dy=pl.picker_origin[1], dz=dz,
                            ratio=chain.carrier_rpm / picker.design.speed_rpm,
                            arrival_turn=arrival.arrival_turn, fall_time=arrival.fall_time,
                            carrier_rpm=chain.carrier_rpm)
-    return {"placement": pl, "arrival": arrival, "layout": layout, "h_min": h_min,
+    return {"placement": pl, "arrival": arrival, "layout": layout, "h_min": h_min, "closed_turn": closed,
             "sweep_top": top, "sweep_top_part": who}
 
 
@@ -240,6 +254,8 @@ def handover_summary(ho: dict) -> dict:
             "drift_mm": _finite(ar.drift, 4), "capture_radius_mm": ar.capture_radius,
             "miss_mm": _finite(ar.miss, 4), "window_ok": bool(ar.ok),
             "closed_interval_checked": ar.closed_ok is not None,
+            "closed_turn_deg": None if ho["closed_turn"] is None else [_finite(v, 4) for v in ho["closed_turn"]],
+            "closed_miss_deg": None if ar.closed_miss is None else _finite(ar.closed_miss, 4),
             "speed_ratio": _finite(lay.ratio), "throw_carrier_turn_deg": _finite(float(lay.carrier_turn(0.0)), 4)}
 
 
@@ -356,7 +372,13 @@ def _handover_stage(ctx, mech, mc, ch) -> str:
     s = handover_summary(ho)
     ar, lay = ho["arrival"], ho["layout"]
     ctx.verdicts[f"hand-over: beak opening within {ar.capture_radius:g} mm of the receiving point "
-                 f"for +-{ar.window:g} s around the seedling's arrival (moves {ar.drift:.1f} mm)"] = ar.ok
+                 f"for +-{ar.window:g} s around the seedling's arrival (moves {ar.drift:.1f} mm)"] = \
+        ar.drift <= ar.capture_radius
+    if ar.closed_ok is not None:
+        ctx.verdicts[f"hand-over: duckbill closed over the arrival window (carrier "
+                     f"{ar.window_turn[0]:.1f} .. {ar.window_turn[1]:.1f} deg inside its closed "
+                     f"{ho['closed_turn'][0]:.1f} .. {ho['closed_turn'][1]:.1f} deg; outside by "
+                     f"{ar.closed_miss:.2f} deg)"] = bool(ar.closed_ok)
     plot_handover(ctx.register("machine/handover.png"), mech, ho)
     arrival_crank = 360.0 * ar.fall_time / mech.picker.design.period
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
@@ -395,7 +417,10 @@ def _handover_stage(ctx, mech, mc, ch) -> str:
             f"(carrier {ar.window_turn[0]:.2f} .. {ar.window_turn[1]:.2f} deg) the opening moves "
             f"{ar.drift:.2f} mm (capture radius {ar.capture_radius:g} mm): "
             f"**{'met' if ar.ok else f'missed by {ar.miss:.2f} mm'}**. The duckbill's closed interval is "
-            + ("checked" if ar.closed_ok is not None else "not yet known (not checked)")
+            + ("not known (no duckbill; not checked)" if ar.closed_ok is None else
+               f"carrier {ho['closed_turn'][0]:.2f} .. {ho['closed_turn'][1]:.2f} deg: the window "
+               + ("lies inside it" if ar.closed_ok else
+                  f"**leaves it by {ar.closed_miss:.2f} deg** (the jaws are not closed at the arrival)"))
             + f". The picker throws {mech.picker.design.claws} seedlings per crank turn and the beaks "
               f"pass target 3 {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
             + sweep_md

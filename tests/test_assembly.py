@@ -127,10 +127,10 @@ def test_assembly_files(tmp_path, capsys):
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     three = tmp_path / "seed.3mf"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(three)]) == 0
-    assert ": 3MF, 26 parts" in capsys.readouterr().out
+    assert ": 3MF, 34 parts" in capsys.readouterr().out
     import zipfile
     model = zipfile.ZipFile(three).read("3D/3dmodel.model").decode()
-    assert model.count("<object ") == 16 + 8 + 2 and 'unit="millimeter"' in model
+    assert model.count("<object ") == 24 + 8 + 2 and 'unit="millimeter"' in model
     # same pose, same bytes
     again = tmp_path / "again.glb"
     main(["assemble", str(SEED), "--angle", "30", "-o", str(again)])
