@@ -227,6 +227,8 @@ def stage_planter(ctx: BuildContext) -> None:
 
 def stage_duckbill(ctx: BuildContext) -> None:
     """Duckbill: cam, follower and jaws of the planting beak (export/duckbill_stage.py)."""
+    if "planter" not in ctx.config:
+        return                                   # a picker-only config has no beak
     from export.duckbill_stage import stage_duckbill as run
     run(ctx)
 

@@ -60,7 +60,7 @@ def analyse_machine(config: dict, mech) -> dict:
     loads_p = planter_loads(design, case, inertia_p, carrier_rpm=chain.carrier_rpm,
                             samples=mc.samples, soil_resistance=mc.soil_resistance,
                             beak_width=width, seedling_mass=mc.seedling_mass,
-                            pressure_angle=alpha)
+                            pressure_angle=alpha, duckbill=planter.duckbill)
     loads_k = None
     if picker is not None:
         inertia_k = {k: v for k, v in model_inertia(picker, lib).items() if k != "picker.frame"}

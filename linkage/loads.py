@@ -26,7 +26,9 @@ Loads (SPEC §4b):
 - gravity on every part (y up in both mechanisms' frames).
 
 Mesh forces (planter): the planet group (planet gear, its shaft, arm, beak,
-seedling) turns about its centre on the carrier; its moment balance about
+seedling, and the duckbill's follower, roller and jaws, whose cam reaction on the
+housing is left out of this split: 0.7 % of the seed's carrier torque) turns about
+its centre on the carrier; its moment balance about
 the planet centre gives the torque the idler must apply, and with the local
 pitch point, pitch tangent and pressure angle the normal tooth force.  The
 idler's moment balance then gives the sun-idler mesh.  The force on a gear at
@@ -205,11 +207,72 @@ def _frame(angle, d1, d2, origin_fn, speed):
                         angle=angle, omega=d1 * speed, alpha=d2 * speed ** 2)
 
 
-def planter_motions(design, case, Phi, speed: float):
+def _moving_in(parent: PlanarMotion, rel, rel1, rel2, r, r1, r2, speed: float) -> PlanarMotion:
+    """A body moving in ``parent``: its angle there ``rel`` and origin ``r`` (m, parent
+    frame), with their first and second derivatives with respect to the carrier turn."""
+    cs, sn = np.cos(parent.angle), np.sin(parent.angle)
+
+    def turn(v):
+        return np.stack([cs * v[:, 0] - sn * v[:, 1], sn * v[:, 0] + cs * v[:, 1]], axis=-1)
+    R, Rd, Rdd = turn(r), turn(r1) * speed, turn(r2) * speed ** 2
+    w, al = parent.omega[:, None], parent.alpha[:, None]
+    return PlanarMotion(origin=parent.origin + R,
+                        v_origin=parent.v_origin + w * _rot90(R) + Rd,
+                        a_origin=(parent.a_origin + al * _rot90(R) - w ** 2 * R
+                                  + 2 * w * _rot90(Rd) + Rdd),
+                        angle=parent.angle + rel, omega=parent.omega + rel1 * speed,
+                        alpha=parent.alpha + rel2 * speed ** 2)
+
+
+def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMotion, k: int,
+                      gamma, g1, g2, speed: float) -> dict:
+    """Cam (fixed to the housing at the planet centre), follower, roller and jaws (moving on
+    the arm) of branch ``k``, as :func:`export.parts_duckbill.duckbill_transforms` poses them;
+    ``gamma`` is the cam angle with its carrier-turn derivatives ``g1``, ``g2``."""
+    K = gamma.size
+    zero, ones = np.zeros(K), np.ones(K)
+    a, a_g, a_gg = duck.cam.follower(gamma)
+    al1, al2 = a_g * g1, a_gg * g1 ** 2 + a_g * g2            # d/dPhi of the lever angle
+    out = {}
+    sgn = 1.0 if k == 1 else -1.0
+    centre = np.tile([sgn * design.L1 * MM, 0.0], (K, 1))
+    rel = math.radians(design.psi_b - design.psi_a) + (0.0 if k == 1 else math.pi)
+    out[f"planter.cam{k}"] = _moving_in(housing, rel * ones, zero, zero, centre, 0 * centre,
+                                        0 * centre, speed)
+    P = np.tile(np.asarray(duck.cam.pivot, float) * MM, (K, 1))
+    out[f"planter.follower{k}"] = _moving_in(arm, a, al1, al2, P, 0 * P, 0 * P, speed)
+    u = np.stack([np.cos(a), np.sin(a)], axis=-1)
+    lev = duck.cam.lever * MM
+    C, C1 = P + lev * u, lev * al1[:, None] * _rot90(u)
+    C2 = lev * (al2[:, None] * _rot90(u) - (al1 ** 2)[:, None] * u)
+    out[f"planter.roller{k}"] = _moving_in(arm, a, al1, al2, C, C1, C2, speed)
+    # jaws: turned by delta about their hinge h in the beak frame (tip at (L2, 0) on the arm)
+    ratio = duck.spec.jaw_ratio
+    d0, d1, d2 = ratio * (duck.cam.alpha_closed - a), -ratio * al1, -ratio * al2
+    beak_rot = math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi
+    cb, sb = math.cos(beak_rot), math.sin(beak_rot)
+    e, H = duck.jaws.hinge
+    for name, s in (("jaw_left", 1.0), ("jaw_right", -1.0)):
+        h = np.array([s * e, H]) * MM
+        c, sn = np.cos(s * d0), np.sin(s * d0)
+        q = np.stack([h[0] - (c * h[0] - sn * h[1]), h[1] - (sn * h[0] + c * h[1])], axis=-1)
+        Rh = np.stack([c * h[0] - sn * h[1], sn * h[0] + c * h[1]], axis=-1)   # R(s delta) h
+        q1 = -(s * d1)[:, None] * _rot90(Rh)
+        q2 = -(s * d2)[:, None] * _rot90(Rh) + ((s * d1) ** 2)[:, None] * Rh
+        rot = lambda v: np.stack([cb * v[:, 0] - sb * v[:, 1], sb * v[:, 0] + cb * v[:, 1]], -1)  # noqa
+        r = np.array([design.L2 * MM, 0.0]) + rot(q)
+        out[f"planter.{name}{k}"] = _moving_in(arm, beak_rot + s * d0, s * d1, s * d2, r, rot(q1),
+                                              rot(q2), speed)
+    return out
+
+
+def planter_motions(design, case, Phi, speed: float, duckbill=None):
     """Planar motions of the planter's moving parts (assembly frames) at carrier turns Phi.
 
     Returns a dict part name -> PlanarMotion, with names as in
-    :mod:`export.parts_planter`; the sun and the frame do not move.
+    :mod:`export.parts_planter`; the sun and the frame do not move.  With a
+    ``duckbill`` (linkage.duckbill.DuckbillDesign) its cam, follower, roller and
+    jaws too, the jaws opening by the cam.
     """
     law = design.law()
     a = design.center_distance * MM
@@ -247,10 +310,19 @@ def planter_motions(design, case, Phi, speed: float):
         out[f"planter.planet{k}"] = out[f"planter.planet{k}_shaft"] = planet
         out[f"planter.arm{k}"] = out[f"planter.beak{k}"] = arm
         out[f"_chi{k}"] = chi
+        if duckbill is not None:
+            # cam angle = the planet's turn on the carrier, beta(chi), and its Phi-derivatives
+            gamma = law.phi(chi + math.pi) - omega
+            out.update(_duckbill_motions(duckbill, design, case, arm, out["planter.housing"], k,
+                                         gamma, 1.0 - planet1, -planet2, speed))
     return out
 
 
-PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}")
+#: Bodies turning with the planet (the duckbill's follower, roller and jaws move on the
+#: arm; their cam reaction is internal to planet group + housing and left out of the
+#: planet's moment balance, i.e. it goes through the mesh).
+PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}", "follower{k}", "roller{k}",
+                "jaw_left{k}", "jaw_right{k}")
 IDLER_GROUP = ("idler{k}", "idler{k}_shaft")
 
 
@@ -258,7 +330,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
                   soil_resistance: float = 0.02, beak_width: float = 45.0,
                   seedling_mass: float = 0.03, receive_target: int = 3,
                   pressure_angle: float = math.radians(20.0), gravity: float = GRAVITY,
-                  Phi=None) -> PlanterLoads:
+                  Phi=None, duckbill=None) -> PlanterLoads:
     """Input torque, load powers and the four mesh forces of the planter over a carrier turn.
 
     Parameters
@@ -275,7 +347,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     if Phi is None:
         Phi = 2 * math.pi * np.arange(samples) / samples
     Phi = np.asarray(Phi, float)
-    mo = planter_motions(design, case, Phi, speed)
+    mo = planter_motions(design, case, Phi, speed, duckbill)
     law = design.law()
     d = np.asarray(case.travel_direction, float)
     d = d / np.linalg.norm(d)

@@ -174,7 +174,8 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
               "machine/handover.gif"):
         assert (out / f).is_file()
     ho = s["handover"]
-    assert ho["window_ok"] is True and ho["check"]["clean"] is True and ho["check"]["pairs"] == 128
+    assert ho["window_ok"] is True and ho["check"]["clean"] is True and ho["check"]["pairs"] == 24 * 8
+    # every planter part (16 + the duckbill's 8 instances) against every picker part (8)
     assert ho["fall_time_s"] == pytest.approx(math.sqrt(2 * 0.2 / 9.80665), rel=1e-6)
     assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(200.0, abs=1e-3)
 

@@ -7,7 +7,7 @@ import pytest
 from export.geom2d import Prism, Profile, circle, polygon
 from export.mass_props import solid_integrals
 from geargen.config import load_toml
-from linkage.loads import (BodyInertia, cross, force_demand, mesh_force, moment_demand, picker_loads,
+from linkage.loads import (PLANET_GROUP, BodyInertia, cross, force_demand, mesh_force, moment_demand, picker_loads,
                            planter_loads)
 from linkage.machine import GRAVITY
 from linkage.picker import design_picker, picker_config_from_table, picker_kinematics
@@ -191,7 +191,8 @@ def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(p
     Phi = np.radians(np.arange(0, 360, 7.5) + 0.3)
     k_soil, width, m_s = 0.02, 45.0, 0.03
     L = planter_loads(design, case, inertia, carrier_rpm=rpm, soil_resistance=k_soil,
-                      beak_width=width, seedling_mass=m_s, Phi=Phi)
+                      beak_width=width, seedling_mass=m_s, Phi=Phi, duckbill=model.duckbill)
+    assert {"planter.jaw_left1", "planter.follower2", "planter.cam1"} <= set(L.motions) & set(inertia)
     h = 1e-3
     T = [planter_transforms(model, np.degrees(Phi + k * h)) for k in (-2, -1, 0, 1, 2)]
 
@@ -232,19 +233,18 @@ def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(p
     np.testing.assert_allclose(L.torque * L.carrier_speed, L.power, rtol=1e-12)
 
 
-def test_planter_mesh_forces_balance_the_carrier(planter_case):
-    """Newton-Euler on the carrier with the bearing forces of the idler and planet groups
-    (which contain the computed mesh forces) gives the virtual-work input torque."""
-    model, inertia = planter_case
+def _carrier_newton_euler(model, inertia, duckbill, Phi):
+    """(virtual-work torque, Newton-Euler torque on the carrier from the group bearing forces)."""
     design, case = model.cfg.design, model.cfg.case
-    Phi = np.radians(np.arange(0, 360, 3.0) + 0.1)
-    L = planter_loads(design, case, inertia, carrier_rpm=45.0, Phi=Phi)
+    L = planter_loads(design, case, inertia, carrier_rpm=45.0, Phi=Phi, duckbill=duckbill)
     mo = L.motions
     A0 = mo["planter.housing"].origin
-    T = moment_demand([inertia["planter.housing"]], [mo["planter.housing"]], A0)
+    carrier = [n for n in ("planter.housing", "planter.cam1", "planter.cam2") if n in inertia]
+    T = moment_demand([inertia[n] for n in carrier], [mo[n] for n in carrier], A0)
     mesh = {m.name: m for m in L.meshes}
     for k in (1, 2):
-        names = [f"planter.{n}" for n in (f"planet{k}", f"planet{k}_shaft", f"arm{k}", f"beak{k}")]
+        names = [f"planter.{n.format(k=k)}" for n in PLANET_GROUP]
+        names = [n for n in names if n in inertia]
         p, _, a = L.tips[f"beak{k}"]
         m_s = np.where(L.load_powers[f"seedling beak{k}"] != 0, 0.03, 0.0)
         soil = L.soil_force if k == 1 else planter_loads(
@@ -257,7 +257,23 @@ def test_planter_mesh_forces_balance_the_carrier(planter_case):
             - mesh[f"sun-idler{k}"].force + f_p
         Op, Oi = mo[f"planter.planet{k}"].origin, mo[f"planter.idler{k}"].origin
         T = T + cross(Op - A0, B_p) + cross(Oi - A0, B_i)
+    return L, T
+
+
+def test_planter_mesh_forces_balance_the_carrier(planter_case):
+    """Newton-Euler on the carrier with the bearing forces of the idler and planet groups
+    (which contain the computed mesh forces) gives the virtual-work input torque: exactly
+    for rigid groups; with the duckbill's moving follower and jaws (whose cam reaction the
+    mesh split leaves out) within 1.5 % of the peak torque (0.7 % on the seed case)."""
+    model, inertia = planter_case
+    Phi = np.radians(np.arange(0, 360, 3.0) + 0.1)
+    duck = ("cam", "follower", "roller", "jaw_left", "jaw_right")
+    rigid = {k: v for k, v in inertia.items() if not k.split(".")[1].rstrip("12") in duck}
+    L, T = _carrier_newton_euler(model, rigid, None, Phi)
     np.testing.assert_allclose(T, L.torque, rtol=0, atol=1e-7 * np.abs(L.torque).max())
+    Ld, Td = _carrier_newton_euler(model, inertia, model.duckbill, Phi)
+    err = np.abs(Td - Ld.torque).max() / np.abs(Ld.torque).max()
+    assert 1e-5 < err < 0.015, err
     for m in L.meshes:
         assert np.all(m.F_n >= 0)
 
