@@ -30,10 +30,10 @@ def files(folder: Path) -> dict:
 def main(cases: int = 8) -> None:
     with tempfile.TemporaryDirectory(prefix="geargen-bench-sweep-") as tmp:
         tmp = Path(tmp)
-        base = (ROOT / "export" / "examples" / "planter.toml").read_text()
-        (tmp / "base.toml").write_text(base + "\n[planter.synthesis]\npop = 120\ngens = 40\n")
+        base = (ROOT / "export" / "examples" / "planter.toml").read_text(encoding="utf-8")
+        (tmp / "base.toml").write_text(base + "\n[planter.synthesis]\npop = 120\ngens = 40\n", encoding="utf-8")
         values = ", ".join(f"{170.0 + 5.0 * k:.1f}" for k in range(cases))
-        (tmp / "sweep.toml").write_text(f'base = "base.toml"\nseed = 1\n[grid]\n"planter.S0" = [{values}]\n')
+        (tmp / "sweep.toml").write_text(f'base = "base.toml"\nseed = 1\n[grid]\n"planter.S0" = [{values}]\n', encoding="utf-8")
         rates = {}
         for workers in (1, 2):
             t = time.perf_counter()

@@ -17,7 +17,7 @@ def stage_duckbill(ctx) -> None:
     d = duckbill_design(cfg)                      # ConfigError (exit 2): contradictory windows
     ctx.cache["duckbill"] = d
     s = duckbill_summary(d)
-    ctx.register("planter/duckbill.json").write_text(json.dumps(s, indent=2, allow_nan=False) + "\n")
+    ctx.register("planter/duckbill.json").write_text(json.dumps(s, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png"):
         ctx.register(f"planter/{name}")
     plot_duckbill(ctx.path("planter/x").parent, d)

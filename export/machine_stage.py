@@ -136,7 +136,7 @@ def write_loads_csv(path, res: dict) -> None:
         turn = np.degrees(sgn * (lk.crank_angle - lk.crank_angle[0]))
         cols += [turn, lk.torque, lk.power]
     rows = [",".join(head)] + [",".join(f"{v:.6g}" for v in row) for row in np.column_stack(cols)]
-    path.write_text("\n".join(rows) + "\n")
+    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
 
 
 def plot_torques(path, res: dict) -> None:
@@ -302,7 +302,7 @@ def stage_machine(ctx) -> None:
     data = {"machine": machine, "loads": loads, "strength": strength,
             "speed_chain": ch.text()}
     ctx.register("machine/machine.json").write_text(json.dumps(data, indent=2, sort_keys=True,
-                                                               allow_nan=False) + "\n")
+                                                               allow_nan=False) + "\n", encoding="utf-8")
     write_loads_csv(ctx.register("machine/loads.csv"), res)
     plot_torques(ctx.register("machine/torque.png"), res)
     images = ["![torque against angle](machine/torque.png)"]
@@ -404,7 +404,7 @@ def _handover_stage(ctx, mech, mc, ch) -> str:
                     f"|---|---|---|---|\n{rows}\n\n")
     ctx.sections["handover"] = s
     ctx.register("machine/handover.json").write_text(json.dumps(s, indent=2, sort_keys=True,
-                                                                allow_nan=False) + "\n")
+                                                                allow_nan=False) + "\n", encoding="utf-8")
     return ("\n### Hand-over\n\n"
             f"The claw releases the seedling at the throw {s['drop_height_mm']:g} mm above the beak "
             f"opening at target 3 ({s['receive_point_mm'][0]:.2f}, {s['receive_point_mm'][1]:.2f}) mm "

@@ -250,7 +250,7 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
         row = {"status": "failed", "error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
     row.update({"case": case.index, "folder": f"cases/{case.name}", "seed": case.seed,
                 "input_hash": case.input_hash, "values": case.values})
-    (tmp / RESULT_FILE).write_text(json.dumps(row, indent=2, sort_keys=True) + "\n")
+    (tmp / RESULT_FILE).write_text(json.dumps(row, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     os.chmod(tmp, 0o777 & ~_umask())
     if target.exists():
         shutil.rmtree(target)
@@ -272,7 +272,7 @@ def _column(objective: str) -> str:
 def finished_result(cases_dir: Path, case: Case) -> dict | None:
     """The stored result of a case with the same input hash, if it finished."""
     try:
-        row = json.loads((cases_dir / case.name / RESULT_FILE).read_text())
+        row = json.loads((cases_dir / case.name / RESULT_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     if row.get("input_hash") != case.input_hash or row.get("status") not in FINISHED:
@@ -422,7 +422,7 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
          "seed": spec.seed, "keys": list(spec.keys), "run": spec.run.as_dict(),
          "cases": [{"case": c.index, "values": c.values, "folder": f"cases/{c.name}",
                     "input_hash": c.input_hash} for c in spec.cases]},
-        indent=2, sort_keys=True) + "\n")
+        indent=2, sort_keys=True) + "\n", encoding="utf-8")
     rows: dict[int, dict] = {}
     seconds: dict[int, float] = {}
     reused = []
@@ -477,10 +477,10 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
         for p in cases_dir.glob(".case-*.partial-*"):  # a lost worker's half-written case
             shutil.rmtree(p, ignore_errors=True)
     ordered = tuple(rows[c.index] for c in spec.cases)
-    (out / "sweep.csv").write_text(sweep_csv(spec, ordered))
+    (out / "sweep.csv").write_text(sweep_csv(spec, ordered), encoding="utf-8")
     plot_sweep(out / "sweep.png", spec, ordered)
     old_times = _read_timing(out / "timing.csv")
-    with open(out / "timing.csv", "w", newline="") as fh:   # wall times: not byte-compared
+    with open(out / "timing.csv", "w", newline="", encoding="utf-8") as fh:   # wall times: not byte-compared
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["case", "folder", "seconds", "ran_now"])
         for c in spec.cases:
@@ -494,7 +494,7 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
 
 def _read_timing(path: Path) -> dict:
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", encoding="utf-8") as fh:
             return {r["folder"]: float(r["seconds"]) for r in csv.DictReader(fh)
                     if r.get("seconds")}
     except (OSError, ValueError, KeyError):
