@@ -137,14 +137,30 @@ def write_assembly(path, solids, fmt: str | None = None) -> str:
     return "stl"
 
 
+def draw_parts(ax, parts, T: dict, k: int) -> None:
+    """Side view of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3))."""
+    from matplotlib.patches import PathPatch      # matplotlib is loaded only when drawing
+    from matplotlib.path import Path as MPath
+    for p in parts:
+        rgba = np.asarray(p.color, float) / 255.0
+        for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
+            verts, codes = [], []
+            for ring in pr.profile.rings:
+                r = apply(T[p.name][k], ring)
+                verts += list(r) + [r[0]]
+                codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
+            # add_artist, not add_patch: the caller fixes the limits, and add_patch's
+            # data-limit update costs more than the drawing
+            ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
+                                    edgecolor="k", linewidth=0.3, alpha=0.85))
+
+
 def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int:
     """Animate one cycle in side view (xy, parts drawn back to front by z). Returns frames."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.animation import PillowWriter
-    from matplotlib.patches import PathPatch
-    from matplotlib.path import Path as MPath
 
     kind = getattr(model, "kind", "planter")
     if kind == "picker":
@@ -176,18 +192,7 @@ def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int
             ax.set_ylim(lo[1] - pad, hi[1] + pad)
             ax.set_aspect("equal")
             ax.set_title(f"{kind}: {label} {ang:+.1f} deg", fontsize=9)
-            for p in order:
-                rgba = np.asarray(p.color, float) / 255.0
-                for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
-                    verts, codes = [], []
-                    for ring in pr.profile.rings:
-                        r = apply(T[p.name][k], ring)
-                        verts += list(r) + [r[0]]
-                        codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
-                    # add_artist, not add_patch: the limits are fixed above, and
-                    # add_patch's data-limit update costs more than the drawing
-                    ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                            edgecolor="k", linewidth=0.3, alpha=0.85))
+            draw_parts(ax, order, T, k)
             writer.grab_frame()
     plt.close(fig)
     tmp.replace(target)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from export.assembly import picker_transforms, planter_transforms
+from export.assembly_files import draw_parts
 from export.geom2d import apply, place
 
 
@@ -100,8 +101,6 @@ def handover_gif(path, mech, layout: MachineLayout, frames: int = 36, fps: int =
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.animation import PillowWriter
-    from matplotlib.patches import PathPatch
-    from matplotlib.path import Path as MPath
     from pathlib import Path
 
     angles = 360.0 * np.arange(frames) / frames
@@ -125,16 +124,7 @@ def handover_gif(path, mech, layout: MachineLayout, frames: int = 36, fps: int =
             ax.set_aspect("equal")
             ax.set_title(f"crank {angles[k]:.1f} deg from the throw, carrier "
                          f"{(phi[k] + 180) % 360 - 180:+.1f} deg from target 1", fontsize=9)
-            for p in parts:
-                rgba = np.asarray(p.color, float) / 255.0
-                for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
-                    verts, codes = [], []
-                    for ring in pr.profile.rings:
-                        r = apply(T[p.name][k], ring)
-                        verts += list(r) + [r[0]]
-                        codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
-                    ax.add_patch(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                           edgecolor="k", linewidth=0.3, alpha=0.85))
+            draw_parts(ax, parts, T, k)
             writer.grab_frame()
     plt.close(fig)
     tmp.replace(target)
