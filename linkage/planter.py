@@ -429,19 +429,28 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
     The result is the exact minimum over the samples, the same numbers as evaluating
     every sample.
     """
+    return _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by)[0]
+
+
+def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
+    """:func:`min_wedge_segment_distance` and (N, M) values that are the exact distance
+    wherever it could be the minimum and a lower bound of it elsewhere."""
     s, R = wedge_circle(length, width)
     d = np.sqrt(_point_segment_sq(tx - s * ux, ty - s * uy, ax, ay, bx, by))
     N = d.shape[0]
     first = np.argmin(d, axis=-1)
     best = _wedge_segment_at(np.arange(N), first, tx, ty, ux, uy, length, width, ax, ay, bx, by)
-    rows, cols = np.nonzero(d - R < best[:, None])      # NaN rows (invalid designs) stay NaN
+    values = d - R
+    values[np.arange(N), first] = best
+    rows, cols = np.nonzero(values < best[:, None])     # NaN rows (invalid designs) stay NaN
     if rows.size:
         dist = _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
+        values[rows, cols] = dist
         # rows come sorted (row-major nonzero): one reduction per design that has any
         starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
         r = rows[starts]
         best[r] = np.minimum(best[r], np.minimum.reduceat(dist, starts))
-    return best
+    return best, values
 
 
 def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by):
@@ -472,6 +481,106 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
     for v in (np.sign(sa), np.sign(sb)):                     # an end inside the triangle
         touching |= (v[0] == v[1]) & (v[1] == v[2]) & (v[0] != 0)
     return np.where(touching, 0.0, np.sqrt(d2))
+
+
+#: The branch clearance is refined around this many of each design's best grid
+#: samples (by value less half the larger step to a neighbour; at least two samples
+#: apart): exact states there and at half
+#: and one grid step either side, then a descent from the best of those whose step
+#: (a quarter grid step) halves CLEARANCE_STAGES times
+#: (to 1/16 of a grid step); branch 2 solved by Newton steps.
+CLEARANCE_CANDIDATES = 2
+CLEARANCE_FIRST = 5
+CLEARANCE_STAGES = 3
+CLEARANCE_NEWTON = 2
+
+
+def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead
+                       ) -> np.ndarray:
+    """Smallest wedge-to-other-arm distance on exact states near the grid's minima, (N,).
+
+    ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
+    lower bounds elsewhere); ``lead`` (N, M) is chi2 - chi in [0, 2 pi) on the grid,
+    branch 2's idler state ahead of branch 1's (by interpolation).  Around each
+    candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, from the
+    best of those, by a descent whose step halves each stage: it converges on the
+    continuum's minimum where the distance has one minimum within the window (near
+    a minimum the closest features move smoothly; the sampled minimum may sit a
+    kink away).  At each state branch 2 is solved from Phi(chi2) = Phi(chi) + pi by
+    Newton steps from the interpolated lead, and both poses come from the law.
+    """
+    N, M = values.shape
+    h = TWO_PI / M
+    rows = np.arange(N)[:, None]
+    work = np.where(np.isnan(values), np.inf, values)
+    # A sample's score is its value less half its larger step to a neighbour: where the
+    # other arm sweeps fast past the beak the distance dips steeply between samples.
+    with np.errstate(invalid="ignore"):                  # inf - inf: no valid mechanism
+        step = np.maximum(np.abs(work - np.roll(work, 1, axis=1)),
+                          np.abs(np.roll(work, -1, axis=1) - work))
+    work = work - 0.5 * np.where(np.isfinite(step), step, 0.0)
+    picks = []
+    for _ in range(CLEARANCE_CANDIDATES):
+        k = np.argmin(work, axis=-1)
+        picks.append(k)
+        for off in (-2, -1, 0, 1, 2):                    # the next one is another minimum
+            work[rows[:, 0], (k + off) % M] = np.inf
+    k = np.stack(picks, axis=1)                          # (N, C)
+    centre = grid[k]
+    # lead at chi = centre + h s, s in [-1, 1]: linear between the three samples
+    l0, l1, l2 = (lead[rows, (k + off) % M] for off in (-1, 0, 1))
+    l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
+    L1, L2 = designs.L1[:, None], designs.L2[:, None]
+    a0 = hinge_A0(designs, case.planting_point)
+    turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
+    omega = law.derivatives(np.full((N, 1), math.pi), (0,))[0]
+
+    def at(s):
+        """Exact distances at chi = centre + h s, s (N, P) with P a multiple of C."""
+        reps = s.shape[1] // k.shape[1]
+        c, a, b, m = (np.tile(v, reps) for v in (centre, l0, l1, l2))
+        chi = c + h * s
+        lead_s = np.where(s < 0, b + (b - a) * s, b + (m - b) * s)
+        P_ = chi.shape[1]
+        Phi1, Phi1h = np.split(law.derivatives(np.concatenate([chi, chi + math.pi], axis=1),
+                                               (0,))[0], 2, axis=1)
+        target = Phi1 + math.pi
+        chi2 = chi + lead_s
+        for _ in range(CLEARANCE_NEWTON):
+            Phi2, i2 = law.derivatives(chi2, (0, 1))
+            chi2 = np.clip(chi2 - (Phi2 - target) / i2, chi, chi + TWO_PI)
+        Phi2, Phi2h = np.split(law.derivatives(np.concatenate([chi2, chi2 + math.pi], axis=1),
+                                               (0,))[0], 2, axis=1)
+        car1, car2 = designs.psi_a[:, None] + Phi1, designs.psi_a[:, None] + Phi2
+        arm1 = designs.psi_b[:, None] + Phi1 - (Phi1h - omega)
+        arm2 = designs.psi_b[:, None] + Phi2 - (Phi2h - omega)
+        ax1, ax2 = arm1 + turn, arm2 + turn              # beak axes
+        tx = a0[:, :1] + L1 * np.cos(car1) + L2 * np.cos(arm1)
+        ty = a0[:, 1:] + L1 * np.sin(car1) + L2 * np.sin(arm1)
+        px, py = a0[:, :1] + L1 * np.cos(car2), a0[:, 1:] + L1 * np.sin(car2)  # branch 2's planet
+        qx = px + L2 * np.cos(arm2) - case.beak.length * np.cos(ax2)          # ... beak mount
+        qy = py + L2 * np.sin(arm2) - case.beak.length * np.sin(ax2)
+        flat = np.arange(N * P_)
+        return _wedge_segment_at(flat // P_, flat % P_, tx, ty, np.cos(ax1), np.sin(ax1),
+                                 case.beak.length, case.beak.width, px, py, qx, qy
+                                 ).reshape(N, P_)
+
+    C = k.shape[1]
+    first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
+    s0 = np.repeat(first, C)[None, :].repeat(N, axis=0)
+    d0 = at(s0).reshape(N, first.size, C)
+    j = np.argmin(d0, axis=1)                            # (N, C)
+    best = np.take_along_axis(d0, j[:, None], axis=1)[:, 0]
+    s = first[j]
+    step = 1.0 / (CLEARANCE_FIRST - 1)
+    for _ in range(CLEARANCE_STAGES):
+        d = at(np.concatenate([s - step, s + step], axis=1)).reshape(N, 2, C)
+        cand = np.concatenate([best[:, None], d], axis=1)
+        j = np.argmin(cand, axis=1)
+        best = np.take_along_axis(cand, j[:, None], axis=1)[:, 0]
+        s = s + np.array([0.0, -step, step])[j]
+        step *= 0.5
+    return best.min(axis=-1)
 
 
 # --------------------------------------------------------------------------- metrics
@@ -536,6 +645,7 @@ class PlanterMetrics:
 #: each knot, where it jumps.
 GRID_SAMPLES = 180
 HOLE_SAMPLES = 1440
+PITCH_STRIDE = 2   # the pitch curves' curvature on every second grid sample
 KNOT_SIDE = 1e-9   # rad: evaluates the left-hand piece at a knot
 
 
@@ -678,21 +788,32 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         v0 = flat.take(j0)
         return v0 + f * (flat.take(j1) - v0)
     # Branch 2's planet is opposite branch 1's on the carrier, exactly: 2 A0 - planet.
-    branch_clearance = min_wedge_segment_distance(tx, ty, bx, by, case.beak.length,
-                                                  case.beak.width, 2.0 * a0[:, :1] - px,
-                                                  2.0 * a0[:, 1:] - py, later(mx), later(my))
+    coarse, values = _wedge_segment_values(tx, ty, bx, by, case.beak.length,
+                                           case.beak.width, 2.0 * a0[:, :1] - px,
+                                           2.0 * a0[:, 1:] - py, later(mx), later(my))
+    # The grid's minimum misses the continuum's (a kink where the closest features
+    # change) by up to millimetres: refine it exactly around the best samples.
+    chi2 = _closed(grid[None, :].repeat(N, axis=0), TWO_PI).ravel()
+    c0 = chi2.take(j0)
+    chi2 = c0 + f * (chi2.take(j1) - c0)                 # branch 2's idler state, linear
+    branch_clearance = np.minimum(coarse, _refined_clearance(
+        designs, case, law, grid, values, np.mod(chi2 - grid, TWO_PI)))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        sun, idler = pitch_curves_from_derivatives(a, grid, Phi, i, di, ddi)
+        # The curvatures are smooth between knots (whose both sides are taken exactly
+        # below) and their extremes refined: every second sample suffices.
+        e = slice(None, None, PITCH_STRIDE)
+        sun, idler = pitch_curves_from_derivatives(a, grid[e], Phi[:, e], i[:, e], di[:, e],
+                                                   ddi[:, e])
         # r'' involves the spline's third derivative, which jumps at its knots: the
         # curvature jumps there, so both one-sided values count.
         sides = np.concatenate([knots, knots - KNOT_SIDE], axis=1)
         sun_k, idler_k = pair_pitch_curves(law, a, sides)
         # Refine grid minima only where the three samples lie on one spline piece.
-        piece = np.zeros(Phi.shape, dtype=np.int8)
+        piece = np.zeros(sun.r.shape, dtype=np.int8)
         for j in range(n):
-            piece += grid >= designs.chi[:, j:j + 1]
+            piece += grid[e] >= designs.chi[:, j:j + 1]
         smooth = np.roll(piece, 1, axis=1) == np.roll(piece, -1, axis=1)
         k_sun = np.minimum(refined_extreme(sun.curvature, "min", refine=smooth),
                            sun_k.curvature.min(axis=-1)) * a / 2.0

@@ -1,0 +1,81 @@
+"""The beak-to-other-arm clearance against a dense exact reference.
+
+The grid's minimum alone read up to 25 mm too much (the other arm sweeps past the
+beak within a grid step); the refinement searches exact states near the best samples.
+"""
+import numpy as np
+import pytest
+
+from geargen.pitch import turn_samples
+from linkage import planter as P
+from linkage.planter import (beak_axis_angle, beak_corners, evaluate_planter, planter_pose,
+                             second_branch_chi, triangle_segment_distance)
+from linkage.planter_config import planter_config
+from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
+                               SynthesisConfig, batch_from_vectors)
+
+
+def dense_clearance(case, batch, samples):
+    """Every sample exact: branch 2 solved by law.inverse (60 safeguarded Newton steps)."""
+    law = batch.law()
+    chi = turn_samples(samples)
+    p1 = planter_pose(batch, case.planting_point, chi, law)
+    p2 = planter_pose(batch, case.planting_point,
+                      second_branch_chi(law, np.broadcast_to(chi, (batch.size, samples))), law)
+    axis = beak_axis_angle(batch, case.beak, p2.arm_angle)
+    mount = p2.tip - case.beak.length * np.stack([np.cos(axis), np.sin(axis)], -1)
+    return triangle_segment_distance(beak_corners(batch, case.beak, p1), p2.planet,
+                                     mount).min(axis=-1)
+
+
+@pytest.fixture(scope="module")
+def population(request):
+    from geargen.config import load_toml
+    from pathlib import Path
+    cfg = planter_config(load_toml(Path(__file__).resolve().parent.parent / "export" /
+                                   "examples" / "planter.toml"))
+    n = cfg.design.knots
+    problem = PlanterProblem(cfg.case, n, SynthesisConfig())
+    rng = np.random.default_rng(3)
+    X = SortedKnots(n)._do(problem, NearIdentitySampling(n)._do(problem, 600,
+                                                                random_state=rng))
+    with np.errstate(all="ignore"):
+        m = evaluate_planter(cfg.case, batch_from_vectors(X, n), with_hole=False)
+    X = X[(m.min_ratio > 0.05) & np.isfinite(m.branch_clearance)]
+    batch = batch_from_vectors(X, n)
+    with np.errstate(all="ignore"):
+        got = evaluate_planter(cfg.case, batch, with_hole=False).branch_clearance
+    return cfg, batch, got, dense_clearance(cfg.case, batch, 5760)
+
+
+def test_refined_clearance_matches_a_dense_exact_reference(population):
+    cfg, batch, got, ref = population
+    assert batch.size > 250
+    d = got - ref                          # > 0: the evaluation reads too much clearance
+    # The dense reference (0.0625 deg) itself reads at most a few hundredths too much
+    # on the steepest passes; the evaluation is at most 0.1 mm under it (the grid
+    # interpolates branch 2 linearly)...
+    assert d.min() > -0.1
+    # ... and within 0.05 mm above it for all but 1 % (a pass narrower than both).
+    assert np.mean(d > 0.05) < 0.01
+    assert d.max() < 3.0
+
+
+def test_grid_minimum_alone_misses_the_clearance(population, monkeypatch):
+    """Without the refinement the same designs read far too much clearance: the
+    refinement is what the test above measures."""
+    cfg, batch, got, ref = population
+    monkeypatch.setattr(P, "_refined_clearance", lambda *a: np.inf)
+    with np.errstate(all="ignore"):
+        grid_only = evaluate_planter(cfg.case, batch, with_hole=False).branch_clearance
+    assert np.all(got <= grid_only)
+    assert np.mean(grid_only - ref > 0.05) > 0.1 and (grid_only - ref).max() > 5.0
+
+
+def test_example_design_clearance_to_the_dense_reference(planter_example):
+    from linkage.planter import DesignBatch
+    cfg = planter_config(planter_example)
+    batch = DesignBatch.of(cfg.design)
+    m = evaluate_planter(cfg.case, batch, with_hole=False)
+    assert m.branch_clearance[0] == pytest.approx(dense_clearance(cfg.case, batch, 5760)[0],
+                                                  abs=0.01)
