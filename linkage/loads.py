@@ -110,6 +110,16 @@ def body_load_powers(body: BodyInertia, motion: PlanarMotion, gravity: float = G
     return inertia, weight
 
 
+
+def bodies_load_powers(inertia: dict, motions: dict, gravity: float = GRAVITY) -> dict:
+    """``inertia <name>`` and ``weight <name>`` power (W) of every body that has a motion."""
+    powers = {}
+    for name, body in sorted(inertia.items()):
+        if name in motions:
+            powers[f"inertia {name}"], powers[f"weight {name}"] = \
+                body_load_powers(body, motions[name], gravity)
+    return powers
+
 def moment_demand(bodies, motions, about, gravity: float = GRAVITY):
     """Moment (N m) the joints must supply about the moving point ``about`` (K, 2) m.
 
@@ -353,12 +363,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     d = d / np.linalg.norm(d)
     v_travel = d * case.S0 * MM / (2 * math.pi) * speed        # soil frame minus machine frame
     chi_receive = math.radians(design.chi[receive_target - 2]) if receive_target >= 2 else 0.0
-    powers = {}
-    for name, body in sorted(inertia.items()):
-        if name in mo:
-            p_in, p_w = body_load_powers(body, mo[name], gravity)
-            powers[f"inertia {name}"] = p_in
-            powers[f"weight {name}"] = p_w
+    powers = bodies_load_powers(inertia, mo, gravity)
     tips, soil, seedling_bodies = {}, {}, {}
     for k in (1, 2):
         arm = mo[f"planter.arm{k}"]
@@ -484,12 +489,7 @@ def picker_loads(design, inertia: dict, *, samples: int = 720, seedling_mass: fl
         crank_angles = design.crank_throw + sgn * 2 * math.pi * np.arange(samples) / samples
     mo = picker_kinematics(design, np.asarray(crank_angles, float))
     motions = picker_motions(design, mo)
-    powers = {}
-    for name, b in sorted(inertia.items()):
-        if name in motions:
-            p_in, p_w = body_load_powers(b, motions[name], gravity)
-            powers[f"inertia {name}"] = p_in
-            powers[f"weight {name}"] = p_w
+    powers = bodies_load_powers(inertia, motions, gravity)
     m = design.claws * seedling_mass * seedling_carried(design, mo.t)
     vG, aG = mo.vG * MM, mo.aG * MM
     powers["seedlings"] = m * (np.einsum("ij,ij->i", aG, vG) + gravity * vG[:, 1])
