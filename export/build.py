@@ -189,8 +189,9 @@ def stage_planter(ctx: BuildContext) -> None:
     constraints = [r for r in summary["requirements"] if r["role"] == "constraint"]
     # objectives are minimised, never "met": only constraints make this verdict
     n = len(constraints)
-    ctx.verdicts[f"planter constraints met ({n} constraint{'' if n == 1 else 's'}; objectives "
-                 "are reported with their values)"] = all(r["met"] for r in constraints)
+    if n:                                    # no row for nothing checked: "pass" would say too much
+        ctx.verdicts[f"planter constraints met ({n} constraint{'' if n == 1 else 's'}; objectives "
+                     "are reported with their values)"] = all(r["met"] for r in constraints)
 
     def limit(r):
         if r["limit"] is None:
@@ -343,8 +344,8 @@ def _shipped_train(ctx: BuildContext):
     profiles = {}
     for name, stem in GEAR_FILES.items():
         path = ctx.folder / "parts" / "planter" / f"{stem}.dxf"
-        if not path.exists():
-            return None
+        if not path.exists():            # the parts stage writes every gear of a cut train
+            raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
         profiles[name] = readback_gear(train.profile(name), path)
     checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles)
     files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES.values())
@@ -360,7 +361,8 @@ def stage_machine(ctx: BuildContext) -> None:
 def _mechanisms(ctx: BuildContext):
     from export.parts_build import load_mechanisms
     if "mechanisms" not in ctx.cache:
-        ctx.cache["mechanisms"] = load_mechanisms(ctx.config)
+        # the duckbill stage's design is the one the parts are made from
+        ctx.cache["mechanisms"] = load_mechanisms(ctx.config, duckbill=ctx.cache.get("duckbill"))
     return ctx.cache["mechanisms"]
 
 
@@ -392,13 +394,17 @@ def stage_parts(ctx: BuildContext) -> None:
                         ("stl", "STL one body, volume within {v:g} rel. and mid-plate section "
                                 "within {t} mm of the design")):
         rows_k = [f for f in fid if f.kind == kind]
-        if not rows_k:
+        shipped = sorted(q.relative_to(ctx.path("parts/x").parent).as_posix()
+                         for q in ctx.path("parts/x").parent.rglob(f"*.{kind}"))
+        if not rows_k and not shipped:
             continue
-        worst = max(rows_k, key=lambda f: f.value)
-        missed = [f.path for f in rows_k if not f.ok]
+        worst = max(rows_k, key=lambda f: f.value) if rows_k else None
+        # a shipped file with no design to compare with is a miss, not a silent pass
+        missed = [f.path for f in rows_k if not f.ok] + \
+            [f"{q} (no design to compare with)" for q in shipped if q not in designs]
         t = tol.DXF_FIDELITY_TOLERANCE if kind == "dxf" else tol.STL_SECTION_TOLERANCE
         name = (f"{len(rows_k)} {label.format(t=t, v=tol.STL_VOLUME_RTOL)}: worst "
-                f"{worst.value:.2e} mm ({worst.path})"
+                + (f"{worst.value:.2e} mm ({worst.path})" if worst else "-")
                 + (f"; MISSED: {', '.join(missed)}" if missed else ""))
         ctx.verdicts[name] = not missed
     ctx.sections["parts"] = {"stl": len(stl), "dxf": len(dxf), "problems": bad,

@@ -188,6 +188,12 @@ def plot_stress(path, res: dict) -> None:
     save_figure(fig, path)
 
 
+def receiving_target(planter) -> int:
+    """The target at which the beak receives the seedling: the duckbill's, else 3 (SPEC §4b)."""
+    duck = getattr(planter, "duckbill", None)
+    return 3 if duck is None else duck.timing.receiving_target
+
+
 def duckbill_closed_turns(planter):
     """(start, end) carrier turns (deg from target 1) over which the duckbill is closed:
     from its ``closed`` event to the next ``open_start``; None without a duckbill."""
@@ -207,7 +213,8 @@ def plan_handover(mech, mc, chain):
     planter, picker = mech.planter, mech.picker
     design, case = planter.cfg.design, planter.cfg.case
     h = mc.drop_height
-    phi3 = receiving_turn(design)
+    rt = receiving_target(planter)
+    phi3 = receiving_turn(design, rt)
     p3 = beak_opening(design, case, np.array([phi3]))[0]
     z0, z1 = planter.dims.z["beak1"]
     zc = 0.5 * (z0 + z1)
@@ -218,7 +225,7 @@ def plan_handover(mech, mc, chain):
         raise ConfigError("machine.drop_height", h,
                           f"at least {h_min:.1f} mm: a lower drop point puts the seedling guide "
                           f"inside the sweep of {who} (which reaches y = {top:.1f} mm in the "
-                          f"guide's column; the beak opening at target 3 is at y = {p3[1]:.1f} mm, "
+                          f"guide's column; the beak opening at target {rt} is at y = {p3[1]:.1f} mm, "
                           f"guide_clearance {mc.guide_clearance:g} mm); short by {h_min - h:.1f} mm")
     pl = place_picker(picker.design.G_throw, p3, h)
     if mc.picker_D is not None:
@@ -226,20 +233,21 @@ def plan_handover(mech, mc, chain):
         if off > mc.reach_tolerance:
             raise ConfigError("machine.picker_D", list(mc.picker_D),
                               f"puts the claw's drop point {off:.1f} mm from the point {h:g} mm "
-                              f"above the beak opening at target 3 ({pl.drop_point[0]:.1f}, "
+                              f"above the beak opening at target {rt} ({pl.drop_point[0]:.1f}, "
                               f"{pl.drop_point[1]:.1f}); the picker cannot reach it (allowed "
                               f"{mc.reach_tolerance:g} mm): D = [{pl.picker_origin[0]:.2f}, "
                               f"{pl.picker_origin[1]:.2f}] or leave picker_D out")
         pl = replace(pl, picker_origin=tuple(float(v) for v in mc.picker_D))
     closed = duckbill_closed_turns(planter)
     arrival = arrival_check(design, case, chain.carrier_rpm, h, window=mc.arrival_window,
-                            closed=closed)
+                            closed=closed, receive_target=rt)
     dz = zc - float(np.mean(picker.dims.row_z))
     layout = MachineLayout(dx=pl.picker_origin[0], dy=pl.picker_origin[1], dz=dz,
                            ratio=chain.carrier_rpm / picker.design.speed_rpm,
                            arrival_turn=arrival.arrival_turn, fall_time=arrival.fall_time,
                            carrier_rpm=chain.carrier_rpm)
     return {"placement": pl, "arrival": arrival, "layout": layout, "h_min": h_min, "closed_turn": closed,
+            "receive_target": rt,
             "sweep_top": top, "sweep_top_part": who}
 
 
@@ -276,7 +284,7 @@ def plot_handover(path, mech, ho: dict) -> None:
     ax.plot(*tips.T, label="beak tip (machine frame)")
     ax.plot(*opening.T, lw=0.9, label="beak opening")
     ax.plot(*G.T, label="claw tip G (picker placed)")
-    ax.plot(*pl.receive_point, "o", color="tab:green", label="receiving point (target 3)")
+    ax.plot(*pl.receive_point, "o", color="tab:green", label=f"receiving point (target {ho['receive_target']})")
     ax.plot(*pl.drop_point, "v", color="tab:red", label=f"drop point ({pl.drop_height:g} mm above)")
     ax.axhline(ho["sweep_top"], color="0.5", lw=0.8, ls=":", label="top of the planter's sweep in the guide")
     ax.axhline(case.soil_y, color="tab:brown", lw=1, label="soil")
@@ -320,7 +328,9 @@ def stage_machine(ctx) -> None:
         handover_md = _handover_stage(ctx, mech, mc, ch)
     for r in res["ratings"]:
         ctx.verdicts[f"gear {r.name}: safety bending {r.safety_bending:.2f} and contact "
-                     f"{r.safety_contact:.2f} >= {r.target_safety:g} (weakest tooth {r.weakest_tooth})"] = r.ok
+                     f"{r.safety_contact:.2f} >= {r.target_safety:g} (weakest tooth {r.weakest_tooth})"
+                     + ("; z_eq below 12, outside the Lewis table: not rated" if r.below_table
+                        else "")] = r.ok
     srows = "\n".join(
         f"| {s['name']} | {s['material']} | {s['face_mm']:g} | {s['root_stress_max_MPa']:.1f} | "
         f"{s['contact_stress_max_MPa']:.1f} | {s['safety_bending']:.2f} | {s['safety_contact']:.2f} | "
@@ -333,7 +343,9 @@ def stage_machine(ctx) -> None:
             if loads["crank_torque_peak_Nm"] is not None else "")
     ctx.report.append(
         "## Machine: speed chain, loads, gear strength\n\n"
-        f"Speed chain (SPEC §4b): {ch.text()}. Verdict: **{'met' if ch.ok else 'NOT met'}**.\n\n"
+        f"Speed chain (SPEC §4b): {ch.text()}. Verdict: **"
+        + ("not checked (no picker)" if ch.picker_plants_per_min_per_row is None
+           else "met" if ch.ok else "NOT met") + "**.\n\n"
         "| quantity | value |\n|---|---|\n"
         f"| forward speed | {ch.forward_speed:g} mm/s |\n"
         f"| carrier speed | {ch.carrier_rpm:.3f} r/min |\n"
@@ -407,22 +419,23 @@ def _handover_stage(ctx, mech, mc, ch) -> str:
                                                                 allow_nan=False) + "\n", encoding="utf-8")
     return ("\n### Hand-over\n\n"
             f"The claw releases the seedling at the throw {s['drop_height_mm']:g} mm above the beak "
-            f"opening at target 3 ({s['receive_point_mm'][0]:.2f}, {s['receive_point_mm'][1]:.2f}) mm "
+            f"opening at target {ho['receive_target']} ({s['receive_point_mm'][0]:.2f}, {s['receive_point_mm'][1]:.2f}) mm "
             f"(at least {s['drop_height_min_mm']:.1f} mm keeps the seedling guide out of the sweep of "
             f"{ho['sweep_top_part']}): the picker's D goes to ({s['picker_D_mm'][0]:.2f}, "
             f"{s['picker_D_mm'][1]:.2f}) mm, its claw row centred on the beak (z shift {s['picker_dz_mm']:.2f} mm). "
             f"Fall time sqrt(2h/g) = {ar.fall_time:.4f} s; the drive is phased so the crank throws at "
             f"carrier turn {s['throw_carrier_turn_deg']:.2f} deg and the seedling arrives at "
-            f"{ar.arrival_turn:.2f} deg (target 3). Within +-{ar.window:g} s of the arrival "
+            f"{ar.arrival_turn:.2f} deg (target {ho['receive_target']}). Within +-{ar.window:g} s of the arrival "
             f"(carrier {ar.window_turn[0]:.2f} .. {ar.window_turn[1]:.2f} deg) the opening moves "
             f"{ar.drift:.2f} mm (capture radius {ar.capture_radius:g} mm): "
-            f"**{'met' if ar.ok else f'missed by {ar.miss:.2f} mm'}**. The duckbill's closed interval is "
+            f"**{'met' if ar.drift <= ar.capture_radius else f'missed by {ar.miss:.2f} mm'}**. "
+            "The duckbill's closed interval is "
             + ("not known (no duckbill; not checked)" if ar.closed_ok is None else
                f"carrier {ho['closed_turn'][0]:.2f} .. {ho['closed_turn'][1]:.2f} deg: the window "
                + ("lies inside it" if ar.closed_ok else
                   f"**leaves it by {ar.closed_miss:.2f} deg** (the jaws are not closed at the arrival)"))
             + f". The picker throws {mech.picker.design.claws} seedlings per crank turn and the beaks "
-              f"pass target 3 {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
+              f"pass target {ho['receive_target']} {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
             + sweep_md
             + "![hand-over placement](machine/handover.png)\n\n`machine/handover.glb`: both mechanisms "
               "at the seedling's arrival; the animation turns them at their speed ratio over one crank "

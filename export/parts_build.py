@@ -57,7 +57,7 @@ def load_selected(config: dict, mechanism: str = "all") -> Mechanisms:
     return mech
 
 
-def load_mechanisms(config: dict, *, need: str = "any", train=None) -> Mechanisms:
+def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=None) -> Mechanisms:
     """Build every mechanism the config describes.
 
     Parameters
@@ -68,6 +68,8 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None) -> Mechanism
         Which mechanism must be present (ConfigError otherwise).
     train : geargen.train.PlanterTrain, optional
         The planter's gear train when it is already cut (one train per build).
+    duckbill : linkage.duckbill.DuckbillDesign, optional
+        The planter's duckbill when it is already designed (the build's duckbill stage).
     """
     parts_cfg, check_cfg = parts_and_check(config)
     gs = None
@@ -76,7 +78,7 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None) -> Mechanism
         gs = gear_settings(config)
         from export.parts_planter import build_planter
         from linkage.planter_config import planter_config
-        planter = build_planter(planter_config(config), parts_cfg.planter, gs, train)
+        planter = build_planter(planter_config(config), parts_cfg.planter, gs, train, duckbill)
     if "picker" in config:
         from export.parts_picker import build_picker
         from linkage.picker import design_picker, picker_config_from_table

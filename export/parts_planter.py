@@ -216,9 +216,10 @@ def _check_dims(d: PlanterDims, pp: PlanterParts):
 
 
 def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
-                  train=None) -> PlanterModel:
+                  train=None, duckbill=None) -> PlanterModel:
     """All planter parts from the design and the ``[parts.planter]`` settings
-    (``train``: the five-gear train when already cut, else it is cut here)."""
+    (``train``: the five-gear train when already cut, else it is cut here;
+    ``duckbill``: the duckbill design when already made, else it is designed here)."""
     sun_body, idler_body, train, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source,
                                                                         train)
     pair = train.pair if train is not None else None
@@ -290,7 +291,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
     from export.parts_duckbill import model_parts
     from linkage.duckbill import design_duckbill
-    duck = design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
     duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth, pp.material)
 
     # -- frame plate (A0 frame, fixed)

@@ -147,7 +147,9 @@ class GearRating:
 
     @property
     def ok(self) -> bool:
-        return min(self.safety_bending, self.safety_contact) >= self.target_safety
+        """Both safety factors reach the target, on a Lewis factor inside its table."""
+        return min(self.safety_bending, self.safety_contact) >= self.target_safety \
+            and not self.below_table
 
 
 def rate_gear(name: str, contacts: Contacts, *, teeth: int, module: float, face: float,

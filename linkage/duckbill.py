@@ -155,9 +155,6 @@ class DuckbillTiming:
     receiving: float          # chi of the receiving point (target receiving_target)
     receiving_target: int
 
-    def as_deg(self) -> dict:
-        return {k: math.degrees(v) for k, v in zip(EVENTS, self.chi)}
-
 
 def _tip_y(design: PlanterDesign, case: PlanterCase, chi) -> np.ndarray:
     return planter_pose(DesignBatch.of(design), case.planting_point, np.atleast_1d(chi)).tip[0, :, 1]
@@ -588,7 +585,6 @@ def released_pot_clearance(design, case, jaws, spec, timing, cam, samples: int =
             + shift[:, None, :]
         tris += [w[:, [0, 1, 2]], w[:, [0, 2, 3]]]
     tri = np.concatenate(tris, axis=0)
-    shift = np.zeros((tri.shape[0], 2))
     p1 = np.asarray(case.planting_point, float)
     r, hgt = 0.5 * spec.pot_diameter, spec.pot_height
     box = np.array([[p1[0] - r, p1[1]], [p1[0] + r, p1[1]], [p1[0] + r, p1[1] + hgt],
