@@ -149,9 +149,9 @@ def test_fuzzed_seed_config_never_tracebacks(data, tmp_path_factory, capsys):
         assert code == 2
         return
     try:
-        build_config(parsed)
+        build_config(parsed)                   # anything but a ConfigError fails the test
     except ConfigError:
-        pass
+        assert code == 2                       # analyze validates the same config first
 
 
 @pytest.mark.parametrize("text", [

@@ -19,7 +19,8 @@ def seed():
 
 
 def test_fall_time_is_free_fall():
-    assert fall_time(200.0) == pytest.approx(math.sqrt(0.4 / GRAVITY), rel=1e-15)
+    # hand value: sqrt(2 x 0.2 m / 9.80665 m/s^2) = 0.201962 s
+    assert fall_time(200.0) == pytest.approx(0.201962, abs=1e-6)
     # the seedling falls h in t_f: h = g t^2 / 2
     t = fall_time(123.4)
     assert 0.5 * GRAVITY * t * t * 1e3 == pytest.approx(123.4, rel=1e-12)
