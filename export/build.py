@@ -126,7 +126,7 @@ def is_geargen_package(folder: Path) -> bool:
 
 def default_config() -> dict:
     """The seed case: both mechanisms, gears and parts (``geargen example seed``)."""
-    from export.cmd_example import example_text
+    from export.cli.example import example_text
     return parse_toml(example_text("seed"), source="example seed")
 
 
@@ -150,8 +150,8 @@ def md_row(*cells) -> str:
 # --------------------------------------------------------------------------- stages
 def stage_planter(ctx: BuildContext) -> None:
     """Planter: optional synthesis, then the analysis of the design in use."""
-    from export.cmd_synth import chosen_config, summary as synth_summary, synthesise, write_synthesis
-    from export.planter_report import planter_summary
+    from export.cli.synth import chosen_config, summary as synth_summary, synthesise, write_synthesis
+    from export.report.planter import planter_summary
     from export.plots import plot_planter
     from linkage.planter_config import planter_config
 
@@ -185,7 +185,7 @@ def stage_planter(ctx: BuildContext) -> None:
     ctx.register("planter/analysis.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     plot_planter(ctx.register("planter/trajectory.png"), cfg)
     ctx.sections["planter"] = summary
-    from export.planter_report import requirement_where
+    from export.report.planter import requirement_where
     constraints = [r for r in summary["requirements"] if r["role"] == "constraint"]
     # objectives are minimised, never "met": only constraints make this verdict
     n = len(constraints)
@@ -227,10 +227,10 @@ def stage_planter(ctx: BuildContext) -> None:
 
 
 def stage_duckbill(ctx: BuildContext) -> None:
-    """Duckbill: cam, follower and jaws of the planting beak (export/duckbill_stage.py)."""
+    """Duckbill: cam, follower and jaws of the planting beak (export/pipeline/duckbill.py)."""
     if "planter" not in ctx.config:
         return                                   # a picker-only config has no beak
-    from export.duckbill_stage import stage_duckbill as run
+    from export.pipeline.duckbill import stage_duckbill as run
     run(ctx)
 
 
@@ -238,8 +238,8 @@ def stage_picker(ctx: BuildContext) -> None:
     """Picker: crank-rocker + rail design, motion table and plots."""
     if "picker" not in ctx.config:
         return
-    from export.cmd_picker import solve
-    from export.picker_out import PICKER_UNITS, picker_summary, write_motion_csv, write_picker_plots
+    from export.cli.picker import solve
+    from export.report.picker import PICKER_UNITS, picker_summary, write_motion_csv, write_picker_plots
     if ctx.settings is not None and ctx.settings.picker_design is not None:
         from linkage.picker import cycle_crank_angles, picker_kinematics
         design = ctx.settings.picker_design              # designed once, during validation
@@ -273,8 +273,8 @@ def stage_gears(ctx: BuildContext) -> None:
     The gear DXF and STL files are written by the parts stage, one per gear in
     the assembly; this stage sizes the gears and proves they mesh.
     """
-    from export.cmd_gears import build as build_gears, mesh_summary
-    from export.gear_files import plot_gears
+    from export.cli.gears import build as build_gears, mesh_summary
+    from export.formats.gear_files import plot_gears
     from geargen.gear_config import gears_of
 
     if "planter" not in ctx.config and "gears" not in ctx.config:
@@ -334,7 +334,7 @@ def _shipped_train(ctx: BuildContext):
     """(train, mesh verification, source text) for the planter's cut train, verified
     on the outlines read back from ``parts/planter/<gear>.dxf``; None without one."""
     from geargen.train import verify_train
-    from export.fidelity import readback_gear
+    from export.formats.fidelity import readback_gear
     if "planter" not in ctx.config:
         return None
     model = _mechanisms(ctx).planter
@@ -353,13 +353,13 @@ def _shipped_train(ctx: BuildContext):
 
 
 def stage_machine(ctx: BuildContext) -> None:
-    """Machine: speed chain, loads and gear strength (``[machine]``; :mod:`export.machine_stage`)."""
-    from export.machine_stage import stage_machine as run
+    """Machine: speed chain, loads and gear strength (``[machine]``; :mod:`export.pipeline.machine`)."""
+    from export.pipeline.machine import stage_machine as run
     run(ctx)
 
 
 def _mechanisms(ctx: BuildContext):
-    from export.parts_build import load_mechanisms
+    from export.pipeline.parts import load_mechanisms
     if "mechanisms" not in ctx.cache:
         # the duckbill stage's design is the one the parts are made from
         ctx.cache["mechanisms"] = load_mechanisms(ctx.config, duckbill=ctx.cache.get("duckbill"))
@@ -368,11 +368,11 @@ def _mechanisms(ctx: BuildContext):
 
 def stage_parts(ctx: BuildContext) -> None:
     """Parts: STL per part and DXF per plate, each file re-read and checked."""
-    from export.dxf import check_dxf
-    from export.parts_build import write_parts
-    from export.stl import check_stl
+    from export.formats.dxf import check_dxf
+    from export.pipeline.parts import write_parts
+    from export.formats.stl import check_stl
 
-    from export.fidelity import check_files
+    from export.formats.fidelity import check_files
     mech = _mechanisms(ctx)
     designs = {}
     manifest = write_parts(mech, ctx.path("parts/x").parent, designs)
@@ -428,7 +428,7 @@ def stage_parts(ctx: BuildContext) -> None:
 
 def stage_assembly(ctx: BuildContext) -> None:
     """Assembly: GLB and STL at the assembly pose, side-view animation per mechanism."""
-    from export.parts_build import write_assembly_package
+    from export.pipeline.parts import write_assembly_package
     names = write_assembly_package(_mechanisms(ctx), ctx.path("assembly/x").parent, 0.0,
                                    animation=ctx.animation)
     ctx.sections["assembly"] = {"files": [f"assembly/{n}" for n in names], "angle": 0.0}
@@ -441,7 +441,7 @@ def stage_assembly(ctx: BuildContext) -> None:
 
 def stage_check(ctx: BuildContext) -> None:
     """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
-    from export.parts_build import check
+    from export.pipeline.parts import check
     from export.plots import plot_clearances
     report = check(_mechanisms(ctx), ctx.poses, curves=True,
                    gear_verification=ctx.cache.get("gear_verification"))
@@ -534,7 +534,7 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
         When the output cannot be written or another run holds its lock (exit 3).
     """
     from export.config import build_config
-    from export.files import atomic_output_dir, check_output_dir
+    from export.formats.folders import atomic_output_dir, check_output_dir
     from export.progress import StageClock
     data = resolve_config(config)
     settings = build_config(data)          # the whole config, before any computation

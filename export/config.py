@@ -2,7 +2,7 @@
 
 :func:`build_config` reads a parsed TOML dict with each table's own reader
 (``linkage.planter_config``, the synthesis settings, ``geargen.gear_config``,
-the picker reader and its closed-form design, ``export.parts_config``) and
+the picker reader and its closed-form design, ``export.parts.config``) and
 returns a frozen :class:`BuildConfig`.  Unknown top-level tables are errors, so a
 typo such as ``[chek]`` cannot silently fall back to the defaults; a user error
 anywhere is found in well under a second, before the planter, the synthesis or
@@ -26,11 +26,11 @@ class BuildConfig:
     planter: object | None          # linkage.planter_config.PlanterConfig
     synthesis: object | None        # linkage.synthesis.SynthesisConfig
     gears: object | None            # geargen.gear_config.GearConfig ([gears] as the engine reads it)
-    gear_settings: object | None    # export.parts_config.GearSettings (what the parts take)
+    gear_settings: object | None    # export.parts.config.GearSettings (what the parts take)
     picker: object | None           # linkage.picker.PickerConfig
     picker_design: object | None    # linkage.picker.PickerDesign (closed form, cheap)
-    parts: object                   # export.parts_config.PartsConfig
-    check: object                   # export.parts_config.CheckConfig
+    parts: object                   # export.parts.config.PartsConfig
+    check: object                   # export.parts.config.CheckConfig
     machine: object | None = None   # linkage.machine.MachineConfig
 
     @property
@@ -89,7 +89,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     if "planter" in data:
         from linkage.planter_config import planter_config
         from linkage.synthesis import check_objectives_have_requirements
-        from export.cmd_synth import settings_from
+        from export.cli.synth import settings_from
         planter = planter_config(data)
         synthesis = settings_from(data)
         if synthesis.objectives is not None:
@@ -102,7 +102,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
                               'a [planter] table with [planter.design] (law = "planter" takes '
                               "its transmission function), or another law")
     if planter is not None:
-        from export.parts_config import gear_settings
+        from export.parts.config import gear_settings
         gsettings = gear_settings(data)
     if gears is not None:
         check_tooth_count(gears, planter)
@@ -110,7 +110,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         from linkage.picker import design_picker, picker_config_from_table
         picker = picker_config_from_table(Table(data["picker"], "picker"))
         picker_design = design_picker(picker)        # infeasible demands are user errors
-    from export.parts_config import parts_and_check
+    from export.parts.config import parts_and_check
     parts, check = parts_and_check(data)
     machine = None
     if "machine" in data:

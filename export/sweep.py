@@ -218,7 +218,7 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
     Runs on a Dask worker.  The case folder is written beside its target and
     renamed into place, so a worker killed mid-case leaves no half case behind.
     """
-    from export.cmd_synth import synthesise, write_synthesis
+    from export.cli.synth import synthesise, write_synthesis
     target = Path(cases_dir) / case.name
     tmp = Path(tempfile.mkdtemp(prefix=f".{case.name}.partial-", dir=cases_dir))
     t = time.perf_counter()
@@ -238,7 +238,7 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
             if not result.feasible:
                 row["status"] = "infeasible"
             if run.build:
-                from export.cmd_synth import chosen_config
+                from export.cli.synth import chosen_config
                 config = chosen_config(config, result)
         if run.build:
             from export.build import build

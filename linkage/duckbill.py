@@ -77,7 +77,7 @@ class DuckbillSpec:
     lever_length: float = 25.0
     pressure_angle_limit: float = 35.0
     curvature_margin: float = 3.0
-    # parts (export/parts_duckbill.py)
+    # parts (export/parts/duckbill.py)
     pin_diameter: float = 6.0             # hinge pins, lever pivot and roller axle
     hinge_margin: float = 8.0             # default hinge: this far inside the jaw's flange edges
     cam_thickness: float = 8.0

@@ -1,8 +1,8 @@
 """Loads of both mechanisms over a cycle: input torque by virtual work, mesh forces.
 
 Every moving part is a planar rigid body with its mass, centroid (in the part's
-own frame, the frames of :mod:`export.assembly`) and moment of inertia about the
-centroid (from the part solids and the material table, :mod:`export.mass_props`).
+own frame, the frames of :mod:`export.parts.assembly`) and moment of inertia about the
+centroid (from the part solids and the material table, :mod:`export.parts.mass`).
 With one degree of freedom q (the carrier turn or the crank angle) turning at
 a constant rate q', the power balance (virtual work with d'Alembert's inertia
 forces) gives the input torque
@@ -237,7 +237,7 @@ def _moving_in(parent: PlanarMotion, rel, rel1, rel2, r, r1, r2, speed: float) -
 def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMotion, k: int,
                       gamma, g1, g2, speed: float) -> dict:
     """Cam (fixed to the housing at the planet centre), follower, roller and jaws (moving on
-    the arm) of branch ``k``, as :func:`export.parts_duckbill.duckbill_transforms` poses them;
+    the arm) of branch ``k``, as :func:`export.parts.duckbill.duckbill_transforms` poses them;
     ``gamma`` is the cam angle with its carrier-turn derivatives ``g1``, ``g2``."""
     K = gamma.size
     zero, ones = np.zeros(K), np.ones(K)
@@ -280,7 +280,7 @@ def planter_motions(design, case, Phi, speed: float, duckbill=None):
     """Planar motions of the planter's moving parts (assembly frames) at carrier turns Phi.
 
     Returns a dict part name -> PlanarMotion, with names as in
-    :mod:`export.parts_planter`; the sun and the frame do not move.  With a
+    :mod:`export.parts.planter`; the sun and the frame do not move.  With a
     ``duckbill`` (linkage.duckbill.DuckbillDesign) its cam, follower, roller and
     jaws too, the jaws opening by the cam.
     """

@@ -8,10 +8,10 @@ import pytest
 import trimesh
 
 from geargen.config import load_toml
-from export.assembly import planter_tips, planter_transforms, picker_transforms
+from export.parts.assembly import planter_tips, planter_transforms, picker_transforms
 from export.cli import main
-from export.geom2d import apply
-from export.parts_build import load_mechanisms
+from export.parts.geometry import apply
+from export.pipeline.parts import load_mechanisms
 from linkage.picker import picker_kinematics
 
 SEED = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
@@ -166,8 +166,8 @@ def test_example_seed_prints_a_config_with_both_mechanisms(capsys):
 
 
 def test_assembly_package_for_the_build(mech, tmp_path):
-    from export.parts_build import write_assembly_package
-    from export.stl import check_stl
+    from export.pipeline.parts import write_assembly_package
+    from export.formats.stl import check_stl
     names = write_assembly_package(mech, tmp_path, 15.0, frames=4)
     assert names == ["assembly.glb", "assembly.stl", "planter.gif", "picker.gif"]
     assert check_stl(tmp_path / "assembly.stl").ok

@@ -104,7 +104,7 @@ def test_killed_build_leaves_the_target_untouched(tmp_path):
     assert (out / "old.txt").read_text() == "previous package"
     # the next run clears what the killed one left beside the target
     assert any(p.name.startswith(".target.partial-") for p in tmp_path.iterdir())
-    from export.files import remove_stale_partials
+    from export.formats.folders import remove_stale_partials
     remove_stale_partials(out)
     assert not any(p.name.startswith(".target.partial-") for p in tmp_path.iterdir())
 

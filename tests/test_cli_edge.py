@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from export.cli import main
-from export.cmd_example import example_names, example_text
+from export.cli.example import example_names, example_text
 from geargen.config import ConfigError, load_toml, parse_toml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -91,7 +91,7 @@ def test_picker_error_found_before_any_planter_work(monkeypatch, tmp_path):
 
 
 def test_gears_bad_output_refused_before_cutting(capsys, tmp_path, monkeypatch):
-    import export.cmd_gears as g
+    import export.cli.gears as g
     monkeypatch.setattr(g, "build", lambda *a: pytest.fail("cut before -o was checked"))
     f = write(tmp_path, "not a folder", "file.txt")
     code, _, err = run(capsys, "gears", ROOT / "export/examples/planter_gears.toml", "-o", f)
@@ -272,7 +272,7 @@ def test_output_dot_and_dotdot_refused_up_front(capsys, tmp_path, monkeypatch, t
 
 
 def test_permission_denied_is_exit_3_naming_the_path(capsys, tmp_path, monkeypatch):
-    import export.files as f
+    import export.formats.folders as f
     def deny(*a, **k):
         raise PermissionError(errno.EACCES, "Permission denied", str(tmp_path))
     monkeypatch.setattr(f.tempfile, "mkdtemp", deny)
@@ -283,7 +283,7 @@ def test_permission_denied_is_exit_3_naming_the_path(capsys, tmp_path, monkeypat
 
 
 def test_disk_full_is_exit_3_and_leaves_nothing(capsys, tmp_path, monkeypatch):
-    import export.cmd_picker as cp
+    import export.cli.picker as cp
     def full(motion, path):
         Path(path).write_bytes(b"x" * 10)
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
@@ -297,7 +297,7 @@ def test_disk_full_is_exit_3_and_leaves_nothing(capsys, tmp_path, monkeypatch):
 
 
 def test_busy_path_is_exit_3(capsys, tmp_path, monkeypatch):
-    import export.files as f
+    import export.formats.folders as f
     real = Path.rename
     def busy(self, target):
         if Path(target).name == "out":
@@ -310,7 +310,7 @@ def test_busy_path_is_exit_3(capsys, tmp_path, monkeypatch):
 
 
 def test_internal_bug_is_exit_70_with_the_traceback_in_a_file(capsys, tmp_path, monkeypatch):
-    import export.cmd_analyze as ca
+    import export.cli.analyze as ca
     monkeypatch.setattr(ca, "planter_summary", lambda cfg: 1 / 0)
     code, out, err = run(capsys, "analyze", write(tmp_path, PLANTER))
     assert code == 70 and out == ""
@@ -362,7 +362,7 @@ def test_3mf_is_a_real_3mf_package(capsys, tmp_path):
     assert root.get("unit") == "millimeter"
     rels = ET.fromstring(z.read("_rels/.rels"))
     assert rels[0].get("Target") == "/3D/3dmodel.model"
-    from export.parts_build import assemble, load_selected
+    from export.pipeline.parts import assemble, load_selected
     solids = assemble(load_selected(load_toml(cfg)), 0.0)
     objects = root.findall(".//m:object", ns)
     assert [o.get("name") for o in objects] == [n for n, _, _ in solids]
@@ -389,7 +389,7 @@ def test_concurrent_writer_fails_at_once(capsys, tmp_path):
     """Another process holds the output's lock: the second writer exits 3 immediately."""
     target = tmp_path / "out"
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, time\nfrom export.files import OutputLock\n"
+        [sys.executable, "-c", "import sys, time\nfrom export.formats.folders import OutputLock\n"
          f"OutputLock({str(target)!r}).acquire()\nprint('locked', flush=True)\ntime.sleep(60)"],
         stdout=subprocess.PIPE, text=True, env=subprocess_env())
     try:
@@ -439,7 +439,7 @@ def test_example_comments_are_the_validators_ranges(name):
     printed range is refused naming that key (for every bounded numeric key)."""
     from importlib import resources
     from export.config import build_config
-    from export.examples_render import key_lines, validator_ranges
+    from export.pipeline.examples import key_lines, validator_ranges
     template = (resources.files("export") / "examples" / f"{name}.toml").read_text()
     text = example_text(name)
     ranges = validator_ranges(template)
@@ -538,8 +538,8 @@ def test_plots_have_axis_labels_and_complete_legends(tmp_path, monkeypatch):
         return real(self, *a, **k)
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
     from export.plots import plot_planter
-    from export.picker_out import write_picker_plots
-    from export.cmd_picker import solve
+    from export.report.picker import write_picker_plots
+    from export.cli.picker import solve
     from linkage.planter_config import planter_config
     plot_planter(tmp_path / "p.png", planter_config(parse_toml(SEED)))
     _, design, motion = solve(parse_toml(PICKER))
@@ -559,8 +559,8 @@ def test_plots_have_axis_labels_and_complete_legends(tmp_path, monkeypatch):
 
 def test_unreplaceable_old_output_is_exit_3_before_any_work(capsys, tmp_path, monkeypatch):
     """A package someone else owns (a folder inside not writable) is refused up front."""
-    import export.files as f
-    import export.cmd_picker as cp
+    import export.formats.folders as f
+    import export.cli.picker as cp
     out = tmp_path / "out"
     (out / "locked").mkdir(parents=True)
     (out / "locked" / "x").write_text("theirs")
@@ -574,7 +574,7 @@ def test_unreplaceable_old_output_is_exit_3_before_any_work(capsys, tmp_path, mo
 
 
 def test_old_output_that_cannot_be_removed_is_exit_3_not_silence(capsys, tmp_path, monkeypatch):
-    import export.files as f
+    import export.formats.folders as f
     out = tmp_path / "out"
     out.mkdir()
     (out / "old.txt").write_text("old")
@@ -624,7 +624,7 @@ def test_module_too_small_for_the_centre_distance_is_blamed_on_the_module(capsys
 
 def test_disk_full_without_a_file_name_names_the_output(capsys, tmp_path, monkeypatch):
     """A write that fails at flush carries no file name: the message names the output."""
-    import export.cmd_picker as cp
+    import export.cli.picker as cp
     def full(motion, path):
         raise OSError(errno.ENOSPC, "No space left on device")
     monkeypatch.setattr(cp, "write_motion_csv", full)

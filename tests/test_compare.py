@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from export.dxf import write_profile_dxf
-from export.fidelity import check_dxf_file, check_stl_file
-from export.geom2d import Prism, Profile
-from export.stl import write_stl
-from export.solids import to_trimesh
+from export.formats.dxf import write_profile_dxf
+from export.formats.fidelity import check_dxf_file, check_stl_file
+from export.parts.geometry import Prism, Profile
+from export.formats.stl import write_stl
+from export.parts.solids import to_trimesh
 from geargen.compare import boundary_distance, directed_distance
 
 

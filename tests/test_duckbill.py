@@ -402,17 +402,17 @@ def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, plan
 # --------------------------------------------------------------------------- parts and files
 @pytest.fixture(scope="module")
 def part_files(seed, tmp_path_factory):
-    from export.parts_config import PlanterParts
-    from export.parts_duckbill import write_duckbill_parts
+    from export.parts.config import PlanterParts
+    from export.parts.duckbill import write_duckbill_parts
     _, d = seed
     folder = tmp_path_factory.mktemp("duckbill_parts")
     return d, folder, write_duckbill_parts(d, folder, 14.0, 45.0, PlanterParts().material)
 
 
 def test_part_files_pass_the_package_checks(part_files):
-    from export.dxf import check_dxf
-    from export.fidelity import check_files
-    from export.stl import check_stl
+    from export.formats.dxf import check_dxf
+    from export.formats.fidelity import check_files
+    from export.formats.stl import check_stl
     d, folder, entries = part_files
     names = {e["part"] for e in entries}
     assert {"planter.cam", "planter.follower", "planter.jaw_left", "planter.jaw_right",
@@ -432,7 +432,7 @@ def test_shipped_cam_dxf_touches_the_roller_at_the_designed_follower_angle(part_
     The file holds a 1440-vertex polyline, so the chordal sag (< 0.5 um) bounds the
     agreement at 1e-4 rad (the 1e-6 rad test above uses the dense design profile).
     """
-    from export.dxf import read_contours
+    from export.formats.dxf import read_contours
     d, folder, _ = part_files
     cam = d.cam
     _, outl, _ = read_contours(folder / "cam.dxf", "OUTLINE")
@@ -458,7 +458,7 @@ def test_shipped_cam_dxf_touches_the_roller_at_the_designed_follower_angle(part_
 
 
 def test_jaw_flat_pattern_bend_lines_and_length(part_files):
-    from export.parts_duckbill import BEND_LAYER, bend_deduction, read_back_flat
+    from export.parts.duckbill import BEND_LAYER, bend_deduction, read_back_flat
     import ezdxf
     d, folder, _ = part_files
     back = read_back_flat(folder / "jaw_left_flat.dxf")
@@ -481,7 +481,7 @@ def test_jaw_flat_pattern_bend_lines_and_length(part_files):
 def test_bent_jaw_volume_equals_its_sheet(part_files):
     """Bent STL volume = face strip x depth + two flanges x thickness (sharp-corner model)."""
     import trimesh
-    from export.parts_duckbill import _flange_section, _strip_section
+    from export.parts.duckbill import _flange_section, _strip_section
     d, folder, _ = part_files
     t = d.jaws.thickness
     strip = _strip_section(d).area()
@@ -496,7 +496,7 @@ def test_bent_jaw_volume_equals_its_sheet(part_files):
 def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     import json
     from export.build import BuildContext, default_config
-    from export.duckbill_stage import stage_duckbill
+    from export.pipeline.duckbill import stage_duckbill
     ctx = BuildContext(config=default_config(), folder=tmp_path)
     stage_duckbill(ctx)
     data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
@@ -513,7 +513,7 @@ def test_failing_duckbill_keeps_its_results_and_fails_the_build_verdict(tmp_path
     (build exit 1), and the report names the check with its figure."""
     import json
     from export.build import BuildContext, default_config
-    from export.duckbill_stage import stage_duckbill
+    from export.pipeline.duckbill import stage_duckbill
     cfg = default_config()
     cfg["planter"]["duckbill"] = {"fully_open": "target 1 + 8"}
     ctx = BuildContext(config=cfg, folder=tmp_path)

@@ -2,7 +2,7 @@
 
 The package is built once per module (the seed case with a coarser interference
 sweep, which changes no part file).  The comparisons here are independent of the
-build's own verification (export.fidelity / geargen.compare): the DXF is read
+build's own verification (export.formats.fidelity / geargen.compare): the DXF is read
 with ezdxf and flattened by ezdxf's own path tools, and boundaries are compared
 through dense point samples and a k-d tree.
 """
@@ -22,7 +22,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from export.build import build, default_config
-from export.toml_out import dumps
+from export.formats.tables import dumps
 from geargen import tolerances as tol
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -98,7 +98,7 @@ def _area(ring):
 
 def _duckbill_designs(mech):
     """Stem -> rings of the duckbill's plate shapes and the jaws' flat patterns."""
-    from export.parts_duckbill import duckbill_parts, jaw_flat_pattern
+    from export.parts.duckbill import duckbill_parts, jaw_flat_pattern
     pm = mech.planter
     shapes = duckbill_parts(pm.duckbill, pm.dims.run_bore_d, pm.dims.beak_depth, pm.settings.material)
     out = {p.name.split(".", 1)[1]: list(p.prisms[0].profile.rings) for p in shapes if p.plate}
@@ -110,7 +110,7 @@ def _duckbill_designs(mech):
 
 def _design_rings(mech, entry):
     """The profile rings a DXF entry of parts.json claims to be."""
-    from export.part_io import profile_pieces
+    from export.formats.part_files import profile_pieces
     stem = Path(entry["path"]).stem
     duck = _duckbill_designs(mech)
     if stem in duck:
@@ -130,7 +130,7 @@ def _design_rings(mech, entry):
 
 
 def test_every_dxf_region_is_its_part_profile(package):
-    from export.parts_build import load_mechanisms
+    from export.pipeline.parts import load_mechanisms
     out, res = package
     assert res.clean
     mech = load_mechanisms(_config())
@@ -179,7 +179,7 @@ def _endpoints(e):
 
 
 def test_only_outline_and_holes_are_closed(package):
-    from export.dxf import closed_contours_by_layer
+    from export.formats.dxf import closed_contours_by_layer
     out, _ = package
     for path in sorted((out / "parts").rglob("*.dxf")):
         counts = closed_contours_by_layer(path)
@@ -340,7 +340,7 @@ def test_c_locale_build_and_hash_seed_independent_bytes(tmp_path, package):
 @pytest.mark.skipif(shutil.which("openscad") is None, reason="OpenSCAD not installed")
 def test_openscad_plain_import_gets_the_part(package, tmp_path):
     """``linear_extrude(5) import("x.dxf")`` reads every layer; the volume must be the part's."""
-    from export.parts_build import load_mechanisms
+    from export.pipeline.parts import load_mechanisms
     out, _ = package
     mech = load_mechanisms(_config())
     parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))

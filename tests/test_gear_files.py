@@ -5,9 +5,9 @@ import ezdxf
 import numpy as np
 import pytest
 
-from export.dxf import check_dxf, fit_arcs, read_contours, write_profile_dxf, bulge_polyline_points
-from export.gear_files import write_gear_dxf, write_gear_files, write_gear_stl
-from export.stl import check_stl
+from export.formats.dxf import check_dxf, fit_arcs, read_contours, write_profile_dxf, bulge_polyline_points
+from export.formats.gear_files import write_gear_dxf, write_gear_files, write_gear_stl
+from export.formats.stl import check_stl
 from geargen.pitch import PitchCurve
 from geargen.teeth import JOIN, RackCutter, generate_gear
 from geargen.transmission import CircularLaw, EllipticalLaw

@@ -13,7 +13,7 @@ from tests.conftest import EXAMPLES
 
 @pytest.fixture(scope="module")
 def seed():
-    from export.parts_build import load_mechanisms
+    from export.pipeline.parts import load_mechanisms
     cfg = load_toml(EXAMPLES / "seed.toml")
     return cfg, load_mechanisms(cfg)
 
@@ -73,7 +73,7 @@ def test_drive_phase_sends_the_thrown_seedling_to_target_3():
 
 
 def _plan(seed, **machine):
-    from export.machine_stage import plan_handover
+    from export.pipeline.machine import plan_handover
     cfg, mech = seed
     data = dict(cfg["machine"])
     data.update(machine)

@@ -9,13 +9,13 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from geargen.config import load_toml
-from export import geom2d as g2
+from export.parts import geometry as g2
 from export.cli import main
-from export.geom2d import Profile, place, rigid
-from export.interference import (CURVE_POSES, FAR_RELATIVE, SweepShape, Sweeper, profile_distance, profile_distance_per_pose,
+from export.parts.geometry import Profile, place, rigid
+from export.interference.sweeper import (CURVE_POSES, FAR_RELATIVE, SweepShape, Sweeper, profile_distance, profile_distance_per_pose,
                                  seg_seg_distance)
-from export.parts_build import assemble, check, load_mechanisms
-from export.assembly import planter_transforms
+from export.pipeline.parts import assemble, check, load_mechanisms
+from export.parts.assembly import planter_transforms
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
 SEED = EXAMPLES / "seed.toml"
@@ -37,7 +37,7 @@ def _brute(A: Profile, B: Profile, T: np.ndarray) -> float:
     ea = A.segments() @ T[:2, :2].T + T[:2, 2]
     eb = B.segments()
     d = seg_seg_distance(ea[:, None, 0], ea[:, None, 1], eb[None, :, 0], eb[None, :, 1]).min()
-    from export.interference import _inside
+    from export.interference.sweeper import _inside
     if _inside(ea[:1, 0], B.segments())[0] or _inside(
             (eb[:1, 0] - T[:2, 2]) @ T[:2, :2], A.segments())[0]:
         return 0.0
@@ -94,7 +94,7 @@ def test_per_pose_distance_is_exact_at_every_pose():
 
 
 def test_overlap_volume_from_plane_areas_equals_manifold_intersection():
-    from export.interference import overlap_volume
+    from export.interference.sweeper import overlap_volume
     pa = g2.Part("x.a", (g2.Prism(SHAPE_A, 0, 10),))
     pb = g2.Part("x.b", (g2.Prism(SHAPE_B, 4, 20),))
     T = rigid(0.4, 5.0, 2.0)
@@ -198,7 +198,7 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
 
 
 def test_coarse_poses_already_bracket_the_refined_minimum(seed_mech):
-    from export.checks import check_planter
+    from export.interference.checks import check_planter
     from dataclasses import replace
     ck = replace(seed_mech.check, refine=False)
     coarse = {(p.a, p.b): p.min_clearance for p in
@@ -296,7 +296,7 @@ def test_bad_input_exits_2(tmp_path, capsys):
 @settings(max_examples=40, deadline=None)
 @given(st.integers(8, 400), st.floats(0.001, 0.5), st.floats(0.0, 0.3))
 def test_simplified_outline_stays_within_tolerance(n, tol, wobble):
-    from export.interference import simplify_ring
+    from export.interference.sweeper import simplify_ring
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     r = 30 + 5 * np.sin(7 * t) * wobble
     ring = np.column_stack([r * np.cos(t), r * np.sin(t)])
@@ -304,14 +304,14 @@ def test_simplified_outline_stays_within_tolerance(n, tol, wobble):
     assert len(s) >= 3
     # every original vertex is within tol of the simplified polygon's boundary
     e = np.stack([s, np.roll(s, -1, axis=0)], axis=1)
-    from export.interference import _point_seg
+    from export.interference.sweeper import _point_seg
     d = _point_seg(ring[:, None, :], e[None, :, 0], e[None, :, 1]).min(axis=1)
     assert d.max() <= tol + 1e-9
 
 
 @pytest.mark.slow
 def test_twice_the_poses_finds_the_same_minima(seed_mech):
-    from export.checks import check_planter
+    from export.interference.checks import check_planter
     a = {(p.a, p.b): p for p in check_planter(seed_mech.planter, seed_mech.check,
                                               verify_3d=False, gear_mesh=False).pairs}
     b = {(p.a, p.b): p for p in check_planter(seed_mech.planter, seed_mech.check, poses=1440,

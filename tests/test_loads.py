@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from export.geom2d import Prism, Profile, circle, polygon
-from export.mass_props import solid_integrals
+from export.parts.geometry import Prism, Profile, circle, polygon
+from export.parts.mass import solid_integrals
 from geargen.config import load_toml
 from linkage.loads import (PLANET_GROUP, BodyInertia, cross, force_demand, mesh_force, moment_demand, picker_loads,
                            planter_loads)
@@ -49,7 +49,7 @@ def test_solid_integrals_match_the_prism_formulas():
     assert c[2] == pytest.approx((z0 + z1) / 2, abs=1e-6)
     assert polar == pytest.approx(h * (J - A * cen @ cen), rel=1e-7)
     # and a disc (a regular n-gon with its vertices on the circle) against the closed form
-    from export.geom2d import circle_segments
+    from export.parts.geometry import circle_segments
     n, R = circle_segments(30.0), 30.0
     V, c, polar = solid_integrals(Prism(Profile.of(circle((0, 0), R)), 0, 10).solid())
     assert polar == pytest.approx(n * R ** 4 / 12 * math.sin(2 * math.pi / n)
@@ -171,8 +171,8 @@ def test_picker_virtual_work_torque_equals_newton_euler_at_12_crank_angles(picke
 # ------------------------------------------------------------------------------ planter
 @pytest.fixture(scope="module")
 def planter_case():
-    from export.parts_build import load_mechanisms
-    from export.mass_props import model_inertia
+    from export.pipeline.parts import load_mechanisms
+    from export.parts.mass import model_inertia
     cfg = load_toml(EXAMPLES / "seed.toml")
     mech = load_mechanisms(cfg)
     inertia = model_inertia(mech.planter, mech.parts.library)
@@ -182,8 +182,8 @@ def planter_case():
 
 
 def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(planter_case):
-    """Velocities and accelerations by finite differences of export.assembly's part poses."""
-    from export.assembly import planter_transforms
+    """Velocities and accelerations by finite differences of export.parts.assembly's part poses."""
+    from export.parts.assembly import planter_transforms
     model, inertia = planter_case
     design, case = model.cfg.design, model.cfg.case
     rpm = 45.0

@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 from export.cli import main
-from export.parts_config import PICKER_MATERIALS, PLANTER_MATERIALS, parts_and_check
+from export.parts.config import PICKER_MATERIALS, PLANTER_MATERIALS, parts_and_check
 from geargen.config import ConfigError, Table, load_toml
 from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 

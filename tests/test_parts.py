@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from geargen.config import ConfigError, load_toml
-from export.dxf import check_dxf
-from export.stl import check_stl
-from export.parts_build import load_mechanisms, write_parts
+from export.formats.dxf import check_dxf
+from export.formats.stl import check_stl
+from export.pipeline.parts import load_mechanisms, write_parts
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
 

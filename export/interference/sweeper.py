@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import manifold3d as m3d
 import numpy as np
 
-from export.geom2d import Profile, apply, place
+from export.parts.geometry import Profile, apply, place
 
 #: Boundary edges per chunk (bounding circle) of a sweep shape.
 CHUNK = 8
@@ -716,7 +716,7 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
         Assembly parts plus check objects (seedling, tray) that appear in ``pairs``.
     pose_fn : callable
         Angles (deg, (K,)) -> {name: (K, 3, 3)}.
-    check : export.parts_config.CheckConfig
+    check : export.parts.config.CheckConfig
     verify_3d : bool
         Also measure each pair's clearance at its worst angle with manifold3d
         ``min_gap`` on the full solids (pairs closer than ``refine_below``).

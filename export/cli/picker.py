@@ -14,8 +14,8 @@ from linkage.crank_rocker import BranchError
 from linkage.picker import (cycle_crank_angles, design_picker, picker_config_from_table,
                             picker_kinematics)
 
-from .files import atomic_output_dir
-from .picker_out import picker_summary, summary_text, write_motion_csv, write_picker_plots
+from export.formats.folders import atomic_output_dir
+from export.report.picker import picker_summary, summary_text, write_motion_csv, write_picker_plots
 
 
 def add_parser(sub):
@@ -43,11 +43,11 @@ def solve(data: dict):
 
 
 def run(args) -> int:
-    from .config import check_tables
+    from export.config import check_tables
     data = load_toml(args.config)
     check_tables(data)                         # [pickr] for [picker] is an error, not ignored
     if args.output:
-        from .files import check_output_dir
+        from export.formats.folders import check_output_dir
         check_output_dir(args.output, args.force)
     _, design, motion = solve(data)
     summary = picker_summary(design, motion)

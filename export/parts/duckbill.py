@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from export import geom2d as g2
-from export.geom2d import Part, Prism, Profile
+from export.parts import geometry as g2
+from export.parts.geometry import Part, Prism, Profile
 from linkage.duckbill import DuckbillDesign
 
 K_FACTOR = 0.44
@@ -180,7 +180,7 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
 def write_flat_pattern(path, profile: Profile, bends) -> Path:
     """Flat pattern DXF: the part writer's outline and holes, plus open bend LINEs on BEND."""
     import ezdxf
-    from export.part_io import write_profile
+    from export.formats.part_files import write_profile
     path = Path(path)
     (written,) = write_profile(path, profile)
     saved = ezdxf.options.write_fixed_meta_data_for_testing
@@ -205,7 +205,7 @@ def write_flat_pattern(path, profile: Profile, bends) -> Path:
 def read_back_flat(path) -> dict:
     """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
     import ezdxf
-    from export.dxf import read_contours
+    from export.formats.dxf import read_contours
     from geargen.polyline import polygon_area
     doc, outlines, _ = read_contours(path, "OUTLINE")
     _, holes, _ = read_contours(path, "HOLES")
@@ -223,7 +223,7 @@ def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: fl
     count per planter, ``design`` for the file verification).  The flat patterns'
     bend lines are read back here: a flat pattern without them is not shipped.
     """
-    from export.parts_build import write_part_files
+    from export.pipeline.parts import write_part_files
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
@@ -289,7 +289,7 @@ def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float,
 
 def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
     """Transforms (K, 3, 3) of the duckbill instances; jaws at their opening for each pose."""
-    from export.geom2d import rigid
+    from export.parts.geometry import rigid
     d = model.duckbill
     cfg = model.cfg
     design, case = cfg.design, cfg.case

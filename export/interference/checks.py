@@ -14,12 +14,12 @@ import itertools
 
 import numpy as np
 
-from export import geom2d as g2
-from export.assembly import planter_cycle, planter_transforms, picker_cycle, picker_transforms
-from export.geom2d import Part, Prism, Profile
-from export.interference import SweepResult, sweep
-from export.parts_config import CheckConfig
-from export.parts_planter import COLORS, PLANTER_JOINS, PLANTER_MESHES, PlanterModel
+from export.parts import geometry as g2
+from export.parts.assembly import planter_cycle, planter_transforms, picker_cycle, picker_transforms
+from export.parts.geometry import Part, Prism, Profile
+from export.interference.sweeper import SweepResult, sweep
+from export.parts.config import CheckConfig
+from export.parts.planter import COLORS, PLANTER_JOINS, PLANTER_MESHES, PlanterModel
 
 
 def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
@@ -103,7 +103,7 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
 
 def check_picker(model, check: CheckConfig, poses: int | None = None,
                  verify_3d: bool = True, curves: bool = False) -> SweepResult:
-    from export.parts_picker import PICKER_JOINS, tray_part
+    from export.parts.picker import PICKER_JOINS, tray_part
     parts = list(model.parts) + [tray_part(model, check)]
     names = [p.name for p in parts]
     pairs, excluded = [], []

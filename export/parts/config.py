@@ -1,7 +1,7 @@
 """The ``[parts]`` and ``[check]`` tables as frozen dataclasses.
 
 Every dimension has a default derived from the design (``None`` here means
-"derive it"; :mod:`export.parts_planter` and :mod:`export.parts_picker` say
+"derive it"; :mod:`export.parts.planter` and :mod:`export.parts.picker` say
 how).  Every key is validated with :class:`geargen.config.Table`: unknown keys
 and out-of-range values are a :class:`ConfigError` naming the dotted key.
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import json
 
-from export.duckbill_report import duckbill_design, duckbill_summary, plot_duckbill
+from export.report.duckbill import duckbill_design, duckbill_summary, plot_duckbill
 
 
 def stage_duckbill(ctx) -> None:

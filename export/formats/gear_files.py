@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from export.dxf import check_dxf, write_profile_dxf
-from export.solids import circle_polygon, extrude_profile, to_trimesh
-from export.stl import check_stl, write_stl
+from export.formats.dxf import check_dxf, write_profile_dxf
+from export.parts.solids import circle_polygon, extrude_profile, to_trimesh
+from export.formats.stl import check_stl, write_stl
 from geargen.teeth import JOIN, GearProfile
 
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from geargen.config import ConfigError, Table
-from export.geom2d import Part
-from export.parts_config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
+from export.parts.geometry import Part
+from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
                                  parts_and_check)
 
 
@@ -26,8 +26,8 @@ from export.parts_config import (CheckConfig, GearSettings, PartsConfig, gear_se
 class Mechanisms:
     """The models built from one config."""
 
-    planter: object | None        # export.parts_planter.PlanterModel
-    picker: object | None         # export.parts_picker.PickerModel
+    planter: object | None        # export.parts.planter.PlanterModel
+    picker: object | None         # export.parts.picker.PickerModel
     parts: PartsConfig
     check: CheckConfig
     gears: GearSettings | None
@@ -37,8 +37,8 @@ class Mechanisms:
         return [m for m in (self.planter, self.picker) if m is not None]
 
     def check_objects(self) -> list[Part]:
-        from export.checks import seedling_part
-        from export.parts_picker import tray_part
+        from export.interference.checks import seedling_part
+        from export.parts.picker import tray_part
         out = []
         if self.planter is not None:
             out.append(seedling_part(self.planter, self.check))
@@ -76,11 +76,11 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=Non
     planter = picker = None
     if "planter" in config:
         gs = gear_settings(config)
-        from export.parts_planter import build_planter
+        from export.parts.planter import build_planter
         from linkage.planter_config import planter_config
         planter = build_planter(planter_config(config), parts_cfg.planter, gs, train, duckbill)
     if "picker" in config:
-        from export.parts_picker import build_picker
+        from export.parts.picker import build_picker
         from linkage.picker import design_picker, picker_config_from_table
         des = design_picker(picker_config_from_table(Table(config["picker"], "picker")))
         picker = build_picker(des, parts_cfg.picker)
@@ -94,8 +94,8 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=Non
 # ------------------------------------------------------------------------------ parts
 def _piece_profiles(profile):
     """The separate pieces of a profile, each a Profile (outer ring + its holes)."""
-    from export.geom2d import Profile
-    from export.part_io import profile_pieces
+    from export.parts.geometry import Profile
+    from export.formats.part_files import profile_pieces
     return [Profile((outer, *[h[::-1] for h in holes])) for outer, holes in profile_pieces(profile)]
 
 
@@ -110,8 +110,8 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     profile rings, for an STL the solid and its prisms), which :func:`write_parts`
     hands to the file verification and does not write.
     """
-    from export.geom2d import Prism
-    from export.part_io import write_profile, write_solid_stl
+    from export.parts.geometry import Prism
+    from export.formats.part_files import write_profile, write_solid_stl
     if part.extra.get("files") is False:      # a posed instance; its files come from elsewhere
         return []
     stem = part.name.split(".", 1)[1]
@@ -146,7 +146,7 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
                           "count": count, "design": {"rings": prof.rings}})
 
     if part.plate and "gear" in part.extra:
-        from export.gear_files import write_gear_dxf
+        from export.formats.gear_files import write_gear_dxf
         prism = part.prisms[0]
         files.append({"name": write_gear_dxf(folder / f"{stem}.dxf", part.extra["gear"],
                                              part.extra["bore"]).name,
@@ -230,7 +230,7 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
     duck = getattr(mech.planter, "duckbill", None) if mech.planter is not None else None
     if duck is not None:
         # the duckbill's shapes once each (instances in the model carry files = False)
-        from export.parts_duckbill import write_duckbill_parts
+        from export.parts.duckbill import write_duckbill_parts
         dims = mech.planter.dims
         entries = write_duckbill_parts(duck, folder / "planter", dims.run_bore_d, dims.beak_depth,
                                        mech.planter.settings.material)
@@ -248,7 +248,7 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
 # ------------------------------------------------------------------------------ assembly
 def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True):
     """Posed solids ``[(name, Manifold, rgba)]`` of every part at one input angle."""
-    from export.assembly_files import posed_solids
+    from export.formats.assembly import posed_solids
     extra = mech.check_objects() if with_check_objects else ()
     return posed_solids(mech.models, angle_deg, extra)
 
@@ -258,7 +258,7 @@ def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
     """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and (with ``animation``)
     ``<mechanism>.gif`` per mechanism (side view over one cycle), into the existing
     ``folder``. Returns file names."""
-    from export.assembly_files import side_view_gif, write_assembly
+    from export.formats.assembly import side_view_gif, write_assembly
     folder = Path(folder)
     solids = assemble(mech, angle_deg)
     write_assembly(folder / "assembly.glb", solids, "glb")
@@ -352,7 +352,7 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     ``gear_verification``: the train's mesh verification when already done (the
     build's, on the shipped gear files); else it is computed here.
     """
-    from export.checks import check_picker, check_planter
+    from export.interference.checks import check_picker, check_planter
     say = progress or (lambda text: None)
     t0 = time.perf_counter()
     rep = CheckReport()

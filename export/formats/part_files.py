@@ -1,8 +1,8 @@
 """Writing part files: STL solids and DXF plate profiles, and checking them.
 
 The files themselves are written by the gear engine's writers
-(:func:`export.dxf.write_profile_dxf`: R2010, mm, layers OUTLINE / HOLES /
-MARKS / REFERENCE, fitted arcs, fixed metadata; :func:`export.stl.write_stl`:
+(:func:`export.formats.dxf.write_profile_dxf`: R2010, mm, layers OUTLINE / HOLES /
+MARKS / REFERENCE, fitted arcs, fixed metadata; :func:`export.formats.stl.write_stl`:
 binary, deterministic) and checked by their checkers (``check_dxf``,
 ``check_stl``).  This module adds what plate *parts* need on top: profiles
 with several outer contours become one DXF per piece (the writer takes one
@@ -16,8 +16,8 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from export.geom2d import Profile
-from export.solids import to_trimesh
+from export.parts.geometry import Profile
+from export.parts.solids import to_trimesh
 
 
 def stl_bytes(solid: m3d.Manifold) -> bytes:
@@ -30,7 +30,7 @@ def stl_bytes(solid: m3d.Manifold) -> bytes:
 # ------------------------------------------------------------------ the gear engine's writers
 def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
     """(outer ring, its holes) for each outer contour of a profile."""
-    from export.interference import _inside
+    from export.interference.sweeper import _inside
     outers = list(profile.outer)
     holes = list(profile.holes)
     pieces = [(o, []) for o in outers]
@@ -49,7 +49,7 @@ def write_profile(path, profile: Profile, reference=()) -> list[Path]:
     Returns the paths written (``path``; or ``stem_1.dxf``, ``stem_2.dxf``... when the
     profile has several separate pieces).
     """
-    from export.dxf import write_profile_dxf
+    from export.formats.dxf import write_profile_dxf
     path = Path(path)
     pieces = profile_pieces(profile)
     out = []
@@ -62,6 +62,6 @@ def write_profile(path, profile: Profile, reference=()) -> list[Path]:
 
 def write_solid_stl(path, solid: m3d.Manifold) -> Path:
     """Binary STL of a solid with the gear engine's writer."""
-    from export.solids import to_trimesh
-    from export.stl import write_stl as engine_write_stl
+    from export.parts.solids import to_trimesh
+    from export.formats.stl import write_stl as engine_write_stl
     return engine_write_stl(path, to_trimesh(solid))

@@ -37,7 +37,7 @@ def gear_materials(model, library: dict) -> dict:
 
 def analyse_machine(config: dict, mech) -> dict:
     """Everything the stage reports, as plain Python objects plus the result objects."""
-    from export.mass_props import model_inertia
+    from export.parts.mass import model_inertia
     from linkage.gear_rating import planter_gear_ratings
     from linkage.loads import picker_loads, planter_loads
     from linkage.machine import machine_config_from_table, speed_chain
@@ -208,7 +208,7 @@ def duckbill_closed_turns(planter):
 
 def plan_handover(mech, mc, chain):
     """Placement, timing and layout of the hand-over (ConfigError when the drop point is out of reach)."""
-    from export.handover_files import MachineLayout, sweep_top
+    from export.formats.handover import MachineLayout, sweep_top
     from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
     planter, picker = mech.planter, mech.picker
     design, case = planter.cfg.design, planter.cfg.case
@@ -275,7 +275,7 @@ def plot_handover(path, mech, ho: dict) -> None:
     design, case = planter.cfg.design, planter.cfg.case
     pl, lay = ho["placement"], ho["layout"]
     Phi = np.linspace(0, 2 * math.pi, 361)
-    from export.assembly import planter_tips
+    from export.parts.assembly import planter_tips
     tips = planter_tips(planter, np.degrees(Phi))
     opening = beak_opening(design, case, Phi)
     mo = picker_kinematics(picker.design, cycle_crank_angles(picker.design, 360))
@@ -378,8 +378,8 @@ def stage_machine(ctx) -> None:
 
 def _handover_stage(ctx, mech, mc, ch) -> str:
     """Placement, arrival window, combined sweep and GLB; returns the report block."""
-    from export.assembly_files import write_assembly
-    from export.handover_files import check_machine, handover_gif, handover_solids
+    from export.formats.assembly import write_assembly
+    from export.formats.handover import check_machine, handover_gif, handover_solids
     ho = plan_handover(mech, mc, ch)
     s = handover_summary(ho)
     ar, lay = ho["arrival"], ho["layout"]

@@ -14,9 +14,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from export.assembly import picker_transforms, planter_transforms
-from export.assembly_files import draw_parts
-from export.geom2d import apply, place
+from export.parts.assembly import picker_transforms, planter_transforms
+from export.formats.assembly import draw_parts
+from export.parts.geometry import apply, place
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ class MachineLayout:
 def sweep_top(planter, x_center: float, half_width: float, z_range, poses: int = 720):
     """Highest point (y, part name) any planter part in ``z_range`` reaches over a carrier turn
     within |x - x_center| <= half_width (the column the seedling guide occupies)."""
-    from export.assembly import planter_cycle
+    from export.parts.assembly import planter_cycle
     T = planter_transforms(planter, planter_cycle(poses))
     best, who = -math.inf, None
     for part in planter.parts:
@@ -79,7 +79,7 @@ def machine_poses(mech, layout: MachineLayout):
 
 def check_machine(mech, layout: MachineLayout, poses: int):
     """Sweep every picker part against every planter part over one crank turn."""
-    from export.interference import sweep
+    from export.interference.sweeper import sweep
     parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
     pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
     angles = 360.0 * np.arange(poses) / poses

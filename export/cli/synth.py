@@ -10,8 +10,8 @@ from pathlib import Path
 
 
 from geargen.config import Table, load_toml
-from export.files import atomic_output_dir
-from export.toml_out import dumps
+from export.formats.folders import atomic_output_dir
+from export.formats.tables import dumps
 from linkage.planter_config import PlanterConfig, planter_config
 from linkage.synthesis import (OBJECTIVE_COLUMNS, SynthesisResult, design_columns,
                                run_synthesis, synthesis_config_from_table)
@@ -100,7 +100,7 @@ def synthesise(config: dict, overrides: dict | None = None, stream=None
 
 def run(args) -> int:
     from export.config import build_config
-    from export.files import check_output_dir
+    from export.formats.folders import check_output_dir
     config = load_toml(args.config)
     build_config(config, need="planter")              # the whole config, before the GA
     settings_from(config, {k: getattr(args, k) for k in ("seed", "pop", "gens")})

@@ -16,7 +16,7 @@ roller1, roller2        roller axle                                        its l
 jaw_left1 .. right2     closed beak tip / beak frame (y up the axis)       jaw hinge
 ======================  =================================================  =========
 
-The duckbill's shapes and poses are in :mod:`export.parts_duckbill`; the jaws
+The duckbill's shapes and poses are in :mod:`export.parts.duckbill`; the jaws
 replace the solid beak wedge (closed, they are that wedge).
 
 Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
@@ -46,9 +46,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from export import geom2d as g2
-from export.geom2d import Part, PartSet, Prism, Profile
-from export.parts_config import GearSettings, PlanterParts
+from export.parts import geometry as g2
+from export.parts.geometry import Part, PartSet, Prism, Profile
+from export.parts.config import GearSettings, PlanterParts
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_config import PlanterConfig
@@ -155,7 +155,7 @@ def gear_shaft_face(pp: PlanterParts, gs: GearSettings, module: float, r_root: f
 
 def planter_gear_bore_face(config: dict, pair) -> tuple[float, float]:
     """Bore and face width of the planter's gears for a whole config (as the parts cut them)."""
-    from export.parts_config import gear_settings, parts_and_check
+    from export.parts.config import gear_settings, parts_and_check
     pp = parts_and_check(config)[0].planter
     r_root = float(min(np.hypot(*pair.sun.body.T).min(), np.hypot(*pair.idler.body.T).min()))
     return gear_shaft_face(pp, gear_settings(config), pair.cutter.module, r_root)
@@ -176,7 +176,7 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
     t, g = pp.plate_thickness, pp.axial_gap
     H = 2 * t + 2 * g + face
-    from export.parts_duckbill import duckbill_layers, duckbill_stack
+    from export.parts.duckbill import duckbill_layers, duckbill_stack
     arm0 = H + duckbill_stack(cfg.duckbill) + pp.arm_gap    # the cam and lever sit in front of H
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
@@ -289,7 +289,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
         parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
                           note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
     # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
-    from export.parts_duckbill import model_parts
+    from export.parts.duckbill import model_parts
     from linkage.duckbill import design_duckbill
     duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
     duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth, pp.material)
@@ -329,7 +329,7 @@ PLANTER_JOINS = {
     ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
     ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
 }
-from export.parts_duckbill import duckbill_joins  # noqa: E402  (the duckbill's joined pairs)
+from export.parts.duckbill import duckbill_joins  # noqa: E402  (the duckbill's joined pairs)
 PLANTER_JOINS.update(duckbill_joins())
 #: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
 PLANTER_MESHES = {

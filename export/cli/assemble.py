@@ -13,8 +13,8 @@ import math
 from pathlib import Path
 
 from geargen.config import ConfigError, load_toml
-from export.files import atomic_output_file, check_output_file
-from export.parts_build import assemble, load_selected
+from export.formats.folders import atomic_output_file, check_output_file
+from export.pipeline.parts import assemble, load_selected
 
 FORMATS = (".glb", ".stl", ".3mf", ".gif")
 #: deg: ten turns either way covers every pose; beyond, float turns lose precision.
@@ -49,14 +49,14 @@ def run(args) -> int:
     build_config(data, need="any" if args.mechanism == "all" else args.mechanism)
     mech = load_selected(data, args.mechanism)
     if ext == ".gif":
-        from export.assembly_files import side_view_gif
+        from export.formats.assembly import side_view_gif
         if len(mech.models) > 1:
             raise ConfigError("--mechanism", "all", "planter or picker for a GIF (one mechanism per animation)")
         with atomic_output_file(args.output, force=args.force) as tmp:
             n = side_view_gif(tmp, mech.models[0], args.frames, extra=mech.check_objects())
         print(f"{args.output}: side-view animation, {n} frames over one cycle")
         return 0
-    from export.assembly_files import write_assembly
+    from export.formats.assembly import write_assembly
     solids = assemble(mech, args.angle)
     with atomic_output_file(args.output, force=args.force) as tmp:
         fmt = write_assembly(tmp, solids, ext.lstrip("."))

@@ -9,8 +9,8 @@ import json
 
 from geargen.config import load_toml
 from export.config import build_config
-from export.files import atomic_output_file, check_output_file
-from export.planter_report import planter_summary, planter_text
+from export.formats.folders import atomic_output_file, check_output_file
+from export.report.planter import planter_summary, planter_text
 
 
 def add_parser(sub):
@@ -24,7 +24,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    from export.duckbill_report import duckbill_design, duckbill_summary, duckbill_text
+    from export.report.duckbill import duckbill_design, duckbill_summary, duckbill_text
     cfg = build_config(load_toml(args.config), need="planter").planter
     if args.plot:
         check_output_file(args.plot)

@@ -1,7 +1,7 @@
 """``geargen example NAME``: print a ready configuration.
 
 Every key's comment gives the range the validator enforces, filled in from the
-validator itself (:mod:`export.examples_render`).
+validator itself (:mod:`export.pipeline.examples`).
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def example_text(name: str) -> str:
     names = example_names()
     if name not in names:
         raise ConfigError("NAME", name, "one of " + ", ".join(names))
-    from export.examples_render import render
+    from export.pipeline.examples import render
     template = (resources.files("export") / "examples" / f"{name}.toml").read_text(encoding="utf-8")
     return render(template, source=f"example {name}")
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 
 from geargen.config import ConfigError, load_toml
-from export.parts_build import check, load_selected
+from export.pipeline.parts import check, load_selected
 
 
 def add_parser(sub):

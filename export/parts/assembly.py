@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from export.geom2d import rigid
+from export.parts.geometry import rigid
 from linkage.planter import DesignBatch, planter_pose
 
 DEG = math.pi / 180.0
@@ -54,7 +54,7 @@ def planter_transforms(model, angles_deg) -> dict:
 
     Parameters
     ----------
-    model : export.parts_planter.PlanterModel
+    model : export.parts.planter.PlanterModel
     angles_deg : array_like, shape (K,)
         Carrier turn Phi of branch 1 (deg).
 
@@ -95,7 +95,7 @@ def planter_transforms(model, angles_deg) -> dict:
         t = rigid(p.arm_angle[0], p.planet[0, :, 0], p.planet[0, :, 1])
         T[f"planter.arm{k}"] = t
     if getattr(model, "duckbill", None) is not None:
-        from export.parts_duckbill import duckbill_transforms
+        from export.parts.duckbill import duckbill_transforms
         T.update(duckbill_transforms(model, law, chi1, chi2, p1, p2, c))
     # seedling: soil-frame position fixed; machine-frame x moves back with the travel
     d = np.asarray(case.travel_direction, float)
@@ -124,7 +124,7 @@ def picker_cycle(poses: int) -> np.ndarray:
 def picker_transforms(model, angles_deg) -> dict:
     """Transforms of every picker part at crank turns ``angles_deg`` from the throw.
 
-    Part frames (see :mod:`export.parts_picker`): crank at A along A->B; coupler
+    Part frames (see :mod:`export.parts.picker`): crank at A along A->B; coupler
     at C along C->B; rocker at D along D->C; rail, claw bar and claws at E along
     E->F; block at F along the rail; frame and tray fixed.
     """
@@ -135,7 +135,7 @@ def picker_transforms(model, angles_deg) -> dict:
     mo = picker_kinematics(des, des.crank_throw + sgn * turn)
     K = turn.size
     z = np.zeros(K)
-    from export.parts_picker import tray_transform
+    from export.parts.picker import tray_transform
     T = {"picker.frame": rigid(z, z, z),
          "picker.tray": np.broadcast_to(tray_transform(model), (K, 3, 3)).copy()}
     T["picker.crank"] = rigid(mo.delta1, mo.A[:, 0], mo.A[:, 1])

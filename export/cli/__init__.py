@@ -49,9 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         try:
-            module = importlib.import_module(f"export.cmd_{name}")
+            module = importlib.import_module(f"export.cli.{name}")
         except ModuleNotFoundError as exc:
-            if exc.name == f"export.cmd_{name}":
+            if exc.name == f"export.cli.{name}":
                 continue  # capability not built yet
             raise
         p = module.add_parser(sub)
@@ -117,5 +117,3 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BUG
 
 
-if __name__ == "__main__":
-    sys.exit(main())

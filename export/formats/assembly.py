@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from export.assembly import transforms
-from export.geom2d import apply, place
-from export.part_io import stl_bytes
-from export.solids import to_trimesh
+from export.parts.assembly import transforms
+from export.parts.geometry import apply, place
+from export.formats.part_files import stl_bytes
+from export.parts.solids import to_trimesh
 
 #: Where the picker sits beside the planter when both are in one assembly (mm).
 PICKER_OFFSET = (900.0, 0.0)
@@ -25,7 +25,7 @@ def posed_solids(models, angle_deg: float, extra=()):
     """(name, manifold solid in the machine frame, rgba) of every part at one angle.
 
     ``models`` is a list of planter/picker models; each is posed at its own
-    input angle ``angle_deg`` (see :mod:`export.assembly`).  A picker placed
+    input angle ``angle_deg`` (see :mod:`export.parts.assembly`).  A picker placed
     with a planter is shifted by ``PICKER_OFFSET``.
     """
     out = []

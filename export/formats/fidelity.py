@@ -49,7 +49,7 @@ class FileCheck:
 def read_region(path, step: float = tol.READBACK_STEP, doc=None):
     """(outline contours, hole contours, problems) of a DXF, flattened."""
     import ezdxf
-    from export.dxf import read_contours
+    from export.formats.dxf import read_contours
     doc = doc if doc is not None else ezdxf.readfile(str(path))
     _, outlines, n_open = read_contours(path, "OUTLINE", step, doc=doc)
     _, holes, h_open = read_contours(path, "HOLES", step, doc=doc)
@@ -66,7 +66,7 @@ def _region_area(outlines, holes) -> float:
 def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
     """The DXF region against the design profile rings (outer CCW, holes CW)."""
     import ezdxf
-    from export.dxf import check_dxf
+    from export.formats.dxf import check_dxf
     doc = ezdxf.readfile(str(path))          # read once from disk, for both checks
     fmt = check_dxf(path, doc)
     outlines, holes, problems = read_region(path, doc=doc)
@@ -108,7 +108,7 @@ def _section_rings(prisms, pr, z: float):
 
 def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
     """The STL against the design solid: one watertight body, volume, sections."""
-    from export.stl import check_stl
+    from export.formats.stl import check_stl
     fmt = check_stl(path)
     problems = list(fmt.problems)
     mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)

@@ -35,9 +35,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from export import geom2d as g2
-from export.geom2d import Part, PartSet, Prism, Profile
-from export.parts_config import CheckConfig, PickerParts
+from export.parts import geometry as g2
+from export.parts.geometry import Part, PartSet, Prism, Profile
+from export.parts.config import CheckConfig, PickerParts
 
 COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
           "coupler": (220, 170, 60, 255), "rocker": (90, 140, 200, 255),

@@ -12,7 +12,7 @@ import math
 import sys
 from pathlib import Path
 
-from export.files import atomic_output_dir
+from export.formats.folders import atomic_output_dir
 from geargen.config import ConfigError, Table, load_toml
 from geargen.gear_config import GearConfig, gears_of
 from geargen.gears import build_pair
@@ -155,7 +155,7 @@ def _progress(msg: str) -> None:
 
 
 def run(args) -> int:
-    from export.files import check_output_dir
+    from export.formats.folders import check_output_dir
     data = load_toml(args.config)
     from export.config import check_tables
     check_tables(data)
@@ -170,11 +170,11 @@ def run(args) -> int:
     if train is not None:
         # the planter's gears: bore and face as the parts cut them, so these files are
         # the build's gear files (parts/planter/sun.dxf, idler1.dxf, ...)
-        from export.parts_planter import planter_gear_bore_face
+        from export.parts.planter import planter_gear_bore_face
         bore, face = planter_gear_bore_face(data, pair)
     _progress("writing DXF, STL, plot and report ...")
     with atomic_output_dir(args.output, args.force) as tmp:
-        from export.gear_files import plot_gears, write_gear_files
+        from export.formats.gear_files import plot_gears, write_gear_files
         files = {}
         names = {"sun": "sun_planet" if train else "sun", "idler": "idler"}
         for key, g in (("sun", pair.sun), ("idler", pair.idler)):

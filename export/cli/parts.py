@@ -8,8 +8,8 @@ from __future__ import annotations
 import json
 
 from geargen.config import load_toml
-from export.files import atomic_output_dir
-from export.parts_build import load_mechanisms, write_parts
+from export.formats.folders import atomic_output_dir
+from export.pipeline.parts import load_mechanisms, write_parts
 
 
 def add_parser(sub):
@@ -23,7 +23,7 @@ def add_parser(sub):
 
 def run(args) -> int:
     from export.config import build_config
-    from export.files import check_output_dir
+    from export.formats.folders import check_output_dir
     data = load_toml(args.config)
     build_config(data)                              # every table, before any solid is built
     check_output_dir(args.output, args.force)
