@@ -106,7 +106,7 @@ def test_program_velocity_is_slope_of_displacement(law1, law2, start, rise, dwel
 @pytest.fixture(scope="module")
 def seed():
     from geargen.config import load_toml
-    from tests.conftest import EXAMPLES
+    from tests.helpers import EXAMPLES
     cfg = planter_config(load_toml(EXAMPLES / "planter.toml"))
     return cfg, design_duckbill(DuckbillSpec(), cfg.design, cfg.case)
 
@@ -534,7 +534,7 @@ def test_lever_that_cannot_reach_the_base_circle(seed):
 
 def test_build_exit_2_and_nothing_written_for_a_contradictory_window(tmp_path, capsys):
     from export.cli import main
-    from tests.conftest import EXAMPLES
+    from tests.helpers import EXAMPLES
     text = (EXAMPLES / "seed.toml").read_text() + '\n[planter.duckbill]\nclosed = "target 3 + 12"\n'
     cfg = tmp_path / "c.toml"
     cfg.write_text(text)

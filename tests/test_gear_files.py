@@ -11,7 +11,7 @@ from export.formats.stl import check_stl
 from geargen.pitch import PitchCurve
 from geargen.teeth import JOIN, RackCutter, generate_gear
 from geargen.transmission import CircularLaw, EllipticalLaw
-from tests.test_gear_teeth import involute_deviation
+from tests.helpers import involute_deviation
 
 
 @pytest.fixture(scope="module")

@@ -10,31 +10,7 @@ from geargen.pitch import PitchCurve
 from geargen.polyline import is_simple, polygon_area
 from geargen.teeth import FLANK, ConcavePitchCurveError, RackCutter, generate_gear
 from geargen.transmission import CircularLaw, EllipticalLaw, LobedLaw
-
-
-def involute_deviation(xy, z, m, alpha_deg, phase_teeth=0.5):
-    """Distance (mm) of points to the nearest flank involute of a standard spur gear.
-
-    Two involutes of one base circle offset by an angle d are rb*d apart along
-    their common normals, so the distance is rb times the polar-angle mismatch.
-    """
-    r = m * z / 2.0
-    a = math.radians(alpha_deg)
-    rb = r * math.cos(a)
-    inv = math.tan(a) - a
-    rho = np.hypot(xy[:, 0], xy[:, 1])
-    th = np.arctan2(xy[:, 1], xy[:, 0])
-    ar = np.arccos(np.clip(rb / rho, -1, 1))
-    inv_r = np.tan(ar) - ar
-    pitch_angle = 2 * math.pi / z
-    k = np.round(th / pitch_angle - phase_teeth)
-    tc = (k + phase_teeth) * pitch_angle
-    psi = math.pi / (2 * z)
-    dev = []
-    for sign in (1, -1):
-        d = th - (tc + sign * (psi + inv - inv_r))
-        dev.append(np.abs(np.mod(d + math.pi, 2 * math.pi) - math.pi))
-    return np.minimum(*dev) * rb, rho, rb
+from tests.helpers import involute_deviation
 
 
 def test_circular_flanks_are_involutes_and_radii():

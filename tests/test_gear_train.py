@@ -16,7 +16,7 @@ from linkage.planter import DesignBatch, planter_pose
 
 @pytest.fixture(scope="module")
 def seed_train():
-    from tests.conftest import SEED_DESIGN
+    from tests.helpers import SEED_DESIGN
     law = SEED_DESIGN.law()
     return SEED_DESIGN, build_train(law, SEED_DESIGN.center_distance, RackCutter(1.5),
                                     math.radians(SEED_DESIGN.psi_a), poses_per_pitch=3)
@@ -80,7 +80,7 @@ def test_gear_config_errors_name_keys():
 
 
 def test_cli_elliptical_json(tmp_path, capsys):
-    from tests.conftest import EXAMPLES
+    from tests.helpers import EXAMPLES
     rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out"), "--json"])
     assert rc == 0
     res = json.loads(capsys.readouterr().out)
@@ -112,7 +112,7 @@ def test_cli_circular_undercut_and_bad_input(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_cli_planter_full(tmp_path, capsys):
-    from tests.conftest import EXAMPLES
+    from tests.helpers import EXAMPLES
     rc = main(["gears", str(EXAMPLES / "planter_gears.toml"), "-o", str(tmp_path / "p"), "--json"])
     assert rc == 0
     res = json.loads(capsys.readouterr().out)

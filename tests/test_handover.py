@@ -8,7 +8,7 @@ from geargen.config import ConfigError, Table, load_toml
 from linkage.handover import (_outside_interval, arrival_check, beak_opening, carrier_turn_at,
                               fall_time, place_picker, receiving_turn)
 from linkage.machine import GRAVITY, machine_config_from_table, speed_chain
-from tests.conftest import EXAMPLES
+from tests.helpers import EXAMPLES
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from linkage.machine import GRAVITY
 from linkage.picker import design_picker, picker_config_from_table, picker_kinematics
 from geargen.config import Table
 
-from tests.conftest import EXAMPLES
+from tests.helpers import EXAMPLES
 
 
 # ----------------------------------------------------------------------------- mass properties

@@ -62,7 +62,7 @@ def test_sampling_gives_sorted_mostly_valid_designs(problem):
 
 def test_constraint_values_of_the_seed_design(problem):
     from linkage.synthesis import vector_from_design
-    from tests.conftest import SEED_DESIGN
+    from tests.helpers import SEED_DESIGN
     out = {}
     problem._evaluate(vector_from_design(SEED_DESIGN)[None, :], out)
     F, G = out["F"][0], out["G"][0]
@@ -102,7 +102,7 @@ def _read_csv(path):
 @pytest.fixture(scope="module")
 def default_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("synth") / "out"
-    from tests.conftest import EXAMPLES
+    from tests.helpers import EXAMPLES
     code = main(["synth", str(EXAMPLES / "planter.toml"), "-o", str(out), "--quiet", "--json"])
     return code, out
 

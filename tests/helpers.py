@@ -1,0 +1,38 @@
+"""Shared test data and independent reference computations (tests import these, never each other)."""
+import math
+from pathlib import Path
+
+import numpy as np
+
+from linkage.planter import PlanterDesign
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
+
+#: The seed paper's printed design (SPEC §1).
+SEED_DESIGN = PlanterDesign(L1=114.0, L2=200.93, psi_a=-54.61, psi_b=-93.78,
+                            phi=(46.07, 155.61, 266.22), chi=(52.35, 145.63, 249.71))
+
+
+def involute_deviation(xy, z, m, alpha_deg, phase_teeth=0.5):
+    """Distance (mm) of points to the nearest flank involute of a standard spur gear.
+
+    Two involutes of one base circle offset by an angle d are rb*d apart along
+    their common normals, so the distance is rb times the polar-angle mismatch.
+    """
+    r = m * z / 2.0
+    a = math.radians(alpha_deg)
+    rb = r * math.cos(a)
+    inv = math.tan(a) - a
+    rho = np.hypot(xy[:, 0], xy[:, 1])
+    th = np.arctan2(xy[:, 1], xy[:, 0])
+    ar = np.arccos(np.clip(rb / rho, -1, 1))
+    inv_r = np.tan(ar) - ar
+    pitch_angle = 2 * math.pi / z
+    k = np.round(th / pitch_angle - phase_teeth)
+    tc = (k + phase_teeth) * pitch_angle
+    psi = math.pi / (2 * z)
+    dev = []
+    for sign in (1, -1):
+        d = th - (tc + sign * (psi + inv - inv_r))
+        dev.append(np.abs(np.mod(d + math.pi, 2 * math.pi) - math.pi))
+    return np.minimum(*dev) * rb, rho, rb
