@@ -126,7 +126,7 @@ def is_geargen_package(folder: Path) -> bool:
 
 def default_config() -> dict:
     """The seed case: both mechanisms, gears and parts (``geargen example seed``)."""
-    from export.cli.example import example_text
+    from export.pipeline.examples import example_text
     return parse_toml(example_text("seed"), source="example seed")
 
 
@@ -150,7 +150,7 @@ def md_row(*cells) -> str:
 # --------------------------------------------------------------------------- stages
 def stage_planter(ctx: BuildContext) -> None:
     """Planter: optional synthesis, then the analysis of the design in use."""
-    from export.cli.synth import chosen_config, summary as synth_summary, synthesise, write_synthesis
+    from export.pipeline.synth import chosen_config, summary as synth_summary, synthesise, write_synthesis
     from export.report.planter import planter_summary
     from export.plots import plot_planter
     from linkage.planter_config import planter_config
@@ -238,7 +238,7 @@ def stage_picker(ctx: BuildContext) -> None:
     """Picker: crank-rocker + rail design, motion table and plots."""
     if "picker" not in ctx.config:
         return
-    from export.cli.picker import solve
+    from export.pipeline.picker import solve
     from export.report.picker import PICKER_UNITS, picker_summary, write_motion_csv, write_picker_plots
     if ctx.settings is not None and ctx.settings.picker_design is not None:
         from linkage.picker import cycle_crank_angles, picker_kinematics
@@ -273,7 +273,7 @@ def stage_gears(ctx: BuildContext) -> None:
     The gear DXF and STL files are written by the parts stage, one per gear in
     the assembly; this stage sizes the gears and proves they mesh.
     """
-    from export.cli.gears import build as build_gears, mesh_summary
+    from export.pipeline.gears import build as build_gears, mesh_summary
     from export.formats.gear_files import plot_gears
     from geargen.gear_config import gears_of
 

@@ -89,9 +89,9 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     if "planter" in data:
         from linkage.planter_config import planter_config
         from linkage.synthesis import check_objectives_have_requirements
-        from export.cli.synth import settings_from
+        from linkage.synthesis_config import synthesis_config
         planter = planter_config(data)
-        synthesis = settings_from(data)
+        synthesis = synthesis_config(data)
         if synthesis.objectives is not None:
             check_objectives_have_requirements(synthesis.objectives, planter.case)
     if "gears" in data or planter is not None:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import errno
 import os
 
+from geargen.config import ConfigError
+
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_ENVIRONMENT, EXIT_BUG = 0, 1, 2, 3, 70
 
 EXIT_CODES_TEXT = """exit codes:
@@ -18,6 +20,10 @@ EXIT_CODES_TEXT = """exit codes:
   3    an environment error: permission, disk full, busy or locked path (one line naming it)
   70   an internal bug: one line naming the file that holds the traceback (--debug shows it)
   130  interrupted (Ctrl-C); 143 SIGTERM, 129 SIGHUP: nothing half-written is left behind"""
+
+
+class OutputExistsError(ConfigError):
+    """The output (folder or file) exists and may not be replaced without ``--force``: exit 2."""
 
 
 class DesignFailure(Exception):

@@ -44,6 +44,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from export.errors import OutputExistsError
+from export.formats.json import write_json
+from export.pipeline.synth import chosen_config, synthesise, write_synthesis
 from geargen.config import ConfigError, load_toml
 
 #: Objective columns of sweep.csv (the chosen design's; empty where a case has none).
@@ -107,6 +110,7 @@ class SweepResult:
 
 # ------------------------------------------------------------------------ the sweep file
 def _canonical(obj) -> str:
+    # the input hash's key: compact on purpose (a hash input, not a file), so not formats/json.py
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
@@ -218,7 +222,6 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
     Runs on a Dask worker.  The case folder is written beside its target and
     renamed into place, so a worker killed mid-case leaves no half case behind.
     """
-    from export.cli.synth import synthesise, write_synthesis
     target = Path(cases_dir) / case.name
     tmp = Path(tempfile.mkdtemp(prefix=f".{case.name}.partial-", dir=cases_dir))
     t = time.perf_counter()
@@ -238,7 +241,6 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
             if not result.feasible:
                 row["status"] = "infeasible"
             if run.build:
-                from export.cli.synth import chosen_config
                 config = chosen_config(config, result)
         if run.build:
             from export.build import build
@@ -250,7 +252,7 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
         row = {"status": "failed", "error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
     row.update({"case": case.index, "folder": f"cases/{case.name}", "seed": case.seed,
                 "input_hash": case.input_hash, "values": case.values})
-    (tmp / RESULT_FILE).write_text(json.dumps(row, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    write_json(tmp / RESULT_FILE, row)
     os.chmod(tmp, 0o777 & ~_umask())
     if target.exists():
         shutil.rmtree(target)
@@ -411,18 +413,17 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
     if out.exists() and not out.is_dir():
         raise ConfigError("output", str(out), "a folder path (a file of that name exists)")
     if out.is_dir() and any(out.iterdir()) and not (out / "sweep.json").is_file():
-        raise ConfigError("output", str(out), "an empty folder or an earlier sweep's folder")
+        raise OutputExistsError("output", str(out), "an empty folder or an earlier sweep's folder")
     say = progress or (lambda message: None)
     cases_dir = out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
     for p in cases_dir.glob(".case-*.partial-*"):     # left by a killed sweep
         shutil.rmtree(p, ignore_errors=True)
-    (out / "sweep.json").write_text(json.dumps(
-        {"generator": "geargen sweep", "sweep": spec.source.name, "base": spec.base.name,
-         "seed": spec.seed, "keys": list(spec.keys), "run": spec.run.as_dict(),
-         "cases": [{"case": c.index, "values": c.values, "folder": f"cases/{c.name}",
-                    "input_hash": c.input_hash} for c in spec.cases]},
-        indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    write_json(out / "sweep.json",
+               {"generator": "geargen sweep", "sweep": spec.source.name, "base": spec.base.name,
+                "seed": spec.seed, "keys": list(spec.keys), "run": spec.run.as_dict(),
+                "cases": [{"case": c.index, "values": c.values, "folder": f"cases/{c.name}",
+                           "input_hash": c.input_hash} for c in spec.cases]})
     rows: dict[int, dict] = {}
     seconds: dict[int, float] = {}
     reused = []
@@ -499,6 +500,32 @@ def _read_timing(path: Path) -> dict:
                     if r.get("seconds")}
     except (OSError, ValueError, KeyError):
         return {}
+
+
+def check_workers(workers: int | None) -> None:
+    """``--workers``: a local cluster of 1 to 1024 processes."""
+    if workers is not None and not 1 <= workers <= 1024:
+        raise ConfigError("--workers", workers, "an integer in [1, 1024]")
+
+
+def dask_missing() -> str | None:
+    """None when Dask's ``distributed`` imports, else how to install it."""
+    try:
+        import distributed  # noqa: F401  (optional: the sweep alone needs Dask)
+    except ImportError:
+        return INSTALL_HINT
+    return None
+
+
+def sweep_summary(result: SweepResult) -> dict:
+    """What ``geargen sweep --json`` prints: counts per status and the cases not ok."""
+    counts: dict[str, int] = {}
+    for r in result.rows:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    return {"out": str(result.out), "cases": len(result.rows), "statuses": counts,
+            "ran": list(result.ran), "reused": list(result.reused), "failed": list(result.failed),
+            "not_ok": [{"folder": r["folder"], "status": r["status"], "error": r.get("error", "")}
+                       for r in result.rows if r["status"] != "ok"]}
 
 
 def main_stream(message: str) -> None:

@@ -33,15 +33,12 @@ from functools import cached_property
 import numpy as np
 
 from geargen import tolerances as tol
+from geargen.errors import ConcavePitchCurveError, PointedToothError  # noqa: F401  (re-exported)
 from geargen.pitch import PitchCurve
 from geargen.polyline import adaptive_sample, remove_loops, segment_intersections, polygon_area
 
 #: Vertex kinds of a generated outline.
 TIP, FLANK, FILLET, ROOT, JOIN = 0, 1, 2, 3, 4
-
-
-class ConcavePitchCurveError(ValueError):
-    """The pitch curve is concave somewhere: a rack cannot generate it."""
 
 
 @dataclass(frozen=True)
@@ -496,8 +493,8 @@ def generate_gear(curve: PitchCurve, teeth: int, cutter: RackCutter, *, phase: f
         else:
             top_land[g] = sa_next - t["tip_b"]     # negative: pointed, flanks cross below the tip
     if np.any(top_land <= 0):
-        raise ValueError(f"pointed teeth (flanks cross below the tip curve, top land "
-                         f"{top_land.min():.4g} mm): reduce the addendum or the backlash")
+        raise PointedToothError(f"pointed teeth (flanks cross below the tip curve, top land "
+                                f"{top_land.min():.4g} mm): reduce the addendum or the backlash")
     if top_land.min() < tol.top_land_warning(cutter.module):
         warnings.append(f"top land {top_land.min():.4g} mm < {tol.TOP_LAND_MIN_MODULE} m")
     n_under = int(undercut.sum())

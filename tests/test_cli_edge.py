@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from export.cli import main
-from export.cli.example import example_names, example_text
+from export.pipeline.examples import example_names, example_text
 from geargen.config import ConfigError, load_toml, parse_toml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -91,7 +91,7 @@ def test_picker_error_found_before_any_planter_work(monkeypatch, tmp_path):
 
 
 def test_gears_bad_output_refused_before_cutting(capsys, tmp_path, monkeypatch):
-    import export.cli.gears as g
+    import export.pipeline.gears as g
     monkeypatch.setattr(g, "build", lambda *a: pytest.fail("cut before -o was checked"))
     f = write(tmp_path, "not a folder", "file.txt")
     code, _, err = run(capsys, "gears", ROOT / "export/examples/planter_gears.toml", "-o", f)
@@ -283,7 +283,7 @@ def test_permission_denied_is_exit_3_naming_the_path(capsys, tmp_path, monkeypat
 
 
 def test_disk_full_is_exit_3_and_leaves_nothing(capsys, tmp_path, monkeypatch):
-    import export.cli.picker as cp
+    import export.pipeline.picker as cp
     def full(motion, path):
         Path(path).write_bytes(b"x" * 10)
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
@@ -310,7 +310,7 @@ def test_busy_path_is_exit_3(capsys, tmp_path, monkeypatch):
 
 
 def test_internal_bug_is_exit_70_with_the_traceback_in_a_file(capsys, tmp_path, monkeypatch):
-    import export.cli.analyze as ca
+    import export.pipeline.planter as ca
     monkeypatch.setattr(ca, "planter_summary", lambda cfg: 1 / 0)
     code, out, err = run(capsys, "analyze", write(tmp_path, PLANTER))
     assert code == 70 and out == ""
@@ -539,7 +539,7 @@ def test_plots_have_axis_labels_and_complete_legends(tmp_path, monkeypatch):
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
     from export.plots import plot_planter
     from export.report.picker import write_picker_plots
-    from export.cli.picker import solve
+    from export.pipeline.picker import solve
     from linkage.planter_config import planter_config
     plot_planter(tmp_path / "p.png", planter_config(parse_toml(SEED)))
     _, design, motion = solve(parse_toml(PICKER))
@@ -560,7 +560,7 @@ def test_plots_have_axis_labels_and_complete_legends(tmp_path, monkeypatch):
 def test_unreplaceable_old_output_is_exit_3_before_any_work(capsys, tmp_path, monkeypatch):
     """A package someone else owns (a folder inside not writable) is refused up front."""
     import export.formats.folders as f
-    import export.cli.picker as cp
+    import export.pipeline.picker as cp
     out = tmp_path / "out"
     (out / "locked").mkdir(parents=True)
     (out / "locked" / "x").write_text("theirs")
@@ -624,7 +624,7 @@ def test_module_too_small_for_the_centre_distance_is_blamed_on_the_module(capsys
 
 def test_disk_full_without_a_file_name_names_the_output(capsys, tmp_path, monkeypatch):
     """A write that fails at flush carries no file name: the message names the output."""
-    import export.cli.picker as cp
+    import export.pipeline.picker as cp
     def full(motion, path):
         raise OSError(errno.ENOSPC, "No space left on device")
     monkeypatch.setattr(cp, "write_motion_csv", full)

@@ -19,7 +19,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from export.cli import main
-from export.cli.example import example_text
+from export.pipeline.examples import example_text
 from export.config import build_config
 from geargen.config import ConfigError, parse_toml
 

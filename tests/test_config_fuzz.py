@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from export.cli import main
-from export.cli.example import example_text
+from export.pipeline.examples import example_text
 from geargen.config import ConfigError, Table, parse_toml
 
 MALFORMED = Path(__file__).resolve().parent / "data" / "malformed"
@@ -19,7 +19,7 @@ SEED = parse_toml(example_text("seed"))
 
 def validate_everything(config: dict) -> None:
     """Run every table's validator, as the commands do, without building anything heavy."""
-    from export.cli.synth import settings_from
+    from linkage.synthesis_config import synthesis_config as settings_from
     from export.parts.config import parts_and_check
     from geargen.gear_config import gear_config_from_table
     from linkage.picker import design_picker, picker_config_from_table

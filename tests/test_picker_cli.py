@@ -4,7 +4,7 @@ import json
 import pytest
 
 from export.cli import main
-from export.cli.example import example_text
+from export.pipeline.examples import example_text
 from geargen.config import Table, parse_toml
 from linkage.picker import design_picker, picker_config_from_table
 

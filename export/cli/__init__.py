@@ -1,7 +1,8 @@
 """The ``geargen`` command line.
 
-Each sub-command lives in its own module ``export/cmd_<name>.py`` exposing
-``add_parser(subparsers)`` and ``run(args) -> int``.  Every way a run can end is
+Each sub-command lives in its own module ``export/cli/<name>.py`` exposing
+``add_parser(subparsers)`` and ``run(args) -> int``: argparse, one pipeline call,
+print.  The options several commands share are :mod:`export.cli.options`.  Every way a run can end is
 one exit code and at most one line on stderr, never a traceback (see
 :mod:`export.errors`): user errors (:class:`geargen.config.ConfigError`) exit 2,
 environment errors (permission, disk full, a locked path) exit 3, internal bugs
@@ -11,7 +12,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import traceback
+from importlib import metadata
 
 from geargen.config import ConfigError
 from export.errors import (EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK,
@@ -27,9 +31,8 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_E
 
 def version() -> str:
     try:
-        from importlib.metadata import version as _v
-        return _v("geargen")
-    except Exception:  # not installed (a bare checkout on PYTHONPATH)
+        return metadata.version("geargen")
+    except metadata.PackageNotFoundError:  # not installed (a bare checkout on PYTHONPATH)
         return "0.1.0"
 
 
@@ -48,12 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="on an internal error, print the traceback instead of filing it")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"export.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"export.cli.{name}":
-                continue  # capability not built yet
-            raise
+        module = importlib.import_module(f"export.cli.{name}")   # a missing command is a bug
         p = module.add_parser(sub)
         line = sub._choices_actions[-1].help or ""
         if not p.description:
@@ -95,14 +93,12 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"error: {EnvironmentProblem.from_os_error(exc)}")
         return EXIT_ENVIRONMENT
     except Terminated as exc:
-        import signal
         _say(f"stopped by {signal.Signals(exc.signum).name}; no output was written")
         return 128 + exc.signum
     except KeyboardInterrupt:
         _say("interrupted; no output was written")
         return 130
     except Exception as exc:  # a bug: one line here, the traceback in a file
-        import traceback
         text = traceback.format_exc()
         if getattr(args, "debug", False):
             sys.stderr.write(text)

@@ -5,23 +5,7 @@ validator itself (:mod:`export.pipeline.examples`).
 """
 from __future__ import annotations
 
-from importlib import resources
-
-from geargen.config import ConfigError
-
-
-def example_names() -> list[str]:
-    files = resources.files("export") / "examples"
-    return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
-
-
-def example_text(name: str) -> str:
-    names = example_names()
-    if name not in names:
-        raise ConfigError("NAME", name, "one of " + ", ".join(names))
-    from export.pipeline.examples import render
-    template = (resources.files("export") / "examples" / f"{name}.toml").read_text(encoding="utf-8")
-    return render(template, source=f"example {name}")
+from export.pipeline.examples import example_names, example_text
 
 
 def add_parser(sub):

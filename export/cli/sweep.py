@@ -7,52 +7,41 @@ input; 3: Dask is not installed (the message says how to install it).
 """
 from __future__ import annotations
 
-import json
 import sys
 
-EXIT_NO_DASK = 3
+from .options import add_common, print_json
+from export.errors import EXIT_ENVIRONMENT
+from export.sweep import check_workers, dask_missing, main_stream, sweep, sweep_summary
+
+EXIT_NO_DASK = EXIT_ENVIRONMENT
 
 
 def add_parser(sub):
     p = sub.add_parser("sweep", help="run many cases of one config on Dask (grid or list)")
     p.add_argument("sweep_file", metavar="SWEEP", help="sweep TOML: base, seed, [grid] or [[cases]], [run]")
-    p.add_argument("-o", "--output", metavar="DIR", required=True,
-                   help="output folder (an earlier sweep's folder is resumed)")
+    add_common(p, output="output folder (an earlier sweep's folder is resumed)", metavar="DIR")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     where.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler, tcp://HOST:PORT")
-    p.add_argument("--json", action="store_true", help="print a JSON summary")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_common(p, json="print a JSON summary", quiet="no progress lines")
     return p
 
 
 def run(args) -> int:
-    from geargen.config import ConfigError
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise ConfigError("--workers", args.workers, "an integer in [1, 1024]")
-    try:
-        import distributed  # noqa: F401
-    except ImportError:
-        from export.sweep import INSTALL_HINT
-        print(f"geargen: error: {INSTALL_HINT}", file=sys.stderr)
+    check_workers(args.workers)
+    if dask_missing():
+        print(f"geargen: error: {dask_missing()}", file=sys.stderr)
         return EXIT_NO_DASK
-    from export.sweep import main_stream, sweep
     result = sweep(args.sweep_file, args.output, workers=args.workers, scheduler=args.scheduler,
                    progress=None if (args.quiet or args.json) else main_stream)
-    counts = {}
-    for r in result.rows:
-        counts[r["status"]] = counts.get(r["status"], 0) + 1
-    not_ok = [(r["folder"], r["status"], r.get("error", "")) for r in result.rows if r["status"] != "ok"]
+    s = sweep_summary(result)
     if args.json:
-        print(json.dumps({"out": str(result.out), "cases": len(result.rows), "statuses": counts,
-                          "ran": list(result.ran), "reused": list(result.reused),
-                          "failed": list(result.failed),
-                          "not_ok": [{"folder": f, "status": s, "error": e} for f, s, e in not_ok]},
-                         indent=2))
+        print_json(s)
     else:
-        print(f"{len(result.rows)} cases ({', '.join(f'{v} {k}' for k, v in sorted(counts.items()))}; "
+        print(f"{s['cases']} cases ({', '.join(f'{v} {k}' for k, v in sorted(s['statuses'].items()))}; "
               f"{len(result.ran)} run now, {len(result.reused)} reused); "
               f"wrote {result.out}/sweep.csv, sweep.png, timing.csv, cases/")
-    for folder, status, error in not_ok:
-        print(f"geargen sweep: {folder}: {status}" + (f" ({error})" if error else ""), file=sys.stderr)
+    for f in s["not_ok"]:
+        print(f"geargen sweep: {f['folder']}: {f['status']}" + (f" ({f['error']})" if f["error"] else ""),
+              file=sys.stderr)
     return result.exit_code

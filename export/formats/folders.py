@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 
 from geargen.config import ConfigError
-from export.errors import EnvironmentProblem
+from export.errors import EnvironmentProblem, OutputExistsError
 
 
 def _umask() -> int:
@@ -95,8 +95,8 @@ def check_output_dir(target: str | Path, force: bool = False, replaceable=None) 
         except OSError as exc:
             raise EnvironmentProblem.from_os_error(exc, target) from None
         if nonempty and not force and not (replaceable is not None and replaceable(target)):
-            raise ConfigError("output", str(target),
-                              "an empty or new folder (use --force to replace it)")
+            raise OutputExistsError("output", str(target),
+                                    "an empty or new folder (use --force to replace it)")
         _writable_tree(target)
     _make_parent(target)
     return target
@@ -109,7 +109,7 @@ def check_output_file(target: str | Path, force: bool = True) -> Path:
     if target.is_dir():
         raise ConfigError("output", str(target), "a file path (a folder of that name exists)")
     if target.exists() and not force:
-        raise ConfigError("output", str(target), "a new file (use --force to replace it)")
+        raise OutputExistsError("output", str(target), "a new file (use --force to replace it)")
     _make_parent(target)
     return target
 
@@ -223,7 +223,7 @@ def atomic_output_file(target: str | Path, force: bool = True):
     target = check_output_file(target, force)
     with OutputLock(target):
         if target.exists() and not force:
-            raise ConfigError("output", str(target), "a new file (use --force to replace it)")
+            raise OutputExistsError("output", str(target), "a new file (use --force to replace it)")
         try:
             fd, name = tempfile.mkstemp(prefix=f".{target.name}.partial-", dir=target.parent)
         except OSError as exc:

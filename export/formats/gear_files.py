@@ -9,6 +9,7 @@ import numpy as np
 from export.formats.dxf import check_dxf, write_profile_dxf
 from export.parts.solids import circle_polygon, extrude_profile, to_trimesh
 from export.formats.stl import check_stl, write_stl
+from geargen.errors import BoreError
 from geargen.teeth import JOIN, GearProfile
 
 
@@ -22,8 +23,8 @@ def phase_mark(gear: GearProfile, bore: float) -> np.ndarray:
     r_root = float(np.hypot(*gear.body.T).min())
     r_in = bore / 2.0
     if r_root - r_in <= 0.5 * gear.module:
-        raise ValueError(f"{gear.name}: bore {bore:g} mm leaves no web inside the root "
-                         f"(root radius {r_root:.3f} mm)")
+        raise BoreError(f"{gear.name}: bore {bore:g} mm leaves no web inside the root "
+                        f"(root radius {r_root:.3f} mm)")
     r0, r1 = r_in + 0.3 * (r_root - r_in), r_in + 0.7 * (r_root - r_in)
     h = 0.25 * (r1 - r0)
     return np.array([[r1, 0.0], [r0, -h], [r0, h]])

@@ -8,8 +8,10 @@ so a comment can never allow what the validator refuses.
 from __future__ import annotations
 
 import re
+from importlib import resources
 
-from geargen.config import parse_toml, recording_ranges
+from export.config import build_config
+from geargen.config import ConfigError, parse_toml, recording_ranges
 
 _HEADER = re.compile(r"^\s*(#\s*)?(\[\[?)\s*([A-Za-z0-9_.]+)\s*\]\]?\s*(#.*)?$")
 _KEY = re.compile(r"^(#\s*)?([A-Za-z_][A-Za-z0-9_]*)\s*=\s*[^#]*")
@@ -17,7 +19,6 @@ _KEY = re.compile(r"^(#\s*)?([A-Za-z_][A-Za-z0-9_]*)\s*=\s*[^#]*")
 
 def validator_ranges(template: str, source: str = "example") -> dict:
     """Dotted key -> allowed text, as the validator reads the example's config."""
-    from export.config import build_config
     data = parse_toml(template, source=source)
     with recording_ranges() as ranges:
         build_config(data, need="none")
@@ -68,3 +69,18 @@ def render(template: str, source: str = "example") -> str:
         else:
             raise KeyError(f"{source}: {key} has a comment without {{range}}")
     return "\n".join(lines) + "\n"
+
+
+def example_names() -> list[str]:
+    """The names ``geargen example`` knows (the templates in ``export/examples/``)."""
+    files = resources.files("export") / "examples"
+    return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
+
+
+def example_text(name: str) -> str:
+    """The example config ``name``, every range filled in from the validator."""
+    names = example_names()
+    if name not in names:
+        raise ConfigError("NAME", name, "one of " + ", ".join(names))
+    template = (resources.files("export") / "examples" / f"{name}.toml").read_text(encoding="utf-8")
+    return render(template, source=f"example {name}")

@@ -1,0 +1,43 @@
+"""The assembly as a pipeline step: ``geargen assemble`` (one pose, or a GIF of a cycle)
+and the build's assembly stage."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from export.formats.assembly import side_view_gif, write_assembly
+from export.formats.folders import atomic_output_file, check_output_file
+from export.pipeline.check import load_checked
+from export.pipeline.parts import assemble
+from geargen.config import ConfigError
+
+FORMATS = (".glb", ".stl", ".3mf", ".gif")
+#: deg: ten turns either way covers every pose; beyond, float turns lose precision.
+MAX_ANGLE = 3600.0
+
+
+def check_assemble_options(output, angle: float, frames: int, force: bool) -> None:
+    """The command's own options, before the config is read."""
+    ext = Path(output).suffix.lower()
+    if ext not in FORMATS:
+        raise ConfigError("--output", output, "a file name ending in " + ", ".join(FORMATS))
+    if not 2 <= frames <= 720:
+        raise ConfigError("--frames", frames, "an integer in [2, 720]")
+    if not (math.isfinite(angle) and abs(angle) <= MAX_ANGLE):
+        raise ConfigError("--angle", angle, f"a finite angle in [-{MAX_ANGLE:g}, {MAX_ANGLE:g}] deg")
+    check_output_file(output, force=force)
+
+
+def assemble_file(data: dict, output, angle: float, mechanism: str = "all", frames: int = 36,
+                  force: bool = False) -> tuple[str, int]:
+    """Write the assembly file; returns (format, parts) or ("gif", frames)."""
+    mech = load_checked(data, mechanism)
+    if Path(output).suffix.lower() == ".gif":
+        if len(mech.models) > 1:
+            raise ConfigError("--mechanism", "all", "planter or picker for a GIF (one mechanism per animation)")
+        with atomic_output_file(output, force=force) as tmp:
+            return "gif", side_view_gif(tmp, mech.models[0], frames, extra=mech.check_objects())
+    solids = assemble(mech, angle)
+    with atomic_output_file(output, force=force) as tmp:
+        fmt = write_assembly(tmp, solids, Path(output).suffix.lower().lstrip("."))
+    return fmt, len(solids)

@@ -1,0 +1,146 @@
+"""Non-circular gears as a pipeline step: cut and verify the ``[gears]`` law, write its files.
+
+With ``law = "planter"`` the five-gear train of ``[planter.design]`` is built
+(sun = planet shape, idler), with installation angles and all four meshes
+verified; otherwise a single pair (sun = driven, idler = driver).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from export.formats.folders import atomic_output_dir, check_output_dir
+from export.formats.gear_files import plot_gears, write_gear_files
+from export.formats.json import write_json
+from export.parts.planter import planter_gear_bore_face
+from export.report.gears import report_text
+from geargen.config import ConfigError, Table
+from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
+from geargen.gear_config import GearConfig
+from geargen.gears import build_pair
+from geargen.train import build_train
+from linkage.planter_config import planter_design_from_table
+
+
+def planter_design(data: dict):
+    """``[planter.design]``, required by ``gears.law = "planter"``."""
+    planter = data.get("planter")
+    if not isinstance(planter, dict) or "design" not in planter:
+        raise ConfigError("planter.design", None, 'a [planter.design] table (required by gears.law = "planter")')
+    return planter_design_from_table(Table(planter["design"], "planter.design"))
+
+
+def build(cfg: GearConfig, data: dict):
+    """(pair, train or None, law) for a validated config."""
+    try:
+        if cfg.law == "planter":
+            design = planter_design(data)
+            law = design.law()
+            train = build_train(law, cfg.requested_center_distance(design.center_distance),
+                                cfg.cutter(), math.radians(design.psi_a), cfg.teeth,
+                                cfg.resolved_size_mode, tolerance=cfg.tolerance,
+                                poses_per_pitch=cfg.verify_poses_per_pitch)
+            return train.pair, train, law
+        law = cfg.builtin_law()
+        pair = build_pair(law, cfg.requested_center_distance(), cfg.cutter(), cfg.teeth,
+                          cfg.resolved_size_mode, cfg.tolerance,
+                          poses_per_pitch=cfg.verify_poses_per_pitch)
+        return pair, None, law
+    except ConcavePitchCurveError as exc:
+        raise ConfigError("gears.law", cfg.law, str(exc)) from None
+    except PointedToothError as exc:
+        raise ConfigError("gears.addendum", cfg.addendum, str(exc)) from None
+
+
+def mesh_summary(checks) -> dict:
+    """The worst values over a set of mesh verifications, and each mesh's own summary."""
+    return {
+        "max_overlap_area": max(v.max_overlap_area for v in checks),
+        "overlap_tolerance": checks[0].overlap_tolerance,
+        "min_backlash": min(v.min_backlash for v in checks),
+        "max_transmission_error": max(v.max_transmission_error for v in checks),
+        "contact_ratio_min": min(v.contact_ratio_min for v in checks),
+        "ok": all(v.ok for v in checks),
+        "meshes": [v.summary() for v in checks],
+    }
+
+
+def _undercut_teeth(g) -> list[dict]:
+    # per flank: tooth t lies between gaps t and t+1; its CW-facing flank is cut by
+    # gap t's right rack flank, its CCW-facing one by gap t+1's left rack flank
+    return [{"tooth": t, "cw_flank": bool(g.undercut[t, 1]),
+             "ccw_flank": bool(g.undercut[(t + 1) % g.teeth, 0])}
+            for t in range(g.teeth) if g.undercut[t, 1] or g.undercut[(t + 1) % g.teeth, 0]]
+
+
+def _gear_entry(g, qty: int, f: dict) -> dict:
+    rmin, rmax = g.radii()
+    return {"name": f["name"], "role": g.role, "quantity": qty, "teeth": g.teeth,
+            "dxf": f["dxf"], "stl": f["stl"], "undercut_flanks": g.undercut_flanks,
+            "top_land_min": g.top_land_min, "root_radius_min": rmin, "tip_radius_max": rmax,
+            "mirrored_body": g.mirror, "warnings": list(g.warnings),
+            "undercut_teeth": _undercut_teeth(g),
+            "dxf_ok": f["dxf_check"].ok, "stl_ok": f["stl_check"].ok,
+            "stl_volume": f["stl_check"].volume}
+
+
+def results(cfg: GearConfig, pair, train, files: dict) -> dict:
+    """Everything ``results.json`` holds: sizing, pitch curves, gears, meshes, files."""
+    checks = train.verification if train is not None else (pair.verification,)
+    sz = pair.sizing
+    gears = [_gear_entry(g, qty, files[key]) for key, g, qty in
+             (("sun", pair.sun, 3 if train else 1), ("idler", pair.idler, 2 if train else 1))]
+    pr = pair.pitch
+    out = {
+        "law": cfg.law, "center_distance": sz.center_distance, "module": sz.module, "teeth": sz.teeth,
+        "size_mode": sz.mode, "sizing": sz.change,
+        "requested_center_distance": sz.requested_center_distance,
+        "requested_module": sz.requested_module, "nearest_standard_module": sz.nearest_standard_module,
+        "perimeter": sz.perimeter, "pressure_angle": cfg.pressure_angle, "backlash": cfg.backlash,
+        "pitch": {"closure_error": pr.closure_error, "convexity_sun": pr.convexity_sun,
+                  "convexity_idler": pr.convexity_idler, "rho_min_sun": pr.rho_min_sun,
+                  "rho_min_idler": pr.rho_min_idler, "r_range_sun": list(pr.r_range_sun),
+                  "r_range_idler": list(pr.r_range_idler)},
+        "gears": gears,
+        "mesh_check": mesh_summary(checks),
+        "files": sorted([f["dxf"] for f in files.values()] + [f["stl"] for f in files.values()]
+                        + ["gears.png", "report.txt", "results.json"]),
+    }
+    if train is not None:
+        out["installation"] = train.installation()
+    return out
+
+
+def check_gear_inputs(data: dict, cfg: GearConfig, out, force: bool) -> Path:
+    """The checks that come before any cutting: the planter design, then ``-o``."""
+    if cfg.law == "planter":
+        planter_design(data)                         # its errors before any cutting
+    return check_output_dir(out, force)              # a bad -o before 2 s of cutting
+
+
+def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) -> dict:
+    """Cut, verify and write ``OUT``: a DXF and STL per gear, gears.png, report.txt,
+    results.json (atomically); returns the results."""
+    progress(f"cutting and verifying ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
+             f"law = {cfg.law}) ...")
+    pair, train, law = build(cfg, data)
+    face, bore = cfg.face_width, cfg.bore
+    if train is not None:
+        # the planter's gears: bore and face as the parts cut them, so these files are
+        # the build's gear files (parts/planter/sun.dxf, idler1.dxf, ...)
+        bore, face = planter_gear_bore_face(data, pair)
+    progress("writing DXF, STL, plot and report ...")
+    with atomic_output_dir(out, force) as tmp:
+        files = {}
+        names = {"sun": "sun_planet" if train else "sun", "idler": "idler"}
+        for key, g in (("sun", pair.sun), ("idler", pair.idler)):
+            try:
+                files[key] = write_gear_files(tmp, g, face, bore, names[key])
+            except BoreError as exc:
+                raise ConfigError("gears.bore", bore, str(exc)) from None
+            files[key]["name"] = names[key]
+        plot_gears(tmp / "gears.png", pair.sun, pair.idler, law, f"law = {cfg.law}")
+        res = results(cfg, pair, train, files)
+        (tmp / "report.txt").write_text(report_text(res), encoding="utf-8")
+        write_json(tmp / "results.json", res)
+    return res

@@ -1,0 +1,52 @@
+"""The seedling picker as a pipeline step: design, one crank cycle, its files.
+
+Used by ``geargen picker`` and by the build's picker stage.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from export.formats.folders import atomic_output_dir, check_output_dir
+from export.formats.json import write_json
+from export.report.picker import picker_summary, write_motion_csv, write_picker_plots
+from geargen.config import ConfigError
+from linkage.crank_rocker import BranchError
+from linkage.picker import cycle_crank_angles, design_picker, picker_kinematics
+from linkage.picker_config import picker_config
+
+#: What :func:`write_picker_files` writes, in order.
+PICKER_FILES = ("picker.json", "motion.csv", "path.png", "speed_accel.png", "transmission_angle.png")
+
+
+def motion_of(design, samples: int):
+    """One cycle of motion of a design."""
+    try:
+        return picker_kinematics(design, cycle_crank_angles(design, samples))
+    except BranchError as exc:  # cannot happen for a design that passed the Grashof check
+        raise ConfigError("picker", "(design)", str(exc)) from None
+
+
+def solve(data: dict):
+    """(config, design, motion) from a whole parsed config file."""
+    cfg = picker_config(data)
+    design = design_picker(cfg)
+    return cfg, design, motion_of(design, cfg.samples)
+
+
+def write_picker_files(folder: Path, design, motion, summary: dict) -> None:
+    """picker.json, motion.csv and the three plots into ``folder``."""
+    write_json(folder / "picker.json", summary)
+    write_motion_csv(motion, folder / "motion.csv")
+    write_picker_plots(design, motion, folder)
+
+
+def picker_package(data: dict, out=None, force: bool = False) -> dict:
+    """Solve the picker and, with ``out``, write its files there atomically; returns the summary."""
+    if out:
+        check_output_dir(out, force)
+    _, design, motion = solve(data)
+    summary = picker_summary(design, motion)
+    if out:
+        with atomic_output_dir(out, force) as tmp:
+            write_picker_files(tmp, design, motion, summary)
+    return summary

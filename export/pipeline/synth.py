@@ -1,0 +1,100 @@
+"""Planter synthesis as a pipeline step: run the GA, write its files, summarise it.
+
+Used by ``geargen synth``, the build's planter stage (``--synth``) and the sweep.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import io
+from pathlib import Path
+
+from export.config import build_config
+from export.formats.folders import atomic_output_dir, check_output_dir
+from export.formats.tables import dumps
+from linkage.planter_config import PlanterConfig, planter_config
+from linkage.synthesis import OBJECTIVE_COLUMNS, SynthesisResult, design_columns, run_synthesis
+from linkage.synthesis_config import synthesis_config
+
+#: The files :func:`write_synthesis` writes, in order.
+SYNTH_FILES = ("pareto.csv", "chosen.toml", "pareto.png", "chosen.png")
+
+
+def pareto_csv(result: SynthesisResult) -> str:
+    """One row per Pareto design: design, objectives, constraint violation."""
+    n = result.problem.n
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(design_columns(n) + [OBJECTIVE_COLUMNS[o] for o in result.objective_names] + ["cv"])
+    for x, f, cv in zip(result.X, result.F, result.CV):
+        w.writerow([repr(float(v)) for v in x] + [repr(round(float(v), 6)) for v in f]
+                   + [repr(round(float(cv), 6))])
+    return buf.getvalue()
+
+
+def design_table(result: SynthesisResult) -> dict:
+    """The chosen design as the keys of ``[planter.design]``."""
+    d = result.design()
+    return {"L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
+            "phi": list(d.phi), "chi": list(d.chi)}
+
+
+def chosen_config(config: dict, result: SynthesisResult) -> dict:
+    """The input config with ``[planter.design]`` replaced by the chosen design."""
+    out = copy.deepcopy(config)
+    out["planter"]["design"] = design_table(result)
+    return out
+
+
+def summary(result: SynthesisResult, *, seconds: bool = True) -> dict:
+    """The synthesis in numbers; ``seconds=False`` leaves the wall time out (byte-identical files)."""
+    out = {
+        "feasible": result.feasible,
+        "objectives": list(result.objective_names),
+        "chosen": {"design": design_table(result),
+                   **{OBJECTIVE_COLUMNS[o]: round(float(v), 6) for o, v in
+                      zip(result.objective_names, result.F[result.chosen])}},
+        "pareto_size": int(len(result.X)),
+        "generations": result.generations,
+        "evaluations": result.evaluations,
+        "unmet": [{"requirement": name, "smallest_violation": round(v, 6)}
+                  for name, v in result.unmet()],
+    }
+    if seconds:
+        out["seconds"] = round(result.seconds, 2)
+    return out
+
+
+def write_synthesis(folder: Path, config: dict, cfg: PlanterConfig, result: SynthesisResult) -> list[str]:
+    """Write pareto.csv, chosen.toml and the two plots into ``folder``; return their names."""
+    from export.plots import plot_pareto, plot_planter   # matplotlib: loaded only to draw
+    (folder / "pareto.csv").write_text(pareto_csv(result), encoding="utf-8")
+    note = ("geargen synth: the chosen design of the Pareto front.\n"
+            "Ready for `geargen analyze`, `geargen gears` and `geargen build`.")
+    chosen = chosen_config(config, result)
+    (folder / "chosen.toml").write_text(dumps(chosen, note), encoding="utf-8")
+    plot_pareto(folder / "pareto.png", [OBJECTIVE_COLUMNS[o] for o in result.objective_names],
+                result.F, result.chosen)
+    plot_planter(folder / "chosen.png", planter_config(chosen), title="chosen design")
+    return list(SYNTH_FILES)
+
+
+def synthesise(config: dict, overrides: dict | None = None, stream=None
+               ) -> tuple[PlanterConfig, SynthesisResult]:
+    """Validate the planter and its synthesis settings, then run the GA."""
+    cfg = planter_config(config)
+    settings = synthesis_config(config, overrides)
+    return cfg, run_synthesis(cfg.case, cfg.design.knots, settings, progress_stream=stream)
+
+
+def synth_package(config: dict, out, overrides: dict | None = None, *, force: bool = False,
+                  stream=None) -> tuple[Path, dict]:
+    """``geargen synth``: validate everything first, run the GA, write its files into ``out``
+    atomically; returns (out, :func:`summary`)."""
+    build_config(config, need="planter")              # the whole config, before the GA
+    synthesis_config(config, overrides)               # the command-line overrides too
+    out = check_output_dir(out, force=force)
+    with atomic_output_dir(out, force=force) as tmp:
+        cfg, result = synthesise(config, overrides, stream)
+        write_synthesis(tmp, config, cfg, result)
+    return out, summary(result)
