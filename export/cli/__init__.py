@@ -1,26 +1,18 @@
 """The ``geargen`` command line.
 
-Each sub-command lives in its own module ``export/cli/<name>.py`` exposing
-``add_parser(subparsers)`` and ``run(args) -> int``: argparse, one pipeline call,
-print.  The options several commands share are :mod:`export.cli.options`.  Every way a run can end is
-one exit code and at most one line on stderr, never a traceback (see
-:mod:`export.errors`): user errors (:class:`geargen.config.ConfigError`) exit 2,
-environment errors (permission, disk full, a locked path) exit 3, internal bugs
-exit 70 with the traceback in a file (``--debug`` prints it instead).
+One module per sub-command, ``export/cli/<name>.py``: ``add_parser(subparsers)`` and
+``run(args) -> int`` (argparse, one pipeline call, print); shared options in
+:mod:`export.cli.options`; exceptions become exit codes in :mod:`export.cli.edge`.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
-import signal
-import sys
-import traceback
 from importlib import metadata
 
-from geargen.config import ConfigError
-from export.errors import (EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK,
-                           EXIT_USAGE, DesignFailure, EnvironmentProblem, Terminated,
-                           install_signal_handlers, write_bug_report)
+from export.errors import EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE
+
+from .edge import run_command
 
 #: Sub-command modules, in the order ``geargen --help`` lists them.
 COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "sweep", "example"]
@@ -64,52 +56,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _say(text: str) -> None:
-    print(f"geargen: {text}", file=sys.stderr, flush=True)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()
         return EXIT_USAGE
-    install_signal_handlers()
-    try:
-        return int(args._run(args) or 0)
-    except ConfigError as exc:
-        _say(f"error: {exc}")
-        return EXIT_USAGE
-    except DesignFailure as exc:
-        _say(f"design fails: {exc}")
-        return EXIT_FAIL
-    except EnvironmentProblem as exc:
-        _say(f"error: {exc}")
-        return EXIT_ENVIRONMENT
-    except BrokenPipeError:  # e.g. piped into `head`
-        sys.stderr.close()
-        return EXIT_OK
-    except OSError as exc:   # permission, disk full, busy path ... (not an input error)
-        _say(f"error: {EnvironmentProblem.from_os_error(exc)}")
-        return EXIT_ENVIRONMENT
-    except Terminated as exc:
-        _say(f"stopped by {signal.Signals(exc.signum).name}; no output was written")
-        return 128 + exc.signum
-    except KeyboardInterrupt:
-        _say("interrupted; no output was written")
-        return 130
-    except Exception as exc:  # a bug: one line here, the traceback in a file
-        text = traceback.format_exc()
-        if getattr(args, "debug", False):
-            sys.stderr.write(text)
-            return EXIT_BUG
-        try:
-            where = f"the traceback is in {write_bug_report(text)}"
-        except OSError:
-            where = "run again with --debug to see the traceback"
-        _say(f"internal error (a bug in geargen, please report it): "
-             f"{type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}; "
-             f"{where}")
-        return EXIT_BUG
-
-
+    return run_command(args)

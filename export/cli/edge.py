@@ -1,0 +1,59 @@
+"""The edge of the program: every way a command can end becomes one exit code and at most
+one line on stderr (see :mod:`export.errors`); nothing is swallowed, a bug is filed."""
+from __future__ import annotations
+
+import signal
+import sys
+import traceback
+
+from export.errors import (EXIT_BUG, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE,
+                           DesignFailure, EnvironmentProblem, Terminated,
+                           install_signal_handlers, write_bug_report)
+from geargen.config import ConfigError
+
+
+def _say(text: str) -> None:
+    print(f"geargen: {text}", file=sys.stderr, flush=True)
+
+
+def run_command(args) -> int:
+    """Run ``args._run(args)`` and map what it raises to its exit code."""
+    install_signal_handlers()
+    try:
+        return int(args._run(args) or 0)
+    except ConfigError as exc:
+        _say(f"error: {exc}")
+        return EXIT_USAGE
+    except DesignFailure as exc:
+        _say(f"design fails: {exc}")
+        return EXIT_FAIL
+    except EnvironmentProblem as exc:
+        _say(f"error: {exc}")
+        return EXIT_ENVIRONMENT
+    except BrokenPipeError:  # e.g. piped into `head`
+        sys.stderr.close()
+        return EXIT_OK
+    except OSError as exc:   # permission, disk full, busy path ... (not an input error)
+        _say(f"error: {EnvironmentProblem.from_os_error(exc)}")
+        return EXIT_ENVIRONMENT
+    except Terminated as exc:
+        _say(f"stopped by {signal.Signals(exc.signum).name}; no output was written")
+        return 128 + exc.signum
+    except KeyboardInterrupt:
+        _say("interrupted; no output was written")
+        return 130
+    except Exception as exc:  # a bug: one line here, the traceback in a file
+        text = traceback.format_exc()
+        if getattr(args, "debug", False):
+            sys.stderr.write(text)
+            return EXIT_BUG
+        try:
+            where = f"the traceback is in {write_bug_report(text)}"
+        except OSError:
+            where = "run again with --debug to see the traceback"
+        _say(f"internal error (a bug in geargen, please report it): "
+             f"{type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}; "
+             f"{where}")
+        return EXIT_BUG
+
+
