@@ -11,8 +11,19 @@ the gears do any work.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
+from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
+                                 parts_and_check)
 from geargen.config import ConfigError, Table
+from geargen.gear_config import GearConfig, gears_of
+from linkage.machine import MachineConfig, machine_config_from_table
+from linkage.picker import PickerConfig, PickerDesign, design_picker
+from linkage.picker_config import picker_config
+from linkage.planter_config import PlanterConfig, planter_config
+
+if TYPE_CHECKING:                   # pymoo behind it: imported only for a planter (below)
+    from linkage.synthesis import SynthesisConfig
 
 #: The top-level tables a config may hold.
 KNOWN_TABLES = ("planter", "gears", "picker", "parts", "check", "machine", "materials")
@@ -23,15 +34,15 @@ class BuildConfig:
     """The validated config; ``data`` is the parsed TOML the stages still read from."""
 
     data: dict
-    planter: object | None          # linkage.planter_config.PlanterConfig
-    synthesis: object | None        # linkage.synthesis.SynthesisConfig
-    gears: object | None            # geargen.gear_config.GearConfig ([gears] as the engine reads it)
-    gear_settings: object | None    # export.parts.config.GearSettings (what the parts take)
-    picker: object | None           # linkage.picker.PickerConfig
-    picker_design: object | None    # linkage.picker.PickerDesign (closed form, cheap)
-    parts: object                   # export.parts.config.PartsConfig
-    check: object                   # export.parts.config.CheckConfig
-    machine: object | None = None   # linkage.machine.MachineConfig
+    planter: PlanterConfig | None
+    synthesis: SynthesisConfig | None
+    gears: GearConfig | None                # [gears] as the engine reads it
+    gear_settings: GearSettings | None      # what the parts take
+    picker: PickerConfig | None
+    picker_design: PickerDesign | None      # closed form, cheap
+    parts: PartsConfig
+    check: CheckConfig
+    machine: MachineConfig | None = None
 
     @property
     def mechanisms(self) -> tuple[str, ...]:
@@ -87,7 +98,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     check_tables(data)
     planter = synthesis = gears = gsettings = picker = picker_design = None
     if "planter" in data:
-        from linkage.planter_config import planter_config
+        # pymoo behind these: loaded only for a config with a planter
         from linkage.synthesis import check_objectives_have_requirements
         from linkage.synthesis_config import synthesis_config
         planter = planter_config(data)
@@ -95,26 +106,21 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         if synthesis.objectives is not None:
             check_objectives_have_requirements(synthesis.objectives, planter.case)
     if "gears" in data or planter is not None:
-        from geargen.gear_config import gears_of
         gears = gears_of(data)
         if gears.law == "planter" and planter is None:
             raise ConfigError("gears.law", "planter",
                               'a [planter] table with [planter.design] (law = "planter" takes '
                               "its transmission function), or another law")
     if planter is not None:
-        from export.parts.config import gear_settings
         gsettings = gear_settings(data)
     if gears is not None:
         check_tooth_count(gears, planter)
     if "picker" in data:
-        from linkage.picker import design_picker, picker_config_from_table
-        picker = picker_config_from_table(Table(data["picker"], "picker"))
+        picker = picker_config(data)
         picker_design = design_picker(picker)        # infeasible demands are user errors
-    from export.parts.config import parts_and_check
     parts, check = parts_and_check(data)
     machine = None
     if "machine" in data:
-        from linkage.machine import machine_config_from_table
         machine = machine_config_from_table(Table(data["machine"], "machine"))
         if planter is None:
             raise ConfigError("machine", "(table)", "needs a [planter] table (the speed chain "

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import errno
 import os
+import signal
+import tempfile
 
 from geargen.config import ConfigError
 
@@ -61,7 +63,6 @@ class Terminated(KeyboardInterrupt):
 
 def install_signal_handlers() -> None:
     """SIGTERM and SIGHUP unwind like Ctrl-C (temporary folders are removed)."""
-    import signal
 
     def handler(signum, frame):
         raise Terminated(signum)
@@ -77,7 +78,6 @@ def install_signal_handlers() -> None:
 
 def write_bug_report(text: str) -> str:
     """Write a traceback to a file in the temp folder and return its path."""
-    import tempfile
     fd, name = tempfile.mkstemp(prefix="geargen-bug-", suffix=".txt")
     with os.fdopen(fd, "w", encoding="utf-8") as fh:
         fh.write(text)

@@ -34,6 +34,7 @@ import hashlib
 import io
 import itertools
 import json
+import logging
 import math
 import os
 import shutil
@@ -44,10 +45,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from export.build import build
 from export.errors import OutputExistsError
 from export.formats.json import write_json
 from export.pipeline.synth import chosen_config, synthesise, write_synthesis
 from geargen.config import ConfigError, load_toml
+from linkage.synthesis import OBJECTIVE_COLUMNS
 
 #: Objective columns of sweep.csv (the chosen design's; empty where a case has none).
 OBJECTIVES = ("deviation_sum", "convexity", "swing_deg")
@@ -139,6 +142,69 @@ def case_seed(sweep_seed: int, values: dict) -> int:
     return int.from_bytes(digest[:4], "big")
 
 
+def _case_values(data: dict) -> tuple[tuple[str, ...], list[dict]]:
+    """(varied keys, one dict of values per case) from ``[grid]`` or ``[[cases]]``."""
+    grid, listed = data.get("grid"), data.get("cases")
+    if (grid is None) == (listed is None):
+        raise ConfigError("sweep", sorted(data), "exactly one of [grid] or [[cases]]")
+    if grid is not None:
+        if not isinstance(grid, dict) or not grid:
+            raise ConfigError("sweep.grid", grid, "a table of key = [values]")
+        for k, v in grid.items():
+            _check_key(k)
+            if not isinstance(v, list) or not v:
+                raise ConfigError(f"sweep.grid.{k}", v, "a non-empty list of values")
+        keys = tuple(grid)
+        return keys, [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
+    if not isinstance(listed, list) or not listed or not all(isinstance(c, dict) and c
+                                                             for c in listed):
+        raise ConfigError("sweep.cases", listed, "a list of [[cases]] tables, each non-empty")
+    keys = tuple(dict.fromkeys(k for c in listed for k in c))
+    for k in keys:
+        _check_key(k)
+    return keys, [dict(c) for c in listed]
+
+
+def _run_options(data: dict) -> RunOptions:
+    """``[run]``: build, poses, animation."""
+    run_t = data.get("run", {})
+    if not isinstance(run_t, dict):
+        raise ConfigError("sweep.run", run_t, "a table")
+    for k in run_t:
+        if k not in ("build", "poses", "animation"):
+            raise ConfigError(f"sweep.run.{k}", run_t[k], "one of build, poses, animation")
+    for k in ("build", "animation"):
+        if k in run_t and not isinstance(run_t[k], bool):
+            raise ConfigError(f"sweep.run.{k}", run_t[k], "true or false")
+    poses = run_t.get("poses")
+    if poses is not None and (isinstance(poses, bool) or not isinstance(poses, int)
+                              or not 36 <= poses <= 100000):
+        raise ConfigError("sweep.run.poses", poses, "an integer in [36, 100000]")
+    return RunOptions(build=run_t.get("build", False), poses=poses,
+                      animation=run_t.get("animation", True))
+
+
+def _cases(base_config: dict, values: list[dict], seed: int, run: RunOptions) -> tuple[Case, ...]:
+    """Each case's config (the base with its keys set), seed and input hash; repeats refused."""
+    seen, cases = {}, []
+    for index, v in enumerate(values, 1):
+        config = copy.deepcopy(base_config)
+        for k, value in v.items():
+            set_key(config, k, value)
+        seed_ = case_seed(seed, v)
+        if "planter" in config and "planter.synthesis.seed" not in v:   # a varied seed is kept
+            set_key(config, "planter.synthesis.seed", seed_)
+        elif "planter.synthesis.seed" in v:
+            seed_ = v["planter.synthesis.seed"]
+        h = hashlib.sha256(_canonical({"format": FORMAT, "config": config,
+                                       "run": run.as_dict()}).encode()).hexdigest()
+        if h in seen:
+            raise ConfigError("sweep", v, f"distinct cases (case {index} repeats case {seen[h]})")
+        seen[h] = index
+        cases.append(Case(index=index, values=v, config=config, seed=seed_, input_hash=h))
+    return tuple(cases)
+
+
 def load_sweep(path: str | Path) -> SweepSpec:
     """Read and validate a sweep file (ConfigError naming the key on bad input)."""
     path = Path(path)
@@ -156,63 +222,14 @@ def load_sweep(path: str | Path) -> SweepSpec:
     seed = data.get("seed", 1)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
         raise ConfigError("sweep.seed", seed, "an integer in [0, 2^32)")
-    grid, listed = data.get("grid"), data.get("cases")
-    if (grid is None) == (listed is None):
-        raise ConfigError("sweep", sorted(data), "exactly one of [grid] or [[cases]]")
-    if grid is not None:
-        if not isinstance(grid, dict) or not grid:
-            raise ConfigError("sweep.grid", grid, "a table of key = [values]")
-        for k, v in grid.items():
-            _check_key(k)
-            if not isinstance(v, list) or not v:
-                raise ConfigError(f"sweep.grid.{k}", v, "a non-empty list of values")
-        keys = tuple(grid)
-        values = [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
-    else:
-        if not isinstance(listed, list) or not listed or not all(isinstance(c, dict) and c
-                                                                 for c in listed):
-            raise ConfigError("sweep.cases", listed, "a list of [[cases]] tables, each non-empty")
-        keys = tuple(dict.fromkeys(k for c in listed for k in c))
-        for k in keys:
-            _check_key(k)
-        values = [dict(c) for c in listed]
-    run_t = data.get("run", {})
-    if not isinstance(run_t, dict):
-        raise ConfigError("sweep.run", run_t, "a table")
-    for k in run_t:
-        if k not in ("build", "poses", "animation"):
-            raise ConfigError(f"sweep.run.{k}", run_t[k], "one of build, poses, animation")
-    for k in ("build", "animation"):
-        if k in run_t and not isinstance(run_t[k], bool):
-            raise ConfigError(f"sweep.run.{k}", run_t[k], "true or false")
-    poses = run_t.get("poses")
-    if poses is not None and (isinstance(poses, bool) or not isinstance(poses, int)
-                              or not 36 <= poses <= 100000):
-        raise ConfigError("sweep.run.poses", poses, "an integer in [36, 100000]")
-    run = RunOptions(build=run_t.get("build", False), poses=poses,
-                     animation=run_t.get("animation", True))
+    keys, values = _case_values(data)
+    run = _run_options(data)
     base_config = load_toml(base_path)
     if "planter" not in base_config and not run.build:
         raise ConfigError("sweep.run.build", run.build,
                           "true for a base without [planter] (there is nothing to synthesise)")
-    seen, cases = {}, []
-    for index, v in enumerate(values, 1):
-        config = copy.deepcopy(base_config)
-        for k, value in v.items():
-            set_key(config, k, value)
-        seed_ = case_seed(seed, v)
-        if "planter" in config and "planter.synthesis.seed" not in v:   # a varied seed is kept
-            set_key(config, "planter.synthesis.seed", seed_)
-        elif "planter.synthesis.seed" in v:
-            seed_ = v["planter.synthesis.seed"]
-        h = hashlib.sha256(_canonical({"format": FORMAT, "config": config,
-                                       "run": run.as_dict()}).encode()).hexdigest()
-        if h in seen:
-            raise ConfigError("sweep", v, f"distinct cases (case {index} repeats case {seen[h]})")
-        seen[h] = index
-        cases.append(Case(index=index, values=v, config=config, seed=seed_, input_hash=h))
-    return SweepSpec(source=path, base=base_path, seed=seed, keys=keys, cases=tuple(cases),
-                     run=run)
+    return SweepSpec(source=path, base=base_path, seed=seed, keys=keys,
+                     cases=_cases(base_config, values, seed, run), run=run)
 
 
 # ------------------------------------------------------------------------ one case (worker)
@@ -243,7 +260,6 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
             if run.build:
                 config = chosen_config(config, result)
         if run.build:
-            from export.build import build
             b = build(config, tmp / "build", poses=run.poses, animation=run.animation)
             row["build"] = "clean" if b.clean else "not clean"
             if not b.clean and row["status"] == "ok":
@@ -267,7 +283,6 @@ def _umask() -> int:
 
 
 def _column(objective: str) -> str:
-    from linkage.synthesis import OBJECTIVE_COLUMNS
     return OBJECTIVE_COLUMNS[objective]
 
 
@@ -365,7 +380,6 @@ def _client(workers: int | None, scheduler: str | None):
         from distributed import Client, LocalCluster
     except ImportError as exc:
         raise ModuleNotFoundError(INSTALL_HINT) from exc
-    import logging
     for name in ("distributed", "distributed.nanny", "distributed.scheduler", "distributed.worker"):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler:
@@ -384,6 +398,51 @@ def _worker_path():
     if root not in parts:
         os.environ["PYTHONPATH"] = os.pathsep.join([root] + parts)
     return old
+
+
+def _run_on_dask(todo, spec: SweepSpec, cases_dir: Path, rows: dict, seconds: dict, n_reused: int,
+                 workers, scheduler, say) -> list[str]:
+    """Run the cases ``todo`` on Dask, filling ``rows`` and ``seconds``; the names run."""
+    total = len(spec.cases)
+    ran = []
+    old_path = _worker_path()
+    client, cluster = _client(workers, scheduler)   # ModuleNotFoundError with the hint: no Dask
+    try:
+        from distributed import as_completed        # optional: the sweep alone needs Dask
+        futures = {client.submit(run_case, c, spec.run, str(cases_dir.resolve()),
+                                 key=f"geargen-case-{c.input_hash}", pure=False,
+                                 retries=2): c for c in todo}
+        start, done = time.perf_counter(), 0
+        for fut in as_completed(futures):
+            c = futures[fut]
+            try:
+                row = fut.result()
+            except Exception as exc:      # the task itself died (e.g. killed too often)
+                row = {"status": "failed", "case": c.index, "values": c.values,
+                       "folder": f"cases/{c.name}", "seed": c.seed,
+                       "input_hash": c.input_hash,
+                       "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
+                       "seconds": float("nan")}
+            seconds[c.index] = row.pop("seconds")
+            rows[c.index] = row
+            ran.append(c.name)
+            done += 1
+            elapsed = time.perf_counter() - start
+            eta = elapsed / done * (len(todo) - done)
+            say(f"{done + n_reused}/{total} cases done (case {c.index}: {row['status']}"
+                + (f", {row['error']}" if row.get("error") else "") +
+                f"); ETA {_format_eta(eta)}")
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+        if old_path is None:
+            os.environ.pop("PYTHONPATH", None)
+        else:
+            os.environ["PYTHONPATH"] = old_path
+    for p in cases_dir.glob(".case-*.partial-*"):  # a lost worker's half-written case
+        shutil.rmtree(p, ignore_errors=True)
+    return ran
 
 
 def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None,
@@ -438,59 +497,27 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
     total = len(spec.cases)
     if reused:
         say(f"{len(reused)} of {total} cases already finished in {out}; running {len(todo)}")
-    ran = []
-    if todo:
-        old_path = _worker_path()
-        client, cluster = _client(workers, scheduler)
-        try:
-            from distributed import as_completed
-            futures = {client.submit(run_case, c, spec.run, str(cases_dir.resolve()),
-                                     key=f"geargen-case-{c.input_hash}", pure=False,
-                                     retries=2): c for c in todo}
-            start, done = time.perf_counter(), 0
-            for fut in as_completed(futures):
-                c = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:      # the task itself died (e.g. killed too often)
-                    row = {"status": "failed", "case": c.index, "values": c.values,
-                           "folder": f"cases/{c.name}", "seed": c.seed,
-                           "input_hash": c.input_hash,
-                           "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
-                           "seconds": float("nan")}
-                seconds[c.index] = row.pop("seconds")
-                rows[c.index] = row
-                ran.append(c.name)
-                done += 1
-                elapsed = time.perf_counter() - start
-                eta = elapsed / done * (len(todo) - done)
-                say(f"{done + len(reused)}/{total} cases done (case {c.index}: {row['status']}"
-                    + (f", {row['error']}" if row.get("error") else "") +
-                    f"); ETA {_format_eta(eta)}")
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-            if old_path is None:
-                os.environ.pop("PYTHONPATH", None)
-            else:
-                os.environ["PYTHONPATH"] = old_path
-        for p in cases_dir.glob(".case-*.partial-*"):  # a lost worker's half-written case
-            shutil.rmtree(p, ignore_errors=True)
+    ran = _run_on_dask(todo, spec, cases_dir, rows, seconds, len(reused), workers, scheduler,
+                       say) if todo else []
     ordered = tuple(rows[c.index] for c in spec.cases)
     (out / "sweep.csv").write_text(sweep_csv(spec, ordered), encoding="utf-8")
     plot_sweep(out / "sweep.png", spec, ordered)
-    old_times = _read_timing(out / "timing.csv")
-    with open(out / "timing.csv", "w", newline="", encoding="utf-8") as fh:   # wall times: not byte-compared
+    _write_timing(out / "timing.csv", spec, seconds)
+    failed = tuple(c.name for c in spec.cases if rows[c.index]["status"] == "failed")
+    return SweepResult(out=out, spec=spec, rows=ordered, ran=tuple(sorted(ran)),
+                       reused=tuple(reused), failed=failed)
+
+
+def _write_timing(path: Path, spec: SweepSpec, seconds: dict) -> None:
+    """timing.csv: each case's wall time (this run's, else the earlier run's); not byte-compared."""
+    old_times = _read_timing(path)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["case", "folder", "seconds", "ran_now"])
         for c in spec.cases:
             s = seconds.get(c.index, old_times.get(f"cases/{c.name}"))
             w.writerow([c.index, f"cases/{c.name}", "" if s is None else f"{s:.2f}",
                         "true" if c.index in seconds else "false"])
-    failed = tuple(c.name for c in spec.cases if rows[c.index]["status"] == "failed")
-    return SweepResult(out=out, spec=spec, rows=ordered, ran=tuple(sorted(ran)),
-                       reused=tuple(reused), failed=failed)
 
 
 def _read_timing(path: Path) -> dict:

@@ -478,7 +478,7 @@ def test_pressure_angle_comment_matches_the_validator():
 
 # ------------------------------------------------------------------ report and plots
 def test_markdown_cells_are_escaped():
-    from export.build import md_row
+    from export.report.markdown import md_row
     row = md_row("picker claw at rest (|v_G| < 1e-9 mm/s)", "pass")
     cells = [c.strip() for c in re.split(r"(?<!\\)\|", row)[1:-1]]
     assert cells == [r"picker claw at rest (\|v_G\| < 1e-9 mm/s)", "pass"]

@@ -495,34 +495,39 @@ def test_bent_jaw_volume_equals_its_sheet(part_files):
 
 def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     import json
-    from export.build import BuildContext, default_config
+    from export.build import default_config
+    from export.pipeline.context import BuildContext
     from export.pipeline.duckbill import stage_duckbill
+    from export.report.build import duckbill_section
     ctx = BuildContext(config=default_config(), folder=tmp_path)
-    stage_duckbill(ctx)
+    res = stage_duckbill(ctx)
     data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
-    assert data == ctx.sections["duckbill"]
+    assert data == res.sections["duckbill"]
+    assert ctx.duckbill is not None                  # handed to the parts
     for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png"):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    rows = [k for k in ctx.verdicts if "pressure angle" in k]
+    rows = [k for k in res.verdicts if "pressure angle" in k]
     assert rows == ["duckbill pressure angle 23.16 deg <= 35 deg over the cam turn"]
-    assert all(ctx.verdicts.values()) and "## Duckbill" in ctx.report[0]
+    assert all(res.verdicts.values()) and "## Duckbill" in duckbill_section(res)
 
 
 def test_failing_duckbill_keeps_its_results_and_fails_the_build_verdict(tmp_path):
     """A cam over the pressure limit: the stage still writes every figure, the verdict fails
     (build exit 1), and the report names the check with its figure."""
     import json
-    from export.build import BuildContext, default_config
+    from export.build import default_config
+    from export.pipeline.context import BuildContext
     from export.pipeline.duckbill import stage_duckbill
     cfg = default_config()
     cfg["planter"]["duckbill"] = {"fully_open": "target 1 + 8"}
+    from export.report.build import duckbill_section
     ctx = BuildContext(config=cfg, folder=tmp_path)
-    stage_duckbill(ctx)
+    res = stage_duckbill(ctx)
     data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
     assert data["ok"] is False and data["max_pressure_angle_deg"] > 35.0
-    failed = [k for k, v in ctx.verdicts.items() if not v]
+    failed = [k for k, v in res.verdicts.items() if not v]
     assert failed and failed[0].startswith("duckbill pressure angle")
-    assert "**FAIL**" in ctx.report[0]
+    assert "**FAIL**" in duckbill_section(res)
 
 
 def test_lever_that_cannot_reach_the_base_circle(seed):

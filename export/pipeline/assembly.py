@@ -8,7 +8,8 @@ from pathlib import Path
 from export.formats.assembly import side_view_gif, write_assembly
 from export.formats.folders import atomic_output_file, check_output_file
 from export.pipeline.check import load_checked
-from export.pipeline.parts import assemble
+from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.parts import assemble, write_assembly_package
 from geargen.config import ConfigError
 
 FORMATS = (".glb", ".stl", ".3mf", ".gif")
@@ -41,3 +42,16 @@ def assemble_file(data: dict, output, angle: float, mechanism: str = "all", fram
     with atomic_output_file(output, force=force) as tmp:
         fmt = write_assembly(tmp, solids, Path(output).suffix.lower().lstrip("."))
     return fmt, len(solids)
+
+
+#: The input angle of the build's assembly files (target 1 / the throwing dead point).
+BUILD_ANGLE = 0.0
+
+
+def stage_assembly(ctx: BuildContext) -> StageResult:
+    """Assembly: GLB and STL at the assembly pose, side-view animation per mechanism."""
+    names = write_assembly_package(ctx.mechanisms, ctx.path("assembly/x").parent, BUILD_ANGLE,
+                                   animation=ctx.animation)
+    files = tuple(f"assembly/{n}" for n in names)
+    return StageResult(sections={"assembly": {"files": list(files), "angle": BUILD_ANGLE}},
+                       verdicts={}, files=files)

@@ -9,16 +9,18 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from export.formats.fidelity import readback_gear
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.gear_files import plot_gears, write_gear_files
 from export.formats.json import write_json
 from export.parts.planter import planter_gear_bore_face
+from export.pipeline.context import BuildContext, StageResult
 from export.report.gears import report_text
 from geargen.config import ConfigError, Table
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
-from geargen.gear_config import GearConfig
+from geargen.gear_config import GearConfig, gears_of
 from geargen.gears import build_pair
-from geargen.train import build_train
+from geargen.train import build_train, verify_train
 from linkage.planter_config import planter_design_from_table
 
 
@@ -144,3 +146,74 @@ def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) 
         (tmp / "report.txt").write_text(report_text(res), encoding="utf-8")
         write_json(tmp / "results.json", res)
     return res
+
+
+#: Which shipped gear DXF each gear of the train is verified with.
+GEAR_FILES = {"sun": "sun", "idler1": "idler1", "planet1": "planet1", "idler2": "idler2",
+              "planet2": "planet2"}
+
+
+def shipped_train(ctx: BuildContext):
+    """(train, mesh verification, source text) for the planter's cut train, verified
+    on the outlines read back from ``parts/planter/<gear>.dxf``; None without one."""
+    if "planter" not in ctx.config:
+        return None
+    model = ctx.mechanisms.planter
+    if model is None or model.train is None:
+        return None
+    train = model.train
+    profiles = {}
+    for name, stem in GEAR_FILES.items():
+        path = ctx.folder / "parts" / "planter" / f"{stem}.dxf"
+        if not path.exists():            # the parts stage writes every gear of a cut train
+            raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
+        profiles[name] = readback_gear(train.profile(name), path)
+    checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles)
+    files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES.values())
+    return train, checks, f"the outlines read back from the shipped {files}"
+
+
+def gears_summary(cfg: GearConfig, pair, train, checks, source: str) -> dict:
+    """The ``gears`` section of summary.json (and gears/gears.json)."""
+    sz = pair.sizing
+    gears = [{"name": name, "quantity": qty, "teeth": g.teeth,
+              "undercut_flanks": g.undercut_flanks, "top_land_min": g.top_land_min,
+              "warnings": list(g.warnings)}
+             for name, g, qty in (("sun_planet" if train else "sun", pair.sun, 3 if train else 1),
+                                  ("idler", pair.idler, 2 if train else 1))]
+    section = {"law": cfg.law, "center_distance": sz.center_distance, "module": sz.module,
+               "teeth": sz.teeth, "size_mode": sz.mode, "sizing": sz.change, "gears": gears,
+               "mesh_check": mesh_summary(checks), "verified_on": source}
+    if train is not None:
+        section["installation"] = train.installation()
+    return section
+
+
+def stage_gears(ctx: BuildContext) -> StageResult | None:
+    """Gears: the five-gear train (or the [gears] law) verified through a full turn.
+
+    The gear DXF and STL files are written by the parts stage, one per gear in
+    the assembly; this stage sizes the gears and proves they mesh (on the shipped
+    DXFs, so it runs after the parts stage).
+    """
+    if "planter" not in ctx.config and "gears" not in ctx.config:
+        return None                              # a picker-only config has no gears
+    cfg = gears_of(ctx.design_config)
+    shipped = shipped_train(ctx)
+    if shipped is not None:
+        # the train the parts were cut from, verified on the outlines read back
+        # from the shipped gear DXFs (one train per build)
+        train, checks, source = shipped
+        pair, law = train.pair, train.law
+        ctx.gear_verification = checks
+    else:       # no planter parts with teeth: the [gears] law alone, verified in memory
+        pair, train, law = build(cfg, ctx.design_config)
+        checks = train.verification if train is not None else (pair.verification,)
+        source = "in-memory outlines (no gear files in the package)"
+    plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
+    section = gears_summary(cfg, pair, train, checks, source)
+    write_json(ctx.register("gears/gears.json"), section)
+    return StageResult(sections={"gears": section},
+                       verdicts={"gears mesh without overlap through a turn":
+                                 bool(section["mesh_check"]["ok"])},
+                       files=("gears/gears.png", "gears/gears.json"))

@@ -7,13 +7,24 @@ the verdict rows and the summary sections ``machine``, ``loads`` and ``strength`
 """
 from __future__ import annotations
 
-import json
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from export.formats.assembly import write_assembly
+from export.formats.handover import (MachineLayout, check_machine, handover_gif, handover_solids,
+                                     sweep_top)
+from export.formats.json import write_json
+from export.parts.assembly import planter_tips
+from export.parts.mass import model_inertia
+from export.pipeline.context import BuildContext, StageResult
 from geargen.config import ConfigError, Table
+from linkage.gear_rating import planter_gear_ratings
+from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
+from linkage.loads import picker_loads, planter_loads
+from linkage.machine import machine_config_from_table, speed_chain
+from linkage.picker import cycle_crank_angles, picker_kinematics
 
 
 def _finite(x, digits: int = 6):
@@ -37,10 +48,6 @@ def gear_materials(model, library: dict) -> dict:
 
 def analyse_machine(config: dict, mech) -> dict:
     """Everything the stage reports, as plain Python objects plus the result objects."""
-    from export.parts.mass import model_inertia
-    from linkage.gear_rating import planter_gear_ratings
-    from linkage.loads import picker_loads, planter_loads
-    from linkage.machine import machine_config_from_table, speed_chain
 
     mc = machine_config_from_table(Table(config["machine"], "machine"))
     if mech.planter is None:
@@ -208,8 +215,6 @@ def duckbill_closed_turns(planter):
 
 def plan_handover(mech, mc, chain):
     """Placement, timing and layout of the hand-over (ConfigError when the drop point is out of reach)."""
-    from export.formats.handover import MachineLayout, sweep_top
-    from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
     planter, picker = mech.planter, mech.picker
     design, case = planter.cfg.design, planter.cfg.case
     h = mc.drop_height
@@ -269,13 +274,10 @@ def handover_summary(ho: dict) -> dict:
 
 def plot_handover(path, mech, ho: dict) -> None:
     from export.plots import plt, save_figure
-    from linkage.handover import beak_opening
-    from linkage.picker import cycle_crank_angles, picker_kinematics
     planter, picker = mech.planter, mech.picker
     design, case = planter.cfg.design, planter.cfg.case
     pl, lay = ho["placement"], ho["layout"]
     Phi = np.linspace(0, 2 * math.pi, 361)
-    from export.parts.assembly import planter_tips
     tips = planter_tips(planter, np.degrees(Phi))
     opening = beak_opening(design, case, Phi)
     mo = picker_kinematics(picker.design, cycle_crank_angles(picker.design, 360))
@@ -296,147 +298,105 @@ def plot_handover(path, mech, ho: dict) -> None:
     save_figure(fig, path)
 
 
-def stage_machine(ctx) -> None:
+@dataclass(frozen=True)
+class HandoverResult:
+    """The hand-over: its plan (placement, arrival, layout), its summary section and, when
+    both mechanisms are checked, the combined sweep (clean, poses, tightest pairs)."""
+    plan: dict
+    summary: dict
+    claws: int
+    sweep: tuple | None = None                  # (clean, poses, tightest pairs)
+
+
+@dataclass(frozen=True)
+class MachineResult(StageResult):
+    """The machine stage: ``analysis`` is :func:`analyse_machine`'s result (the report's figures)."""
+    analysis: dict | None = None
+    images: tuple[str, ...] = ()
+    handover: HandoverResult | None = None
+
+
+def chain_verdicts(ch) -> dict:
+    if ch.picker_plants_per_min_per_row is None:
+        return {}
+    return {f"speed chain: picker {ch.picker_plants_per_min_per_row:.2f} plants/min per row "
+            f">= {(1 - ch.speed_margin) * ch.plants_per_min_per_row:.2f} needed"
+            + ("" if ch.ok else f" (short by {ch.shortfall_per_min:.2f}/min; crank needs "
+               f"{ch.crank_rpm_needed:.2f} r/min)"): ch.ok}
+
+
+def rating_verdicts(ratings) -> dict:
+    return {f"gear {r.name}: safety bending {r.safety_bending:.2f} and contact "
+            f"{r.safety_contact:.2f} >= {r.target_safety:g} (weakest tooth {r.weakest_tooth})"
+            + ("; z_eq below 12, outside the Lewis table: not rated" if r.below_table
+               else ""): r.ok for r in ratings}
+
+
+def stage_machine(ctx: BuildContext) -> MachineResult | None:
     """Speed chain, loads and gear strength; needs ``[machine]`` (skipped without it)."""
     if "machine" not in ctx.config:
-        return
-    from export.build import _mechanisms
-    res = analyse_machine(ctx.config, _mechanisms(ctx))
+        return None
+    mech = ctx.mechanisms
+    res = analyse_machine(ctx.design_config, mech)
     machine, loads, strength = summaries(res)
     ch, mc = res["chain"], res["config"]
-    ctx.sections["machine"] = machine
-    ctx.sections["loads"] = loads
-    ctx.sections["strength"] = strength
-    data = {"machine": machine, "loads": loads, "strength": strength,
-            "speed_chain": ch.text()}
-    ctx.register("machine/machine.json").write_text(json.dumps(data, indent=2, sort_keys=True,
-                                                               allow_nan=False) + "\n", encoding="utf-8")
+    sections = {"machine": machine, "loads": loads, "strength": strength}
+    write_json(ctx.register("machine/machine.json"),
+               {"machine": machine, "loads": loads, "strength": strength, "speed_chain": ch.text()})
     write_loads_csv(ctx.register("machine/loads.csv"), res)
     plot_torques(ctx.register("machine/torque.png"), res)
     images = ["![torque against angle](machine/torque.png)"]
     if res["ratings"]:
         plot_stress(ctx.register("machine/stress.png"), res)
         images.append("![stress along the pitch curve](machine/stress.png)")
-    if ch.picker_plants_per_min_per_row is not None:
-        ctx.verdicts[f"speed chain: picker {ch.picker_plants_per_min_per_row:.2f} plants/min per row "
-                     f">= {(1 - ch.speed_margin) * ch.plants_per_min_per_row:.2f} needed"
-                     + ("" if ch.ok else f" (short by {ch.shortfall_per_min:.2f}/min; crank needs "
-                        f"{ch.crank_rpm_needed:.2f} r/min)")] = ch.ok
-    handover_md = ""
-    mech = _mechanisms(ctx)
+    verdicts = chain_verdicts(ch)
+    handover = None
     if mc.drop_height is not None and mech.picker is not None:
-        handover_md = _handover_stage(ctx, mech, mc, ch)
-    for r in res["ratings"]:
-        ctx.verdicts[f"gear {r.name}: safety bending {r.safety_bending:.2f} and contact "
-                     f"{r.safety_contact:.2f} >= {r.target_safety:g} (weakest tooth {r.weakest_tooth})"
-                     + ("; z_eq below 12, outside the Lewis table: not rated" if r.below_table
-                        else "")] = r.ok
-    srows = "\n".join(
-        f"| {s['name']} | {s['material']} | {s['face_mm']:g} | {s['root_stress_max_MPa']:.1f} | "
-        f"{s['contact_stress_max_MPa']:.1f} | {s['safety_bending']:.2f} | {s['safety_contact']:.2f} | "
-        f"{s['weakest_tooth']} | {s['z_eq_min']:.1f} | {s['face_needed_mm']:.1f} |" for s in strength)
-    mrows = "\n".join(f"| {m['name']} | {m['F_n_peak_N']:.1f} | {m['torque_peak_Nm']:.3f} |"
-                      for m in loads["meshes"])
-    pick = (f"| picker crank torque peak / RMS | {loads['crank_torque_peak_Nm']:.3f} / "
-            f"{loads['crank_torque_rms_Nm']:.3f} N m |\n| picker power peak / mean | "
-            f"{loads['crank_power_peak_W']:.2f} / {loads['crank_power_mean_W']:.2f} W |\n"
-            if loads["crank_torque_peak_Nm"] is not None else "")
-    ctx.report.append(
-        "## Machine: speed chain, loads, gear strength\n\n"
-        f"Speed chain (SPEC §4b): {ch.text()}. Verdict: **"
-        + ("not checked (no picker)" if ch.picker_plants_per_min_per_row is None
-           else "met" if ch.ok else "NOT met") + "**.\n\n"
-        "| quantity | value |\n|---|---|\n"
-        f"| forward speed | {ch.forward_speed:g} mm/s |\n"
-        f"| carrier speed | {ch.carrier_rpm:.3f} r/min |\n"
-        f"| plants/min per row (planter) | {ch.plants_per_min_per_row:.3f} |\n"
-        + (f"| plants/min per row (picker) | {ch.picker_plants_per_min_per_row:.3f} |\n"
-           if ch.picker_plants_per_min_per_row is not None else "")
-        + f"| carrier torque peak / RMS | {loads['carrier_torque_peak_Nm']:.3f} / "
-          f"{loads['carrier_torque_rms_Nm']:.3f} N m |\n"
-          f"| carrier power peak / mean | {loads['carrier_power_peak_W']:.2f} / "
-          f"{loads['carrier_power_mean_W']:.2f} W |\n" + pick
-        + f"| mean input power per row / machine ({ch.rows} rows) | {loads['power_W']:.2f} / "
-          f"{loads['machine_power_W']:.2f} W |\n"
-          f"| peak soil force on a beak | {loads['soil_force_peak_N']:.1f} N |\n\n"
-        f"Load model: soil {mc.soil_resistance:g} N per mm of depth per mm of beak width "
-        f"({res['beak_width']:g} mm) at the tip, opposing its velocity in the soil; seedling "
-        f"{mc.seedling_mass:g} kg from target 3 to target 1 (planter) and from pick to throw "
-        "(picker, one per claw); part masses from the solids and the material table (the beak is "
-        "its solid envelope, so its mass is an upper bound); torque by virtual work.\n\n"
-        f"| mesh | peak normal force (N) | peak torque on the driven gear (N m) |\n|---|---|---|\n{mrows}\n\n"
-        + ("Gear strength by the replacement-cylinder method (equivalent spur gear at the local "
-           "pitch-curve radius of curvature): root stress by Lewis (form factor Y at z_eq = 2 rho / m), "
-           f"flank stress by Hertz, K_A = {mc.application_factor:g}, one tooth pair carrying the load; "
-           "safety factors against sigma_Flim and sigma_Hlim of the material.\n\n"
-           "| gear | material | face (mm) | root stress max (MPa) | contact stress max (MPa) | "
-           "S_F | S_H | weakest tooth | z_eq min | face for target (mm) |\n"
-           f"|---|---|---|---|---|---|---|---|---|---|\n{srows}\n\n" if strength else
-           "Gear strength: not rated (placeholder gears without teeth).\n\n")
-        + "\n\n".join(images) + "\n" + handover_md)
+        handover, ho_verdicts = handover_stage(ctx, mech, mc, ch)
+        verdicts.update(ho_verdicts)
+        sections["handover"] = handover.summary
+    verdicts.update(rating_verdicts(res["ratings"]))
+    return MachineResult(sections=sections, verdicts=verdicts, analysis=res, images=tuple(images),
+                         handover=handover)
 
 
-def _handover_stage(ctx, mech, mc, ch) -> str:
-    """Placement, arrival window, combined sweep and GLB; returns the report block."""
-    from export.formats.assembly import write_assembly
-    from export.formats.handover import check_machine, handover_gif, handover_solids
+def _combined_sweep(mech, lay, s: dict):
+    """Both mechanisms together over a crank turn: (verdicts, (clean, poses, tightest))."""
+    res = check_machine(mech, lay, mech.check.poses)
+    data = res.pairs
+    tight = sorted(data, key=lambda p: p.min_clearance)[:8]
+    s["check"] = {"clean": res.clean, "pairs": len(data),
+                  "smallest": [{"a": p.a, "b": p.b, "min_clearance": _finite(p.min_clearance, 4),
+                                "crank_turn": _finite(p.angle, 4)} for p in tight],
+                  "collisions": [{"a": p.a, "b": p.b, "ranges": [c.as_dict() for c in p.collisions]}
+                                 for p in res.collisions]}
+    best = tight[0] if tight else None
+    verdicts = {f"no interference between picker and planter over a crank turn ({len(data)} pairs"
+                + (f"; smallest {best.min_clearance:.2f} mm, {best.a} / {best.b})" if best else ")"):
+                res.clean}
+    return verdicts, (res.clean, mech.check.poses, tuple(tight))
+
+
+def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dict]:
+    """Placement, arrival window, combined sweep and GLB; (result, verdicts)."""
     ho = plan_handover(mech, mc, ch)
     s = handover_summary(ho)
     ar, lay = ho["arrival"], ho["layout"]
-    ctx.verdicts[f"hand-over: beak opening within {ar.capture_radius:g} mm of the receiving point "
-                 f"for +-{ar.window:g} s around the seedling's arrival (moves {ar.drift:.1f} mm)"] = \
-        ar.drift <= ar.capture_radius
+    verdicts = {f"hand-over: beak opening within {ar.capture_radius:g} mm of the receiving point "
+                f"for +-{ar.window:g} s around the seedling's arrival (moves {ar.drift:.1f} mm)":
+                ar.drift <= ar.capture_radius}
     if ar.closed_ok is not None:
-        ctx.verdicts[f"hand-over: duckbill closed over the arrival window (carrier "
-                     f"{ar.window_turn[0]:.1f} .. {ar.window_turn[1]:.1f} deg inside its closed "
-                     f"{ho['closed_turn'][0]:.1f} .. {ho['closed_turn'][1]:.1f} deg; outside by "
-                     f"{ar.closed_miss:.2f} deg)"] = bool(ar.closed_ok)
+        verdicts[f"hand-over: duckbill closed over the arrival window (carrier "
+                 f"{ar.window_turn[0]:.1f} .. {ar.window_turn[1]:.1f} deg inside its closed "
+                 f"{ho['closed_turn'][0]:.1f} .. {ho['closed_turn'][1]:.1f} deg; outside by "
+                 f"{ar.closed_miss:.2f} deg)"] = bool(ar.closed_ok)
     plot_handover(ctx.register("machine/handover.png"), mech, ho)
     arrival_crank = 360.0 * ar.fall_time / mech.picker.design.period
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
     handover_gif(ctx.register("machine/handover.gif"), mech, lay)
-    sweep_md = ""
+    sweep = None
     if mech.check.planter and mech.check.picker:
-        res = check_machine(mech, lay, mech.check.poses)
-        data = res.pairs
-        tight = sorted(data, key=lambda p: p.min_clearance)[:8]
-        s["check"] = {"clean": res.clean, "pairs": len(data),
-                      "smallest": [{"a": p.a, "b": p.b, "min_clearance": _finite(p.min_clearance, 4),
-                                    "crank_turn": _finite(p.angle, 4)} for p in tight],
-                      "collisions": [{"a": p.a, "b": p.b, "ranges": [c.as_dict() for c in p.collisions]}
-                                     for p in res.collisions]}
-        best = tight[0] if tight else None
-        ctx.verdicts[f"no interference between picker and planter over a crank turn ({len(data)} pairs"
-                     + (f"; smallest {best.min_clearance:.2f} mm, {best.a} / {best.b})" if best else ")")] = res.clean
-        rows = "\n".join(f"| {p.a} | {p.b} | {p.min_clearance:.3f} | {p.angle:.2f} |" for p in tight)
-        sweep_md = ("Both mechanisms together, every picker part against every planter part over one "
-                    f"crank turn ({mech.check.poses} poses, carrier at {lay.ratio:.4g} turns per crank "
-                    f"turn): **{'clean' if res.clean else 'INTERFERENCE'}**.\n\n"
-                    "| planter part | picker part | smallest clearance (mm) | crank turn (deg) |\n"
-                    f"|---|---|---|---|\n{rows}\n\n")
-    ctx.sections["handover"] = s
-    ctx.register("machine/handover.json").write_text(json.dumps(s, indent=2, sort_keys=True,
-                                                                allow_nan=False) + "\n", encoding="utf-8")
-    return ("\n### Hand-over\n\n"
-            f"The claw releases the seedling at the throw {s['drop_height_mm']:g} mm above the beak "
-            f"opening at target {ho['receive_target']} ({s['receive_point_mm'][0]:.2f}, {s['receive_point_mm'][1]:.2f}) mm "
-            f"(at least {s['drop_height_min_mm']:.1f} mm keeps the seedling guide out of the sweep of "
-            f"{ho['sweep_top_part']}): the picker's D goes to ({s['picker_D_mm'][0]:.2f}, "
-            f"{s['picker_D_mm'][1]:.2f}) mm, its claw row centred on the beak (z shift {s['picker_dz_mm']:.2f} mm). "
-            f"Fall time sqrt(2h/g) = {ar.fall_time:.4f} s; the drive is phased so the crank throws at "
-            f"carrier turn {s['throw_carrier_turn_deg']:.2f} deg and the seedling arrives at "
-            f"{ar.arrival_turn:.2f} deg (target {ho['receive_target']}). Within +-{ar.window:g} s of the arrival "
-            f"(carrier {ar.window_turn[0]:.2f} .. {ar.window_turn[1]:.2f} deg) the opening moves "
-            f"{ar.drift:.2f} mm (capture radius {ar.capture_radius:g} mm): "
-            f"**{'met' if ar.drift <= ar.capture_radius else f'missed by {ar.miss:.2f} mm'}**. "
-            "The duckbill's closed interval is "
-            + ("not known (no duckbill; not checked)" if ar.closed_ok is None else
-               f"carrier {ho['closed_turn'][0]:.2f} .. {ho['closed_turn'][1]:.2f} deg: the window "
-               + ("lies inside it" if ar.closed_ok else
-                  f"**leaves it by {ar.closed_miss:.2f} deg** (the jaws are not closed at the arrival)"))
-            + f". The picker throws {mech.picker.design.claws} seedlings per crank turn and the beaks "
-              f"pass target {ho['receive_target']} {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
-            + sweep_md
-            + "![hand-over placement](machine/handover.png)\n\n`machine/handover.glb`: both mechanisms "
-              "at the seedling's arrival; the animation turns them at their speed ratio over one crank "
-              "turn:\n\n![both mechanisms](machine/handover.gif)\n")
+        sweep_verdicts, sweep = _combined_sweep(mech, lay, s)
+        verdicts.update(sweep_verdicts)
+    write_json(ctx.register("machine/handover.json"), s)
+    return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep), verdicts

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
+from export.pipeline.context import BuildContext, StageResult
 from export.report.picker import picker_summary, write_motion_csv, write_picker_plots
 from geargen.config import ConfigError
 from linkage.crank_rocker import BranchError
@@ -50,3 +51,32 @@ def picker_package(data: dict, out=None, force: bool = False) -> dict:
         with atomic_output_dir(out, force) as tmp:
             write_picker_files(tmp, design, motion, summary)
     return summary
+
+
+#: Below this claw speed (mm/s) at a dead point the claw is at rest (the verdict says 1e-9).
+REST_SPEED = 1e-9
+#: deg: the sampled transmission angle may fall this far below gamma_min (sampling).
+GAMMA_SLACK = 1e-6
+
+
+def stage_picker(ctx: BuildContext) -> StageResult | None:
+    """Picker: crank-rocker + rail design, motion table and plots."""
+    if "picker" not in ctx.config:
+        return None
+    if ctx.settings is not None and ctx.settings.picker_design is not None:
+        design = ctx.settings.picker_design              # designed once, during validation
+        motion = motion_of(design, ctx.settings.picker.samples)
+    else:
+        _, design, motion = solve(ctx.config)
+    summary = picker_summary(design, motion)
+    folder = ctx.path("picker/x").parent
+    ctx.register("picker/picker.json")
+    write_picker_files(folder, design, motion, summary)
+    rest = max(p["speed_G"] for p in summary["dead_points"].values())
+    gmin, _ = summary["transmission_angle"]
+    verdicts = {
+        "picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)": rest < REST_SPEED,
+        "picker transmission angle >= gamma_min over the cycle":
+            summary["transmission_angle_sampled"][0] >= gmin - GAMMA_SLACK}
+    return StageResult(sections={"picker": summary}, verdicts=verdicts,
+                        files=tuple(f"picker/{n}" for n in PICKER_FILES))

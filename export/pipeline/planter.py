@@ -1,10 +1,21 @@
-"""The planter as a pipeline step: the analysis of the design in use (``geargen analyze``)."""
+"""The planter as a pipeline step: the analysis of the design in use (``geargen analyze``)
+and the build's planter stage (an optional synthesis first)."""
 from __future__ import annotations
 
+import sys
+from dataclasses import dataclass
+
+from export import progress
 from export.config import build_config
+from export.errors import DesignFailure
+from export.formats.json import write_json
+from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.synth import chosen_config, summary as synthesis_summary, synthesise, write_synthesis
 from export.formats.folders import atomic_output_file, check_output_file
 from export.report.duckbill import duckbill_design, duckbill_summary
 from export.report.planter import planter_summary
+from linkage.planter import PlanterDesign
+from linkage.planter_config import planter_config
 
 
 def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
@@ -22,3 +33,51 @@ def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
             plot_planter(tmp, cfg)
     constraints_met = all(r["met"] is not False for r in summary["requirements"])
     return summary, constraints_met and duck["ok"]
+
+
+@dataclass(frozen=True)
+class PlanterResult(StageResult):
+    """The planter stage: ``synthesis`` (with ``--synth``) and ``planter`` sections."""
+    design: PlanterDesign | None = None             # the design in use (the chosen one with --synth)
+
+
+def _synthesise(ctx: BuildContext) -> dict:
+    """Run the synthesis into ``planter/synthesis/``; sets ``ctx.chosen``; its summary."""
+    stream = sys.stderr if progress.active() else None
+    cfg, result = synthesise(ctx.config, {"seed": ctx.seed}, stream)
+    write_synthesis(ctx.path("planter/synthesis/x").parent, ctx.config, cfg, result)
+    if not result.feasible:                          # exit 1: the design fails, not the input
+        raise DesignFailure("synthesis found no design that meets every requirement: " +
+                            "; ".join(f"{n} (smallest violation {v:.4g})" for n, v in result.unmet()))
+    ctx.chosen = chosen_config(ctx.config, result)
+    return synthesis_summary(result, seconds=False)  # wall time would break byte-identity
+
+
+def constraint_verdicts(summary: dict) -> dict:
+    """One row for the constraints (objectives are minimised, never "met"); none without any."""
+    constraints = [r for r in summary["requirements"] if r["role"] == "constraint"]
+    n = len(constraints)
+    if not n:                                # no row for nothing checked: "pass" would say too much
+        return {}
+    return {f"planter constraints met ({n} constraint{'' if n == 1 else 's'}; objectives "
+            "are reported with their values)": all(r["met"] for r in constraints)}
+
+
+def stage_planter(ctx: BuildContext) -> PlanterResult | None:
+    """Planter: optional synthesis, then the analysis of the design in use."""
+    if "planter" not in ctx.config:
+        return None                                  # a picker-only config
+    sections, verdicts = {}, {}
+    if ctx.synth:
+        sections["synthesis"] = _synthesise(ctx)
+        verdicts["synthesis found a feasible design"] = True    # else DesignFailure above
+    cfg = planter_config(ctx.design_config) if ctx.synth or ctx.settings is None \
+        else ctx.settings.planter
+    summary = planter_summary(cfg)
+    from export.plots import plot_planter                # matplotlib: loaded only to draw
+    write_json(ctx.register("planter/analysis.json"), summary)
+    plot_planter(ctx.register("planter/trajectory.png"), cfg)
+    sections["planter"] = summary
+    verdicts.update(constraint_verdicts(summary))
+    return PlanterResult(sections=sections, verdicts=verdicts, design=cfg.design,
+                         files=("planter/analysis.json", "planter/trajectory.png"))

@@ -7,12 +7,12 @@ bytes depend only on the config.
 from __future__ import annotations
 
 import csv
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from export.formats.json import json_text
 from linkage.picker import PickerDesign, PickerMotion, claw_row
 
 _R2D = 180.0 / math.pi
@@ -85,7 +85,7 @@ def picker_summary(design: PickerDesign, motion: PickerMotion) -> dict:
         "units": {"length": "mm", "angle": "deg", "time": "s", "speed": "mm/s",
                   "accel": "mm/s^2", "throughput": "plants/min"},
     }
-    json.dumps(out, allow_nan=False)  # raises if anything slipped through as NaN/inf
+    json_text(out)  # raises if anything slipped through as NaN/inf
     return out
 
 

@@ -13,10 +13,8 @@ def _num(v, nd=6):
     return None if not math.isfinite(v) else round(v, nd)
 
 
-def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k: int = 0) -> dict:
-    """JSON-ready summary of design ``k`` of ``metrics`` (evaluated if not given)."""
-    m = metrics if metrics is not None else evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
-    case = cfg.case
+def requirement_rows(case, m: PlanterMetrics, k: int = 0) -> list[dict]:
+    """One row per requirement of ``case`` for design ``k`` of ``m``, with its status."""
     requirements = []
 
     def add(entry, role, value, limit, ok, unit):
@@ -57,7 +55,13 @@ def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k
         e = m.depth_errors[k, j]
         add({"kind": "depth", "depth": r.depth, "depth_mm": _num(m.depth[k]),
              "error_mm": _num(e)}, r.role, e, r.tolerance, e <= r.tolerance, "mm")
-    d = cfg.design
+    return requirements
+
+
+def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k: int = 0) -> dict:
+    """JSON-ready summary of design ``k`` of ``metrics`` (evaluated if not given)."""
+    m = metrics if metrics is not None else evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
+    case, d = cfg.case, cfg.design
     return {
         "design": {"L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
                    "phi": list(d.phi), "chi": list(d.chi)},
@@ -76,7 +80,7 @@ def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k
         "branch_clearance": _num(m.branch_clearance[k]),
         "center_distance": d.center_distance,
         "plant_spacing": case.plant_spacing,
-        "requirements": requirements,
+        "requirements": requirement_rows(case, m, k),
     }
 
 

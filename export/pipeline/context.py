@@ -1,0 +1,132 @@
+"""What the stages of one build share: the inputs, the temporary folder, the file registry,
+the typed hand-overs between stages, and the manifest of what was written.
+
+Every stage is ``stage(ctx) -> StageResult | None`` (None: nothing to do for this config).
+A stage reads its inputs from the context's typed fields and returns its summary
+sections, verdicts and files; it never renders markdown (that is :mod:`export.report.build`)
+and never changes the config (the synthesised design is :attr:`BuildContext.chosen`).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from export.config import BuildConfig
+from export.pipeline.parts import Mechanisms, load_mechanisms
+from linkage.duckbill import DuckbillDesign
+
+
+@dataclass(frozen=True)
+class StageResult:
+    """What a stage produced: its summary.json sections, its verdict rows, its files.
+
+    ``verdicts`` is ordered (check name -> passed): the report lists them in this order.
+    Wall-clock times never enter a result (the same config gives the same bytes).
+    """
+    sections: dict
+    verdicts: dict
+    files: tuple[str, ...] = ()
+
+
+@dataclass
+class BuildContext:
+    """Shared state of one build: the inputs, the temp folder, the file registry, the
+    typed hand-overs between stages."""
+    config: dict                                    # the parsed input config (never changed)
+    folder: Path
+    synth: bool = False
+    seed: int | None = None
+    poses: int | None = None                        # check poses; None: [check].poses
+    animation: bool = True                          # the assembly's side-view GIFs
+    progress: Callable[[str], None] = lambda message: None
+    settings: BuildConfig | None = None             # the whole config, validated first
+    meta: dict = field(default_factory=dict)        # relative path -> manifest metadata
+    chosen: dict | None = None                      # --synth: the config with the chosen design
+    duckbill: DuckbillDesign | None = None          # the duckbill stage's design (the parts use it)
+    gear_verification: tuple | None = None          # the gears stage's checks on the shipped DXFs
+    _mechanisms: Mechanisms | None = None
+
+    @property
+    def design_config(self) -> dict:
+        """The config the design stages use: the synthesised one with ``--synth``."""
+        return self.chosen if self.chosen is not None else self.config
+
+    @property
+    def mechanisms(self) -> Mechanisms:
+        """The part models, built once (after the duckbill stage: the parts use its design)."""
+        if self._mechanisms is None:
+            self._mechanisms = load_mechanisms(self.design_config, duckbill=self.duckbill)
+        return self._mechanisms
+
+    def path(self, relative: str) -> Path:
+        p = self.folder / relative
+        p.parent.mkdir(parents=True, exist_ok=True)
+        return p
+
+    def register(self, relative: str, **meta) -> Path:
+        """Record manifest metadata (part, kind, material, thickness, count) for a file."""
+        self.meta[relative] = meta
+        return self.path(relative)
+
+
+@dataclass(frozen=True)
+class FileEntry:
+    """One file of the package, as listed in manifest.json."""
+    path: str
+    sha256: str
+    kind: str
+    part: str | None = None
+    material: str | None = None
+    thickness: float | None = None
+    count: int = 1
+
+    def as_dict(self) -> dict:
+        d = {"path": self.path, "sha256": self.sha256, "kind": self.kind, "count": self.count}
+        for k in ("part", "material", "thickness"):
+            if getattr(self, k) is not None:
+                d[k] = getattr(self, k)
+        return d
+
+
+KINDS = {".dxf": "dxf", ".stl": "stl", ".glb": "glb", ".3mf": "3mf", ".png": "plot",
+         ".gif": "animation", ".json": "data", ".csv": "data", ".toml": "config", ".md": "report",
+         ".txt": "report"}
+
+
+def sha256_of(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def manifest_entries(ctx: BuildContext) -> tuple[FileEntry, ...]:
+    """Every file under the build folder (but the manifest), with its hash and metadata."""
+    entries = []
+    for p in sorted(ctx.folder.rglob("*")):
+        if not p.is_file():
+            continue
+        rel = p.relative_to(ctx.folder).as_posix()
+        if rel == "manifest.json":
+            continue
+        meta = dict(ctx.meta.get(rel, {}))
+        kind = meta.pop("kind", KINDS.get(p.suffix.lower(), "file"))
+        entries.append(FileEntry(path=rel, sha256=sha256_of(p), kind=kind, **meta))
+    return tuple(entries)
+
+
+def is_geargen_package(folder: Path) -> bool:
+    """True for a folder an earlier build wrote (so re-running the main job replaces it)."""
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    if not isinstance(manifest, dict) or manifest.get("generator") != "geargen":
+        return False
+    listed = {e.get("path") for e in manifest.get("files", []) if isinstance(e, dict)}
+    present = {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
+    return present - {"manifest.json"} <= listed     # nothing of the user's inside
