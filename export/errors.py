@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import errno
 import os
+import signal
+import tempfile
+
+from geargen.config import ConfigError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_ENVIRONMENT, EXIT_BUG = 0, 1, 2, 3, 70
 
@@ -18,6 +22,10 @@ EXIT_CODES_TEXT = """exit codes:
   3    an environment error: permission, disk full, busy or locked path (one line naming it)
   70   an internal bug: one line naming the file that holds the traceback (--debug shows it)
   130  interrupted (Ctrl-C); 143 SIGTERM, 129 SIGHUP: nothing half-written is left behind"""
+
+
+class OutputExistsError(ConfigError):
+    """The output (folder or file) exists and may not be replaced without ``--force``: exit 2."""
 
 
 class DesignFailure(Exception):
@@ -55,7 +63,6 @@ class Terminated(KeyboardInterrupt):
 
 def install_signal_handlers() -> None:
     """SIGTERM and SIGHUP unwind like Ctrl-C (temporary folders are removed)."""
-    import signal
 
     def handler(signum, frame):
         raise Terminated(signum)
@@ -71,7 +78,6 @@ def install_signal_handlers() -> None:
 
 def write_bug_report(text: str) -> str:
     """Write a traceback to a file in the temp folder and return its path."""
-    import tempfile
     fd, name = tempfile.mkstemp(prefix="geargen-bug-", suffix=".txt")
     with os.fdopen(fd, "w", encoding="utf-8") as fh:
         fh.write(text)

@@ -1,22 +1,18 @@
 """The ``geargen`` command line.
 
-Each sub-command lives in its own module ``export/cmd_<name>.py`` exposing
-``add_parser(subparsers)`` and ``run(args) -> int``.  Every way a run can end is
-one exit code and at most one line on stderr, never a traceback (see
-:mod:`export.errors`): user errors (:class:`geargen.config.ConfigError`) exit 2,
-environment errors (permission, disk full, a locked path) exit 3, internal bugs
-exit 70 with the traceback in a file (``--debug`` prints it instead).
+One module per sub-command, ``export/cli/<name>.py``: ``add_parser(subparsers)`` and
+``run(args) -> int`` (argparse, one pipeline call, print); shared options in
+:mod:`export.cli.options`; exceptions become exit codes in :mod:`export.cli.edge`.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
-import sys
+from importlib import metadata
 
-from geargen.config import ConfigError
-from export.errors import (EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK,
-                           EXIT_USAGE, DesignFailure, EnvironmentProblem, Terminated,
-                           install_signal_handlers, write_bug_report)
+from export.errors import EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE
+
+from .edge import run_command
 
 #: Sub-command modules, in the order ``geargen --help`` lists them.
 COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "sweep", "example"]
@@ -27,9 +23,8 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_E
 
 def version() -> str:
     try:
-        from importlib.metadata import version as _v
-        return _v("geargen")
-    except Exception:  # not installed (a bare checkout on PYTHONPATH)
+        return metadata.version("geargen")
+    except metadata.PackageNotFoundError:  # not installed (a bare checkout on PYTHONPATH)
         return "0.1.0"
 
 
@@ -48,12 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="on an internal error, print the traceback instead of filing it")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"export.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"export.cli.{name}":
-                continue  # capability not built yet
-            raise
+        module = importlib.import_module(f"export.cli.{name}")   # a missing command is a bug
         p = module.add_parser(sub)
         line = sub._choices_actions[-1].help or ""
         if not p.description:
@@ -66,54 +56,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _say(text: str) -> None:
-    print(f"geargen: {text}", file=sys.stderr, flush=True)
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()
         return EXIT_USAGE
-    install_signal_handlers()
-    try:
-        return int(args._run(args) or 0)
-    except ConfigError as exc:
-        _say(f"error: {exc}")
-        return EXIT_USAGE
-    except DesignFailure as exc:
-        _say(f"design fails: {exc}")
-        return EXIT_FAIL
-    except EnvironmentProblem as exc:
-        _say(f"error: {exc}")
-        return EXIT_ENVIRONMENT
-    except BrokenPipeError:  # e.g. piped into `head`
-        sys.stderr.close()
-        return EXIT_OK
-    except OSError as exc:   # permission, disk full, busy path ... (not an input error)
-        _say(f"error: {EnvironmentProblem.from_os_error(exc)}")
-        return EXIT_ENVIRONMENT
-    except Terminated as exc:
-        import signal
-        _say(f"stopped by {signal.Signals(exc.signum).name}; no output was written")
-        return 128 + exc.signum
-    except KeyboardInterrupt:
-        _say("interrupted; no output was written")
-        return 130
-    except Exception as exc:  # a bug: one line here, the traceback in a file
-        import traceback
-        text = traceback.format_exc()
-        if getattr(args, "debug", False):
-            sys.stderr.write(text)
-            return EXIT_BUG
-        try:
-            where = f"the traceback is in {write_bug_report(text)}"
-        except OSError:
-            where = "run again with --debug to see the traceback"
-        _say(f"internal error (a bug in geargen, please report it): "
-             f"{type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}; "
-             f"{where}")
-        return EXIT_BUG
-
-
+    return run_command(args)
