@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from geargen.planar import segment_intersection
+
 
 def adaptive_sample(f, lo, hi, tol: float, n0: int = 8, max_rounds: int = 40):
     """Sample a batch of parametric curves so every chord is within ``tol``.
@@ -89,15 +91,7 @@ def segment_intersections(A: np.ndarray, B: np.ndarray, chunk: int = 256):
         if ii.size == 0:
             continue
         jj = cand[jj]
-        a0, r = a[ii], a[ii + 1] - a[ii]
-        b0, sg = B[jj], B[jj + 1] - B[jj]
-        w = b0 - a0
-        den = r[:, 0] * sg[:, 1] - r[:, 1] * sg[:, 0]
-        good = np.abs(den) > 1e-300
-        den = np.where(good, den, 1.0)
-        ta = (w[:, 0] * sg[:, 1] - w[:, 1] * sg[:, 0]) / den
-        tb = (w[:, 0] * r[:, 1] - w[:, 1] * r[:, 0]) / den
-        hit = good & (ta >= 0) & (ta <= 1) & (tb >= 0) & (tb <= 1)
+        hit, ta, tb = segment_intersection(a[ii], a[ii + 1] - a[ii], B[jj], B[jj + 1] - B[jj])
         for lst, val in zip(out, (ii[hit] + start, jj[hit], ta[hit], tb[hit])):
             lst.append(val)
     if not out[0]:

@@ -18,6 +18,7 @@ import trimesh
 
 from export.parts.geometry import Profile
 from export.parts.solids import to_trimesh
+from geargen.planar import points_inside, ring_edges
 
 
 def stl_bytes(solid: m3d.Manifold) -> bytes:
@@ -30,14 +31,12 @@ def stl_bytes(solid: m3d.Manifold) -> bytes:
 # ------------------------------------------------------------------ the gear engine's writers
 def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
     """(outer ring, its holes) for each outer contour of a profile."""
-    from export.interference.sweeper import _inside
     outers = list(profile.outer)
     holes = list(profile.holes)
     pieces = [(o, []) for o in outers]
     for h in holes:
         for o, hs in pieces:
-            edges = np.stack([o, np.roll(o, -1, axis=0)], axis=1)
-            if _inside(h[:1], edges)[0]:
+            if points_inside(h[:1], ring_edges(o))[0]:
                 hs.append(h[::-1])
                 break
     return pieces

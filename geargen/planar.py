@@ -1,0 +1,158 @@
+"""Planar distance kernels: the one home of point/segment/triangle/polygon geometry.
+
+Every kernel is vectorised with numpy and broadcasts over leading axes.  Two
+calling conventions, one formula each:
+
+- *stacked*: points are arrays of shape ``(..., 2)`` (x, y in the last axis);
+- *component* (``*_xy``): x and y as separate arrays of the same shape.  The
+  synthesis's hot path (``linkage.planter``) uses these: reductions over an
+  axis of length 2 cost more there than the arithmetic itself.
+
+The stacked kernels are written on the component ones, so both give the same
+bits.  Zero-length segments are allowed everywhere (their distance is the
+point distance): the projection parameter divides by ``max(|ab|^2, TINY)``,
+whose numerator is then exactly 0.
+
+Pure math: no I/O, imports nothing from ``linkage`` or ``export``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: Floor of a squared segment length in a projection (a zero-length segment projects to t = 0).
+TINY = 1e-300
+
+
+# ------------------------------------------------------------------ component kernels
+def cross_xy(ox, oy, px, py, qx, qy):
+    """Orientation ``(p - o) x (q - o)``: > 0 when o, p, q turn counter-clockwise."""
+    return (px - ox) * (qy - oy) - (py - oy) * (qx - ox)
+
+
+def point_segment_sq_xy(px, py, ax, ay, bx, by):
+    """Squared distance from points p to segments a-b, all arrays broadcast together."""
+    abx, aby = bx - ax, by - ay
+    wx, wy = px - ax, py - ay
+    t = (wx * abx + wy * aby) / np.maximum(abx * abx + aby * aby, TINY)
+    t = np.clip(t, 0.0, 1.0)
+    wx, wy = wx - t * abx, wy - t * aby  # p - a computed once (this runs on every sample)
+    return wx * wx + wy * wy
+
+
+def triangle_segment_distance_xy(X, Y, ax, ay, bx, by) -> np.ndarray:
+    """Distance between triangles and segments a-b; 0 where they meet.
+
+    X, Y : (..., 3) vertex coordinates of the triangles (either orientation);
+    ax, ay, bx, by : (...) segment ends.  Returns (...).  The distance is the least
+    vertex-to-edge distance both ways unless an edge crosses the segment or an end
+    of the segment lies inside the triangle (same side of all three edges).
+    """
+    d2 = point_segment_sq_xy(X[..., 0], Y[..., 0], ax, ay, bx, by)
+    touching = np.zeros(d2.shape, dtype=bool)
+    inside_a = inside_b = None
+    for k in range(3):
+        x0, y0, x1, y1 = X[..., k], Y[..., k], X[..., (k + 1) % 3], Y[..., (k + 1) % 3]
+        d2 = np.minimum(d2, point_segment_sq_xy(x0, y0, ax, ay, bx, by))
+        d2 = np.minimum(d2, point_segment_sq_xy(ax, ay, x0, y0, x1, y1))
+        d2 = np.minimum(d2, point_segment_sq_xy(bx, by, x0, y0, x1, y1))
+        sa, sb = cross_xy(x0, y0, x1, y1, ax, ay), cross_xy(x0, y0, x1, y1, bx, by)
+        touching |= (sa * sb < 0) & (cross_xy(ax, ay, bx, by, x0, y0) *
+                                     cross_xy(ax, ay, bx, by, x1, y1) < 0)
+        ia, ib = np.sign(sa), np.sign(sb)
+        inside_a = ia if inside_a is None else np.where(inside_a == ia, ia, 0)
+        inside_b = ib if inside_b is None else np.where(inside_b == ib, ib, 0)
+    touching |= (inside_a != 0) | (inside_b != 0)
+    return np.where(touching, 0.0, np.sqrt(d2))
+
+
+# ------------------------------------------------------------------ stacked kernels
+def cross2(u, v):
+    """z component of the cross product of vectors u, v (..., 2) -> (...)."""
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def orientation(o, a, b):
+    """``(a - o) x (b - o)`` for points (..., 2) -> (...); > 0 counter-clockwise."""
+    return cross_xy(o[..., 0], o[..., 1], a[..., 0], a[..., 1], b[..., 0], b[..., 1])
+
+
+def point_segment_distance(p, a, b):
+    """Distance from points p to segments a-b, (..., 2) broadcast -> (...)."""
+    return np.sqrt(point_segment_sq_xy(p[..., 0], p[..., 1], a[..., 0], a[..., 1],
+                                       b[..., 0], b[..., 1]))
+
+
+def segments_cross(p0, p1, q0, q1):
+    """Do segments p0-p1 and q0-q1 cross properly (each strictly splits the other)? (...) bool."""
+    d1, d2 = orientation(p0, p1, q0), orientation(p0, p1, q1)
+    d3, d4 = orientation(q0, q1, p0), orientation(q0, q1, p1)
+    return (d1 * d2 < 0) & (d3 * d4 < 0)
+
+
+def segment_distance(p0, p1, q0, q1):
+    """Distance between segments p0-p1 and q0-q1, (..., 2) broadcast -> (...); 0 where they cross."""
+    d = np.minimum(np.minimum(point_segment_distance(p0, q0, q1), point_segment_distance(p1, q0, q1)),
+                   np.minimum(point_segment_distance(q0, p0, p1), point_segment_distance(q1, p0, p1)))
+    return np.where(segments_cross(p0, p1, q0, q1), 0.0, d)
+
+
+def segment_intersection(a0, r, b0, s):
+    """Where segments ``a0 + ta r`` and ``b0 + tb s`` (ta, tb in [0, 1]) meet, (..., 2) -> (...).
+
+    Returns ``(hit, ta, tb)``: ``hit`` where the segments are not parallel and
+    meet (ends included); ``ta``, ``tb`` the fractions along each (meaningful
+    where ``hit``).
+    """
+    w = b0 - a0
+    den = cross2(r, s)
+    good = np.abs(den) > TINY
+    den = np.where(good, den, 1.0)
+    ta = cross2(w, s) / den
+    tb = cross2(w, r) / den
+    return good & (ta >= 0) & (ta <= 1) & (tb >= 0) & (tb <= 1), ta, tb
+
+
+def triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance between triangles (..., 3, 2) and segments a-b (..., 2); 0 where they meet."""
+    return triangle_segment_distance_xy(tri[..., 0], tri[..., 1], a[..., 0], a[..., 1],
+                                        b[..., 0], b[..., 1])
+
+
+# ------------------------------------------------------------------ batched and polygon kernels
+def point_edges_sq(p: np.ndarray, a: np.ndarray, ab: np.ndarray, L2: np.ndarray) -> np.ndarray:
+    """Squared distances from every vertex to every edge of a batch, (T, V, E).
+
+    p : (T, V, 2) points; a, ab : (T, E, 2) edge starts and edge vectors; L2 : (T, E)
+    squared edge lengths.  The batched form of :func:`point_segment_sq_xy` with the
+    edges precomputed (the interference sweep's inner loop).
+    """
+    w = p[:, :, None, :] - a[:, None, :, :]
+    t = np.einsum("tvei,tei->tve", w, ab) / np.maximum(L2, TINY)[:, None, :]
+    np.clip(t, 0.0, 1.0, out=t)
+    q = w - t[..., None] * ab[:, None, :, :]
+    return np.einsum("tvei,tvei->tve", q, q)
+
+
+def polylines_cross(pa: np.ndarray, pb: np.ndarray) -> np.ndarray:
+    """Does any segment of polyline pa (T, V, 2) cross one of pb (T, W, 2)? (T,) bool."""
+    return segments_cross(pa[:, :-1, None], pa[:, 1:, None],
+                          pb[:, None, :-1], pb[:, None, 1:]).any(axis=(1, 2))
+
+
+def points_inside(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Crossing-number test of points (K, 2) against a region bounded by edges (S, 2, 2) -> (K,).
+
+    The region is the even-odd union of its closed rings (edges in any order and
+    orientation: holes are edges too).  Points exactly on an edge may go either way.
+    """
+    a, b = edges[None, :, 0], edges[None, :, 1]
+    px, py = points[:, None, 0], points[:, None, 1]
+    straddle = (a[..., 1] > py) != (b[..., 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = a[..., 0] + (py - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
+    return (np.count_nonzero(straddle & (px < x), axis=1) % 2) == 1
+
+
+def ring_edges(ring: np.ndarray) -> np.ndarray:
+    """Edges (n, 2, 2) of a closed ring (n, 2) given without its first vertex repeated."""
+    return np.stack([ring, np.roll(ring, -1, axis=0)], axis=1)
