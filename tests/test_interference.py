@@ -12,8 +12,10 @@ from geargen.config import load_toml
 from export.parts import geometry as g2
 from export.cli import main
 from export.parts.geometry import Profile, place, rigid
-from export.interference.sweeper import (CURVE_POSES, FAR_RELATIVE, SweepShape, Sweeper, profile_distance, profile_distance_per_pose,
-                                 seg_seg_distance)
+from export.interference.search import FAR_RELATIVE, profile_distance, profile_distance_per_pose
+from export.interference.shapes import SweepShape
+from export.interference.sweeper import CURVE_POSES, Sweeper
+from geargen.planar import points_inside, segment_distance
 from export.pipeline.parts import assemble, check, load_mechanisms
 from export.parts.assembly import planter_transforms
 
@@ -36,9 +38,8 @@ def _brute(A: Profile, B: Profile, T: np.ndarray) -> float:
     """Exact polygon distance by all edge pairs plus inside tests."""
     ea = A.segments() @ T[:2, :2].T + T[:2, 2]
     eb = B.segments()
-    d = seg_seg_distance(ea[:, None, 0], ea[:, None, 1], eb[None, :, 0], eb[None, :, 1]).min()
-    from export.interference.sweeper import _inside
-    if _inside(ea[:1, 0], B.segments())[0] or _inside(
+    d = segment_distance(ea[:, None, 0], ea[:, None, 1], eb[None, :, 0], eb[None, :, 1]).min()
+    if points_inside(ea[:1, 0], B.segments())[0] or points_inside(
             (eb[:1, 0] - T[:2, 2]) @ T[:2, :2], A.segments())[0]:
         return 0.0
     return float(d)
@@ -296,7 +297,7 @@ def test_bad_input_exits_2(tmp_path, capsys):
 @settings(max_examples=40, deadline=None)
 @given(st.integers(8, 400), st.floats(0.001, 0.5), st.floats(0.0, 0.3))
 def test_simplified_outline_stays_within_tolerance(n, tol, wobble):
-    from export.interference.sweeper import simplify_ring
+    from export.interference.shapes import simplify_ring
     t = np.linspace(0, 2 * np.pi, n, endpoint=False)
     r = 30 + 5 * np.sin(7 * t) * wobble
     ring = np.column_stack([r * np.cos(t), r * np.sin(t)])
@@ -304,8 +305,8 @@ def test_simplified_outline_stays_within_tolerance(n, tol, wobble):
     assert len(s) >= 3
     # every original vertex is within tol of the simplified polygon's boundary
     e = np.stack([s, np.roll(s, -1, axis=0)], axis=1)
-    from export.interference.sweeper import _point_seg
-    d = _point_seg(ring[:, None, :], e[None, :, 0], e[None, :, 1]).min(axis=1)
+    from geargen.planar import point_segment_distance
+    d = point_segment_distance(ring[:, None, :], e[None, :, 0], e[None, :, 1]).min(axis=1)
     assert d.max() <= tol + 1e-9
 
 
