@@ -225,6 +225,24 @@ class MeshVerification:
                 "ok": self.ok}
 
 
+def mesh_summary(checks) -> dict:
+    """The worst values over a set of mesh verifications, and each mesh's own summary.
+
+    ``checks``: a non-empty sequence of :class:`MeshVerification` (e.g. a train's
+    four meshes).  The one aggregation used by the gears command, the build's gear
+    section and the interference check's gear-mesh row.
+    """
+    return {
+        "max_overlap_area": max(v.max_overlap_area for v in checks),
+        "overlap_tolerance": checks[0].overlap_tolerance,
+        "min_backlash": min(v.min_backlash for v in checks),
+        "max_transmission_error": max(v.max_transmission_error for v in checks),
+        "contact_ratio_min": min(v.contact_ratio_min for v in checks),
+        "ok": all(v.ok for v in checks),
+        "meshes": [v.summary() for v in checks],
+    }
+
+
 def contact_ratio_estimate(kappa_a, kappa_b, cutter) -> np.ndarray:
     """Contact ratio of the equivalent spur pair of local pitch radii ``1/kappa``.
 

@@ -16,6 +16,7 @@ from export.formats.folders import atomic_output_dir
 from geargen.config import ConfigError, Table, load_toml
 from geargen.gear_config import GearConfig, gears_of
 from geargen.gears import build_pair
+from geargen.mesh import mesh_summary  # its home is geargen.mesh; importable here for build.py
 from geargen.teeth import ConcavePitchCurveError
 
 
@@ -59,19 +60,6 @@ def build(cfg: GearConfig, data: dict):
         if "pointed" in str(exc):
             raise ConfigError("gears.addendum", cfg.addendum, str(exc)) from None
         raise
-
-
-def mesh_summary(checks) -> dict:
-    """The worst values over a set of mesh verifications, and each mesh's own summary."""
-    return {
-        "max_overlap_area": max(v.max_overlap_area for v in checks),
-        "overlap_tolerance": checks[0].overlap_tolerance,
-        "min_backlash": min(v.min_backlash for v in checks),
-        "max_transmission_error": max(v.max_transmission_error for v in checks),
-        "contact_ratio_min": min(v.contact_ratio_min for v in checks),
-        "ok": all(v.ok for v in checks),
-        "meshes": [v.summary() for v in checks],
-    }
 
 
 def results(cfg: GearConfig, pair, train, files: dict) -> dict:

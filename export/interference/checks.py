@@ -14,12 +14,16 @@ import itertools
 
 import numpy as np
 
+from export.interference.results import SweepResult
+from export.interference.sweeper import sweep
 from export.parts import geometry as g2
 from export.parts.assembly import planter_cycle, planter_transforms, picker_cycle, picker_transforms
-from export.parts.geometry import Part, Prism, Profile
-from export.interference.sweeper import SweepResult, sweep
 from export.parts.config import CheckConfig
+from export.parts.geometry import Part, Prism, Profile
+from export.parts.picker import PICKER_JOINS, tray_part
 from export.parts.planter import COLORS, PLANTER_JOINS, PLANTER_MESHES, PlanterModel
+from geargen.mesh import mesh_summary
+from geargen.train import verify_train
 
 
 def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
@@ -40,17 +44,28 @@ def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
                 note="check object: seedling planted one spacing earlier", color=COLORS["seedling"])
 
 
-def planter_pairs(model: PlanterModel, check: CheckConfig):
-    """(pairs to sweep, excluded pairs with reasons)."""
-    names = model.names
+def split_pairs(names, *reasons: dict) -> tuple[list, list]:
+    """Every pair of ``names``: (pairs to sweep, excluded (a, b, reason)).
+
+    A pair is excluded when a table of ``reasons`` (joined parts, gears in mesh ...)
+    names it, in either order; the first table that does gives the reason.
+    """
     pairs, excluded = [], []
     for a, b in itertools.combinations(names, 2):
-        reason = PLANTER_JOINS.get((a, b)) or PLANTER_JOINS.get((b, a)) or \
-            PLANTER_MESHES.get((a, b)) or PLANTER_MESHES.get((b, a))
+        reason = None
+        for table in reasons:
+            reason = reason or table.get((a, b)) or table.get((b, a))
         if reason:
             excluded.append((a, b, reason))
         else:
             pairs.append((a, b))
+    return pairs, excluded
+
+
+def planter_pairs(model: PlanterModel, check: CheckConfig):
+    """(pairs to sweep, excluded pairs with reasons)."""
+    names = model.names
+    pairs, excluded = split_pairs(names, PLANTER_JOINS, PLANTER_MESHES)
     branch2 = ("planter.jaw_left2", "planter.jaw_right2")
     pairs += [(n, "planter.seedling") for n in names if n not in branch2]
     excluded += [(n, "planter.seedling",
@@ -68,16 +83,14 @@ def gear_mesh_check(model: PlanterModel, verification=None) -> dict:
     """
     if model.train is None:
         return {"ok": True, "skipped": "placeholder gears (gear_source = \"pitch\"): no teeth to mesh"}
-    from geargen.train import verify_train
     g = model.gears.config
     ver = verification if verification is not None else \
         verify_train(model.train, g.verify_poses_per_pitch)
-    meshes = {v.name: v.summary() for v in ver}
-    out = {"ok": all(v.ok for v in ver), "meshes": sorted(meshes),
-           "max_overlap_area": max(v.max_overlap_area for v in ver),
-           "min_backlash": min(v.min_backlash for v in ver),
-           "max_transmission_error": max(v.max_transmission_error for v in ver),
-           "contact_ratio_min": min(v.contact_ratio_min for v in ver),
+    worst = mesh_summary(ver)
+    meshes = {m["name"]: m for m in worst["meshes"]}
+    out = {"ok": worst["ok"], "meshes": sorted(meshes),
+           **{k: worst[k] for k in ("max_overlap_area", "min_backlash", "max_transmission_error",
+                                    "contact_ratio_min")},
            "poses_per_mesh": int(ver[0].chi.size), "details": meshes}
     err = abs(model.train.center_distance - model.dims.a)
     if err >= 1e-6:
@@ -103,16 +116,8 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
 
 def check_picker(model, check: CheckConfig, poses: int | None = None,
                  verify_3d: bool = True, curves: bool = False) -> SweepResult:
-    from export.parts.picker import PICKER_JOINS, tray_part
     parts = list(model.parts) + [tray_part(model, check)]
-    names = [p.name for p in parts]
-    pairs, excluded = [], []
-    for a, b in itertools.combinations(names, 2):
-        reason = PICKER_JOINS.get((a, b)) or PICKER_JOINS.get((b, a))
-        if reason:
-            excluded.append((a, b, reason))
-        else:
-            pairs.append((a, b))
+    pairs, excluded = split_pairs([p.name for p in parts], PICKER_JOINS)
     angles = picker_cycle(poses or check.poses)
     return sweep("picker", parts, lambda a: picker_transforms(model, a), pairs, excluded, angles,
                  check=check, angle_name="crank turn from the throwing dead point (deg)",
