@@ -158,7 +158,7 @@ class Sweeper:
 
     def run(self, angles: np.ndarray, refine: bool = True, refine_below: float = 25.0,
             period: float = 360.0):
-        """Coarse sweep, refinement; returns {pair: (min, angle, refined, coarse curve)}."""
+        """Coarse sweep, refinement: ({pair: [min, angle, refined]}, {pair: coarse curve (K,)}, poses)."""
         K = angles.size
         T = self.pose_fn(angles)
         self.counter["poses"] += K
