@@ -19,6 +19,7 @@ from export.report.gears import report_text
 from geargen.config import ConfigError, Table
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig, gears_of
+from geargen.mesh import mesh_summary
 from geargen.gears import build_pair
 from geargen.train import build_train, verify_train
 from linkage.planter_config import planter_design_from_table
@@ -52,19 +53,6 @@ def build(cfg: GearConfig, data: dict):
         raise ConfigError("gears.law", cfg.law, str(exc)) from None
     except PointedToothError as exc:
         raise ConfigError("gears.addendum", cfg.addendum, str(exc)) from None
-
-
-def mesh_summary(checks) -> dict:
-    """The worst values over a set of mesh verifications, and each mesh's own summary."""
-    return {
-        "max_overlap_area": max(v.max_overlap_area for v in checks),
-        "overlap_tolerance": checks[0].overlap_tolerance,
-        "min_backlash": min(v.min_backlash for v in checks),
-        "max_transmission_error": max(v.max_transmission_error for v in checks),
-        "contact_ratio_min": min(v.contact_ratio_min for v in checks),
-        "ok": all(v.ok for v in checks),
-        "meshes": [v.summary() for v in checks],
-    }
 
 
 def _undercut_teeth(g) -> list[dict]:
