@@ -239,7 +239,8 @@ def stage_picker(ctx: BuildContext) -> None:
     if "picker" not in ctx.config:
         return
     from export.cli.picker import solve
-    from export.report.picker import PICKER_UNITS, picker_summary, write_motion_csv, write_picker_plots
+    from export.plots.picker import write_picker_plots  # matplotlib loads only when drawing
+    from export.report.picker import PICKER_UNITS, picker_summary, write_motion_csv
     if ctx.settings is not None and ctx.settings.picker_design is not None:
         from linkage.picker import cycle_crank_angles, picker_kinematics
         design = ctx.settings.picker_design              # designed once, during validation
@@ -274,7 +275,7 @@ def stage_gears(ctx: BuildContext) -> None:
     the assembly; this stage sizes the gears and proves they mesh.
     """
     from export.cli.gears import build as build_gears, mesh_summary
-    from export.formats.gear_files import plot_gears
+    from export.plots.gears import plot_gears          # matplotlib loads only when drawing
     from geargen.gear_config import gears_of
 
     if "planter" not in ctx.config and "gears" not in ctx.config:

@@ -307,48 +307,6 @@ def sweep_csv(spec: SweepSpec, rows) -> str:
     return buf.getvalue()
 
 
-def plot_sweep(path: Path, spec: SweepSpec, rows) -> None:
-    """Each objective (rows of panels) against each varied key (columns)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    keys = list(spec.keys)
-    fig, axes = plt.subplots(len(OBJECTIVES), len(keys), squeeze=False,
-                             figsize=(3.2 * len(keys) + 1, 2.4 * len(OBJECTIVES) + 0.6))
-    for i, obj in enumerate(OBJECTIVES):
-        for j, key in enumerate(keys):
-            ax = axes[i][j]
-            xs, ys, labels = [], [], []
-            for r in rows:
-                x, y = r.get("values", {}).get(key), r.get(obj)
-                if isinstance(y, (int, float)) and not isinstance(y, bool):
-                    xs.append(x if isinstance(x, (int, float)) else str(x))
-                    ys.append(y)
-                    labels.append(r["status"])
-            if xs and all(isinstance(x, (int, float)) for x in xs):
-                ok = [k for k, s in enumerate(labels) if s == "ok"]
-                bad = [k for k, s in enumerate(labels) if s != "ok"]
-                ax.plot([xs[k] for k in ok], [ys[k] for k in ok], "o", color="tab:blue",
-                        label="ok")
-                if bad:
-                    ax.plot([xs[k] for k in bad], [ys[k] for k in bad], "x", color="tab:red",
-                            label="not ok")
-            elif xs:
-                ax.plot(range(len(xs)), ys, "o", color="tab:blue")
-                ax.set_xticks(range(len(xs)), xs, fontsize=6, rotation=30)
-            if i == len(OBJECTIVES) - 1:
-                ax.set_xlabel(key, fontsize=8)
-            if j == 0:
-                ax.set_ylabel(obj, fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.grid(alpha=0.3)
-    fig.suptitle(f"{spec.source.name}: {len(rows)} cases, chosen design of each "
-                 "(o: ok, x: infeasible or not clean; failed cases have no point)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90, metadata={"Software": None})
-    plt.close(fig)
-
-
 # ------------------------------------------------------------------------ the driver
 def _format_eta(seconds: float) -> str:
     if not math.isfinite(seconds):
@@ -478,7 +436,8 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
             shutil.rmtree(p, ignore_errors=True)
     ordered = tuple(rows[c.index] for c in spec.cases)
     (out / "sweep.csv").write_text(sweep_csv(spec, ordered), encoding="utf-8")
-    plot_sweep(out / "sweep.png", spec, ordered)
+    from export.plots.sweep import plot_sweep     # matplotlib loads only when drawing
+    plot_sweep(out / "sweep.png", spec, ordered, OBJECTIVES)
     old_times = _read_timing(out / "timing.csv")
     with open(out / "timing.csv", "w", newline="", encoding="utf-8") as fh:   # wall times: not byte-compared
         w = csv.writer(fh, lineterminator="\n")

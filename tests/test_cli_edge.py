@@ -538,7 +538,7 @@ def test_plots_have_axis_labels_and_complete_legends(tmp_path, monkeypatch):
         return real(self, *a, **k)
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
     from export.plots import plot_planter
-    from export.report.picker import write_picker_plots
+    from export.plots.picker import write_picker_plots
     from export.cli.picker import solve
     from linkage.planter_config import planter_config
     plot_planter(tmp_path / "p.png", planter_config(parse_toml(SEED)))

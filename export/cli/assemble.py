@@ -49,7 +49,7 @@ def run(args) -> int:
     build_config(data, need="any" if args.mechanism == "all" else args.mechanism)
     mech = load_selected(data, args.mechanism)
     if ext == ".gif":
-        from export.formats.assembly import side_view_gif
+        from export.pipeline.animation import side_view_gif  # matplotlib loads only when drawing
         if len(mech.models) > 1:
             raise ConfigError("--mechanism", "all", "planter or picker for a GIF (one mechanism per animation)")
         with atomic_output_file(args.output, force=args.force) as tmp:

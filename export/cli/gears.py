@@ -174,7 +174,8 @@ def run(args) -> int:
         bore, face = planter_gear_bore_face(data, pair)
     _progress("writing DXF, STL, plot and report ...")
     with atomic_output_dir(args.output, args.force) as tmp:
-        from export.formats.gear_files import plot_gears, write_gear_files
+        from export.formats.gear_files import write_gear_files
+        from export.plots.gears import plot_gears      # matplotlib loads only when drawing
         files = {}
         names = {"sun": "sun_planet" if train else "sun", "idler": "idler"}
         for key, g in (("sun", pair.sun), ("idler", pair.idler)):

@@ -15,7 +15,7 @@ from linkage.picker import (cycle_crank_angles, design_picker, picker_config_fro
                             picker_kinematics)
 
 from export.formats.folders import atomic_output_dir
-from export.report.picker import picker_summary, summary_text, write_motion_csv, write_picker_plots
+from export.report.picker import picker_summary, summary_text, write_motion_csv
 
 
 def add_parser(sub):
@@ -52,6 +52,7 @@ def run(args) -> int:
     _, design, motion = solve(data)
     summary = picker_summary(design, motion)
     if args.output:
+        from export.plots.picker import write_picker_plots  # matplotlib loads only when drawing
         with atomic_output_dir(args.output, args.force) as tmp:
             (tmp / "picker.json").write_text(
                 json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")

@@ -13,7 +13,7 @@ import numpy as np
 import trimesh
 
 from export.parts.assembly import transforms
-from export.parts.geometry import apply, place
+from export.parts.geometry import place
 from export.formats.part_files import stl_bytes
 from export.parts.solids import to_trimesh
 
@@ -135,65 +135,3 @@ def write_assembly(path, solids, fmt: str | None = None) -> str:
         return "3mf"
     path.write_bytes(merged_stl_bytes(solids))
     return "stl"
-
-
-def draw_parts(ax, parts, T: dict, k: int) -> None:
-    """Side view of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3))."""
-    from matplotlib.patches import PathPatch      # matplotlib is loaded only when drawing
-    from matplotlib.path import Path as MPath
-    for p in parts:
-        rgba = np.asarray(p.color, float) / 255.0
-        for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
-            verts, codes = [], []
-            for ring in pr.profile.rings:
-                r = apply(T[p.name][k], ring)
-                verts += list(r) + [r[0]]
-                codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
-            # add_artist, not add_patch: the caller fixes the limits, and add_patch's
-            # data-limit update costs more than the drawing
-            ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                    edgecolor="k", linewidth=0.3, alpha=0.85))
-
-
-def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int:
-    """Animate one cycle in side view (xy, parts drawn back to front by z). Returns frames."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import PillowWriter
-
-    kind = getattr(model, "kind", "planter")
-    if kind == "picker":
-        angles = 360.0 * np.arange(frames) / frames
-        label = "crank turn from the throw"
-    else:
-        angles = -180.0 + 360.0 * np.arange(frames) / frames
-        label = "carrier turn from target 1"
-    parts = list(model.parts) + list(extra)
-    T = transforms(model, angles)
-    parts = [p for p in parts if p.name in T]
-    order = sorted(parts, key=lambda p: p.z_range[0])
-    pts = []
-    for p in order:
-        for pr in p.prisms:
-            for ring in pr.profile.rings:
-                pts.append(apply(T[p.name], ring).reshape(-1, 2))
-    allp = np.concatenate(pts)
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    pad = 0.05 * float(np.max(hi - lo))
-    fig, ax = plt.subplots(figsize=(6, 6), dpi=80)
-    writer = PillowWriter(fps=fps)
-    target = Path(path)
-    tmp = target.with_name(target.name + ".gif")          # Pillow picks the format by suffix
-    with writer.saving(fig, str(tmp), dpi=80):
-        for k, ang in enumerate(angles):
-            ax.clear()
-            ax.set_xlim(lo[0] - pad, hi[0] + pad)
-            ax.set_ylim(lo[1] - pad, hi[1] + pad)
-            ax.set_aspect("equal")
-            ax.set_title(f"{kind}: {label} {ang:+.1f} deg", fontsize=9)
-            draw_parts(ax, order, T, k)
-            writer.grab_frame()
-    plt.close(fig)
-    tmp.replace(target)
-    return frames

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import json
 
-from export.report.duckbill import duckbill_design, duckbill_summary, plot_duckbill
+from export.plots.duckbill import plot_duckbill
+from export.report.duckbill import duckbill_design, duckbill_summary
 
 
 def stage_duckbill(ctx) -> None:

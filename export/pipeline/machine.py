@@ -13,6 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from export.plots.machine import plot_handover, plot_stress, plot_torques
 from geargen.config import ConfigError, Table
 
 
@@ -139,55 +140,6 @@ def write_loads_csv(path, res: dict) -> None:
     path.write_text("\n".join(rows) + "\n", encoding="utf-8")
 
 
-def plot_torques(path, res: dict) -> None:
-    from export.plots import plt, save_figure
-    lp, lk = res["planter"], res["picker"]
-    fig, axes = plt.subplots(1, 2 if lk is not None else 1, figsize=(12, 4.2), squeeze=False)
-    ax = axes[0, 0]
-    ax.plot(np.degrees(lp.Phi), lp.torque, label="input torque on the carrier")
-    for m in lp.meshes[:2]:
-        ax.plot(np.degrees(lp.Phi), m.torque, lw=0.9, ls="--", label=f"mesh torque on the {m.driven}")
-    ax.set_xlabel("carrier turn from target 1 (deg)")
-    ax.set_ylabel("torque (N m)")
-    ax.set_title(f"planter at {res['chain'].carrier_rpm:.1f} r/min")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    if lk is not None:
-        ax = axes[0, 1]
-        sgn = 1.0 if lk.omega1 > 0 else -1.0
-        ax.plot(np.degrees(sgn * (lk.crank_angle - lk.crank_angle[0])), lk.torque)
-        ax.set_xlabel("crank turn from the throw (deg)")
-        ax.set_ylabel("crank torque (N m)")
-        ax.set_title(f"picker at {abs(lk.omega1) * 60 / (2 * math.pi):.1f} r/min")
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    save_figure(fig, path)
-
-
-def plot_stress(path, res: dict) -> None:
-    """Root and contact stress at every contact, one row per gear, along its pitch curve."""
-    from export.plots import plt, save_figure
-    ratings = res["ratings"]
-    fig, axes = plt.subplots(len(ratings), 2, figsize=(12, 2.8 * len(ratings)), squeeze=False)
-    for row, r in zip(axes, ratings):
-        order = np.argsort(r.position)
-        pitch = math.pi * r.module
-        for ax, y, lim, what in ((row[0], r.root_stress, r.sigma_Flim, "root stress (Lewis)"),
-                                 (row[1], r.contact_stress, r.sigma_Hlim, "contact stress (Hertz)")):
-            ax.plot(r.position[order] / pitch, y[order], ".", ms=2)
-            ax.axhline(lim, color="k", lw=0.8, ls=":", label=f"limit {lim:g} MPa")
-            ax.axhline(lim / r.target_safety, color="tab:red", lw=0.8, ls="--",
-                       label=f"limit / {r.target_safety:g}")
-            ax.set_title(f"{r.name} ({r.material}): {what}", fontsize=9)
-            ax.set_ylabel("MPa")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7, loc="upper left")
-    for ax in axes[-1]:
-        ax.set_xlabel("contact position along the pitch curve (tooth pitches from s = 0)")
-    fig.tight_layout()
-    save_figure(fig, path)
-
-
 def receiving_target(planter) -> int:
     """The target at which the beak receives the seedling: the duckbill's, else 3 (SPEC §4b)."""
     duck = getattr(planter, "duckbill", None)
@@ -265,35 +217,6 @@ def handover_summary(ho: dict) -> dict:
             "closed_turn_deg": None if ho["closed_turn"] is None else [_finite(v, 4) for v in ho["closed_turn"]],
             "closed_miss_deg": None if ar.closed_miss is None else _finite(ar.closed_miss, 4),
             "speed_ratio": _finite(lay.ratio), "throw_carrier_turn_deg": _finite(float(lay.carrier_turn(0.0)), 4)}
-
-
-def plot_handover(path, mech, ho: dict) -> None:
-    from export.plots import plt, save_figure
-    from linkage.handover import beak_opening
-    from linkage.picker import cycle_crank_angles, picker_kinematics
-    planter, picker = mech.planter, mech.picker
-    design, case = planter.cfg.design, planter.cfg.case
-    pl, lay = ho["placement"], ho["layout"]
-    Phi = np.linspace(0, 2 * math.pi, 361)
-    from export.parts.assembly import planter_tips
-    tips = planter_tips(planter, np.degrees(Phi))
-    opening = beak_opening(design, case, Phi)
-    mo = picker_kinematics(picker.design, cycle_crank_angles(picker.design, 360))
-    G = mo.G + np.array([lay.dx, lay.dy])
-    fig, ax = plt.subplots(figsize=(8, 7))
-    ax.plot(*tips.T, label="beak tip (machine frame)")
-    ax.plot(*opening.T, lw=0.9, label="beak opening")
-    ax.plot(*G.T, label="claw tip G (picker placed)")
-    ax.plot(*pl.receive_point, "o", color="tab:green", label=f"receiving point (target {ho['receive_target']})")
-    ax.plot(*pl.drop_point, "v", color="tab:red", label=f"drop point ({pl.drop_height:g} mm above)")
-    ax.axhline(ho["sweep_top"], color="0.5", lw=0.8, ls=":", label="top of the planter's sweep in the guide")
-    ax.axhline(case.soil_y, color="tab:brown", lw=1, label="soil")
-    ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
-    ax.set_title("hand-over: picker placed from the planter's receiving point")
-    fig.tight_layout()
-    save_figure(fig, path)
 
 
 def stage_machine(ctx) -> None:
@@ -379,7 +302,8 @@ def stage_machine(ctx) -> None:
 def _handover_stage(ctx, mech, mc, ch) -> str:
     """Placement, arrival window, combined sweep and GLB; returns the report block."""
     from export.formats.assembly import write_assembly
-    from export.formats.handover import check_machine, handover_gif, handover_solids
+    from export.formats.handover import check_machine, handover_solids
+    from export.pipeline.animation import handover_gif  # matplotlib loads only when drawing
     ho = plan_handover(mech, mc, ch)
     s = handover_summary(ho)
     ar, lay = ho["arrival"], ho["layout"]

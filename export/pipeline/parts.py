@@ -258,7 +258,8 @@ def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
     """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and (with ``animation``)
     ``<mechanism>.gif`` per mechanism (side view over one cycle), into the existing
     ``folder``. Returns file names."""
-    from export.formats.assembly import side_view_gif, write_assembly
+    from export.formats.assembly import write_assembly
+    from export.pipeline.animation import side_view_gif  # matplotlib loads only when drawing
     folder = Path(folder)
     solids = assemble(mech, angle_deg)
     write_assembly(folder / "assembly.glb", solids, "glb")

@@ -1,24 +1,14 @@
-"""Plots as PNG files: matplotlib's Agg backend, fixed size, no metadata, so bytes repeat."""
+"""Planter plots: the trajectories with targets and beak poses, the ratio, the Pareto front."""
 from __future__ import annotations
 
 import math
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from geargen.pitch import turn_samples  # noqa: E402
-from linkage.planter import (DesignBatch, beak_corners, hinge_A0,  # noqa: E402
-                             planter_pose, segment_chi, soil_frame)
-from linkage.planter_config import PlanterConfig  # noqa: E402
-
-
-def save_figure(fig, path) -> None:
-    """Write ``fig`` as PNG with no timestamp or version metadata, then close it."""
-    fig.savefig(path, format="png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
+from export.plots.figure import REPORT_DPI, new_figure, save_png
+from geargen.pitch import turn_samples
+from linkage.planter import DesignBatch, beak_corners, hinge_A0, planter_pose, segment_chi, soil_frame
+from linkage.planter_config import PlanterConfig
 
 
 def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
@@ -28,7 +18,8 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     law = batch.law()
     chi = turn_samples(720)
     pose = planter_pose(batch, case.planting_point, chi, law)
-    fig, (ax, ax2, ax3) = plt.subplots(1, 3, figsize=(15, 6.4))
+    fig = new_figure(15, 6.4)
+    ax, ax2, ax3 = fig.subplots(1, 3)
     tip = pose.tip[0]
     ax.plot(*np.vstack([tip, tip[:1]]).T, lw=1.6, label="static trajectory")
     seg = segment_chi(batch, case.in_soil, 181)
@@ -76,7 +67,7 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     ax3.set_xlabel("idler angle chi (deg)"); ax3.set_ylabel("ratio phi'(chi)")
     ax3.grid(alpha=0.3); ax3.set_title("transmission ratio")
     fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path, REPORT_DPI)
 
 
 def plot_pareto(path, names, F, chosen: int) -> None:
@@ -84,7 +75,7 @@ def plot_pareto(path, names, F, chosen: int) -> None:
     k = F.shape[1]
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
     cols = len(pairs) + (1 if k >= 3 else 0)
-    fig = plt.figure(figsize=(4.6 * max(cols, 1), 4.4))
+    fig = new_figure(4.6 * max(cols, 1), 4.4)
     pos = 1
     if k >= 3:
         ax = fig.add_subplot(1, cols, pos, projection="3d")
@@ -104,29 +95,4 @@ def plot_pareto(path, names, F, chosen: int) -> None:
         ax = fig.add_subplot(1, 1, 1)
         ax.plot(F[:, 0], "o"); ax.set_ylabel(names[0])
     fig.tight_layout()
-    save_figure(fig, path)
-
-
-def plot_clearances(path, results, most: int = 6, cap: float = 300.0) -> None:
-    """Clearance against input angle of the tightest part pairs of each mechanism.
-
-    Only pairs that share a layer (no axial gap between them) are drawn: for
-    parts in different layers the clearance is the layer gap wherever their
-    outlines overlap, which says nothing about where in the cycle they come close.
-    """
-    results = [r for r in results if r.angles is not None]
-    fig, axes = plt.subplots(1, max(len(results), 1), figsize=(7.5 * max(len(results), 1), 4.6),
-                             squeeze=False)
-    for ax, r in zip(axes[0], results):
-        order = np.argsort(r.angles)
-        for _, pair in sorted((float(np.min(c)), pair) for pair, c in r.curves.items())[:most]:
-            ax.plot(r.angles[order], np.minimum(r.curves[pair][order], cap), lw=1.2,
-                    label=f"{pair[0]} / {pair[1]}")
-        ax.axhline(r.contact_tolerance, color="r", ls=":", lw=1, label="contact tolerance")
-        ax.set_xlabel(f"{r.mechanism} input angle ({r.angle_name})")
-        ax.set_ylabel("clearance (mm)")
-        ax.set_title(f"{r.mechanism}: tightest clearances between parts in one layer")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path, REPORT_DPI)

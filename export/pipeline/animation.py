@@ -1,0 +1,22 @@
+"""Animations to files: a cycle's poses -> frames (:mod:`export.plots.animation`) -> GIF
+(:mod:`export.formats.gif`).  Here, so that ``formats`` never imports ``plots``."""
+from __future__ import annotations
+
+import numpy as np
+
+from export.formats.gif import write_gif
+from export.formats.handover import MachineLayout, machine_poses, shifted_picker_parts
+from export.plots.animation import cycle_frames, handover_frames
+
+
+def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int:
+    """Animate one cycle in side view (xy, parts drawn back to front by z). Returns frames."""
+    return write_gif(path, cycle_frames(model, frames, extra), fps)
+
+
+def handover_gif(path, mech, layout: MachineLayout, frames: int = 36, fps: int = 12) -> int:
+    """Side view of both mechanisms over one crank turn, the carrier at the speed ratio."""
+    angles = 360.0 * np.arange(frames) / frames
+    T = machine_poses(mech, layout)(angles)
+    parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
+    return write_gif(path, handover_frames(parts, T, angles, layout.carrier_turn(angles)), fps)

@@ -1,0 +1,86 @@
+"""Machine plots: input torques, gear stresses along the pitch curve, the hand-over layout."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from export.parts.assembly import planter_tips
+from export.plots.figure import REPORT_DPI, new_figure, save_png
+from linkage.handover import beak_opening
+from linkage.picker import cycle_crank_angles, picker_kinematics
+
+
+def plot_torques(path, res: dict) -> None:
+    lp, lk = res["planter"], res["picker"]
+    fig = new_figure(12, 4.2)
+    axes = fig.subplots(1, 2 if lk is not None else 1, squeeze=False)
+    ax = axes[0, 0]
+    ax.plot(np.degrees(lp.Phi), lp.torque, label="input torque on the carrier")
+    for m in lp.meshes[:2]:
+        ax.plot(np.degrees(lp.Phi), m.torque, lw=0.9, ls="--", label=f"mesh torque on the {m.driven}")
+    ax.set_xlabel("carrier turn from target 1 (deg)")
+    ax.set_ylabel("torque (N m)")
+    ax.set_title(f"planter at {res['chain'].carrier_rpm:.1f} r/min")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if lk is not None:
+        ax = axes[0, 1]
+        sgn = 1.0 if lk.omega1 > 0 else -1.0
+        ax.plot(np.degrees(sgn * (lk.crank_angle - lk.crank_angle[0])), lk.torque)
+        ax.set_xlabel("crank turn from the throw (deg)")
+        ax.set_ylabel("crank torque (N m)")
+        ax.set_title(f"picker at {abs(lk.omega1) * 60 / (2 * math.pi):.1f} r/min")
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save_png(fig, path, REPORT_DPI)
+
+
+def plot_stress(path, res: dict) -> None:
+    """Root and contact stress at every contact, one row per gear, along its pitch curve."""
+    ratings = res["ratings"]
+    fig = new_figure(12, 2.8 * len(ratings))
+    axes = fig.subplots(len(ratings), 2, squeeze=False)
+    for row, r in zip(axes, ratings):
+        order = np.argsort(r.position)
+        pitch = math.pi * r.module
+        for ax, y, lim, what in ((row[0], r.root_stress, r.sigma_Flim, "root stress (Lewis)"),
+                                 (row[1], r.contact_stress, r.sigma_Hlim, "contact stress (Hertz)")):
+            ax.plot(r.position[order] / pitch, y[order], ".", ms=2)
+            ax.axhline(lim, color="k", lw=0.8, ls=":", label=f"limit {lim:g} MPa")
+            ax.axhline(lim / r.target_safety, color="tab:red", lw=0.8, ls="--",
+                       label=f"limit / {r.target_safety:g}")
+            ax.set_title(f"{r.name} ({r.material}): {what}", fontsize=9)
+            ax.set_ylabel("MPa")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc="upper left")
+    for ax in axes[-1]:
+        ax.set_xlabel("contact position along the pitch curve (tooth pitches from s = 0)")
+    fig.tight_layout()
+    save_png(fig, path, REPORT_DPI)
+
+
+def plot_handover(path, mech, ho: dict) -> None:
+    planter, picker = mech.planter, mech.picker
+    design, case = planter.cfg.design, planter.cfg.case
+    pl, lay = ho["placement"], ho["layout"]
+    Phi = np.linspace(0, 2 * math.pi, 361)
+    tips = planter_tips(planter, np.degrees(Phi))
+    opening = beak_opening(design, case, Phi)
+    mo = picker_kinematics(picker.design, cycle_crank_angles(picker.design, 360))
+    G = mo.G + np.array([lay.dx, lay.dy])
+    fig = new_figure(8, 7)
+    ax = fig.subplots()
+    ax.plot(*tips.T, label="beak tip (machine frame)")
+    ax.plot(*opening.T, lw=0.9, label="beak opening")
+    ax.plot(*G.T, label="claw tip G (picker placed)")
+    ax.plot(*pl.receive_point, "o", color="tab:green", label=f"receiving point (target {ho['receive_target']})")
+    ax.plot(*pl.drop_point, "v", color="tab:red", label=f"drop point ({pl.drop_height:g} mm above)")
+    ax.axhline(ho["sweep_top"], color="0.5", lw=0.8, ls=":", label="top of the planter's sweep in the guide")
+    ax.axhline(case.soil_y, color="tab:brown", lw=1, label="soil")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title("hand-over: picker placed from the planter's receiving point")
+    fig.tight_layout()
+    save_png(fig, path, REPORT_DPI)
