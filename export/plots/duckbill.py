@@ -12,9 +12,17 @@ from linkage.duckbill import EVENTS, DuckbillDesign
 
 def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
     """Three PNGs: jaw angle and gap against chi, pressure angle against cam angle, the cam."""
-    folder = Path(folder)
-    chi = np.degrees(d.chi)
     names = []
+    for name, draw in (("duckbill_opening.png", opening_figure),
+                       ("duckbill_pressure.png", pressure_figure), ("duckbill_cam.png", cam_figure)):
+        save_png(draw(d), Path(folder) / name, REPORT_DPI)
+        names.append(name)
+    return names
+
+
+def opening_figure(d: DuckbillDesign):
+    """Jaw angle, clear gap and tip gap against the idler angle, with the timing events."""
+    chi = np.degrees(d.chi)
     fig = new_figure(9, 4.8)
     ax = fig.subplots()
     ax.plot(chi, np.degrees(d.jaw), lw=1.6, label="jaw angle (deg)")
@@ -35,9 +43,11 @@ def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
-    save_png(fig, folder / "duckbill_opening.png", REPORT_DPI)
-    names.append("duckbill_opening.png")
+    return fig
 
+
+def pressure_figure(d: DuckbillDesign):
+    """The cam's pressure angle against cam angle, with its limit."""
     fig = new_figure(9, 4.2)
     ax = fig.subplots()
     ax.plot(np.degrees(d.gamma), np.degrees(d.pressure), lw=1.4, label="pressure angle")
@@ -46,9 +56,11 @@ def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
     ax.set_ylabel("pressure angle (deg)")
     ax.set_title(f"max {d.max_pressure_angle:.2f} deg at cam angle {d.max_pressure_at:.1f} deg")
     ax.legend(fontsize=8)
-    save_png(fig, folder / "duckbill_pressure.png", REPORT_DPI)
-    names.append("duckbill_pressure.png")
+    return fig
 
+
+def cam_figure(d: DuckbillDesign):
+    """The cam profile, its pitch curve, the follower lever and roller when closed."""
     fig = new_figure(6, 6)
     ax = fig.subplots()
     Q, P = d.pitch_curve, d.profile
@@ -63,6 +75,4 @@ def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
     ax.set_aspect("equal")
     ax.set_title(f"cam (plate frame at target 1); convex rho_min {d.min_convex_radius:.2f} mm")
     ax.legend(fontsize=8, loc="lower left")
-    save_png(fig, folder / "duckbill_cam.png", REPORT_DPI)
-    names.append("duckbill_cam.png")
-    return names
+    return fig

@@ -14,9 +14,17 @@ _R2D = 180.0 / math.pi
 
 def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path) -> list[str]:
     """Write ``path.png``, ``speed_accel.png`` and ``transmission_angle.png``; return names."""
-    i_pick = int(np.argmin(np.abs(motion.t - design.pick_time)))
     names = []
-    # 1. claw-tip path, pick and throw points, linkage at the pick
+    for name, draw in (("path.png", path_figure), ("speed_accel.png", speed_figure),
+                       ("transmission_angle.png", transmission_figure)):
+        save_png(draw(design, motion), folder / name)
+        names.append(name)
+    return names
+
+
+def path_figure(design: PickerDesign, motion: PickerMotion):
+    """Claw-tip path, pick and throw points, the linkage at both, the tray at the pick."""
+    i_pick = int(np.argmin(np.abs(motion.t - design.pick_time)))
     fig = new_figure(7, 6)
     ax = fig.add_subplot(1, 1, 1)
     ax.plot(motion.G[:, 0], motion.G[:, 1], "-", color="C0", lw=1.6, label="claw tip G")
@@ -45,9 +53,11 @@ def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path)
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
-    save_png(fig, folder / "path.png")
-    names.append("path.png")
-    # 2. |v| and |a| of G against time (seed Fig. 13)
+    return fig
+
+
+def speed_figure(design: PickerDesign, motion: PickerMotion):
+    """|v| and |a| of the claw tip G against time (seed Fig. 13)."""
     fig = new_figure(7, 6)
     ax1 = fig.add_subplot(2, 1, 1)
     ax1.plot(motion.t, motion.speed, color="C0", label="|v|")
@@ -68,9 +78,11 @@ def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path)
         ax.legend(fontsize=7, loc="upper right")
     ax1.set_title(f"Claw tip G at {design.speed_rpm:g} r/min (pick at t = {design.pick_time:.3f} s)")
     fig.tight_layout()
-    save_png(fig, folder / "speed_accel.png")
-    names.append("speed_accel.png")
-    # 3. transmission angle against crank angle
+    return fig
+
+
+def transmission_figure(design: PickerDesign, motion: PickerMotion):
+    """Transmission angle against crank turn, with its minimum and the pick."""
     fig = new_figure(7, 4)
     ax = fig.add_subplot(1, 1, 1)
     turn = (motion.delta1 - design.crank_throw) * (1 if design.omega1 > 0 else -1) * _R2D
@@ -85,6 +97,4 @@ def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path)
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    save_png(fig, folder / "transmission_angle.png")
-    names.append("transmission_angle.png")
-    return names
+    return fig

@@ -1,0 +1,171 @@
+"""The plots room: one figure/PNG policy, GIF frames and their encoder, the import direction."""
+from __future__ import annotations
+
+import ast
+from io import BytesIO
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from export.formats.gif import gif_bytes, write_gif
+from export.parts.geometry import Part, Prism, Profile, rigid
+from export.plots.animation import FRAME_DPI, side_view_frames
+from export.plots.figure import new_figure, rgba_frame, save_png
+
+EXPORT = Path(__file__).resolve().parents[1] / "export"
+
+
+def _chunks(png: bytes) -> list[bytes]:
+    out, i = [], 8
+    while i < len(png):
+        n = int.from_bytes(png[i:i + 4], "big")
+        out.append(png[i + 4:i + 8])
+        i += 12 + n
+    return out
+
+
+def _draw(path, dpi=None):
+    fig = new_figure(4, 3)
+    ax = fig.subplots()
+    ax.plot([0, 1, 2], [0, 1, 0], label="a line")
+    ax.legend()
+    fig.tight_layout()
+    save_png(fig, path, dpi)
+
+
+def test_png_policy_same_bytes_no_metadata_no_pyplot_state(tmp_path):
+    import matplotlib.pyplot as plt
+    before = plt.get_fignums()
+    _draw(tmp_path / "a.png")
+    _draw(tmp_path / "b.png")
+    _draw(tmp_path / "c.png", dpi=110)
+    a = (tmp_path / "a.png").read_bytes()
+    assert a == (tmp_path / "b.png").read_bytes()            # deterministic bytes
+    assert plt.get_fignums() == before                       # no pyplot figure was made
+    kinds = _chunks(a)
+    assert kinds[0] == b"IHDR" and kinds[-1] == b"IEND"
+    assert not {b"tEXt", b"iTXt", b"zTXt", b"tIME"} & set(kinds), kinds   # no Software, no date
+    with Image.open(tmp_path / "a.png") as im:
+        assert im.size == (400, 300)                         # 4 x 3 in at the figure's 100 dpi
+    with Image.open(tmp_path / "c.png") as im:
+        assert im.size == (440, 330)                         # saved at 110 dpi
+
+
+def test_bare_figure_png_equals_pyplot_png(tmp_path):
+    """The plots were pyplot figures before: a bare Agg figure gives the same bytes."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot([0, 1, 2], [0, 1, 0], label="a line")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(tmp_path / "pyplot.png", format="png", dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    _draw(tmp_path / "bare.png", dpi=110)
+    assert (tmp_path / "pyplot.png").read_bytes() == (tmp_path / "bare.png").read_bytes()
+
+
+def _square(name, x0, y0, w, z, color):
+    ring = np.array([[x0, y0], [x0 + w, y0], [x0 + w, y0 + w], [x0, y0 + w]], float)
+    return Part(name, (Prism(Profile((ring,)), z, z + 1.0),), color=color)
+
+
+def test_side_view_frames_fixed_limits_and_motion():
+    plate = _square("plate", 0.0, 0.0, 100.0, 0.0, (0, 0, 255, 255))
+    dot = _square("dot", 10.0, 45.0, 10.0, 5.0, (255, 0, 0, 255))
+    T = {"plate": rigid([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
+         "dot": rigid([0.0, 0.0], [0.0, 70.0], [0.0, 0.0])}
+    frames = side_view_frames([plate, dot], T, ["pose 0", "pose 1"], (6, 6))
+    assert len(frames) == 2
+    assert all(f.shape == (6 * FRAME_DPI, 6 * FRAME_DPI, 4) and f.dtype == np.uint8 for f in frames)
+
+    def masks(f):
+        r, g, b = (f[..., i].astype(int) for i in range(3))
+        return (r > 150) & (g < 100) & (b < 150), (b > 150) & (r < 100) & (g < 100)
+    (red0, blue0), (red1, blue1) = masks(frames[0]), masks(frames[1])
+    # the plate is where it was: the limits are the same in both frames
+    assert abs(int(blue0.sum()) - int(blue1.sum())) < 0.25 * red0.sum()
+    cols = np.nonzero(blue0.any(axis=0) | red0.any(axis=0))[0]
+    px_per_mm = (cols.max() - cols.min() + 1) / 100.0
+    shift = np.nonzero(red1)[1].mean() - np.nonzero(red0)[1].mean()
+    assert abs(shift - 70.0 * px_per_mm) < 2.0, (shift, px_per_mm)
+    # the dot (higher z, drawn last) covers the plate: about 10 x 10 mm of red
+    assert abs(red0.sum() / (10 * px_per_mm) ** 2 - 1.0) < 0.15
+    assert abs(int(red0.sum()) - int(red1.sum())) < 0.05 * red0.sum()        # moved, not resized
+
+
+def test_gif_encoder_round_trip(tmp_path):
+    colors = [(255, 0, 0), (0, 255, 0), (0, 0, 255)]
+    frames = []
+    for c in colors:
+        f = np.zeros((10, 20, 4), np.uint8)
+        f[..., :3] = c
+        f[..., 3] = 255
+        f[:, :5, :3] = 255                                   # a white band on the left
+        frames.append(f)
+    assert write_gif(tmp_path / "a.gif", frames, fps=12) == 3
+    data = (tmp_path / "a.gif").read_bytes()
+    assert data == gif_bytes(frames, 12) and data[:6] == b"GIF89a"
+    with Image.open(BytesIO(data)) as im:
+        assert im.n_frames == 3 and im.size == (20, 10)
+        # int(1000 / 12) = 83 ms, and GIF stores delays in 1/100 s: 80 ms a frame
+        assert im.info["loop"] == 0 and im.info["duration"] == 80
+        for k, c in enumerate(colors):
+            im.seek(k)
+            rgb = np.asarray(im.convert("RGB"))
+            assert (rgb[:, 5:] == c).all() and (rgb[:, :5] == 255).all()
+
+
+def test_gif_encoder_matches_matplotlib_pillow_writer(tmp_path):
+    """The GIFs were written by matplotlib's PillowWriter: the encoder gives its bytes."""
+    from matplotlib.animation import PillowWriter
+    fig = new_figure(2, 1.5, dpi=FRAME_DPI)
+    ax = fig.subplots()
+    mine = []
+    writer = PillowWriter(fps=12)
+    with writer.saving(fig, str(tmp_path / "mpl.gif"), dpi=FRAME_DPI):
+        for k in range(4):
+            ax.clear()
+            ax.plot([0, 1], [0, k], lw=2)
+            ax.set_title(f"frame {k}")
+            writer.grab_frame()
+            mine.append(rgba_frame(fig))
+    assert (tmp_path / "mpl.gif").read_bytes() == gif_bytes(mine, 12)
+
+
+def _top_level_imports(path: Path) -> set[str]:
+    names = set()
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+def _all_imports(path: Path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+def test_import_direction_of_the_plots_room():
+    files = sorted(EXPORT.rglob("*.py"))
+    assert len(files) > 30
+    for f in files:
+        rel = f.relative_to(EXPORT).as_posix()
+        if rel.startswith("formats/"):              # formats never imports the plots room
+            assert not any(n == "export.plots" or n.startswith("export.plots.")
+                           for n in _all_imports(f)), rel
+        if rel.startswith("plots/"):                # what is drawn uses nothing above it
+            assert not any(n.split(".")[:2] in (["export", m] for m in
+                           ("cli", "pipeline", "report", "formats", "build", "sweep"))
+                           for n in _all_imports(f)), rel
+        else:                                       # only the plots room loads matplotlib up front
+            assert not any(n.split(".")[0] == "matplotlib" for n in _top_level_imports(f)), rel
