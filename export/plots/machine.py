@@ -12,6 +12,7 @@ from linkage.picker import cycle_crank_angles, picker_kinematics
 
 
 def plot_torques(path, res: dict) -> None:
+    """Input torque on the carrier (and the mesh torques), and the picker's crank torque."""
     lp, lk = res["planter"], res["picker"]
     fig = new_figure(12, 4.2)
     axes = fig.subplots(1, 2 if lk is not None else 1, squeeze=False)
