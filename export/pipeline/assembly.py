@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from export.formats.assembly import side_view_gif, write_assembly
+from export.formats.assembly import write_assembly
+from export.pipeline.animation import side_view_gif
 from export.formats.folders import atomic_output_file, check_output_file
 from export.pipeline.check import load_checked
 from export.pipeline.context import BuildContext, StageResult

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
-from export.report.duckbill import duckbill_design, duckbill_summary, plot_duckbill
+from export.plots.duckbill import plot_duckbill
+from export.report.duckbill import duckbill_design, duckbill_summary
 from linkage.planter_config import planter_config
 
 PLOTS = ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png")

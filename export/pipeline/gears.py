@@ -11,7 +11,8 @@ from pathlib import Path
 
 from export.formats.fidelity import readback_gear
 from export.formats.folders import atomic_output_dir, check_output_dir
-from export.formats.gear_files import plot_gears, write_gear_files
+from export.formats.gear_files import write_gear_files
+from export.plots.gears import plot_gears
 from export.formats.json import write_json
 from export.parts.planter import planter_gear_bore_face
 from export.pipeline.context import BuildContext, StageResult

@@ -9,7 +9,7 @@ from pathlib import Path
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
-from export.report.picker import picker_summary, write_motion_csv, write_picker_plots
+from export.report.picker import picker_summary, write_motion_csv
 from geargen.config import ConfigError
 from linkage.crank_rocker import BranchError
 from linkage.picker import cycle_crank_angles, design_picker, picker_kinematics
@@ -38,6 +38,7 @@ def write_picker_files(folder: Path, design, motion, summary: dict) -> None:
     """picker.json, motion.csv and the three plots into ``folder``."""
     write_json(folder / "picker.json", summary)
     write_motion_csv(motion, folder / "motion.csv")
+    from export.plots.picker import write_picker_plots  # matplotlib loads only when drawing
     write_picker_plots(design, motion, folder)
 
 
