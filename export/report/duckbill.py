@@ -1,4 +1,4 @@
-"""The duckbill's design as plain data (JSON), text for people, and plots (SPEC §1b)."""
+"""The duckbill's design as plain data (JSON) and text for people (SPEC §1b; plots: export/plots/duckbill.py)."""
 from __future__ import annotations
 
 import math

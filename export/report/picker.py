@@ -1,9 +1,4 @@
-"""Picker results: summary dictionary, JSON, motion table and plots.
-
-Plots are drawn on a bare :class:`matplotlib.figure.Figure` with the Agg canvas
-(no global backend state) and saved without a Software/date stamp, so the PNG
-bytes depend only on the config.
-"""
+"""Picker results: summary dictionary, its text and the motion table (plots: export/plots/picker.py)."""
 from __future__ import annotations
 
 import csv
