@@ -47,6 +47,7 @@ from typing import Callable
 
 from export.build import build
 from export.errors import OutputExistsError
+from export.formats.folders import OutputLock, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.synth import chosen_config, synthesise, write_synthesis
 from geargen.config import ConfigError, load_toml
@@ -423,17 +424,26 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
         For a bad sweep file (nothing is run then).
     ModuleNotFoundError
         Without Dask (the message says how to install it).
+    export.errors.EnvironmentProblem
+        When ``out`` cannot be written or another sweep holds its lock (exit 3).
     """
     spec = load_sweep(sweep_file)
     out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError("output", str(out), "a folder path (a file of that name exists)")
-    if out.is_dir() and any(out.iterdir()) and not (out / "sweep.json").is_file():
+    if out.is_dir() and any(out.iterdir()) and not _is_sweep_folder(out):
         raise OutputExistsError("output", str(out), "an empty folder or an earlier sweep's folder")
-    say = progress or (lambda message: None)
+    out = check_output_dir(out, replaceable=_is_sweep_folder)   # -o ., a file, no permission
+    with OutputLock(out):           # a second sweep into the same folder exits 3 at once
+        return _sweep_locked(spec, out, workers, scheduler, progress or (lambda message: None))
+
+
+def _is_sweep_folder(folder: Path) -> bool:
+    return (folder / "sweep.json").is_file()
+
+
+def _sweep_locked(spec: SweepSpec, out: Path, workers, scheduler, say) -> SweepResult:
     cases_dir = out / "cases"
     cases_dir.mkdir(parents=True, exist_ok=True)
-    for p in cases_dir.glob(".case-*.partial-*"):     # left by a killed sweep
+    for p in cases_dir.glob(".case-*.partial-*"):     # a killed sweep's: this one holds the lock
         shutil.rmtree(p, ignore_errors=True)
     write_json(out / "sweep.json",
                {"generator": "geargen sweep", "sweep": spec.source.name, "base": spec.base.name,
