@@ -125,4 +125,5 @@ def test_fuzzed_configs_give_config_errors_only(changes, additions, removals):
     except ConfigError as exc:
         text = str(exc)
         assert text and "\n" not in text
-        assert "nan" not in text.lower() or "nan" in repr(exc.value).lower()
+        # no NaN leaks into the message unless the user wrote it (as the value or a key name)
+        assert "nan" not in text.lower() or "nan" in (repr(exc.value) + exc.key).lower()
