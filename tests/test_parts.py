@@ -169,3 +169,18 @@ def test_manifest_lists_every_file_with_thickness_and_count(written):
     arm = next(f for f in files if f["path"] == "planter/arm1.dxf")
     assert arm["thickness"] == 8.0 and arm["material"] == "aluminium 6061-T6"
     assert manifest["materials"]["aluminium 6061-T6"]["density_kg_m3"] == 2700.0
+
+
+def test_both_models_are_mechanisms(mech):
+    """The Mechanism protocol: kind, cycle, poses of every part, joins naming real parts."""
+    from export.parts.mechanism import Mechanism
+    for model, kind, lo, hi in ((mech.planter, "planter", -180.0, 180.0),
+                                (mech.picker, "picker", 0.0, 360.0)):
+        assert isinstance(model, Mechanism) and model.kind == kind
+        assert all(p.name.startswith(f"{kind}.") for p in model.parts)
+        angles = model.cycle(8)
+        assert angles[0] == lo and np.allclose(np.diff(angles), 45.0) and angles[-1] < hi
+        T = model.transforms(angles)
+        assert set(model.names) <= set(T) and all(T[n].shape == (8, 3, 3) for n in model.names)
+        assert {n for pair in model.joins for n in pair} <= set(model.names)
+        assert model.angle_label.endswith("(deg)") and model.angle_label.startswith(model.angle_title)

@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from export.parts.assembly import transforms
 from export.parts.geometry import apply, place
 from export.formats.part_files import stl_bytes
 from export.parts.solids import to_trimesh
@@ -31,9 +30,9 @@ def posed_solids(models, angle_deg: float, extra=()):
     out = []
     several = len(models) > 1
     for model in models:
-        T = transforms(model, np.array([float(angle_deg)]))
+        T = model.transforms(np.array([float(angle_deg)]))
         shift = np.eye(3)
-        if several and getattr(model, "kind", "planter") == "picker":
+        if several and model.kind == "picker":
             shift[:2, 2] = PICKER_OFFSET
         for part in list(model.parts) + [p for p in extra if p.name in T]:
             out.append((part.name, place(part.solid(), shift @ T[part.name][0]), part.color))
@@ -162,15 +161,9 @@ def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int
     import matplotlib.pyplot as plt
     from matplotlib.animation import PillowWriter
 
-    kind = getattr(model, "kind", "planter")
-    if kind == "picker":
-        angles = 360.0 * np.arange(frames) / frames
-        label = "crank turn from the throw"
-    else:
-        angles = -180.0 + 360.0 * np.arange(frames) / frames
-        label = "carrier turn from target 1"
+    kind, label, angles = model.kind, model.angle_title, model.cycle(frames)
     parts = list(model.parts) + list(extra)
-    T = transforms(model, angles)
+    T = model.transforms(angles)
     parts = [p for p in parts if p.name in T]
     order = sorted(parts, key=lambda p: p.z_range[0])
     pts = []

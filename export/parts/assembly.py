@@ -33,7 +33,9 @@ import math
 
 import numpy as np
 
+from export.parts.duckbill import duckbill_transforms
 from export.parts.geometry import rigid
+from linkage.picker import picker_kinematics
 from linkage.planter import DesignBatch, planter_pose
 
 DEG = math.pi / 180.0
@@ -94,8 +96,7 @@ def planter_transforms(model, angles_deg) -> dict:
     for k, p in ((1, p1), (2, p2)):
         t = rigid(p.arm_angle[0], p.planet[0, :, 0], p.planet[0, :, 1])
         T[f"planter.arm{k}"] = t
-    if getattr(model, "duckbill", None) is not None:
-        from export.parts.duckbill import duckbill_transforms
+    if model.duckbill is not None:
         T.update(duckbill_transforms(model, law, chi1, chi2, p1, p2, c))
     # seedling: soil-frame position fixed; machine-frame x moves back with the travel
     d = np.asarray(case.travel_direction, float)
@@ -128,14 +129,12 @@ def picker_transforms(model, angles_deg) -> dict:
     at C along C->B; rocker at D along D->C; rail, claw bar and claws at E along
     E->F; block at F along the rail; frame and tray fixed.
     """
-    from linkage.picker import picker_kinematics
     des = model.design
     turn = np.radians(np.atleast_1d(np.asarray(angles_deg, float)))
     sgn = 1.0 if des.omega1 > 0 else -1.0
     mo = picker_kinematics(des, des.crank_throw + sgn * turn)
     K = turn.size
     z = np.zeros(K)
-    from export.parts.picker import tray_transform
     T = {"picker.frame": rigid(z, z, z),
          "picker.tray": np.broadcast_to(tray_transform(model), (K, 3, 3)).copy()}
     T["picker.crank"] = rigid(mo.delta1, mo.A[:, 0], mo.A[:, 1])
@@ -148,8 +147,9 @@ def picker_transforms(model, angles_deg) -> dict:
     return T
 
 
-def transforms(model, angles_deg) -> dict:
-    """Dispatch on the model kind (planter or picker)."""
-    if getattr(model, "kind", "planter") == "picker":
-        return picker_transforms(model, angles_deg)
-    return planter_transforms(model, angles_deg)
+def tray_transform(model) -> np.ndarray:
+    """The tray frame in the D frame (3, 3): at G_pick, x along the rail at picking."""
+    des = model.design
+    E, G = np.asarray(des.E_pick), np.asarray(des.G_pick)
+    u = (E - G) / np.linalg.norm(E - G)
+    return rigid(math.atan2(u[1], u[0]), G[0], G[1])

@@ -32,12 +32,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from export.parts import geometry as g2
+from export.parts.assembly import picker_cycle, picker_transforms
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.config import CheckConfig, PickerParts
+from geargen.config import ConfigError
+from linkage.picker import PickerDesign, claw_row
 
 COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
           "coupler": (220, 170, 60, 255), "rocker": (90, 140, 200, 255),
@@ -56,11 +60,33 @@ class PickerDims:
 
 @dataclass(frozen=True)
 class PickerModel(PartSet):
-    design: object             # linkage.picker.PickerDesign
+    """The picker's parts and dimensions and the design they came from
+    (a :class:`export.parts.mechanism.Mechanism`)."""
+
+    kind: ClassVar[str] = "picker"
+    angle_label: ClassVar[str] = "crank turn from the throwing dead point (deg)"
+    angle_title: ClassVar[str] = "crank turn from the throw"
+
+    design: PickerDesign
     settings: PickerParts
     dims: PickerDims
-    parts: tuple
-    kind: str = "picker"
+    parts: tuple[Part, ...]
+
+    @property
+    def joins(self) -> dict[tuple[str, str], str]:
+        return PICKER_JOINS
+
+    def cycle(self, poses: int) -> np.ndarray:
+        return picker_cycle(poses)
+
+    def transforms(self, angles_deg) -> dict[str, np.ndarray]:
+        return picker_transforms(self, angles_deg)
+
+    def dimensions(self) -> dict:
+        d = self.dims
+        return {"link_width": d.link_w, "pin_diameter": d.pin_d,
+                "layers_z": {k: list(v) for k, v in d.z.items()},
+                "claw_z": [float(v) for v in d.row_z]}
 
 
 def _bar(p0, p1, width, bores, bore_d):
@@ -73,10 +99,8 @@ def _rect(x0, x1, y0, y1):
     return g2.polygon(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
 
 
-def build_picker(design, kp: PickerParts) -> PickerModel:
+def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     """All picker parts from the designed picker and ``[parts.picker]``."""
-    from geargen.config import ConfigError
-    from linkage.picker import claw_row
     a, b, c, e, g = design.a, design.b, design.c, design.e, design.g
     w = kp.link_width if kp.link_width is not None else float(round(max(20.0, c / 6.0)))
     pin = kp.pin_diameter if kp.pin_diameter is not None else float(round(0.4 * w))
@@ -199,11 +223,3 @@ def tray_part(model: PickerModel, check: CheckConfig) -> Part:
         prisms.append(Prism(wall, zc + h, zc + h + ck.tray_wall, f"wall after claw {k + 1}"))
     return Part("picker.tray", tuple(prisms), plate=False, color=COLORS["tray"],
                 note="check object: seedling tray at the picking dead point")
-
-
-def tray_transform(model: PickerModel) -> np.ndarray:
-    """The tray frame in the D frame (3, 3): at G_pick, x along the rail at picking."""
-    des = model.design
-    E, G = np.asarray(des.E_pick), np.asarray(des.G_pick)
-    u = (E - G) / np.linalg.norm(E - G)
-    return g2.rigid(math.atan2(u[1], u[0]), G[0], G[1])

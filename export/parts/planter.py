@@ -43,13 +43,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from export.parts import geometry as g2
+from export.parts.assembly import planter_cycle, planter_transforms
+from export.parts.duckbill import duckbill_joins, duckbill_layers, duckbill_stack, model_parts
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.config import GearSettings, PlanterParts
+from geargen.config import ConfigError
+from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
+from geargen.teeth import ConcavePitchCurveError
+from geargen.train import PlanterTrain, build_train
+from linkage.duckbill import DuckbillDesign, design_duckbill
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_config import PlanterConfig
 
@@ -93,18 +101,42 @@ class PlanterDims:
 
 @dataclass(frozen=True)
 class PlanterModel(PartSet):
-    """The planter's parts, dimensions, gear pair and the config they came from."""
+    """The planter's parts, dimensions, gear pair and the config they came from
+    (a :class:`export.parts.mechanism.Mechanism`)."""
+
+    kind: ClassVar[str] = "planter"
+    angle_label: ClassVar[str] = "carrier turn from target 1 (deg)"
+    angle_title: ClassVar[str] = "carrier turn from target 1"
 
     cfg: PlanterConfig
     settings: PlanterParts
     gears: GearSettings
     dims: PlanterDims
-    parts: tuple
-    pair: object            # geargen.gears.GearPair, or None for placeholder gears
-    A0: tuple
-    train: object = None    # geargen.train.PlanterTrain, or None for placeholder gears
-    kind: str = "planter"
-    duckbill: object = None  # linkage.duckbill.DuckbillDesign: cam, follower and jaws (SPEC §1b)
+    parts: tuple[Part, ...]
+    pair: GearPair | None            # None for placeholder gears
+    A0: tuple[float, float]
+    train: PlanterTrain | None = None    # None for placeholder gears
+    duckbill: DuckbillDesign | None = None  # cam, follower and jaws (SPEC §1b)
+
+    @property
+    def joins(self) -> dict[tuple[str, str], str]:
+        return PLANTER_JOINS
+
+    def cycle(self, poses: int) -> np.ndarray:
+        return planter_cycle(poses)
+
+    def transforms(self, angles_deg) -> dict[str, np.ndarray]:
+        return planter_transforms(self, angles_deg)
+
+    def dimensions(self) -> dict:
+        d = self.dims
+        return {"center_distance": d.a, "module": d.module, "teeth": d.teeth,
+                "gear_sizing": d.sizing, "gear_face": d.face,
+                "shaft_diameter": d.shaft_d, "bore_diameter": d.bore_d,
+                "running_bore_diameter": d.run_bore_d,
+                "arm_width": d.arm_w, "beak_depth": d.beak_depth,
+                "layers_z": {k: list(v) for k, v in d.z.items()},
+                "A0": list(self.A0)}
 
 
 def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str, train=None):
@@ -121,9 +153,6 @@ def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str, train=None
         sun = sun_pitch_curve(law, a, chi).xy
         idler = idler_pitch_curve(law, a, chi).xy * np.array([1.0, -1.0])
         return sun, idler[::-1], None, gs.module, 0, "placeholder: pitch curves (no teeth)"
-    from geargen.teeth import ConcavePitchCurveError
-    from geargen.train import build_train
-    from geargen.config import ConfigError
     g = gs.config
     A0 = hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0]
     if train is not None:
@@ -176,7 +205,6 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
     t, g = pp.plate_thickness, pp.axial_gap
     H = 2 * t + 2 * g + face
-    from export.parts.duckbill import duckbill_layers, duckbill_stack
     arm0 = H + duckbill_stack(cfg.duckbill) + pp.arm_gap    # the cam and lever sit in front of H
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
@@ -203,7 +231,6 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
 
 
 def _check_dims(d: PlanterDims, pp: PlanterParts):
-    from geargen.config import ConfigError
     if d.run_bore_d >= 2 * d.r_root_min - 2.0:
         raise ConfigError("parts.planter.shaft_diameter", d.shaft_d,
                           f"a diameter that leaves 1 mm of gear body round the bore "
@@ -289,8 +316,6 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
         parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
                           note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
     # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
-    from export.parts.duckbill import model_parts
-    from linkage.duckbill import design_duckbill
     duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
     duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth, pp.material)
 
@@ -329,8 +354,7 @@ PLANTER_JOINS = {
     ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
     ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
 }
-from export.parts.duckbill import duckbill_joins  # noqa: E402  (the duckbill's joined pairs)
-PLANTER_JOINS.update(duckbill_joins())
+PLANTER_JOINS.update(duckbill_joins())      # the duckbill's joined pairs
 #: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
 PLANTER_MESHES = {
     ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",

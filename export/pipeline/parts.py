@@ -16,29 +16,37 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from geargen.config import ConfigError, Table
-from export.parts.geometry import Part
+from export.formats.assembly import posed_solids, side_view_gif, write_assembly
+from export.formats.gear_files import write_gear_dxf
+from export.formats.part_files import profile_pieces, write_profile, write_solid_stl
+from export.interference.checks import check_picker, check_planter, seedling_part
 from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
                                  parts_and_check)
+from export.parts.duckbill import write_duckbill_parts
+from export.parts.geometry import Part, Prism, Profile
+from export.parts.mechanism import Mechanism
+from export.parts.picker import PickerModel, build_picker, tray_part
+from export.parts.planter import PlanterModel, build_planter
+from geargen.config import ConfigError, Table
+from linkage.picker import design_picker, picker_config_from_table
+from linkage.planter_config import planter_config
 
 
 @dataclass
 class Mechanisms:
     """The models built from one config."""
 
-    planter: object | None        # export.parts.planter.PlanterModel
-    picker: object | None         # export.parts.picker.PickerModel
+    planter: PlanterModel | None
+    picker: PickerModel | None
     parts: PartsConfig
     check: CheckConfig
     gears: GearSettings | None
 
     @property
-    def models(self) -> list:
+    def models(self) -> list[Mechanism]:
         return [m for m in (self.planter, self.picker) if m is not None]
 
     def check_objects(self) -> list[Part]:
-        from export.interference.checks import seedling_part
-        from export.parts.picker import tray_part
         out = []
         if self.planter is not None:
             out.append(seedling_part(self.planter, self.check))
@@ -76,12 +84,8 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=Non
     planter = picker = None
     if "planter" in config:
         gs = gear_settings(config)
-        from export.parts.planter import build_planter
-        from linkage.planter_config import planter_config
         planter = build_planter(planter_config(config), parts_cfg.planter, gs, train, duckbill)
     if "picker" in config:
-        from export.parts.picker import build_picker
-        from linkage.picker import design_picker, picker_config_from_table
         des = design_picker(picker_config_from_table(Table(config["picker"], "picker")))
         picker = build_picker(des, parts_cfg.picker)
     if planter is None and picker is None or (need == "planter" and planter is None) or (
@@ -94,8 +98,6 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=Non
 # ------------------------------------------------------------------------------ parts
 def _piece_profiles(profile):
     """The separate pieces of a profile, each a Profile (outer ring + its holes)."""
-    from export.parts.geometry import Profile
-    from export.formats.part_files import profile_pieces
     return [Profile((outer, *[h[::-1] for h in holes])) for outer, holes in profile_pieces(profile)]
 
 
@@ -110,8 +112,6 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     profile rings, for an STL the solid and its prisms), which :func:`write_parts`
     hands to the file verification and does not write.
     """
-    from export.parts.geometry import Prism
-    from export.formats.part_files import write_profile, write_solid_stl
     if part.extra.get("files") is False:      # a posed instance; its files come from elsewhere
         return []
     stem = part.name.split(".", 1)[1]
@@ -146,7 +146,6 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
                           "count": count, "design": {"rings": prof.rings}})
 
     if part.plate and "gear" in part.extra:
-        from export.formats.gear_files import write_gear_dxf
         prism = part.prisms[0]
         files.append({"name": write_gear_dxf(folder / f"{stem}.dxf", part.extra["gear"],
                                              part.extra["bore"]).name,
@@ -171,24 +170,7 @@ PLATE_STACKS = {"planter.housing", "picker.block"}
 def parts_manifest(mech: Mechanisms, written: dict) -> dict:
     out = {"units": "mm", "mechanisms": {}}
     for model in mech.models:
-        kind = getattr(model, "kind", "planter")
-        entry = {"parts": []}
-        if kind == "planter":
-            d = model.dims
-            entry["dimensions"] = {"center_distance": d.a, "module": d.module, "teeth": d.teeth,
-                                   "gear_sizing": d.sizing, "gear_face": d.face,
-                                   "shaft_diameter": d.shaft_d, "bore_diameter": d.bore_d,
-                                   "running_bore_diameter": d.run_bore_d,
-                                   "arm_width": d.arm_w, "beak_depth": d.beak_depth,
-                                   "layers_z": {k: list(v) for k, v in d.z.items()},
-                                   "A0": list(model.A0)}
-            entry["input_angle"] = "carrier turn from target 1 (deg)"
-        else:
-            d = model.dims
-            entry["dimensions"] = {"link_width": d.link_w, "pin_diameter": d.pin_d,
-                                   "layers_z": {k: list(v) for k, v in d.z.items()},
-                                   "claw_z": [float(v) for v in d.row_z]}
-            entry["input_angle"] = "crank turn from the throwing dead point (deg)"
+        entry = {"parts": [], "dimensions": model.dimensions(), "input_angle": model.angle_label}
         for p in model.parts:
             z0, z1 = p.z_range
             entry["parts"].append({"name": p.name,
@@ -199,7 +181,7 @@ def parts_manifest(mech: Mechanisms, written: dict) -> dict:
                                    "material": p.material,
                                    "placeholder": p.placeholder,
                                    "volume": round(p.solid().volume(), 3)})
-        out["mechanisms"][kind] = entry
+        out["mechanisms"][model.kind] = entry
     used = sorted({p.material for model in mech.models for p in model.parts})
     out["materials"] = {n: mech.parts.library[n].as_dict() for n in used}
     return out
@@ -214,7 +196,7 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
     folder = Path(folder)
     written = {}
     for model in mech.models:
-        kind = getattr(model, "kind", "planter")
+        kind = model.kind
         sub = folder / kind
         sub.mkdir(parents=True, exist_ok=True)
         for part in model.parts:
@@ -227,10 +209,9 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
             written[part.name] = entries
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
-    duck = getattr(mech.planter, "duckbill", None) if mech.planter is not None else None
+    duck = mech.planter.duckbill if mech.planter is not None else None
     if duck is not None:
         # the duckbill's shapes once each (instances in the model carry files = False)
-        from export.parts.duckbill import write_duckbill_parts
         dims = mech.planter.dims
         entries = write_duckbill_parts(duck, folder / "planter", dims.run_bore_d, dims.beak_depth,
                                        mech.planter.settings.material)
@@ -248,7 +229,6 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
 # ------------------------------------------------------------------------------ assembly
 def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True):
     """Posed solids ``[(name, Manifold, rgba)]`` of every part at one input angle."""
-    from export.formats.assembly import posed_solids
     extra = mech.check_objects() if with_check_objects else ()
     return posed_solids(mech.models, angle_deg, extra)
 
@@ -258,7 +238,6 @@ def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
     """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and (with ``animation``)
     ``<mechanism>.gif`` per mechanism (side view over one cycle), into the existing
     ``folder``. Returns file names."""
-    from export.formats.assembly import side_view_gif, write_assembly
     folder = Path(folder)
     solids = assemble(mech, angle_deg)
     write_assembly(folder / "assembly.glb", solids, "glb")
@@ -266,9 +245,8 @@ def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
     names = ["assembly.glb", "assembly.stl"]
     objects = mech.check_objects()
     for model in (mech.models if animation else ()):
-        kind = getattr(model, "kind", "planter")
-        side_view_gif(folder / f"{kind}.gif", model, frames, extra=objects)
-        names.append(f"{kind}.gif")
+        side_view_gif(folder / f"{model.kind}.gif", model, frames, extra=objects)
+        names.append(f"{model.kind}.gif")
     return names
 
 
@@ -352,7 +330,6 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     ``gear_verification``: the train's mesh verification when already done (the
     build's, on the shipped gear files); else it is computed here.
     """
-    from export.interference.checks import check_picker, check_planter
     say = progress or (lambda text: None)
     t0 = time.perf_counter()
     rep = CheckReport()
