@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from export.formats.dxf import check_dxf, write_profile_dxf
-from export.parts.solids import circle_polygon, extrude_profile, to_trimesh
+from export.parts.solids import circle_polygon, extrude_profile
 from export.formats.stl import check_stl, write_stl
 from geargen.teeth import JOIN, GearProfile
 
@@ -52,7 +52,7 @@ def gear_solid(gear: GearProfile, face_width: float, bore: float):
 
 def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float) -> Path:
     """Binary STL of the gear extruded to ``face_width`` with bore and engraved phase mark."""
-    return write_stl(path, to_trimesh(gear_solid(gear, face_width, bore)))
+    return write_stl(path, gear_solid(gear, face_width, bore))
 
 
 def plot_gears(path, sun: GearProfile, idler: GearProfile, law, title: str = "") -> None:

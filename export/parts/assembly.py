@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from export.parts.duckbill import duckbill_transforms
-from export.parts.geometry import rigid
+from export.parts.geometry import place, rigid
 from linkage.picker import picker_kinematics
 from linkage.planter import DesignBatch, planter_pose
 
@@ -153,3 +153,27 @@ def tray_transform(model) -> np.ndarray:
     E, G = np.asarray(des.E_pick), np.asarray(des.G_pick)
     u = (E - G) / np.linalg.norm(E - G)
     return rigid(math.atan2(u[1], u[0]), G[0], G[1])
+
+
+# ------------------------------------------------------------------------------- posed solids
+#: Where the picker sits beside the planter when both are in one assembly (mm).
+PICKER_OFFSET = (900.0, 0.0)
+
+
+def posed_solids(models, angle_deg: float, extra=()):
+    """(name, manifold solid in the machine frame, rgba) of every part at one angle.
+
+    ``models`` is a list of planter/picker models; each is posed at its own
+    input angle ``angle_deg`` (the conventions above).  A picker placed
+    with a planter is shifted by ``PICKER_OFFSET``.
+    """
+    out = []
+    several = len(models) > 1
+    for model in models:
+        T = model.transforms(np.array([float(angle_deg)]))
+        shift = np.eye(3)
+        if several and model.kind == "picker":
+            shift[:2, 2] = PICKER_OFFSET
+        for part in list(model.parts) + [p for p in extra if p.name in T]:
+            out.append((part.name, place(part.solid(), shift @ T[part.name][0]), part.color))
+    return out

@@ -208,7 +208,7 @@ def duckbill_closed_turns(planter):
 
 def plan_handover(mech, mc, chain):
     """Placement, timing and layout of the hand-over (ConfigError when the drop point is out of reach)."""
-    from export.formats.handover import MachineLayout, sweep_top
+    from export.parts.machine_layout import MachineLayout, sweep_top
     from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
     planter, picker = mech.planter, mech.picker
     design, case = planter.cfg.design, planter.cfg.case
@@ -379,7 +379,9 @@ def stage_machine(ctx) -> None:
 def _handover_stage(ctx, mech, mc, ch) -> str:
     """Placement, arrival window, combined sweep and GLB; returns the report block."""
     from export.formats.assembly import write_assembly
-    from export.formats.handover import check_machine, handover_gif, handover_solids
+    from export.formats.handover import handover_gif
+    from export.parts.machine_layout import handover_solids
+    from export.pipeline.parts import check_machine
     ho = plan_handover(mech, mc, ch)
     s = handover_summary(ho)
     ar, lay = ho["arrival"], ho["layout"]

@@ -16,14 +16,20 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from export.formats.assembly import posed_solids, side_view_gif, write_assembly
+import numpy as np
+
+from export.formats.assembly import side_view_gif, write_assembly
 from export.formats.gear_files import write_gear_dxf
-from export.formats.part_files import profile_pieces, write_profile, write_solid_stl
+from export.formats.part_files import profile_pieces, write_profile
+from export.formats.stl import write_stl
 from export.interference.checks import check_picker, check_planter, seedling_part
+from export.interference.sweeper import sweep
+from export.parts.assembly import posed_solids
 from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
                                  parts_and_check)
 from export.parts.duckbill import write_duckbill_parts
 from export.parts.geometry import Part, Prism, Profile
+from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
 from export.parts.planter import PlanterModel, build_planter
@@ -119,7 +125,7 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
 
     def stl(path, prisms, count=1):
         solid = prisms[0].solid() if len(prisms) == 1 else part.solid()
-        files.append({"name": write_solid_stl(path, solid).name, "kind": "stl",
+        files.append({"name": write_stl(path, solid).name, "kind": "stl",
                       "part": part.name, "material": part.material, "thickness": None,
                       "count": count, "design": {"solid": solid, "prisms": tuple(prisms)}})
 
@@ -343,3 +349,13 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
         rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
     rep.seconds = time.perf_counter() - t0
     return rep
+
+
+def check_machine(mech, layout: MachineLayout, poses: int):
+    """Sweep every picker part against every planter part over one crank turn."""
+    parts = machine_parts(mech, layout)
+    pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
+    angles = 360.0 * np.arange(poses) / poses
+    return sweep("machine", parts, machine_poses(mech, layout), pairs, [], angles,
+                 check=mech.check, angle_name="crank turn from the throw (deg); carrier at the "
+                 "speed-chain ratio", refine_below=mech.check.refine_below)
