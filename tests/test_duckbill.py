@@ -403,7 +403,7 @@ def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, plan
 @pytest.fixture(scope="module")
 def part_files(seed, tmp_path_factory):
     from export.parts.config import PlanterParts
-    from export.parts.duckbill import write_duckbill_parts
+    from export.pipeline.parts import write_duckbill_parts
     _, d = seed
     folder = tmp_path_factory.mktemp("duckbill_parts")
     return d, folder, write_duckbill_parts(d, folder, 14.0, 45.0, PlanterParts().material)
@@ -458,7 +458,8 @@ def test_shipped_cam_dxf_touches_the_roller_at_the_designed_follower_angle(part_
 
 
 def test_jaw_flat_pattern_bend_lines_and_length(part_files):
-    from export.parts.duckbill import BEND_LAYER, bend_deduction, read_back_flat
+    from export.formats.flat_pattern import BEND_LAYER, read_back_flat
+    from export.parts.duckbill import bend_deduction
     import ezdxf
     d, folder, _ = part_files
     back = read_back_flat(folder / "jaw_left_flat.dxf")

@@ -112,10 +112,18 @@ def _new_doc():
     return doc
 
 
+@dataclass(frozen=True)
+class CircleHole:
+    """A round hole written as one CIRCLE entity (a bore), centre ``xy`` and radius ``r`` (mm)."""
+
+    xy: tuple[float, float]
+    r: float
+
+
 def _add_closed(msp, layer: str, contour):
-    if isinstance(contour, tuple) and isinstance(contour[0], str):
-        _, centre, radius = contour
-        msp.add_circle((float(centre[0]), float(centre[1])), float(radius), dxfattribs={"layer": layer})
+    if isinstance(contour, CircleHole):
+        msp.add_circle((float(contour.xy[0]), float(contour.xy[1])), float(contour.r),
+                       dxfattribs={"layer": layer})
         return
     if isinstance(contour, tuple):                 # (vertices, bulges)
         v, b = contour
@@ -136,7 +144,7 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
     outline : ndarray (M, 2)
         Closed outer contour (mm), first vertex not repeated.
     holes : sequence
-        Inner contours: arrays (K, 2) or ``("circle", (x, y), radius)``.
+        Inner contours: arrays (K, 2) or :class:`CircleHole`.
     marks : sequence of ndarray (2K, 2)
         Engraving strokes (MARKS): point pairs, each written as one LINE.
     reference : sequence of ndarray (K, 2)

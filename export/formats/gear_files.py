@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from export.formats.dxf import check_dxf, write_profile_dxf
+from export.formats.dxf import CircleHole, check_dxf, write_profile_dxf
 from export.parts.solids import circle_polygon, extrude_profile
 from export.formats.stl import check_stl, write_stl
 from geargen.teeth import JOIN, GearProfile
@@ -39,7 +39,7 @@ def phase_mark_path(gear: GearProfile, bore: float) -> np.ndarray:
 def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
     """DXF of one gear body: OUTLINE (arcs where they fit), CIRCLE bore, the phase
     mark (one LINE on MARKS) and the pitch curve (dashed, non-plotting REFERENCE)."""
-    holes = [("circle", (0.0, 0.0), bore / 2.0)] if bore > 0 else []
+    holes = [CircleHole((0.0, 0.0), bore / 2.0)] if bore > 0 else []
     return write_profile_dxf(path, gear.body, holes=holes, marks=[phase_mark_path(gear, bore)],
                              reference=[gear.body_pitch()], fit_mask=gear.body_kind != JOIN)
 

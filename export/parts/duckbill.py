@@ -19,22 +19,22 @@ side flanges bent at 90 deg, each carrying the hinge hole.  The flat pattern
 uses an inside bend radius equal to the sheet thickness and a K-factor of
 0.44: each bend takes the bend deduction ``BD = 2 (R + t) - pi/2 (R + K t)``
 off the face, so the flat's total length equals the bent sheet's neutral length.
-Bend lines are open LINE entities on their own layer ``BEND`` (never cut).
+Bend lines are open LINE entities on their own layer ``BEND`` (never cut); the flat
+pattern files are written by :mod:`export.formats.flat_pattern`.
 """
 from __future__ import annotations
 
-import io
 import math
-from pathlib import Path
 
+import manifold3d as m3d
 import numpy as np
 
 from export.parts import geometry as g2
-from export.parts.geometry import Part, Prism, Profile
+from export.parts.geometry import Part, Prism, Profile, rigid
+from geargen.config import ConfigError
 from linkage.duckbill import DuckbillDesign
 
 K_FACTOR = 0.44
-BEND_LAYER = "BEND"
 #: How many of each part one planter needs (two beaks).
 COUNTS = {"planter.cam": 2, "planter.follower": 2, "planter.roller": 2, "planter.jaw_left": 2,
           "planter.jaw_right": 2, "planter.hinge_pin": 4, "planter.fixing_plate": 4}
@@ -98,7 +98,6 @@ def jaw_flat_pattern(d: DuckbillDesign, depth: float):
             u, v = r @ e_hat, r @ n_in
             y = -v if side < 0 else D + v
             rings.append(np.column_stack([u, y]))
-        import manifold3d as m3d
         pieces.append(m3d.CrossSection(rings, m3d.FillRule.EvenOdd))
     flat = g2.union(pieces)
     bends = [((0.0, 0.0), (L, 0.0)), ((0.0, D), (L, D))]
@@ -111,7 +110,6 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
 
     ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
     """
-    from geargen.config import ConfigError
     s, cam, j = d.spec, d.cam, d.jaws
     key = "planter.duckbill"
     parts = []
@@ -132,39 +130,39 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
     cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
     parts.append(Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
                       plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
-                      material=material(ROLES["planter.cam"]), color=(200, 120, 40, 255),
-                      extra={"reference": (d.pitch_curve,)}))
+                      role=ROLES["planter.cam"], material=material(ROLES["planter.cam"]), color=(200, 120, 40, 255),
+                      reference=(d.pitch_curve,)))
     # -- follower lever and roller
     pin = 0.5 * s.pin_diameter
     lever = g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)], [0.5 * s.lever_width] * 2) - \
         g2.circle((0.0, 0.0), pin) - g2.circle((s.lever_length, 0.0), pin)
     parts.append(Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
                       plate=True, note="oscillating follower lever (pivot, roller axle)",
-                      material=material(ROLES["planter.follower"]), color=(90, 90, 200, 255)))
+                      role=ROLES["planter.follower"], material=material(ROLES["planter.follower"]), color=(90, 90, 200, 255)))
     if s.roller_radius <= pin + 1.5:
         raise ConfigError(f"{key}.roller_radius", s.roller_radius,
                           f"> pin_diameter / 2 + 1.5 mm ({pin + 1.5:g} mm) to carry its axle")
     roller = g2.circle((0.0, 0.0), s.roller_radius) - g2.circle((0.0, 0.0), pin)
     parts.append(Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness),),
-                      plate=True, note="cam roller", material=material(ROLES["planter.roller"]),
+                      plate=True, note="cam roller", role=ROLES["planter.roller"], material=material(ROLES["planter.roller"]),
                       color=(60, 60, 60, 255)))
     # -- jaws: face strip over the depth, flanges at both ends (bent sheet)
     t = j.thickness
     flange = Profile.of(_flange_section(d))
     strip = Profile.of(_strip_section(d))
-    mirror = lambda p: Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in p.rings))  # noqa
     for name, fl, st in (("planter.jaw_left", flange, strip),
-                         ("planter.jaw_right", mirror(flange), mirror(strip))):
+                         ("planter.jaw_right", mirror_x(flange), mirror_x(strip))):
         parts.append(Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
                                  Prism(fl, depth - t, depth, "front flange")), plate=False,
                           note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
-                          material=material(ROLES[name]), color=(80, 170, 90, 255)))
+                          role=ROLES[name], material=material(ROLES[name]),
+                          color=(80, 170, 90, 255)))
     # -- hinge pins and the fixing plate (one each side of the jaws)
     pin_sec = g2.circle((0.0, 0.0), pin)
     parts.append(Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
                                                   depth + plate_thickness),),
                       plate=False, note="through both flanges and both fixing plates",
-                      material=material(ROLES["planter.hinge_pin"]), color=(60, 60, 60, 255)))
+                      role=ROLES["planter.hinge_pin"], material=material(ROLES["planter.hinge_pin"]), color=(60, 60, 60, 255)))
     e, H = j.hinge
     top = (0.0, j.length + 2.5 * s.pin_diameter + 10.0)
     plate = g2.hull_circles([(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]) - \
@@ -172,79 +170,20 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
         g2.circle(top, hole) - g2.circle((0.0, top[1] - 2.0 * hole - 6.0), hole)
     parts.append(Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
                       plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
-                      material=material(ROLES["planter.fixing_plate"]), color=(120, 120, 130, 255)))
+                      role=ROLES["planter.fixing_plate"], material=material(ROLES["planter.fixing_plate"]), color=(120, 120, 130, 255)))
     return parts
 
 
-# ------------------------------------------------------------------------------ files
-def write_flat_pattern(path, profile: Profile, bends) -> Path:
-    """Flat pattern DXF: the part writer's outline and holes, plus open bend LINEs on BEND."""
-    import ezdxf
-    from export.formats.part_files import write_profile
-    path = Path(path)
-    (written,) = write_profile(path, profile)
-    saved = ezdxf.options.write_fixed_meta_data_for_testing
-    try:
-        ezdxf.options.write_fixed_meta_data_for_testing = True
-        doc = ezdxf.readfile(str(written))
-        if BEND_LAYER not in doc.layers:
-            doc.layers.add(BEND_LAYER, color=5, linetype="DASHED" if "DASHED" in doc.linetypes
-                           else "CONTINUOUS")
-        msp = doc.modelspace()
-        for p0, p1 in bends:
-            msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
-                         dxfattribs={"layer": BEND_LAYER})
-        stream = io.StringIO()
-        doc.write(stream)
-        path.write_bytes(stream.getvalue().encode("utf-8"))
-    finally:
-        ezdxf.options.write_fixed_meta_data_for_testing = saved
-    return path
+def mirror_x(profile: Profile) -> Profile:
+    """The profile mirrored in the y axis (x -> -x), rings kept counter-clockwise outside."""
+    return Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in profile.rings))
 
 
-def read_back_flat(path) -> dict:
-    """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
-    import ezdxf
-    from export.formats.dxf import read_contours
-    from geargen.polyline import polygon_area
-    doc, outlines, _ = read_contours(path, "OUTLINE")
-    _, holes, _ = read_contours(path, "HOLES")
-    lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
-             for e in ezdxf.readfile(str(path)).modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
-    area = sum(abs(polygon_area(o)) for o in outlines) - sum(abs(polygon_area(h)) for h in holes)
-    return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines}
-
-
-def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: float, material,
-                         plate_thickness: float = 4.0) -> list[dict]:
-    """STL per part, DXF per plate (the package's part writer), flat pattern per jaw.
-
-    Returns the part writer's entries (``name``, kind, part, material, thickness,
-    count per planter, ``design`` for the file verification).  The flat patterns'
-    bend lines are read back here: a flat pattern without them is not shipped.
-    """
-    from export.pipeline.parts import write_part_files
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    out = []
-    for part in duckbill_parts(d, run_bore_d, depth, material, plate_thickness):
-        for e in write_part_files(part, folder):
-            e["count"] *= COUNTS[part.name]
-            out.append(e)
-    # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
+def jaw_flat_patterns(d: DuckbillDesign, depth: float) -> list[tuple[str, Profile, list]]:
+    """(part name, flat profile, bend lines) of both jaws: the right one is the left's mirror."""
     flat, bends = jaw_flat_pattern(d, depth)
-    mirror = Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in flat.rings))
     mbends = [((-a[0], a[1]), (-b[0], b[1])) for a, b in bends]
-    for name, prof, bl in (("planter.jaw_left", flat, bends), ("planter.jaw_right", mirror, mbends)):
-        q = write_flat_pattern(folder / f"{name.split('.', 1)[1]}_flat.dxf", prof, bl)
-        back = read_back_flat(q)["bends"]
-        if len(back) != len(bl) or not all(np.allclose(np.array(got), np.array(want), atol=1e-9)
-                                           for got, want in zip(back, bl)):
-            raise RuntimeError(f"{q.name}: bend lines read back {back}, designed {bl}")
-        out.append({"name": q.name, "kind": "dxf", "part": name, "material": material(ROLES[name]),
-                    "thickness": d.spec.sheet_thickness, "count": COUNTS[name],
-                    "design": {"rings": prof.rings}})
-    return out
+    return [("planter.jaw_left", flat, bends), ("planter.jaw_right", mirror_x(flat), mbends)]
 
 
 # ------------------------------------------------------------------------------ in the machine
@@ -269,7 +208,8 @@ def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float,
     """Posed instances for the assembly and the sweep, per branch k = 1, 2.
 
     Same shapes as the shipped files (:func:`duckbill_parts`); the files themselves are
-    written once by the duckbill parts stage, so these carry ``extra["files"] = False``.
+    written once by the duckbill parts stage, so these carry ``files = False`` and the
+    ``shape`` they are.
     """
     shapes = {p.name: p for p in duckbill_parts(d, run_bore_d, depth, material)}
     out = []
@@ -282,14 +222,13 @@ def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float,
             if name == "roller":
                 prisms = (Prism(src.prisms[0].profile, *z[layer]),)
             out.append(Part(f"planter.{name}{k}", prisms, plate=src.plate, material=src.material,
-                            note=src.note + f" (branch {k})", color=src.color,
-                            extra={"files": False, "shape": src.name}))
+                            note=src.note + f" (branch {k})", color=src.color, role=src.role,
+                            files=False, shape=src.name))
     return out
 
 
 def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
     """Transforms (K, 3, 3) of the duckbill instances; jaws at their opening for each pose."""
-    from export.parts.geometry import rigid
     d = model.duckbill
     cfg = model.cfg
     design, case = cfg.design, cfg.case

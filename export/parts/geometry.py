@@ -18,6 +18,7 @@ import manifold3d as m3d
 import numpy as np
 
 from geargen.polyline import polygon_area
+from geargen.teeth import GearProfile
 
 #: Default chordal tolerance of arcs in part profiles (mm).
 ARC_TOLERANCE = 0.05
@@ -119,7 +120,7 @@ class Prism:
 
 @dataclass(frozen=True)
 class Part:
-    """One part: prisms in its own frame plus what the workshop needs to know.
+    """One part: prisms in its own frame plus what the workshop and the writers need.
 
     Attributes
     ----------
@@ -128,11 +129,27 @@ class Part:
     prisms : tuple of Prism
     plate : bool
         True when the part is one plate of uniform thickness (a DXF profile is written).
+    plate_stack : bool
+        True when the part is a stack of plates (the housing, the picker's block):
+        one DXF per plate.
+    role : str
+        Its material role, the key of ``[parts.<mechanism>.materials]`` (e.g. ``"shaft"``).
     material, note : str
+        ``material`` is the name in the material table the role resolved to.
     color : tuple of 4 int
         RGBA for the assembly view.
     placeholder : bool
         True when the shape stands in for geometry not generated yet (e.g. gears from pitch curves).
+    reference : tuple of ndarray (n, 2)
+        Construction curves the plate's DXF draws on REFERENCE (pitch curves).
+    gear : GearProfile or None
+        A cut gear: its DXF is written by the gear writer (CIRCLE bore of ``bore`` mm).
+    bore : float
+        The gear's bore diameter (mm), with ``gear``.
+    files : bool
+        False for a posed instance whose files are written from its ``shape`` elsewhere.
+    shape : str
+        The part whose shape a posed instance is (its files' part), else "".
     """
 
     name: str
@@ -142,7 +159,13 @@ class Part:
     note: str = ""
     color: tuple = (160, 160, 170, 255)
     placeholder: bool = False
-    extra: dict = field(default_factory=dict, compare=False, repr=False)
+    plate_stack: bool = False
+    role: str = ""
+    reference: tuple = field(default=(), compare=False, repr=False)
+    gear: GearProfile | None = field(default=None, compare=False, repr=False)
+    bore: float = 0.0
+    files: bool = True
+    shape: str = ""
 
     def solid(self) -> m3d.Manifold:
         solids = [p.solid() for p in self.prisms]

@@ -124,24 +124,24 @@ def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     # the claws start in front of the block's front cheek so they can pass under it
     parts = []
     parts.append(Part("picker.crank", (Prism(Profile.of(_bar((0, 0), (a, 0), w, [(0, 0), (a, 0)], pin)),
-                                             *z["layer1"]),), color=COLORS["crank"],
+                                             *z["layer1"]),), role="crank", color=COLORS["crank"],
                       note=f"AB = {a:.3f} mm"))
     parts.append(Part("picker.coupler", (Prism(Profile.of(_bar((0, 0), (b, 0), w, [(0, 0), (b, 0)], pin)),
-                                               *z["layer2"]),), color=COLORS["coupler"],
+                                               *z["layer2"]),), role="coupler", color=COLORS["coupler"],
                       note=f"BC = {b:.3f} mm"))
     E = (e * math.cos(design.beta0), e * math.sin(design.beta0))
     rocker = g2.union([g2.hull_circles([(0, 0), (c, 0)], [w / 2, w / 2]),
                        g2.hull_circles([(0, 0), E], [w / 2, w / 2])]) - \
         g2.union([g2.circle(p, pin / 2) for p in [(0, 0), (c, 0), E]])
     parts.append(Part("picker.rocker", (Prism(Profile.of(rocker), *z["layer1"]),),
-                      color=COLORS["rocker"], note=f"CD = {c:g} mm, DE = {e:g} mm, "
+                      role="rocker", color=COLORS["rocker"], note=f"CD = {c:g} mm, DE = {e:g} mm, "
                       f"beta0 = {math.degrees(design.beta0):.3f} deg"))
     # rail: from the claw bar to beyond F at the longest slide
     x_bar = -g + kp.claw_length + kp.bar_size / 2
     x_end = design.f_max + kp.block_length / 2 + kp.rail_overhang
     rw = kp.rail_width
     rail = _rect(x_bar - kp.bar_size / 2, x_end, -rw / 2, rw / 2) - g2.circle((0, 0), pin / 2)
-    parts.append(Part("picker.rail", (Prism(Profile.of(rail), *z["rail"]),), color=COLORS["rail"],
+    parts.append(Part("picker.rail", (Prism(Profile.of(rail), *z["rail"]),), role="rail", color=COLORS["rail"],
                       note=f"slides {design.f_min:.1f} .. {design.f_max:.1f} mm through the block"))
     # pivot block: side pieces either side of the rail slot, cheeks behind and in front
     L, W = kp.block_length, kp.block_width
@@ -154,11 +154,11 @@ def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     parts.append(Part("picker.block", (Prism(Profile.of(back), *z["block_back"], "back cheek"),
                                        Prism(Profile.of(sides), *z["rail"], "sides"),
                                        Prism(Profile.of(cheek), *z["block_front"], "front cheek")),
-                      plate=False, color=COLORS["block"], note="rail slides in its slot; pivots at F"))
+                      plate=False, plate_stack=True, role="block", color=COLORS["block"], note="rail slides in its slot; pivots at F"))
     bs = kp.bar_size
     bar = _rect(x_bar - bs / 2, x_bar + bs / 2, -bs / 2, bs / 2)
     parts.append(Part("picker.claw_bar", (Prism(Profile.of(bar), *z["claw_bar"]),), plate=False,
-                      color=COLORS["claw"], note=f"{design.claws} claws at {design.claw_pitch:g} mm"))
+                      role="claw_bar", color=COLORS["claw"], note=f"{design.claws} claws at {design.claw_pitch:g} mm"))
     cw = kp.claw_width
     tip = -g
     finger = g2.polygon(np.array([[tip, -cw / 4], [tip + 10.0, -cw / 2], [x_bar - bs / 2, -cw / 2],
@@ -167,15 +167,15 @@ def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     ct = kp.claw_thickness
     parts.append(Part("picker.claws", tuple(Prism(fp, zc - ct / 2, zc + ct / 2, f"claw {n + 1}")
                                             for n, zc in enumerate(row_z)),
-                      plate=False, color=COLORS["claw"], note="claw fingers (one plate profile)"))
+                      plate=False, role="claws", color=COLORS["claw"], note="claw fingers (one plate profile)"))
     # frame: plate round the fixed pivots A, D, F
     pts = [(0.0, 0.0), (design.d, 0.0), tuple(design.F)]
     fm = kp.frame_margin
     frame = g2.hull_circles(pts, [fm] * 3) - g2.union([g2.circle(p, pin / 2) for p in pts])
     parts.append(Part("picker.frame", (Prism(Profile.of(frame), *z["frame"]),),
-                      color=COLORS["frame"], note="pivots A, D, F"))
+                      role="frame", color=COLORS["frame"], note="pivots A, D, F"))
     order = ["frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
-    by = {p.name: replace(p, material=kp.material(p.name.split(".")[1])) for p in parts}
+    by = {p.name: replace(p, material=kp.material(p.role)) for p in parts}  # [parts.picker.materials]
     dims = PickerDims(link_w=w, pin_d=pin, z=z, row_z=row_z, rail_x=(x_bar - bs / 2, x_end))
     return PickerModel(design=design, settings=kp, dims=dims,
                        parts=tuple(by[f"picker.{n}"] for n in order))

@@ -272,12 +272,11 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
                             ("planet2", sun_body, ref_sun)):
         prof = Profile.of(g2.polygon(body) - bore())
         kind = "sun/planet shape" if body is sun_body else "idler shape"
-        extra = {"reference": (ref,)}
-        if pair is not None:     # written by the gear writer, as `geargen gears` writes it
-            extra.update(gear=pair.sun if body is sun_body else pair.idler, bore=d.bore_d)
+        gear = (pair.sun if body is sun_body else pair.idler) if pair is not None else None
         parts.append(Part(f"planter.{name}", (Prism(prof, *z["gears"]),), plate=True,
                           note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
-                          extra=extra))
+                          role=name.rstrip("12"), reference=(ref,), gear=gear,
+                          bore=d.bore_d if gear is not None else 0.0))
 
     # -- housing: back plate, side wall, front plate (carrier frame)
     m = pp.housing_margin
@@ -292,20 +291,21 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
         Prism(Profile.of(back), *z["housing_back"], "back"),
         Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
         Prism(Profile.of(front), *z["housing_front"], "front")),
-        plate=False, note="three plates: back, wall, front", color=COLORS["housing"]))
+        plate=False, plate_stack=True, role="housing", note="three plates: back, wall, front",
+        color=COLORS["housing"]))
 
     # -- shafts (their own gear's frame; the sun shaft is fixed with the sun)
     shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2, gear_tol))      # noqa: E731
     zf0 = z["frame"][0]
     H = z["housing_front"][1]
     parts.append(Part("planter.sun_shaft", (Prism(shaft(), zf0, z["gears"][1]),), plate=False,
-                      note="fixed: frame -> sun", color=COLORS["shaft"]))
+                      role="shaft", note="fixed: frame -> sun", color=COLORS["shaft"]))
     for k in (1, 2):
         parts.append(Part(f"planter.idler{k}_shaft", (Prism(shaft(), 0.0, H),), plate=False,
-                          note="housing bearings -> idler", color=COLORS["shaft"]))
+                          role="shaft", note="housing bearings -> idler", color=COLORS["shaft"]))
     for k in (1, 2):
         parts.append(Part(f"planter.planet{k}_shaft", (Prism(shaft(), 0.0, z[f"arm{k}"][1]),),
-                          plate=False, note=f"housing bearings -> planet {k} -> arm {k}",
+                          plate=False, role="shaft", note=f"housing bearings -> planet {k} -> arm {k}",
                           color=COLORS["shaft"]))
 
     # -- arms and beaks (arm frame)
@@ -313,7 +313,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     rear_c = 0.5 * (wedge[1] + wedge[2])
     arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
     for k in (1, 2):
-        parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
+        parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True, role="arm",
                           note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
     # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
     duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
@@ -326,13 +326,12 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
                                      math.cos(math.radians(cfg.design.psi_a))])
     frame = g2.hull_circles([(0.0, 0.0), tuple(up)], [fw / 2, fw / 2]) - bore()
     parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
-                      note="holds the sun shaft", color=COLORS["frame"]))
+                      role="frame", note="holds the sun shaft", color=COLORS["frame"]))
     order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
              "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2"]
     by = {p.name: p for p in parts}
     # materials by part role from [parts.planter.materials] (names of the material table)
-    parts = tuple(replace(by[f"planter.{n}"],
-                          material=pp.material("shaft" if "shaft" in n else n.rstrip("12")))
+    parts = tuple(replace(by[f"planter.{n}"], material=pp.material(by[f"planter.{n}"].role))
                   for n in order) + tuple(duck_parts)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
                         train=train, duckbill=duck)

@@ -11,7 +11,6 @@ A config may hold ``[planter]`` and/or ``[picker]``; ``[gears]``, ``[parts]`` an
 """
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from export.formats.assembly import side_view_gif, write_assembly
+from export.formats.flat_pattern import read_back_flat, write_flat_pattern
 from export.formats.gear_files import write_gear_dxf
+from export.formats.json import write_json
 from export.formats.part_files import profile_pieces, write_profile
 from export.formats.stl import write_stl
 from export.interference.checks import check_picker, check_planter, seedling_part
@@ -27,13 +28,15 @@ from export.interference.sweeper import sweep
 from export.parts.assembly import posed_solids
 from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
                                  parts_and_check)
-from export.parts.duckbill import write_duckbill_parts
+from export.parts.duckbill import COUNTS as DUCKBILL_COUNTS, ROLES as DUCKBILL_ROLES
+from export.parts.duckbill import duckbill_parts, jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
 from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
 from export.parts.planter import PlanterModel, build_planter
 from geargen.config import ConfigError, Table
+from linkage.duckbill import DuckbillDesign
 from linkage.picker import design_picker, picker_config_from_table
 from linkage.planter_config import planter_config
 
@@ -107,6 +110,69 @@ def _piece_profiles(profile):
     return [Profile((outer, *[h[::-1] for h in holes])) for outer, holes in profile_pieces(profile)]
 
 
+def _entry(path: Path, kind: str, part: str, material: str, thickness: float | None,
+           count: int, design: dict) -> dict:
+    """One written file's entry (see :func:`write_part_files`)."""
+    return {"name": path.name, "kind": kind, "part": part, "material": material,
+            "thickness": thickness, "count": count, "design": design}
+
+
+def _plate_thickness(prism: Prism) -> float:
+    return round(float(prism.z1 - prism.z0), 6)
+
+
+def _same_profile(part: Part) -> bool:
+    """Several prisms of one profile (the claws): one plate made len(prisms) times."""
+    return len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms)
+
+
+def _stl_files(part: Part, folder: Path, stem: str) -> list[dict]:
+    """STL per body: one file, or one per identical plate, or one per separate piece."""
+    def stl(path, prisms, count=1):
+        solid = prisms[0].solid() if len(prisms) == 1 else part.solid()
+        return _entry(write_stl(path, solid), "stl", part.name, part.material, None, count,
+                      {"solid": solid, "prisms": tuple(prisms)})
+
+    if len(part.solid().decompose()) == 1:
+        return [stl(folder / f"{stem}.stl", part.prisms)]
+    if _same_profile(part) and len(part.prisms[0].profile.outer) == 1:
+        # identical plates (the claws): one body, made len(prisms) times
+        return [stl(folder / f"{stem}.stl", part.prisms[:1], len(part.prisms))]
+    files = []
+    for pr in part.prisms:
+        pieces = _piece_profiles(pr.profile)
+        label = pr.label.replace(" ", "_") or "piece"
+        for k, prof in enumerate(pieces):
+            suffix = f"_{k + 1}" if len(pieces) > 1 else ""
+            files.append(stl(folder / f"{stem}_{label}{suffix}.stl",
+                             (Prism(prof, pr.z0, pr.z1, pr.label),)))
+    return files
+
+
+def _dxf_files(part: Part, folder: Path, stem: str) -> list[dict]:
+    """DXF per plate: the gear writer's for a cut gear, else the plate writer's per piece."""
+    def dxf(path, prism, count=1, reference=()):
+        pieces = _piece_profiles(prism.profile)
+        return [_entry(p, "dxf", part.name, part.material, _plate_thickness(prism), count,
+                       {"rings": prof.rings})
+                for p, prof in zip(write_profile(path, prism.profile, reference), pieces)]
+
+    if part.plate and part.gear is not None:
+        prism = part.prisms[0]
+        return [_entry(write_gear_dxf(folder / f"{stem}.dxf", part.gear, part.bore), "dxf",
+                       part.name, part.material, _plate_thickness(prism), 1,
+                       {"rings": prism.profile.rings})]
+    if part.plate:
+        return dxf(folder / f"{stem}.dxf", part.prisms[0], 1, part.reference)
+    if _same_profile(part):
+        # identical plates (the claws): one profile, cut len(prisms) times
+        return dxf(folder / f"{stem}.dxf", part.prisms[0], len(part.prisms))
+    if len(part.prisms) > 1 and part.plate_stack:
+        return [e for pr in part.prisms
+                for e in dxf(folder / f"{stem}_{pr.label.replace(' ', '_')}.dxf", pr)]
+    return []
+
+
 def write_part_files(part: Part, folder: Path) -> list[dict]:
     """Write one part: STL per body, and a DXF per plate (per plate piece).
 
@@ -118,79 +184,67 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     profile rings, for an STL the solid and its prisms), which :func:`write_parts`
     hands to the file verification and does not write.
     """
-    if part.extra.get("files") is False:      # a posed instance; its files come from elsewhere
+    if not part.files:      # a posed instance; its files come from its shape, written elsewhere
         return []
     stem = part.name.split(".", 1)[1]
-    files = []
-
-    def stl(path, prisms, count=1):
-        solid = prisms[0].solid() if len(prisms) == 1 else part.solid()
-        files.append({"name": write_stl(path, solid).name, "kind": "stl",
-                      "part": part.name, "material": part.material, "thickness": None,
-                      "count": count, "design": {"solid": solid, "prisms": tuple(prisms)}})
-
-    solid = part.solid()
-    same = len(part.prisms) > 1 and all(pr.profile is part.prisms[0].profile for pr in part.prisms)
-    if len(solid.decompose()) == 1:
-        stl(folder / f"{stem}.stl", part.prisms)
-    elif same and len(part.prisms[0].profile.outer) == 1:
-        # identical plates (the claws): one body, made len(prisms) times
-        stl(folder / f"{stem}.stl", part.prisms[:1], len(part.prisms))
-    else:
-        for pr in part.prisms:
-            pieces = _piece_profiles(pr.profile)
-            label = pr.label.replace(" ", "_") or "piece"
-            for k, prof in enumerate(pieces):
-                suffix = f"_{k + 1}" if len(pieces) > 1 else ""
-                stl(folder / f"{stem}_{label}{suffix}.stl", (Prism(prof, pr.z0, pr.z1, pr.label),))
-
-    def dxf(path, prism, count=1, reference=()):
-        pieces = _piece_profiles(prism.profile)
-        for p, prof in zip(write_profile(path, prism.profile, reference), pieces):
-            files.append({"name": p.name, "kind": "dxf", "part": part.name,
-                          "material": part.material, "thickness": round(float(prism.z1 - prism.z0), 6),
-                          "count": count, "design": {"rings": prof.rings}})
-
-    if part.plate and "gear" in part.extra:
-        prism = part.prisms[0]
-        files.append({"name": write_gear_dxf(folder / f"{stem}.dxf", part.extra["gear"],
-                                             part.extra["bore"]).name,
-                      "kind": "dxf", "part": part.name, "material": part.material,
-                      "thickness": round(float(prism.z1 - prism.z0), 6), "count": 1,
-                      "design": {"rings": prism.profile.rings}})
-    elif part.plate:
-        dxf(folder / f"{stem}.dxf", part.prisms[0], 1, part.extra.get("reference", ()))
-    elif same:
-        # identical plates (the claws): one profile, cut len(prisms) times
-        dxf(folder / f"{stem}.dxf", part.prisms[0], len(part.prisms))
-    elif len(part.prisms) > 1 and part.name in PLATE_STACKS:
-        for pr in part.prisms:
-            dxf(folder / f"{stem}_{pr.label.replace(' ', '_')}.dxf", pr)
-    return files
+    return _stl_files(part, folder, stem) + _dxf_files(part, folder, stem)
 
 
-#: Parts built as a stack of plates: one DXF per plate.
-PLATE_STACKS = {"planter.housing", "picker.block"}
+def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: float, material,
+                         plate_thickness: float = 4.0) -> list[dict]:
+    """STL per part, DXF per plate (the package's part writer), flat pattern per jaw.
+
+    Returns the part writer's entries (``name``, kind, part, material, thickness,
+    count per planter, ``design`` for the file verification).  The flat patterns'
+    bend lines are read back here: a flat pattern without them is not shipped.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for part in duckbill_parts(d, run_bore_d, depth, material, plate_thickness):
+        for e in write_part_files(part, folder):
+            e["count"] *= DUCKBILL_COUNTS[part.name]
+            out.append(e)
+    # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
+    for name, prof, bl in jaw_flat_patterns(d, depth):
+        q = write_flat_pattern(folder / f"{name.split('.', 1)[1]}_flat.dxf", prof, bl)
+        back = read_back_flat(q)["bends"]
+        if len(back) != len(bl) or not all(np.allclose(np.array(got), np.array(want), atol=1e-9)
+                                           for got, want in zip(back, bl)):
+            raise RuntimeError(f"{q.name}: bend lines read back {back}, designed {bl}")
+        out.append(_entry(q, "dxf", name, material(DUCKBILL_ROLES[name]), d.spec.sheet_thickness,
+                          DUCKBILL_COUNTS[name], {"rings": prof.rings}))
+    return out
+
+
+def _part_entry(p: Part, written: dict) -> dict:
+    z0, z1 = p.z_range
+    return {"name": p.name, "files": [e["path"] for e in written.get(p.name, [])],
+            "quantity_of_profile": len(p.prisms) if _same_profile(p) else 1,
+            "z": [z0, z1], "plate": p.plate, "note": p.note, "material": p.material,
+            "placeholder": p.placeholder, "volume": round(p.solid().volume(), 3)}
 
 
 def parts_manifest(mech: Mechanisms, written: dict) -> dict:
     out = {"units": "mm", "mechanisms": {}}
     for model in mech.models:
-        entry = {"parts": [], "dimensions": model.dimensions(), "input_angle": model.angle_label}
-        for p in model.parts:
-            z0, z1 = p.z_range
-            entry["parts"].append({"name": p.name,
-                                   "files": [e["path"] for e in written.get(p.name, [])],
-                                   "quantity_of_profile": len(p.prisms) if len(p.prisms) > 1 and all(
-                                       pr.profile is p.prisms[0].profile for pr in p.prisms) else 1,
-                                   "z": [z0, z1], "plate": p.plate, "note": p.note,
-                                   "material": p.material,
-                                   "placeholder": p.placeholder,
-                                   "volume": round(p.solid().volume(), 3)})
-        out["mechanisms"][model.kind] = entry
+        out["mechanisms"][model.kind] = {
+            "parts": [_part_entry(p, written) for p in model.parts],
+            "dimensions": model.dimensions(), "input_angle": model.angle_label}
     used = sorted({p.material for model in mech.models for p in model.parts})
     out["materials"] = {n: mech.parts.library[n].as_dict() for n in used}
     return out
+
+
+def _file_paths(entries: list[dict], kind: str, designs: dict | None) -> list[dict]:
+    """Entries with ``path`` (relative to the parts folder) for ``name``; their designs
+    moved to ``designs`` (when given) by path."""
+    for e in entries:
+        e["path"] = f"{kind}/{e.pop('name')}"
+        design = e.pop("design")
+        if designs is not None:
+            designs[e["path"]] = design
+    return entries
 
 
 def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
@@ -202,17 +256,10 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
     folder = Path(folder)
     written = {}
     for model in mech.models:
-        kind = model.kind
-        sub = folder / kind
+        sub = folder / model.kind
         sub.mkdir(parents=True, exist_ok=True)
         for part in model.parts:
-            entries = write_part_files(part, sub)
-            for e in entries:
-                e["path"] = f"{kind}/{e.pop('name')}"
-                design = e.pop("design")
-                if designs is not None:
-                    designs[e["path"]] = design
-            written[part.name] = entries
+            written[part.name] = _file_paths(write_part_files(part, sub), model.kind, designs)
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
     duck = mech.planter.duckbill if mech.planter is not None else None
@@ -221,14 +268,8 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
         dims = mech.planter.dims
         entries = write_duckbill_parts(duck, folder / "planter", dims.run_bore_d, dims.beak_depth,
                                        mech.planter.settings.material)
-        for e in entries:
-            e["path"] = f"planter/{e.pop('name')}"
-            design = e.pop("design")
-            if designs is not None:
-                designs[e["path"]] = design
-        manifest["files"] += entries
-    (folder / "parts.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n",
-                                       encoding="utf-8")
+        manifest["files"] += _file_paths(entries, "planter", designs)
+    write_json(folder / "parts.json", manifest)
     return manifest
 
 
