@@ -9,7 +9,7 @@ from export.formats.dxf import write_profile_dxf
 from export.formats.fidelity import check_dxf_file, check_stl_file
 from export.parts.geometry import Prism, Profile
 from export.formats.stl import write_stl
-from export.parts.solids import to_trimesh
+from export.parts.geometry import to_trimesh
 from geargen.compare import boundary_distance, directed_distance
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from export.parts.geometry import ccw
 from geargen import tolerances as tol
 from geargen.compare import boundary_distance, segment_set_distance
 from geargen.polyline import polygon_area
@@ -167,9 +168,7 @@ def readback_gear(gear, path, step: float = tol.READBACK_STEP):
     outlines, _, problems = read_region(path, step)
     if len(outlines) != 1 or problems:
         raise ValueError(f"{path}: {len(outlines)} outlines {problems}")
-    pts = np.asarray(outlines[0], dtype=float)
-    if polygon_area(pts) < 0:
-        pts = pts[::-1]
+    pts = ccw(outlines[0])
     body = gear.body
     # (how close the outline is to the design is the DXF check's business; here the
     # points only take their labels from the nearest design vertex)

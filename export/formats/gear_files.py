@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from export.formats.dxf import CircleHole, check_dxf, write_profile_dxf
-from export.parts.solids import circle_polygon, extrude_profile
+from export.parts.geometry import circle_ring, extrude_profile
 from export.formats.stl import check_stl, write_stl
 from geargen.teeth import JOIN, GearProfile
 
@@ -45,7 +45,7 @@ def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
 
 
 def gear_solid(gear: GearProfile, face_width: float, bore: float):
-    holes = [circle_polygon((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
+    holes = [circle_ring((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
     return extrude_profile(gear.body, holes, face_width, marks=[phase_mark(gear, bore)],
                            mark_depth=min(0.5, face_width / 4.0))
 

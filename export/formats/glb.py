@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from export.parts.solids import to_trimesh
+from export.parts.geometry import to_trimesh
 
 #: glTF 2.0 lengths are metres; the parts are modelled in millimetres.
 GLB_SCALE = 0.001

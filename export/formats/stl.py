@@ -7,7 +7,7 @@ from pathlib import Path
 import manifold3d as m3d
 import trimesh
 
-from export.parts.solids import to_trimesh
+from export.parts.geometry import to_trimesh
 
 #: Header of the merged assembly STL (a part STL keeps trimesh's zero header).
 ASSEMBLY_HEADER = b"geargen binary STL, mm"

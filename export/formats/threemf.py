@@ -11,7 +11,7 @@ import io
 import zipfile
 from xml.sax.saxutils import quoteattr
 
-from export.parts.solids import to_trimesh
+from export.parts.geometry import to_trimesh
 
 _3MF_TYPES = ('<?xml version="1.0" encoding="UTF-8"?>\n'
               '<Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types">'

@@ -30,7 +30,7 @@ import manifold3d as m3d
 import numpy as np
 
 from export.parts import geometry as g2
-from export.parts.geometry import Part, Prism, Profile, rigid
+from export.parts.geometry import Part, Prism, Profile, rigid, rigid_about
 from geargen.config import ConfigError
 from linkage.duckbill import DuckbillDesign
 
@@ -253,16 +253,9 @@ def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
         T_beak = T_arm @ rigid(np.full_like(alpha, beak_rot), np.full_like(alpha, design.L2),
                                np.zeros_like(alpha))
         for name, sgn in (("jaw_left", 1.0), ("jaw_right", -1.0)):
-            h = np.array([sgn * e, Hh])
-            turn = rigid(sgn * delta, *(h[:, None] - _rot_np(sgn * delta, h)))
+            turn = rigid_about(sgn * delta, (sgn * e, Hh))      # the jaw about its hinge
             out[f"planter.{name}{k}"] = T_beak @ turn
     return out
-
-
-def _rot_np(angle, v):
-    """R(angle) v for angles (K,) and one vector v -> two arrays (K,)."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.stack([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
 #: Pairs of duckbill instances joined by design (never swept), per branch.

@@ -1,10 +1,11 @@
-"""Plane profiles of plate parts and the prisms made from them.
+"""Plane geometry and solids of parts: rings, profiles, prisms, extrusion, planar transforms.
 
 Every part of both mechanisms is a union of *prisms*: a plane profile (outer
 boundary plus holes, in the part's own frame, mm) extruded along z between
 ``z0`` and ``z1``.  A profile is built with manifold3d ``CrossSection``
 booleans and kept as vertex arrays, so one source feeds the DXF outline, the
-STL solid and the interference sweep.
+STL solid and the interference sweep.  The gear writer's plates (outline,
+bore, engraved phase mark) are extruded here too (:func:`extrude_profile`).
 
 Ring convention: each ring is an ``(n, 2)`` float array, first vertex not
 repeated; outer rings counter-clockwise, holes clockwise (Clipper's output).
@@ -16,12 +17,20 @@ from dataclasses import dataclass, field
 
 import manifold3d as m3d
 import numpy as np
+import trimesh
 
 from geargen.polyline import polygon_area
 from geargen.teeth import GearProfile
 
 #: Default chordal tolerance of arcs in part profiles (mm).
 ARC_TOLERANCE = 0.05
+
+
+# ---------------------------------------------------------------------- rings and sections
+def ccw(xy) -> np.ndarray:
+    """One ring, counter-clockwise (the one orientation rule: reversed when its area is < 0)."""
+    xy = np.asarray(xy, float)
+    return xy[::-1] if polygon_area(xy) < 0 else xy
 
 
 def circle_segments(radius: float, tol: float = ARC_TOLERANCE) -> int:
@@ -31,21 +40,20 @@ def circle_segments(radius: float, tol: float = ARC_TOLERANCE) -> int:
     return max(12, int(math.ceil(math.pi / math.acos(1.0 - tol / radius))))
 
 
+def circle_ring(center, radius: float, tol: float = ARC_TOLERANCE) -> np.ndarray:
+    """A circle as a CCW ring (n, 2) whose chords stay within ``tol`` (mm) of it."""
+    t = np.linspace(0.0, 2 * math.pi, circle_segments(radius, tol), endpoint=False)
+    return np.column_stack([np.cos(t), np.sin(t)]) * radius + np.asarray(center, float)
+
+
 def circle(center, radius: float, tol: float = ARC_TOLERANCE) -> m3d.CrossSection:
     """A circle (polygon with chord error <= tol) centred at ``center``."""
-    n = circle_segments(radius, tol)
-    t = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
-    # vertices on the circle scaled so the polygon's inscribed error splits either side
-    xy = np.column_stack([np.cos(t), np.sin(t)]) * radius + np.asarray(center, float)
-    return m3d.CrossSection([xy])
+    return m3d.CrossSection([circle_ring(center, radius, tol)])
 
 
 def polygon(xy) -> m3d.CrossSection:
     """A cross-section from one ring (any orientation)."""
-    xy = np.asarray(xy, float)
-    if polygon_area(xy) < 0:
-        xy = xy[::-1]
-    return m3d.CrossSection([xy])
+    return m3d.CrossSection([ccw(xy)])
 
 
 def hull_circles(centers, radii, tol: float = ARC_TOLERANCE) -> m3d.CrossSection:
@@ -104,6 +112,47 @@ class Profile:
         return np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in self.rings])
 
 
+# ---------------------------------------------------------------------- solids
+def extrude(section: m3d.CrossSection, height: float, z0: float = 0.0) -> m3d.Manifold:
+    """``section`` extruded along +z by ``height`` from ``z0`` (mm)."""
+    return section.extrude(height).translate((0.0, 0.0, z0))
+
+
+def extrude_profile(outline, holes=(), height: float = 10.0, marks=(),
+                    mark_depth: float = 0.0) -> m3d.Manifold:
+    """Extrude a closed outline (minus holes) to ``height`` along +z (the gear plates).
+
+    Parameters
+    ----------
+    outline : ndarray (M, 2)
+        Outer contour (mm), either orientation.
+    holes : sequence of ndarray (K, 2)
+        Through holes.
+    height : float
+        Plate thickness (mm).
+    marks : sequence of ndarray (K, 2)
+        Closed contours engraved ``mark_depth`` deep into the top face.
+    """
+    if not height > 0:
+        raise ValueError("height must be > 0")
+    section = m3d.CrossSection([ccw(outline)], m3d.FillRule.Positive)
+    for h in holes:
+        section = section - m3d.CrossSection([ccw(h)], m3d.FillRule.Positive)
+    solid = extrude(section, height)
+    if marks and mark_depth > 0:
+        cut = m3d.CrossSection([ccw(m) for m in marks], m3d.FillRule.Positive)
+        solid = solid - extrude(cut, mark_depth + 1.0, height - mark_depth)
+    return solid
+
+
+def to_trimesh(solid: m3d.Manifold) -> trimesh.Trimesh:
+    """A trimesh copy of a manifold (no merging or reordering)."""
+    mesh = solid.to_mesh()
+    verts = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
+    faces = np.asarray(mesh.tri_verts, dtype=np.int64)
+    return trimesh.Trimesh(vertices=verts, faces=faces, process=False)
+
+
 @dataclass(frozen=True)
 class Prism:
     """``profile`` extruded from ``z0`` to ``z1`` (mm) in the part frame."""
@@ -114,8 +163,7 @@ class Prism:
     label: str = ""
 
     def solid(self) -> m3d.Manifold:
-        s = self.profile.section().extrude(self.z1 - self.z0)
-        return s.translate((0.0, 0.0, self.z0))
+        return extrude(self.profile.section(), self.z1 - self.z0, self.z0)
 
 
 @dataclass(frozen=True)
@@ -192,6 +240,15 @@ def rigid(angle, tx, ty) -> np.ndarray:
     T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = s, c, ty
     T[..., 2, 2] = 1.0
     return T
+
+
+def rigid_about(angle, center) -> np.ndarray:
+    """Planar rigid transforms (..., 3, 3): rotations by ``angle`` (rad) about the fixed
+    point ``center`` (x, y)."""
+    angle = np.asarray(angle, float)
+    c, s = np.cos(angle), np.sin(angle)
+    cx, cy = float(center[0]), float(center[1])
+    return rigid(angle, cx - (c * cx - s * cy), cy - (s * cx + c * cy))
 
 
 def apply(T: np.ndarray, xy: np.ndarray) -> np.ndarray:
