@@ -25,6 +25,7 @@ pattern files are written by :mod:`export.formats.flat_pattern`.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import manifold3d as m3d
 import numpy as np
@@ -104,74 +105,91 @@ def jaw_flat_pattern(d: DuckbillDesign, depth: float):
     return Profile.of(flat), bends
 
 
-def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
-                   plate_thickness: float = 4.0) -> list[Part]:
-    """The duckbill's parts (one of each shape; :data:`COUNTS` says how many).
+KEY = "planter.duckbill"
 
-    ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
-    """
-    s, cam, j = d.spec, d.cam, d.jaws
-    key = "planter.duckbill"
-    parts = []
-    # -- cam: profile minus the planet shaft's running bore and three fixing holes
+
+def _cam_part(d: DuckbillDesign, run_bore_d: float) -> Part:
+    """The plate cam: profile minus the planet shaft's running bore and three fixing holes."""
+    s = d.spec
     gamma = np.linspace(0.0, 2.0 * math.pi, 1440, endpoint=False)
-    prof = cam.profile(gamma)
+    prof = d.cam.profile(gamma)
     r_min = d.min_profile_radius
     hole = 0.5 * s.fixing_hole_diameter
     # the housing carries the cam: its bore clears the turning planet shaft by 1 mm radially
     cam_bore = run_bore_d + 2.0
     r_bolt = 0.5 * (0.5 * cam_bore + r_min)
     if r_bolt - hole - 0.5 * cam_bore < 2.0 or r_min - r_bolt - hole < 2.0:
-        raise ConfigError(f"{key}.base_radius", s.base_radius,
+        raise ConfigError(f"{KEY}.base_radius", s.base_radius,
                           f"a cam with room for its bore ({cam_bore:g} mm) and fixing holes "
                           f"({s.fixing_hole_diameter:g} mm): smallest profile radius {r_min:.2f} mm")
     holes = [g2.circle((r_bolt * math.cos(a), r_bolt * math.sin(a)), hole)
              for a in np.radians([90.0, 210.0, 330.0])]
     cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
-    parts.append(Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
-                      plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
-                      role=ROLES["planter.cam"], material=material(ROLES["planter.cam"]), color=(200, 120, 40, 255),
-                      reference=(d.pitch_curve,)))
-    # -- follower lever and roller
+    return Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
+                plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
+                role=ROLES["planter.cam"], color=(200, 120, 40, 255), reference=(d.pitch_curve,))
+
+
+def _follower_parts(d: DuckbillDesign) -> list[Part]:
+    """The oscillating follower lever (pivot and roller axle bores) and its roller."""
+    s = d.spec
     pin = 0.5 * s.pin_diameter
     lever = g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)], [0.5 * s.lever_width] * 2) - \
         g2.circle((0.0, 0.0), pin) - g2.circle((s.lever_length, 0.0), pin)
-    parts.append(Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
-                      plate=True, note="oscillating follower lever (pivot, roller axle)",
-                      role=ROLES["planter.follower"], material=material(ROLES["planter.follower"]), color=(90, 90, 200, 255)))
     if s.roller_radius <= pin + 1.5:
-        raise ConfigError(f"{key}.roller_radius", s.roller_radius,
+        raise ConfigError(f"{KEY}.roller_radius", s.roller_radius,
                           f"> pin_diameter / 2 + 1.5 mm ({pin + 1.5:g} mm) to carry its axle")
     roller = g2.circle((0.0, 0.0), s.roller_radius) - g2.circle((0.0, 0.0), pin)
-    parts.append(Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness),),
-                      plate=True, note="cam roller", role=ROLES["planter.roller"], material=material(ROLES["planter.roller"]),
-                      color=(60, 60, 60, 255)))
-    # -- jaws: face strip over the depth, flanges at both ends (bent sheet)
-    t = j.thickness
+    return [Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
+                 plate=True, note="oscillating follower lever (pivot, roller axle)",
+                 role=ROLES["planter.follower"], color=(90, 90, 200, 255)),
+            Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness),),
+                 plate=True, note="cam roller", role=ROLES["planter.roller"],
+                 color=(60, 60, 60, 255))]
+
+
+def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
+    """Both jaws (bent sheet): the face strip over the depth, flanges at both ends."""
+    t = d.jaws.thickness
     flange = Profile.of(_flange_section(d))
     strip = Profile.of(_strip_section(d))
-    for name, fl, st in (("planter.jaw_left", flange, strip),
-                         ("planter.jaw_right", mirror_x(flange), mirror_x(strip))):
-        parts.append(Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
-                                 Prism(fl, depth - t, depth, "front flange")), plate=False,
-                          note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
-                          role=ROLES[name], material=material(ROLES[name]),
-                          color=(80, 170, 90, 255)))
-    # -- hinge pins and the fixing plate (one each side of the jaws)
+    return [Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
+                        Prism(fl, depth - t, depth, "front flange")), plate=False,
+                 note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
+                 role=ROLES[name], color=(80, 170, 90, 255))
+            for name, fl, st in (("planter.jaw_left", flange, strip),
+                                 ("planter.jaw_right", mirror_x(flange), mirror_x(strip)))]
+
+
+def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> list[Part]:
+    """The hinge pin and the fixing plate (one each side of the jaws), beak frame."""
+    s, j = d.spec, d.jaws
+    pin = 0.5 * s.pin_diameter
+    hole = 0.5 * s.fixing_hole_diameter
     pin_sec = g2.circle((0.0, 0.0), pin)
-    parts.append(Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
-                                                  depth + plate_thickness),),
-                      plate=False, note="through both flanges and both fixing plates",
-                      role=ROLES["planter.hinge_pin"], material=material(ROLES["planter.hinge_pin"]), color=(60, 60, 60, 255)))
     e, H = j.hinge
     top = (0.0, j.length + 2.5 * s.pin_diameter + 10.0)
     plate = g2.hull_circles([(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]) - \
         g2.circle((e, H), pin) - g2.circle((-e, H), pin) - \
         g2.circle(top, hole) - g2.circle((0.0, top[1] - 2.0 * hole - 6.0), hole)
-    parts.append(Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
-                      plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
-                      role=ROLES["planter.fixing_plate"], material=material(ROLES["planter.fixing_plate"]), color=(120, 120, 130, 255)))
-    return parts
+    return [Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
+                                             depth + plate_thickness),),
+                 plate=False, note="through both flanges and both fixing plates",
+                 role=ROLES["planter.hinge_pin"], color=(60, 60, 60, 255)),
+            Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
+                 plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
+                 role=ROLES["planter.fixing_plate"], color=(120, 120, 130, 255))]
+
+
+def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
+                   plate_thickness: float = 4.0) -> list[Part]:
+    """The duckbill's parts (one of each shape; :data:`COUNTS` says how many).
+
+    ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
+    """
+    parts = ([_cam_part(d, run_bore_d)] + _follower_parts(d) + _jaw_parts(d, depth)
+             + _hinge_parts(d, depth, plate_thickness))
+    return [replace(p, material=material(p.role)) for p in parts]
 
 
 def mirror_x(profile: Profile) -> Profile:

@@ -99,9 +99,15 @@ def _rect(x0, x1, y0, y1):
     return g2.polygon(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
 
 
-def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
-    """All picker parts from the designed picker and ``[parts.picker]``."""
-    a, b, c, e, g = design.a, design.b, design.c, design.e, design.g
+def _bar_x(design: PickerDesign, kp: PickerParts) -> float:
+    """x of the claw bar's centre on the rail (rail frame): the claws' length short of the tip."""
+    return -design.g + kp.claw_length + kp.bar_size / 2
+
+
+def _picker_dims(design: PickerDesign, kp: PickerParts) -> PickerDims:
+    """Link width, pin bore, layer stacking and the claws' z positions (ConfigError when
+    the settings leave no material round a bore or no room for the rail)."""
+    c, g = design.c, design.g
     w = kp.link_width if kp.link_width is not None else float(round(max(20.0, c / 6.0)))
     pin = kp.pin_diameter if kp.pin_diameter is not None else float(round(0.4 * w))
     if pin >= w - 4.0:
@@ -110,6 +116,9 @@ def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     if kp.claw_length >= g:
         raise ConfigError("parts.picker.claw_length", kp.claw_length,
                           f"shorter than the rail hinge to claw tip distance g = {g:g} mm")
+    if kp.block_width <= kp.rail_width + 1.0 + 4.0:
+        raise ConfigError("parts.picker.block_width", kp.block_width,
+                          f"wider than the rail + 5 mm ({kp.rail_width + 5:g} mm)")
     t, s = kp.link_thickness, kp.layer_gap
     z = {"frame": (-s - kp.frame_thickness, -s), "layer1": (0.0, t), "layer2": (t + s, 2 * t + s),
          "rail": (2 * t + 2 * s, 3 * t + 2 * s)}
@@ -121,64 +130,86 @@ def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     z0 = z["rail"][0]
     z["claw_bar"] = (z0, z0 + width)
     row_z = z0 + width / 2 + rows
-    # the claws start in front of the block's front cheek so they can pass under it
-    parts = []
-    parts.append(Part("picker.crank", (Prism(Profile.of(_bar((0, 0), (a, 0), w, [(0, 0), (a, 0)], pin)),
-                                             *z["layer1"]),), role="crank", color=COLORS["crank"],
-                      note=f"AB = {a:.3f} mm"))
-    parts.append(Part("picker.coupler", (Prism(Profile.of(_bar((0, 0), (b, 0), w, [(0, 0), (b, 0)], pin)),
-                                               *z["layer2"]),), role="coupler", color=COLORS["coupler"],
-                      note=f"BC = {b:.3f} mm"))
+    x_end = design.f_max + kp.block_length / 2 + kp.rail_overhang
+    return PickerDims(link_w=w, pin_d=pin, z=z, row_z=row_z,
+                      rail_x=(_bar_x(design, kp) - kp.bar_size / 2, x_end))
+
+
+def _link_parts(design: PickerDesign, d: PickerDims) -> list[Part]:
+    """Crank (A frame), coupler (C frame) and the two-armed rocker (D frame)."""
+    a, b, c, e = design.a, design.b, design.c, design.e
+    w, pin, z = d.link_w, d.pin_d, d.z
+    crank = Profile.of(_bar((0, 0), (a, 0), w, [(0, 0), (a, 0)], pin))
+    coupler = Profile.of(_bar((0, 0), (b, 0), w, [(0, 0), (b, 0)], pin))
     E = (e * math.cos(design.beta0), e * math.sin(design.beta0))
     rocker = g2.union([g2.hull_circles([(0, 0), (c, 0)], [w / 2, w / 2]),
                        g2.hull_circles([(0, 0), E], [w / 2, w / 2])]) - \
         g2.union([g2.circle(p, pin / 2) for p in [(0, 0), (c, 0), E]])
-    parts.append(Part("picker.rocker", (Prism(Profile.of(rocker), *z["layer1"]),),
-                      role="rocker", color=COLORS["rocker"], note=f"CD = {c:g} mm, DE = {e:g} mm, "
-                      f"beta0 = {math.degrees(design.beta0):.3f} deg"))
-    # rail: from the claw bar to beyond F at the longest slide
-    x_bar = -g + kp.claw_length + kp.bar_size / 2
-    x_end = design.f_max + kp.block_length / 2 + kp.rail_overhang
-    rw = kp.rail_width
-    rail = _rect(x_bar - kp.bar_size / 2, x_end, -rw / 2, rw / 2) - g2.circle((0, 0), pin / 2)
-    parts.append(Part("picker.rail", (Prism(Profile.of(rail), *z["rail"]),), role="rail", color=COLORS["rail"],
-                      note=f"slides {design.f_min:.1f} .. {design.f_max:.1f} mm through the block"))
-    # pivot block: side pieces either side of the rail slot, cheeks behind and in front
+    return [Part("picker.crank", (Prism(crank, *z["layer1"]),), role="crank",
+                 color=COLORS["crank"], note=f"AB = {a:.3f} mm"),
+            Part("picker.coupler", (Prism(coupler, *z["layer2"]),), role="coupler",
+                 color=COLORS["coupler"], note=f"BC = {b:.3f} mm"),
+            Part("picker.rocker", (Prism(Profile.of(rocker), *z["layer1"]),), role="rocker",
+                 color=COLORS["rocker"], note=f"CD = {c:g} mm, DE = {e:g} mm, "
+                 f"beta0 = {math.degrees(design.beta0):.3f} deg")]
+
+
+def _rail_parts(design: PickerDesign, kp: PickerParts, d: PickerDims) -> list[Part]:
+    """The rail (from the claw bar to beyond F at the longest slide) and its pivot block:
+    side pieces either side of the rail slot, cheeks behind and in front."""
+    z, pin, rw = d.z, d.pin_d, kp.rail_width
+    rail = _rect(*d.rail_x, -rw / 2, rw / 2) - g2.circle((0, 0), pin / 2)
     L, W = kp.block_length, kp.block_width
     slot = rw + 1.0
-    if W <= slot + 4.0:
-        raise ConfigError("parts.picker.block_width", W, f"wider than the rail + 5 mm ({rw + 5:g} mm)")
     sides = _rect(-L / 2, L / 2, -W / 2, W / 2) - _rect(-L, L, -slot / 2, slot / 2)
     cheek = _rect(-L / 2, L / 2, -W / 2, W / 2)
     back = cheek - g2.circle((0, 0), pin / 2)
-    parts.append(Part("picker.block", (Prism(Profile.of(back), *z["block_back"], "back cheek"),
-                                       Prism(Profile.of(sides), *z["rail"], "sides"),
-                                       Prism(Profile.of(cheek), *z["block_front"], "front cheek")),
-                      plate=False, plate_stack=True, role="block", color=COLORS["block"], note="rail slides in its slot; pivots at F"))
-    bs = kp.bar_size
+    return [Part("picker.rail", (Prism(Profile.of(rail), *z["rail"]),), role="rail",
+                 color=COLORS["rail"],
+                 note=f"slides {design.f_min:.1f} .. {design.f_max:.1f} mm through the block"),
+            Part("picker.block", (Prism(Profile.of(back), *z["block_back"], "back cheek"),
+                                  Prism(Profile.of(sides), *z["rail"], "sides"),
+                                  Prism(Profile.of(cheek), *z["block_front"], "front cheek")),
+                 plate=False, plate_stack=True, role="block", color=COLORS["block"],
+                 note="rail slides in its slot; pivots at F")]
+
+
+def _claw_parts(design: PickerDesign, kp: PickerParts, d: PickerDims) -> list[Part]:
+    """The claw bar across the row and the claw fingers at the row positions; the claws
+    start in front of the block's front cheek so they can pass under it."""
+    bs, x_bar = kp.bar_size, _bar_x(design, kp)
     bar = _rect(x_bar - bs / 2, x_bar + bs / 2, -bs / 2, bs / 2)
-    parts.append(Part("picker.claw_bar", (Prism(Profile.of(bar), *z["claw_bar"]),), plate=False,
-                      role="claw_bar", color=COLORS["claw"], note=f"{design.claws} claws at {design.claw_pitch:g} mm"))
-    cw = kp.claw_width
-    tip = -g
+    cw, tip = kp.claw_width, -design.g
     finger = g2.polygon(np.array([[tip, -cw / 4], [tip + 10.0, -cw / 2], [x_bar - bs / 2, -cw / 2],
                                   [x_bar - bs / 2, cw / 2], [tip + 10.0, cw / 2], [tip, cw / 4]]))
     fp = Profile.of(finger)
     ct = kp.claw_thickness
-    parts.append(Part("picker.claws", tuple(Prism(fp, zc - ct / 2, zc + ct / 2, f"claw {n + 1}")
-                                            for n, zc in enumerate(row_z)),
-                      plate=False, role="claws", color=COLORS["claw"], note="claw fingers (one plate profile)"))
-    # frame: plate round the fixed pivots A, D, F
+    return [Part("picker.claw_bar", (Prism(Profile.of(bar), *d.z["claw_bar"]),), plate=False,
+                 role="claw_bar", color=COLORS["claw"],
+                 note=f"{design.claws} claws at {design.claw_pitch:g} mm"),
+            Part("picker.claws", tuple(Prism(fp, zc - ct / 2, zc + ct / 2, f"claw {n + 1}")
+                                       for n, zc in enumerate(d.row_z)),
+                 plate=False, role="claws", color=COLORS["claw"],
+                 note="claw fingers (one plate profile)")]
+
+
+def _frame_part(design: PickerDesign, kp: PickerParts, d: PickerDims) -> Part:
+    """The frame plate round the fixed pivots A, D, F."""
     pts = [(0.0, 0.0), (design.d, 0.0), tuple(design.F)]
     fm = kp.frame_margin
-    frame = g2.hull_circles(pts, [fm] * 3) - g2.union([g2.circle(p, pin / 2) for p in pts])
-    parts.append(Part("picker.frame", (Prism(Profile.of(frame), *z["frame"]),),
-                      role="frame", color=COLORS["frame"], note="pivots A, D, F"))
-    order = ["frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
-    by = {p.name: replace(p, material=kp.material(p.role)) for p in parts}  # [parts.picker.materials]
-    dims = PickerDims(link_w=w, pin_d=pin, z=z, row_z=row_z, rail_x=(x_bar - bs / 2, x_end))
-    return PickerModel(design=design, settings=kp, dims=dims,
-                       parts=tuple(by[f"picker.{n}"] for n in order))
+    frame = g2.hull_circles(pts, [fm] * 3) - g2.union([g2.circle(p, d.pin_d / 2) for p in pts])
+    return Part("picker.frame", (Prism(Profile.of(frame), *d.z["frame"]),), role="frame",
+                color=COLORS["frame"], note="pivots A, D, F")
+
+
+def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
+    """All picker parts from the designed picker and ``[parts.picker]``."""
+    d = _picker_dims(design, kp)
+    parts = ([_frame_part(design, kp, d)] + _link_parts(design, d) + _rail_parts(design, kp, d)
+             + _claw_parts(design, kp, d))
+    # materials by part role from [parts.picker.materials]
+    return PickerModel(design=design, settings=kp, dims=d,
+                       parts=tuple(replace(p, material=kp.material(p.role)) for p in parts))
 
 
 PICKER_JOINS = {

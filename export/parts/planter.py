@@ -242,8 +242,84 @@ def _check_dims(d: PlanterDims, pp: PlanterParts):
                           f"wider than the planet shaft bore + 2 mm ({d.bore_d + 2:.1f} mm)")
 
 
+def _gear_parts(d: PlanterDims, pair: GearPair | None, sun_body, idler_body, bore) -> list[Part]:
+    """Sun, idlers and planets: body outline minus the shaft bore (gear frames)."""
+    placeholder = pair is None
+    note = "gear engine: rack-cutter envelope teeth" if not placeholder else \
+        "PLACEHOLDER: extruded pitch curve, no teeth"
+    ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
+    ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
+    parts = []
+    for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
+                            ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
+                            ("planet2", sun_body, ref_sun)):
+        prof = Profile.of(g2.polygon(body) - bore())
+        kind = "sun/planet shape" if body is sun_body else "idler shape"
+        gear = (pair.sun if body is sun_body else pair.idler) if pair is not None else None
+        parts.append(Part(f"planter.{name}", (Prism(prof, *d.z["gears"]),), plate=True,
+                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
+                          role=name.rstrip("12"), reference=(ref,), gear=gear,
+                          bore=d.bore_d if gear is not None else 0.0))
+    return parts
+
+
+def _housing_part(pp: PlanterParts, d: PlanterDims) -> Part:
+    """Back plate, side wall and front plate round the five gears (carrier frame)."""
+    a, z, m = d.a, d.z, pp.housing_margin
+    run_bore = lambda c: g2.circle(c, d.run_bore_d / 2)     # noqa: E731
+    centres = [(-2 * a, 0.0), (-a, 0.0), (0.0, 0.0), (a, 0.0), (2 * a, 0.0)]
+    radii = [d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m]
+    cavity = g2.hull_circles(centres, radii)
+    outer = g2.hull_circles(centres, [r + pp.wall_thickness for r in radii])
+    shaft_pos = [(-2 * a, 0.0), (-a, 0.0), (a, 0.0), (2 * a, 0.0)]
+    back = outer - g2.union([run_bore(c) for c in shaft_pos + [(0.0, 0.0)]])
+    front = outer - g2.union([run_bore(c) for c in shaft_pos])
+    return Part("planter.housing", (
+        Prism(Profile.of(back), *z["housing_back"], "back"),
+        Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
+        Prism(Profile.of(front), *z["housing_front"], "front")),
+        plate=False, plate_stack=True, role="housing", note="three plates: back, wall, front",
+        color=COLORS["housing"])
+
+
+def _shaft_parts(d: PlanterDims, gear_tol: float) -> list[Part]:
+    """Shafts, each in its own gear's frame (the sun shaft is fixed with the sun)."""
+    z = d.z
+    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2, gear_tol))      # noqa: E731
+    part = lambda name, z0, z1, note: Part(f"planter.{name}", (Prism(shaft(), z0, z1),),  # noqa
+                                           plate=False, role="shaft", note=note,
+                                           color=COLORS["shaft"])
+    return ([part("sun_shaft", z["frame"][0], z["gears"][1], "fixed: frame -> sun")]
+            + [part(f"idler{k}_shaft", 0.0, z["housing_front"][1], "housing bearings -> idler")
+               for k in (1, 2)]
+            + [part(f"planet{k}_shaft", 0.0, z[f"arm{k}"][1],
+                    f"housing bearings -> planet {k} -> arm {k}") for k in (1, 2)])
+
+
+def _arm_parts(cfg: PlanterConfig, d: PlanterDims, bore) -> list[Part]:
+    """The two arms, planet bore to the beak's rear (arm frame)."""
+    wedge = d.beak_local
+    rear_c = 0.5 * (wedge[1] + wedge[2])
+    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
+    return [Part(f"planter.arm{k}", (Prism(arm_prof, *d.z[f"arm{k}"]),), plate=True, role="arm",
+                 note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"])
+            for k in (1, 2)]
+
+
+def _frame_part(cfg: PlanterConfig, pp: PlanterParts, d: PlanterDims, bore) -> Part:
+    """The frame plate holding the sun shaft (A0 frame, fixed), in the sun's frame turned
+    by psi_a, so the clamp bore and the sun shaft coincide."""
+    fw = d.frame_w
+    up = pp.frame_height * np.array([math.sin(math.radians(cfg.design.psi_a)),
+                                     math.cos(math.radians(cfg.design.psi_a))])
+    frame = g2.hull_circles([(0.0, 0.0), tuple(up)], [fw / 2, fw / 2]) - bore()
+    return Part("planter.frame", (Prism(Profile.of(frame), *d.z["frame"]),), plate=True,
+                role="frame", note="holds the sun shaft", color=COLORS["frame"])
+
+
 def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
-                  train=None, duckbill=None) -> PlanterModel:
+                  train: PlanterTrain | None = None,
+                  duckbill: DuckbillDesign | None = None) -> PlanterModel:
     """All planter parts from the design and the ``[parts.planter]`` settings
     (``train``: the five-gear train when already cut, else it is cut here;
     ``duckbill``: the duckbill design when already made, else it is designed here)."""
@@ -252,89 +328,22 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     pair = train.pair if train is not None else None
     d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing)
     _check_dims(d, pp)
-    a, z, placeholder = d.a, d.z, pair is None
     A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
     # shafts and the bores they are keyed or clamped in are one polygon, at the gears'
     # chordal tolerance (the gear DXF writes its bore as a CIRCLE; equal polygons keep
     # the unions of the assembly exact)
     gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
-    bore = lambda c=(0.0, 0.0): g2.circle(c, d.bore_d / 2, gear_tol)     # noqa: E731
-    run_bore = lambda c=(0.0, 0.0): g2.circle(c, d.run_bore_d / 2)     # noqa: E731
-    parts = []
-
-    # -- gears: body outline minus the shaft bore
-    note = "gear engine: rack-cutter envelope teeth" if not placeholder else \
-        "PLACEHOLDER: extruded pitch curve, no teeth"
-    ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
-    ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
-    for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
-                            ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
-                            ("planet2", sun_body, ref_sun)):
-        prof = Profile.of(g2.polygon(body) - bore())
-        kind = "sun/planet shape" if body is sun_body else "idler shape"
-        gear = (pair.sun if body is sun_body else pair.idler) if pair is not None else None
-        parts.append(Part(f"planter.{name}", (Prism(prof, *z["gears"]),), plate=True,
-                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
-                          role=name.rstrip("12"), reference=(ref,), gear=gear,
-                          bore=d.bore_d if gear is not None else 0.0))
-
-    # -- housing: back plate, side wall, front plate (carrier frame)
-    m = pp.housing_margin
-    centres = [(-2 * a, 0.0), (-a, 0.0), (0.0, 0.0), (a, 0.0), (2 * a, 0.0)]
-    radii = [d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m]
-    cavity = g2.hull_circles(centres, radii)
-    outer = g2.hull_circles(centres, [r + pp.wall_thickness for r in radii])
-    shaft_pos = [(-2 * a, 0.0), (-a, 0.0), (a, 0.0), (2 * a, 0.0)]
-    back = outer - g2.union([run_bore(c) for c in shaft_pos + [(0.0, 0.0)]])
-    front = outer - g2.union([run_bore(c) for c in shaft_pos])
-    parts.append(Part("planter.housing", (
-        Prism(Profile.of(back), *z["housing_back"], "back"),
-        Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
-        Prism(Profile.of(front), *z["housing_front"], "front")),
-        plate=False, plate_stack=True, role="housing", note="three plates: back, wall, front",
-        color=COLORS["housing"]))
-
-    # -- shafts (their own gear's frame; the sun shaft is fixed with the sun)
-    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2, gear_tol))      # noqa: E731
-    zf0 = z["frame"][0]
-    H = z["housing_front"][1]
-    parts.append(Part("planter.sun_shaft", (Prism(shaft(), zf0, z["gears"][1]),), plate=False,
-                      role="shaft", note="fixed: frame -> sun", color=COLORS["shaft"]))
-    for k in (1, 2):
-        parts.append(Part(f"planter.idler{k}_shaft", (Prism(shaft(), 0.0, H),), plate=False,
-                          role="shaft", note="housing bearings -> idler", color=COLORS["shaft"]))
-    for k in (1, 2):
-        parts.append(Part(f"planter.planet{k}_shaft", (Prism(shaft(), 0.0, z[f"arm{k}"][1]),),
-                          plate=False, role="shaft", note=f"housing bearings -> planet {k} -> arm {k}",
-                          color=COLORS["shaft"]))
-
-    # -- arms and beaks (arm frame)
-    wedge = d.beak_local
-    rear_c = 0.5 * (wedge[1] + wedge[2])
-    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
-    for k in (1, 2):
-        parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True, role="arm",
-                          note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
-    # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
-    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
-    duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth, pp.material)
-
-    # -- frame plate (A0 frame, fixed)
-    # (in the sun's frame, turned by psi_a, so the clamp bore and the sun shaft coincide)
-    fw = d.frame_w
-    up = pp.frame_height * np.array([math.sin(math.radians(cfg.design.psi_a)),
-                                     math.cos(math.radians(cfg.design.psi_a))])
-    frame = g2.hull_circles([(0.0, 0.0), tuple(up)], [fw / 2, fw / 2]) - bore()
-    parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
-                      role="frame", note="holds the sun shaft", color=COLORS["frame"]))
-    order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
-             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2"]
-    by = {p.name: p for p in parts}
+    bore = lambda: g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol)     # noqa: E731
+    parts = ([_frame_part(cfg, pp, d, bore), _housing_part(pp, d)]
+             + _gear_parts(d, pair, sun_body, idler_body, bore)
+             + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore))
     # materials by part role from [parts.planter.materials] (names of the material table)
-    parts = tuple(replace(by[f"planter.{n}"], material=pp.material(by[f"planter.{n}"].role))
-                  for n in order) + tuple(duck_parts)
-    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
-                        train=train, duckbill=duck)
+    parts = [replace(p, material=pp.material(p.role)) for p in parts]
+    # the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
+    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    parts += model_parts(duck, d.z, d.run_bore_d, d.beak_depth, pp.material)
+    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
+                        A0=A0, train=train, duckbill=duck)
 
 
 #: Pairs joined to each other (never swept) and why.
