@@ -26,6 +26,7 @@ from pathlib import Path
 
 import ezdxf
 import numpy as np
+from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 
 from geargen import arcs as arcs_math
 from geargen import tolerances as tol
@@ -92,7 +93,6 @@ def _fix_class_order(doc) -> None:
     CLASSES section -- and the file's bytes -- changed from run to run.  Adding
     them first, sorted, fixes their order (a later re-add keeps the position).
     """
-    from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
     for name in REQUIRED_CLASSES.get(doc.dxfversion, REQ_R2004):
         doc.classes.add_class(name)
     for name in sorted(doc.entitydb.dxf_types_in_use()):

@@ -17,9 +17,14 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import ezdxf
+import manifold3d as m3d
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
+from export.formats.dxf import check_dxf, read_contours
+from export.formats.stl import check_stl
 from export.parts.geometry import ccw
 from geargen import tolerances as tol
 from geargen.compare import boundary_distance, segment_set_distance
@@ -49,8 +54,6 @@ class FileCheck:
 
 def read_region(path, step: float = tol.READBACK_STEP, doc=None):
     """(outline contours, hole contours, problems) of a DXF, flattened."""
-    import ezdxf
-    from export.formats.dxf import read_contours
     doc = doc if doc is not None else ezdxf.readfile(str(path))
     _, outlines, n_open = read_contours(path, "OUTLINE", step, doc=doc)
     _, holes, h_open = read_contours(path, "HOLES", step, doc=doc)
@@ -66,8 +69,6 @@ def _region_area(outlines, holes) -> float:
 
 def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
     """The DXF region against the design profile rings (outer CCW, holes CW)."""
-    import ezdxf
-    from export.formats.dxf import check_dxf
     doc = ezdxf.readfile(str(path))          # read once from disk, for both checks
     fmt = check_dxf(path, doc)
     outlines, holes, problems = read_region(path, doc=doc)
@@ -100,7 +101,6 @@ def _section_rings(prisms, pr, z: float):
     over = [q for q in prisms if q is not pr and q.z0 < z < q.z1]
     if not over:
         return pr.profile.rings
-    import manifold3d as m3d
     sec = m3d.CrossSection(list(pr.profile.rings), m3d.FillRule.NonZero)
     for q in over:
         sec = sec + m3d.CrossSection(list(q.profile.rings), m3d.FillRule.NonZero)
@@ -109,7 +109,6 @@ def _section_rings(prisms, pr, z: float):
 
 def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
     """The STL against the design solid: one watertight body, volume, sections."""
-    from export.formats.stl import check_stl
     fmt = check_stl(path)
     problems = list(fmt.problems)
     mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)
@@ -164,7 +163,6 @@ def readback_gear(gear, path, step: float = tol.READBACK_STEP):
     ValueError
         When the file has not exactly one outline or it does not run along the design.
     """
-    from scipy.spatial import cKDTree
     outlines, _, problems = read_region(path, step)
     if len(outlines) != 1 or problems:
         raise ValueError(f"{path}: {len(outlines)} outlines {problems}")

@@ -127,7 +127,7 @@ class OutputLock:
         self.fd = None
 
     def acquire(self) -> "OutputLock":
-        import fcntl
+        import fcntl          # POSIX only: imported where the lock is taken
         for _ in range(20):
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)

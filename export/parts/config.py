@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 from geargen.config import ConfigError, Table
+from geargen.gear_config import gears_of
 from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 
 #: Default material of each part role (names from :mod:`geargen.materials`);
@@ -222,7 +223,6 @@ class GearSettings:
 def gear_settings(config: dict) -> GearSettings:
     """``[gears]`` via :func:`geargen.gear_config.gears_of` (the one reader, the same
     defaults as ``geargen gears`` and the build's gear stage)."""
-    from geargen.gear_config import gears_of
     cfg = gears_of(config)
     raw = config.get("gears")
     data = raw if isinstance(raw, dict) else {}

@@ -30,6 +30,8 @@ class Mechanism(Protocol):
         (sweep results, ``parts.json``).
     angle_title : str
         The same, short, for figure titles (no unit).
+    joins : dict
+        Pairs of part names joined by design (never swept) -> why.
     parts : tuple of Part
         Every part, in its own frame.
     """
@@ -37,11 +39,8 @@ class Mechanism(Protocol):
     kind: ClassVar[str]
     angle_label: ClassVar[str]
     angle_title: ClassVar[str]
+    joins: ClassVar[dict[tuple[str, str], str]]
     parts: tuple[Part, ...]
-
-    @property
-    def joins(self) -> dict[tuple[str, str], str]:
-        """Pairs of part names joined by design (never swept) -> why."""
 
     @property
     def names(self) -> list[str]:

@@ -58,6 +58,20 @@ class PickerDims:
     rail_x: tuple              # rail extent along its own x (mm)
 
 
+#: Pairs joined to each other (never swept) and why.
+PICKER_JOINS = {
+    ("picker.frame", "picker.crank"): "crank pivot A",
+    ("picker.crank", "picker.coupler"): "pin B",
+    ("picker.coupler", "picker.rocker"): "pin C",
+    ("picker.frame", "picker.rocker"): "rocker pivot D",
+    ("picker.rocker", "picker.rail"): "rail hinge E",
+    ("picker.rail", "picker.block"): "rail slides in the block",
+    ("picker.frame", "picker.block"): "block pivot F",
+    ("picker.rail", "picker.claw_bar"): "claw bar fixed to the rail",
+    ("picker.claw_bar", "picker.claws"): "claws fixed to the bar",
+}
+
+
 @dataclass(frozen=True)
 class PickerModel(PartSet):
     """The picker's parts and dimensions and the design they came from
@@ -72,15 +86,9 @@ class PickerModel(PartSet):
     dims: PickerDims
     parts: tuple[Part, ...]
 
-    @property
-    def joins(self) -> dict[tuple[str, str], str]:
-        return PICKER_JOINS
-
-    def cycle(self, poses: int) -> np.ndarray:
-        return picker_cycle(poses)
-
-    def transforms(self, angles_deg) -> dict[str, np.ndarray]:
-        return picker_transforms(self, angles_deg)
+    joins: ClassVar[dict[tuple[str, str], str]] = PICKER_JOINS
+    cycle = staticmethod(picker_cycle)
+    transforms = picker_transforms
 
     def dimensions(self) -> dict:
         d = self.dims
@@ -210,19 +218,6 @@ def build_picker(design: PickerDesign, kp: PickerParts) -> PickerModel:
     # materials by part role from [parts.picker.materials]
     return PickerModel(design=design, settings=kp, dims=d,
                        parts=tuple(replace(p, material=kp.material(p.role)) for p in parts))
-
-
-PICKER_JOINS = {
-    ("picker.frame", "picker.crank"): "crank pivot A",
-    ("picker.crank", "picker.coupler"): "pin B",
-    ("picker.coupler", "picker.rocker"): "pin C",
-    ("picker.frame", "picker.rocker"): "rocker pivot D",
-    ("picker.rocker", "picker.rail"): "rail hinge E",
-    ("picker.rail", "picker.block"): "rail slides in the block",
-    ("picker.frame", "picker.block"): "block pivot F",
-    ("picker.rail", "picker.claw_bar"): "claw bar fixed to the rail",
-    ("picker.claw_bar", "picker.claws"): "claws fixed to the bar",
-}
 
 
 def tray_part(model: PickerModel, check: CheckConfig) -> Part:

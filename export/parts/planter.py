@@ -51,7 +51,7 @@ from export.parts import geometry as g2
 from export.parts.assembly import planter_cycle, planter_transforms
 from export.parts.duckbill import duckbill_joins, duckbill_layers, duckbill_stack, model_parts
 from export.parts.geometry import Part, PartSet, Prism, Profile
-from export.parts.config import GearSettings, PlanterParts
+from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
 from geargen.config import ConfigError
 from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
@@ -99,6 +99,32 @@ class PlanterDims:
     beak_local: np.ndarray
 
 
+#: Pairs joined to each other (never swept) and why.
+PLANTER_JOINS = {
+    ("planter.frame", "planter.sun_shaft"): "shaft clamped in the frame",
+    ("planter.housing", "planter.sun_shaft"): "housing turns on the sun shaft (bearing)",
+    ("planter.housing", "planter.idler1_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.idler2_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.planet1_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.planet2_shaft"): "shaft in housing bearings",
+    ("planter.sun", "planter.sun_shaft"): "gear keyed on its shaft",
+    ("planter.idler1", "planter.idler1_shaft"): "gear keyed on its shaft",
+    ("planter.idler2", "planter.idler2_shaft"): "gear keyed on its shaft",
+    ("planter.planet1", "planter.planet1_shaft"): "gear keyed on its shaft",
+    ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
+    ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
+    ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
+}
+PLANTER_JOINS.update(duckbill_joins())      # the duckbill's joined pairs
+#: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
+PLANTER_MESHES = {
+    ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",
+    ("planter.sun", "planter.idler2"): "in mesh (gear engine mesh check)",
+    ("planter.idler1", "planter.planet1"): "in mesh (gear engine mesh check)",
+    ("planter.idler2", "planter.planet2"): "in mesh (gear engine mesh check)",
+}
+
+
 @dataclass(frozen=True)
 class PlanterModel(PartSet):
     """The planter's parts, dimensions, gear pair and the config they came from
@@ -118,15 +144,9 @@ class PlanterModel(PartSet):
     train: PlanterTrain | None = None    # None for placeholder gears
     duckbill: DuckbillDesign | None = None  # cam, follower and jaws (SPEC §1b)
 
-    @property
-    def joins(self) -> dict[tuple[str, str], str]:
-        return PLANTER_JOINS
-
-    def cycle(self, poses: int) -> np.ndarray:
-        return planter_cycle(poses)
-
-    def transforms(self, angles_deg) -> dict[str, np.ndarray]:
-        return planter_transforms(self, angles_deg)
+    joins: ClassVar[dict[tuple[str, str], str]] = PLANTER_JOINS
+    cycle = staticmethod(planter_cycle)
+    transforms = planter_transforms
 
     def dimensions(self) -> dict:
         d = self.dims
@@ -184,7 +204,6 @@ def gear_shaft_face(pp: PlanterParts, gs: GearSettings, module: float, r_root: f
 
 def planter_gear_bore_face(config: dict, pair) -> tuple[float, float]:
     """Bore and face width of the planter's gears for a whole config (as the parts cut them)."""
-    from export.parts.config import gear_settings, parts_and_check
     pp = parts_and_check(config)[0].planter
     r_root = float(min(np.hypot(*pair.sun.body.T).min(), np.hypot(*pair.idler.body.T).min()))
     return gear_shaft_face(pp, gear_settings(config), pair.cutter.module, r_root)
@@ -344,29 +363,3 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     parts += model_parts(duck, d.z, d.run_bore_d, d.beak_depth, pp.material)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
                         A0=A0, train=train, duckbill=duck)
-
-
-#: Pairs joined to each other (never swept) and why.
-PLANTER_JOINS = {
-    ("planter.frame", "planter.sun_shaft"): "shaft clamped in the frame",
-    ("planter.housing", "planter.sun_shaft"): "housing turns on the sun shaft (bearing)",
-    ("planter.housing", "planter.idler1_shaft"): "shaft in housing bearings",
-    ("planter.housing", "planter.idler2_shaft"): "shaft in housing bearings",
-    ("planter.housing", "planter.planet1_shaft"): "shaft in housing bearings",
-    ("planter.housing", "planter.planet2_shaft"): "shaft in housing bearings",
-    ("planter.sun", "planter.sun_shaft"): "gear keyed on its shaft",
-    ("planter.idler1", "planter.idler1_shaft"): "gear keyed on its shaft",
-    ("planter.idler2", "planter.idler2_shaft"): "gear keyed on its shaft",
-    ("planter.planet1", "planter.planet1_shaft"): "gear keyed on its shaft",
-    ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
-    ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
-    ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
-}
-PLANTER_JOINS.update(duckbill_joins())      # the duckbill's joined pairs
-#: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
-PLANTER_MESHES = {
-    ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",
-    ("planter.sun", "planter.idler2"): "in mesh (gear engine mesh check)",
-    ("planter.idler1", "planter.planet1"): "in mesh (gear engine mesh check)",
-    ("planter.idler2", "planter.planet2"): "in mesh (gear engine mesh check)",
-}
