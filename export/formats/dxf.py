@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import io
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -134,10 +135,36 @@ def _add_closed(msp, layer: str, contour):
     msp.add_lwpolyline(pts, format="xyseb", close=True, dxfattribs={"layer": layer})
 
 
-def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_mask=None,
+@contextmanager
+def fixed_metadata():
+    """ezdxf writes fixed dates, GUIDs and markers inside: equal input gives equal bytes."""
+    saved = ezdxf.options.write_fixed_meta_data_for_testing
+    try:
+        ezdxf.options.write_fixed_meta_data_for_testing = True
+        yield
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = saved
+
+
+def doc_bytes(doc) -> bytes:
+    """A drawing as the bytes of its DXF file (UTF-8), with fixed metadata."""
+    stream = io.StringIO()
+    with fixed_metadata():
+        doc.write(stream)
+    return stream.getvalue().encode("utf-8")
+
+
+def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), **options) -> Path:
+    """Write one plate profile to ``path`` (:func:`profile_dxf_bytes`; the same arguments)."""
+    path = Path(path)
+    path.write_bytes(profile_dxf_bytes(outline, holes, marks, reference, **options))
+    return path
+
+
+def profile_dxf_bytes(outline, holes=(), marks=(), reference=(), *, fit_mask=None,
                       arc_tolerance: float = tol.ARC_FIT_TOLERANCE, fit_arcs_on_outline=True,
-                      arcs: str = "entities") -> Path:
-    """Write one plate profile to ``path``.
+                      arcs: str = "entities") -> bytes:
+    """One plate profile as the bytes of a DXF file.
 
     Parameters
     ----------
@@ -159,17 +186,15 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
     """
     if arcs not in ("entities", "bulge"):
         raise ValueError('arcs must be "entities" or "bulge"')
-    saved = ezdxf.options.write_fixed_meta_data_for_testing
-    try:  # fixed dates, GUIDs and ezdxf markers: equal input gives equal bytes
-        ezdxf.options.write_fixed_meta_data_for_testing = True
-        return _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                              fit_arcs_on_outline, arcs)
-    finally:
-        ezdxf.options.write_fixed_meta_data_for_testing = saved
+    with fixed_metadata():
+        doc = _profile_doc(outline, holes, marks, reference, fit_mask, arc_tolerance,
+                           fit_arcs_on_outline, arcs)
+        _fix_class_order(doc)
+        return doc_bytes(doc)
 
 
-def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                   fit_arcs_on_outline, arcs) -> Path:
+def _profile_doc(outline, holes, marks, reference, fit_mask, arc_tolerance,
+                 fit_arcs_on_outline, arcs):
     doc = _new_doc()
     msp = doc.modelspace()
     outline = np.asarray(outline, dtype=float)
@@ -196,12 +221,7 @@ def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_toleran
         for p0, p1 in zip(ref[0:-1:2], ref[1::2]):
             msp.add_line(tuple(map(float, p0)), tuple(map(float, p1)),
                          dxfattribs={"layer": "REFERENCE"})
-    path = Path(path)
-    _fix_class_order(doc)
-    stream = io.StringIO()
-    doc.write(stream)
-    path.write_bytes(stream.getvalue().encode("utf-8"))
-    return path
+    return doc
 
 
 @dataclass(frozen=True)

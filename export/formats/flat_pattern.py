@@ -7,34 +7,34 @@ from pathlib import Path
 
 import ezdxf
 
-from export.formats.dxf import read_contours
-from export.formats.part_files import write_profile
+from export.formats.dxf import doc_bytes, fixed_metadata, read_contours
+from export.formats.part_files import profile_dxf_pieces
 from export.parts.geometry import Profile
 from geargen.polyline import polygon_area
 
 BEND_LAYER = "BEND"
 
 
+def flat_pattern_bytes(profile: Profile, bends) -> bytes:
+    """Flat pattern DXF bytes: the part writer's outline and holes (one piece), plus open
+    bend LINEs on BEND."""
+    (data,) = profile_dxf_pieces(profile)
+    with fixed_metadata():
+        doc = ezdxf.read(io.StringIO(data.decode("utf-8")))
+    if BEND_LAYER not in doc.layers:
+        doc.layers.add(BEND_LAYER, color=5, linetype="DASHED" if "DASHED" in doc.linetypes
+                       else "CONTINUOUS")
+    msp = doc.modelspace()
+    for p0, p1 in bends:
+        msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
+                     dxfattribs={"layer": BEND_LAYER})
+    return doc_bytes(doc)
+
+
 def write_flat_pattern(path, profile: Profile, bends) -> Path:
-    """Flat pattern DXF: the part writer's outline and holes, plus open bend LINEs on BEND."""
+    """Write :func:`flat_pattern_bytes` to ``path``."""
     path = Path(path)
-    (written,) = write_profile(path, profile)
-    saved = ezdxf.options.write_fixed_meta_data_for_testing
-    try:
-        ezdxf.options.write_fixed_meta_data_for_testing = True
-        doc = ezdxf.readfile(str(written))
-        if BEND_LAYER not in doc.layers:
-            doc.layers.add(BEND_LAYER, color=5, linetype="DASHED" if "DASHED" in doc.linetypes
-                           else "CONTINUOUS")
-        msp = doc.modelspace()
-        for p0, p1 in bends:
-            msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
-                         dxfattribs={"layer": BEND_LAYER})
-        stream = io.StringIO()
-        doc.write(stream)
-        path.write_bytes(stream.getvalue().encode("utf-8"))
-    finally:
-        ezdxf.options.write_fixed_meta_data_for_testing = saved
+    path.write_bytes(flat_pattern_bytes(profile, bends))
     return path
 
 

@@ -13,12 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from export.formats.dxf import write_profile_dxf
+from export.formats.dxf import profile_dxf_bytes
 from export.interference.sweeper import _inside
 from export.parts.geometry import Profile
 
 
-# ------------------------------------------------------------------ the gear engine's writers
 def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
     """(outer ring, its holes) for each outer contour of a profile."""
     outers = list(profile.outer)
@@ -33,6 +32,13 @@ def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
     return pieces
 
 
+def profile_dxf_pieces(profile: Profile, reference=()) -> list[bytes]:
+    """The DXF bytes of each separate piece of a plate profile (the gear engine's writer;
+    ``reference`` curves go with the first piece)."""
+    return [profile_dxf_bytes(outer, holes=holes, reference=reference if k == 0 else ())
+            for k, (outer, holes) in enumerate(profile_pieces(profile))]
+
+
 def write_profile(path, profile: Profile, reference=()) -> list[Path]:
     """Write a plate profile with the gear engine's DXF writer: one file per piece.
 
@@ -40,10 +46,10 @@ def write_profile(path, profile: Profile, reference=()) -> list[Path]:
     profile has several separate pieces).
     """
     path = Path(path)
-    pieces = profile_pieces(profile)
+    pieces = profile_dxf_pieces(profile, reference)
     out = []
-    for k, (outer, holes) in enumerate(pieces):
+    for k, data in enumerate(pieces):
         p = path if len(pieces) == 1 else path.with_name(f"{path.stem}_{k + 1}{path.suffix}")
-        write_profile_dxf(p, outer, holes=holes, reference=reference if k == 0 else ())
+        p.write_bytes(data)
         out.append(p)
     return out
