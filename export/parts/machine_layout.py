@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from export.parts.assembly import picker_transforms, planter_cycle, planter_transforms
+from export.parts.assembly import picker_transforms, planter_transforms
 from export.parts.geometry import Part, apply, place
 from linkage.handover import carrier_turn_at
 
@@ -39,7 +39,7 @@ class MachineLayout:
 def sweep_top(planter, x_center: float, half_width: float, z_range, poses: int = 720):
     """Highest point (y, part name) any planter part in ``z_range`` reaches over a carrier turn
     within |x - x_center| <= half_width (the column the seedling guide occupies)."""
-    T = planter_transforms(planter, planter_cycle(poses))
+    T = planter.transforms(planter.cycle(poses))
     best, who = -math.inf, None
     for part in planter.parts:
         z0, z1 = part.z_range

@@ -396,7 +396,7 @@ def check_machine(mech, layout: MachineLayout, poses: int):
     """Sweep every picker part against every planter part over one crank turn."""
     parts = machine_parts(mech, layout)
     pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
-    angles = 360.0 * np.arange(poses) / poses
+    angles = mech.picker.cycle(poses)
     return sweep("machine", parts, machine_poses(mech, layout), pairs, [], angles,
-                 check=mech.check, angle_name="crank turn from the throw (deg); carrier at the "
+                 check=mech.check, angle_name=f"{mech.picker.angle_title} (deg); carrier at the "
                  "speed-chain ratio", refine_below=mech.check.refine_below)
