@@ -21,11 +21,13 @@ from __future__ import annotations
 
 import io
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import ezdxf
 import numpy as np
+from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 
 from geargen import arcs as arcs_math
 from geargen import tolerances as tol
@@ -92,7 +94,6 @@ def _fix_class_order(doc) -> None:
     CLASSES section -- and the file's bytes -- changed from run to run.  Adding
     them first, sorted, fixes their order (a later re-add keeps the position).
     """
-    from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
     for name in REQUIRED_CLASSES.get(doc.dxfversion, REQ_R2004):
         doc.classes.add_class(name)
     for name in sorted(doc.entitydb.dxf_types_in_use()):
@@ -112,10 +113,18 @@ def _new_doc():
     return doc
 
 
+@dataclass(frozen=True)
+class CircleHole:
+    """A round hole written as one CIRCLE entity (a bore), centre ``xy`` and radius ``r`` (mm)."""
+
+    xy: tuple[float, float]
+    r: float
+
+
 def _add_closed(msp, layer: str, contour):
-    if isinstance(contour, tuple) and isinstance(contour[0], str):
-        _, centre, radius = contour
-        msp.add_circle((float(centre[0]), float(centre[1])), float(radius), dxfattribs={"layer": layer})
+    if isinstance(contour, CircleHole):
+        msp.add_circle((float(contour.xy[0]), float(contour.xy[1])), float(contour.r),
+                       dxfattribs={"layer": layer})
         return
     if isinstance(contour, tuple):                 # (vertices, bulges)
         v, b = contour
@@ -126,17 +135,43 @@ def _add_closed(msp, layer: str, contour):
     msp.add_lwpolyline(pts, format="xyseb", close=True, dxfattribs={"layer": layer})
 
 
-def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_mask=None,
+@contextmanager
+def fixed_metadata():
+    """ezdxf writes fixed dates, GUIDs and markers inside: equal input gives equal bytes."""
+    saved = ezdxf.options.write_fixed_meta_data_for_testing
+    try:
+        ezdxf.options.write_fixed_meta_data_for_testing = True
+        yield
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = saved
+
+
+def doc_bytes(doc) -> bytes:
+    """A drawing as the bytes of its DXF file (UTF-8), with fixed metadata."""
+    stream = io.StringIO()
+    with fixed_metadata():
+        doc.write(stream)
+    return stream.getvalue().encode("utf-8")
+
+
+def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), **options) -> Path:
+    """Write one plate profile to ``path`` (:func:`profile_dxf_bytes`; the same arguments)."""
+    path = Path(path)
+    path.write_bytes(profile_dxf_bytes(outline, holes, marks, reference, **options))
+    return path
+
+
+def profile_dxf_bytes(outline, holes=(), marks=(), reference=(), *, fit_mask=None,
                       arc_tolerance: float = tol.ARC_FIT_TOLERANCE, fit_arcs_on_outline=True,
-                      arcs: str = "entities") -> Path:
-    """Write one plate profile to ``path``.
+                      arcs: str = "entities") -> bytes:
+    """One plate profile as the bytes of a DXF file.
 
     Parameters
     ----------
     outline : ndarray (M, 2)
         Closed outer contour (mm), first vertex not repeated.
     holes : sequence
-        Inner contours: arrays (K, 2) or ``("circle", (x, y), radius)``.
+        Inner contours: arrays (K, 2) or :class:`CircleHole`.
     marks : sequence of ndarray (2K, 2)
         Engraving strokes (MARKS): point pairs, each written as one LINE.
     reference : sequence of ndarray (K, 2)
@@ -151,17 +186,15 @@ def write_profile_dxf(path, outline, holes=(), marks=(), reference=(), *, fit_ma
     """
     if arcs not in ("entities", "bulge"):
         raise ValueError('arcs must be "entities" or "bulge"')
-    saved = ezdxf.options.write_fixed_meta_data_for_testing
-    try:  # fixed dates, GUIDs and ezdxf markers: equal input gives equal bytes
-        ezdxf.options.write_fixed_meta_data_for_testing = True
-        return _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                              fit_arcs_on_outline, arcs)
-    finally:
-        ezdxf.options.write_fixed_meta_data_for_testing = saved
+    with fixed_metadata():
+        doc = _profile_doc(outline, holes, marks, reference, fit_mask, arc_tolerance,
+                           fit_arcs_on_outline, arcs)
+        _fix_class_order(doc)
+        return doc_bytes(doc)
 
 
-def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_tolerance,
-                   fit_arcs_on_outline, arcs) -> Path:
+def _profile_doc(outline, holes, marks, reference, fit_mask, arc_tolerance,
+                 fit_arcs_on_outline, arcs):
     doc = _new_doc()
     msp = doc.modelspace()
     outline = np.asarray(outline, dtype=float)
@@ -188,12 +221,7 @@ def _write_profile(path, outline, holes, marks, reference, fit_mask, arc_toleran
         for p0, p1 in zip(ref[0:-1:2], ref[1::2]):
             msp.add_line(tuple(map(float, p0)), tuple(map(float, p1)),
                          dxfattribs={"layer": "REFERENCE"})
-    path = Path(path)
-    _fix_class_order(doc)
-    stream = io.StringIO()
-    doc.write(stream)
-    path.write_bytes(stream.getvalue().encode("utf-8"))
-    return path
+    return doc
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,15 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import ezdxf
+import manifold3d as m3d
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
+from export.formats.dxf import check_dxf, read_contours
+from export.formats.stl import check_stl
+from export.parts.geometry import ccw
 from geargen import tolerances as tol
 from geargen.compare import boundary_distance, segment_set_distance
 from geargen.polyline import polygon_area
@@ -48,8 +54,6 @@ class FileCheck:
 
 def read_region(path, step: float = tol.READBACK_STEP, doc=None):
     """(outline contours, hole contours, problems) of a DXF, flattened."""
-    import ezdxf
-    from export.formats.dxf import read_contours
     doc = doc if doc is not None else ezdxf.readfile(str(path))
     _, outlines, n_open = read_contours(path, "OUTLINE", step, doc=doc)
     _, holes, h_open = read_contours(path, "HOLES", step, doc=doc)
@@ -65,8 +69,6 @@ def _region_area(outlines, holes) -> float:
 
 def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
     """The DXF region against the design profile rings (outer CCW, holes CW)."""
-    import ezdxf
-    from export.formats.dxf import check_dxf
     doc = ezdxf.readfile(str(path))          # read once from disk, for both checks
     fmt = check_dxf(path, doc)
     outlines, holes, problems = read_region(path, doc=doc)
@@ -99,7 +101,6 @@ def _section_rings(prisms, pr, z: float):
     over = [q for q in prisms if q is not pr and q.z0 < z < q.z1]
     if not over:
         return pr.profile.rings
-    import manifold3d as m3d
     sec = m3d.CrossSection(list(pr.profile.rings), m3d.FillRule.NonZero)
     for q in over:
         sec = sec + m3d.CrossSection(list(q.profile.rings), m3d.FillRule.NonZero)
@@ -108,7 +109,6 @@ def _section_rings(prisms, pr, z: float):
 
 def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
     """The STL against the design solid: one watertight body, volume, sections."""
-    from export.formats.stl import check_stl
     fmt = check_stl(path)
     problems = list(fmt.problems)
     mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)
@@ -163,13 +163,10 @@ def readback_gear(gear, path, step: float = tol.READBACK_STEP):
     ValueError
         When the file has not exactly one outline or it does not run along the design.
     """
-    from scipy.spatial import cKDTree
     outlines, _, problems = read_region(path, step)
     if len(outlines) != 1 or problems:
         raise ValueError(f"{path}: {len(outlines)} outlines {problems}")
-    pts = np.asarray(outlines[0], dtype=float)
-    if polygon_area(pts) < 0:
-        pts = pts[::-1]
+    pts = ccw(outlines[0])
     body = gear.body
     # (how close the outline is to the design is the DXF check's business; here the
     # points only take their labels from the nearest design vertex)

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from export.formats.dxf import check_dxf, write_profile_dxf
-from export.parts.solids import circle_polygon, extrude_profile, to_trimesh
+from export.formats.dxf import CircleHole, check_dxf, write_profile_dxf
+from export.parts.geometry import circle_ring, extrude_profile
 from export.formats.stl import check_stl, write_stl
 from geargen.errors import BoreError
 from geargen.teeth import JOIN, GearProfile
@@ -39,20 +39,20 @@ def phase_mark_path(gear: GearProfile, bore: float) -> np.ndarray:
 def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
     """DXF of one gear body: OUTLINE (arcs where they fit), CIRCLE bore, the phase
     mark (one LINE on MARKS) and the pitch curve (dashed, non-plotting REFERENCE)."""
-    holes = [("circle", (0.0, 0.0), bore / 2.0)] if bore > 0 else []
+    holes = [CircleHole((0.0, 0.0), bore / 2.0)] if bore > 0 else []
     return write_profile_dxf(path, gear.body, holes=holes, marks=[phase_mark_path(gear, bore)],
                              reference=[gear.body_pitch()], fit_mask=gear.body_kind != JOIN)
 
 
 def gear_solid(gear: GearProfile, face_width: float, bore: float):
-    holes = [circle_polygon((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
+    holes = [circle_ring((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
     return extrude_profile(gear.body, holes, face_width, marks=[phase_mark(gear, bore)],
                            mark_depth=min(0.5, face_width / 4.0))
 
 
 def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float) -> Path:
     """Binary STL of the gear extruded to ``face_width`` with bore and engraved phase mark."""
-    return write_stl(path, to_trimesh(gear_solid(gear, face_width, bore)))
+    return write_stl(path, gear_solid(gear, face_width, bore))
 
 
 def write_gear_files(folder, gear: GearProfile, face_width: float, bore: float, stem: str):

@@ -43,13 +43,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from export.parts import geometry as g2
+from export.parts.assembly import planter_cycle, planter_transforms
+from export.parts.duckbill import duckbill_joins, duckbill_layers, duckbill_stack, model_parts
 from export.parts.geometry import Part, PartSet, Prism, Profile
-from export.parts.config import GearSettings, PlanterParts
+from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
+from geargen.config import ConfigError
+from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
+from geargen.teeth import ConcavePitchCurveError
+from geargen.train import PlanterTrain, build_train
+from linkage.duckbill import DuckbillDesign, design_duckbill
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_config import PlanterConfig
 
@@ -91,20 +99,64 @@ class PlanterDims:
     beak_local: np.ndarray
 
 
+#: Pairs joined to each other (never swept) and why.
+PLANTER_JOINS = {
+    ("planter.frame", "planter.sun_shaft"): "shaft clamped in the frame",
+    ("planter.housing", "planter.sun_shaft"): "housing turns on the sun shaft (bearing)",
+    ("planter.housing", "planter.idler1_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.idler2_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.planet1_shaft"): "shaft in housing bearings",
+    ("planter.housing", "planter.planet2_shaft"): "shaft in housing bearings",
+    ("planter.sun", "planter.sun_shaft"): "gear keyed on its shaft",
+    ("planter.idler1", "planter.idler1_shaft"): "gear keyed on its shaft",
+    ("planter.idler2", "planter.idler2_shaft"): "gear keyed on its shaft",
+    ("planter.planet1", "planter.planet1_shaft"): "gear keyed on its shaft",
+    ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
+    ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
+    ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
+}
+PLANTER_JOINS.update(duckbill_joins())      # the duckbill's joined pairs
+#: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
+PLANTER_MESHES = {
+    ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",
+    ("planter.sun", "planter.idler2"): "in mesh (gear engine mesh check)",
+    ("planter.idler1", "planter.planet1"): "in mesh (gear engine mesh check)",
+    ("planter.idler2", "planter.planet2"): "in mesh (gear engine mesh check)",
+}
+
+
 @dataclass(frozen=True)
 class PlanterModel(PartSet):
-    """The planter's parts, dimensions, gear pair and the config they came from."""
+    """The planter's parts, dimensions, gear pair and the config they came from
+    (a :class:`export.parts.mechanism.Mechanism`)."""
+
+    kind: ClassVar[str] = "planter"
+    angle_label: ClassVar[str] = "carrier turn from target 1 (deg)"
+    angle_title: ClassVar[str] = "carrier turn from target 1"
 
     cfg: PlanterConfig
     settings: PlanterParts
     gears: GearSettings
     dims: PlanterDims
-    parts: tuple
-    pair: object            # geargen.gears.GearPair, or None for placeholder gears
-    A0: tuple
-    train: object = None    # geargen.train.PlanterTrain, or None for placeholder gears
-    kind: str = "planter"
-    duckbill: object = None  # linkage.duckbill.DuckbillDesign: cam, follower and jaws (SPEC §1b)
+    parts: tuple[Part, ...]
+    pair: GearPair | None            # None for placeholder gears
+    A0: tuple[float, float]
+    train: PlanterTrain | None = None    # None for placeholder gears
+    duckbill: DuckbillDesign | None = None  # cam, follower and jaws (SPEC §1b)
+
+    joins: ClassVar[dict[tuple[str, str], str]] = PLANTER_JOINS
+    cycle = staticmethod(planter_cycle)
+    transforms = planter_transforms
+
+    def dimensions(self) -> dict:
+        d = self.dims
+        return {"center_distance": d.a, "module": d.module, "teeth": d.teeth,
+                "gear_sizing": d.sizing, "gear_face": d.face,
+                "shaft_diameter": d.shaft_d, "bore_diameter": d.bore_d,
+                "running_bore_diameter": d.run_bore_d,
+                "arm_width": d.arm_w, "beak_depth": d.beak_depth,
+                "layers_z": {k: list(v) for k, v in d.z.items()},
+                "A0": list(self.A0)}
 
 
 def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str, train=None):
@@ -121,9 +173,6 @@ def _gear_outlines(cfg: PlanterConfig, gs: GearSettings, source: str, train=None
         sun = sun_pitch_curve(law, a, chi).xy
         idler = idler_pitch_curve(law, a, chi).xy * np.array([1.0, -1.0])
         return sun, idler[::-1], None, gs.module, 0, "placeholder: pitch curves (no teeth)"
-    from geargen.teeth import ConcavePitchCurveError
-    from geargen.train import build_train
-    from geargen.config import ConfigError
     g = gs.config
     A0 = hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0]
     if train is not None:
@@ -155,7 +204,6 @@ def gear_shaft_face(pp: PlanterParts, gs: GearSettings, module: float, r_root: f
 
 def planter_gear_bore_face(config: dict, pair) -> tuple[float, float]:
     """Bore and face width of the planter's gears for a whole config (as the parts cut them)."""
-    from export.parts.config import gear_settings, parts_and_check
     pp = parts_and_check(config)[0].planter
     r_root = float(min(np.hypot(*pair.sun.body.T).min(), np.hypot(*pair.idler.body.T).min()))
     return gear_shaft_face(pp, gear_settings(config), pair.cutter.module, r_root)
@@ -176,7 +224,6 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
     t, g = pp.plate_thickness, pp.axial_gap
     H = 2 * t + 2 * g + face
-    from export.parts.duckbill import duckbill_layers, duckbill_stack
     arm0 = H + duckbill_stack(cfg.duckbill) + pp.arm_gap    # the cam and lever sit in front of H
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
@@ -203,7 +250,6 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
 
 
 def _check_dims(d: PlanterDims, pp: PlanterParts):
-    from geargen.config import ConfigError
     if d.run_bore_d >= 2 * d.r_root_min - 2.0:
         raise ConfigError("parts.planter.shaft_diameter", d.shaft_d,
                           f"a diameter that leaves 1 mm of gear body round the bore "
@@ -215,8 +261,84 @@ def _check_dims(d: PlanterDims, pp: PlanterParts):
                           f"wider than the planet shaft bore + 2 mm ({d.bore_d + 2:.1f} mm)")
 
 
+def _gear_parts(d: PlanterDims, pair: GearPair | None, sun_body, idler_body, bore) -> list[Part]:
+    """Sun, idlers and planets: body outline minus the shaft bore (gear frames)."""
+    placeholder = pair is None
+    note = "gear engine: rack-cutter envelope teeth" if not placeholder else \
+        "PLACEHOLDER: extruded pitch curve, no teeth"
+    ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
+    ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
+    parts = []
+    for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
+                            ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
+                            ("planet2", sun_body, ref_sun)):
+        prof = Profile.of(g2.polygon(body) - bore())
+        kind = "sun/planet shape" if body is sun_body else "idler shape"
+        gear = (pair.sun if body is sun_body else pair.idler) if pair is not None else None
+        parts.append(Part(f"planter.{name}", (Prism(prof, *d.z["gears"]),), plate=True,
+                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
+                          role=name.rstrip("12"), reference=(ref,), gear=gear,
+                          bore=d.bore_d if gear is not None else 0.0))
+    return parts
+
+
+def _housing_part(pp: PlanterParts, d: PlanterDims) -> Part:
+    """Back plate, side wall and front plate round the five gears (carrier frame)."""
+    a, z, m = d.a, d.z, pp.housing_margin
+    run_bore = lambda c: g2.circle(c, d.run_bore_d / 2)     # noqa: E731
+    centres = [(-2 * a, 0.0), (-a, 0.0), (0.0, 0.0), (a, 0.0), (2 * a, 0.0)]
+    radii = [d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m]
+    cavity = g2.hull_circles(centres, radii)
+    outer = g2.hull_circles(centres, [r + pp.wall_thickness for r in radii])
+    shaft_pos = [(-2 * a, 0.0), (-a, 0.0), (a, 0.0), (2 * a, 0.0)]
+    back = outer - g2.union([run_bore(c) for c in shaft_pos + [(0.0, 0.0)]])
+    front = outer - g2.union([run_bore(c) for c in shaft_pos])
+    return Part("planter.housing", (
+        Prism(Profile.of(back), *z["housing_back"], "back"),
+        Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
+        Prism(Profile.of(front), *z["housing_front"], "front")),
+        plate=False, plate_stack=True, role="housing", note="three plates: back, wall, front",
+        color=COLORS["housing"])
+
+
+def _shaft_parts(d: PlanterDims, gear_tol: float) -> list[Part]:
+    """Shafts, each in its own gear's frame (the sun shaft is fixed with the sun)."""
+    z = d.z
+    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2, gear_tol))      # noqa: E731
+    part = lambda name, z0, z1, note: Part(f"planter.{name}", (Prism(shaft(), z0, z1),),  # noqa
+                                           plate=False, role="shaft", note=note,
+                                           color=COLORS["shaft"])
+    return ([part("sun_shaft", z["frame"][0], z["gears"][1], "fixed: frame -> sun")]
+            + [part(f"idler{k}_shaft", 0.0, z["housing_front"][1], "housing bearings -> idler")
+               for k in (1, 2)]
+            + [part(f"planet{k}_shaft", 0.0, z[f"arm{k}"][1],
+                    f"housing bearings -> planet {k} -> arm {k}") for k in (1, 2)])
+
+
+def _arm_parts(cfg: PlanterConfig, d: PlanterDims, bore) -> list[Part]:
+    """The two arms, planet bore to the beak's rear (arm frame)."""
+    wedge = d.beak_local
+    rear_c = 0.5 * (wedge[1] + wedge[2])
+    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
+    return [Part(f"planter.arm{k}", (Prism(arm_prof, *d.z[f"arm{k}"]),), plate=True, role="arm",
+                 note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"])
+            for k in (1, 2)]
+
+
+def _frame_part(cfg: PlanterConfig, pp: PlanterParts, d: PlanterDims, bore) -> Part:
+    """The frame plate holding the sun shaft (A0 frame, fixed), in the sun's frame turned
+    by psi_a, so the clamp bore and the sun shaft coincide."""
+    fw = d.frame_w
+    up = pp.frame_height * np.array([math.sin(math.radians(cfg.design.psi_a)),
+                                     math.cos(math.radians(cfg.design.psi_a))])
+    frame = g2.hull_circles([(0.0, 0.0), tuple(up)], [fw / 2, fw / 2]) - bore()
+    return Part("planter.frame", (Prism(Profile.of(frame), *d.z["frame"]),), plate=True,
+                role="frame", note="holds the sun shaft", color=COLORS["frame"])
+
+
 def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
-                  train=None, duckbill=None) -> PlanterModel:
+                  train: PlanterTrain | None = None,
+                  duckbill: DuckbillDesign | None = None) -> PlanterModel:
     """All planter parts from the design and the ``[parts.planter]`` settings
     (``train``: the five-gear train when already cut, else it is cut here;
     ``duckbill``: the duckbill design when already made, else it is designed here)."""
@@ -225,116 +347,19 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     pair = train.pair if train is not None else None
     d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing)
     _check_dims(d, pp)
-    a, z, placeholder = d.a, d.z, pair is None
     A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
     # shafts and the bores they are keyed or clamped in are one polygon, at the gears'
     # chordal tolerance (the gear DXF writes its bore as a CIRCLE; equal polygons keep
     # the unions of the assembly exact)
     gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
-    bore = lambda c=(0.0, 0.0): g2.circle(c, d.bore_d / 2, gear_tol)     # noqa: E731
-    run_bore = lambda c=(0.0, 0.0): g2.circle(c, d.run_bore_d / 2)     # noqa: E731
-    parts = []
-
-    # -- gears: body outline minus the shaft bore
-    note = "gear engine: rack-cutter envelope teeth" if not placeholder else \
-        "PLACEHOLDER: extruded pitch curve, no teeth"
-    ref_sun = pair.sun.body_pitch() if pair is not None else sun_body
-    ref_idler = pair.idler.body_pitch() if pair is not None else idler_body
-    for name, body, ref in (("sun", sun_body, ref_sun), ("idler1", idler_body, ref_idler),
-                            ("idler2", idler_body, ref_idler), ("planet1", sun_body, ref_sun),
-                            ("planet2", sun_body, ref_sun)):
-        prof = Profile.of(g2.polygon(body) - bore())
-        kind = "sun/planet shape" if body is sun_body else "idler shape"
-        extra = {"reference": (ref,)}
-        if pair is not None:     # written by the gear writer, as `geargen gears` writes it
-            extra.update(gear=pair.sun if body is sun_body else pair.idler, bore=d.bore_d)
-        parts.append(Part(f"planter.{name}", (Prism(prof, *z["gears"]),), plate=True,
-                          note=f"{kind}; {note}", color=COLORS["gear"], placeholder=placeholder,
-                          extra=extra))
-
-    # -- housing: back plate, side wall, front plate (carrier frame)
-    m = pp.housing_margin
-    centres = [(-2 * a, 0.0), (-a, 0.0), (0.0, 0.0), (a, 0.0), (2 * a, 0.0)]
-    radii = [d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m, d.r_tip_idler + m, d.r_tip_sun + m]
-    cavity = g2.hull_circles(centres, radii)
-    outer = g2.hull_circles(centres, [r + pp.wall_thickness for r in radii])
-    shaft_pos = [(-2 * a, 0.0), (-a, 0.0), (a, 0.0), (2 * a, 0.0)]
-    back = outer - g2.union([run_bore(c) for c in shaft_pos + [(0.0, 0.0)]])
-    front = outer - g2.union([run_bore(c) for c in shaft_pos])
-    parts.append(Part("planter.housing", (
-        Prism(Profile.of(back), *z["housing_back"], "back"),
-        Prism(Profile.of(outer - cavity), *z["housing_wall"], "wall"),
-        Prism(Profile.of(front), *z["housing_front"], "front")),
-        plate=False, note="three plates: back, wall, front", color=COLORS["housing"]))
-
-    # -- shafts (their own gear's frame; the sun shaft is fixed with the sun)
-    shaft = lambda: Profile.of(g2.circle((0.0, 0.0), d.shaft_d / 2, gear_tol))      # noqa: E731
-    zf0 = z["frame"][0]
-    H = z["housing_front"][1]
-    parts.append(Part("planter.sun_shaft", (Prism(shaft(), zf0, z["gears"][1]),), plate=False,
-                      note="fixed: frame -> sun", color=COLORS["shaft"]))
-    for k in (1, 2):
-        parts.append(Part(f"planter.idler{k}_shaft", (Prism(shaft(), 0.0, H),), plate=False,
-                          note="housing bearings -> idler", color=COLORS["shaft"]))
-    for k in (1, 2):
-        parts.append(Part(f"planter.planet{k}_shaft", (Prism(shaft(), 0.0, z[f"arm{k}"][1]),),
-                          plate=False, note=f"housing bearings -> planet {k} -> arm {k}",
-                          color=COLORS["shaft"]))
-
-    # -- arms and beaks (arm frame)
-    wedge = d.beak_local
-    rear_c = 0.5 * (wedge[1] + wedge[2])
-    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
-    for k in (1, 2):
-        parts.append(Part(f"planter.arm{k}", (Prism(arm_prof, *z[f"arm{k}"]),), plate=True,
-                          note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"]))
-    # -- the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
-    from export.parts.duckbill import model_parts
-    from linkage.duckbill import design_duckbill
-    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
-    duck_parts = model_parts(duck, z, d.run_bore_d, d.beak_depth, pp.material)
-
-    # -- frame plate (A0 frame, fixed)
-    # (in the sun's frame, turned by psi_a, so the clamp bore and the sun shaft coincide)
-    fw = d.frame_w
-    up = pp.frame_height * np.array([math.sin(math.radians(cfg.design.psi_a)),
-                                     math.cos(math.radians(cfg.design.psi_a))])
-    frame = g2.hull_circles([(0.0, 0.0), tuple(up)], [fw / 2, fw / 2]) - bore()
-    parts.append(Part("planter.frame", (Prism(Profile.of(frame), *z["frame"]),), plate=True,
-                      note="holds the sun shaft", color=COLORS["frame"]))
-    order = ["frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
-             "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2"]
-    by = {p.name: p for p in parts}
+    bore = lambda: g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol)     # noqa: E731
+    parts = ([_frame_part(cfg, pp, d, bore), _housing_part(pp, d)]
+             + _gear_parts(d, pair, sun_body, idler_body, bore)
+             + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore))
     # materials by part role from [parts.planter.materials] (names of the material table)
-    parts = tuple(replace(by[f"planter.{n}"],
-                          material=pp.material("shaft" if "shaft" in n else n.rstrip("12")))
-                  for n in order) + tuple(duck_parts)
-    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=parts, pair=pair, A0=A0,
-                        train=train, duckbill=duck)
-
-
-#: Pairs joined to each other (never swept) and why.
-PLANTER_JOINS = {
-    ("planter.frame", "planter.sun_shaft"): "shaft clamped in the frame",
-    ("planter.housing", "planter.sun_shaft"): "housing turns on the sun shaft (bearing)",
-    ("planter.housing", "planter.idler1_shaft"): "shaft in housing bearings",
-    ("planter.housing", "planter.idler2_shaft"): "shaft in housing bearings",
-    ("planter.housing", "planter.planet1_shaft"): "shaft in housing bearings",
-    ("planter.housing", "planter.planet2_shaft"): "shaft in housing bearings",
-    ("planter.sun", "planter.sun_shaft"): "gear keyed on its shaft",
-    ("planter.idler1", "planter.idler1_shaft"): "gear keyed on its shaft",
-    ("planter.idler2", "planter.idler2_shaft"): "gear keyed on its shaft",
-    ("planter.planet1", "planter.planet1_shaft"): "gear keyed on its shaft",
-    ("planter.planet2", "planter.planet2_shaft"): "gear keyed on its shaft",
-    ("planter.arm1", "planter.planet1_shaft"): "arm clamped on the planet shaft",
-    ("planter.arm2", "planter.planet2_shaft"): "arm clamped on the planet shaft",
-}
-from export.parts.duckbill import duckbill_joins  # noqa: E402  (the duckbill's joined pairs)
-PLANTER_JOINS.update(duckbill_joins())
-#: Gear pairs in mesh: checked in 2D by the gear engine, not as 3D solids.
-PLANTER_MESHES = {
-    ("planter.sun", "planter.idler1"): "in mesh (gear engine mesh check)",
-    ("planter.sun", "planter.idler2"): "in mesh (gear engine mesh check)",
-    ("planter.idler1", "planter.planet1"): "in mesh (gear engine mesh check)",
-    ("planter.idler2", "planter.planet2"): "in mesh (gear engine mesh check)",
-}
+    parts = [replace(p, material=pp.material(p.role)) for p in parts]
+    # the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
+    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    parts += model_parts(duck, d.z, d.run_bore_d, d.beak_depth, pp.material)
+    return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
+                        A0=A0, train=train, duckbill=duck)

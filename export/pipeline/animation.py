@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from export.formats.gif import write_gif
-from export.formats.handover import MachineLayout, machine_poses, shifted_picker_parts
+from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.plots.animation import cycle_frames, handover_frames
 
 
@@ -18,5 +18,5 @@ def handover_gif(path, mech, layout: MachineLayout, frames: int = 36, fps: int =
     """Side view of both mechanisms over one crank turn, the carrier at the speed ratio."""
     angles = 360.0 * np.arange(frames) / frames
     T = machine_poses(mech, layout)(angles)
-    parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
+    parts = machine_parts(mech, layout)
     return write_gif(path, handover_frames(parts, T, angles, layout.carrier_turn(angles)), fps)

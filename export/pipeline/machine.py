@@ -13,12 +13,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from export.formats.assembly import write_assembly
-from export.formats.handover import (MachineLayout, check_machine, handover_solids,
-                                     sweep_top)
 from export.formats.json import write_json
+from export.parts.machine_layout import MachineLayout, handover_solids, sweep_top
 from export.parts.mass import model_inertia
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.parts import check_machine
 from export.plots.machine import plot_handover, plot_stress, plot_torques
 from geargen.config import ConfigError, Table
 from linkage.gear_rating import planter_gear_ratings

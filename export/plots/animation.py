@@ -9,7 +9,6 @@ import numpy as np
 from matplotlib.patches import PathPatch
 from matplotlib.path import Path as MPath
 
-from export.parts.assembly import transforms
 from export.parts.geometry import apply
 from export.plots.figure import new_figure, rgba_frame
 
@@ -56,14 +55,8 @@ def side_view_frames(parts, T: dict, titles, size) -> list[np.ndarray]:
 
 def cycle_frames(model, frames: int = 36, extra=()) -> list[np.ndarray]:
     """One cycle of a planter or picker model (and the ``extra`` parts it poses)."""
-    kind = getattr(model, "kind", "planter")
-    if kind == "picker":
-        angles = 360.0 * np.arange(frames) / frames
-        label = "crank turn from the throw"
-    else:
-        angles = -180.0 + 360.0 * np.arange(frames) / frames
-        label = "carrier turn from target 1"
-    T = transforms(model, angles)
+    kind, label, angles = model.kind, model.angle_title, model.cycle(frames)
+    T = model.transforms(angles)
     parts = [p for p in list(model.parts) + list(extra) if p.name in T]
     order = sorted(parts, key=lambda p: p.z_range[0])
     return side_view_frames(order, T, [f"{kind}: {label} {a:+.1f} deg" for a in angles], (6, 6))

@@ -1,11 +1,11 @@
-"""Both mechanisms together at the hand-over placement: drop height limit, poses, sweep, GLB.
+"""Both mechanisms in one machine at the hand-over placement: layout, poses, posed solids.
 
 The picker is placed by :func:`linkage.handover.place_picker` (in the plane)
 and across the row so that the middle of its claw row is on the beak's
 mid-plane.  Its crank turns at the speed-chain ratio to the carrier, phased so
 the seedling thrown at crank turn 0 reaches the beak at the receiving target
-(:func:`linkage.handover.carrier_turn_at`).  The combined sweep covers every
-picker part against every planter part over one crank turn.
+(:func:`linkage.handover.carrier_turn_at`).  :func:`sweep_top` bounds the drop
+height: the highest point the planter's parts reach in the seedling guide's column.
 """
 from __future__ import annotations
 
@@ -15,7 +15,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from export.parts.assembly import picker_transforms, planter_transforms
-from export.parts.geometry import apply, place
+from export.parts.geometry import Part, apply, place
+from linkage.handover import carrier_turn_at
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,6 @@ class MachineLayout:
     carrier_rpm: float
 
     def carrier_turn(self, crank_turn_deg) -> np.ndarray:
-        from linkage.handover import carrier_turn_at
         return carrier_turn_at(crank_turn_deg, ratio=self.ratio, arrival_turn=self.arrival_turn,
                                fall_time_s=self.fall_time, carrier_rpm=self.carrier_rpm)
 
@@ -39,8 +39,7 @@ class MachineLayout:
 def sweep_top(planter, x_center: float, half_width: float, z_range, poses: int = 720):
     """Highest point (y, part name) any planter part in ``z_range`` reaches over a carrier turn
     within |x - x_center| <= half_width (the column the seedling guide occupies)."""
-    from export.parts.assembly import planter_cycle
-    T = planter_transforms(planter, planter_cycle(poses))
+    T = planter.transforms(planter.cycle(poses))
     best, who = -math.inf, None
     for part in planter.parts:
         z0, z1 = part.z_range
@@ -76,19 +75,13 @@ def machine_poses(mech, layout: MachineLayout):
     return pose_fn
 
 
-def check_machine(mech, layout: MachineLayout, poses: int):
-    """Sweep every picker part against every planter part over one crank turn."""
-    from export.interference.sweeper import sweep
-    parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
-    pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
-    angles = 360.0 * np.arange(poses) / poses
-    return sweep("machine", parts, machine_poses(mech, layout), pairs, [], angles,
-                 check=mech.check, angle_name="crank turn from the throw (deg); carrier at the "
-                 "speed-chain ratio", refine_below=mech.check.refine_below)
+def machine_parts(mech, layout: MachineLayout) -> list[Part]:
+    """Every planter part and the picker's parts shifted across the row by ``layout.dz``."""
+    return list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
 
 
 def handover_solids(mech, layout: MachineLayout, crank_turn: float):
     """(name, solid, rgba) of both mechanisms at one crank turn, picker placed."""
     pose = machine_poses(mech, layout)(np.array([crank_turn]))
-    parts = list(mech.planter.parts) + shifted_picker_parts(mech.picker, layout.dz)
+    parts = machine_parts(mech, layout)
     return [(p.name, place(p.solid(), pose[p.name][0]), p.color) for p in parts]

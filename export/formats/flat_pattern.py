@@ -1,0 +1,48 @@
+"""Flat-pattern DXF of a bent sheet part: the part writer's outline and holes, plus the
+bend lines as open LINE entities on their own layer ``BEND`` (never cut)."""
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import ezdxf
+
+from export.formats.dxf import doc_bytes, fixed_metadata, read_contours
+from export.formats.part_files import profile_dxf_pieces
+from export.parts.geometry import Profile
+from geargen.polyline import polygon_area
+
+BEND_LAYER = "BEND"
+
+
+def flat_pattern_bytes(profile: Profile, bends) -> bytes:
+    """Flat pattern DXF bytes: the part writer's outline and holes (one piece), plus open
+    bend LINEs on BEND."""
+    (data,) = profile_dxf_pieces(profile)
+    with fixed_metadata():
+        doc = ezdxf.read(io.StringIO(data.decode("utf-8")))
+    if BEND_LAYER not in doc.layers:
+        doc.layers.add(BEND_LAYER, color=5, linetype="DASHED" if "DASHED" in doc.linetypes
+                       else "CONTINUOUS")
+    msp = doc.modelspace()
+    for p0, p1 in bends:
+        msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
+                     dxfattribs={"layer": BEND_LAYER})
+    return doc_bytes(doc)
+
+
+def write_flat_pattern(path, profile: Profile, bends) -> Path:
+    """Write :func:`flat_pattern_bytes` to ``path``."""
+    path = Path(path)
+    path.write_bytes(flat_pattern_bytes(profile, bends))
+    return path
+
+
+def read_back_flat(path) -> dict:
+    """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
+    doc, outlines, _ = read_contours(path, "OUTLINE")
+    _, holes, _ = read_contours(path, "HOLES")
+    lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
+             for e in ezdxf.readfile(str(path)).modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
+    area = sum(abs(polygon_area(o)) for o in outlines) - sum(abs(polygon_area(h)) for h in holes)
+    return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines}
