@@ -17,11 +17,11 @@ import numpy as np
 from export.interference.results import SweepResult
 from export.interference.sweeper import sweep
 from export.parts import geometry as g2
-from export.parts.assembly import planter_cycle, planter_transforms, picker_cycle, picker_transforms
 from export.parts.config import CheckConfig
 from export.parts.geometry import Part, Prism, Profile
-from export.parts.picker import PICKER_JOINS, tray_part
-from export.parts.planter import COLORS, PLANTER_JOINS, PLANTER_MESHES, PlanterModel
+from export.parts.mechanism import Mechanism
+from export.parts.picker import tray_part
+from export.parts.planter import COLORS, PLANTER_MESHES, PlanterModel
 from geargen.mesh import mesh_summary
 from geargen.train import verify_train
 
@@ -65,7 +65,7 @@ def split_pairs(names, *reasons: dict) -> tuple[list, list]:
 def planter_pairs(model: PlanterModel, check: CheckConfig):
     """(pairs to sweep, excluded pairs with reasons)."""
     names = model.names
-    pairs, excluded = split_pairs(names, PLANTER_JOINS, PLANTER_MESHES)
+    pairs, excluded = split_pairs(names, model.joins, PLANTER_MESHES)
     branch2 = ("planter.jaw_left2", "planter.jaw_right2")
     pairs += [(n, "planter.seedling") for n in names if n not in branch2]
     excluded += [(n, "planter.seedling",
@@ -105,10 +105,7 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
                   curves: bool = False, gear_verification=None) -> SweepResult:
     parts = list(model.parts) + [seedling_part(model, check)]
     pairs, excluded = planter_pairs(model, check)
-    angles = planter_cycle(poses or check.poses)
-    res = sweep("planter", parts, lambda a: planter_transforms(model, a), pairs, excluded, angles,
-                check=check, angle_name="carrier turn from target 1 (deg)", verify_3d=verify_3d,
-                refine_below=check.refine_below, curves=curves)
+    res = _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves)
     if check.gear_mesh if gear_mesh is None else gear_mesh:
         res.extra_checks["gear_mesh"] = gear_mesh_check(model, gear_verification)
     return res
@@ -117,8 +114,13 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
 def check_picker(model, check: CheckConfig, poses: int | None = None,
                  verify_3d: bool = True, curves: bool = False) -> SweepResult:
     parts = list(model.parts) + [tray_part(model, check)]
-    pairs, excluded = split_pairs([p.name for p in parts], PICKER_JOINS)
-    angles = picker_cycle(poses or check.poses)
-    return sweep("picker", parts, lambda a: picker_transforms(model, a), pairs, excluded, angles,
-                 check=check, angle_name="crank turn from the throwing dead point (deg)",
+    pairs, excluded = split_pairs([p.name for p in parts], model.joins)
+    return _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves)
+
+
+def _sweep_model(model: Mechanism, parts, pairs, excluded, check: CheckConfig, poses,
+                 verify_3d: bool, curves: bool) -> SweepResult:
+    """One cycle of ``model`` (its own angles, poses and angle label), the given pairs."""
+    return sweep(model.kind, parts, model.transforms, pairs, excluded,
+                 model.cycle(poses or check.poses), check=check, angle_name=model.angle_label,
                  verify_3d=verify_3d, refine_below=check.refine_below, curves=curves)
