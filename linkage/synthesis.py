@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 from pymoo.core.callback import Callback
@@ -166,6 +167,13 @@ def vector_from_design(d: PlanterDesign) -> np.ndarray:
     return np.array([d.L1, d.L2, d.psi_a, d.psi_b, *d.phi, *d.chi], float)
 
 
+def _knot_gaps(knots: np.ndarray) -> np.ndarray:
+    """Smallest gap (deg) between consecutive knots of each row, 0 and 360 included."""
+    N = len(knots)
+    return np.diff(np.concatenate([np.zeros((N, 1)), knots, np.full((N, 1), 360.0)], axis=1),
+                   axis=1).min(axis=1)
+
+
 class PlanterProblem(Problem):
     """The planter synthesis as a pymoo problem, vectorised over the population.
 
@@ -184,36 +192,59 @@ class PlanterProblem(Problem):
         b = settings.bounds
         xl = [b.L1[0], b.L2[0], b.psi_a[0], b.psi_b[0]] + [b.knots[0]] * (2 * n_knots)
         xu = [b.L1[1], b.L2[1], b.psi_a[1], b.psi_b[1]] + [b.knots[1]] * (2 * n_knots)
-        self.constraint_names = self._constraint_names()
+        self._constraints = self._constraint_table()
+        self.constraint_names = [name for name, _ in self._constraints]
         self.evaluations = 0
         super().__init__(n_var=4 + 2 * n_knots, n_obj=len(self.objective_names),
                          n_ieq_constr=len(self.constraint_names), xl=np.array(xl),
                          xu=np.array(xu))
 
-    def _constraint_names(self) -> list[str]:
-        c = self.case
-        names = ["knot spacing of phi", "knot spacing of chi", "ratio phi'(chi) > 0",
-                 "pitch curves convex enough for a rack cutter",
-                 f"carrier at least {self.settings.min_housing_clearance:g} mm above the soil"]
-        limit = self.settings.max_deviation
-        names += [f"position target {r.target} reached within {limit:g} mm (max_deviation)"
-                  for r in c.positions if r.role == "objective"]
-        names += [f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
-                  f"(max_deviation)" for r in c.coincidences if r.role == "objective"]
-        names += [f"height target {r.target} (y >= {r.y_min:g} mm)" for r in c.heights]
-        names += [f"position target {r.target} within {r.tolerance:g} mm" for r in c.positions
-                  if r.role == "constraint"]
-        names += [f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm"
-                  for r in c.coincidences if r.role == "constraint"]
-        names += [f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}"
-                  for r in c.attitudes if r.role == "constraint"]
-        names += [f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg"
-                  for r in c.swing_limits if r.role == "constraint"]
-        names += [f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm"
-                  for r in c.depths if r.role == "constraint"]
-        names.append(f"each beak at least {self.settings.min_branch_clearance:g} mm from the "
-                     f"other arm's centreline")
-        return names
+    def _constraint_table(self) -> list[tuple[str, Callable]]:
+        """(name, G column) of every constraint, in G's order: name and column side by side.
+
+        Each column is ``fn(X, metrics) -> (N,)``, feasible where <= 0.  The first
+        ``VALIDITY_COLUMNS`` say whether a design is a mechanism at all.
+        """
+        s, c, n = self.settings, self.case, self.n
+        limit = s.max_deviation
+
+        def column(values, k, bound):           # the k-th column of a metric minus its bound
+            return lambda X, m: getattr(m, values)[:, k] - bound
+
+        table = [("knot spacing of phi", lambda X, m: s.min_knot_gap - _knot_gaps(X[:, 4:4 + n])),
+                 ("knot spacing of chi", lambda X, m: s.min_knot_gap - _knot_gaps(X[:, 4 + n:])),
+                 ("ratio phi'(chi) > 0", lambda X, m: s.min_ratio - m.min_ratio),
+                 ("pitch curves convex enough for a rack cutter",
+                  lambda X, m: s.min_convexity - m.convexity),
+                 (f"carrier at least {s.min_housing_clearance:g} mm above the soil",
+                  lambda X, m: s.min_housing_clearance - m.housing_clearance)]
+        table += [(f"position target {r.target} reached within {limit:g} mm (max_deviation)",
+                   column("position_errors", k, limit))
+                  for k, r in enumerate(c.positions) if r.role == "objective"]
+        table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
+                   f"(max_deviation)", column("coincidence_errors", k, limit))
+                  for k, r in enumerate(c.coincidences) if r.role == "objective"]
+        table += [(f"height target {r.target} (y >= {r.y_min:g} mm)",
+                   (lambda k: lambda X, m: -m.height_margins[:, k])(k))
+                  for k, r in enumerate(c.heights)]
+        table += [(f"position target {r.target} within {r.tolerance:g} mm",
+                   column("position_errors", k, r.tolerance))
+                  for k, r in enumerate(c.positions) if r.role == "constraint"]
+        table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm",
+                   column("coincidence_errors", k, r.tolerance))
+                  for k, r in enumerate(c.coincidences) if r.role == "constraint"]
+        table += [(f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
+                   column("attitude_errors", k, r.tolerance))
+                  for k, r in enumerate(c.attitudes) if r.role == "constraint"]
+        table += [(f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
+                   column("swings", k, r.max))
+                  for k, r in enumerate(c.swing_limits) if r.role == "constraint"]
+        table += [(f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
+                   column("depth_errors", k, r.tolerance))
+                  for k, r in enumerate(c.depths) if r.role == "constraint"]
+        table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
+                      f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
+        return table
 
     def metrics(self, X: np.ndarray):
         return evaluate_planter(self.case, batch_from_vectors(X, self.n),
@@ -244,31 +275,7 @@ class PlanterProblem(Problem):
 
     def constraints_of(self, X: np.ndarray, m) -> np.ndarray:
         """G columns (N, n_constr); a design is feasible where all are <= 0."""
-        s, c, n = self.settings, self.case, self.n
-        span = (0.0, 360.0)
-        gaps_phi = np.diff(np.concatenate([np.full((len(X), 1), span[0]), X[:, 4:4 + n],
-                                           np.full((len(X), 1), span[1])], axis=1), axis=1)
-        gaps_chi = np.diff(np.concatenate([np.full((len(X), 1), span[0]), X[:, 4 + n:],
-                                           np.full((len(X), 1), span[1])], axis=1), axis=1)
-        cols = [s.min_knot_gap - gaps_phi.min(axis=1), s.min_knot_gap - gaps_chi.min(axis=1),
-                s.min_ratio - m.min_ratio, s.min_convexity - m.convexity,
-                s.min_housing_clearance - m.housing_clearance]
-        cols += [m.position_errors[:, k] - s.max_deviation for k, r in enumerate(c.positions)
-                 if r.role == "objective"]
-        cols += [m.coincidence_errors[:, k] - s.max_deviation
-                 for k, r in enumerate(c.coincidences) if r.role == "objective"]
-        cols += [-m.height_margins[:, k] for k in range(len(c.heights))]
-        cols += [m.position_errors[:, k] - r.tolerance for k, r in enumerate(c.positions)
-                 if r.role == "constraint"]
-        cols += [m.coincidence_errors[:, k] - r.tolerance for k, r in enumerate(c.coincidences)
-                 if r.role == "constraint"]
-        cols += [m.attitude_errors[:, k] - r.tolerance for k, r in enumerate(c.attitudes)
-                 if r.role == "constraint"]
-        cols += [m.swings[:, k] - r.max for k, r in enumerate(c.swing_limits)
-                 if r.role == "constraint"]
-        cols += [m.depth_errors[:, k] - r.tolerance for k, r in enumerate(c.depths)
-                 if r.role == "constraint"]
-        cols.append(s.min_branch_clearance - m.branch_clearance)
+        cols = [fn(X, m) for _, fn in self._constraints]
         G = np.stack(cols, axis=1)
         G = np.where(np.isfinite(G), G, VALIDITY_PENALTY)
         # pymoo sums violations; a design that is no valid mechanism at all (knots
