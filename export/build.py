@@ -27,7 +27,7 @@ from export.pipeline.duckbill import stage_duckbill
 from export.pipeline.examples import example_text
 from export.pipeline.gears import stage_gears
 from export.pipeline.machine import stage_machine
-from export.pipeline.parts_stage import stage_parts
+from export.pipeline.parts import stage_parts
 from export.pipeline.picker import stage_picker
 from export.pipeline.planter import stage_planter
 from export.progress import StageClock

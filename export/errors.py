@@ -61,10 +61,22 @@ class Terminated(KeyboardInterrupt):
         self.signum = signum
 
 
+#: The SIGTERM/SIGHUP received, if any: library code that catches the raised Terminated
+#: and raises something else (pyparsing, inside an import, wraps it in a RuntimeError)
+#: must still end the run as that signal, not as a bug.
+_received: list[int] = []
+
+
+def received_signal() -> int | None:
+    """The termination signal this process received (None if none)."""
+    return _received[0] if _received else None
+
+
 def install_signal_handlers() -> None:
     """SIGTERM and SIGHUP unwind like Ctrl-C (temporary folders are removed)."""
 
     def handler(signum, frame):
+        _received.append(signum)
         raise Terminated(signum)
 
     for name in ("SIGTERM", "SIGHUP"):

@@ -11,7 +11,7 @@ from geargen.config import load_toml
 from export.parts.assembly import planter_tips, planter_transforms, picker_transforms
 from export.cli import main
 from export.parts.geometry import apply
-from export.pipeline.parts import load_mechanisms
+from export.pipeline.mechanisms import load_mechanisms
 from linkage.picker import picker_kinematics
 
 SEED = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
@@ -166,7 +166,7 @@ def test_example_seed_prints_a_config_with_both_mechanisms(capsys):
 
 
 def test_assembly_package_for_the_build(mech, tmp_path):
-    from export.pipeline.parts import write_assembly_package
+    from export.pipeline.assembly import write_assembly_package
     from export.formats.stl import check_stl
     names = write_assembly_package(mech, tmp_path, 15.0, frames=4)
     assert names == ["assembly.glb", "assembly.stl", "planter.gif", "picker.gif"]

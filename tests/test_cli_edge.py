@@ -362,7 +362,8 @@ def test_3mf_is_a_real_3mf_package(capsys, tmp_path):
     assert root.get("unit") == "millimeter"
     rels = ET.fromstring(z.read("_rels/.rels"))
     assert rels[0].get("Target") == "/3D/3dmodel.model"
-    from export.pipeline.parts import assemble, load_selected
+    from export.pipeline.assembly import assemble
+    from export.pipeline.mechanisms import load_selected
     solids = assemble(load_selected(load_toml(cfg)), 0.0)
     objects = root.findall(".//m:object", ns)
     assert [o.get("name") for o in objects] == [n for n, _, _ in solids]
@@ -633,3 +634,28 @@ def test_disk_full_without_a_file_name_names_the_output(capsys, tmp_path, monkey
     assert one_line(err) == (f"geargen: error: {tmp_path / 'out'}: No space left on device; "
                              "free some space or write elsewhere")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
+
+
+def test_a_signal_that_library_code_rewraps_still_ends_as_that_signal(capsys, monkeypatch):
+    """SIGTERM arriving inside an import whose code wraps every exception (pyparsing, when
+    matplotlib is first imported, raises RuntimeError from it) is exit 143, not a bug (70)."""
+    import os
+    import signal
+    import types
+    from export import errors
+    from export.cli.edge import run_command
+    monkeypatch.setattr(errors, "_received", [])
+
+    def command(args):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)      # the handler raises Terminated here
+        except BaseException as exc:                  # what such library code does
+            raise RuntimeError("wrapped while importing") from exc
+
+    try:
+        assert run_command(types.SimpleNamespace(_run=command, debug=False)) == 143
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "stopped by SIGTERM" in err

@@ -130,7 +130,7 @@ def _design_rings(mech, entry):
 
 
 def test_every_dxf_region_is_its_part_profile(package):
-    from export.pipeline.parts import load_mechanisms
+    from export.pipeline.mechanisms import load_mechanisms
     out, res = package
     assert res.clean
     mech = load_mechanisms(_config())
@@ -340,7 +340,7 @@ def test_c_locale_build_and_hash_seed_independent_bytes(tmp_path, package):
 @pytest.mark.skipif(shutil.which("openscad") is None, reason="OpenSCAD not installed")
 def test_openscad_plain_import_gets_the_part(package, tmp_path):
     """``linear_extrude(5) import("x.dxf")`` reads every layer; the volume must be the part's."""
-    from export.pipeline.parts import load_mechanisms
+    from export.pipeline.mechanisms import load_mechanisms
     out, _ = package
     mech = load_mechanisms(_config())
     parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))

@@ -13,7 +13,7 @@ from tests.helpers import EXAMPLES
 
 @pytest.fixture(scope="module")
 def seed():
-    from export.pipeline.parts import load_mechanisms
+    from export.pipeline.mechanisms import load_mechanisms
     cfg = load_toml(EXAMPLES / "seed.toml")
     return cfg, load_mechanisms(cfg)
 

@@ -16,7 +16,9 @@ from export.interference.search import FAR_RELATIVE, profile_distance, profile_d
 from export.interference.shapes import SweepShape
 from export.interference.sweeper import CURVE_POSES, Sweeper
 from geargen.planar import points_inside, segment_distance
-from export.pipeline.parts import assemble, check, load_mechanisms
+from export.pipeline.assembly import assemble
+from export.pipeline.check import check
+from export.pipeline.mechanisms import load_mechanisms
 from export.parts.assembly import planter_transforms
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"

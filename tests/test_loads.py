@@ -171,7 +171,7 @@ def test_picker_virtual_work_torque_equals_newton_euler_at_12_crank_angles(picke
 # ------------------------------------------------------------------------------ planter
 @pytest.fixture(scope="module")
 def planter_case():
-    from export.pipeline.parts import load_mechanisms
+    from export.pipeline.mechanisms import load_mechanisms
     from export.parts.mass import model_inertia
     cfg = load_toml(EXAMPLES / "seed.toml")
     mech = load_mechanisms(cfg)

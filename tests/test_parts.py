@@ -8,7 +8,8 @@ import pytest
 from geargen.config import ConfigError, load_toml
 from export.formats.dxf import check_dxf
 from export.formats.stl import check_stl
-from export.pipeline.parts import load_mechanisms, write_parts
+from export.pipeline.mechanisms import load_mechanisms
+from export.pipeline.parts import write_parts
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
 

@@ -9,8 +9,8 @@ angle ranges and overlap volume), ``tight``, ``excluded`` (with reasons),
 from __future__ import annotations
 
 from .options import add_common, add_config, add_poses, checked_poses, print_json, progress_lines
-from export.pipeline.check import load_checked
-from export.pipeline.parts import check
+from export.pipeline.check import check
+from export.pipeline.mechanisms import load_checked
 from geargen.config import load_toml
 
 

@@ -8,7 +8,7 @@ import traceback
 
 from export.errors import (EXIT_BUG, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE,
                            DesignFailure, EnvironmentProblem, Terminated,
-                           install_signal_handlers, write_bug_report)
+                           install_signal_handlers, received_signal, write_bug_report)
 from geargen.config import ConfigError
 
 
@@ -37,12 +37,13 @@ def run_command(args) -> int:
         _say(f"error: {EnvironmentProblem.from_os_error(exc)}")
         return EXIT_ENVIRONMENT
     except Terminated as exc:
-        _say(f"stopped by {signal.Signals(exc.signum).name}; no output was written")
-        return 128 + exc.signum
+        return _stopped(exc.signum)
     except KeyboardInterrupt:
         _say("interrupted; no output was written")
         return 130
     except Exception as exc:  # a bug: one line here, the traceback in a file
+        if received_signal() is not None:    # our Terminated, re-raised as something else
+            return _stopped(received_signal())
         text = traceback.format_exc()
         if getattr(args, "debug", False):
             sys.stderr.write(text)
@@ -57,3 +58,6 @@ def run_command(args) -> int:
         return EXIT_BUG
 
 
+def _stopped(signum: int) -> int:
+    _say(f"stopped by {signal.Signals(signum).name}; no output was written")
+    return 128 + signum

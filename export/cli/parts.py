@@ -6,7 +6,7 @@ Writes ``OUT/planter/*.stl|dxf``, ``OUT/picker/*.stl|dxf`` and ``OUT/parts.json`
 from __future__ import annotations
 
 from .options import add_common, add_config, print_json
-from export.pipeline.parts_stage import parts_package
+from export.pipeline.parts import parts_package
 from geargen.config import load_toml
 
 

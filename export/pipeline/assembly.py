@@ -6,12 +6,12 @@ import math
 from pathlib import Path
 
 from export.formats.assembly import write_assembly
-from export.pipeline.animation import side_view_gif
 from export.formats.folders import atomic_output_file, check_output_file
-from export.pipeline.check import load_checked
+from export.parts.assembly import posed_solids
 from export.pipeline.context import BuildContext, StageResult
-from export.pipeline.parts import assemble, write_assembly_package
+from export.pipeline.mechanisms import Mechanisms, load_checked
 from geargen.config import ConfigError
+
 
 FORMATS = (".glb", ".stl", ".3mf", ".gif")
 #: deg: ten turns either way covers every pose; beyond, float turns lose precision.
@@ -35,6 +35,7 @@ def assemble_file(data: dict, output, angle: float, mechanism: str = "all", fram
     """Write the assembly file; returns (format, parts) or ("gif", frames)."""
     mech = load_checked(data, mechanism)
     if Path(output).suffix.lower() == ".gif":
+        from export.pipeline.animation import side_view_gif  # matplotlib loads only when drawing
         if len(mech.models) > 1:
             raise ConfigError("--mechanism", "all", "planter or picker for a GIF (one mechanism per animation)")
         with atomic_output_file(output, force=force) as tmp:
@@ -43,6 +44,30 @@ def assemble_file(data: dict, output, angle: float, mechanism: str = "all", fram
     with atomic_output_file(output, force=force) as tmp:
         fmt = write_assembly(tmp, solids, Path(output).suffix.lower().lstrip("."))
     return fmt, len(solids)
+
+
+def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True):
+    """Posed solids ``[(name, Manifold, rgba)]`` of every part at one input angle."""
+    extra = mech.check_objects() if with_check_objects else ()
+    return posed_solids(mech.models, angle_deg, extra)
+
+
+def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
+                           frames: int = 36, animation: bool = True) -> list[str]:
+    """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and (with ``animation``)
+    ``<mechanism>.gif`` per mechanism (side view over one cycle), into the existing
+    ``folder``. Returns file names."""
+    from export.pipeline.animation import side_view_gif  # matplotlib loads only when drawing
+    folder = Path(folder)
+    solids = assemble(mech, angle_deg)
+    write_assembly(folder / "assembly.glb", solids, "glb")
+    write_assembly(folder / "assembly.stl", solids, "stl")
+    names = ["assembly.glb", "assembly.stl"]
+    objects = mech.check_objects()
+    for model in (mech.models if animation else ()):
+        side_view_gif(folder / f"{model.kind}.gif", model, frames, extra=objects)
+        names.append(f"{model.kind}.gif")
+    return names
 
 
 #: The input angle of the build's assembly files (target 1 / the throwing dead point).

@@ -2,29 +2,130 @@
 mechanisms here; the build's check stage."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 
-from export.config import build_config
 from export.formats.json import write_json
+from export.interference.checks import check_picker, check_planter
+from export.interference.sweeper import sweep
+from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.pipeline.context import BuildContext, StageResult
-from export.pipeline.parts import Mechanisms, check, load_selected
-
-
-def load_checked(data: dict, mechanism: str = "all") -> Mechanisms:
-    """Validate the whole config, then build the selected mechanism(s) ("all", "planter", "picker")."""
-    build_config(data, need="any" if mechanism == "all" else mechanism)
-    return load_selected(data, mechanism)
+from export.pipeline.mechanisms import Mechanisms
 
 
 def untimed(report) -> dict:
     """``report.as_dict()`` without the sweeps' wall times (the same config, the same bytes).
 
-    CheckReport (export/pipeline/parts.py) records them for ``geargen check --json``.
+    :class:`CheckReport` records them for ``geargen check --json``.
     """
     data = report.as_dict()
     if "sweeps" in data:
         data["sweeps"] = [{k: v for k, v in s.items() if k != "seconds"} for s in data["sweeps"]]
     return data
+
+
+@dataclass
+class CheckReport:
+    """Sweep results of every mechanism in the config."""
+
+    results: list = field(default_factory=list)        # SweepResult per mechanism
+    seconds: float = 0.0
+
+    @property
+    def clean(self) -> bool:
+        return all(r.clean for r in self.results)
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.clean else 1
+
+    def as_dict(self) -> dict:
+        pairs, collisions, excluded, tight, extra = [], [], [], [], {}
+        for r in self.results:
+            for p in r.pairs:
+                d = p.as_dict()
+                d["mechanism"] = r.mechanism
+                pairs.append(d)
+                if p.collisions:
+                    collisions.append({"mechanism": r.mechanism, "a": p.a, "b": p.b,
+                                       "ranges": [c.as_dict() for c in p.collisions],
+                                       "overlap_volume": round(max(c.overlap_volume
+                                                                   for c in p.collisions), 4)})
+            tight += [{"mechanism": r.mechanism, "a": p.a, "b": p.b,
+                       "min_clearance": round(p.min_clearance, 4)} for p in r.tight()]
+            excluded += [{"mechanism": r.mechanism, "a": a, "b": b, "reason": why}
+                         for a, b, why in r.excluded]
+            for k, v in r.extra_checks.items():
+                extra[f"{r.mechanism}.{k}"] = v
+        return {"clean": self.clean, "pairs": pairs, "collisions": collisions, "tight": tight,
+                "excluded": excluded, "checks": extra,
+                "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
+                            "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
+                            "contact_tolerance": r.contact_tolerance,
+                            "resolution": "exact (sweep outlines within sweep_tolerance) up to "
+                                          "refine_below; pairs marked approximate to 5 %"}
+                           for r in self.results]}
+
+    def text(self) -> str:
+        lines = []
+        for r in self.results:
+            lines.append(f"{r.mechanism}: {len(r.pairs)} pairs swept over {r.poses} poses "
+                         f"(+{r.evaluations - r.poses} refinement), {r.seconds:.2f} s; "
+                         f"angle = {r.angle_name}")
+            lines.append(f"  {'part a':24s} {'part b':24s} {'clearance mm':>12s} {'at deg':>9s}")
+            for p in sorted(r.pairs, key=lambda p: (p.min_clearance, p.a, p.b)):
+                flag = " COLLISION" if p.collisions else (" tight" if p.min_clearance <
+                                                          r.warn_clearance else "")
+                lines.append(f"  {p.a:24s} {p.b:24s} {p.min_clearance:12.3f} {p.angle:9.2f}{flag}")
+                for c in p.collisions:
+                    lines.append(f"      interferes from {c.start:.2f} to {c.end:.2f} deg, "
+                                 f"overlap up to {c.overlap_volume:.1f} mm^3 at {c.angle_max:.1f} deg")
+            for k, v in r.extra_checks.items():
+                lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
+                             + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
+                                         if isinstance(vv, float))
+                             + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem")
+                                       if kk in v))
+            lines.append(f"  not swept ({len(r.excluded)} pairs):")
+            for a, b, why in r.excluded:
+                lines.append(f"    {a:24s} {b:24s} {why}")
+        lines.append("verdict: " + ("clean" if self.clean else "INTERFERENCE"))
+        return "\n".join(lines)
+
+
+def check(mech: Mechanisms, poses: int | None = None, progress=None,
+          curves: bool = False, gear_verification=None) -> CheckReport:
+    """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
+
+    ``progress``: optional callable taking one line of text (e.g. print to stderr).
+    ``curves``: also compute exact clearance-against-angle curves of the tightest
+    pairs (``SweepResult.curves``), for plotting.
+    ``gear_verification``: the train's mesh verification when already done (the
+    build's, on the shipped gear files); else it is computed here.
+    """
+    say = progress or (lambda text: None)
+    t0 = time.perf_counter()
+    rep = CheckReport()
+    if mech.planter is not None and mech.check.planter:
+        say(f"planter: sweeping {poses or mech.check.poses} poses"
+            + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
+        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves,
+                                         gear_verification=gear_verification))
+    if mech.picker is not None and mech.check.picker:
+        say(f"picker: sweeping {poses or mech.check.poses} poses")
+        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
+    rep.seconds = time.perf_counter() - t0
+    return rep
+
+
+def check_machine(mech, layout: MachineLayout, poses: int):
+    """Sweep every picker part against every planter part over one crank turn."""
+    parts = machine_parts(mech, layout)
+    pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
+    angles = mech.picker.cycle(poses)
+    return sweep("machine", parts, machine_poses(mech, layout), pairs, [], angles,
+                 check=mech.check, angle_name=f"{mech.picker.angle_title} (deg); carrier at the "
+                 "speed-chain ratio", refine_below=mech.check.refine_below)
 
 
 @dataclass(frozen=True)

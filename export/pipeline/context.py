@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Callable
 
 from export.config import BuildConfig
-from export.pipeline.parts import Mechanisms, load_mechanisms
+from export.pipeline.mechanisms import Mechanisms, load_mechanisms
 from linkage.duckbill import DuckbillDesign
 
 

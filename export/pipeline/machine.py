@@ -18,7 +18,7 @@ from export.parts.machine_layout import MachineLayout, handover_solids, sweep_to
 from export.parts.mass import model_inertia
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
-from export.pipeline.parts import check_machine
+from export.pipeline.check import check_machine
 from export.plots.machine import plot_handover, plot_stress, plot_torques
 from geargen.config import ConfigError, Table
 from linkage.gear_rating import planter_gear_ratings

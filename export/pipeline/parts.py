@@ -1,110 +1,30 @@
-"""Public API of the parts capability (what ``geargen build`` calls).
-
->>> mech = load_mechanisms(config)            # parsed TOML dict
->>> files = write_parts(mech, folder)         # STL per part, DXF per plate, parts.json
->>> solids = assemble(mech, angle_deg)        # posed solids; write_assembly(path, solids)
->>> names = write_assembly_package(mech, folder)  # assembly.glb/.stl, planter.gif, picker.gif
->>> report = check(mech)                      # CheckReport: .clean, .exit_code, .as_dict()
-
-A config may hold ``[planter]`` and/or ``[picker]``; ``[gears]``, ``[parts]`` and
-``[check]`` are optional (defaults derived from the design).
-"""
+"""The part files: STL per part, DXF per plate, parts.json; ``geargen parts`` and the
+build's parts stage (each file re-read and compared with its design)."""
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from export.formats.assembly import write_assembly
+from export.config import build_config
+from export.formats.dxf import check_dxf
+from export.formats.fidelity import check_files
 from export.formats.flat_pattern import read_back_flat, write_flat_pattern
+from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.gear_files import write_gear_dxf
 from export.formats.json import write_json
 from export.formats.part_files import profile_pieces, write_profile
-from export.formats.stl import write_stl
-from export.interference.checks import check_picker, check_planter, seedling_part
-from export.interference.sweeper import sweep
-from export.parts.assembly import posed_solids
-from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
-                                 parts_and_check)
+from export.formats.stl import check_stl, write_stl
 from export.parts.duckbill import COUNTS as DUCKBILL_COUNTS, ROLES as DUCKBILL_ROLES
 from export.parts.duckbill import duckbill_parts, jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
-from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
-from export.parts.mechanism import Mechanism
-from export.parts.picker import PickerModel, build_picker, tray_part
-from export.parts.planter import PlanterModel, build_planter
-from geargen.config import ConfigError, Table
+from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.mechanisms import Mechanisms, load_mechanisms
+from geargen import tolerances as tol
 from linkage.duckbill import DuckbillDesign
-from linkage.picker import design_picker, picker_config_from_table
-from linkage.planter_config import planter_config
 
 
-@dataclass
-class Mechanisms:
-    """The models built from one config."""
-
-    planter: PlanterModel | None
-    picker: PickerModel | None
-    parts: PartsConfig
-    check: CheckConfig
-    gears: GearSettings | None
-
-    @property
-    def models(self) -> list[Mechanism]:
-        return [m for m in (self.planter, self.picker) if m is not None]
-
-    def check_objects(self) -> list[Part]:
-        out = []
-        if self.planter is not None:
-            out.append(seedling_part(self.planter, self.check))
-        if self.picker is not None:
-            out.append(tray_part(self.picker, self.check))
-        return out
-
-
-def load_selected(config: dict, mechanism: str = "all") -> Mechanisms:
-    """The mechanisms of ``config``, keeping only ``mechanism`` ("all", "planter", "picker")."""
-    mech = load_mechanisms(config, need="any" if mechanism == "all" else mechanism)
-    if mechanism == "planter":
-        mech.picker = None
-    elif mechanism == "picker":
-        mech.planter = None
-    return mech
-
-
-def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=None) -> Mechanisms:
-    """Build every mechanism the config describes.
-
-    Parameters
-    ----------
-    config : dict
-        A parsed TOML config.
-    need : {"any", "planter", "picker"}
-        Which mechanism must be present (ConfigError otherwise).
-    train : geargen.train.PlanterTrain, optional
-        The planter's gear train when it is already cut (one train per build).
-    duckbill : linkage.duckbill.DuckbillDesign, optional
-        The planter's duckbill when it is already designed (the build's duckbill stage).
-    """
-    parts_cfg, check_cfg = parts_and_check(config)
-    gs = None
-    planter = picker = None
-    if "planter" in config:
-        gs = gear_settings(config)
-        planter = build_planter(planter_config(config), parts_cfg.planter, gs, train, duckbill)
-    if "picker" in config:
-        des = design_picker(picker_config_from_table(Table(config["picker"], "picker")))
-        picker = build_picker(des, parts_cfg.picker)
-    if planter is None and picker is None or (need == "planter" and planter is None) or (
-            need == "picker" and picker is None):
-        what = "a [planter] or [picker] table" if need == "any" else f"a [{need}] table"
-        raise ConfigError.file("config", f"needs {what} (see `geargen example seed`)")
-    return Mechanisms(planter=planter, picker=picker, parts=parts_cfg, check=check_cfg, gears=gs)
-
-
-# ------------------------------------------------------------------------------ parts
 def _piece_profiles(profile):
     """The separate pieces of a profile, each a Profile (outer ring + its holes)."""
     return [Profile((outer, *[h[::-1] for h in holes])) for outer, holes in profile_pieces(profile)]
@@ -273,131 +193,71 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
     return manifest
 
 
-# ------------------------------------------------------------------------------ assembly
-def assemble(mech: Mechanisms, angle_deg: float, with_check_objects: bool = True):
-    """Posed solids ``[(name, Manifold, rgba)]`` of every part at one input angle."""
-    extra = mech.check_objects() if with_check_objects else ()
-    return posed_solids(mech.models, angle_deg, extra)
+def parts_package(data: dict, out, force: bool = False) -> dict:
+    """Every part as STL and plates as DXF into ``out`` (atomically); returns the manifest."""
+    build_config(data)                              # every table, before any solid is built
+    check_output_dir(out, force)
+    mech = load_mechanisms(data)
+    with atomic_output_dir(out, force) as tmp:
+        return write_parts(mech, tmp)
 
 
-def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
-                           frames: int = 36, animation: bool = True) -> list[str]:
-    """``assembly.glb`` and ``assembly.stl`` at ``angle_deg``, and (with ``animation``)
-    ``<mechanism>.gif`` per mechanism (side view over one cycle), into the existing
-    ``folder``. Returns file names."""
-    from export.pipeline.animation import side_view_gif  # matplotlib loads only when drawing
-    folder = Path(folder)
-    solids = assemble(mech, angle_deg)
-    write_assembly(folder / "assembly.glb", solids, "glb")
-    write_assembly(folder / "assembly.stl", solids, "stl")
-    names = ["assembly.glb", "assembly.stl"]
-    objects = mech.check_objects()
-    for model in (mech.models if animation else ()):
-        side_view_gif(folder / f"{model.kind}.gif", model, frames, extra=objects)
-        names.append(f"{model.kind}.gif")
-    return names
+_FIDELITY = (("dxf", "DXF region (OUTLINE minus HOLES) within {t} mm of the design profile, both ways",
+              tol.DXF_FIDELITY_TOLERANCE),
+             ("stl", "STL one body, volume within {v:g} rel. and mid-plate section within {t} mm "
+                     "of the design", tol.STL_SECTION_TOLERANCE))
 
 
-# ------------------------------------------------------------------------------ check
-@dataclass
-class CheckReport:
-    """Sweep results of every mechanism in the config."""
-
-    results: list = field(default_factory=list)        # SweepResult per mechanism
-    seconds: float = 0.0
-
-    @property
-    def clean(self) -> bool:
-        return all(r.clean for r in self.results)
-
-    @property
-    def exit_code(self) -> int:
-        return 0 if self.clean else 1
-
-    def as_dict(self) -> dict:
-        pairs, collisions, excluded, tight, extra = [], [], [], [], {}
-        for r in self.results:
-            for p in r.pairs:
-                d = p.as_dict()
-                d["mechanism"] = r.mechanism
-                pairs.append(d)
-                if p.collisions:
-                    collisions.append({"mechanism": r.mechanism, "a": p.a, "b": p.b,
-                                       "ranges": [c.as_dict() for c in p.collisions],
-                                       "overlap_volume": round(max(c.overlap_volume
-                                                                   for c in p.collisions), 4)})
-            tight += [{"mechanism": r.mechanism, "a": p.a, "b": p.b,
-                       "min_clearance": round(p.min_clearance, 4)} for p in r.tight()]
-            excluded += [{"mechanism": r.mechanism, "a": a, "b": b, "reason": why}
-                         for a, b, why in r.excluded]
-            for k, v in r.extra_checks.items():
-                extra[f"{r.mechanism}.{k}"] = v
-        return {"clean": self.clean, "pairs": pairs, "collisions": collisions, "tight": tight,
-                "excluded": excluded, "checks": extra,
-                "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
-                            "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
-                            "contact_tolerance": r.contact_tolerance,
-                            "resolution": "exact (sweep outlines within sweep_tolerance) up to "
-                                          "refine_below; pairs marked approximate to 5 %"}
-                           for r in self.results]}
-
-    def text(self) -> str:
-        lines = []
-        for r in self.results:
-            lines.append(f"{r.mechanism}: {len(r.pairs)} pairs swept over {r.poses} poses "
-                         f"(+{r.evaluations - r.poses} refinement), {r.seconds:.2f} s; "
-                         f"angle = {r.angle_name}")
-            lines.append(f"  {'part a':24s} {'part b':24s} {'clearance mm':>12s} {'at deg':>9s}")
-            for p in sorted(r.pairs, key=lambda p: (p.min_clearance, p.a, p.b)):
-                flag = " COLLISION" if p.collisions else (" tight" if p.min_clearance <
-                                                          r.warn_clearance else "")
-                lines.append(f"  {p.a:24s} {p.b:24s} {p.min_clearance:12.3f} {p.angle:9.2f}{flag}")
-                for c in p.collisions:
-                    lines.append(f"      interferes from {c.start:.2f} to {c.end:.2f} deg, "
-                                 f"overlap up to {c.overlap_volume:.1f} mm^3 at {c.angle_max:.1f} deg")
-            for k, v in r.extra_checks.items():
-                lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
-                             + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
-                                         if isinstance(vv, float))
-                             + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem")
-                                       if kk in v))
-            lines.append(f"  not swept ({len(r.excluded)} pairs):")
-            for a, b, why in r.excluded:
-                lines.append(f"    {a:24s} {b:24s} {why}")
-        lines.append("verdict: " + ("clean" if self.clean else "INTERFERENCE"))
-        return "\n".join(lines)
+@dataclass(frozen=True)
+class PartsResult(StageResult):
+    """The parts stage; ``entries`` are the parts manifest's file rows (the report's table),
+    ``readback`` each shipped file compared with its design."""
+    entries: tuple = ()
+    readback: tuple = ()
+    problems: tuple[str, ...] = ()
 
 
-def check(mech: Mechanisms, poses: int | None = None, progress=None,
-          curves: bool = False, gear_verification=None) -> CheckReport:
-    """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
-
-    ``progress``: optional callable taking one line of text (e.g. print to stderr).
-    ``curves``: also compute exact clearance-against-angle curves of the tightest
-    pairs (``SweepResult.curves``), for plotting.
-    ``gear_verification``: the train's mesh verification when already done (the
-    build's, on the shipped gear files); else it is computed here.
-    """
-    say = progress or (lambda text: None)
-    t0 = time.perf_counter()
-    rep = CheckReport()
-    if mech.planter is not None and mech.check.planter:
-        say(f"planter: sweeping {poses or mech.check.poses} poses"
-            + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
-        rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves,
-                                         gear_verification=gear_verification))
-    if mech.picker is not None and mech.check.picker:
-        say(f"picker: sweeping {poses or mech.check.poses} poses")
-        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
-    rep.seconds = time.perf_counter() - t0
-    return rep
+def fidelity_verdicts(folder: Path, designs: dict, fid) -> dict:
+    """One verdict row per file kind: every shipped file within its tolerance of its design;
+    a shipped file with no design to compare with is a miss, not a silent pass."""
+    verdicts = {}
+    for kind, label, t in _FIDELITY:
+        rows_k = [f for f in fid if f.kind == kind]
+        shipped = sorted(q.relative_to(folder).as_posix() for q in folder.rglob(f"*.{kind}"))
+        if not rows_k and not shipped:
+            continue
+        worst = max(rows_k, key=lambda f: f.value) if rows_k else None
+        missed = [f.path for f in rows_k if not f.ok] + \
+            [f"{q} (no design to compare with)" for q in shipped if q not in designs]
+        name = (f"{len(rows_k)} {label.format(t=t, v=tol.STL_VOLUME_RTOL)}: worst "
+                + (f"{worst.value:.2e} mm ({worst.path})" if worst else "-")
+                + (f"; MISSED: {', '.join(missed)}" if missed else ""))
+        verdicts[name] = not missed
+    return verdicts
 
 
-def check_machine(mech, layout: MachineLayout, poses: int):
-    """Sweep every picker part against every planter part over one crank turn."""
-    parts = machine_parts(mech, layout)
-    pairs = [(a.name, b.name) for a in mech.planter.parts for b in mech.picker.parts]
-    angles = mech.picker.cycle(poses)
-    return sweep("machine", parts, machine_poses(mech, layout), pairs, [], angles,
-                 check=mech.check, angle_name=f"{mech.picker.angle_title} (deg); carrier at the "
-                 "speed-chain ratio", refine_below=mech.check.refine_below)
+def stage_parts(ctx: BuildContext) -> PartsResult:
+    """Parts: STL per part and DXF per plate, each file re-read and checked."""
+    folder = ctx.path("parts/x").parent
+    designs = {}
+    manifest = write_parts(ctx.mechanisms, folder, designs)
+    ctx.meta["parts/parts.json"] = {"kind": "data"}
+    for e in manifest["files"]:
+        ctx.meta[f"parts/{e['path']}"] = {k: e[k] for k in ("kind", "part", "material",
+                                                           "thickness", "count")
+                                          if e.get(k) is not None}
+    stl = [check_stl(p) for p in sorted(folder.rglob("*.stl"))]
+    dxf = [check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
+    bad = [Path(c.path).name + ": " + ", ".join(c.problems) for c in stl + dxf if not c.ok]
+    verdicts = {f"{len(stl)} STL files watertight, consistently wound, positive volume":
+                all(c.ok for c in stl),
+                f"{len(dxf)} DXF files in mm with closed, simple outlines": all(c.ok for c in dxf)}
+    # verify what ships: every file re-read from disk against its part's design
+    fid = check_files(folder, designs)
+    verdicts.update(fidelity_verdicts(folder, designs, fid))
+    section = {"stl": len(stl), "dxf": len(dxf), "problems": bad,
+               "parts": sorted({e["part"] for e in manifest["files"]}),
+               "readback": [f.as_dict() for f in fid]}
+    return PartsResult(sections={"parts": section}, verdicts=verdicts,
+                       files=tuple(f"parts/{e['path']}" for e in manifest["files"]),
+                       entries=tuple(manifest["files"]), readback=tuple(fid), problems=tuple(bad))
