@@ -14,6 +14,7 @@ units) and the batch radians (the maths' units).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -421,7 +422,7 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
     """Smallest wedge-segment distance along axis 1, per design (N,).
 
     Wedges by tip (tx, ty) and unit axis (ux, uy) from the arm towards the tip, all
-    (N, M); segments a-b as ax, ay, bx, by (N, M).  The wedge lies in a circle of
+    (N, M); segments a-b as ax, ay, bx, by (N, M), or (N, 1) for a per-design constant.  The wedge lies in a circle of
     fixed radius R about a point c on its axis, so ``d(wedge, seg) >= d(c, seg) - R``.
     The exact distance at each design's sample of smallest ``d(c, seg)`` is an upper
     bound of the minimum; exact distances are then needed only at samples whose lower
@@ -455,9 +456,11 @@ def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 
 def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by):
     """Exact wedge-segment distance at the samples (rows, cols) of (N, M) arrays."""
-    at = rows * tx.shape[1] + cols                       # flat takes: cheaper than [rows, cols]
-    tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at) for v in (tx, ty, ux, uy,
-                                                                     ax, ay, bx, by))
+    M = max(np.shape(v)[1] for v in (tx, ty, ux, uy, ax, ay, bx, by))
+    at = rows * M + cols                                 # flat takes: cheaper than [rows, cols]
+    # (N, 1) arrays are per-design constants (the other planet in the carrier's frame)
+    tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at if np.shape(v)[1] == M else rows)
+                                      for v in (tx, ty, ux, uy, ax, ay, bx, by))
     mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
     hw = 0.5 * width
     X = np.stack([tx, mx - hw * uy, mx + hw * uy])
@@ -500,14 +503,20 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     """Smallest wedge-to-other-arm distance on exact states near the grid's minima, (N,).
 
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
-    lower bounds elsewhere); ``lead`` (N, M) is chi2 - chi in [0, 2 pi) on the grid,
-    branch 2's idler state ahead of branch 1's (by interpolation).  Around each
+    lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
+    samples, branch 2's idler state ahead of branch 1's (by interpolation).  Around each
     candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, from the
     best of those, by a descent whose step halves each stage: it converges on the
     continuum's minimum where the distance has one minimum within the window (near
     a minimum the closest features move smoothly; the sampled minimum may sit a
     kink away).  At each state branch 2 is solved from Phi(chi2) = Phi(chi) + pi by
     Newton steps from the interpolated lead, and both poses come from the law.
+
+    Distances do not change under a rotation, so each state is taken in branch 1's
+    carrier frame (the carrier arm A0 -> planet along +x): both planets are fixed there,
+    at (+-L1, 0), and an arm's direction relative to its carrier arm is
+    rho(x) = psi_b - psi_a + omega - Phi(x + pi), so one cosine and one sine per arm.
+    Branch 2 is branch 1's frame at chi2 turned by pi, exactly: Phi(chi2) = Phi(chi) + pi.
     """
     N, M = values.shape
     h = TWO_PI / M
@@ -528,42 +537,43 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     k = np.stack(picks, axis=1)                          # (N, C)
     centre = grid[k]
     # lead at chi = centre + h s, s in [-1, 1]: linear between the three samples
-    l0, l1, l2 = (lead[rows, (k + off) % M] for off in (-1, 0, 1))
+    rr = np.broadcast_to(rows, k.shape)
+    l0, l1, l2 = (lead(rr, (k + off) % M) for off in (-1, 0, 1))
     l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    a0 = hinge_A0(designs, case.planting_point)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
-    omega = law.derivatives(np.full((N, 1), math.pi), (0,))[0]
+    kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + \
+        law.derivatives(np.full((N, 1), math.pi), (0,))[0]
+    ck, sk = np.cos(turn), np.sin(turn)                  # beak axis = arm direction turned
+    mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet,
+    zeros = np.zeros((N, 1))                                                # arm along +x
 
     def at(s):
         """Exact distances at chi = centre + h s, s (N, P) with P a multiple of C."""
         reps = s.shape[1] // k.shape[1]
         c, a, b, m = (np.tile(v, reps) for v in (centre, l0, l1, l2))
         chi = c + h * s
-        lead_s = np.where(s < 0, b + (b - a) * s, b + (m - b) * s)
+        chi2 = chi + np.where(s < 0, b + (b - a) * s, b + (m - b) * s)
         P_ = chi.shape[1]
-        Phi1, Phi1h = np.split(law.derivatives(np.concatenate([chi, chi + math.pi], axis=1),
-                                               (0,))[0], 2, axis=1)
-        target = Phi1 + math.pi
-        chi2 = chi + lead_s
-        for _ in range(CLEARANCE_NEWTON):
-            Phi2, i2 = law.derivatives(chi2, (0, 1))
+        # one call of the law for branch 1 (Phi, Phi(chi + pi)) and Newton's first step
+        Phi, ratio = law.derivatives(np.concatenate([chi, chi + math.pi, chi2], axis=1), (0, 1))
+        target, Phi1h, Phi2 = Phi[:, :P_] + math.pi, Phi[:, P_:2 * P_], Phi[:, 2 * P_:]
+        for step in range(CLEARANCE_NEWTON):
+            if step:
+                Phi2, i2 = law.derivatives(chi2, (0, 1))
+            else:
+                i2 = ratio[:, 2 * P_:]
             chi2 = np.clip(chi2 - (Phi2 - target) / i2, chi, chi + TWO_PI)
-        Phi2, Phi2h = np.split(law.derivatives(np.concatenate([chi2, chi2 + math.pi], axis=1),
-                                               (0,))[0], 2, axis=1)
-        car1, car2 = designs.psi_a[:, None] + Phi1, designs.psi_a[:, None] + Phi2
-        arm1 = designs.psi_b[:, None] + Phi1 - (Phi1h - omega)
-        arm2 = designs.psi_b[:, None] + Phi2 - (Phi2h - omega)
-        ax1, ax2 = arm1 + turn, arm2 + turn              # beak axes
-        tx = a0[:, :1] + L1 * np.cos(car1) + L2 * np.cos(arm1)
-        ty = a0[:, 1:] + L1 * np.sin(car1) + L2 * np.sin(arm1)
-        px, py = a0[:, :1] + L1 * np.cos(car2), a0[:, 1:] + L1 * np.sin(car2)  # branch 2's planet
-        qx = px + L2 * np.cos(arm2) - case.beak.length * np.cos(ax2)          # ... beak mount
-        qy = py + L2 * np.sin(arm2) - case.beak.length * np.sin(ax2)
+        Phi2h = law.derivatives(chi2 + math.pi, (0,))[0]
+        rho1, rho2 = kappa - Phi1h, kappa - Phi2h
+        c1, s1, c2, s2 = np.cos(rho1), np.sin(rho1), np.cos(rho2), np.sin(rho2)
+        tx, ty = L1 + L2 * c1, L2 * s1                   # branch 1's tip
+        ux, uy = c1 * ck - s1 * sk, s1 * ck + c1 * sk    # ... its beak axis
+        qx = -(L1 + c2 * mount_x - s2 * mount_y)         # branch 2's beak mount (turned by pi)
+        qy = -(s2 * mount_x + c2 * mount_y)
         flat = np.arange(N * P_)
-        return _wedge_segment_at(flat // P_, flat % P_, tx, ty, np.cos(ax1), np.sin(ax1),
-                                 case.beak.length, case.beak.width, px, py, qx, qy
-                                 ).reshape(N, P_)
+        return _wedge_segment_at(flat // P_, flat % P_, tx, ty, ux, uy, case.beak.length,
+                                 case.beak.width, -L1, zeros, qx, qy).reshape(N, P_)
 
     C = k.shape[1]
     first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
@@ -695,6 +705,15 @@ def _min_convex_radius(grid_curvature, knot_curvature, smooth) -> np.ndarray:
         return np.where(kmax > 0, 1.0 / np.where(kmax > 0, kmax, 1.0), np.inf)
 
 
+@functools.lru_cache(maxsize=8)
+def _grid_unit(samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of :func:`turn_samples` (read-only, computed once per size)."""
+    grid = turn_samples(samples)
+    c, s = np.cos(grid), np.sin(grid)
+    c.flags.writeable = s.flags.writeable = False
+    return c, s
+
+
 def _wrap(angle):
     return (angle + np.pi) % TWO_PI - np.pi
 
@@ -748,7 +767,6 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     Phi, i, di, ddi = law.derivatives(grid, (0, 1, 2, 3))
     Phi_half = np.concatenate([Phi[:, half:], Phi[:, :half] + TWO_PI], axis=1)  # Phi(chi + pi)
     arm = designs.psi_b[:, None] + Phi - (Phi_half - Phi[:, half:half + 1])     # grid[half] = pi
-    carrier = designs.psi_a[:, None] + Phi
 
     def swing_over(segment):
         start, end = segment
@@ -763,23 +781,40 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     swings = np.stack([swing if tuple(s.segment) == tuple(case.in_soil) else swing_over(s.segment)
                        for s in case.swing_limits], axis=-1) if case.swing_limits \
         else np.zeros((N, 0))
-    cos_c, sin_c, cos_a, sin_a = np.cos(carrier), np.sin(carrier), np.cos(arm), np.sin(arm)
+    # Both arms' directions from one cosine and one sine of g = Phi - chi on the grid:
+    # carrier = psi_a + chi + g(chi) and arm = psi_b + omega - pi + g(chi) - g(chi + pi),
+    # and g(chi + pi) is the grid's half-turn roll.  (Complex products of unit vectors,
+    # as separate x and y arrays: this is the synthesis's hot path, and a cosine costs
+    # as much as forty multiplications.)
+    g = Phi - grid
+    cg, sg = np.cos(g), np.sin(g)
+    cgh = np.concatenate([cg[:, half:], cg[:, :half]], axis=1)       # g(chi + pi)
+    sgh = np.concatenate([sg[:, half:], sg[:, :half]], axis=1)
+    cq, sq = cg * cgh + sg * sgh, sg * cgh - cg * sgh                 # e^{i (g - g_half)}
+    omega = Phi[:, half:half + 1]                                     # grid[half] = pi
+    cb, sb = np.cos(designs.psi_b[:, None] + omega), np.sin(designs.psi_b[:, None] + omega)
+    cos_a, sin_a = sb * sq - cb * cq, -(cb * sq + sb * cq)            # e^{i arm}, arm - pi
+    ca, sa = np.cos(designs.psi_a)[:, None], np.sin(designs.psi_a)[:, None]
+    cx, sx = _grid_unit(grid.size)                                    # e^{i chi}, shared
+    cos_c, sin_c = ca * cx - sa * sx, sa * cx + ca * sx               # e^{i (psi_a + chi)}
+    cos_c, sin_c = cos_c * cg - sin_c * sg, sin_c * cg + cos_c * sg   # e^{i carrier}
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
     y = L1 * sin_c + L2 * sin_a
     y_low = refined_extreme(y, "min")
     height = refined_extreme(y, "max") - y_low                        # A0's y cancels
 
     # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
-    # (x and y as separate arrays: this is the synthesis's hot path.)
-    a0 = hinge_A0(designs, case.planting_point)
-    px, py = a0[:, :1] + L1 * cos_c, a0[:, 1:] + L1 * sin_c             # planet centre
-    tx, ty = px + L2 * cos_a, py + L2 * sin_a                           # beak tip
-    # The beak axis is the arm turned by a fixed angle per design: a rotation, not
-    # two more cosines over the grid.
+    # Distances do not change under a rotation: each sample is taken in its carrier's
+    # frame (A0 at 0, the carrier arm along +x), where both planets are fixed, at
+    # (+-L1, 0), the arm points along rho = arm - carrier and the other branch is this
+    # one at its own state, turned by pi.
+    cr, sr = cos_a * cos_c + sin_a * sin_c, sin_a * cos_c - cos_a * sin_c   # e^{i rho}
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
-    ck, sk = np.cos(turn), np.sin(turn)
-    bx, by = cos_a * ck - sin_a * sk, sin_a * ck + cos_a * sk
-    mx, my = tx - case.beak.length * bx, ty - case.beak.length * by      # arm end at the beak
+    ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
+    tx, ty = L1 + L2 * cr, L2 * sr                                     # beak tip
+    bx, by = cr * ck - sr * sk, sr * ck + cr * sk                      # beak axis
+    mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet
+    mx, my = L1 + cr * mount_x - sr * mount_y, sr * mount_x + cr * mount_y  # beak mount
     j0, f = _grid_states_half_a_carrier_turn_later(Phi)
     j1 = j0 + 1
 
@@ -787,17 +822,21 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         flat = _closed(v).ravel()
         v0 = flat.take(j0)
         return v0 + f * (flat.take(j1) - v0)
-    # Branch 2's planet is opposite branch 1's on the carrier, exactly: 2 A0 - planet.
     coarse, values = _wedge_segment_values(tx, ty, bx, by, case.beak.length,
-                                           case.beak.width, 2.0 * a0[:, :1] - px,
-                                           2.0 * a0[:, 1:] - py, later(mx), later(my))
+                                           case.beak.width, -L1, np.zeros((N, 1)),
+                                           -later(mx), -later(my))
     # The grid's minimum misses the continuum's (a kink where the closest features
     # change) by up to millimetres: refine it exactly around the best samples.
-    chi2 = _closed(grid[None, :].repeat(N, axis=0), TWO_PI).ravel()
-    c0 = chi2.take(j0)
-    chi2 = c0 + f * (chi2.take(j1) - c0)                 # branch 2's idler state, linear
+    grid_closed = np.append(grid, TWO_PI)
+    M = grid.size
+
+    def lead(r, c):
+        """chi2 - chi in [0, 2 pi) at grid samples (r, c), branch 2 interpolated linearly."""
+        j = j0[r, c] - r * (M + 1)                     # column in the closed grid
+        chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
+        return np.mod(chi2 - grid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, grid, values, np.mod(chi2 - grid, TWO_PI)))
+        designs, case, law, grid, values, lead))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
