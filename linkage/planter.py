@@ -338,23 +338,37 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     # unsorted row spoils the search of every later row of the flat array: so a
     # design's clearance would depend on its neighbours in the batch.  Each row is
     # searched in its increasing envelope, kept within its turn (valid rows unchanged).
-    ext = np.minimum(np.maximum.accumulate(ext, axis=1), ext[:, -1:])
+    # (In place: a fresh array of the grid's size costs more than the arithmetic.)
+    end = ext[:, -1:].copy()                                           # Phi(0) + 2 pi
+    np.maximum.accumulate(ext, axis=1, out=ext)
+    np.minimum(ext, end, out=ext)
     target = Phi + math.pi
     np.subtract(target, TWO_PI, out=target, where=target >= TWO_PI)
-    target = np.clip(target, 0.0, TWO_PI)
+    np.clip(target, 0.0, TWO_PI, out=target)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
     # The flat index of the interval holding each target.  np.interp finds it as a
     # fractional index; on increasing queries it searches from its last answer, a third
     # of the time of np.searchsorted.  The fraction itself is recomputed below, exactly.
-    keys = (ext + offset).ravel()
-    q = np.interp((target + offset).ravel(), keys, np.arange(keys.size, dtype=float))
+    keys = np.add(ext, offset).ravel()
+    q = np.interp(np.add(target, offset).ravel(), keys, _float_range(keys.size))
     base = np.arange(N)[:, None] * (M + 1)
-    J = np.clip(q.astype(np.intp).reshape(N, M), base, base + (M - 1))
+    J = q.astype(np.intp).reshape(N, M)
+    np.clip(J, base, base + (M - 1), out=J)
     flat = ext.ravel()
     lo, hi = flat.take(J), flat.take(J + 1)
     with np.errstate(divide="ignore", invalid="ignore"):     # NaN: no valid mechanism
-        return J, (target - lo) / (hi - lo)
+        np.subtract(target, lo, out=target)
+        np.subtract(hi, lo, out=hi)
+        return J, np.divide(target, hi, out=target)
+
+
+@functools.lru_cache(maxsize=4)
+def _float_range(size: int) -> np.ndarray:
+    """0., 1., ... size - 1 as floats (read-only, made once per size)."""
+    r = np.arange(size, dtype=float)
+    r.flags.writeable = False
+    return r
 
 
 def _closed(v: np.ndarray, lap: float = 0.0) -> np.ndarray:
@@ -367,14 +381,29 @@ def _point_segment_sq(px, py, ax, ay, bx, by):
     """Squared distance from points to segments, coordinates as separate arrays.
 
     Component arrays rather than (..., 2) stacks: reductions over an axis of
-    length 2 cost more than the arithmetic in the synthesis's hot path.
+    length 2 cost more than the arithmetic in the synthesis's hot path.  In place
+    where the shapes allow (a fresh array of the grid's size costs more, in page
+    faults, than the arithmetic on it); the same operations in the same order.
     """
     abx, aby = bx - ax, by - ay
     wx, wy = px - ax, py - ay
-    t = (wx * abx + wy * aby) / np.maximum(abx * abx + aby * aby, 1e-300)
-    t = np.clip(t, 0.0, 1.0)
-    wx, wy = wx - t * abx, wy - t * aby  # p - a computed once (this runs on every sample)
-    return wx * wx + wy * wy
+    full = np.broadcast_shapes(wx.shape, abx.shape)
+
+    def into(a):
+        return a if a.shape == full else None
+    t = wx * abx
+    tmp = wy * aby
+    np.add(t, tmp, out=t)
+    den = np.multiply(abx, abx, out=tmp)                 # t and tmp have the full shape
+    np.add(den, aby * aby, out=den)
+    np.maximum(den, 1e-300, out=den)
+    np.divide(t, den, out=t)
+    np.clip(t, 0.0, 1.0, out=t)
+    wx = np.subtract(wx, np.multiply(t, abx, out=den), out=into(wx))
+    wy = np.subtract(wy, np.multiply(t, aby, out=den), out=into(wy))  # p - a computed once
+    np.multiply(wx, wx, out=wx)
+    np.multiply(wy, wy, out=wy)
+    return np.add(wx, wy, out=wx)
 
 
 def _cross(ox, oy, px, py, qx, qy):
@@ -461,6 +490,11 @@ def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
     # (N, 1) arrays are per-design constants (the other planet in the carrier's frame)
     tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at if np.shape(v)[1] == M else rows)
                                       for v in (tx, ty, ux, uy, ax, ay, bx, by))
+    return _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by)
+
+
+def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
+    """Exact wedge-segment distance, all arrays of one shape (C,)."""
     mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
     hw = 0.5 * width
     X = np.stack([tx, mx - hw * uy, mx + hw * uy])
@@ -546,7 +580,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         law.derivatives(np.full((N, 1), math.pi), (0,))[0]
     ck, sk = np.cos(turn), np.sin(turn)                  # beak axis = arm direction turned
     mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet,
-    zeros = np.zeros((N, 1))                                                # arm along +x
+                                                                            # arm along +x
 
     def at(s):
         """Exact distances at chi = centre + h s, s (N, P) with P a multiple of C."""
@@ -571,9 +605,11 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         ux, uy = c1 * ck - s1 * sk, s1 * ck + c1 * sk    # ... its beak axis
         qx = -(L1 + c2 * mount_x - s2 * mount_y)         # branch 2's beak mount (turned by pi)
         qy = -(s2 * mount_x + c2 * mount_y)
-        flat = np.arange(N * P_)
-        return _wedge_segment_at(flat // P_, flat % P_, tx, ty, ux, uy, case.beak.length,
-                                 case.beak.width, -L1, zeros, qx, qy).reshape(N, P_)
+        ax = np.broadcast_to(-L1, qx.shape)
+        return _wedge_segment_distance(*(np.ravel(v) for v in (tx, ty, ux, uy)),
+                                       case.beak.length, case.beak.width,
+                                       *(np.ravel(v) for v in (ax, ax * 0.0, qx, qy))
+                                       ).reshape(N, P_)
 
     C = k.shape[1]
     first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
@@ -705,6 +741,21 @@ def _min_convex_radius(grid_curvature, knot_curvature, smooth) -> np.ndarray:
         return np.where(kmax > 0, 1.0 / np.where(kmax > 0, kmax, 1.0), np.inf)
 
 
+def _times(xr, xi, cr, ci, tmp):
+    """(xr + i xi) * (cr + i ci) into xr, xi (returned); ``tmp`` is scratch of xr's shape.
+
+    The products of :math:`xr cr - xi ci` and :math:`xr ci + xi cr`, in place: on the
+    synthesis's grid a fresh array costs more, in page faults, than the arithmetic.
+    """
+    np.multiply(xi, ci, out=tmp)
+    xr_ci = xr * ci
+    np.multiply(xr, cr, out=xr)
+    xr -= tmp
+    np.multiply(xi, cr, out=xi)
+    xi += xr_ci
+    return xr, xi
+
+
 @functools.lru_cache(maxsize=8)
 def _grid_unit(samples: int) -> tuple[np.ndarray, np.ndarray]:
     """cos and sin of :func:`turn_samples` (read-only, computed once per size)."""
@@ -787,19 +838,24 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     # as separate x and y arrays: this is the synthesis's hot path, and a cosine costs
     # as much as forty multiplications.)
     g = Phi - grid
-    cg, sg = np.cos(g), np.sin(g)
-    cgh = np.concatenate([cg[:, half:], cg[:, :half]], axis=1)       # g(chi + pi)
-    sgh = np.concatenate([sg[:, half:], sg[:, :half]], axis=1)
-    cq, sq = cg * cgh + sg * sgh, sg * cgh - cg * sgh                 # e^{i (g - g_half)}
+    cg = np.cos(g)
+    sg = np.sin(g, out=g)
+    cq = np.concatenate([cg[:, half:], cg[:, :half]], axis=1)        # g(chi + pi)
+    sq = np.concatenate([sg[:, half:], sg[:, :half]], axis=1)
+    tmp = np.empty_like(cq)
+    _times(cq, np.negative(sq, out=sq), cg, sg, tmp)                  # e^{i (g - g_half)}
     omega = Phi[:, half:half + 1]                                     # grid[half] = pi
     cb, sb = np.cos(designs.psi_b[:, None] + omega), np.sin(designs.psi_b[:, None] + omega)
-    cos_a, sin_a = sb * sq - cb * cq, -(cb * sq + sb * cq)            # e^{i arm}, arm - pi
+    cos_a, sin_a = _times(cq, sq, cb, sb, tmp)
+    np.negative(cos_a, out=cos_a)                                     # e^{i arm}: arm - pi
+    np.negative(sin_a, out=sin_a)
     ca, sa = np.cos(designs.psi_a)[:, None], np.sin(designs.psi_a)[:, None]
     cx, sx = _grid_unit(grid.size)                                    # e^{i chi}, shared
     cos_c, sin_c = ca * cx - sa * sx, sa * cx + ca * sx               # e^{i (psi_a + chi)}
-    cos_c, sin_c = cos_c * cg - sin_c * sg, sin_c * cg + cos_c * sg   # e^{i carrier}
+    _times(cos_c, sin_c, cg, sg, tmp)                                 # e^{i carrier}
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    y = L1 * sin_c + L2 * sin_a
+    y = L1 * sin_c
+    y += np.multiply(L2, sin_a, out=tmp)
     y_low = refined_extreme(y, "min")
     height = refined_extreme(y, "max") - y_low                        # A0's y cancels
 
@@ -808,23 +864,37 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     # frame (A0 at 0, the carrier arm along +x), where both planets are fixed, at
     # (+-L1, 0), the arm points along rho = arm - carrier and the other branch is this
     # one at its own state, turned by pi.
-    cr, sr = cos_a * cos_c + sin_a * sin_c, sin_a * cos_c - cos_a * sin_c   # e^{i rho}
+    cr, sr = _times(cos_a, sin_a, cos_c, np.negative(sin_c, out=sin_c), tmp)   # e^{i rho}
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
     ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
-    tx, ty = L1 + L2 * cr, L2 * sr                                     # beak tip
-    bx, by = cr * ck - sr * sk, sr * ck + cr * sk                      # beak axis
+    tx = np.multiply(L2, cr, out=cg)                                   # beak tip
+    tx += L1
+    ty = L2 * sr
+    bx = cr * ck                                                       # beak axis
+    bx -= np.multiply(sr, sk, out=tmp)
+    by = sr * ck
+    by += np.multiply(cr, sk, out=tmp)
     mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet
-    mx, my = L1 + cr * mount_x - sr * mount_y, sr * mount_x + cr * mount_y  # beak mount
+    mx = np.multiply(cr, mount_x, out=cos_c)                           # beak mount
+    mx += L1
+    mx -= np.multiply(sr, mount_y, out=tmp)
+    my = np.multiply(sr, mount_x, out=sr)
+    my += np.multiply(cr, mount_y, out=cr)
     j0, f = _grid_states_half_a_carrier_turn_later(Phi)
     j1 = j0 + 1
 
-    def later(v):
+    def turned_later(v):
+        """-v half a carrier turn later (in place, one fresh array)."""
         flat = _closed(v).ravel()
         v0 = flat.take(j0)
-        return v0 + f * (flat.take(j1) - v0)
+        v1 = flat.take(j1, out=v)
+        v1 -= v0
+        v1 *= f
+        v1 += v0
+        return np.negative(v1, out=v1)
     coarse, values = _wedge_segment_values(tx, ty, bx, by, case.beak.length,
                                            case.beak.width, -L1, np.zeros((N, 1)),
-                                           -later(mx), -later(my))
+                                           turned_later(mx), turned_later(my))
     # The grid's minimum misses the continuum's (a kink where the closest features
     # change) by up to millimetres: refine it exactly around the best samples.
     grid_closed = np.append(grid, TWO_PI)
