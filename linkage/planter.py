@@ -356,7 +356,7 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     J = q.astype(np.intp).reshape(N, M)
     np.clip(J, base, base + (M - 1), out=J)
     flat = ext.ravel()
-    lo, hi = flat.take(J), flat.take(J + 1)
+    lo, hi = flat.take(J), flat[1:].take(J)                            # J and J + 1
     with np.errstate(divide="ignore", invalid="ignore"):     # NaN: no valid mechanism
         np.subtract(target, lo, out=target)
         np.subtract(hi, lo, out=hi)
@@ -466,11 +466,15 @@ def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     """:func:`min_wedge_segment_distance` and (N, M) values that are the exact distance
     wherever it could be the minimum and a lower bound of it elsewhere."""
     s, R = wedge_circle(length, width)
-    d = np.sqrt(_point_segment_sq(tx - s * ux, ty - s * uy, ax, ay, bx, by))
+    cx = np.multiply(ux, s)                              # the circle's centre, in place
+    cy = np.multiply(uy, s)
+    d = _point_segment_sq(np.subtract(tx, cx, out=cx), np.subtract(ty, cy, out=cy),
+                          ax, ay, bx, by)
+    np.sqrt(d, out=d)
     N = d.shape[0]
     first = np.argmin(d, axis=-1)
     best = _wedge_segment_at(np.arange(N), first, tx, ty, ux, uy, length, width, ax, ay, bx, by)
-    values = d - R
+    values = np.subtract(d, R, out=d)
     values[np.arange(N), first] = best
     rows, cols = np.nonzero(values < best[:, None])     # NaN rows (invalid designs) stay NaN
     if rows.size:
@@ -558,10 +562,18 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     work = np.where(np.isnan(values), np.inf, values)
     # A sample's score is its value less half its larger step to a neighbour: where the
     # other arm sweeps fast past the beak the distance dips steeply between samples.
+    # (In place, periodic differences by slices: the grid's arrays are the hot path.)
+    back = np.empty_like(work)                           # |work[k] - work[k - 1]|
     with np.errstate(invalid="ignore"):                  # inf - inf: no valid mechanism
-        step = np.maximum(np.abs(work - np.roll(work, 1, axis=1)),
-                          np.abs(np.roll(work, -1, axis=1) - work))
-    work = work - 0.5 * np.where(np.isfinite(step), step, 0.0)
+        np.subtract(work[:, 1:], work[:, :-1], out=back[:, 1:])
+        np.subtract(work[:, :1], work[:, -1:], out=back[:, :1])
+    np.abs(back, out=back)
+    step = np.empty_like(work)                           # ... and the one ahead
+    np.maximum(back[:, :-1], back[:, 1:], out=step[:, :-1])
+    np.maximum(back[:, -1:], back[:, :1], out=step[:, -1:])
+    np.copyto(step, 0.0, where=~np.isfinite(step))
+    step *= 0.5
+    work -= step
     picks = []
     for _ in range(CLEARANCE_CANDIDATES):
         k = np.argmin(work, axis=-1)
@@ -881,13 +893,12 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     my = np.multiply(sr, mount_x, out=sr)
     my += np.multiply(cr, mount_y, out=cr)
     j0, f = _grid_states_half_a_carrier_turn_later(Phi)
-    j1 = j0 + 1
 
     def turned_later(v):
         """-v half a carrier turn later (in place, one fresh array)."""
         flat = _closed(v).ravel()
         v0 = flat.take(j0)
-        v1 = flat.take(j1, out=v)
+        v1 = flat[1:].take(j0, out=v)                                  # at j0 + 1
         v1 -= v0
         v1 *= f
         v1 += v0
