@@ -21,6 +21,7 @@ from pymoo.core.sampling import Sampling
 from pymoo.core.termination import Termination
 
 from geargen.config import ConfigError, Table
+from linkage.heap import keep_freed_memory
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, evaluate_planter
 
 OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
@@ -512,6 +513,7 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
                           f"spaced by it, within bounds.knots")
     problem = PlanterProblem(case, n_knots, settings)
     algorithm = make_algorithm(settings, n_knots, problem.n_obj)
+    keep_freed_memory()            # the generations' grid temporaries reuse the heap
     termination = StallTermination(settings.gens, settings.stall)
     start = time.perf_counter()
     progress = Progress(problem.objective_names, progress_stream)
