@@ -529,11 +529,12 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
 #: apart): exact states there and at half
 #: and one grid step either side, then a descent from the best of those whose step
 #: (a quarter grid step) halves CLEARANCE_STAGES times
-#: (to 1/16 of a grid step); branch 2 solved by Newton steps.
+#: (to 1/16 of a grid step); branch 2 solved by CLEARANCE_NEWTON Newton steps from
+#: the parabola through the interpolated leads of the three samples.
 CLEARANCE_CANDIDATES = 2
 CLEARANCE_FIRST = 5
 CLEARANCE_STAGES = 3
-CLEARANCE_NEWTON = 2
+CLEARANCE_NEWTON = 1
 
 
 def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead
@@ -586,6 +587,10 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     rr = np.broadcast_to(rows, k.shape)
     l0, l1, l2 = (lead(rr, (k + off) % M) for off in (-1, 0, 1))
     l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
+    # The parabola through the three leads starts Newton close enough that one step
+    # gives the clearance within 3e-6 mm of three steps' (7595 valid designs of a
+    # synthesis run; the linear lead needed two steps for that).
+    lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
     kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + \
@@ -597,9 +602,9 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     def at(s):
         """Exact distances at chi = centre + h s, s (N, P) with P a multiple of C."""
         reps = s.shape[1] // k.shape[1]
-        c, a, b, m = (np.tile(v, reps) for v in (centre, l0, l1, l2))
+        c, b, slope, curve = (np.tile(v, reps) for v in (centre, l1, lead_slope, lead_curve))
         chi = c + h * s
-        chi2 = chi + np.where(s < 0, b + (b - a) * s, b + (m - b) * s)
+        chi2 = chi + (b + s * (slope + s * curve))       # the lead's parabola in s
         P_ = chi.shape[1]
         # one call of the law for branch 1 (Phi, Phi(chi + pi)) and Newton's first step
         Phi, ratio = law.derivatives(np.concatenate([chi, chi + math.pi, chi2], axis=1), (0, 1))
