@@ -524,17 +524,22 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
     return np.where(touching, 0.0, np.sqrt(d2))
 
 
-#: The branch clearance is refined around this many of each design's best grid
+#: The branch clearance is sampled on every CLEARANCE_STRIDE-th sample of the grid
+#: (60 of 180, 6 deg apart) and refined around this many of each design's best
 #: samples (by value less half the larger step to a neighbour; at least two samples
-#: apart): exact states there and at half
-#: and one grid step either side, then a descent from the best of those whose step
-#: (a quarter grid step) halves CLEARANCE_STAGES times
-#: (to 1/16 of a grid step); branch 2 solved by CLEARANCE_NEWTON Newton steps from
-#: the parabola through the interpolated leads of the three samples.
-CLEARANCE_CANDIDATES = 2
+#: apart): exact states there and at half and one clearance-grid step either side,
+#: then a descent from the best of those whose step (a quarter grid step) halves
+#: CLEARANCE_STAGES times (to 1/64 of a grid step, 0.09 deg); branch 2 solved by
+#: CLEARANCE_NEWTON Newton steps from the parabola through the interpolated leads of
+#: the three samples.  Against a 5760-sample exact reference, on 2000 valid designs of
+#: a synthesis run: within 0.012 mm for all (all 180 samples with two candidates and
+#: three stages: up to 0.35 mm, 0.6 % of them above 0.05 mm, and slower): wider
+#: windows catch the narrow dips that a denser grid with narrow windows missed.
+CLEARANCE_CANDIDATES = 3
 CLEARANCE_FIRST = 5
-CLEARANCE_STAGES = 3
+CLEARANCE_STAGES = 5
 CLEARANCE_NEWTON = 1
+CLEARANCE_STRIDE = 3
 
 
 def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead
@@ -881,6 +886,13 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     # frame (A0 at 0, the carrier arm along +x), where both planets are fixed, at
     # (+-L1, 0), the arm points along rho = arm - carrier and the other branch is this
     # one at its own state, turned by pi.
+    S = CLEARANCE_STRIDE
+    cgrid, cPhi = grid, Phi                      # the clearance's grid
+    if S > 1:
+        cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])
+        cos_a, sin_a, cos_c, sin_c, cg = (np.ascontiguousarray(v[:, ::S])
+                                          for v in (cos_a, sin_a, cos_c, sin_c, cg))
+        tmp = np.empty_like(cg)
     cr, sr = _times(cos_a, sin_a, cos_c, np.negative(sin_c, out=sin_c), tmp)   # e^{i rho}
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
     ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
@@ -897,7 +909,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     mx -= np.multiply(sr, mount_y, out=tmp)
     my = np.multiply(sr, mount_x, out=sr)
     my += np.multiply(cr, mount_y, out=cr)
-    j0, f = _grid_states_half_a_carrier_turn_later(Phi)
+    j0, f = _grid_states_half_a_carrier_turn_later(cPhi)
 
     def turned_later(v):
         """-v half a carrier turn later (in place, one fresh array)."""
@@ -913,16 +925,16 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
                                            turned_later(mx), turned_later(my))
     # The grid's minimum misses the continuum's (a kink where the closest features
     # change) by up to millimetres: refine it exactly around the best samples.
-    grid_closed = np.append(grid, TWO_PI)
-    M = grid.size
+    grid_closed = np.append(cgrid, TWO_PI)
+    M = cgrid.size
 
     def lead(r, c):
         """chi2 - chi in [0, 2 pi) at grid samples (r, c), branch 2 interpolated linearly."""
         j = j0[r, c] - r * (M + 1)                     # column in the closed grid
         chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
-        return np.mod(chi2 - grid[c], TWO_PI)
+        return np.mod(chi2 - cgrid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, grid, values, lead))
+        designs, case, law, cgrid, values, lead))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
