@@ -528,8 +528,11 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
 #: (60 of 180, 6 deg apart) and refined around this many of each design's best
 #: samples (by value less half the larger step to a neighbour; at least two samples
 #: apart): exact states there and at half and one clearance-grid step either side,
-#: then a descent from the best of those whose step (a quarter grid step) halves
-#: CLEARANCE_STAGES times (to 1/64 of a grid step, 0.09 deg); branch 2 solved by
+#: then, for the CLEARANCE_DESCENTS candidates best so far, a descent from the best
+#: of those whose step (a quarter grid step) halves CLEARANCE_STAGES times (to 1/64
+#: of a grid step, 0.09 deg; descending from all three gives the same numbers, bit for
+#: bit, on the
+#: 2000 designs below); branch 2 solved by
 #: CLEARANCE_NEWTON Newton steps from the parabola through the interpolated leads of
 #: the three samples.  Against a 5760-sample exact reference, on 2000 valid designs of
 #: a synthesis run: within 0.012 mm for all (all 180 samples with two candidates and
@@ -540,6 +543,7 @@ CLEARANCE_FIRST = 5
 CLEARANCE_STAGES = 5
 CLEARANCE_NEWTON = 1
 CLEARANCE_STRIDE = 3
+CLEARANCE_DESCENTS = 2
 
 
 def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead
@@ -604,10 +608,11 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet,
                                                                             # arm along +x
 
-    def at(s):
-        """Exact distances at chi = centre + h s, s (N, P) with P a multiple of C."""
-        reps = s.shape[1] // k.shape[1]
-        c, b, slope, curve = (np.tile(v, reps) for v in (centre, l1, lead_slope, lead_curve))
+    def at(s, cands):
+        """Exact distances at chi = centre + h s, s (N, P) with P a multiple of the number
+        of candidates in ``cands`` = (centre, lead, its slope and curvature in s)."""
+        reps = s.shape[1] // cands[0].shape[1]
+        c, b, slope, curve = (np.tile(v, reps) for v in cands)
         chi = c + h * s
         chi2 = chi + (b + s * (slope + s * curve))       # the lead's parabola in s
         P_ = chi.shape[1]
@@ -634,15 +639,21 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
                                        ).reshape(N, P_)
 
     C = k.shape[1]
+    cands = (centre, l1, lead_slope, lead_curve)
     first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
     s0 = np.repeat(first, C)[None, :].repeat(N, axis=0)
-    d0 = at(s0).reshape(N, first.size, C)
+    d0 = at(s0, cands).reshape(N, first.size, C)
     j = np.argmin(d0, axis=1)                            # (N, C)
     best = np.take_along_axis(d0, j[:, None], axis=1)[:, 0]
     s = first[j]
+    if CLEARANCE_DESCENTS < C:                           # descend from the best ones only
+        keep = np.argsort(best, axis=1, kind="stable")[:, :CLEARANCE_DESCENTS]
+        best, s = (np.take_along_axis(v, keep, axis=1) for v in (best, s))
+        cands = tuple(np.take_along_axis(v, keep, axis=1) for v in cands)
+        C = CLEARANCE_DESCENTS
     step = 1.0 / (CLEARANCE_FIRST - 1)
     for _ in range(CLEARANCE_STAGES):
-        d = at(np.concatenate([s - step, s + step], axis=1)).reshape(N, 2, C)
+        d = at(np.concatenate([s - step, s + step], axis=1), cands).reshape(N, 2, C)
         cand = np.concatenate([best[:, None], d], axis=1)
         j = np.argmin(cand, axis=1)
         best = np.take_along_axis(cand, j[:, None], axis=1)[:, 0]
