@@ -59,6 +59,8 @@ def test_refined_clearance_matches_a_dense_exact_reference(population):
     # ... and within 0.05 mm above it for all but 1 % (a pass narrower than both).
     assert np.mean(d > 0.05) < 0.01
     assert d.max() < 3.0
+    # Measured: -0.0012 to +0.006 mm on these designs (the wide refinement windows).
+    assert -0.01 < d.min() and d.max() < 0.05
 
 
 def test_grid_minimum_alone_misses_the_clearance(population, monkeypatch):
