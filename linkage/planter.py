@@ -774,30 +774,6 @@ def _min_convex_radius(grid_curvature, knot_curvature, smooth) -> np.ndarray:
         return np.where(kmax > 0, 1.0 / np.where(kmax > 0, kmax, 1.0), np.inf)
 
 
-def _times(xr, xi, cr, ci, tmp):
-    """(xr + i xi) * (cr + i ci) into xr, xi (returned); ``tmp`` is scratch of xr's shape.
-
-    The products of :math:`xr cr - xi ci` and :math:`xr ci + xi cr`, in place: on the
-    synthesis's grid a fresh array costs more, in page faults, than the arithmetic.
-    """
-    np.multiply(xi, ci, out=tmp)
-    xr_ci = xr * ci
-    np.multiply(xr, cr, out=xr)
-    xr -= tmp
-    np.multiply(xi, cr, out=xi)
-    xi += xr_ci
-    return xr, xi
-
-
-@functools.lru_cache(maxsize=8)
-def _grid_unit(samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """cos and sin of :func:`turn_samples` (read-only, computed once per size)."""
-    grid = turn_samples(samples)
-    c, s = np.cos(grid), np.sin(grid)
-    c.flags.writeable = s.flags.writeable = False
-    return c, s
-
-
 def _wrap(angle):
     return (angle + np.pi) % TWO_PI - np.pi
 
@@ -865,49 +841,32 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     swings = np.stack([swing if tuple(s.segment) == tuple(case.in_soil) else swing_over(s.segment)
                        for s in case.swing_limits], axis=-1) if case.swing_limits \
         else np.zeros((N, 0))
-    # Both arms' directions from one cosine and one sine of g = Phi - chi on the grid:
-    # carrier = psi_a + chi + g(chi) and arm = psi_b + omega - pi + g(chi) - g(chi + pi),
-    # and g(chi + pi) is the grid's half-turn roll.  (Complex products of unit vectors,
-    # as separate x and y arrays: this is the synthesis's hot path, and a cosine costs
-    # as much as forty multiplications.)
-    g = Phi - grid
-    cg = np.cos(g)
-    sg = np.sin(g, out=g)
-    cq = np.concatenate([cg[:, half:], cg[:, :half]], axis=1)        # g(chi + pi)
-    sq = np.concatenate([sg[:, half:], sg[:, :half]], axis=1)
-    tmp = np.empty_like(cq)
-    _times(cq, np.negative(sq, out=sq), cg, sg, tmp)                  # e^{i (g - g_half)}
-    omega = Phi[:, half:half + 1]                                     # grid[half] = pi
-    cb, sb = np.cos(designs.psi_b[:, None] + omega), np.sin(designs.psi_b[:, None] + omega)
-    cos_a, sin_a = _times(cq, sq, cb, sb, tmp)
-    np.negative(cos_a, out=cos_a)                                     # e^{i arm}: arm - pi
-    np.negative(sin_a, out=sin_a)
-    ca, sa = np.cos(designs.psi_a)[:, None], np.sin(designs.psi_a)[:, None]
-    cx, sx = _grid_unit(grid.size)                                    # e^{i chi}, shared
-    cos_c, sin_c = ca * cx - sa * sx, sa * cx + ca * sx               # e^{i (psi_a + chi)}
-    _times(cos_c, sin_c, cg, sg, tmp)                                 # e^{i carrier}
+    # The path's height needs only the sines of both arms on the grid (in place: the
+    # grid's arrays are the synthesis's hot path, and a sine costs as much as a dozen
+    # multiplications).
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    y = L1 * sin_c
-    y += np.multiply(L2, sin_a, out=tmp)
+    y = np.add(designs.psi_a[:, None], Phi)
+    np.sin(y, out=y)
+    y *= L1
+    y += L2 * np.sin(arm)
     y_low = refined_extreme(y, "min")
     height = refined_extreme(y, "max") - y_low                        # A0's y cancels
 
     # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
     # Distances do not change under a rotation: each sample is taken in its carrier's
     # frame (A0 at 0, the carrier arm along +x), where both planets are fixed, at
-    # (+-L1, 0), the arm points along rho = arm - carrier and the other branch is this
-    # one at its own state, turned by pi.
+    # (+-L1, 0), the arm points along rho = arm - carrier = psi_b - psi_a + omega
+    # - Phi(chi + pi) and the other branch is this one at its own state, turned by pi.
+    # Every CLEARANCE_STRIDE-th grid sample (see there).
     S = CLEARANCE_STRIDE
-    cgrid, cPhi = grid, Phi                      # the clearance's grid
-    if S > 1:
-        cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])
-        cos_a, sin_a, cos_c, sin_c, cg = (np.ascontiguousarray(v[:, ::S])
-                                          for v in (cos_a, sin_a, cos_c, sin_c, cg))
-        tmp = np.empty_like(cg)
-    cr, sr = _times(cos_a, sin_a, cos_c, np.negative(sin_c, out=sin_c), tmp)   # e^{i rho}
+    cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])        # the clearance's grid
+    rho = np.subtract(designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1],
+                      Phi_half[:, ::S])                               # grid[half] = pi
+    cr, sr = np.cos(rho), np.sin(rho, out=rho)
+    tmp = np.empty_like(cr)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
     ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
-    tx = np.multiply(L2, cr, out=cg)                                   # beak tip
+    tx = L2 * cr                                                       # beak tip
     tx += L1
     ty = L2 * sr
     bx = cr * ck                                                       # beak axis
@@ -915,7 +874,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     by = sr * ck
     by += np.multiply(cr, sk, out=tmp)
     mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet
-    mx = np.multiply(cr, mount_x, out=cos_c)                           # beak mount
+    mx = cr * mount_x                                                  # beak mount
     mx += L1
     mx -= np.multiply(sr, mount_y, out=tmp)
     my = np.multiply(sr, mount_x, out=sr)
