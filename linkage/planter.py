@@ -509,16 +509,41 @@ def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
     """:func:`_triangle_segment_distance` with the vertices as rows: X, Y (3, C).
 
-    The three edges in one call each (a third of the numpy calls, on contiguous rows);
-    the same numbers.
+    The three edges in one call each (a third of the numpy calls, on contiguous rows),
+    and what the distances and the side tests share computed once: the edges, their
+    squared lengths, each segment end's offsets from the vertices, the segment's
+    sides of the vertices (the next vertex's is a roll).  The same operations on the
+    same operands as :func:`_point_segment_sq` and :func:`_cross`: the same numbers.
     """
     X1, Y1 = X[[1, 2, 0]], Y[[1, 2, 0]]                      # edge k runs vertex k -> k+1
+    ex, ey = X1 - X, Y1 - Y
+    e2 = ex * ex
+    e2 += ey * ey
+    np.maximum(e2, 1e-300, out=e2)
+
+    def to_edges(px, py):
+        """Squared distance from the point to the nearest edge, and its sides of them."""
+        wx, wy = px - X, py - Y
+        side = ex * wy
+        side -= ey * wx                                      # _cross(X, Y, X1, Y1, p)
+        t = wx * ex
+        t += wy * ey
+        t /= e2
+        np.clip(t, 0.0, 1.0, out=t)
+        wx -= t * ex
+        wy -= t * ey
+        wx *= wx
+        wy *= wy
+        wx += wy
+        return wx.min(axis=0), side
+
     d2 = _point_segment_sq(X, Y, ax, ay, bx, by).min(axis=0)
-    d2 = np.minimum(d2, _point_segment_sq(ax, ay, X, Y, X1, Y1).min(axis=0))
-    d2 = np.minimum(d2, _point_segment_sq(bx, by, X, Y, X1, Y1).min(axis=0))
-    sa, sb = _cross(X, Y, X1, Y1, ax, ay), _cross(X, Y, X1, Y1, bx, by)
-    touching = ((sa * sb < 0) & (_cross(ax, ay, bx, by, X, Y) *
-                                 _cross(ax, ay, bx, by, X1, Y1) < 0)).any(axis=0)
+    da, sa = to_edges(ax, ay)
+    db, sb = to_edges(bx, by)
+    np.minimum(d2, da, out=d2)
+    np.minimum(d2, db, out=d2)
+    c0 = _cross(ax, ay, bx, by, X, Y)                        # the segment's side of vertex k
+    touching = ((sa * sb < 0) & (c0 * c0[[1, 2, 0]] < 0)).any(axis=0)
     for v in (np.sign(sa), np.sign(sb)):                     # an end inside the triangle
         touching |= (v[0] == v[1]) & (v[1] == v[2]) & (v[0] != 0)
     return np.where(touching, 0.0, np.sqrt(d2))
