@@ -578,12 +578,15 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
     lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
     samples, branch 2's idler state ahead of branch 1's (by interpolation).  Around each
-    candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, from the
-    best of those, by a descent whose step halves each stage: it converges on the
-    continuum's minimum where the distance has one minimum within the window (near
-    a minimum the closest features move smoothly; the sampled minimum may sit a
-    kink away).  At each state branch 2 is solved from Phi(chi2) = Phi(chi) + pi by
-    Newton steps from the interpolated lead, and both poses come from the law.
+    candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, for the
+    CLEARANCE_DESCENTS candidates best so far, from the best of those by a descent
+    whose step halves each stage: it converges on the continuum's minimum where the
+    distance has one minimum within the window (near a minimum the closest features
+    move smoothly; the sampled minimum may sit a kink away).  At each state branch 2
+    is solved from Phi(chi2) = Phi(chi) + pi by Newton steps from the interpolated
+    lead, and both poses come from the law.  Every value is an exact distance at a
+    real pair of states, so the result never reads less than the continuum's minimum
+    (to the Newton step's 1e-6 mm).
 
     Distances do not change under a rotation, so each state is taken in branch 1's
     carrier frame (the carrier arm A0 -> planet along +x): both planets are fixed there,
@@ -742,8 +745,9 @@ class PlanterMetrics:
         return np.minimum(self.convexity_sun, self.convexity_idler)
 
 
-#: One grid of idler angles over the turn serves the pitch curves, the path and the
-#: swing (the half-turn shift of beta is a roll of the grid, so it must be even).
+#: One grid of idler angles over the turn serves the pitch curves, the path, the
+#: swing (the half-turn shift of beta is a roll of the grid, so it must be even) and,
+#: on every CLEARANCE_STRIDE-th sample, the branch clearance.
 #: Sampled extremes of smooth curves are refined by a parabola through the three
 #: samples around them; curvature minima also look at both sides of
 #: each knot, where it jumps.
