@@ -36,7 +36,7 @@ print(json.dumps({"kept": kept, "faults": faults,
 def _run(mode):
     r = subprocess.run([sys.executable, "-c", SCRIPT, str(ROOT / "export" / "examples" /
                                                           "planter.toml"), mode],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300,
+                       check=False, capture_output=True, text=True, cwd=ROOT, timeout=300,
                        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout)
