@@ -14,6 +14,7 @@ units) and the batch radians (the maths' units).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -337,23 +338,37 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     # unsorted row spoils the search of every later row of the flat array: so a
     # design's clearance would depend on its neighbours in the batch.  Each row is
     # searched in its increasing envelope, kept within its turn (valid rows unchanged).
-    ext = np.minimum(np.maximum.accumulate(ext, axis=1), ext[:, -1:])
+    # (In place: a fresh array of the grid's size costs more than the arithmetic.)
+    end = ext[:, -1:].copy()                                           # Phi(0) + 2 pi
+    np.maximum.accumulate(ext, axis=1, out=ext)
+    np.minimum(ext, end, out=ext)
     target = Phi + math.pi
     np.subtract(target, TWO_PI, out=target, where=target >= TWO_PI)
-    target = np.clip(target, 0.0, TWO_PI)
+    np.clip(target, 0.0, TWO_PI, out=target)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
     # The flat index of the interval holding each target.  np.interp finds it as a
     # fractional index; on increasing queries it searches from its last answer, a third
     # of the time of np.searchsorted.  The fraction itself is recomputed below, exactly.
-    keys = (ext + offset).ravel()
-    q = np.interp((target + offset).ravel(), keys, np.arange(keys.size, dtype=float))
+    keys = np.add(ext, offset).ravel()
+    q = np.interp(np.add(target, offset).ravel(), keys, _float_range(keys.size))
     base = np.arange(N)[:, None] * (M + 1)
-    J = np.clip(q.astype(np.intp).reshape(N, M), base, base + (M - 1))
+    J = q.astype(np.intp).reshape(N, M)
+    np.clip(J, base, base + (M - 1), out=J)
     flat = ext.ravel()
-    lo, hi = flat.take(J), flat.take(J + 1)
+    lo, hi = flat.take(J), flat[1:].take(J)                            # J and J + 1
     with np.errstate(divide="ignore", invalid="ignore"):     # NaN: no valid mechanism
-        return J, (target - lo) / (hi - lo)
+        np.subtract(target, lo, out=target)
+        np.subtract(hi, lo, out=hi)
+        return J, np.divide(target, hi, out=target)
+
+
+@functools.lru_cache(maxsize=4)
+def _float_range(size: int) -> np.ndarray:
+    """0., 1., ... size - 1 as floats (read-only, made once per size)."""
+    r = np.arange(size, dtype=float)
+    r.flags.writeable = False
+    return r
 
 
 def _closed(v: np.ndarray, lap: float = 0.0) -> np.ndarray:
@@ -366,14 +381,29 @@ def _point_segment_sq(px, py, ax, ay, bx, by):
     """Squared distance from points to segments, coordinates as separate arrays.
 
     Component arrays rather than (..., 2) stacks: reductions over an axis of
-    length 2 cost more than the arithmetic in the synthesis's hot path.
+    length 2 cost more than the arithmetic in the synthesis's hot path.  In place
+    where the shapes allow (a fresh array of the grid's size costs more, in page
+    faults, than the arithmetic on it); the same operations in the same order.
     """
     abx, aby = bx - ax, by - ay
     wx, wy = px - ax, py - ay
-    t = (wx * abx + wy * aby) / np.maximum(abx * abx + aby * aby, 1e-300)
-    t = np.clip(t, 0.0, 1.0)
-    wx, wy = wx - t * abx, wy - t * aby  # p - a computed once (this runs on every sample)
-    return wx * wx + wy * wy
+    full = np.broadcast_shapes(wx.shape, abx.shape)
+
+    def into(a):
+        return a if a.shape == full else None
+    t = wx * abx
+    tmp = wy * aby
+    np.add(t, tmp, out=t)
+    den = np.multiply(abx, abx, out=tmp)                 # t and tmp have the full shape
+    np.add(den, aby * aby, out=den)
+    np.maximum(den, 1e-300, out=den)
+    np.divide(t, den, out=t)
+    np.clip(t, 0.0, 1.0, out=t)
+    wx = np.subtract(wx, np.multiply(t, abx, out=den), out=into(wx))
+    wy = np.subtract(wy, np.multiply(t, aby, out=den), out=into(wy))  # p - a computed once
+    np.multiply(wx, wx, out=wx)
+    np.multiply(wy, wy, out=wy)
+    return np.add(wx, wy, out=wx)
 
 
 def _cross(ox, oy, px, py, qx, qy):
@@ -421,7 +451,7 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
     """Smallest wedge-segment distance along axis 1, per design (N,).
 
     Wedges by tip (tx, ty) and unit axis (ux, uy) from the arm towards the tip, all
-    (N, M); segments a-b as ax, ay, bx, by (N, M).  The wedge lies in a circle of
+    (N, M); segments a-b as ax, ay, bx, by (N, M), or (N, 1) for a per-design constant.  The wedge lies in a circle of
     fixed radius R about a point c on its axis, so ``d(wedge, seg) >= d(c, seg) - R``.
     The exact distance at each design's sample of smallest ``d(c, seg)`` is an upper
     bound of the minimum; exact distances are then needed only at samples whose lower
@@ -436,11 +466,15 @@ def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     """:func:`min_wedge_segment_distance` and (N, M) values that are the exact distance
     wherever it could be the minimum and a lower bound of it elsewhere."""
     s, R = wedge_circle(length, width)
-    d = np.sqrt(_point_segment_sq(tx - s * ux, ty - s * uy, ax, ay, bx, by))
+    cx = np.multiply(ux, s)                              # the circle's centre, in place
+    cy = np.multiply(uy, s)
+    d = _point_segment_sq(np.subtract(tx, cx, out=cx), np.subtract(ty, cy, out=cy),
+                          ax, ay, bx, by)
+    np.sqrt(d, out=d)
     N = d.shape[0]
     first = np.argmin(d, axis=-1)
     best = _wedge_segment_at(np.arange(N), first, tx, ty, ux, uy, length, width, ax, ay, bx, by)
-    values = d - R
+    values = np.subtract(d, R, out=d)
     values[np.arange(N), first] = best
     rows, cols = np.nonzero(values < best[:, None])     # NaN rows (invalid designs) stay NaN
     if rows.size:
@@ -455,9 +489,16 @@ def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 
 def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by):
     """Exact wedge-segment distance at the samples (rows, cols) of (N, M) arrays."""
-    at = rows * tx.shape[1] + cols                       # flat takes: cheaper than [rows, cols]
-    tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at) for v in (tx, ty, ux, uy,
-                                                                     ax, ay, bx, by))
+    M = max(np.shape(v)[1] for v in (tx, ty, ux, uy, ax, ay, bx, by))
+    at = rows * M + cols                                 # flat takes: cheaper than [rows, cols]
+    # (N, 1) arrays are per-design constants (the other planet in the carrier's frame)
+    tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at if np.shape(v)[1] == M else rows)
+                                      for v in (tx, ty, ux, uy, ax, ay, bx, by))
+    return _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by)
+
+
+def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
+    """Exact wedge-segment distance, all arrays of one shape (C,)."""
     mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
     hw = 0.5 * width
     X = np.stack([tx, mx - hw * uy, mx + hw * uy])
@@ -468,31 +509,66 @@ def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
 def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
     """:func:`_triangle_segment_distance` with the vertices as rows: X, Y (3, C).
 
-    The three edges in one call each (a third of the numpy calls, on contiguous rows);
-    the same numbers.
+    The three edges in one call each (a third of the numpy calls, on contiguous rows),
+    and what the distances and the side tests share computed once: the edges, their
+    squared lengths, each segment end's offsets from the vertices, the segment's
+    sides of the vertices (the next vertex's is a roll).  The same operations on the
+    same operands as :func:`_point_segment_sq` and :func:`_cross`: the same numbers.
     """
     X1, Y1 = X[[1, 2, 0]], Y[[1, 2, 0]]                      # edge k runs vertex k -> k+1
+    ex, ey = X1 - X, Y1 - Y
+    e2 = ex * ex
+    e2 += ey * ey
+    np.maximum(e2, 1e-300, out=e2)
+
+    def to_edges(px, py):
+        """Squared distance from the point to the nearest edge, and its sides of them."""
+        wx, wy = px - X, py - Y
+        side = ex * wy
+        side -= ey * wx                                      # _cross(X, Y, X1, Y1, p)
+        t = wx * ex
+        t += wy * ey
+        t /= e2
+        np.clip(t, 0.0, 1.0, out=t)
+        wx -= t * ex
+        wy -= t * ey
+        wx *= wx
+        wy *= wy
+        wx += wy
+        return wx.min(axis=0), side
+
     d2 = _point_segment_sq(X, Y, ax, ay, bx, by).min(axis=0)
-    d2 = np.minimum(d2, _point_segment_sq(ax, ay, X, Y, X1, Y1).min(axis=0))
-    d2 = np.minimum(d2, _point_segment_sq(bx, by, X, Y, X1, Y1).min(axis=0))
-    sa, sb = _cross(X, Y, X1, Y1, ax, ay), _cross(X, Y, X1, Y1, bx, by)
-    touching = ((sa * sb < 0) & (_cross(ax, ay, bx, by, X, Y) *
-                                 _cross(ax, ay, bx, by, X1, Y1) < 0)).any(axis=0)
+    da, sa = to_edges(ax, ay)
+    db, sb = to_edges(bx, by)
+    np.minimum(d2, da, out=d2)
+    np.minimum(d2, db, out=d2)
+    c0 = _cross(ax, ay, bx, by, X, Y)                        # the segment's side of vertex k
+    touching = ((sa * sb < 0) & (c0 * c0[[1, 2, 0]] < 0)).any(axis=0)
     for v in (np.sign(sa), np.sign(sb)):                     # an end inside the triangle
         touching |= (v[0] == v[1]) & (v[1] == v[2]) & (v[0] != 0)
     return np.where(touching, 0.0, np.sqrt(d2))
 
 
-#: The branch clearance is refined around this many of each design's best grid
+#: The branch clearance is sampled on every CLEARANCE_STRIDE-th sample of the grid
+#: (60 of 180, 6 deg apart) and refined around this many of each design's best
 #: samples (by value less half the larger step to a neighbour; at least two samples
-#: apart): exact states there and at half
-#: and one grid step either side, then a descent from the best of those whose step
-#: (a quarter grid step) halves CLEARANCE_STAGES times
-#: (to 1/16 of a grid step); branch 2 solved by Newton steps.
-CLEARANCE_CANDIDATES = 2
+#: apart): exact states there and at half and one clearance-grid step either side,
+#: then, for the CLEARANCE_DESCENTS candidates best so far, a descent from the best
+#: of those whose step (a quarter grid step) halves CLEARANCE_STAGES times (to 1/64
+#: of a grid step, 0.09 deg; descending from all three gives the same numbers, bit for
+#: bit, on the
+#: 2000 designs below); branch 2 solved by
+#: CLEARANCE_NEWTON Newton steps from the parabola through the interpolated leads of
+#: the three samples.  Against a 5760-sample exact reference, on 2000 valid designs of
+#: a synthesis run: within 0.012 mm for all (all 180 samples with two candidates and
+#: three stages: up to 0.35 mm, 0.6 % of them above 0.05 mm, and slower): wider
+#: windows catch the narrow dips that a denser grid with narrow windows missed.
+CLEARANCE_CANDIDATES = 3
 CLEARANCE_FIRST = 5
-CLEARANCE_STAGES = 3
-CLEARANCE_NEWTON = 2
+CLEARANCE_STAGES = 5
+CLEARANCE_NEWTON = 1
+CLEARANCE_STRIDE = 3
+CLEARANCE_DESCENTS = 2
 
 
 def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead
@@ -500,14 +576,23 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     """Smallest wedge-to-other-arm distance on exact states near the grid's minima, (N,).
 
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
-    lower bounds elsewhere); ``lead`` (N, M) is chi2 - chi in [0, 2 pi) on the grid,
-    branch 2's idler state ahead of branch 1's (by interpolation).  Around each
-    candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, from the
-    best of those, by a descent whose step halves each stage: it converges on the
-    continuum's minimum where the distance has one minimum within the window (near
-    a minimum the closest features move smoothly; the sampled minimum may sit a
-    kink away).  At each state branch 2 is solved from Phi(chi2) = Phi(chi) + pi by
-    Newton steps from the interpolated lead, and both poses come from the law.
+    lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
+    samples, branch 2's idler state ahead of branch 1's (by interpolation).  Around each
+    candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, for the
+    CLEARANCE_DESCENTS candidates best so far, from the best of those by a descent
+    whose step halves each stage: it converges on the continuum's minimum where the
+    distance has one minimum within the window (near a minimum the closest features
+    move smoothly; the sampled minimum may sit a kink away).  At each state branch 2
+    is solved from Phi(chi2) = Phi(chi) + pi by Newton steps from the interpolated
+    lead, and both poses come from the law.  Every value is an exact distance at a
+    real pair of states, so the result never reads less than the continuum's minimum
+    (to the Newton step's 1e-6 mm).
+
+    Distances do not change under a rotation, so each state is taken in branch 1's
+    carrier frame (the carrier arm A0 -> planet along +x): both planets are fixed there,
+    at (+-L1, 0), and an arm's direction relative to its carrier arm is
+    rho(x) = psi_b - psi_a + omega - Phi(x + pi), so one cosine and one sine per arm.
+    Branch 2 is branch 1's frame at chi2 turned by pi, exactly: Phi(chi2) = Phi(chi) + pi.
     """
     N, M = values.shape
     h = TWO_PI / M
@@ -515,10 +600,18 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     work = np.where(np.isnan(values), np.inf, values)
     # A sample's score is its value less half its larger step to a neighbour: where the
     # other arm sweeps fast past the beak the distance dips steeply between samples.
+    # (In place, periodic differences by slices: the grid's arrays are the hot path.)
+    back = np.empty_like(work)                           # |work[k] - work[k - 1]|
     with np.errstate(invalid="ignore"):                  # inf - inf: no valid mechanism
-        step = np.maximum(np.abs(work - np.roll(work, 1, axis=1)),
-                          np.abs(np.roll(work, -1, axis=1) - work))
-    work = work - 0.5 * np.where(np.isfinite(step), step, 0.0)
+        np.subtract(work[:, 1:], work[:, :-1], out=back[:, 1:])
+        np.subtract(work[:, :1], work[:, -1:], out=back[:, :1])
+    np.abs(back, out=back)
+    step = np.empty_like(work)                           # ... and the one ahead
+    np.maximum(back[:, :-1], back[:, 1:], out=step[:, :-1])
+    np.maximum(back[:, -1:], back[:, :1], out=step[:, -1:])
+    np.copyto(step, 0.0, where=~np.isfinite(step))
+    step *= 0.5
+    work -= step
     picks = []
     for _ in range(CLEARANCE_CANDIDATES):
         k = np.argmin(work, axis=-1)
@@ -528,53 +621,67 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     k = np.stack(picks, axis=1)                          # (N, C)
     centre = grid[k]
     # lead at chi = centre + h s, s in [-1, 1]: linear between the three samples
-    l0, l1, l2 = (lead[rows, (k + off) % M] for off in (-1, 0, 1))
+    rr = np.broadcast_to(rows, k.shape)
+    l0, l1, l2 = (lead(rr, (k + off) % M) for off in (-1, 0, 1))
     l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
+    # The parabola through the three leads starts Newton close enough that one step
+    # gives the clearance within 3e-6 mm of three steps' (7595 valid designs of a
+    # synthesis run; the linear lead needed two steps for that).
+    lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    a0 = hinge_A0(designs, case.planting_point)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
-    omega = law.derivatives(np.full((N, 1), math.pi), (0,))[0]
+    kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + \
+        law.derivatives(np.full((N, 1), math.pi), (0,))[0]
+    ck, sk = np.cos(turn), np.sin(turn)                  # beak axis = arm direction turned
+    mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet,
+                                                                            # arm along +x
 
-    def at(s):
-        """Exact distances at chi = centre + h s, s (N, P) with P a multiple of C."""
-        reps = s.shape[1] // k.shape[1]
-        c, a, b, m = (np.tile(v, reps) for v in (centre, l0, l1, l2))
+    def at(s, cands):
+        """Exact distances at chi = centre + h s, s (N, P) with P a multiple of the number
+        of candidates in ``cands`` = (centre, lead, its slope and curvature in s)."""
+        reps = s.shape[1] // cands[0].shape[1]
+        c, b, slope, curve = (np.tile(v, reps) for v in cands)
         chi = c + h * s
-        lead_s = np.where(s < 0, b + (b - a) * s, b + (m - b) * s)
+        chi2 = chi + (b + s * (slope + s * curve))       # the lead's parabola in s
         P_ = chi.shape[1]
-        Phi1, Phi1h = np.split(law.derivatives(np.concatenate([chi, chi + math.pi], axis=1),
-                                               (0,))[0], 2, axis=1)
-        target = Phi1 + math.pi
-        chi2 = chi + lead_s
-        for _ in range(CLEARANCE_NEWTON):
-            Phi2, i2 = law.derivatives(chi2, (0, 1))
+        # one call of the law for branch 1 (Phi, Phi(chi + pi)) and Newton's first step
+        Phi, ratio = law.derivatives(np.concatenate([chi, chi + math.pi, chi2], axis=1), (0, 1))
+        target, Phi1h, Phi2 = Phi[:, :P_] + math.pi, Phi[:, P_:2 * P_], Phi[:, 2 * P_:]
+        for step in range(CLEARANCE_NEWTON):
+            if step:
+                Phi2, i2 = law.derivatives(chi2, (0, 1))
+            else:
+                i2 = ratio[:, 2 * P_:]
             chi2 = np.clip(chi2 - (Phi2 - target) / i2, chi, chi + TWO_PI)
-        Phi2, Phi2h = np.split(law.derivatives(np.concatenate([chi2, chi2 + math.pi], axis=1),
-                                               (0,))[0], 2, axis=1)
-        car1, car2 = designs.psi_a[:, None] + Phi1, designs.psi_a[:, None] + Phi2
-        arm1 = designs.psi_b[:, None] + Phi1 - (Phi1h - omega)
-        arm2 = designs.psi_b[:, None] + Phi2 - (Phi2h - omega)
-        ax1, ax2 = arm1 + turn, arm2 + turn              # beak axes
-        tx = a0[:, :1] + L1 * np.cos(car1) + L2 * np.cos(arm1)
-        ty = a0[:, 1:] + L1 * np.sin(car1) + L2 * np.sin(arm1)
-        px, py = a0[:, :1] + L1 * np.cos(car2), a0[:, 1:] + L1 * np.sin(car2)  # branch 2's planet
-        qx = px + L2 * np.cos(arm2) - case.beak.length * np.cos(ax2)          # ... beak mount
-        qy = py + L2 * np.sin(arm2) - case.beak.length * np.sin(ax2)
-        flat = np.arange(N * P_)
-        return _wedge_segment_at(flat // P_, flat % P_, tx, ty, np.cos(ax1), np.sin(ax1),
-                                 case.beak.length, case.beak.width, px, py, qx, qy
-                                 ).reshape(N, P_)
+        Phi2h = law.derivatives(chi2 + math.pi, (0,))[0]
+        rho1, rho2 = kappa - Phi1h, kappa - Phi2h
+        c1, s1, c2, s2 = np.cos(rho1), np.sin(rho1), np.cos(rho2), np.sin(rho2)
+        tx, ty = L1 + L2 * c1, L2 * s1                   # branch 1's tip
+        ux, uy = c1 * ck - s1 * sk, s1 * ck + c1 * sk    # ... its beak axis
+        qx = -(L1 + c2 * mount_x - s2 * mount_y)         # branch 2's beak mount (turned by pi)
+        qy = -(s2 * mount_x + c2 * mount_y)
+        ax = np.broadcast_to(-L1, qx.shape)
+        return _wedge_segment_distance(*(np.ravel(v) for v in (tx, ty, ux, uy)),
+                                       case.beak.length, case.beak.width,
+                                       *(np.ravel(v) for v in (ax, ax * 0.0, qx, qy))
+                                       ).reshape(N, P_)
 
     C = k.shape[1]
+    cands = (centre, l1, lead_slope, lead_curve)
     first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
     s0 = np.repeat(first, C)[None, :].repeat(N, axis=0)
-    d0 = at(s0).reshape(N, first.size, C)
+    d0 = at(s0, cands).reshape(N, first.size, C)
     j = np.argmin(d0, axis=1)                            # (N, C)
     best = np.take_along_axis(d0, j[:, None], axis=1)[:, 0]
     s = first[j]
+    if CLEARANCE_DESCENTS < C:                           # descend from the best ones only
+        keep = np.argsort(best, axis=1, kind="stable")[:, :CLEARANCE_DESCENTS]
+        best, s = (np.take_along_axis(v, keep, axis=1) for v in (best, s))
+        cands = tuple(np.take_along_axis(v, keep, axis=1) for v in cands)
+        C = CLEARANCE_DESCENTS
     step = 1.0 / (CLEARANCE_FIRST - 1)
     for _ in range(CLEARANCE_STAGES):
-        d = at(np.concatenate([s - step, s + step], axis=1)).reshape(N, 2, C)
+        d = at(np.concatenate([s - step, s + step], axis=1), cands).reshape(N, 2, C)
         cand = np.concatenate([best[:, None], d], axis=1)
         j = np.argmin(cand, axis=1)
         best = np.take_along_axis(cand, j[:, None], axis=1)[:, 0]
@@ -638,8 +745,9 @@ class PlanterMetrics:
         return np.minimum(self.convexity_sun, self.convexity_idler)
 
 
-#: One grid of idler angles over the turn serves the pitch curves, the path and the
-#: swing (the half-turn shift of beta is a roll of the grid, so it must be even).
+#: One grid of idler angles over the turn serves the pitch curves, the path, the
+#: swing (the half-turn shift of beta is a roll of the grid, so it must be even) and,
+#: on every CLEARANCE_STRIDE-th sample, the branch clearance.
 #: Sampled extremes of smooth curves are refined by a parabola through the three
 #: samples around them; curvature minima also look at both sides of
 #: each knot, where it jumps.
@@ -748,7 +856,6 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     Phi, i, di, ddi = law.derivatives(grid, (0, 1, 2, 3))
     Phi_half = np.concatenate([Phi[:, half:], Phi[:, :half] + TWO_PI], axis=1)  # Phi(chi + pi)
     arm = designs.psi_b[:, None] + Phi - (Phi_half - Phi[:, half:half + 1])     # grid[half] = pi
-    carrier = designs.psi_a[:, None] + Phi
 
     def swing_over(segment):
         start, end = segment
@@ -763,41 +870,70 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     swings = np.stack([swing if tuple(s.segment) == tuple(case.in_soil) else swing_over(s.segment)
                        for s in case.swing_limits], axis=-1) if case.swing_limits \
         else np.zeros((N, 0))
-    cos_c, sin_c, cos_a, sin_a = np.cos(carrier), np.sin(carrier), np.cos(arm), np.sin(arm)
+    # The path's height needs only the sines of both arms on the grid (in place: the
+    # grid's arrays are the synthesis's hot path, and a sine costs as much as a dozen
+    # multiplications).
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    y = L1 * sin_c + L2 * sin_a
+    y = np.add(designs.psi_a[:, None], Phi)
+    np.sin(y, out=y)
+    y *= L1
+    y += L2 * np.sin(arm)
     y_low = refined_extreme(y, "min")
     height = refined_extreme(y, "max") - y_low                        # A0's y cancels
 
     # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
-    # (x and y as separate arrays: this is the synthesis's hot path.)
-    a0 = hinge_A0(designs, case.planting_point)
-    px, py = a0[:, :1] + L1 * cos_c, a0[:, 1:] + L1 * sin_c             # planet centre
-    tx, ty = px + L2 * cos_a, py + L2 * sin_a                           # beak tip
-    # The beak axis is the arm turned by a fixed angle per design: a rotation, not
-    # two more cosines over the grid.
+    # Distances do not change under a rotation: each sample is taken in its carrier's
+    # frame (A0 at 0, the carrier arm along +x), where both planets are fixed, at
+    # (+-L1, 0), the arm points along rho = arm - carrier = psi_b - psi_a + omega
+    # - Phi(chi + pi) and the other branch is this one at its own state, turned by pi.
+    # Every CLEARANCE_STRIDE-th grid sample (see there).
+    S = CLEARANCE_STRIDE
+    cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])        # the clearance's grid
+    rho = np.subtract(designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1],
+                      Phi_half[:, ::S])                               # grid[half] = pi
+    cr, sr = np.cos(rho), np.sin(rho, out=rho)
+    tmp = np.empty_like(cr)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
-    ck, sk = np.cos(turn), np.sin(turn)
-    bx, by = cos_a * ck - sin_a * sk, sin_a * ck + cos_a * sk
-    mx, my = tx - case.beak.length * bx, ty - case.beak.length * by      # arm end at the beak
-    j0, f = _grid_states_half_a_carrier_turn_later(Phi)
-    j1 = j0 + 1
+    ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
+    tx = L2 * cr                                                       # beak tip
+    tx += L1
+    ty = L2 * sr
+    bx = cr * ck                                                       # beak axis
+    bx -= np.multiply(sr, sk, out=tmp)
+    by = sr * ck
+    by += np.multiply(cr, sk, out=tmp)
+    mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet
+    mx = cr * mount_x                                                  # beak mount
+    mx += L1
+    mx -= np.multiply(sr, mount_y, out=tmp)
+    my = np.multiply(sr, mount_x, out=sr)
+    my += np.multiply(cr, mount_y, out=cr)
+    j0, f = _grid_states_half_a_carrier_turn_later(cPhi)
 
-    def later(v):
+    def turned_later(v):
+        """-v half a carrier turn later (in place, one fresh array)."""
         flat = _closed(v).ravel()
         v0 = flat.take(j0)
-        return v0 + f * (flat.take(j1) - v0)
-    # Branch 2's planet is opposite branch 1's on the carrier, exactly: 2 A0 - planet.
+        v1 = flat[1:].take(j0, out=v)                                  # at j0 + 1
+        v1 -= v0
+        v1 *= f
+        v1 += v0
+        return np.negative(v1, out=v1)
     coarse, values = _wedge_segment_values(tx, ty, bx, by, case.beak.length,
-                                           case.beak.width, 2.0 * a0[:, :1] - px,
-                                           2.0 * a0[:, 1:] - py, later(mx), later(my))
+                                           case.beak.width, -L1, np.zeros((N, 1)),
+                                           turned_later(mx), turned_later(my))
     # The grid's minimum misses the continuum's (a kink where the closest features
     # change) by up to millimetres: refine it exactly around the best samples.
-    chi2 = _closed(grid[None, :].repeat(N, axis=0), TWO_PI).ravel()
-    c0 = chi2.take(j0)
-    chi2 = c0 + f * (chi2.take(j1) - c0)                 # branch 2's idler state, linear
+    grid_closed = np.append(cgrid, TWO_PI)
+    M = cgrid.size
+
+    def lead(r, c):
+        """chi2 - chi in [0, 2 pi) at grid samples (r, c), branch 2 interpolated linearly."""
+        j = j0[r, c] - r * (M + 1)                     # column in the closed grid
+        chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
+        return np.mod(chi2 - cgrid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, grid, values, np.mod(chi2 - grid, TWO_PI)))
+        designs, case, law, cgrid, values, lead))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
