@@ -30,13 +30,34 @@ def cross_xy(ox, oy, px, py, qx, qy):
 
 
 def point_segment_sq_xy(px, py, ax, ay, bx, by):
-    """Squared distance from points p to segments a-b, all arrays broadcast together."""
+    """Squared distance from points p to segments a-b, all arrays broadcast together.
+
+    Component arrays rather than (..., 2) stacks: reductions over an axis of length 2
+    cost more than the arithmetic in the synthesis's hot path.  In place on its own
+    temporaries where the shapes allow (a fresh array of a grid's size costs more, in
+    page faults, than the arithmetic on it); the inputs are never written.
+    """
     abx, aby = bx - ax, by - ay
     wx, wy = px - ax, py - ay
-    t = (wx * abx + wy * aby) / np.maximum(abx * abx + aby * aby, TINY)
-    t = np.clip(t, 0.0, 1.0)
-    wx, wy = wx - t * abx, wy - t * aby  # p - a computed once (this runs on every sample)
-    return wx * wx + wy * wy
+    full = np.broadcast_shapes(np.shape(wx), np.shape(abx))
+    if not full:                     # scalars: numpy's out= wants arrays; the same arithmetic
+        return point_segment_sq_xy(*(np.reshape(v, 1) for v in (px, py, ax, ay, bx, by)))[0]
+
+    def into(a):
+        return a if a.shape == full else None
+    t = wx * abx
+    tmp = wy * aby
+    np.add(t, tmp, out=t)
+    den = np.multiply(abx, abx, out=tmp)                 # t and tmp have the full shape
+    np.add(den, aby * aby, out=den)
+    np.maximum(den, TINY, out=den)
+    np.divide(t, den, out=t)
+    np.clip(t, 0.0, 1.0, out=t)
+    wx = np.subtract(wx, np.multiply(t, abx, out=den), out=into(wx))
+    wy = np.subtract(wy, np.multiply(t, aby, out=den), out=into(wy))  # p - a computed once
+    np.multiply(wx, wx, out=wx)
+    np.multiply(wy, wy, out=wy)
+    return np.add(wx, wy, out=wx)
 
 
 def triangle_segment_distance_xy(X, Y, ax, ay, bx, by) -> np.ndarray:

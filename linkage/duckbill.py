@@ -38,6 +38,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from geargen.config import ConfigError
+from geargen.planar import triangle_segment_distance
 from linkage.cam_laws import TWO_PI, CamProgram
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose, soil_frame
 
@@ -566,7 +567,6 @@ def released_pot_clearance(design, case, jaws, spec, timing, cam, samples: int =
     (the side flanges lie beyond the pot along z), opened as the cam gives, must stay
     clear of it in the soil frame; 0 where they touch or overlap.
     """
-    from linkage.planter import triangle_segment_distance
     law = design.law()
     grid = np.linspace(timing.chi[0], timing.chi[1], 2001)
     gap = jaws.clear_opening(spec.jaw_ratio * (cam.alpha_closed - cam.follower(law.beta(grid))[0]))

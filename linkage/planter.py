@@ -23,6 +23,7 @@ import numpy as np
 from geargen.pitch import (pair_pitch_curves,
                            pitch_curves_from_derivatives, turn_samples)
 from geargen.transmission import TWO_PI, PeriodicSplineLaw, second_branch_chi  # noqa: F401 (re-exported)
+from geargen.planar import cross_xy, point_segment_sq_xy
 
 DEG = math.pi / 180.0
 
@@ -377,65 +378,6 @@ def _closed(v: np.ndarray, lap: float = 0.0) -> np.ndarray:
     return np.concatenate([v, v[:, :1] + lap if lap else v[:, :1]], axis=1)
 
 
-def _point_segment_sq(px, py, ax, ay, bx, by):
-    """Squared distance from points to segments, coordinates as separate arrays.
-
-    Component arrays rather than (..., 2) stacks: reductions over an axis of
-    length 2 cost more than the arithmetic in the synthesis's hot path.  In place
-    where the shapes allow (a fresh array of the grid's size costs more, in page
-    faults, than the arithmetic on it); the same operations in the same order.
-    """
-    abx, aby = bx - ax, by - ay
-    wx, wy = px - ax, py - ay
-    full = np.broadcast_shapes(wx.shape, abx.shape)
-
-    def into(a):
-        return a if a.shape == full else None
-    t = wx * abx
-    tmp = wy * aby
-    np.add(t, tmp, out=t)
-    den = np.multiply(abx, abx, out=tmp)                 # t and tmp have the full shape
-    np.add(den, aby * aby, out=den)
-    np.maximum(den, 1e-300, out=den)
-    np.divide(t, den, out=t)
-    np.clip(t, 0.0, 1.0, out=t)
-    wx = np.subtract(wx, np.multiply(t, abx, out=den), out=into(wx))
-    wy = np.subtract(wy, np.multiply(t, aby, out=den), out=into(wy))  # p - a computed once
-    np.multiply(wx, wx, out=wx)
-    np.multiply(wy, wy, out=wy)
-    return np.add(wx, wy, out=wx)
-
-
-def _cross(ox, oy, px, py, qx, qy):
-    return (px - ox) * (qy - oy) - (py - oy) * (qx - ox)
-
-
-def triangle_segment_distance(tri: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance between triangles (..., 3, 2) and segments a-b (..., 2); 0 where they meet."""
-    return _triangle_segment_distance(tri[..., 0], tri[..., 1], a[..., 0], a[..., 1],
-                                      b[..., 0], b[..., 1])
-
-
-def _triangle_segment_distance(X, Y, ax, ay, bx, by) -> np.ndarray:
-    """The same with coordinates as separate arrays: X, Y (..., 3); ax .. by (...)."""
-    d2 = _point_segment_sq(X[..., 0], Y[..., 0], ax, ay, bx, by)
-    touching = np.zeros(d2.shape, dtype=bool)
-    inside_a = inside_b = None
-    for k in range(3):
-        x0, y0, x1, y1 = X[..., k], Y[..., k], X[..., (k + 1) % 3], Y[..., (k + 1) % 3]
-        d2 = np.minimum(d2, _point_segment_sq(x0, y0, ax, ay, bx, by))
-        d2 = np.minimum(d2, _point_segment_sq(ax, ay, x0, y0, x1, y1))
-        d2 = np.minimum(d2, _point_segment_sq(bx, by, x0, y0, x1, y1))
-        sa, sb = _cross(x0, y0, x1, y1, ax, ay), _cross(x0, y0, x1, y1, bx, by)
-        touching |= (sa * sb < 0) & (_cross(ax, ay, bx, by, x0, y0) *
-                                     _cross(ax, ay, bx, by, x1, y1) < 0)
-        ia, ib = np.sign(sa), np.sign(sb)
-        inside_a = ia if inside_a is None else np.where(inside_a == ia, ia, 0)
-        inside_b = ib if inside_b is None else np.where(inside_b == ib, ib, 0)
-    touching |= (inside_a != 0) | (inside_b != 0)
-    return np.where(touching, 0.0, np.sqrt(d2))
-
-
 def wedge_circle(length: float, width: float) -> tuple[float, float]:
     """Smallest circle holding the wedge: (its centre's distance from the tip along the
     axis, its radius), mm.  The wedge is isosceles: tip, and two corners ``width``
@@ -468,7 +410,7 @@ def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     s, R = wedge_circle(length, width)
     cx = np.multiply(ux, s)                              # the circle's centre, in place
     cy = np.multiply(uy, s)
-    d = _point_segment_sq(np.subtract(tx, cx, out=cx), np.subtract(ty, cy, out=cy),
+    d = point_segment_sq_xy(np.subtract(tx, cx, out=cx), np.subtract(ty, cy, out=cy),
                           ax, ay, bx, by)
     np.sqrt(d, out=d)
     N = d.shape[0]
@@ -507,7 +449,7 @@ def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 
 
 def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
-    """:func:`_triangle_segment_distance` with the vertices as rows: X, Y (3, C).
+    """:func:`geargen.planar.triangle_segment_distance_xy` with the vertices as rows: X, Y (3, C).
 
     The three edges in one call each (a third of the numpy calls, on contiguous rows),
     and what the distances and the side tests share computed once: the edges, their
@@ -525,7 +467,7 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
         """Squared distance from the point to the nearest edge, and its sides of them."""
         wx, wy = px - X, py - Y
         side = ex * wy
-        side -= ey * wx                                      # _cross(X, Y, X1, Y1, p)
+        side -= ey * wx                                      # cross_xy(X, Y, X1, Y1, *p)
         t = wx * ex
         t += wy * ey
         t /= e2
@@ -537,12 +479,12 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
         wx += wy
         return wx.min(axis=0), side
 
-    d2 = _point_segment_sq(X, Y, ax, ay, bx, by).min(axis=0)
+    d2 = point_segment_sq_xy(X, Y, ax, ay, bx, by).min(axis=0)
     da, sa = to_edges(ax, ay)
     db, sb = to_edges(bx, by)
     np.minimum(d2, da, out=d2)
     np.minimum(d2, db, out=d2)
-    c0 = _cross(ax, ay, bx, by, X, Y)                        # the segment's side of vertex k
+    c0 = cross_xy(ax, ay, bx, by, X, Y)                        # the segment's side of vertex k
     touching = ((sa * sb < 0) & (c0 * c0[[1, 2, 0]] < 0)).any(axis=0)
     for v in (np.sign(sa), np.sign(sb)):                     # an end inside the triangle
         touching |= (v[0] == v[1]) & (v[1] == v[2]) & (v[0] != 0)

@@ -2,8 +2,8 @@
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from linkage.planter import (_triangle_segment_distance, min_wedge_segment_distance,
-                             triangle_segment_distance, wedge_circle)
+from geargen.planar import triangle_segment_distance, triangle_segment_distance_xy
+from linkage.planter import min_wedge_segment_distance, wedge_circle
 
 
 def _random_case(rng, N=40, M=90, length=90.0, width=45.0):
@@ -63,4 +63,4 @@ def test_rows_form_equals_the_per_edge_form():
     a, b = rng.uniform(-80, 80, (2, 500)), rng.uniform(-80, 80, (2, 500))
     from linkage.planter import _triangle_segment_distance_rows
     assert np.array_equal(_triangle_segment_distance_rows(X, Y, a[0], a[1], b[0], b[1]),
-                          _triangle_segment_distance(X.T, Y.T, a[0], a[1], b[0], b[1]))
+                          triangle_segment_distance_xy(X.T, Y.T, a[0], a[1], b[0], b[1]))

@@ -8,8 +8,9 @@ import pytest
 
 from geargen.pitch import turn_samples
 from linkage import planter as P
+from geargen.planar import triangle_segment_distance
 from linkage.planter import (beak_axis_angle, beak_corners, evaluate_planter, planter_pose,
-                             second_branch_chi, triangle_segment_distance)
+                             second_branch_chi)
 from linkage.planter_config import planter_config
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
                                SynthesisConfig, batch_from_vectors)

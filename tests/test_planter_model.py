@@ -137,7 +137,8 @@ def test_pitch_curve_properties(law, a):
 
 def test_branch_clearance_against_exact_branch_two_states(planter_example):
     """The grid interpolation of branch 2 against solving Phi(chi2) = Phi(chi) + pi."""
-    from linkage.planter import beak_axis_angle, beak_corners, triangle_segment_distance
+    from geargen.planar import triangle_segment_distance
+    from linkage.planter import beak_axis_angle, beak_corners
     cfg = planter_config(planter_example)
     batch = DesignBatch.of(cfg.design)
     m = evaluate_planter(cfg.case, batch, with_hole=False)
@@ -154,7 +155,7 @@ def test_branch_clearance_against_exact_branch_two_states(planter_example):
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.floats(-10, 10), min_size=10, max_size=10))
 def test_triangle_segment_distance_against_dense_sampling(v):
-    from linkage.planter import triangle_segment_distance
+    from geargen.planar import triangle_segment_distance
     tri, a, b = np.array(v[:6]).reshape(3, 2), np.array(v[6:8]), np.array(v[8:10])
     d = triangle_segment_distance(tri[None], a[None], b[None])[0]
     t = np.linspace(0, 1, 301)
