@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from geargen.planar import point_segment_distance
+
 
 def _segments(rings) -> np.ndarray:
     segs = [np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in rings if len(r) >= 2]
@@ -32,23 +34,14 @@ def _split(segs: np.ndarray, max_len: float) -> np.ndarray:
     return np.stack([a + t0 * d, a + t1 * d], axis=1)
 
 
-def _point_seg(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points p (..., 2) to segments a-b (..., 2), broadcast."""
-    ab = b - a
-    L2 = np.sum(ab * ab, axis=-1)
-    t = np.clip(np.sum((p - a) * ab, axis=-1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
-    q = a + t[..., None] * ab
-    return np.hypot(q[..., 0] - p[..., 0], q[..., 1] - p[..., 1])
-
-
 def _cover(a0, a1, B, tree, owner, k):
     """Per A segment: (bound on its largest distance to B, its ends' distances)."""
     kk = min(k, len(owner))
     i0 = owner[tree.query(a0, kk)[1].reshape(len(a0), -1)]
     i1 = owner[tree.query(a1, kk)[1].reshape(len(a1), -1)]
     cand = np.concatenate([i0, i1], axis=1)                          # (N, 2k) B segments
-    d0 = _point_seg(a0[:, None, :], B[cand, 0], B[cand, 1])
-    d1 = _point_seg(a1[:, None, :], B[cand, 0], B[cand, 1])
+    d0 = point_segment_distance(a0[:, None, :], B[cand, 0], B[cand, 1])
+    d1 = point_segment_distance(a1[:, None, :], B[cand, 0], B[cand, 1])
     # distance to one segment is convex along a segment: both ends within d of
     # the same B segment put the whole A segment within d of B
     bound = np.min(np.maximum(d0, d1), axis=1)
