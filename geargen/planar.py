@@ -87,6 +87,18 @@ def triangle_segment_distance_xy(X, Y, ax, ay, bx, by) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ stacked kernels
+def perp(v):
+    """Vectors (..., 2) turned by +90 degrees."""
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def rotate(v, angle):
+    """Points or vectors (..., 2) turned by ``angle`` (rad) about the origin; ``angle``
+    broadcasts against ``v[..., 0]`` (one angle per point, or one for all)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
 def cross2(u, v):
     """z component of the cross product of vectors u, v (..., 2) -> (...)."""
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]

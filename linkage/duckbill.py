@@ -38,7 +38,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from geargen.config import ConfigError
-from geargen.planar import triangle_segment_distance
+from geargen.planar import rotate, triangle_segment_distance
 from linkage.cam_laws import TWO_PI, CamProgram
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose, soil_frame
 
@@ -293,7 +293,7 @@ class CamGeometry:
         Cpp = self.lever * (d2[:, None] * Ju - (d1 ** 2)[:, None] * u)
         J = lambda v: np.stack([-v[:, 1], v[:, 0]], axis=-1)     # noqa: E731
         # Q = R(-g) C:  Q' = R(-g)(C' - J C),  Q'' = R(-g)(C'' - 2 J C' - C)
-        return tuple(_rot(v, -gamma) for v in (C, Cp - J(C), Cpp - 2.0 * J(Cp) - C))
+        return tuple(rotate(v, -gamma) for v in (C, Cp - J(C), Cpp - 2.0 * J(Cp) - C))
 
     def profile(self, gamma) -> np.ndarray:
         """Cam profile (roller-radius inner offset of the pitch curve), cam frame, (M, 2)."""
@@ -315,11 +315,6 @@ class CamGeometry:
         cross = Qp[:, 0] * Qpp[:, 1] - Qp[:, 1] * Qpp[:, 0]
         # the pitch curve runs clockwise in the cam frame: convex is a negative turn
         return -cross / np.hypot(Qp[:, 0], Qp[:, 1]) ** 3
-
-
-def _rot(v: np.ndarray, angle) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], axis=-1)
 
 
 def _outward(Qp: np.ndarray) -> np.ndarray:

@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from geargen.planar import perp, rotate
 from linkage.machine import GRAVITY
 
 MM = 1e-3
@@ -96,10 +97,6 @@ class PlanarMotion:
 def cross(a, b):
     """z component of a x b for (..., 2) arrays."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _rot90(v):
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
 def body_load_powers(body: BodyInertia, motion: PlanarMotion, gravity: float = GRAVITY):
@@ -160,7 +157,7 @@ def mesh_force(torque, P, O, t, pressure_angle: float):
     F_n : (K,) N (>= 0), force : (K, 2) N on the gear, sigma : (K,) the flank (+-1).
     """
     r = P - O
-    n_in = _rot90(t)
+    n_in = perp(t)
     n_in = np.where((np.einsum("ij,ij->i", n_in, -r) < 0)[:, None], -n_in, n_in)
     ca, sa = math.cos(pressure_angle), math.sin(pressure_angle)
     d_plus = ca * t + sa * n_in
@@ -227,9 +224,9 @@ def _moving_in(parent: PlanarMotion, rel, rel1, rel2, r, r1, r2, speed: float) -
     R, Rd, Rdd = turn(r), turn(r1) * speed, turn(r2) * speed ** 2
     w, al = parent.omega[:, None], parent.alpha[:, None]
     return PlanarMotion(origin=parent.origin + R,
-                        v_origin=parent.v_origin + w * _rot90(R) + Rd,
-                        a_origin=(parent.a_origin + al * _rot90(R) - w ** 2 * R
-                                  + 2 * w * _rot90(Rd) + Rdd),
+                        v_origin=parent.v_origin + w * perp(R) + Rd,
+                        a_origin=(parent.a_origin + al * perp(R) - w ** 2 * R
+                                  + 2 * w * perp(Rd) + Rdd),
                         angle=parent.angle + rel, omega=parent.omega + rel1 * speed,
                         alpha=parent.alpha + rel2 * speed ** 2)
 
@@ -253,26 +250,23 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
     out[f"planter.follower{k}"] = _moving_in(arm, a, al1, al2, P, 0 * P, 0 * P, speed)
     u = np.stack([np.cos(a), np.sin(a)], axis=-1)
     lev = duck.cam.lever * MM
-    C, C1 = P + lev * u, lev * al1[:, None] * _rot90(u)
-    C2 = lev * (al2[:, None] * _rot90(u) - (al1 ** 2)[:, None] * u)
+    C, C1 = P + lev * u, lev * al1[:, None] * perp(u)
+    C2 = lev * (al2[:, None] * perp(u) - (al1 ** 2)[:, None] * u)
     out[f"planter.roller{k}"] = _moving_in(arm, a, al1, al2, C, C1, C2, speed)
     # jaws: turned by delta about their hinge h in the beak frame (tip at (L2, 0) on the arm)
     ratio = duck.spec.jaw_ratio
     d0, d1, d2 = ratio * (duck.cam.alpha_closed - a), -ratio * al1, -ratio * al2
     beak_rot = math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi
-    cb, sb = math.cos(beak_rot), math.sin(beak_rot)
     e, H = duck.jaws.hinge
     for name, s in (("jaw_left", 1.0), ("jaw_right", -1.0)):
         h = np.array([s * e, H]) * MM
-        c, sn = np.cos(s * d0), np.sin(s * d0)
-        q = np.stack([h[0] - (c * h[0] - sn * h[1]), h[1] - (sn * h[0] + c * h[1])], axis=-1)
-        Rh = np.stack([c * h[0] - sn * h[1], sn * h[0] + c * h[1]], axis=-1)   # R(s delta) h
-        q1 = -(s * d1)[:, None] * _rot90(Rh)
-        q2 = -(s * d2)[:, None] * _rot90(Rh) + ((s * d1) ** 2)[:, None] * Rh
-        rot = lambda v: np.stack([cb * v[:, 0] - sb * v[:, 1], sb * v[:, 0] + cb * v[:, 1]], -1)  # noqa
-        r = np.array([design.L2 * MM, 0.0]) + rot(q)
-        out[f"planter.{name}{k}"] = _moving_in(arm, beak_rot + s * d0, s * d1, s * d2, r, rot(q1),
-                                              rot(q2), speed)
+        Rh = rotate(h, s * d0)                                 # R(s delta) h
+        q = h - Rh
+        q1 = -(s * d1)[:, None] * perp(Rh)
+        q2 = -(s * d2)[:, None] * perp(Rh) + ((s * d1) ** 2)[:, None] * Rh
+        r = np.array([design.L2 * MM, 0.0]) + rotate(q, beak_rot)
+        out[f"planter.{name}{k}"] = _moving_in(arm, beak_rot + s * d0, s * d1, s * d2, r,
+                                              rotate(q1, beak_rot), rotate(q2, beak_rot), speed)
     return out
 
 
@@ -293,7 +287,7 @@ def planter_motions(design, case, Phi, speed: float, duckbill=None):
     K = Phi.size
     c = math.radians(design.psi_a) + Phi
     u = np.stack([np.cos(c), np.sin(c)], axis=-1)
-    n = _rot90(u)
+    n = perp(u)
     zero = np.zeros((K, 2))
 
     def at(s):        # origin A0 + s u(c) and its Phi-derivatives
@@ -411,7 +405,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
         dr_p = -a * di_p / ((1 + i_p) ** 2 * i_p) * MM          # d r / d theta (planet body)
         e_pi = -u                                                 # planet -> idler
         P_pi = Op + r_p[:, None] * e_pi
-        t_pi = dr_p[:, None] * e_pi + r_p[:, None] * _rot90(e_pi)
+        t_pi = dr_p[:, None] * e_pi + r_p[:, None] * perp(e_pi)
         t_pi /= np.linalg.norm(t_pi, axis=1)[:, None]
         Fn, f_on_planet, _ = mesh_force(tau_p, P_pi, Op, t_pi, pressure_angle)
         meshes.append(MeshLoad(name=f"idler{k}-planet{k}", driven=f"planet{k}",
@@ -426,7 +420,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
         r_s = a / (1 + i_s) * MM
         dr_s = -a * di_s / ((1 + i_s) ** 2 * i_s) * MM
         P_si = A0 + r_s[:, None] * u
-        t_si = dr_s[:, None] * u + r_s[:, None] * _rot90(u)
+        t_si = dr_s[:, None] * u + r_s[:, None] * perp(u)
         t_si /= np.linalg.norm(t_si, axis=1)[:, None]
         Fn, f_on_idler, _ = mesh_force(tau_i, P_si, Oi, t_si, pressure_angle)
         meshes.append(MeshLoad(name=f"sun-idler{k}", driven=f"idler{k}", mate="sun",
@@ -462,10 +456,10 @@ def picker_motions(design, mo) -> dict:
 
     u3 = np.stack([np.cos(mo.delta3), np.sin(mo.delta3)], axis=-1)
     u5 = np.stack([np.cos(mo.delta5), np.sin(mo.delta5)], axis=-1)
-    vC = design.c * mo.omega3[:, None] * _rot90(u3)
-    aC = design.c * (mo.eps3[:, None] * _rot90(u3) - (mo.omega3 ** 2)[:, None] * u3)
-    vE = design.e * mo.omega5[:, None] * _rot90(u5)
-    aE = design.e * (mo.eps5[:, None] * _rot90(u5) - (mo.omega5 ** 2)[:, None] * u5)
+    vC = design.c * mo.omega3[:, None] * perp(u3)
+    aC = design.c * (mo.eps3[:, None] * perp(u3) - (mo.omega3 ** 2)[:, None] * u3)
+    vE = design.e * mo.omega5[:, None] * perp(u5)
+    aE = design.e * (mo.eps5[:, None] * perp(u5) - (mo.omega5 ** 2)[:, None] * u5)
     rail = body(mo.E, vE, aE, mo.delta6, mo.omega6, mo.eps6)
     return {"picker.crank": body(mo.A, zero, zero, mo.delta1, mo.omega1, mo.eps1),
             "picker.coupler": body(mo.C, vC, aC, mo.delta2, mo.omega2, mo.eps2),
