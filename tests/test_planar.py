@@ -88,7 +88,9 @@ def test_segment_intersection_matches_exact_rational_solution(a0, a1, b0, b1):
     margin = Fraction(1, 10 ** 9)                      # rounding decides right at an end
     assume(all(abs(t - e) > margin for t in (ta_e, tb_e) for e in (0, 1)))
     assert bool(hit) == (0 <= ta_e <= 1 and 0 <= tb_e <= 1)
-    assert ta == pytest.approx(float(ta_e), abs=1e-9) and tb == pytest.approx(float(tb_e), abs=1e-9)
+    # near-parallel segments give large fractions: their rounding is relative to their size
+    assert ta == pytest.approx(float(ta_e), rel=1e-9, abs=1e-9)
+    assert tb == pytest.approx(float(tb_e), rel=1e-9, abs=1e-9)
     if hit:
         assert np.hypot(*((a0 + ta * r) - (b0 + tb * s))) <= 1e-9 * 100
 
