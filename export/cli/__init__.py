@@ -10,15 +10,12 @@ import argparse
 import importlib
 from importlib import metadata
 
-from export.errors import EXIT_BUG, EXIT_CODES_TEXT, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE
+from export.errors import EXIT_CODES_TEXT, EXIT_USAGE
 
 from .edge import run_command
 
 #: Sub-command modules, in the order ``geargen --help`` lists them.
 COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "sweep", "example"]
-
-__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAIL", "EXIT_USAGE", "EXIT_ENVIRONMENT",
-           "EXIT_BUG"]
 
 
 def version() -> str:

@@ -7,7 +7,7 @@ import sys
 import traceback
 
 from export.errors import (EXIT_BUG, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE,
-                           DesignFailure, EnvironmentProblem, Terminated,
+                           DesignFailure, EnvironmentProblem,
                            install_signal_handlers, received_signal, write_bug_report)
 from geargen.config import ConfigError
 
@@ -36,11 +36,8 @@ def run_command(args) -> int:
     except OSError as exc:   # permission, disk full, busy path ... (not an input error)
         _say(f"error: {EnvironmentProblem.from_os_error(exc)}")
         return EXIT_ENVIRONMENT
-    except Terminated as exc:
-        return _stopped(exc.signum)
-    except KeyboardInterrupt:
-        _say("interrupted; no output was written")
-        return 130
+    except KeyboardInterrupt as exc:         # Ctrl-C, or SIGTERM/SIGHUP (Terminated)
+        return _stopped(getattr(exc, "signum", signal.SIGINT))
     except Exception as exc:  # a bug: one line here, the traceback in a file
         if received_signal() is not None:    # our Terminated, re-raised as something else
             return _stopped(received_signal())
@@ -59,5 +56,6 @@ def run_command(args) -> int:
 
 
 def _stopped(signum: int) -> int:
-    _say(f"stopped by {signal.Signals(signum).name}; no output was written")
+    _say("interrupted; no output was written" if signum == signal.SIGINT else
+         f"stopped by {signal.Signals(signum).name}; no output was written")
     return 128 + signum
