@@ -28,6 +28,7 @@ from scipy.interpolate import CubicSpline
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from geargen.config import load_toml  # noqa: E402
+from geargen.planar import triangle_segment_distance  # noqa: E402
 from linkage import planter as P  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,  # noqa: E402
@@ -104,7 +105,7 @@ def straightforward_evaluation(x, case, n, settings):
     wedge = np.stack([tip1, mount1 + 0.5 * case.beak.width * n1,
                       mount1 - 0.5 * case.beak.width * n1], axis=1)
     G.append(settings.min_branch_clearance -
-             P.triangle_segment_distance(wedge, planet2, mount2).min())
+             triangle_segment_distance(wedge, planet2, mount2).min())
     return np.array(F), np.array(G)
 
 
