@@ -255,12 +255,25 @@ class PeriodicSplineLaw(TransmissionLaw):
         c2 = c.reshape(1, -1) if squeeze else c
         N, K = self._coef.shape[:2]
         inner = self._x[:, 1:-1]
-        idx = np.zeros(c2.shape, dtype=np.intp)
-        for j in range(inner.shape[1]):          # n comparisons, vectorised over (N, M)
-            idx += c2 >= inner[:, j:j + 1]
-        flat = idx + (np.arange(N) * K)[:, None]
-        t = c2 - self._x_start.take(flat)
-        a, b, cc, d = (coef.take(flat) for coef in self._coef_flat)
+        shared = _shared_sorted_row(c2)
+        if shared is not None:
+            # One sorted grid for every design (the synthesis's grid): each design's
+            # pieces are runs of it, so one searchsorted of the knots and a repeat
+            # gather the same coefficients as the comparisons and takes below.
+            pos = np.searchsorted(shared, inner.ravel(), side="left").reshape(N, -1)
+            ends = np.concatenate([np.zeros((N, 1), np.intp), pos,
+                                   np.full((N, 1), shared.size, np.intp)], axis=1)
+            counts = np.diff(ends, axis=1).ravel()
+            t = (c2 - np.repeat(self._x_start, counts).reshape(c2.shape))
+            a, b, cc, d = (np.repeat(coef, counts).reshape(c2.shape)
+                           for coef in self._coef_flat)
+        else:
+            idx = np.zeros(c2.shape, dtype=np.intp)
+            for j in range(inner.shape[1]):      # n comparisons, vectorised over (N, M)
+                idx += c2 >= inner[:, j:j + 1]
+            flat = idx + (np.arange(N) * K)[:, None]
+            t = c2 - self._x_start.take(flat)
+            a, b, cc, d = (coef.take(flat) for coef in self._coef_flat)
         out = []
         for order in orders:
             if order == 0:
@@ -273,3 +286,12 @@ class PeriodicSplineLaw(TransmissionLaw):
                 v = 6.0 * d
             out.append(v.reshape(c.shape) if squeeze else v)
         return tuple(out)
+
+
+def _shared_sorted_row(c2: np.ndarray):
+    """The one row of ``c2`` (N, M) if every row is it (a broadcast 1-D grid) and it is
+    non-decreasing; else None.  Only a broadcast view is recognised (no comparison of rows)."""
+    if c2.ndim != 2 or c2.shape[0] < 2 or c2.strides[0] != 0 or c2.shape[1] < 2:
+        return None
+    row = c2[0]
+    return row if bool(np.all(row[1:] >= row[:-1])) else None

@@ -88,3 +88,25 @@ def test_lobed_laws_close_after_one_turn(e, lobes):
     law = LobedLaw(e, lobes)
     assert law.phi(np.array([TWO_PI]))[0] == pytest.approx(TWO_PI, abs=1e-12)
     assert law.min_ratio() > 0
+
+
+def test_batch_on_a_shared_grid_equals_per_sample_lookup_bit_for_bit():
+    """A 1-D grid shared by a batch takes the sorted-runs path (searchsorted + repeat);
+    the same angles as a full (N, M) array take the per-sample comparisons: same bits,
+    including grid samples that sit exactly on a knot and the grid's 0."""
+    rng = np.random.default_rng(5)
+    grid = np.linspace(0.0, TWO_PI, 180, endpoint=False)
+    chi = np.sort(rng.uniform(0.2, 6.0, (50, 3)), axis=1)
+    chi[0] = grid[[20, 60, 120]]                          # knots on grid samples
+    phi = chi + rng.uniform(-0.3, 0.3, chi.shape)
+    law = PeriodicSplineLaw(chi, phi)
+    shared = law.derivatives(grid, (0, 1, 2, 3))
+    full = law.derivatives(np.array(np.broadcast_to(grid, (50, 180))), (0, 1, 2, 3))
+    for a, b in zip(shared, full):
+        assert a.shape == (50, 180)
+        np.testing.assert_array_equal(a, b)
+    # and the single-design laws agree with the batch at every sample
+    for k in (0, 7):
+        one = PeriodicSplineLaw(chi[k], phi[k]).derivatives(grid, (0, 2))
+        np.testing.assert_allclose(one[0], shared[0][k], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(one[1], shared[2][k], rtol=0, atol=1e-9)
