@@ -18,8 +18,8 @@ from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_se
 from geargen.config import ConfigError, Table
 from geargen.gear_config import GearConfig, gears_of
 from linkage.machine import MachineConfig, machine_config_from_table
-from linkage.picker import PickerConfig, PickerDesign, design_picker
-from linkage.picker_config import picker_config
+from linkage.picker import PickerDesign, design_picker
+from linkage.picker_config import PickerConfig, picker_config
 from linkage.planter_config import PlanterConfig, planter_config
 
 if TYPE_CHECKING:                   # pymoo behind it: imported only for a planter (below)

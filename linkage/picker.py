@@ -30,13 +30,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError
 
 from .crank_rocker import (BranchError, CrankRocker, InfeasibleDesign, analyse_crank_rocker,
                            fourbar_kinematics, synthesize_crank_rocker, transmission_angle)
+from .picker_config import PickerConfig
 from .rail import rail_from_alpha0, rail_from_DF, rail_from_f1
 
-__all__ = ["PickerConfig", "picker_config_from_table", "PickerDesign", "design_picker",
+__all__ = ["PickerDesign", "design_picker",
            "PickerMotion", "picker_kinematics", "cycle_crank_angles", "pick_time",
            "dead_points", "throughput", "claw_row", "LENGTH_TOL", "ANGLE_TOL_DEG"]
 
@@ -50,97 +51,6 @@ _DEG = math.pi / 180
 def _wrap(x: float) -> float:
     """Angle wrapped to (-pi, pi]."""
     return math.atan2(math.sin(x), math.cos(x))
-
-
-@dataclass(frozen=True)
-class PickerConfig:
-    """The validated ``[picker]`` table (lengths mm, angles deg, speed r/min).
-
-    Either (c, psi, K, gamma_min) for synthesis or (a, b, c, d) directly; the
-    other group is None.  Exactly one of alpha0, f1, F defines the rail
-    (given several, they must agree); f2 is only a check value.
-    """
-
-    c: float
-    psi: float | None
-    K: float | None
-    gamma_min: float | None
-    a: float | None
-    b: float | None
-    d: float | None
-    e: float
-    alpha0: float | None
-    f1: float | None
-    F: tuple[float, float] | None
-    f2: float | None
-    alpha2: float
-    tray_angle: float | None
-    g: float
-    speed_rpm: float
-    claws: int
-    claw_pitch: float
-    pick_at: str
-    branch: str
-    crank_direction: str
-    samples: int
-
-
-def picker_config_from_table(table: Table) -> PickerConfig:
-    """Read and validate a ``[picker]`` table (pass ``Table(data, "picker")``).
-
-    Raises
-    ------
-    ConfigError
-        Naming the key and what is allowed, for every bad or conflicting value.
-    """
-    t = table
-    direct = [k for k in ("a", "b", "d") if t.has(k)]
-    synth = [k for k in ("psi", "K", "gamma_min") if t.has(k)]
-    c = t.number("c", lo=0, lo_open=True, unit="mm")
-    if direct:
-        if synth:
-            raise ConfigError(t.key(synth[0]), t.data[synth[0]],
-                              "not allowed with a, b, c, d given directly (psi, K and gamma_min "
-                              "are then derived); give either c, psi, K, gamma_min or a, b, c, d")
-        a = t.number("a", lo=0, lo_open=True, unit="mm")
-        b = t.number("b", lo=0, lo_open=True, unit="mm")
-        d = t.number("d", lo=0, lo_open=True, unit="mm")
-        # (read though absent, so each key's range is known to `geargen example`)
-        psi = t.number("psi", None, lo=0, hi=180, lo_open=True, hi_open=True, unit="deg")
-        K = t.number("K", None, lo=1, hi=10, hi_open=True)
-        gamma_min = t.number("gamma_min", None, lo=0, hi=90, lo_open=True, hi_open=True, unit="deg")
-    else:
-        a = t.number("a", None, lo=0, lo_open=True, unit="mm")      # all absent here
-        b = t.number("b", None, lo=0, lo_open=True, unit="mm")
-        d = t.number("d", None, lo=0, lo_open=True, unit="mm")
-        psi = t.number("psi", lo=0, hi=180, lo_open=True, hi_open=True, unit="deg")
-        K = t.number("K", 1.0, lo=1, hi=10, hi_open=True)
-        gamma_min = t.number("gamma_min", lo=0, hi=90, lo_open=True, hi_open=True, unit="deg")
-    e = t.number("e", lo=0, lo_open=True, unit="mm")
-    rail_keys = [k for k in ("alpha0", "f1", "F") if t.has(k)]
-    if not rail_keys:
-        raise ConfigError(t.key("alpha0"), None,
-                          "required: give the rail swing alpha0 (deg), or f1 (mm), or F = [x, y] (mm)")
-    alpha0 = t.number("alpha0", None, lo=0, hi=180, lo_open=True, hi_open=True, unit="deg")
-    f1 = t.number("f1", None, lo=0, lo_open=True, unit="mm")
-    F = t.numbers("F", None, length=2, unit="mm")
-    f2 = t.number("f2", None, lo=0, lo_open=True, unit="mm")
-    alpha2 = t.number("alpha2", 90.0, lo=0, hi=180, lo_open=True, hi_open=True, unit="deg")
-    tray_angle = t.number("tray_angle", None if F is not None else 50.0, lo=0, hi=90,
-                          lo_open=True, hi_open=True, unit="deg")
-    g = t.number("g", lo=0, unit="mm")
-    speed = t.number("speed_rpm", lo=0, hi=600, lo_open=True, unit="r/min")
-    claws = t.number("claws", 6, lo=1, hi=100, integer=True)
-    pitch = t.number("claw_pitch", 90.0, lo=0, lo_open=True, unit="mm")
-    pick_at = t.string("pick_at", "folded", choices=("folded", "extended"))
-    branch = t.string("branch", "up", choices=("up", "down"))
-    direction = t.string("crank_direction", "ccw", choices=("ccw", "cw"))
-    samples = t.number("samples", 720, lo=8, hi=200000, integer=True)
-    t.done()
-    return PickerConfig(c=c, psi=psi, K=K, gamma_min=gamma_min, a=a, b=b, d=d, e=e,
-                        alpha0=alpha0, f1=f1, F=F, f2=f2, alpha2=alpha2, tray_angle=tray_angle,
-                        g=g, speed_rpm=speed, claws=claws, claw_pitch=pitch, pick_at=pick_at,
-                        branch=branch, crank_direction=direction, samples=samples)
 
 
 @dataclass(frozen=True)

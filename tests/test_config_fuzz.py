@@ -22,7 +22,8 @@ def validate_everything(config: dict) -> None:
     from linkage.synthesis_config import synthesis_config as settings_from
     from export.parts.config import parts_and_check
     from geargen.gear_config import gear_config_from_table
-    from linkage.picker import design_picker, picker_config_from_table
+    from linkage.picker import design_picker
+    from linkage.picker_config import picker_config_from_table
     from linkage.machine import machine_config_from_table
     from linkage.planter_config import planter_config
 

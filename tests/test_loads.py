@@ -10,7 +10,8 @@ from geargen.config import load_toml
 from linkage.loads import (PLANET_GROUP, BodyInertia, cross, force_demand, mesh_force, moment_demand, picker_loads,
                            planter_loads)
 from linkage.machine import GRAVITY
-from linkage.picker import design_picker, picker_config_from_table, picker_kinematics
+from linkage.picker import design_picker, picker_kinematics
+from linkage.picker_config import picker_config_from_table
 from geargen.config import Table
 
 from tests.helpers import EXAMPLES

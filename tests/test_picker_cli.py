@@ -6,7 +6,8 @@ import pytest
 from export.cli import main
 from export.pipeline.examples import example_text
 from geargen.config import Table, parse_toml
-from linkage.picker import design_picker, picker_config_from_table
+from linkage.picker import design_picker
+from linkage.picker_config import picker_config_from_table
 
 REQUIRED = ["a", "b", "c", "d", "f1", "f2", "alpha1", "F", "beta0", "transmission_angle", "K",
             "psi", "pick_time", "throughput"]

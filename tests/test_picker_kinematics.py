@@ -7,7 +7,8 @@ from hypothesis import given, settings, strategies as st
 
 from geargen.config import ConfigError, Table
 from linkage.picker import (claw_row, cycle_crank_angles, dead_points, design_picker,
-                            pick_time, picker_config_from_table, picker_kinematics, throughput)
+                            pick_time, picker_kinematics, throughput)
+from linkage.picker_config import picker_config_from_table
 
 SEED = dict(c=165, psi=90, gamma_min=44, e=210, alpha0=50, tray_angle=50, g=120, speed_rpm=15)
 ANGLES = ["delta1", "delta2", "delta3", "delta5", "delta6"]

@@ -8,7 +8,8 @@ from geargen.config import ConfigError, Table
 from linkage.crank_rocker import (BranchError, CrankRocker, InfeasibleDesign, analyse_crank_rocker,
                                   fourbar_kinematics, grashof_check, synthesize_crank_rocker,
                                   synthesize_k1)
-from linkage.picker import design_picker, picker_config_from_table
+from linkage.picker import design_picker
+from linkage.picker_config import picker_config_from_table
 
 R = math.radians
 D = math.degrees

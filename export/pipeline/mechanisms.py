@@ -12,7 +12,8 @@ from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
 from export.parts.planter import PlanterModel, build_planter
 from geargen.config import ConfigError, Table
-from linkage.picker import design_picker, picker_config_from_table
+from linkage.picker import design_picker
+from linkage.picker_config import picker_config_from_table
 from linkage.planter_config import planter_config
 
 
