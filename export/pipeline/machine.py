@@ -231,6 +231,7 @@ class HandoverResult:
     summary: dict
     claws: int
     sweep: tuple | None = None                  # (clean, poses, tightest pairs)
+    animation: bool = True                      # machine/handover.gif written
 
 
 @dataclass(frozen=True)
@@ -318,10 +319,12 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dic
     plot_handover(ctx.register("machine/handover.png"), mech, ho)
     arrival_crank = 360.0 * ar.fall_time / mech.picker.design.period
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
-    handover_gif(ctx.register("machine/handover.gif"), mech, lay)
+    if ctx.animation:                       # --no-animation: no GIF anywhere in the package
+        handover_gif(ctx.register("machine/handover.gif"), mech, lay)
     sweep = None
     if mech.check.planter and mech.check.picker:
         sweep_verdicts, sweep = _combined_sweep(mech, lay, s)
         verdicts.update(sweep_verdicts)
     write_json(ctx.register("machine/handover.json"), s)
-    return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep), verdicts
+    return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep,
+                          animation=ctx.animation), verdicts

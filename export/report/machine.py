@@ -104,5 +104,6 @@ def handover_section(h) -> str:
               f"pass target {rt} {2 * lay.ratio:.4g} times per crank turn: the guide hands them on one at a time.\n\n"
             + _sweep_block(h.sweep, lay.ratio)
             + "![hand-over placement](machine/handover.png)\n\n`machine/handover.glb`: both mechanisms "
-              "at the seedling's arrival; the animation turns them at their speed ratio over one crank "
-              "turn:\n\n![both mechanisms](machine/handover.gif)\n")
+              "at the seedling's arrival"
+            + ("; the animation turns them at their speed ratio over one crank turn:\n\n"
+               "![both mechanisms](machine/handover.gif)\n" if h.animation else ".\n"))
