@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from export.cli import main
@@ -202,7 +203,7 @@ def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
     assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 1
     line = capsys.readouterr().out.strip()
     assert len(line.splitlines()) == 1
-    assert "picker 90.00 plants/min per row >= 120.00 needed (short by 30.00/min; crank needs 20.00 r/min)" in line
+    assert "picker 90.00 plants/min per row < 120.00 needed (short by 30.00/min; crank needs 20.00 r/min)" in line
     s = json.loads((out / "summary.json").read_text())
     assert s["machine"]["speed_chain_ok"] is False and s["machine"]["shortfall_per_min"] == 30.0
 
@@ -226,3 +227,26 @@ def test_drop_point_the_picker_cannot_use_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "machine.drop_height = 60" in err and "short by" in err
     assert not out.exists()
+
+
+def test_loads_csv_read_back_is_the_machine_loads(two_builds):
+    """machine/loads.csv, parsed from disk: its torque columns give the peaks and RMS that
+    summary.json reports, its mesh forces the mesh peaks, in a full carrier turn (deg)."""
+    import csv as csv_module
+    out, _ = two_builds
+    with open(out / "machine" / "loads.csv", newline="", encoding="utf-8") as fh:
+        rows = list(csv_module.DictReader(fh))
+    col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    loads = json.loads((out / "summary.json").read_text())["loads"]
+    turn = col["carrier_turn_deg"]
+    assert turn[0] == 0.0 and np.all(np.diff(turn) > 0) and turn[-1] < 360.0
+    T = col["carrier_torque_Nm"]
+    assert np.abs(T).max() == pytest.approx(loads["carrier_torque_peak_Nm"], rel=1e-5)
+    assert np.sqrt(np.mean(T ** 2)) == pytest.approx(loads["carrier_torque_rms_Nm"], rel=1e-4)
+    assert np.abs(col["crank_torque_Nm"]).max() == pytest.approx(loads["crank_torque_peak_Nm"],
+                                                               rel=1e-5)
+    for m in loads["meshes"]:
+        assert np.abs(col[f"{m['name']}_Fn_N"]).max() == pytest.approx(m["F_n_peak_N"], rel=1e-5)
+    # power = torque x carrier speed (45 r/min for the seed: 135 mm/s at S0 = 180 mm)
+    omega = 45.0 * 2 * np.pi / 60.0
+    assert np.allclose(col["carrier_power_W"], T * omega, rtol=1e-4, atol=1e-4)

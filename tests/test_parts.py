@@ -131,6 +131,15 @@ def test_placeholder_gears_from_pitch_curves(seed_config):
     sun = mech.planter.part("planter.sun")
     assert sun.placeholder and "PLACEHOLDER" in sun.note
     assert mech.planter.pair is None
+    # the gear meshes cannot be checked on placeholders: the interference row says so
+    from export.interference.checks import gear_mesh_check
+    from export.pipeline.check import check_verdict_name
+    mesh = gear_mesh_check(mech.planter)
+    assert mesh["ok"] and "no teeth" in mesh["skipped"]
+    name = check_verdict_name({"checks": {"planter.gear_mesh": mesh}})
+    assert name.startswith("no interference over a full cycle; NOT checked: planter.gear_mesh (")
+    assert check_verdict_name({"checks": {"planter.gear_mesh": {"ok": True}}}) == \
+        "no interference over a full cycle"
 
 
 @pytest.mark.parametrize("table, key, value, text", [

@@ -113,3 +113,21 @@ def test_other_tables_ignored(tmp_path, capsys):
     assert main(["picker", cfg, "--json"]) == 0
     out = capsys.readouterr().out
     assert "NaN" not in out and json.loads(out)["throughput"] == 90.0
+
+
+def test_transmission_verdict_is_the_requirement_not_the_design_against_itself():
+    """The build's row compares the cycle's minimum with the config's gamma_min: the seed
+    picker (gamma_min 44 deg, synthesised to it) passes; asking 1 deg more fails, naming both."""
+    from export.pipeline.picker import motion_of, transmission_verdict
+    from export.report.picker import picker_summary
+    cfg = picker_config_from_table(Table(parse_toml(example_text("picker"))["picker"], "picker"))
+    design = design_picker(cfg)
+    summary = picker_summary(design, motion_of(design, cfg.samples))
+    gmin = summary["transmission_angle"][0]
+    assert cfg.gamma_min == 44.0 and gmin == pytest.approx(44.0, abs=1e-6)
+    (name, ok), = transmission_verdict(summary, cfg.gamma_min).items()
+    assert ok and "44.00 deg" in name and "gamma_min 44 deg" in name
+    (name, ok), = transmission_verdict(summary, gmin + 1.0).items()
+    assert not ok and f"gamma_min {gmin + 1.0:g} deg" in name
+    (name, ok), = transmission_verdict(summary, None).items()
+    assert ok and "no gamma_min required" in name

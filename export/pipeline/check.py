@@ -128,6 +128,15 @@ def check_machine(mech, layout: MachineLayout, poses: int):
                  "speed-chain ratio", refine_below=mech.check.refine_below)
 
 
+def check_verdict_name(data: dict) -> str:
+    """The interference row; a check that was skipped (placeholder gears: no teeth to mesh,
+    their pairs left out of the sweep) is named, so "pass" does not cover it."""
+    skipped = [f"{name} ({c['skipped']})" for name, c in sorted(data["checks"].items())
+               if isinstance(c, dict) and c.get("skipped")]
+    return "no interference over a full cycle" + (f"; NOT checked: {', '.join(skipped)}"
+                                                  if skipped else "")
+
+
 @dataclass(frozen=True)
 class CheckResult(StageResult):
     """The interference check: ``data`` is check/check.json (the report's tables)."""
@@ -146,6 +155,6 @@ def stage_check(ctx: BuildContext) -> CheckResult:
                "collisions": data["collisions"], "tight": data["tight"],
                "excluded": len(data["excluded"]), "checks": data["checks"]}
     return CheckResult(sections={"check": section},
-                       verdicts={"no interference over a full cycle": report.clean},
+                       verdicts={check_verdict_name(data): report.clean},
                        files=("check/check.json", "check/clearance.png"), data=data,
                        clean=report.clean)

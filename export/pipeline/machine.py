@@ -246,7 +246,7 @@ def chain_verdicts(ch) -> dict:
     if ch.picker_plants_per_min_per_row is None:
         return {}
     return {f"speed chain: picker {ch.picker_plants_per_min_per_row:.2f} plants/min per row "
-            f">= {(1 - ch.speed_margin) * ch.plants_per_min_per_row:.2f} needed"
+            f"{'>=' if ch.ok else '<'} {(1 - ch.speed_margin) * ch.plants_per_min_per_row:.2f} needed"
             + ("" if ch.ok else f" (short by {ch.shortfall_per_min:.2f}/min; crank needs "
                f"{ch.crank_rpm_needed:.2f} r/min)"): ch.ok}
 

@@ -249,9 +249,12 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
     stl = [check_stl(p) for p in sorted(folder.rglob("*.stl"))]
     dxf = [check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
     bad = [Path(c.path).name + ": " + ", ".join(c.problems) for c in stl + dxf if not c.ok]
-    verdicts = {f"{len(stl)} STL files watertight, consistently wound, positive volume":
-                all(c.ok for c in stl),
-                f"{len(dxf)} DXF files in mm with closed, simple outlines": all(c.ok for c in dxf)}
+    verdicts = {}                        # no row for no files: "pass" would say too much
+    if stl:
+        verdicts[f"{len(stl)} STL files watertight, consistently wound, positive volume"] = \
+            all(c.ok for c in stl)
+    if dxf:
+        verdicts[f"{len(dxf)} DXF files in mm with closed, simple outlines"] = all(c.ok for c in dxf)
     # verify what ships: every file re-read from disk against its part's design
     fid = check_files(folder, designs)
     verdicts.update(fidelity_verdicts(folder, designs, fid))

@@ -56,8 +56,24 @@ def picker_package(data: dict, out=None, force: bool = False) -> dict:
 
 #: Below this claw speed (mm/s) at a dead point the claw is at rest (the verdict says 1e-9).
 REST_SPEED = 1e-9
-#: deg: the sampled transmission angle may fall this far below gamma_min (sampling).
+#: deg: rounding allowed between the closed-form minimum, the sampled one and gamma_min.
 GAMMA_SLACK = 1e-6
+
+
+def transmission_verdict(summary: dict, required: float | None) -> dict:
+    """The transmission-angle row: the closed-form minimum over the cycle against the
+    config's gamma_min when one is required (c, psi, K, gamma_min given); with a, b, c, d
+    given directly nothing is required, and the row says what it checks instead (the
+    sampled cycle never dips below the closed-form minimum)."""
+    gmin, _ = summary["transmission_angle"]
+    sampled = summary["transmission_angle_sampled"][0]
+    consistent = sampled >= gmin - GAMMA_SLACK       # the sampled cycle agrees with the closed form
+    if required is not None:
+        return {f"picker transmission angle: minimum {gmin:.2f} deg over the cycle (sampled "
+                f"{sampled:.2f}) >= gamma_min {required:g} deg":
+                consistent and gmin >= required - GAMMA_SLACK}
+    return {f"picker transmission angle: sampled minimum {sampled:.2f} deg >= the closed-form "
+            f"{gmin:.2f} deg (no gamma_min required: a, b, c, d given)": consistent}
 
 
 def stage_picker(ctx: BuildContext) -> StageResult | None:
@@ -65,19 +81,16 @@ def stage_picker(ctx: BuildContext) -> StageResult | None:
     if "picker" not in ctx.config:
         return None
     if ctx.settings is not None and ctx.settings.picker_design is not None:
-        design = ctx.settings.picker_design              # designed once, during validation
-        motion = motion_of(design, ctx.settings.picker.samples)
+        cfg, design = ctx.settings.picker, ctx.settings.picker_design  # designed once, in validation
+        motion = motion_of(design, cfg.samples)
     else:
-        _, design, motion = solve(ctx.config)
+        cfg, design, motion = solve(ctx.config)
     summary = picker_summary(design, motion)
     folder = ctx.path("picker/x").parent
     ctx.register("picker/picker.json")
     write_picker_files(folder, design, motion, summary)
     rest = max(p["speed_G"] for p in summary["dead_points"].values())
-    gmin, _ = summary["transmission_angle"]
-    verdicts = {
-        "picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)": rest < REST_SPEED,
-        "picker transmission angle >= gamma_min over the cycle":
-            summary["transmission_angle_sampled"][0] >= gmin - GAMMA_SLACK}
+    verdicts = {"picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)": rest < REST_SPEED}
+    verdicts.update(transmission_verdict(summary, cfg.gamma_min))
     return StageResult(sections={"picker": summary}, verdicts=verdicts,
                         files=tuple(f"picker/{n}" for n in PICKER_FILES))
