@@ -9,7 +9,7 @@ import pytest
 from export.config import build_config
 from export.pipeline.context import BuildContext
 from export.pipeline.examples import example_text
-from export.pipeline.planter import stage_planter
+from export.pipeline.planter import constraint_verdicts, stage_planter
 from export.report.build import planter_section
 from geargen.config import parse_toml
 
@@ -50,5 +50,6 @@ def test_the_report_renders_synthesis_then_planter_from_the_result(synthesised):
     assert md.startswith("## Synthesis\n\n")
     assert md.index("## Synthesis") < md.index("## Planter")
     assert f"L1 = {result.design.L1:.3f} mm" in md
-    assert list(result.verdicts) == ["synthesis found a feasible design"] + \
-        [k for k in result.verdicts if k.startswith("planter constraints met")]
+    assert result.verdicts == {"synthesis found a feasible design": True,
+                               **constraint_verdicts(result.sections["planter"])}
+    assert len(result.verdicts) == 2 and all(result.verdicts.values())
