@@ -455,7 +455,7 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
     and what the distances and the side tests share computed once: the edges, their
     squared lengths, each segment end's offsets from the vertices, the segment's
     sides of the vertices (the next vertex's is a roll).  The same operations on the
-    same operands as :func:`_point_segment_sq` and :func:`_cross`: the same numbers.
+    same operands as :func:`geargen.planar.point_segment_sq_xy` and ``cross_xy``: the same numbers.
     """
     X1, Y1 = X[[1, 2, 0]], Y[[1, 2, 0]]                      # edge k runs vertex k -> k+1
     ex, ey = X1 - X, Y1 - Y

@@ -7,7 +7,15 @@ UTF-8, one trailing newline.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
+
+
+def json_number(value, digits: int = 6) -> float | None:
+    """``value`` rounded to ``digits`` for a JSON file, or None where it is not finite
+    (JSON has no NaN or infinity)."""
+    value = float(value)
+    return round(value, digits) if math.isfinite(value) else None
 
 
 def json_text(data) -> str:

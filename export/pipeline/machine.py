@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from export.formats.assembly import write_assembly
-from export.formats.json import write_json
+from export.formats.json import json_number, write_json
 from export.parts.machine_layout import MachineLayout, handover_solids, sweep_top
 from export.parts.mass import model_inertia
 from export.pipeline.animation import handover_gif
@@ -25,11 +25,6 @@ from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
 from linkage.loads import picker_loads, planter_loads
 from linkage.machine import machine_config_from_table, speed_chain
-
-
-def _finite(x, digits: int = 6):
-    x = float(x)
-    return round(x, digits) if math.isfinite(x) else None
 
 
 def gear_materials(model, library: dict) -> dict:
@@ -91,42 +86,42 @@ def _rms(x):
 def summaries(res: dict) -> tuple[dict, dict, list]:
     """The ``machine``, ``loads`` and ``strength`` sections of summary.json."""
     ch, mc, lp, lk = res["chain"], res["config"], res["planter"], res["picker"]
-    machine = {"carrier_rpm": _finite(ch.carrier_rpm), "plants_per_min_per_row": _finite(ch.plants_per_min_per_row),
-               "picker_plants_per_min_per_row": _finite(ch.picker_plants_per_min_per_row)
+    machine = {"carrier_rpm": json_number(ch.carrier_rpm), "plants_per_min_per_row": json_number(ch.plants_per_min_per_row),
+               "picker_plants_per_min_per_row": json_number(ch.picker_plants_per_min_per_row)
                if ch.picker_plants_per_min_per_row is not None else None,
                "speed_chain_ok": bool(ch.ok), "forward_speed_mm_s": ch.forward_speed,
                "plant_spacing_mm": ch.plant_spacing, "rows": ch.rows,
-               "plants_per_min": _finite(ch.plants_per_min), "speed_margin": ch.speed_margin,
+               "plants_per_min": json_number(ch.plants_per_min), "speed_margin": ch.speed_margin,
                "picker_crank_rpm": ch.picker_crank_rpm,
-               "shortfall_per_min": _finite(ch.shortfall_per_min) if ch.shortfall_per_min is not None else None,
-               "crank_rpm_needed": _finite(ch.crank_rpm_needed) if ch.crank_rpm_needed is not None else None}
+               "shortfall_per_min": json_number(ch.shortfall_per_min) if ch.shortfall_per_min is not None else None,
+               "crank_rpm_needed": json_number(ch.crank_rpm_needed) if ch.crank_rpm_needed is not None else None}
     mean_p = float(np.mean(lp.power))
     mean_k = float(np.mean(lk.power)) if lk is not None else 0.0
-    loads = {"carrier_torque_peak_Nm": _finite(np.abs(lp.torque).max()),
-             "carrier_torque_rms_Nm": _finite(_rms(lp.torque)),
-             "carrier_power_peak_W": _finite(np.abs(lp.power).max()),
-             "carrier_power_mean_W": _finite(mean_p),
-             "crank_torque_peak_Nm": _finite(np.abs(lk.torque).max()) if lk is not None else None,
-             "crank_torque_rms_Nm": _finite(_rms(lk.torque)) if lk is not None else None,
-             "crank_power_peak_W": _finite(np.abs(lk.power).max()) if lk is not None else None,
-             "crank_power_mean_W": _finite(mean_k) if lk is not None else None,
-             "power_W": _finite(mean_p + mean_k),
-             "machine_power_W": _finite(ch.rows * (mean_p + mean_k)),
-             "soil_force_peak_N": _finite(np.linalg.norm(lp.soil_force, axis=1).max()),
-             "meshes": [{"name": m.name, "F_n_peak_N": _finite(m.F_n.max()),
-                         "torque_peak_Nm": _finite(np.abs(m.torque).max())} for m in lp.meshes],
+    loads = {"carrier_torque_peak_Nm": json_number(np.abs(lp.torque).max()),
+             "carrier_torque_rms_Nm": json_number(_rms(lp.torque)),
+             "carrier_power_peak_W": json_number(np.abs(lp.power).max()),
+             "carrier_power_mean_W": json_number(mean_p),
+             "crank_torque_peak_Nm": json_number(np.abs(lk.torque).max()) if lk is not None else None,
+             "crank_torque_rms_Nm": json_number(_rms(lk.torque)) if lk is not None else None,
+             "crank_power_peak_W": json_number(np.abs(lk.power).max()) if lk is not None else None,
+             "crank_power_mean_W": json_number(mean_k) if lk is not None else None,
+             "power_W": json_number(mean_p + mean_k),
+             "machine_power_W": json_number(ch.rows * (mean_p + mean_k)),
+             "soil_force_peak_N": json_number(np.linalg.norm(lp.soil_force, axis=1).max()),
+             "meshes": [{"name": m.name, "F_n_peak_N": json_number(m.F_n.max()),
+                         "torque_peak_Nm": json_number(np.abs(m.torque).max())} for m in lp.meshes],
              "model": {"soil_resistance_N_mm2": mc.soil_resistance, "beak_width_mm": res["beak_width"],
                        "seedling_mass_kg": mc.seedling_mass,
-                       "part_masses_kg": {k: _finite(v.mass) for k, v in sorted(res["inertia"].items())}}}
+                       "part_masses_kg": {k: json_number(v.mass) for k, v in sorted(res["inertia"].items())}}}
     strength = [{"name": r.name, "material": r.material, "teeth": r.teeth,
-                 "module_mm": _finite(r.module), "face_mm": r.face,
-                 "root_stress_max_MPa": _finite(r.root_stress_max),
-                 "contact_stress_max_MPa": _finite(r.contact_stress_max),
-                 "safety_bending": _finite(r.safety_bending),
-                 "safety_contact": _finite(r.safety_contact),
+                 "module_mm": json_number(r.module), "face_mm": r.face,
+                 "root_stress_max_MPa": json_number(r.root_stress_max),
+                 "contact_stress_max_MPa": json_number(r.contact_stress_max),
+                 "safety_bending": json_number(r.safety_bending),
+                 "safety_contact": json_number(r.safety_contact),
                  "weakest_tooth": r.weakest_tooth,
-                 "z_eq_min": _finite(r.z_eq.min(), 3),
-                 "face_needed_mm": _finite(r.face_needed, 2),
+                 "z_eq_min": json_number(r.z_eq.min(), 3),
+                 "face_needed_mm": json_number(r.face_needed, 2),
                  "target_safety": r.target_safety,
                  "outside_lewis_table": r.below_table} for r in res["ratings"]]
     return machine, loads, strength
@@ -209,18 +204,18 @@ def plan_handover(mech, mc, chain):
 
 def handover_summary(ho: dict) -> dict:
     pl, ar, lay = ho["placement"], ho["arrival"], ho["layout"]
-    return {"drop_height_mm": pl.drop_height, "drop_height_min_mm": _finite(ho["h_min"], 3),
-            "receive_point_mm": [_finite(v, 4) for v in pl.receive_point],
-            "drop_point_mm": [_finite(v, 4) for v in pl.drop_point],
-            "picker_D_mm": [_finite(v, 4) for v in pl.picker_origin], "picker_dz_mm": _finite(lay.dz, 4),
-            "fall_time_s": _finite(ar.fall_time), "arrival_turn_deg": _finite(ar.arrival_turn, 4),
-            "window_s": ar.window, "window_turn_deg": [_finite(v, 4) for v in ar.window_turn],
-            "drift_mm": _finite(ar.drift, 4), "capture_radius_mm": ar.capture_radius,
-            "miss_mm": _finite(ar.miss, 4), "window_ok": bool(ar.ok),
+    return {"drop_height_mm": pl.drop_height, "drop_height_min_mm": json_number(ho["h_min"], 3),
+            "receive_point_mm": [json_number(v, 4) for v in pl.receive_point],
+            "drop_point_mm": [json_number(v, 4) for v in pl.drop_point],
+            "picker_D_mm": [json_number(v, 4) for v in pl.picker_origin], "picker_dz_mm": json_number(lay.dz, 4),
+            "fall_time_s": json_number(ar.fall_time), "arrival_turn_deg": json_number(ar.arrival_turn, 4),
+            "window_s": ar.window, "window_turn_deg": [json_number(v, 4) for v in ar.window_turn],
+            "drift_mm": json_number(ar.drift, 4), "capture_radius_mm": ar.capture_radius,
+            "miss_mm": json_number(ar.miss, 4), "window_ok": bool(ar.ok),
             "closed_interval_checked": ar.closed_ok is not None,
-            "closed_turn_deg": None if ho["closed_turn"] is None else [_finite(v, 4) for v in ho["closed_turn"]],
-            "closed_miss_deg": None if ar.closed_miss is None else _finite(ar.closed_miss, 4),
-            "speed_ratio": _finite(lay.ratio), "throw_carrier_turn_deg": _finite(float(lay.carrier_turn(0.0)), 4)}
+            "closed_turn_deg": None if ho["closed_turn"] is None else [json_number(v, 4) for v in ho["closed_turn"]],
+            "closed_miss_deg": None if ar.closed_miss is None else json_number(ar.closed_miss, 4),
+            "speed_ratio": json_number(lay.ratio), "throw_carrier_turn_deg": json_number(float(lay.carrier_turn(0.0)), 4)}
 
 
 @dataclass(frozen=True)
@@ -292,8 +287,8 @@ def _combined_sweep(mech, lay, s: dict):
     data = res.pairs
     tight = sorted(data, key=lambda p: p.min_clearance)[:8]
     s["check"] = {"clean": res.clean, "pairs": len(data),
-                  "smallest": [{"a": p.a, "b": p.b, "min_clearance": _finite(p.min_clearance, 4),
-                                "crank_turn": _finite(p.angle, 4)} for p in tight],
+                  "smallest": [{"a": p.a, "b": p.b, "min_clearance": json_number(p.min_clearance, 4),
+                                "crank_turn": json_number(p.angle, 4)} for p in tight],
                   "collisions": [{"a": p.a, "b": p.b, "ranges": [c.as_dict() for c in p.collisions]}
                                  for p in res.collisions]}
     best = tight[0] if tight else None

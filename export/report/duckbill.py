@@ -3,13 +3,9 @@ from __future__ import annotations
 
 import math
 
+from export.formats.json import json_number
 from linkage.duckbill import EVENTS, DuckbillDesign, design_duckbill
 from linkage.planter_config import PlanterConfig
-
-
-def _r(v, nd=6):
-    v = float(v)
-    return None if not math.isfinite(v) else round(v, nd)
 
 
 def duckbill_design(cfg: PlanterConfig) -> DuckbillDesign:
@@ -21,38 +17,38 @@ def duckbill_summary(d: DuckbillDesign) -> dict:
     """JSON-ready summary: the contract keys of ``geargen analyze --json`` plus detail."""
     s, t = d.spec, d.timing
     return {
-        "timing_deg": {k: _r(math.degrees(v)) for k, v in zip(EVENTS, t.chi)},
+        "timing_deg": {k: json_number(math.degrees(v)) for k, v in zip(EVENTS, t.chi)},
         "timing_spec": {k: v for k, v in zip(EVENTS, s.timing)},
-        "cam_angle_deg": {k: _r(math.degrees(v)) for k, v in zip(EVENTS, t.gamma)},
-        "soil_exit_deg": _r(math.degrees(t.soil_exit)),
+        "cam_angle_deg": {k: json_number(math.degrees(v)) for k, v in zip(EVENTS, t.gamma)},
+        "soil_exit_deg": json_number(math.degrees(t.soil_exit)),
         "receiving_target": t.receiving_target,
-        "receiving_deg": _r(math.degrees(t.receiving)),
-        "open_gap_mm": _r(d.open_gap),
-        "tip_gap_open_mm": _r(d.tip_gap_open),
+        "receiving_deg": json_number(math.degrees(t.receiving)),
+        "open_gap_mm": json_number(d.open_gap),
+        "tip_gap_open_mm": json_number(d.tip_gap_open),
         "pot_diameter_mm": s.pot_diameter,
         "pot_clearance_mm": s.pot_clearance,
-        "jaw_angle_deg": _r(d.jaw_angle),
-        "jaw_angle_needed_deg": _r(d.jaw_angle_needed),
+        "jaw_angle_deg": json_number(d.jaw_angle),
+        "jaw_angle_needed_deg": json_number(d.jaw_angle_needed),
         "max_jaw_angle_deg": s.max_jaw_angle,
-        "follower_swing_deg": _r(math.degrees(d.cam.program.lift)),
-        "max_pressure_angle_deg": _r(d.max_pressure_angle),
-        "max_pressure_at_cam_deg": _r(d.max_pressure_at),
+        "follower_swing_deg": json_number(math.degrees(d.cam.program.lift)),
+        "max_pressure_angle_deg": json_number(d.max_pressure_angle),
+        "max_pressure_at_cam_deg": json_number(d.max_pressure_at),
         "pressure_angle_limit_deg": s.pressure_angle_limit,
-        "min_pitch_radius_of_curvature_mm": _r(d.min_convex_radius),
+        "min_pitch_radius_of_curvature_mm": json_number(d.min_convex_radius),
         "roller_radius_mm": s.roller_radius,
         "curvature_margin_mm": s.curvature_margin,
-        "min_profile_radius_mm": _r(d.min_profile_radius),
-        "gap_at_receiving_mm": _r(d.gap_at_receiving),
-        "released_pot_clearance_mm": _r(d.released_pot_clearance),
+        "min_profile_radius_mm": json_number(d.min_profile_radius),
+        "gap_at_receiving_mm": json_number(d.gap_at_receiving),
+        "released_pot_clearance_mm": json_number(d.released_pot_clearance),
         "pot_height_mm": s.pot_height,
-        "hole": {"entering_mm": _r(d.hole_entering), "leaving_mm": _r(d.hole_leaving),
-                 "width_mm": _r(max(d.hole_entering, d.hole_leaving)),
-                 "span_mm": _r(d.hole_span)},
+        "hole": {"entering_mm": json_number(d.hole_entering), "leaving_mm": json_number(d.hole_leaving),
+                 "width_mm": json_number(max(d.hole_entering, d.hole_leaving)),
+                 "span_mm": json_number(d.hole_span)},
         "laws": {"rise": s.rise_law, "return": s.return_law},
-        "cam": {"base_radius_mm": s.base_radius, "pivot_mm": [_r(v) for v in d.cam.pivot],
+        "cam": {"base_radius_mm": s.base_radius, "pivot_mm": [json_number(v) for v in d.cam.pivot],
                 "lever_length_mm": s.lever_length, "jaw_ratio": s.jaw_ratio,
-                "closed_lever_angle_deg": _r(math.degrees(d.cam.alpha_closed))},
-        "jaws": {"hinge_mm": [_r(v) for v in d.jaws.hinge], "sheet_thickness_mm": s.sheet_thickness},
+                "closed_lever_angle_deg": json_number(math.degrees(d.cam.alpha_closed))},
+        "jaws": {"hinge_mm": [json_number(v) for v in d.jaws.hinge], "sheet_thickness_mm": s.sheet_thickness},
         "checks": [{"check": k, "passed": bool(v)} for k, v in d.checks.items()],
         "ok": d.ok,
     }

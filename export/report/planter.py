@@ -1,16 +1,11 @@
 """The planter's analysis as plain data (JSON) and as text for people."""
 from __future__ import annotations
 
-import math
 
 
+from export.formats.json import json_number
 from linkage.planter import DesignBatch, PlanterMetrics, evaluate_planter
 from linkage.planter_config import PlanterConfig
-
-
-def _num(v, nd=6):
-    v = float(v)
-    return None if not math.isfinite(v) else round(v, nd)
 
 
 def requirement_rows(case, m: PlanterMetrics, k: int = 0) -> list[dict]:
@@ -20,7 +15,7 @@ def requirement_rows(case, m: PlanterMetrics, k: int = 0) -> list[dict]:
     def add(entry, role, value, limit, ok, unit):
         """Status: "met"/"missed" for a constraint; "objective" (minimised) with its value
         and, where it has a limit, whether it is within it.  ``met`` is None for objectives."""
-        entry.update(role=role, value=_num(value), limit=limit, unit=unit)
+        entry.update(role=role, value=json_number(value), limit=limit, unit=unit)
         if role == "constraint":
             entry.update(status="met" if ok else "missed", met=bool(ok))
         else:
@@ -30,31 +25,31 @@ def requirement_rows(case, m: PlanterMetrics, k: int = 0) -> list[dict]:
 
     for j, r in enumerate(case.positions):
         e = m.position_errors[k, j]
-        add({"kind": "position", "target": r.target, "frame": r.frame, "error_mm": _num(e)},
+        add({"kind": "position", "target": r.target, "frame": r.frame, "error_mm": json_number(e)},
             r.role, e, r.tolerance if r.role == "constraint" or r.tolerance > 0 else None,
             e <= r.tolerance, "mm")
     for j, r in enumerate(case.heights):
         e = m.height_margins[k, j]
-        add({"kind": "height", "target": r.target, "y_min": r.y_min, "margin_mm": _num(e)},
+        add({"kind": "height", "target": r.target, "y_min": r.y_min, "margin_mm": json_number(e)},
             "constraint", e, 0.0, e >= 0, "mm")
     for j, r in enumerate(case.coincidences):
         e = m.coincidence_errors[k, j]
-        add({"kind": "coincide", "targets": list(r.targets), "error_mm": _num(e)},
+        add({"kind": "coincide", "targets": list(r.targets), "error_mm": json_number(e)},
             r.role, e, r.tolerance if r.role == "constraint" or r.tolerance > 0 else None,
             e <= r.tolerance, "mm")
     for j, r in enumerate(case.attitudes):
         e = m.attitude_errors[k, j]
-        add({"kind": "attitude", "target": r.target, "error_deg": _num(e)},
+        add({"kind": "attitude", "target": r.target, "error_deg": json_number(e)},
             r.role, e, r.tolerance, e <= r.tolerance, "deg")
     for j, r in enumerate(case.swing_limits):
         e = m.swings[k, j]
-        add({"kind": "swing", "segment": list(r.segment), "swing_deg": _num(e)},
+        add({"kind": "swing", "segment": list(r.segment), "swing_deg": json_number(e)},
             r.role, e, r.max if r.role == "constraint" or r.max < 180 else None,
             e <= r.max, "deg")
     for j, r in enumerate(case.depths):
         e = m.depth_errors[k, j]
-        add({"kind": "depth", "depth": r.depth, "depth_mm": _num(m.depth[k]),
-             "error_mm": _num(e)}, r.role, e, r.tolerance, e <= r.tolerance, "mm")
+        add({"kind": "depth", "depth": r.depth, "depth_mm": json_number(m.depth[k]),
+             "error_mm": json_number(e)}, r.role, e, r.tolerance, e <= r.tolerance, "mm")
     return requirements
 
 
@@ -65,19 +60,19 @@ def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k
     return {
         "design": {"L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
                    "phi": list(d.phi), "chi": list(d.chi)},
-        "A0": [_num(v) for v in m.A0[k]],
-        "tips": [[_num(v) for v in p] for p in m.tips[k]],
-        "deviations": [_num(v) for v in m.deviations[k]],
-        "deviation_sum": _num(m.deviation_sum[k]),
-        "swing_deg": _num(m.swing[k]),
-        "height": _num(m.height[k]),
-        "depth": _num(m.depth[k]),
-        "convexity": {"sun": _num(m.convexity_sun[k]), "idler": _num(m.convexity_idler[k])},
-        "rho_min": {"sun": _num(m.rho_min_sun[k]), "idler": _num(m.rho_min_idler[k])},
-        "min_ratio": _num(m.min_ratio[k]),
-        "hole_width": _num(m.hole_width[k]) if m.hole_width is not None else None,
-        "housing_clearance": _num(m.housing_clearance[k]),
-        "branch_clearance": _num(m.branch_clearance[k]),
+        "A0": [json_number(v) for v in m.A0[k]],
+        "tips": [[json_number(v) for v in p] for p in m.tips[k]],
+        "deviations": [json_number(v) for v in m.deviations[k]],
+        "deviation_sum": json_number(m.deviation_sum[k]),
+        "swing_deg": json_number(m.swing[k]),
+        "height": json_number(m.height[k]),
+        "depth": json_number(m.depth[k]),
+        "convexity": {"sun": json_number(m.convexity_sun[k]), "idler": json_number(m.convexity_idler[k])},
+        "rho_min": {"sun": json_number(m.rho_min_sun[k]), "idler": json_number(m.rho_min_idler[k])},
+        "min_ratio": json_number(m.min_ratio[k]),
+        "hole_width": json_number(m.hole_width[k]) if m.hole_width is not None else None,
+        "housing_clearance": json_number(m.housing_clearance[k]),
+        "branch_clearance": json_number(m.branch_clearance[k]),
         "center_distance": d.center_distance,
         "plant_spacing": case.plant_spacing,
         "requirements": requirement_rows(case, m, k),
