@@ -648,9 +648,9 @@ class PlanterMetrics:
     attitude_errors : (N, A) |beak axis - required| (deg).
     swing : (N,) range of the arm's absolute angle over the in-soil segment (deg).
     swings : (N, S) the same over each swing requirement's segment (deg).
-    height : (N,) vertical extent of the static trajectory (mm).
+    height : (N,) or None, vertical extent of the static trajectory (mm).
     convexity_sun, convexity_idler : (N,) convexity value k of each pitch curve.
-    rho_min_sun, rho_min_idler : (N,) smallest convex radius of curvature (mm).
+    rho_min_sun, rho_min_idler : (N,) or None, smallest convex radius of curvature (mm).
     min_ratio : (N,) smallest phi'(chi) over the turn; the design is valid only if > 0.
     hole_width : (N,) or None, hole span in the soil frame (mm).
     housing_clearance : (N,) lowest point of the planet centres' circle above the soil line
@@ -669,11 +669,11 @@ class PlanterMetrics:
     attitude_errors: np.ndarray
     swing: np.ndarray
     swings: np.ndarray
-    height: np.ndarray
+    height: np.ndarray | None
     convexity_sun: np.ndarray
     convexity_idler: np.ndarray
-    rho_min_sun: np.ndarray
-    rho_min_idler: np.ndarray
+    rho_min_sun: np.ndarray | None
+    rho_min_idler: np.ndarray | None
     min_ratio: np.ndarray
     hole_width: np.ndarray | None
     housing_clearance: np.ndarray
@@ -749,9 +749,16 @@ def _wrap(angle):
     return (angle + np.pi) % TWO_PI - np.pi
 
 
-def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = True
-                     ) -> PlanterMetrics:
-    """Judge ``N`` designs against the case's requirements in one vectorised pass."""
+def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = True,
+                     with_path: bool = True, with_radius: bool = True) -> PlanterMetrics:
+    """Judge ``N`` designs against the case's requirements in one vectorised pass.
+
+    The metrics no requirement needs are optional (None when not asked for): the hole
+    width, the path's height (the depth is computed whenever the case requires one)
+    and the pitch curves' smallest radii of curvature.  The synthesis asks only for
+    what its objectives and constraints read: on its hot path each costs as much as
+    a tenth of the evaluation.
+    """
     law = designs.law()
     N, n = designs.chi.shape
     targets = n + 1
@@ -816,12 +823,14 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     # grid's arrays are the synthesis's hot path, and a sine costs as much as a dozen
     # multiplications).
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    y = np.add(designs.psi_a[:, None], Phi)
-    np.sin(y, out=y)
-    y *= L1
-    y += L2 * np.sin(arm)
-    y_low = refined_extreme(y, "min")
-    height = refined_extreme(y, "max") - y_low                        # A0's y cancels
+    height = y_low = None
+    if with_path or case.depths:
+        y = np.add(designs.psi_a[:, None], Phi)
+        np.sin(y, out=y)
+        y *= L1
+        y += L2 * np.sin(arm)
+        y_low = refined_extreme(y, "min")
+        height = refined_extreme(y, "max") - y_low                    # A0's y cancels
 
     # The other branch is branch 1 half a carrier turn later: interpolate on the grid.
     # Distances do not change under a rotation: each sample is taken in its carrier's
@@ -897,11 +906,14 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
                            sun_k.curvature.min(axis=-1)) * a / 2.0
         k_idler = np.minimum(refined_extreme(idler.curvature, "min", refine=smooth),
                              idler_k.curvature.min(axis=-1)) * a / 2.0
-        rho_sun = _min_convex_radius(sun.curvature, sun_k.curvature, smooth)
-        rho_idler = _min_convex_radius(idler.curvature, idler_k.curvature, smooth)
+        rho_sun = rho_idler = None
+        if with_radius:
+            rho_sun = _min_convex_radius(sun.curvature, sun_k.curvature, smooth)
+            rho_idler = _min_convex_radius(idler.curvature, idler_k.curvature, smooth)
     min_ratio = np.minimum(i.min(axis=-1), sun_k.dtheta.min(axis=-1))
     A0 = hinge_A0(designs, case.planting_point)
-    depth = case.soil_y - (A0[:, 1] + y_low)          # planting depth: lowest tip below the soil
+    # planting depth: the lowest tip below the soil
+    depth = None if y_low is None else case.soil_y - (A0[:, 1] + y_low)
     depth_errors = np.stack([np.abs(depth - r.depth) for r in case.depths], axis=-1) \
         if case.depths else np.zeros((N, 0))
     return PlanterMetrics(

@@ -249,7 +249,8 @@ class PlanterProblem(Problem):
 
     def metrics(self, X: np.ndarray):
         return evaluate_planter(self.case, batch_from_vectors(X, self.n),
-                                with_hole="hole_width" in self.objective_names)
+                                with_hole="hole_width" in self.objective_names,
+                                with_path=False, with_radius="rho_min" in self.objective_names)
 
     def objectives_of(self, m) -> np.ndarray:
         """F columns (N, n_obj), minimised."""

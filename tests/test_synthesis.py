@@ -52,6 +52,30 @@ def test_a_design_in_a_batch_has_the_same_bits_as_alone(problem):
         assert np.array_equal(out["F"][k], one["F"][0]) and np.array_equal(out["G"][k], one["G"][0]), k
 
 
+@pytest.mark.parametrize("objectives", [None, ("deviation", "rho_min", "swing")])
+def test_the_problem_skips_only_metrics_it_does_not_read(planter_example, objectives):
+    """The synthesis leaves out the path's height and (unless an objective) the radii of
+    curvature: F and G are bit for bit those of the full evaluation."""
+    from dataclasses import replace
+    from linkage.planter import evaluate_planter
+    from linkage.synthesis import batch_from_vectors
+    cfg = planter_config(planter_example)
+    problem = PlanterProblem(cfg.case, cfg.design.knots,
+                             replace(SynthesisConfig(), objectives=objectives))
+    X = population(problem, 200, seed=11)
+    out = {}
+    problem._evaluate(X, out)
+    with np.errstate(all="ignore"):
+        full = evaluate_planter(cfg.case, batch_from_vectors(X, problem.n))
+        F = problem.objectives_of(full)
+    assert full.height is not None and full.rho_min_sun is not None
+    assert np.array_equal(out["F"], np.where(np.isfinite(F), F, 1e9))
+    assert np.array_equal(out["G"], problem.constraints_of(X, full))
+    skipped = problem.metrics(X)
+    assert skipped.height is None and skipped.hole_width is None
+    assert (skipped.rho_min_sun is None) == (objectives is None)
+
+
 def test_sampling_gives_sorted_mostly_valid_designs(problem):
     X = population(problem, 400)
     n = problem.n
