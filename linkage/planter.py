@@ -494,21 +494,22 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
 #: The branch clearance is sampled on every CLEARANCE_STRIDE-th sample of the grid
 #: (60 of 180, 6 deg apart) and refined around this many of each design's best
 #: samples (by value less half the larger step to a neighbour; at least two samples
-#: apart): exact states there and at half and one clearance-grid step either side,
-#: then, for the CLEARANCE_DESCENTS candidates best so far, a descent from the best
-#: of those whose step (a quarter grid step) halves CLEARANCE_STAGES times (to 1/64
-#: of a grid step, 0.09 deg; descending from all three gives the same numbers, bit for
-#: bit, on the
-#: 2000 designs below); branch 2 solved by
-#: CLEARANCE_NEWTON Newton steps from the parabola through the interpolated leads of
-#: the three samples.  Against a 5760-sample exact reference, on 2000 valid designs of
-#: a synthesis run: within 0.012 mm for all (all 180 samples with two candidates and
-#: three stages: up to 0.35 mm, 0.6 % of them above 0.05 mm, and slower): wider
-#: windows catch the narrow dips that a denser grid with narrow windows missed.
+#: apart): exact states at half a clearance-grid step either side of each (the grid's
+#: own values steer the search there); then, for the CLEARANCE_DESCENTS candidates
+#: best so far, a descent from the best of those five whose step (a quarter grid step)
+#: halves CLEARANCE_STAGES times (to 1/32 of a grid step) and ends with the vertex of
+#: the parabola through the last three squared distances; branch 2 solved by two
+#: Newton steps from the parabola through the interpolated leads of the three samples.
+#: Against a 5760-sample exact reference, on 2000 valid designs of a synthesis run:
+#: -0.004 to +0.25 mm, 0.1 % of them above 0.05 mm (one Newton step read up to 0.24 mm
+#: too little where the law is steep); against it refined 64x around its minimum, on
+#: the test's random designs: 0 to +0.0034 mm (without the parabola up to +0.037).  (All 180 samples with two
+#: candidates and three stages: up to 0.35 mm, 0.6 % of them above 0.05 mm, and
+#: slower: wider windows catch the narrow dips that a denser grid with narrow windows
+#: missed.)
 CLEARANCE_CANDIDATES = 3
 CLEARANCE_FIRST = 5
-CLEARANCE_STAGES = 5
-CLEARANCE_NEWTON = 1
+CLEARANCE_STAGES = 4
 CLEARANCE_STRIDE = 3
 CLEARANCE_DESCENTS = 2
 
@@ -520,15 +521,17 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
     lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
     samples, branch 2's idler state ahead of branch 1's (by interpolation).  Around each
-    candidate sample k the distance is taken at grid[k], +- h/2, +- h and then, for the
+    candidate sample k the distance is taken at grid[k] +- h/2 (with the grid's values at
+    grid[k] and grid[k] +- h, the five steer the search) and then, for the
     CLEARANCE_DESCENTS candidates best so far, from the best of those by a descent
-    whose step halves each stage: it converges on the continuum's minimum where the
+    whose step halves each stage, ending at the vertex of the parabola through the
+    last stage's squared distances: it converges on the continuum's minimum where the
     distance has one minimum within the window (near a minimum the closest features
     move smoothly; the sampled minimum may sit a kink away).  At each state branch 2
-    is solved from Phi(chi2) = Phi(chi) + pi by Newton steps from the interpolated
-    lead, and both poses come from the law.  Every value is an exact distance at a
-    real pair of states, so the result never reads less than the continuum's minimum
-    (to the Newton step's 1e-6 mm).
+    is solved from Phi(chi2) = Phi(chi) + pi by two Newton steps from the interpolated
+    lead, and both poses come from the law.  Only these exact states count: every
+    value is an exact distance at a real pair of states, so the result never reads
+    less than the continuum's minimum (to the second Newton step's square).
 
     Distances do not change under a rotation, so each state is taken in branch 1's
     carrier frame (the carrier arm A0 -> planet along +x): both planets are fixed there,
@@ -589,13 +592,14 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         # one call of the law for branch 1 (Phi, Phi(chi + pi)) and Newton's first step
         Phi, ratio = law.derivatives(np.concatenate([chi, chi + math.pi, chi2], axis=1), (0, 1))
         target, Phi1h, Phi2 = Phi[:, :P_] + math.pi, Phi[:, P_:2 * P_], Phi[:, 2 * P_:]
-        for step in range(CLEARANCE_NEWTON):
-            if step:
-                Phi2, i2 = law.derivatives(chi2, (0, 1))
-            else:
-                i2 = ratio[:, 2 * P_:]
-            chi2 = np.clip(chi2 - (Phi2 - target) / i2, chi, chi + TWO_PI)
-        Phi2h = law.derivatives(chi2 + math.pi, (0,))[0]
+        chi2 = np.clip(chi2 - (Phi2 - target) / ratio[:, 2 * P_:], chi, chi + TWO_PI)
+        # A second Newton step shares its law evaluation with Phi(chi2 + pi), which
+        # follows the step to first order (an error of the step's square): where the
+        # law is steep the first step alone left branch 2 off its state (by up to
+        # 0.24 mm of clearance, read too small, in 2000 designs of a run).
+        Q, dQ = law.derivatives(np.concatenate([chi2, chi2 + math.pi], axis=1), (0, 1))
+        shift = (target - Q[:, :P_]) / dQ[:, :P_]
+        Phi2h = Q[:, P_:] + dQ[:, P_:] * shift
         rho1, rho2 = kappa - Phi1h, kappa - Phi2h
         c1, s1, c2, s2 = np.cos(rho1), np.sin(rho1), np.cos(rho2), np.sin(rho2)
         tx, ty = L1 + L2 * c1, L2 * s1                   # branch 1's tip
@@ -611,8 +615,15 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     C = k.shape[1]
     cands = (centre, l1, lead_slope, lead_curve)
     first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
-    s0 = np.repeat(first, C)[None, :].repeat(N, axis=0)
-    d0 = at(s0, cands).reshape(N, first.size, C)
+    # The grid's own samples (s = -1, 0, 1) steer the search with their values
+    # (branch 2 interpolated there, or lower bounds); the states between are exact.
+    new_s = first[1::2]
+    d_new = at(np.repeat(new_s, C)[None, :].repeat(N, axis=0), cands).reshape(N, new_s.size, C)
+    found = d_new.min(axis=(1, 2))                       # the best exact value so far
+    d0 = np.empty((N, first.size, C))
+    d0[:, 1::2] = d_new
+    d0[:, 0::2] = np.stack([values[rr, (k + off) % M] for off in (-1, 0, 1)], axis=1)
+    np.copyto(d0, np.inf, where=np.isnan(d0))
     j = np.argmin(d0, axis=1)                            # (N, C)
     best = np.take_along_axis(d0, j[:, None], axis=1)[:, 0]
     s = first[j]
@@ -624,12 +635,24 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     step = 1.0 / (CLEARANCE_FIRST - 1)
     for _ in range(CLEARANCE_STAGES):
         d = at(np.concatenate([s - step, s + step], axis=1), cands).reshape(N, 2, C)
+        found = np.minimum(found, d.min(axis=(1, 2)))
         cand = np.concatenate([best[:, None], d], axis=1)
         j = np.argmin(cand, axis=1)
         best = np.take_along_axis(cand, j[:, None], axis=1)[:, 0]
+        s_last, step_last = s, step
         s = s + np.array([0.0, -step, step])[j]
         step *= 0.5
-    return best.min(axis=-1)
+    # The last stage's three states, (s - step, s, s + step): the vertex of the parabola
+    # through their squared distances (nearly one where the closest features pass each
+    # other smoothly), at most half a step beyond them.
+    f = cand * cand
+    fl, f0, fr = f[:, 1], f[:, 0], f[:, 2]
+    den = fl - 2.0 * f0 + fr
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = s_last + 0.5 * step_last * (fl - fr) / den
+    v = np.clip(v, s_last - 1.5 * step_last, s_last + 1.5 * step_last)
+    v = np.where((den > 0) & np.isfinite(v), v, s)
+    return np.minimum(found, at(v, cands).min(axis=-1))
 
 
 # --------------------------------------------------------------------------- metrics

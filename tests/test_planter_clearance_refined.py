@@ -16,17 +16,25 @@ from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots
                                SynthesisConfig, batch_from_vectors)
 
 
-def dense_clearance(case, batch, samples):
-    """Every sample exact: branch 2 solved by law.inverse (60 safeguarded Newton steps)."""
-    law = batch.law()
-    chi = turn_samples(samples)
+def clearance_at(case, batch, law, chi):
+    """Exact wedge-to-other-arm distances at idler states chi (N, M): branch 2 solved by
+    law.inverse (60 safeguarded Newton steps)."""
     p1 = planter_pose(batch, case.planting_point, chi, law)
-    p2 = planter_pose(batch, case.planting_point,
-                      second_branch_chi(law, np.broadcast_to(chi, (batch.size, samples))), law)
+    p2 = planter_pose(batch, case.planting_point, second_branch_chi(law, chi), law)
     axis = beak_axis_angle(batch, case.beak, p2.arm_angle)
     mount = p2.tip - case.beak.length * np.stack([np.cos(axis), np.sin(axis)], -1)
-    return triangle_segment_distance(beak_corners(batch, case.beak, p1), p2.planet,
-                                     mount).min(axis=-1)
+    return triangle_segment_distance(beak_corners(batch, case.beak, p1), p2.planet, mount)
+
+
+def dense_clearance(case, batch, samples):
+    """Every sample exact, then 64 times denser within a sample and a half of the best:
+    on the steepest passes the samples alone read a few hundredths of a mm too much."""
+    law = batch.law()
+    d = clearance_at(case, batch, law, np.broadcast_to(turn_samples(samples),
+                                                       (batch.size, samples)))
+    best = turn_samples(samples)[np.argmin(d, axis=-1)]
+    local = best[:, None] + np.linspace(-1.5, 1.5, 193) * (2 * np.pi / samples)
+    return np.minimum(d.min(axis=-1), clearance_at(case, batch, law, local).min(axis=-1))
 
 
 @pytest.fixture(scope="module")
@@ -53,15 +61,14 @@ def test_refined_clearance_matches_a_dense_exact_reference(population):
     cfg, batch, got, ref = population
     assert batch.size > 250
     d = got - ref                          # > 0: the evaluation reads too much clearance
-    # The dense reference (0.0625 deg) itself reads at most a few hundredths too much
-    # on the steepest passes; the evaluation is at most 0.1 mm under it (the grid
-    # interpolates branch 2 linearly)...
-    assert d.min() > -0.1
+    # Every value the evaluation reads is an exact distance at a real pair of states:
+    # it never reads less than the reference (to the Newton steps' 1e-3 mm) ...
+    assert d.min() > -1e-3
     # ... and within 0.05 mm above it for all but 1 % (a pass narrower than both).
     assert np.mean(d > 0.05) < 0.01
     assert d.max() < 3.0
-    # Measured: -0.0012 to +0.006 mm on these designs (the wide refinement windows).
-    assert -0.01 < d.min() and d.max() < 0.05
+    # Measured: 0 to +0.0034 mm on these designs (before the closing parabola: +0.037).
+    assert d.max() < 0.02
 
 
 def test_grid_minimum_alone_misses_the_clearance(population, monkeypatch):
