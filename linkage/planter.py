@@ -23,7 +23,7 @@ import numpy as np
 from geargen.pitch import (pair_pitch_curves,
                            pitch_curves_from_derivatives, turn_samples)
 from geargen.transmission import TWO_PI, PeriodicSplineLaw, second_branch_chi  # noqa: F401 (re-exported)
-from geargen.planar import cross_xy, point_segment_sq_xy
+from geargen.planar import point_segment_sq_xy
 
 DEG = math.pi / 180.0
 
@@ -440,34 +440,65 @@ def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
 
 
 def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """Exact wedge-segment distance, all arrays of one shape (C,)."""
-    mx, my = tx - length * ux, ty - length * uy          # arm end at the beak
-    hw = 0.5 * width
-    X = np.stack([tx, mx - hw * uy, mx + hw * uy])
-    Y = np.stack([ty, my + hw * ux, my - hw * ux])
-    return _triangle_segment_distance_rows(X, Y, ax, ay, bx, by)
+    """Exact wedge-segment distance, all arrays of one shape (C,).
 
-
-def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
-    """:func:`geargen.planar.triangle_segment_distance_xy` with the vertices as rows: X, Y (3, C).
-
-    The three edges in one call each (a third of the numpy calls, on contiguous rows),
-    and what the distances and the side tests share computed once: the edges, their
-    squared lengths, each segment end's offsets from the vertices, the segment's
-    sides of the vertices (the next vertex's is a roll).  The same operations on the
-    same operands as :func:`geargen.planar.point_segment_sq_xy` and ``cross_xy``: the same numbers.
+    Taken in the wedge's own frame (tip at 0, xi along the axis towards the arm, the
+    corners at (length, +-width/2)), where the wedge is one fixed, symmetric triangle:
+    the segment's ends' distances to it need one edge and half the base (by |eta|),
+    the corners' distances to the segment share their offsets, and a segment that
+    crosses the wedge with both ends outside crosses an edge between two corners it
+    separates.  A third fewer operations than the general triangle-segment distance
+    (:func:`geargen.planar.triangle_segment_distance`, which the tests compare it with).
     """
-    X1, Y1 = X[[1, 2, 0]], Y[[1, 2, 0]]                      # edge k runs vertex k -> k+1
-    ex, ey = X1 - X, Y1 - Y
+    L, hw = float(length), 0.5 * float(width)
+    k = 1.0 / (L * L + hw * hw)
+
+    def in_frame(px, py):
+        px, py = px - tx, py - ty
+        xi = px * ux
+        xi += py * uy
+        np.negative(xi, out=xi)
+        eta = px * uy
+        eta -= py * ux
+        return xi, eta
+
+    def to_wedge(xi, eta):
+        """Squared distance from the point to the wedge, and whether it is inside."""
+        e = np.abs(eta)
+        t = xi * (L * k)
+        t += e * (hw * k)
+        np.clip(t, 0.0, 1.0, out=t)
+        dx = xi - t * L                                  # to the edge tip -> (L, hw)
+        t *= hw
+        dy = np.subtract(e, t, out=t)
+        dx *= dx
+        dy *= dy
+        dx += dy
+        base = np.subtract(e, hw, out=dy)                # to the base's half (L, 0..hw)
+        np.maximum(base, 0.0, out=base)
+        base *= base
+        off = xi - L
+        off *= off
+        base += off
+        inside = (xi <= L) & (e * L <= hw * xi)
+        return np.minimum(dx, base, out=dx), inside
+
+    a_xi, a_eta = in_frame(ax, ay)
+    b_xi, b_eta = in_frame(bx, by)
+    d2, touching = to_wedge(a_xi, a_eta)
+    db, inside_b = to_wedge(b_xi, b_eta)
+    np.minimum(d2, db, out=d2)
+    touching |= inside_b
+    ex, ey = b_xi - a_xi, b_eta - a_eta                  # the segment
     e2 = ex * ex
     e2 += ey * ey
     np.maximum(e2, 1e-300, out=e2)
-
-    def to_edges(px, py):
-        """Squared distance from the point to the nearest edge, and its sides of them."""
-        wx, wy = px - X, py - Y
+    sides = []
+    for vx, vy in ((0.0, 0.0), (L, hw), (L, -hw)):       # each corner to the segment
+        wx, wy = vx - a_xi, vy - a_eta
         side = ex * wy
-        side -= ey * wx                                      # cross_xy(X, Y, X1, Y1, *p)
+        side -= ey * wx
+        sides.append(side)
         t = wx * ex
         t += wy * ey
         t /= e2
@@ -477,18 +508,16 @@ def _triangle_segment_distance_rows(X, Y, ax, ay, bx, by) -> np.ndarray:
         wx *= wx
         wy *= wy
         wx += wy
-        return wx.min(axis=0), side
-
-    d2 = point_segment_sq_xy(X, Y, ax, ay, bx, by).min(axis=0)
-    da, sa = to_edges(ax, ay)
-    db, sb = to_edges(bx, by)
-    np.minimum(d2, da, out=d2)
-    np.minimum(d2, db, out=d2)
-    c0 = cross_xy(ax, ay, bx, by, X, Y)                        # the segment's side of vertex k
-    touching = ((sa * sb < 0) & (c0 * c0[[1, 2, 0]] < 0)).any(axis=0)
-    for v in (np.sign(sa), np.sign(sb)):                     # an end inside the triangle
-        touching |= (v[0] == v[1]) & (v[1] == v[2]) & (v[0] != 0)
-    return np.where(touching, 0.0, np.sqrt(d2))
+        np.minimum(d2, wx, out=d2)
+    c0, c1, c2 = sides
+    # both ends outside: the segment crosses the edge between two corners it separates
+    # when its ends lie on either side of that edge (tip -> upper, base, lower -> tip)
+    touching |= (c0 * c1 < 0) & ((hw * a_xi - L * a_eta) * (hw * b_xi - L * b_eta) < 0)
+    touching |= (c1 * c2 < 0) & ((a_xi - L) * (b_xi - L) < 0)
+    touching |= (c2 * c0 < 0) & ((hw * a_xi + L * a_eta) * (hw * b_xi + L * b_eta) < 0)
+    np.sqrt(d2, out=d2)
+    d2[touching] = 0.0
+    return d2
 
 
 #: The branch clearance is sampled on every CLEARANCE_STRIDE-th sample of the grid

@@ -2,7 +2,7 @@
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from geargen.planar import triangle_segment_distance, triangle_segment_distance_xy
+from geargen.planar import triangle_segment_distance
 from linkage.planter import min_wedge_segment_distance, wedge_circle
 
 
@@ -29,12 +29,21 @@ def _every_sample(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 
 
 def test_pruned_minimum_is_the_minimum_over_every_sample_bit_for_bit():
+    """Pruning by the circle's bound changes nothing: the same bits as the kernel on every
+    sample, and the general triangle-segment distance to rounding."""
+    from linkage.planter import _wedge_segment_distance
     rng = np.random.default_rng(5)
     for length, width in ((90.0, 45.0), (20.0, 60.0), (60.0, 2.0)):
         case = _random_case(rng, length=length, width=width)
         got = min_wedge_segment_distance(*case)
+        every = _wedge_segment_distance(*(np.ravel(np.broadcast_to(v, case[0].shape))
+                                          for v in case[:4]), length, width,
+                                        *(np.ravel(np.broadcast_to(v, case[0].shape))
+                                          for v in case[6:])).reshape(case[0].shape)
+        assert np.array_equal(got, every.min(axis=-1))
         want = _every_sample(*case)
-        assert np.array_equal(got, want)
+        assert np.allclose(got, want, rtol=0, atol=1e-9)
+        assert np.array_equal(got == 0, want == 0)
         assert (want == 0).any() and (want > 0).any()          # crossings and misses both
 
 
@@ -44,7 +53,10 @@ def test_nan_rows_stay_nan_and_do_not_touch_their_neighbours():
     case[0][2] = np.nan                                        # one design without a mechanism
     got = min_wedge_segment_distance(*case)
     want = _every_sample(*case)
-    assert np.isnan(got[2]) and np.array_equal(np.delete(got, 2), np.delete(want, 2))
+    assert np.isnan(got[2]) and np.allclose(np.delete(got, 2), np.delete(want, 2), rtol=0,
+                                            atol=1e-9)
+    alone = min_wedge_segment_distance(*(v[3:4] if np.ndim(v) else v for v in case))
+    assert np.array_equal(alone, got[3:4])                     # the neighbours' bits too
 
 
 @settings(max_examples=200, deadline=None)
@@ -57,10 +69,24 @@ def test_wedge_circle_holds_the_wedge_and_its_centre_is_inside(length, width):
     assert 0.0 < s <= length and R >= hw                       # centre on the axis, in the wedge
 
 
-def test_rows_form_equals_the_per_edge_form():
-    rng = np.random.default_rng(9)
-    X, Y = rng.uniform(-50, 50, (3, 500)), rng.uniform(-50, 50, (3, 500))
-    a, b = rng.uniform(-80, 80, (2, 500)), rng.uniform(-80, 80, (2, 500))
-    from linkage.planter import _triangle_segment_distance_rows
-    assert np.array_equal(_triangle_segment_distance_rows(X, Y, a[0], a[1], b[0], b[1]),
-                          triangle_segment_distance_xy(X.T, Y.T, a[0], a[1], b[0], b[1]))
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(1.0, 200.0), st.floats(0.5, 200.0),
+       st.floats(0.0, 1.0))
+def test_wedge_kernel_equals_the_general_triangle_segment_distance(seed, length, width, near):
+    """The wedge-frame kernel against geargen.planar's general one: distances to rounding,
+    touching (0) exactly where it touches; segments from far off to through the wedge."""
+    from linkage.planter import _wedge_segment_distance
+    rng = np.random.default_rng(seed)
+    C = 400
+    scale = 10.0 + near * 300.0
+    tx, ty = rng.uniform(-scale, scale, (2, C))
+    ang = rng.uniform(-np.pi, np.pi, C)
+    ux, uy = np.cos(ang), np.sin(ang)
+    ax, ay, bx, by = rng.uniform(-scale, scale, (4, C))
+    bx[:20], by[:20] = ax[:20], ay[:20]                        # degenerate: a point
+    got = _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by)
+    want = _every_sample(tx[:, None], ty[:, None], ux[:, None], uy[:, None], length, width,
+                         ax[:, None], ay[:, None], bx[:, None], by[:, None])
+    assert np.allclose(got, want, rtol=1e-12, atol=1e-9 * (1.0 + scale + length + width))
+    far = np.abs(want) > 1e-9 * (1.0 + scale + length + width)
+    assert np.all(got[~far] < 1e-6) and np.all(got[far] > 0)
