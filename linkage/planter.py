@@ -598,9 +598,8 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     rr = np.broadcast_to(rows, k.shape)
     l0, l1, l2 = (lead(rr, (k + off) % M) for off in (-1, 0, 1))
     l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
-    # The parabola through the three leads starts Newton close enough that one step
-    # gives the clearance within 3e-6 mm of three steps' (7595 valid designs of a
-    # synthesis run; the linear lead needed two steps for that).
+    # Newton starts from the parabola through the three leads (the linear lead was
+    # farther off); on steep laws one step is still not enough (see `exact` below).
     lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
@@ -611,10 +610,9 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
                                                                             # arm along +x
 
     def at(s, cands):
-        """Exact distances at chi = centre + h s, s (N, P) with P a multiple of the number
-        of candidates in ``cands`` = (centre, lead, its slope and curvature in s)."""
-        reps = s.shape[1] // cands[0].shape[1]
-        c, b, slope, curve = (np.tile(v, reps) for v in cands)
+        """Exact distances at chi = centre + h s, s (N, P), with ``cands`` = (centre, lead,
+        its slope and curvature in s) of the same shape: each state's candidate."""
+        c, b, slope, curve = cands
         chi = c + h * s
         chi2 = chi + (b + s * (slope + s * curve))       # the lead's parabola in s
         P_ = chi.shape[1]
@@ -647,7 +645,8 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     # The grid's own samples (s = -1, 0, 1) steer the search with their values
     # (branch 2 interpolated there, or lower bounds); the states between are exact.
     new_s = first[1::2]
-    d_new = at(np.repeat(new_s, C)[None, :].repeat(N, axis=0), cands).reshape(N, new_s.size, C)
+    d_new = at(np.repeat(new_s, C)[None, :].repeat(N, axis=0),
+               tuple(np.tile(v, new_s.size) for v in cands)).reshape(N, new_s.size, C)
     found = d_new.min(axis=(1, 2))                       # the best exact value so far
     d0 = np.empty((N, first.size, C))
     d0[:, 1::2] = d_new
@@ -662,8 +661,9 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         cands = tuple(np.take_along_axis(v, keep, axis=1) for v in cands)
         C = CLEARANCE_DESCENTS
     step = 1.0 / (CLEARANCE_FIRST - 1)
+    both = tuple(np.tile(v, 2) for v in cands)          # the states either side
     for _ in range(CLEARANCE_STAGES):
-        d = at(np.concatenate([s - step, s + step], axis=1), cands).reshape(N, 2, C)
+        d = at(np.concatenate([s - step, s + step], axis=1), both).reshape(N, 2, C)
         found = np.minimum(found, d.min(axis=(1, 2)))
         cand = np.concatenate([best[:, None], d], axis=1)
         j = np.argmin(cand, axis=1)
