@@ -339,6 +339,13 @@ class NearIdentitySampling(Sampling):
         return X
 
 
+def objectives_and_violations(pop) -> tuple[np.ndarray, np.ndarray]:
+    """F (P, n_obj) and CV (P,) of a pymoo population, read from its individuals directly
+    (the same arrays as ``pop.get``, which looks each key up by name on every individual:
+    0.44 against 0.18 ms for 400, on every generation's stall check)."""
+    return np.array([ind.F for ind in pop]), np.array([ind.CV[0] for ind in pop])
+
+
 class Progress(Callback):
     """Prints generation, best value of each objective among feasible designs, elapsed time."""
 
@@ -353,8 +360,7 @@ class Progress(Callback):
         self.generations = gen
         if self.stream is None or (gen % self.every and gen != 1):
             return
-        pop = algorithm.pop
-        F, cv = pop.get("F"), pop.get("CV")[:, 0]
+        F, cv = objectives_and_violations(algorithm.pop)
         ok = cv <= 0
         if ok.any():
             best = F[ok].min(axis=0)
@@ -388,7 +394,7 @@ class StallTermination(Termination):
         gen = algorithm.n_gen or 0
         pop = algorithm.pop
         if pop is not None and len(pop):
-            F, cv = pop.get("F"), pop.get("CV")[:, 0]
+            F, cv = objectives_and_violations(pop)
             ok = cv <= 0
             now = F[ok].min(axis=0) if ok.any() else np.array([cv.min()])
             scale = (np.ptp(F[ok], axis=0) if ok.sum() > 1 else np.abs(now)) + 1e-12
