@@ -194,3 +194,28 @@ def test_both_models_are_mechanisms(mech):
         assert set(model.names) <= set(T) and all(T[n].shape == (8, 3, 3) for n in model.names)
         assert {n for pair in model.joins for n in pair} <= set(model.names)
         assert model.angle_label.endswith("(deg)") and model.angle_label.startswith(model.angle_title)
+
+
+def test_a_mechanism_switched_off_is_named_and_nothing_swept_is_not_clean(tmp_path):
+    """[check].picker = false: the report names the picker as not checked, and with
+    nothing swept the verdict is "nothing checked", not "clean"."""
+    from geargen.config import load_toml
+    from export.pipeline.check import check, check_verdict_name, untimed
+    cfg = load_toml(EXAMPLES / "picker.toml")
+    cfg["check"] = {**cfg.get("check", {}), "picker": False}
+    report = check(load_mechanisms(cfg))
+    assert not report.results and report.not_checked == ["picker ([check].picker = false)"]
+    assert report.verdict == "nothing checked" and "verdict: clean" not in report.text()
+    assert "NOT checked: picker ([check].picker = false)" in report.text()
+    data = untimed(report)
+    assert data["not_checked"] == report.not_checked
+    assert check_verdict_name(data).endswith("NOT checked: picker ([check].picker = false)")
+
+
+def test_gear_mesh_switched_off_is_named_not_ok(mech):
+    from export.interference.checks import check_planter
+    res = check_planter(mech.planter, mech.check, poses=8, verify_3d=False, gear_mesh=False)
+    assert res.extra_checks["gear_mesh"]["skipped"] == "[check].gear_mesh = false"
+    from export.pipeline.check import CheckReport
+    text = CheckReport(results=[res]).text()
+    assert "gear_mesh: NOT checked" in text and "gear_mesh: ok" not in text

@@ -108,6 +108,8 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
     res = _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves)
     if check.gear_mesh if gear_mesh is None else gear_mesh:
         res.extra_checks["gear_mesh"] = gear_mesh_check(model, gear_verification)
+    else:       # the meshing pairs are still left out of the sweep: say they went unchecked
+        res.extra_checks["gear_mesh"] = {"ok": True, "skipped": "[check].gear_mesh = false"}
     return res
 
 

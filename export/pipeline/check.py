@@ -29,6 +29,7 @@ class CheckReport:
     """Sweep results of every mechanism in the config."""
 
     results: list = field(default_factory=list)        # SweepResult per mechanism
+    not_checked: list = field(default_factory=list)    # mechanisms present, switched off
     seconds: float = 0.0
 
     @property
@@ -58,7 +59,7 @@ class CheckReport:
             for k, v in r.extra_checks.items():
                 extra[f"{r.mechanism}.{k}"] = v
         return {"clean": self.clean, "pairs": pairs, "collisions": collisions, "tight": tight,
-                "excluded": excluded, "checks": extra,
+                "excluded": excluded, "checks": extra, "not_checked": list(self.not_checked),
                 "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
                             "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
                             "contact_tolerance": r.contact_tolerance,
@@ -81,7 +82,9 @@ class CheckReport:
                     lines.append(f"      interferes from {c.start:.2f} to {c.end:.2f} deg, "
                                  f"overlap up to {c.overlap_volume:.1f} mm^3 at {c.angle_max:.1f} deg")
             for k, v in r.extra_checks.items():
-                lines.append(f"  {k}: {'ok' if v.get('ok') else 'FAILED'} "
+                state = "FAILED" if not v.get("ok") else ("NOT checked" if "skipped" in v
+                                                          else "ok")
+                lines.append(f"  {k}: {state} "
                              + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
                                          if isinstance(vv, float))
                              + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem")
@@ -89,8 +92,16 @@ class CheckReport:
             lines.append(f"  not swept ({len(r.excluded)} pairs):")
             for a, b, why in r.excluded:
                 lines.append(f"    {a:24s} {b:24s} {why}")
-        lines.append("verdict: " + ("clean" if self.clean else "INTERFERENCE"))
+        lines += [f"NOT checked: {name}" for name in self.not_checked]
+        lines.append("verdict: " + self.verdict)
         return "\n".join(lines)
+
+    @property
+    def verdict(self) -> str:
+        """"clean" only when something was swept and nothing interferes."""
+        if not self.clean:
+            return "INTERFERENCE"
+        return "clean" if self.results else "nothing checked"
 
 
 def check(mech: Mechanisms, poses: int | None = None, progress=None,
@@ -114,6 +125,9 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     if mech.picker is not None and mech.check.picker:
         say(f"picker: sweeping {poses or mech.check.poses} poses")
         rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
+    rep.not_checked = [f"{kind} ([check].{kind} = false)"
+                       for kind, model in (("planter", mech.planter), ("picker", mech.picker))
+                       if model is not None and not getattr(mech.check, kind)]
     rep.seconds = time.perf_counter() - t0
     return rep
 
@@ -132,7 +146,7 @@ def check_verdict_name(data: dict) -> str:
     """The interference row; a check that was skipped (placeholder gears: no teeth to mesh,
     their pairs left out of the sweep) is named, so "pass" does not cover it."""
     skipped = [f"{name} ({c['skipped']})" for name, c in sorted(data["checks"].items())
-               if isinstance(c, dict) and c.get("skipped")]
+               if isinstance(c, dict) and c.get("skipped")] + list(data.get("not_checked", ()))
     return "no interference over a full cycle" + (f"; NOT checked: {', '.join(skipped)}"
                                                   if skipped else "")
 
@@ -155,6 +169,7 @@ def stage_check(ctx: BuildContext) -> CheckResult:
                "collisions": data["collisions"], "tight": data["tight"],
                "excluded": len(data["excluded"]), "checks": data["checks"]}
     return CheckResult(sections={"check": section},
-                       verdicts={check_verdict_name(data): report.clean},
+                       verdicts={check_verdict_name(data): report.clean} if report.results
+                       else {},
                        files=("check/check.json", "check/clearance.png"), data=data,
                        clean=report.clean)

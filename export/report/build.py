@@ -156,10 +156,13 @@ def check_section(result) -> str:
     coll = "\n".join(f"- **{c['a']} / {c['b']}** ({c['mechanism']}): "
                      + ", ".join(f"{r['start']:.2f}..{r['end']:.2f} deg" for r in c["ranges"])
                      + f", overlap {c['overlap_volume']:.1f} mm³" for c in data["collisions"])
+    verdict = "INTERFERENCE" if not result.clean else ("clean" if data["sweeps"] else
+                                                        "nothing checked")
+    unchecked = "".join(f"  NOT checked: {m}." for m in data.get("not_checked", ()))
     return ("## Interference check\n\n"
             f"{len(data['pairs'])} part pairs swept ({len(data['excluded'])} joined or meshing pairs "
             "excluded, with reasons, in `check/check.json`).  Verdict: "
-            f"**{'clean' if result.clean else 'INTERFERENCE'}**.\n\n"
+            f"**{verdict}**.{unchecked}\n\n"
             + (f"Collisions:\n\n{coll}\n\n" if coll else "")
             + "Tightest pairs:\n\n| mechanism | part | part | smallest clearance (mm) | at angle (deg) |\n"
               f"|---|---|---|---|---|\n{rows}\n\n![clearance against angle](check/clearance.png)\n")
