@@ -529,10 +529,11 @@ def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 #: halves CLEARANCE_STAGES times (to 1/32 of a grid step) and ends with the vertex of
 #: the parabola through the last three squared distances; branch 2 solved by two
 #: Newton steps from the parabola through the interpolated leads of the three samples.
-#: Against a 5760-sample exact reference, on 2000 valid designs of a synthesis run:
-#: -0.004 to +0.25 mm, 0.1 % of them above 0.05 mm (one Newton step read up to 0.24 mm
-#: too little where the law is steep); against it refined 64x around its minimum, on
-#: the test's random designs: 0 to +0.0034 mm (without the parabola up to +0.037).  (All 180 samples with two
+#: The grid's best sample is always the first candidate.  Against a 5760-sample exact
+#: reference, on 2000 valid designs of a synthesis run: -0.006 to +0.009 mm (one Newton
+#: step read up to 0.24 mm too little where the law is steep; without the grid's best
+#: as a candidate, up to 0.25 mm too much); against it refined 64x around its minimum,
+#: on random designs: 0 to +0.0034 mm (seeds 3, 101), up to +0.048 (seeds 100, 102).  (All 180 samples with two
 #: candidates and three stages: up to 0.35 mm, 0.6 % of them above 0.05 mm, and
 #: slower: wider windows catch the narrow dips that a denser grid with narrow windows
 #: missed.)
@@ -586,6 +587,9 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     np.copyto(step, 0.0, where=~np.isfinite(step))
     step *= 0.5
     work -= step
+    # The grid's own best sample is always a candidate: next to a lower bound (d - R) an
+    # exact value shows a large step that is not the distance's, and outscores it.
+    work[rows[:, 0], np.argmin(np.where(np.isnan(values), np.inf, values), axis=-1)] = -np.inf
     picks = []
     for _ in range(CLEARANCE_CANDIDATES):
         k = np.argmin(work, axis=-1)
@@ -594,12 +598,12 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
             work[rows[:, 0], (k + off) % M] = np.inf
     k = np.stack(picks, axis=1)                          # (N, C)
     centre = grid[k]
-    # lead at chi = centre + h s, s in [-1, 1]: linear between the three samples
+    # lead at chi = centre + h s, s in [-1, 1]: interpolated at the three samples
     rr = np.broadcast_to(rows, k.shape)
     l0, l1, l2 = (lead(rr, (k + off) % M) for off in (-1, 0, 1))
     l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
     # Newton starts from the parabola through the three leads (the linear lead was
-    # farther off); on steep laws one step is still not enough (see `exact` below).
+    # farther off); on steep laws one step is still not enough (see `at` below).
     lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
