@@ -152,3 +152,22 @@ def test_table_law_matches_spline_law(tmp_path, capsys):
                    '[gears.table]\nchi = [0, 90, 180]\nphi = [0, 80]\n')
     assert main(["gears", str(bad), "-o", str(tmp_path / "ob")]) == 2
     assert "gears.table.phi" in capsys.readouterr().err
+
+
+def test_a_gear_file_that_fails_its_check_is_not_clean(tmp_path, capsys, monkeypatch):
+    """The verdict covers the shipped files, not only the meshes: a DXF that fails its
+    check prints FILE CHECK FAILED and exits 1."""
+    from dataclasses import replace
+    import export.formats.gear_files as gear_files
+    real = gear_files.check_dxf
+    monkeypatch.setattr(gear_files, "check_dxf",
+                        lambda path: replace(real(path), ok=False) if path.name == "sun.dxf"
+                        else real(path))
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[gears]\nlaw = "lobed"\neccentricity = 0.1\nlobes = 2\nmodule = 1.0\n'
+                   'teeth = 36\nsize_mode = "keep-module"\nverify_poses_per_pitch = 2\n')
+    assert main(["gears", str(cfg), "-o", str(tmp_path / "g")]) == 1
+    out = capsys.readouterr().out
+    assert "DXF BAD" in out and "verdict: FILE CHECK FAILED" in out
+    res = json.loads((tmp_path / "g" / "results.json").read_text())
+    assert res["mesh_check"]["ok"] and not res["clean"]

@@ -3,7 +3,8 @@
 With ``law = "planter"`` the five-gear train of ``[planter.design]`` is built
 (sun = planet shape, idler), with installation angles and all four meshes
 verified; otherwise a single pair (sun = driven, idler = driver).
-Exit code 0 when every mesh is clean, 1 when one overlaps, 2 on bad input.
+Exit code 0 when every mesh is clean and every gear file passes its check, 1 when a
+mesh overlaps or a file fails, 2 on bad input.
 """
 from __future__ import annotations
 
@@ -41,4 +42,4 @@ def run(args) -> int:
     else:
         print(report_text(res), end="")
         print(f"  written to {Path(args.output)}")
-    return 0 if res["mesh_check"]["ok"] else 1
+    return 0 if res["clean"] else 1

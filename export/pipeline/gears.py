@@ -12,7 +12,6 @@ from pathlib import Path
 from export.formats.fidelity import readback_gear
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.gear_files import write_gear_files
-from export.plots.gears import plot_gears
 from export.formats.json import write_json
 from export.parts.planter import planter_gear_bore_face
 from export.pipeline.context import BuildContext, StageResult
@@ -99,6 +98,8 @@ def results(cfg: GearConfig, pair, train, files: dict) -> dict:
     }
     if train is not None:
         out["installation"] = train.installation()
+    # clean: every mesh clear through a full turn and every gear's files pass their checks
+    out["clean"] = out["mesh_check"]["ok"] and all(g["dxf_ok"] and g["stl_ok"] for g in gears)
     return out
 
 
@@ -130,6 +131,7 @@ def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) 
             except BoreError as exc:
                 raise ConfigError("gears.bore", bore, str(exc)) from None
             files[key]["name"] = names[key]
+        from export.plots.gears import plot_gears  # matplotlib: loaded only to draw
         plot_gears(tmp / "gears.png", pair.sun, pair.idler, law, f"law = {cfg.law}")
         res = results(cfg, pair, train, files)
         (tmp / "report.txt").write_text(report_text(res), encoding="utf-8")
@@ -199,6 +201,7 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
         pair, train, law = build(cfg, ctx.design_config)
         checks = train.verification if train is not None else (pair.verification,)
         source = "in-memory outlines (no gear files in the package)"
+    from export.plots.gears import plot_gears  # matplotlib: loaded only to draw
     plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
     section = gears_summary(cfg, pair, train, checks, source)
     write_json(ctx.register("gears/gears.json"), section)

@@ -40,5 +40,6 @@ def report_text(res: dict) -> str:
                      f"  contact ratio >= {m['contact_ratio_min']:.3f}  {'ok' if m['ok'] else 'OVERLAP'}")
     if "installation" in res:
         lines += _installation_lines(res["installation"])
-    lines.append(f"  verdict: {'clean' if mc['ok'] else 'INTERFERENCE'}")
+    word = "clean" if res["clean"] else ("INTERFERENCE" if not mc["ok"] else "FILE CHECK FAILED")
+    lines.append(f"  verdict: {word}")
     return "\n".join(lines) + "\n"
