@@ -169,3 +169,14 @@ def test_import_direction_of_the_plots_room():
                            for n in _all_imports(f)), rel
         else:                                       # only the plots room loads matplotlib up front
             assert not any(n.split(".")[0] == "matplotlib" for n in _top_level_imports(f)), rel
+
+
+def test_the_command_line_loads_matplotlib_only_to_draw():
+    """Every command is imported to build the parser; none may pull in matplotlib (a second
+    on each `geargen` start) before it draws."""
+    import subprocess
+    import sys
+    code = ("import sys; from export.cli import build_parser; build_parser(); "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

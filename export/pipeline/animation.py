@@ -6,11 +6,11 @@ import numpy as np
 
 from export.formats.gif import write_gif
 from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
-from export.plots.animation import cycle_frames, handover_frames
 
 
 def side_view_gif(path, model, frames: int = 36, fps: int = 12, extra=()) -> int:
     """Animate one cycle in side view (xy, parts drawn back to front by z). Returns frames."""
+    from export.plots.animation import cycle_frames  # matplotlib: loaded only to draw
     return write_gif(path, cycle_frames(model, frames, extra), fps)
 
 
@@ -19,4 +19,5 @@ def handover_gif(path, mech, layout: MachineLayout, frames: int = 36, fps: int =
     angles = 360.0 * np.arange(frames) / frames
     T = machine_poses(mech, layout)(angles)
     parts = machine_parts(mech, layout)
+    from export.plots.animation import handover_frames  # matplotlib: loaded only to draw
     return write_gif(path, handover_frames(parts, T, angles, layout.carrier_turn(angles)), fps)

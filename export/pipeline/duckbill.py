@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
-from export.plots.duckbill import plot_duckbill
 from export.report.duckbill import duckbill_design, duckbill_summary
 from linkage.planter_config import planter_config
 
@@ -24,6 +23,7 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     write_json(ctx.register("planter/duckbill.json"), s)
     for name in PLOTS:
         ctx.register(f"planter/{name}")
+    from export.plots.duckbill import plot_duckbill  # matplotlib: loaded only to draw
     plot_duckbill(ctx.path("planter/x").parent, d)
     return StageResult(sections={"duckbill": s},
                        verdicts={ch["check"]: ch["passed"] for ch in s["checks"]},

@@ -19,7 +19,6 @@ from export.parts.mass import model_inertia
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.check import check_machine
-from export.plots.machine import plot_handover, plot_stress, plot_torques
 from geargen.config import ConfigError, Table
 from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
@@ -265,6 +264,7 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
     write_json(ctx.register("machine/machine.json"),
                {"machine": machine, "loads": loads, "strength": strength, "speed_chain": ch.text()})
     write_loads_csv(ctx.register("machine/loads.csv"), res)
+    from export.plots.machine import plot_stress, plot_torques  # matplotlib: loaded only to draw
     plot_torques(ctx.register("machine/torque.png"), res)
     images = ["![torque against angle](machine/torque.png)"]
     if res["ratings"]:
@@ -311,6 +311,7 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dic
                  f"{ar.window_turn[0]:.1f} .. {ar.window_turn[1]:.1f} deg inside its closed "
                  f"{ho['closed_turn'][0]:.1f} .. {ho['closed_turn'][1]:.1f} deg; outside by "
                  f"{ar.closed_miss:.2f} deg)"] = bool(ar.closed_ok)
+    from export.plots.machine import plot_handover  # matplotlib: loaded only to draw
     plot_handover(ctx.register("machine/handover.png"), mech, ho)
     arrival_crank = 360.0 * ar.fall_time / mech.picker.design.period
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
