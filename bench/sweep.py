@@ -46,7 +46,7 @@ def main(cases: int = 12) -> None:
         (tmp / "base.toml").write_text(base + "\n[planter.synthesis]\npop = 200\ngens = 60\n", encoding="utf-8")
         values = ", ".join(f"{170.0 + 2.5 * k:.1f}" for k in range(cases))
         (tmp / "sweep.toml").write_text(f'base = "base.toml"\nseed = 1\n[grid]\n"planter.S0" = [{values}]\n', encoding="utf-8")
-        rates, whole = {}, {}
+        rates, whole, runs = {}, {}, {}
         for workers in (1, 2):
             t0 = time.perf_counter()
             os.environ["PYTHONPATH"] = str(ROOT)
@@ -59,13 +59,15 @@ def main(cases: int = 12) -> None:
             t2 = time.perf_counter()
             client.close()
             cluster.close()
-            rates[workers] = len(r.ran) / (t2 - t1) * 60.0
-            whole[workers] = len(r.ran) / (t2 - t0) * 60.0
+            done = len(r.ran) - len(r.failed)            # a failed case is not a case done
+            runs[workers] = r
+            rates[workers] = done / (t2 - t1) * 60.0
+            whole[workers] = done / (t2 - t0) * 60.0
             print(f"{workers} worker{'s' if workers > 1 else ' '}: cluster start and imports "
-                  f"{t1 - t0:5.1f} s; {len(r.ran)} cases in {t2 - t1:6.1f} s = "
-                  f"{rates[workers]:5.1f} cases/min ({whole[workers]:5.1f} with the start)",
-                  flush=True)
-        same = files(tmp / "w1") == files(tmp / "w2")
+                  f"{t1 - t0:5.1f} s; {done} cases in {t2 - t1:6.1f} s = "
+                  f"{rates[workers]:5.1f} cases/min ({whole[workers]:5.1f} with the start); "
+                  f"{len(r.failed)} failed", flush=True)
+        same = not (runs[1].failed or runs[2].failed) and files(tmp / "w1") == files(tmp / "w2")
         print(f"cores {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}; "
               f"same bytes on 1 and 2 workers: {same}")
         print(f"speed-up with the cluster start: {whole[2] / whole[1]:.2f}x")

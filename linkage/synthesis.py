@@ -512,7 +512,11 @@ def select_design(F_min: np.ndarray, weights=None) -> int:
 
 def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
                   progress_stream=None) -> SynthesisResult:
-    """Run the GA; return the Pareto set and the chosen design (no side effects)."""
+    """Run the GA; return the Pareto set and the chosen design.
+
+    No files are touched; the one side effect is :func:`linkage.heap.keep_freed_memory`
+    (glibc keeps freed memory for reuse, process-wide: see there).
+    """
     from pymoo.optimize import minimize
 
     if settings.weights is not None:

@@ -81,10 +81,20 @@ def test_bad_sweep_files_name_the_key(tmp_path, body, key):
     assert e.value.key == key
 
 
-def test_two_workers_give_the_same_bytes_as_one(tmp_path):
+def test_two_workers_give_the_same_bytes_as_one(tmp_path, monkeypatch):
+    import export.sweep as S
+    real, seen = S._client, []
+
+    def counted(workers, scheduler):                 # the cluster really has that many
+        client, cluster = real(workers, scheduler)
+        client.wait_for_workers(workers)
+        seen.append(len(client.scheduler_info()["workers"]))
+        return client, cluster
+    monkeypatch.setattr(S, "_client", counted)
     path = _write(tmp_path, GRID)
     two = sweep(path, tmp_path / "two", workers=2)
     one = sweep(path, tmp_path / "one", workers=1)
+    assert seen == [2, 1]
     assert len(two.rows) == 4 and sorted(two.ran) == sorted(one.ran) and not two.reused
     a, b = _files(tmp_path / "two"), _files(tmp_path / "one")
     assert a.keys() == b.keys() and all(a[k] == b[k] for k in a), \
