@@ -373,3 +373,59 @@ def test_admesh_sees_one_closed_part_per_stl(package):
         assert parts == 1 and disconnected == 0, path.name
         mesh = trimesh.load_mesh(str(path))
         assert volume == pytest.approx(mesh.volume, rel=1e-5), path.name
+
+
+def _glb_parts(path):
+    """{node name: (volume mm^3, bounds (2, 3) mm)} of a GLB read back from disk."""
+    scene = trimesh.load(str(path))
+    out = {}
+    for node in scene.graph.nodes_geometry:
+        transform, geometry = scene.graph[node]
+        mesh = scene.geometry[geometry].copy()
+        mesh.apply_transform(transform)
+        mesh.apply_scale(1000.0)                       # glTF metres -> mm
+        out[node] = (mesh.volume, mesh.bounds)
+    return out
+
+
+def _assert_parts_are_the_solids(parts, solids):
+    assert set(parts) == {name for name, _, _ in solids}
+    for name, solid, _ in solids:
+        volume, bounds = parts[name]
+        lo, hi = np.array(solid.bounding_box()).reshape(2, 3)
+        # glTF holds float32 metres: 0.1 um on a 1.7 m machine
+        assert volume == pytest.approx(solid.volume(), rel=1e-4), name
+        assert np.allclose(bounds, [lo, hi], atol=1e-3), name
+
+
+def test_the_assembly_files_are_the_posed_parts(package):
+    """assembly.glb: every node is its part, posed as the design poses it (volume and
+    bounds); assembly.stl: the union of the posed parts."""
+    import manifold3d as m3d
+    from export.pipeline.assembly import BUILD_ANGLE, assemble
+    from export.pipeline.mechanisms import load_mechanisms
+    out, _ = package
+    solids = assemble(load_mechanisms(_config()), BUILD_ANGLE)
+    _assert_parts_are_the_solids(_glb_parts(out / "assembly" / "assembly.glb"), solids)
+    whole = m3d.Manifold.batch_boolean([s for _, s, _ in solids], m3d.OpType.Add)
+    stl = trimesh.load_mesh(str(out / "assembly" / "assembly.stl"))
+    assert stl.volume == pytest.approx(whole.volume(), rel=1e-6)
+    assert np.allclose(stl.bounds, np.array(whole.bounding_box()).reshape(2, 3), atol=1e-4)
+
+
+def test_the_handover_glb_is_the_machine_at_the_seedlings_arrival(package):
+    """machine/handover.glb: both mechanisms placed by the layout, the picker at the
+    crank angle of the seedling's arrival (from handover.json's fall time)."""
+    from export.parts.machine_layout import handover_solids
+    from export.pipeline.machine import analyse_machine, plan_handover
+    from export.pipeline.mechanisms import load_mechanisms
+    out, _ = package
+    cfg = _config()
+    mech = load_mechanisms(cfg)
+    res = analyse_machine(cfg, mech)
+    ho = plan_handover(mech, res["config"], res["chain"])
+    saved = json.loads((out / "machine" / "handover.json").read_text(encoding="utf-8"))
+    assert saved["fall_time_s"] == pytest.approx(ho["arrival"].fall_time, abs=1e-6)
+    crank = 360.0 * saved["fall_time_s"] / mech.picker.design.period
+    _assert_parts_are_the_solids(_glb_parts(out / "machine" / "handover.glb"),
+                                 handover_solids(mech, ho["layout"], crank))
