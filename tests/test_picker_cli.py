@@ -131,3 +131,37 @@ def test_transmission_verdict_is_the_requirement_not_the_design_against_itself()
     assert not ok and f"gamma_min {gmin + 1.0:g} deg" in name
     (name, ok), = transmission_verdict(summary, None).items()
     assert ok and "no gamma_min required" in name
+
+
+def test_motion_csv_is_the_linkage_read_back(tmp_path):
+    """picker/motion.csv from disk: on every row the joints keep the design's link lengths
+    (crank, coupler, rocker, E on the rocker, the claw tip g from E on the line to F),
+    and its velocities are the positions' central differences in t."""
+    import csv
+    import numpy as np
+    text = example_text("picker")
+    cfg = write(tmp_path, text)
+    assert main(["picker", cfg, "-o", str(tmp_path / "o")]) == 0
+    with open(tmp_path / "o" / "motion.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    d = design_picker(picker_config_from_table(Table(parse_toml(text)["picker"], "picker")))
+    P = {k: np.column_stack([col[k + "x"], col[k + "y"]]) for k in ("B", "C", "E", "G")}
+    length = lambda v: np.hypot(v[:, 0], v[:, 1])                     # noqa: E731
+    tol = 1e-6 * d.d                                                  # the file's 9 digits
+    assert np.allclose(length(P["B"] - [d.d, 0.0]), d.a, atol=tol)
+    assert np.allclose(length(P["C"]), d.c, atol=tol)
+    assert np.allclose(length(P["C"] - P["B"]), d.b, atol=tol)
+    assert np.allclose(length(P["E"]), d.e, atol=tol)
+    EG, EF = P["G"] - P["E"], np.asarray(d.F) - P["E"]
+    assert np.allclose(length(EG), d.g, atol=tol)
+    assert np.allclose((EG[:, 0] * EF[:, 1] - EG[:, 1] * EF[:, 0]) / length(EF), 0, atol=tol)
+    assert np.all((EG * EF).sum(axis=1) < 0)                          # beyond E, away from F
+    t = col["t"]
+    dt = t[1] - t[0]
+    assert np.allclose(np.diff(t), dt, rtol=1e-6)
+    for axis in "xy":                                 # one period, sampled uniformly: periodic
+        g = col["G" + axis]
+        fd = (np.roll(g, -1) - np.roll(g, 1)) / (2 * dt)
+        scale = np.abs(col["vG" + axis]).max()
+        assert np.allclose(fd[1:-1], col["vG" + axis][1:-1], atol=2e-3 * scale), axis
