@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geargen.planar import perp, rotate
+from geargen.planar import cross2, perp, rotate
 from linkage.machine import GRAVITY
 
 MM = 1e-3
@@ -84,19 +84,15 @@ class PlanarMotion:
 
     def point(self, local_mm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity, acceleration (SI) of a point fixed in the body (mm, body frame)."""
-        c = np.asarray(local_mm, float) * MM
-        cs, sn = np.cos(self.angle), np.sin(self.angle)
-        rel = np.stack([cs * c[0] - sn * c[1], sn * c[0] + cs * c[1]], axis=-1)
-        perp = np.stack([-rel[:, 1], rel[:, 0]], axis=-1)
+        rel = rotate(np.asarray(local_mm, float) * MM, self.angle)
+        normal = perp(rel)
         p = self.origin + rel
-        v = self.v_origin + self.omega[:, None] * perp
-        a = self.a_origin + self.alpha[:, None] * perp - (self.omega ** 2)[:, None] * rel
+        v = self.v_origin + self.omega[:, None] * normal
+        a = self.a_origin + self.alpha[:, None] * normal - (self.omega ** 2)[:, None] * rel
         return p, v, a
 
 
-def cross(a, b):
-    """z component of a x b for (..., 2) arrays."""
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+cross = cross2          # z component of a x b for (..., 2) arrays
 
 
 def body_load_powers(body: BodyInertia, motion: PlanarMotion, gravity: float = GRAVITY):
@@ -130,15 +126,6 @@ def moment_demand(bodies, motions, about, gravity: float = GRAVITY):
         r = p - about
         total = total + body.inertia * mo.alpha + body.mass * cross(r, a) \
             + body.mass * gravity * r[:, 0]          # minus r x (0, -m g) = + m g r_x
-    return total
-
-
-def force_demand(bodies, motions, gravity: float = GRAVITY):
-    """Net force (N) the joints must supply to a group: sum m a_G - weight."""
-    total = 0.0
-    for body, mo in zip(bodies, motions):
-        _, _, a = mo.point(body.centroid)
-        total = total + body.mass * (a + np.array([0.0, gravity]))
     return total
 
 
@@ -217,11 +204,8 @@ def _frame(angle, d1, d2, origin_fn, speed):
 def _moving_in(parent: PlanarMotion, rel, rel1, rel2, r, r1, r2, speed: float) -> PlanarMotion:
     """A body moving in ``parent``: its angle there ``rel`` and origin ``r`` (m, parent
     frame), with their first and second derivatives with respect to the carrier turn."""
-    cs, sn = np.cos(parent.angle), np.sin(parent.angle)
-
-    def turn(v):
-        return np.stack([cs * v[:, 0] - sn * v[:, 1], sn * v[:, 0] + cs * v[:, 1]], axis=-1)
-    R, Rd, Rdd = turn(r), turn(r1) * speed, turn(r2) * speed ** 2
+    R, Rd, Rdd = (rotate(v, parent.angle) for v in (r, r1, r2))
+    Rd, Rdd = Rd * speed, Rdd * speed ** 2
     w, al = parent.omega[:, None], parent.alpha[:, None]
     return PlanarMotion(origin=parent.origin + R,
                         v_origin=parent.v_origin + w * perp(R) + Rd,

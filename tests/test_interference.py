@@ -12,7 +12,17 @@ from geargen.config import load_toml
 from export.parts import geometry as g2
 from export.cli import main
 from export.parts.geometry import Profile, place, rigid
-from export.interference.search import FAR_RELATIVE, profile_distance, profile_distance_per_pose
+from export.interference.search import FAR_RELATIVE, PerPoseBound, SharedBound, distance
+
+
+def profile_distance(A, B, R, tol, stop_at_zero=False):
+    """The sweep's search with one bound shared by the poses."""
+    return distance(A, B, R, SharedBound(tol, stop_at_zero))
+
+
+def profile_distance_per_pose(A, B, R, cap=None, seed_only=False):
+    """The sweep's search exact at every pose (below ``cap`` if given)."""
+    return distance(A, B, R, PerPoseBound(cap, seed_only))
 from export.interference.shapes import SweepShape
 from export.interference.sweeper import CURVE_POSES, Sweeper
 from geargen.planar import points_inside, segment_distance

@@ -7,7 +7,7 @@ import pytest
 from export.parts.geometry import Prism, Profile, circle, polygon
 from export.parts.mass import solid_integrals
 from geargen.config import load_toml
-from linkage.loads import (PLANET_GROUP, BodyInertia, cross, force_demand, mesh_force, moment_demand, picker_loads,
+from linkage.loads import (PLANET_GROUP, BodyInertia, cross, mesh_force, moment_demand, picker_loads,
                            planter_loads)
 from linkage.machine import GRAVITY
 from linkage.picker import design_picker, picker_kinematics
@@ -15,6 +15,16 @@ from linkage.picker_config import picker_config_from_table
 from geargen.config import Table
 
 from tests.helpers import EXAMPLES
+
+
+def force_demand(bodies, motions, gravity=GRAVITY):
+    """Net force (N) the joints must supply to a group: sum m a_G - weight (the
+    Newton-Euler cross-check's force balance)."""
+    total = 0.0
+    for body, mo in zip(bodies, motions):
+        _, _, a = mo.point(body.centroid)
+        total = total + body.mass * (a + np.array([0.0, gravity]))
+    return total
 
 
 # ----------------------------------------------------------------------------- mass properties

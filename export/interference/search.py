@@ -287,17 +287,3 @@ class PerPoseBound:
         return exact
 
     result = stopped
-
-
-# --------------------------------------------------------------------- the two uses
-def profile_distance(A: SweepShape, B: SweepShape, R: np.ndarray, tol: float,
-                     stop_at_zero: bool = False, counter=None, far: float = math.inf) -> np.ndarray:
-    """:func:`distance` with one bound shared by the poses (:class:`SharedBound`)."""
-    return distance(A, B, R, SharedBound(tol, stop_at_zero, far), counter)
-
-
-def profile_distance_per_pose(A: SweepShape, B: SweepShape, R: np.ndarray, counter=None,
-                              cap: np.ndarray | None = None,
-                              seed_only: bool = False) -> np.ndarray:
-    """:func:`distance` exact at every pose (:class:`PerPoseBound`), below ``cap`` if given."""
-    return distance(A, B, R, PerPoseBound(cap, seed_only), counter)
