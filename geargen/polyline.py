@@ -135,6 +135,11 @@ def polygon_area(xy: np.ndarray) -> float:
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
+def region_area(outlines, holes) -> float:
+    """Area of a region: its outlines' areas less its holes' (orientation ignored)."""
+    return sum(abs(polygon_area(c)) for c in outlines) - sum(abs(polygon_area(c)) for c in holes)
+
+
 def is_simple(xy: np.ndarray) -> bool:
     """True when the closed polygon ``xy`` (K, 2) has no self-crossing."""
     closed = np.vstack([xy, xy[:1]])

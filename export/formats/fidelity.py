@@ -14,7 +14,7 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import ezdxf
@@ -28,7 +28,7 @@ from export.formats.stl import check_stl
 from export.parts.geometry import ccw
 from geargen import tolerances as tol
 from geargen.compare import boundary_distance, segment_set_distance
-from geargen.polyline import polygon_area
+from geargen.polyline import polygon_area, region_area
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,7 @@ class FileCheck:
     ok: bool
     problems: tuple = ()
     extra: tuple = ()          # (name, value) pairs: areas, volumes, bodies
+    fmt: object = field(default=None, compare=False, repr=False)   # its format check
 
     def as_dict(self) -> dict:
         d = {"path": self.path, "kind": self.kind, "measure": self.measure,
@@ -63,10 +64,6 @@ def read_region(path, step: float = tol.READBACK_STEP, doc=None):
     return outlines, holes, problems
 
 
-def _region_area(outlines, holes) -> float:
-    return sum(abs(polygon_area(c)) for c in outlines) - sum(abs(polygon_area(c)) for c in holes)
-
-
 def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
     """The DXF region against the design profile rings (outer CCW, holes CW)."""
     doc = ezdxf.readfile(str(path))          # read once from disk, for both checks
@@ -83,12 +80,13 @@ def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
         if outlines else float("inf")
     if not d <= limit:
         problems.append(f"boundary {d:.4g} mm from the design (> {limit} mm)")
-    a_file = _region_area(outlines, holes)
+    a_file = region_area(outlines, holes)
     a_design = float(sum(polygon_area(r) for r in design_rings))
     return FileCheck(path=rel, kind="dxf", measure="boundary distance to the design profile, "
                      "both ways (mm)", value=float(d), tolerance=limit, ok=not problems,
                      problems=tuple(problems),
-                     extra=(("area", round(a_file, 6)), ("design_area", round(a_design, 6))))
+                     extra=(("area", round(a_file, 6)), ("design_area", round(a_design, 6))),
+                     fmt=fmt)
 
 
 def _ring_segments(rings) -> np.ndarray:
@@ -109,9 +107,9 @@ def _section_rings(prisms, pr, z: float):
 
 def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
     """The STL against the design solid: one watertight body, volume, sections."""
-    fmt = check_stl(path)
+    mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)   # read once
+    fmt = check_stl(path, mesh)
     problems = list(fmt.problems)
-    mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)
     bodies = len(mesh.split(only_watertight=False))
     if bodies != 1:
         problems.append(f"{bodies} bodies (one expected)")
@@ -135,7 +133,7 @@ def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
                      "profile, both ways (mm)", value=float(d), tolerance=tol.STL_SECTION_TOLERANCE,
                      ok=not problems, problems=tuple(problems),
                      extra=(("bodies", bodies), ("volume_rel_error", float(f"{v_err:.3e}")),
-                            ("volume", round(float(mesh.volume), 3))))
+                            ("volume", round(float(mesh.volume), 3))), fmt=fmt)
 
 
 def check_files(folder, designs: dict) -> list[FileCheck]:

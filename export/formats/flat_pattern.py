@@ -10,7 +10,7 @@ import ezdxf
 from export.formats.dxf import doc_bytes, fixed_metadata, read_contours
 from export.formats.part_files import profile_dxf_pieces
 from export.parts.geometry import Profile
-from geargen.polyline import polygon_area
+from geargen.polyline import region_area
 
 BEND_LAYER = "BEND"
 
@@ -40,9 +40,9 @@ def write_flat_pattern(path, profile: Profile, bends) -> Path:
 
 def read_back_flat(path) -> dict:
     """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
-    doc, outlines, _ = read_contours(path, "OUTLINE")
-    _, holes, _ = read_contours(path, "HOLES")
+    doc, outlines, _ = read_contours(path, "OUTLINE")         # the one read from disk
+    _, holes, _ = read_contours(path, "HOLES", doc=doc)
     lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
-             for e in ezdxf.readfile(str(path)).modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
-    area = sum(abs(polygon_area(o)) for o in outlines) - sum(abs(polygon_area(h)) for h in holes)
+             for e in doc.modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
+    area = region_area(outlines, holes)
     return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines}

@@ -50,9 +50,11 @@ class StlCheck:
     problems: tuple
 
 
-def check_stl(path) -> StlCheck:
-    """Binary STL re-read: watertight, consistently wound, positive volume."""
-    mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)
+def check_stl(path, mesh: trimesh.Trimesh | None = None) -> StlCheck:
+    """Binary STL re-read: watertight, consistently wound, positive volume (``mesh``: the
+    file already read, as ``trimesh.load_mesh(path, file_type="stl", process=True)``)."""
+    if mesh is None:
+        mesh = trimesh.load_mesh(str(path), file_type="stl", process=True)
     problems = []
     if not mesh.is_watertight:
         problems.append("not watertight")

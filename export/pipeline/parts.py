@@ -246,8 +246,12 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
         ctx.meta[f"parts/{e['path']}"] = {k: e[k] for k in ("kind", "part", "material",
                                                            "thickness", "count")
                                           if e.get(k) is not None}
-    stl = [check_stl(p) for p in sorted(folder.rglob("*.stl"))]
-    dxf = [check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
+    # verify what ships: every file re-read from disk against its part's design, its
+    # format check on the same read (a file without a design gets the format check alone)
+    fid = check_files(folder, designs)
+    fmt = {folder / f.path: f.fmt for f in fid}
+    stl = [fmt.get(p) or check_stl(p) for p in sorted(folder.rglob("*.stl"))]
+    dxf = [fmt.get(p) or check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
     bad = [Path(c.path).name + ": " + ", ".join(c.problems) for c in stl + dxf if not c.ok]
     verdicts = {}                        # no row for no files: "pass" would say too much
     if stl:
@@ -255,8 +259,6 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
             all(c.ok for c in stl)
     if dxf:
         verdicts[f"{len(dxf)} DXF files in mm with closed, simple outlines"] = all(c.ok for c in dxf)
-    # verify what ships: every file re-read from disk against its part's design
-    fid = check_files(folder, designs)
     verdicts.update(fidelity_verdicts(folder, designs, fid))
     section = {"stl": len(stl), "dxf": len(dxf), "problems": bad,
                "parts": sorted({e["part"] for e in manifest["files"]}),
