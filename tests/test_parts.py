@@ -219,3 +219,19 @@ def test_gear_mesh_switched_off_is_named_not_ok(mech):
     from export.pipeline.check import CheckReport
     text = CheckReport(results=[res]).text()
     assert "gear_mesh: NOT checked" in text and "gear_mesh: ok" not in text
+
+
+def test_every_posed_copy_is_its_shipped_file(mech, written):
+    """The parts the sweep and the assembly pose without files of their own (the duckbill's
+    per branch) are the shipped shape: the STL read back has their volume and thickness
+    (the roller's file was once 8 mm where the checked model was 7)."""
+    import trimesh
+    out, manifest = written
+    stl = {e["part"]: out / e["path"] for e in manifest["files"] if e["kind"] == "stl"}
+    copies = [p for p in mech.planter.parts if not p.files and p.shape]
+    assert {p.shape for p in copies} >= {"planter.cam", "planter.roller", "planter.follower"}
+    for p in copies:
+        mesh = trimesh.load_mesh(str(stl[p.shape]))
+        z0, z1 = min(q.z0 for q in p.prisms), max(q.z1 for q in p.prisms)
+        assert mesh.extents[2] == pytest.approx(z1 - z0, abs=1e-6), p.name
+        assert mesh.volume == pytest.approx(p.solid().volume(), rel=1e-6), p.name

@@ -143,7 +143,8 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
     return [Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
                  plate=True, note="oscillating follower lever (pivot, roller axle)",
                  role=ROLES["planter.follower"], color=(90, 90, 200, 255)),
-            Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness),),
+            # in the cam's plane, clear of the housing plate by the layer gap
+            Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness - LAYER_GAP),),
                  plate=True, note="cam roller", role=ROLES["planter.roller"],
                  color=(60, 60, 60, 255))]
 
@@ -237,8 +238,6 @@ def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float,
             src = shapes[f"planter.{name}"]
             z0 = z[layer][0]
             prisms = tuple(Prism(p.profile, p.z0 + z0, p.z1 + z0, p.label) for p in src.prisms)
-            if name == "roller":
-                prisms = (Prism(src.prisms[0].profile, *z[layer]),)
             out.append(Part(f"planter.{name}{k}", prisms, plate=src.plate, material=src.material,
                             note=src.note + f" (branch {k})", color=src.color, role=src.role,
                             files=False, shape=src.name))
