@@ -138,7 +138,7 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
         raise ConfigError("planter", None, "a [planter] table (--synth synthesises the planter)")
     with atomic_output_dir(out, force=force, replaceable=is_geargen_package) as tmp:
         ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, poses=poses,
-                           animation=animation, progress=say, settings=settings)
+                           animation=animation, settings=settings)
         verdicts, sections, results = run_stages(ctx, say)
         clean = all(verdicts.values())
         summary = {"clean": clean, "verdicts": verdicts, **sections}

@@ -49,7 +49,7 @@ from export.build import build
 from export.errors import OutputExistsError
 from export.formats.folders import OutputLock, check_output_dir
 from export.formats.json import write_json
-from export.pipeline.synth import chosen_config, synthesise, write_synthesis
+from export.pipeline.synth import chosen_config, design_table, synthesise, write_synthesis
 from geargen.config import ConfigError, load_toml
 from linkage.synthesis import OBJECTIVE_COLUMNS
 
@@ -249,13 +249,11 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
         if "planter" in config:
             cfg, result = synthesise(config)
             write_synthesis(tmp, config, cfg, result)
-            d = result.design()
             objectives = dict(zip((_column(o) for o in result.objective_names),
                                   (round(float(v), 6) for v in result.F[result.chosen])))
             row.update({k: objectives.get(k, "") for k in OBJECTIVES})
             row.update({"feasible": result.feasible, "pareto_size": int(len(result.X)),
-                        "L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
-                        "phi": list(d.phi), "chi": list(d.chi)})
+                        **design_table(result)})
             if not result.feasible:
                 row["status"] = "infeasible"
             if run.build:

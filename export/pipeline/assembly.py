@@ -78,6 +78,5 @@ def stage_assembly(ctx: BuildContext) -> StageResult:
     """Assembly: GLB and STL at the assembly pose, side-view animation per mechanism."""
     names = write_assembly_package(ctx.mechanisms, ctx.path("assembly/x").parent, BUILD_ANGLE,
                                    animation=ctx.animation)
-    files = tuple(f"assembly/{n}" for n in names)
-    return StageResult(sections={"assembly": {"files": list(files), "angle": BUILD_ANGLE}},
-                       verdicts={}, files=files)
+    files = [f"assembly/{n}" for n in names]
+    return StageResult(sections={"assembly": {"files": files, "angle": BUILD_ANGLE}}, verdicts={})

@@ -171,5 +171,4 @@ def stage_check(ctx: BuildContext) -> CheckResult:
     return CheckResult(sections={"check": section},
                        verdicts={check_verdict_name(data): report.clean} if report.results
                        else {},
-                       files=("check/check.json", "check/clearance.png"), data=data,
-                       clean=report.clean)
+                       data=data, clean=report.clean)

@@ -12,7 +12,6 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from export.config import BuildConfig
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
@@ -21,14 +20,13 @@ from linkage.duckbill import DuckbillDesign
 
 @dataclass(frozen=True)
 class StageResult:
-    """What a stage produced: its summary.json sections, its verdict rows, its files.
+    """What a stage produced: its summary.json sections and its verdict rows.
 
     ``verdicts`` is ordered (check name -> passed): the report lists them in this order.
     Wall-clock times never enter a result (the same config gives the same bytes).
     """
     sections: dict
     verdicts: dict
-    files: tuple[str, ...] = ()
 
 
 @dataclass
@@ -41,7 +39,6 @@ class BuildContext:
     seed: int | None = None
     poses: int | None = None                        # check poses; None: [check].poses
     animation: bool = True                          # the assembly's side-view GIFs
-    progress: Callable[[str], None] = lambda message: None
     settings: BuildConfig | None = None             # the whole config, validated first
     meta: dict = field(default_factory=dict)        # relative path -> manifest metadata
     chosen: dict | None = None                      # --synth: the config with the chosen design

@@ -26,5 +26,4 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     from export.plots.duckbill import plot_duckbill  # matplotlib: loaded only to draw
     plot_duckbill(ctx.path("planter/x").parent, d)
     return StageResult(sections={"duckbill": s},
-                       verdicts={ch["check"]: ch["passed"] for ch in s["checks"]},
-                       files=("planter/duckbill.json",) + tuple(f"planter/{n}" for n in PLOTS))
+                       verdicts={ch["check"]: ch["passed"] for ch in s["checks"]})

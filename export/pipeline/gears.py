@@ -207,5 +207,4 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     write_json(ctx.register("gears/gears.json"), section)
     return StageResult(sections={"gears": section},
                        verdicts={"gears mesh without overlap through a turn":
-                                 bool(section["mesh_check"]["ok"])},
-                       files=("gears/gears.png", "gears/gears.json"))
+                                 bool(section["mesh_check"]["ok"])})

@@ -264,5 +264,4 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
                "parts": sorted({e["part"] for e in manifest["files"]}),
                "readback": [f.as_dict() for f in fid]}
     return PartsResult(sections={"parts": section}, verdicts=verdicts,
-                       files=tuple(f"parts/{e['path']}" for e in manifest["files"]),
                        entries=tuple(manifest["files"]), readback=tuple(fid), problems=tuple(bad))

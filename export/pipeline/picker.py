@@ -92,5 +92,4 @@ def stage_picker(ctx: BuildContext) -> StageResult | None:
     rest = max(p["speed_G"] for p in summary["dead_points"].values())
     verdicts = {"picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)": rest < REST_SPEED}
     verdicts.update(transmission_verdict(summary, cfg.gamma_min))
-    return StageResult(sections={"picker": summary}, verdicts=verdicts,
-                        files=tuple(f"picker/{n}" for n in PICKER_FILES))
+    return StageResult(sections={"picker": summary}, verdicts=verdicts)

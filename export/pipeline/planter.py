@@ -70,7 +70,7 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     sections, verdicts = {}, {}
     if ctx.synth:
         sections["synthesis"] = _synthesise(ctx)
-        verdicts["synthesis found a feasible design"] = True    # else DesignFailure above
+        verdicts["synthesis found a feasible design"] = sections["synthesis"]["feasible"]
     cfg = planter_config(ctx.design_config) if ctx.synth or ctx.settings is None \
         else ctx.settings.planter
     summary = planter_summary(cfg)
@@ -79,5 +79,4 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     plot_planter(ctx.register("planter/trajectory.png"), cfg)
     sections["planter"] = summary
     verdicts.update(constraint_verdicts(summary))
-    return PlanterResult(sections=sections, verdicts=verdicts, design=cfg.design,
-                         files=("planter/analysis.json", "planter/trajectory.png"))
+    return PlanterResult(sections=sections, verdicts=verdicts, design=cfg.design)
