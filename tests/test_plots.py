@@ -76,7 +76,7 @@ def test_side_view_frames_fixed_limits_and_motion():
     plate = _square("plate", 0.0, 0.0, 100.0, 0.0, (0, 0, 255, 255))
     dot = _square("dot", 10.0, 45.0, 10.0, 5.0, (255, 0, 0, 255))
     T = {"plate": rigid([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
-         "dot": rigid([0.0, 0.0], [0.0, 70.0], [0.0, 0.0])}
+         "dot": rigid([0.0, 0.0], [0.0, 150.0], [0.0, 0.0])}
     frames = side_view_frames([plate, dot], T, ["pose 0", "pose 1"], (6, 6))
     assert len(frames) == 2
     assert all(f.shape == (6 * FRAME_DPI, 6 * FRAME_DPI, 4) and f.dtype == np.uint8 for f in frames)
@@ -85,12 +85,15 @@ def test_side_view_frames_fixed_limits_and_motion():
         r, g, b = (f[..., i].astype(int) for i in range(3))
         return (r > 150) & (g < 100) & (b < 150), (b > 150) & (r < 100) & (g < 100)
     (red0, blue0), (red1, blue1) = masks(frames[0]), masks(frames[1])
-    # the plate is where it was: the limits are the same in both frames
-    assert abs(int(blue0.sum()) - int(blue1.sum())) < 0.25 * red0.sum()
+    # the dot leaves the plate in frame 1 (to x = 160..170 mm): with limits of each frame's
+    # own the plate would shrink there; fixed limits keep it where it was, to the pixel
+    span = lambda m: (np.nonzero(m.any(axis=0))[0][[0, -1]], np.nonzero(m.any(axis=1))[0][[0, -1]])  # noqa: E731
+    (c0, r0), (c1, r1) = span(blue0), span(blue1)
+    assert np.abs(c0 - c1).max() <= 1 and np.abs(r0 - r1).max() <= 1, (c0, c1, r0, r1)
     cols = np.nonzero(blue0.any(axis=0) | red0.any(axis=0))[0]
     px_per_mm = (cols.max() - cols.min() + 1) / 100.0
     shift = np.nonzero(red1)[1].mean() - np.nonzero(red0)[1].mean()
-    assert abs(shift - 70.0 * px_per_mm) < 2.0, (shift, px_per_mm)
+    assert abs(shift - 150.0 * px_per_mm) < 2.0, (shift, px_per_mm)
     # the dot (higher z, drawn last) covers the plate: about 10 x 10 mm of red
     assert abs(red0.sum() / (10 * px_per_mm) ** 2 - 1.0) < 0.15
     assert abs(int(red0.sum()) - int(red1.sum())) < 0.05 * red0.sum()        # moved, not resized
