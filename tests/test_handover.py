@@ -50,7 +50,7 @@ def test_arrival_window_and_closed_interval(seed_design):
     a = arrival_check(seed_design, case, 45.0, 200.0, window=0.05)
     # 45 r/min = 270 deg/s: +-0.05 s is +-13.5 deg of carrier turn
     assert a.window_turn == pytest.approx((155.61 - 13.5, 155.61 + 13.5), abs=1e-9)
-    assert 0 < a.drift < a.capture_radius == 22.5
+    assert 0 < a.drift < a.capture_radius == 22.5     # default: half the 45 mm beak width
     assert a.fall_time == pytest.approx(fall_time(200.0))
     inside = arrival_check(seed_design, case, 45.0, 200.0, window=0.05, closed=(100.0, 400.0))
     assert inside.closed_ok and inside.closed_miss == pytest.approx(0.0, abs=1e-12)
@@ -123,3 +123,20 @@ def test_outside_interval_matches_sampling(start, length, lo, span):
     expect = length * (1 - inside.mean())
     got = _outside_interval(start, end, lo, lo + span)
     assert got == pytest.approx(expect, abs=length * 2e-3 + 1e-9)
+
+
+def test_arrival_drift_against_an_independent_dense_sweep(seed_design):
+    """The opening's drift over the window, recomputed from the kinematic model directly
+    (tip, then the beak length back along the beak axis at each carrier turn), 4001 samples
+    densely over +-0.05 s (+-13.5 deg of carrier turn at 45 r/min)."""
+    from linkage.planter import DesignBatch, PlanterCase, beak_axis_angle, planter_pose
+    case = PlanterCase()
+    a = arrival_check(seed_design, case, 45.0, 200.0, window=0.05)
+    law, batch = seed_design.law(), DesignBatch.of(seed_design)
+    turns = np.radians(np.linspace(155.61 - 13.5, 155.61 + 13.5, 4001))
+    pose = planter_pose(batch, case.planting_point, law.inverse(turns)[None, :], law)
+    axis = beak_axis_angle(batch, case.beak, pose.arm_angle)[0]
+    opening = pose.tip[0] - case.beak.length * np.stack([np.cos(axis), np.sin(axis)], -1)
+    drift = np.linalg.norm(opening - opening[2000], axis=1).max()
+    assert a.drift == pytest.approx(drift, abs=0.01)
+    assert 15.0 < drift < a.capture_radius                 # measured 18.76 mm: within 22.5
