@@ -544,13 +544,15 @@ CLEARANCE_STRIDE = 3
 CLEARANCE_DESCENTS = 2
 
 
-def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead
-                       ) -> np.ndarray:
+def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead,
+                       frame) -> np.ndarray:
     """Smallest wedge-to-other-arm distance on exact states near the grid's minima, (N,).
 
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
     lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
-    samples, branch 2's idler state ahead of branch 1's (by interpolation).  Around each
+    samples, branch 2's idler state ahead of branch 1's (by interpolation); ``frame`` is
+    the grid's (kappa, cos, sin of the beak's turn from the arm, the mount from the planet
+    with the arm along +x), each (N, 1).  Around each
     candidate sample k the distance is taken at grid[k] +- h/2 (with the grid's values at
     grid[k] and grid[k] +- h, the five steer the search) and then, for the
     CLEARANCE_DESCENTS candidates best so far, from the best of those by a descent
@@ -606,12 +608,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     # farther off); on steep laws one step is still not enough (see `at` below).
     lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
-    kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + \
-        law.derivatives(np.full((N, 1), math.pi), (0,))[0]
-    ck, sk = np.cos(turn), np.sin(turn)                  # beak axis = arm direction turned
-    mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet,
-                                                                            # arm along +x
+    kappa, ck, sk, mount_x, mount_y = frame
 
     def at(s, cands):
         """Exact distances at chi = centre + h s, s (N, P), with ``cands`` = (centre, lead,
@@ -896,8 +893,8 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     # Every CLEARANCE_STRIDE-th grid sample (see there).
     S = CLEARANCE_STRIDE
     cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])        # the clearance's grid
-    rho = np.subtract(designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1],
-                      Phi_half[:, ::S])                               # grid[half] = pi
+    kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1]  # grid[half] = pi
+    rho = np.subtract(kappa, Phi_half[:, ::S])
     cr, sr = np.cos(rho), np.sin(rho, out=rho)
     tmp = np.empty_like(cr)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
@@ -940,7 +937,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
         return np.mod(chi2 - cgrid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, cgrid, values, lead))
+        designs, case, law, cgrid, values, lead, (kappa, ck, sk, mount_x, mount_y)))
 
     a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
