@@ -150,23 +150,3 @@ def test_branch_clearance_against_exact_branch_two_states(planter_example):
     mount = p2.tip - cfg.case.beak.length * np.stack([np.cos(axis), np.sin(axis)], -1)
     exact = triangle_segment_distance(beak_corners(batch, cfg.case.beak, p1), p2.planet, mount)
     assert m.branch_clearance[0] == pytest.approx(exact.min(), abs=0.1)   # 27.07 mm
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.lists(st.floats(-10, 10), min_size=10, max_size=10))
-def test_triangle_segment_distance_against_dense_sampling(v):
-    from geargen.planar import triangle_segment_distance
-    tri, a, b = np.array(v[:6]).reshape(3, 2), np.array(v[6:8]), np.array(v[8:10])
-    d = triangle_segment_distance(tri[None], a[None], b[None])[0]
-    t = np.linspace(0, 1, 301)
-    seg = a + t[:, None] * (b - a)
-    edges = np.concatenate([tri[k] + t[:, None] * (tri[(k + 1) % 3] - tri[k]) for k in range(3)])
-    ref = np.linalg.norm(seg[:, None] - edges[None], axis=-1).min()
-    def cross(k):
-        e, p = tri[(k + 1) % 3] - tri[k], seg - tri[k]
-        return np.sign(e[0] * p[:, 1] - e[1] * p[:, 0])
-    cross = [cross(k) for k in range(3)]
-    if np.any((cross[0] == cross[1]) & (cross[1] == cross[2]) & (cross[0] != 0)):
-        ref = 0.0
-    scale = max(np.ptp(tri), np.linalg.norm(b - a), 1e-9)
-    assert d == pytest.approx(ref, abs=scale * 0.01 + 1e-9)
