@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.interpolate import CubicSpline
 
-from geargen.transmission import (TWO_PI, CircularLaw, EllipticalLaw, LobedLaw,
+from geargen.transmission import (TWO_PI, within_turn, CircularLaw, EllipticalLaw, LobedLaw,
                                   PeriodicSplineLaw)
 
 SEED_CHI = np.radians([52.35, 145.63, 249.71])
@@ -110,3 +110,17 @@ def test_batch_on_a_shared_grid_equals_per_sample_lookup_bit_for_bit():
         one = PeriodicSplineLaw(chi[k], phi[k]).derivatives(grid, (0, 2))
         np.testing.assert_allclose(one[0], shared[0][k], rtol=0, atol=1e-12)
         np.testing.assert_allclose(one[1], shared[2][k], rtol=0, atol=1e-9)
+
+
+def test_within_turn_gives_np_mod_s_numbers():
+    # random angles over -2 pi..8 pi, and every double within 200 spacings of each
+    # multiple of 2 pi there (where a floor of the quotient could be one off)
+    rng = np.random.default_rng(5)
+    x = [rng.uniform(-TWO_PI, 4 * TWO_PI, 200_000)]
+    for k in range(-1, 5):
+        m = k * TWO_PI
+        x.append(m + np.arange(-200, 201) * np.spacing(max(abs(m), 1.0)))
+    x = np.concatenate(x)
+    r = within_turn(x)
+    assert np.array_equal(r, np.mod(x, TWO_PI))
+    assert r.min() >= 0.0 and r.max() <= TWO_PI
