@@ -22,7 +22,7 @@ import numpy as np
 
 from geargen.pitch import (pair_pitch_curves,
                            pitch_curves_from_derivatives, turn_samples)
-from geargen.transmission import TWO_PI, PeriodicSplineLaw, second_branch_chi  # noqa: F401 (re-exported)
+from geargen.transmission import TWO_PI, within_turn, PeriodicSplineLaw, second_branch_chi  # noqa: F401 (re-exported)
 from geargen.planar import point_segment_sq_xy
 
 DEG = math.pi / 180.0
@@ -563,7 +563,8 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     is solved from Phi(chi2) = Phi(chi) + pi by two Newton steps from the interpolated
     lead, and both poses come from the law.  Only these exact states count: every
     value is an exact distance at a real pair of states, so the result never reads
-    less than the continuum's minimum (to the second Newton step's square).
+    less than the continuum's minimum (to the second Newton step's square, and to
+    :func:`cos_sin`'s single precision: 1e-4 mm).
 
     Distances do not change under a rotation, so each state is taken in branch 1's
     carrier frame (the carrier arm A0 -> planet along +x): both planets are fixed there,
@@ -629,7 +630,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         shift = (target - Q[:, :P_]) / dQ[:, :P_]
         Phi2h = Q[:, P_:] + dQ[:, P_:] * shift
         rho1, rho2 = kappa - Phi1h, kappa - Phi2h
-        c1, s1, c2, s2 = np.cos(rho1), np.sin(rho1), np.cos(rho2), np.sin(rho2)
+        (c1, s1), (c2, s2) = cos_sin(rho1), cos_sin(rho2)
         tx, ty = L1 + L2 * c1, L2 * s1                   # branch 1's tip
         ux, uy = c1 * ck - s1 * sk, s1 * ck + c1 * sk    # ... its beak axis
         qx = -(L1 + c2 * mount_x - s2 * mount_y)         # branch 2's beak mount (turned by pi)
@@ -802,6 +803,15 @@ def _wrap(angle):
     return (angle + np.pi) % TWO_PI - np.pi
 
 
+def cos_sin(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin (float64 arrays) taken in single precision after a double-precision
+    reduction into one turn: within 3e-7 (tested), 1e-4 mm on a 300 mm arm, at a
+    seventh of double precision's cost here (numpy's float64 sine is not vectorised on
+    this build); for the clearance's geometry only, where millimetres are judged."""
+    a = within_turn(angle).astype(np.float32)
+    return np.cos(a).astype(float), np.sin(a, out=a).astype(float)
+
+
 def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = True,
                      with_path: bool = True, with_radius: bool = True) -> PlanterMetrics:
     """Judge ``N`` designs against the case's requirements in one vectorised pass.
@@ -895,7 +905,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])        # the clearance's grid
     kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1]  # grid[half] = pi
     rho = np.subtract(kappa, Phi_half[:, ::S])
-    cr, sr = np.cos(rho), np.sin(rho, out=rho)
+    cr, sr = cos_sin(rho)
     tmp = np.empty_like(cr)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
     ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn

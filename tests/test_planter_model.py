@@ -10,6 +10,7 @@ from scipy.optimize import brentq
 
 from geargen.pitch import idler_pitch_curve, perimeter, sun_pitch_curve, turn_samples
 from geargen.transmission import TWO_PI, PeriodicSplineLaw
+from linkage import planter as P
 from linkage.planter import (DesignBatch, PlanterDesign, evaluate_planter, planter_pose,
                              second_branch_chi)
 from linkage.planter_config import planter_config
@@ -150,3 +151,12 @@ def test_branch_clearance_against_exact_branch_two_states(planter_example):
     mount = p2.tip - cfg.case.beak.length * np.stack([np.cos(axis), np.sin(axis)], -1)
     exact = triangle_segment_distance(beak_corners(batch, cfg.case.beak, p1), p2.planet, mount)
     assert m.branch_clearance[0] == pytest.approx(exact.min(), abs=0.1)   # 27.07 mm
+
+
+def test_cos_sin_is_single_precision_of_any_angle():
+    # the clearance's arm angles reach a few turns either side of zero
+    angle = np.random.default_rng(4).uniform(-30.0, 30.0, (50, 400))
+    c, s = P.cos_sin(angle)
+    assert c.dtype == s.dtype == np.float64 and c.shape == angle.shape
+    assert np.abs(c - np.cos(angle)).max() < 3e-7
+    assert np.abs(s - np.sin(angle)).max() < 3e-7
