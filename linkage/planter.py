@@ -525,21 +525,23 @@ def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 #: samples (by value less half the larger step to a neighbour; at least two samples
 #: apart): exact states at half a clearance-grid step either side of each (the grid's
 #: own values steer the search there); then, for the CLEARANCE_DESCENTS candidates
-#: best so far, a descent from the best of those five whose step (a quarter grid step)
-#: halves CLEARANCE_STAGES times (to 1/32 of a grid step) and ends with the vertex of
-#: the parabola through the last three squared distances; branch 2 solved by two
-#: Newton steps from the parabola through the interpolated leads of the three samples.
-#: The grid's best sample is always the first candidate.  Against a 5760-sample exact
-#: reference, on 2000 valid designs of a synthesis run: -0.006 to +0.009 mm (one Newton
-#: step read up to 0.24 mm too little where the law is steep; without the grid's best
-#: as a candidate, up to 0.25 mm too much); against it refined 64x around its minimum,
-#: on random designs: 0 to +0.0034 mm (seeds 3, 101), up to +0.048 (seeds 100, 102).  (All 180 samples with two
-#: candidates and three stages: up to 0.35 mm, 0.6 % of them above 0.05 mm, and
-#: slower: wider windows catch the narrow dips that a denser grid with narrow windows
-#: missed.)
+#: best so far, from the best of those five: four states an eighth of a step apart
+#: either side of it; five states CLEARANCE_NARROWING times closer about the vertex of
+#: their parabola; and last the vertex and the kink (a V's corner) those five point
+#: at.  Branch 2 is solved by two Newton steps from the parabola through the
+#: interpolated leads of the three samples.  The grid's best sample is always the
+#: first candidate.  Against a 5760-sample exact reference refined 64x around its
+#: minimum: on 2000 valid designs of a synthesis run, -0.009 to +0.005 mm (the
+#: reference is itself an upper bound); on random designs, 0 to +0.0023 mm (seeds 3,
+#: 101), up to +0.010 (seeds 100, 102).  (Before: a descent whose step halved four
+#: times, two states a stage, up to +0.048 mm and a third slower; one Newton step read
+#: up to 0.24 mm too little where the law is steep; without the grid's best as a
+#: candidate, up to 0.25 mm too much; all 180 samples with two candidates and three
+#: stages: up to 0.35 mm, and slower: wider windows catch the narrow dips that a
+#: denser grid with narrow windows missed.)
 CLEARANCE_CANDIDATES = 3
 CLEARANCE_FIRST = 5
-CLEARANCE_STAGES = 4
+CLEARANCE_NARROWING = 4
 CLEARANCE_STRIDE = 3
 CLEARANCE_DESCENTS = 2
 
@@ -555,13 +557,13 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     with the arm along +x), each (N, 1).  Around each
     candidate sample k the distance is taken at grid[k] +- h/2 (with the grid's values at
     grid[k] and grid[k] +- h, the five steer the search) and then, for the
-    CLEARANCE_DESCENTS candidates best so far, from the best of those by a descent
-    whose step halves each stage, ending at the vertex of the parabola through the
-    last stage's squared distances: it converges on the continuum's minimum where the
-    distance has one minimum within the window (near a minimum the closest features
-    move smoothly; the sampled minimum may sit a kink away).  At each state branch 2
-    is solved from Phi(chi2) = Phi(chi) + pi by two Newton steps from the interpolated
-    lead, and both poses come from the law.  Only these exact states count: every
+    CLEARANCE_DESCENTS candidates best so far, from the best of those in two stages of
+    finer states about where the last stage's states put the minimum, ending at the
+    vertex of their parabola and at their kink (see :func:`_row_estimates`): it finds
+    the continuum's minimum where the distance has one minimum within the window (near
+    a minimum the closest features move smoothly, or change at a kink).  At each state
+    branch 2 is solved from Phi(chi2) = Phi(chi) + pi by two Newton steps from the
+    interpolated lead, and both poses come from the law.  Only these exact states count: every
     value is an exact distance at a real pair of states, so the result never reads
     less than the continuum's minimum (to the second Newton step's square, and to
     :func:`cos_sin`'s single precision: 1e-4 mm).
@@ -662,28 +664,65 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         best, s = (np.take_along_axis(v, keep, axis=1) for v in (best, s))
         cands = tuple(np.take_along_axis(v, keep, axis=1) for v in cands)
         C = CLEARANCE_DESCENTS
-    step = 1.0 / (CLEARANCE_FIRST - 1)
-    both = tuple(np.tile(v, 2) for v in cands)          # the states either side
-    for _ in range(CLEARANCE_STAGES):
-        d = at(np.concatenate([s - step, s + step], axis=1), both).reshape(N, 2, C)
-        found = np.minimum(found, d.min(axis=(1, 2)))
-        cand = np.concatenate([best[:, None], d], axis=1)
-        j = np.argmin(cand, axis=1)
-        best = np.take_along_axis(cand, j[:, None], axis=1)[:, 0]
-        s_last, step_last = s, step
-        s = s + np.array([0.0, -step, step])[j]
-        step *= 0.5
-    # The last stage's three states, (s - step, s, s + step): the vertex of the parabola
-    # through their squared distances (nearly one where the closest features pass each
-    # other smoothly), at most half a step beyond them.
-    f = cand * cand
-    fl, f0, fr = f[:, 1], f[:, 0], f[:, 2]
+    # Stage 1: the best state so far and four more, an eighth of a step apart.  Stage 2:
+    # five states a 32nd apart about the vertex of stage 1's parabola (where a smooth
+    # minimum is; the best state may sit at the edge of a narrower window about
+    # itself).  Last: the vertex and the kink that stage 2's five states point at.
+    # (Few calls of `at`, each with more states: a call's fixed cost is as large as
+    # its states'.)
+    step = 0.5 / (CLEARANCE_FIRST - 1)
+    d = at(np.concatenate([s + o * step for o in (-2.0, -1.0, 1.0, 2.0)], axis=1),
+           tuple(np.tile(v, 4) for v in cands)).reshape(N, 4, C)
+    row = np.concatenate([d[:, :2], best[:, None], d[:, 2:]], axis=1)   # by s, step apart
+    centre = _row_estimates(row, s, step)[0]
+    step /= CLEARANCE_NARROWING
+    row = at(np.concatenate([centre + o * step for o in (-2.0, -1.0, 0.0, 1.0, 2.0)], axis=1),
+             tuple(np.tile(v, 5) for v in cands)).reshape(N, 5, C)
+    found = np.minimum(found, np.minimum(d.min(axis=(1, 2)), row.min(axis=(1, 2))))
+    last = np.concatenate(_row_estimates(row, centre, step), axis=1)
+    return np.minimum(found, at(last, tuple(np.tile(v, 2) for v in cands)).min(axis=-1))
+
+
+def _row_estimates(row, centre, step):
+    """Where the minimum is, from five distances ``row`` (N, 5, C) at centre + (-2..2)
+    step (centre (N, C)): two estimates, (N, C) each.
+
+    The vertex of the parabola through the squared distances of the best state and its
+    neighbours (of the three outermost where the best is outermost), at most half a
+    step beyond them: nearly the minimum where the closest features pass each other
+    smoothly.  And the kink where they change (a V, its slopes unequal), which a
+    parabola misses: of the two gaps next to the best, where two states lie either
+    side, the corner of the lines through them where they make a V within the gap (the
+    lower one where both do).  Where there is none of either, the best state.
+    """
+    N, R, C = row.shape
+    j = np.argmin(row, axis=1)                                       # (N, C)
+    flat = row.ravel()
+    base = np.arange(N)[:, None] * (R * C) + np.arange(C)            # row[n, 0, c]
+    y = [flat.take(base + np.minimum(np.maximum(j + o, 0), R - 1) * C) for o in range(-2, 3)]
+    m = R // 2                                                       # the centre's index
+    best_s = (j - m).astype(float)
+    # the vertex, of the three about c = j moved inside
+    c = np.minimum(np.maximum(j, 1), R - 2)
+    fl, f0, fr = (np.square(flat.take(base + (c + o) * C)) for o in (-1, 0, 1))
     den = fl - 2.0 * f0 + fr
+    mid = (c - m).astype(float)
     with np.errstate(divide="ignore", invalid="ignore"):
-        v = s_last + 0.5 * step_last * (fl - fr) / den
-    v = np.clip(v, s_last - 1.5 * step_last, s_last + 1.5 * step_last)
-    v = np.where((den > 0) & np.isfinite(v), v, s)
-    return np.minimum(found, at(v, cands).min(axis=-1))
+        v = mid + 0.5 * (fl - fr) / den
+    v = np.minimum(np.maximum(v, mid - 1.5), mid + 1.5)
+    vertex = np.where((den > 0) & np.isfinite(v), v, best_s)
+    # the kink, in the gap between states g and g + 1 (g = j - 1, then j)
+    kink, low = best_s, np.full(j.shape, np.inf)
+    for g, (y0, y1, y2, y3) in ((j - 1, y[0:4]), (j, y[1:5])):
+        kl, kr = y1 - y0, y3 - y2                        # the lines' slopes, per step
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = (y2 - y1 - kr) / (kl - kr)               # the corner, in steps from state g
+            at_corner = y1 + kl * u
+        ok = (g >= 1) & (g <= R - 3) & (kl < 0) & (kr > 0) & (u >= 0) & (u <= 1) & \
+            (at_corner < low)
+        kink = np.where(ok, g - m + u, kink)
+        low = np.where(ok, at_corner, low)
+    return centre + vertex * step, centre + kink * step
 
 
 # --------------------------------------------------------------------------- metrics

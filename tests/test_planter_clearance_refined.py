@@ -62,13 +62,15 @@ def test_refined_clearance_matches_a_dense_exact_reference(population):
     assert batch.size > 250
     d = got - ref                          # > 0: the evaluation reads too much clearance
     # Every value the evaluation reads is an exact distance at a real pair of states:
-    # it never reads less than the reference (to the Newton steps' 1e-3 mm) ...
+    # it never reads less than the reference (to the Newton steps' and the single-
+    # precision trig's 1e-3 mm; measured -4e-5) ...
     assert d.min() > -1e-3
     # ... and within 0.05 mm above it for all but 1 % (a pass narrower than both).
     assert np.mean(d > 0.05) < 0.01
     assert d.max() < 3.0
-    # Measured: 0 to +0.0034 mm on both populations (seed 101 read +0.35 mm before the
-    # grid's best sample was made a candidate; seeds 100 and 102 read up to +0.048).
+    # Measured: -0.00004 to +0.0023 mm on both populations (+0.0034 with a halving
+    # descent; seed 101 read +0.35 mm before the grid's best sample was made a
+    # candidate; seeds 100 and 102 now read up to +0.010, with halving +0.048).
     assert d.max() < 0.01
 
 
