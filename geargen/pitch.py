@@ -48,9 +48,7 @@ class PolarCurve:
     def curvature(self) -> np.ndarray:
         """Signed curvature (1/mm), positive where the curve is convex."""
         r, dr, ddr, t1, t2 = self.r, self.dr, self.ddr, self.dtheta, self.ddtheta
-        # (t1 (r^2 t1^2 + 2 r'^2 - r r'') + r r' t2) / (r'^2 + r^2 t1^2)^1.5, in place:
-        # the synthesis takes it on every design's grid, where temporaries cost more
-        # than the arithmetic.  The same operations in the same order: the same bits.
+        # (t1 (r^2 t1^2 + 2 r'^2 - r r'') + r r' t2) / (r'^2 + r^2 t1^2)^1.5, in place
         rt1 = np.multiply(r, t1)
         rt1 *= rt1                                       # (r t1)^2
         dr2 = np.multiply(dr, dr)
@@ -88,24 +86,39 @@ def sun_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
                       ddr=-a * (ddi / one**2 - 2.0 * di * di / one**3))
 
 
-def pair_pitch_curves(law: TransmissionLaw, a, chi) -> tuple[PolarCurve, PolarCurve]:
-    """(sun, idler) pitch curves from one evaluation of the law (the synthesis's hot path)."""
-    return pitch_curves_from_derivatives(a, chi, *law.derivatives(chi, (0, 1, 2, 3)))
+def pair_convexity(i, di, ddi) -> tuple[np.ndarray, np.ndarray]:
+    """Convexity values k = curvature * a/2 of the sun's and the idler's pitch curves,
+    from the ratio i = phi' and its derivatives i', i'' at the same idler angles.
 
-
-def pitch_curves_from_derivatives(a, chi, phi, i, di, ddi) -> tuple[PolarCurve, PolarCurve]:
-    """(sun, idler) from phi and the ratio's derivatives i, i', i'' already evaluated at chi."""
-    a = np.asarray(a, dtype=float)[..., None] if np.ndim(a) else float(a)
-    inv = 1.0 / (1.0 + i)
-    r_sun = a * inv
-    a_inv2 = r_sun * inv
-    dr = a_inv2 * di                                  # r_idler = a - r_sun
-    ddr = a_inv2 * (ddi - 2.0 * di * di * inv)
-    sun = PolarCurve(theta=phi, dtheta=i, ddtheta=di, r=r_sun, dr=-dr, ddr=-ddr)
-    # The idler's polar angle is chi itself: theta' = 1 and theta'' = 0 as scalars.
-    idler = PolarCurve(theta=np.broadcast_to(np.asarray(chi, dtype=float), i.shape),
-                       dtheta=1.0, ddtheta=0.0, r=a - r_sun, dr=dr, ddr=ddr)
-    return sun, idler
+    With u = 1 + i, r_sun = a/u and r_idler = a i/u, the polar curvature formula
+    reduces to k_sun = u^3 (i^3 u + i i'' - i'^2) / (2 Q^1.5) and k_idler = u^3 (i^2 u
+    + 2 i'^2 - i i'') / (2 Q^1.5), Q = i'^2 + i^2 u^2: independent of a, one shared
+    denominator, a third of the operations of the two curves' curvatures (the tests
+    compare it with :attr:`PolarCurve.curvature`); the synthesis takes it on every
+    design's grid.
+    """
+    u = 1.0 + i
+    iu = i * u
+    q = di * di                                          # i'^2
+    Q = iu * iu
+    Q += q
+    scale = np.sqrt(Q)
+    scale *= Q
+    np.divide(0.5, scale, out=scale)
+    scale *= u
+    scale *= u
+    scale *= u                                           # u^3 / (2 Q^1.5)
+    iddi = i * ddi
+    i2u = np.multiply(i, iu, out=iu)                     # i^2 u
+    k_sun = i2u * i
+    k_sun += iddi
+    k_sun -= q
+    k_sun *= scale
+    k_idler = np.add(i2u, q, out=i2u)
+    k_idler += q
+    k_idler -= iddi
+    k_idler *= scale
+    return k_sun, k_idler
 
 
 def turn_samples(count: int) -> np.ndarray:

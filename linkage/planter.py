@@ -20,8 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geargen.pitch import (pair_pitch_curves,
-                           pitch_curves_from_derivatives, turn_samples)
+from geargen.pitch import pair_convexity, turn_samples
 from geargen.transmission import TWO_PI, within_turn, PeriodicSplineLaw, second_branch_chi  # noqa: F401 (re-exported)
 from geargen.planar import point_segment_sq_xy
 
@@ -988,31 +987,31 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     branch_clearance = np.minimum(coarse, _refined_clearance(
         designs, case, law, cgrid, values, lead, (kappa, ck, sk, mount_x, mount_y)))
 
-    a = designs.L1 / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
         # The curvatures are smooth between knots (whose both sides are taken exactly
         # below) and their extremes refined: every second sample suffices.
         e = slice(None, None, PITCH_STRIDE)
-        sun, idler = pitch_curves_from_derivatives(a, grid[e], Phi[:, e], i[:, e], di[:, e],
-                                                   ddi[:, e])
+        sun, idler = pair_convexity(i[:, e], di[:, e], ddi[:, e])
         # r'' involves the spline's third derivative, which jumps at its knots: the
         # curvature jumps there, so both one-sided values count.
         sides = np.concatenate([knots, knots - KNOT_SIDE], axis=1)
-        sun_k, idler_k = pair_pitch_curves(law, a, sides)
+        i_k = law.derivatives(sides, (1, 2, 3))
+        sun_k, idler_k = pair_convexity(*i_k)
         # Refine grid minima only where the three samples lie on one spline piece.
-        piece = np.zeros(sun.r.shape, dtype=np.int8)
+        piece = np.zeros(sun.shape, dtype=np.int8)
         for j in range(n):
             piece += grid[e] >= designs.chi[:, j:j + 1]
         smooth = np.roll(piece, 1, axis=1) == np.roll(piece, -1, axis=1)
-        k_sun = np.minimum(refined_extreme(sun.curvature, "min", refine=smooth),
-                           sun_k.curvature.min(axis=-1)) * a / 2.0
-        k_idler = np.minimum(refined_extreme(idler.curvature, "min", refine=smooth),
-                             idler_k.curvature.min(axis=-1)) * a / 2.0
+        k_sun = np.minimum(refined_extreme(sun, "min", refine=smooth), sun_k.min(axis=-1))
+        k_idler = np.minimum(refined_extreme(idler, "min", refine=smooth),
+                             idler_k.min(axis=-1))
         rho_sun = rho_idler = None
-        if with_radius:
-            rho_sun = _min_convex_radius(sun.curvature, sun_k.curvature, smooth)
-            rho_idler = _min_convex_radius(idler.curvature, idler_k.curvature, smooth)
-    min_ratio = np.minimum(i.min(axis=-1), sun_k.dtheta.min(axis=-1))
+        if with_radius:                                  # curvature = 2 k / a, a = L1 / 2
+            to_curvature = (4.0 / designs.L1)[:, None]
+            rho_sun = _min_convex_radius(sun * to_curvature, sun_k * to_curvature, smooth)
+            rho_idler = _min_convex_radius(idler * to_curvature, idler_k * to_curvature,
+                                           smooth)
+    min_ratio = np.minimum(i.min(axis=-1), i_k[0].min(axis=-1))
     A0 = hinge_A0(designs, case.planting_point)
     # planting depth: the lowest tip below the soil
     depth = None if y_low is None else case.soil_y - (A0[:, 1] + y_low)

@@ -8,7 +8,8 @@ from scipy.integrate import quad
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from geargen.pitch import idler_pitch_curve, perimeter, sun_pitch_curve, turn_samples
+from geargen.pitch import (idler_pitch_curve, pair_convexity, perimeter, sun_pitch_curve,
+                           turn_samples)
 from geargen.transmission import TWO_PI, PeriodicSplineLaw
 from linkage import planter as P
 from linkage.planter import (DesignBatch, PlanterDesign, evaluate_planter, planter_pose,
@@ -134,6 +135,19 @@ def test_pitch_curve_properties(law, a):
         assert c.theta[1] - c.theta[0] == pytest.approx(TWO_PI, abs=1e-12)
     assert perimeter(sun) == pytest.approx(perimeter(idler), rel=1e-9)  # r_s dphi = r_i dchi
     assert law.beta(np.array([TWO_PI]))[0] == pytest.approx(TWO_PI, abs=1e-10)
+
+
+@settings(max_examples=60, deadline=None)
+@given(valid_knots(), st.floats(30.0, 80.0))
+def test_pair_convexity_is_both_curves_curvature_times_half_a(law, a):
+    chi = turn_samples(720)
+    k_sun, k_idler = pair_convexity(*law.derivatives(chi, (1, 2, 3)))
+    for k, make in ((k_sun, sun_pitch_curve), (k_idler, idler_pitch_curve)):
+        ref = make(law, a, chi).curvature * a / 2.0
+        assert np.allclose(k, ref, rtol=1e-9, atol=1e-12)
+    ones = np.ones(5)                                    # 1:1 circles: k = 1 on both
+    for k in pair_convexity(ones, 0 * ones, 0 * ones):
+        assert np.allclose(k, 1.0, rtol=1e-15)
 
 
 def test_branch_clearance_against_exact_branch_two_states(planter_example):
