@@ -439,19 +439,11 @@ def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
 
 
 def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """Exact wedge-segment distance, all arrays of one shape (C,).
+    """Exact wedge-segment distance, all arrays of one shape.
 
     Taken in the wedge's own frame (tip at 0, xi along the axis towards the arm, the
-    corners at (length, +-width/2)), where the wedge is one fixed, symmetric triangle:
-    the segment's ends' distances to it need one edge and half the base (by |eta|),
-    the corners' distances to the segment share their offsets, and a segment that
-    crosses the wedge with both ends outside crosses an edge between two corners it
-    separates.  A third fewer operations than the general triangle-segment distance
-    (:func:`geargen.planar.triangle_segment_distance`, which the tests compare it with).
+    corners at (length, +-width/2)): see :func:`_wedge_frame_distance`.
     """
-    L, hw = float(length), 0.5 * float(width)
-    k = 1.0 / (L * L + hw * hw)
-
     def in_frame(px, py):
         px, py = px - tx, py - ty
         xi = px * ux
@@ -460,6 +452,24 @@ def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
         eta = px * uy
         eta -= py * ux
         return xi, eta
+
+    return _wedge_frame_distance(*in_frame(ax, ay), *in_frame(bx, by), length, width)
+
+
+def _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, length, width):
+    """Exact distance from the wedge to the segment a-b given in the wedge's frame (tip
+    at 0, xi along the axis towards the arm, the corners at (length, +-width/2)), all
+    arrays of one shape.
+
+    There the wedge is one fixed, symmetric triangle: the segment's ends' distances to
+    it need one edge and half the base (by |eta|), the corners' distances to the
+    segment share their offsets, and a segment that crosses the wedge with both ends
+    outside crosses an edge between two corners it separates.  A third fewer
+    operations than the general triangle-segment distance
+    (:func:`geargen.planar.triangle_segment_distance`, which the tests compare it with).
+    """
+    L, hw = float(length), 0.5 * float(width)
+    k = 1.0 / (L * L + hw * hw)
 
     def to_wedge(xi, eta):
         """Squared distance from the point to the wedge, and whether it is inside."""
@@ -482,8 +492,6 @@ def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
         inside = (xi <= L) & (e * L <= hw * xi)
         return np.minimum(dx, base, out=dx), inside
 
-    a_xi, a_eta = in_frame(ax, ay)
-    b_xi, b_eta = in_frame(bx, by)
     d2, touching = to_wedge(a_xi, a_eta)
     db, inside_b = to_wedge(b_xi, b_eta)
     np.minimum(d2, db, out=d2)
@@ -552,8 +560,8 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
     lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
     samples, branch 2's idler state ahead of branch 1's (by interpolation); ``frame`` is
-    the grid's (kappa, cos, sin of the beak's turn from the arm, the mount from the planet
-    with the arm along +x), each (N, 1).  Around each
+    the grid's (kappa, the beak's turn from the arm, its cos and sin, the mount from the
+    planet with the arm along +x), each (N, 1).  Around each
     candidate sample k the distance is taken at grid[k] +- h/2 (with the grid's values at
     grid[k] and grid[k] +- h, the five steer the search) and then, for the
     CLEARANCE_DESCENTS candidates best so far, from the best of those in two stages of
@@ -610,7 +618,17 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     # farther off); on steep laws one step is still not enough (see `at` below).
     lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
     L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    kappa, ck, sk, mount_x, mount_y = frame
+    kappa, turn, ck, sk, mount_x, mount_y = frame
+    # In branch 1's carrier frame the tip is t = (L1, 0) + L2 (cos, sin) rho1 and the
+    # beak axis u = (cos, sin)(rho1 + turn); the other arm runs from a = (-L1, 0) to
+    # b = a - R(rho2) m (m: the mount from the planet, arm along +x).  In the wedge's
+    # frame (xi = -(p - t).u, eta = (p - t) x u), rotations cancel: a is (2 L1 u_x + L2
+    # cos turn, -2 L1 u_y - L2 sin turn), and b is a plus m turned by D = rho1 - rho2
+    # and projected, (cD A + sD B, cD B - sD A), A = m.(cos, sin) turn, B = m x it.
+    axis_at_pi = kappa + turn
+    two_L1, L2_ck, L2_sk = 2.0 * L1, L2 * ck, L2 * sk
+    mount_a = mount_x * ck + mount_y * sk
+    mount_b = mount_y * ck - mount_x * sk
 
     def at(s, cands):
         """Exact distances at chi = centre + h s, s (N, P), with ``cands`` = (centre, lead,
@@ -630,17 +648,23 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         Q, dQ = law.derivatives(np.concatenate([chi2, chi2 + math.pi], axis=1), (0, 1))
         shift = (target - Q[:, :P_]) / dQ[:, :P_]
         Phi2h = Q[:, P_:] + dQ[:, P_:] * shift
-        rho1, rho2 = kappa - Phi1h, kappa - Phi2h
-        (c1, s1), (c2, s2) = cos_sin(rho1), cos_sin(rho2)
-        tx, ty = L1 + L2 * c1, L2 * s1                   # branch 1's tip
-        ux, uy = c1 * ck - s1 * sk, s1 * ck + c1 * sk    # ... its beak axis
-        qx = -(L1 + c2 * mount_x - s2 * mount_y)         # branch 2's beak mount (turned by pi)
-        qy = -(s2 * mount_x + c2 * mount_y)
-        ax = np.broadcast_to(-L1, qx.shape)
-        return _wedge_segment_distance(*(np.ravel(v) for v in (tx, ty, ux, uy)),
-                                       case.beak.length, case.beak.width,
-                                       *(np.ravel(v) for v in (ax, ax * 0.0, qx, qy))
-                                       ).reshape(N, P_)
+        # The beak axis u = (cos, sin)(kappa + turn - Phi1h) and the arms' relative turn
+        # D = rho1 - rho2 = Phi2h - Phi1h: the other arm's ends in the wedge's frame
+        # follow from them and per-design constants (see above).
+        cu, su = cos_sin(np.concatenate([axis_at_pi - Phi1h, Phi2h - Phi1h], axis=1))
+        ux, uy, cD, sD = cu[:, :P_], su[:, :P_], cu[:, P_:], su[:, P_:]
+        a_xi = ux * two_L1
+        a_xi += L2_ck
+        a_eta = uy * -two_L1
+        a_eta -= L2_sk
+        b_xi = cD * mount_a
+        b_xi += sD * mount_b
+        b_xi += a_xi
+        b_eta = cD * mount_b
+        b_eta -= sD * mount_a
+        b_eta += a_eta
+        return _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, case.beak.length,
+                                     case.beak.width)
 
     C = k.shape[1]
     cands = (centre, l1, lead_slope, lead_curve)
@@ -985,7 +1009,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
         return np.mod(chi2 - cgrid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, cgrid, values, lead, (kappa, ck, sk, mount_x, mount_y)))
+        designs, case, law, cgrid, values, lead, (kappa, turn, ck, sk, mount_x, mount_y)))
 
     with np.errstate(divide="ignore", invalid="ignore"):
         # The curvatures are smooth between knots (whose both sides are taken exactly
