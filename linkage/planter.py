@@ -392,34 +392,52 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) ->
     """Smallest wedge-segment distance along axis 1, per design (N,).
 
     Wedges by tip (tx, ty) and unit axis (ux, uy) from the arm towards the tip, all
-    (N, M); segments a-b as ax, ay, bx, by (N, M), or (N, 1) for a per-design constant.  The wedge lies in a circle of
-    fixed radius R about a point c on its axis, so ``d(wedge, seg) >= d(c, seg) - R``.
-    The exact distance at each design's sample of smallest ``d(c, seg)`` is an upper
-    bound of the minimum; exact distances are then needed only at samples whose lower
-    bound is below it -- about one in ten -- and the wedge's corners only there.
-    The result is the exact minimum over the samples, the same numbers as evaluating
-    every sample.
+    (N, M); segments a-b as ax, ay, bx, by (N, M), or (N, 1) for a per-design constant.
+    See :func:`_wedge_frame_values`: the same numbers as evaluating every sample.
     """
-    return _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by)[0]
+    return _wedge_frame_values(*_in_wedge_frame(tx, ty, ux, uy, ax, ay),
+                               *_in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)[0]
 
 
-def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """:func:`min_wedge_segment_distance` and (N, M) values that are the exact distance
-    wherever it could be the minimum and a lower bound of it elsewhere."""
+def _in_wedge_frame(tx, ty, ux, uy, px, py):
+    """Points p in the frame of the wedge with tip t and axis u (towards the tip): xi
+    along -u from the tip, eta across, (xi, eta)."""
+    px, py = px - tx, py - ty
+    xi = px * ux
+    xi += py * uy
+    np.negative(xi, out=xi)
+    eta = px * uy
+    eta -= py * ux
+    return xi, eta
+
+
+def _wedge_frame_values(a_xi, a_eta, b_xi, b_eta, length, width):
+    """Smallest wedge-segment distance along axis 1, per design (N,), and (N, M) values
+    that are the exact distance wherever it could be the minimum and a lower bound of it
+    elsewhere; the segments' ends in the wedges' frames, (N, M) each.
+
+    The wedge lies in a circle of fixed radius R about a point c on its axis, so
+    ``d(wedge, seg) >= d(c, seg) - R``.  The exact distance at each design's sample of
+    smallest ``d(c, seg)`` is an upper bound of the minimum; exact distances are then
+    needed only at samples whose lower bound is below it -- about one in ten -- and
+    the wedge's corners only there.  The minimum is the exact minimum over the samples.
+    """
     s, R = wedge_circle(length, width)
-    cx = np.multiply(ux, s)                              # the circle's centre, in place
-    cy = np.multiply(uy, s)
-    d = point_segment_sq_xy(np.subtract(tx, cx, out=cx), np.subtract(ty, cy, out=cy),
-                          ax, ay, bx, by)
+    d = point_segment_sq_xy(s, 0.0, a_xi, a_eta, b_xi, b_eta)   # c = (s, 0) in the frame
     np.sqrt(d, out=d)
-    N = d.shape[0]
+    N, M = d.shape
+    ends = (a_xi.ravel(), a_eta.ravel(), b_xi.ravel(), b_eta.ravel())
+
+    def exact(rows, cols):                               # flat takes: cheaper than [rows, cols]
+        at = rows * M + cols
+        return _wedge_frame_distance(*(v.take(at) for v in ends), length, width)
     first = np.argmin(d, axis=-1)
-    best = _wedge_segment_at(np.arange(N), first, tx, ty, ux, uy, length, width, ax, ay, bx, by)
+    best = exact(np.arange(N), first)
     values = np.subtract(d, R, out=d)
     values[np.arange(N), first] = best
     rows, cols = np.nonzero(values < best[:, None])     # NaN rows (invalid designs) stay NaN
     if rows.size:
-        dist = _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by)
+        dist = exact(rows, cols)
         values[rows, cols] = dist
         # rows come sorted (row-major nonzero): one reduction per design that has any
         starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
@@ -428,32 +446,11 @@ def _wedge_segment_values(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     return best, values
 
 
-def _wedge_segment_at(rows, cols, tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """Exact wedge-segment distance at the samples (rows, cols) of (N, M) arrays."""
-    M = max(np.shape(v)[1] for v in (tx, ty, ux, uy, ax, ay, bx, by))
-    at = rows * M + cols                                 # flat takes: cheaper than [rows, cols]
-    # (N, 1) arrays are per-design constants (the other planet in the carrier's frame)
-    tx, ty, ux, uy, ax, ay, bx, by = (np.ravel(v).take(at if np.shape(v)[1] == M else rows)
-                                      for v in (tx, ty, ux, uy, ax, ay, bx, by))
-    return _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by)
-
-
 def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """Exact wedge-segment distance, all arrays of one shape.
-
-    Taken in the wedge's own frame (tip at 0, xi along the axis towards the arm, the
-    corners at (length, +-width/2)): see :func:`_wedge_frame_distance`.
-    """
-    def in_frame(px, py):
-        px, py = px - tx, py - ty
-        xi = px * ux
-        xi += py * uy
-        np.negative(xi, out=xi)
-        eta = px * uy
-        eta -= py * ux
-        return xi, eta
-
-    return _wedge_frame_distance(*in_frame(ax, ay), *in_frame(bx, by), length, width)
+    """Exact wedge-segment distance, all arrays of one shape (see
+    :func:`_wedge_frame_distance`)."""
+    return _wedge_frame_distance(*_in_wedge_frame(tx, ty, ux, uy, ax, ay),
+                                 *_in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)
 
 
 def _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, length, width):
@@ -527,6 +524,52 @@ def _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, length, width):
     return d2
 
 
+@dataclass(frozen=True)
+class _ArmFrame:
+    """Per-design constants (N, 1) that put the other arm into the beak's wedge frame.
+
+    In branch 1's carrier frame (the carrier arm along +x) the tip is t = (L1, 0) +
+    L2 (cos, sin) rho1 and the beak axis u = (cos, sin)(rho1 + turn); the other arm runs
+    from a = (-L1, 0) to b = a - R(rho2) m (m: the mount from the planet with the arm
+    along +x).  In the wedge's frame (xi = -(p - t).u, eta = (p - t) x u) the rotations
+    cancel: a is (2 L1 u_x + L2 cos turn, -2 L1 u_y - L2 sin turn), and b is a plus m
+    turned by D = rho1 - rho2 and projected, (cD A + sD B, cD B - sD A), A = m.(cos, sin)
+    turn, B = m x (cos, sin) turn: one cosine and sine each of rho1 + turn and D.
+    """
+    kappa: np.ndarray           # psi_b - psi_a + Phi(pi): rho = kappa - Phi(chi + pi)
+    turn: np.ndarray            # the beak axis from the arm
+    two_L1: np.ndarray
+    L2_cos: np.ndarray
+    L2_sin: np.ndarray
+    mount_a: np.ndarray
+    mount_b: np.ndarray
+
+    @classmethod
+    def of(cls, designs, kappa, turn, ck, sk, mount_x, mount_y) -> "_ArmFrame":
+        L2 = designs.L2[:, None]
+        return cls(kappa=kappa, turn=turn, two_L1=2.0 * designs.L1[:, None], L2_cos=L2 * ck,
+                   L2_sin=L2 * sk, mount_a=mount_x * ck + mount_y * sk,
+                   mount_b=mount_y * ck - mount_x * sk)
+
+    def ends(self, rho1, D):
+        """The other arm's ends a, b in the wedge's frame, (a_xi, a_eta, b_xi, b_eta), at
+        arm angles rho1 (branch 1) and D = rho1 - rho2, (N, P) each."""
+        P_ = rho1.shape[1]
+        cu, su = cos_sin(np.concatenate([rho1 + self.turn, D], axis=1))
+        ux, uy, cD, sD = cu[:, :P_], su[:, :P_], cu[:, P_:], su[:, P_:]
+        a_xi = ux * self.two_L1
+        a_xi += self.L2_cos
+        a_eta = uy * -self.two_L1
+        a_eta -= self.L2_sin
+        b_xi = cD * self.mount_a
+        b_xi += sD * self.mount_b
+        b_xi += a_xi
+        b_eta = cD * self.mount_b
+        b_eta -= sD * self.mount_a
+        b_eta += a_eta
+        return a_xi, a_eta, b_xi, b_eta
+
+
 #: The branch clearance is sampled on every CLEARANCE_STRIDE-th sample of the grid
 #: (60 of 180, 6 deg apart) and refined around this many of each design's best
 #: samples (by value less half the larger step to a neighbour; at least two samples
@@ -583,6 +626,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     """
     N, M = values.shape
     h = TWO_PI / M
+    kappa = frame.kappa
     rows = np.arange(N)[:, None]
     work = np.where(np.isnan(values), np.inf, values)
     # A sample's score is its value less half its larger step to a neighbour: where the
@@ -617,19 +661,6 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     # Newton starts from the parabola through the three leads (the linear lead was
     # farther off); on steep laws one step is still not enough (see `at` below).
     lead_slope, lead_curve = 0.5 * (l2 - l0), 0.5 * (l0 - 2.0 * l1 + l2)
-    L1, L2 = designs.L1[:, None], designs.L2[:, None]
-    kappa, turn, ck, sk, mount_x, mount_y = frame
-    # In branch 1's carrier frame the tip is t = (L1, 0) + L2 (cos, sin) rho1 and the
-    # beak axis u = (cos, sin)(rho1 + turn); the other arm runs from a = (-L1, 0) to
-    # b = a - R(rho2) m (m: the mount from the planet, arm along +x).  In the wedge's
-    # frame (xi = -(p - t).u, eta = (p - t) x u), rotations cancel: a is (2 L1 u_x + L2
-    # cos turn, -2 L1 u_y - L2 sin turn), and b is a plus m turned by D = rho1 - rho2
-    # and projected, (cD A + sD B, cD B - sD A), A = m.(cos, sin) turn, B = m x it.
-    axis_at_pi = kappa + turn
-    two_L1, L2_ck, L2_sk = 2.0 * L1, L2 * ck, L2 * sk
-    mount_a = mount_x * ck + mount_y * sk
-    mount_b = mount_y * ck - mount_x * sk
-
     def at(s, cands):
         """Exact distances at chi = centre + h s, s (N, P), with ``cands`` = (centre, lead,
         its slope and curvature in s) of the same shape: each state's candidate."""
@@ -648,23 +679,9 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
         Q, dQ = law.derivatives(np.concatenate([chi2, chi2 + math.pi], axis=1), (0, 1))
         shift = (target - Q[:, :P_]) / dQ[:, :P_]
         Phi2h = Q[:, P_:] + dQ[:, P_:] * shift
-        # The beak axis u = (cos, sin)(kappa + turn - Phi1h) and the arms' relative turn
-        # D = rho1 - rho2 = Phi2h - Phi1h: the other arm's ends in the wedge's frame
-        # follow from them and per-design constants (see above).
-        cu, su = cos_sin(np.concatenate([axis_at_pi - Phi1h, Phi2h - Phi1h], axis=1))
-        ux, uy, cD, sD = cu[:, :P_], su[:, :P_], cu[:, P_:], su[:, P_:]
-        a_xi = ux * two_L1
-        a_xi += L2_ck
-        a_eta = uy * -two_L1
-        a_eta -= L2_sk
-        b_xi = cD * mount_a
-        b_xi += sD * mount_b
-        b_xi += a_xi
-        b_eta = cD * mount_b
-        b_eta -= sD * mount_a
-        b_eta += a_eta
-        return _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, case.beak.length,
-                                     case.beak.width)
+        # rho1 = kappa - Phi1h, and rho1 - rho2 = Phi2h - Phi1h
+        return _wedge_frame_distance(*frame.ends(kappa - Phi1h, Phi2h - Phi1h),
+                                     case.beak.length, case.beak.width)
 
     C = k.shape[1]
     cands = (centre, l1, lead_slope, lead_curve)
@@ -967,37 +984,20 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])        # the clearance's grid
     kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1]  # grid[half] = pi
     rho = np.subtract(kappa, Phi_half[:, ::S])
-    cr, sr = cos_sin(rho)
-    tmp = np.empty_like(cr)
     turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
     ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
-    tx = L2 * cr                                                       # beak tip
-    tx += L1
-    ty = L2 * sr
-    bx = cr * ck                                                       # beak axis
-    bx -= np.multiply(sr, sk, out=tmp)
-    by = sr * ck
-    by += np.multiply(cr, sk, out=tmp)
     mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet
-    mx = cr * mount_x                                                  # beak mount
-    mx += L1
-    mx -= np.multiply(sr, mount_y, out=tmp)
-    my = np.multiply(sr, mount_x, out=sr)
-    my += np.multiply(cr, mount_y, out=cr)
+    arm_frame = _ArmFrame.of(designs, kappa, turn, ck, sk, mount_x, mount_y)
     j0, f = _grid_states_half_a_carrier_turn_later(cPhi)
-
-    def turned_later(v):
-        """-v half a carrier turn later (in place, one fresh array)."""
-        flat = _closed(v).ravel()
-        v0 = flat.take(j0)
-        v1 = flat[1:].take(j0, out=v)                                  # at j0 + 1
-        v1 -= v0
-        v1 *= f
-        v1 += v0
-        return np.negative(v1, out=v1)
-    coarse, values = _wedge_segment_values(tx, ty, bx, by, case.beak.length,
-                                           case.beak.width, -L1, np.zeros((N, 1)),
-                                           turned_later(mx), turned_later(my))
+    # the other arm's angle half a carrier turn later, interpolated (rho falls by 2 pi a turn)
+    flat = _closed(rho, -TWO_PI).ravel()
+    later = flat[1:].take(j0)
+    r0 = flat.take(j0)
+    later -= r0
+    later *= f
+    later += r0
+    coarse, values = _wedge_frame_values(*arm_frame.ends(rho, np.subtract(rho, later, out=later)),
+                                         case.beak.length, case.beak.width)
     # The grid's minimum misses the continuum's (a kink where the closest features
     # change) by up to millimetres: refine it exactly around the best samples.
     grid_closed = np.append(cgrid, TWO_PI)
@@ -1009,7 +1009,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
         return np.mod(chi2 - cgrid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, cgrid, values, lead, (kappa, turn, ck, sk, mount_x, mount_y)))
+        designs, case, law, cgrid, values, lead, arm_frame))
 
     with np.errstate(divide="ignore", invalid="ignore"):
         # The curvatures are smooth between knots (whose both sides are taken exactly
