@@ -240,6 +240,7 @@ class PeriodicSplineLaw(TransmissionLaw):
         self._coef = coef
         self._x_start = np.ascontiguousarray(x[:, :-1]).ravel()   # flat, for take()
         self._coef_flat = tuple(np.ascontiguousarray(coef[..., k]).ravel() for k in range(4))
+        self._row_start = (np.arange(N) * K)[:, None]             # flat index of a row's piece 0
 
     @classmethod
     def from_table(cls, chi, phi) -> "PeriodicSplineLaw":
@@ -275,18 +276,31 @@ class PeriodicSplineLaw(TransmissionLaw):
             a, b, cc, d = (np.repeat(coef, counts).reshape(c2.shape)
                            for coef in self._coef_flat)
         else:
-            idx = np.zeros(c2.shape, dtype=np.intp)
-            for j in range(inner.shape[1]):      # n comparisons, vectorised over (N, M)
-                idx += c2 >= inner[:, j:j + 1]
-            flat = idx + (np.arange(N) * K)[:, None]
-            t = c2 - self._x_start.take(flat)
+            # each point's piece, as a flat index: the row's first piece plus the
+            # number of its knots at or below the point (n comparisons over (N, M))
+            flat = (c2 >= inner[:, :1]) + self._row_start
+            for j in range(1, inner.shape[1]):
+                flat += c2 >= inner[:, j:j + 1]
+            t = self._x_start.take(flat)
+            t = np.subtract(c2, t, out=t)
             a, b, cc, d = (coef.take(flat) for coef in self._coef_flat)
         out = []
         for order in orders:
+            # (in place: the refinement's states call this twice a stage; the same
+            # operations in the same order as the plain expressions, the same bits)
             if order == 0:
-                v = a + t * (b + t * (cc + t * d))
+                v = t * d                        # a + t (b + t (cc + t d))
+                v += cc
+                v *= t
+                v += b
+                v *= t
+                v += a
             elif order == 1:
-                v = b + t * (2.0 * cc + 3.0 * t * d)
+                v = t * 3.0                      # b + t (2 cc + 3 t d)
+                v *= d
+                v += 2.0 * cc
+                v *= t
+                v += b
             elif order == 2:
                 v = 2.0 * cc + 6.0 * t * d
             else:
