@@ -21,7 +21,11 @@ def within_turn(chi: np.ndarray) -> np.ndarray:
     """``chi`` reduced into one turn [0, 2 pi): np.mod's numbers (the same bits on
     -2 pi..8 pi, tested) at a seventh of its cost, which the synthesis pays on every
     point at which it evaluates a law."""
-    return chi - TWO_PI * np.floor(chi / TWO_PI)
+    if np.ndim(chi) == 0:
+        return chi - TWO_PI * np.floor(chi / TWO_PI)
+    turns = np.floor(np.divide(chi, TWO_PI))
+    turns *= TWO_PI
+    return np.subtract(chi, turns, out=turns)
 
 
 def second_branch_chi(law: "TransmissionLaw", chi) -> np.ndarray:

@@ -239,8 +239,12 @@ def _carrier_and_arm(designs: DesignBatch, chi, law):
     """(chi, Phi, beta, carrier angle, arm angle), each (N, M): angles only, no positions."""
     chi = np.broadcast_to(np.asarray(chi, float), (designs.size,) + np.shape(chi)[-1:]) \
         if np.ndim(chi) <= 1 else np.asarray(chi, float)
-    Phi = law.phi(chi)
-    beta = law.beta(chi)
+    # one law evaluation for Phi(chi), Phi(chi + pi) and omega = Phi(pi): beta
+    M = chi.shape[-1]
+    both = law.phi(np.concatenate([chi, chi + math.pi, np.full(chi.shape[:-1] + (1,), math.pi)],
+                                  axis=-1))
+    Phi = both[..., :M]
+    beta = both[..., M:2 * M] - both[..., 2 * M:]
     carrier = designs.psi_a[:, None] + Phi
     arm = designs.psi_b[:, None] + Phi - beta
     return chi, Phi, beta, carrier, arm
@@ -594,6 +598,7 @@ CLEARANCE_FIRST = 5
 CLEARANCE_NARROWING = 4
 CLEARANCE_STRIDE = 3
 CLEARANCE_DESCENTS = 2
+_NEIGHBOURS = np.arange(-2, 3)          # a candidate's samples, taken out once picked
 
 
 def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead,
@@ -650,13 +655,12 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     for _ in range(CLEARANCE_CANDIDATES):
         k = np.argmin(work, axis=-1)
         picks.append(k)
-        for off in (-2, -1, 0, 1, 2):                    # the next one is another minimum
-            work[rows[:, 0], (k + off) % M] = np.inf
+        work[rows, (k[:, None] + _NEIGHBOURS) % M] = np.inf    # the next is another minimum
     k = np.stack(picks, axis=1)                          # (N, C)
     centre = grid[k]
     # lead at chi = centre + h s, s in [-1, 1]: interpolated at the three samples
-    rr = np.broadcast_to(rows, k.shape)
-    l0, l1, l2 = (lead(rr, (k + off) % M) for off in (-1, 0, 1))
+    around = (k[:, None, :] + np.array([-1, 0, 1])[:, None]) % M       # (N, 3, C)
+    l0, l1, l2 = np.moveaxis(lead(np.broadcast_to(rows[:, :, None], around.shape), around), 1, 0)
     l0, l2 = l1 + _wrap(l0 - l1), l1 + _wrap(l2 - l1)    # samples were wrapped into [0, 2 pi)
     # Newton starts from the parabola through the three leads (the linear lead was
     # farther off); on steep laws one step is still not enough (see `at` below).
@@ -689,12 +693,12 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     # The grid's own samples (s = -1, 0, 1) steer the search with their values
     # (branch 2 interpolated there, or lower bounds); the states between are exact.
     new_s = first[1::2]
-    d_new = at(np.repeat(new_s, C)[None, :].repeat(N, axis=0),
+    d_new = at(np.repeat(new_s, C)[None, :],
                tuple(np.tile(v, new_s.size) for v in cands)).reshape(N, new_s.size, C)
     found = d_new.min(axis=(1, 2))                       # the best exact value so far
     d0 = np.empty((N, first.size, C))
     d0[:, 1::2] = d_new
-    d0[:, 0::2] = np.stack([values[rr, (k + off) % M] for off in (-1, 0, 1)], axis=1)
+    d0[:, 0::2] = values[rows[:, :, None], around]
     np.copyto(d0, np.inf, where=np.isnan(d0))
     j = np.argmin(d0, axis=1)                            # (N, C)
     best = np.take_along_axis(d0, j[:, None], axis=1)[:, 0]

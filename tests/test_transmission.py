@@ -124,3 +124,4 @@ def test_within_turn_gives_np_mod_s_numbers():
     r = within_turn(x)
     assert np.array_equal(r, np.mod(x, TWO_PI))
     assert r.min() >= 0.0 and r.max() <= TWO_PI
+    assert within_turn(np.float64(7.0)) == np.mod(7.0, TWO_PI) == within_turn(7.0)
