@@ -5,6 +5,7 @@ beak within a grid step); the refinement searches exact states near the best sam
 """
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from geargen.pitch import turn_samples
 from linkage import planter as P
@@ -92,3 +93,21 @@ def test_example_design_clearance_to_the_dense_reference(planter_example):
     m = evaluate_planter(cfg.case, batch, with_hole=False)
     assert m.branch_clearance[0] == pytest.approx(dense_clearance(cfg.case, batch, 5760)[0],
                                                   abs=0.01)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.floats(-0.9, 0.9), st.floats(0.5, 60.0), st.floats(0.5, 60.0), st.floats(0.1, 30.0),
+       st.floats(0.01, 0.2))
+def test_row_estimates_find_a_v_s_corner_and_a_smooth_minimum(where, left, right, floor, step):
+    """Five states step apart about a centre: a V (distance = floor + slope |s - s*|, the
+    slopes unequal) has its corner found exactly when two states lie either side of the
+    gap that holds it; a smooth pass (squared distance a parabola) its vertex exactly."""
+    centre = np.array([[0.3]])
+    s = centre[..., None] + np.arange(-2, 3)[:, None] * step            # (1, 5, 1)
+    star = 0.3 + where * step                                           # inside the middle gaps
+    v_row = floor + np.where(s < star, left * (star - s), right * (s - star))
+    vertex, kink = P._row_estimates(v_row, centre, step)
+    assert kink[0, 0] == pytest.approx(star, abs=1e-9 * step + 1e-12)
+    smooth = np.sqrt(floor ** 2 + (left * (s - star)) ** 2)
+    vertex, _ = P._row_estimates(smooth, centre, step)
+    assert vertex[0, 0] == pytest.approx(star, abs=1e-9)
