@@ -347,7 +347,7 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     np.maximum.accumulate(ext, axis=1, out=ext)
     np.minimum(ext, end, out=ext)
     target = Phi + math.pi
-    np.subtract(target, TWO_PI, out=target, where=target >= TWO_PI)
+    target -= TWO_PI * (target >= TWO_PI)            # (a where= costs four times more)
     np.clip(target, 0.0, TWO_PI, out=target)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
@@ -634,6 +634,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     kappa = frame.kappa
     rows = np.arange(N)[:, None]
     work = np.where(np.isnan(values), np.inf, values)
+    grid_best = np.argmin(work, axis=-1)
     # A sample's score is its value less half its larger step to a neighbour: where the
     # other arm sweeps fast past the beak the distance dips steeply between samples.
     # (In place, periodic differences by slices: the grid's arrays are the hot path.)
@@ -650,7 +651,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     work -= step
     # The grid's own best sample is always a candidate: next to a lower bound (d - R) an
     # exact value shows a large step that is not the distance's, and outscores it.
-    work[rows[:, 0], np.argmin(np.where(np.isnan(values), np.inf, values), axis=-1)] = -np.inf
+    work[rows[:, 0], grid_best] = -np.inf
     picks = []
     for _ in range(CLEARANCE_CANDIDATES):
         k = np.argmin(work, axis=-1)
