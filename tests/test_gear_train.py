@@ -159,15 +159,65 @@ def test_a_gear_file_that_fails_its_check_is_not_clean(tmp_path, capsys, monkeyp
     check prints FILE CHECK FAILED and exits 1."""
     from dataclasses import replace
     import export.formats.gear_files as gear_files
-    real = gear_files.check_dxf
-    monkeypatch.setattr(gear_files, "check_dxf",
-                        lambda path: replace(real(path), ok=False) if path.name == "sun.dxf"
-                        else real(path))
+    real = gear_files.check_dxf_file
+    monkeypatch.setattr(gear_files, "check_dxf_file",
+                        lambda path, rel, rings: replace(real(path, rel, rings), ok=False)
+                        if path.name == "sun.dxf" else real(path, rel, rings))
     cfg = tmp_path / "c.toml"
     cfg.write_text('[gears]\nlaw = "lobed"\neccentricity = 0.1\nlobes = 2\nmodule = 1.0\n'
                    'teeth = 36\nsize_mode = "keep-module"\nverify_poses_per_pitch = 2\n')
     assert main(["gears", str(cfg), "-o", str(tmp_path / "g")]) == 1
     out = capsys.readouterr().out
-    assert "DXF BAD" in out and "verdict: FILE CHECK FAILED" in out
+    assert "sun.dxf BAD" in out and "verdict: FILE CHECK FAILED" in out
     res = json.loads((tmp_path / "g" / "results.json").read_text())
     assert res["mesh_check"]["ok"] and not res["clean"]
+
+
+def test_cli_gears_judges_the_written_files_not_the_gears_in_memory(tmp_path, capsys,
+                                                                      monkeypatch):
+    """A DXF that is not the gear (the idler's outline turned by half a tooth) fails its
+    file check, and the meshes, verified on the outlines read back from the files, are
+    not verified on it: exit 1, though the gears in memory mesh clean."""
+    import dataclasses
+    import export.formats.gear_files as gear_files
+    from tests.helpers import EXAMPLES
+    write = gear_files.write_gear_dxf
+
+    def turned(path, gear, bore):
+        if gear.role == "idler":
+            c, s = math.cos(math.pi / gear.teeth), math.sin(math.pi / gear.teeth)
+            gear = dataclasses.replace(gear, outline=gear.outline @ np.array([[c, s], [-s, c]]))
+        return write(path, gear, bore)
+    monkeypatch.setattr(gear_files, "write_gear_dxf", turned)
+    rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out"), "--json"])
+    res = json.loads(capsys.readouterr().out)
+    assert rc == 1 and not res["clean"]
+    sun, idler = res["gears"]
+    assert sun["dxf_ok"] and sun["stl_ok"] and idler["stl_ok"]
+    assert not idler["dxf_ok"] and idler["dxf_boundary_distance"] > 0.1
+    # the turned drawing is not this gear: the meshes are not verified on it (no figures)
+    assert not res["mesh_check"]["ok"] and res["verified_on"] is None
+    assert "idler.dxf" in res["mesh_check"]["not_verified"]
+    text = (tmp_path / "out" / "report.txt").read_text()
+    assert "meshes NOT verified: idler.dxf" in text and "verdict: MESHES NOT VERIFIED" in text
+
+
+def test_cli_gears_meshes_the_gears_read_back_from_their_dxfs(tmp_path, capsys, monkeypatch):
+    """The idler's DXF drawn 1 % large: a readable drawing whose teeth the sun's cut into.
+    The meshes verified on the read-back outlines interfere; in memory they do not."""
+    import dataclasses
+    import export.formats.gear_files as gear_files
+    from tests.helpers import EXAMPLES
+    write = gear_files.write_gear_dxf
+
+    def large(path, gear, bore):
+        if gear.role == "idler":
+            gear = dataclasses.replace(gear, outline=gear.outline * 1.01)
+        return write(path, gear, bore)
+    monkeypatch.setattr(gear_files, "write_gear_dxf", large)
+    rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out"), "--json"])
+    res = json.loads(capsys.readouterr().out)
+    assert rc == 1 and not res["gears"][1]["dxf_ok"]
+    mc = res["mesh_check"]
+    assert "read back" in res["verified_on"] and "idler.dxf" in res["verified_on"]
+    assert not mc["ok"] and mc["max_overlap_area"] > mc["overlap_tolerance"]

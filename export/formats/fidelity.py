@@ -149,6 +149,11 @@ def check_files(folder, designs: dict) -> list[FileCheck]:
     return out
 
 
+class ReadbackError(ValueError):
+    """A gear DXF whose outline cannot be taken for the gear's: the meshes cannot be
+    verified on it."""
+
+
 def readback_gear(gear, path, step: float = tol.READBACK_STEP):
     """The gear profile whose outline is the OUTLINE read back from a gear DXF.
 
@@ -158,12 +163,12 @@ def readback_gear(gear, path, step: float = tol.READBACK_STEP):
 
     Raises
     ------
-    ValueError
+    ReadbackError
         When the file has not exactly one outline or it does not run along the design.
     """
     outlines, _, problems = read_region(path, step)
     if len(outlines) != 1 or problems:
-        raise ValueError(f"{path}: {len(outlines)} outlines {problems}")
+        raise ReadbackError(f"{Path(path).name}: {len(outlines)} outlines {problems}")
     pts = ccw(outlines[0])
     body = gear.body
     # (how close the outline is to the design is the DXF check's business; here the
@@ -175,7 +180,8 @@ def readback_gear(gear, path, step: float = tol.READBACK_STEP):
         k = int(drops[0]) + 1
         pts, idx = np.roll(pts, -k, axis=0), np.roll(idx, -k)
     if np.any(np.diff(idx) < 0):
-        raise ValueError(f"{path}: the outline does not follow the design's vertex order")
+        raise ReadbackError(f"{Path(path).name}: the outline does not follow the gear's vertex "
+                            "order (the drawing is not this gear)")
     kind_b, gap_b = gear.body_kind, gear.body_gap
     s_b = gear.s[::-1] if gear.mirror else gear.s
     k_new, g_new, s_new = kind_b[idx], gap_b[idx], s_b[idx]

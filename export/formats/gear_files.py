@@ -5,9 +5,10 @@ from pathlib import Path
 
 import numpy as np
 
-from export.formats.dxf import CircleHole, check_dxf, write_profile_dxf
-from export.parts.geometry import circle_ring, extrude_profile
-from export.formats.stl import check_stl, write_stl
+from export.formats.dxf import CircleHole, write_profile_dxf
+from export.formats.fidelity import check_dxf_file, check_stl_file
+from export.formats.stl import write_stl
+from export.parts.geometry import Prism, Profile, circle_ring, extrude_profile, polygon
 from geargen.errors import BoreError
 from geargen.teeth import JOIN, GearProfile
 
@@ -44,10 +45,22 @@ def write_gear_dxf(path, gear: GearProfile, bore: float) -> Path:
                              reference=[gear.body_pitch()], fit_mask=gear.body_kind != JOIN)
 
 
+def _bore_rings(gear: GearProfile, bore: float) -> list:
+    return [circle_ring((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
+
+
 def gear_solid(gear: GearProfile, face_width: float, bore: float):
-    holes = [circle_ring((0.0, 0.0), bore / 2.0, gear.tolerance)] if bore > 0 else []
-    return extrude_profile(gear.body, holes, face_width, marks=[phase_mark(gear, bore)],
-                           mark_depth=min(0.5, face_width / 4.0))
+    return extrude_profile(gear.body, _bore_rings(gear, bore), face_width,
+                           marks=[phase_mark(gear, bore)], mark_depth=min(0.5, face_width / 4.0))
+
+
+def gear_plate(gear: GearProfile, face_width: float, bore: float) -> Prism:
+    """The gear as the plate its files describe: body minus bore, 0..face_width (the
+    phase mark's pocket, at most a quarter of the face deep, is not in its mid-plane)."""
+    section = polygon(gear.body)
+    for ring in _bore_rings(gear, bore):
+        section = section - polygon(ring)
+    return Prism(Profile.of(section), 0.0, face_width)
 
 
 def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float) -> Path:
@@ -56,13 +69,20 @@ def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float) -> P
 
 
 def write_gear_files(folder, gear: GearProfile, face_width: float, bore: float, stem: str):
-    """DXF + STL of one gear in ``folder``, both re-read and checked.
+    """DXF + STL of one gear in ``folder``, both re-read from disk and compared with the
+    gear (:mod:`export.formats.fidelity`): the DXF's region against the body minus the
+    bore, the STL's volume against the solid's and its mid-plane section against the
+    same profile.
 
     Returns
     -------
-    dict with ``dxf``, ``stl`` (file names) and the two check results.
+    dict with ``dxf``, ``stl`` (file names) and the two FileChecks.
     """
     folder = Path(folder)
     dxf = write_gear_dxf(folder / f"{stem}.dxf", gear, bore)
     stl = write_gear_stl(folder / f"{stem}.stl", gear, face_width, bore)
-    return {"dxf": dxf.name, "stl": stl.name, "dxf_check": check_dxf(dxf), "stl_check": check_stl(stl)}
+    plate = gear_plate(gear, face_width, bore)
+    return {"dxf": dxf.name, "stl": stl.name,
+            "dxf_check": check_dxf_file(dxf, dxf.name, plate.profile.rings),
+            "stl_check": check_stl_file(stl, stl.name, gear_solid(gear, face_width, bore),
+                                        (plate,))}

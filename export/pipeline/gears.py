@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from export.formats.fidelity import readback_gear
+from export.formats.fidelity import ReadbackError, readback_gear
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.gear_files import write_gear_files
 from export.formats.json import write_json
@@ -20,7 +20,7 @@ from geargen.config import ConfigError, Table
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig, gears_of
 from geargen.mesh import mesh_summary
-from geargen.gears import build_pair
+from geargen.gears import build_pair, verify_pair
 from geargen.train import build_train, verify_train
 from linkage.planter_config import planter_design_from_table
 
@@ -33,20 +33,21 @@ def planter_design(data: dict):
     return planter_design_from_table(Table(planter["design"], "planter.design"))
 
 
-def build(cfg: GearConfig, data: dict):
-    """(pair, train or None, law) for a validated config."""
+def build(cfg: GearConfig, data: dict, verify: bool = True):
+    """(pair, train or None, law) for a validated config; ``verify=False`` leaves the
+    meshes to be verified on the written files (:func:`verify_files`)."""
     try:
         if cfg.law == "planter":
             design = planter_design(data)
             law = design.law()
             train = build_train(law, cfg.requested_center_distance(design.center_distance),
                                 cfg.cutter(), math.radians(design.psi_a), cfg.teeth,
-                                cfg.resolved_size_mode, tolerance=cfg.tolerance,
+                                cfg.resolved_size_mode, tolerance=cfg.tolerance, verify=verify,
                                 poses_per_pitch=cfg.verify_poses_per_pitch)
             return train.pair, train, law
         law = cfg.builtin_law()
         pair = build_pair(law, cfg.requested_center_distance(), cfg.cutter(), cfg.teeth,
-                          cfg.resolved_size_mode, cfg.tolerance,
+                          cfg.resolved_size_mode, cfg.tolerance, verify=verify,
                           poses_per_pitch=cfg.verify_poses_per_pitch)
         return pair, None, law
     except ConcavePitchCurveError as exc:
@@ -71,12 +72,45 @@ def _gear_entry(g, qty: int, f: dict) -> dict:
             "mirrored_body": g.mirror, "warnings": list(g.warnings),
             "undercut_teeth": _undercut_teeth(g),
             "dxf_ok": f["dxf_check"].ok, "stl_ok": f["stl_check"].ok,
-            "stl_volume": f["stl_check"].volume}
+            "dxf_boundary_distance": f["dxf_check"].value,
+            "stl_section_distance": f["stl_check"].value, "stl_volume": f["stl_check"].fmt.volume,
+            "file_problems": list(f["dxf_check"].problems) + list(f["stl_check"].problems)}
 
 
-def results(cfg: GearConfig, pair, train, files: dict) -> dict:
-    """Everything ``results.json`` holds: sizing, pitch curves, gears, meshes, files."""
-    checks = train.verification if train is not None else (pair.verification,)
+def verify_files(cfg: GearConfig, folder: Path, pair, train, files: dict):
+    """(mesh verifications, source text): the pair or the train meshed through a turn on
+    the outlines read back from the written gear DXFs (the sun's file is the planets'
+    too), not on the outlines in memory."""
+    try:
+        back = {key: readback_gear(g, folder / files[key]["dxf"])
+                for key, g in (("sun", pair.sun), ("idler", pair.idler))}
+    except ReadbackError as exc:
+        return None, str(exc)
+    poses = cfg.verify_poses_per_pitch
+    if train is not None:
+        profiles = {name: back["idler" if name.startswith("idler") else "sun"]
+                    for name in GEAR_FILES}
+        checks = verify_train(train, poses, profiles)
+    else:
+        checks = (verify_pair(pair.law, back["sun"], back["idler"], poses),)
+    names = ", ".join(f"`{files[k]['dxf']}`" for k in ("sun", "idler"))
+    return checks, f"the outlines read back from the written {names}"
+
+
+def mesh_check(checks, source: str) -> dict:
+    """The meshes' summary (:func:`geargen.mesh.mesh_summary`); without ``checks`` (the
+    files could not be read back as the gears; ``source`` says why) not verified: not
+    ok, no figures."""
+    if checks is None:
+        return {"max_overlap_area": None, "overlap_tolerance": None, "min_backlash": None,
+                "max_transmission_error": None, "contact_ratio_min": None, "ok": False,
+                "not_verified": source, "meshes": []}
+    return mesh_summary(checks)
+
+
+def results(cfg: GearConfig, pair, train, files: dict, checks, source: str) -> dict:
+    """Everything ``results.json`` holds: sizing, pitch curves, gears, meshes (``checks``,
+    verified on ``source``), files."""
     sz = pair.sizing
     gears = [_gear_entry(g, qty, files[key]) for key, g, qty in
              (("sun", pair.sun, 3 if train else 1), ("idler", pair.idler, 2 if train else 1))]
@@ -92,7 +126,8 @@ def results(cfg: GearConfig, pair, train, files: dict) -> dict:
                   "rho_min_idler": pr.rho_min_idler, "r_range_sun": list(pr.r_range_sun),
                   "r_range_idler": list(pr.r_range_idler)},
         "gears": gears,
-        "mesh_check": mesh_summary(checks),
+        "mesh_check": mesh_check(checks, source),
+        "verified_on": source if checks is not None else None,
         "files": sorted([f["dxf"] for f in files.values()] + [f["stl"] for f in files.values()]
                         + ["gears.png", "report.txt", "results.json"]),
     }
@@ -113,9 +148,9 @@ def check_gear_inputs(data: dict, cfg: GearConfig, out, force: bool) -> Path:
 def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) -> dict:
     """Cut, verify and write ``OUT``: a DXF and STL per gear, gears.png, report.txt,
     results.json (atomically); returns the results."""
-    progress(f"cutting and verifying ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
+    progress(f"cutting ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
              f"law = {cfg.law}) ...")
-    pair, train, law = build(cfg, data)
+    pair, train, law = build(cfg, data, verify=False)     # verified on the files below
     face, bore = cfg.face_width, cfg.bore
     if train is not None:
         # the planter's gears: bore and face as the parts cut them, so these files are
@@ -133,7 +168,8 @@ def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) 
             files[key]["name"] = names[key]
         from export.plots.gears import plot_gears  # matplotlib: loaded only to draw
         plot_gears(tmp / "gears.png", pair.sun, pair.idler, law, f"law = {cfg.law}")
-        res = results(cfg, pair, train, files)
+        progress("verifying the meshes on the outlines read back from the DXFs ...")
+        res = results(cfg, pair, train, files, *verify_files(cfg, tmp, pair, train, files))
         (tmp / "report.txt").write_text(report_text(res), encoding="utf-8")
         write_json(tmp / "results.json", res)
     return res
@@ -158,7 +194,10 @@ def shipped_train(ctx: BuildContext):
         path = ctx.folder / "parts" / "planter" / f"{stem}.dxf"
         if not path.exists():            # the parts stage writes every gear of a cut train
             raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
-        profiles[name] = readback_gear(train.profile(name), path)
+        try:
+            profiles[name] = readback_gear(train.profile(name), path)
+        except ReadbackError as exc:
+            return train, None, str(exc)
     checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles)
     files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES.values())
     return train, checks, f"the outlines read back from the shipped {files}"
@@ -174,7 +213,8 @@ def gears_summary(cfg: GearConfig, pair, train, checks, source: str) -> dict:
                                   ("idler", pair.idler, 2 if train else 1))]
     section = {"law": cfg.law, "center_distance": sz.center_distance, "module": sz.module,
                "teeth": sz.teeth, "size_mode": sz.mode, "sizing": sz.change, "gears": gears,
-               "mesh_check": mesh_summary(checks), "verified_on": source}
+               "mesh_check": mesh_check(checks, source),
+               "verified_on": source if checks is not None else None}
     if train is not None:
         section["installation"] = train.installation()
     return section

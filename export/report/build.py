@@ -109,12 +109,14 @@ def gears_section(result) -> str:
                      for m in g["mesh_check"]["meshes"])
     gear_rows = "\n".join(f"| {e['name']} | {e['quantity']} | {e['teeth']} | "
                           f"{e['undercut_flanks']} | {e['top_land_min']:.3f} |" for e in g["gears"])
+    verified = (f"Meshes NOT verified: {g['mesh_check']['not_verified']}."
+                if g["mesh_check"].get("not_verified") else
+                f"Meshes verified through a full turn on {g['verified_on']}.")
     return ("## Gears\n\n"
             f"Sizing ({g['size_mode']}): {g['sizing']}.  z = {g['teeth']}, m = {g['module']:.4f} mm, "
             f"a = {g['center_distance']:.4f} mm.\n\n"
             "| gear | count | teeth | undercut flanks | top land min (mm) |\n|---|---|---|---|---|\n"
-            f"{gear_rows}\n\n"
-            f"Meshes verified through a full turn on {g['verified_on']}.\n\n"
+            f"{gear_rows}\n\n{verified}\n\n"
             "| mesh | overlap area (mm²) | backlash (mm) | max transmission error (rad) | "
             f"contact ratio ≥ |\n|---|---|---|---|---|\n{rows}\n\n"
             "![pitch curves and ratio](gears/gears.png)\n")

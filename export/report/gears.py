@@ -5,8 +5,12 @@ from __future__ import annotations
 def _gear_line(g: dict) -> str:
     return (f"  {g['name']} (x{g['quantity']}): undercut flanks {g['undercut_flanks']}/"
             f"{2 * g['teeth']}, top land min {g['top_land_min']:.4f} mm, radii "
-            f"{g['root_radius_min']:.4f}..{g['tip_radius_max']:.4f} mm, DXF "
-            f"{'ok' if g['dxf_ok'] else 'BAD'}, STL {'ok' if g['stl_ok'] else 'BAD'}"
+            f"{g['root_radius_min']:.4f}..{g['tip_radius_max']:.4f} mm\n"
+            f"    {g['dxf']} {'ok' if g['dxf_ok'] else 'BAD'} (boundary "
+            f"{g['dxf_boundary_distance']:.2e} mm from the gear), {g['stl']} "
+            f"{'ok' if g['stl_ok'] else 'BAD'} (mid-plane section {g['stl_section_distance']:.2e} mm "
+            f"from it, volume {g['stl_volume']:.1f} mm^3)"
+            + "".join(f"\n    file problem: {p}" for p in g["file_problems"])
             + "".join(f"\n    warning: {w}" for w in g["warnings"]))
 
 
@@ -33,13 +37,17 @@ def report_text(res: dict) -> str:
              f"{res['pitch']['convexity_idler']:.4f}; rho_min {res['pitch']['rho_min_sun']:.3f} / "
              f"{res['pitch']['rho_min_idler']:.3f} mm; closure {res['pitch']['closure_error']:.2e} mm"]
     lines += [_gear_line(g) for g in res["gears"]]
-    lines.append("  meshes through a full turn:")
+    if mc.get("not_verified"):
+        lines.append(f"  meshes NOT verified: {mc['not_verified']}")
+    else:
+        lines.append(f"  meshes through a full turn, on {res['verified_on']}:")
     for m in mc["meshes"]:
         lines.append(f"    {m['name']:<16} poses {m['poses']:4d}  overlap {m['max_overlap_area']:.3e} mm^2"
                      f"  backlash min {m['min_backlash']:.3e} mm  TE max {m['max_transmission_error']:.3e} rad"
                      f"  contact ratio >= {m['contact_ratio_min']:.3f}  {'ok' if m['ok'] else 'OVERLAP'}")
     if "installation" in res:
         lines += _installation_lines(res["installation"])
-    word = "clean" if res["clean"] else ("INTERFERENCE" if not mc["ok"] else "FILE CHECK FAILED")
+    word = "clean" if res["clean"] else ("MESHES NOT VERIFIED" if mc.get("not_verified") else
+                                         "INTERFERENCE" if not mc["ok"] else "FILE CHECK FAILED")
     lines.append(f"  verdict: {word}")
     return "\n".join(lines) + "\n"
