@@ -534,11 +534,13 @@ class _ArmFrame:
 
     In branch 1's carrier frame (the carrier arm along +x) the tip is t = (L1, 0) +
     L2 (cos, sin) rho1 and the beak axis u = (cos, sin)(rho1 + turn); the other arm runs
-    from a = (-L1, 0) to b = a - R(rho2) m (m: the mount from the planet with the arm
-    along +x).  In the wedge's frame (xi = -(p - t).u, eta = (p - t) x u) the rotations
-    cancel: a is (2 L1 u_x + L2 cos turn, -2 L1 u_y - L2 sin turn), and b is a plus m
-    turned by D = rho1 - rho2 and projected, (cD A + sD B, cD B - sD A), A = m.(cos, sin)
-    turn, B = m x (cos, sin) turn: one cosine and sine each of rho1 + turn and D.
+    from a = (-L1, 0) to b = a - R(rho2) m, m = (L2 - l cos turn, -l sin turn) the beak
+    mount from the planet with the arm along +x (l the beak's length).  In the wedge's
+    frame (xi = -(p - t).u, eta = (p - t) x u) the rotations cancel: a is (2 L1 u_x +
+    L2 cos turn, -2 L1 u_y - L2 sin turn), and b is a plus m turned by D = rho1 - rho2
+    and projected, (cD A + sD B, cD B - sD A), with A = m.(cos, sin) turn = L2 cos turn
+    - l and B = (cos, sin) turn x m = -L2 sin turn: one cosine and sine each of
+    rho1 + turn and D (tests: against the world-frame positions).
     """
     kappa: np.ndarray           # psi_b - psi_a + Phi(pi): rho = kappa - Phi(chi + pi)
     turn: np.ndarray            # the beak axis from the arm
@@ -549,11 +551,12 @@ class _ArmFrame:
     mount_b: np.ndarray
 
     @classmethod
-    def of(cls, designs, kappa, turn, ck, sk, mount_x, mount_y) -> "_ArmFrame":
+    def of(cls, designs: DesignBatch, beak: Beak, kappa) -> "_ArmFrame":
+        turn = beak_axis_angle(designs, beak, np.zeros((designs.size, 1)))
         L2 = designs.L2[:, None]
-        return cls(kappa=kappa, turn=turn, two_L1=2.0 * designs.L1[:, None], L2_cos=L2 * ck,
-                   L2_sin=L2 * sk, mount_a=mount_x * ck + mount_y * sk,
-                   mount_b=mount_y * ck - mount_x * sk)
+        L2_cos, L2_sin = L2 * np.cos(turn), L2 * np.sin(turn)
+        return cls(kappa=kappa, turn=turn, two_L1=2.0 * designs.L1[:, None], L2_cos=L2_cos,
+                   L2_sin=L2_sin, mount_a=L2_cos - beak.length, mount_b=-L2_sin)
 
     def ends(self, rho1, D):
         """The other arm's ends a, b in the wedge's frame, (a_xi, a_eta, b_xi, b_eta), at
@@ -586,7 +589,7 @@ class _ArmFrame:
 #: interpolated leads of the three samples.  The grid's best sample is always the
 #: first candidate.  Against a 5760-sample exact reference refined 64x around its
 #: minimum: on 2000 valid designs of a synthesis run, -0.009 to +0.005 mm (the
-#: reference is itself an upper bound); on random designs, 0 to +0.0023 mm (seeds 3,
+#: reference is itself an upper bound); on random designs, -0.00004 to +0.0023 mm (seeds 3,
 #: 101), up to +0.010 (seeds 100, 102).  (Before: a descent whose step halved four
 #: times, two states a stage, up to +0.048 mm and a third slower; one Newton step read
 #: up to 0.24 mm too little where the law is steep; without the grid's best as a
@@ -608,8 +611,7 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
     lower bounds elsewhere); ``lead(rows, cols)`` gives chi2 - chi in [0, 2 pi) at grid
     samples, branch 2's idler state ahead of branch 1's (by interpolation); ``frame`` is
-    the grid's (kappa, the beak's turn from the arm, its cos and sin, the mount from the
-    planet with the arm along +x), each (N, 1).  Around each
+    the designs' :class:`_ArmFrame`.  Around each
     candidate sample k the distance is taken at grid[k] +- h/2 (with the grid's values at
     grid[k] and grid[k] +- h, the five steer the search) and then, for the
     CLEARANCE_DESCENTS candidates best so far, from the best of those in two stages of
@@ -618,16 +620,17 @@ def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, value
     the continuum's minimum where the distance has one minimum within the window (near
     a minimum the closest features move smoothly, or change at a kink).  At each state
     branch 2 is solved from Phi(chi2) = Phi(chi) + pi by two Newton steps from the
-    interpolated lead, and both poses come from the law.  Only these exact states count: every
-    value is an exact distance at a real pair of states, so the result never reads
+    interpolated lead, and both poses come from the law.  Only these exact states
+    count: every value is an exact distance at a real pair of states, so the result never reads
     less than the continuum's minimum (to the second Newton step's square, and to
     :func:`cos_sin`'s single precision: 1e-4 mm).
 
     Distances do not change under a rotation, so each state is taken in branch 1's
     carrier frame (the carrier arm A0 -> planet along +x): both planets are fixed there,
     at (+-L1, 0), and an arm's direction relative to its carrier arm is
-    rho(x) = psi_b - psi_a + omega - Phi(x + pi), so one cosine and one sine per arm.
-    Branch 2 is branch 1's frame at chi2 turned by pi, exactly: Phi(chi2) = Phi(chi) + pi.
+    rho(x) = psi_b - psi_a + omega - Phi(x + pi); the other arm in the beak's wedge frame
+    needs only rho1 and rho1 - rho2 (see :class:`_ArmFrame`).  Branch 2 is branch 1's
+    frame at chi2 turned by pi, exactly: Phi(chi2) = Phi(chi) + pi.
     """
     N, M = values.shape
     h = TWO_PI / M
@@ -989,10 +992,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     cgrid, cPhi = grid[::S], np.ascontiguousarray(Phi[:, ::S])        # the clearance's grid
     kappa = designs.psi_b[:, None] - designs.psi_a[:, None] + Phi[:, half:half + 1]  # grid[half] = pi
     rho = np.subtract(kappa, Phi_half[:, ::S])
-    turn = beak_axis_angle(designs, case.beak, np.zeros((N, 1)))
-    ck, sk = np.cos(turn), np.sin(turn)          # the beak axis is the arm turned by turn
-    mount_x, mount_y = L2 - case.beak.length * ck, -case.beak.length * sk   # mount - planet
-    arm_frame = _ArmFrame.of(designs, kappa, turn, ck, sk, mount_x, mount_y)
+    arm_frame = _ArmFrame.of(designs, case.beak, kappa)
     j0, f = _grid_states_half_a_carrier_turn_later(cPhi)
     # the other arm's angle half a carrier turn later, interpolated (rho falls by 2 pi a turn)
     flat = _closed(rho, -TWO_PI).ravel()

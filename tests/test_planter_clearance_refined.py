@@ -61,6 +61,8 @@ def population(request):
 def test_refined_clearance_matches_a_dense_exact_reference(population):
     cfg, batch, got, ref = population
     assert batch.size > 250
+    # most random designs collide (clearance 0); the claims below rest on those that do not
+    assert np.sum(ref > 0.0) >= 70                       # measured: 94 and 79
     d = got - ref                          # > 0: the evaluation reads too much clearance
     # Every value the evaluation reads is an exact distance at a real pair of states:
     # it never reads less than the reference (to the Newton steps' and the single-
@@ -95,19 +97,50 @@ def test_example_design_clearance_to_the_dense_reference(planter_example):
                                                   abs=0.01)
 
 
-@settings(max_examples=80, deadline=None)
-@given(st.floats(-0.9, 0.9), st.floats(0.5, 60.0), st.floats(0.5, 60.0), st.floats(0.1, 30.0),
-       st.floats(0.01, 0.2))
-def test_row_estimates_find_a_v_s_corner_and_a_smooth_minimum(where, left, right, floor, step):
-    """Five states step apart about a centre: a V (distance = floor + slope |s - s*|, the
-    slopes unequal) has its corner found exactly when two states lie either side of the
-    gap that holds it; a smooth pass (squared distance a parabola) its vertex exactly."""
-    centre = np.array([[0.3]])
-    s = centre[..., None] + np.arange(-2, 3)[:, None] * step            # (1, 5, 1)
-    star = 0.3 + where * step                                           # inside the middle gaps
-    v_row = floor + np.where(s < star, left * (star - s), right * (s - star))
-    vertex, kink = P._row_estimates(v_row, centre, step)
-    assert kink[0, 0] == pytest.approx(star, abs=1e-9 * step + 1e-12)
-    smooth = np.sqrt(floor ** 2 + (left * (s - star)) ** 2)
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2 ** 32 - 1), st.floats(0.01, 0.2))
+def test_row_estimates_find_a_v_s_corner_and_a_smooth_minimum(seed, step):
+    """Rows of five states step apart about their centres, for a batch of (3, 2)
+    candidates: a V (distance = floor + slope |s - s*|, the slopes unequal) has its
+    corner found exactly when two states lie either side of the gap that holds it; a
+    smooth pass (squared distance a parabola) its vertex exactly."""
+    rng = np.random.default_rng(seed)
+    shape = (3, 2)
+    centre = rng.uniform(-1.0, 1.0, shape)
+    star = centre + rng.uniform(-0.9, 0.9, shape) * step                # in the middle gaps
+    left, right, floor = (rng.uniform(lo, hi, shape) for lo, hi in ((0.5, 60), (0.5, 60),
+                                                                     (0.1, 30)))
+    s = centre[:, None, :] + np.arange(-2, 3)[None, :, None] * step     # (3, 5, 2)
+    lw, rw, fl, st_ = (v[:, None, :] for v in (left, right, floor, star))
+    v_row = fl + np.where(s < st_, lw * (st_ - s), rw * (s - st_))
+    _, kink = P._row_estimates(v_row, centre, step)
+    assert np.allclose(kink, star, rtol=0, atol=1e-9 * step + 1e-12)
+    smooth = np.sqrt(fl ** 2 + (lw * (s - st_)) ** 2)
     vertex, _ = P._row_estimates(smooth, centre, step)
-    assert vertex[0, 0] == pytest.approx(star, abs=1e-9)
+    assert np.allclose(vertex, star, rtol=0, atol=1e-9)
+
+
+def test_arm_frame_puts_the_other_arm_where_the_world_frame_does(planter_example):
+    """The wedge-frame ends of the other arm (rotations cancelled) against the same
+    points placed in the carrier frame and taken into the wedge's frame directly."""
+    from linkage.planter import DesignBatch, PlanterDesign, beak_axis_angle
+    cfg = planter_config(planter_example)
+    rng = np.random.default_rng(9)
+    designs = DesignBatch.of(*(PlanterDesign(L1=rng.uniform(80, 160), L2=rng.uniform(150, 260),
+                                             psi_a=-50.0, psi_b=-95.0, phi=(50, 160, 270),
+                                             chi=(55, 150, 250)) for _ in range(4)))
+    kappa = rng.uniform(-7, 7, (4, 1))
+    frame = P._ArmFrame.of(designs, cfg.case.beak, kappa)
+    rho1, rho2 = rng.uniform(-20, 20, (2, 4, 6))
+    ends = frame.ends(rho1, rho1 - rho2)
+    L1, L2, ell = designs.L1[:, None], designs.L2[:, None], cfg.case.beak.length
+    turn = beak_axis_angle(designs, cfg.case.beak, np.zeros((4, 1)))
+    tip = (L1 + L2 * np.cos(rho1), L2 * np.sin(rho1))
+    axis = (np.cos(rho1 + turn), np.sin(rho1 + turn))
+    mount = (L2 - ell * np.cos(turn), -ell * np.sin(turn))              # from the planet
+    b = (-L1 - (np.cos(rho2) * mount[0] - np.sin(rho2) * mount[1]),     # a - R(rho2) m
+         -(np.sin(rho2) * mount[0] + np.cos(rho2) * mount[1]))
+    want = P._in_wedge_frame(*tip, *axis, -L1 + 0 * rho1, 0 * rho1) + \
+        P._in_wedge_frame(*tip, *axis, *b)
+    # single-precision cos and sin of the two angles: 1e-4 mm on these arms
+    assert np.abs(np.array(ends) - np.array(want)).max() < 2e-4
