@@ -183,3 +183,29 @@ def test_the_command_line_loads_matplotlib_only_to_draw():
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_user_s_matplotlibrc_does_not_change_the_plots(tmp_path):
+    """Same bytes whatever style the user's matplotlibrc sets (read at matplotlib's
+    import, so each run is its own process)."""
+    import os
+    import subprocess
+    import sys
+    rc = tmp_path / "rc"
+    rc.mkdir()
+    (rc / "matplotlibrc").write_text("lines.linewidth: 7\naxes.facecolor: red\nfont.size: 21\n"
+                                     "axes.grid: True\nlines.marker: o\n")
+    code = ("import sys, numpy as np\n"
+            "from export.plots import plot_pareto\n"
+            "F = np.array([[1.0, 3.0, 2.0], [2.0, 1.0, 3.0], [3.0, 2.0, 1.0]])\n"
+            "plot_pareto(sys.argv[1], ['deviation', 'convexity', 'swing'], F, 1)\n")
+    root = Path(__file__).resolve().parents[1]
+    out = {}
+    for name, extra in (("plain", {}), ("styled", {"MATPLOTLIBRC": str(rc)})):
+        env = {k: v for k, v in os.environ.items() if k != "MATPLOTLIBRC"}
+        env.update(extra, PYTHONPATH=str(root))
+        path = tmp_path / f"{name}.png"
+        subprocess.run([sys.executable, "-c", code, str(path)], check=True, env=env,
+                       cwd=tmp_path, timeout=120)
+        out[name] = path.read_bytes()
+    assert out["plain"] == out["styled"]

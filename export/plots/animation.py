@@ -10,7 +10,7 @@ from matplotlib.patches import PathPatch
 from matplotlib.path import Path as MPath
 
 from export.parts.geometry import apply
-from export.plots.figure import new_figure, rgba_frame
+from export.plots.figure import default_style, new_figure, rgba_frame
 
 #: The GIFs' resolution: a 6 x 6 inch frame is 480 x 480 pixels.
 FRAME_DPI = 80
@@ -53,6 +53,7 @@ def side_view_frames(parts, T: dict, titles, size) -> list[np.ndarray]:
     return frames
 
 
+@default_style
 def cycle_frames(model, frames: int = 36, extra=()) -> list[np.ndarray]:
     """One cycle of a planter or picker model (and the ``extra`` parts it poses)."""
     kind, label, angles = model.kind, model.angle_title, model.cycle(frames)
@@ -62,6 +63,7 @@ def cycle_frames(model, frames: int = 36, extra=()) -> list[np.ndarray]:
     return side_view_frames(order, T, [f"{kind}: {label} {a:+.1f} deg" for a in angles], (6, 6))
 
 
+@default_style
 def handover_frames(parts, T: dict, crank_turns, carrier_turns) -> list[np.ndarray]:
     """Both mechanisms at the hand-over: ``parts`` posed by ``T`` at each crank turn (deg),
     titled with it and the carrier turn (deg) the speed ratio gives."""

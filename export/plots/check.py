@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from export.plots.figure import REPORT_DPI, new_figure, save_png
+from export.plots.figure import REPORT_DPI, default_style, new_figure, save_png
 
 
+@default_style
 def plot_clearances(path, results, most: int = 6, cap: float = 300.0) -> None:
     """Clearance against input angle of the tightest part pairs of each mechanism.
 

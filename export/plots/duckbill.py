@@ -6,10 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from export.plots.figure import REPORT_DPI, new_figure, save_png
+from export.plots.figure import REPORT_DPI, default_style, new_figure, save_png
 from linkage.duckbill import EVENTS, DuckbillDesign
 
 
+@default_style
 def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
     """Three PNGs: jaw angle and gap against chi, pressure angle against cam angle, the cam."""
     names = []

@@ -2,18 +2,33 @@
 
 A :class:`~matplotlib.figure.Figure` with its own Agg canvas holds no pyplot
 state (no figure manager, nothing to close, safe in threads and Dask workers).
-The PNG carries no "Software" text chunk, so the same figure gives the same bytes.
+The PNG carries no "Software" text chunk, so the same figure gives the same bytes;
+every plot is drawn in matplotlib's own default style (:func:`default_style`), so a
+user's matplotlibrc or style does not change them either.
 """
 from __future__ import annotations
 
+import functools
 from io import BytesIO
 
+import matplotlib.style
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 #: The report plots are drawn at 100 dpi (matplotlib's default figure dpi) and saved at this.
 REPORT_DPI = 110
+
+
+def default_style(draw):
+    """``draw`` (a function that makes and writes plots) run in matplotlib's default
+    style: artists read the rc parameters as they are made, so the whole drawing runs
+    inside the context (the process's own settings are restored after)."""
+    @functools.wraps(draw)
+    def drawn(*args, **kwargs):
+        with matplotlib.style.context("default"):
+            return draw(*args, **kwargs)
+    return drawn
 
 
 def new_figure(width: float, height: float, dpi: float = 100) -> Figure:

@@ -5,10 +5,11 @@ import math
 
 import numpy as np
 
-from export.plots.figure import REPORT_DPI, new_figure, save_png
+from export.plots.figure import REPORT_DPI, default_style, new_figure, save_png
 from geargen.teeth import GearProfile
 
 
+@default_style
 def plot_gears(path, sun: GearProfile, idler: GearProfile, law, title: str = "") -> None:
     """Both pitch curves with the cut outlines (body frames), and the ratio i(chi)."""
     fig = new_figure(15, 5.2)

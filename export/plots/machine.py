@@ -6,11 +6,12 @@ import math
 import numpy as np
 
 from export.parts.assembly import planter_tips
-from export.plots.figure import REPORT_DPI, new_figure, save_png
+from export.plots.figure import REPORT_DPI, default_style, new_figure, save_png
 from linkage.handover import beak_opening
 from linkage.picker import cycle_crank_angles, picker_kinematics
 
 
+@default_style
 def plot_torques(path, res: dict) -> None:
     """Input torque on the carrier (and the mesh torques), and the picker's crank torque."""
     lp, lk = res["planter"], res["picker"]
@@ -37,6 +38,7 @@ def plot_torques(path, res: dict) -> None:
     save_png(fig, path, REPORT_DPI)
 
 
+@default_style
 def plot_stress(path, res: dict) -> None:
     """Root and contact stress at every contact, one row per gear, along its pitch curve."""
     ratings = res["ratings"]
@@ -61,6 +63,7 @@ def plot_stress(path, res: dict) -> None:
     save_png(fig, path, REPORT_DPI)
 
 
+@default_style
 def plot_handover(path, mech, ho: dict) -> None:
     planter, picker = mech.planter, mech.picker
     design, case = planter.cfg.design, planter.cfg.case

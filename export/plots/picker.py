@@ -6,12 +6,13 @@ from pathlib import Path
 
 import numpy as np
 
-from export.plots.figure import new_figure, save_png
+from export.plots.figure import default_style, new_figure, save_png
 from linkage.picker import PickerDesign, PickerMotion
 
 _R2D = 180.0 / math.pi
 
 
+@default_style
 def write_picker_plots(design: PickerDesign, motion: PickerMotion, folder: Path) -> list[str]:
     """Write ``path.png``, ``speed_accel.png`` and ``transmission_angle.png``; return names."""
     names = []

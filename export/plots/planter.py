@@ -5,12 +5,13 @@ import math
 
 import numpy as np
 
-from export.plots.figure import REPORT_DPI, new_figure, save_png
+from export.plots.figure import REPORT_DPI, default_style, new_figure, save_png
 from geargen.pitch import turn_samples
 from linkage.planter import DesignBatch, beak_corners, hinge_A0, planter_pose, segment_chi, soil_frame
 from linkage.planter_config import PlanterConfig
 
 
+@default_style
 def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     """Static and soil-frame trajectories with targets and beak poses, and the ratio."""
     design, case = cfg.design, cfg.case
@@ -70,6 +71,7 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
     save_png(fig, path, REPORT_DPI)
 
 
+@default_style
 def plot_pareto(path, names, F, chosen: int) -> None:
     """The Pareto front: 3D view of the first three objectives and every pair in 2D."""
     k = F.shape[1]

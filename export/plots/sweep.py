@@ -3,9 +3,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from export.plots.figure import new_figure, save_png
+from export.plots.figure import default_style, new_figure, save_png
 
 
+@default_style
 def plot_sweep(path: Path, spec, rows, objectives) -> None:
     """Each objective (rows of panels) against each varied key (columns) of an
     :class:`export.sweep.SweepSpec` (``keys``, ``source``); one point per case row."""
