@@ -113,21 +113,28 @@ def test_two_workers_give_the_same_bytes_as_one(tmp_path, monkeypatch):
     assert [t["ran_now"] for t in timing] == ["true"] * 4 and all(float(t["seconds"]) > 0 for t in timing)
 
 
+def _stamps(out: Path) -> dict:
+    """Each file's (modification time in ns, inode): a rewrite with the same bytes, or an
+    atomic replace, changes one of them."""
+    return {p.relative_to(out).as_posix(): (p.stat().st_mtime_ns, p.stat().st_ino)
+            for p in sorted(out.rglob("*")) if p.is_file()}
+
+
 def test_resumed_sweep_runs_only_the_missing_cases(tmp_path):
     first = _write(tmp_path, '[[cases]]\n"planter.S0" = 180.0\n[[cases]]\n"planter.S0" = 190.0\n')
     out = tmp_path / "out"
     r1 = sweep(first, out, workers=1)
     assert len(r1.ran) == 2
-    before = _files(out)
+    before, stamps = _files(out), _stamps(out)
     more = _write(tmp_path, '[[cases]]\n"planter.S0" = 180.0\n[[cases]]\n"planter.S0" = 190.0\n'
                             '[[cases]]\n"planter.S0" = 200.0\n')
     r2 = sweep(more, out, workers=1)
     assert set(r2.reused) == set(r1.ran) and len(r2.ran) == 1 and r2.ran[0] not in r1.ran
-    after = _files(out)
-    for name in r1.ran:          # the finished cases were not touched
-        for k in before:
-            if k.startswith(f"cases/{name}/"):
-                assert after[k] == before[k]
+    after, stamps_after = _files(out), _stamps(out)
+    for name in r1.ran:          # the finished cases were not touched: not even rewritten
+        mine = [k for k in before if k.startswith(f"cases/{name}/")]
+        assert mine and all(after[k] == before[k] for k in mine)
+        assert all(stamps_after[k] == stamps[k] for k in mine)
     # a case lost from disk is run again, and only that one
     import shutil
     shutil.rmtree(out / "cases" / r1.ran[0])
@@ -173,23 +180,28 @@ def test_scheduler_losing_a_worker_mid_sweep_still_gets_every_case(tmp_path):
                              start_new_session=True)
         started.append(p)
         return p
-    run = None
+    run = watch = None
     try:
         start("scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard")
         workers = [start("worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
                          "--name", f"w{k}") for k in range(2)]
         from distributed import Client
         _wait_for(lambda: _connectable(port), 60, "the scheduler")
-        with Client(address, timeout="30s") as c:
-            _wait_for(lambda: len(c.scheduler_info()["workers"]) == 2, 60, "two workers")
+        watch = Client(address, timeout="30s")   # the test's own view of the scheduler
+        _wait_for(lambda: len(watch.scheduler_info()["workers"]) == 2, 60, "two workers")
+        w0 = next(a for a, w in watch.scheduler_info()["workers"].items() if w["name"] == "w0")
         run = subprocess.Popen([sys.executable, "-m", "export.cli", "sweep", str(path), "-o",
                                 str(tmp_path / "out"), "--scheduler", address],
                                env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
         line = run.stderr.readline()             # the first case is done: both were busy
         assert "1/6 cases done" in line, line
+        # w0 holds a case when it is killed (the scheduler must give that case to w1)
+        _wait_for(lambda: watch.processing(workers=[w0]).get(w0), 30, "w0 to hold a case")
+        held = list(watch.processing(workers=[w0])[w0])
         workers[0].send_signal(signal.SIGKILL)   # a worker lost mid-sweep
         workers[0].wait(10)
+        assert held
         out, err = run.communicate(timeout=300)
         assert run.returncode in (0, 1), err
         assert out.startswith("6 cases"), out
@@ -199,6 +211,8 @@ def test_scheduler_losing_a_worker_mid_sweep_still_gets_every_case(tmp_path):
         assert all((tmp_path / "out" / r["folder"] / "case.json").is_file() for r in rows)
         assert not list((tmp_path / "out" / "cases").glob(".*"))   # no half-written case left
     finally:
+        if watch is not None:
+            watch.close()
         if run is not None and run.poll() is None:
             run.kill()
             run.wait(10)
