@@ -13,7 +13,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from export.config import BuildConfig
+from export.config import BuildConfig, build_config
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
 from linkage.duckbill import DuckbillDesign
 
@@ -45,6 +45,7 @@ class BuildContext:
     duckbill: DuckbillDesign | None = None          # the duckbill stage's design (the parts use it)
     gear_verification: tuple | None = None          # the gears stage's checks on the shipped DXFs
     _mechanisms: Mechanisms | None = None
+    _design_settings: BuildConfig | None = None
 
     @property
     def design_config(self) -> dict:
@@ -52,10 +53,20 @@ class BuildContext:
         return self.chosen if self.chosen is not None else self.config
 
     @property
+    def design_settings(self) -> BuildConfig:
+        """:attr:`design_config` validated and read, once: ``settings`` itself, or with
+        ``--synth`` the chosen config's."""
+        if self.chosen is None and self.settings is not None:
+            return self.settings
+        if self._design_settings is None or self._design_settings.data is not self.design_config:
+            self._design_settings = build_config(self.design_config)
+        return self._design_settings
+
+    @property
     def mechanisms(self) -> Mechanisms:
         """The part models, built once (after the duckbill stage: the parts use its design)."""
         if self._mechanisms is None:
-            self._mechanisms = load_mechanisms(self.design_config, duckbill=self.duckbill)
+            self._mechanisms = load_mechanisms(self.design_settings, duckbill=self.duckbill)
         return self._mechanisms
 
     def path(self, relative: str) -> Path:

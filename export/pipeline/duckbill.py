@@ -4,7 +4,6 @@ from __future__ import annotations
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
 from export.report.duckbill import duckbill_design, duckbill_summary
-from linkage.planter_config import planter_config
 
 PLOTS = ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png")
 
@@ -17,7 +16,7 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     """
     if "planter" not in ctx.config:
         return None                                # a picker-only config has no beak
-    d = duckbill_design(planter_config(ctx.design_config))   # ConfigError: contradictory windows
+    d = duckbill_design(ctx.design_settings.planter)   # ConfigError: contradictory windows
     ctx.duckbill = d
     s = duckbill_summary(d)
     write_json(ctx.register("planter/duckbill.json"), s)

@@ -3,18 +3,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from export.config import build_config
+from export.config import BuildConfig, build_config
 from export.interference.checks import seedling_part
-from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
-                                 parts_and_check)
+from export.parts.config import CheckConfig, GearSettings, PartsConfig
 from export.parts.geometry import Part
 from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
 from export.parts.planter import PlanterModel, build_planter
-from geargen.config import ConfigError, Table
-from linkage.picker import design_picker
-from linkage.picker_config import picker_config_from_table
-from linkage.planter_config import planter_config
+from geargen.config import ConfigError
 
 
 @dataclass
@@ -40,7 +36,7 @@ class Mechanisms:
         return out
 
 
-def load_selected(config: dict, mechanism: str = "all") -> Mechanisms:
+def load_selected(config, mechanism: str = "all") -> Mechanisms:
     """The mechanisms of ``config``, keeping only ``mechanism`` ("all", "planter", "picker")."""
     mech = load_mechanisms(config, need="any" if mechanism == "all" else mechanism)
     if mechanism == "planter":
@@ -50,13 +46,15 @@ def load_selected(config: dict, mechanism: str = "all") -> Mechanisms:
     return mech
 
 
-def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=None) -> Mechanisms:
+def load_mechanisms(config, *, need: str = "any", train=None, duckbill=None) -> Mechanisms:
     """Build every mechanism the config describes.
 
     Parameters
     ----------
-    config : dict
-        A parsed TOML config.
+    config : BuildConfig or dict
+        The validated config (:func:`export.config.build_config`), whose parsed tables
+        the models are built from (one reading of each table); a parsed TOML dict is
+        validated first.
     need : {"any", "planter", "picker"}
         Which mechanism must be present (ConfigError otherwise).
     train : geargen.train.PlanterTrain, optional
@@ -64,23 +62,22 @@ def load_mechanisms(config: dict, *, need: str = "any", train=None, duckbill=Non
     duckbill : linkage.duckbill.DuckbillDesign, optional
         The planter's duckbill when it is already designed (the build's duckbill stage).
     """
-    parts_cfg, check_cfg = parts_and_check(config)
-    gs = None
+    settings = config if isinstance(config, BuildConfig) else build_config(config)
     planter = picker = None
-    if "planter" in config:
-        gs = gear_settings(config)
-        planter = build_planter(planter_config(config), parts_cfg.planter, gs, train, duckbill)
-    if "picker" in config:
-        des = design_picker(picker_config_from_table(Table(config["picker"], "picker")))
-        picker = build_picker(des, parts_cfg.picker)
+    if settings.planter is not None:
+        planter = build_planter(settings.planter, settings.parts.planter, settings.gear_settings,
+                                train, duckbill)
+    if settings.picker_design is not None:
+        picker = build_picker(settings.picker_design, settings.parts.picker)
     if planter is None and picker is None or (need == "planter" and planter is None) or (
             need == "picker" and picker is None):
         what = "a [planter] or [picker] table" if need == "any" else f"a [{need}] table"
         raise ConfigError.file("config", f"needs {what} (see `geargen example seed`)")
-    return Mechanisms(planter=planter, picker=picker, parts=parts_cfg, check=check_cfg, gears=gs)
+    return Mechanisms(planter=planter, picker=picker, parts=settings.parts,
+                      check=settings.check, gears=settings.gear_settings)
 
 
 def load_checked(data: dict, mechanism: str = "all") -> Mechanisms:
     """Validate the whole config, then build the selected mechanism(s) ("all", "planter", "picker")."""
-    build_config(data, need="any" if mechanism == "all" else mechanism)
-    return load_selected(data, mechanism)
+    return load_selected(build_config(data, need="any" if mechanism == "all" else mechanism),
+                         mechanism)

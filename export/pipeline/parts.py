@@ -195,9 +195,9 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
 
 def parts_package(data: dict, out, force: bool = False) -> dict:
     """Every part as STL and plates as DXF into ``out`` (atomically); returns the manifest."""
-    build_config(data)                              # every table, before any solid is built
+    settings = build_config(data)                   # every table, before any solid is built
     check_output_dir(out, force)
-    mech = load_mechanisms(data)
+    mech = load_mechanisms(settings)
     with atomic_output_dir(out, force) as tmp:
         return write_parts(mech, tmp)
 

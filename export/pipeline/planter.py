@@ -15,7 +15,6 @@ from export.formats.folders import atomic_output_file, check_output_file
 from export.report.duckbill import duckbill_design, duckbill_summary
 from export.report.planter import planter_summary
 from linkage.planter import PlanterDesign
-from linkage.planter_config import planter_config
 
 
 def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
@@ -71,8 +70,7 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     if ctx.synth:
         sections["synthesis"] = _synthesise(ctx)
         verdicts["synthesis found a feasible design"] = sections["synthesis"]["feasible"]
-    cfg = planter_config(ctx.design_config) if ctx.synth or ctx.settings is None \
-        else ctx.settings.planter
+    cfg = ctx.design_settings.planter
     summary = planter_summary(cfg)
     from export.plots import plot_planter                # matplotlib: loaded only to draw
     write_json(ctx.register("planter/analysis.json"), summary)
