@@ -403,10 +403,13 @@ def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, plan
 @pytest.fixture(scope="module")
 def part_files(seed, tmp_path_factory):
     from export.parts.config import PlanterParts
+    from export.parts.duckbill import duckbill_parts
     from export.pipeline.parts import write_duckbill_parts
     _, d = seed
     folder = tmp_path_factory.mktemp("duckbill_parts")
-    return d, folder, write_duckbill_parts(d, folder, 14.0, 45.0, PlanterParts().material)
+    material = PlanterParts().material
+    shapes = duckbill_parts(d, 14.0, 45.0, material)
+    return d, folder, write_duckbill_parts(shapes, d, folder, 45.0, material)
 
 
 def test_part_files_pass_the_package_checks(part_files):
@@ -549,3 +552,15 @@ def test_build_exit_2_and_nothing_written_for_a_contradictory_window(tmp_path, c
     err = capsys.readouterr().err
     assert rc == 2 and not out.exists()
     assert "planter.duckbill.closed" in err and "misses by 12.00 deg" in err
+
+
+def test_part_files_count_what_one_planter_needs(part_files):
+    """Two beaks: a cam, a follower, a roller and two jaws each; two hinge pins and two
+    fixing plates each (the parts' quantity, carried into every file's count)."""
+    _, _, entries = part_files
+    counts = {}
+    for e in entries:
+        counts.setdefault(e["part"], set()).add(e["count"])
+    assert counts == {"planter.cam": {2}, "planter.follower": {2}, "planter.roller": {2},
+                      "planter.jaw_left": {2}, "planter.jaw_right": {2},
+                      "planter.hinge_pin": {4}, "planter.fixing_plate": {4}}

@@ -36,9 +36,9 @@ from geargen.config import ConfigError
 from linkage.duckbill import DuckbillDesign
 
 K_FACTOR = 0.44
-#: How many of each part one planter needs (two beaks).
-COUNTS = {"planter.cam": 2, "planter.follower": 2, "planter.roller": 2, "planter.jaw_left": 2,
-          "planter.jaw_right": 2, "planter.hinge_pin": 4, "planter.fixing_plate": 4}
+#: Beaks on one planter (one per branch): each has a cam, a follower with its roller and
+#: two jaws; two hinge pins and two fixing plates (each part's ``quantity``).
+BEAKS = 2
 #: Material role of each duckbill part (``[parts.planter.materials]`` names the material).
 ROLES = {"planter.cam": "cam", "planter.follower": "follower", "planter.roller": "roller",
          "planter.jaw_left": "jaw", "planter.jaw_right": "jaw", "planter.hinge_pin": "hinge_pin",
@@ -127,7 +127,8 @@ def _cam_part(d: DuckbillDesign, run_bore_d: float) -> Part:
     cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
     return Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
                 plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
-                role=ROLES["planter.cam"], color=(200, 120, 40, 255), reference=(d.pitch_curve,))
+                role=ROLES["planter.cam"], color=(200, 120, 40, 255), reference=(d.pitch_curve,),
+                quantity=BEAKS)
 
 
 def _follower_parts(d: DuckbillDesign) -> list[Part]:
@@ -142,11 +143,11 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
     roller = g2.circle((0.0, 0.0), s.roller_radius) - g2.circle((0.0, 0.0), pin)
     return [Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
                  plate=True, note="oscillating follower lever (pivot, roller axle)",
-                 role=ROLES["planter.follower"], color=(90, 90, 200, 255)),
+                 role=ROLES["planter.follower"], color=(90, 90, 200, 255), quantity=BEAKS),
             # in the cam's plane, clear of the housing plate by the layer gap
             Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness - LAYER_GAP),),
                  plate=True, note="cam roller", role=ROLES["planter.roller"],
-                 color=(60, 60, 60, 255))]
+                 color=(60, 60, 60, 255), quantity=BEAKS)]
 
 
 def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
@@ -157,7 +158,7 @@ def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
     return [Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
                         Prism(fl, depth - t, depth, "front flange")), plate=False,
                  note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
-                 role=ROLES[name], color=(80, 170, 90, 255))
+                 role=ROLES[name], color=(80, 170, 90, 255), quantity=BEAKS)
             for name, fl, st in (("planter.jaw_left", flange, strip),
                                  ("planter.jaw_right", mirror_x(flange), mirror_x(strip)))]
 
@@ -176,15 +177,16 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
     return [Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
                                              depth + plate_thickness),),
                  plate=False, note="through both flanges and both fixing plates",
-                 role=ROLES["planter.hinge_pin"], color=(60, 60, 60, 255)),
+                 role=ROLES["planter.hinge_pin"], color=(60, 60, 60, 255), quantity=2 * BEAKS),
             Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
                  plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
-                 role=ROLES["planter.fixing_plate"], color=(120, 120, 130, 255))]
+                 role=ROLES["planter.fixing_plate"], color=(120, 120, 130, 255),
+                 quantity=2 * BEAKS)]
 
 
 def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
                    plate_thickness: float = 4.0) -> list[Part]:
-    """The duckbill's parts (one of each shape; :data:`COUNTS` says how many).
+    """The duckbill's parts (one of each shape; its ``quantity`` says how many).
 
     ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
     """
@@ -222,15 +224,14 @@ def duckbill_layers(H: float, spec) -> dict:
             "lever": (c1 + LAYER_GAP, c1 + LAYER_GAP + spec.lever_thickness)}
 
 
-def model_parts(d: DuckbillDesign, z: dict, run_bore_d: float, depth: float,
-                material) -> list[Part]:
-    """Posed instances for the assembly and the sweep, per branch k = 1, 2.
+def model_parts(shapes, z: dict) -> list[Part]:
+    """Posed instances of the duckbill's ``shapes`` (:func:`duckbill_parts`) for the
+    assembly and the sweep, per branch k = 1, 2.
 
-    Same shapes as the shipped files (:func:`duckbill_parts`); the files themselves are
-    written once by the duckbill parts stage, so these carry ``files = False`` and the
-    ``shape`` they are.
+    The shapes' files are written once by the duckbill parts stage, so these carry
+    ``files = False`` and the ``shape`` they are.
     """
-    shapes = {p.name: p for p in duckbill_parts(d, run_bore_d, depth, material)}
+    shapes = {p.name: p for p in shapes}
     out = []
     for k in (1, 2):
         for name, layer in (("cam", "cam"), ("roller", "roller"), ("follower", "lever"),

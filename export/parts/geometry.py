@@ -198,6 +198,8 @@ class Part:
         False for a posed instance whose files are written from its ``shape`` elsewhere.
     shape : str
         The part whose shape a posed instance is (its files' part), else "".
+    quantity : int
+        How many of this shape one machine needs (the manifest's count of its files).
     """
 
     name: str
@@ -213,6 +215,7 @@ class Part:
     gear: GearProfile | None = field(default=None, compare=False, repr=False)
     bore: float = 0.0
     files: bool = True
+    quantity: int = 1
     shape: str = ""
 
     def solid(self) -> m3d.Manifold:

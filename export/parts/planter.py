@@ -49,7 +49,8 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.assembly import planter_cycle, planter_transforms
-from export.parts.duckbill import duckbill_joins, duckbill_layers, duckbill_stack, model_parts
+from export.parts.duckbill import (duckbill_joins, duckbill_layers, duckbill_parts, duckbill_stack,
+                                   model_parts)
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
 from geargen.config import ConfigError
@@ -143,6 +144,7 @@ class PlanterModel(PartSet):
     A0: tuple[float, float]
     train: PlanterTrain | None = None    # None for placeholder gears
     duckbill: DuckbillDesign | None = None  # cam, follower and jaws (SPEC §1b)
+    duckbill_shapes: tuple[Part, ...] = ()  # the duckbill's parts, one of each shape (files)
 
     joins: ClassVar[dict[tuple[str, str], str]] = PLANTER_JOINS
     cycle = staticmethod(planter_cycle)
@@ -360,6 +362,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     parts = [replace(p, material=pp.material(p.role)) for p in parts]
     # the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
     duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
-    parts += model_parts(duck, d.z, d.run_bore_d, d.beak_depth, pp.material)
+    shapes = tuple(duckbill_parts(duck, d.run_bore_d, d.beak_depth, pp.material))
+    parts += model_parts(shapes, d.z)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
-                        A0=A0, train=train, duckbill=duck)
+                        A0=A0, train=train, duckbill=duck, duckbill_shapes=shapes)

@@ -16,8 +16,7 @@ from export.formats.gear_files import write_gear_dxf
 from export.formats.json import write_json
 from export.formats.part_files import profile_pieces, write_profile
 from export.formats.stl import check_stl, write_stl
-from export.parts.duckbill import COUNTS as DUCKBILL_COUNTS, ROLES as DUCKBILL_ROLES
-from export.parts.duckbill import duckbill_parts, jaw_flat_patterns
+from export.parts.duckbill import ROLES as DUCKBILL_ROLES, jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
@@ -107,12 +106,15 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     if not part.files:      # a posed instance; its files come from its shape, written elsewhere
         return []
     stem = part.name.split(".", 1)[1]
-    return _stl_files(part, folder, stem) + _dxf_files(part, folder, stem)
+    entries = _stl_files(part, folder, stem) + _dxf_files(part, folder, stem)
+    for e in entries:       # per machine: the part's quantity of each piece
+        e["count"] *= part.quantity
+    return entries
 
 
-def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: float, material,
-                         plate_thickness: float = 4.0) -> list[dict]:
-    """STL per part, DXF per plate (the package's part writer), flat pattern per jaw.
+def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float, material) -> list[dict]:
+    """STL per part, DXF per plate (the package's part writer) of the duckbill's
+    ``shapes`` (the model's, built once), and a flat pattern per jaw.
 
     Returns the part writer's entries (``name``, kind, part, material, thickness,
     count per planter, ``design`` for the file verification).  The flat patterns'
@@ -120,11 +122,8 @@ def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: fl
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    out = []
-    for part in duckbill_parts(d, run_bore_d, depth, material, plate_thickness):
-        for e in write_part_files(part, folder):
-            e["count"] *= DUCKBILL_COUNTS[part.name]
-            out.append(e)
+    out = [e for part in shapes for e in write_part_files(part, folder)]
+    quantity = {p.name: p.quantity for p in shapes}
     # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
     for name, prof, bl in jaw_flat_patterns(d, depth):
         q = write_flat_pattern(folder / f"{name.split('.', 1)[1]}_flat.dxf", prof, bl)
@@ -133,7 +132,7 @@ def write_duckbill_parts(d: DuckbillDesign, folder, run_bore_d: float, depth: fl
                                            for got, want in zip(back, bl)):
             raise RuntimeError(f"{q.name}: bend lines read back {back}, designed {bl}")
         out.append(_entry(q, "dxf", name, material(DUCKBILL_ROLES[name]), d.spec.sheet_thickness,
-                          DUCKBILL_COUNTS[name], {"rings": prof.rings}))
+                          quantity[name], {"rings": prof.rings}))
     return out
 
 
@@ -185,9 +184,8 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
     duck = mech.planter.duckbill if mech.planter is not None else None
     if duck is not None:
         # the duckbill's shapes once each (instances in the model carry files = False)
-        dims = mech.planter.dims
-        entries = write_duckbill_parts(duck, folder / "planter", dims.run_bore_d, dims.beak_depth,
-                                       mech.planter.settings.material)
+        entries = write_duckbill_parts(mech.planter.duckbill_shapes, duck, folder / "planter",
+                                       mech.planter.dims.beak_depth, mech.planter.settings.material)
         manifest["files"] += _file_paths(entries, "planter", designs)
     write_json(folder / "parts.json", manifest)
     return manifest
