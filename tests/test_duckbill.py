@@ -409,7 +409,7 @@ def part_files(seed, tmp_path_factory):
     folder = tmp_path_factory.mktemp("duckbill_parts")
     material = PlanterParts().material
     shapes = duckbill_parts(d, 14.0, 45.0, material)
-    return d, folder, write_duckbill_parts(shapes, d, folder, 45.0, material)
+    return d, folder, write_duckbill_parts(shapes, d, folder, 45.0)
 
 
 def test_part_files_pass_the_package_checks(part_files):

@@ -221,3 +221,60 @@ def test_cli_gears_meshes_the_gears_read_back_from_their_dxfs(tmp_path, capsys, 
     mc = res["mesh_check"]
     assert "read back" in res["verified_on"] and "idler.dxf" in res["verified_on"]
     assert not mc["ok"] and mc["max_overlap_area"] > mc["overlap_tolerance"]
+
+
+def test_a_shipped_gear_dxf_that_is_not_its_gear_fails_the_build_s_gear_rows(tmp_path,
+                                                                             monkeypatch):
+    """idler1.dxf drawn turned by half a tooth: the gears row says the meshes are NOT
+    verified, and the interference check does not verify them in memory instead."""
+    import dataclasses
+    import export.pipeline.parts as parts_stage
+    from export.build import build, default_config
+    write = parts_stage.write_gear_dxf
+
+    def turned(path, gear, bore):
+        if path.name == "idler1.dxf":
+            c, s = math.cos(math.pi / gear.teeth), math.sin(math.pi / gear.teeth)
+            gear = dataclasses.replace(gear, outline=gear.outline @ np.array([[c, s], [-s, c]]))
+        return write(path, gear, bore)
+    monkeypatch.setattr(parts_stage, "write_gear_dxf", turned)
+    config = default_config()
+    config["check"]["poses"] = 36
+    res = build(config, tmp_path / "out", animation=False)
+    assert not res.clean
+    v = res.summary["verdicts"]
+    assert v["gears mesh without overlap through a turn"] is False
+    assert "idler1.dxf" in res.summary["gears"]["mesh_check"]["not_verified"]
+    row = [k for k in v if k.startswith("no interference over a full cycle")]
+    assert len(row) == 1 and "NOT verified: planter.gear_mesh (idler1.dxf" in row[0]
+    assert v[row[0]] is False
+    gear_mesh = json.loads((tmp_path / "out" / "check" / "check.json").read_text())
+    assert gear_mesh["checks"]["planter.gear_mesh"]["ok"] is False
+    assert "Meshes NOT verified: idler1.dxf" in (tmp_path / "out" / "report.md").read_text()
+
+
+def test_cli_gears_with_an_empty_drawing_exits_1_with_no_figure(tmp_path, capsys, monkeypatch):
+    """An idler DXF with no outline at all: the file check and the meshes fail (exit 1),
+    the figures it has none of are null in results.json (no internal error)."""
+    import ezdxf
+    import export.formats.gear_files as gear_files
+    from tests.helpers import EXAMPLES
+    write = gear_files.write_gear_dxf
+
+    def empty(path, gear, bore):
+        if gear.role != "idler":
+            return write(path, gear, bore)
+        doc = ezdxf.new("R2010")
+        doc.header["$INSUNITS"] = 4
+        doc.saveas(path)
+        return path
+    monkeypatch.setattr(gear_files, "write_gear_dxf", empty)
+    rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out")])
+    assert rc == 1
+    res = json.loads((tmp_path / "out" / "results.json").read_text())
+    idler = res["gears"][1]
+    assert not idler["dxf_ok"] and idler["dxf_boundary_distance"] is None
+    assert res["mesh_check"]["not_verified"] and not res["clean"]
+    out = capsys.readouterr().out
+    assert "idler.dxf BAD (boundary none from the gear)" in out
+    assert "verdict: MESHES NOT VERIFIED" in out

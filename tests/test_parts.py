@@ -124,6 +124,21 @@ def test_files_are_deterministic(mech, tmp_path):
             assert f.read_bytes() == (b / f.relative_to(a)).read_bytes(), f.name
 
 
+def test_placeholder_gears_are_not_verified_by_the_gears_stage(seed_config, tmp_path):
+    """No teeth are shipped: the gears row names the meshes as not checked instead of
+    verifying gears cut in memory that the package does not contain."""
+    from export.config import build_config
+    from export.pipeline.context import BuildContext
+    from export.pipeline.gears import PLACEHOLDER_GEARS, stage_gears
+    cfg = dict(seed_config)
+    cfg["parts"] = {"planter": {"gear_source": "pitch"}}
+    res = stage_gears(BuildContext(config=cfg, folder=tmp_path, settings=build_config(cfg)))
+    section = res.sections["gears"]
+    assert section["verified_on"] is None and section["mesh_check"]["meshes"] == []
+    assert section["mesh_check"]["not_verified"] == PLACEHOLDER_GEARS
+    assert res.verdicts == {f"gear meshes NOT checked: {PLACEHOLDER_GEARS}": True}
+
+
 def test_placeholder_gears_from_pitch_curves(seed_config):
     cfg = dict(seed_config)
     cfg["parts"] = {"planter": {"gear_source": "pitch"}}

@@ -198,10 +198,8 @@ def test_scheduler_losing_a_worker_mid_sweep_still_gets_every_case(tmp_path):
         assert "1/6 cases done" in line, line
         # w0 holds a case when it is killed (the scheduler must give that case to w1)
         _wait_for(lambda: watch.processing(workers=[w0]).get(w0), 30, "w0 to hold a case")
-        held = list(watch.processing(workers=[w0])[w0])
         workers[0].send_signal(signal.SIGKILL)   # a worker lost mid-sweep
         workers[0].wait(10)
-        assert held
         out, err = run.communicate(timeout=300)
         assert run.returncode in (0, 1), err
         assert out.startswith("6 cases"), out

@@ -24,6 +24,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from export.formats.dxf import check_dxf, read_contours
+from export.formats.json import json_number
 from export.formats.stl import check_stl
 from export.parts.geometry import ccw
 from geargen import tolerances as tol
@@ -47,7 +48,7 @@ class FileCheck:
 
     def as_dict(self) -> dict:
         d = {"path": self.path, "kind": self.kind, "measure": self.measure,
-             "value": round(self.value, 9), "tolerance": self.tolerance, "ok": self.ok,
+             "value": json_number(self.value, 9), "tolerance": self.tolerance, "ok": self.ok,
              "problems": list(self.problems)}
         d.update({k: v for k, v in self.extra})
         return d

@@ -80,9 +80,9 @@ def write_gear_files(folder, gear: GearProfile, face_width: float, bore: float, 
     """
     folder = Path(folder)
     dxf = write_gear_dxf(folder / f"{stem}.dxf", gear, bore)
-    stl = write_gear_stl(folder / f"{stem}.stl", gear, face_width, bore)
+    solid = gear_solid(gear, face_width, bore)
+    stl = write_stl(folder / f"{stem}.stl", solid)
     plate = gear_plate(gear, face_width, bore)
     return {"dxf": dxf.name, "stl": stl.name,
             "dxf_check": check_dxf_file(dxf, dxf.name, plate.profile.rings),
-            "stl_check": check_stl_file(stl, stl.name, gear_solid(gear, face_width, bore),
-                                        (plate,))}
+            "stl_check": check_stl_file(stl, stl.name, solid, (plate,))}

@@ -79,10 +79,15 @@ def gear_mesh_check(model: PlanterModel, verification=None) -> dict:
 
     :func:`geargen.train.verify_train` places the actual outlines at their world
     poses (sun-idler 1/2, planet 1/2-idler 1/2) and measures overlap area,
-    backlash and transmission error at every pose.
+    backlash and transmission error at every pose.  ``verification``: the meshes already
+    verified (the build's, on the shipped gear files), or the reason they could not be
+    (a text: a shipped drawing that is not its gear), which fails the check; None:
+    verified here, in memory.
     """
     if model.train is None:
         return {"ok": True, "skipped": "placeholder gears (gear_source = \"pitch\"): no teeth to mesh"}
+    if isinstance(verification, str):
+        return {"ok": False, "not_verified": verification}
     g = model.gears.config
     ver = verification if verification is not None else \
         verify_train(model.train, g.verify_poses_per_pitch)

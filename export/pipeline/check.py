@@ -112,7 +112,8 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     ``curves``: also compute exact clearance-against-angle curves of the tightest
     pairs (``SweepResult.curves``), for plotting.
     ``gear_verification``: the train's mesh verification when already done (the
-    build's, on the shipped gear files); else it is computed here.
+    build's, on the shipped gear files), or why it could not be done (a text); else it
+    is computed here.
     """
     say = progress or (lambda text: None)
     t0 = time.perf_counter()
@@ -145,10 +146,14 @@ def check_machine(mech, layout: MachineLayout, poses: int):
 def check_verdict_name(data: dict) -> str:
     """The interference row; a check that was skipped (placeholder gears: no teeth to mesh,
     their pairs left out of the sweep) is named, so "pass" does not cover it."""
-    skipped = [f"{name} ({c['skipped']})" for name, c in sorted(data["checks"].items())
+    checks = sorted(data["checks"].items())
+    skipped = [f"{name} ({c['skipped']})" for name, c in checks
                if isinstance(c, dict) and c.get("skipped")] + list(data.get("not_checked", ()))
-    return "no interference over a full cycle" + (f"; NOT checked: {', '.join(skipped)}"
-                                                  if skipped else "")
+    unverified = [f"{name} ({c['not_verified']})" for name, c in checks
+                  if isinstance(c, dict) and c.get("not_verified")]
+    return ("no interference over a full cycle"
+            + (f"; NOT checked: {', '.join(skipped)}" if skipped else "")
+            + (f"; NOT verified: {', '.join(unverified)}" if unverified else ""))
 
 
 @dataclass(frozen=True)

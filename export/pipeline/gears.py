@@ -12,13 +12,13 @@ from pathlib import Path
 from export.formats.fidelity import ReadbackError, readback_gear
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.gear_files import write_gear_files
-from export.formats.json import write_json
+from export.formats.json import json_number, write_json
 from export.parts.planter import planter_gear_bore_face
 from export.pipeline.context import BuildContext, StageResult
 from export.report.gears import report_text
 from geargen.config import ConfigError, Table
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
-from geargen.gear_config import GearConfig, gears_of
+from geargen.gear_config import GearConfig
 from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
 from geargen.train import build_train, verify_train
@@ -33,12 +33,12 @@ def planter_design(data: dict):
     return planter_design_from_table(Table(planter["design"], "planter.design"))
 
 
-def build(cfg: GearConfig, data: dict, verify: bool = True):
-    """(pair, train or None, law) for a validated config; ``verify=False`` leaves the
-    meshes to be verified on the written files (:func:`verify_files`)."""
+def build(cfg: GearConfig, design=None, verify: bool = True):
+    """(pair, train or None, law) for a validated config; ``design`` is the planter's
+    (:class:`linkage.planter.PlanterDesign`, for ``law = "planter"``); ``verify=False``
+    leaves the meshes to be verified on the written files (:func:`verify_files`)."""
     try:
         if cfg.law == "planter":
-            design = planter_design(data)
             law = design.law()
             train = build_train(law, cfg.requested_center_distance(design.center_distance),
                                 cfg.cutter(), math.radians(design.psi_a), cfg.teeth,
@@ -72,8 +72,9 @@ def _gear_entry(g, qty: int, f: dict) -> dict:
             "mirrored_body": g.mirror, "warnings": list(g.warnings),
             "undercut_teeth": _undercut_teeth(g),
             "dxf_ok": f["dxf_check"].ok, "stl_ok": f["stl_check"].ok,
-            "dxf_boundary_distance": f["dxf_check"].value,
-            "stl_section_distance": f["stl_check"].value, "stl_volume": f["stl_check"].fmt.volume,
+            "dxf_boundary_distance": json_number(f["dxf_check"].value, 9),
+            "stl_section_distance": json_number(f["stl_check"].value, 9),
+            "stl_volume": json_number(f["stl_check"].fmt.volume),
             "file_problems": list(f["dxf_check"].problems) + list(f["stl_check"].problems)}
 
 
@@ -150,7 +151,8 @@ def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) 
     results.json (atomically); returns the results."""
     progress(f"cutting ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
              f"law = {cfg.law}) ...")
-    pair, train, law = build(cfg, data, verify=False)     # verified on the files below
+    design = planter_design(data) if cfg.law == "planter" else None
+    pair, train, law = build(cfg, design, verify=False)   # verified on the files below
     face, bore = cfg.face_width, cfg.bore
     if train is not None:
         # the planter's gears: bore and face as the parts cut them, so these files are
@@ -174,6 +176,9 @@ def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) 
         write_json(tmp / "results.json", res)
     return res
 
+
+#: Why a build with placeholder gears verifies no meshes.
+PLACEHOLDER_GEARS = 'placeholder gears (gear_source = "pitch"): no teeth are shipped'
 
 #: Which shipped gear DXF each gear of the train is verified with.
 GEAR_FILES = {"sun": "sun", "idler1": "idler1", "planet1": "planet1", "idler2": "idler2",
@@ -229,22 +234,31 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     """
     if "planter" not in ctx.config and "gears" not in ctx.config:
         return None                              # a picker-only config has no gears
-    cfg = gears_of(ctx.design_config)
+    settings = ctx.design_settings
+    cfg = settings.gears
+    design = settings.planter.design if settings.planter is not None else None
     shipped = shipped_train(ctx)
+    verdict = "gears mesh without overlap through a turn"
     if shipped is not None:
         # the train the parts were cut from, verified on the outlines read back
         # from the shipped gear DXFs (one train per build)
         train, checks, source = shipped
         pair, law = train.pair, train.law
-        ctx.gear_verification = checks
-    else:       # no planter parts with teeth: the [gears] law alone, verified in memory
-        pair, train, law = build(cfg, ctx.design_config)
+        ctx.gear_verification = checks if checks is not None else source
+    elif settings.planter is not None:
+        # placeholder gears (pitch curves, no teeth) are shipped: nothing to verify them on
+        pair, train, law = build(cfg, design, verify=False)
+        checks, source = None, PLACEHOLDER_GEARS
+        verdict = f"gear meshes NOT checked: {PLACEHOLDER_GEARS}"
+    else:       # the [gears] law alone (no gear files in the package), verified in memory
+        pair, train, law = build(cfg, design)
         checks = train.verification if train is not None else (pair.verification,)
         source = "in-memory outlines (no gear files in the package)"
+        verdict += " (in memory; no gear files shipped)"
     from export.plots.gears import plot_gears  # matplotlib: loaded only to draw
     plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
     section = gears_summary(cfg, pair, train, checks, source)
     write_json(ctx.register("gears/gears.json"), section)
-    return StageResult(sections={"gears": section},
-                       verdicts={"gears mesh without overlap through a turn":
-                                 bool(section["mesh_check"]["ok"])})
+    # placeholder gears: named as not checked, and no failure (as the interference row)
+    passed = bool(section["mesh_check"]["ok"]) or source == PLACEHOLDER_GEARS
+    return StageResult(sections={"gears": section}, verdicts={verdict: passed})

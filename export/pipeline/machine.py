@@ -40,10 +40,13 @@ def gear_materials(model, library: dict) -> dict:
     return out
 
 
-def analyse_machine(config: dict, mech) -> dict:
-    """Everything the stage reports, as plain Python objects plus the result objects."""
+def analyse_machine(config, mech) -> dict:
+    """Everything the stage reports, as plain Python objects plus the result objects.
 
-    mc = machine_config_from_table(Table(config["machine"], "machine"))
+    ``config``: the validated config (:class:`export.config.BuildConfig`), or a parsed
+    TOML dict whose ``[machine]`` is read here."""
+    mc = config.machine if hasattr(config, "machine") else \
+        machine_config_from_table(Table(config["machine"], "machine"))
     if mech.planter is None:
         raise ConfigError("machine", "(table)", "needs a [planter] table (the speed chain starts "
                                                 "at the planter's S0)")
@@ -257,7 +260,7 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
     if "machine" not in ctx.config:
         return None
     mech = ctx.mechanisms
-    res = analyse_machine(ctx.design_config, mech)
+    res = analyse_machine(ctx.design_settings, mech)
     machine, loads, strength = summaries(res)
     ch, mc = res["chain"], res["config"]
     sections = {"machine": machine, "loads": loads, "strength": strength}

@@ -16,7 +16,7 @@ from export.formats.gear_files import write_gear_dxf
 from export.formats.json import write_json
 from export.formats.part_files import profile_pieces, write_profile
 from export.formats.stl import check_stl, write_stl
-from export.parts.duckbill import ROLES as DUCKBILL_ROLES, jaw_flat_patterns
+from export.parts.duckbill import jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
@@ -112,7 +112,7 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     return entries
 
 
-def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float, material) -> list[dict]:
+def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float) -> list[dict]:
     """STL per part, DXF per plate (the package's part writer) of the duckbill's
     ``shapes`` (the model's, built once), and a flat pattern per jaw.
 
@@ -123,7 +123,7 @@ def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float, materi
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = [e for part in shapes for e in write_part_files(part, folder)]
-    quantity = {p.name: p.quantity for p in shapes}
+    shape = {p.name: p for p in shapes}
     # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
     for name, prof, bl in jaw_flat_patterns(d, depth):
         q = write_flat_pattern(folder / f"{name.split('.', 1)[1]}_flat.dxf", prof, bl)
@@ -131,8 +131,8 @@ def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float, materi
         if len(back) != len(bl) or not all(np.allclose(np.array(got), np.array(want), atol=1e-9)
                                            for got, want in zip(back, bl)):
             raise RuntimeError(f"{q.name}: bend lines read back {back}, designed {bl}")
-        out.append(_entry(q, "dxf", name, material(DUCKBILL_ROLES[name]), d.spec.sheet_thickness,
-                          quantity[name], {"rings": prof.rings}))
+        out.append(_entry(q, "dxf", name, shape[name].material, d.spec.sheet_thickness,
+                          shape[name].quantity, {"rings": prof.rings}))
     return out
 
 
@@ -185,7 +185,7 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None) -> dict:
     if duck is not None:
         # the duckbill's shapes once each (instances in the model carry files = False)
         entries = write_duckbill_parts(mech.planter.duckbill_shapes, duck, folder / "planter",
-                                       mech.planter.dims.beak_depth, mech.planter.settings.material)
+                                       mech.planter.dims.beak_depth)
         manifest["files"] += _file_paths(entries, "planter", designs)
     write_json(folder / "parts.json", manifest)
     return manifest

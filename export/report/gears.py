@@ -2,14 +2,19 @@
 from __future__ import annotations
 
 
+def _mm(value, fmt: str = ".2e", unit: str = " mm") -> str:
+    """A figure of the file checks; "none" where there is none (no outline, no section)."""
+    return "none" if value is None else f"{value:{fmt}}{unit}"
+
+
 def _gear_line(g: dict) -> str:
     return (f"  {g['name']} (x{g['quantity']}): undercut flanks {g['undercut_flanks']}/"
             f"{2 * g['teeth']}, top land min {g['top_land_min']:.4f} mm, radii "
             f"{g['root_radius_min']:.4f}..{g['tip_radius_max']:.4f} mm\n"
             f"    {g['dxf']} {'ok' if g['dxf_ok'] else 'BAD'} (boundary "
-            f"{g['dxf_boundary_distance']:.2e} mm from the gear), {g['stl']} "
-            f"{'ok' if g['stl_ok'] else 'BAD'} (mid-plane section {g['stl_section_distance']:.2e} mm "
-            f"from it, volume {g['stl_volume']:.1f} mm^3)"
+            f"{_mm(g['dxf_boundary_distance'])} from the gear), {g['stl']} "
+            f"{'ok' if g['stl_ok'] else 'BAD'} (mid-plane section {_mm(g['stl_section_distance'])} "
+            f"from it, volume {_mm(g['stl_volume'], '.1f', ' mm^3')})"
             + "".join(f"\n    file problem: {p}" for p in g["file_problems"])
             + "".join(f"\n    warning: {w}" for w in g["warnings"]))
 
