@@ -173,22 +173,34 @@ def test_a_gear_file_that_fails_its_check_is_not_clean(tmp_path, capsys, monkeyp
     assert res["mesh_check"]["ok"] and not res["clean"]
 
 
+def _misdraw_gear_dxfs(monkeypatch, module, which, bend):
+    """``module.write_gear_dxf`` draws ``bend(gear)`` for the gears ``which(path, gear)``
+    names: a drawing that is not the gear it is named for."""
+    write = module.write_gear_dxf
+
+    def misdrawn(path, gear, bore):
+        return write(path, bend(gear) if which(path, gear) else gear, bore)
+    monkeypatch.setattr(module, "write_gear_dxf", misdrawn)
+
+
+def _turned_half_a_tooth(gear):
+    import dataclasses
+    c, s = math.cos(math.pi / gear.teeth), math.sin(math.pi / gear.teeth)
+    return dataclasses.replace(gear, outline=gear.outline @ np.array([[c, s], [-s, c]]))
+
+
+def _idler(path, gear) -> bool:
+    return gear.role == "idler"
+
+
 def test_cli_gears_judges_the_written_files_not_the_gears_in_memory(tmp_path, capsys,
                                                                       monkeypatch):
     """A DXF that is not the gear (the idler's outline turned by half a tooth) fails its
     file check, and the meshes, verified on the outlines read back from the files, are
     not verified on it: exit 1, though the gears in memory mesh clean."""
-    import dataclasses
     import export.formats.gear_files as gear_files
     from tests.helpers import EXAMPLES
-    write = gear_files.write_gear_dxf
-
-    def turned(path, gear, bore):
-        if gear.role == "idler":
-            c, s = math.cos(math.pi / gear.teeth), math.sin(math.pi / gear.teeth)
-            gear = dataclasses.replace(gear, outline=gear.outline @ np.array([[c, s], [-s, c]]))
-        return write(path, gear, bore)
-    monkeypatch.setattr(gear_files, "write_gear_dxf", turned)
+    _misdraw_gear_dxfs(monkeypatch, gear_files, _idler, _turned_half_a_tooth)
     rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out"), "--json"])
     res = json.loads(capsys.readouterr().out)
     assert rc == 1 and not res["clean"]
@@ -208,13 +220,8 @@ def test_cli_gears_meshes_the_gears_read_back_from_their_dxfs(tmp_path, capsys, 
     import dataclasses
     import export.formats.gear_files as gear_files
     from tests.helpers import EXAMPLES
-    write = gear_files.write_gear_dxf
-
-    def large(path, gear, bore):
-        if gear.role == "idler":
-            gear = dataclasses.replace(gear, outline=gear.outline * 1.01)
-        return write(path, gear, bore)
-    monkeypatch.setattr(gear_files, "write_gear_dxf", large)
+    _misdraw_gear_dxfs(monkeypatch, gear_files, _idler,
+                       lambda g: dataclasses.replace(g, outline=g.outline * 1.01))
     rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out"), "--json"])
     res = json.loads(capsys.readouterr().out)
     assert rc == 1 and not res["gears"][1]["dxf_ok"]
@@ -227,17 +234,10 @@ def test_a_shipped_gear_dxf_that_is_not_its_gear_fails_the_build_s_gear_rows(tmp
                                                                              monkeypatch):
     """idler1.dxf drawn turned by half a tooth: the gears row says the meshes are NOT
     verified, and the interference check does not verify them in memory instead."""
-    import dataclasses
     import export.pipeline.parts as parts_stage
     from export.build import build, default_config
-    write = parts_stage.write_gear_dxf
-
-    def turned(path, gear, bore):
-        if path.name == "idler1.dxf":
-            c, s = math.cos(math.pi / gear.teeth), math.sin(math.pi / gear.teeth)
-            gear = dataclasses.replace(gear, outline=gear.outline @ np.array([[c, s], [-s, c]]))
-        return write(path, gear, bore)
-    monkeypatch.setattr(parts_stage, "write_gear_dxf", turned)
+    _misdraw_gear_dxfs(monkeypatch, parts_stage, lambda path, gear: path.name == "idler1.dxf",
+                       _turned_half_a_tooth)
     config = default_config()
     config["check"]["poses"] = 36
     res = build(config, tmp_path / "out", animation=False)
