@@ -418,11 +418,12 @@ def test_the_handover_glb_is_the_machine_at_the_seedlings_arrival(package):
     crank angle of the seedling's arrival (from handover.json's fall time)."""
     from export.parts.machine_layout import handover_solids
     from export.pipeline.machine import analyse_machine, plan_handover
+    from export.config import build_config
     from export.pipeline.mechanisms import load_mechanisms
     out, _ = package
-    cfg = _config()
-    mech = load_mechanisms(cfg)
-    res = analyse_machine(cfg, mech)
+    settings = build_config(_config())
+    mech = load_mechanisms(settings)
+    res = analyse_machine(settings, mech)
     ho = plan_handover(mech, res["config"], res["chain"])
     saved = json.loads((out / "machine" / "handover.json").read_text(encoding="utf-8"))
     assert saved["fall_time_s"] == pytest.approx(ho["arrival"].fall_time, abs=1e-6)

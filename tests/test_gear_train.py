@@ -243,14 +243,19 @@ def test_a_shipped_gear_dxf_that_is_not_its_gear_fails_the_build_s_gear_rows(tmp
     res = build(config, tmp_path / "out", animation=False)
     assert not res.clean
     v = res.summary["verdicts"]
-    assert v["gears mesh without overlap through a turn"] is False
-    assert "idler1.dxf" in res.summary["gears"]["mesh_check"]["not_verified"]
+    gears_row = [k for k in v if k.startswith("gear meshes")]
+    assert gears_row == [f"gear meshes NOT verified: {res.summary['gears']['mesh_check']['not_verified']}"]
+    assert v[gears_row[0]] is False and "idler1.dxf" in gears_row[0]
     row = [k for k in v if k.startswith("no interference over a full cycle")]
     assert len(row) == 1 and "NOT verified: planter.gear_mesh (idler1.dxf" in row[0]
     assert v[row[0]] is False
     gear_mesh = json.loads((tmp_path / "out" / "check" / "check.json").read_text())
     assert gear_mesh["checks"]["planter.gear_mesh"]["ok"] is False
-    assert "Meshes NOT verified: idler1.dxf" in (tmp_path / "out" / "report.md").read_text()
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "Meshes NOT verified: idler1.dxf" in report
+    # nothing collides: the interference section says "NOT verified", not INTERFERENCE
+    assert gear_mesh["collisions"] == [] and "Verdict: **NOT verified**" in report
+    assert "INTERFERENCE" not in report
 
 
 def test_cli_gears_with_an_empty_drawing_exits_1_with_no_figure(tmp_path, capsys, monkeypatch):
@@ -278,3 +283,22 @@ def test_cli_gears_with_an_empty_drawing_exits_1_with_no_figure(tmp_path, capsys
     out = capsys.readouterr().out
     assert "idler.dxf BAD (boundary none from the gear)" in out
     assert "verdict: MESHES NOT VERIFIED" in out
+
+
+def test_cli_gears_fails_an_stl_that_is_not_its_gear(tmp_path, capsys, monkeypatch):
+    """The idler's STL written 1 % large: its volume and mid-plane section miss the gear;
+    FILE CHECK FAILED and exit 1, the meshes (on the DXFs) still clean."""
+    import export.formats.gear_files as gear_files
+    from tests.helpers import EXAMPLES
+    write = gear_files.write_stl
+
+    def large(path, solid):
+        return write(path, solid.scale([1.01, 1.01, 1.0]) if path.name == "idler.stl" else solid)
+    monkeypatch.setattr(gear_files, "write_stl", large)
+    rc = main(["gears", str(EXAMPLES / "elliptical.toml"), "-o", str(tmp_path / "out")])
+    out = capsys.readouterr().out
+    assert rc == 1 and "verdict: FILE CHECK FAILED" in out
+    res = json.loads((tmp_path / "out" / "results.json").read_text())
+    sun, idler = res["gears"]
+    assert sun["stl_ok"] and not idler["stl_ok"] and idler["dxf_ok"]
+    assert idler["stl_section_distance"] > 0.1 and res["mesh_check"]["ok"]

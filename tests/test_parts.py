@@ -125,8 +125,8 @@ def test_files_are_deterministic(mech, tmp_path):
 
 
 def test_placeholder_gears_are_not_verified_by_the_gears_stage(seed_config, tmp_path):
-    """No teeth are shipped: the gears row names the meshes as not checked instead of
-    verifying gears cut in memory that the package does not contain."""
+    """No teeth are shipped: no gears row, and the section says the meshes are not
+    verified, instead of verifying gears cut in memory that the package does not contain."""
     from export.config import build_config
     from export.pipeline.context import BuildContext
     from export.pipeline.gears import PLACEHOLDER_GEARS, stage_gears
@@ -136,7 +136,7 @@ def test_placeholder_gears_are_not_verified_by_the_gears_stage(seed_config, tmp_
     section = res.sections["gears"]
     assert section["verified_on"] is None and section["mesh_check"]["meshes"] == []
     assert section["mesh_check"]["not_verified"] == PLACEHOLDER_GEARS
-    assert res.verdicts == {f"gear meshes NOT checked: {PLACEHOLDER_GEARS}": True}
+    assert res.verdicts == {}                  # no row: "pass" would cover nothing
 
 
 def test_placeholder_gears_from_pitch_curves(seed_config):

@@ -63,9 +63,10 @@ def gear_plate(gear: GearProfile, face_width: float, bore: float) -> Prism:
     return Prism(Profile.of(section), 0.0, face_width)
 
 
-def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float) -> Path:
-    """Binary STL of the gear extruded to ``face_width`` with bore and engraved phase mark."""
-    return write_stl(path, gear_solid(gear, face_width, bore))
+def write_gear_stl(path, gear: GearProfile, face_width: float, bore: float, solid=None) -> Path:
+    """Binary STL of the gear extruded to ``face_width`` with bore and engraved phase mark
+    (``solid``: that solid when already built, :func:`gear_solid`)."""
+    return write_stl(path, solid if solid is not None else gear_solid(gear, face_width, bore))
 
 
 def write_gear_files(folder, gear: GearProfile, face_width: float, bore: float, stem: str):
@@ -81,7 +82,7 @@ def write_gear_files(folder, gear: GearProfile, face_width: float, bore: float, 
     folder = Path(folder)
     dxf = write_gear_dxf(folder / f"{stem}.dxf", gear, bore)
     solid = gear_solid(gear, face_width, bore)
-    stl = write_stl(folder / f"{stem}.stl", solid)
+    stl = write_gear_stl(folder / f"{stem}.stl", gear, face_width, bore, solid)
     plate = gear_plate(gear, face_width, bore)
     return {"dxf": dxf.name, "stl": stl.name,
             "dxf_check": check_dxf_file(dxf, dxf.name, plate.profile.rings),

@@ -10,6 +10,8 @@
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import itertools
 
 import numpy as np
@@ -74,20 +76,26 @@ def planter_pairs(model: PlanterModel, check: CheckConfig):
     return pairs, excluded
 
 
+@dataclass(frozen=True)
+class NotVerified:
+    """The gear meshes could not be verified on the shipped files, and why (a drawing
+    that cannot be read back as its gear)."""
+    reason: str
+
+
 def gear_mesh_check(model: PlanterModel, verification=None) -> dict:
     """The five-gear train's four meshes through a full turn: the gear engine's 2D check.
 
     :func:`geargen.train.verify_train` places the actual outlines at their world
     poses (sun-idler 1/2, planet 1/2-idler 1/2) and measures overlap area,
     backlash and transmission error at every pose.  ``verification``: the meshes already
-    verified (the build's, on the shipped gear files), or the reason they could not be
-    (a text: a shipped drawing that is not its gear), which fails the check; None:
-    verified here, in memory.
+    verified (the build's, on the shipped gear files), or :class:`NotVerified`, which
+    fails the check as not verified; None: verified here, in memory.
     """
     if model.train is None:
         return {"ok": True, "skipped": "placeholder gears (gear_source = \"pitch\"): no teeth to mesh"}
-    if isinstance(verification, str):
-        return {"ok": False, "not_verified": verification}
+    if isinstance(verification, NotVerified):
+        return {"ok": False, "not_verified": verification.reason}
     g = model.gears.config
     ver = verification if verification is not None else \
         verify_train(model.train, g.verify_poses_per_pitch)

@@ -80,3 +80,15 @@ class SweepResult:
 
     def tight(self) -> list:
         return [p for p in self.pairs if not p.collisions and p.min_clearance < self.warn_clearance]
+
+
+def check_verdict(collisions: bool, extra_checks, swept: bool) -> str:
+    """The interference check in a word: "INTERFERENCE" where parts collide or a gear
+    check fails; "NOT verified" where a check could not run on what ships (nothing
+    collides); "clean" only when something was swept and nothing of that."""
+    failed = [v for v in extra_checks if not v.get("ok")]
+    if collisions or any("not_verified" not in v for v in failed):
+        return "INTERFERENCE"
+    if failed:
+        return "NOT verified"
+    return "clean" if swept else "nothing checked"

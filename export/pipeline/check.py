@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from export.formats.json import write_json
 from export.interference.checks import check_picker, check_planter
 from export.interference.sweeper import sweep
+from export.interference.results import check_verdict
 from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms
@@ -82,13 +83,13 @@ class CheckReport:
                     lines.append(f"      interferes from {c.start:.2f} to {c.end:.2f} deg, "
                                  f"overlap up to {c.overlap_volume:.1f} mm^3 at {c.angle_max:.1f} deg")
             for k, v in r.extra_checks.items():
-                state = "FAILED" if not v.get("ok") else ("NOT checked" if "skipped" in v
-                                                          else "ok")
+                state = ("NOT verified" if "not_verified" in v else "FAILED") if not v.get("ok") \
+                    else ("NOT checked" if "skipped" in v else "ok")
                 lines.append(f"  {k}: {state} "
                              + ", ".join(f"{kk} = {vv:.4g}" for kk, vv in v.items()
                                          if isinstance(vv, float))
-                             + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem")
-                                       if kk in v))
+                             + "".join(f"; {kk}: {v[kk]}" for kk in ("skipped", "problem",
+                                                                      "not_verified") if kk in v))
             lines.append(f"  not swept ({len(r.excluded)} pairs):")
             for a, b, why in r.excluded:
                 lines.append(f"    {a:24s} {b:24s} {why}")
@@ -98,10 +99,10 @@ class CheckReport:
 
     @property
     def verdict(self) -> str:
-        """"clean" only when something was swept and nothing interferes."""
-        if not self.clean:
-            return "INTERFERENCE"
-        return "clean" if self.results else "nothing checked"
+        """See :func:`check_verdict`."""
+        return check_verdict(any(p.collisions for r in self.results for p in r.pairs),
+                             [v for r in self.results for v in r.extra_checks.values()],
+                             bool(self.results))
 
 
 def check(mech: Mechanisms, poses: int | None = None, progress=None,

@@ -43,8 +43,8 @@ class BuildContext:
     meta: dict = field(default_factory=dict)        # relative path -> manifest metadata
     chosen: dict | None = None                      # --synth: the config with the chosen design
     duckbill: DuckbillDesign | None = None          # the duckbill stage's design (the parts use it)
-    gear_verification: tuple | str | None = None    # the gears stage's checks on the shipped
-    #                                                 DXFs, or why they could not be made
+    gear_verification: object = None                # the gears stage's checks on the shipped
+    #                    DXFs (tuple), or NotVerified (export.interference.checks), or None
     _mechanisms: Mechanisms | None = None
     _design_settings: BuildConfig | None = None
 

@@ -19,6 +19,7 @@ from export.report.gears import report_text
 from geargen.config import ConfigError, Table
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig
+from export.interference.checks import NotVerified
 from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
 from geargen.train import build_train, verify_train
@@ -98,23 +99,29 @@ def verify_files(cfg: GearConfig, folder: Path, pair, train, files: dict):
     return checks, f"the outlines read back from the written {names}"
 
 
-def mesh_check(checks, source: str) -> dict:
-    """The meshes' summary (:func:`geargen.mesh.mesh_summary`); without ``checks`` (the
-    files could not be read back as the gears; ``source`` says why) not verified: not
-    ok, no figures."""
+def meshes_verified(checks, source: str) -> dict:
+    """``mesh_check`` (:func:`geargen.mesh.mesh_summary`) and ``verified_on`` (``source``);
+    without ``checks`` (no teeth shipped, or files that could not be read back as the
+    gears; ``source`` says why) not verified: not ok, no figures, verified on nothing."""
     if checks is None:
-        return {"max_overlap_area": None, "overlap_tolerance": None, "min_backlash": None,
-                "max_transmission_error": None, "contact_ratio_min": None, "ok": False,
-                "not_verified": source, "meshes": []}
-    return mesh_summary(checks)
+        return {"mesh_check": {"max_overlap_area": None, "overlap_tolerance": None,
+                               "min_backlash": None, "max_transmission_error": None,
+                               "contact_ratio_min": None, "ok": False, "not_verified": source,
+                               "meshes": []},
+                "verified_on": None}
+    return {"mesh_check": mesh_summary(checks), "verified_on": source}
+
+
+def gear_quantities(pair, train) -> tuple:
+    """(key, gear, how many) of the sun (planets too in a train) and the idler."""
+    return (("sun", pair.sun, 3 if train else 1), ("idler", pair.idler, 2 if train else 1))
 
 
 def results(cfg: GearConfig, pair, train, files: dict, checks, source: str) -> dict:
     """Everything ``results.json`` holds: sizing, pitch curves, gears, meshes (``checks``,
     verified on ``source``), files."""
     sz = pair.sizing
-    gears = [_gear_entry(g, qty, files[key]) for key, g, qty in
-             (("sun", pair.sun, 3 if train else 1), ("idler", pair.idler, 2 if train else 1))]
+    gears = [_gear_entry(g, qty, files[key]) for key, g, qty in gear_quantities(pair, train)]
     pr = pair.pitch
     out = {
         "law": cfg.law, "center_distance": sz.center_distance, "module": sz.module, "teeth": sz.teeth,
@@ -127,8 +134,7 @@ def results(cfg: GearConfig, pair, train, files: dict, checks, source: str) -> d
                   "rho_min_idler": pr.rho_min_idler, "r_range_sun": list(pr.r_range_sun),
                   "r_range_idler": list(pr.r_range_idler)},
         "gears": gears,
-        "mesh_check": mesh_check(checks, source),
-        "verified_on": source if checks is not None else None,
+        **meshes_verified(checks, source),
         "files": sorted([f["dxf"] for f in files.values()] + [f["stl"] for f in files.values()]
                         + ["gears.png", "report.txt", "results.json"]),
     }
@@ -181,8 +187,7 @@ def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) 
 PLACEHOLDER_GEARS = 'placeholder gears (gear_source = "pitch"): no teeth are shipped'
 
 #: Which shipped gear DXF each gear of the train is verified with.
-GEAR_FILES = {"sun": "sun", "idler1": "idler1", "planet1": "planet1", "idler2": "idler2",
-              "planet2": "planet2"}
+GEAR_FILES = ("sun", "idler1", "planet1", "idler2", "planet2")
 
 
 def shipped_train(ctx: BuildContext):
@@ -195,8 +200,8 @@ def shipped_train(ctx: BuildContext):
         return None
     train = model.train
     profiles = {}
-    for name, stem in GEAR_FILES.items():
-        path = ctx.folder / "parts" / "planter" / f"{stem}.dxf"
+    for name in GEAR_FILES:
+        path = ctx.folder / "parts" / "planter" / f"{name}.dxf"
         if not path.exists():            # the parts stage writes every gear of a cut train
             raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
         try:
@@ -204,7 +209,7 @@ def shipped_train(ctx: BuildContext):
         except ReadbackError as exc:
             return train, None, str(exc)
     checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles)
-    files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES.values())
+    files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES)
     return train, checks, f"the outlines read back from the shipped {files}"
 
 
@@ -214,12 +219,11 @@ def gears_summary(cfg: GearConfig, pair, train, checks, source: str) -> dict:
     gears = [{"name": name, "quantity": qty, "teeth": g.teeth,
               "undercut_flanks": g.undercut_flanks, "top_land_min": g.top_land_min,
               "warnings": list(g.warnings)}
-             for name, g, qty in (("sun_planet" if train else "sun", pair.sun, 3 if train else 1),
-                                  ("idler", pair.idler, 2 if train else 1))]
+             for (_, g, qty), name in zip(gear_quantities(pair, train),
+                                            ("sun_planet" if train else "sun", "idler"))]
     section = {"law": cfg.law, "center_distance": sz.center_distance, "module": sz.module,
                "teeth": sz.teeth, "size_mode": sz.mode, "sizing": sz.change, "gears": gears,
-               "mesh_check": mesh_check(checks, source),
-               "verified_on": source if checks is not None else None}
+               **meshes_verified(checks, source)}
     if train is not None:
         section["installation"] = train.installation()
     return section
@@ -238,27 +242,30 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     cfg = settings.gears
     design = settings.planter.design if settings.planter is not None else None
     shipped = shipped_train(ctx)
-    verdict = "gears mesh without overlap through a turn"
     if shipped is not None:
         # the train the parts were cut from, verified on the outlines read back
         # from the shipped gear DXFs (one train per build)
         train, checks, source = shipped
         pair, law = train.pair, train.law
-        ctx.gear_verification = checks if checks is not None else source
+        if checks is None:
+            ctx.gear_verification = NotVerified(source)
+            verdict = f"gear meshes NOT verified: {source}"
+        else:
+            ctx.gear_verification = checks
+            verdict = "gears mesh without overlap through a turn"
     elif settings.planter is not None:
-        # placeholder gears (pitch curves, no teeth) are shipped: nothing to verify them on
+        # placeholder gears (pitch curves, no teeth) are shipped: nothing to verify them
+        # on, and no verdict row (the gears section says so; "pass" would cover nothing)
         pair, train, law = build(cfg, design, verify=False)
-        checks, source = None, PLACEHOLDER_GEARS
-        verdict = f"gear meshes NOT checked: {PLACEHOLDER_GEARS}"
+        checks, source, verdict = None, PLACEHOLDER_GEARS, None
     else:       # the [gears] law alone (no gear files in the package), verified in memory
         pair, train, law = build(cfg, design)
         checks = train.verification if train is not None else (pair.verification,)
         source = "in-memory outlines (no gear files in the package)"
-        verdict += " (in memory; no gear files shipped)"
+        verdict = "gears mesh without overlap through a turn (in memory; no gear files shipped)"
     from export.plots.gears import plot_gears  # matplotlib: loaded only to draw
     plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
     section = gears_summary(cfg, pair, train, checks, source)
     write_json(ctx.register("gears/gears.json"), section)
-    # placeholder gears: named as not checked, and no failure (as the interference row)
-    passed = bool(section["mesh_check"]["ok"]) or source == PLACEHOLDER_GEARS
-    return StageResult(sections={"gears": section}, verdicts={verdict: passed})
+    verdicts = {verdict: bool(section["mesh_check"]["ok"])} if verdict else {}
+    return StageResult(sections={"gears": section}, verdicts=verdicts)

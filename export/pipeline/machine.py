@@ -19,11 +19,11 @@ from export.parts.mass import model_inertia
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.check import check_machine
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError
 from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
 from linkage.loads import picker_loads, planter_loads
-from linkage.machine import machine_config_from_table, speed_chain
+from linkage.machine import speed_chain
 
 
 def gear_materials(model, library: dict) -> dict:
@@ -40,13 +40,10 @@ def gear_materials(model, library: dict) -> dict:
     return out
 
 
-def analyse_machine(config, mech) -> dict:
-    """Everything the stage reports, as plain Python objects plus the result objects.
-
-    ``config``: the validated config (:class:`export.config.BuildConfig`), or a parsed
-    TOML dict whose ``[machine]`` is read here."""
-    mc = config.machine if hasattr(config, "machine") else \
-        machine_config_from_table(Table(config["machine"], "machine"))
+def analyse_machine(settings, mech) -> dict:
+    """Everything the stage reports, as plain Python objects plus the result objects;
+    ``settings`` is the validated config (:class:`export.config.BuildConfig`)."""
+    mc = settings.machine
     if mech.planter is None:
         raise ConfigError("machine", "(table)", "needs a [planter] table (the speed chain starts "
                                                 "at the planter's S0)")

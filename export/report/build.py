@@ -6,6 +6,7 @@ first, then the sections in stage order.
 """
 from __future__ import annotations
 
+from export.interference.results import check_verdict
 from export.report.machine import machine_section
 from export.report.markdown import md_row
 from export.report.picker import PICKER_UNITS
@@ -158,8 +159,8 @@ def check_section(result) -> str:
     coll = "\n".join(f"- **{c['a']} / {c['b']}** ({c['mechanism']}): "
                      + ", ".join(f"{r['start']:.2f}..{r['end']:.2f} deg" for r in c["ranges"])
                      + f", overlap {c['overlap_volume']:.1f} mm³" for c in data["collisions"])
-    verdict = "INTERFERENCE" if not result.clean else ("clean" if data["sweeps"] else
-                                                        "nothing checked")
+    verdict = check_verdict(bool(data["collisions"]), data["checks"].values(),
+                            bool(data["sweeps"]))
     unchecked = "".join(f"  NOT checked: {m}." for m in data.get("not_checked", ()))
     return ("## Interference check\n\n"
             f"{len(data['pairs'])} part pairs swept ({len(data['excluded'])} joined or meshing pairs "
