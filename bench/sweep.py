@@ -67,9 +67,14 @@ def main(cases: int = 12) -> None:
                   f"{t1 - t0:5.1f} s; {done} cases in {t2 - t1:6.1f} s = "
                   f"{rates[workers]:5.1f} cases/min ({whole[workers]:5.1f} with the start); "
                   f"{len(r.failed)} failed", flush=True)
-        same = not (runs[1].failed or runs[2].failed) and files(tmp / "w1") == files(tmp / "w2")
+        failed = len(runs[1].failed) + len(runs[2].failed)
+        same = f"not compared ({failed} cases failed)" if failed else \
+            files(tmp / "w1") == files(tmp / "w2")
         print(f"cores {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}; "
               f"same bytes on 1 and 2 workers: {same}")
+        if not (whole[1] and rates[1]):
+            print("speed-up: none (no case finished on 1 worker)")
+            return
         print(f"speed-up with the cluster start: {whole[2] / whole[1]:.2f}x")
         print(f"speed-up 2 workers / 1 worker {rates[2] / rates[1]:.2f}x (goal >= 1.7 on 2 free cores)")
 

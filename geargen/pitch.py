@@ -48,21 +48,10 @@ class PolarCurve:
     def curvature(self) -> np.ndarray:
         """Signed curvature (1/mm), positive where the curve is convex."""
         r, dr, ddr, t1, t2 = self.r, self.dr, self.ddr, self.dtheta, self.ddtheta
-        # (t1 (r^2 t1^2 + 2 r'^2 - r r'') + r r' t2) / (r'^2 + r^2 t1^2)^1.5, in place
-        rt1 = np.multiply(r, t1)
-        rt1 *= rt1                                       # (r t1)^2
-        dr2 = np.multiply(dr, dr)
-        num = np.multiply(dr2, 2.0)
-        num += rt1
-        num -= r * ddr
-        num *= t1
-        if np.any(t2):
-            num += r * dr * t2
-        s2 = np.add(dr2, rt1, out=dr2)
-        den = np.sqrt(s2)
-        den *= s2
-        num /= den
-        return num
+        rt1 = r * t1
+        num = t1 * (rt1 * rt1 + 2.0 * dr * dr - r * ddr) + r * dr * t2
+        s2 = dr * dr + rt1 * rt1
+        return num / (s2 * np.sqrt(s2))
 
 
 def idler_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:

@@ -20,8 +20,9 @@ TWO_PI = 2.0 * math.pi
 def within_turn(chi: np.ndarray) -> np.ndarray:
     """``chi`` reduced into one turn, [0, 2 pi]: np.mod's numbers (the same bits on
     -2 pi..8 pi, tested; beyond, within an ulp of chi, and a hundred turns out a few
-    1e-14 below zero where np.mod gives 2 pi) at a seventh of its cost, which the
-    synthesis pays on every point at which it evaluates a law."""
+    1e-14 below zero where np.mod gives 2 pi) at a seventh to a third of its cost
+    (the refinement's (400, 12..60) arrays to the grid's (400, 180)), which the synthesis
+    pays on every point at which it evaluates a law."""
     if np.ndim(chi) == 0:
         return chi - TWO_PI * np.floor(chi / TWO_PI)
     turns = np.floor(np.divide(chi, TWO_PI))

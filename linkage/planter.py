@@ -347,7 +347,7 @@ def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray,
     np.maximum.accumulate(ext, axis=1, out=ext)
     np.minimum(ext, end, out=ext)
     target = Phi + math.pi
-    target -= TWO_PI * (target >= TWO_PI)            # (a where= costs four times more)
+    target -= TWO_PI * (target >= TWO_PI)
     np.clip(target, 0.0, TWO_PI, out=target)
     span = 2.0 * TWO_PI + 1.0                                          # rows never overlap
     offset = (np.arange(N) * span)[:, None]
@@ -392,29 +392,6 @@ def wedge_circle(length: float, width: float) -> tuple[float, float]:
     return s, s
 
 
-def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by) -> np.ndarray:
-    """Smallest wedge-segment distance along axis 1, per design (N,).
-
-    Wedges by tip (tx, ty) and unit axis (ux, uy) from the arm towards the tip, all
-    (N, M); segments a-b as ax, ay, bx, by (N, M), or (N, 1) for a per-design constant.
-    See :func:`_wedge_frame_values`: the same numbers as evaluating every sample.
-    """
-    return _wedge_frame_values(*_in_wedge_frame(tx, ty, ux, uy, ax, ay),
-                               *_in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)[0]
-
-
-def _in_wedge_frame(tx, ty, ux, uy, px, py):
-    """Points p in the frame of the wedge with tip t and axis u (towards the tip): xi
-    along -u from the tip, eta across, (xi, eta)."""
-    px, py = px - tx, py - ty
-    xi = px * ux
-    xi += py * uy
-    np.negative(xi, out=xi)
-    eta = px * uy
-    eta -= py * ux
-    return xi, eta
-
-
 def _wedge_frame_values(a_xi, a_eta, b_xi, b_eta, length, width):
     """Smallest wedge-segment distance along axis 1, per design (N,), and (N, M) values
     that are the exact distance wherever it could be the minimum and a lower bound of it
@@ -448,13 +425,6 @@ def _wedge_frame_values(a_xi, a_eta, b_xi, b_eta, length, width):
         r = rows[starts]
         best[r] = np.minimum(best[r], np.minimum.reduceat(dist, starts))
     return best, values
-
-
-def _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
-    """Exact wedge-segment distance, all arrays of one shape (see
-    :func:`_wedge_frame_distance`)."""
-    return _wedge_frame_distance(*_in_wedge_frame(tx, ty, ux, uy, ax, ay),
-                                 *_in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)
 
 
 def _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, length, width):
@@ -588,14 +558,8 @@ class _ArmFrame:
 #: at.  Branch 2 is solved by two Newton steps from the parabola through the
 #: interpolated leads of the three samples.  The grid's best sample is always the
 #: first candidate.  Against a 5760-sample exact reference refined 64x around its
-#: minimum: on 2000 valid designs of a synthesis run, -0.009 to +0.005 mm (the
-#: reference is itself an upper bound); on random designs, -0.00004 to +0.0023 mm (seeds 3,
-#: 101), up to +0.010 (seeds 100, 102).  (Before: a descent whose step halved four
-#: times, two states a stage, up to +0.048 mm and a third slower; one Newton step read
-#: up to 0.24 mm too little where the law is steep; without the grid's best as a
-#: candidate, up to 0.25 mm too much; all 180 samples with two candidates and three
-#: stages: up to 0.35 mm, and slower: wider windows catch the narrow dips that a
-#: denser grid with narrow windows missed.)
+#: minimum, on random designs (tests/test_planter_clearance_refined.py, seeds 3, 100,
+#: 101, 102): -0.00007 to +0.0103 mm.
 CLEARANCE_CANDIDATES = 3
 CLEARANCE_FIRST = 5
 CLEARANCE_NARROWING = 4
@@ -604,8 +568,7 @@ CLEARANCE_DESCENTS = 2
 _NEIGHBOURS = np.arange(-2, 3)          # a candidate's samples, taken out once picked
 
 
-def _refined_clearance(designs: DesignBatch, case: PlanterCase, law, grid, values, lead,
-                       frame) -> np.ndarray:
+def _refined_clearance(case: PlanterCase, law, grid, values, lead, frame) -> np.ndarray:
     """Smallest wedge-to-other-arm distance on exact states near the grid's minima, (N,).
 
     ``values`` (N, M) are the grid's distances (exact where they could be the minimum,
@@ -893,8 +856,9 @@ def _wrap(angle):
 def cos_sin(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """cos and sin (float64 arrays) taken in single precision after a double-precision
     reduction into one turn: within 3e-7 (tested), 1e-4 mm on a 300 mm arm, at a
-    seventh of double precision's cost here (numpy's float64 sine is not vectorised on
-    this build); for the clearance's geometry only, where millimetres are judged."""
+    seventh (the refinement's small arrays) to a third (the grid's) of double
+    precision's cost here (numpy's float64 sine is not vectorised on this build); for
+    the clearance's geometry only, where millimetres are judged."""
     a = within_turn(angle).astype(np.float32)
     return np.cos(a).astype(float), np.sin(a, out=a).astype(float)
 
@@ -1014,7 +978,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         chi2 = grid_closed[j] + f[r, c] * (grid_closed[j + 1] - grid_closed[j])
         return np.mod(chi2 - cgrid[c], TWO_PI)
     branch_clearance = np.minimum(coarse, _refined_clearance(
-        designs, case, law, cgrid, values, lead, arm_frame))
+        case, law, cgrid, values, lead, arm_frame))
 
     with np.errstate(divide="ignore", invalid="ignore"):
         # The curvatures are smooth between knots (whose both sides are taken exactly
