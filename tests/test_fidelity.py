@@ -402,11 +402,26 @@ def test_the_assembly_files_are_the_posed_parts(package):
     """assembly.glb: every node is its part, posed as the design poses it (volume and
     bounds); assembly.stl: the union of the posed parts."""
     import manifold3d as m3d
+    from export.parts.assembly import PICKER_OFFSET
+    from export.parts.geometry import place
     from export.pipeline.assembly import BUILD_ANGLE, assemble
     from export.pipeline.mechanisms import load_mechanisms
     out, _ = package
-    solids = assemble(load_mechanisms(_config()), BUILD_ANGLE)
-    _assert_parts_are_the_solids(_glb_parts(out / "assembly" / "assembly.glb"), solids)
+    mech = load_mechanisms(_config())
+    solids = assemble(mech, BUILD_ANGLE)
+    # the models' parts posed here from their transforms (tests/test_assembly.py checks
+    # those against the kinematics), not by the writer's posing; the check objects as
+    # the writer poses them
+    posed = {}
+    for model in mech.models:
+        T = model.transforms(np.array([float(BUILD_ANGLE)]))
+        shift = np.eye(3)
+        if model.kind == "picker":
+            shift[:2, 2] = PICKER_OFFSET
+        posed.update({p.name: place(p.solid(), shift @ T[p.name][0]) for p in model.parts})
+    assert set(posed) <= {name for name, _, _ in solids}
+    expected = [(name, posed.get(name, s), rgba) for name, s, rgba in solids]
+    _assert_parts_are_the_solids(_glb_parts(out / "assembly" / "assembly.glb"), expected)
     whole = m3d.Manifold.batch_boolean([s for _, s, _ in solids], m3d.OpType.Add)
     stl = trimesh.load_mesh(str(out / "assembly" / "assembly.stl"))
     assert stl.volume == pytest.approx(whole.volume(), rel=1e-6)
@@ -427,6 +442,9 @@ def test_the_handover_glb_is_the_machine_at_the_seedlings_arrival(package):
     ho = plan_handover(mech, res["config"], res["chain"])
     saved = json.loads((out / "machine" / "handover.json").read_text(encoding="utf-8"))
     assert saved["fall_time_s"] == pytest.approx(ho["arrival"].fall_time, abs=1e-6)
+    # free fall from rest over the drop height: t = sqrt(2 h / g)
+    assert saved["fall_time_s"] == pytest.approx(
+        (2.0 * saved["drop_height_mm"] * 1e-3 / 9.80665) ** 0.5, abs=1e-6)
     crank = 360.0 * saved["fall_time_s"] / mech.picker.design.period
     _assert_parts_are_the_solids(_glb_parts(out / "machine" / "handover.glb"),
                                  handover_solids(mech, ho["layout"], crank))

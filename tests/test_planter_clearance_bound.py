@@ -1,9 +1,11 @@
-"""The pruned beak-arm clearance (the synthesis's hot path) against evaluating every sample."""
+"""The screened beak-arm clearance (linkage.planter._wedge_frame_values, on the
+synthesis's grid) against evaluating every sample."""
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from geargen.planar import triangle_segment_distance
-from linkage.planter import min_wedge_segment_distance, wedge_circle
+from linkage.planter import wedge_circle
+from tests.helpers import min_wedge_segment_distance, wedge_segment_distance
 
 
 def _random_case(rng, N=40, M=90, length=90.0, width=45.0):
@@ -31,12 +33,11 @@ def _every_sample(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 def test_pruned_minimum_is_the_minimum_over_every_sample_bit_for_bit():
     """Pruning by the circle's bound changes nothing: the same bits as the kernel on every
     sample, and the general triangle-segment distance to rounding."""
-    from linkage.planter import _wedge_segment_distance
     rng = np.random.default_rng(5)
     for length, width in ((90.0, 45.0), (20.0, 60.0), (60.0, 2.0)):
         case = _random_case(rng, length=length, width=width)
         got = min_wedge_segment_distance(*case)
-        every = _wedge_segment_distance(*(np.ravel(np.broadcast_to(v, case[0].shape))
+        every = wedge_segment_distance(*(np.ravel(np.broadcast_to(v, case[0].shape))
                                           for v in case[:4]), length, width,
                                         *(np.ravel(np.broadcast_to(v, case[0].shape))
                                           for v in case[6:])).reshape(case[0].shape)
@@ -75,7 +76,6 @@ def test_wedge_circle_holds_the_wedge_and_its_centre_is_inside(length, width):
 def test_wedge_kernel_equals_the_general_triangle_segment_distance(seed, length, width, near):
     """The wedge-frame kernel against geargen.planar's general one: distances to rounding,
     touching (0) exactly where it touches; segments from far off to through the wedge."""
-    from linkage.planter import _wedge_segment_distance
     rng = np.random.default_rng(seed)
     C = 400
     scale = 10.0 + near * 300.0
@@ -84,7 +84,7 @@ def test_wedge_kernel_equals_the_general_triangle_segment_distance(seed, length,
     ux, uy = np.cos(ang), np.sin(ang)
     ax, ay, bx, by = rng.uniform(-scale, scale, (4, C))
     bx[:20], by[:20] = ax[:20], ay[:20]                        # degenerate: a point
-    got = _wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by)
+    got = wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by)
     want = _every_sample(tx[:, None], ty[:, None], ux[:, None], uy[:, None], length, width,
                          ax[:, None], ay[:, None], bx[:, None], by[:, None])
     assert np.allclose(got, want, rtol=1e-12, atol=1e-9 * (1.0 + scale + length + width))

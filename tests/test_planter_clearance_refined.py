@@ -13,6 +13,7 @@ from geargen.planar import triangle_segment_distance
 from linkage.planter import (beak_axis_angle, beak_corners, evaluate_planter, planter_pose,
                              second_branch_chi)
 from linkage.planter_config import planter_config
+from tests.helpers import in_wedge_frame
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
                                SynthesisConfig, batch_from_vectors)
 
@@ -38,7 +39,7 @@ def dense_clearance(case, batch, samples):
     return np.minimum(d.min(axis=-1), clearance_at(case, batch, law, local).min(axis=-1))
 
 
-@pytest.fixture(scope="module", params=[3, 101])
+@pytest.fixture(scope="module", params=[3, 100, 101, 102])
 def population(request):
     from geargen.config import load_toml
     from pathlib import Path
@@ -62,19 +63,15 @@ def test_refined_clearance_matches_a_dense_exact_reference(population):
     cfg, batch, got, ref = population
     assert batch.size > 250
     # most random designs collide (clearance 0); the claims below rest on those that do not
-    assert np.sum(ref > 0.0) >= 70                       # measured: 94 and 79
+    assert np.sum(ref > 0.0) >= 70                       # measured: 79 to 94 per seed
     d = got - ref                          # > 0: the evaluation reads too much clearance
     # Every value the evaluation reads is an exact distance at a real pair of states:
     # it never reads less than the reference (to the Newton steps' and the single-
-    # precision trig's 1e-3 mm; measured -4e-5) ...
+    # precision trig's 1e-3 mm; measured -7e-5) ...
     assert d.min() > -1e-3
-    # ... and within 0.05 mm above it for all but 1 % (a pass narrower than both).
-    assert np.mean(d > 0.05) < 0.01
-    assert d.max() < 3.0
-    # Measured: -0.00004 to +0.0023 mm on both populations (+0.0034 with a halving
-    # descent; seed 101 read +0.35 mm before the grid's best sample was made a
-    # candidate; seeds 100 and 102 now read up to +0.010, with halving +0.048).
-    assert d.max() < 0.01
+    # ... and at most 0.02 mm more, twice the worst measured on these four seeds: up to
+    # +0.0023, +0.0103, +0.0012, +0.0064 mm (the reference is itself an upper bound).
+    assert d.max() < 0.02
 
 
 def test_grid_minimum_alone_misses_the_clearance(population, monkeypatch):
@@ -140,7 +137,7 @@ def test_arm_frame_puts_the_other_arm_where_the_world_frame_does(planter_example
     mount = (L2 - ell * np.cos(turn), -ell * np.sin(turn))              # from the planet
     b = (-L1 - (np.cos(rho2) * mount[0] - np.sin(rho2) * mount[1]),     # a - R(rho2) m
          -(np.sin(rho2) * mount[0] + np.cos(rho2) * mount[1]))
-    want = P._in_wedge_frame(*tip, *axis, -L1 + 0 * rho1, 0 * rho1) + \
-        P._in_wedge_frame(*tip, *axis, *b)
+    want = in_wedge_frame(*tip, *axis, -L1 + 0 * rho1, 0 * rho1) + \
+        in_wedge_frame(*tip, *axis, *b)
     # single-precision cos and sin of the two angles: 1e-4 mm on these arms
     assert np.abs(np.array(ends) - np.array(want)).max() < 2e-4
