@@ -24,8 +24,10 @@ FRAME_MARGINS = dict(left=0.1, right=0.98, bottom=0.07, top=0.95)
 SOIL_BAND = 40.0
 
 
-def draw_parts(ax, parts, T: dict, k: int) -> None:
-    """Side view of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3))."""
+def draw_parts(ax, parts, T: dict, k: int) -> list:
+    """Side view of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3));
+    returns the patches added."""
+    added = []
     for p in parts:
         rgba = np.asarray(p.color, float) / 255.0
         for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
@@ -36,8 +38,9 @@ def draw_parts(ax, parts, T: dict, k: int) -> None:
                 codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
             # add_artist, not add_patch: the caller fixes the limits, and add_patch's
             # data-limit update costs more than the drawing
-            ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                    edgecolor="k", linewidth=0.3, alpha=0.85))
+            added.append(ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
+                                                 edgecolor="k", linewidth=0.3, alpha=0.85)))
+    return added
 
 
 def frame_size(lo, hi) -> tuple[float, float]:
@@ -56,7 +59,11 @@ def side_view_frames(parts, T: dict, titles, soil_y: float | None = None) -> lis
     """One frame per title: ``parts`` (in drawing order) at pose k of ``T``, with the
     same limits in every frame (all poses' outlines plus a 3 % margin, and the soil
     line ``soil_y`` with a band of soil below it when given), FRAME_WIDTH pixels wide,
-    the machine filling it; axes in mm."""
+    the machine filling it; axes in mm.
+
+    The axes (limits, labels, ticks, soil) are set up once and only the patches and the
+    title change between frames (clearing the axes rebuilt its ticks every frame, most
+    of a frame's cost; the pixels are the same)."""
     allp = np.concatenate([apply(T[p.name], ring).reshape(-1, 2)
                            for p in parts for pr in p.prisms for ring in pr.profile.rings])
     lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -68,22 +75,23 @@ def side_view_frames(parts, T: dict, titles, soil_y: float | None = None) -> lis
     fig = new_figure(*frame_size(lo, hi), dpi=FRAME_DPI)
     ax = fig.subplots()
     fig.subplots_adjust(**FRAME_MARGINS)
-    frames = []
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x (mm)", fontsize=9)
+    ax.set_ylabel("y (mm)", fontsize=9)
+    ax.tick_params(labelsize=8)
+    if soil_y is not None:       # added before the parts: drawn under them
+        ax.axhspan(lo[1], soil_y, color="#c8a878", alpha=0.35, lw=0)
+        ax.axhline(soil_y, color="saddlebrown", lw=1.2)
+        ax.text(hi[0], soil_y, " soil ", ha="right", va="bottom", fontsize=8,
+                color="saddlebrown")
+    frames, patches = [], []
     for k, title in enumerate(titles):
-        ax.clear()
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
-        ax.set_aspect("equal", adjustable="box")
+        for patch in patches:
+            patch.remove()
         ax.set_title(title, fontsize=10)
-        ax.set_xlabel("x (mm)", fontsize=9)
-        ax.set_ylabel("y (mm)", fontsize=9)
-        ax.tick_params(labelsize=8)
-        if soil_y is not None:
-            ax.axhspan(lo[1], soil_y, color="#c8a878", alpha=0.35, lw=0)
-            ax.axhline(soil_y, color="saddlebrown", lw=1.2)
-            ax.text(hi[0], soil_y, " soil ", ha="right", va="bottom", fontsize=8,
-                    color="saddlebrown")
-        draw_parts(ax, parts, T, k)
+        patches = draw_parts(ax, parts, T, k)
         frames.append(rgba_frame(fig))
     return frames
 
