@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from export import workers
 from export.config import build_config
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
@@ -118,7 +119,7 @@ def run_stages(ctx: BuildContext, say) -> tuple[dict, dict, list, dict]:
 def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
           seed: int | None = None, force: bool = False,
           progress: Callable[[str], None] | None = None, poses: int | None = None,
-          animation: bool = True) -> BuildResult:
+          animation: bool = True, jobs: int | None = None) -> BuildResult:
     """Build the fabrication package into ``out``.
 
     ``config``: a parsed config, a TOML file, or None for the built-in seed case;
@@ -127,7 +128,8 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     ``planter.synthesis.seed``; ``force``: replace a non-empty ``out``; ``progress``:
     called with one line per stage; ``poses``: coarse poses per cycle of the
     interference check (default ``[check].poses``); ``animation``: write the assembly's
-    side-view GIFs (the costliest part of the assembly stage).
+    side-view GIFs (the costliest part of the assembly stage); ``jobs``: processes for the
+    independent work (:mod:`export.workers`; None: the CPU count); the same bytes whatever it is.
 
     Raises ConfigError for any user error (nothing is written then);
     export.errors.DesignFailure with ``synth`` when no design meets every requirement
@@ -140,7 +142,8 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     out = check_output_dir(out, force=force, replaceable=replaceable_package)
     if synth and settings.planter is None:
         raise ConfigError("planter", None, "a [planter] table (--synth synthesises the planter)")
-    with atomic_output_dir(out, force=force, replaceable=replaceable_package) as tmp:
+    with atomic_output_dir(out, force=force, replaceable=replaceable_package) as tmp, \
+            workers.using(jobs):
         ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, poses=poses,
                            animation=animation, settings=settings)
         verdicts, sections, results, details = run_stages(ctx, say)

@@ -276,7 +276,7 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
             if run.build:
                 config = chosen_config(config, result)
         if run.build:
-            b = build(config, tmp / "build", poses=run.poses, animation=run.animation)
+            b = build(config, tmp / "build", poses=run.poses, animation=run.animation, jobs=1)
             row["build"] = "clean" if b.clean else "not clean"
             row.update(key_figures(b.summary))
             if not b.clean and row["status"] == "ok":

@@ -160,11 +160,13 @@ def train_pose(law: TransmissionLaw, a: float, psi_a: float, chi: float,
 
 
 def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PER_PITCH,
-                 profiles: dict | None = None):
+                 profiles: dict | None = None, mapper=None):
     """All four meshes through a full turn, outlines placed at their world poses.
 
     ``profiles`` (gear name -> GearProfile), when given, replaces the train's own
     outlines for those gears, e.g. the outlines read back from the shipped files.
+    ``mapper(fn, items) -> list`` runs the four meshes (independent of each other), e.g.
+    on several processes; default: one after the other.
     """
     profiles = profiles or {}
     law, a = train.law, train.center_distance
@@ -174,17 +176,18 @@ def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PE
     tps = [train.pose(c) for c in chi]
     params = {"sun-idler1": lambda tp: tp.chi, "planet1-idler1": lambda tp: tp.chi + math.pi,
               "sun-idler2": lambda tp: tp.chi2, "planet2-idler2": lambda tp: tp.chi2 + math.pi}
-    out = []
-    for name, ga, gb in MESHES:
+
+    def one(mesh):
+        name, ga, gb = mesh
         prm = np.array([params[name](tp) for tp in tps])
         s_c = curve.arclength(prm)
         r_a = sun_pitch_curve(law, a, prm).r
         poses = [(float(c), float(s), tp.poses[ga], tp.poses[gb], float(r))
                  for c, s, r, tp in zip(chi, s_c, r_a, tps)]
-        out.append(verify_mesh(name, profiles.get(ga) or train.profile(ga, True),
-                               profiles.get(gb) or train.profile(gb, True), poses,
-                               tol.overlap_area_tolerance(train.pair.cutter.module)))
-    return tuple(out)
+        return verify_mesh(name, profiles.get(ga) or train.profile(ga, True),
+                           profiles.get(gb) or train.profile(gb, True), poses,
+                           tol.overlap_area_tolerance(train.pair.cutter.module))
+    return tuple(mapper(one, MESHES) if mapper is not None else map(one, MESHES))
 
 
 def build_train(law: TransmissionLaw, center_distance: float, cutter: RackCutter, psi_a: float,

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from export.build import DEFAULT_OUTPUT, build
 from export.report.build import verdict_line
-from .options import add_common, add_config, add_poses, checked_poses, print_json, progress_lines
+from .options import (add_common, add_config, add_jobs, add_poses, checked_jobs, checked_poses,
+                      print_json, progress_lines)
 
 
 def add_parser(sub):
@@ -18,6 +19,7 @@ def add_parser(sub):
     add_poses(p, "interference-check poses per cycle (default [check].poses); fewer is cheaper")
     p.add_argument("--no-animation", action="store_true",
                    help="skip the assembly's side-view GIFs (a cheaper build)")
+    add_jobs(p)
     add_common(p, force="replace a non-empty OUT", quiet="no progress lines (stderr)",
                json="print the summary as JSON")
     return p
@@ -25,11 +27,12 @@ def add_parser(sub):
 
 def run(args) -> int:
     poses = checked_poses(args)
+    jobs = checked_jobs(args)
     context, progress = progress_lines(args.quiet or args.json)
     with context:
         result = build(args.config, args.output, synth=args.synth, seed=args.seed,
                        force=args.force, progress=progress, poses=poses,
-                       animation=not args.no_animation)
+                       animation=not args.no_animation, jobs=jobs)
     if args.json:
         print_json({"out": str(result.out), "clean": result.clean,
                     "verdicts": result.summary["verdicts"],

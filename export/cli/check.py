@@ -8,7 +8,9 @@ angle ranges and overlap volume), ``tight``, ``excluded`` (with reasons),
 """
 from __future__ import annotations
 
-from .options import add_common, add_config, add_poses, checked_poses, print_json, progress_lines
+from .options import (add_common, add_config, add_jobs, add_poses, checked_jobs, checked_poses,
+                      print_json, progress_lines)
+from export import workers
 from export.pipeline.check import check
 from export.pipeline.mechanisms import load_checked
 from geargen.config import load_toml
@@ -20,15 +22,17 @@ def add_parser(sub):
     add_common(p, json="print one JSON object")
     add_poses(p, "coarse poses per cycle (default [check].poses)")
     p.add_argument("--mechanism", choices=("all", "planter", "picker"), default="all")
+    add_jobs(p)
     add_common(p, quiet="no progress lines (stderr)")
     return p
 
 
 def run(args) -> int:
     poses = checked_poses(args)
+    jobs = checked_jobs(args)
     context, progress = progress_lines(args.quiet)
     mech = load_checked(load_toml(args.config), args.mechanism)
-    with context:
+    with context, workers.using(jobs):
         report = check(mech, poses, progress=progress)
     if args.json:
         print_json(report.as_dict())

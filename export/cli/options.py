@@ -32,6 +32,23 @@ def add_common(p, *, output: str | None = None, required: bool = True, default=N
     return p
 
 
+#: Processes a command line may ask for with --jobs.
+JOBS_RANGE = (1, 256)
+
+
+def add_jobs(p) -> None:
+    p.add_argument("--jobs", type=int, default=None,
+                   help="processes to use (default: the CPU count); the same output whatever N")
+
+
+def checked_jobs(args) -> int | None:
+    """``--jobs`` within :data:`JOBS_RANGE` (None: the CPU count)."""
+    lo, hi = JOBS_RANGE
+    if args.jobs is not None and not lo <= args.jobs <= hi:
+        raise ConfigError("--jobs", args.jobs, f"an integer in [{lo}, {hi}]")
+    return args.jobs
+
+
 def add_poses(p, help: str) -> None:
     p.add_argument("--poses", type=int, default=None, help=help)
 

@@ -27,6 +27,7 @@ from export.formats.json import json_number
 from export.formats.stl import check_stl
 from export.parts.geometry import ccw
 from geargen import solid_kernel as kernel
+from export.workers import fork_map
 from geargen import tolerances as tol
 from geargen.compare import boundary_distance, segment_set_distance
 from geargen.polyline import polygon_area, region_area
@@ -140,14 +141,14 @@ def check_stl_file(path, rel: str, solid, prisms) -> FileCheck:
 def check_files(folder, designs: dict) -> list[FileCheck]:
     """Every file of ``designs`` (relative path -> design) re-read under ``folder``."""
     folder = Path(folder)
-    out = []
-    for rel in sorted(designs):
-        d = designs[rel]
-        if rel.endswith(".dxf"):
-            out.append(check_dxf_file(folder / rel, rel, d["rings"]))
-        else:
-            out.append(check_stl_file(folder / rel, rel, d["solid"], d["prisms"]))
-    return out
+    rels = sorted(designs)
+    dxfs = [rel for rel in rels if rel.endswith(".dxf")]
+    # the drawings on the build's jobs (ezdxf and numpy); the STLs here (their solids)
+    read = dict(zip(dxfs, fork_map(lambda rel: check_dxf_file(folder / rel, rel,
+                                                              designs[rel]["rings"]), dxfs)))
+    return [read[rel] if rel in read else
+            check_stl_file(folder / rel, rel, designs[rel]["solid"], designs[rel]["prisms"])
+            for rel in rels]
 
 
 class ReadbackError(ValueError):

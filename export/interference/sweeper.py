@@ -40,6 +40,7 @@ from export.interference.shapes import SweepShape
 from export.parts.geometry import Profile, apply, place
 from export.progress import tick
 from geargen import solid_kernel as kernel
+from export.workers import fork_map
 
 __all__ = ["Collision", "PairResult", "SweepResult", "Sweeper", "overlap_volume", "sweep"]
 
@@ -172,16 +173,33 @@ class Sweeper:
             best[live] = np.minimum(best[live], np.sqrt(task.dz ** 2 + d ** 2))
         return best
 
+    def clearances(self, pairs: list, poses: list, label: str | None = None) -> list:
+        """``[clearance(pair, T) for pair, T in zip(pairs, poses)]`` on the build's jobs
+        (:func:`export.workers.fork_map`; each pair's curve depends on it alone, so the
+        same bits whichever process computes it); the counters are added up.
+        ``label``: progress lines ("label: n %").
+        """
+        def one(k):
+            before = dict(self.counter)
+            c = self.clearance(pairs[k], poses[k])
+            return c, {n: v - before[n] for n, v in self.counter.items()}
+        start = dict(self.counter)
+        report = None if label is None else (lambda done, total: tick(label, done, total))
+        out = fork_map(one, range(len(pairs)), after_each=report)
+        for n in self.counter:      # this process counted its own items already: start over
+            self.counter[n] = start[n] + sum(delta[n] for _, delta in out)
+        return [c for c, _ in out]
+
     def run(self, angles: np.ndarray, refine: bool = True, refine_below: float = 25.0,
             period: float = 360.0):
         """Coarse sweep, refinement: ({pair: [min, angle, refined]}, {pair: coarse curve (K,)}, poses)."""
         K = angles.size
         T = self.pose_fn(angles)
         self.counter["poses"] += K
-        curves = {}
-        for n, pair in enumerate(self.pairs):           # the long loop: report the time left
-            curves[pair] = self.clearance(pair, T)
-            tick(f"sweeping {len(self.pairs)} part pairs over {K} poses", n + 1, len(self.pairs))
+        # the long step: report the time left
+        curves = dict(zip(self.pairs, self.clearances(
+            self.pairs, [T] * len(self.pairs),
+            f"sweeping {len(self.pairs)} part pairs over {K} poses")))
         out = {}
         todo = []
         for pair, c in curves.items():
@@ -200,12 +218,12 @@ class Sweeper:
         for _ in range(REFINE_ROUNDS):
             grid = np.linspace(0.0, 1.0, REFINE_POINTS)
             angs = np.concatenate([lo[p] + width * grid for p in todo])
-            T2 = self.pose_fn(angs)
+            T2 = self.pose_fn(angs)             # one pose evaluation for all pairs
             self.counter["poses"] += angs.size
-            for n, p in enumerate(todo):
-                sl = slice(n * REFINE_POINTS, (n + 1) * REFINE_POINTS)
-                Tp = {k: v[sl] for k, v in T2.items()}
-                c = self.clearance(p, Tp)
+            slices = [slice(n * REFINE_POINTS, (n + 1) * REFINE_POINTS) for n in range(len(todo))]
+            curves = self.clearances(todo, [{k: v[sl] for k, v in T2.items() if k in p}
+                                            for p, sl in zip(todo, slices)])
+            for p, sl, c in zip(todo, slices, curves):
                 k = int(np.argmin(c))
                 if c[k] < out[p][0]:
                     out[p][0], out[p][1] = float(c[k]), float(angs[sl][k])
@@ -367,8 +385,8 @@ def _clearance_curves(parts, pose_fn, results: list, T: dict, angles: np.ndarray
                     contact_tolerance=check.contact_tolerance,
                     search_length=check.search_length, per_pose=True, cull=cull)
     every = max(1, int(np.ceil(angles.size / CURVE_POSES)))
-    return angles[::every], {pair: exact.clearance(pair, {n: T[n][::every] for n in pair})
-                             for pair in tight_pairs}
+    curves = exact.clearances(tight_pairs, [{n: T[n][::every] for n in pair} for pair in tight_pairs])
+    return angles[::every], dict(zip(tight_pairs, curves))
 
 
 def _verify_3d(results: list, pose_fn, by_name: dict, refine_below: float) -> None:

@@ -25,6 +25,7 @@ from geargen.gear_config import GearConfig
 from export.interference.checks import NotVerified
 from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
+from export.workers import fork_map
 from geargen.train import build_train, verify_train
 from linkage.planter_config import planter_design_from_table
 
@@ -114,7 +115,7 @@ def verify_files(cfg: GearConfig, folder: Path, pair, train, files: dict):
     if train is not None:
         profiles = {name: back["idler" if name.startswith("idler") else "sun"]
                     for name in GEAR_FILES}
-        checks = verify_train(train, poses, profiles)
+        checks = verify_train(train, poses, profiles, mapper=fork_map)
     else:
         checks = (verify_pair(pair.law, back["sun"], back["idler"], poses),)
     names = ", ".join(f"`{files[k]['dxf']}`" for k in ("sun", "idler"))
@@ -236,7 +237,8 @@ def shipped_train(ctx: BuildContext):
             profiles[name] = readback_gear(train.profile(name), path)
         except ReadbackError as exc:
             return train, None, str(exc)
-    checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles)
+    checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles,
+                          mapper=fork_map)
     files = ", ".join(f"`parts/planter/{s}.dxf`" for s in GEAR_FILES)
     return train, checks, f"the outlines read back from the shipped {files}"
 
