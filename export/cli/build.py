@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from export.build import DEFAULT_OUTPUT, build
 from export.report.build import verdict_line
-from .options import (add_common, add_config, add_jobs, add_poses, checked_jobs, checked_poses,
+from .options import (add_common, add_config, add_poses, checked_jobs, checked_poses,
                       print_json, progress_lines)
 
 
@@ -19,7 +19,7 @@ def add_parser(sub):
     add_poses(p, "interference-check poses per cycle (default [check].poses); fewer is cheaper")
     p.add_argument("--no-animation", action="store_true",
                    help="skip the assembly's side-view GIFs (a cheaper build)")
-    add_jobs(p)
+    add_common(p, jobs=True)
     add_common(p, force="replace a non-empty OUT", quiet="no progress lines (stderr)",
                json="print the summary as JSON")
     return p

@@ -8,7 +8,7 @@ angle ranges and overlap volume), ``tight``, ``excluded`` (with reasons),
 """
 from __future__ import annotations
 
-from .options import (add_common, add_config, add_jobs, add_poses, checked_jobs, checked_poses,
+from .options import (add_common, add_config, add_poses, checked_jobs, checked_poses,
                       print_json, progress_lines)
 from export import workers
 from export.pipeline.check import check
@@ -22,7 +22,7 @@ def add_parser(sub):
     add_common(p, json="print one JSON object")
     add_poses(p, "coarse poses per cycle (default [check].poses)")
     p.add_argument("--mechanism", choices=("all", "planter", "picker"), default="all")
-    add_jobs(p)
+    add_common(p, jobs=True)
     add_common(p, quiet="no progress lines (stderr)")
     return p
 

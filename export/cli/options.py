@@ -1,4 +1,4 @@
-"""The options several commands share, declared once: -o, --force, --json, --quiet, --poses."""
+"""The options several commands share, declared once: -o, --force, --json, --quiet, --poses, --jobs."""
 from __future__ import annotations
 
 import contextlib
@@ -7,8 +7,8 @@ from export.formats.json import json_text
 from export.progress import reporting, stderr_line
 from geargen.config import ConfigError
 
-#: The interference check's coarse poses per cycle a command line may ask for.
-POSES_RANGE = (36, 100000)
+#: The interference check's coarse poses per cycle, and the processes, a command line may ask for.
+POSES_RANGE, JOBS_RANGE = (36, 100000), (1, 256)
 
 
 def add_config(p, help: str, nargs=None):
@@ -18,7 +18,7 @@ def add_config(p, help: str, nargs=None):
 
 def add_common(p, *, output: str | None = None, required: bool = True, default=None,
                metavar: str = "OUT", force: str | None = None, json: str | None = None,
-               quiet: str | None = None):
+               quiet: str | None = None, jobs: bool = False):
     """Add each shared option whose help text is given."""
     if output:
         p.add_argument("-o", "--output", metavar=metavar, required=required and default is None,
@@ -29,24 +29,9 @@ def add_common(p, *, output: str | None = None, required: bool = True, default=N
         p.add_argument("--json", action="store_true", help=json)
     if quiet:
         p.add_argument("--quiet", action="store_true", help=quiet)
+    if jobs:
+        p.add_argument("--jobs", type=int, help="processes (default: the CPU count); same output")
     return p
-
-
-#: Processes a command line may ask for with --jobs.
-JOBS_RANGE = (1, 256)
-
-
-def add_jobs(p) -> None:
-    p.add_argument("--jobs", type=int, default=None,
-                   help="processes to use (default: the CPU count); the same output whatever N")
-
-
-def checked_jobs(args) -> int | None:
-    """``--jobs`` within :data:`JOBS_RANGE` (None: the CPU count)."""
-    lo, hi = JOBS_RANGE
-    if args.jobs is not None and not lo <= args.jobs <= hi:
-        raise ConfigError("--jobs", args.jobs, f"an integer in [{lo}, {hi}]")
-    return args.jobs
 
 
 def add_poses(p, help: str) -> None:
@@ -55,10 +40,18 @@ def add_poses(p, help: str) -> None:
 
 def checked_poses(args) -> int | None:
     """``--poses`` within :data:`POSES_RANGE` (None: the config's ``[check].poses``)."""
-    lo, hi = POSES_RANGE
-    if args.poses is not None and not lo <= args.poses <= hi:
-        raise ConfigError("--poses", args.poses, f"an integer in [{lo}, {hi}]")
-    return args.poses
+    return _in_range("--poses", args.poses, POSES_RANGE)
+
+
+def checked_jobs(args) -> int | None:
+    """``--jobs`` within :data:`JOBS_RANGE` (None: the CPU count)."""
+    return _in_range("--jobs", args.jobs, JOBS_RANGE)
+
+
+def _in_range(option: str, value, bounds):       # one message for both
+    if value is not None and not bounds[0] <= value <= bounds[1]:
+        raise ConfigError(option, value, f"an integer in [{bounds[0]}, {bounds[1]}]")
+    return value
 
 
 def progress_lines(quiet: bool):
