@@ -2,7 +2,7 @@
 """Benchmark of ``geargen build``: this code against a pinned earlier one, and the cheap build.
 
 In one run, the seed case is built by the code of ``--ref`` (default 5c8fe06, the code
-before the build was made faster; checked out with ``git worktree`` into a temporary
+before the build was made faster; its files extracted with ``git archive`` into a temporary
 folder) and by this repository's code, alternately, ``--repeat`` times each (default
 3), every build in a fresh child process and folder (the two codes cannot share one
 interpreter: the same package names).  Then this code's cheap build
@@ -10,13 +10,15 @@ interpreter: the same package names).  Then this code's cheap build
 wall times (from its progress lines) and its CPU seconds (the build process and its
 children), the medians, the ratios old / new, and whether every build wrote the same
 files (the manifests' sha256 lists).
-The machine is shared and noisy: compare the ratios of one run, not times across runs.
+The machine is shared and noisy: compare the ratios of one run, not times across runs
+(each build's line gives the load average after it).
 Run from the repository root:  python bench/build.py [--ref REF] [--repeat N] [--jobs N]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -90,34 +92,36 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="geargen-bench-build-") as tmp:
         tmp = Path(tmp)
         ref = tmp / "ref"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(ref),
-                        args.ref], check=True)
-        try:
-            runs = {f"{args.ref}": [], "this code": []}
-            for k in range(args.repeat):
-                for label, root, opts in ((args.ref, ref, {}),
-                                          ("this code", ROOT, {"jobs": args.jobs})):
-                    r = run_build(root, tmp / f"{label.replace(' ', '_')}-{k}", opts)
-                    runs[label].append(r)
-                    print(f"{label:12s} run {k + 1}: {r['wall']:6.1f} s wall, {r['cpu']:6.1f} s CPU"
-                          f" ({'clean' if r['clean'] else 'NOT CLEAN'})", flush=True)
-            print(f"default build of the seed case, {args.ref} against this code "
-                  f"(median of {args.repeat}):")
-            table(runs)
-            shas = {json.dumps(r["sha"]) for rs in runs.values() for r in rs}
-            print("manifests (every file's sha256):",
-                  "identical in every build" if len(shas) == 1 else f"{len(shas)} different")
-            old, new = (median(rs, lambda r: r["wall"]) for rs in runs.values())
-            print(f"speed-up {args.ref} / this code: {old / new:.2f}x (wall, median)")
-            if not args.no_cheap:
-                cheap = [run_build(ROOT, tmp / f"cheap-{k}", {"jobs": args.jobs, "poses": 90,
-                                                              "animation": False})
-                         for k in range(args.repeat)]
-                print("this code: default build against --poses 90 --no-animation:")
-                table({"default": runs["this code"], "cheap": cheap})
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(ref)],
-                           check=False)
+        ref.mkdir()
+        # the ref's files only (git archive): the repository's worktree list stays as it is
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", args.ref],
+                                 capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(ref)], input=archive, check=True)
+        runs = {f"{args.ref}": [], "this code": []}
+        for k in range(args.repeat):
+            for label, root, opts in ((args.ref, ref, {}),
+                                      ("this code", ROOT, {"jobs": args.jobs})):
+                r = run_build(root, tmp / f"{label.replace(' ', '_')}-{k}", opts)
+                runs[label].append(r)
+                print(f"{label:12s} run {k + 1}: {r['wall']:6.1f} s wall, {r['cpu']:6.1f} s CPU"
+                      f" ({'clean' if r['clean'] else 'NOT CLEAN'}); load average "
+                      + " ".join(f"{v:.2f}" for v in os.getloadavg()), flush=True)
+        print(f"default build of the seed case, {args.ref} against this code "
+              f"(median of {args.repeat}):")
+        table(runs)
+        for label, rs in runs.items():     # the ref writes an earlier package: per code
+            shas = {json.dumps(r["sha"]) for r in rs}
+            print(f"{label}: manifests (every file's sha256) of the {len(rs)} builds",
+                  "identical" if len(shas) == 1 else f"differ: {len(shas)} different",
+                  f"({len(rs[0]['sha'])} files)")
+        old, new = (median(rs, lambda r: r["wall"]) for rs in runs.values())
+        print(f"speed-up {args.ref} / this code: {old / new:.2f}x (wall, median)")
+        if not args.no_cheap:
+            cheap = [run_build(ROOT, tmp / f"cheap-{k}", {"jobs": args.jobs, "poses": 90,
+                                                          "animation": False})
+                     for k in range(args.repeat)]
+            print("this code: default build against --poses 90 --no-animation:")
+            table({"default": runs["this code"], "cheap": cheap})
 
 
 if __name__ == "__main__":
