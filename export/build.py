@@ -78,6 +78,19 @@ STAGES: list[tuple[str, Callable]] = [
     ("interference check", stage_check),
 ]
 
+#: The config tables a stage needs (any one of them); a stage not listed always runs. A
+#: build numbers only the stages that run ("[1/6]" for a picker-only config, not "[1/8]
+#: planter done in 0.0 s").
+STAGE_NEEDS = {"planter": ("planter",), "duckbill": ("planter",), "picker": ("picker",),
+               "machine": ("machine",), "gears": ("planter", "gears")}
+
+
+def stages_to_run(config: dict, stages=None) -> list[tuple[str, Callable]]:
+    """The stages (of ``stages``, default :data:`STAGES`) that have something to do for
+    ``config``, in order."""
+    return [(name, stage) for name, stage in (STAGES if stages is None else stages)
+            if name not in STAGE_NEEDS or any(key in config for key in STAGE_NEEDS[name])]
+
 #: Each stage's usual share of a seed build's time, for the estimate of the time left
 #: (measured on the seed case, manifold3d 3.5 and 4.0, 2 cores: stage times of two builds).
 STAGE_WEIGHTS = {"planter": 0.03, "duckbill": 0.02, "picker": 0.02, "machine": 0.20,
@@ -102,9 +115,10 @@ def run_stages(ctx: BuildContext, say) -> tuple[dict, dict, list, dict]:
     """Every stage in order: (verdicts in order, summary sections, (name, result) pairs,
     failed checks' details)."""
     weights = stage_weights(ctx.settings, ctx.synth)
-    clock = StageClock([(name, weights.get(name, 0.1)) for name, _ in STAGES], say)
+    stages = stages_to_run(ctx.config)
+    clock = StageClock([(name, weights.get(name, 0.1)) for name, _ in stages], say)
     verdicts, sections, results, details = {}, {}, [], {}
-    for k, (name, stage) in enumerate(STAGES):
+    for k, (name, stage) in enumerate(stages):
         clock.begin(k)
         result = stage(ctx)
         clock.end(k)

@@ -672,3 +672,20 @@ def test_no_estimate_of_the_time_left_before_it_means_something():
     assert "left" not in done[0]              # 10 % of the weight: no guess yet
     assert "left" in done[1]                  # 40 %: this run's own pace
     assert "left" not in done[2]              # nothing left
+
+
+def test_stage_numbers_count_only_the_stages_that_run(capsys, tmp_path, monkeypatch):
+    """A picker-only build runs picker, parts, assembly and the check: "[1/4] picker", no
+    "[1/8] planter done in 0.0 s" for a stage with nothing to do."""
+    import export.build as b
+    ran = []
+    monkeypatch.setattr(b, "STAGES", [(n, lambda ctx, n=n: ran.append(n)) for n, _ in b.STAGES])
+    code, out, err = run(capsys, "build", write(tmp_path, PICKER), "-o", tmp_path / "o")
+    assert code == 0
+    assert ran == ["picker", "parts", "assembly", "interference check"]
+    starts = [line for line in err.splitlines() if line.endswith(" ...")]
+    assert starts == ["geargen: [1/4] picker ...", "geargen: [2/4] parts ...",
+                      "geargen: [3/4] assembly ...", "geargen: [4/4] interference check ..."]
+    assert b.stages_to_run({"planter": {}, "picker": {}, "machine": {}}) == b.STAGES
+    assert [n for n, _ in b.stages_to_run({"gears": {}})] == ["parts", "gears", "assembly",
+                                                              "interference check"]
