@@ -14,23 +14,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+import importlib
 from typing import Callable
 
 from export import workers
 from export.config import build_config
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
-from export.pipeline.assembly import stage_assembly
-from export.pipeline.check import stage_check
 from export.pipeline.context import (BuildContext, FileEntry, failed_checks,  # noqa: F401
                                      is_geargen_package, manifest_entries, replaceable_package)
-from export.pipeline.duckbill import stage_duckbill
 from export.pipeline.examples import example_text
-from export.pipeline.gears import stage_gears
-from export.pipeline.machine import stage_machine
-from export.pipeline.parts import stage_parts
-from export.pipeline.picker import stage_picker
-from export.pipeline.planter import stage_planter
 from export.progress import StageClock
 from export.versions import software_versions
 from export.report.build import build_report
@@ -66,16 +59,25 @@ def resolve_config(config) -> dict:
     return load_toml(config)
 
 
+def _stage(name: str) -> Callable:
+    """``export.pipeline.<name>.stage_<name>``, imported when the stage runs: a user error
+    (the config is validated first) does not wait for the solid kernel, ezdxf and scipy."""
+    def run(ctx: BuildContext):
+        return getattr(importlib.import_module(f"export.pipeline.{name}"), f"stage_{name}")(ctx)
+    run.__name__ = run.__qualname__ = f"stage_{name}"
+    return run
+
+
 #: The stages of a build, in order: ``stage(ctx) -> StageResult | None``.
 STAGES: list[tuple[str, Callable]] = [
-    ("planter", stage_planter),
-    ("duckbill", stage_duckbill),
-    ("picker", stage_picker),
-    ("machine", stage_machine),
-    ("parts", stage_parts),
-    ("gears", stage_gears),          # after the parts: verified on the shipped gear DXFs
-    ("assembly", stage_assembly),
-    ("interference check", stage_check),
+    ("planter", _stage("planter")),
+    ("duckbill", _stage("duckbill")),
+    ("picker", _stage("picker")),
+    ("machine", _stage("machine")),
+    ("parts", _stage("parts")),
+    ("gears", _stage("gears")),          # after the parts: verified on the shipped gear DXFs
+    ("assembly", _stage("assembly")),
+    ("interference check", _stage("check")),
 ]
 
 #: The config tables a stage needs (any one of them); a stage not listed always runs. A

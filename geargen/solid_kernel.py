@@ -15,15 +15,32 @@ Supported: manifold3d 3.x (``CrossSection(contours, FillRule.X)``) and 4.x
 """
 from __future__ import annotations
 
+import functools
 from importlib import metadata
+from typing import TYPE_CHECKING
 
-import manifold3d as _m3d
 import numpy as np
 
-#: A plane region (manifold3d ``CrossSection``).
-Section = _m3d.CrossSection
-#: A closed oriented solid (manifold3d ``Manifold``).
-Solid = _m3d.Manifold
+if TYPE_CHECKING:                   # the annotations' names; at run time see __getattr__
+    from manifold3d import CrossSection as Section, Manifold as Solid
+
+
+@functools.cache
+def _engine():
+    # loaded on the first solid, not on import: the config validator reaches this module
+    # through the gear settings, and a user error should not wait for the kernel
+    import manifold3d
+    return manifold3d
+
+
+def __getattr__(name: str):
+    # Section: a plane region (manifold3d ``CrossSection``); Solid: a closed oriented
+    # solid (manifold3d ``Manifold``); both resolved on first use, like the engine
+    if name == "Section":
+        return _engine().CrossSection
+    if name == "Solid":
+        return _engine().Manifold
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 #: The fill rules :func:`section` reads contours by.
 FILL_RULES = ("positive", "non_zero", "even_odd")
@@ -34,8 +51,11 @@ def kernel_version() -> str:
     return metadata.version("manifold3d")
 
 
+@functools.cache
 def _section_builders():
-    fill_rule = getattr(_m3d, "FillRule", None)
+    m3d = _engine()
+    Section = m3d.CrossSection
+    fill_rule = getattr(m3d, "FillRule", None)
     if fill_rule is not None:        # manifold3d 3.x: one constructor, the rule as an argument
         return {
             "positive": lambda rings: Section(rings, fill_rule.Positive),
@@ -49,9 +69,6 @@ def _section_builders():
     }
 
 
-_BUILDERS = _section_builders()
-
-
 def section(rings, fill: str = "positive") -> Section:
     """The region of closed ``rings`` ((n, 2) arrays, first vertex not repeated) by ``fill``.
 
@@ -59,7 +76,7 @@ def section(rings, fill: str = "positive") -> Section:
     not 0 (either orientation encloses); ``even_odd``: where it is odd.
     """
     try:
-        build = _BUILDERS[fill]
+        build = _section_builders()[fill]
     except KeyError:
         raise ValueError(f"fill rule {fill!r}: one of {', '.join(FILL_RULES)}") from None
     return build([np.asarray(r, dtype=float) for r in rings])
@@ -67,12 +84,13 @@ def section(rings, fill: str = "positive") -> Section:
 
 def union_sections(sections) -> Section:
     """The union of plane regions."""
-    return Section.batch_boolean(list(sections), _m3d.OpType.Add)
+    m3d = _engine()
+    return m3d.CrossSection.batch_boolean(list(sections), m3d.OpType.Add)
 
 
 def hull_sections(sections) -> Section:
     """The convex hull of plane regions."""
-    return Section.batch_hull(list(sections))
+    return _engine().CrossSection.batch_hull(list(sections))
 
 
 #: Decimals (mm) ring vertices are rounded to: 0.1 nm, far below every tolerance.  It
@@ -112,7 +130,10 @@ def extrude(region: Section, height: float, z0: float = 0.0) -> Solid:
 def union_solids(solids) -> Solid:
     """The union of solids (one call, whatever their number)."""
     solids = list(solids)
-    return solids[0] if len(solids) == 1 else Solid.batch_boolean(solids, _m3d.OpType.Add)
+    if len(solids) == 1:
+        return solids[0]
+    m3d = _engine()
+    return m3d.Manifold.batch_boolean(solids, m3d.OpType.Add)
 
 
 def transformed(solid: Solid, M: np.ndarray) -> Solid:
@@ -144,4 +165,4 @@ def min_gap(a: Solid, b: Solid, search_length: float) -> float:
 
 
 def is_solid(obj) -> bool:
-    return isinstance(obj, Solid)
+    return isinstance(obj, _engine().Manifold)

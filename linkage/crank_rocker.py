@@ -18,7 +18,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 __all__ = [
     "InfeasibleDesign", "BranchError", "CrankRocker", "CrankRockerAnalysis", "FourBarMotion",
@@ -306,6 +305,7 @@ def synthesize_crank_rocker(c: float, psi: float, K: float, gamma_min: float
     InfeasibleDesign
         With the largest achievable gamma_min when the target is out of reach.
     """
+    from scipy.optimize import brentq, minimize_scalar  # here: the validator imports the module
     _check_basic(c, psi, gamma_min)
     if not (math.isfinite(K) and K >= 1):
         raise InfeasibleDesign("K", K, ">= 1")

@@ -35,7 +35,6 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from geargen.config import ConfigError
 from geargen.planar import rotate, triangle_segment_distance
@@ -140,6 +139,7 @@ class JawGeometry:
 
 def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float) -> float:
     """Smallest jaw angle (rad) with clear opening >= ``gap``; NaN if not within max_angle."""
+    from scipy.optimize import brentq  # here: the validator imports the module
     f = lambda d: float(jaws.clear_opening(d)) - gap      # noqa: E731
     grid = np.linspace(0.0, max_angle, 721)
     vals = jaws.clear_opening(grid) - gap
@@ -167,6 +167,7 @@ def _tip_y(design: PlanterDesign, case: PlanterCase, chi) -> np.ndarray:
 
 def _rising_crossing(f, level: float) -> float:
     """First chi in (0, 2 pi) after target 1 where ``f(chi)`` rises through ``level``."""
+    from scipy.optimize import brentq  # here: the validator imports the module
     chi = np.linspace(0.0, TWO_PI, 2881)
     y = f(chi) - level
     up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
@@ -485,6 +486,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     be met, a pot the hinge cannot pass, a lever that cannot reach the base
     circle.  A design that fails a check is returned with ``ok`` False.
     """
+    from scipy.optimize import minimize_scalar  # here: the validator imports the module
     jaws = jaw_geometry(spec, case)
     need = spec.pot_diameter + spec.pot_clearance
     needed = jaw_angle_needed(jaws, need, math.radians(spec.max_jaw_angle))

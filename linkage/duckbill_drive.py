@@ -37,7 +37,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from geargen.config import ConfigError
 
@@ -266,6 +265,7 @@ def _with(d: DuckbillDrive, **kw) -> DuckbillDrive:
 
 def _inverse_swing(d: DuckbillDrive, delta: float) -> float:
     """Follower swing (rad) that opens the jaws to ``delta`` (monotonic over the stroke)."""
+    from scipy.optimize import brentq  # here: the validator imports the module
     f = lambda s: float(d.jaw_of_swing(np.array([s]))[0][0]) - delta      # noqa: E731
     hi = 4.0 * delta / max(d.r1 / d.r2, 1e-9)
     grid = np.linspace(0.0, hi, 401)

@@ -689,3 +689,20 @@ def test_stage_numbers_count_only_the_stages_that_run(capsys, tmp_path, monkeypa
     assert b.stages_to_run({"planter": {}, "picker": {}, "machine": {}}) == b.STAGES
     assert [n for n, _ in b.stages_to_run({"gears": {}})] == ["parts", "gears", "assembly",
                                                               "interference check"]
+
+
+def test_a_user_error_loads_no_engine(tmp_path):
+    """`geargen build` of a bad config exits 2 before scipy, the solid kernel, ezdxf,
+    trimesh, matplotlib or pymoo is imported (their import is most of a second of a user
+    error's time; the time itself is measured in the note, not asserted)."""
+    import subprocess
+    import sys
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SEED.replace("[check]", "[chek]"), encoding="utf-8")
+    probe = ("import sys\nfrom export.cli import main\ncode = main(['build', sys.argv[1], '-o', "
+             "sys.argv[2]])\nheavy = [m for m in ('scipy', 'manifold3d', 'ezdxf', 'trimesh', "
+             "'matplotlib', 'pymoo') if m in sys.modules]\nprint(code, heavy)\n")
+    out = subprocess.run([sys.executable, "-c", probe, str(bad), str(tmp_path / "o")],
+                         capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "2 []", out.stdout + out.stderr
+    assert "chek" in out.stderr and not (tmp_path / "o").exists()

@@ -85,4 +85,4 @@ def test_the_face_is_the_only_importer_of_manifold3d():
                          else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
                 if any(n.split(".")[0] == "manifold3d" for n in names):
                     importers.append(path.relative_to(ROOT).as_posix())
-    assert importers == ["geargen/solid_kernel.py"]
+    assert sorted(set(importers)) == ["geargen/solid_kernel.py"]

@@ -6,9 +6,6 @@ reported with their values; they have no pass/fail), 2 on bad input.
 from __future__ import annotations
 
 from .options import add_common, add_config, print_json
-from export.pipeline.planter import analyse
-from export.report.duckbill import duckbill_text
-from export.report.planter import planter_text
 from geargen.config import load_toml
 
 
@@ -23,6 +20,11 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.pipeline.planter import analyse
+    from export.report.duckbill import duckbill_text
+    from export.report.planter import planter_text
     summary, ok = analyse(load_toml(args.config), args.plot)
     if args.json:
         print_json(summary)

@@ -10,7 +10,7 @@ both mechanisms in the config the picker is placed beside the planter.
 from __future__ import annotations
 
 from .options import add_common, add_config
-from export.pipeline.assembly import FORMATS, assemble_file, check_assemble_options
+from export.formats import ASSEMBLY_FORMATS as FORMATS
 from geargen.config import load_toml
 
 
@@ -28,6 +28,9 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.pipeline.assembly import assemble_file, check_assemble_options
     check_assemble_options(args.output, args.angle, args.frames, args.force)
     kind, n = assemble_file(load_toml(args.config), args.output, args.angle, args.mechanism,
                             args.frames, args.force)

@@ -11,8 +11,6 @@ from __future__ import annotations
 from .options import (add_common, add_config, add_poses, checked_jobs, checked_poses,
                       print_json, progress_lines)
 from export import workers
-from export.pipeline.check import check
-from export.pipeline.mechanisms import load_checked
 from geargen.config import load_toml
 
 
@@ -28,6 +26,10 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.pipeline.check import check
+    from export.pipeline.mechanisms import load_checked
     poses = checked_poses(args)
     jobs = checked_jobs(args)
     context, progress = progress_lines(args.quiet)

@@ -13,8 +13,6 @@ from pathlib import Path
 
 from .options import add_common, add_config, print_json
 from export.config import check_tables
-from export.pipeline.gears import check_gear_inputs, write_gear_package
-from export.report.gears import report_text
 from geargen.config import load_toml
 from geargen.gear_config import gears_of
 
@@ -32,6 +30,10 @@ def _progress(msg: str) -> None:
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.pipeline.gears import check_gear_inputs, write_gear_package
+    from export.report.gears import report_text
     data = load_toml(args.config)
     check_tables(data)
     cfg = gears_of(data)

@@ -6,7 +6,6 @@ Writes ``OUT/planter/*.stl|dxf``, ``OUT/picker/*.stl|dxf`` and ``OUT/parts.json`
 from __future__ import annotations
 
 from .options import add_common, add_config, print_json
-from export.pipeline.parts import parts_package
 from geargen.config import load_toml
 
 
@@ -19,6 +18,9 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.pipeline.parts import parts_package
     manifest = parts_package(load_toml(args.config), args.output, args.force)
     if args.json:
         print_json(manifest)

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from .options import add_common, add_config, print_json
 from export.config import check_tables
-from export.pipeline.picker import PICKER_FILES, picker_package
-from export.report.picker import summary_text
 from geargen.config import load_toml
 
 
@@ -25,6 +23,10 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.pipeline.picker import PICKER_FILES, picker_package
+    from export.report.picker import summary_text
     data = load_toml(args.config)
     check_tables(data)                         # [pickr] for [picker] is an error, not ignored
     summary = picker_package(data, args.output, args.force)

@@ -11,8 +11,6 @@ import sys
 
 from .options import add_common, print_json
 from export.errors import EXIT_ENVIRONMENT
-from export.sweep import (check_scheduler, check_workers, dask_missing, main_stream, sweep,
-                          sweep_summary)
 
 EXIT_NO_DASK = EXIT_ENVIRONMENT
 
@@ -30,6 +28,10 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # the engines load here, not when the parser is built: a usage error or --help
+    # does not wait for them
+    from export.sweep import (check_scheduler, check_workers, dask_missing, main_stream, sweep,
+                              sweep_summary)
     check_workers(args.workers)
     check_scheduler(args.scheduler)
     if dask_missing():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from export.formats import ASSEMBLY_FORMATS
 from export.formats.assembly import write_assembly
 from export.formats.folders import atomic_output_file, check_output_file
 from export.parts.assembly import posed_solids
@@ -13,7 +14,7 @@ from export.pipeline.mechanisms import Mechanisms, load_checked
 from geargen.config import ConfigError
 
 
-FORMATS = (".glb", ".stl", ".3mf", ".gif")
+FORMATS = ASSEMBLY_FORMATS
 #: deg: ten turns either way covers every pose; beyond, float turns lose precision.
 MAX_ANGLE = 3600.0
 

@@ -12,10 +12,13 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from export.config import BuildConfig, build_config
-from export.pipeline.mechanisms import Mechanisms, load_mechanisms
 from linkage.duckbill import DuckbillDesign
+
+if TYPE_CHECKING:
+    from export.pipeline.mechanisms import Mechanisms
 
 
 @dataclass(frozen=True)
@@ -79,6 +82,7 @@ class BuildContext:
     def mechanisms(self) -> Mechanisms:
         """The part models, built once (after the duckbill stage: the parts use its design)."""
         if self._mechanisms is None:
+            from export.pipeline.mechanisms import load_mechanisms   # the parts: on first use
             self._mechanisms = load_mechanisms(self.design_settings, duckbill=self.duckbill)
         return self._mechanisms
 
