@@ -15,6 +15,7 @@ import numpy as np
 from geargen.planar import perp, rotate
 from linkage.loads import MM, PlanarMotion, _moving_in, planter_motions
 from linkage.machine import GRAVITY
+from linkage.soil import SoilParams, jaw_face_pressure, soil_preset
 
 
 # ------------------------------------------------------------------- bodies moving on the arm
@@ -137,6 +138,7 @@ class DuckbillForces:
     contact_point: np.ndarray    # (K, 2) m, world
     roller_centre: np.ndarray    # (K, 2) m, world
     soil_forces: dict            # "jaw_left"/"jaw_right" -> ((K, 2) N resultant, (K, 2) m point)
+    soil: SoilParams = None      # the model the soil forces come from ([soil])
     motions: dict = field(repr=False, default_factory=dict)
     partials: dict = field(repr=False, default_factory=dict)   # body -> dG/dalpha (K, 2) m
     inertia: dict = field(repr=False, default_factory=dict)    # body -> (mass, centroid, I)
@@ -157,51 +159,70 @@ class DuckbillForces:
         return float(np.sqrt(np.min(static[neg] / -self.q_inertia[neg])))
 
 
-def jaw_soil(duck, design, case, arm: PlanarMotion, rp: dict, opening, spec,
+def jaw_soil(duck, case, arm: PlanarMotion, rp: dict, rate, soil: SoilParams,
              width_mm: float, points: int = 24) -> dict:
-    """Soil pressure on each jaw's buried outer face: (resultant N, point m) per jaw, world."""
+    """Soil pressure on each jaw's buried outer face: (resultant N, point m) per jaw, world.
+
+    The pressure is the soil model's (:func:`linkage.soil.jaw_face_pressure`, from ``[soil]``)
+    at each point's depth and outward speed relative to the arm, ``rate`` (K,) being
+    d alpha / dt (rad/s: the jaws open as alpha falls).  The face is straight, so its depth
+    is linear along it: Gauss points on its wetted part only (the pressure's kink at the soil
+    line would cost a 24-point rule over the whole face a few per cent).
+    """
     j = duck.jaws
-    phi = math.radians(spec.soil_friction_angle)
-    Kp, K0 = math.tan(0.25 * math.pi + 0.5 * phi) ** 2, 1.0 - math.sin(phi)
-    gam = spec.soil_unit_weight * 1e-6          # N/mm^3
-    coh = spec.soil_cohesion * 1e-3             # N/mm^2
     xg, wg = np.polynomial.legendre.leggauss(points)
-    t = 0.5 * (xg + 1.0)
     corner = np.array([0.5 * j.width, j.length])
     seg = float(np.hypot(*corner))
     n_in = np.array([-corner[1], corner[0]]) / seg        # left jaw's face, towards the axis
-    K = np.where(opening, Kp, K0)
-    cterm = np.where(opening, 2.0 * coh * math.sqrt(Kp), 0.0)
+    K = arm.angle.size
     out = {}
     for side, sg in (("left", 1.0), ("right", -1.0)):
         pose = rp[f"jaw_{side}"]
-        local = (t[:, None] * corner) * np.array([sg, 1.0])          # (G, 2) jaw frame = beak frame
-        nl = n_in * np.array([sg, 1.0])
+        m = np.array([sg, 1.0])
+        nl = n_in * m
         ang = arm.angle + pose.theta                                    # (K,)
-        pw = arm.origin[:, None, :] + rotate(pose.r[:, None, :] * MM, arm.angle[:, None]) \
-            + rotate(local[None] * MM, ang[:, None])                     # (K, G, 2) m
-        nw = rotate(np.broadcast_to(nl, (ang.size, 2)), ang)             # (K, 2)
+
+        def world(local):          # (K, G, 2) mm in the jaw frame -> m, world
+            return arm.origin[:, None, :] + rotate(pose.r[:, None, :] * MM, arm.angle[:, None]) \
+                + rotate(local * MM, ang[:, None])
+        ends = world(np.stack([np.zeros((K, 2)), np.tile(corner * m, (K, 1))], axis=1))
+        z0, z1 = (case.soil_y - ends[:, 0, 1] / MM), (case.soil_y - ends[:, 1, 1] / MM)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cross_t = np.clip(np.where(z0 != z1, z0 / (z0 - z1), 0.0), 0.0, 1.0)
+        ta = np.where(z0 > 0, 0.0, np.where(z1 > 0, cross_t, 0.0))
+        tb = np.where(z1 > 0, 1.0, np.where(z0 > 0, cross_t, 0.0))
+        t = ta[:, None] + (tb - ta)[:, None] * 0.5 * (xg + 1.0)[None]     # (K, G)
+        local = t[..., None] * (corner * m)                              # (K, G, 2) jaw frame
+        pw = world(local)                                                # (K, G, 2) m
+        nw = rotate(np.broadcast_to(nl, (K, 2)), ang)                    # (K, 2)
         z = np.maximum(case.soil_y - pw[..., 1] / MM, 0.0)               # mm
-        sigma = np.where(z > 0, K[:, None] * gam * z + cterm[:, None], 0.0)   # N/mm^2
-        f = sigma * width_mm * (0.5 * seg) * wg[None]                     # N per Gauss point
+        # outward speed on the arm (mm/s): d/dalpha of the face point along -n_in, x rate
+        q = rotate(local, pose.theta[:, None])                           # (K, G, 2) mm, arm frame
+        dq = pose.r1[:, None, :] + pose.theta1[:, None, None] * perp(q)
+        out_arm = -rotate(np.broadcast_to(nl, (K, 2)), pose.theta)
+        v_out = np.einsum("kgi,ki->kg", dq, out_arm) * np.asarray(rate, float)[:, None]
+        sigma = jaw_face_pressure(soil, z, v_out)                         # N/mm^2
+        f = sigma * width_mm * (0.5 * seg) * (tb - ta)[:, None] * wg[None]   # N per Gauss point
         F = f.sum(axis=1)[:, None] * nw
         total = f.sum(axis=1)
         # centre of pressure (the tip where nothing is buried: the force is zero there)
         P = np.where((total > 0)[:, None],
                      (f[..., None] * pw).sum(axis=1) / np.where(total > 0, total, 1.0)[:, None],
-                     pw[:, 0])
+                     ends[:, 0])
         out[f"jaw_{side}"] = (F, P)
     return out
 
 
 def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Phi,
-                    spec, width_mm: float, k: int = 1,
+                    width_mm: float, soil: SoilParams | None = None, k: int = 1,
                     gravity: float = GRAVITY) -> DuckbillForces:
     """Generalised forces on branch ``k``'s follower over carrier turns ``Phi`` (design speed).
 
     ``inertia``: part name -> BodyInertia (the follower, roller and jaws of branch k from the
-    solids); the drive's bars from :func:`drive_masses`.
+    solids); the drive's bars from :func:`drive_masses`.  ``soil``: the ``[soil]`` model the
+    beak works in (default the tilled sandy loam preset, as :func:`linkage.loads.planter_loads`).
     """
+    soil = soil if soil is not None else soil_preset("tilled sandy loam")
     speed = carrier_rpm * 2 * math.pi / 60.0
     Phi = np.asarray(Phi, float)
     mo = planter_motions(design, case, Phi, speed, duck)
@@ -238,10 +259,10 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
         if name in jaw_side:
             q_side_in += qi + qg
     # soil on the jaws: the face moves into the soil while the jaws open (alpha falling)
-    soil = jaw_soil(duck, design, case, arm, rp, a1 < 0, spec, width_mm)
+    on_jaws = jaw_soil(duck, case, arm, rp, a1 * speed, soil, width_mm)
     q_soil = np.zeros(Phi.size)
     for side in ("jaw_left", "jaw_right"):
-        F, P = soil[side]
+        F, P = on_jaws[side]
         hinge_w = arm.origin + rotate(rp[side].r * MM, arm.angle)     # jaw frame origin
         # dP/dalpha of a point fixed in the jaw: r1 + theta1 J (P - origin)
         dP = rotate(rp[side].r1 * MM, arm.angle) + rp[side].theta1[:, None] * perp(P - hinge_w)
@@ -265,7 +286,7 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
     return DuckbillForces(Phi=Phi, alpha=alpha, alpha_rate=a1, swing=duck.cam.alpha_closed - alpha,
                           lever_arm=-gain, q_inertia=q_in, q_gravity=q_g, q_soil=q_soil,
                           q_jaw_side=q_side_in + q_soil, normal=n_world, contact_point=contact,
-                          roller_centre=Cw, soil_forces=soil, motions=motions, partials=partials,
+                          roller_centre=Cw, soil_forces=on_jaws, soil=soil, motions=motions, partials=partials,
                           inertia=bodies, rod_dir=rod_dir,
                           rod_gain=np.einsum("ij,ij->i", rod_dir, dS))
 

@@ -20,12 +20,10 @@ and Q_soil the soil's moment on the jaws.  The cam can only push: F_c >= 0, else
 jumps.  The spring is designed (wire from a standard series, coils, preload) so that F_c stays
 above ``min_contact_force`` with every inertia force at ``speed_factor`` x the design speed.
 
-Soil on the jaws (the build takes gamma, phi and c from ``[soil]``, linkage/soil.py): Rankine earth pressure on each jaw's
-buried outer face, sigma(z) = K gamma z + 2 c sqrt(K) (z the depth below the soil line), K the
-passive coefficient tan^2(45 + phi/2) while the jaws open (the face moves into the soil), the
-at-rest K0 = 1 - sin(phi) (Jaky) and no cohesion term otherwise; over the beak's depth across
-the row.  gamma, phi and c are documented inputs (defaults a moist loam: 16 kN/m^3, 30 deg,
-5 kPa; Craig's Soil Mechanics, 8th ed., ch. 11, tables of typical values).
+Soil on the jaws: the soil model of ``[soil]`` (:func:`linkage.soil.jaw_face_pressure`, the
+same soil the beak works in): at-rest pressure K_0 gamma z on each jaw's buried outer face,
+rising to Rankine's passive K_p gamma z + 2 c sqrt(K_p) as the face opens into the soil (rate
+regularised like the beak's terms), integrated over the face across the row.
 
 Spring (Shigley's Mechanical Engineering Design, 10th ed., §10-12 and §10-13):
 rate per turn k' = d^4 E / (10.8 D N_a) (eq. 10-51), N_a = N_b + (l1 + l2) / (3 pi D)
@@ -65,10 +63,6 @@ class SpringSpec:
     min_contact_force: float = 5.0       # N, smallest roller-cam force allowed ...
     speed_factor: float = 1.5            # ... at this multiple of the design speed
     fatigue_safety: float = 1.2          # Gerber factor of safety required
-    # the soil on the jaws (the build replaces these with [soil]'s, linkage.soil.SoilParams)
-    soil_unit_weight: float = 16.0       # kN/m^3
-    soil_friction_angle: float = 30.0    # deg
-    soil_cohesion: float = 5.0           # kPa
 
 
 def spring_spec_from_table(t) -> SpringSpec:
@@ -314,14 +308,16 @@ def pin_forces(f: DuckbillForces, contact, gravity: float = GRAVITY) -> dict:
 
 def analyse_duckbill_spring(duck, design, case, inertia: dict, *, carrier_rpm: float,
                             spec: SpringSpec, width_mm: float, materials: dict,
-                            contact_length: float, samples: int = 720) -> DuckbillSpringResult:
+                            contact_length: float, samples: int = 720,
+                            soil=None) -> DuckbillSpringResult:
     """Design the spring for ``duck`` at ``carrier_rpm`` and check the duckbill's forces.
 
-    ``materials``: role -> geargen.materials.Material for "cam", "roller", "hinge_pin".
+    ``materials``: role -> geargen.materials.Material for "cam", "roller", "hinge_pin";
+    ``soil``: linkage.soil.SoilParams of ``[soil]`` (default the tilled sandy loam preset).
     """
     Phi = 2.0 * math.pi * np.arange(samples) / samples
     f = duckbill_forces(duck, design, case, inertia, carrier_rpm=carrier_rpm, Phi=Phi,
-                        spec=spec, width_mm=width_mm)
+                        width_mm=width_mm, soil=soil)
     spring = design_spring(f, spec, stroke=duck.cam.program.lift,
                            pin_diameter=duck.spec.pin_diameter)
     M = spring.torque(f.swing) * MM                                 # N m

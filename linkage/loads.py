@@ -377,7 +377,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     duck_forces = {}
     if duckbill is not None and spring is not None:
         duck_forces = _duckbill_terms(design, case, inertia, duckbill, spring, Phi, carrier_rpm,
-                                      beak_width, gravity, powers)
+                                      beak_width, gravity, powers, soil)
     power = sum(powers.values())
     torque = power / speed
 
@@ -437,7 +437,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
                         motions=mo, tips=tips, duckbill=duck_forces)
 
 
-def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravity, powers):
+def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravity, powers, soil):
     """Add the duckbill's drive bars, spring and soil on the jaws to ``powers``; per branch
     (forces, cam contact force)."""
     from linkage.duckbill_forces import duckbill_forces       # it builds on this module
@@ -445,8 +445,8 @@ def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravit
     speed = rpm * 2 * math.pi / 60.0
     out = {}
     for k in (1, 2):
-        f = duckbill_forces(duck, design, case, inertia, carrier_rpm=rpm, Phi=Phi, spec=spec,
-                            width_mm=width, k=k, gravity=gravity)
+        f = duckbill_forces(duck, design, case, inertia, carrier_rpm=rpm, Phi=Phi,
+                            width_mm=width, soil=soil, k=k, gravity=gravity)
         M = sp.torque(f.swing) * MM
         for name, (m, c, I) in f.inertia.items():
             if f"planter.{name}{k}" in inertia:

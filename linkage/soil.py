@@ -32,7 +32,9 @@ soil (a the beak's axis toward the tip, n the in-plane normal to it):
 
 All act at the centroid of the wetted area (SPEC §4b), found exactly by Green's
 theorem on the polygon clipped by the soil line.  The jaws' opening pushes soil
-sideways: :func:`jaw_opening_force` (passive pressure on a jaw's outer face).
+sideways: :func:`jaw_face_pressure` (at rest K_0, rising to Rankine's passive pressure as a
+jaw's outer face opens into the soil, with the same rate regularisation), which the
+duckbill's forces (linkage.duckbill_forces) integrate over each jaw's buried face.
 
 Units: inputs mm, mm/s, kN/m^3, kPa, deg; forces N.  Pure math.
 """
@@ -152,17 +154,32 @@ def passive_force(soil: SoilParams, depth, width) -> np.ndarray:
     return width * (0.5 * soil.gamma * d * d * soil.K_p + 2.0 * soil.c * d * math.sqrt(soil.K_p))
 
 
-def jaw_opening_force(soil: SoilParams, depth, width, opening_speed) -> np.ndarray:
-    """Soil's resistance to one jaw opening at depth (N, >= 0 against an opening jaw).
+def jaw_face_pressure(soil: SoilParams, depth, opening_speed) -> np.ndarray:
+    """Earth pressure (N/mm^2) on a jaw's buried outer face at ``depth`` (mm below the soil
+    line) moving outward into the soil at ``opening_speed`` (mm/s; <= 0: closing or still).
 
-    The jaw's outer face, ``width`` across the row and wetted down to ``depth`` (mm), pushes
-    the soil sideways at ``opening_speed`` (mm/s, the outward speed of its wetted centroid;
-    <= 0: closing, no passive resistance): the passive force of :func:`passive_force`,
-    regularised by the creep speed.  It acts at the centroid of the wetted face, normal to
-    it (for a vertical jaw, depth / 2 below the soil line).
+    At rest (Jaky's K_0 gamma z, no cohesion term) while the face stands or withdraws,
+    rising to Rankine's passive K_p gamma z + 2 c sqrt(K_p) as it pushes into the soil, by
+    the rate regularisation of the beak's terms: with s = max(s(v), 0),
+    sigma = K_0 gamma z + s ((K_p - K_0) gamma z + 2 c sqrt(K_p)).
     """
+    z = np.maximum(np.asarray(depth, float), 0.0)
     s = np.maximum(regularised(opening_speed, soil.creep_speed), 0.0)
-    return passive_force(soil, depth, width) * s
+    rest = soil.K_0 * soil.gamma * z
+    rise = (soil.K_p - soil.K_0) * soil.gamma * z + 2.0 * soil.c * math.sqrt(soil.K_p)
+    return np.where(z > 0, rest + s * rise, 0.0)
+
+
+def jaw_opening_force(soil: SoilParams, depth, width, opening_speed) -> np.ndarray:
+    """Soil's resultant on one vertical jaw face ``width`` across the row, wetted down to
+    ``depth`` (mm), opening at ``opening_speed`` (mm/s): :func:`jaw_face_pressure`
+    integrated over the depth, N (>= 0, normal to the face, pushing it closed):
+    b K_0 gamma d^2 / 2 at rest, :func:`passive_force` once it opens fast.  The duckbill
+    integrates the same pressure over its inclined faces (linkage.duckbill_forces)."""
+    d = np.maximum(np.asarray(depth, float), 0.0)
+    s = np.maximum(regularised(opening_speed, soil.creep_speed), 0.0)
+    rest = 0.5 * width * soil.K_0 * soil.gamma * d * d
+    return rest + s * (passive_force(soil, d, width) - rest)
 
 
 @dataclass(frozen=True)

@@ -116,7 +116,7 @@ def test_follower_inertia_force_against_world_frame_finite_differences(planter_c
     dt = 2e-5
     dPhi = dt * speed
     runs = [duckbill_forces(duck, design, case, inertia, carrier_rpm=RPM, Phi=Phi + s * dPhi,
-                            spec=SpringSpec(), width_mm=model.dims.beak_depth)
+                            width_mm=model.dims.beak_depth)
             for s in (-1, 0, 1)]
     f = runs[1]
     q = np.zeros(Phi.size)
@@ -192,3 +192,55 @@ def test_bad_spring_input_names_its_key():
     assert e.value.key == "planter.duckbill.spring.wire"
     spec = duckbill_spec({"planter": {"duckbill": {"spring": {"wire_diameter": 1.4}}}})
     assert spec.spring.wire_diameter == 1.4
+
+
+def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case):  # noqa: F811
+    """The jaws' soil forces recomputed from the posed jaws alone: the outer face as the motions
+    place it, its depth below the soil line, its outward speed on the arm by differences in
+    time, linkage.soil.jaw_face_pressure summed over 4001 points of the whole face (the forces
+    use 24 Gauss points on its wetted part); the firm loam's cohesion and friction angle are what the jaws feel."""
+    from linkage.loads import planter_motions
+    from linkage.soil import jaw_face_pressure, soil_preset
+    from geargen.planar import rotate
+    model, inertia = planter_case
+    duck, design, case = model.duckbill, model.cfg.design, model.cfg.case
+    width = model.dims.beak_depth
+    Phi = np.radians(np.arange(0.0, 360.0, 2.0) + 0.3)
+    speed = RPM * 2 * math.pi / 60
+    dt = 1e-5
+    firm = soil_preset("firm loam")
+    runs = [duckbill_forces(duck, design, case, inertia, carrier_rpm=RPM, Phi=Phi + s * dt * speed,
+                            width_mm=width, soil=firm) for s in (-1, 0, 1)]
+    arms = [planter_motions(design, case, Phi + s * dt * speed, speed, duck)["planter.arm1"]
+            for s in (-1, 0, 1)]
+    j = duck.jaws
+    corner = np.array([0.5 * j.width, j.length])
+    t = np.linspace(0.0, 1.0, 4001)
+    ds = np.full(t.size, 1.0 / (t.size - 1)) * float(np.hypot(*corner))
+    ds[[0, -1]] *= 0.5
+    n_in = np.array([-corner[1], corner[0]]) / np.hypot(*corner)
+    f = runs[1]
+    for side, sg in (("left", 1.0), ("right", -1.0)):
+        local = t[:, None] * corner * np.array([sg, 1.0])
+        pos = []
+        for r, arm in zip(runs, arms):
+            w = np.stack([r.motions[f"jaw_{side}"].point(p)[0] for p in local], axis=1)  # (K, N, 2) m
+            pos.append(rotate(w - arm.origin[:, None], -arm.angle[:, None]) * 1e3)     # arm frame mm
+        v_arm = (pos[2] - pos[0]) / (2 * dt)
+        jaw_angle = f.motions[f"jaw_{side}"].angle
+        n_w = rotate(np.broadcast_to(n_in * np.array([sg, 1.0]), (Phi.size, 2)), jaw_angle)
+        n_arm = rotate(n_w, -arms[1].angle)
+        v_out = -np.einsum("kni,ki->kn", v_arm, n_arm)
+        depth = case.soil_y - np.stack([f.motions[f"jaw_{side}"].point(p)[0] for p in local],
+                                       axis=1)[..., 1] * 1e3
+        total = (jaw_face_pressure(firm, depth, v_out) * ds).sum(axis=1) * width
+        F = f.soil_forces[f"jaw_{side}"][0]
+        scale = np.abs(F).max()
+        assert scale > 10.0
+        np.testing.assert_allclose(F, total[:, None] * n_w, rtol=0, atol=5e-4 * scale)  # the cohesion's step at z = 0: O(1/N)
+        # opening into the soil: above the at-rest pressure somewhere in the cycle
+        assert np.any(v_out.max(axis=1) > 10 * firm.creep_speed)
+    loose = duckbill_forces(duck, design, case, inertia, carrier_rpm=RPM, Phi=Phi, width_mm=width,
+                            soil=soil_preset("tilled sandy loam"))
+    assert np.abs(loose.q_soil).max() < 0.5 * np.abs(f.q_soil).max()
+    assert f.soil is firm

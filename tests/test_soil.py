@@ -7,8 +7,8 @@ from hypothesis import given, settings, strategies as st
 
 from geargen.config import ConfigError, Table
 from linkage.soil import (FIRM_LOAM, SANDY_LOAM, beak_silhouette, beak_soil_force,
-                          calibrate_cone_index, jaw_opening_force, passive_force, regularised,
-                          soil_preset, wetted_area)
+                          calibrate_cone_index, jaw_face_pressure, jaw_opening_force,
+                          passive_force, regularised, soil_preset, wetted_area)
 from linkage.soil_config import fit_soil_bin, soil_from_table
 
 SOIL = soil_preset("tilled sandy loam")
@@ -127,14 +127,27 @@ def test_soil_table_routes_and_errors():
         soil_from_table(Table({"cohesin": 3}, "soil"))
 
 
-def test_jaw_opening_force_is_the_passive_force_only_while_opening():
+def test_jaw_opening_force_is_at_rest_closing_and_passive_opening():
+    """The jaws' term: Jaky's at-rest K_0 gamma d^2 b / 2 on a standing or closing face, Rankine's
+    passive force once it opens fast, half way (s = 1/sqrt 2) at the creep speed; and it is
+    the integral of :func:`jaw_face_pressure` over the depth (the duckbill integrates that)."""
     d, b = np.array([0.0, 40.0, 80.0]), 45.0
     fast = jaw_opening_force(SOIL, d, b, 1e6)
     np.testing.assert_allclose(fast, passive_force(SOIL, d, b), rtol=1e-9)
     assert fast[0] == 0 and fast[2] > fast[1] > 0
-    assert np.all(jaw_opening_force(SOIL, d, b, -50.0) == 0)
+    rest = 0.5 * b * SOIL.K_0 * SOIL.gamma * d * d
+    np.testing.assert_allclose(jaw_opening_force(SOIL, d, b, -50.0), rest, rtol=1e-12)
+    np.testing.assert_allclose(jaw_opening_force(SOIL, d, b, 0.0), rest, rtol=1e-12)
     slow = jaw_opening_force(SOIL, d, b, SOIL.creep_speed)
-    np.testing.assert_allclose(slow, passive_force(SOIL, d, b) / math.sqrt(2), rtol=1e-12)
+    np.testing.assert_allclose(slow, rest + (passive_force(SOIL, d, b) - rest) / math.sqrt(2),
+                               rtol=1e-12)
+    firm = soil_preset("firm loam")
+    x, w = np.polynomial.legendre.leggauss(8)           # exact for the linear pressure
+    for v in (-10.0, 3.0, 400.0):
+        z = 40.0 * (x + 1.0)
+        integral = b * 40.0 * np.sum(w * jaw_face_pressure(firm, z, v))
+        assert integral == pytest.approx(float(jaw_opening_force(firm, 80.0, b, v)), rel=1e-12)
+    assert jaw_face_pressure(firm, -5.0, 100.0) == 0
 
 
 def _clip_reference(P, ys):

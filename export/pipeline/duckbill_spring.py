@@ -4,8 +4,6 @@ the soil on the jaws; its summary section, verdict rows and contact-force plot."
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-
 import numpy as np
 
 from export.formats.json import json_number
@@ -23,16 +21,13 @@ def duckbill_spring_analysis(planter, inertia: dict, carrier_rpm: float, library
     if duck is None:
         return None
     spec = duck.spec.spring
-    if soil is not None:
-        spec = replace(spec, soil_unit_weight=soil.unit_weight, soil_cohesion=soil.cohesion,
-                       soil_friction_angle=soil.friction_angle)
     mats = {r: library[planter.settings.material(r)] for r in ("cam", "roller", "hinge_pin")}
     # the roller runs on the cam over its own width (its prism: cam thickness less the gap)
     contact = duck.spec.cam_thickness - LAYER_GAP
     return analyse_duckbill_spring(duck, planter.cfg.design, planter.cfg.case, inertia,
                                    carrier_rpm=carrier_rpm, spec=spec,
                                    width_mm=width_mm, materials=mats, contact_length=contact,
-                                   samples=samples)
+                                   samples=samples, soil=soil)
 
 
 def spring_summary(r) -> dict:
@@ -66,9 +61,10 @@ def spring_summary(r) -> dict:
         "pin_force_max_N": {k2: json_number(float(v.max()), 5) for k2, v in r.pin_forces.items()},
         "pin_shear_max_MPa": {k2: json_number(v, 5) for k2, v in r.pin_shear.items()},
         "pin_shear_limit_MPa": json_number(r.pin_shear_limit, 5),
-        "soil_on_jaws": {"unit_weight_kN_m3": s.soil_unit_weight,
-                         "friction_angle_deg": s.soil_friction_angle,
-                         "cohesion_kPa": s.soil_cohesion,
+        "soil_on_jaws": {"soil": f.soil.name, "unit_weight_kN_m3": json_number(f.soil.unit_weight),
+                         "friction_angle_deg": json_number(f.soil.friction_angle),
+                         "cohesion_kPa": json_number(f.soil.cohesion),
+                         "creep_speed_mm_s": json_number(f.soil.creep_speed),
                          "moment_max_Nm": json_number(float(f.q_soil.max()), 5)},
         "checks": [{"check": c, "passed": bool(v)} for c, v in r.checks.items()],
         "ok": bool(r.ok),
