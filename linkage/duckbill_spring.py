@@ -195,6 +195,49 @@ def design_spring(forces: DuckbillForces, spec: SpringSpec, *, stroke: float,
     return last
 
 
+@dataclass(frozen=True)
+class SpringMargin:
+    """How far a spring keeps the roller on the cam over a cycle (N, multiples of the speed)."""
+    contact_min: float           # smallest roller-cam force at the design speed
+    contact_min_fast: float      # ... with the inertia at speed_factor x the design speed
+    jump_factor: float           # speed multiple at which the contact force first reaches 0
+    min_contact_force: float     # the spec's allowed minimum ...
+    speed_factor: float          # ... at this speed multiple
+    hertz_max: float | None = None     # MPa, the roller-cam contact's peak (with hertz_factor)
+    hertz_limit: float | None = None   # MPa, the cam material's sigma_Hlim
+
+    @property
+    def hertz_safety(self) -> float | None:
+        """sigma_Hlim over the peak Hertz stress (as a gear's S_H)."""
+        if self.hertz_max is None or self.hertz_limit is None:
+            return None
+        return self.hertz_limit / self.hertz_max if self.hertz_max > 0 else float("inf")
+
+    @property
+    def ok(self) -> bool:
+        return (self.contact_min_fast >= self.min_contact_force - 1e-9
+                and self.jump_factor >= self.speed_factor
+                and (self.hertz_safety is None or self.hertz_safety >= 1.0))
+
+
+def spring_margin(forces: DuckbillForces, spring: TorsionSpring, spec: SpringSpec,
+                  hertz_factor=None, hertz_limit: float | None = None) -> SpringMargin:
+    """The margin of ``spring`` (designed for some soil) against ``forces`` (any soil): the
+    contact-force minima and the jump speed the spring's checks judge, and with
+    ``hertz_factor`` (K,) (MPa per sqrt(N), :attr:`DuckbillSpringResult.hertz_factor`) the
+    roller-cam Hertz peak against ``hertz_limit``."""
+    M = spring.torque(forces.swing) * MM
+    contact = forces.contact_force(M)
+    hertz = None
+    if hertz_factor is not None:
+        hertz = float(np.max(np.asarray(hertz_factor) * np.sqrt(np.maximum(contact, 0.0))))
+    return SpringMargin(contact_min=float(contact.min()),
+                        contact_min_fast=float(forces.contact_force(M, spec.speed_factor).min()),
+                        jump_factor=forces.jump_speed_factor(M),
+                        min_contact_force=spec.min_contact_force, speed_factor=spec.speed_factor,
+                        hertz_max=hertz, hertz_limit=hertz_limit)
+
+
 # ------------------------------------------------------------------------------- contact
 def hertz_line(force, length: float, r1: float, curvature2, E1: float, nu1: float, E2: float,
                nu2: float) -> np.ndarray:
@@ -229,6 +272,7 @@ class DuckbillSpringResult:
     jump_factor: float
     spring_checks: dict
     hertz: np.ndarray                # MPa
+    hertz_factor: np.ndarray         # MPa per sqrt(N): hertz = factor sqrt(contact)
     hertz_limit: float               # MPa (cam material's sigma_Hlim)
     cam_material: str
     pin_forces: dict                 # joint -> (K,) N
@@ -328,10 +372,12 @@ def analyse_duckbill_spring(duck, design, case, inertia: dict, *, carrier_rpm: f
     cam_m, rol_m, pin_m = materials["cam"], materials["roller"], materials["hinge_pin"]
     hertz = hertz_line(contact, contact_length, duck.spec.roller_radius, kappa, rol_m.E, rol_m.nu,
                        cam_m.E, cam_m.nu)
+    per_root_newton = hertz_line(np.ones_like(contact), contact_length, duck.spec.roller_radius,
+                                 kappa, rol_m.E, rol_m.nu, cam_m.E, cam_m.nu)
     return DuckbillSpringResult(
         spec=spec, spring=spring, forces=f, carrier_rpm=carrier_rpm, spring_torque=M,
         contact=contact, contact_fast=fast, jump_factor=f.jump_speed_factor(M),
-        spring_checks=spring.checks(spec.fatigue_safety), hertz=hertz,
+        spring_checks=spring.checks(spec.fatigue_safety), hertz=hertz, hertz_factor=per_root_newton,
         hertz_limit=float(cam_m.sigma_Hlim if cam_m.sigma_Hlim is not None
                           else 2.0 * cam_m.yield_strength),
         cam_material=cam_m.name, pin_forces=pin_forces(f, contact),

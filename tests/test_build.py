@@ -298,7 +298,8 @@ def test_safety_curve_plot_is_the_summary_table(two_builds, tmp_path):
     redrawn = tmp_path / "redrawn.png"
     plot_safety_curve(redrawn, rows, target=1.5, application_factor=1.5,
                       soil_name=soil["model"]["name"], cone_index=soil["model"]["cone_index_MPa"],
-                      reference_depth=soil["model"]["reference_depth_mm"])
+                      reference_depth=soil["model"]["reference_depth_mm"],
+                      spring=s["duckbill_spring"])
     assert redrawn.read_bytes() == png.read_bytes()
     q = [r["cone_index_MPa"] for r in rows]
     assert q[0] == 0.05 and q[-1] == 2.0 and q == sorted(q) and 0.1 in q
@@ -311,6 +312,26 @@ def test_safety_curve_plot_is_the_summary_table(two_builds, tmp_path):
         # the curve falls with soil strength
         ys = points[(g["name"], "S_H")][1]
         assert all(a > b for a, b in zip(ys, ys[1:]))
+    # the spring's margin on the same soils: its panel's points are the table's, and at the
+    # build's own soil (the one it was designed for) they are the spring section's figures
+    from export.plots.machine import spring_curve_points
+    pts = spring_curve_points(rows)
+    assert pts["cone_index_MPa"] == q
+    sp = s["duckbill_spring"]
+    spring_own = own["duckbill_spring"]
+    for key in ("contact_force_min_N", "contact_force_min_fast_N", "jump_speed_factor",
+                "hertz_max_MPa"):
+        assert spring_own[key] == pytest.approx(sp[key], rel=1e-5), key
+    assert spring_own["hertz_safety"] == pytest.approx(sp["hertz_limit_MPa"] / sp["hertz_max_MPa"],
+                                                       rel=1e-5)
+    assert spring_own["ok"] is (sp["contact_force_min_fast_N"] >= sp["min_contact_force_N"] - 1e-6
+                                and sp["jump_speed_factor"] >= sp["speed_factor"]
+                                and sp["hertz_max_MPa"] <= sp["hertz_limit_MPa"])
+    for key in ("contact_force_min_fast_N", "hertz_safety"):
+        assert [r["duckbill_spring"][key] for r in rows] == pts[key]
+    # a firmer soil presses the roller harder on the cam: the Hertz safety falls
+    hs = pts["hertz_safety"]
+    assert all(a >= b for a, b in zip(hs, hs[1:])) and hs[-1] < hs[0]
     assert soil["axial_peak_N"] > soil["lateral_peak_N"] > 0
     assert soil["model"]["cohesion_kPa"] == pytest.approx(2.46, abs=0.005)
     for g in s["strength"]:

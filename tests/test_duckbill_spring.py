@@ -13,7 +13,8 @@ from geargen.config import ConfigError
 from linkage.duckbill_config import duckbill_spec
 from linkage.duckbill_forces import duckbill_forces, relative_poses
 from linkage.duckbill_spring import (WIRE_E, SpringSpec, analyse_duckbill_spring, coil_factor,
-                                     gerber_safety, hertz_line, spring_of, wire_strength)
+                                     gerber_safety, hertz_line, spring_margin, spring_of,
+                                     wire_strength)
 from linkage.loads import PLANET_GROUP, BodyInertia, cross, moment_demand, planter_loads
 from linkage.machine import GRAVITY
 from tests.test_loads import force_demand, planter_case  # noqa: F401  (seed planter, masses)
@@ -244,3 +245,30 @@ def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case):  # noqa
                             soil=soil_preset("tilled sandy loam"))
     assert np.abs(loose.q_soil).max() < 0.5 * np.abs(f.q_soil).max()
     assert f.soil is firm
+
+
+def test_spring_margin_is_the_spring_checks_figures_and_a_firmer_soil_loads_the_cam(
+        planter_case, spring_result):  # noqa: F811
+    """spring_margin on the forces the spring was designed for gives the result's contact minima,
+    jump speed and Hertz peak; the same spring in the firm loam's loads (the curve's other end,
+    from planter_loads' duckbill forces): the soil on the jaws presses them closed, so the
+    least contact force (out of the soil) stays and the peak (opening in the soil) rises."""
+    from linkage.soil import soil_preset
+    r = spring_result
+    m = spring_margin(r.forces, r.spring, r.spec, r.hertz_factor, r.hertz_limit)
+    assert m.contact_min == pytest.approx(float(r.contact.min()), rel=1e-12)
+    assert m.contact_min_fast == pytest.approx(float(r.contact_fast.min()), rel=1e-12)
+    assert m.jump_factor == pytest.approx(r.jump_factor, rel=1e-12)
+    assert m.hertz_max == pytest.approx(float(r.hertz.max()), rel=1e-12)
+    assert m.ok is all(v for k, v in r.checks.items() if "roller" in k or "jump" in k or "Hertz" in k)
+    model, inertia = planter_case
+    firm = planter_loads(model.cfg.design, model.cfg.case, inertia, carrier_rpm=RPM,
+                         duckbill=model.duckbill, spring=(r.spring, r.spec),
+                         beak_width=model.dims.beak_depth, soil=soil_preset("firm loam"))
+    f, contact = firm.duckbill[1]
+    mf = spring_margin(f, r.spring, r.spec, r.hertz_factor, r.hertz_limit)
+    assert mf.contact_min == pytest.approx(m.contact_min, abs=1e-6)
+    assert float(contact.max()) > 1.2 * float(r.contact.max())
+    assert mf.hertz_max == pytest.approx(float(np.max(r.hertz_factor * np.sqrt(np.maximum(contact, 0)))),
+                                         rel=1e-12)
+    assert mf.hertz_safety < m.hertz_safety

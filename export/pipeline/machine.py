@@ -86,7 +86,7 @@ def analyse_machine(settings, mech) -> dict:
                            application_factor=mc.application_factor,
                            target_safety=mc.target_safety, design_hours=mc.design_hours)
         assessments = planter_gear_ratings(loads_p, **rating_args)
-        curve = safety_curve(soil, loads_args, rating_args)
+        curve = safety_curve(soil, loads_args, rating_args, spring)
     return {"config": mc, "chain": chain, "planter": loads_p, "picker": loads_k,
             "assessments": assessments, "ratings": tuple(a.rating for a in assessments),
             "inertia": inertia_p, "beak_width": width, "soil": soil, "safety_curve": curve,
@@ -265,6 +265,8 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
     ch, mc = res["chain"], res["config"]
     soil = soil_summary(res)
     sections = {"machine": machine, "loads": loads, "strength": strength, "soil": soil}
+    if res["duckbill_spring"] is not None:
+        sections["duckbill_spring"] = spring_summary(res["duckbill_spring"])
     write_json(ctx.register("machine/machine.json"),
                {"machine": machine, "loads": loads, "strength": strength, "soil": soil,
                 "speed_chain": ch.text()})
@@ -281,11 +283,11 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
         plot_safety_curve(ctx.register("machine/safety_vs_soil.png"), soil["safety_curve"],
                           target=mc.target_safety, application_factor=mc.application_factor,
                           soil_name=sm["name"], cone_index=sm["cone_index_MPa"],
-                          reference_depth=sm["reference_depth_mm"])
+                          reference_depth=sm["reference_depth_mm"],
+                          spring=sections.get("duckbill_spring"))
         images.append("![safety factors against soil strength](machine/safety_vs_soil.png)")
     verdicts, details = chain_verdicts(ch)
     if res["duckbill_spring"] is not None:
-        sections["duckbill_spring"] = spring_summary(res["duckbill_spring"])
         verdicts.update(res["duckbill_spring"].checks)
         from export.plots.duckbill_spring import plot_contact
         plot_contact(ctx.register(SPRING_PLOT), res["duckbill_spring"])

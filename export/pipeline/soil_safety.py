@@ -3,7 +3,9 @@ the ``soil`` and ``strength`` sections of summary.json.
 
 The curve: the build's soil texture calibrated to cone indices across
 :data:`linkage.soil.CONE_INDEX_RANGE`, the loads and the gear rating redone at each; per
-gear the smallest bending (Y_M included) and contact safety factors and the life.
+gear the smallest bending (Y_M included) and contact safety factors and the life; with a
+duckbill, the spring designed for the build's soil judged at each: its roller-cam contact
+force minima and jump speed (:func:`linkage.duckbill_spring.spring_margin`).
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ import math
 import numpy as np
 
 from export.formats.json import json_number
+from linkage.duckbill_spring import spring_margin
 from linkage.gear_rating import planter_gear_ratings
 from linkage.loads import planter_loads
 from linkage.soil import CONE_INDEX_RANGE, calibrate_cone_index
@@ -27,21 +30,42 @@ def curve_cone_indices(soil) -> np.ndarray:
     return np.unique(np.round(np.append(q, soil.cone_index), 6))
 
 
-def safety_curve(soil, loads_args: dict, rating_args: dict) -> list[dict]:
+def spring_row(lp, spring) -> dict | None:
+    """The duckbill spring's margin in the loads ``lp`` (beak 1), or None without a spring;
+    ``spring``: the build's linkage.duckbill_spring.DuckbillSpringResult (the spring as
+    designed for the build's soil, its cam's Hertz factor and limit)."""
+    if spring is None or 1 not in lp.duckbill:
+        return None
+    m = spring_margin(lp.duckbill[1][0], spring.spring, spring.spec,
+                      hertz_factor=spring.hertz_factor, hertz_limit=spring.hertz_limit)
+    return {"contact_force_min_N": json_number(m.contact_min),
+            "contact_force_min_fast_N": json_number(m.contact_min_fast),
+            "jump_speed_factor": json_number(m.jump_factor),
+            "hertz_max_MPa": json_number(m.hertz_max), "hertz_safety": json_number(m.hertz_safety),
+            "ok": bool(m.ok)}
+
+
+def safety_curve(soil, loads_args: dict, rating_args: dict, spring=None) -> list[dict]:
     """One row per cone index: the soil's cohesion, the peak soil force and per gear S_F (with
-    Y_M), S_H and the life (h).  ``loads_args`` / ``rating_args``: the keyword arguments of
-    :func:`planter_loads` (without ``soil``) and of :func:`planter_gear_ratings` (with the pair)."""
+    Y_M), S_H and the life (h); with the duckbill's spring (``spring``, the build's
+    DuckbillSpringResult) its margin (:func:`spring_row`).  ``loads_args`` / ``rating_args``:
+    the keyword arguments of :func:`planter_loads` (without ``soil``) and of
+    :func:`planter_gear_ratings` (with the pair)."""
     rows = []
     for q in curve_cone_indices(soil):
         s = calibrate_cone_index(soil, float(q))
         lp = planter_loads(soil=s, **loads_args)
         gears = planter_gear_ratings(lp, **rating_args)
-        rows.append({"cone_index_MPa": json_number(q), "cohesion_kPa": json_number(s.cohesion),
-                     "soil_force_peak_N": json_number(np.linalg.norm(lp.soil_force, axis=1).max()),
-                     "carrier_torque_peak_Nm": json_number(np.abs(lp.torque).max()),
-                     "gears": {g.name: {"safety_bending": json_number(g.safety_bending),
-                                        "safety_contact": json_number(g.safety_contact),
-                                        "life_hours": json_number(g.life_hours)} for g in gears}})
+        margin = spring_row(lp, spring)
+        row = {"cone_index_MPa": json_number(q), "cohesion_kPa": json_number(s.cohesion),
+               "soil_force_peak_N": json_number(np.linalg.norm(lp.soil_force, axis=1).max()),
+               "carrier_torque_peak_Nm": json_number(np.abs(lp.torque).max()),
+               "gears": {g.name: {"safety_bending": json_number(g.safety_bending),
+                                  "safety_contact": json_number(g.safety_contact),
+                                  "life_hours": json_number(g.life_hours)} for g in gears}}
+        if margin is not None:
+            row["duckbill_spring"] = margin
+        rows.append(row)
     return rows
 
 

@@ -119,13 +119,30 @@ def safety_curve_points(rows: list) -> dict:
     return out
 
 
+def spring_curve_points(rows: list) -> dict:
+    """The spring panel's points, from the rows that judge a duckbill spring as written:
+    "cone_index_MPa" and, per cone index, "contact_force_min_N" (design speed),
+    "contact_force_min_fast_N" (speed_factor x) and "hertz_safety" (roller on cam)."""
+    rows = [r for r in rows if "duckbill_spring" in r]
+    out = {"cone_index_MPa": [r["cone_index_MPa"] for r in rows]}
+    for key in ("contact_force_min_N", "contact_force_min_fast_N", "hertz_safety"):
+        out[key] = [r["duckbill_spring"][key] for r in rows]
+    return out
+
+
 @default_style
 def plot_safety_curve(path, rows: list, *, target: float, application_factor: float,
-                      soil_name: str, cone_index: float, reference_depth: float) -> None:
+                      soil_name: str, cone_index: float, reference_depth: float,
+                      spring: dict | None = None) -> None:
     """Each gear's bending (Y_M included) and contact safety against the soil's cone index,
-    drawn from the summary's ``soil.safety_curve`` rows (so the plot is the table)."""
-    fig = new_figure(8, 4.5)
-    ax = fig.subplots()
+    drawn from the summary's ``soil.safety_curve`` rows (so the plot is the table); with a
+    duckbill spring (``spring``: summary.json's ``duckbill_spring`` section, for its limits)
+    a second panel: the spring's smallest roller-cam contact force against the same soils."""
+    pts = spring_curve_points(rows)
+    with_spring = spring is not None and bool(pts["cone_index_MPa"])
+    fig = new_figure(8, 7.5 if with_spring else 4.5)
+    axes = fig.subplots(2 if with_spring else 1, 1, squeeze=False)[:, 0]
+    ax = axes[0]
     colors = {"sun": "tab:blue", "planet": "tab:green", "idler": "tab:orange"}
     for (gear, label), (x, y) in sorted(safety_curve_points(rows).items()):
         ax.plot(x, y, "-o" if label == "S_F" else "--s", ms=3, color=colors.get(gear),
@@ -139,5 +156,32 @@ def plot_safety_curve(path, rows: list, *, target: float, application_factor: fl
     ax.set_title(f"gear safety against soil strength (K_A = {application_factor:g})", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
+    if with_spring:
+        ax = axes[1]
+        f, q_s = spring["speed_factor"], pts["cone_index_MPa"]
+        ax.plot(q_s, pts["contact_force_min_N"], "-o", ms=3, color="tab:purple",
+                label="least contact force, design speed")
+        ax.plot(q_s, pts["contact_force_min_fast_N"], "--s", ms=3, color="tab:purple",
+                label=f"least contact force, {f:g} x the design speed")
+        ax.axhline(spring["min_contact_force_N"], color="tab:red", lw=0.8, ls=":",
+                   label=f"allowed minimum {spring['min_contact_force_N']:g} N")
+        ax.axvline(cone_index, color="k", lw=0.8, ls="-.", label="this build's soil (the spring's design)")
+        ax.set_xscale("log")
+        top = max(pts["contact_force_min_N"] + pts["contact_force_min_fast_N"]
+                  + [spring["min_contact_force_N"]])
+        ax.set_ylim(min(0.0, *pts["contact_force_min_fast_N"]) * 1.5, 2.0 * max(top, 1.0))
+        ax.set_xlabel(f"soil cone index at {reference_depth:g} mm (MPa)")
+        ax.set_ylabel("least roller-cam force (N)")
+        ax.set_title("duckbill return spring as designed: the roller's hold on the cam and the "
+                     "cam's Hertz safety", fontsize=10)
+        ax.grid(alpha=0.3, which="both")
+        tw = ax.twinx()
+        tw.plot(q_s, pts["hertz_safety"], "-^", ms=3, color="tab:brown",
+                label=f"cam Hertz safety ({spring['cam_material']} sigma_Hlim / sigma_H)")
+        tw.axhline(1.0, color="tab:brown", lw=0.8, ls=":")
+        tw.set_ylabel("sigma_Hlim / sigma_H")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = tw.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=7)
     fig.tight_layout()
     save_png(fig, path, REPORT_DPI)

@@ -75,15 +75,24 @@ def _curve_block(rows: list) -> str:
     if not rows:
         return ""
     gears = list(rows[0]["gears"])
+    spring = all("duckbill_spring" in r for r in rows)
     head = " | ".join(f"{g} S_F / S_H" for g in gears)
+    if spring:
+        head += " | spring: least contact force (N), design speed / fast | jump speed (x design)"
+
+    def spring_cells(r) -> str:
+        d = r["duckbill_spring"]
+        return (f" | {d['contact_force_min_N']:.2f} / {d['contact_force_min_fast_N']:.2f}"
+                f"{'' if d['ok'] else ' (MISSED)'} | {_num(d['jump_speed_factor'])}")
     body = "\n".join(
         f"| {r['cone_index_MPa']:.3g} | {r['cohesion_kPa']:.2f} | {r['soil_force_peak_N']:.1f} | "
         f"{r['carrier_torque_peak_Nm']:.2f} | "
         + " | ".join(f"{_num(r['gears'][g]['safety_bending'])} / {_num(r['gears'][g]['safety_contact'])}"
-                     for g in gears) + " |" for r in rows)
-    return ("Safety against soil strength (the soil's texture at other cone indices; S_F with Y_M):\n\n"
+                     for g in gears) + (spring_cells(r) if spring else "") + " |" for r in rows)
+    return ("Safety against soil strength (the soil's texture at other cone indices; S_F with Y_M"
+            + ("; the duckbill spring as designed for this build's soil" if spring else "") + "):\n\n"
             f"| cone index (MPa) | c (kPa) | peak soil force (N) | carrier torque peak (N m) | {head} |\n"
-            f"|{'---|' * (4 + len(gears))}\n{body}\n\n")
+            f"|{'---|' * (4 + len(gears) + (2 if spring else 0))}\n{body}\n\n")
 
 
 def _num(v) -> str:
