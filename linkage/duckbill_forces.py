@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from geargen.planar import perp, rotate
-from linkage.loads import MM, PlanarMotion, _moving_in, planter_motions
+from linkage.loads import MM, PlanarMotion, _moving_in, carrier_rate, planter_motions
 from linkage.machine import GRAVITY
 from linkage.soil import SoilParams, jaw_face_pressure, soil_preset
 
@@ -223,7 +223,7 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
     beak works in (default the tilled sandy loam preset, as :func:`linkage.loads.planter_loads`).
     """
     soil = soil if soil is not None else soil_preset("tilled sandy loam")
-    speed = carrier_rpm * 2 * math.pi / 60.0
+    speed = carrier_rate(case, carrier_rpm)          # dPhi/dt: negative for a cw carrier
     Phi = np.asarray(Phi, float)
     mo = planter_motions(design, case, Phi, speed, duck)
     arm = mo[f"planter.arm{k}"]

@@ -181,11 +181,17 @@ class MeshLoad:
 
 @dataclass(frozen=True)
 class PlanterLoads:
-    """Loads over one carrier turn (Phi from target 1) at a constant carrier speed."""
+    """Loads over one carrier turn at a constant carrier speed.
+
+    ``Phi`` is the carrier's position (rad from target 1, counter-clockwise positive, the
+    angle of :mod:`linkage.planter`), whichever way it turns: for a carrier turning ``cw``
+    time runs against it.  ``torque`` is the input torque in the carrier's own turning sense
+    (positive: the drive pushes), ``power`` = ``torque`` x ``carrier_speed``.
+    """
 
     Phi: np.ndarray                 # (K,) rad
-    carrier_speed: float            # rad/s
-    torque: np.ndarray              # input torque on the carrier, N m
+    carrier_speed: float            # rad/s, the magnitude
+    torque: np.ndarray              # input torque on the carrier (its turning sense), N m
     power: np.ndarray               # W
     load_powers: dict               # name -> (K,) W; their sum is ``power``
     meshes: tuple                   # MeshLoad x 4
@@ -195,6 +201,21 @@ class PlanterLoads:
     tips: dict = field(repr=False, default_factory=dict)      # "beak1"/"beak2" -> (p, v, a)
     #: with the duckbill's spring: branch -> (DuckbillForces, cam contact force N (K,))
     duckbill: dict = field(repr=False, default_factory=dict)
+    sense: int = 1                  # +1: the carrier turns ccw (time runs with Phi), -1: cw
+
+
+def carrier_sense(case) -> int:
+    """+1 where the case's carrier turns ccw (time runs with Phi and chi), -1 for cw
+    (``case.carrier_sense``, linkage.process; a case without one turns ccw)."""
+    from linkage.process import sense_sign
+    return sense_sign(getattr(case, "carrier_sense", "ccw"))
+
+
+def carrier_rate(case, carrier_rpm: float) -> float:
+    """The carrier's signed turning rate dPhi/dt (rad/s) at ``carrier_rpm``: velocities are
+    dX/dPhi times it, accelerations d2X/dPhi2 times its square (so the inertia forces do not
+    depend on the sense; the soil's velocity and every power do)."""
+    return carrier_sense(case) * carrier_rpm * 2 * math.pi / 60.0
 
 
 def _frame(angle, d1, d2, origin_fn, speed):
@@ -258,7 +279,9 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
 
 
 def planter_motions(design, case, Phi, speed: float, duckbill=None):
-    """Planar motions of the planter's moving parts (assembly frames) at carrier turns Phi.
+    """Planar motions of the planter's moving parts (assembly frames) at carrier turns Phi,
+    the carrier turning at ``speed`` = dPhi/dt (rad/s; negative when it turns cw,
+    :func:`carrier_rate`).
 
     Returns a dict part name -> PlanarMotion, with names as in
     :mod:`export.parts.planter`; the sun and the frame do not move.  With a
@@ -331,22 +354,27 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     carrier_rpm : carrier speed (r/min, from the speed chain).
     soil : linkage.soil.SoilParams (default: the tilled sandy loam preset).
     beak_width : beak width across the row (mm).
-    seedling_mass : kg, carried from ``receive_target`` to target 1.
+    seedling_mass : kg, carried from ``receive_target`` to target 1 (in time: with chi for a
+        ccw carrier, against it for cw).
     Phi : optional carrier turns (rad); default ``samples`` over [0, 2 pi).
     spring : optional (linkage.duckbill_spring.TorsionSpring, SpringSpec) with ``duckbill``:
         the duckbill's drive bars, its spring, the soil on its jaws and the cam's reaction
         on the roller join the power balance and the planet group's moment balance.
     """
-    speed = carrier_rpm * 2 * math.pi / 60.0
+    sense = carrier_sense(case)
+    rate = carrier_rate(case, carrier_rpm)
+    speed = abs(rate)
     if Phi is None:
         Phi = 2 * math.pi * np.arange(samples) / samples
     Phi = np.asarray(Phi, float)
-    mo = planter_motions(design, case, Phi, speed, duckbill)
+    mo = planter_motions(design, case, Phi, rate, duckbill)
     law = design.law()
     d = np.asarray(case.travel_direction, float)
     d = d / np.linalg.norm(d)
-    v_travel = d * case.S0 * MM / (2 * math.pi) * speed        # soil frame minus machine frame
+    # soil frame minus machine frame: R + S0 Phi / (2 pi) d is the soil-frame point
+    v_travel = d * case.S0 * MM / (2 * math.pi) * rate
     chi_receive = math.radians(design.chi[receive_target - 2]) if receive_target >= 2 else 0.0
+    tau_receive = (sense * chi_receive) % (2 * math.pi)      # idler turn after target 1 in time
     powers = bodies_load_powers(inertia, mo, gravity)
     if soil is None:
         soil = soil_preset("tilled sandy loam")
@@ -369,8 +397,8 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
         if k == 1:
             soil_terms = sf
         powers[f"soil beak{k}"] = -np.einsum("ij,ij->i", sf.force, v_c)
-        chi = np.mod(mo[f"_chi{k}"], 2 * math.pi)
-        carried = (chi >= chi_receive).astype(float) if seedling_mass > 0 else np.zeros_like(chi)
+        tau = np.mod(sense * mo[f"_chi{k}"], 2 * math.pi)
+        carried = (tau >= tau_receive).astype(float) if seedling_mass > 0 else np.zeros_like(tau)
         m = seedling_mass * carried
         powers[f"seedling beak{k}"] = m * (np.einsum("ij,ij->i", acc, v) + gravity * v[:, 1])
         seedling_bodies[k] = m
@@ -379,7 +407,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
         duck_forces = _duckbill_terms(design, case, inertia, duckbill, spring, Phi, carrier_rpm,
                                       beak_width, gravity, powers, soil)
     power = sum(powers.values())
-    torque = power / speed
+    torque = power / speed                    # in the carrier's turning sense
 
     # ---- mesh forces: planet group about its centre, then the idler about its centre
     meshes = []
@@ -434,7 +462,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
                                param_sun=chi, param_idler=chi))
     return PlanterLoads(Phi=Phi, carrier_speed=speed, torque=torque, power=power,
                         load_powers=powers, meshes=tuple(meshes), soil_force=soil_force[1], soil=soil_terms,
-                        motions=mo, tips=tips, duckbill=duck_forces)
+                        motions=mo, tips=tips, duckbill=duck_forces, sense=sense)
 
 
 def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravity, powers, soil):
@@ -442,7 +470,7 @@ def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravit
     (forces, cam contact force)."""
     from linkage.duckbill_forces import duckbill_forces       # it builds on this module
     sp, spec = spring
-    speed = rpm * 2 * math.pi / 60.0
+    rate = carrier_rate(case, rpm)
     out = {}
     for k in (1, 2):
         f = duckbill_forces(duck, design, case, inertia, carrier_rpm=rpm, Phi=Phi,
@@ -455,7 +483,7 @@ def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravit
             powers[f"inertia planter.{name}{k}"], powers[f"weight planter.{name}{k}"] = \
                 body_load_powers(b, f.motions[name], gravity)
         # the spring winds as the follower swings out (alpha falls): dE/dt = -M alpha'
-        powers[f"spring duckbill{k}"] = -M * f.alpha_rate * speed
+        powers[f"spring duckbill{k}"] = -M * f.alpha_rate * rate
         soil_p = np.zeros(Phi.size)
         for side in ("jaw_left", "jaw_right"):
             F, P = f.soil_forces[side]

@@ -17,7 +17,7 @@ from linkage.duckbill_spring import (WIRE_E, SpringSpec, analyse_duckbill_spring
                                      wire_strength)
 from linkage.loads import PLANET_GROUP, BodyInertia, cross, moment_demand, planter_loads
 from linkage.machine import GRAVITY
-from tests.test_loads import force_demand, planter_case  # noqa: F401  (seed planter, masses)
+from tests.test_loads import force_demand, planter_case, with_sense  # noqa: F401  (seed planter, masses)
 
 RPM = 45.0
 
@@ -38,14 +38,16 @@ def _library():
     return DEFAULT_MATERIALS
 
 
+@pytest.mark.parametrize("sense", ["ccw", "cw"])
 def test_carrier_torque_with_cam_reaction_and_spring_matches_newton_euler(planter_case,  # noqa: F811
-                                                                          spring_result):
+                                                                          spring_result, sense):
     """Virtual work (the spring's power, the soil on the jaws, every body) against Newton-Euler
     on the carrier from the groups' bearing forces, the mesh forces and the cam's reaction on
     the housing: no gap left (the cam reaction made 0.7 % before it was included).  The check
-    is sensitive to the contact force: 10 % on it moves the rebuild by ~5 % of the peak."""
+    is sensitive to the contact force: 10 % on it moves the rebuild by ~5 % of the peak.  In
+    both carrier senses (the torque about +z is the turning-sense torque times the sense)."""
     model, inertia = planter_case
-    design, case = model.cfg.design, model.cfg.case
+    design, case = model.cfg.design, with_sense(model.cfg.case, sense)
     width = model.dims.beak_depth
     Phi = np.radians(np.arange(0, 360, 3.0) + 0.1)
     L = planter_loads(design, case, inertia, carrier_rpm=RPM, Phi=Phi, duckbill=model.duckbill,
@@ -79,7 +81,8 @@ def test_carrier_torque_with_cam_reaction_and_spring_matches_newton_euler(plante
             T = T + cross(Op - A0, B_p) + cross(Oi - A0, B_i) + cross(f.contact_point - A0, Fcam)
         return T
     peak = np.abs(L.torque).max()
-    assert np.abs(rebuild(1.0) - L.torque).max() < 1e-9 * peak
+    assert L.sense == (1 if sense == "ccw" else -1)
+    assert np.abs(rebuild(1.0) - L.sense * L.torque).max() < 1e-9 * peak
     # the spring and the soil on the jaws are in the power balance
     assert {"spring duckbill1", "soil jaws1", "inertia planter.rod1"} <= set(L.load_powers)
     np.testing.assert_allclose(L.torque * L.carrier_speed, sum(L.load_powers.values()), rtol=1e-12)

@@ -1,4 +1,6 @@
 """Loads: mass properties of the solids, virtual-work torques against independent force analyses."""
+import copy
+import dataclasses
 import math
 
 import numpy as np
@@ -193,13 +195,25 @@ def planter_case():
     return mech.planter, moving
 
 
-def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(planter_case):
-    """Velocities and accelerations by finite differences of export.parts.assembly's part poses."""
+def with_sense(case, sense: str):
+    """``case`` with its carrier turning ``sense`` ("cw"/"ccw")."""
+    try:
+        return dataclasses.replace(case, carrier_sense=sense)
+    except TypeError:          # a PlanterCase before [planter] carrier_sense (issue 22)
+        out = copy.copy(case)
+        object.__setattr__(out, "carrier_sense", sense)
+        return out
+
+
+@pytest.mark.parametrize("sense", ["ccw", "cw"])
+def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(planter_case, sense):
+    """Velocities and accelerations by finite differences in time of export.parts.assembly's
+    part poses (the carrier at Phi = +-w t, the machine travelling along +-d), in both senses."""
     from export.parts.assembly import planter_transforms
     model, inertia = planter_case
-    design, case = model.cfg.design, model.cfg.case
+    design, case = model.cfg.design, with_sense(model.cfg.case, sense)
     rpm = 45.0
-    w = rpm * 2 * math.pi / 60
+    w = rpm * 2 * math.pi / 60 * (1 if sense == "ccw" else -1)       # dPhi/dt
     Phi = np.radians(np.arange(0, 360, 7.5) + 0.3)
     width, m_s = 45.0, 0.03
     soil = soil_preset("firm loam")
@@ -244,15 +258,53 @@ def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(p
         F = beak_soil_force(soil, sf.wetted, ax, vs * 1e3, case.soil_y, width).force
         np.testing.assert_allclose(F, sf.force, rtol=0, atol=1e-6 * np.abs(sf.force).max())
         total += -np.einsum("ij,ij->i", F, vc)
-        chi = np.mod(law.inverse(Phi + (k - 1) * math.pi), 2 * math.pi)
-        m = m_s * (chi >= chi3)
+        chi = law.inverse(Phi + (k - 1) * math.pi)
+        # carried from target 3 to target 1 in time: chi rising for ccw, falling for cw
+        m = m_s * (np.mod(chi, 2 * math.pi) >= chi3 if sense == "ccw"
+                   else np.mod(chi, 2 * math.pi) <= chi3)
         total += m * (np.einsum("ij,ij->i", a, v) + GRAVITY * v[:, 1])
+    assert L.sense == (1 if sense == "ccw" else -1)
     assert np.abs(L.power).max() > 1.0
     in_soil = np.abs(L.load_powers["soil beak1"]) > 0
     assert 0 < in_soil.sum() < Phi.size
     np.testing.assert_allclose(L.power, total, rtol=0, atol=1e-6 * np.abs(total).max())
     np.testing.assert_allclose(L.power, sum(L.load_powers.values()), rtol=1e-12)
     np.testing.assert_allclose(L.torque * L.carrier_speed, L.power, rtol=1e-12)
+    assert L.carrier_speed == pytest.approx(abs(w), rel=1e-15)
+
+
+def test_the_carrier_sense_mirrors_the_loads_in_time(planter_case):
+    """The same design turning cw and ccw.  At the same carrier position the accelerations are
+    the same and the velocities opposite, so without soil every inertia and weight force is the
+    same: the mesh forces and the planet's mesh torque are equal position by position (as
+    functions of time, mirrored: cw at t is ccw at -t), the input torque in the turning sense
+    changes sign, the peaks are equal.  (The seedling rides from target 3 to target 1 in time,
+    over the other part of the loop: left out here.)  The soil's velocity reverses: its lateral term (odd in
+    the velocity) flips at every position; the tip bearing acts only while the beak pushes in,
+    so it moves to the other flank of the loop, and its peak changes with the sense."""
+    model, inertia = planter_case
+    design = model.cfg.design
+    Phi = np.radians(np.arange(0, 360, 1.5) + 0.2)
+    none = dataclasses.replace(soil_preset("tilled sandy loam"), unit_weight=0.0, cohesion=0.0)
+    run = {s: planter_loads(design, with_sense(model.cfg.case, s), inertia, carrier_rpm=45.0,
+                            Phi=Phi, soil=none, duckbill=model.duckbill, seedling_mass=0.0)
+           for s in ("ccw", "cw")}
+    ccw, cw = run["ccw"], run["cw"]
+    assert np.abs(ccw.soil_force).max() == 0
+    np.testing.assert_allclose(cw.torque, -ccw.torque, rtol=0, atol=1e-12 * np.abs(ccw.torque).max())
+    for a, b in zip(ccw.meshes, cw.meshes):
+        np.testing.assert_allclose(b.F_n, a.F_n, rtol=0, atol=1e-9 * a.F_n.max())
+        np.testing.assert_allclose(b.torque, a.torque, rtol=0, atol=1e-9 * np.abs(a.torque).max())
+    soil = soil_preset("firm loam")
+    run = {s: planter_loads(design, with_sense(model.cfg.case, s), inertia, carrier_rpm=45.0,
+                            Phi=Phi, soil=soil, duckbill=model.duckbill) for s in ("ccw", "cw")}
+    ccw, cw = run["ccw"].soil, run["cw"].soil
+    np.testing.assert_allclose(cw.lateral, -ccw.lateral, rtol=0, atol=1e-9 * np.abs(ccw.lateral).max())
+    np.testing.assert_allclose(cw.depth, ccw.depth, rtol=0, atol=0)
+    # the bearing: pushing in along the axis in one sense is pulling out in the other
+    a = np.einsum("ij,ij->i", ccw.axial, ccw.axial) ** 0.5
+    b = np.einsum("ij,ij->i", cw.axial, cw.axial) ** 0.5
+    assert np.abs(a - b).max() > 0.5 * max(a.max(), b.max())
 
 
 def _beak_axis(model, arm_transform):

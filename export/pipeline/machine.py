@@ -71,6 +71,7 @@ def analyse_machine(settings, mech) -> dict:
                                       mc.samples, soil)
     loads_args = dict(design=design, case=case, inertia=inertia_p, carrier_rpm=chain.carrier_rpm,
                       samples=mc.samples, beak_width=width, seedling_mass=mc.seedling_mass,
+                      receive_target=receiving_target(planter),
                       pressure_angle=alpha, duckbill=planter.duckbill,
                       spring=None if spring is None else (spring.spring, spring.spec))
     loads_p = planter_loads(soil=soil, **loads_args)
