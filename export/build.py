@@ -171,6 +171,7 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
         write_json(ctx.register("summary.json"), summary)
         ctx.register("report.md").write_text(build_report(verdicts, results, failed),
                                              encoding="utf-8")
+        workers.finish()                   # the plots and GIFs drawn in the background
         entries = manifest_entries(ctx)
         write_json(tmp / "manifest.json", {"generator": "geargen", "clean": clean,
                                            "versions": software_versions(),

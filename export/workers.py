@@ -1,4 +1,5 @@
-"""Independent work on both cores: ``fork_map`` and the build's job count (``--jobs``).
+"""Independent work on both cores: ``fork_map``, ``in_background`` and the build's job count
+(``--jobs``).
 
 ``fork_map(fn, items)`` returns ``[fn(x) for x in items]``, computed by the process
 and ``jobs() - 1`` forked children that take the items one at a time from a shared
@@ -8,6 +9,10 @@ but the items' indices and the results), and the results are put back in the ite
 order, so the outcome is the same whatever the job count or which process ran an
 item: ``fn`` must depend on its item only (no shared state it updates; return what
 the caller should add up).
+
+``in_background(fn, ...)`` runs a task that only writes files (a plot, a GIF) in a
+forked child while the build goes on, when a job is free, else at once; the build
+waits for them (:func:`finish`) before its manifest hashes the files.
 
 A leaf module (anyone may import it).  Forked children run numpy and pure Python
 only: manifold3d's thread pool does not survive a fork, so callers keep its calls in
@@ -24,6 +29,9 @@ import queue as queue_module
 import traceback
 
 _JOBS = [1]
+#: Per :func:`using` block: its background children (process, result pipe, label, start
+#: number) and the errors (start number, exception) of those that ended.
+_BACKGROUND: list[dict] = [{"running": [], "errors": []}]
 
 
 def cpu_count() -> int:
@@ -43,10 +51,84 @@ def jobs() -> int:
 def using(n: int | None):
     """Run the block with ``n`` jobs (None: the CPU count)."""
     _JOBS.append(cpu_count() if n is None else max(1, int(n)))
+    _BACKGROUND.append({"running": [], "errors": []})
+    ok = False
     try:
         yield
+        ok = True
     finally:
-        _JOBS.pop()
+        try:
+            if ok:
+                finish()
+            else:                                 # an error or an interrupt: stop them
+                for proc, *_ in _BACKGROUND[-1]["running"]:
+                    proc.terminate()
+                    proc.join()
+        finally:
+            _BACKGROUND.pop()
+            _JOBS.pop()
+
+
+def in_background(fn, *args, **kwargs) -> None:
+    """Run ``fn(*args, **kwargs)`` (which writes files and returns nothing, e.g. a plot)
+    in a forked child while this process goes on, when a job is free (at most
+    ``jobs() - 1`` at a time); else here and now.  The same files either way;
+    :func:`finish` (or the end of the :func:`using` block) waits for them and raises
+    the first error.  Not for manifold3d's calls (see the module's note)."""
+    block = _BACKGROUND[-1]
+    _reap(block, wait=False)
+    if jobs() <= 1 or len(block["running"]) >= jobs() - 1 or not _can_fork():
+        fn(*args, **kwargs)
+        return
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_background_child, args=(fn, args, kwargs, send), daemon=True)
+    proc.start()
+    send.close()
+    block["started"] = block.get("started", 0) + 1
+    block["running"].append((proc, receive, getattr(fn, "__name__", "a background task"),
+                             block["started"]))
+
+
+def finish() -> None:
+    """Wait for this block's background children; raise the first error (in the order
+    they were started)."""
+    block = _BACKGROUND[-1]
+    _reap(block, wait=True)
+    errors, block["errors"] = sorted(block["errors"], key=lambda e: e[0]), []
+    if errors:
+        raise errors[0][1]
+
+
+def _reap(block: dict, wait: bool) -> None:
+    """Collect the children that have ended (all of them with ``wait``); keep their errors."""
+    still = []
+    for proc, receive, label, order in block["running"]:
+        if wait or not proc.is_alive():
+            try:
+                ok, exc = receive.recv()
+            except EOFError:
+                ok, exc = False, RuntimeError(f"{label}: the background process died "
+                                              f"(exit code {proc.exitcode})")
+            proc.join()
+            receive.close()
+            if not ok:
+                block["errors"].append((order, exc))
+        else:
+            still.append((proc, receive, label, order))
+    block["running"] = still
+
+
+def _background_child(fn, args, kwargs, send) -> None:
+    try:
+        try:
+            fn(*args, **kwargs)
+            send.send((True, None))
+        except BaseException as exc:              # noqa: BLE001 -- re-raised by the parent
+            send.send((False, _portable(exc)))
+        send.close()
+    finally:
+        os._exit(0)
 
 
 def _can_fork() -> bool:

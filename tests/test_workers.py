@@ -82,3 +82,38 @@ def test_the_seed_package_is_the_same_with_one_and_two_jobs(tmp_path):
         r = build(None, tmp_path / f"j{jobs}", jobs=jobs)
         shas.append([(e.path, e.sha256) for e in r.files])
     assert shas[0] == shas[1]
+
+
+def _write(path, text):
+    path.write_text(f"{text} from {os.getpid()}")
+
+
+def test_in_background_writes_its_file_in_another_process_and_waits_at_the_block_end(tmp_path):
+    with workers.using(2):
+        workers.in_background(_write, tmp_path / "a.txt", "a")     # a child: a job is free
+        workers.in_background(_write, tmp_path / "b.txt", "b")     # here, unless a ended
+        workers.finish()
+        a, b = ((tmp_path / n).read_text() for n in ("a.txt", "b.txt"))
+    assert a != f"a from {os.getpid()}" and a.startswith("a from ")
+    assert b.startswith("b from ")
+    with workers.using(1):                     # one job: here and now
+        workers.in_background(_write, tmp_path / "c.txt", "c")
+        assert (tmp_path / "c.txt").read_text() == f"c from {os.getpid()}"
+    workers.in_background(_write, tmp_path / "d.txt", "d")         # outside a build: here
+    assert (tmp_path / "d.txt").read_text() == f"d from {os.getpid()}"
+
+
+def test_in_background_errors_are_raised_by_finish_and_a_dead_child_is_named(tmp_path):
+    def fail(text):
+        raise ValueError(text)
+    with pytest.raises(ValueError, match="first"):
+        with workers.using(3):                 # both in children: the first started is raised
+            workers.in_background(fail, "first")
+            workers.in_background(fail, "second")
+    with pytest.raises(ValueError, match="here"):
+        with workers.using(1):
+            workers.in_background(fail, "here")
+    with workers.using(2):
+        workers.in_background(os._exit, 3)
+        with pytest.raises(RuntimeError, match="_exit: the background process died"):
+            workers.finish()

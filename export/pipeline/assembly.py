@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from export import workers
 from export.formats import ASSEMBLY_FORMATS
 from export.formats.assembly import write_assembly
 from export.formats.folders import atomic_output_file, check_output_file
@@ -66,7 +67,9 @@ def write_assembly_package(mech: Mechanisms, folder, angle_deg: float = 0.0,
     names = ["assembly.glb", "assembly.stl"]
     objects = mech.check_objects()
     for model in (mech.models if animation else ()):
-        side_view_gif(folder / f"{model.kind}.gif", model, frames, extra=objects)
+        # drawn in the background when a job is free (export.workers)
+        workers.in_background(side_view_gif, folder / f"{model.kind}.gif", model, frames,
+                              extra=objects)
         names.append(f"{model.kind}.gif")
     return names
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from export import workers
 from export.formats.json import write_json
 from export.interference.checks import check_picker, check_planter
 from export.interference.sweeper import sweep
@@ -173,7 +174,7 @@ def stage_check(ctx: BuildContext) -> CheckResult:
     report = check(ctx.mechanisms, ctx.poses, curves=True, gear_verification=ctx.gear_verification)
     data = untimed(report)
     write_json(ctx.register("check/check.json"), data)
-    plot_clearances(ctx.register("check/clearance.png"), report.results)
+    workers.in_background(plot_clearances, ctx.register("check/clearance.png"), report.results)
     section = {"clean": report.clean, "pairs": len(data["pairs"]),
                "collisions": data["collisions"], "tight": data["tight"],
                "excluded": len(data["excluded"]), "checks": data["checks"]}

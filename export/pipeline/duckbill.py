@@ -1,6 +1,7 @@
 """Build stage: design the duckbill (timing, cam, jaws) for the planter design in use."""
 from __future__ import annotations
 
+from export import workers
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
 from export.report.duckbill import duckbill_design, duckbill_summary
@@ -23,6 +24,6 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     for name in PLOTS:
         ctx.register(f"planter/{name}")
     from export.plots.duckbill import plot_duckbill  # matplotlib: loaded only to draw
-    plot_duckbill(ctx.path("planter/x").parent, d)
+    workers.in_background(plot_duckbill, ctx.path("planter/x").parent, d)
     return StageResult(sections={"duckbill": s},
                        verdicts={ch["check"]: ch["passed"] for ch in s["checks"]})

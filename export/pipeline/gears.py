@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from export import workers
 from export.formats.fidelity import ReadbackError, readback_gear
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.gear_files import write_gear_files
@@ -294,7 +295,8 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
         source = "in-memory outlines (no gear files in the package)"
         verdict = "gears mesh without overlap through a turn (in memory; no gear files shipped)"
     from export.plots.gears import plot_gears  # matplotlib: loaded only to draw
-    plot_gears(ctx.register("gears/gears.png"), pair.sun, pair.idler, law, f"law = {cfg.law}")
+    workers.in_background(plot_gears, ctx.register("gears/gears.png"), pair.sun, pair.idler, law,
+                          f"law = {cfg.law}")
     section = gears_summary(cfg, pair, train, checks, source)
     write_json(ctx.register("gears/gears.json"), section)
     verdicts = {verdict: bool(section["mesh_check"]["ok"])} if verdict else {}

@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from export import workers
 from export.formats.assembly import write_assembly
 from export.formats.json import json_number, write_json
 from export.parts.machine_layout import MachineLayout, handover_solids, sweep_top
@@ -275,23 +276,25 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
     if res["assessments"]:
         write_teeth_csv(ctx.register("machine/teeth.csv"), res["assessments"])
     from export.plots.machine import plot_safety_curve, plot_stress, plot_torques  # matplotlib: loaded only to draw
-    plot_torques(ctx.register("machine/torque.png"), res)
+    # the plots and the GIF are drawn in the background when a job is free (export.workers)
+    workers.in_background(plot_torques, ctx.register("machine/torque.png"), res)
     images = ["![torque against angle](machine/torque.png)"]
     if res["ratings"]:
-        plot_stress(ctx.register("machine/stress.png"), res)
+        workers.in_background(plot_stress, ctx.register("machine/stress.png"), res)
         images.append("![stress along the pitch curve](machine/stress.png)")
         sm = soil["model"]
-        plot_safety_curve(ctx.register("machine/safety_vs_soil.png"), soil["safety_curve"],
-                          target=mc.target_safety, application_factor=mc.application_factor,
-                          soil_name=sm["name"], cone_index=sm["cone_index_MPa"],
-                          reference_depth=sm["reference_depth_mm"],
-                          spring=sections.get("duckbill_spring"))
+        workers.in_background(plot_safety_curve, ctx.register("machine/safety_vs_soil.png"),
+                              soil["safety_curve"], target=mc.target_safety,
+                              application_factor=mc.application_factor, soil_name=sm["name"],
+                              cone_index=sm["cone_index_MPa"],
+                              reference_depth=sm["reference_depth_mm"],
+                              spring=sections.get("duckbill_spring"))
         images.append("![safety factors against soil strength](machine/safety_vs_soil.png)")
     verdicts, details = chain_verdicts(ch)
     if res["duckbill_spring"] is not None:
         verdicts.update(res["duckbill_spring"].checks)
         from export.plots.duckbill_spring import plot_contact
-        plot_contact(ctx.register(SPRING_PLOT), res["duckbill_spring"])
+        workers.in_background(plot_contact, ctx.register(SPRING_PLOT), res["duckbill_spring"])
     handover = None
     if (mc.drop_height is not None or ctx.design_settings.distributor is not None) \
             and mech.picker is not None:
@@ -378,11 +381,11 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dic
     ctx.distributor = ho.get("plan")
     lay = ho["layout"]
     from export.plots.machine import plot_handover  # matplotlib: loaded only to draw
-    plot_handover(ctx.register("machine/handover.png"), mech, ho)
+    workers.in_background(plot_handover, ctx.register("machine/handover.png"), mech, ho)
     arrival_crank = 360.0 * lay.fall_time / mech.picker.design.period
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
     if ctx.animation:                       # --no-animation: no GIF anywhere in the package
-        handover_gif(ctx.register("machine/handover.gif"), mech, lay)
+        workers.in_background(handover_gif, ctx.register("machine/handover.gif"), mech, lay)
     sweep = None
     if mech.check.planter and mech.check.picker:
         sweep_verdicts, sweep = _combined_sweep(mech, lay, s)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from export import workers
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
@@ -41,7 +42,7 @@ def write_picker_files(folder: Path, design, motion, summary: dict) -> None:
     write_json(folder / "picker.json", summary)
     write_motion_csv(motion, folder / "motion.csv")
     from export.plots.picker import write_picker_plots  # matplotlib loads only when drawing
-    write_picker_plots(design, motion, folder)
+    workers.in_background(write_picker_plots, design, motion, folder)
 
 
 def picker_package(data: dict, out=None, force: bool = False) -> dict:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-from export import progress
+from export import progress, workers
 from export.config import build_config
 from export.errors import DesignFailure
 from export.formats.json import write_json
@@ -86,7 +86,7 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     summary = planter_summary(cfg)
     from export.plots import plot_planter                # matplotlib: loaded only to draw
     write_json(ctx.register("planter/analysis.json"), summary)
-    plot_planter(ctx.register("planter/trajectory.png"), cfg)
+    workers.in_background(plot_planter, ctx.register("planter/trajectory.png"), cfg)
     sections["planter"] = summary
     rows, details = constraint_verdicts(summary)
     verdicts.update(rows)
