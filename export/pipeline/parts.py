@@ -20,6 +20,7 @@ from export.parts.duckbill import jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
+from export.workers import fork_map
 from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
 from linkage.duckbill import DuckbillDesign
@@ -93,7 +94,7 @@ def _dxf_files(part: Part, folder: Path, stem: str) -> list[dict]:
     return []
 
 
-def write_part_files(part: Part, folder: Path) -> list[dict]:
+def write_part_files(part: Part, folder: Path, dxf: list[dict] | None = None) -> list[dict]:
     """Write one part: STL per body, and a DXF per plate (per plate piece).
 
     Every STL holds exactly one body: a part whose solid falls apart (the claws,
@@ -102,28 +103,43 @@ def write_part_files(part: Part, folder: Path) -> list[dict]:
     ("stl"/"dxf"), ``part``, ``material``, ``thickness`` (mm, plates), ``count``
     (how many to make) and ``design`` (what the file must be: for a DXF the
     profile rings, for an STL the solid and its prisms), which :func:`write_parts`
-    hands to the file verification and does not write.
+    hands to the file verification and does not write.  ``dxf``: the part's DXF entries
+    when already written (:func:`write_dxf_files`).
     """
     if not part.files:      # a posed instance; its files come from its shape, written elsewhere
         return []
     stem = part.name.split(".", 1)[1]
-    entries = _stl_files(part, folder, stem) + _dxf_files(part, folder, stem)
+    entries = _stl_files(part, folder, stem) + (_dxf_files(part, folder, stem) if dxf is None
+                                                else dxf)
     for e in entries:       # per machine: the part's quantity of each piece
         e["count"] *= part.quantity
     return entries
 
 
-def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float) -> list[dict]:
+def write_dxf_files(jobs: list[tuple[Part, Path]]) -> list[list[dict]]:
+    """The DXF files of each (part, folder) of ``jobs``, on the build's jobs
+    (:func:`export.workers.fork_map`: ezdxf and numpy, no solid; the arcs fitted to the
+    gear outlines are most of the parts' writing time): their entries, in order."""
+    for folder in {f for _, f in jobs}:
+        folder.mkdir(parents=True, exist_ok=True)
+    return fork_map(lambda job: _dxf_files(job[0], job[1], job[0].name.split(".", 1)[1])
+                    if job[0].files else [], jobs)
+
+
+def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float,
+                         dxf: list | None = None) -> list[dict]:
     """STL per part, DXF per plate (the package's part writer) of the duckbill's
     ``shapes`` (the model's, built once), and a flat pattern per jaw.
 
     Returns the part writer's entries (``name``, kind, part, material, thickness,
     count per planter, ``design`` for the file verification).  The flat patterns'
     bend lines are read back here: a flat pattern without them is not shipped.
+    ``dxf``: the shapes' DXF entries when already written (:func:`write_dxf_files`).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    out = [e for part in shapes for e in write_part_files(part, folder)]
+    dxf = dxf if dxf is not None else [None] * len(shapes)
+    out = [e for part, dx in zip(shapes, dxf) for e in write_part_files(part, folder, dx)]
     shape = {p.name: p for p in shapes}
     # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
     for name, prof, bl in jaw_flat_patterns(d, depth):
@@ -176,26 +192,35 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None, extra=())
     distributor).
     """
     folder = Path(folder)
+    duck = mech.planter.duckbill if mech.planter is not None else None
+    # every DXF first, on the build's jobs; the STLs (solids) here
+    jobs = [(part, folder / model.kind) for model in mech.models for part in model.parts]
+    jobs += [(part, folder / "planter") for part in (mech.planter.duckbill_shapes
+                                                     if duck is not None else ())]
+    jobs += [(part, folder / kind) for kind, parts in extra for part in parts]
+    dxf = iter(write_dxf_files(jobs))
     written = {}
     for model in mech.models:
         sub = folder / model.kind
         sub.mkdir(parents=True, exist_ok=True)
         for part in model.parts:
-            written[part.name] = _file_paths(write_part_files(part, sub), model.kind, designs)
+            written[part.name] = _file_paths(write_part_files(part, sub, next(dxf)), model.kind,
+                                             designs)
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
-    duck = mech.planter.duckbill if mech.planter is not None else None
     if duck is not None:
         # the duckbill's shapes once each (instances in the model carry files = False)
-        entries = write_duckbill_parts(mech.planter.duckbill_shapes, duck, folder / "planter",
-                                       mech.planter.dims.beak_depth)
+        shapes = mech.planter.duckbill_shapes
+        entries = write_duckbill_parts(shapes, duck, folder / "planter",
+                                       mech.planter.dims.beak_depth,
+                                       [next(dxf) for _ in shapes])
         manifest["files"] += _file_paths(entries, "planter", designs)
     for kind, parts in extra:
         sub = folder / kind
         sub.mkdir(parents=True, exist_ok=True)
         manifest["mechanisms"][kind] = {"parts": []}
         for part in parts:
-            entries = _file_paths(write_part_files(part, sub), kind, designs)
+            entries = _file_paths(write_part_files(part, sub, next(dxf)), kind, designs)
             manifest["files"] += entries
             manifest["mechanisms"][kind]["parts"].append(_part_entry(part, {part.name: entries}))
         for n in sorted({p.material for p in parts}):
