@@ -105,6 +105,17 @@ class SweepShape:
     r_cover: float = 0.0
 
     @classmethod
+    def shared(cls, profile: Profile, tol: float) -> "SweepShape":
+        """:meth:`of`, made once per profile and tolerance: the build's sweeps (the machine
+        stage's combined one, the check's planter and picker ones, the clearance curves)
+        share the shapes of the parts they have in common.  Kept on the profile (frozen:
+        its fields never change), so it lives as long as the profile."""
+        memo = profile.__dict__.setdefault("_sweep_shapes", {})
+        if tol not in memo:
+            memo[tol] = cls.of(profile, tol)
+        return memo[tol]
+
+    @classmethod
     def of(cls, profile: Profile, tol: float) -> "SweepShape":
         chunks, edges_all = [], []
         for ring in profile.rings:

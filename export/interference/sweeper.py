@@ -83,7 +83,7 @@ class Sweeper:
         self.pairs = list(pairs)
         self.tol = contact_tolerance
         self.search = search_length
-        self.shapes = [[SweepShape.of(pr.profile, sweep_tolerance) for pr in p.prisms]
+        self.shapes = [[SweepShape.shared(pr.profile, sweep_tolerance) for pr in p.prisms]
                        for p in self.parts]
         self.tasks = {}
         for a, b in self.pairs:
