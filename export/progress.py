@@ -68,6 +68,18 @@ def reporting(say=None):
         _reporter = saved
 
 
+@contextlib.contextmanager
+def silent():
+    """No progress lines in the ``with`` block (work done in the background: its lines
+    would cut into the foreground's)."""
+    global _reporter
+    saved, _reporter = _reporter, None
+    try:
+        yield
+    finally:
+        _reporter = saved
+
+
 #: The prefix of every progress line the command line prints.
 PREFIX = "geargen: "
 

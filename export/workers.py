@@ -31,7 +31,7 @@ import traceback
 _JOBS = [1]
 #: Per :func:`using` block: its background children (process, result pipe, label, start
 #: number) and the errors (start number, exception) of those that ended.
-_BACKGROUND: list[dict] = [{"running": [], "errors": []}]
+_BACKGROUND: list[dict] = [{"running": [], "errors": [], "pending": []}]
 
 
 def cpu_count() -> int:
@@ -51,7 +51,7 @@ def jobs() -> int:
 def using(n: int | None):
     """Run the block with ``n`` jobs (None: the CPU count)."""
     _JOBS.append(cpu_count() if n is None else max(1, int(n)))
-    _BACKGROUND.append({"running": [], "errors": []})
+    _BACKGROUND.append({"running": [], "errors": [], "pending": []})
     ok = False
     try:
         yield
@@ -61,7 +61,9 @@ def using(n: int | None):
             if ok:
                 finish()
             else:                                 # an error or an interrupt: stop them
-                for proc, *_ in _BACKGROUND[-1]["running"]:
+                block = _BACKGROUND[-1]
+                for proc in [e[0] for e in block["running"]] + \
+                        [p._proc for p in block["pending"] if p._proc is not None]:
                     proc.terminate()
                     proc.join()
         finally:
@@ -77,7 +79,7 @@ def in_background(fn, *args, **kwargs) -> None:
     the first error.  Not for manifold3d's calls (see the module's note)."""
     block = _BACKGROUND[-1]
     _reap(block, wait=False)
-    if jobs() <= 1 or len(block["running"]) >= jobs() - 1 or not _can_fork():
+    if jobs() <= 1 or _busy(block) >= jobs() - 1 or not _can_fork():
         fn(*args, **kwargs)
         return
     ctx = multiprocessing.get_context("fork")
@@ -90,11 +92,67 @@ def in_background(fn, *args, **kwargs) -> None:
                              block["started"]))
 
 
+class Pending:
+    """The value of a :func:`submit`: :meth:`result` (once), from its child or computed
+    at submission."""
+
+    def __init__(self, value=None, proc=None, receive=None, label=""):
+        self._value, self._proc, self._receive, self._label = value, proc, receive, label
+
+    def running(self) -> bool:
+        return self._proc is not None and self._proc.is_alive()
+
+    def result(self):
+        if self._proc is not None:
+            block = _BACKGROUND[-1]
+            try:
+                ok, value = self._receive.recv()
+            except EOFError:
+                ok, value = False, RuntimeError(f"{self._label}: the process computing it died "
+                                                f"(exit code {self._proc.exitcode})")
+            self._proc.join()
+            self._receive.close()
+            if self in block["pending"]:
+                block["pending"].remove(self)
+            self._proc = self._receive = None
+            if not ok:
+                raise value
+            self._value = value
+        return self._value
+
+
+def submit(fn, *args, **kwargs) -> Pending:
+    """``fn(*args, **kwargs)`` computed in a forked child while this process goes on, when
+    a job is free (as :func:`in_background`; its value pickled back), else here and now:
+    ``.result()`` gives it, the same either way.  Not for manifold3d's calls."""
+    block = _BACKGROUND[-1]
+    _reap(block, wait=False)
+    if jobs() <= 1 or _busy(block) >= jobs() - 1 or not _can_fork():
+        return Pending(fn(*args, **kwargs))
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_value_child, args=(fn, args, kwargs, send), daemon=True)
+    proc.start()
+    send.close()
+    pending = Pending(proc=proc, receive=receive, label=getattr(fn, "__name__", "a task"))
+    block["pending"].append(pending)
+    return pending
+
+
+def _busy(block: dict) -> int:
+    """Children of the block still working (background tasks, submitted values)."""
+    return len(block["running"]) + sum(p.running() for p in block["pending"])
+
+
 def finish() -> None:
     """Wait for this block's background children; raise the first error (in the order
     they were started)."""
     block = _BACKGROUND[-1]
     _reap(block, wait=True)
+    for pending in block["pending"]:              # values nobody asked for: not needed
+        pending._proc.terminate()
+        pending._proc.join()
+    block["pending"] = []
     errors, block["errors"] = sorted(block["errors"], key=lambda e: e[0]), []
     if errors:
         raise errors[0][1]
@@ -117,6 +175,18 @@ def _reap(block: dict, wait: bool) -> None:
         else:
             still.append((proc, receive, label, order))
     block["running"] = still
+
+
+def _value_child(fn, args, kwargs, send) -> None:
+    try:
+        try:
+            value = (True, fn(*args, **kwargs))
+        except BaseException as exc:              # noqa: BLE001 -- re-raised by the parent
+            value = (False, _portable(exc))
+        send.send(value)
+        send.close()
+    finally:
+        os._exit(0)
 
 
 def _background_child(fn, args, kwargs, send) -> None:

@@ -113,12 +113,21 @@ def gear_mesh_check(model: PlanterModel, verification=None) -> dict:
     return out
 
 
-def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = None,
-                  verify_3d: bool = True, gear_mesh: bool | None = None,
-                  curves: bool = False, gear_verification=None) -> SweepResult:
+def planter_sweep(model: PlanterModel, check: CheckConfig, poses: int | None = None,
+                  verify_3d: bool = True, curves: bool = False, ahead: bool = False):
+    """The planter's sweep (its parts and the seedling); ``ahead``: prepared, not run
+    (:func:`export.interference.sweeper.sweep`)."""
     parts = list(model.parts) + [seedling_part(model, check)]
     pairs, excluded = planter_pairs(model, check)
-    res = _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves)
+    return _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves, ahead)
+
+
+def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = None,
+                  verify_3d: bool = True, gear_mesh: bool | None = None,
+                  curves: bool = False, gear_verification=None, swept=None) -> SweepResult:
+    """The planter's sweep and its gear meshes; ``swept``: its sweep started ahead."""
+    res = swept.result() if swept is not None else \
+        planter_sweep(model, check, poses, verify_3d, curves)
     if check.gear_mesh if gear_mesh is None else gear_mesh:
         res.extra_checks["gear_mesh"] = gear_mesh_check(model, gear_verification)
     else:       # the meshing pairs are still left out of the sweep: say they went unchecked
@@ -126,16 +135,24 @@ def check_planter(model: PlanterModel, check: CheckConfig, poses: int | None = N
     return res
 
 
-def check_picker(model, check: CheckConfig, poses: int | None = None,
-                 verify_3d: bool = True, curves: bool = False) -> SweepResult:
+def picker_sweep(model, check: CheckConfig, poses: int | None = None, verify_3d: bool = True,
+                 curves: bool = False, ahead: bool = False):
+    """The picker's sweep (its parts and the tray); ``ahead``: prepared, not run."""
     parts = list(model.parts) + [tray_part(model, check)]
     pairs, excluded = split_pairs([p.name for p in parts], model.joins)
-    return _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves)
+    return _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves, ahead)
+
+
+def check_picker(model, check: CheckConfig, poses: int | None = None,
+                 verify_3d: bool = True, curves: bool = False, swept=None) -> SweepResult:
+    """The picker's sweep; ``swept``: its sweep started ahead."""
+    return swept.result() if swept is not None else \
+        picker_sweep(model, check, poses, verify_3d, curves)
 
 
 def _sweep_model(model: Mechanism, parts, pairs, excluded, check: CheckConfig, poses,
-                 verify_3d: bool, curves: bool) -> SweepResult:
+                 verify_3d: bool, curves: bool, ahead: bool = False):
     """One cycle of ``model`` (its own angles, poses and angle label), the given pairs."""
     return sweep(model.kind, parts, model.transforms, pairs, excluded,
                  model.cycle(poses or check.poses), check=check, angle_name=model.angle_label,
-                 verify_3d=verify_3d, refine_below=check.refine_below, curves=curves)
+                 verify_3d=verify_3d, refine_below=check.refine_below, curves=curves, ahead=ahead)

@@ -38,11 +38,13 @@ from export.interference.search import (PerPoseBound, SharedBound, distance, pos
                                         relative)
 from export.interference.shapes import SweepShape
 from export.parts.geometry import Profile, apply, place
-from export.progress import tick
+from export.progress import silent, tick
 from geargen import solid_kernel as kernel
+from export import workers
 from export.workers import fork_map
 
-__all__ = ["Collision", "PairResult", "SweepResult", "Sweeper", "overlap_volume", "sweep"]
+__all__ = ["Collision", "PairResult", "PendingSweep", "SweepResult", "Sweeper", "overlap_volume",
+           "sweep"]
 
 #: Poses per block of the coarse sweep (bounds memory for large ``poses``).
 POSE_BLOCK = 2048
@@ -295,7 +297,7 @@ def _moved_section(profile: Profile, T: np.ndarray) -> kernel.Section:
 
 def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, period=360.0,
           angle_name="deg", verify_3d: bool = True, refine_below: float = 25.0,
-          curves: bool = False, cull: bool = True) -> SweepResult:
+          curves: bool = False, cull: bool = True, ahead: bool = False):
     """Sweep ``pairs`` over ``angles`` (deg) and collect a :class:`SweepResult`.
 
     Parameters
@@ -314,30 +316,89 @@ def sweep(mechanism: str, parts, pose_fn, pairs, excluded, angles, *, check, per
     cull : bool
         The broad phase (:class:`Sweeper`); False searches every layer at every pose
         (the same results: the tests' reference).
+    ahead : bool
+        Return a :class:`PendingSweep`, prepared: :func:`start_sweeps` computes its plane
+        distances (the coarse sweep, the refinement, the curves: numpy only) on a free
+        job while the caller goes on, and its ``result()`` adds the solids' part
+        (collision volumes, ``min_gap``) here.  The same result.
     """
-    t0 = time.perf_counter()
     angles = np.asarray(angles, float)
     sw = Sweeper(parts, pose_fn, pairs, sweep_tolerance=check.sweep_tolerance,
                  contact_tolerance=check.contact_tolerance, search_length=check.search_length,
                  far=refine_below, cull=cull)
-    best, coarse, T = sw.run(angles, refine=check.refine, refine_below=refine_below, period=period)
-    by_name = {p.name: p for p in parts}
-    results = [_pair_result(sw, pair, best[pair], coarse[pair], T, angles, by_name, check,
-                            period, refine_below) for pair in pairs]
-    curve_angles, curve_data = (_clearance_curves(parts, pose_fn, results, T, angles, check, cull)
-                                if curves else (None, {}))
-    seconds = time.perf_counter() - t0
-    if verify_3d:
-        _verify_3d(results, pose_fn, by_name, refine_below)
-    return SweepResult(mechanism=mechanism, angle_name=angle_name, poses=int(angles.size),
-                       pairs=results, excluded=list(excluded),
-                       contact_tolerance=check.contact_tolerance,
-                       warn_clearance=check.warn_clearance, seconds=seconds,
-                       evaluations=sw.counter["poses"],
-                       stats={"segment_pairs": sw.counter["segment_pairs"],
-                              "culled_layers": sw.counter["culled_layers"],
-                              "prism_pairs": sum(len(v) for v in sw.tasks.values())},
-                       angles=curve_angles, curves=curve_data)
+    pending = PendingSweep(mechanism=mechanism, sweeper=sw, parts=parts, pose_fn=pose_fn,
+                           excluded=list(excluded), angles=angles, check=check, period=period,
+                           angle_name=angle_name, verify_3d=verify_3d, refine_below=refine_below,
+                           curves=curves, cull=cull)
+    return pending if ahead else pending.result()
+
+
+def start_sweeps(pending: list) -> None:
+    """The plane phases of the ``pending`` sweeps, one after the other on one free job
+    (:func:`export.workers.submit`; here and now when none is free)."""
+    def planes():
+        with silent():                  # its lines would cut into the foreground's
+            return [p.plane_phase() for p in pending]
+    together = workers.submit(planes)
+    for k, p in enumerate(pending):
+        p.numbers = (together, k)
+
+
+@dataclass
+class PendingSweep:
+    """A sweep whose plane distances may still be computing (``sweep(ahead=True)``)."""
+
+    mechanism: str
+    sweeper: "Sweeper"
+    parts: list
+    pose_fn: object
+    excluded: list
+    angles: np.ndarray
+    check: object
+    period: float
+    angle_name: str
+    verify_3d: bool
+    refine_below: float
+    curves: bool
+    cull: bool
+    numbers: tuple | None = None    # (workers.Pending of a list, index) once started
+
+    def plane_phase(self) -> tuple:
+        """The sweep's numpy part: (best, coarse curves, poses, counter, curve angles,
+        curves, seconds)."""
+        sw, check, angles = self.sweeper, self.check, self.angles
+        t0 = time.perf_counter()
+        best, coarse, T = sw.run(angles, refine=check.refine, refine_below=self.refine_below,
+                                 period=self.period)
+        curve_angles, curve_data = (_clearance_curves(self.parts, self.pose_fn,
+                                                      _curve_rows(sw, best, coarse, check), T,
+                                                      angles, check, self.cull)
+                                    if self.curves else (None, {}))
+        return best, coarse, T, dict(sw.counter), curve_angles, curve_data, \
+            time.perf_counter() - t0
+
+    def result(self) -> SweepResult:
+        sw, check = self.sweeper, self.check
+        numbers = self.plane_phase() if self.numbers is None else \
+            self.numbers[0].result()[self.numbers[1]]
+        best, coarse, T, counter, curve_angles, curve_data, seconds = numbers
+        sw.counter = counter
+        t0 = time.perf_counter()
+        by_name = {p.name: p for p in self.parts}
+        results = [_pair_result(sw, pair, best[pair], coarse[pair], T, self.angles, by_name,
+                                check, self.period, self.refine_below) for pair in sw.pairs]
+        seconds += time.perf_counter() - t0
+        if self.verify_3d:
+            _verify_3d(results, self.pose_fn, by_name, self.refine_below)
+        return SweepResult(mechanism=self.mechanism, angle_name=self.angle_name,
+                           poses=int(self.angles.size), pairs=results, excluded=self.excluded,
+                           contact_tolerance=check.contact_tolerance,
+                           warn_clearance=check.warn_clearance, seconds=seconds,
+                           evaluations=sw.counter["poses"],
+                           stats={"segment_pairs": sw.counter["segment_pairs"],
+                                  "culled_layers": sw.counter["culled_layers"],
+                                  "prism_pairs": sum(len(v) for v in sw.tasks.values())},
+                           angles=curve_angles, curves=curve_data)
 
 
 def _pair_result(sw: Sweeper, pair, best, coarse: np.ndarray, T: dict, angles: np.ndarray,
@@ -345,7 +406,7 @@ def _pair_result(sw: Sweeper, pair, best, coarse: np.ndarray, T: dict, angles: n
     """One pair's result: its (refined) minimum and its collision ranges with their overlaps."""
     a, b = pair
     mn, ang, refined = best
-    zg = min((t.dz for t in sw.tasks[pair]), default=check.search_length)
+    zg = _z_gap(sw, pair, check)
     res = PairResult(a=a, b=b, min_clearance=mn, angle=ang, refined=refined, z_gap=zg,
                      approximate=mn > refine_below and mn > zg + 1e-9)
     mask = coarse <= check.contact_tolerance
@@ -369,18 +430,32 @@ def _pair_result(sw: Sweeper, pair, best, coarse: np.ndarray, T: dict, angles: n
     return res
 
 
-def _clearance_curves(parts, pose_fn, results: list, T: dict, angles: np.ndarray, check,
+def _z_gap(sw: Sweeper, pair, check) -> float:
+    """The least z gap of a pair's layers (0: they share one)."""
+    return min((t.dz for t in sw.tasks[pair]), default=check.search_length)
+
+
+def _curve_rows(sw: Sweeper, best: dict, coarse: dict, check) -> list:
+    """(pair, z gap, least clearance) per pair as its :class:`PairResult` reports them (0
+    with a contact: a collision range), in the sweep's pair order."""
+    return [(pair, _z_gap(sw, pair, check),
+             0.0 if bool((coarse[pair] <= check.contact_tolerance).any()) else best[pair][0])
+            for pair in sw.pairs]
+
+
+def _clearance_curves(parts, pose_fn, rows: list, T: dict, angles: np.ndarray, check,
                       cull: bool = True):
     """Exact clearance-against-angle curves of the tightest pairs that share a layer.
 
     The coarse sweep's curves are exact only at their minimum (a shared-bound
     search, and clearance() stops at the minimum's layer gap), so these use the
     per-pose search (``Sweeper(per_pose=True)``).  They are drawn, not judged: at
-    most CURVE_POSES poses, pairs within CURVE_MAX_CLEARANCE.  Returns (angles, {pair: (K,) mm}).
+    most CURVE_POSES poses, pairs within CURVE_MAX_CLEARANCE.  ``rows``: (pair, z gap,
+    least clearance) (:func:`_curve_rows`).  Returns (angles, {pair: (K,) mm}).
     """
-    tight = sorted((r for r in results if r.z_gap <= 1e-9 and
-                    r.min_clearance <= CURVE_MAX_CLEARANCE), key=lambda r: r.min_clearance)
-    tight_pairs = [(r.a, r.b) for r in tight[:CURVE_PAIRS]]
+    tight = sorted((r for r in rows if r[1] <= 1e-9 and r[2] <= CURVE_MAX_CLEARANCE),
+                   key=lambda r: r[2])
+    tight_pairs = [r[0] for r in tight[:CURVE_PAIRS]]
     exact = Sweeper(parts, pose_fn, tight_pairs, sweep_tolerance=check.sweep_tolerance,
                     contact_tolerance=check.contact_tolerance,
                     search_length=check.search_length, per_pose=True, cull=cull)

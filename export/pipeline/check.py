@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 
 from export import workers
 from export.formats.json import write_json
-from export.interference.checks import check_picker, check_planter
-from export.interference.sweeper import sweep
+from export.interference.checks import check_picker, check_planter, picker_sweep, planter_sweep
+from export.interference.sweeper import start_sweeps, sweep
 from export.interference.results import check_verdict
 from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.pipeline.context import BuildContext, StageResult
@@ -106,8 +106,22 @@ class CheckReport:
                              bool(self.results))
 
 
+def start_check(mech: Mechanisms, poses: int | None = None, curves: bool = False) -> dict:
+    """The sweeps of :func:`check` started ahead: their plane distances computed on a free
+    job while the caller goes on (the build's parts, gears and assembly stages; numpy
+    only, the solids' part stays for :func:`check`).  {mechanism kind: pending sweep}."""
+    ahead = {}
+    if mech.planter is not None and mech.check.planter:
+        ahead["planter"] = planter_sweep(mech.planter, mech.check, poses, curves=curves,
+                                         ahead=True)
+    if mech.picker is not None and mech.check.picker:
+        ahead["picker"] = picker_sweep(mech.picker, mech.check, poses, curves=curves, ahead=True)
+    start_sweeps(list(ahead.values()))
+    return ahead
+
+
 def check(mech: Mechanisms, poses: int | None = None, progress=None,
-          curves: bool = False, gear_verification=None) -> CheckReport:
+          curves: bool = False, gear_verification=None, ahead: dict | None = None) -> CheckReport:
     """Sweep every mechanism of ``mech`` over its cycle (``[check]`` settings).
 
     ``progress``: optional callable taking one line of text (e.g. print to stderr).
@@ -115,8 +129,10 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
     pairs (``SweepResult.curves``), for plotting.
     ``gear_verification``: the train's mesh verification when already done (the
     build's, on the shipped gear files), or why it could not be done (a text); else it
-    is computed here.
+    is computed here.  ``ahead``: the sweeps :func:`start_check` started (the same
+    ``poses`` and ``curves``).
     """
+    ahead = ahead or {}
     say = progress or (lambda text: None)
     t0 = time.perf_counter()
     rep = CheckReport()
@@ -124,10 +140,12 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
         say(f"planter: sweeping {poses or mech.check.poses} poses"
             + (" and verifying the gear meshes" if mech.check.gear_mesh else ""))
         rep.results.append(check_planter(mech.planter, mech.check, poses, curves=curves,
-                                         gear_verification=gear_verification))
+                                         gear_verification=gear_verification,
+                                         swept=ahead.get("planter")))
     if mech.picker is not None and mech.check.picker:
         say(f"picker: sweeping {poses or mech.check.poses} poses")
-        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves))
+        rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves,
+                                        swept=ahead.get("picker")))
     rep.not_checked = [f"{kind} ([check].{kind} = false)"
                        for kind, model in (("planter", mech.planter), ("picker", mech.picker))
                        if model is not None and not getattr(mech.check, kind)]
@@ -171,7 +189,8 @@ class CheckResult(StageResult):
 def stage_check(ctx: BuildContext) -> CheckResult:
     """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
     from export.plots import plot_clearances            # matplotlib: loaded only to draw
-    report = check(ctx.mechanisms, ctx.poses, curves=True, gear_verification=ctx.gear_verification)
+    report = check(ctx.mechanisms, ctx.poses, curves=True, gear_verification=ctx.gear_verification,
+                   ahead=ctx.check_ahead)
     data = untimed(report)
     write_json(ctx.register("check/check.json"), data)
     workers.in_background(plot_clearances, ctx.register("check/clearance.png"), report.results)

@@ -18,6 +18,7 @@ from export.formats.part_files import profile_pieces, write_profile
 from export.formats.stl import check_stl, write_stl
 from export.parts.duckbill import jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
+from export.pipeline.check import start_check
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
 from export.workers import fork_map
@@ -274,6 +275,9 @@ def fidelity_verdicts(folder: Path, designs: dict, fid) -> dict:
 
 def stage_parts(ctx: BuildContext) -> PartsResult:
     """Parts: STL per part and DXF per plate, each file re-read and checked."""
+    # the interference check's plane distances on a free job while this stage, the gears
+    # and the assembly write their files (its solids' part stays for the check stage)
+    ctx.check_ahead = start_check(ctx.mechanisms, ctx.poses, curves=True)
     folder = ctx.path("parts/x").parent
     designs = {}
     extra = () if ctx.distributor is None else (("distributor", ctx.distributor["parts"]),)
