@@ -67,9 +67,11 @@ def test_a_previous_package_is_replaced_but_not_one_with_user_files(two_builds, 
     import shutil
     out = tmp_path / "pkg"
     shutil.copytree(two_builds[0], out)
-    assert main(["build", "-o", str(out), "--quiet"]) == 0      # our own output: replaced
+    picker = str(ROOT / "export" / "examples" / "picker.toml")  # a cheap package replaces it
+    assert main(["build", picker, "-o", str(out), "--quiet"]) == 0      # our own output: replaced
+    assert not (out / "planter").exists() and (out / "picker").is_dir()
     (out / "notes.txt").write_text("user's")
-    assert main(["build", "-o", str(out), "--quiet"]) == 2      # a user's file inside: refused
+    assert main(["build", picker, "-o", str(out), "--quiet"]) == 2      # a user's file: refused
     assert (out / "notes.txt").exists()
 
 
@@ -196,9 +198,9 @@ def _fast_config(tmp_path, handover=True, **machine):
     if not handover:
         text = re.sub(r"^drop_height = ", "# drop_height = ", text, flags=re.M)
         text = re.sub(r"^\[distributor\]\n(?:[^\[#\n].*\n)*", "", text, flags=re.M)
-    text = text.replace("planter = true           # check the planter", "planter = false")
-    text = text.replace("picker = true            # check the picker", "picker = false")
-    text = text.replace("gear_mesh = true ", "gear_mesh = false ")
+    for key in ("planter", "picker", "gear_mesh"):      # [check]'s switches: no sweep, no mesh
+        text, n = re.subn(rf"^{key} = true\b", f"{key} = false", text, count=1, flags=re.M)
+        assert n == 1, key                              # (a stale pattern made it a full build)
     for k, v in machine.items():
         text, n = re.subn(rf"^{k} = .*$", f"{k} = {v}", text, count=1, flags=re.M)
         assert n == 1
@@ -210,7 +212,7 @@ def _fast_config(tmp_path, handover=True, **machine):
 def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
     cfg = _fast_config(tmp_path, handover=False, forward_speed=180.0)
     out = tmp_path / "slow"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 1
+    assert main(["build", str(cfg), "-o", str(out), "--quiet", "--no-animation"]) == 1
     line = capsys.readouterr().out.strip()
     assert len(line.splitlines()) == 1
     assert ("NOT CLEAN: picker delivers 90.00 plants/min per row < planter plants 120.00 "

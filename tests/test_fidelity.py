@@ -6,6 +6,7 @@ build's own verification (export.formats.fidelity / geargen.compare): the DXF is
 with ezdxf and flattened by ezdxf's own path tools, and boundaries are compared
 through dense point samples and a k-d tree.
 """
+import functools
 import json
 import math
 import os
@@ -57,13 +58,19 @@ def _dense(rings):
     return np.concatenate(pts)
 
 
+@functools.lru_cache(maxsize=8)
+def _read_dxf(path: str):
+    """The file, read once for its layers (the package's files are not changed)."""
+    return ezdxf.readfile(path)
+
+
 def _ezdxf_rings(path, layer):
     """Closed contours of a layer via ezdxf's own flattening (each entity closed here).
 
     ARCs by the entity's own flattening (points on the true circle): ezdxf's path tools
     approximate an arc by cubic Beziers, 2.7e-4 r off the circle on a quarter turn
     (10 um at r = 39 mm), an error of the reader's approximation, not of the file."""
-    doc = ezdxf.readfile(str(path))
+    doc = _read_dxf(str(path))
     pieces = []
     for e in doc.modelspace().query(f'*[layer=="{layer}"]'):
         points = e.flattening(1e-5) if e.dxftype() == "ARC" else ezdxf.path.make_path(e).flattening(1e-5)
@@ -120,14 +127,21 @@ def _distributor_parts(mech):
     return ho["plan"]["parts"]
 
 
-def _design_rings(mech, entry):
-    """The profile rings a DXF entry of parts.json claims to be."""
+def _part_designs(mech):
+    """What the DXFs claim to be: (the duckbill's rings by stem, every other part); the
+    distributor's parts need the machine stage's analysis, so this is computed once."""
+    parts = [p for m in mech.models for p in m.parts] + list(_distributor_parts(mech))
+    return _duckbill_designs(mech), parts
+
+
+def _design_rings(mech, entry, designs=None):
+    """The profile rings a DXF entry of parts.json claims to be (``designs``: from
+    :func:`_part_designs`, for many entries)."""
     from export.formats.part_files import profile_pieces
     stem = Path(entry["path"]).stem
-    duck = _duckbill_designs(mech)
+    duck, parts = _part_designs(mech) if designs is None else designs
     if stem in duck:
         return duck[stem]
-    parts = [p for m in mech.models for p in m.parts] + list(_distributor_parts(mech))
     part = next(p for p in parts if p.name == entry["part"])
     base = part.name.split(".", 1)[1]
     prism = part.prisms[0]
@@ -153,10 +167,11 @@ def test_every_dxf_region_is_its_part_profile(package):
     # the two jaws' flat patterns + the distributor's turntable, floor and frame
     assert len(dxfs) == len(list((out / "parts").rglob("*.dxf"))) == 30
     worst = 0.0
+    designs = _part_designs(mech)
     for e in dxfs:
         path = out / "parts" / e["path"]
         outline, holes = _ezdxf_rings(path, "OUTLINE"), _ezdxf_rings(path, "HOLES")
-        design = _design_rings(mech, e)
+        design = _design_rings(mech, e, designs)
         assert len(outline) == 1 and len(holes) == len(design) - 1, e["path"]
         d = _hausdorff(outline + holes, design)
         worst = max(worst, d)
@@ -271,7 +286,7 @@ def test_seed_without_gears_table_agrees_everywhere(tmp_path):
     out = tmp_path / "out"
     cfg = _config(gears=False, picker=False)
     cfg["check"]["planter"] = False         # the sweep is not what this test is about
-    res = build(cfg, out)
+    res = build(cfg, out, animation=False)  # nor the GIFs
     gears = json.loads((out / "gears" / "gears.json").read_text(encoding="utf-8"))
     dims = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))[
         "mechanisms"]["planter"]["dimensions"]
@@ -358,6 +373,7 @@ def test_openscad_plain_import_gets_the_part(package, tmp_path):
     out, _ = package
     mech = load_mechanisms(_config())
     parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))
+    designs = _part_designs(mech)
     wanted = {"planter/sun.dxf", "planter/idler1.dxf", "planter/housing_back.dxf",
               "planter/arm1.dxf", "picker/rail.dxf", "picker/coupler.dxf", "picker/frame.dxf"}
     for e in (e for e in parts["files"] if e["path"] in wanted):
@@ -368,7 +384,7 @@ def test_openscad_plain_import_gets_the_part(package, tmp_path):
         run = subprocess.run(["openscad", "-o", str(stl), str(scad)], capture_output=True, text=True)
         assert run.returncode == 0, run.stderr
         mesh = trimesh.load_mesh(str(stl))
-        design = _design_rings(mech, e)
+        design = _design_rings(mech, e, designs)
         area = abs(_area(design[0])) - sum(abs(_area(h)) for h in design[1:])
         perim = float(np.sum(np.hypot(*(np.roll(design[0], -1, 0) - design[0]).T)))
         assert len(mesh.split(only_watertight=False)) == 1, e["path"]

@@ -39,7 +39,10 @@ def dense_clearance(case, batch, samples):
     return np.minimum(d.min(axis=-1), clearance_at(case, batch, law, local).min(axis=-1))
 
 
-@pytest.fixture(scope="module", params=[3, 100, 101, 102])
+# two seeds in the default suite, all four in the slow tier (each is 600 designs against a
+# 5760-sample exact reference)
+@pytest.fixture(scope="module", params=[3, 100, pytest.param(101, marks=pytest.mark.slow),
+                                        pytest.param(102, marks=pytest.mark.slow)])
 def population(request):
     from geargen.config import load_toml
     from pathlib import Path
