@@ -142,10 +142,22 @@ def transformed(solid: Solid, M: np.ndarray) -> Solid:
 
 
 def mesh_arrays(solid: Solid) -> tuple[np.ndarray, np.ndarray]:
-    """The solid's triangle mesh: vertices (N, 3) float64 and faces (M, 3) int64."""
+    """The solid's triangle mesh: vertices (N, 3) float64 and faces (M, 3) int64, each
+    face starting at its lexicographically least vertex (x, then y, then z; the winding
+    kept).
+
+    Why: manifold3d 3.0's parallel booleans return the same triangles, in the same order,
+    but some of them from another start vertex from run to run (193 of the seed
+    assembly's 76276), so the STL bytes changed between two builds of one config.
+    """
     mesh = solid.to_mesh()
     verts = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
-    faces = np.asarray(mesh.tri_verts, dtype=np.int64)
+    faces = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
+    if len(faces):
+        rank = np.empty(len(verts), dtype=np.int64)
+        rank[np.lexsort((verts[:, 2], verts[:, 1], verts[:, 0]))] = np.arange(len(verts))
+        first = np.argmin(rank[faces], axis=1)
+        faces = np.take_along_axis(faces, (np.arange(3) + first[:, None]) % 3, axis=1)
     return verts, faces
 
 

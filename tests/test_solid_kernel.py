@@ -86,3 +86,20 @@ def test_the_face_is_the_only_importer_of_manifold3d():
                 if any(n.split(".")[0] == "manifold3d" for n in names):
                     importers.append(path.relative_to(ROOT).as_posix())
     assert sorted(set(importers)) == ["geargen/solid_kernel.py"]
+
+
+def test_mesh_faces_start_at_their_least_vertex_whatever_the_kernel_returns():
+    """The mesh out is canonical per face (manifold3d 3.0 rotated some faces' vertices
+    from run to run): each face starts at its lexicographically least vertex, with the
+    winding of the kernel's face, and the triangles are the kernel's."""
+    square = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]])
+    block = kernel.extrude(kernel.section([square]), 2.0)
+    moved = np.hstack([np.eye(3), [[5.0], [5.0], [1.0]]])
+    solid = kernel.union_solids([block, kernel.transformed(block, moved)])
+    verts, faces = kernel.mesh_arrays(solid)
+    raw = np.asarray(solid.to_mesh().tri_verts, dtype=np.int64)
+    key = [tuple(v) for v in verts]
+    for f, r in zip(faces, raw):
+        assert key[f[0]] == min(key[i] for i in f)
+        k = list(r).index(f[0])
+        assert list(np.roll(r, -k)) == list(f)             # a rotation: the winding kept
