@@ -75,6 +75,7 @@ def relative_poses(duck, alpha) -> dict:
     lev = duck.cam.lever
     out = {"follower": RelPose(alpha, one, zero, P, z2, z2),
            "roller": RelPose(alpha, one, zero, P + lev * u, lev * perp(u), -lev * u)}
+    out["roller_axle"] = out["roller"]                  # held in the lever, on the roller's axis
     A, A1, A2 = dv.horn_pin(alpha)
     out["follower_horn"] = RelPose(alpha + dv.horn_offset, one, zero, P, z2, z2)
     y, y1, y2 = dv.yoke(alpha)
@@ -233,7 +234,7 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
     a2 = (fol.alpha - arm.alpha) / speed ** 2
     rp = relative_poses(duck, alpha)
     bodies = {}
-    for name in ("follower", "roller", "jaw_left", "jaw_right"):
+    for name in ("follower", "roller", "roller_axle", "jaw_left", "jaw_right"):
         b = inertia.get(f"planter.{name}{k}")
         if b is not None:
             bodies[name] = (b.mass, tuple(b.centroid), b.inertia)

@@ -260,12 +260,22 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
     lev = duck.cam.lever * MM
     C, C1 = P + lev * u, lev * al1[:, None] * perp(u)
     C2 = lev * (al2[:, None] * perp(u) - (al1 ** 2)[:, None] * u)
-    out[f"planter.roller{k}"] = _moving_in(arm, a, al1, al2, C, C1, C2, speed)
+    out[f"planter.roller{k}"] = out[f"planter.roller_axle{k}"] = \
+        _moving_in(arm, a, al1, al2, C, C1, C2, speed)       # the axle is held in the lever
+    # held on the arm: the follower's pivot pin, the fixing plates and the stub hinge pins
+    out[f"planter.pivot_pin{k}"] = _moving_in(arm, zero, zero, zero, P, 0 * P, 0 * P, speed)
     # jaws: turned by delta about their hinge h in the beak frame (tip at (L2, 0) on the arm)
     d0, j1, j2 = duck.drive.jaw_angle(a)                     # the drive: delta(alpha)
     d1, d2 = j1 * al1, j2 * al1 ** 2 + j1 * al2
     beak_rot = math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi
     e, H = duck.jaws.hinge
+    tip = np.tile([design.L2 * MM, 0.0], (K, 1))
+    beak = _moving_in(arm, beak_rot * ones, zero, zero, tip, 0 * tip, 0 * tip, speed)
+    out[f"planter.fixing_plate_back{k}"] = out[f"planter.fixing_plate_front{k}"] = beak
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        at = tip + rotate(np.array([s * e, H]) * MM, beak_rot)
+        pin = _moving_in(arm, beak_rot * ones, zero, zero, at, 0 * at, 0 * at, speed)
+        out[f"planter.hinge_pin_{side}_back{k}"] = out[f"planter.hinge_pin_{side}_front{k}"] = pin
     for name, s in (("jaw_left", 1.0), ("jaw_right", -1.0)):
         h = np.array([s * e, H]) * MM
         Rh = rotate(h, s * d0)                                 # R(s delta) h
@@ -336,7 +346,9 @@ def planter_motions(design, case, Phi, speed: float, duckbill=None):
 #: arm; with the spring given, the cam's reaction on the roller and the drive's bars enter
 #: the planet's moment balance too, see _duckbill_moment; without it they are left out).
 PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}", "follower{k}", "roller{k}",
-                "jaw_left{k}", "jaw_right{k}")
+                "jaw_left{k}", "jaw_right{k}", "roller_axle{k}", "pivot_pin{k}",
+                "fixing_plate_back{k}", "fixing_plate_front{k}", "hinge_pin_left_back{k}",
+                "hinge_pin_right_back{k}", "hinge_pin_left_front{k}", "hinge_pin_right_front{k}")
 IDLER_GROUP = ("idler{k}", "idler{k}_shaft")
 
 

@@ -181,9 +181,13 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
               "machine/handover.gif"):
         assert (out / f).is_file()
     ho = s["handover"]
-    # every planter part (16 + the duckbill's 8 instances) against every picker part (8), and
-    # the distributor's 10 (turntable, cups, floor, frame, 6 funnels) against both
-    assert ho["check"]["clean"] is True and ho["check"]["pairs"] == 24 * 8 + 10 * (24 + 8)
+    # every planter part (14 + the duckbill's 13 instances per beak: cam, roller, lever, two
+    # jaws, two fixing plates, four stub hinge pins, pivot pin, roller axle) against every
+    # picker part (8), and the distributor's 10 (turntable, cups, floor, frame, 6 funnels)
+    # against both
+    planter, picker = 14 + 2 * 13, 8
+    assert ho["check"]["clean"] is True
+    assert ho["check"]["pairs"] == planter * picker + 10 * (planter + picker)
     assert len(ho["pots"]) == 6 and all(p["ok"] for p in ho["pots"])
     assert sorted(p["beak_pass"] for p in ho["pots"]) == list(range(1, 7))
     assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(505.0, abs=1e-3)

@@ -405,12 +405,14 @@ def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, plan
 @pytest.fixture(scope="module")
 def part_files(seed, tmp_path_factory):
     from export.parts.config import PlanterParts
-    from export.parts.duckbill import duckbill_parts
+    from export.parts.duckbill import duckbill_layers, duckbill_parts
     from export.pipeline.parts import write_duckbill_parts
     _, d = seed
     folder = tmp_path_factory.mktemp("duckbill_parts")
     material = PlanterParts().material
-    shapes = duckbill_parts(d, 14.0, 45.0, material)
+    z = duckbill_layers(0.0, d.spec)
+    z["arm1"] = (z["lever"][1] + 1.0, z["lever"][1] + 9.0)      # the pins' lengths reach an arm
+    shapes = duckbill_parts(d, 14.0, 45.0, material, z)
     return d, folder, write_duckbill_parts(shapes, d, folder, 45.0)
 
 
@@ -464,19 +466,23 @@ def test_shipped_cam_dxf_touches_the_roller_at_the_designed_follower_angle(part_
 
 def test_jaw_flat_pattern_bend_lines_and_length(part_files):
     from export.formats.flat_pattern import BEND_LAYER, read_back_flat
-    from export.parts.duckbill import bend_deduction
+    from export.parts.duckbill import bend_allowance, bend_deduction, bend_note
     import ezdxf
     d, folder, _ = part_files
     back = read_back_flat(folder / "jaw_left_flat.dxf")
     assert back["outlines"] == 1 and back["holes"] == 2 and len(back["bends"]) == 2
     doc = ezdxf.readfile(str(folder / "jaw_left_flat.dxf"))
     bend = doc.modelspace().query(f'*[layer=="{BEND_LAYER}"]')
-    assert len(bend) == 2 and all(e.dxftype() == "LINE" for e in bend)      # open, never cut
+    # open lines (never cut) and, beside each, what the press brake needs
+    assert sorted(e.dxftype() for e in bend) == ["LINE", "LINE", "TEXT", "TEXT"]
+    assert back["notes"] == [bend_note(1.0)] * 2 and "R 1" in back["notes"][0]
     # face width between the bends = depth - 2 BD; BD of R = t = 1, K = 0.44: 4 - pi/2 * 1.44
     bd = bend_deduction(1.0)
     assert bd == pytest.approx(4.0 - 0.5 * math.pi * 1.44, abs=1e-12)
     (a0, _), (b0, _) = back["bends"]
-    assert b0[1] - a0[1] == pytest.approx(45.0 - 2 * bd, abs=1e-9)
+    # the lines sit at the bend zones' centres: BA / 2 - (R + t) outside the face's flat ends
+    ba = bend_allowance(1.0)
+    assert b0[1] - a0[1] == pytest.approx(45.0 - 2 * bd - 2 * (0.5 * ba - 2.0), abs=1e-9)
     # the bend lines are as long as the jaw's outer edge from the slit to the rear corner
     j = d.jaws
     g = 0.5 * d.spec.jaw_slit
@@ -510,7 +516,8 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
     assert data == res.sections["duckbill"]
     assert ctx.duckbill is not None                  # handed to the parts
-    for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png"):
+    for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png",
+                 "duckbill_drive.png"):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = [k for k in res.verdicts if "pressure angle" in k]
     assert rows == ["duckbill pressure angle 21.55 deg <= 35 deg over the cam turn"]
@@ -557,12 +564,44 @@ def test_build_exit_2_and_nothing_written_for_a_contradictory_window(tmp_path, c
 
 
 def test_part_files_count_what_one_planter_needs(part_files):
-    """Two beaks: a cam, a follower, a roller and two jaws each; two hinge pins and two
-    fixing plates each (the parts' quantity, carried into every file's count)."""
+    """Two beaks: a cam, a follower, a roller and two jaws each; four stub hinge pins, two
+    fixing plates, a pivot pin and a roller axle each (the parts' quantity, carried into every file's count)."""
     _, _, entries = part_files
     counts = {}
     for e in entries:
         counts.setdefault(e["part"], set()).add(e["count"])
     assert counts == {"planter.cam": {2}, "planter.follower": {2}, "planter.roller": {2},
                       "planter.jaw_left": {2}, "planter.jaw_right": {2},
-                      "planter.hinge_pin": {4}, "planter.fixing_plate": {4}}
+                      "planter.hinge_pin": {8}, "planter.fixing_plate": {4},
+                      "planter.pivot_pin": {2}, "planter.roller_axle": {2}}
+
+
+def test_jaw_bent_from_its_flat_pattern_on_a_press_brake(part_files):
+    """Bend the shipped flat pattern as a press brake does, from what the DXF states (lines
+    at the bend zones' centres, R, K, t in the note): the bent jaw's outer depth and its
+    hinge holes' distance from the face, against the bent STL and the fixing plate."""
+    import re
+    import trimesh
+    from export.formats.dxf import read_contours
+    from export.formats.flat_pattern import read_back_flat
+    d, folder, _ = part_files
+    back = read_back_flat(folder / "jaw_left_flat.dxf")
+    m = re.search(r"INSIDE R ([0-9.]+), K ([0-9.]+), SHEET ([0-9.]+)", back["notes"][0])
+    R, K, t = (float(v) for v in m.groups())
+    ba = 0.5 * math.pi * (R + K * t)
+    (a0, _), (b0, _) = back["bends"]
+    y_lo, y_hi = a0[1], b0[1]
+    # outer depth: the flat between the two zones' far edges, plus R + t each side
+    depth = (y_hi - y_lo) - ba + 2.0 * (R + t)
+    stl = trimesh.load_mesh(str(folder / "jaw_left.stl"))
+    assert depth == pytest.approx(float(np.ptp(stl.vertices[:, 2])), abs=0.05)
+    # the hinge hole of the lower flange: its centre's distance below the lower line, on the
+    # flange bent up, is its distance from the face's outer surface
+    _, holes, _ = read_contours(folder / "jaw_left_flat.dxf", "HOLES")
+    centres = sorted((np.asarray(h, float).mean(axis=0) for h in holes), key=lambda c: c[1])
+    v_flat = (y_lo - 0.5 * ba) - centres[0][1] + (R + t)
+    e, H = d.jaws.hinge
+    a = d.jaws.half_angle
+    # the hinge's distance from the face's outer line in the beak frame (the plate's hole)
+    v_plate = abs(e * math.cos(a) - H * math.sin(a))
+    assert v_flat == pytest.approx(v_plate, abs=0.05)

@@ -109,7 +109,8 @@ def _duckbill_designs(mech):
     """Stem -> rings of the duckbill's plate shapes and the jaws' flat patterns."""
     from export.parts.duckbill import duckbill_parts, jaw_flat_pattern
     pm = mech.planter
-    shapes = duckbill_parts(pm.duckbill, pm.dims.run_bore_d, pm.dims.beak_depth, pm.settings.material)
+    shapes = duckbill_parts(pm.duckbill, pm.dims.run_bore_d, pm.dims.beak_depth, pm.settings.material,
+                            pm.dims.z)
     out = {p.name.split(".", 1)[1]: list(p.prisms[0].profile.rings) for p in shapes if p.plate}
     flat, _ = jaw_flat_pattern(pm.duckbill, pm.dims.beak_depth)
     out["jaw_left_flat"] = list(flat.rings)
@@ -216,6 +217,10 @@ def test_only_outline_and_holes_are_closed(package):
         doc = ezdxf.readfile(str(path))
         ends, other = [], []
         for e in doc.modelspace():
+            if e.dxftype() == "TEXT":
+                # the flat patterns' bend notes: text on BEND, no geometry a reader joins
+                assert e.dxf.layer == "BEND", (path.name, e.dxf.layer)
+                continue
             pts = _endpoints(e)
             ends.append(pts)
             if e.dxf.layer not in ("OUTLINE", "HOLES"):
@@ -243,8 +248,9 @@ def test_only_outline_and_holes_are_closed(package):
 def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
     out, res = package
     stls = sorted((out / "parts").rglob("*.stl"))
-    assert len(stls) == 42          # 25 of the mechanisms + the duckbill's 7 shapes + the
-    #                                 distributor's turntable, floor, cup, frame and 6 funnels
+    assert len(stls) == 44          # 25 of the mechanisms + the duckbill's 9 shapes (with the
+    #                                 pivot pin and roller axle) + the distributor's turntable,
+    #                                 floor, cup, frame and 6 funnels
     for path in stls:
         mesh = trimesh.load_mesh(str(path), file_type="stl")
         bodies = mesh.split(only_watertight=False)

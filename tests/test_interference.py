@@ -131,9 +131,10 @@ def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
     d = seed_report.as_dict()
     planter = [p for p in d["pairs"] if p["mechanism"] == "planter"]
     picker = [p for p in d["pairs"] if p["mechanism"] == "picker"]
-    # 24 planter parts (14 + per beak: cam, roller, lever, two jaws): 276 pairs - 25 joined
-    # - 4 in mesh = 247, + 22 parts / seedling (not beak 2's jaws)
-    assert len(planter) == 269
+    # 40 planter parts (14 + per beak: cam, roller, lever, two jaws, two fixing plates, four
+    # stub hinge pins, pivot pin, roller axle): 780 pairs - 55 joined - 4 in mesh = 721,
+    # + 40 against the seedling
+    assert len(planter) == 761
     names = seed_mech.planter.names
     listed = {(p["a"], p["b"]) for p in planter}
     excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}

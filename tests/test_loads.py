@@ -349,8 +349,8 @@ def test_planter_mesh_forces_balance_the_carrier(planter_case):
     mesh split leaves out) within 1.5 % of the peak torque (0.7 % on the seed case)."""
     model, inertia = planter_case
     Phi = np.radians(np.arange(0, 360, 3.0) + 0.1)
-    duck = ("cam", "follower", "roller", "jaw_left", "jaw_right")
-    rigid = {k: v for k, v in inertia.items() if not k.split(".")[1].rstrip("12") in duck}
+    duck = {p.name for p in model.parts if p.shape}        # the duckbill's posed instances
+    rigid = {k: v for k, v in inertia.items() if k not in duck}
     L, T = _carrier_newton_euler(model, rigid, None, Phi)
     np.testing.assert_allclose(T, L.torque, rtol=0, atol=1e-7 * np.abs(L.torque).max())
     Ld, Td = _carrier_newton_euler(model, inertia, model.duckbill, Phi)

@@ -31,12 +31,18 @@ def written(mech, tmp_path_factory):
     return out, manifest
 
 
+#: Each beak's posed duckbill parts, in the model's order.
+DUCKBILL_INSTANCES = ("cam", "roller", "follower", "jaw_left", "jaw_right", "pivot_pin",
+                      "roller_axle", "hinge_pin_left_back", "hinge_pin_right_back",
+                      "hinge_pin_left_front", "hinge_pin_right_front", "fixing_plate_back",
+                      "fixing_plate_front")
+
+
 def test_seed_has_both_mechanisms_and_every_part(mech):
     assert [p.name.split(".")[1] for p in mech.planter.parts] == [
         "frame", "housing", "sun", "idler1", "idler2", "planet1", "planet2", "sun_shaft",
         "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
-        "cam1", "roller1", "follower1", "jaw_left1", "jaw_right1",
-        "cam2", "roller2", "follower2", "jaw_left2", "jaw_right2"]
+        *[f"{n}{k}" for k in (1, 2) for n in DUCKBILL_INSTANCES]]
     assert [p.name.split(".")[1] for p in mech.picker.parts] == [
         "frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
     assert not any(p.placeholder for p in mech.planter.parts)
@@ -74,12 +80,12 @@ def test_every_stl_watertight_wound_positive(written):
     stls = sorted(out.rglob("*.stl"))
     # one body per file: the picker block is four plates (back and front cheek, two
     # side pieces), one file each; the six claws are one file with count 6; the
-    # duckbill adds its 7 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate)
-    # in place of the two solid beaks
-    assert len(stls) == 32
+    # duckbill adds its 9 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate,
+    # pivot pin, roller axle) in place of the two solid beaks
+    assert len(stls) == 34
     counts = {e["path"]: e["count"] for e in manifest["files"] if e["kind"] == "stl"}
     assert counts["picker/claws.stl"] == 6 and counts["picker/block_sides_1.stl"] == 1
-    assert counts["planter/jaw_left.stl"] == 2 and counts["planter/hinge_pin.stl"] == 4
+    assert counts["planter/jaw_left.stl"] == 2 and counts["planter/hinge_pin.stl"] == 8
     for f in stls:
         info = check_stl(f)
         assert info.ok and info.watertight and info.winding_consistent and info.volume > 0, \
@@ -106,12 +112,20 @@ def test_stl_volume_matches_the_solid(written, mech):
     vol = {p["name"]: p["volume"] for p in manifest["mechanisms"]["planter"]["parts"]}
     info = check_stl(out / "planter" / "arm1.stl")
     assert info.volume == pytest.approx(vol["planter.arm1"], rel=1e-6)
-    # arm: hull of two circles of the arm width, 8 mm thick, less the bore (within 0.5 %)
-    d = mech.planter.dims
+    # arm: hull of two circles of the arm width, 8 mm thick, from the bore to its end
+    # ARM_END_CLEARANCE above the beak's rear, less the bore, the follower's pivot hole and
+    # the fixing plate's two bolt holes (within 0.5 %)
+    from export.parts.duckbill import arm_holes
+    from export.parts.planter import ARM_END_CLEARANCE
+    d, pm = mech.planter.dims, mech.planter
     wedge = d.beak_local
-    L = float(np.hypot(*(0.5 * (wedge[1] + wedge[2]))))
+    rear = 0.5 * (wedge[1] + wedge[2])
+    up = (rear - wedge[0]) / np.linalg.norm(rear - wedge[0])
     w = d.arm_w
-    expected = (L * w + math.pi * w * w / 4 - math.pi * d.bore_d ** 2 / 4) * 8.0
+    L = float(np.linalg.norm(rear + (0.5 * w + ARM_END_CLEARANCE) * up))
+    holes = sum(math.pi * dia ** 2 / 4 for _, dia in arm_holes(pm.duckbill, pm.cfg.design,
+                                                               pm.cfg.case))
+    expected = (L * w + math.pi * w * w / 4 - math.pi * d.bore_d ** 2 / 4 - holes) * 8.0
     assert vol["planter.arm1"] == pytest.approx(expected, rel=5e-3)
 
 

@@ -16,9 +16,9 @@ from geargen.polyline import region_area
 BEND_LAYER = "BEND"
 
 
-def flat_pattern_bytes(profile: Profile, bends) -> bytes:
+def flat_pattern_bytes(profile: Profile, bends, note: str = "") -> bytes:
     """Flat pattern DXF bytes: the part writer's outline and holes (one piece), plus open
-    bend LINEs on BEND."""
+    bend LINEs on BEND with ``note`` (radius, K-factor, angle, direction) as TEXT beside each."""
     (data,) = profile_dxf_pieces(_start_off_the_bends(profile, bends))
     with fixed_metadata():
         doc = ezdxf.read(io.StringIO(data.decode("utf-8")))
@@ -29,6 +29,9 @@ def flat_pattern_bytes(profile: Profile, bends) -> bytes:
     for p0, p1 in bends:
         msp.add_line((float(p0[0]), float(p0[1])), (float(p1[0]), float(p1[1])),
                      dxfattribs={"layer": BEND_LAYER})
+        if note:
+            mid = (0.5 * (float(p0[0]) + float(p1[0])), 0.5 * (float(p0[1]) + float(p1[1])) + 0.5)
+            msp.add_text(note, height=1.5, dxfattribs={"layer": BEND_LAYER, "insert": mid})
     return doc_bytes(doc)
 
 
@@ -48,10 +51,10 @@ def _start_off_the_bends(profile: Profile, bends) -> Profile:
     return Profile(tuple(rings))
 
 
-def write_flat_pattern(path, profile: Profile, bends) -> Path:
+def write_flat_pattern(path, profile: Profile, bends, note: str = "") -> Path:
     """Write :func:`flat_pattern_bytes` to ``path``."""
     path = Path(path)
-    path.write_bytes(flat_pattern_bytes(profile, bends))
+    path.write_bytes(flat_pattern_bytes(profile, bends, note))
     return path
 
 
@@ -61,5 +64,7 @@ def read_back_flat(path) -> dict:
     _, holes, _ = read_contours(path, "HOLES", doc=doc)
     lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
              for e in doc.modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
+    notes = [e.dxf.text for e in doc.modelspace().query(f'TEXT[layer=="{BEND_LAYER}"]')]
     area = region_area(outlines, holes)
-    return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines}
+    return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines,
+            "notes": notes}

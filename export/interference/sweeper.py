@@ -211,6 +211,8 @@ class Sweeper:
                 todo.append(pair)
         if todo:
             self._refine(todo, out, period / K)
+            for pair in todo:       # a refined minimum stays in the swept turn's range
+                out[pair][1] = float(angles[0] + (out[pair][1] - angles[0]) % period)
         return out, curves, T
 
     def _refine(self, todo: list, out: dict, step: float) -> None:

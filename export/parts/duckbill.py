@@ -31,6 +31,7 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.geometry import Part, Prism, Profile, rigid, rigid_about
+from export.parts.joints import Fit, hole, pin_section
 from geargen import solid_kernel as kernel
 from geargen.config import ConfigError
 from linkage.duckbill import DuckbillDesign
@@ -42,7 +43,48 @@ BEAKS = 2
 #: Material role of each duckbill part (``[parts.planter.materials]`` names the material).
 ROLES = {"planter.cam": "cam", "planter.follower": "follower", "planter.roller": "roller",
          "planter.jaw_left": "jaw", "planter.jaw_right": "jaw", "planter.hinge_pin": "hinge_pin",
-         "planter.fixing_plate": "fixing_plate"}
+         "planter.fixing_plate": "fixing_plate", "planter.pivot_pin": "hinge_pin",
+         "planter.roller_axle": "hinge_pin"}
+
+
+def fits(d: DuckbillDesign) -> dict:
+    """The fit of each of the duckbill's pins (export.parts.joints): running where a part
+    turns on its pin, fixed where the pin is held."""
+    n = d.spec.pin_diameter
+    return {"running": Fit(n, "running"), "fixed": Fit(n, "fixed")}
+
+
+def bolt_centres(d: DuckbillDesign) -> list[tuple[float, float]]:
+    """The fixing plate's two bolt holes (beak frame): on the axis above the jaws."""
+    s, j = d.spec, d.jaws
+    hole_r = 0.5 * s.fixing_hole_diameter
+    top = j.length + 2.5 * s.pin_diameter + 10.0
+    return [(0.0, top), (0.0, top - 2.0 * hole_r - 6.0)]
+
+
+def arm_holes(d: DuckbillDesign, design, case) -> list[tuple[tuple[float, float], float]]:
+    """Holes the duckbill needs in the planting arm (arm frame): the follower's pivot pin
+    (held in the arm: the fixed fit's hole) and the fixing plate's two bolts."""
+    rot = math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi
+    ex = np.array([math.cos(rot), math.sin(rot)])
+    ey = np.array([-ex[1], ex[0]])
+    T = np.array([design.L2, 0.0])
+    out = [(tuple(float(v) for v in d.cam.pivot), fits(d)["fixed"].hole_diameter)]
+    for x, y in bolt_centres(d):
+        c = T + x * ex + y * ey
+        out.append(((float(c[0]), float(c[1])), d.spec.fixing_hole_diameter))
+    return out
+
+
+def bend_allowance(t: float) -> float:
+    """Length of the neutral fibre through a 90 deg bend with inside radius t, K = 0.44 (mm)."""
+    return 0.5 * math.pi * (t + K_FACTOR * t)
+
+
+def bend_note(t: float) -> str:
+    """What the press brake needs, written beside each bend line on layer BEND."""
+    return (f"BEND UP 90 DEG, INSIDE R {t:g}, K {K_FACTOR:g}, SHEET {t:g} "
+            f"(LINE AT THE BEND ZONE CENTRE, ALLOWANCE {bend_allowance(t):.4f})")
 
 
 def bend_deduction(t: float) -> float:
@@ -65,7 +107,7 @@ def _flange_section(d: DuckbillDesign):
     top = min(H, h)
     tri = g2.polygon(np.array([[g, g * k], [top / k, top], [g, top]]))
     ear = g2.circle((e, H), 0.5 * s.pin_diameter + 4.0)
-    return g2.union([tri, ear]) - g2.circle((e, H), 0.5 * s.pin_diameter)
+    return g2.union([tri, ear]) - hole((e, H), fits(d)["running"].hole_diameter)
 
 
 def _strip_section(d: DuckbillDesign):
@@ -101,7 +143,10 @@ def jaw_flat_pattern(d: DuckbillDesign, depth: float):
             rings.append(np.column_stack([u, y]))
         pieces.append(kernel.section(rings, "even_odd"))
     flat = g2.union(pieces)
-    bends = [((0.0, 0.0), (L, 0.0)), ((0.0, D), (L, D))]
+    # each bend zone (its allowance long) starts R + t from the bent flange's outer face line:
+    # the line is drawn at its centre
+    yb = 0.5 * bend_allowance(t) - 2.0 * t
+    bends = [((0.0, yb), (L, yb)), ((0.0, D - yb), (L, D - yb))]
     return Profile.of(flat), bends
 
 
@@ -114,15 +159,15 @@ def _cam_part(d: DuckbillDesign, run_bore_d: float) -> Part:
     gamma = np.linspace(0.0, 2.0 * math.pi, 1440, endpoint=False)
     prof = d.cam.profile(gamma)
     r_min = d.min_profile_radius
-    hole = 0.5 * s.fixing_hole_diameter
+    hole_r = 0.5 * s.fixing_hole_diameter
     # the housing carries the cam: its bore clears the turning planet shaft by 1 mm radially
     cam_bore = run_bore_d + 2.0
     r_bolt = 0.5 * (0.5 * cam_bore + r_min)
-    if r_bolt - hole - 0.5 * cam_bore < 2.0 or r_min - r_bolt - hole < 2.0:
+    if r_bolt - hole_r - 0.5 * cam_bore < 2.0 or r_min - r_bolt - hole_r < 2.0:
         raise ConfigError(f"{KEY}.base_radius", s.base_radius,
                           f"a cam with room for its bore ({cam_bore:g} mm) and fixing holes "
                           f"({s.fixing_hole_diameter:g} mm): smallest profile radius {r_min:.2f} mm")
-    holes = [g2.circle((r_bolt * math.cos(a), r_bolt * math.sin(a)), hole)
+    holes = [hole((r_bolt * math.cos(a), r_bolt * math.sin(a)), s.fixing_hole_diameter)
              for a in np.radians([90.0, 210.0, 330.0])]
     cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
     return Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
@@ -135,12 +180,17 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
     """The oscillating follower lever (pivot and roller axle bores) and its roller."""
     s = d.spec
     pin = 0.5 * s.pin_diameter
+    run, fix = fits(d)["running"], fits(d)["fixed"]
+    # the lever turns on its pivot pin (held in the arm) and holds the roller's axle
     lever = g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)], [0.5 * s.lever_width] * 2) - \
-        g2.circle((0.0, 0.0), pin) - g2.circle((s.lever_length, 0.0), pin)
+        hole((0.0, 0.0), run.hole_diameter) - hole((s.lever_length, 0.0), fix.hole_diameter)
     if s.roller_radius <= pin + 1.5:
         raise ConfigError(f"{KEY}.roller_radius", s.roller_radius,
                           f"> pin_diameter / 2 + 1.5 mm ({pin + 1.5:g} mm) to carry its axle")
-    roller = g2.circle((0.0, 0.0), s.roller_radius) - g2.circle((0.0, 0.0), pin)
+    # the running surface: a circle to ROLLER_TOLERANCE (a polygon of 0.05 mm chords made
+    # the lever jitter 0.1 deg as it rolled over the corners)
+    roller = g2.circle((0.0, 0.0), s.roller_radius, ROLLER_TOLERANCE) - \
+        hole((0.0, 0.0), run.hole_diameter)
     return [Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
                  plate=True, note="oscillating follower lever (pivot, roller axle)",
                  role=ROLES["planter.follower"], color=(90, 90, 200, 255), quantity=BEAKS),
@@ -148,6 +198,33 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
             Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness - LAYER_GAP),),
                  plate=True, note="cam roller", role=ROLES["planter.roller"],
                  color=(60, 60, 60, 255), quantity=BEAKS)]
+
+
+#: The fixing plates' thickness (mm).
+PLATE_THICKNESS = 4.0
+#: Chord tolerance of the roller's running surface (mm).
+ROLLER_TOLERANCE = 0.002
+
+
+def pin_spans(z: dict) -> dict:
+    """z ranges of the follower's pivot pin (the lever's layer through the arms) and the
+    roller's axle (the roller's and the lever's layers)."""
+    arm_top = max(v[1] for k, v in z.items() if k.startswith("arm"))
+    return {"pivot_pin": (z["lever"][0], arm_top), "roller_axle": (z["roller"][0], z["lever"][1])}
+
+
+def _pin_parts(d: DuckbillDesign, z: dict) -> list[Part]:
+    """The follower's pivot pin and the roller's axle: ISO 2338 parallel pins held by circlips."""
+    fit = fits(d)["fixed"]
+    sec = Profile.of(pin_section((0.0, 0.0), fit.pin_diameter))
+    out = []
+    for name, note in (("pivot_pin", "follower pivot"), ("roller_axle", "roller axle")):
+        z0, z1 = pin_spans(z)[name]
+        out.append(Part(f"planter.{name}", (Prism(sec, 0.0, z1 - z0),), plate=False,
+                        note=f"{note}: ISO 2338 {fit.nominal:g} {fit.pin_class} parallel pin, "
+                             f"circlips; fits {fits(d)['running'].label}, {fit.label}",
+                        role=ROLES[f"planter.{name}"], color=(60, 60, 60, 255), quantity=BEAKS))
+    return out
 
 
 def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
@@ -167,31 +244,37 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
     """The hinge pin and the fixing plate (one each side of the jaws), beak frame."""
     s, j = d.spec, d.jaws
     pin = 0.5 * s.pin_diameter
-    hole = 0.5 * s.fixing_hole_diameter
-    pin_sec = g2.circle((0.0, 0.0), pin)
+    fix = fits(d)["fixed"]
+    pin_sec = pin_section((0.0, 0.0), fix.pin_diameter)
     e, H = j.hinge
-    top = (0.0, j.length + 2.5 * s.pin_diameter + 10.0)
+    top, low = bolt_centres(d)
     plate = g2.hull_circles([(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]) - \
-        g2.circle((e, H), pin) - g2.circle((-e, H), pin) - \
-        g2.circle(top, hole) - g2.circle((0.0, top[1] - 2.0 * hole - 6.0), hole)
+        hole((e, H), fix.hole_diameter) - hole((-e, H), fix.hole_diameter) - \
+        hole(top, s.fixing_hole_diameter) - hole(low, s.fixing_hole_diameter)
+    # a stub pin through each fixing plate and the jaw's flange beside it: a pin across the
+    # whole beak would stand in the pot's path (the hinges are 24.5 mm apart, the pot 30 mm)
     return [Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
-                                             depth + plate_thickness),),
-                 plate=False, note="through both flanges and both fixing plates",
-                 role=ROLES["planter.hinge_pin"], color=(60, 60, 60, 255), quantity=2 * BEAKS),
+                                             d.jaws.thickness + 1.0),),
+                 plate=False, note=f"stub hinge pin through a fixing plate and a jaw flange: "
+                                   f"ISO 2338 {fix.nominal:g} {fix.pin_class}, circlip; fits "
+                                   f"{fits(d)['running'].label} (jaws), {fix.label} (plates)",
+                 role=ROLES["planter.hinge_pin"], color=(60, 60, 60, 255), quantity=4 * BEAKS),
             Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
-                 plate=True, note="beak fixing plate: hinge pin holes, two bolts to the arm",
+                 plate=True, note=f"beak fixing plate: hinge pin holes, two ISO 4762 M5 screws "
+                                  f"to the arm in {s.fixing_hole_diameter:g} mm clearance holes "
+                                  f"(ISO 273 medium)",
                  role=ROLES["planter.fixing_plate"], color=(120, 120, 130, 255),
                  quantity=2 * BEAKS)]
 
 
-def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
-                   plate_thickness: float = 4.0) -> list[Part]:
+def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material, z: dict,
+                   plate_thickness: float = PLATE_THICKNESS) -> list[Part]:
     """The duckbill's parts (one of each shape; its ``quantity`` says how many).
 
     ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
     """
     parts = ([_cam_part(d, run_bore_d)] + _follower_parts(d) + _jaw_parts(d, depth)
-             + _hinge_parts(d, depth, plate_thickness))
+             + _hinge_parts(d, depth, plate_thickness) + _pin_parts(d, z))
     return [replace(p, material=material(p.role)) for p in parts]
 
 
@@ -232,12 +315,22 @@ def model_parts(shapes, z: dict) -> list[Part]:
     ``files = False`` and the ``shape`` they are.
     """
     shapes = {p.name: p for p in shapes}
+    spans = pin_spans(z)
     out = []
     for k in (1, 2):
-        for name, layer in (("cam", "cam"), ("roller", "roller"), ("follower", "lever"),
-                            ("jaw_left", f"beak{k}"), ("jaw_right", f"beak{k}")):
-            src = shapes[f"planter.{name}"]
-            z0 = z[layer][0]
+        b0, b1 = z[f"beak{k}"]
+        # the front stubs: the same pin the other way round, from the front plate's face in
+        front = b1 + PLATE_THICKNESS - shapes["planter.hinge_pin"].prisms[0].z1
+        for name, shape, z0 in (
+                ("cam", "cam", z["cam"][0]), ("roller", "roller", z["roller"][0]),
+                ("follower", "follower", z["lever"][0]), ("jaw_left", "jaw_left", b0),
+                ("jaw_right", "jaw_right", b0), ("pivot_pin", "pivot_pin", spans["pivot_pin"][0]),
+                ("roller_axle", "roller_axle", spans["roller_axle"][0]),
+                ("hinge_pin_left_back", "hinge_pin", b0), ("hinge_pin_right_back", "hinge_pin", b0),
+                ("hinge_pin_left_front", "hinge_pin", front), ("hinge_pin_right_front", "hinge_pin", front),
+                ("fixing_plate_back", "fixing_plate", b0 - PLATE_THICKNESS),
+                ("fixing_plate_front", "fixing_plate", b1)):
+            src = shapes[f"planter.{shape}"]
             prisms = tuple(Prism(p.profile, p.z0 + z0, p.z1 + z0, p.label) for p in src.prisms)
             out.append(Part(f"planter.{name}{k}", prisms, plate=src.plate, material=src.material,
                             note=src.note + f" (branch {k})", color=src.color, role=src.role,
@@ -270,9 +363,18 @@ def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
         out[f"planter.roller{k}"] = T_arm @ rigid(alpha, C[:, 0], C[:, 1])
         T_beak = T_arm @ rigid(np.full_like(alpha, beak_rot), np.full_like(alpha, design.L2),
                                np.zeros_like(alpha))
+        # held in the arm: it does not turn with the lever
+        out[f"planter.pivot_pin{k}"] = T_arm @ rigid(np.zeros_like(alpha), np.full_like(alpha, P[0]),
+                                                     np.full_like(alpha, P[1]))
+        out[f"planter.roller_axle{k}"] = out[f"planter.roller{k}"]
+        out[f"planter.fixing_plate_back{k}"] = out[f"planter.fixing_plate_front{k}"] = T_beak
         for name, sgn in (("jaw_left", 1.0), ("jaw_right", -1.0)):
             turn = rigid_about(sgn * delta, (sgn * e, Hh))      # the jaw about its hinge
             out[f"planter.{name}{k}"] = T_beak @ turn
+            side = name.split("_")[1]
+            at = T_beak @ rigid(np.zeros_like(alpha), np.full_like(alpha, sgn * e),
+                                np.full_like(alpha, Hh))
+            out[f"planter.hinge_pin_{side}_back{k}"] = out[f"planter.hinge_pin_{side}_front{k}"] = at
     return out
 
 
@@ -283,9 +385,19 @@ def duckbill_joins() -> dict:
         j[("planter.housing", f"planter.cam{k}")] = "cam bolted to the housing front plate"
         j[(f"planter.cam{k}", f"planter.roller{k}")] = \
             "roller rides on the cam (contact verified by the independent contact check)"
-        j[(f"planter.follower{k}", f"planter.roller{k}")] = "roller on its axle in the lever"
-        j[(f"planter.arm{k}", f"planter.follower{k}")] = "lever pivoted on the arm (fixing plate)"
-        for side in ("jaw_left", "jaw_right"):
-            j[(f"planter.arm{k}", f"planter.{side}{k}")] = \
-                "jaw hinged on the fixing plate bolted to the arm's end (the arm's end stands in for it)"
+        j[(f"planter.follower{k}", f"planter.roller{k}")] = "roller beside its lever, on one axle"
+        run, fix = "running fit E8/m6", "held, fit H7/m6"
+        j[(f"planter.arm{k}", f"planter.pivot_pin{k}")] = f"follower pivot pin in the arm ({fix})"
+        j[(f"planter.follower{k}", f"planter.pivot_pin{k}")] = f"lever turns on its pivot pin ({run})"
+        j[(f"planter.follower{k}", f"planter.roller_axle{k}")] = f"roller axle in the lever ({fix})"
+        j[(f"planter.roller{k}", f"planter.roller_axle{k}")] = f"roller turns on its axle ({run})"
+        j[(f"planter.arm{k}", f"planter.fixing_plate_back{k}")] = \
+            "fixing plate bolted to the arm's back face (2 x ISO 4762 M5)"
+        for side in ("left", "right"):
+            for plate in ("back", "front"):
+                pin = f"planter.hinge_pin_{side}_{plate}{k}"
+                j[(f"planter.jaw_{side}{k}", pin)] = f"jaw turns on its hinge pin ({run})"
+                j[(f"planter.fixing_plate_{plate}{k}", pin)] = f"hinge pin held in the plate ({fix})"
+                j[(f"planter.fixing_plate_{plate}{k}", f"planter.jaw_{side}{k}")] = \
+                    "jaw flange turns against the fixing plate's face (the hinge)"
     return j

@@ -49,9 +49,10 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.assembly import planter_cycle, planter_transforms
-from export.parts.duckbill import (duckbill_joins, duckbill_layers, duckbill_parts, duckbill_stack,
+from export.parts.duckbill import (arm_holes, duckbill_joins, duckbill_layers, duckbill_parts, duckbill_stack,
                                    model_parts)
 from export.parts.geometry import Part, PartSet, Prism, Profile
+from export.parts.joints import hole
 from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
 from geargen.config import ConfigError
 from geargen.gears import GearPair
@@ -99,6 +100,9 @@ class PlanterDims:
     z: dict
     beak_local: np.ndarray
 
+
+#: The arm's rounded end stops this far above the beak's rear (mm): clear of the jaws' flanges.
+ARM_END_CLEARANCE = 2.0
 
 #: Pairs joined to each other (never swept) and why.
 PLANTER_JOINS = {
@@ -317,11 +321,17 @@ def _shaft_parts(d: PlanterDims, gear_tol: float) -> list[Part]:
                     f"housing bearings -> planet {k} -> arm {k}") for k in (1, 2)])
 
 
-def _arm_parts(cfg: PlanterConfig, d: PlanterDims, bore) -> list[Part]:
-    """The two arms, planet bore to the beak's rear (arm frame)."""
+def _arm_parts(cfg: PlanterConfig, d: PlanterDims, bore, duck) -> list[Part]:
+    """The two arms (arm frame), planet bore to just above the beak's rear: the jaws turn
+    between the fixing plates, the back one bolted to the arm's back face; holes for the
+    follower's pivot pin and the plate's two bolts."""
     wedge = d.beak_local
     rear_c = 0.5 * (wedge[1] + wedge[2])
-    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(rear_c)], [d.arm_w / 2] * 2) - bore())
+    up = (rear_c - wedge[0]) / np.linalg.norm(rear_c - wedge[0])      # up the beak axis
+    end = rear_c + (0.5 * d.arm_w + ARM_END_CLEARANCE) * up
+    holes = [hole(c, dia) for c, dia in arm_holes(duck, cfg.design, cfg.case)]
+    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(end)], [d.arm_w / 2] * 2) - bore()
+                          - g2.union(holes))
     return [Part(f"planter.arm{k}", (Prism(arm_prof, *d.z[f"arm{k}"]),), plate=True, role="arm",
                  note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"])
             for k in (1, 2)]
@@ -355,14 +365,14 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     # the unions of the assembly exact)
     gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
     bore = lambda: g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol)     # noqa: E731
+    # the duckbill (SPEC §1b): cam, roller, follower, pins, fixing plates and the two jaws
+    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
     parts = ([_frame_part(cfg, pp, d, bore), _housing_part(pp, d)]
              + _gear_parts(d, pair, sun_body, idler_body, bore)
-             + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore))
+             + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore, duck))
     # materials by part role from [parts.planter.materials] (names of the material table)
     parts = [replace(p, material=pp.material(p.role)) for p in parts]
-    # the duckbill (SPEC §1b): cam, roller, follower and the two jaws of each beak
-    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
-    shapes = tuple(duckbill_parts(duck, d.run_bore_d, d.beak_depth, pp.material))
+    shapes = tuple(duckbill_parts(duck, d.run_bore_d, d.beak_depth, pp.material, d.z))
     parts += model_parts(shapes, d.z)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
                         A0=A0, train=train, duckbill=duck, duckbill_shapes=shapes)

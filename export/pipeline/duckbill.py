@@ -6,7 +6,7 @@ from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
 from export.report.duckbill import duckbill_design, duckbill_summary
 
-PLOTS = ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png")
+PLOTS = ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png", "duckbill_drive.png")
 
 
 def stage_duckbill(ctx: BuildContext) -> StageResult | None:

@@ -12,10 +12,12 @@ from linkage.duckbill import EVENTS, DuckbillDesign
 
 @default_style
 def plot_duckbill(folder, d: DuckbillDesign) -> list[str]:
-    """Three PNGs: jaw angle and gap against chi, pressure angle against cam angle, the cam."""
+    """Four PNGs: jaw angle and gap against chi, pressure angle against cam angle, the cam,
+    the drive's jaw angle and transmission angles against the follower swing."""
     names = []
     for name, draw in (("duckbill_opening.png", opening_figure),
-                       ("duckbill_pressure.png", pressure_figure), ("duckbill_cam.png", cam_figure)):
+                       ("duckbill_pressure.png", pressure_figure), ("duckbill_cam.png", cam_figure),
+                       ("duckbill_drive.png", drive_figure)):
         save_png(draw(d), Path(folder) / name, REPORT_DPI)
         names.append(name)
     return names
@@ -76,4 +78,37 @@ def cam_figure(d: DuckbillDesign):
     ax.set_aspect("equal")
     ax.set_title(f"cam (plate frame at target 1); convex rho_min {d.min_convex_radius:.2f} mm")
     ax.legend(fontsize=8, loc="lower left")
+    return fig
+
+
+def drive_figure(d: DuckbillDesign):
+    """The drive: jaw angle against the follower swing with the angle the pot needs and the
+    designed opening; the transmission angle of each joint over the stroke with its limit."""
+    v = d.drive
+    s = np.linspace(0.0, v.swing_open, 241)
+    delta, _ = v.jaw_of_swing(s)
+    mu = v.transmission_angles(v.alpha_closed - s)
+    fig = new_figure(11, 4.4)
+    a1, a2 = fig.subplots(1, 2)
+    a1.plot(np.degrees(s), np.degrees(delta), lw=1.6, label="jaw angle (push rod, yoke, links)")
+    a1.plot(np.degrees(s), np.degrees(s) * d.spec.jaw_ratio, lw=0.8, ls="--", color="0.5",
+            label=f"constant ratio {d.spec.jaw_ratio:g} (for comparison)")
+    a1.axhline(d.jaw_angle_needed, color="tab:red", ls=":", lw=0.9,
+               label=f"needed for the pot {d.jaw_angle_needed:.2f} deg")
+    a1.axhline(d.jaw_angle, color="tab:green", ls=":", lw=0.9, label=f"designed {d.jaw_angle:g} deg")
+    a1.set_xlabel("follower swing from closed (deg)")
+    a1.set_ylabel("jaw angle (deg)")
+    a1.set_title(f"drive: follower {math.degrees(v.swing_open):.2f} deg opens the jaws {d.jaw_angle:g} deg")
+    a1.legend(fontsize=8)
+    a1.grid(alpha=0.3)
+    for name, m in mu.items():
+        a2.plot(np.degrees(s), np.degrees(m), lw=1.2, label=name)
+    a2.axhline(v.spec.transmission_limit, color="tab:red", ls=":", lw=0.9, label="limit")
+    a2.set_ylim(0, 92)
+    a2.set_xlabel("follower swing from closed (deg)")
+    a2.set_ylabel("transmission angle (deg)")
+    a2.set_title("transmission angle of each drive joint")
+    a2.legend(fontsize=8, loc="lower right")
+    a2.grid(alpha=0.3)
+    fig.tight_layout()
     return fig

@@ -83,11 +83,26 @@ def duckbill_section(result) -> str:
         f"| open jaws to the pot just released (soil frame) | {s['released_pot_clearance_mm']:.2f} mm |\n"
         f"| hole mouth entering / leaving | {s['hole']['entering_mm']:.2f} / "
         f"{s['hole']['leaving_mm']:.2f} mm (hole width {s['hole']['width_mm']:.2f} mm; all cuts "
-        f"span {s['hole']['span_mm']:.2f} mm) |\n\n"
+        f"span {s['hole']['span_mm']:.2f} mm) |\n"
+        + _drive_rows(s["drive"]) + "\n"
         f"| check | result |\n|---|---|\n{checks}\n\n"
         "![jaw angle and gap against chi](planter/duckbill_opening.png)\n\n"
         "![pressure angle against cam angle](planter/duckbill_pressure.png)\n\n"
-        "![cam profile](planter/duckbill_cam.png)\n")
+        "![cam profile](planter/duckbill_cam.png)\n\n"
+        "![drive: jaw angle and transmission angles against the follower swing]"
+        "(planter/duckbill_drive.png)\n")
+
+
+def _drive_rows(v: dict) -> str:
+    """The drive's rows of the duckbill table (push rod, yoke, links)."""
+    mu = v["transmission_angle_min_deg"]
+    return (f"| drive | {v['kind']} |\n"
+            f"| follower horn / push rod / jaw horns / links | {v['follower_horn_mm']:.2f} / "
+            f"{v['rod_length_mm']:.2f} / {v['jaw_horn_mm']:g} / {v['link_length_mm']:g} mm |\n"
+            f"| jaw angle per follower swing | {v['ratio_range'][0]:.4f} .. {v['ratio_range'][1]:.4f} "
+            f"(follower {v['follower_swing_open_deg']:.2f} deg fully open) |\n"
+            + "".join(f"| smallest transmission angle, {k} | {x:.2f} deg (limit "
+                      f"{v['transmission_limit_deg']:g}) |\n" for k, x in mu.items()))
 
 
 def _criteria_table(c) -> str:
