@@ -31,7 +31,7 @@ if TYPE_CHECKING:                   # pymoo behind it: imported only for a plant
 
 #: The top-level tables a config may hold.
 KNOWN_TABLES = ("planter", "gears", "picker", "parts", "check", "machine", "materials", "soil",
-                "distributor")
+                "distributor", "seedling")
 
 
 @dataclass(frozen=True)

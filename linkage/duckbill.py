@@ -63,9 +63,7 @@ class DuckbillSpec:
     receiving_target: int = 3
     rise_law: str = "cycloidal"
     return_law: str = "cycloidal"
-    pot_diameter: float = 30.0
-    pot_clearance: float = 3.0
-    pot_height: float = 40.0              # 128-cell tray cells are about 40-45 mm deep
+    pot_clearance: float = 3.0            # diametral, over the pot ([seedling]) at release
     hinge_height: float | None = None     # from the tip along the axis; None: length - hinge_margin
     hinge_offset: float | None = None     # from the axis; None: hinge_margin inside the outer edge
     sheet_thickness: float = 1.0
@@ -137,12 +135,14 @@ class JawGeometry:
         return 2.0 * np.maximum(x.min(axis=-1), 0.0)
 
 
-def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float) -> float:
-    """Smallest jaw angle (rad) with clear opening >= ``gap``; NaN if not within max_angle."""
+def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float, opening=None) -> float:
+    """Smallest jaw angle (rad) with ``opening(delta)`` (default: the clear opening over the
+    whole inner faces) >= ``gap``; NaN if not within max_angle."""
     from scipy.optimize import brentq  # here: the validator imports the module
-    f = lambda d: float(jaws.clear_opening(d)) - gap      # noqa: E731
+    opening = jaws.clear_opening if opening is None else opening
+    f = lambda d: float(opening(np.array([d]))[0]) - gap      # noqa: E731
     grid = np.linspace(0.0, max_angle, 721)
-    vals = jaws.clear_opening(grid) - gap
+    vals = opening(grid) - gap
     ok = np.nonzero(vals >= 0)[0]
     if not ok.size:
         return float("nan")
@@ -153,12 +153,23 @@ def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float) -> float:
 # --------------------------------------------------------------------------- timing
 @dataclass(frozen=True)
 class DuckbillTiming:
-    """The four events in idler angle chi (rad from target 1) and cam angle gamma (rad)."""
+    """The four events in idler angle chi (rad, 0 at target 1) and cam angle gamma (rad).
+
+    ``sense`` is the carrier's (:mod:`linkage.process`): +1 when time runs with chi
+    ("ccw"), -1 against it ("cw"); the events come in time order, so for "cw" their
+    chi fall from 0.  ``after`` gives them as the idler turn after target 1 in time.
+    """
     chi: tuple[float, float, float, float]
     gamma: tuple[float, float, float, float]
-    soil_exit: float          # chi where the tip rises through the soil line after target 1
+    soil_exit: float          # chi where the open beak has left the soil after target 1
     receiving: float          # chi of the receiving point (target receiving_target)
     receiving_target: int
+    sense: int = 1
+
+    @property
+    def after(self) -> tuple[float, ...]:
+        """The events as the idler turn after target 1 in time (rad)."""
+        return tuple(self.sense * c for c in self.chi)
 
 
 def _tip_y(design: PlanterDesign, case: PlanterCase, chi) -> np.ndarray:
@@ -166,7 +177,7 @@ def _tip_y(design: PlanterDesign, case: PlanterCase, chi) -> np.ndarray:
 
 
 def _rising_crossing(f, level: float) -> float:
-    """First chi in (0, 2 pi) after target 1 where ``f(chi)`` rises through ``level``."""
+    """First t in (0, 2 pi) after target 1 where ``f(t)`` rises through ``level``."""
     from scipy.optimize import brentq  # here: the validator imports the module
     chi = np.linspace(0.0, TWO_PI, 2881)
     y = f(chi) - level
@@ -189,19 +200,22 @@ def open_beak_bottom(design: PlanterDesign, case: PlanterCase, jaws: "JawGeometr
 
 def resolve_timing(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
                    jaws: "JawGeometry", jaw_open: float,
-                   key: str = "planter.duckbill") -> DuckbillTiming:
+                   key: str = "planter.duckbill", sense: int = 1) -> DuckbillTiming:
     """Events in chi from their design terms; ConfigError for any window that cannot be met.
 
-    "soil exit" is where the open beak (both jaws at ``jaw_open``, rad) has
-    left the soil entirely: the lowest jaw point rises through the soil line.
+    The terms count in time after target 1 (``sense`` -1: against chi).  "soil
+    exit" is where the open beak (both jaws at ``jaw_open``, rad) has left the
+    soil entirely: the lowest jaw point rises through the soil line.
     """
     n_targets = design.knots + 1
-    knots = (0.0,) + tuple(math.radians(c) for c in design.chi)
+    knots = (0.0,) + tuple(math.radians(c) if sense > 0 else TWO_PI - math.radians(c)
+                           for c in design.chi)
     y1 = float(_tip_y(design, case, 0.0)[0])
     if not y1 < case.soil_y:
         raise ConfigError("planter.soil_y", case.soil_y,
                           f"a soil line above the planting point (tip y = {y1:.2f} mm at target 1)")
-    exit_ = _rising_crossing(open_beak_bottom(design, case, jaws, jaw_open), case.soil_y)
+    bottom = open_beak_bottom(design, case, jaws, jaw_open)
+    exit_ = _rising_crossing(lambda t: bottom(sense * t), case.soil_y)
     if not math.isfinite(exit_):
         top = float(np.max(_tip_y(design, case, np.linspace(0.0, TWO_PI, 721))))
         if top < case.soil_y:        # the path never leaves the soil: the arms are too short
@@ -232,7 +246,7 @@ def resolve_timing(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
             base = exit_
         else:
             depth = float(m["d"])
-            base = _rising_crossing(lambda c: _tip_y(design, case, c), case.soil_y - depth)
+            base = _rising_crossing(lambda t: _tip_y(design, case, sense * t), case.soil_y - depth)
             if not math.isfinite(base) or depth > case.soil_y - y1:
                 raise ConfigError(k, value, f"a depth the tip rises through after target 1 "
                                   f"(<= {case.soil_y - y1:.2f} mm, the depth of target 1)")
@@ -266,9 +280,10 @@ def resolve_timing(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
         fail("closed", t["closed"], f"closed before the receiving point (target {recv_t}, chi = "
              f"{math.degrees(recv):.2f} deg)", cl - recv)
     law = design.law()
+    chi = [sense * t for t in chi]
     gamma = tuple(float(v) for v in law.beta(np.array(chi)))
-    return DuckbillTiming(chi=tuple(chi), gamma=gamma, soil_exit=exit_, receiving=recv,
-                          receiving_target=recv_t)
+    return DuckbillTiming(chi=tuple(chi), gamma=gamma, soil_exit=sense * exit_,
+                          receiving=sense * recv, receiving_target=recv_t, sense=sense)
 
 
 # --------------------------------------------------------------------------- cam
@@ -380,13 +395,14 @@ class DuckbillDesign:
     hole_leaving: float               # mm, the same while leaving (chi > 0), jaws opening
     hole_span: float                  # mm, everything cut below the soil line
     exit_clear_depth: float           # mm, lowest open-jaw point above the soil at close_start
-    released_pot_clearance: float     # mm, open jaws to the pot just released (soil frame)
+    pot_top: float                    # mm, [seedling] top diameter the opening must pass
+    pot_rest_height: float            # mm above the tip, the pot's bottom in the closed beak
 
     @property
     def checks(self) -> dict:
         """Check name (with its figure) -> passed."""
         s = self.spec
-        need = s.pot_diameter + s.pot_clearance
+        need = self.pot_top + s.pot_clearance
         return {
             f"duckbill pressure angle {self.max_pressure_angle:.2f} deg <= "
             f"{s.pressure_angle_limit:g} deg over the cam turn":
@@ -394,16 +410,14 @@ class DuckbillDesign:
             f"cam pitch curve convex radius of curvature {self.min_convex_radius:.2f} mm > roller "
             f"{s.roller_radius:g} + margin {s.curvature_margin:g} mm (no undercut or cusp)":
                 self.min_convex_radius > s.roller_radius + s.curvature_margin,
-            f"duckbill clear opening {self.open_gap:.2f} mm >= pot {s.pot_diameter:g} + "
-            f"clearance {s.pot_clearance:g} mm": self.open_gap >= need - 1e-9,
+            f"duckbill clear opening below the pot's rest height {self.open_gap:.2f} mm >= pot "
+            f"top {self.pot_top:g} + clearance {s.pot_clearance:g} mm": self.open_gap >= need - 1e-9,
             f"duckbill tip gap {self.gap_at_receiving:.3g} mm = 0 at the receiving point "
             f"(target {self.timing.receiving_target})": self.gap_at_receiving == 0.0,
             f"jaw angle {self.jaw_angle:.2f} deg <= hinge limit {s.max_jaw_angle:g} deg":
                 self.jaw_angle <= s.max_jaw_angle,
             f"open jaws out of the soil when they start to close (lowest point "
             f"{self.exit_clear_depth:.2f} mm above the soil line)": self.exit_clear_depth >= -1e-6,
-            f"open jaws clear the pot just released by {self.released_pot_clearance:.2f} mm "
-            f"(soil frame, from the release to close_start)": self.released_pot_clearance > 0.0,
             **self.drive_checks,
         }
 
@@ -478,33 +492,67 @@ def _soil_spans(polys, soil_x_shift, soil_y, line_only: bool = False):
     return lo, hi
 
 
+def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling,
+                        key: str = "planter.duckbill") -> float:
+    """The jaw angle (rad) the pot needs; ConfigError naming ``seedling.*`` and the beak's
+    key when the closed beak cannot hold the pot or the open jaws cannot pass it."""
+    from linkage.process import pot_rest_height, release_opening
+    jaws = jaw_geometry(spec, case)
+    rest = pot_rest_height(jaws, seedling)
+    if rest >= jaws.length:
+        raise ConfigError("seedling.bottom_diameter", seedling.bottom_diameter,
+                          f"a pot the closed beak holds: it would rest {rest:.2f} mm above the tip, "
+                          f"beyond the beak's planter.beak.length = {jaws.length:g} mm (widen "
+                          f"planter.beak.width = {jaws.width:g} mm or take a smaller pot)")
+    need = seedling.top_diameter + spec.pot_clearance
+    opening = lambda d: release_opening(jaws, rest, d)          # noqa: E731
+    needed = jaw_angle_needed(jaws, need, math.radians(spec.max_jaw_angle), opening)
+    if not math.isfinite(needed):
+        best = float(opening(np.array([math.radians(spec.max_jaw_angle)]))[0])
+        # how much the hinge would have to allow, if any angle can pass the pot
+        far = jaw_angle_needed(jaws, need, math.radians(89.0), opening)
+        more = (f"needs {math.degrees(far):.2f} deg, {math.degrees(far) - spec.max_jaw_angle:.2f} "
+                f"deg more than {key}.max_jaw_angle = {spec.max_jaw_angle:g} deg"
+                if math.isfinite(far) else "passes at no jaw angle below 89 deg, the wedge is "
+                f"too narrow (planter.beak.width = {jaws.width:g} mm)")
+        raise ConfigError("seedling.top_diameter", seedling.top_diameter,
+                          f"a pot the open jaws pass: top + {key}.pot_clearance = {need:g} mm; it "
+                          f"{more} (the clear opening below the pot's rest height at "
+                          f"{spec.max_jaw_angle:g} deg is {best:.2f} mm, {need - best:.2f} mm short)")
+    return needed
+
+
+def cam_program(timing: DuckbillTiming, swing: float, spec: DuckbillSpec) -> CamProgram:
+    """The follower's program in increasing cam angle: for a carrier turning against chi
+    the cam turns backwards, so its geometric rise is the jaws' closing in time."""
+    g = timing.gamma
+    if timing.sense > 0:
+        return CamProgram(g[0], g[1], g[2], g[3], swing, spec.rise_law, spec.return_law)
+    return CamProgram(g[3], g[2], g[1], g[0], swing, spec.return_law, spec.rise_law)
+
+
 def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
-                    key: str = "planter.duckbill") -> DuckbillDesign:
+                    key: str = "planter.duckbill", seedling=None,
+                    sense: int | None = None) -> DuckbillDesign:
     """Timing, jaw angle, cam and checks for one planter design.
 
-    Raises ConfigError (exit 2) for contradictory inputs: a window that cannot
-    be met, a pot the hinge cannot pass, a lever that cannot reach the base
-    circle.  A design that fails a check is returned with ``ok`` False.
+    ``seedling``: the pot (default ``Seedling()``); ``sense``: +1 or -1 (default the
+    case's ``carrier_sense``, :mod:`linkage.process`).  Raises ConfigError (exit 2)
+    for contradictory inputs: a window that cannot be met, a pot the hinge cannot
+    pass, a lever that cannot reach the base circle.  A design that fails a check
+    is returned with ``ok`` False.
     """
     from scipy.optimize import minimize_scalar  # here: the validator imports the module
+    from linkage.process import pot_rest_height, release_opening, sense_sign
+    from linkage.seedling_config import Seedling
+    seedling = Seedling() if seedling is None else seedling
+    sense = sense_sign(case.carrier_sense) if sense is None else sense
     jaws = jaw_geometry(spec, case)
-    need = spec.pot_diameter + spec.pot_clearance
-    needed = jaw_angle_needed(jaws, need, math.radians(spec.max_jaw_angle))
-    if not math.isfinite(needed):
-        best = float(jaws.clear_opening(math.radians(spec.max_jaw_angle)))
-        # how much the hinge would have to allow, if any angle can pass the pot
-        far = jaw_angle_needed(jaws, need, math.radians(89.0))
-        more = (f"needs {math.degrees(far):.2f} deg, {math.degrees(far) - spec.max_jaw_angle:.2f} "
-                f"deg more than max_jaw_angle = {spec.max_jaw_angle:g} deg" if math.isfinite(far)
-                else "passes at no jaw angle below 89 deg, the wedge is too narrow")
-        raise ConfigError(f"{key}.pot_diameter", spec.pot_diameter,
-                          f"a pot the open jaws pass: pot + clearance = {need:g} mm; it {more} "
-                          f"(the clear opening at {spec.max_jaw_angle:g} deg is {best:.2f} mm, "
-                          f"{need - best:.2f} mm short)")
+    rest = pot_rest_height(jaws, seedling)
+    needed = check_pot_fits_beak(spec, case, seedling, key)
     jaw_deg = spec.jaw_angle if spec.jaw_angle is not None else \
         math.ceil(math.degrees(needed) * 2.0 - 1e-9) / 2.0
-    timing = resolve_timing(spec, design, case, jaws, math.radians(jaw_deg), key)
-    g = timing.gamma
+    timing = resolve_timing(spec, design, case, jaws, math.radians(jaw_deg), key, sense)
     pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
              spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
     alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
@@ -517,8 +565,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
                          tip=(design.L2, 0.0), hinge=jaws.hinge, jaw_open=math.radians(jaw_deg),
                          beak_rot=math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi,
                          pin_diameter=spec.pin_diameter, key=f"{key}.drive")
-    swing = drive.swing_open
-    program = CamProgram(g[0], g[1], g[2], g[3], swing, spec.rise_law, spec.return_law)
+    program = cam_program(timing, drive.swing_open, spec)
     cam = CamGeometry(program=program, pivot=pivot, lever=spec.lever_length,
                       base_radius=spec.base_radius, roller_radius=spec.roller_radius,
                       alpha_closed=alpha_c)
@@ -529,7 +576,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     alpha, _, _ = cam.follower(cyc_gamma)
     delta = drive.jaw_angle(alpha)[0]
     tip_gap = jaws.tip_gap(delta)
-    clear = jaws.clear_opening(delta)
+    clear = release_opening(jaws, rest, delta)
     s_recv = program.evaluate(np.array([float(law.beta(np.array([timing.receiving]))[0])]))[0][0]
     gap_recv = float(jaws.tip_gap(drive.jaw_of_swing(np.array([s_recv]))[0])[0])
     delta_open = math.radians(jaw_deg)
@@ -573,52 +620,13 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
         jaw_angle_needed=math.degrees(needed), chi=chi, cycle_gamma=cyc_gamma,
         follower_angle=alpha, jaw=delta, tip_gap=tip_gap, clear_gap=clear, gamma=gamma,
         pressure=pressure, curvature=kappa, pitch_curve=Q, profile=prof,
-        open_gap=float(jaws.clear_opening(np.array([delta_open]))[0]),
+        open_gap=float(release_opening(jaws, rest, np.array([delta_open]))[0]),
         tip_gap_open=float(jaws.tip_gap(np.array([delta_open]))[0]),
         gap_at_receiving=gap_recv, max_pressure_angle=math.degrees(p_max),
         max_pressure_at=math.degrees(p_at) % 360.0, min_convex_radius=rho,
         min_profile_radius=float(np.hypot(prof[:, 0], prof[:, 1]).min()),
-        hole_entering=span(hchi <= 0), hole_leaving=span(hchi > 0), hole_span=span(hchi == hchi, cut),
+        hole_entering=span(sense * hchi <= 0), hole_leaving=span(sense * hchi > 0),
+        hole_span=span(hchi == hchi, cut),
         exit_clear_depth=exit_clear,
-        released_pot_clearance=released_pot_clearance(design, case, jaws, spec, timing, cam, drive))
+        pot_top=seedling.top_diameter, pot_rest_height=rest)
 
-
-def released_pot_clearance(design, case, jaws, spec, timing, cam, drive,
-                           samples: int = 721) -> float:
-    """Smallest distance (mm) from the open jaws to the pot they have just released.
-
-    The pot (width ``pot_diameter``, height ``pot_height``, in the plane of motion) stands
-    upright in the soil frame with its bottom centre where the tip was at target 1 (the
-    bottom of the hole).  From the release (the clear opening first reaches pot +
-    clearance) to ``close_start`` the jaws' face sheets
-    (the side flanges lie beyond the pot along z), opened as the cam gives, must stay
-    clear of it in the soil frame; 0 where they touch or overlap.
-    """
-    law = design.law()
-    grid = np.linspace(timing.chi[0], timing.chi[1], 2001)
-    gap = jaws.clear_opening(drive.jaw_angle(cam.follower(law.beta(grid))[0])[0])
-    released = grid[np.argmax(gap >= spec.pot_diameter + spec.pot_clearance - 1e-9)]
-    chi = np.linspace(released, timing.chi[2], samples)
-    delta = drive.jaw_angle(cam.follower(law.beta(chi))[0])[0]
-    pose = planter_pose(DesignBatch.of(design), case.planting_point, chi)
-    ex, ey = beak_frame(design, case, pose.arm_angle[0])
-    inner = jaws.inner_face()
-    face = np.array([[0.0, 0.0], [0.5 * jaws.width, jaws.length], inner[1], inner[0]])
-    left = jaws.open_left(face, delta)                                   # (M, 4, 2)
-    shift = soil_frame(np.zeros((chi.size, 2)), pose.Phi[0], case.S0, case.travel_direction)
-    tris = []
-    for q in (left, left * np.array([-1.0, 1.0])):
-        w = pose.tip[0][:, None, :] + q[..., :1] * ex[:, None, :] + q[..., 1:] * ey[:, None, :] \
-            + shift[:, None, :]
-        tris += [w[:, [0, 1, 2]], w[:, [0, 2, 3]]]
-    tri = np.concatenate(tris, axis=0)
-    p1 = np.asarray(case.planting_point, float)
-    r, hgt = 0.5 * spec.pot_diameter, spec.pot_height
-    box = np.array([[p1[0] - r, p1[1]], [p1[0] + r, p1[1]], [p1[0] + r, p1[1] + hgt],
-                    [p1[0] - r, p1[1] + hgt]])
-    best = np.inf
-    for k in range(4):
-        a = np.broadcast_to(box[k], (tri.shape[0], 2))
-        b = np.broadcast_to(box[(k + 1) % 4], (tri.shape[0], 2))
-        best = min(best, float(triangle_segment_distance(tri, a, b).min()))
-    return best

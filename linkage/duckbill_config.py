@@ -14,8 +14,16 @@ from linkage.duckbill_spring import spring_spec_from_table
 _D = DuckbillSpec()
 
 
+#: Keys that moved to ``[seedling]`` (one pot for the whole machine) -> their new name.
+MOVED = {"pot_diameter": "seedling.top_diameter", "pot_height": "seedling.height"}
+
+
 def duckbill_spec_from_table(t: Table) -> DuckbillSpec:
     """Read and validate ``[planter.duckbill]`` (``t`` is that table)."""
+    for old, new in MOVED.items():
+        if t.has(old):
+            raise ConfigError(t.key(old), t.raw(old), f"not a duckbill key any more: the pot is "
+                              f"the machine's [seedling] table; give {new} there")
     timing = []
     for name, default in zip(EVENTS, _D.timing):
         value = t.raw(name, default)
@@ -30,9 +38,7 @@ def duckbill_spec_from_table(t: Table) -> DuckbillSpec:
                                   unit="(target number)", integer=True),
         rise_law=t.string("rise_law", _D.rise_law, choices=LAWS),
         return_law=t.string("return_law", _D.return_law, choices=LAWS),
-        pot_diameter=t.number("pot_diameter", _D.pot_diameter, lo=0, lo_open=True, unit="mm"),
         pot_clearance=t.number("pot_clearance", _D.pot_clearance, lo=0, unit="mm"),
-        pot_height=t.number("pot_height", _D.pot_height, lo=0, lo_open=True, unit="mm"),
         hinge_height=t.number("hinge_height", None, lo=0, lo_open=True, unit="mm"),
         hinge_offset=t.number("hinge_offset", None, lo=0, unit="mm"),
         sheet_thickness=t.number("sheet_thickness", _D.sheet_thickness, lo=0.2, hi=5.0, unit="mm"),

@@ -159,6 +159,28 @@ class DepthTarget:
 
 
 @dataclass(frozen=True)
+class ReleaseRequirement:
+    """The pot released at depth and left standing (SPEC §1c; judged by linkage.process).
+
+    On whenever there is a duckbill (the case's ``release`` None means these defaults).
+    ``depth``: the planting depth (tip depth at release) must be at least this (mm);
+    None: the ``depth`` requirement's depth, or no depth limit without one.
+    ``bottom_tolerance``: release at most this high above the path's lowest point (mm).
+    ``clearance``: both jaws at least this far from the released pot (mm).
+    ``max_tip_speed``: the tip's horizontal soil speed at release at most this (mm/s).
+    """
+    depth: float | None = None
+    bottom_tolerance: float = 5.0
+    clearance: float = 1.0
+    max_tip_speed: float | None = None
+
+    def required_depth(self, case: "PlanterCase") -> float | None:
+        if self.depth is not None:
+            return self.depth
+        return max((r.depth for r in case.depths), default=None)
+
+
+@dataclass(frozen=True)
 class Beak:
     """Wedge in the plane of motion: tip at R, ``width`` across at ``length`` from the tip.
 
@@ -185,6 +207,10 @@ class PlanterCase:
     attitudes: tuple[AttitudeTarget, ...] = ()
     swing_limits: tuple[SwingLimit, ...] = ()
     depths: tuple[DepthTarget, ...] = ()
+    #: "cw" (seed 000 Table 1: enters at in_soil[1], leaves at in_soil[0]) or "ccw"
+    #: (time runs with chi); the soil-frame curve is the same (linkage.process).
+    carrier_sense: str = "cw"
+    release: ReleaseRequirement | None = None     # None: the defaults (always judged)
 
     @property
     def plant_spacing(self) -> float:

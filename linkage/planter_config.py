@@ -13,14 +13,16 @@ from geargen.config import ConfigError, Table, record_range
 from geargen.transmission import PeriodicSplineLaw
 from linkage.duckbill import DuckbillSpec
 from linkage.planter_bounds import PlanterBounds, planter_bounds_from_table
+from linkage.process import SENSES
+from linkage.seedling_config import Seedling, seedling_config
 from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
-                             PlanterCase, PlanterDesign, PositionTarget, SwingLimit)
+                             PlanterCase, PlanterDesign, PositionTarget, ReleaseRequirement, SwingLimit)
 
 #: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
 OTHER_PLANTER_KEYS = ("synthesis",)
 ROLES = ("objective", "constraint")
 RATIO_SAMPLES = 4096
-KINDS = ("position", "height", "coincide", "attitude", "swing", "depth")
+KINDS = ("position", "height", "coincide", "attitude", "swing", "depth", "release")
 #: A design has a handful of requirements; thousands are a runaway generator.
 MAX_REQUIREMENTS = 100
 
@@ -31,6 +33,7 @@ class PlanterConfig:
     case: PlanterCase
     duckbill: DuckbillSpec = DuckbillSpec()     # [planter.duckbill] (SPEC §1b)
     bounds: PlanterBounds = PlanterBounds()     # [planter.bounds]: objectives' sanity bounds
+    seedling: Seedling = Seedling()             # [seedling] (SPEC §1c), the machine's one pot
 
 
 def planter_design_from_table(t: Table) -> PlanterDesign:
@@ -112,6 +115,12 @@ def _requirement(t: Table, n_targets: int, in_soil):
         req = DepthTarget(depth=t.number("depth", lo=0, lo_open=True, hi=1000, unit="mm"),
                           role=_role(t, "constraint"),
                           tolerance=t.number("tolerance", 5.0, lo=0, hi=1000, unit="mm"))
+    elif kind == "release":
+        req = ReleaseRequirement(
+            depth=t.number("depth", None, lo=0, lo_open=True, hi=1000, unit="mm"),
+            bottom_tolerance=t.number("bottom_tolerance", 5.0, lo=0, hi=1000, unit="mm"),
+            clearance=t.number("clearance", 1.0, lo=-100, hi=100, unit="mm"),
+            max_tip_speed=t.number("max_tip_speed", None, lo=0, hi=10000, unit="mm/s"))
     else:
         req = SwingLimit(segment=_pair(t, "segment", n_targets, list(in_soil)),
                          role=_role(t, "objective"),
@@ -120,8 +129,8 @@ def _requirement(t: Table, n_targets: int, in_soil):
     return kind, req
 
 
-def planter_config_from_table(t: Table) -> PlanterConfig:
-    """Read the whole ``[planter]`` table (``t`` is that table)."""
+def planter_config_from_table(t: Table, seedling: Seedling = Seedling()) -> PlanterConfig:
+    """Read the whole ``[planter]`` table (``t`` is that table; ``seedling`` the pot)."""
     design = planter_design_from_table(t.table("design", required=True))
     n_targets = design.knots + 1
     point = t.numbers("planting_point", [65.5, -278.0], length=2, unit="mm")
@@ -130,6 +139,7 @@ def planter_config_from_table(t: Table) -> PlanterConfig:
     if math.hypot(*direction) < 1e-9:
         raise ConfigError(t.key("travel_direction"), list(direction), "a non-zero 2D vector")
     soil_y = t.number("soil_y", -198.0, unit="mm")
+    sense = t.string("carrier_sense", "cw", choices=SENSES)
     in_soil = _pair(t, "in_soil", n_targets, [n_targets, 2])
     bt = t.table("beak")
     beak = Beak(width=bt.number("width", 45.0, lo=0, lo_open=True, unit="mm"),
@@ -148,12 +158,17 @@ def planter_config_from_table(t: Table) -> PlanterConfig:
     duckbill = duckbill_spec_from_table(t.table("duckbill"))
     bounds = planter_bounds_from_table(t.table("bounds"))
     t.done(OTHER_PLANTER_KEYS)
+    if len(groups["release"]) > 1:
+        raise ConfigError(t.key("requirements"), f"({len(groups['release'])} release tables)",
+                          'at most one requirement of kind = "release"')
     case = PlanterCase(planting_point=point, S0=S0, travel_direction=direction, soil_y=soil_y,
                        in_soil=in_soil, beak=beak, positions=tuple(groups["position"]),
                        heights=tuple(groups["height"]), coincidences=tuple(groups["coincide"]),
                        attitudes=tuple(groups["attitude"]), swing_limits=tuple(groups["swing"]),
-                       depths=tuple(groups["depth"]))
-    return PlanterConfig(design=design, case=case, duckbill=duckbill, bounds=bounds)
+                       depths=tuple(groups["depth"]), carrier_sense=sense,
+                       release=groups["release"][0] if groups["release"] else None)
+    return PlanterConfig(design=design, case=case, duckbill=duckbill, bounds=bounds,
+                         seedling=seedling)
 
 
 def planter_config(config: dict) -> PlanterConfig:
@@ -161,4 +176,4 @@ def planter_config(config: dict) -> PlanterConfig:
     root = Table(config)
     if not root.has("planter"):
         raise ConfigError("planter", None, "a [planter] table (see `geargen example planter`)")
-    return planter_config_from_table(root.table("planter"))
+    return planter_config_from_table(root.table("planter"), seedling_config(config))

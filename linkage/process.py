@@ -29,7 +29,8 @@ Public API (kept stable; the synthesis calls it per design)
     Both jaws' face sheets (K, 4, 2) each, in the soil (or machine) frame.
 ``pot_clearance(left, right, pot)``
     Signed clearance of face sheets from the pot (negative: how deep a jaw reaches in).
-``ReleaseRequirement``, ``ProcessCheck``, ``process_checks(process, case)``
+``ReleaseRequirement`` (defined with the other requirements in linkage.planter), ``ProcessCheck``,
+``process_checks(process, case)``
     The release requirement's verdicts (stable ids ``planting.*``), its figures and limits.
 ``PlantingProcess`` (frozen dataclass) and
 ``planting_process(design, case, duckbill, seedling, *, forward_speed=None) -> PlantingProcess``
@@ -47,11 +48,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from geargen.planar import convex_signed_distance
 from linkage.cam_laws import TWO_PI
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose, soil_frame
+from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,  # noqa: F401
+                             planter_pose, soil_frame)
 
 SENSES = ("cw", "ccw")
 #: Seed 000 §4's field travel speed (mm/s), used when no ``[machine] forward_speed`` is given.
@@ -104,14 +105,9 @@ def release_opening(jaws, rest_height: float, delta, slit: float = 0.0) -> np.nd
 
 def jaw_opening(duckbill, law, chi) -> np.ndarray:
     """Jaw angle delta (rad) at idler angles ``chi``: the cam at beta(chi) through the drive
-    (``duckbill.drive``, linkage.duckbill_drive) or, without one, the constant ratio."""
+    (``duckbill.drive``, linkage.duckbill_drive)."""
     chi = np.asarray(chi, float)
-    g = law.beta(chi.ravel())
-    drive = getattr(duckbill, "drive", None)
-    if drive is not None:
-        delta = drive.jaw_angle(duckbill.cam.follower(g)[0])[0]
-    else:
-        delta = duckbill.spec.jaw_ratio * duckbill.cam.program.evaluate(g)[0]
+    delta = duckbill.drive.jaw_angle(duckbill.cam.follower(law.beta(chi.ravel()))[0])[0]
     return np.asarray(delta, float).reshape(chi.shape)
 
 
@@ -229,6 +225,7 @@ def _in_soil_bottom(design, case, law) -> tuple[float, float]:
     k = int(np.argmin(y))
     lo, hi = chi[max(k - 1, 0)], chi[min(k + 1, chi.size - 1)]
     f = lambda c: float(planter_pose(batch, case.planting_point, np.array([c]), law).tip[0, 0, 1])  # noqa: E731
+    from scipy.optimize import minimize_scalar  # here: the validator imports the module
     r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-10})
     return (float(r.x), float(r.fun)) if r.fun < y[k] else (float(chi[k]), float(y[k]))
 
@@ -268,6 +265,7 @@ def _first_crossing(f, lo: float, hi: float, n: int) -> float:
     if k == 0:
         return float(t[0])
     g = lambda x: float(f(np.array([x]))[0])          # noqa: E731
+    from scipy.optimize import brentq  # here: the validator imports the module
     return brentq(g, t[k - 1], t[k], xtol=1e-12)
 
 
@@ -284,7 +282,7 @@ def planting_process(design: PlanterDesign, case: PlanterCase, duckbill, seedlin
     """
     v = DEFAULT_FORWARD_SPEED if forward_speed is None else float(forward_speed)
     timing = duckbill.timing
-    sign = getattr(timing, "sense", 1)           # +1: a duckbill designed for "ccw"
+    sign = timing.sense
     sense = "ccw" if sign > 0 else "cw"
     law = design.law()
     jaws = duckbill.jaws
@@ -335,6 +333,7 @@ def planting_process(design: PlanterDesign, case: PlanterCase, duckbill, seedlin
     best_t, best = float(ts[k]), float(cs[k])
     lo, hi = ts[max(k - 1, 0)], ts[min(k + 1, n - 1)]
     if hi > lo:
+        from scipy.optimize import minimize_scalar
         r = minimize_scalar(lambda x: float(clearance(x)[0]), bounds=(lo, hi), method="bounded",
                             options={"xatol": 1e-9})
         if r.fun < best:
@@ -353,27 +352,6 @@ def planting_process(design: PlanterDesign, case: PlanterCase, duckbill, seedlin
 
 # --------------------------------------------------------------------------- verdicts
 @dataclass(frozen=True)
-class ReleaseRequirement:
-    """The pot released at depth and left standing (SPEC §1c), judged by :func:`process_checks`.
-
-    ``depth``: the planting depth (tip depth at release) must be at least this (mm);
-    None: the case's ``depth`` requirement's depth, or no depth limit without one.
-    ``bottom_tolerance``: release at most this high above the path's lowest point (mm).
-    ``clearance``: both jaws at least this far from the released pot (mm).
-    ``max_tip_speed``: the tip's horizontal soil speed at release at most this (mm/s).
-    """
-    depth: float | None = None
-    bottom_tolerance: float = 5.0
-    clearance: float = 1.0
-    max_tip_speed: float | None = None
-
-    def required_depth(self, case) -> float | None:
-        if self.depth is not None:
-            return self.depth
-        return max((r.depth for r in case.depths), default=None)
-
-
-@dataclass(frozen=True)
 class ProcessCheck:
     """One verdict of the release requirement: stable ``id``, its figure and its limit."""
     id: str
@@ -386,7 +364,7 @@ class ProcessCheck:
 
 def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[ProcessCheck, ...]:
     """The release requirement (``case.release`` or its defaults) judged on ``process``."""
-    req = getattr(case, "release", None) or ReleaseRequirement()
+    req = case.release if case.release is not None else ReleaseRequirement()
     p = process
     fin = math.isfinite
     out = [ProcessCheck("planting.released", "the pot leaves the beak (clear opening below its "

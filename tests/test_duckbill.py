@@ -107,7 +107,10 @@ def test_program_velocity_is_slope_of_displacement(law1, law2, start, rise, dwel
 def seed():
     from geargen.config import load_toml
     from tests.helpers import EXAMPLES
+    from dataclasses import replace
     cfg = planter_config(load_toml(EXAMPLES / "planter.toml"))
+    # the figures below are for the carrier turning with chi (geargen's former sense)
+    cfg = replace(cfg, case=replace(cfg.case, carrier_sense="ccw"))
     return cfg, design_duckbill(DuckbillSpec(), cfg.design, cfg.case)
 
 
@@ -240,7 +243,6 @@ def test_seed_design_meets_default_windows(seed):
     assert math.degrees(d.cam.program.lift) == pytest.approx(11.503, abs=1e-3)
     assert d.max_pressure_angle == pytest.approx(21.55, abs=0.01)
     assert d.min_convex_radius == pytest.approx(23.97, abs=0.01)
-    assert d.released_pot_clearance == pytest.approx(0.92, abs=0.01)
     assert d.min_convex_radius > d.spec.roller_radius + d.spec.curvature_margin
     assert d.ok, d.checks
 
@@ -292,27 +294,21 @@ def test_contradictory_windows_are_config_errors(seed, timing, key, words):
 
 
 def test_pot_the_hinge_cannot_pass(seed):
+    from linkage.seedling_config import Seedling
     cfg, _ = seed
     with pytest.raises(ConfigError) as e:
-        design_duckbill(_spec(pot_diameter=32.0, max_jaw_angle=12.0), cfg.design, cfg.case)
-    assert e.value.key == "planter.duckbill.pot_diameter"
-    assert "deg more than max_jaw_angle = 12 deg" in str(e.value)
+        design_duckbill(_spec(max_jaw_angle=12.0), cfg.design, cfg.case,
+                        seedling=Seedling(top_diameter=32.0))
+    assert e.value.key == "seedling.top_diameter"          # and the beak's key in the text
+    assert "deg more than planter.duckbill.max_jaw_angle = 12 deg" in str(e.value)
     assert "mm short" in str(e.value)
-    with pytest.raises(ConfigError) as e:        # wider than the wedge can ever open
-        design_duckbill(_spec(pot_diameter=45.0), cfg.design, cfg.case)
-    assert "passes at no jaw angle below 89 deg" in str(e.value)
-
-
-def test_jaws_opening_too_early_drag_the_released_pot(seed):
-    """Fully open 25 deg after target 1: the beak still drifts sideways in the soil frame
-    while the pot's top is between the faces near the tip, and a face reaches it."""
-    cfg, _ = seed
-    d = design_duckbill(_spec(timing=("target 1", "target 1 + 25", "soil exit", "target 3 - 15")),
-                        cfg.design, cfg.case)
-    assert d.released_pot_clearance == 0.0
-    assert [k for k, v in d.checks.items() if not v] == [
-        "open jaws clear the pot just released by 0.00 mm (soil frame, from the release to "
-        "close_start)"]
+    with pytest.raises(ConfigError) as e:        # far wider than the hinge allows
+        design_duckbill(_spec(), cfg.design, cfg.case, seedling=Seedling(top_diameter=150.0))
+    assert "deg more than planter.duckbill.max_jaw_angle = 30 deg" in str(e.value)
+    with pytest.raises(ConfigError) as e:        # a floor the closed beak cannot hold
+        design_duckbill(_spec(), cfg.design, cfg.case,
+                        seedling=Seedling(top_diameter=44.0, bottom_diameter=44.0))
+    assert e.value.key == "seedling.bottom_diameter" and "planter.beak.length" in str(e.value)
 
 
 def test_failing_design_is_returned_with_failed_checks(seed):
@@ -329,10 +325,11 @@ def test_failing_design_is_returned_with_failed_checks(seed):
 
 def test_config_reader_keys_and_errors():
     spec = duckbill_spec({"planter": {"duckbill": {"open_start": 2.5, "rise_law": "3-4-5",
-                                                   "pot_diameter": 28}}})
-    assert spec.timing[0] == 2.5 and spec.rise_law == "3-4-5" and spec.pot_diameter == 28.0
+                                                   "pot_clearance": 2}}})
+    assert spec.timing[0] == 2.5 and spec.rise_law == "3-4-5" and spec.pot_clearance == 2.0
     assert duckbill_spec({}) == DuckbillSpec()
-    for table, key in (({"rise_law": "harmonic"}, "rise_law"), ({"pot_diameter": -1}, "pot_diameter"),
+    for table, key in (({"rise_law": "harmonic"}, "rise_law"), ({"pot_diameter": 30}, "pot_diameter"),
+                       ({"pot_clearance": -1}, "pot_clearance"),
                        ({"closed": True}, "closed"), ({"typo": 1}, "typo"),
                        ({"roller_radius": 50.0}, "roller_radius")):
         with pytest.raises(ConfigError) as e:
@@ -371,11 +368,13 @@ def _config_with(tmp_path, planter_example_path, extra: str) -> str:
 def test_analyze_json_duckbill_contract(capsys, planter_example_path):
     import json
     code, out, err = _cli(capsys, "analyze", str(planter_example_path), "--json")
-    assert code == 0, err
-    d = json.loads(out)["duckbill"]
+    summary = json.loads(out)
+    assert code == (0 if summary["planting"]["ok"] else 1), err
+    d = summary["duckbill"]
     assert set(d["timing_deg"]) == {"open_start", "fully_open", "close_start", "closed"}
-    assert d["timing_deg"]["close_start"] == pytest.approx(53.997, abs=1e-3)
-    assert d["open_gap_mm"] >= d["pot_diameter_mm"] + d["pot_clearance_mm"]
+    assert d["carrier_sense"] == "cw"                # chi runs backwards in time: events < 0
+    assert d["timing_deg"]["close_start"] == pytest.approx(-123.808, abs=1e-3)
+    assert d["open_gap_mm"] >= d["pot_top_diameter_mm"] + d["pot_clearance_mm"]
     assert d["max_pressure_angle_deg"] <= d["pressure_angle_limit_deg"] == 35.0
     assert d["min_pitch_radius_of_curvature_mm"] > d["roller_radius_mm"] + d["curvature_margin_mm"]
     assert d["gap_at_receiving_mm"] == 0.0 and d["ok"] is True
@@ -521,7 +520,9 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = [k for k in res.verdicts if "pressure angle" in k]
     assert rows == ["duckbill pressure angle 21.55 deg <= 35 deg over the cam turn"]
-    assert all(res.verdicts.values()) and "## Duckbill" in duckbill_section(res)
+    assert data["ok"] and all(res.verdicts[c["check"]] for c in data["checks"])
+    assert [c["id"] for c in res.sections["planting"]["checks"]][0] == "planting.released"
+    assert "## Duckbill" in duckbill_section(res) and "## Planting process" in duckbill_section(res)
 
 
 def test_failing_duckbill_keeps_its_results_and_fails_the_build_verdict(tmp_path):

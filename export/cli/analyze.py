@@ -25,9 +25,11 @@ def run(args) -> int:
     from export.pipeline.planter import analyse
     from export.report.duckbill import duckbill_text
     from export.report.planter import planter_text
+    from export.report.planting import planting_text
     summary, ok = analyse(load_toml(args.config), args.plot)
     if args.json:
         print_json(summary)
     else:
-        print(planter_text(summary) + "\n" + duckbill_text(summary["duckbill"]))
+        print(planter_text(summary) + "\n" + duckbill_text(summary["duckbill"]) + "\n"
+              + planting_text(summary["planting"]))
     return 0 if ok else 1                # a missed constraint or a failing duckbill

@@ -366,7 +366,8 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
     bore = lambda: g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol)     # noqa: E731
     # the duckbill (SPEC §1b): cam, roller, follower, pins, fixing plates and the two jaws
-    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case,
+                                                                    seedling=cfg.seedling)
     parts = ([_frame_part(cfg, pp, d, bore), _housing_part(pp, d)]
              + _gear_parts(d, pair, sun_body, idler_body, bore)
              + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore, duck))

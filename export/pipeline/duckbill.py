@@ -4,7 +4,7 @@ from __future__ import annotations
 from export import workers
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
-from export.report.duckbill import duckbill_design, duckbill_summary
+from export.report.duckbill import duckbill_design, duckbill_summary, planting
 
 PLOTS = ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png", "duckbill_drive.png")
 
@@ -20,10 +20,13 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     d = duckbill_design(ctx.design_settings.planter)   # ConfigError: contradictory windows
     ctx.duckbill = d
     s = duckbill_summary(d)
+    machine = ctx.design_settings.machine
+    ps = planting(ctx.design_settings.planter, d, machine.forward_speed if machine else None)
     write_json(ctx.register("planter/duckbill.json"), s)
     for name in PLOTS:
         ctx.register(f"planter/{name}")
     from export.plots.duckbill import plot_duckbill  # matplotlib: loaded only to draw
     workers.in_background(plot_duckbill, ctx.path("planter/x").parent, d)
-    return StageResult(sections={"duckbill": s},
-                       verdicts={ch["check"]: ch["passed"] for ch in s["checks"]})
+    verdicts = {ch["check"]: ch["passed"] for ch in s["checks"]}
+    verdicts.update({ch["check"]: ch["passed"] for ch in ps["checks"]})
+    return StageResult(sections={"duckbill": s, "planting": ps}, verdicts=verdicts)

@@ -12,7 +12,7 @@ from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.synth import chosen_config, summary as synthesis_summary, synthesise, write_synthesis
 from export.formats.folders import atomic_output_file, check_output_file
-from export.report.duckbill import duckbill_design, duckbill_summary
+from export.report.duckbill import duckbill_design, duckbill_summary, planting
 from export.report.planter import missed_text, planter_summary
 from linkage.planter import PlanterDesign
 
@@ -20,19 +20,22 @@ from linkage.planter import PlanterDesign
 def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
     """(summary with its ``duckbill`` section, every constraint met and the duckbill ok);
     with ``plot`` also draws trajectories, beak poses and ratio into that PNG."""
-    cfg = build_config(data, need="planter").planter
+    config = build_config(data, need="planter")
+    cfg = config.planter
     if plot:
         check_output_file(plot)
     summary = planter_summary(cfg)
-    duck = duckbill_summary(duckbill_design(cfg))       # ConfigError: contradictory windows
+    d = duckbill_design(cfg)                             # ConfigError: contradictory windows
+    duck = duckbill_summary(d)
     summary["duckbill"] = duck
+    summary["planting"] = planting(cfg, d, config.machine.forward_speed if config.machine else None)
     if plot:
         from export.plots import plot_planter            # matplotlib: loaded only to draw
         with atomic_output_file(plot) as tmp:
             plot_planter(tmp, cfg)
     constraints_met = all(r["met"] is not False for r in summary["requirements"])
     bounded = all(b["ok"] for b in summary["bounds"])
-    return summary, constraints_met and bounded and duck["ok"]
+    return summary, constraints_met and bounded and duck["ok"] and summary["planting"]["ok"]
 
 
 @dataclass(frozen=True)

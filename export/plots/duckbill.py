@@ -32,7 +32,7 @@ def opening_figure(d: DuckbillDesign):
     ax2 = ax.twinx()
     ax2.plot(chi, d.clear_gap, color="tab:green", lw=1.2, label="clear gap (mm)")
     ax2.plot(chi, d.tip_gap, color="tab:olive", lw=1.0, ls="--", label="tip gap (mm)")
-    ax2.axhline(d.spec.pot_diameter + d.spec.pot_clearance, color="tab:red", lw=0.8, ls=":",
+    ax2.axhline(d.pot_top + d.spec.pot_clearance, color="tab:red", lw=0.8, ls=":",
                 label="pot + clearance")
     for name, v in zip(EVENTS, d.timing.chi):
         ax.axvline(math.degrees(v), color="0.5", lw=0.8, ls="--")

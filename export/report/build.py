@@ -11,6 +11,7 @@ from export.report.machine import machine_section
 from export.report.markdown import md_row
 from export.report.picker import PICKER_UNITS
 from export.report.planter import requirement_where
+from export.report.planting import planting_section
 from export.report.synthesis import synthesis_section
 
 
@@ -74,13 +75,12 @@ def duckbill_section(result) -> str:
         f"(target {s['receiving_target']}) at chi = {s['receiving_deg']:.2f} deg.\n\n"
         "| quantity | value |\n|---|---|\n"
         f"| clear opening / tip gap when open | {s['open_gap_mm']:.2f} / {s['tip_gap_open_mm']:.2f} mm |\n"
-        f"| pot + clearance | {s['pot_diameter_mm']:g} + {s['pot_clearance_mm']:g} mm |\n"
+        f"| pot top + clearance | {s['pot_top_diameter_mm']:g} + {s['pot_clearance_mm']:g} mm |\n"
         f"| max pressure angle | {s['max_pressure_angle_deg']:.2f} deg at cam angle "
         f"{s['max_pressure_at_cam_deg']:.1f} deg (limit {s['pressure_angle_limit_deg']:g}) |\n"
         f"| min convex radius of curvature of the pitch curve | "
         f"{s['min_pitch_radius_of_curvature_mm']:.2f} mm |\n"
         f"| gap at the receiving point | {s['gap_at_receiving_mm']:.3g} mm |\n"
-        f"| open jaws to the pot just released (soil frame) | {s['released_pot_clearance_mm']:.2f} mm |\n"
         f"| hole mouth entering / leaving | {s['hole']['entering_mm']:.2f} / "
         f"{s['hole']['leaving_mm']:.2f} mm (hole width {s['hole']['width_mm']:.2f} mm; all cuts "
         f"span {s['hole']['span_mm']:.2f} mm) |\n"
@@ -90,7 +90,9 @@ def duckbill_section(result) -> str:
         "![pressure angle against cam angle](planter/duckbill_pressure.png)\n\n"
         "![cam profile](planter/duckbill_cam.png)\n\n"
         "![drive: jaw angle and transmission angles against the follower swing]"
-        "(planter/duckbill_drive.png)\n")
+        "(planter/duckbill_drive.png)\n"
+        + ("" if "planting" not in result.sections else
+           "\n" + planting_section(result.sections["planting"])))
 
 
 def _drive_rows(v: dict) -> str:

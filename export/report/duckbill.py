@@ -12,7 +12,17 @@ from linkage.planter_config import PlanterConfig
 
 def duckbill_design(cfg: PlanterConfig) -> DuckbillDesign:
     """The duckbill of a planter config (ConfigError for contradictory inputs)."""
-    return design_duckbill(cfg.duckbill, cfg.design, cfg.case)
+    return design_duckbill(cfg.duckbill, cfg.design, cfg.case, seedling=cfg.seedling)
+
+
+def planting(cfg: PlanterConfig, duckbill: DuckbillDesign, forward_speed=None) -> dict:
+    """summary.json's ``planting`` section of a planter config with its duckbill."""
+    from export.report.planting import planting_summary
+    from linkage.planter import ReleaseRequirement
+    from linkage.process import planting_process, process_checks
+    p = planting_process(cfg.design, cfg.case, duckbill, cfg.seedling, forward_speed=forward_speed)
+    req = cfg.case.release if cfg.case.release is not None else ReleaseRequirement()
+    return planting_summary(p, process_checks(p, cfg.case), req.required_depth(cfg.case))
 
 
 def duckbill_summary(d: DuckbillDesign) -> dict:
@@ -27,7 +37,7 @@ def duckbill_summary(d: DuckbillDesign) -> dict:
         "receiving_deg": json_number(math.degrees(t.receiving)),
         "open_gap_mm": json_number(d.open_gap),
         "tip_gap_open_mm": json_number(d.tip_gap_open),
-        "pot_diameter_mm": s.pot_diameter,
+        "pot_top_diameter_mm": d.pot_top,
         "pot_clearance_mm": s.pot_clearance,
         "jaw_angle_deg": json_number(d.jaw_angle),
         "jaw_angle_needed_deg": json_number(d.jaw_angle_needed),
@@ -41,8 +51,8 @@ def duckbill_summary(d: DuckbillDesign) -> dict:
         "curvature_margin_mm": s.curvature_margin,
         "min_profile_radius_mm": json_number(d.min_profile_radius),
         "gap_at_receiving_mm": json_number(d.gap_at_receiving),
-        "released_pot_clearance_mm": json_number(d.released_pot_clearance),
-        "pot_height_mm": s.pot_height,
+        "pot_rest_height_mm": json_number(d.pot_rest_height),
+        "carrier_sense": "ccw" if t.sense > 0 else "cw",
         "hole": {"entering_mm": json_number(d.hole_entering), "leaving_mm": json_number(d.hole_leaving),
                  "width_mm": json_number(max(d.hole_entering, d.hole_leaving)),
                  "span_mm": json_number(d.hole_span)},
@@ -82,7 +92,7 @@ def duckbill_text(s: dict) -> str:
              f"chi {s['receiving_deg']:.2f})",
              f"duckbill opening   jaw {s['jaw_angle_deg']:.2f} deg (needs "
              f"{s['jaw_angle_needed_deg']:.2f}), clear gap {s['open_gap_mm']:.2f} mm for pot "
-             f"{s['pot_diameter_mm']:g} + {s['pot_clearance_mm']:g} mm, tip gap "
+             f"{s['pot_top_diameter_mm']:g} + {s['pot_clearance_mm']:g} mm, tip gap "
              f"{s['tip_gap_open_mm']:.2f} mm; gap at receiving {s['gap_at_receiving_mm']:.3g} mm",
              f"duckbill cam       max pressure angle {s['max_pressure_angle_deg']:.2f} deg "
              f"(limit {s['pressure_angle_limit_deg']:g}), min pitch radius of curvature "
