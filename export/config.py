@@ -25,6 +25,7 @@ from linkage.soil_config import soil_from_table
 from linkage.picker import PickerDesign, design_picker
 from linkage.picker_config import PickerConfig, picker_config
 from linkage.planter_config import PlanterConfig, planter_config
+from linkage.seedling_config import Seedling, seedling_config
 
 if TYPE_CHECKING:                   # pymoo behind it: imported only for a planter (below)
     from linkage.synthesis import SynthesisConfig
@@ -87,6 +88,43 @@ def check_tooth_count(gears, planter) -> None:
                           f"(at most {MAX_TEETH} teeth per gear)")
 
 
+def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machine) -> None:
+    """Cross-key rules of the one pot (SPEC §1c): the tray cell holds it, the claws enter
+    their own cells and grip it, the guide passes it (the beak: linkage.duckbill, when
+    designed).  Each error names both keys."""
+    top, h = seedling.top_diameter, seedling.height
+    if picker is not None:
+        if check.tray_cell < top:
+            raise ConfigError("check.tray_cell", check.tray_cell,
+                              f"a tray cell that takes the pot: at least seedling.top_diameter "
+                              f"= {top:g} mm")
+        if check.tray_depth < h:
+            raise ConfigError("check.tray_depth", check.tray_depth,
+                              f"a tray cell as deep as the pot: at least seedling.height = {h:g} mm")
+        if check.insertion >= h:
+            raise ConfigError("check.insertion", check.insertion,
+                              f"claws that grip inside the pot: less than seedling.height = {h:g} mm")
+        kp = parts.picker
+        if max(kp.claw_width, kp.claw_thickness) >= top:
+            key = "claw_width" if kp.claw_width >= kp.claw_thickness else "claw_thickness"
+            raise ConfigError(f"parts.picker.{key}", getattr(kp, key),
+                              f"a claw finger that enters the pot: below seedling.top_diameter "
+                              f"= {top:g} mm")
+        pitch = check.tray_cell + check.tray_wall
+        if picker.claw_pitch < pitch:
+            raise ConfigError("picker.claw_pitch", picker.claw_pitch,
+                              f"claws spread over separate cells: at least check.tray_cell + "
+                              f"tray_wall = {pitch:g} mm (the cell takes seedling.top_diameter "
+                              f"= {top:g} mm)")
+    if machine is not None and machine.drop_height is not None and machine.guide_width < top:
+        raise ConfigError("machine.guide_width", machine.guide_width,
+                          f"a guide the pot falls through: at least seedling.top_diameter "
+                          f"= {top:g} mm")
+    if planter is not None:
+        from linkage.duckbill import check_pot_fits_beak
+        check_pot_fits_beak(planter.duckbill, planter.case, seedling)
+
+
 def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     """Validate the whole config (every table, every key, cross-key rules).
 
@@ -108,6 +146,8 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     # is reported at once (at most geargen.config.MAX_ERRORS), not only the first
     found = ErrorCollector()
     planter = synthesis = gears = gsettings = picker = picker_design = None
+    # a broken [seedling] is listed once; the defaults stand in until the errors are raised
+    seedling = found.run(seedling_config, data) or Seedling()
     if "planter" in data:
         # pymoo behind these: loaded only for a config with a planter
         from linkage.synthesis import check_objectives_have_requirements
@@ -137,7 +177,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         found.errors.append(ConfigError("soil", "(table)",
                                         "needs a [machine] table (the soil loads the machine)"))
     if "machine" in data:
-        machine = found.run(machine_config_from_table, Table(data["machine"], "machine"))
+        machine = found.run(machine_config_from_table, Table(data["machine"], "machine"), seedling)
         soil = found.run(soil_from_table, Table(data.get("soil", {}), "soil"))
         if "planter" not in data:
             found.errors.append(ConfigError("machine", "(table)", "needs a [planter] table (the "
@@ -150,6 +190,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         if machine is None or picker is None:
             distributor = None
     found.raise_any()
+    check_seedling_fits(seedling, planter, picker, parts, check, machine)
     if need in ("planter", "picker") and locals()[need] is None:
         raise ConfigError(need, None, f"a [{need}] table (see `geargen example seed`)")
     if need == "any" and planter is None and picker is None:

@@ -87,6 +87,9 @@ class DuckbillSpec:
     jaw_slit: float = 0.5                 # gap between the closed jaws' flanges at the axis
     drive: DriveSpec = DriveSpec()        # [planter.duckbill.drive]
     spring: SpringSpec = SpringSpec()     # [planter.duckbill.spring] (linkage.duckbill_spring)
+    #: what linkage.duckbill_timing searches (open_start, fully_open, jaw_angle): the config
+    #: reader lists those the user left out; built in code, nothing is searched
+    search: tuple = ()
 
 
 # --------------------------------------------------------------------------- jaws
@@ -505,7 +508,7 @@ def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling,
                           f"beyond the beak's planter.beak.length = {jaws.length:g} mm (widen "
                           f"planter.beak.width = {jaws.width:g} mm or take a smaller pot)")
     need = seedling.top_diameter + spec.pot_clearance
-    opening = lambda d: release_opening(jaws, rest, d)          # noqa: E731
+    opening = lambda d: release_opening(jaws, rest, d, spec.jaw_slit)          # noqa: E731
     needed = jaw_angle_needed(jaws, need, math.radians(spec.max_jaw_angle), opening)
     if not math.isfinite(needed):
         best = float(opening(np.array([math.radians(spec.max_jaw_angle)]))[0])
@@ -533,7 +536,7 @@ def cam_program(timing: DuckbillTiming, swing: float, spec: DuckbillSpec) -> Cam
 
 def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
                     key: str = "planter.duckbill", seedling=None,
-                    sense: int | None = None) -> DuckbillDesign:
+                    sense: int | None = None, with_hole: bool = True) -> DuckbillDesign:
     """Timing, jaw angle, cam and checks for one planter design.
 
     ``seedling``: the pot (default ``Seedling()``); ``sense``: +1 or -1 (default the
@@ -576,7 +579,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     alpha, _, _ = cam.follower(cyc_gamma)
     delta = drive.jaw_angle(alpha)[0]
     tip_gap = jaws.tip_gap(delta)
-    clear = release_opening(jaws, rest, delta)
+    clear = release_opening(jaws, rest, delta, spec.jaw_slit)
     s_recv = program.evaluate(np.array([float(law.beta(np.array([timing.receiving]))[0])]))[0][0]
     gap_recv = float(jaws.tip_gap(drive.jaw_of_swing(np.array([s_recv]))[0])[0])
     delta_open = math.radians(jaw_deg)
@@ -600,7 +603,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     kmax = max(float(kappa[j]), -kk.fun)
     rho = 1.0 / kmax if kmax > 0 else float("inf")
     # hole: one turn centred on target 1, entering before it, leaving after
-    hchi = np.linspace(-math.pi, math.pi, CYCLE_SAMPLES + 1)
+    hchi = np.linspace(-math.pi, math.pi, CYCLE_SAMPLES + 1 if with_hole else 3)
     hd = drive.jaw_angle(cam.follower(law.beta(hchi))[0])[0]
     L, R, pose = jaw_polygons(design, case, jaws, hchi, hd)
     shift = soil_frame(np.zeros((hchi.size, 2)), pose.Phi[0], case.S0, case.travel_direction)[:, 0]
@@ -620,7 +623,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
         jaw_angle_needed=math.degrees(needed), chi=chi, cycle_gamma=cyc_gamma,
         follower_angle=alpha, jaw=delta, tip_gap=tip_gap, clear_gap=clear, gamma=gamma,
         pressure=pressure, curvature=kappa, pitch_curve=Q, profile=prof,
-        open_gap=float(release_opening(jaws, rest, np.array([delta_open]))[0]),
+        open_gap=float(release_opening(jaws, rest, np.array([delta_open]), spec.jaw_slit)[0]),
         tip_gap_open=float(jaws.tip_gap(np.array([delta_open]))[0]),
         gap_at_receiving=gap_recv, max_pressure_angle=math.degrees(p_max),
         max_pressure_at=math.degrees(p_at) % 360.0, min_convex_radius=rho,

@@ -32,7 +32,9 @@ def duckbill_spec_from_table(t: Table) -> DuckbillSpec:
         if isinstance(value, (int, float)) and not -360.0 <= value <= 360.0:
             raise ConfigError(t.key(name), value, "an idler angle chi in [-360, 360] deg")
         timing.append(value)
+    searchable = ("open_start", "fully_open", "jaw_angle")     # linkage.duckbill_timing
     spec = DuckbillSpec(
+        search=tuple(k for k in searchable if not t.has(k)),
         timing=tuple(timing),
         receiving_target=t.number("receiving_target", _D.receiving_target, lo=2,
                                   unit="(target number)", integer=True),

@@ -78,9 +78,11 @@ class MachineConfig:
     distributor_phase: float = 0.0
 
 
-def machine_config_from_table(t: Table) -> MachineConfig:
-    """Read and validate ``[machine]`` (pass ``Table(data, "machine")``)."""
-    d = MachineConfig(forward_speed=0.0)
+def machine_config_from_table(t: Table, seedling=None) -> MachineConfig:
+    """Read and validate ``[machine]`` (pass ``Table(data, "machine")``); the seedling's mass
+    defaults to the pot of ``[seedling]``."""
+    d = MachineConfig(forward_speed=0.0,
+                      seedling_mass=seedling.mass if seedling is not None else 0.03)
     if t.has("soil_resistance"):
         raise ConfigError(t.key("soil_resistance"), t.raw("soil_resistance"),
                           "replaced by the [soil] table (an axial and a lateral term with a "

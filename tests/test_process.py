@@ -117,20 +117,18 @@ def reference(cfg, d, seedling):
     law = design.law()
     strip = _strip(d)
     hinge = np.asarray(d.jaws.hinge)
-    sign = getattr(d.timing, "sense", 1)
+    sign = d.timing.sense
     # rest: where the closed jaws' inner boundaries are the pot's bottom diameter apart
     rest = _bisect(lambda y: _width_at(strip, y) - seedling.bottom_diameter, 2.0, d.jaws.length - 1)
     need = seedling.top_diameter + d.spec.pot_clearance
 
     def delta(tau):                       # the jaws as the cam and the drive pose them
         g = law.beta(np.atleast_1d(sign * tau))
-        if getattr(d, "drive", None) is not None:
-            return d.drive.jaw_angle(d.cam.follower(g)[0])[0]
-        return d.spec.jaw_ratio * d.cam.program.evaluate(g)[0]
+        return d.drive.jaw_angle(d.cam.follower(g)[0])[0]
 
     def opening(tau):
         return 2.0 * _min_x_below(_turn(strip, delta(tau), hinge), rest) - need
-    t0, t1 = sign * d.timing.chi[0], sign * d.timing.chi[1]
+    t0, t1 = d.timing.after[0], d.timing.after[1]
     grid = np.linspace(t0, t1, 4001)
     vals = opening(grid)
     k = int(np.argmax(vals >= 0))
@@ -163,9 +161,6 @@ def reference(cfg, d, seedling):
     return math.degrees(sign * t_rel), case.soil_y - tip[1], float(gap.min()), rest
 
 
-SEEDLING = Seedling()
-
-
 @pytest.fixture(scope="module")
 def seed_cfg():
     return planter_config(load_toml(EXAMPLES / "planter.toml"))
@@ -173,12 +168,12 @@ def seed_cfg():
 
 def _duckbill(cfg, timing=("target 1", "target 1 + 40", "soil exit", "target 3 - 15")):
     from linkage.duckbill import DuckbillSpec, design_duckbill
-    return design_duckbill(DuckbillSpec(timing=timing), cfg.design, cfg.case)
+    return design_duckbill(DuckbillSpec(timing=timing), cfg.design, cfg.case, seedling=cfg.seedling)
 
 
-def _compare(cfg, d, seedling=SEEDLING):
-    p = planting_process(cfg.design, cfg.case, d, seedling)
-    chi, depth, gap, rest = reference(cfg, d, seedling)
+def _compare(cfg, d):
+    p = planting_process(cfg.design, cfg.case, d, cfg.seedling)
+    chi, depth, gap, rest = reference(cfg, d, cfg.seedling)
     assert p.pot_rest_height == pytest.approx(rest, abs=1e-6)
     assert p.release_chi == pytest.approx(chi, abs=CHI_TOL)
     assert p.depth == pytest.approx(depth, abs=MM_TOL)
@@ -189,16 +184,24 @@ def _compare(cfg, d, seedling=SEEDLING):
     return p, gap
 
 
-def test_seed_design_against_the_independent_sweep(seed_cfg):
-    p, gap = _compare(seed_cfg, _duckbill(seed_cfg))
-    assert p.released and p.depth > 0
+@pytest.mark.parametrize("sense", ["cw", "ccw"])
+def test_seed_design_against_the_independent_sweep(seed_cfg, sense):
+    cfg = replace(seed_cfg, case=replace(seed_cfg.case, carrier_sense=sense))
+    p, gap = _compare(cfg, _duckbill(cfg))
+    # the seed design, default timing: the pot leaves near the bottom for cw (98.64 mm) but
+    # the tilted beak's face reaches the upright pot; for ccw it leaves 36.4 mm deep
+    assert p.depth == pytest.approx(98.64 if sense == "cw" else 36.40, abs=0.01)
+    assert gap == 0.0 and p.released_pot_clearance < -1.0
 
 
 def test_a_clearing_timing_against_the_independent_sweep(seed_cfg):
-    """A case where the jaws stay clear (positive figures to compare): a straight narrow pot."""
-    pot = Seedling(top_diameter=20.0, bottom_diameter=20.0, height=30.0, plant_height=100.0)
-    p, gap = _compare(seed_cfg, _duckbill(seed_cfg, ("target 1", "target 1 + 30", "soil exit",
-                                                     "target 3 - 15")), pot)
+    """A case where the jaws stay clear (positive figures to compare): a wider pot clearance
+    lets a straight narrow pot drop early, ccw."""
+    cfg = replace(seed_cfg, case=replace(seed_cfg.case, carrier_sense="ccw"),
+                  seedling=Seedling(top_diameter=20.0, bottom_diameter=20.0, height=30.0,
+                                    plant_height=100.0))
+    p, gap = _compare(cfg, _duckbill(cfg, ("target 1", "target 1 + 30", "soil exit",
+                                           "target 3 - 15")))
     assert gap > 0.0
 
 
@@ -215,7 +218,7 @@ def _random_designs(cfg, n, rng):
                           phi=tuple(phi), chi=tuple(chi))
         try:
             check_ratio_positive(d.law(), "design", None)
-            c = replace(cfg, design=d)
+            c = replace(cfg, design=d, case=replace(cfg.case, carrier_sense=rng.choice(["cw", "ccw"])))
             db = _duckbill(c, ("target 1", f"target 1 + {rng.uniform(15, 45):.1f}", "soil exit",
                                "target 3 - 15"))
         except ConfigError:
@@ -226,10 +229,11 @@ def _random_designs(cfg, n, rng):
 
 def test_twenty_random_designs_against_the_independent_sweep(seed_cfg):
     rng = np.random.default_rng(22)
-    designs = _random_designs(seed_cfg, 20, rng)
-    for cfg, d in designs:
-        _compare(cfg, d)
-    assert len(designs) == 20
+    signs = []
+    for cfg, d in _random_designs(seed_cfg, 20, rng):
+        p, gap = _compare(cfg, d)
+        signs.append(gap > 0)
+    assert len(signs) == 20
 
 
 def test_seedling_reader_ranges():

@@ -11,7 +11,7 @@ engine's other keys).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 from geargen.config import ConfigError, Table
 from geargen.gear_config import gears_of
@@ -188,8 +188,14 @@ def parts_config_from_table(t: Table, library: dict | None = None) -> PartsConfi
     return PartsConfig(planter=planter, picker=PickerParts(**kv), library=library)
 
 
-def check_config_from_table(t: Table) -> CheckConfig:
+def check_config_from_table(t: Table, seedling=None) -> CheckConfig:
+    """``[check]``; the tray's cell and depth and the planted seedling default to the pot of
+    ``[seedling]`` (one pot for the machine)."""
     d = CheckConfig()
+    if seedling is not None:
+        d = replace(d, tray_cell=seedling.top_diameter, tray_depth=seedling.height,
+                    seedling_diameter=seedling.canopy_diameter,
+                    seedling_height=seedling.plant_height)
     cfg = CheckConfig(
         poses=t.number("poses", d.poses, lo=36, hi=100000, integer=True),
         refine=t.boolean("refine", d.refine),
@@ -254,5 +260,6 @@ def gear_settings(config: dict) -> GearSettings:
 def parts_and_check(config: dict) -> tuple[PartsConfig, CheckConfig]:
     root = Table(config)
     parts = parts_config_from_table(root.table("parts"), material_table(root.table("materials")))
-    check = check_config_from_table(root.table("check"))
+    from linkage.seedling_config import seedling_config
+    check = check_config_from_table(root.table("check"), seedling_config(config))
     return parts, check

@@ -59,7 +59,8 @@ from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
 from geargen.teeth import ConcavePitchCurveError
 from geargen.train import PlanterTrain, build_train
-from linkage.duckbill import DuckbillDesign, design_duckbill
+from linkage.duckbill import DuckbillDesign
+from linkage.duckbill_timing import plan_planting
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_config import PlanterConfig
 
@@ -366,8 +367,8 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     gear_tol = pair.sun.tolerance if pair is not None else g2.ARC_TOLERANCE
     bore = lambda: g2.circle((0.0, 0.0), d.bore_d / 2, gear_tol)     # noqa: E731
     # the duckbill (SPEC §1b): cam, roller, follower, pins, fixing plates and the two jaws
-    duck = duckbill if duckbill is not None else design_duckbill(cfg.duckbill, cfg.design, cfg.case,
-                                                                    seedling=cfg.seedling)
+    duck = duckbill if duckbill is not None else plan_planting(
+        cfg.duckbill, cfg.design, cfg.case, cfg.seedling)[0]
     parts = ([_frame_part(cfg, pp, d, bore), _housing_part(pp, d)]
              + _gear_parts(d, pair, sun_body, idler_body, bore)
              + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore, duck))

@@ -4,7 +4,7 @@ from __future__ import annotations
 from export import workers
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
-from export.report.duckbill import duckbill_design, duckbill_summary, planting
+from export.report.duckbill import duckbill_design, duckbill_summary
 
 PLOTS = ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png", "duckbill_drive.png")
 
@@ -17,11 +17,11 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     """
     if "planter" not in ctx.config:
         return None                                # a picker-only config has no beak
-    d = duckbill_design(ctx.design_settings.planter)   # ConfigError: contradictory windows
+    machine = ctx.design_settings.machine
+    d, ps = duckbill_design(ctx.design_settings.planter,    # ConfigError: contradictory windows
+                            machine.forward_speed if machine else None)
     ctx.duckbill = d
     s = duckbill_summary(d)
-    machine = ctx.design_settings.machine
-    ps = planting(ctx.design_settings.planter, d, machine.forward_speed if machine else None)
     write_json(ctx.register("planter/duckbill.json"), s)
     for name in PLOTS:
         ctx.register(f"planter/{name}")

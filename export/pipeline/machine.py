@@ -165,7 +165,11 @@ def duckbill_closed_turns(planter):
         return None
     chi = duck.timing.chi                       # open_start, fully_open, close_start, closed (rad)
     law = planter.cfg.design.law()
-    start, end = law.phi(np.array([chi[3], chi[0] + 2.0 * math.pi]))
+    # in time from closed to the next open_start: for a carrier turning against chi ("cw")
+    # that runs down from chi[3] to chi[0] - 2 pi
+    ends = [chi[3], chi[0] + 2.0 * math.pi] if duck.timing.sense > 0 else \
+        [chi[0] - 2.0 * math.pi, chi[3]]
+    start, end = law.phi(np.array(ends))
     return math.degrees(float(start)), math.degrees(float(end))
 
 

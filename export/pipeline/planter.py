@@ -12,7 +12,7 @@ from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.synth import chosen_config, summary as synthesis_summary, synthesise, write_synthesis
 from export.formats.folders import atomic_output_file, check_output_file
-from export.report.duckbill import duckbill_design, duckbill_summary, planting
+from export.report.duckbill import duckbill_design, duckbill_summary
 from export.report.planter import missed_text, planter_summary
 from linkage.planter import PlanterDesign
 
@@ -25,10 +25,10 @@ def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
     if plot:
         check_output_file(plot)
     summary = planter_summary(cfg)
-    d = duckbill_design(cfg)                             # ConfigError: contradictory windows
-    duck = duckbill_summary(d)
+    d, planting = duckbill_design(cfg, config.machine.forward_speed if config.machine else None)
+    duck = duckbill_summary(d)                           # (ConfigError: contradictory windows)
     summary["duckbill"] = duck
-    summary["planting"] = planting(cfg, d, config.machine.forward_speed if config.machine else None)
+    summary["planting"] = planting
     if plot:
         from export.plots import plot_planter            # matplotlib: loaded only to draw
         with atomic_output_file(plot) as tmp:

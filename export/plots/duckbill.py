@@ -35,10 +35,11 @@ def opening_figure(d: DuckbillDesign):
     ax2.axhline(d.pot_top + d.spec.pot_clearance, color="tab:red", lw=0.8, ls=":",
                 label="pot + clearance")
     for name, v in zip(EVENTS, d.timing.chi):
-        ax.axvline(math.degrees(v), color="0.5", lw=0.8, ls="--")
-        ax.text(math.degrees(v), ax.get_ylim()[1] * 0.98, name, rotation=90, va="top", fontsize=7)
-    ax.axvline(math.degrees(d.timing.soil_exit), color="tab:brown", lw=0.8)
-    ax.axvline(math.degrees(d.timing.receiving), color="tab:purple", lw=0.8)
+        ax.axvline(math.degrees(v) % 360.0, color="0.5", lw=0.8, ls="--")
+        ax.text(math.degrees(v) % 360.0, ax.get_ylim()[1] * 0.98, name, rotation=90, va="top",
+                fontsize=7)
+    ax.axvline(math.degrees(d.timing.soil_exit) % 360.0, color="tab:brown", lw=0.8)
+    ax.axvline(math.degrees(d.timing.receiving) % 360.0, color="tab:purple", lw=0.8)
     ax.set_xlabel("idler angle chi (deg from target 1)")
     ax.set_ylabel("jaw angle (deg)")
     ax2.set_ylabel("gap (mm)")

@@ -6,23 +6,21 @@ import math
 import numpy as np
 
 from export.formats.json import json_number
-from linkage.duckbill import EVENTS, DuckbillDesign, design_duckbill
+from linkage.duckbill import EVENTS, DuckbillDesign
 from linkage.planter_config import PlanterConfig
 
 
-def duckbill_design(cfg: PlanterConfig) -> DuckbillDesign:
-    """The duckbill of a planter config (ConfigError for contradictory inputs)."""
-    return design_duckbill(cfg.duckbill, cfg.design, cfg.case, seedling=cfg.seedling)
-
-
-def planting(cfg: PlanterConfig, duckbill: DuckbillDesign, forward_speed=None) -> dict:
-    """summary.json's ``planting`` section of a planter config with its duckbill."""
+def duckbill_design(cfg: PlanterConfig, forward_speed=None) -> tuple[DuckbillDesign, dict]:
+    """The duckbill of a planter config, its timing designed for the planting process unless
+    the config fixes it, and summary.json's ``planting`` section (ConfigError for
+    contradictory inputs)."""
     from export.report.planting import planting_summary
+    from linkage.duckbill_timing import plan_planting
     from linkage.planter import ReleaseRequirement
-    from linkage.process import planting_process, process_checks
-    p = planting_process(cfg.design, cfg.case, duckbill, cfg.seedling, forward_speed=forward_speed)
+    d, p, checks = plan_planting(cfg.duckbill, cfg.design, cfg.case, cfg.seedling,
+                                 forward_speed=forward_speed)
     req = cfg.case.release if cfg.case.release is not None else ReleaseRequirement()
-    return planting_summary(p, process_checks(p, cfg.case), req.required_depth(cfg.case))
+    return d, planting_summary(p, checks, req.required_depth(cfg.case))
 
 
 def duckbill_summary(d: DuckbillDesign) -> dict:

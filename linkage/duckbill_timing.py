@@ -1,0 +1,237 @@
+"""The duckbill's timing designed for the planter (SPEC §1c): opening start, rise length and
+jaw angle searched within the cam limits to meet the release requirement.
+
+Public API
+----------
+``SEARCHABLE``: the quantities the search may set (``open_start``, ``fully_open`` - its
+rise length after ``open_start`` - and ``jaw_angle``); a ``DuckbillSpec.search`` lists the
+ones the user left to it (:mod:`linkage.duckbill_config`: every one not given).
+``plan_planting(spec, design, case, seedling, *, forward_speed=None, sense=None, key=...)
+-> (DuckbillDesign, PlantingProcess, checks)``
+    The duckbill for one planter design and carrier sense, its planting process and the
+    release requirement's checks.  With nothing to search, the spec's own timing.
+
+The search is a maximin: every candidate's smallest margin over the cam limits (pressure
+angle, deg; the pitch curve's convex radius over roller + margin, mm) and the release
+requirement (depth over the required, the bottom tolerance over the release height above
+the lowest point, the released-pot clearance over its margin, mm; the tip speed limit over
+the speed, mm/s / 10) is maximised; a candidate meets everything where it is >= 0.  A coarse
+grid (open_start 0..60 deg after target 1, rise 10..60 deg, jaw angle from the one the pot
+needs up to +6 deg within the hinge limit), a finer one about its best, then the exact
+:func:`linkage.process.planting_process` on the best few.  Candidates whose windows cannot
+be met (fully open after the soil exit, ...) are skipped; if none is left, the spec's own
+timing is the answer (its ConfigError: the user's terms contradict each other).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from geargen.config import ConfigError
+from linkage.duckbill import (CamGeometry, DuckbillSpec, closed_lever_angle, cam_program,
+                              check_pot_fits_beak, design_duckbill, jaw_geometry, resolve_timing)
+from linkage.process import planting_process, process_checks, sense_sign
+
+SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
+#: Coarse grid (deg): open_start after target 1, rise length, jaw angle above the needed one.
+OPEN_STARTS = np.arange(0.0, 60.01, 5.0)
+RISES = np.arange(10.0, 60.01, 5.0)
+JAW_EXTRA = (0.0, 1.0, 2.0, 4.0, 6.0)
+CAM_GRID = 720              # cam angles for the candidates' pressure angle and curvature
+EXACT_BEST = 3              # candidates checked exactly
+SPEED_WEIGHT = 0.1          # mm of margin per mm/s of tip-speed margin
+
+
+def _margins(spec, design, case, seedling, sense, os_deg, fo_deg, jaw_deg, forward_speed,
+             key) -> tuple[float, tuple] | None:
+    """(smallest margin, (duckbill, process, checks)) of one candidate; None if its windows
+    cannot be met."""
+    timing = (os_deg, fo_deg) + tuple(spec.timing[2:])
+    cand = replace(spec, timing=timing, jaw_angle=jaw_deg)
+    try:
+        d = design_duckbill(cand, design, case, key, seedling=seedling, sense=sense,
+                            with_hole=False)
+    except ConfigError:
+        return None
+    p = planting_process(design, case, d, seedling, forward_speed=forward_speed)
+    checks = process_checks(p, case)
+    m = [spec.pressure_angle_limit - d.max_pressure_angle,
+         d.min_convex_radius - spec.roller_radius - spec.curvature_margin,
+         d.exit_clear_depth + 1e-6]
+    for c in checks:
+        if c.id == "planting.released":
+            m.append(0.0 if c.passed else -100.0)
+        elif c.id == "planting.tip_soil_speed":
+            m.append(SPEED_WEIGHT * (c.limit - c.value) if math.isfinite(c.value) else -100.0)
+        elif c.id == "planting.depth":
+            m.append(c.value - c.limit if math.isfinite(c.value) else -100.0)
+        elif c.id == "planting.release_near_bottom":
+            m.append(c.limit - c.value if math.isfinite(c.value) else -100.0)
+        elif c.id == "planting.released_pot_clearance":
+            m.append(c.value - c.limit if math.isfinite(c.value) else -100.0)
+    return min(m), (d, p, checks)
+
+
+class _Grid:
+    """Poses of one design on a grid of time after target 1 (shared by every candidate)."""
+
+    def __init__(self, design, case, jaws, sense, step_deg=0.5, span_deg=240.0):
+        from linkage.duckbill import beak_frame
+        from linkage.planter import DesignBatch, planter_pose, soil_frame
+        self.tau = np.radians(np.arange(0.0, span_deg + 1e-9, step_deg))
+        chi = sense * self.tau
+        self.law = design.law()
+        pose = planter_pose(DesignBatch.of(design), case.planting_point, chi, self.law)
+        self.tip = pose.tip[0]
+        self.soil_tip = soil_frame(self.tip, pose.Phi[0], case.S0, case.travel_direction)
+        self.ex, self.ey = beak_frame(design, case, pose.arm_angle[0])
+        self.beta = self.law.beta(chi)
+        self.sense = sense
+
+
+def _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam, timing, forward_speed):
+    """Cheap estimate of a candidate's process margins on the shared grid (see _margins)."""
+    from linkage.process import face_sheet, pot_clearance, pot_outline, release_opening
+    delta = spec.jaw_ratio * cam.program.evaluate(grid.beta)[0]
+    t = grid.tau
+    t_os = grid.sense * timing.chi[0]
+    need = seedling.top_diameter + spec.pot_clearance
+    open_ = (release_opening(jaws, rest, delta, spec.jaw_slit) >= need) & (t >= t_os - 1e-12)
+    if not open_.any():
+        return None
+    k = int(np.argmax(open_))
+    tip = grid.tip[k]
+    landing = grid.soil_tip[k]
+    left = jaws.open_left(face_sheet(jaws, spec.jaw_slit), delta)            # (J, 4, 2)
+    outline = jaws.open_left(jaws.left_outline(), delta)
+    def world(q, base, sl=slice(None)):
+        return (base[sl, None, :] + q[..., :1] * grid.ex[sl, None, :]
+                + q[..., 1:] * grid.ey[sl, None, :])
+    low = np.minimum(world(outline, grid.tip)[..., 1].min(-1),
+                     world(outline * np.array([-1.0, 1.0]), grid.tip)[..., 1].min(-1))
+    out = np.nonzero((low >= case.soil_y) & (np.arange(t.size) > k))[0]
+    end = out[0] + 1 if out.size else t.size
+    sl = slice(k, end)
+    L = world(left[sl], grid.soil_tip, sl)
+    R = world(left[sl] * np.array([-1.0, 1.0]), grid.soil_tip, sl)
+    clear = float(pot_clearance(L, R, pot_outline(seedling, landing)).min())
+    return (case.soil_y - float(tip[1]), float(tip[1]) - bottom_y, clear)
+
+
+def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
+    """(cam margin, cam, timing) of a candidate on CAM_GRID samples; None where its windows
+    cannot be met."""
+    jaw_open = math.radians(jaw_deg)
+    if jaw_deg not in cache:
+        try:
+            cache[jaw_deg] = resolve_timing(replace(spec, timing=(0.0, 1.0) + tuple(spec.timing[2:])),
+                                            design, case, jaws, jaw_open, key, sense)
+        except ConfigError:
+            cache[jaw_deg] = None
+    base = cache[jaw_deg]
+    if base is None:
+        return None
+    law = design.law()
+    os_, fo = math.radians(os_deg), math.radians(fo_deg)
+    if not (0 <= os_ < fo < sense * base.soil_exit):
+        return None
+    chi = (sense * os_, sense * fo) + base.chi[2:]
+    timing = replace(base, chi=chi, gamma=tuple(float(v) for v in law.beta(np.array(chi))))
+    program = cam_program(timing, jaw_open / spec.jaw_ratio, spec)
+    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
+             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
+    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    if not math.isfinite(alpha_c):
+        return None
+    cam = CamGeometry(program=program, pivot=pivot, lever=spec.lever_length,
+                      base_radius=spec.base_radius, roller_radius=spec.roller_radius,
+                      alpha_closed=alpha_c)
+    g = np.linspace(0.0, 2.0 * math.pi, CAM_GRID, endpoint=False)
+    pressure = math.degrees(float(cam.pressure_angle(g).max()))
+    kmax = float(cam.pitch_curvature(g).max())
+    rho = 1.0 / kmax if kmax > 0 else 1e9
+    return (min(spec.pressure_angle_limit - pressure,
+                rho - spec.roller_radius - spec.curvature_margin), cam, timing)
+
+
+def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
+    d = design_duckbill(spec, design, case, key, seedling=seedling, sense=sense)
+    p = planting_process(design, case, d, seedling, forward_speed=forward_speed)
+    return d, p, process_checks(p, case)
+
+
+def plan_planting(spec: DuckbillSpec, design, case, seedling, *, forward_speed=None,
+                  sense: int | None = None, key: str = "planter.duckbill"):
+    """(DuckbillDesign, PlantingProcess, checks) for one design and carrier sense (module doc)."""
+    from linkage.planter import ReleaseRequirement
+    from linkage.process import _in_soil_bottom, pot_rest_height
+    sense = sense_sign(case.carrier_sense) if sense is None else sense
+    search = tuple(spec.search)
+    if not search:
+        return _spec_only(spec, design, case, seedling, sense, key, forward_speed)
+    jaws = jaw_geometry(spec, case)
+    needed = math.ceil(math.degrees(check_pot_fits_beak(spec, case, seedling, key)) * 2 - 1e-9) / 2
+    given = dict(zip(("open_start", "fully_open"), spec.timing[:2]))
+
+    def fixed(name):            # a term the user gave, as deg after target 1 (None: searched)
+        if name in search:
+            return None
+        v = given[name]
+        if isinstance(v, (int, float)):
+            return float(v)
+        t = resolve_timing(spec, design, case, jaws, math.radians(spec.jaw_angle or needed),
+                           key, sense)
+        return math.degrees(sense * t.chi[0 if name == "open_start" else 1])
+    os_fixed, fo_fixed = fixed("open_start"), fixed("fully_open")
+    jaw_list = [spec.jaw_angle] if "jaw_angle" not in search and spec.jaw_angle is not None \
+        else [needed + e for e in JAW_EXTRA if needed + e <= spec.max_jaw_angle] or [needed]
+    req = case.release if case.release is not None else ReleaseRequirement()
+    need_depth = req.required_depth(case)
+    rest = pot_rest_height(jaws, seedling)
+    bottom_y = _in_soil_bottom(design, case, design.law())[1]
+    grid = _Grid(design, case, jaws, sense)
+    cache: dict = {}
+    scores: dict = {}
+
+    def candidates(starts, rises, jaws_deg):
+        for j in jaws_deg:
+            for o in ([os_fixed] if os_fixed is not None else starts):
+                for r in ([None] if fo_fixed is not None else rises):
+                    yield (float(o), float(fo_fixed if r is None else o + r), float(j))
+
+    def score(cands):
+        for c in cands:
+            if c in scores:
+                continue
+            cam = _cam(spec, design, case, jaws, sense, *c, key, cache)
+            if cam is None:
+                continue
+            est = _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam[1], cam[2],
+                        forward_speed)
+            if est is None:
+                continue
+            depth, above, clear = est
+            m = [req.bottom_tolerance - above, clear - req.clearance]
+            if need_depth is not None:
+                m.append(depth - need_depth)
+            scores[c] = (cam[0] >= 0.0, min(m), -c[0], -c[1], -c[2])
+    score(candidates(OPEN_STARTS, RISES, jaw_list))
+    if not scores:
+        return _spec_only(spec, design, case, seedling, sense, key, forward_speed)
+    o, f, j = max(scores, key=scores.get)
+    score(candidates(np.arange(max(o - 4.0, 0.0), o + 4.01, 1.0),
+                     np.arange(max(f - o - 4.0, 4.0), f - o + 4.01, 1.0),
+                     sorted({j, max(needed, j - 0.5), min(spec.max_jaw_angle, j + 0.5)})))
+    best = sorted(scores, key=scores.get, reverse=True)[:EXACT_BEST]
+    exact = []
+    for o, f, j in best:
+        final = replace(spec, timing=(round(o, 6), round(f, 6)) + tuple(spec.timing[2:]),
+                        jaw_angle=j)
+        d, p, checks = _spec_only(final, design, case, seedling, sense, key, forward_speed)
+        m = [c.value - c.limit if c.id in ("planting.depth", "planting.released_pot_clearance")
+             else c.limit - c.value for c in checks if c.limit is not None]
+        m = [v if math.isfinite(v) else -1e9 for v in m] + [0.0 if p.released else -1e9]
+        exact.append(((d.ok, min(m)), (d, p, checks)))
+    return max(exact, key=lambda e: e[0])[1]
