@@ -11,16 +11,21 @@ ones the user left to it (:mod:`linkage.duckbill_config`: every one not given).
     The duckbill for one planter design and carrier sense, its planting process and the
     release requirement's checks.  With nothing to search, the spec's own timing.
 
-The search is a maximin: every candidate's smallest margin over the cam limits (pressure
-angle, deg; the pitch curve's convex radius over roller + margin, mm) and the release
-requirement (depth over the required, the bottom tolerance over the release height above
-the lowest point, the released-pot clearance over its margin, mm; the tip speed limit over
-the speed, mm/s / 10) is maximised; a candidate meets everything where it is >= 0.  A coarse
-grid (open_start 0..60 deg after target 1, rise 10..60 deg, jaw angle from the one the pot
-needs up to +6 deg within the hinge limit), a finer one about its best, then the exact
-:func:`linkage.process.planting_process` on the best few.  Candidates whose windows cannot
-be met (fully open after the soil exit, ...) are skipped; if none is left, the spec's own
-timing is the answer (its ConfigError: the user's terms contradict each other).
+The search: every candidate (open_start 0..60 deg after target 1 in steps of 5, rise 10..60
+deg, jaw angle from the one the pot needs up to +6 deg within the hinge limit) is screened on
+the cam limits (pressure angle, the pitch curve's convex radius over roller + margin, on
+CAM_GRID cam angles) and on a cheap estimate of the process on a 0.5 deg grid of shared
+poses (release depth over the required, the bottom tolerance over the release height above
+the lowest point, the released-pot clearance over its margin, mm); the ranking keeps the cam
+limits first, then the largest smallest margin (a maximin: everything met where it is >= 0).
+A finer grid (1 deg, 0.5 deg of jaw) about the best, then the exact
+:func:`linkage.process.planting_process` of the best EXACT_BEST decides (the tip-speed limit
+counts there).  Candidates whose windows cannot be met are skipped; if none is left, the
+spec's own timing is the answer.
+
+A timing the config fixes that this design cannot meet (a window missed by some degrees) is
+not an input error but the design's verdict: the timing is searched instead and a failed
+``planting.timing`` check says which key misses by how much (exit 1, every figure kept).
 """
 from __future__ import annotations
 
@@ -32,7 +37,7 @@ import numpy as np
 from geargen.config import ConfigError
 from linkage.duckbill import (CamGeometry, DuckbillSpec, closed_lever_angle, cam_program,
                               check_pot_fits_beak, design_duckbill, jaw_geometry, resolve_timing)
-from linkage.process import planting_process, process_checks, sense_sign
+from linkage.process import ProcessCheck, planting_process, process_checks, sense_sign
 
 SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
 #: Coarse grid (deg): open_start after target 1, rise length, jaw angle above the needed one.
@@ -41,37 +46,6 @@ RISES = np.arange(10.0, 60.01, 5.0)
 JAW_EXTRA = (0.0, 1.0, 2.0, 4.0, 6.0)
 CAM_GRID = 720              # cam angles for the candidates' pressure angle and curvature
 EXACT_BEST = 3              # candidates checked exactly
-SPEED_WEIGHT = 0.1          # mm of margin per mm/s of tip-speed margin
-
-
-def _margins(spec, design, case, seedling, sense, os_deg, fo_deg, jaw_deg, forward_speed,
-             key) -> tuple[float, tuple] | None:
-    """(smallest margin, (duckbill, process, checks)) of one candidate; None if its windows
-    cannot be met."""
-    timing = (os_deg, fo_deg) + tuple(spec.timing[2:])
-    cand = replace(spec, timing=timing, jaw_angle=jaw_deg)
-    try:
-        d = design_duckbill(cand, design, case, key, seedling=seedling, sense=sense,
-                            with_hole=False)
-    except ConfigError:
-        return None
-    p = planting_process(design, case, d, seedling, forward_speed=forward_speed)
-    checks = process_checks(p, case)
-    m = [spec.pressure_angle_limit - d.max_pressure_angle,
-         d.min_convex_radius - spec.roller_radius - spec.curvature_margin,
-         d.exit_clear_depth + 1e-6]
-    for c in checks:
-        if c.id == "planting.released":
-            m.append(0.0 if c.passed else -100.0)
-        elif c.id == "planting.tip_soil_speed":
-            m.append(SPEED_WEIGHT * (c.limit - c.value) if math.isfinite(c.value) else -100.0)
-        elif c.id == "planting.depth":
-            m.append(c.value - c.limit if math.isfinite(c.value) else -100.0)
-        elif c.id == "planting.release_near_bottom":
-            m.append(c.limit - c.value if math.isfinite(c.value) else -100.0)
-        elif c.id == "planting.released_pot_clearance":
-            m.append(c.value - c.limit if math.isfinite(c.value) else -100.0)
-    return min(m), (d, p, checks)
 
 
 class _Grid:
@@ -165,9 +139,32 @@ def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
 def plan_planting(spec: DuckbillSpec, design, case, seedling, *, forward_speed=None,
                   sense: int | None = None, key: str = "planter.duckbill"):
     """(DuckbillDesign, PlantingProcess, checks) for one design and carrier sense (module doc)."""
+    from linkage.duckbill import EVENTS
+    sense = sense_sign(case.carrier_sense) if sense is None else sense
+    missed = []
+    while True:
+        try:
+            d, p, checks = _plan(spec, design, case, seedling, forward_speed, sense, key)
+            return d, p, tuple(missed) + tuple(checks)
+        except ConfigError as e:
+            name = e.key.rsplit(".", 1)[-1]
+            if "misses by" not in e.allowed or any(m.id == f"planting.timing.{name}" for m in missed):
+                raise                                  # not a window of this design: the input
+            # a fixed term this design cannot meet is the design's verdict, not an input
+            # error: the default term (and the search) instead, and a failed row says so
+            timing = list(spec.timing)
+            timing[EVENTS.index(name)] = DuckbillSpec().timing[EVENTS.index(name)]
+            spec = replace(spec, timing=tuple(timing),
+                           search=tuple(k for k in SEARCHABLE if k in spec.search or k == name
+                                        or k != "jaw_angle"))
+            missed.append(ProcessCheck(f"planting.timing.{name}", f"{e} (the figures are for "
+                                       f"the default or searched term instead)", float("nan"),
+                                       None, False, "deg"))
+
+
+def _plan(spec, design, case, seedling, forward_speed, sense, key):
     from linkage.planter import ReleaseRequirement
     from linkage.process import _in_soil_bottom, pot_rest_height
-    sense = sense_sign(case.carrier_sense) if sense is None else sense
     search = tuple(spec.search)
     if not search:
         return _spec_only(spec, design, case, seedling, sense, key, forward_speed)

@@ -63,3 +63,12 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     from linkage.planter import _wedge_frame_values
     return _wedge_frame_values(*in_wedge_frame(tx, ty, ux, uy, ax, ay),
                                *in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)[0]
+
+
+#: Exit code of `geargen analyze` / `build` for the seed case (README "What the built-in case
+#: shows"): the printed design cannot release the pot within 5 mm of its path's lowest point
+#: with the jaws 1 mm clear of it for any duckbill timing inside the cam limits, so the
+#: planting rows are MISSED (exit 1) and every other check passes.
+SEED_CODE = 1
+#: The planting checks the seed case misses (stable ids, summary.json planting.checks).
+SEED_MISSED = ("planting.release_near_bottom", "planting.released_pot_clearance")

@@ -21,10 +21,11 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="module")
 def two_builds(seed_package, tmp_path_factory):
     """The session's seed package (the API's build) and a second build by the command line."""
+    from tests.helpers import SEED_CODE
     a, result = seed_package
-    assert result.clean
+    assert result.clean == (SEED_CODE == 0)
     b = tmp_path_factory.mktemp("build") / "b"
-    assert main(["build", "-o", str(b), "--quiet"]) == 0
+    assert main(["build", "-o", str(b), "--quiet"]) == SEED_CODE
     return a, b
 
 
@@ -48,10 +49,18 @@ def test_two_runs_give_identical_manifests(two_builds):
 
 def test_summary_carries_every_verdict(two_builds):
     out, _ = two_builds
+    from tests.helpers import SEED_MISSED
     s = json.loads((out / "summary.json").read_text())
-    assert s["clean"] is True and all(s["verdicts"].values())
+    # not clean on the planting rows alone (README: what the built-in case shows)
+    planting = {c["check"]: c["id"] for c in s["planting"]["checks"]}
+    failed = [k for k, v in s["verdicts"].items() if not v]
+    assert s["clean"] is False and tuple(planting[k] for k in failed) == SEED_MISSED
     assert s["planter"]["swing_deg"] == pytest.approx(45.43, abs=0.02)
-    assert "clean" in (out / "report.md").read_text()
+    for key in ("depth_mm", "required_depth_mm", "release_chi_deg", "release_above_bottom_mm",
+                "tip_soil_speed_at_release_mm_s", "released_pot_clearance_mm", "pot_rest_height_mm"):
+        assert isinstance(s["planting"][key], float), key
+    report = (out / "report.md").read_text()
+    assert "NOT CLEAN" in report and "planting.released_pot_clearance" in report
 
 
 def test_existing_output_needs_force(tmp_path, capsys):
@@ -120,7 +129,9 @@ def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
     os.umask(mask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~mask
     png = tmp_path / "p.png"
-    assert main(["analyze", str(ROOT / "export" / "examples" / "planter.toml"), "--plot", str(png)]) == 0
+    from tests.helpers import SEED_CODE
+    assert main(["analyze", str(ROOT / "export" / "examples" / "planter.toml"), "--plot",
+                 str(png)]) == SEED_CODE
     assert stat.S_IMODE(png.stat().st_mode) == 0o666 & ~mask
 
 

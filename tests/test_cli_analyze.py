@@ -25,9 +25,13 @@ def write(tmp_path, text, name="c.toml"):
 
 
 def test_analyze_json_contract(capsys, planter_example_path):
+    from tests.helpers import SEED_CODE, SEED_MISSED
     code, out, err = run(capsys, "analyze", str(planter_example_path), "--json")
-    assert code == 0, err
+    assert code == SEED_CODE, err
     s = json.loads(out)
+    missed = [c["id"] for c in s["planting"]["checks"] if not c["passed"]]
+    assert tuple(missed) == SEED_MISSED and s["duckbill"]["ok"]          # nothing else fails
+    assert all(r["met"] is not False for r in s["requirements"])
     assert s["A0"] == pytest.approx([12.725, 15.429], abs=0.02)
     assert len(s["tips"]) == 4 and s["tips"][0] == pytest.approx([65.5, -278.0], abs=1e-6)
     assert s["deviations"][2] is None
@@ -42,10 +46,11 @@ def test_analyze_json_contract(capsys, planter_example_path):
 
 def test_analyze_plot_is_a_png_and_repeatable(capsys, planter_example_path, tmp_path):
     png = tmp_path / "p.png"
-    assert run(capsys, "analyze", str(planter_example_path), "--plot", str(png))[0] == 0
+    from tests.helpers import SEED_CODE
+    assert run(capsys, "analyze", str(planter_example_path), "--plot", str(png))[0] == SEED_CODE
     first = png.read_bytes()
     assert first[:8] == b"\x89PNG\r\n\x1a\n"
-    assert run(capsys, "analyze", str(planter_example_path), "--plot", str(png))[0] == 0
+    assert run(capsys, "analyze", str(planter_example_path), "--plot", str(png))[0] == SEED_CODE
     assert png.read_bytes() == first
     assert [p.name for p in tmp_path.iterdir()] == ["p.png"]  # no temporary left behind
 
@@ -53,7 +58,8 @@ def test_analyze_plot_is_a_png_and_repeatable(capsys, planter_example_path, tmp_
 def test_example_prints_valid_config(capsys, tmp_path):
     code, out, _ = run(capsys, "example", "planter")
     assert code == 0
-    assert run(capsys, "analyze", write(tmp_path, out))[0] == 0
+    from tests.helpers import SEED_CODE
+    assert run(capsys, "analyze", write(tmp_path, out))[0] == SEED_CODE
 
 
 EXAMPLE = (ROOT / "export" / "examples" / "planter.toml").read_text()

@@ -152,9 +152,10 @@ def test_size_limits(capsys, tmp_path):
 
 def test_utf8_bom_is_accepted(capsys, tmp_path):
     p = tmp_path / "bom.toml"
+    from tests.helpers import SEED_CODE
     p.write_bytes(b"\xef\xbb\xbf" + PLANTER.encode("utf-8"))
     code, _, err = run(capsys, "analyze", p)
-    assert code == 0, err
+    assert code == SEED_CODE, err                    # read and judged (not exit 2)
 
 
 def test_csv_table_path_is_relative_to_the_config(tmp_path, monkeypatch):
@@ -174,8 +175,9 @@ def test_csv_table_path_is_relative_to_the_config(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------------ honest verdicts
 def test_objectives_are_not_called_met(capsys, tmp_path):
+    from tests.helpers import SEED_CODE
     code, out, err = run(capsys, "analyze", write(tmp_path, SEED), "--json")
-    assert code == 0, err
+    assert code == SEED_CODE, err                    # the planting rows (README)
     reqs = json.loads(out)["requirements"]
     t4 = [r for r in reqs if r["kind"] == "position" and r["target"] == 4][0]
     assert t4["status"] == "objective" and t4["met"] is None
@@ -212,9 +214,10 @@ DEPTH_REQ = '\n[[planter.requirements]]\nkind = "depth"\ndepth = {d}\ntolerance 
 
 
 def test_depth_requirement_met(capsys, tmp_path):
+    from tests.helpers import SEED_CODE
     cfg = write(tmp_path, PLANTER + DEPTH_REQ.format(d=98.0, t=1.0))
     code, out, err = run(capsys, "analyze", cfg, "--json")
-    assert code == 0, err
+    assert code == SEED_CODE, err                    # the planting rows, not the depth
     r = json.loads(out)["requirements"][-1]
     assert (r["kind"], r["status"], r["met"]) == ("depth", "met", True)
     assert r["depth_mm"] == pytest.approx(98.74, abs=0.01) and r["value"] == pytest.approx(0.74, abs=0.01)

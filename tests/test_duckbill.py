@@ -237,8 +237,9 @@ def test_seed_design_meets_default_windows(seed):
     assert bottom(np.array([t.chi[2] - 0.01]))[0] < cfg.case.soil_y < \
         bottom(np.array([t.chi[2] + 0.01]))[0]
     assert d.gap_at_receiving == 0.0
-    assert d.jaw_angle == 12.5 and d.jaw_angle_needed == pytest.approx(12.030, abs=1e-3)
-    assert d.open_gap == pytest.approx(34.292, abs=1e-3) and d.open_gap >= 33.0
+    # the clear opening below the pot's rest height (34.12 mm), the shipped jaws' slit included
+    assert d.jaw_angle == 12.5 and d.jaw_angle_needed == pytest.approx(12.003, abs=1e-3)
+    assert d.open_gap == pytest.approx(34.347, abs=1e-3) and d.open_gap >= 33.0
     # the drive's ratio (1.083..1.090) turns the follower 11.50 deg for the 12.5 deg jaws
     assert math.degrees(d.cam.program.lift) == pytest.approx(11.503, abs=1e-3)
     assert d.max_pressure_angle == pytest.approx(21.55, abs=0.01)
@@ -327,7 +328,12 @@ def test_config_reader_keys_and_errors():
     spec = duckbill_spec({"planter": {"duckbill": {"open_start": 2.5, "rise_law": "3-4-5",
                                                    "pot_clearance": 2}}})
     assert spec.timing[0] == 2.5 and spec.rise_law == "3-4-5" and spec.pot_clearance == 2.0
-    assert duckbill_spec({}) == DuckbillSpec()
+    from dataclasses import replace
+    # left out, the opening start, rise and jaw angle are searched for the planter
+    assert duckbill_spec({}) == replace(DuckbillSpec(), search=("open_start", "fully_open",
+                                                                "jaw_angle"))
+    assert duckbill_spec({"planter": {"duckbill": {"jaw_angle": 14.0}}}).search == (
+        "open_start", "fully_open")
     for table, key in (({"rise_law": "harmonic"}, "rise_law"), ({"pot_diameter": 30}, "pot_diameter"),
                        ({"pot_clearance": -1}, "pot_clearance"),
                        ({"closed": True}, "closed"), ({"typo": 1}, "typo"),
@@ -373,7 +379,8 @@ def test_analyze_json_duckbill_contract(capsys, planter_example_path):
     d = summary["duckbill"]
     assert set(d["timing_deg"]) == {"open_start", "fully_open", "close_start", "closed"}
     assert d["carrier_sense"] == "cw"                # chi runs backwards in time: events < 0
-    assert d["timing_deg"]["close_start"] == pytest.approx(-123.808, abs=1e-3)
+    assert d["timing_deg"]["close_start"] == pytest.approx(d["soil_exit_deg"], abs=1e-9)
+    assert d["soil_exit_deg"] < 0
     assert d["open_gap_mm"] >= d["pot_top_diameter_mm"] + d["pot_clearance_mm"]
     assert d["max_pressure_angle_deg"] <= d["pressure_angle_limit_deg"] == 35.0
     assert d["min_pitch_radius_of_curvature_mm"] > d["roller_radius_mm"] + d["curvature_margin_mm"]
@@ -382,12 +389,19 @@ def test_analyze_json_duckbill_contract(capsys, planter_example_path):
     assert "duckbill timing" in out and "check pass  duckbill pressure angle" in out
 
 
-def test_analyze_exit_2_for_a_window_that_cannot_be_met(capsys, tmp_path, planter_example_path):
+def test_analyze_exit_1_for_a_window_this_design_cannot_meet(capsys, tmp_path,
+                                                             planter_example_path):
+    """A fixed timing the design cannot meet is the design's verdict (exit 1) with every
+    figure (of the searched timing), never a config error."""
+    import json
     path = _config_with(tmp_path, planter_example_path, 'closed = "target 3 + 12"')
-    code, out, err = _cli(capsys, "analyze", path)
-    assert code == 2 and out == ""
-    assert "planter.duckbill.closed" in err and "misses by 12.00 deg" in err
-    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    code, out, err = _cli(capsys, "analyze", path, "--json")
+    assert code == 1 and "Traceback" not in err
+    s = json.loads(out)
+    row = s["planting"]["checks"][0]
+    assert row["id"] == "planting.timing.closed" and row["passed"] is False
+    assert "planter.duckbill.closed" in row["check"] and "misses by 12.00 deg" in row["check"]
+    assert s["planting"]["depth_mm"] > 0 and s["duckbill"]["max_pressure_angle_deg"] > 0
 
 
 def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, planter_example_path):
@@ -519,7 +533,8 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
                  "duckbill_drive.png"):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = [k for k in res.verdicts if "pressure angle" in k]
-    assert rows == ["duckbill pressure angle 21.55 deg <= 35 deg over the cam turn"]
+    assert rows == [f"duckbill pressure angle {data['max_pressure_angle_deg']:.2f} deg <= 35 deg "
+                    "over the cam turn"] and data["max_pressure_angle_deg"] <= 35.0
     assert data["ok"] and all(res.verdicts[c["check"]] for c in data["checks"])
     assert [c["id"] for c in res.sections["planting"]["checks"]][0] == "planting.released"
     assert "## Duckbill" in duckbill_section(res) and "## Planting process" in duckbill_section(res)
@@ -551,17 +566,17 @@ def test_lever_that_cannot_reach_the_base_circle(seed):
     assert e.value.key == "planter.duckbill.base_radius" and "76.5" in str(e.value)
 
 
-def test_build_exit_2_and_nothing_written_for_a_contradictory_window(tmp_path, capsys):
+def test_build_exit_2_and_nothing_written_for_a_malformed_timing(tmp_path, capsys):
     from export.cli import main
     from tests.helpers import EXAMPLES
-    text = (EXAMPLES / "seed.toml").read_text() + '\n[planter.duckbill]\nclosed = "target 3 + 12"\n'
+    text = (EXAMPLES / "seed.toml").read_text() + '\n[planter.duckbill]\nclosed = "target 9"\n'
     cfg = tmp_path / "c.toml"
     cfg.write_text(text)
     out = tmp_path / "out"
     rc = main(["build", str(cfg), "-o", str(out)])
     err = capsys.readouterr().err
     assert rc == 2 and not out.exists()
-    assert "planter.duckbill.closed" in err and "misses by 12.00 deg" in err
+    assert "planter.duckbill.closed" in err and "a target number in [1, 4]" in err
 
 
 def test_part_files_count_what_one_planter_needs(part_files):
