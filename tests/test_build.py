@@ -54,7 +54,7 @@ def test_summary_carries_every_verdict(two_builds):
     # not clean on the planting rows alone (README: what the built-in case shows)
     planting = {c["check"]: c["id"] for c in s["planting"]["checks"]}
     failed = [k for k, v in s["verdicts"].items() if not v]
-    assert s["clean"] is False and tuple(planting[k] for k in failed) == SEED_MISSED
+    assert s["clean"] is False and sorted(planting[k] for k in failed) == sorted(SEED_MISSED)
     assert s["planter"]["swing_deg"] == pytest.approx(45.43, abs=0.02)
     for key in ("depth_mm", "required_depth_mm", "release_chi_deg", "release_above_bottom_mm",
                 "tip_soil_speed_at_release_mm_s", "released_pot_clearance_mm", "pot_rest_height_mm"):

@@ -17,9 +17,10 @@ def test_readme_python_example_runs(tmp_path, capsys):
     finally:
         os.chdir(cwd)
     result = namespace["result"]
-    assert result.clean and (tmp_path / "pipeline-out" / "manifest.json").exists()
+    # the seed case is not clean on its planting rows alone (README: what the built-in case shows)
+    assert not result.clean and (tmp_path / "pipeline-out" / "manifest.json").exists()
     printed = capsys.readouterr().out.splitlines()
-    assert printed[0] == f"True {len(result.files)}"
+    assert printed[0] == f"False {len(result.files)}"
     assert printed[1].startswith("parts/") and ".dxf" in printed[1]
 
 

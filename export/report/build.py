@@ -44,7 +44,7 @@ def planter_section(result) -> str:
             f"| deviation sum (objective position and coincide errors) | {s['deviation_sum']:.3f} mm |\n"
             f"| in-soil swing | {s['swing_deg']:.2f} deg |\n"
             f"| path height | {s['height']:.2f} mm |\n"
-            f"| planting depth (deepest tip point below the soil line) | {s['depth']:.2f} mm |\n"
+            f"| path's lowest point below the soil line (the planting depth: see Planting process) | {s['depth']:.2f} mm |\n"
             f"| convexity k (sun / idler) | {s['convexity']['sun']:.3f} / {s['convexity']['idler']:.3f} |\n"
             f"| rho_min (sun / idler) | {s['rho_min']['sun']:.2f} / {s['rho_min']['idler']:.2f} mm |\n"
             f"| hole width | {s['hole_width']:.2f} mm |\n"
