@@ -525,6 +525,16 @@ def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling,
     return needed
 
 
+def duckbill_drive(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase, jaws, pivot,
+                   alpha_c: float, jaw_open: float, key: str = "planter.duckbill") -> DuckbillDrive:
+    """The drive (linkage.duckbill_drive) carrying the follower's swing to jaws opening
+    ``jaw_open`` rad, for the lever at ``pivot`` closed at ``alpha_c``."""
+    return design_drive(spec.drive, jaw_ratio=spec.jaw_ratio, pivot=pivot, alpha_closed=alpha_c,
+                        tip=(design.L2, 0.0), hinge=jaws.hinge, jaw_open=jaw_open,
+                        beak_rot=math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi,
+                        pin_diameter=spec.pin_diameter, key=f"{key}.drive")
+
+
 def cam_program(timing: DuckbillTiming, swing: float, spec: DuckbillSpec) -> CamProgram:
     """The follower's program in increasing cam angle: for a carrier turning against chi
     the cam turns backwards, so its geometric rise is the jaws' closing in time."""
@@ -564,10 +574,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
                           f"a base circle the lever reaches: between |pivot_distance - "
                           f"lever_length| = {abs(spec.pivot_distance - spec.lever_length):g} and "
                           f"pivot_distance + lever_length = {spec.pivot_distance + spec.lever_length:g} mm")
-    drive = design_drive(spec.drive, jaw_ratio=spec.jaw_ratio, pivot=pivot, alpha_closed=alpha_c,
-                         tip=(design.L2, 0.0), hinge=jaws.hinge, jaw_open=math.radians(jaw_deg),
-                         beak_rot=math.radians(case.beak.attitude - design.psi_b) + 0.5 * math.pi,
-                         pin_diameter=spec.pin_diameter, key=f"{key}.drive")
+    drive = duckbill_drive(spec, design, case, jaws, pivot, alpha_c, math.radians(jaw_deg), key)
     program = cam_program(timing, drive.swing_open, spec)
     cam = CamGeometry(program=program, pivot=pivot, lever=spec.lever_length,
                       base_radius=spec.base_radius, roller_radius=spec.roller_radius,

@@ -36,7 +36,8 @@ import numpy as np
 
 from geargen.config import ConfigError
 from linkage.duckbill import (CamGeometry, DuckbillSpec, closed_lever_angle, cam_program,
-                              check_pot_fits_beak, design_duckbill, jaw_geometry, resolve_timing)
+                              check_pot_fits_beak, design_duckbill, duckbill_drive, jaw_geometry,
+                              resolve_timing)
 from linkage.process import ProcessCheck, planting_process, process_checks, sense_sign
 
 SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
@@ -65,10 +66,10 @@ class _Grid:
         self.sense = sense
 
 
-def _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam, timing, forward_speed):
+def _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam, timing, drive, forward_speed):
     """Cheap estimate of a candidate's process margins on the shared grid (see _margins)."""
     from linkage.process import face_sheet, pot_clearance, pot_outline, release_opening
-    delta = spec.jaw_ratio * cam.program.evaluate(grid.beta)[0]
+    delta = drive.jaw_angle(cam.follower(grid.beta)[0])[0]
     t = grid.tau
     t_os = grid.sense * timing.chi[0]
     need = seedling.top_diameter + spec.pot_clearance
@@ -95,8 +96,8 @@ def _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam, timing, forward
 
 
 def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
-    """(cam margin, cam, timing) of a candidate on CAM_GRID samples; None where its windows
-    cannot be met."""
+    """(cam margin, cam, timing, drive) of a candidate on CAM_GRID samples; None where its
+    windows cannot be met."""
     jaw_open = math.radians(jaw_deg)
     if jaw_deg not in cache:
         try:
@@ -113,12 +114,21 @@ def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
         return None
     chi = (sense * os_, sense * fo) + base.chi[2:]
     timing = replace(base, chi=chi, gamma=tuple(float(v) for v in law.beta(np.array(chi))))
-    program = cam_program(timing, jaw_open / spec.jaw_ratio, spec)
     pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
              spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
     alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
     if not math.isfinite(alpha_c):
         return None
+    drive_key = ("drive", jaw_deg)
+    if drive_key not in cache:
+        try:
+            cache[drive_key] = duckbill_drive(spec, design, case, jaws, pivot, alpha_c, jaw_open, key)
+        except ConfigError:
+            cache[drive_key] = None
+    drive = cache[drive_key]
+    if drive is None:
+        return None
+    program = cam_program(timing, drive.swing_open, spec)
     cam = CamGeometry(program=program, pivot=pivot, lever=spec.lever_length,
                       base_radius=spec.base_radius, roller_radius=spec.roller_radius,
                       alpha_closed=alpha_c)
@@ -127,7 +137,7 @@ def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
     kmax = float(cam.pitch_curvature(g).max())
     rho = 1.0 / kmax if kmax > 0 else 1e9
     return (min(spec.pressure_angle_limit - pressure,
-                rho - spec.roller_radius - spec.curvature_margin), cam, timing)
+                rho - spec.roller_radius - spec.curvature_margin), cam, timing, drive)
 
 
 def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
@@ -205,7 +215,7 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
             cam = _cam(spec, design, case, jaws, sense, *c, key, cache)
             if cam is None:
                 continue
-            est = _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam[1], cam[2],
+            est = _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam[1], cam[2], cam[3],
                         forward_speed)
             if est is None:
                 continue

@@ -201,7 +201,7 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
     assert ho["check"]["pairs"] == planter * picker + 10 * (planter + picker)
     assert len(ho["pots"]) == 6 and all(p["ok"] for p in ho["pots"])
     assert sorted(p["beak_pass"] for p in ho["pots"]) == list(range(1, 7))
-    assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(505.0, abs=1e-3)
+    assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(510.0, abs=1e-3)
     assert ho["distributor"]["phase_locked"] is True
     lead, lag = ho["distributor"]["phase_budget_carrier_deg"]
     assert lead < -1.0 and lag > 1.0
@@ -230,11 +230,15 @@ def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
     assert main(["build", str(cfg), "-o", str(out), "--quiet", "--no-animation"]) == 1
     line = capsys.readouterr().out.strip()
     assert len(line.splitlines()) == 1
-    assert ("NOT CLEAN: picker delivers 90.00 plants/min per row < planter plants 120.00 "
-            "(-0% buffer, at least 120.00): empty beaks; the crank needs 20.00 r/min") in line
+    why = ("picker delivers 90.00 plants/min per row < planter plants 120.00 "
+           "(-0% buffer, at least 120.00): empty beaks; the crank needs 20.00 r/min")
+    assert "NOT CLEAN: " in line and why in line
     s = json.loads((out / "summary.json").read_text())
     assert s["machine"]["speed_chain_ok"] is False and s["machine"]["shortfall_per_min"] == 30.0
-    assert [f["why"] for f in s["failed"]] == [line.split("NOT CLEAN: ")[1]]
+    # besides the seed design's own planting rows (tests.helpers.SEED_MISSED)
+    failed = [f["why"] for f in s["failed"]]
+    from tests.helpers import SEED_MISSED
+    assert why in failed and len(failed) == 1 + len(SEED_MISSED)
     assert "**FAIL**: picker delivers 90.00" in (out / "report.md").read_text()
 
 

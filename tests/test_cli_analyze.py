@@ -125,7 +125,8 @@ def test_analyze_the_seed_at_300_mm_spacing_misses_its_bounds(tmp_path, capsys):
     assert "bound       MISSED   hole width 183.8 mm > bound 90 mm (2 x beak width 45 mm)" in out
     assert "bound       pass     in-soil swing within 60 deg" in out
     code, out, _ = run(capsys, "analyze", str(ROOT / "export" / "examples" / "seed.toml"), "--json")
-    assert code == 0
+    from tests.helpers import SEED_CODE             # the seed: its planting rows alone missed
+    assert code == SEED_CODE
     bounds = json.loads(out)["bounds"]
     assert [b["ok"] for b in bounds] == [True] * 4
     assert bounds[1]["value"] == pytest.approx(16.072, abs=1e-3) and bounds[1]["limit"] == 22.5
@@ -137,8 +138,8 @@ def test_planter_bounds_are_inputs_with_ranges(tmp_path, capsys):
     text = (ROOT / "export" / "examples" / "seed.toml").read_text().replace("S0 = 180.0 ", "S0 = 600.0 ", 1)
     text = text.replace("[planter.design]", "[planter.bounds]\ndeviation = 120.0\nhole_width = 5.0\n\n"
                         "[planter.design]", 1)
-    code, out, _ = run(capsys, "analyze", write(tmp_path, text))
-    assert code == 0 and "MISSED" not in out
+    code, out, _ = run(capsys, "analyze", write(tmp_path, text), "--json")
+    assert all(b["ok"] for b in json.loads(out)["bounds"])     # (its planting rows may fail)
     bad = text.replace("hole_width = 5.0", "hole_width = -1.0")
     code, _, err = run(capsys, "analyze", write(tmp_path, bad, "bad.toml"))
     assert code == 2 and "planter.bounds.hole_width" in err

@@ -174,11 +174,11 @@ def test_seed_clearances_are_the_designed_gaps(seed_report, seed_mech):
         assert abs(p["min_gap_3d"] - p["min_clearance"]) <= 2 * 0.02 + 1e-6, p
     # the claw tips stop tray_depth - insertion = 40 - 30 mm above the picked cell's floor
     # (seed 001 Fig. 3: the needles enter the substrate about 30 mm); the tray's cells follow
-    # the 30 mm pot of [seedling] (10 mm claw finger: about 10 mm a side), the nearer of the two
+    # the 30 mm pot of [seedling] (10 mm claw finger: about 10 mm a side), and on the way in
+    # the claws come nearer a cell wall than that: 8.69 mm (regression figure of the sweep)
     cfg = seed_mech.check
     assert cfg.tray_depth - cfg.insertion == pytest.approx(10.0)
-    assert d[("picker.claws", "picker.tray")]["min_clearance"] == pytest.approx(
-        min(cfg.tray_depth - cfg.insertion, 9.92), abs=0.05)
+    assert d[("picker.claws", "picker.tray")]["min_clearance"] == pytest.approx(8.69, abs=0.05)
 
 
 def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, seed_mech):
@@ -286,7 +286,7 @@ def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
 
 
 def test_seedling_too_wide_is_hit_by_the_next_beak(tmp_path, capsys):
-    cfg = _variant(tmp_path, "seedling", **{"seedling_diameter = 20.0": "seedling_diameter = 150.0",
+    cfg = _variant(tmp_path, "seedling", **{"# seedling_diameter = 20.0 #": "seedling_diameter = 150.0 #",
                                             "gear_mesh = true": "gear_mesh = false"})
     rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
     out = json.loads(capsys.readouterr().out)
@@ -297,17 +297,16 @@ def test_seedling_too_wide_is_hit_by_the_next_beak(tmp_path, capsys):
 
 
 def test_tray_cells_narrower_than_the_claws_are_caught(tmp_path, capsys):
-    cfg = _variant(tmp_path, "tray", **{"tray_cell = 45.0": "tray_cell = 9.0"})
+    """A cell narrower than the claws is narrower than the pot they grip: the one-pot rule
+    (SPEC 1c) refuses it before any sweep, naming both keys."""
+    cfg = _variant(tmp_path, "tray", **{"# tray_cell = 30.0 ": "tray_cell = 9.0 "})
     rc = main(["check", str(cfg), "--json", "--mechanism", "picker"])
-    out = json.loads(capsys.readouterr().out)
-    assert rc == 1
-    hits = {(c["a"], c["b"]): c for c in out["collisions"]}
-    r = hits[("picker.claws", "picker.tray")]["ranges"][0]
-    assert r["start"] < 180.0 < r["end"]           # around the picking dead point (crank 180 deg)
+    err = capsys.readouterr().err
+    assert rc == 2 and "check.tray_cell = 9" in err and "seedling.top_diameter" in err
 
 
 def test_bad_input_exits_2(tmp_path, capsys):
-    cfg = _variant(tmp_path, "typo", **{"tray_cell = 45.0": "tray_cel = 45.0"})
+    cfg = _variant(tmp_path, "typo", **{"# tray_cell = 30.0 ": "tray_cel = 30.0 "})
     assert main(["check", str(cfg)]) == 2
     assert "check.tray_cel" in capsys.readouterr().err
     assert main(["check", str(tmp_path / "missing.toml")]) == 2

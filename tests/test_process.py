@@ -189,8 +189,8 @@ def test_seed_design_against_the_independent_sweep(seed_cfg, sense):
     cfg = replace(seed_cfg, case=replace(seed_cfg.case, carrier_sense=sense))
     p, gap = _compare(cfg, _duckbill(cfg))
     # the seed design, default timing: the pot leaves near the bottom for cw (98.64 mm) but
-    # the tilted beak's face reaches the upright pot; for ccw it leaves 36.4 mm deep
-    assert p.depth == pytest.approx(98.64 if sense == "cw" else 36.40, abs=0.01)
+    # the tilted beak's face reaches the upright pot; for ccw it leaves 36.41 mm deep
+    assert p.depth == pytest.approx(98.64 if sense == "cw" else 36.41, abs=0.01)
     assert gap == 0.0 and p.released_pot_clearance < -1.0
 
 

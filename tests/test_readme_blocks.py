@@ -112,7 +112,9 @@ def test_the_cheap_quickstart_commands_run(tmp_path):
     for cmd in shell_lines():
         if cmd.startswith("geargen example") or cmd.startswith("geargen analyze"):
             p = _run(cmd, tmp_path)
-            assert p.returncode == 0, (cmd, p.stderr)
+            # 1: a verdict, not a failure (the seed's planting rows, README "What the
+            # built-in case shows"); never an input error or a traceback
+            assert p.returncode in (0, 1), (cmd, p.stderr)
             assert "Traceback" not in p.stderr
     assert (tmp_path / "p.png").stat().st_size > 0
 

@@ -35,7 +35,7 @@ def test_default_machine_takes_the_default_pot():
     ({"seedling__top_diameter": 36.0, "check__tray_cell": 33.0}, "check.tray_cell",
      "seedling.top_diameter"),
     ({"seedling__top_diameter": 42.0}, "machine.guide_width", "seedling.top_diameter"),
-    ({"check__tray_depth": 30.0}, "check.tray_depth", "seedling.height"),
+    ({"check__tray_depth": 35.0}, "check.tray_depth", "seedling.height"),
     ({"parts__picker": None}, "parts.picker.claw_width", "seedling.top_diameter"),
     ({"picker__claw_pitch": 30.0}, "picker.claw_pitch", "check.tray_cell"),
     ({"machine__guide_width": 25.0}, "machine.guide_width", "seedling.top_diameter"),
@@ -144,6 +144,6 @@ def test_the_release_clearance_differs_between_the_senses():
         out[sense] = planting_process(cfg.design, case, d, cfg.seedling)
     assert out["cw"].bottom_depth == pytest.approx(out["ccw"].bottom_depth, abs=1e-9)
     assert out["cw"].depth == pytest.approx(98.64, abs=0.01)        # released near the bottom
-    assert out["ccw"].depth == pytest.approx(36.40, abs=0.01)       # released on the way up
+    assert out["ccw"].depth == pytest.approx(36.41, abs=0.01)       # released on the way up
     assert out["cw"].released_pot_clearance == pytest.approx(-5.73, abs=0.01)
     assert out["ccw"].released_pot_clearance == pytest.approx(-2.22, abs=0.01)

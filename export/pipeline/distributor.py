@@ -18,7 +18,6 @@ from geargen.config import ConfigError
 from export.parts.distributor import pot_part, pot_transforms, posed_solids
 from linkage.distributor import (Pot, beak_margins, cup_count, design_distributor,
                                  phase_budget, pot_centre, with_phase)
-from linkage.duckbill import DuckbillSpec
 from linkage.handover import beak_opening, place_picker, receiving_turn
 
 #: Rim of the turntable and floor plates beyond the cups (mm).
@@ -26,9 +25,10 @@ PLATE_RIM = 15.0
 
 
 def pot_of(planter) -> Pot:
-    """The pot the planter's duckbill is designed for (its spec, or the default)."""
-    spec = planter.duckbill.spec if getattr(planter, "duckbill", None) is not None else DuckbillSpec()
-    return Pot(diameter=spec.pot_diameter, height=spec.pot_height)
+    """The machine's one pot (``[seedling]``, SPEC §1c): its top diameter (the widest) and
+    height, as the planter's config read it."""
+    seedling = planter.cfg.seedling
+    return Pot(diameter=seedling.top_diameter, height=seedling.height)
 
 
 def plan_distributor(mech, mc, chain, dcfg, check, receive_target: int, closed) -> dict:
