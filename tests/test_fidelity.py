@@ -160,7 +160,8 @@ def _design_rings(mech, entry, designs=None):
 def test_every_dxf_region_is_its_part_profile(package):
     from export.pipeline.mechanisms import load_mechanisms
     out, res = package
-    assert res.clean
+    from tests.helpers import SEED_CODE
+    assert res.clean == (SEED_CODE == 0)        # the seed's planting rows (README)
     mech = load_mechanisms(_config())
     parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))
     dxfs = [e for e in parts["files"] if e["kind"] == "dxf"]
