@@ -259,9 +259,8 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
         q_g += qg
         if name in jaw_side:
             q_side_in += qi + qg
-    # soil on the jaws: the face moves into the soil while the jaws open (alpha falling in
-    # time: Phi runs with time for a "ccw" carrier, against it for "cw", timing.sense -1)
-    on_jaws = jaw_soil(duck, case, arm, rp, a1 * speed * duck.timing.sense, soil, width_mm)
+    # soil on the jaws: the face moves into the soil while the jaws open (alpha falling)
+    on_jaws = jaw_soil(duck, case, arm, rp, a1 * speed, soil, width_mm)
     q_soil = np.zeros(Phi.size)
     for side in ("jaw_left", "jaw_right"):
         F, P = on_jaws[side]
