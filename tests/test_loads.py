@@ -339,7 +339,7 @@ def _carrier_newton_euler(model, inertia, duckbill, Phi):
             - mesh[f"sun-idler{k}"].force + f_p
         Op, Oi = mo[f"planter.planet{k}"].origin, mo[f"planter.idler{k}"].origin
         T = T + cross(Op - A0, B_p) + cross(Oi - A0, B_i)
-    return L, T
+    return L, L.sense * T           # the moment about +z; L.torque is in the turning sense
 
 
 def test_planter_mesh_forces_balance_the_carrier(planter_case):
