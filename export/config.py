@@ -6,7 +6,8 @@ the picker reader and its closed-form design, ``export.parts.config``) and
 returns a frozen :class:`BuildConfig`.  Unknown top-level tables are errors, so a
 typo such as ``[chek]`` cannot silently fall back to the defaults; a user error
 anywhere is found in well under a second, before the planter, the synthesis or
-the gears do any work.
+the gears do any work: the rules that need no computation come first, and the one that
+does (the picker's closed-form design, scipy) runs only when they all pass.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from typing import TYPE_CHECKING
 
 from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
                                  parts_and_check)
-from geargen.config import ConfigError, ErrorCollector, Table
+from geargen.config import ConfigError, ErrorCollector, Table, load_toml
 from geargen.gear_config import GearConfig, gears_of
 from linkage.distributor import DistributorConfig
 from linkage.distributor_config import distributor_config_from_table
@@ -24,7 +25,7 @@ from linkage.soil import SoilParams
 from linkage.soil_config import soil_from_table
 from linkage.picker import PickerDesign, design_picker
 from linkage.picker_config import PickerConfig, picker_config
-from linkage.planter_config import PlanterConfig, planter_config
+from linkage.planter_config import PlanterConfig, planter_config, planter_design_from_table
 from linkage.seedling_config import Seedling, seedling_config
 
 if TYPE_CHECKING:                   # pymoo behind it: imported only for a planter (below)
@@ -67,6 +68,16 @@ def check_tables(data: dict) -> None:
                               "unknown table; known tables: " + ", ".join(KNOWN_TABLES))
         if not isinstance(data[key], dict):
             raise ConfigError(key, data[key], f"a table ([{key}])")
+
+
+def gears_planter_design(data: dict):
+    """``[planter.design]`` alone, as ``gears.law = "planter"`` takes it (``geargen gears``
+    reads no other planter table)."""
+    planter = data.get("planter")
+    if not isinstance(planter, dict) or "design" not in planter:
+        raise ConfigError("planter.design", None,
+                          'a [planter.design] table (required by gears.law = "planter")')
+    return planter_design_from_table(Table(planter["design"], "planter.design"))
 
 
 #: The most teeth a gear may get (``[gears].teeth``'s own bound): a larger derived count means a
@@ -125,6 +136,15 @@ def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machi
         check_pot_fits_beak(planter.duckbill, planter.case, seedling)
 
 
+def validated_config(path, need: str = "any") -> dict:
+    """The config file parsed and validated whole (:func:`build_config`): what a command
+    does before it imports its engine, so a user error costs numpy's import, not scipy's,
+    trimesh's or the solid kernel's (the pipeline validates again: a few milliseconds)."""
+    data = load_toml(path)
+    build_config(data, need=need)
+    return data
+
+
 def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     """Validate the whole config (every table, every key, cross-key rules).
 
@@ -168,8 +188,6 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         found.run(check_tooth_count, gears, planter)
     if "picker" in data:
         picker = found.run(picker_config, data)
-        if picker is not None:
-            picker_design = found.run(design_picker, picker)   # infeasible demands: user errors
     checked = found.run(parts_and_check, data)
     parts, check = checked if checked is not None else (None, None)
     machine = soil = None
@@ -189,6 +207,11 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
                                 Table(data["distributor"], "distributor"))
         if machine is None or picker is None:
             distributor = None
+    if picker is not None and not found.errors:
+        # the picker's closed-form design (infeasible demands are user errors) solves with
+        # scipy: after every rule that needs no computation, so a typo elsewhere costs no
+        # scipy import (about 0.45 s CPU)
+        picker_design = found.run(design_picker, picker)
     found.raise_any()
     check_seedling_fits(seedling, planter, picker, parts, check, machine)
     if need in ("planter", "picker") and locals()[need] is None:

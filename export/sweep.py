@@ -459,13 +459,15 @@ def _run_on_dask(todo, spec: SweepSpec, cases_dir: Path, rows: dict, seconds: di
     return ran
 
 
-def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None,
+def sweep(sweep_file: str | Path | SweepSpec, out: str | Path, *, workers: int | None = None,
           scheduler: str | None = None, progress: Callable[[str], None] | None = None,
           force: bool = False) -> SweepResult:
     """Run every case of ``sweep_file`` into ``out`` (resuming finished cases).
 
     Parameters
     ----------
+    sweep_file : path or SweepSpec
+        The sweep file, or one already read by :func:`load_sweep`.
     workers : int, optional
         Worker processes of the LocalCluster (default: one per core).
     scheduler : str, optional
@@ -491,7 +493,7 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
         When ``out`` cannot be written or another sweep holds its lock (exit 3).
     """
     check_scheduler(scheduler)
-    spec = load_sweep(sweep_file)
+    spec = sweep_file if isinstance(sweep_file, SweepSpec) else load_sweep(sweep_file)
     out = check_output_dir(out, force=True)     # -o ., a file, no permission (contents below)
     with OutputLock(out):           # a second sweep into the same folder exits 3 at once
         # whose folder it is, asked under the lock (another sweep may be writing it)

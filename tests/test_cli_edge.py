@@ -694,18 +694,63 @@ def test_stage_numbers_count_only_the_stages_that_run(capsys, tmp_path, monkeypa
                                                               "interference check"]
 
 
+#: What a user error must not wait for: scipy, the solid kernel, the file formats' readers,
+#: matplotlib, the GA and Dask (together most of a second of start-up).
+ENGINES = ("scipy", "manifold3d", "ezdxf", "trimesh", "matplotlib", "pymoo", "distributed")
+_PROBE = ("import sys\nfrom export.cli import main\ncode = main(sys.argv[1:])\n"
+          "print(code, [m for m in %r if m in sys.modules])\n" % (ENGINES,))
+
+
+def _engines_loaded(argv: list[str], cwd) -> tuple[str, str]:
+    out = subprocess.run([sys.executable, "-c", _PROBE, *argv], capture_output=True, text=True,
+                         timeout=120, cwd=cwd)
+    return out.stdout.strip(), out.stderr
+
+
 def test_a_user_error_loads_no_engine(tmp_path):
     """`geargen build` of a bad config exits 2 before scipy, the solid kernel, ezdxf,
-    trimesh, matplotlib or pymoo is imported (their import is most of a second of a user
-    error's time; the time itself is measured in the note, not asserted)."""
-    import subprocess
-    import sys
+    trimesh, matplotlib, pymoo or Dask is imported (their import is most of a second of a
+    user error's time; the time itself is measured in the note, not asserted)."""
     bad = tmp_path / "bad.toml"
     bad.write_text(SEED.replace("[check]", "[chek]"), encoding="utf-8")
-    probe = ("import sys\nfrom export.cli import main\ncode = main(['build', sys.argv[1], '-o', "
-             "sys.argv[2]])\nheavy = [m for m in ('scipy', 'manifold3d', 'ezdxf', 'trimesh', "
-             "'matplotlib', 'pymoo') if m in sys.modules]\nprint(code, heavy)\n")
-    out = subprocess.run([sys.executable, "-c", probe, str(bad), str(tmp_path / "o")],
-                         capture_output=True, text=True, timeout=120)
-    assert out.stdout.strip() == "2 []", out.stdout + out.stderr
-    assert "chek" in out.stderr and not (tmp_path / "o").exists()
+    out, err = _engines_loaded(["build", str(bad), "-o", str(tmp_path / "o")], tmp_path)
+    assert out == "2 []", out + err
+    assert "chek" in err and not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("argv", [
+    ["gears", "bad.toml", "-o", "o"], ["parts", "bad.toml", "-o", "o"], ["check", "bad.toml"],
+    ["assemble", "bad.toml", "-o", "o.glb"], ["picker", "bad.toml", "-o", "o"],
+    ["synth", "bad.toml", "-o", "o"], ["analyze", "bad.toml"]])
+def test_every_command_validates_before_its_engine_loads(tmp_path, argv):
+    """Each command reads and checks its config (the whole config, or the tables it reads)
+    before importing its pipeline: an unknown table is exit 2 with no engine loaded."""
+    (tmp_path / "bad.toml").write_text(SEED.replace("[check]", "[chek]"), encoding="utf-8")
+    out, err = _engines_loaded(argv, tmp_path)
+    assert out == "2 []", out + err
+    assert "geargen: error: chek = '(table)': unknown table" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"]
+
+
+def test_an_error_found_late_in_the_config_waits_for_no_solver(tmp_path):
+    """A bad [check] value is found after the planter and picker tables are read; the
+    picker's closed-form design (scipy) runs only when every cheap rule has passed, so the
+    error loads no scipy (pymoo, whose config types the validator reads, is allowed)."""
+    (tmp_path / "bad.toml").write_text(SEED.replace("poses = 720", "poses = 7", 1),
+                                       encoding="utf-8")
+    for argv in (["build", "bad.toml", "-o", "o"], ["check", "bad.toml"]):
+        out, err = _engines_loaded(argv, tmp_path)
+        code, loaded = out.split(" ", 1)
+        assert code == "2" and "scipy" not in loaded and "manifold3d" not in loaded, out + err
+        assert "geargen: error: check.poses = 7: an integer in [36, 100000]" in err
+
+
+def test_a_sweep_s_case_error_comes_before_dask(tmp_path):
+    """A grid key typo is exit 2 naming the key and the case, before Dask is imported."""
+    (tmp_path / "base.toml").write_text(example_text("planter"), encoding="utf-8")
+    (tmp_path / "s.toml").write_text('base = "base.toml"\n[grid]\n"planter.S00" = [180.0]\n',
+                                     encoding="utf-8")
+    out, err = _engines_loaded(["sweep", "s.toml", "-o", "o"], tmp_path)
+    code, loaded = out.split(" ", 1)
+    assert code == "2" and "distributed" not in loaded and "scipy" not in loaded, out + err
+    assert "planter.S00 = 180: unknown key" in err and "(in sweep case 1" in err

@@ -6,7 +6,7 @@ reported with their values; they have no pass/fail), 2 on bad input.
 from __future__ import annotations
 
 from .options import add_common, add_config, print_json
-from geargen.config import load_toml
+from export.config import validated_config
 
 
 def add_parser(sub):
@@ -20,13 +20,13 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
+    data = validated_config(args.config, "planter")
+    # the engines load only now: a user error or --help does not wait for them
     from export.pipeline.planter import analyse
     from export.report.duckbill import duckbill_text
     from export.report.planter import planter_text
     from export.report.planting import planting_text
-    summary, ok = analyse(load_toml(args.config), args.plot)
+    summary, ok = analyse(data, args.plot)
     if args.json:
         print_json(summary)
     else:

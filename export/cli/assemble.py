@@ -9,9 +9,17 @@ both mechanisms in the config the picker is placed beside the planter.
 """
 from __future__ import annotations
 
+import math
+from pathlib import Path
+
 from .options import add_common, add_config
+from export.config import validated_config
 from export.formats import ASSEMBLY_FORMATS as FORMATS
-from geargen.config import load_toml
+from export.formats.folders import check_output_file
+from geargen.config import ConfigError
+
+#: deg: ten turns either way covers every pose; beyond, float turns lose precision.
+MAX_ANGLE = 3600.0
 
 
 def add_parser(sub):
@@ -28,14 +36,25 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
-    from export.pipeline.assembly import assemble_file, check_assemble_options
     check_assemble_options(args.output, args.angle, args.frames, args.force)
-    kind, n = assemble_file(load_toml(args.config), args.output, args.angle, args.mechanism,
-                            args.frames, args.force)
+    data = validated_config(args.config, "any" if args.mechanism == "all" else args.mechanism)
+    # the engines load only now: a user error or --help does not wait for them
+    from export.pipeline.assembly import assemble_file
+    kind, n = assemble_file(data, args.output, args.angle, args.mechanism, args.frames, args.force)
     if kind == "gif":
         print(f"{args.output}: side-view animation, {n} frames over one cycle")
     else:
         print(f"{args.output}: {kind.upper()}, {n} parts at {args.angle:g} deg")
     return 0
+
+
+def check_assemble_options(output, angle: float, frames: int, force: bool) -> None:
+    """The command's own options, before the config is read."""
+    ext = Path(output).suffix.lower()
+    if ext not in FORMATS:
+        raise ConfigError("--output", output, "a file name ending in " + ", ".join(FORMATS))
+    if not 2 <= frames <= 720:
+        raise ConfigError("--frames", frames, "an integer in [2, 720]")
+    if not (math.isfinite(angle) and abs(angle) <= MAX_ANGLE):
+        raise ConfigError("--angle", angle, f"a finite angle in [-{MAX_ANGLE:g}, {MAX_ANGLE:g}] deg")
+    check_output_file(output, force=force)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from .options import (add_common, add_config, add_poses, checked_jobs, checked_poses,
                       print_json, progress_lines)
 from export import workers
-from geargen.config import load_toml
+from export.config import validated_config
 
 
 def add_parser(sub):
@@ -26,14 +26,14 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
-    from export.pipeline.check import check
-    from export.pipeline.mechanisms import load_checked
     poses = checked_poses(args)
     jobs = checked_jobs(args)
+    data = validated_config(args.config, "any" if args.mechanism == "all" else args.mechanism)
+    # the engines load only now: a user error or --help does not wait for them
+    from export.pipeline.check import check
+    from export.pipeline.mechanisms import load_checked
     context, progress = progress_lines(args.quiet)
-    mech = load_checked(load_toml(args.config), args.mechanism)
+    mech = load_checked(data, args.mechanism)
     with context, workers.using(jobs):
         report = check(mech, poses, progress=progress)
     if args.json:

@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 from .options import add_common, add_config, print_json
-from export.config import check_tables
+from export.config import check_tables, gears_planter_design
+from export.formats.folders import check_output_dir
 from geargen.config import load_toml
 from geargen.gear_config import gears_of
 
@@ -30,14 +31,15 @@ def _progress(msg: str) -> None:
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
-    from export.pipeline.gears import check_gear_inputs, write_gear_package
-    from export.report.gears import report_text
     data = load_toml(args.config)
     check_tables(data)
     cfg = gears_of(data)
-    check_gear_inputs(data, cfg, args.output, args.force)
+    if cfg.law == "planter":
+        gears_planter_design(data)                   # its errors before any cutting
+    check_output_dir(args.output, args.force)        # a bad -o before 2 s of cutting
+    # the engines load only now: a user error or --help does not wait for them
+    from export.pipeline.gears import write_gear_package
+    from export.report.gears import report_text
     res = write_gear_package(data, cfg, args.output, args.force, _progress)
     if args.json:
         print_json(res)

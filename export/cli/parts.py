@@ -6,7 +6,8 @@ Writes ``OUT/planter/*.stl|dxf``, ``OUT/picker/*.stl|dxf`` and ``OUT/parts.json`
 from __future__ import annotations
 
 from .options import add_common, add_config, print_json
-from geargen.config import load_toml
+from export.config import validated_config
+from export.formats.folders import check_output_dir
 
 
 def add_parser(sub):
@@ -18,10 +19,11 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
+    data = validated_config(args.config)
+    check_output_dir(args.output, args.force)
+    # the engines load only now: a user error or --help does not wait for them
     from export.pipeline.parts import parts_package
-    manifest = parts_package(load_toml(args.config), args.output, args.force)
+    manifest = parts_package(data, args.output, args.force)
     if args.json:
         print_json(manifest)
         return 0

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from .options import add_common, add_config, print_json
 from export.config import check_tables
+from export.formats.folders import check_output_dir
 from geargen.config import load_toml
+from linkage.picker_config import picker_config
 
 
 def add_parser(sub):
@@ -23,12 +25,14 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
-    from export.pipeline.picker import PICKER_FILES, picker_package
-    from export.report.picker import summary_text
     data = load_toml(args.config)
     check_tables(data)                         # [pickr] for [picker] is an error, not ignored
+    picker_config(data)                        # the [picker] keys, before the solver loads
+    if args.output:
+        check_output_dir(args.output, args.force)
+    # the engines load only now: a user error or --help does not wait for them
+    from export.pipeline.picker import PICKER_FILES, picker_package
+    from export.report.picker import summary_text
     summary = picker_package(data, args.output, args.force)
     if args.json:
         print_json(summary)

@@ -30,14 +30,15 @@ def add_parser(sub):
 def run(args) -> int:
     # the engines load here, not when the parser is built: a usage error or --help
     # does not wait for them
-    from export.sweep import (check_scheduler, check_workers, dask_missing, main_stream, sweep,
-                              sweep_summary)
+    from export.sweep import (check_scheduler, check_workers, dask_missing, load_sweep,
+                              main_stream, sweep, sweep_summary)
     check_workers(args.workers)
     check_scheduler(args.scheduler)
+    spec = load_sweep(args.sweep_file)     # every case validated before Dask loads (0.5 s)
     if dask_missing():
         print(f"geargen: error: {dask_missing()}", file=sys.stderr)
         return EXIT_NO_DASK
-    result = sweep(args.sweep_file, args.output, workers=args.workers, scheduler=args.scheduler,
+    result = sweep(spec, args.output, workers=args.workers, scheduler=args.scheduler,
                    progress=None if (args.quiet or args.json) else main_stream, force=args.force)
     s = sweep_summary(result)
     if args.json:

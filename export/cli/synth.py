@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 
 from .options import add_common, add_config, print_json
-from geargen.config import load_toml
+from export.config import validated_config
 
 
 def add_parser(sub):
@@ -19,12 +19,12 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    # the engines load here, not when the parser is built: a usage error or --help
-    # does not wait for them
+    data = validated_config(args.config, "planter")
+    # the engines load only now: a user error or --help does not wait for them
     from export.pipeline.synth import SYNTH_FILES, synth_package
     from export.report.synthesis import synth_text, unmet_lines
     overrides = {k: getattr(args, k) for k in ("seed", "pop", "gens")}
-    out, s = synth_package(load_toml(args.config), args.output, overrides, force=args.force,
+    out, s = synth_package(data, args.output, overrides, force=args.force,
                            stream=None if args.quiet else sys.stderr)
     if args.json:
         print_json(s)

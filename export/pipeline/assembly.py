@@ -2,34 +2,15 @@
 and the build's assembly stage."""
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from export import workers
-from export.formats import ASSEMBLY_FORMATS
 from export.formats.assembly import write_assembly
-from export.formats.folders import atomic_output_file, check_output_file
+from export.formats.folders import atomic_output_file
 from export.parts.assembly import posed_solids
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms, load_checked
 from geargen.config import ConfigError
-
-
-FORMATS = ASSEMBLY_FORMATS
-#: deg: ten turns either way covers every pose; beyond, float turns lose precision.
-MAX_ANGLE = 3600.0
-
-
-def check_assemble_options(output, angle: float, frames: int, force: bool) -> None:
-    """The command's own options, before the config is read."""
-    ext = Path(output).suffix.lower()
-    if ext not in FORMATS:
-        raise ConfigError("--output", output, "a file name ending in " + ", ".join(FORMATS))
-    if not 2 <= frames <= 720:
-        raise ConfigError("--frames", frames, "an integer in [2, 720]")
-    if not (math.isfinite(angle) and abs(angle) <= MAX_ANGLE):
-        raise ConfigError("--angle", angle, f"a finite angle in [-{MAX_ANGLE:g}, {MAX_ANGLE:g}] deg")
-    check_output_file(output, force=force)
 
 
 def assemble_file(data: dict, output, angle: float, mechanism: str = "all", frames: int = 36,

@@ -13,13 +13,14 @@ import numpy as np
 
 from export import workers
 from export.formats.fidelity import ReadbackError, readback_gear
-from export.formats.folders import atomic_output_dir, check_output_dir
+from export.config import gears_planter_design
+from export.formats.folders import atomic_output_dir
 from export.formats.gear_files import write_gear_files
 from export.formats.json import json_number, write_json
 from export.parts.planter import planter_gear_bore_face
 from export.pipeline.context import BuildContext, StageResult
 from export.report.gears import report_text
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError
 from geargen import tolerances as tol
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig
@@ -28,15 +29,6 @@ from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
 from export.workers import fork_map
 from geargen.train import build_train, verify_train
-from linkage.planter_config import planter_design_from_table
-
-
-def planter_design(data: dict):
-    """``[planter.design]``, required by ``gears.law = "planter"``."""
-    planter = data.get("planter")
-    if not isinstance(planter, dict) or "design" not in planter:
-        raise ConfigError("planter.design", None, 'a [planter.design] table (required by gears.law = "planter")')
-    return planter_design_from_table(Table(planter["design"], "planter.design"))
 
 
 def build(cfg: GearConfig, design=None, verify: bool = True):
@@ -175,19 +167,12 @@ def results(cfg: GearConfig, pair, train, files: dict, checks, source: str) -> d
     return out
 
 
-def check_gear_inputs(data: dict, cfg: GearConfig, out, force: bool) -> Path:
-    """The checks that come before any cutting: the planter design, then ``-o``."""
-    if cfg.law == "planter":
-        planter_design(data)                         # its errors before any cutting
-    return check_output_dir(out, force)              # a bad -o before 2 s of cutting
-
-
 def write_gear_package(data: dict, cfg: GearConfig, out, force: bool, progress) -> dict:
     """Cut, verify and write ``OUT``: a DXF and STL per gear, gears.png, report.txt,
     results.json (atomically); returns the results."""
     progress(f"cutting ({'five-gear train' if cfg.law == 'planter' else 'pair'}, "
              f"law = {cfg.law}) ...")
-    design = planter_design(data) if cfg.law == "planter" else None
+    design = gears_planter_design(data) if cfg.law == "planter" else None
     pair, train, law = build(cfg, design, verify=False)   # verified on the files below
     face, bore = cfg.face_width, cfg.bore
     if train is not None:
