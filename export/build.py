@@ -18,7 +18,7 @@ import importlib
 from typing import Callable
 
 from export import workers
-from export.config import build_config
+from export.config import check_config, design_config
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.context import (BuildContext, FileEntry, failed_checks,  # noqa: F401
@@ -153,9 +153,10 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     written or another run holds its lock (exit 3).
     """
     data = resolve_config(config)
-    settings = build_config(data)          # the whole config, before any computation
-    say = progress or (lambda message: None)
+    checked = check_config(data)           # the whole config, before any computation ...
     out = check_output_dir(out, force=force, replaceable=replaceable_package)
+    settings = design_config(checked)      # ... and the picker's design (scipy) after -o
+    say = progress or (lambda message: None)
     if synth and settings.planter is None:
         raise ConfigError("planter", None, "a [planter] table (--synth synthesises the planter)")
     with atomic_output_dir(out, force=force, replaceable=replaceable_package) as tmp, \

@@ -6,12 +6,12 @@ the picker reader and its closed-form design, ``export.parts.config``) and
 returns a frozen :class:`BuildConfig`.  Unknown top-level tables are errors, so a
 typo such as ``[chek]`` cannot silently fall back to the defaults; a user error
 anywhere is found in well under a second, before the planter, the synthesis or
-the gears do any work: the rules that need no computation come first, and the one that
-does (the picker's closed-form design, scipy) runs only when they all pass.
+the gears do any work: :func:`check_config` holds the rules that need no computation,
+:func:`design_config` the one that does (the picker's closed-form design, scipy).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
@@ -137,16 +137,32 @@ def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machi
 
 
 def validated_config(path, need: str = "any") -> dict:
-    """The config file parsed and validated whole (:func:`build_config`): what a command
-    does before it imports its engine, so a user error costs numpy's import, not scipy's,
-    trimesh's or the solid kernel's (the pipeline validates again: a few milliseconds)."""
+    """The config file parsed and put through every rule that needs no computation
+    (:func:`check_config`): what a command does before its own option checks and before
+    it imports its engine, so a user error costs numpy's import, not scipy's, trimesh's or
+    the solid kernel's (the pipeline validates again: a few milliseconds)."""
     data = load_toml(path)
-    build_config(data, need=need)
+    check_config(data, need=need)
     return data
 
 
 def build_config(data: dict, *, need: str = "any") -> BuildConfig:
-    """Validate the whole config (every table, every key, cross-key rules).
+    """Validate the whole config: :func:`check_config`, then :func:`design_config`."""
+    return design_config(check_config(data, need=need))
+
+
+def design_config(checked: BuildConfig) -> BuildConfig:
+    """The one rule that needs a computation: the picker's closed-form design (infeasible
+    demands are user errors). It solves with scipy (about 0.45 s CPU to import), so it
+    comes after every other rule, and after a command's cheap checks such as its ``-o``."""
+    if checked.picker is None:
+        return checked
+    return replace(checked, picker_design=design_picker(checked.picker))
+
+
+def check_config(data: dict, *, need: str = "any") -> BuildConfig:
+    """Every table, every key, cross-key rules: all that needs no computation (the
+    result's ``picker_design`` is None; :func:`design_config` adds it).
 
     Parameters
     ----------
@@ -165,7 +181,7 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
     # independent tables are each validated even when another fails: every error found
     # is reported at once (at most geargen.config.MAX_ERRORS), not only the first
     found = ErrorCollector()
-    planter = synthesis = gears = gsettings = picker = picker_design = None
+    planter = synthesis = gears = gsettings = picker = None
     # a broken [seedling] is listed once; the defaults stand in until the errors are raised
     seedling = found.run(seedling_config, data) or Seedling()
     if "planter" in data:
@@ -207,11 +223,6 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
                                 Table(data["distributor"], "distributor"))
         if machine is None or picker is None:
             distributor = None
-    if picker is not None and not found.errors:
-        # the picker's closed-form design (infeasible demands are user errors) solves with
-        # scipy: after every rule that needs no computation, so a typo elsewhere costs no
-        # scipy import (about 0.45 s CPU)
-        picker_design = found.run(design_picker, picker)
     found.raise_any()
     check_seedling_fits(seedling, planter, picker, parts, check, machine)
     if need in ("planter", "picker") and locals()[need] is None:
@@ -220,6 +231,6 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
         raise ConfigError.file("config", "needs a [planter] or [picker] table "
                                          "(see `geargen example seed`)")
     return BuildConfig(data=data, planter=planter, synthesis=synthesis, gears=gears,
-                       gear_settings=gsettings, picker=picker, picker_design=picker_design,
+                       gear_settings=gsettings, picker=picker, picker_design=None,
                        parts=parts, check=check, machine=machine, soil=soil,
                        distributor=distributor)

@@ -120,7 +120,9 @@ def _case(law, module, teeth, backlash_share, bore_share):
     return gears, bore_share * r_root          # a bore leaving a web (phase_mark's rule)
 
 
-def _gear_cases(n: int):
+def _gear_cases(n: int, exported: list):
+    """The property over ``n`` drawn cases; each pair the engine cuts is appended to
+    ``exported`` (a case it refuses, pointed or concave, is not counted)."""
     @settings(max_examples=n, deadline=None, derandomize=True, database=None,
               phases=(Phase.explicit, Phase.generate),
               suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -136,17 +138,29 @@ def _gear_cases(n: int):
         folder = tmp_path_factory.mktemp("gear")
         for gear in gears:
             assert_exports(folder, gear, face_share * module, bore)
+        exported.append((law[0], module, teeth))
     return check
 
 
 def test_gears_export_property_fast(tmp_path_factory):
     """A fast subset of the property below (default suite)."""
-    _gear_cases(5)(tmp_path_factory)
+    exported = []
+    _gear_cases(5, exported)(tmp_path_factory)
+    assert exported
 
 
 @pytest.mark.slow
 def test_gears_export_property(tmp_path_factory):
     """>= 200 gear pairs over module 0.5-10, 12-40 teeth, backlash up to 40 % of the
     quarter-pitch limit, four laws (circular, elliptical, 2-lobed, the seed planter's),
-    bores and faces: every STL one watertight body with the DXF's region as its section."""
-    _gear_cases(220)(tmp_path_factory)
+    bores and faces: every STL one watertight body with the DXF's region as its section.
+    At least 200 of the 220 drawn pairs are cut and exported (the rest the engine refuses:
+    pointed teeth or a concave pitch curve), over the whole module range."""
+    exported = []
+    _gear_cases(220, exported)(tmp_path_factory)
+    modules = [m for _, m, _ in exported]
+    print(f"{len(exported)} pairs exported of 220 drawn; module {min(modules):.2f}-"
+          f"{max(modules):.2f} mm; laws " + ", ".join(
+              f"{k} {sum(1 for law, _, _ in exported if law == k)}"
+              for k in ("circular", "elliptical", "lobed", "planter")))
+    assert len(exported) >= 200 and min(modules) < 1.0 and max(modules) > 9.0

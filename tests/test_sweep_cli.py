@@ -5,9 +5,9 @@ from export.cli import main
 
 
 def test_sweep_without_dask_says_how_to_install_it(tmp_path, capsys, monkeypatch):
+    """A valid sweep file (the file is validated first, before Dask is looked for)."""
     monkeypatch.setitem(sys.modules, "distributed", None)       # import distributed fails
-    (tmp_path / "s.toml").write_text('base = "b.toml"\n[grid]\n"planter.S0" = [1.0]\n')
-    assert main(["sweep", str(tmp_path / "s.toml"), "-o", str(tmp_path / "o")]) == 3
+    assert main(["sweep", str(_sweep_file(tmp_path)), "-o", str(tmp_path / "o")]) == 3
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and 'pip install "dask[distributed]"' in err
     assert not (tmp_path / "o").exists()
