@@ -54,3 +54,27 @@ def test_the_report_renders_synthesis_then_planter_from_the_result(synthesised):
                                **constraint_verdicts(result.sections["planter"])[0]}
     assert len(result.verdicts) == 2 + len(result.sections["planter"]["bounds"])
     assert all(result.verdicts.values())
+
+
+@pytest.mark.parametrize("name, why", [
+    ("roller-cam Hertz stress 1159 MPa <= steel 42CrMo4 QT sigma_Hlim 770 MPa",
+     "roller-cam Hertz stress 1159 MPa > steel 42CrMo4 QT sigma_Hlim 770 MPa"),
+    ("duckbill clear opening 31.29 mm >= pot 30 + clearance 3 mm",
+     "duckbill clear opening 31.29 mm < pot 30 + clearance 3 mm"),
+    ("cam pitch curve convex radius of curvature 7.10 mm > roller 6 + margin 3 mm (no undercut)",
+     "cam pitch curve convex radius of curvature 7.10 mm <= roller 6 + margin 3 mm (no undercut)"),
+    ("duckbill tip gap 0.4 mm = 0 at the receiving point (target 3)",
+     "duckbill tip gap 0.4 mm != 0 at the receiving point (target 3)"),
+    # a comparison inside brackets is not the row's: nothing to negate
+    ("picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)",
+     "not met: picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)"),
+    # two comparisons: which one failed is not known from the name
+    ("spring stress 1238 MPa <= S_y 1701 MPa, fatigue safety 1.07 >= 1.2",
+     "not met: spring stress 1238 MPa <= S_y 1701 MPa, fatigue safety 1.07 >= 1.2"),
+    ("gears mesh without overlap through a turn", "not met: gears mesh without overlap through a turn"),
+    ("50 STL one body; MISSED: picker/pin_A.stl", "50 STL one body; MISSED: picker/pin_A.stl")])
+def test_a_failed_row_without_details_reads_as_a_failure(name, why):
+    """Issue 28: a failed check is not named by the condition it should have met."""
+    from export.pipeline.context import failed_checks
+    assert failed_checks({name: False, "other": True}, {}) == [{"check": name, "why": why}]
+    assert failed_checks({name: False}, {name: "given"}) == [{"check": name, "why": "given"}]

@@ -244,6 +244,17 @@ def test_beak_reaching_back_into_the_housing_is_caught(tmp_path, capsys):
     assert c["overlap_volume"] > 1000
     c2 = hits[("planter.housing", "planter.jaw_right2")]
     assert (c2["ranges"][0]["start"] - r["start"]) % 360 == pytest.approx(180, abs=0.1)
+    # the build's failed row names the pairs with their ranges and overlaps (issue 28)
+    from export.pipeline.check import NAMED_COLLISIONS, interference_text
+    text = interference_text(out)
+    assert text.startswith("interference: ") and text.count(" collide from ") == \
+        min(len(out["collisions"]), NAMED_COLLISIONS)
+    first = out["collisions"][0]
+    assert (f"{first['a']} / {first['b']} collide from {first['ranges'][0]['start']:.1f} to "
+            f"{first['ranges'][0]['end']:.1f} deg, overlap up to {first['overlap_volume']:.1f} "
+            "mm^3") in text
+    if len(out["collisions"]) > NAMED_COLLISIONS:
+        assert text.endswith(f"{len(out['collisions']) - NAMED_COLLISIONS} more colliding pairs")
 
 
 def _arm_beak(mech):

@@ -179,6 +179,29 @@ def check_verdict_name(data: dict) -> str:
             + (f"; NOT verified: {', '.join(unverified)}" if unverified else ""))
 
 
+#: Colliding pairs a failed interference row names (the rest are counted; check.json has all).
+NAMED_COLLISIONS = 3
+
+
+def interference_text(data: dict) -> str:
+    """What a failed interference row says: the colliding pairs with their angle range
+    and largest overlap, and the gear checks that failed (check.json's ``collisions`` and
+    ``checks``)."""
+    said = [f"{c['a']} / {c['b']} collide from {c['ranges'][0]['start']:.1f} to "
+            f"{c['ranges'][0]['end']:.1f} deg, overlap up to {c['overlap_volume']:.1f} mm^3"
+            for c in data["collisions"][:NAMED_COLLISIONS]]
+    if len(data["collisions"]) > NAMED_COLLISIONS:
+        said.append(f"{len(data['collisions']) - NAMED_COLLISIONS} more colliding pairs")
+    for name, c in sorted(data["checks"].items()):
+        if not c.get("ok", True):
+            why = c.get("problem") or c.get("not_verified") or (
+                f"overlap area up to {c['max_overlap_area']:.3g} mm^2"
+                if isinstance(c.get("max_overlap_area"), float) else "")
+            said.append(f"{name} {'NOT verified' if 'not_verified' in c else 'FAILED'}"
+                        + (f" ({why})" if why else ""))
+    return "interference: " + ("; ".join(said) or "see check/check.json")
+
+
 @dataclass(frozen=True)
 class CheckResult(StageResult):
     """The interference check: ``data`` is check/check.json (the report's tables)."""
@@ -197,7 +220,8 @@ def stage_check(ctx: BuildContext) -> CheckResult:
     section = {"clean": report.clean, "pairs": len(data["pairs"]),
                "collisions": data["collisions"], "tight": data["tight"],
                "excluded": len(data["excluded"]), "checks": data["checks"]}
+    name = check_verdict_name(data)
     return CheckResult(sections={"check": section},
-                       verdicts={check_verdict_name(data): report.clean} if report.results
-                       else {},
+                       verdicts={name: report.clean} if report.results else {},
+                       details={} if report.clean else {name: interference_text(data)},
                        data=data, clean=report.clean)

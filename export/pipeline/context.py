@@ -27,9 +27,9 @@ class StageResult:
 
     ``verdicts`` is ordered (check name -> passed): the report lists them in this order.
     ``details``: for a failed check, what failed with its figure and limit (check name ->
-    e.g. "depth 62.1 mm < required 80 - 5 mm"); a failed check without one is named by
-    its check name.  Wall-clock times never enter a result (the same config gives the
-    same bytes).
+    e.g. "depth 62.1 mm < required 80 - 5 mm"); a failed check without one reads as its
+    check name made a failure (:func:`failure_text`).  Wall-clock times never enter a
+    result (the same config gives the same bytes).
     """
     sections: dict
     verdicts: dict
@@ -39,8 +39,36 @@ class StageResult:
 def failed_checks(verdicts: dict, details: dict) -> list[dict]:
     """The failed checks in verdict order: ``{"check": name, "why": figure and limit}``
     (summary.json's ``failed``; the command line and report.md say the ``why``)."""
-    return [{"check": name, "why": details.get(name) or name}
+    return [{"check": name, "why": details.get(name) or failure_text(name)}
             for name, ok in verdicts.items() if not ok]
+
+
+#: A check name's comparison and what it reads as when the check failed.
+NEGATED = {" >= ": " < ", " <= ": " > ", " > ": " <= ", " < ": " >= ", " = ": " != "}
+#: Words by which a check name already says it failed.
+FAILURE_WORDS = ("MISSED", "FAIL", "NOT ", "not met")
+
+
+def failure_text(name: str) -> str:
+    """A failed check's name, which states the condition it should have met, read as the
+    failure: its one comparison outside brackets negated ("roller-cam Hertz stress 1159 MPa
+    <= ... 770 MPa" -> "... 1159 MPa > ... 770 MPa"); a name with none or several (which
+    part failed is not known here) gets "not met: " before it; a name that already says
+    it failed is kept."""
+    if any(w in name for w in FAILURE_WORDS):
+        return name
+    depth, found = 0, []
+    for i, ch in enumerate(name):
+        if ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth -= 1
+        elif depth == 0:
+            found += [(i, op) for op in NEGATED if name.startswith(op, i)]
+    if len(found) != 1:
+        return f"not met: {name}"
+    (i, op), = found
+    return name[:i] + NEGATED[op] + name[i + len(op):]
 
 
 @dataclass
