@@ -18,7 +18,7 @@ import importlib
 from typing import Callable
 
 from export import workers
-from export.config import check_config, design_config
+from export.config import check_config, check_synthesis_reach, design_config
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.context import (BuildContext, FileEntry, failed_checks,  # noqa: F401
@@ -154,6 +154,8 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
     """
     data = resolve_config(config)
     checked = check_config(data)           # the whole config, before any computation ...
+    if synth:
+        check_synthesis_reach(checked)
     out = check_output_dir(out, force=force, replaceable=replaceable_package)
     settings = design_config(checked)      # ... and the picker's design (scipy) after -o
     say = progress or (lambda message: None)

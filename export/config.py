@@ -80,6 +80,29 @@ def gears_planter_design(data: dict):
     return planter_design_from_table(Table(planter["design"], "planter.design"))
 
 
+def check_synthesis_reach(settings: BuildConfig) -> None:
+    """Cross-table rule for a run that synthesises the planter: a depth requirement no
+    design it may choose can meet. The tip is at most L1 + L2 below the carrier centre,
+    which the synthesis keeps ``min_housing_clearance`` + L1 above the soil line, so no
+    design plants deeper than the upper bound of L2 minus that clearance (seed defaults:
+    240 - 50 = 190 mm)."""
+    planter, synthesis = settings.planter, settings.synthesis
+    if planter is None or synthesis is None or not planter.case.depths:
+        return
+    reach = synthesis.bounds.L2[1] - synthesis.min_housing_clearance
+    tables = settings.data["planter"].get("requirements", [])
+    where = [k for k, t in enumerate(tables) if isinstance(t, dict) and t.get("kind") == "depth"]
+    for k, r in zip(where, planter.case.depths):
+        if r.depth - (r.tolerance if r.role == "constraint" else 0.0) > reach:
+            raise ConfigError(
+                f"planter.requirements[{k}].depth", r.depth,
+                f"at most {reach:g} mm" + (f" + tolerance {r.tolerance:g} mm"
+                                           if r.role == "constraint" else "")
+                + " for a synthesis: the tip is at most L1 + L2 below the carrier, which stays L1 + "
+                f"{synthesis.min_housing_clearance:g} mm above the soil (min_housing_clearance), "
+                f"and L2 <= {synthesis.bounds.L2[1]:g} mm (planter.synthesis.bounds.L2)")
+
+
 #: The most teeth a gear may get (``[gears].teeth``'s own bound): a larger derived count means a
 #: module far too small for the centre distance, and the cutting would take hours.
 MAX_TEETH = 2000
@@ -136,13 +159,16 @@ def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machi
         check_pot_fits_beak(planter.duckbill, planter.case, seedling)
 
 
-def validated_config(path, need: str = "any") -> dict:
+def validated_config(path, need: str = "any", synthesis: bool = False) -> dict:
     """The config file parsed and put through every rule that needs no computation
-    (:func:`check_config`): what a command does before its own option checks and before
-    it imports its engine, so a user error costs numpy's import, not scipy's, trimesh's or
-    the solid kernel's (the pipeline validates again: a few milliseconds)."""
+    (:func:`check_config`; with ``synthesis`` :func:`check_synthesis_reach` too): what a
+    command does before its own option checks and before it imports its engine, so a user
+    error costs numpy's import, not scipy's, trimesh's or the solid kernel's (the pipeline
+    validates again: a few milliseconds)."""
     data = load_toml(path)
-    check_config(data, need=need)
+    checked = check_config(data, need=need)
+    if synthesis:
+        check_synthesis_reach(checked)
     return data
 
 

@@ -214,9 +214,9 @@ def _check_case_config(config: dict, index: int, values: dict) -> None:
     """Each case's whole config validated before anything runs: a grid key typo
     (``planter.S00``) or a value out of range is exit 2 up front, naming the key, not a
     failure of every case."""
-    from export.config import build_config
+    from export.config import build_config, check_synthesis_reach
     try:
-        build_config(config, need="none")
+        check_synthesis_reach(build_config(config, need="none"))   # a planter case synthesises
     except ConfigError as exc:
         first = getattr(exc, "errors", (exc,))[0]
         raise ConfigError(first.key, first.value, f"{first.allowed} (in sweep case {index}: "

@@ -99,3 +99,63 @@ def test_a_library_s_progress_prints_get_the_one_prefix():
     print("gen    1/80  deviation 3.2", file=stream, flush=True)
     print("gen   10/80", "x", file=stream)
     assert out.getvalue() == "geargen: synth: gen    1/80  deviation 3.2\ngeargen: synth: gen   10/80 x\n"
+
+
+#: The index the depth requirement _with_depth adds gets: after the seed's own.
+DEPTH_INDEX = example_text("seed").count("[[planter.requirements]]")
+
+
+def _with_depth(depth: float, tolerance: float = 5.0) -> str:
+    """The seed with a depth constraint after its own requirements
+    (planter.requirements[DEPTH_INDEX])."""
+    text = _seed_text()
+    i = text.index("[gears]")
+    i = text.rindex("\n# ---", 0, i)
+    return (text[:i] + f'\n[[planter.requirements]]\nkind = "depth"\ndepth = {depth}\n'
+            f"tolerance = {tolerance}\n" + text[i:])
+
+
+def test_a_depth_no_synthesis_can_reach_is_refused_up_front(tmp_path, capsys):
+    """Issue 28: a depth of 900 mm used to be found by a failed synthesis (35 s); now
+    synth, build --synth and a sweep refuse it before any GA, naming the requirement and
+    the reach (seed bounds: L2 <= 240 mm, carrier 50 mm + L1 above the soil: 190 mm)."""
+    from export.config import check_synthesis_reach
+    cfg = tmp_path / "deep.toml"
+    cfg.write_text(_with_depth(900.0))
+    for argv in (["synth", str(cfg), "-o", str(tmp_path / "s")],
+                 ["build", "--synth", str(cfg), "-o", str(tmp_path / "b")]):
+        assert main(argv + ["--quiet"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"geargen: error: planter.requirements[{DEPTH_INDEX}].depth = 900: "
+                              "at most 190 mm + tolerance 5 mm for a synthesis"), err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["deep.toml"]
+    # the design in use is analysed, not refused: its depth is a figure, the row MISSED
+    assert main(["analyze", str(cfg)]) == 1
+    assert "MISSED    required 900 mm" in capsys.readouterr().out
+    # the limit itself: 195 - 5 is within reach, 195.1 - 5 is not
+    check_synthesis_reach(build_config(parse_toml(_with_depth(195.0), source="ok")))
+    with pytest.raises(ConfigError, match=rf"planter\.requirements\[{DEPTH_INDEX}\]\.depth = 195\.1"):
+        check_synthesis_reach(build_config(parse_toml(_with_depth(195.1), source="deep")))
+
+
+def test_no_design_within_the_bounds_plants_deeper_than_the_reach():
+    """The reach's derivation against the planter's own depth: 20 000 random designs in
+    the seed's synthesis bounds; those whose carrier keeps 50 mm + L1 above the soil (the
+    synthesis's constraint) plant at most L2 - 50 mm deep, and the deepest come close."""
+    import numpy as np
+    from linkage.planter import evaluate_planter
+    from linkage.synthesis import batch_from_vectors
+    settings = build_config(parse_toml(_with_depth(100.0), source="seed"))
+    case, b = settings.planter.case, settings.synthesis.bounds
+    rng = np.random.default_rng(28)
+    N, n = 20000, settings.planter.design.knots
+    X = np.column_stack([rng.uniform(*b.L1, N), rng.uniform(*b.L2, N),
+                         rng.uniform(-180, 180, (N, 2)),
+                         np.sort(rng.uniform(1, 359, (N, n)), axis=1),
+                         np.sort(rng.uniform(1, 359, (N, n)), axis=1)])
+    m = evaluate_planter(case, batch_from_vectors(X, n), with_hole=False, with_radius=False)
+    kept = m.housing_clearance >= settings.synthesis.min_housing_clearance
+    assert kept.sum() > 1000
+    margin = X[kept, 1] - settings.synthesis.min_housing_clearance - m.depth[kept]
+    assert margin.min() >= -1e-9
+    assert m.depth[kept].max() > 0.8 * (b.L2[1] - settings.synthesis.min_housing_clearance)

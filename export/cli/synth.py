@@ -19,7 +19,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    data = validated_config(args.config, "planter")
+    data = validated_config(args.config, "planter", synthesis=True)
     # the engines load only now: a user error or --help does not wait for them
     from export.pipeline.synth import SYNTH_FILES, synth_package
     from export.report.synthesis import synth_text, unmet_lines

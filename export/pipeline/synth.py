@@ -9,7 +9,7 @@ import csv
 import io
 from pathlib import Path
 
-from export.config import build_config
+from export.config import build_config, check_synthesis_reach
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.tables import dumps
 from linkage.planter_config import PlanterConfig, planter_config
@@ -94,7 +94,7 @@ def synth_package(config: dict, out, overrides: dict | None = None, *, force: bo
                   stream=None) -> tuple[Path, dict]:
     """``geargen synth``: validate everything first, run the GA, write its files into ``out``
     atomically; returns (out, :func:`summary`)."""
-    build_config(config, need="planter")              # the whole config, before the GA
+    check_synthesis_reach(build_config(config, need="planter"))   # all of it, before the GA
     synthesis_config(config, overrides)               # the command-line overrides too
     out = check_output_dir(out, force=force)
     with atomic_output_dir(out, force=force) as tmp:
