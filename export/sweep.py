@@ -362,8 +362,9 @@ def _format_eta(seconds: float) -> str:
     return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"
 
 
-#: Seconds a --scheduler address has to answer before the sweep gives up (exit 3).
-SCHEDULER_TIMEOUT = 10
+#: Seconds a --scheduler address has to answer before the sweep gives up (exit 3): a
+#: scheduler answers a connection in milliseconds; with start-up the command ends in 10 s.
+SCHEDULER_TIMEOUT = 5
 #: Address schemes Dask's comm layer speaks.
 SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
 
@@ -393,15 +394,33 @@ def _client(workers: int | None, scheduler: str | None):
     for name in ("distributed", "distributed.nanny", "distributed.scheduler", "distributed.worker"):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler:
+        _reachable(scheduler)
         try:
             return Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT}s"), None
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:    # refused, timed out, or something else answered: a web
+            # server's reply read as a Dask frame length is a MemoryError of exabytes
             raise EnvironmentProblem(scheduler, f"no Dask scheduler answers there within "
                                      f"{SCHEDULER_TIMEOUT} s ({type(exc).__name__})") from None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster
+
+
+def _reachable(scheduler: str) -> None:
+    """A TCP address takes a connection, else exit 3 at once: Dask retries a refused
+    connection until its timeout (a scheduler may be starting), 10 s with start-up."""
+    import socket
+    from urllib.parse import urlsplit
+    parts = urlsplit(scheduler)
+    if parts.scheme not in ("tcp", "tls", "ws", "wss"):
+        return
+    try:
+        socket.create_connection((parts.hostname, parts.port), timeout=SCHEDULER_TIMEOUT).close()
+    except OSError as exc:
+        raise EnvironmentProblem(scheduler, f"no Dask scheduler answers there within "
+                                 f"{SCHEDULER_TIMEOUT} s ({exc.strerror or type(exc).__name__})"
+                                 ) from None
 
 
 def _worker_path():
@@ -498,12 +517,18 @@ def sweep(sweep_file: str | Path | SweepSpec, out: str | Path, *, workers: int |
     with OutputLock(out):           # a second sweep into the same folder exits 3 at once
         # whose folder it is, asked under the lock (another sweep may be writing it)
         check_output_dir(out, force=force, replaceable=lambda folder: _same_sweep(folder, spec))
+        fresh = not out.exists() or not any(out.iterdir())
         try:
             return _sweep_locked(spec, out, workers, scheduler, progress or (lambda message: None))
         except KeyboardInterrupt as exc:      # Ctrl-C or SIGTERM: say what is kept
             kept = sum(1 for c in spec.cases if finished_result(out / "cases", c) is not None)
             exc.kept = (f"{kept} of {len(spec.cases)} finished cases are kept in {out}/cases "
                         f"(run the sweep again to resume); sweep.csv was not written")
+            raise
+        except (EnvironmentProblem, ModuleNotFoundError):
+            # no scheduler, no Dask: a folder this sweep made and ran nothing into goes again
+            if fresh and all(finished_result(out / "cases", c) is None for c in spec.cases):
+                shutil.rmtree(out, ignore_errors=True)
             raise
 
 

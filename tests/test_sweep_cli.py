@@ -71,8 +71,9 @@ def test_a_scheduler_that_is_no_address_is_exit_2_before_anything(tmp_path, caps
 
 
 def test_an_unreachable_scheduler_is_exit_3_naming_the_address(tmp_path, capsys):
-    """Nobody listens on the port: exit 3 within the 10 s connect timeout, the address named
-    (was '(unknown path)' after 30 s)."""
+    """Nobody listens on the port: exit 3 within the 5 s connect timeout, the address named
+    (was '(unknown path)' after 30 s), and no output folder left (it held sweep.json and an
+    empty cases/)."""
     import socket
 
     import pytest
@@ -84,8 +85,40 @@ def test_an_unreachable_scheduler_is_exit_3_naming_the_address(tmp_path, capsys)
     assert main(["sweep", str(_sweep_file(tmp_path)), "-o", str(tmp_path / "o"),
                  "--scheduler", address]) == 3
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and address in err and "within 10 s" in err
-    assert not list((tmp_path / "o" / "cases").glob(".case-*"))
+    assert err.count("\n") == 1 and address in err and "within 5 s" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_server_that_is_no_scheduler_is_exit_3_naming_the_address(tmp_path, capsys):
+    """Something else answers on the port (a web server's reply, read by Dask as a frame
+    length, was an internal error: MemoryError of 3 EiB): exit 3 naming it, nothing left."""
+    import socket
+    import threading
+
+    import pytest
+    pytest.importorskip("distributed")
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+
+    def answer():                       # every connection gets an HTTP error and is closed
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            with conn:
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4)
+    threading.Thread(target=answer, daemon=True).start()
+    try:
+        assert main(["sweep", str(_sweep_file(tmp_path)), "-o", str(tmp_path / "o"),
+                     "--scheduler", address]) == 3
+    finally:
+        server.close()
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and address in err and "no Dask scheduler answers there" in err
+    assert not (tmp_path / "o").exists()
 
 
 def test_another_sweep_s_folder_needs_force(tmp_path, capsys):
