@@ -99,7 +99,9 @@ def plot_handover(path, mech, ho: dict) -> None:
     ax.set_xlabel("x (mm, planter frame: sun axis at the origin)")
     ax.set_ylabel("y (mm)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    # beside the axes: inside, it covered the beak tip's path (the equal-aspect axes are
+    # narrow, the figure's width is free on the right)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     ax.set_title("hand-over: picker placed from the planter's receiving point")
     fig.tight_layout()
     save_png(fig, path, REPORT_DPI)
