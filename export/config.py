@@ -124,8 +124,8 @@ def check_tooth_count(gears, planter) -> None:
 
 def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machine) -> None:
     """Cross-key rules of the one pot (SPEC §1c): the tray cell holds it, the claws enter
-    their own cells and grip it, the guide passes it (the beak: linkage.duckbill, when
-    designed).  Each error names both keys."""
+    their own cells and grip it, the guide passes it (the beak, a root-finding:
+    :func:`design_config`).  Each error names both keys."""
     top, h = seedling.top_diameter, seedling.height
     if picker is not None:
         if check.tray_cell < top:
@@ -154,9 +154,6 @@ def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machi
         raise ConfigError("machine.guide_width", machine.guide_width,
                           f"a guide the pot falls through: at least seedling.top_diameter "
                           f"= {top:g} mm")
-    if planter is not None:
-        from linkage.duckbill import check_pot_fits_beak
-        check_pot_fits_beak(planter.duckbill, planter.case, seedling)
 
 
 def validated_config(path, need: str = "any", synthesis: bool = False) -> dict:
@@ -178,9 +175,14 @@ def build_config(data: dict, *, need: str = "any") -> BuildConfig:
 
 
 def design_config(checked: BuildConfig) -> BuildConfig:
-    """The one rule that needs a computation: the picker's closed-form design (infeasible
-    demands are user errors). It solves with scipy (about 0.45 s CPU to import), so it
-    comes after every other rule, and after a command's cheap checks such as its ``-o``."""
+    """The rules that need a computation: the pot through the open beak (the jaw angle it
+    needs, a root) and the picker's closed-form design (infeasible demands are user
+    errors). Both solve with scipy (about 0.45 s CPU to import), so they come after every
+    other rule, and after a command's cheap checks such as its ``-o``."""
+    if checked.planter is not None:
+        from linkage.duckbill import check_pot_fits_beak
+        check_pot_fits_beak(checked.planter.duckbill, checked.planter.case,
+                            seedling_config(checked.data))
     if checked.picker is None:
         return checked
     return replace(checked, picker_design=design_picker(checked.picker))

@@ -745,6 +745,18 @@ def test_an_error_found_late_in_the_config_waits_for_no_solver(tmp_path):
         assert "geargen: error: check.poses = 7: an integer in [36, 100000]" in err
 
 
+def test_a_bad_output_of_a_valid_config_waits_for_no_solver(tmp_path):
+    """-o is checked after the rules that need no computation and before the ones that do
+    (the pot's jaw angle through the open beak and the picker's design: scipy roots)."""
+    (tmp_path / "seed.toml").write_text(SEED, encoding="utf-8")
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "mine.txt").write_text("x", encoding="utf-8")
+    out, err = _engines_loaded(["build", "seed.toml", "-o", "full"], tmp_path)
+    code, loaded = out.split(" ", 1)
+    assert code == "2" and "scipy" not in loaded and "manifold3d" not in loaded, out + err
+    assert "geargen: error: output = " in err and "no readable geargen manifest.json" in err
+
+
 def test_a_sweep_s_case_error_comes_before_dask(tmp_path):
     """A grid key typo is exit 2 naming the key and the case, before Dask is imported."""
     (tmp_path / "base.toml").write_text(example_text("planter"), encoding="utf-8")
