@@ -165,6 +165,13 @@ def test_teeth_csv_read_back_is_the_per_tooth_rating(tmp_path):
         SF = np.array([float(r["S_F"]) for r in mine])
         np.testing.assert_allclose(SF, g.rating.sigma_Flim * ym / root, rtol=1e-4)
         life = [float(r["life_h"]) for r in mine if r["life_h"]]
-        assert life and min(life) == pytest.approx(g.life_hours, rel=1e-5)
-        # C45 QT on the seed (README): sun and idler about 570 and 1130 h, the planet 4800 h
-        assert (g.life_hours < g.design_hours) == (g.name != "planet")
+        if math.isfinite(g.life_hours):
+            assert life and min(life) == pytest.approx(g.life_hours, rel=1e-5)
+        else:                                   # every tooth below its endurance limit
+            assert not life
+    # C45 QT on the seed turning cw (seed 000 Table 1): sun 5789 h, idler 11578 h, the
+    # planet unlimited (ccw gave 570, 1130 and 4800 h: the soil's tip bearing and the
+    # seedling's interval moved with the sense)
+    lives = {g.name: g.life_hours for g in res["assessments"]}
+    assert lives["sun"] == pytest.approx(5789, rel=0.01)
+    assert lives["idler"] == pytest.approx(11578, rel=0.01) and lives["planet"] == math.inf
