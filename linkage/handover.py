@@ -20,10 +20,11 @@ Pure math: arrays and frozen dataclasses, no I/O.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from geargen.config import ConfigError
 from linkage.machine import GRAVITY
 from linkage.planter import DesignBatch, beak_corners, planter_pose
 
@@ -65,6 +66,23 @@ def place_picker(G_throw, receive_point, drop_height: float) -> Placement:
     D = (drop[0] - float(G_throw[0]), drop[1] - float(G_throw[1]))
     return Placement(receive_point=(float(receive_point[0]), float(receive_point[1])),
                      drop_point=drop, picker_origin=D, drop_height=drop_height)
+
+
+def placed_at(placement: Placement, picker_D, tolerance: float, aim: str) -> Placement:
+    """``placement`` with the picker's D where ``[machine] picker_D`` fixes it (None: as
+    designed), after checking that D puts the claws within ``tolerance`` (mm) of their
+    throw point; ``aim`` says where that point is, for the error."""
+    if picker_D is None:
+        return placement
+    D = placement.picker_origin
+    off = math.hypot(picker_D[0] - D[0], picker_D[1] - D[1])
+    if off > tolerance:
+        drop = placement.drop_point
+        raise ConfigError("machine.picker_D", list(picker_D),
+                          f"puts the claws {off:.1f} mm from their throw point {aim} "
+                          f"({drop[0]:.1f}, {drop[1]:.1f}); the picker cannot reach it (allowed "
+                          f"{tolerance:g} mm): D = [{D[0]:.2f}, {D[1]:.2f}] or leave picker_D out")
+    return replace(placement, picker_origin=tuple(float(v) for v in picker_D))
 
 
 @dataclass(frozen=True)

@@ -107,7 +107,7 @@ def test_picker_pivot_that_cannot_reach_the_drop_point_is_refused(seed):
     assert ok["placement"].picker_origin == (D[0] + 0.5, D[1])
     with pytest.raises(ConfigError) as exc:
         _plan(seed, picker_D=[D[0] + 30.0, D[1] + 40.0])
-    assert exc.value.key == "machine.picker_D" and "50.0 mm from the point" in str(exc.value)
+    assert exc.value.key == "machine.picker_D" and "50.0 mm from their throw point" in str(exc.value)
 
 
 from hypothesis import given, settings, strategies as st  # noqa: E402

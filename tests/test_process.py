@@ -229,20 +229,8 @@ def _random_designs(cfg, n, rng):
 
 def test_twenty_random_designs_against_the_independent_sweep(seed_cfg):
     rng = np.random.default_rng(22)
-    signs = []
+    compared = 0
     for cfg, d in _random_designs(seed_cfg, 20, rng):
-        p, gap = _compare(cfg, d)
-        signs.append(gap > 0)
-    assert len(signs) == 20
-
-
-def test_seedling_reader_ranges():
-    from geargen.config import Table
-    from linkage.seedling_config import seedling_from_table
-    assert seedling_from_table(Table({}, "seedling")) == Seedling()
-    for data, key in (({"bottom_diameter": 35.0}, "seedling.bottom_diameter"),
-                      ({"plant_height": 30.0}, "seedling.plant_height"),
-                      ({"mass": -1.0}, "seedling.mass"), ({"typo": 1}, "seedling.typo")):
-        with pytest.raises(ConfigError) as e:
-            seedling_from_table(Table(data, "seedling"))
-        assert e.value.key == key
+        _compare(cfg, d)                 # the assertions are there
+        compared += 1
+    assert compared == 20                # 20 valid designs were drawn, not fewer

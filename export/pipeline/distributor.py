@@ -8,7 +8,6 @@ phase error budget) and ``pots`` (the six paths, times and margins), one verdict
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -18,7 +17,7 @@ from geargen.config import ConfigError
 from export.parts.distributor import pot_part, pot_transforms, posed_solids
 from linkage.distributor import (Pot, beak_margins, cup_count, design_distributor,
                                  phase_budget, pot_centre, with_phase)
-from linkage.handover import beak_opening, place_picker, receiving_turn
+from linkage.handover import beak_opening, place_picker, placed_at, receiving_turn
 
 #: Rim of the turntable and floor plates beyond the cups (mm).
 PLATE_RIM = 15.0
@@ -70,17 +69,8 @@ def plan_distributor(mech, mc, chain, dcfg, check, receive_target: int, closed) 
         d, paths = with_phase(d, paths, mc.distributor_phase, first)
     h = d.throw_pot_bottom + lift - float(p3[1])
     x_claw = d.funnels[0].mouth[0]
-    pl = place_picker(picker.design.G_throw, (x_claw, float(p3[1])), h)
-    if mc.picker_D is not None:
-        off = math.hypot(mc.picker_D[0] - pl.picker_origin[0], mc.picker_D[1] - pl.picker_origin[1])
-        if off > mc.reach_tolerance:
-            raise ConfigError("machine.picker_D", list(mc.picker_D),
-                              f"puts the claws {off:.1f} mm from their throw point over the "
-                              f"guide's funnels ({pl.drop_point[0]:.1f}, {pl.drop_point[1]:.1f}) "
-                              f"(allowed {mc.reach_tolerance:g} mm): D = "
-                              f"[{pl.picker_origin[0]:.2f}, {pl.picker_origin[1]:.2f}] or leave "
-                              "picker_D out")
-        pl = replace(pl, picker_origin=tuple(float(v) for v in mc.picker_D))
+    pl = placed_at(place_picker(picker.design.G_throw, (x_claw, float(p3[1])), h),
+                   mc.picker_D, mc.reach_tolerance, "over the guide's funnels")
     w_c = chain.carrier_rpm * 6.0
 
     def carrier_turn(t):
@@ -170,7 +160,7 @@ def distributor_animation(mech, plan: dict) -> dict:
     """The layout's animation fields: the pots of this throw and the one before as parts,
     their poses (the design's model, :func:`linkage.distributor.pot_centre`) and the
     distributor's 3-D solids at a crank turn."""
-    d, paths, lay = plan["distributor"], plan["paths"], plan["layout"]
+    d, paths = plan["distributor"], plan["paths"]
     design, case = mech.planter.cfg.design, mech.planter.cfg.case
     period = mech.picker.design.period
     pots = tuple(pot_part(d, 6 * m + k) for m in range(2) for k in range(len(paths)))

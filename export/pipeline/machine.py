@@ -27,7 +27,7 @@ from export.pipeline.distributor import (distributor_animation, distributor_summ
                                          distributor_verdicts, plan_distributor)
 from geargen.config import ConfigError
 from linkage.gear_rating import planter_gear_ratings
-from linkage.handover import arrival_check, beak_opening, place_picker, receiving_turn
+from linkage.handover import arrival_check, beak_opening, place_picker, placed_at, receiving_turn
 from linkage.loads import picker_loads, planter_loads
 from linkage.machine import speed_chain
 from linkage.soil import soil_preset
@@ -192,17 +192,8 @@ def plan_handover(mech, mc, chain):
                           f"inside the sweep of {who} (which reaches y = {top:.1f} mm in the "
                           f"guide's column; the beak opening at target {rt} is at y = {p3[1]:.1f} mm, "
                           f"guide_clearance {mc.guide_clearance:g} mm); short by {h_min - h:.1f} mm")
-    pl = place_picker(picker.design.G_throw, p3, h)
-    if mc.picker_D is not None:
-        off = math.hypot(mc.picker_D[0] - pl.picker_origin[0], mc.picker_D[1] - pl.picker_origin[1])
-        if off > mc.reach_tolerance:
-            raise ConfigError("machine.picker_D", list(mc.picker_D),
-                              f"puts the claw's drop point {off:.1f} mm from the point {h:g} mm "
-                              f"above the beak opening at target {rt} ({pl.drop_point[0]:.1f}, "
-                              f"{pl.drop_point[1]:.1f}); the picker cannot reach it (allowed "
-                              f"{mc.reach_tolerance:g} mm): D = [{pl.picker_origin[0]:.2f}, "
-                              f"{pl.picker_origin[1]:.2f}] or leave picker_D out")
-        pl = replace(pl, picker_origin=tuple(float(v) for v in mc.picker_D))
+    pl = placed_at(place_picker(picker.design.G_throw, p3, h), mc.picker_D, mc.reach_tolerance,
+                   f"{h:g} mm above the beak opening at target {rt}")
     closed = duckbill_closed_turns(planter)
     arrival = arrival_check(design, case, chain.carrier_rpm, h, window=mc.arrival_window,
                             closed=closed, receive_target=rt)
