@@ -15,8 +15,7 @@ def stage_duckbill(ctx: BuildContext) -> StageResult | None:
     Runs after the planter stage, so with ``--synth`` it designs the duckbill of
     the chosen design; the design is handed to the parts (``ctx.duckbill``).
     """
-    if "planter" not in ctx.config:
-        return None                                # a picker-only config has no beak
+    # runs only for a config with the tables export.build.STAGE_NEEDS names
     machine = ctx.design_settings.machine
     d, ps = duckbill_design(ctx.design_settings.planter,    # ConfigError: contradictory windows
                             machine.forward_speed if machine else None)

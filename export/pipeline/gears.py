@@ -252,8 +252,7 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     the assembly; this stage sizes the gears and proves they mesh (on the shipped
     DXFs, so it runs after the parts stage).
     """
-    if "planter" not in ctx.config and "gears" not in ctx.config:
-        return None                              # a picker-only config has no gears
+    # runs only for a config with the tables export.build.STAGE_NEEDS names
     settings = ctx.design_settings
     cfg = settings.gears
     design = settings.planter.design if settings.planter is not None else None

@@ -253,9 +253,8 @@ def chain_verdicts(ch) -> tuple[dict, dict]:
 
 
 def stage_machine(ctx: BuildContext) -> MachineResult | None:
-    """Speed chain, loads and gear strength; needs ``[machine]`` (skipped without it)."""
-    if "machine" not in ctx.config:
-        return None
+    """Speed chain, loads and gear strength (a config with ``[machine]``)."""
+    # runs only for a config with the tables export.build.STAGE_NEEDS names
     mech = ctx.mechanisms
     res = analyse_machine(ctx.design_settings, mech)
     machine, loads, strength = summaries(res)

@@ -94,8 +94,7 @@ def transmission_verdict(summary: dict, required: float | None) -> dict:
 
 def stage_picker(ctx: BuildContext) -> StageResult | None:
     """Picker: crank-rocker + rail design, motion table and plots."""
-    if "picker" not in ctx.config:
-        return None
+    # runs only for a config with the tables export.build.STAGE_NEEDS names
     if ctx.settings is not None and ctx.settings.picker_design is not None:
         cfg, design = ctx.settings.picker, ctx.settings.picker_design  # designed once, in validation
         motion = motion_of(design, cfg.samples)

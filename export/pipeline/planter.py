@@ -79,8 +79,7 @@ def constraint_verdicts(summary: dict) -> tuple[dict, dict]:
 
 def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     """Planter: optional synthesis, then the analysis of the design in use."""
-    if "planter" not in ctx.config:
-        return None                                  # a picker-only config
+    # runs only for a config with the tables export.build.STAGE_NEEDS names
     sections, verdicts = {}, {}
     if ctx.synth:
         sections["synthesis"] = _synthesise(ctx)
