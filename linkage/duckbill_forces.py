@@ -167,8 +167,12 @@ def jaw_soil(duck, case, arm: PlanarMotion, rp: dict, rate, soil: SoilParams,
     The pressure is the soil model's (:func:`linkage.soil.jaw_face_pressure`, from ``[soil]``)
     at each point's depth and outward speed relative to the arm, ``rate`` (K,) being
     d alpha / dt (rad/s: the jaws open as alpha falls).  The face is straight, so its depth
-    is linear along it: Gauss points on its wetted part only (the pressure's kink at the soil
-    line would cost a 24-point rule over the whole face a few per cent).
+    is linear along it, and so is the outward speed (the jaw turns rigidly on the arm).  The
+    pressure has two kinks along the face: at the soil line (depth zero) and where the
+    outward speed changes sign (the passive term switches on).  ``points`` Gauss points on
+    each side of the speed's zero within the wetted part, so neither kink lies inside a
+    rule's interval (a 24-point rule across the speed's zero was up to 1.3 % of the peak
+    off in the cw sense and 9.7 % in the ccw: issue 25).
     """
     j = duck.jaws
     xg, wg = np.polynomial.legendre.leggauss(points)
@@ -192,18 +196,27 @@ def jaw_soil(duck, case, arm: PlanarMotion, rp: dict, rate, soil: SoilParams,
             cross_t = np.clip(np.where(z0 != z1, z0 / (z0 - z1), 0.0), 0.0, 1.0)
         ta = np.where(z0 > 0, 0.0, np.where(z1 > 0, cross_t, 0.0))
         tb = np.where(z1 > 0, 1.0, np.where(z0 > 0, cross_t, 0.0))
-        t = ta[:, None] + (tb - ta)[:, None] * 0.5 * (xg + 1.0)[None]     # (K, G)
-        local = t[..., None] * (corner * m)                              # (K, G, 2) jaw frame
-        pw = world(local)                                                # (K, G, 2) m
+        out_arm = -rotate(np.broadcast_to(nl, (K, 2)), pose.theta)
+
+        def outward_speed(local):  # (K, G, 2) mm, jaw frame -> (K, G) mm/s outward on the arm
+            q = rotate(local, pose.theta[:, None])                       # arm frame
+            dq = pose.r1[:, None, :] + pose.theta1[:, None, None] * perp(q)   # d/dalpha
+            return np.einsum("kgi,ki->kg", dq, out_arm) * np.asarray(rate, float)[:, None]
+        v0, v1 = outward_speed(np.stack([np.zeros((K, 2)), np.tile(corner * m, (K, 1))], axis=1)).T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_zero = np.where(v0 * v1 < 0, v0 / (v0 - v1), tb)
+        tm = np.clip(t_zero, ta, tb)
+        # Gauss on [ta, tm] and [tm, tb] (one of them empty where the speed keeps its sign)
+        half = 0.5 * (xg + 1.0)[None]
+        t = np.concatenate([ta[:, None] + (tm - ta)[:, None] * half,
+                            tm[:, None] + (tb - tm)[:, None] * half], axis=1)   # (K, 2G)
+        wt = np.concatenate([(tm - ta)[:, None] * wg[None], (tb - tm)[:, None] * wg[None]], axis=1)
+        local = t[..., None] * (corner * m)                              # (K, 2G, 2) jaw frame
+        pw = world(local)                                                # (K, 2G, 2) m
         nw = rotate(np.broadcast_to(nl, (K, 2)), ang)                    # (K, 2)
         z = np.maximum(case.soil_y - pw[..., 1] / MM, 0.0)               # mm
-        # outward speed on the arm (mm/s): d/dalpha of the face point along -n_in, x rate
-        q = rotate(local, pose.theta[:, None])                           # (K, G, 2) mm, arm frame
-        dq = pose.r1[:, None, :] + pose.theta1[:, None, None] * perp(q)
-        out_arm = -rotate(np.broadcast_to(nl, (K, 2)), pose.theta)
-        v_out = np.einsum("kgi,ki->kg", dq, out_arm) * np.asarray(rate, float)[:, None]
-        sigma = jaw_face_pressure(soil, z, v_out)                         # N/mm^2
-        f = sigma * width_mm * (0.5 * seg) * (tb - ta)[:, None] * wg[None]   # N per Gauss point
+        sigma = jaw_face_pressure(soil, z, outward_speed(local))          # N/mm^2
+        f = sigma * width_mm * (0.5 * seg) * wt                          # N per Gauss point
         F = f.sum(axis=1)[:, None] * nw
         total = f.sum(axis=1)
         # centre of pressure (the tip where nothing is buried: the force is zero there)

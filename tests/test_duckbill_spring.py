@@ -199,19 +199,23 @@ def test_bad_spring_input_names_its_key():
     assert spec.spring.wire_diameter == 1.4
 
 
-def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case):  # noqa: F811
-    """The jaws' soil forces recomputed from the posed jaws alone: the outer face as the motions
-    place it, its depth below the soil line, its outward speed on the arm by differences in
-    time, linkage.soil.jaw_face_pressure summed over 4001 points of the whole face (the forces
-    use 24 Gauss points on its wetted part); the firm loam's cohesion and friction angle are what the jaws feel."""
+@pytest.mark.parametrize("sense", ["ccw", "cw"])
+def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case, sense):  # noqa: F811
+    """The jaws' soil forces recomputed from the posed jaws alone, in both carrier senses: the
+    outer face as the motions place it, its depth below the soil line, its outward speed on the
+    arm by differences in time, linkage.soil.jaw_face_pressure by the midpoint rule on the
+    wetted part of each of 4000 cells of the whole face (the forces use Gauss points on each
+    side of the outward speed's zero within the wetted part); the firm loam's cohesion and
+    friction angle are what the jaws feel.  To 0.05 % of the peak (issue 25: a 24-point rule
+    across the speed's zero was 1.33 % off in the cw sense, 9.7 % in the ccw)."""
     from linkage.loads import carrier_rate, planter_motions
     from linkage.soil import jaw_face_pressure, soil_preset
     from geargen.planar import rotate
     model, inertia = planter_case
-    duck, design, case = model.duckbill, model.cfg.design, model.cfg.case
+    duck, design, case = model.duckbill, model.cfg.design, with_sense(model.cfg.case, sense)
     width = model.dims.beak_depth
     Phi = np.radians(np.arange(0.0, 360.0, 2.0) + 0.3)
-    speed = carrier_rate(case, RPM)          # dPhi/dt: negative for the seed's cw carrier
+    speed = carrier_rate(case, RPM)          # dPhi/dt: negative for a cw carrier
     dt = 1e-5
     firm = soil_preset("firm loam")
     runs = [duckbill_forces(duck, design, case, inertia, carrier_rpm=RPM, Phi=Phi + s * dt * speed,
@@ -221,36 +225,43 @@ def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case):  # noqa
     j = duck.jaws
     corner = np.array([0.5 * j.width, j.length])
     t = np.linspace(0.0, 1.0, 4001)
-    ds = np.full(t.size, 1.0 / (t.size - 1)) * float(np.hypot(*corner))
-    ds[[0, -1]] *= 0.5
-    n_in = np.array([-corner[1], corner[0]]) / np.hypot(*corner)
+    seg = float(np.hypot(*corner))
+    n_in = np.array([-corner[1], corner[0]]) / seg
     f = runs[1]
+
+    def posed(motion, local):                # (N, 2) mm in the body -> (K, N, 2) m, world
+        return motion.origin[:, None] + rotate(local[None] * 1e-3, motion.angle[:, None])
     for side, sg in (("left", 1.0), ("right", -1.0)):
         local = t[:, None] * corner * np.array([sg, 1.0])
-        pos = []
-        for r, arm in zip(runs, arms):
-            w = np.stack([r.motions[f"jaw_{side}"].point(p)[0] for p in local], axis=1)  # (K, N, 2) m
-            pos.append(rotate(w - arm.origin[:, None], -arm.angle[:, None]) * 1e3)     # arm frame mm
+        pos = [rotate(posed(r.motions[f"jaw_{side}"], local) - arm.origin[:, None],
+                      -arm.angle[:, None]) * 1e3 for r, arm in zip(runs, arms)]   # arm frame mm
         v_arm = (pos[2] - pos[0]) / (2 * dt)
         jaw_angle = f.motions[f"jaw_{side}"].angle
         n_w = rotate(np.broadcast_to(n_in * np.array([sg, 1.0]), (Phi.size, 2)), jaw_angle)
         n_arm = rotate(n_w, -arms[1].angle)
-        v_out = -np.einsum("kni,ki->kn", v_arm, n_arm)
-        depth = case.soil_y - np.stack([f.motions[f"jaw_{side}"].point(p)[0] for p in local],
-                                       axis=1)[..., 1] * 1e3
-        total = (jaw_face_pressure(firm, depth, v_out) * ds).sum(axis=1) * width
+        v_out = -np.einsum("kni,ki->kn", v_arm, n_arm)                      # (K, N) mm/s
+        depth = case.soil_y - posed(f.motions[f"jaw_{side}"], local)[..., 1] * 1e3
+        # each cell's wetted part (depth is linear along the face) and the midpoint rule on it
+        z0, z1 = depth[:, :-1], depth[:, 1:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cut = np.where(z0 != z1, z0 / (z0 - z1), 0.5)
+        lo = np.where(z0 > 0, 0.0, np.where(z1 > 0, cut, 1.0))
+        hi = np.where(z1 > 0, 1.0, np.where(z0 > 0, cut, 1.0))
+        mid = 0.5 * (lo + hi)
+        sigma = jaw_face_pressure(firm, z0 + mid * (z1 - z0),
+                                  v_out[:, :-1] + mid * (v_out[:, 1:] - v_out[:, :-1]))
+        total = (sigma * (hi - lo)).sum(axis=1) * seg / (t.size - 1) * width
         F = f.soil_forces[f"jaw_{side}"][0]
         scale = np.abs(F).max()
         assert scale > 10.0
-        # the cohesion's step at z = 0: O(1/N); on the seed's cw duckbill the forces' 24-point
-        # Gauss rule also misses the pressure's kink where the outward speed changes sign
-        # along the face, by up to 1.33 % of the peak near Phi = 350 deg (issue 25)
-        np.testing.assert_allclose(F, total[:, None] * n_w, rtol=0, atol=2e-2 * scale)
+        np.testing.assert_allclose(F, total[:, None] * n_w, rtol=0, atol=5e-4 * scale)
         # opening into the soil: above the at-rest pressure somewhere in the cycle
         assert np.any(v_out.max(axis=1) > 10 * firm.creep_speed)
     loose = duckbill_forces(duck, design, case, inertia, carrier_rpm=RPM, Phi=Phi, width_mm=width,
                             soil=soil_preset("tilled sandy loam"))
-    assert np.abs(loose.q_soil).max() < 0.5 * np.abs(f.q_soil).max()
+    # the firm loam loads the jaws more; in the cw sense, where they open into the soil (peak
+    # 370 N against 43 N ccw), more than twice as much
+    assert np.abs(loose.q_soil).max() < (0.5 if sense == "cw" else 1.0) * np.abs(f.q_soil).max()
     assert f.soil is firm
 
 
