@@ -31,6 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from linkage.machine import GRAVITY
+from linkage.seedling_config import Seedling
 
 G_MM = GRAVITY * 1e3                           # mm/s^2
 #: Sheet of the funnels (mm): their walls (export.parts.distributor) and their height here.
@@ -84,12 +85,6 @@ class DistributorConfig:
 
 
 @dataclass(frozen=True)
-class Pot:
-    diameter: float
-    height: float
-
-
-@dataclass(frozen=True)
 class Funnel:
     """One claw's way down (mm): ``mouth`` the chute floor's point under the claw (where the
     pot lands), ``outlet`` the top of its vertical outlet."""
@@ -124,7 +119,7 @@ class PotPath:
 @dataclass(frozen=True)
 class Distributor:
     cfg: DistributorConfig
-    pot: Pot
+    pot: Seedling               # [seedling]: its top diameter (the widest) sizes the bores
     cups: int
     radius: float               # pitch radius of the cups
     center: tuple               # turntable axis (x, z)
@@ -146,7 +141,7 @@ class Distributor:
 
     @property
     def bore(self) -> float:
-        return self.pot.diameter + self.cfg.cup_clearance
+        return self.pot.top_diameter + self.cfg.cup_clearance
 
     @property
     def cup_outer(self) -> float:
@@ -169,9 +164,9 @@ class Distributor:
                          self.center[1] + self.radius * np.sin(th)], axis=-1)
 
 
-def cup_count(pot: Pot, cfg: DistributorConfig, claws: int) -> tuple[int, float]:
+def cup_count(pot: Seedling, cfg: DistributorConfig, claws: int) -> tuple[int, float]:
     """(cups, pitch radius): ``cfg.cups`` or the fewest >= 2 claws whose chord keeps the gap."""
-    chord = pot.diameter + cfg.cup_clearance + 2 * cfg.cup_wall + cfg.cup_gap
+    chord = pot.top_diameter + cfg.cup_clearance + 2 * cfg.cup_wall + cfg.cup_gap
     if cfg.cups:
         n = cfg.cups
         return n, max(cfg.min_radius, chord / (2 * math.sin(math.pi / n)))
@@ -200,7 +195,7 @@ def fall_time(v0: float, height: float, g: float = G_MM) -> float:
     return (-v0 + math.sqrt(v0 * v0 + 2 * g * height)) / g
 
 
-def _entry(cfg: DistributorConfig, pot: Pot, drop: float, rise: float, run: float,
+def _entry(cfg: DistributorConfig, pot: Seedling, drop: float, rise: float, run: float,
            outlet_top: float, cup_top: float):
     """(chute angle, length, t on the chute, t into the outlet, t half into the cup, t resting on
     the floor) for a pot whose bottom falls ``drop`` onto a chute rising ``rise`` over ``run``."""
@@ -217,7 +212,7 @@ def _entry(cfg: DistributorConfig, pot: Pot, drop: float, rise: float, run: floa
     return ang, length, t_fall, t0, t0 + t_half, t0 + t_floor, t0 + t_rim, t0 + t_clear
 
 
-def design_distributor(cfg: DistributorConfig, pot: Pot, claw_z, *, receive_point, beak_period,
+def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive_point, beak_period,
                        floor_min, throw_pot_bottom=None):
     """The guide and distributor for claws at ``claw_z`` (z of each claw, mm) over a beak whose
     opening is at ``receive_point`` (x, y, z) every ``beak_period`` s.  ``floor_min``: lowest
@@ -266,7 +261,7 @@ def design_distributor(cfg: DistributorConfig, pot: Pot, claw_z, *, receive_poin
         runs = np.hypot(xz[:, 0] - x_claw, xz[:, 1] - claw_z[order])
         tops = outlet_top + runs * tan_min            # every chute at the least angle
         # the back wall stands half a channel up-slope of the landing point: the highest edge
-        back = (0.5 * (pot.diameter + cfg.outlet_clearance) + FUNNEL_SHEET) * tan_min
+        back = (0.5 * (pot.top_diameter + cfg.outlet_clearance) + FUNNEL_SHEET) * tan_min
         mouth_y = float(tops.max()) + back + cfg.hopper_height
         lowest = mouth_y + cfg.mouth_gap
         pb = lowest if throw_pot_bottom is None else float(throw_pot_bottom)
@@ -342,8 +337,8 @@ def beak_margins(d: Distributor, paths, opening, carrier_turn, closed, width: fl
         phi = carrier_turn(t) + drift - beak2
         o = opening(phi)
         land = P[None, :] + V[None, :] * (t - q.t_release)[:, None]
-        inplane.append(0.5 * (width - d.pot.diameter) - np.abs(land[:, 0] - o[:, 0]))
-        across.append(0.5 * (depth - d.pot.diameter) - np.abs(land[:, 1] - d.receive_point[2]))
+        inplane.append(0.5 * (width - d.pot.top_diameter) - np.abs(land[:, 0] - o[:, 0]))
+        across.append(0.5 * (depth - d.pot.top_diameter) - np.abs(land[:, 1] - d.receive_point[2]))
         if closed is None:
             shut.append(np.full(drift.shape, np.inf))
         else:

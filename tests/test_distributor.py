@@ -12,15 +12,16 @@ from export.parts.distributor import file_parts, posed_solids
 from export.pipeline.examples import example_text
 from geargen import solid_kernel as kernel
 from geargen.config import ConfigError, parse_toml
-from linkage.distributor import (DistributorConfig, Pot, chute_times, cup_count,
+from linkage.distributor import (DistributorConfig, chute_times, cup_count,
                                  design_distributor, fall_time, release_times, with_phase)
+from linkage.seedling_config import Seedling
 
 CLAWS = np.array([-225.0, -135.0, -45.0, 45.0, 135.0, 225.0])
 RECEIVE = (14.15, 18.49, 0.0)
 
 
 def _design(**kw):
-    return design_distributor(DistributorConfig(**kw), Pot(30.0, 40.0), CLAWS,
+    return design_distributor(DistributorConfig(**kw), Seedling(top_diameter=30.0, height=40.0), CLAWS,
                               receive_point=RECEIVE, beak_period=2.0 / 3.0, floor_min=180.0)
 
 
@@ -36,10 +37,10 @@ def test_speed_chain_one_cup_pitch_per_beak_pass():
 
 
 def test_cup_count_keeps_the_gap_at_the_least_radius():
-    pot, cfg = Pot(30.0, 40.0), DistributorConfig()
+    pot, cfg = Seedling(top_diameter=30.0, height=40.0), DistributorConfig()
     n, R = cup_count(pot, cfg, 6)
     chord = 2 * R * math.sin(math.pi / n)
-    assert chord == pytest.approx(pot.diameter + cfg.cup_clearance + 2 * cfg.cup_wall + cfg.cup_gap)
+    assert chord == pytest.approx(pot.top_diameter + cfg.cup_clearance + 2 * cfg.cup_wall + cfg.cup_gap)
     assert R >= cfg.min_radius
     assert chord / (2 * math.sin(math.pi / (n - 1))) < cfg.min_radius      # the fewest such cups
     assert cup_count(pot, DistributorConfig(cups=20), 6)[0] == 20

@@ -102,7 +102,7 @@ def simulate(mech, settings, plan):
             # 1. free fall from the claw onto the chute floor under it
             start = np.array([G_throw[0], G_throw[1] - (pot.height - ins), claw_z[k]])
             lateral = np.hypot(start[0] - mouth[0], start[2] - mouth[2])
-            assert lateral <= half - 0.5 * pot.diameter + 1e-9      # over the channel
+            assert lateral <= half - 0.5 * pot.top_diameter + 1e-9      # over the channel
             t1, v1 = _fall(start[1], 0.0, mouth[1])
             # 2. slide down the chute with friction (integrated along it)
             axis = outlet - mouth
@@ -130,7 +130,7 @@ def simulate(mech, settings, plan):
                              for t in ts)
             assert occupied.get(cup, -np.inf) <= t_in + t_rim, f"cup {cup} still full"
             # 5. ride (pushed by the trailing wall) until the footprint is over the hole
-            lag = 0.5 * (d.bore - pot.diameter) / d.radius
+            lag = 0.5 * (d.bore - pot.top_diameter) / d.radius
 
             def pot_xz(t):
                 th = math.radians(d.theta0 + d.pitch * cup) + w_rad * np.asarray(t) - lag
@@ -138,7 +138,7 @@ def simulate(mech, settings, plan):
                                  d.center[1] + d.radius * np.sin(th)], axis=-1)
 
             def over_hole(t):
-                return np.hypot(*(pot_xz(t) - hole_xz).T) - (hole_r - 0.5 * pot.diameter)
+                return np.hypot(*(pot_xz(t) - hole_xz).T) - (hole_r - 0.5 * pot.top_diameter)
             t_a = t_in + t_floor
             grid = t_a + np.arange(0, 2 * 360.0 / d.omega, 1e-3)
             vals = over_hole(grid)
@@ -163,8 +163,8 @@ def simulate(mech, settings, plan):
             arrivals.append({"cycle": m, "claw": k, "cup": cup, "t_cup": t_in + t_rim,
                              "t_release": t_rel, "t_beak": t_b, "beak": beak + 1,
                              "cup_margin": cup_margin,
-                             "inplane": 0.5 * (case.beak.width - pot.diameter) - abs(land[0] - o[0]),
-                             "across": 0.5 * (mech.planter.dims.beak_depth - pot.diameter)
+                             "inplane": 0.5 * (case.beak.width - pot.top_diameter) - abs(land[0] - o[0]),
+                             "across": 0.5 * (mech.planter.dims.beak_depth - pot.top_diameter)
                              - abs(land[1] - d.receive_point[2]),
                              "closed": closed_margin, "carrier": phi})
     return arrivals

@@ -64,7 +64,7 @@ def funnel_prisms(d, f) -> tuple:
     outlet's two walls, united in the plane), the other side wall -- stacked like the
     housing's plates (a 2-D union per slab keeps the body clean)."""
     _, _, L, H = _funnel_frame(d, f)
-    w = 0.5 * (d.pot.diameter + d.cfg.outlet_clearance)        # half the channel's width
+    w = 0.5 * (d.pot.top_diameter + d.cfg.outlet_clearance)        # half the channel's width
     t, hw = SHEET, d.cfg.hopper_height
     tl = H / L if L > 1e-9 else 0.0                            # the floor's slope
 
@@ -97,7 +97,7 @@ def file_parts(d, material: str) -> list[Part]:
              for a in np.radians(d.pitch * np.arange(d.cups))]
     ha = -math.radians(d.hole_angle)          # the part's y is the machine's -z (see _axis_to_y)
     hole = circle_ring((d.radius * math.cos(ha), d.radius * math.sin(ha)),
-                       0.5 * (d.pot.diameter + d.cfg.hole_clearance))
+                       0.5 * (d.pot.top_diameter + d.cfg.hole_clearance))
     ring = Profile((circle_ring((0.0, 0.0), 0.5 * d.cup_outer),
                     circle_ring((0.0, 0.0), 0.5 * d.bore)[::-1]))
     fh, fw = frame_size(d)
@@ -199,8 +199,8 @@ def sweep_parts(d, parts: list[Part]) -> list[Part]:
 
 
 def pot_part(d, k: int) -> Part:
-    """Pot k for the animation: its side view (diameter x height about its centre)."""
-    r, h = 0.5 * d.pot.diameter, 0.5 * d.pot.height
+    """Pot k for the animation: its side view (top diameter x height about its centre)."""
+    r, h = 0.5 * d.pot.top_diameter, 0.5 * d.pot.height
     return Part(f"pot_{k}", (Prism(Profile((_rect(-r, -h, r, h),)), -r, r),), plate=False,
                 files=False, color=POT_COLOR)
 

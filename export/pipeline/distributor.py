@@ -15,19 +15,12 @@ from export.formats.json import json_number
 from export.parts.machine_layout import MachineLayout, sweep_top
 from geargen.config import ConfigError
 from export.parts.distributor import pot_part, pot_transforms, posed_solids
-from linkage.distributor import (Pot, beak_margins, cup_count, design_distributor,
+from linkage.distributor import (beak_margins, cup_count, design_distributor,
                                  phase_budget, pot_centre, with_phase)
 from linkage.handover import beak_opening, place_picker, placed_at, receiving_turn
 
 #: Rim of the turntable and floor plates beyond the cups (mm).
 PLATE_RIM = 15.0
-
-
-def pot_of(planter) -> Pot:
-    """The machine's one pot (``[seedling]``, SPEC §1c): its top diameter (the widest) and
-    height, as the planter's config read it."""
-    seedling = planter.cfg.seedling
-    return Pot(diameter=seedling.top_diameter, height=seedling.height)
 
 
 def plan_distributor(mech, mc, chain, dcfg, check, receive_target: int, closed) -> dict:
@@ -38,12 +31,12 @@ def plan_distributor(mech, mc, chain, dcfg, check, receive_target: int, closed) 
     p3 = beak_opening(design, case, np.array([math.radians(phi3)]))[0]
     z0, z1 = planter.dims.z["beak1"]
     zc = 0.5 * (z0 + z1)
-    pot = pot_of(planter)
+    pot = planter.cfg.seedling                       # [seedling], SPEC §1c
     dz = zc - float(np.mean(picker.dims.row_z))
     claw_z = np.asarray(picker.dims.row_z, float) + dz
     beak_period = 30.0 / chain.carrier_rpm
     cups, R = cup_count(pot, dcfg, claw_z.size)
-    reach = R * 1.05 + 0.5 * (pot.diameter + dcfg.cup_clearance) + dcfg.cup_wall + PLATE_RIM
+    reach = R * 1.05 + 0.5 * (pot.top_diameter + dcfg.cup_clearance) + dcfg.cup_wall + PLATE_RIM
     top, who = sweep_top(planter, float(p3[0]) - R, reach, (zc - reach, zc + reach))
     floor_min = top + dcfg.clearance_below
     lift = pot.height - check.insertion              # pot bottom below the claw tip
