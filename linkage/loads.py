@@ -556,9 +556,17 @@ def picker_motions(design, mo) -> dict:
     vE = design.e * mo.omega5[:, None] * perp(u5)
     aE = design.e * (mo.eps5[:, None] * perp(u5) - (mo.omega5 ** 2)[:, None] * u5)
     rail = body(mo.E, vE, aE, mo.delta6, mo.omega6, mo.eps6)
+    u1 = np.stack([np.cos(mo.delta1), np.sin(mo.delta1)], axis=-1)
+    vB = design.a * mo.omega1[:, None] * perp(u1)
+    aB = design.a * (mo.eps1[:, None] * perp(u1) - (mo.omega1 ** 2)[:, None] * u1)
+    # the moving joints' pins: frames on their axes, turning with the part that holds them
+    # (B: crank; C, E: rocker)
     return {"picker.crank": body(mo.A, zero, zero, mo.delta1, mo.omega1, mo.eps1),
+            "picker.pin_B": body(mo.B, vB, aB, mo.delta1, mo.omega1, mo.eps1),
             "picker.coupler": body(mo.C, vC, aC, mo.delta2, mo.omega2, mo.eps2),
             "picker.rocker": body(mo.D, zero, zero, mo.delta3, mo.omega3, mo.eps3),
+            "picker.pin_C": body(mo.C, vC, aC, mo.delta3, mo.omega3, mo.eps3),
+            "picker.pin_E": body(mo.E, vE, aE, mo.delta3, mo.omega3, mo.eps3),
             "picker.rail": rail, "picker.claw_bar": rail, "picker.claws": rail,
             "picker.block": body(mo.F, zero, zero, mo.delta6, mo.omega6, mo.eps6)}
 

@@ -120,17 +120,19 @@ def test_assembly_files(tmp_path, capsys):
     glb = tmp_path / "seed.glb"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(glb)]) == 0
     scene = trimesh.load(str(glb))
-    assert len(scene.geometry) == 40 + 8 + 2   # parts (beaks: cam, roller, lever, 2 jaws, 2 plates, 6 pins each) + seedling and tray
+    # planter parts (beaks: cam, roller, lever, 2 jaws, 2 plates, 6 pins each), picker parts
+    # (with the six joint pins), seedling and tray
+    assert len(scene.geometry) == 40 + 14 + 2
     stl = tmp_path / "seed.stl"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(stl)]) == 0
     mesh = trimesh.load_mesh(str(stl))
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     three = tmp_path / "seed.3mf"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(three)]) == 0
-    assert ": 3MF, 50 parts" in capsys.readouterr().out
+    assert ": 3MF, 56 parts" in capsys.readouterr().out
     import zipfile
     model = zipfile.ZipFile(three).read("3D/3dmodel.model").decode()
-    assert model.count("<object ") == 40 + 8 + 2 and 'unit="millimeter"' in model
+    assert model.count("<object ") == 40 + 14 + 2 and 'unit="millimeter"' in model
     # same pose, same bytes
     again = tmp_path / "again.glb"
     main(["assemble", str(SEED), "--angle", "30", "-o", str(again)])

@@ -106,15 +106,17 @@ def _area(ring):
 
 
 def _duckbill_designs(mech):
-    """Stem -> rings of the duckbill's plate shapes and the jaws' flat patterns."""
+    """Stem -> rings of the duckbill's plate shapes and the jaws' flat patterns, as drawn
+    (round holes their true circles)."""
     from export.parts.duckbill import duckbill_parts, jaw_flat_pattern
     pm = mech.planter
     shapes = duckbill_parts(pm.duckbill, pm.dims.run_bore_d, pm.dims.beak_depth, pm.settings.material,
                             pm.dims.z)
-    out = {p.name.split(".", 1)[1]: list(p.prisms[0].profile.rings) for p in shapes if p.plate}
+    out = {p.name.split(".", 1)[1]: list(p.prisms[0].profile.drawn_rings()) for p in shapes
+           if p.plate}
     flat, _ = jaw_flat_pattern(pm.duckbill, pm.dims.beak_depth)
-    out["jaw_left_flat"] = list(flat.rings)
-    out["jaw_right_flat"] = [r[::-1] * np.array([-1.0, 1.0]) for r in flat.rings]
+    out["jaw_left_flat"] = list(flat.drawn_rings())
+    out["jaw_right_flat"] = [r[::-1] * np.array([-1.0, 1.0]) for r in flat.drawn_rings()]
     return out
 
 
@@ -136,9 +138,10 @@ def _part_designs(mech):
 
 
 def _design_rings(mech, entry, designs=None):
-    """The profile rings a DXF entry of parts.json claims to be (``designs``: from
-    :func:`_part_designs`, for many entries)."""
+    """The profile rings a DXF entry of parts.json claims to be, round holes as drawn
+    (``designs``: from :func:`_part_designs`, for many entries)."""
     from export.formats.part_files import profile_pieces
+    from export.parts.geometry import Profile
     stem = Path(entry["path"]).stem
     duck, parts = _part_designs(mech) if designs is None else designs
     if stem in duck:
@@ -154,7 +157,7 @@ def _design_rings(mech, entry, designs=None):
     pieces = profile_pieces(prism.profile)
     k = int(suffix) - 1 if suffix.isdigit() else 0
     outer, holes = pieces[k]
-    return [outer] + list(holes)
+    return list(Profile((outer, *holes), prism.profile.circles).drawn_rings())
 
 
 def test_every_dxf_region_is_its_part_profile(package):
@@ -242,6 +245,15 @@ def test_only_outline_and_holes_are_closed(package):
             assert kinds["MARKS"] == {"LINE"} and kinds["REFERENCE"] == {"LINE"}
             assert kinds["HOLES"] == {"CIRCLE"}
             assert doc.layers.get("REFERENCE").dxf.plot == 0
+            # no dash of the pitch curve crosses or touches the tooth outline (as flattened
+            # from the file: its arcs on their true circles)
+            from geargen.planar import segment_distance
+            (ring,) = _ezdxf_rings(path, "OUTLINE")
+            refs = np.array([_endpoints(e) for e in doc.modelspace()
+                             if e.dxf.layer == "REFERENCE"])
+            gap = min(segment_distance(p0, p1, ring, np.roll(ring, -1, axis=0)).min()
+                      for p0, p1 in refs)
+            assert gap > 0.005, (path.name, gap)
             (mark,) = [e for e in doc.modelspace() if e.dxf.layer == "MARKS"]
             assert mark.dxf.start.y == mark.dxf.end.y == 0.0 and mark.dxf.end.x > mark.dxf.start.x > 0
 

@@ -140,8 +140,8 @@ def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
     excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}
     for a, b in itertools.combinations(names, 2):
         assert ((a, b) in listed) != ((a, b) in excluded), (a, b)
-    # 8 picker parts + tray: 36 pairs - 9 joined
-    assert len(picker) == 27
+    # 14 picker parts (with the six joint pins) + tray: 105 pairs - 9 joined - 12 pin joints
+    assert len(picker) == 84
     for p in d["pairs"]:
         assert 0 < p["min_clearance"] < 1000 and -180 <= p["angle"] <= 360
     assert d["collisions"] == []

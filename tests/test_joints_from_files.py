@@ -29,8 +29,18 @@ def scenes(tmp_path_factory):
     for a in ANGLES:
         glb = base / f"seed_{a:g}.glb"
         assert main(["assemble", str(SEED), "--angle", f"{a:g}", "-o", str(glb)]) == 0
-        sc = trimesh.load(str(glb))
-        out[a] = {name: np.asarray(g.vertices, float) * 1e3 for name, g in sc.geometry.items()}
+        out[a] = _posed_vertices(glb)
+    return out
+
+
+def _posed_vertices(glb):
+    """{node: vertices (mm)} of a GLB, each mesh posed by its node's transform."""
+    sc = trimesh.load(str(glb))
+    out = {}
+    for node in sc.graph.nodes_geometry:
+        T, geom = sc.graph[node]
+        v = np.asarray(sc.geometry[geom].vertices, float)
+        out[node] = (v @ T[:3, :3].T + T[:3, 3]) * 1e3         # glTF metres -> mm
     return out
 
 
@@ -73,6 +83,25 @@ def test_every_duckbill_joint_is_concentric_and_fits(scenes):
     assert checked == len(ANGLES) * 2 * (2 + 2 + 4 * 2)
 
 
+def test_every_picker_joint_is_concentric_and_fits(scenes):
+    """The picker's six pins (A .. F) in the same GLBs: each concentric with the hole of the
+    part that holds it (H7/m6) and of the part that turns on it (E8/m6)."""
+    from export.parts.assembly import PIN_JOINTS
+    checked = 0
+    for a, parts in scenes.items():
+        for j, (held, turns) in PIN_JOINTS.items():
+            axis, r_pin = _pin(parts[f"picker.pin_{j}"])
+            for part, kind in ((held, "fixed"), (turns, "running")):
+                fit = Fit(2.0 * round(r_pin, 1), kind)
+                centre, r_hole = _hole(parts[f"picker.{part}"], axis,
+                                       0.5 * fit.hole_limits[1] / math.cos(math.pi / 24) + 0.05)
+                assert np.hypot(*(centre - axis)) < 0.01, (a, j, part)
+                lo, hi = fit.clearance
+                assert lo - 1e-3 <= 2.0 * (r_hole - r_pin) <= hi + 1e-3, (a, j, part, fit.label)
+                checked += 1
+    assert checked == len(ANGLES) * 6 * 2
+
+
 def test_fixing_plate_bolt_holes_line_up_with_the_arm(scenes):
     """The design says only where to look (its transforms); each hole's centre and size are
     measured in the arm's and the plate's meshes and compared with each other."""
@@ -93,3 +122,95 @@ def test_fixing_plate_bolt_holes_line_up_with_the_arm(scenes):
                 assert np.hypot(*(c_arm - c_plate)) < 0.01, (a, k, x, y)
                 # clearance holes for M5 (ISO 273 medium 5.5 mm): at least their size
                 assert min(r_arm, r_plate) >= 0.5 * dia - 1e-3
+
+
+# ------------------------------------------------------------------- holes in the part files
+#: ISO 286-2 deviations at nominal sizes over 3 up to 6 mm (um), the table's own numbers:
+#: the drawn size of a hole or pin is the middle of its band.
+ISO286_3_6 = {"H7": (0, 12), "E8": (20, 38), "m6": (4, 12)}
+MID = {k: 6.0 + 0.5e-3 * (lo + hi) for k, (lo, hi) in ISO286_3_6.items()}
+#: Round holes of the duckbill's plate drawings and the arm: (file stem, diameters drawn):
+#: pins held H7, turning E8, the fixing plate's M5 bolts in 5.5 mm (ISO 273 medium).
+ROUND_HOLES = {"arm1": ["H7", 5.5, 5.5], "fixing_plate": ["H7", "H7", 5.5, 5.5],
+               "follower": ["E8", "H7"], "roller": ["E8"], "jaw_left_flat": ["E8", "E8"],
+               "jaw_right_flat": ["E8", "E8"], "cam": [5.5, 5.5, 5.5]}
+
+
+def _circles(path, layer):
+    import ezdxf
+    doc = ezdxf.readfile(str(path))
+    ents = list(doc.modelspace().query(f'*[layer=="{layer}"]'))
+    return ents, [(np.array([e.dxf.center.x, e.dxf.center.y]), 2.0 * e.dxf.radius)
+                  for e in ents if e.dxftype() == "CIRCLE"]
+
+
+def _stl_ring(mesh_v, centre, d):
+    """The STL's vertices of the round hole of diameter d about ``centre`` (part frame, on
+    one face): (distances from the centre, inscribed radius of the faceted ring)."""
+    r = np.hypot(*(mesh_v[:, :2] - centre).T)
+    ring = mesh_v[r < 0.5 * d + 0.2]
+    face = ring[np.abs(ring[:, 2] - ring[:, 2].min()) < 1e-4][:, :2]
+    order = np.argsort(np.arctan2(*(face - centre).T[::-1]))
+    return np.hypot(*(face - centre).T), inscribed_radius(face[order], centre)
+
+
+def test_round_holes_are_circles_in_the_dxf_and_at_least_their_size_in_the_stl(seed_package):
+    """Every hole of the duckbill's drawings and the arm's pin and bolt holes is one CIRCLE of
+    its drawn size (ISO 286-2's band middle); the part's STL facets it with every vertex
+    outside the circle and its edges touching it (a pin of the hole's size passes)."""
+    out, _ = seed_package
+    folder = out / "parts" / "planter"
+    for stem, want in ROUND_HOLES.items():
+        ents, circles = _circles(folder / f"{stem}.dxf", "HOLES")
+        sizes = sorted(MID[w] if isinstance(w, str) else w for w in want)
+        if stem in ("arm1", "cam"):          # and the planet shaft's bore / its clearance bore
+            assert len(circles) == len(want) + 1, stem
+            circles = [c for c in circles if np.hypot(*c[0]) > 1e-9]
+        assert all(e.dxftype() == "CIRCLE" for e in ents), stem
+        assert sorted(round(d, 6) for _, d in circles) == pytest.approx(sizes, abs=1e-9), stem
+        if stem.endswith("_flat"):
+            continue                          # the STL is the bent jaw (its hinge below)
+        mesh = trimesh.load_mesh(str(folder / f"{stem}.stl"))
+        v = np.asarray(mesh.vertices, float)
+        for c, d in circles:
+            dist, inscribed = _stl_ring(v, c, d)
+            # float32 STL: 1e-5 mm on these sizes
+            assert dist.min() >= 0.5 * d - 1e-5 and inscribed >= 0.5 * d - 1e-5, (stem, d)
+            assert inscribed <= 0.5 * d + 1e-5, (stem, d)   # and no larger than drawn
+    # the jaws' hinge holes in the bent STL: E8, faceted outside the circle
+    from export.parts.duckbill import fits
+    from export.pipeline.mechanisms import load_mechanisms
+    from geargen.config import load_toml
+    duck = load_mechanisms(load_toml(SEED)).planter.duckbill
+    assert fits(duck)["running"].hole_diameter == pytest.approx(MID["E8"], abs=1e-12)
+    assert fits(duck)["fixed"].hole_diameter == pytest.approx(MID["H7"], abs=1e-12)
+    assert fits(duck)["fixed"].pin_diameter == pytest.approx(MID["m6"], abs=1e-12)
+    e, H = duck.jaws.hinge
+    v = np.asarray(trimesh.load_mesh(str(folder / "jaw_left.stl")).vertices, float)
+    dist, inscribed = _stl_ring(v, np.array([e, H]), MID["E8"])
+    assert dist.min() >= 0.5 * MID["E8"] - 1e-5
+    assert inscribed == pytest.approx(0.5 * MID["E8"], abs=1e-5)
+
+
+def test_pins_are_their_iso_2338_m6_size_and_the_roller_runs_on_a_circle(seed_package):
+    """The pins' STLs: vertices on the m6 band's middle (the pin's faceting inside its
+    circle); the roller's drawing is one CIRCLE outline, its STL within the part's chord
+    tolerance of it (0.002 mm)."""
+    from export.parts.duckbill import ROLLER_TOLERANCE
+    from export.pipeline.mechanisms import load_mechanisms
+    from geargen.config import load_toml
+    out, _ = seed_package
+    folder = out / "parts" / "planter"
+    for stem in ("pivot_pin", "roller_axle", "hinge_pin"):
+        v = np.asarray(trimesh.load_mesh(str(folder / f"{stem}.stl")).vertices, float)
+        r = np.hypot(*v[:, :2].T)
+        assert r.max() == pytest.approx(0.5 * MID["m6"], abs=1e-5), stem
+    ents, circles = _circles(folder / "roller.dxf", "OUTLINE")
+    assert len(ents) == 1 and len(circles) == 1
+    (c, d), = circles
+    R = load_mechanisms(load_toml(SEED)).planter.duckbill.spec.roller_radius
+    assert np.hypot(*c) < 1e-12 and d == pytest.approx(2.0 * R, abs=1e-12)
+    v = np.asarray(trimesh.load_mesh(str(folder / "roller.stl")).vertices, float)
+    r = np.hypot(*v[:, :2].T)
+    outer = r[r > 0.5 * R + 1.0]
+    assert outer.max() <= R + 1e-5 and outer.min() >= R - ROLLER_TOLERANCE - 1e-5

@@ -44,7 +44,8 @@ def test_seed_has_both_mechanisms_and_every_part(mech):
         "idler1_shaft", "idler2_shaft", "planet1_shaft", "planet2_shaft", "arm1", "arm2",
         *[f"{n}{k}" for k in (1, 2) for n in DUCKBILL_INSTANCES]]
     assert [p.name.split(".")[1] for p in mech.picker.parts] == [
-        "frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws"]
+        "frame", "crank", "coupler", "rocker", "rail", "block", "claw_bar", "claws",
+        *[f"pin_{j}" for j in "ABCDEF"]]
     assert not any(p.placeholder for p in mech.planter.parts)
 
 
@@ -81,8 +82,8 @@ def test_every_stl_watertight_wound_positive(written):
     # one body per file: the picker block is four plates (back and front cheek, two
     # side pieces), one file each; the six claws are one file with count 6; the
     # duckbill adds its 9 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate,
-    # pivot pin, roller axle) in place of the two solid beaks
-    assert len(stls) == 34
+    # pivot pin, roller axle) in place of the two solid beaks; the picker's six joint pins
+    assert len(stls) == 40
     counts = {e["path"]: e["count"] for e in manifest["files"] if e["kind"] == "stl"}
     assert counts["picker/claws.stl"] == 6 and counts["picker/block_sides_1.stl"] == 1
     assert counts["planter/jaw_left.stl"] == 2 and counts["planter/hinge_pin.stl"] == 8

@@ -31,6 +31,7 @@ from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 
 from geargen import arcs as arcs_math
 from geargen import tolerances as tol
+from geargen.planar import segment_distance
 from geargen.polyline import is_simple, polygon_area
 
 LAYERS = {"OUTLINE": 7, "HOLES": 1, "MARKS": 3, "REFERENCE": 8}
@@ -168,8 +169,8 @@ def profile_dxf_bytes(outline, holes=(), marks=(), reference=(), *, fit_mask=Non
 
     Parameters
     ----------
-    outline : ndarray (M, 2)
-        Closed outer contour (mm), first vertex not repeated.
+    outline : ndarray (M, 2) or CircleHole
+        Closed outer contour (mm), first vertex not repeated; or a circle (a round part).
     holes : sequence
         Inner contours: arrays (K, 2) or :class:`CircleHole`.
     marks : sequence of ndarray (2K, 2)
@@ -197,13 +198,14 @@ def _profile_doc(outline, holes, marks, reference, fit_mask, arc_tolerance,
                  fit_arcs_on_outline, arcs):
     doc = _new_doc()
     msp = doc.modelspace()
-    outline = np.asarray(outline, dtype=float)
-    if fit_arcs_on_outline and arcs == "entities":
-        _add_chain(msp, "OUTLINE", *fit_arcs(outline, fit_mask, arc_tolerance))
-    elif fit_arcs_on_outline:
-        _add_closed(msp, "OUTLINE", fit_arcs(outline, fit_mask, arc_tolerance))
-    else:
+    if isinstance(outline, CircleHole):          # a round part (a roller): one CIRCLE
         _add_closed(msp, "OUTLINE", outline)
+    elif fit_arcs_on_outline and arcs == "entities":
+        _add_chain(msp, "OUTLINE", *fit_arcs(np.asarray(outline, float), fit_mask, arc_tolerance))
+    elif fit_arcs_on_outline:
+        _add_closed(msp, "OUTLINE", fit_arcs(np.asarray(outline, float), fit_mask, arc_tolerance))
+    else:
+        _add_closed(msp, "OUTLINE", np.asarray(outline, float))
     for h in holes:
         _add_closed(msp, "HOLES", h)
     # Marks and reference geometry are separate LINEs that share no end point: a
@@ -217,11 +219,41 @@ def _profile_doc(outline, holes, marks, reference, fit_mask, arc_tolerance,
         ref = np.asarray(ref, dtype=float)
         if np.array_equal(ref[0], ref[-1]):
             ref = ref[:-1]
-        # a dashed chain line (as drawing standards draw pitch lines): every other chord
-        for p0, p1 in zip(ref[0:-1:2], ref[1::2]):
+        # a dashed chain line (as drawing standards draw pitch lines): every other chord,
+        # without the dashes that would cross or touch the outline (a gear's pitch curve
+        # crosses every flank)
+        p0s, p1s = ref[0:-1:2], ref[1::2]
+        if not isinstance(outline, CircleHole):
+            keep = _clear_of(p0s, p1s, np.asarray(outline, float), REFERENCE_CLEARANCE)
+            p0s, p1s = p0s[keep], p1s[keep]
+        for p0, p1 in zip(p0s, p1s):
             msp.add_line(tuple(map(float, p0)), tuple(map(float, p1)),
                          dxfattribs={"layer": "REFERENCE"})
     return doc
+
+
+#: Smallest distance (mm) of a REFERENCE dash from the outline: more than the arc fit moves
+#: it (ARC_FIT_TOLERANCE), so no dash crosses or touches the cut contour.
+REFERENCE_CLEARANCE = 0.01
+
+
+def _clear_of(p0, p1, ring, clearance: float) -> np.ndarray:
+    """(D,) bool: dashes p0-p1 (D, 2) farther than ``clearance`` from the closed ``ring``.
+
+    Only the ring's edges whose midpoints lie within reach of a dash's midpoint (half of
+    each length plus the clearance) can come that close: those are measured exactly."""
+    from scipy.spatial import cKDTree
+    a, b = ring, np.roll(ring, -1, axis=0)
+    half_edge = 0.5 * float(np.max(np.hypot(*(b - a).T)))
+    mid_d, mid_e = 0.5 * (p0 + p1), 0.5 * (a + b)
+    reach = 0.5 * np.hypot(*(p1 - p0).T) + half_edge + clearance
+    near = cKDTree(mid_e).query_ball_point(mid_d, reach)
+    keep = np.ones(len(p0), bool)
+    for k, idx in enumerate(near):
+        if idx:
+            i = np.asarray(idx)
+            keep[k] = segment_distance(p0[k], p1[k], a[i], b[i]).min() > clearance
+    return keep
 
 
 @dataclass(frozen=True)

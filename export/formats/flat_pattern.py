@@ -48,7 +48,7 @@ def _start_off_the_bends(profile: Profile, bends) -> Profile:
         free = np.nonzero(np.min(np.hypot(*(r[:, None, :] - ends[None]).transpose(2, 0, 1)),
                                  axis=1) > 1e-6)[0] if len(ends) else np.array([0])
         rings.append(np.roll(r, -int(free[0]), axis=0) if free.size else r)
-    return Profile(tuple(rings))
+    return Profile(tuple(rings), profile.circles)
 
 
 def write_flat_pattern(path, profile: Profile, bends, note: str = "") -> Path:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from export.formats.dxf import profile_dxf_bytes
+from export.formats.dxf import CircleHole, profile_dxf_bytes
 from export.parts.geometry import Profile
 from geargen.planar import points_inside, ring_edges
 
@@ -31,10 +31,18 @@ def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
     return pieces
 
 
+def _drawn_hole(profile: Profile, ring):
+    """A contour as the drawing gives it: a CIRCLE when the profile says it is round."""
+    c = profile.round_hole(ring)
+    return ring if c is None else CircleHole((c[0], c[1]), c[2])
+
+
 def profile_dxf_pieces(profile: Profile, reference=()) -> list[bytes]:
     """The DXF bytes of each separate piece of a plate profile (the gear engine's writer;
-    ``reference`` curves go with the first piece)."""
-    return [profile_dxf_bytes(outer, holes=holes, reference=reference if k == 0 else ())
+    ``reference`` curves go with the first piece); round contours (``profile.circles``)
+    are CIRCLE entities."""
+    return [profile_dxf_bytes(_drawn_hole(profile, outer), holes=[_drawn_hole(profile, h) for h in holes],
+                              reference=reference if k == 0 else ())
             for k, (outer, holes) in enumerate(profile_pieces(profile))]
 
 

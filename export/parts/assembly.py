@@ -122,6 +122,12 @@ def picker_cycle(poses: int) -> np.ndarray:
     return 360.0 * np.arange(poses) / poses
 
 
+#: The picker's pin joints: joint -> (part that holds its pin, part that turns on it); a pin
+#: (its own frame on its axis) is posed with the part that holds it.
+PIN_JOINTS = {"A": ("frame", "crank"), "B": ("crank", "coupler"), "C": ("rocker", "coupler"),
+              "D": ("frame", "rocker"), "E": ("rocker", "rail"), "F": ("frame", "block")}
+
+
 def picker_transforms(model, angles_deg) -> dict:
     """Transforms of every picker part at crank turns ``angles_deg`` from the throw.
 
@@ -144,7 +150,16 @@ def picker_transforms(model, angles_deg) -> dict:
     T["picker.claw_bar"] = T["picker.rail"]
     T["picker.claws"] = T["picker.rail"]
     T["picker.block"] = rigid(mo.delta6, mo.F[:, 0], mo.F[:, 1])
+    for j, (x, y) in pin_points(des).items():       # on its axis, in the holder's frame
+        T[f"picker.pin_{j}"] = T[f"picker.{PIN_JOINTS[j][0]}"] @ rigid(0.0, x, y)
     return T
+
+
+def pin_points(des) -> dict:
+    """Each joint's pin axis in the frame of the part that holds it (:data:`PIN_JOINTS`)."""
+    E = (des.e * math.cos(des.beta0), des.e * math.sin(des.beta0))
+    return {"A": (des.d, 0.0), "B": (des.a, 0.0), "C": (des.c, 0.0), "D": (0.0, 0.0), "E": E,
+            "F": (float(des.F[0]), float(des.F[1]))}
 
 
 def tray_transform(model) -> np.ndarray:

@@ -29,7 +29,8 @@ PLANTER_MATERIALS = {"frame": "steel S235", "housing": "aluminium 6061-T6",
                      "fixing_plate": "steel S235"}
 PICKER_MATERIALS = {"frame": "steel S235", "crank": "steel S235", "coupler": "aluminium 6061-T6",
                     "rocker": "steel S235", "rail": "steel S235", "block": "POM-C",
-                    "claw_bar": "steel S235", "claws": "spring steel 51CrV4"}
+                    "claw_bar": "steel S235", "claws": "spring steel 51CrV4",
+                    "pin": "steel C45 normalised"}
 
 
 @dataclass(frozen=True)

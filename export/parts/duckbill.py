@@ -110,6 +110,11 @@ def _flange_section(d: DuckbillDesign):
     return g2.union([tri, ear]) - hole((e, H), fits(d)["running"].hole_diameter)
 
 
+def _flange_circles(d: DuckbillDesign) -> tuple:
+    """The left flange's round hole (beak frame): the hinge, at the running fit."""
+    return ((*d.jaws.hinge, 0.5 * fits(d)["running"].hole_diameter),)
+
+
 def _strip_section(d: DuckbillDesign):
     """Left jaw's face (the sheet along the wedge's outer edge), in the beak frame."""
     j, s = d.jaws, d.spec
@@ -134,7 +139,11 @@ def jaw_flat_pattern(d: DuckbillDesign, depth: float):
     D = depth - 2.0 * bend_deduction(t)                 # the face between the two bends
     face = g2.polygon(np.array([[0.0, 0.0], [L, 0.0], [L, D], [0.0, D]]))
     pieces = [face]
+    circles = []
     for side in (-1.0, 1.0):
+        for cx, cy, cr in _flange_circles(d):
+            u, v = (np.array([cx, cy]) - E) @ e_hat, (np.array([cx, cy]) - E) @ n_in
+            circles.append((float(u), float(-v if side < 0 else D + v), cr))
         rings = []
         for ring in kernel.section_rings(_flange_section(d)):
             r = ring - E
@@ -147,7 +156,7 @@ def jaw_flat_pattern(d: DuckbillDesign, depth: float):
     # the line is drawn at its centre
     yb = 0.5 * bend_allowance(t) - 2.0 * t
     bends = [((0.0, yb), (L, yb)), ((0.0, D - yb), (L, D - yb))]
-    return Profile.of(flat), bends
+    return Profile.of(flat, circles), bends
 
 
 KEY = "planter.duckbill"
@@ -169,8 +178,10 @@ def _cam_part(d: DuckbillDesign, run_bore_d: float) -> Part:
                           f"({s.fixing_hole_diameter:g} mm): smallest profile radius {r_min:.2f} mm")
     holes = [hole((r_bolt * math.cos(a), r_bolt * math.sin(a)), s.fixing_hole_diameter)
              for a in np.radians([90.0, 210.0, 330.0])]
-    cam_sec = g2.polygon(prof[::-1]) - g2.circle((0.0, 0.0), 0.5 * cam_bore) - g2.union(holes)
-    return Part("planter.cam", (Prism(Profile.of(cam_sec), 0.0, s.cam_thickness),),
+    cam_sec = g2.polygon(prof[::-1]) - hole((0.0, 0.0), cam_bore) - g2.union(holes)
+    circles = [(0.0, 0.0, 0.5 * cam_bore)] + [(r_bolt * math.cos(a), r_bolt * math.sin(a), hole_r)
+                                              for a in np.radians([90.0, 210.0, 330.0])]
+    return Part("planter.cam", (Prism(Profile.of(cam_sec, circles), 0.0, s.cam_thickness),),
                 plate=True, note="plate cam, fixed to the housing, coaxial with the planet",
                 role=ROLES["planter.cam"], color=(200, 120, 40, 255), reference=(d.pitch_curve,),
                 quantity=BEAKS)
@@ -191,11 +202,16 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
     # the lever jitter 0.1 deg as it rolled over the corners)
     roller = g2.circle((0.0, 0.0), s.roller_radius, ROLLER_TOLERANCE) - \
         hole((0.0, 0.0), run.hole_diameter)
-    return [Part("planter.follower", (Prism(Profile.of(lever), 0.0, s.lever_thickness),),
+    lever_holes = ((0.0, 0.0, 0.5 * run.hole_diameter),
+                   (s.lever_length, 0.0, 0.5 * fix.hole_diameter))
+    return [Part("planter.follower", (Prism(Profile.of(lever, lever_holes), 0.0,
+                                            s.lever_thickness),),
                  plate=True, note="oscillating follower lever (pivot, roller axle)",
                  role=ROLES["planter.follower"], color=(90, 90, 200, 255), quantity=BEAKS),
             # in the cam's plane, clear of the housing plate by the layer gap
-            Part("planter.roller", (Prism(Profile.of(roller), 0.0, s.cam_thickness - LAYER_GAP),),
+            Part("planter.roller", (Prism(Profile.of(roller, ((0.0, 0.0, 0.5 * run.hole_diameter),
+                                                              (0.0, 0.0, s.roller_radius))),
+                                          0.0, s.cam_thickness - LAYER_GAP),),
                  plate=True, note="cam roller", role=ROLES["planter.roller"],
                  color=(60, 60, 60, 255), quantity=BEAKS)]
 
@@ -230,7 +246,7 @@ def _pin_parts(d: DuckbillDesign, z: dict) -> list[Part]:
 def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
     """Both jaws (bent sheet): the face strip over the depth, flanges at both ends."""
     t = d.jaws.thickness
-    flange = Profile.of(_flange_section(d))
+    flange = Profile.of(_flange_section(d), _flange_circles(d))
     strip = Profile.of(_strip_section(d))
     return [Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
                         Prism(fl, depth - t, depth, "front flange")), plate=False,
@@ -259,7 +275,10 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
                                    f"ISO 2338 {fix.nominal:g} {fix.pin_class}, circlip; fits "
                                    f"{fits(d)['running'].label} (jaws), {fix.label} (plates)",
                  role=ROLES["planter.hinge_pin"], color=(60, 60, 60, 255), quantity=4 * BEAKS),
-            Part("planter.fixing_plate", (Prism(Profile.of(plate), 0.0, plate_thickness),),
+            Part("planter.fixing_plate", (Prism(Profile.of(plate, (
+                (e, H, 0.5 * fix.hole_diameter), (-e, H, 0.5 * fix.hole_diameter),
+                (*top, 0.5 * s.fixing_hole_diameter), (*low, 0.5 * s.fixing_hole_diameter))),
+                0.0, plate_thickness),),
                  plate=True, note=f"beak fixing plate: hinge pin holes, two ISO 4762 M5 screws "
                                   f"to the arm in {s.fixing_hole_diameter:g} mm clearance holes "
                                   f"(ISO 273 medium)",
@@ -280,7 +299,8 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
 
 def mirror_x(profile: Profile) -> Profile:
     """The profile mirrored in the y axis (x -> -x), rings kept counter-clockwise outside."""
-    return Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in profile.rings))
+    return Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in profile.rings),
+                   tuple((-x, y, r) for x, y, r in profile.circles))
 
 
 def jaw_flat_patterns(d: DuckbillDesign, depth: float) -> list[tuple[str, Profile, list]]:

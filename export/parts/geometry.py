@@ -51,6 +51,22 @@ def circle(center, radius: float, tol: float = ARC_TOLERANCE) -> kernel.Section:
     return kernel.section([circle_ring(center, radius, tol)])
 
 
+def round_hole_of(ring, circles, tol: float = 1e-6) -> tuple | None:
+    """The circle (cx, cy, r) among ``circles`` that ``ring`` (a hole, or a round part's
+    outline) facets: its vertex mean at the
+    centre and every vertex between r and r / cos(pi / n) from it (a polygon of n edges
+    touching the circle from outside, or of n vertices on it), else None."""
+    v = np.asarray(ring, float)
+    m = v.mean(axis=0)
+    for cx, cy, r in circles:
+        if math.hypot(m[0] - cx, m[1] - cy) > tol:
+            continue
+        d = np.hypot(v[:, 0] - cx, v[:, 1] - cy)
+        if d.min() >= r - tol and d.max() <= r / math.cos(math.pi / len(v)) + tol:
+            return (cx, cy, r)
+    return None
+
+
 def polygon(xy) -> kernel.Section:
     """A cross-section from one ring (any orientation)."""
     return kernel.section([ccw(xy)])
@@ -73,16 +89,37 @@ class Profile:
     ----------
     rings : tuple of ndarray, each (n, 2)
         Closed rings, first vertex not repeated; CCW = material on the left.
+    circles : tuple of (cx, cy, r)
+        The round holes as drawn (mm): a hole ring faceted about one of them
+        (:func:`round_hole_of`) is a true circle in the drawing (a DXF CIRCLE) and in
+        the drawing's read-back; the ring is the solid's faceting of it.
     """
 
     rings: tuple
+    circles: tuple = field(default=(), compare=False, repr=False)
 
     @classmethod
-    def of(cls, section: kernel.Section) -> "Profile":
+    def of(cls, section: kernel.Section, circles=()) -> "Profile":
         rings = tuple(r for r in kernel.section_rings(section) if len(r) >= 3)
         if not rings:
             raise ValueError("empty profile")
-        return cls(rings)
+        return cls(rings, tuple((float(x), float(y), float(r)) for x, y, r in circles))
+
+    def round_hole(self, ring) -> tuple | None:
+        """The circle (cx, cy, r) of :attr:`circles` that ``ring`` facets, else None."""
+        return round_hole_of(ring, self.circles)
+
+    def drawn_rings(self, tol: float = 1e-4) -> tuple:
+        """The rings as drawn: each round contour its true circle (chords within ``tol`` mm,
+        the ring's orientation), the other rings as they are."""
+        out = []
+        for r in self.rings:
+            c = self.round_hole(r)
+            if c is not None:
+                c = circle_ring(c[:2], c[2], tol)
+                c = c[::-1] if polygon_area(r) < 0 else c
+            out.append(r if c is None else c)
+        return tuple(out)
 
     def section(self) -> kernel.Section:
         return kernel.section(self.rings, "non_zero")

@@ -6,8 +6,10 @@ in: the fixing plates for the hinge pins, the arm for the follower pivot, the fo
 roller axle) is H7: H7/m6 is a locational transition fit (Shigley's Mechanical Engineering
 Design, Table 7-9: H7/k6 .. H7/n6).  A hole that *turns* on its pin (the jaws, the follower,
 the roller) is E8: E8/m6 leaves 8..34 um of running clearance at 6 mm.  Deviations are
-ISO 286-2's tables for nominal sizes over 3 up to 6 mm, over 6 up to 10 mm and over 10 up to
-18 mm.
+ISO 286-2's tables for nominal sizes over 3 up to 6, 10, 18, 30 and 50 mm.  E8/m6 is the
+shaft-basis counterpart of the hole-basis running fits H7/f7 and H8/f7 (at 6 mm: E8/m6
++8..+34 um, H7/f7 +10..+34 um): one ground m6 pin is held H7 in one part and runs E8 in the
+other, which a single f7 pin could not (H7/f7 does not hold).
 
 Drawing: a hole is drawn at the middle of its tolerance band as a polygon whose *edges* are
 tangent to that circle (vertices outside it), so the faceted STL or DXF hole is at least its
@@ -27,19 +29,23 @@ from geargen import solid_kernel as kernel
 
 #: ISO 286-2 deviations (um): tolerance class -> ((upper size of the range, (lower, upper)), ...)
 DEVIATIONS = {
-    "H7": ((6.0, (0, 12)), (10.0, (0, 15)), (18.0, (0, 18))),
-    "E8": ((6.0, (20, 38)), (10.0, (25, 47)), (18.0, (32, 59))),
-    "m6": ((6.0, (4, 12)), (10.0, (6, 15)), (18.0, (7, 18))),
-    "f7": ((6.0, (-22, -10)), (10.0, (-28, -13)), (18.0, (-34, -16))),
+    "H7": ((6.0, (0, 12)), (10.0, (0, 15)), (18.0, (0, 18)), (30.0, (0, 21)), (50.0, (0, 25))),
+    "E8": ((6.0, (20, 38)), (10.0, (25, 47)), (18.0, (32, 59)), (30.0, (40, 73)),
+           (50.0, (50, 89))),
+    "m6": ((6.0, (4, 12)), (10.0, (6, 15)), (18.0, (7, 18)), (30.0, (8, 21)), (50.0, (9, 25))),
+    "f7": ((6.0, (-22, -10)), (10.0, (-28, -13)), (18.0, (-34, -16)), (30.0, (-41, -20)),
+           (50.0, (-50, -25))),
 }
+#: Nominal sizes the table covers (mm): over FIT_RANGE[0] up to FIT_RANGE[1].
+FIT_RANGE = (3.0, 50.0)
 #: The fits of the duckbill's joints (hole class, pin class) and what they are.
 FITS = {"running": ("E8", "m6", "running clearance"),
         "fixed": ("H7", "m6", "locational transition")}
 
 
 def deviation(cls: str, nominal: float) -> tuple[float, float]:
-    """(lower, upper) deviation in mm of tolerance class ``cls`` at ``nominal`` mm (3 < d <= 18)."""
-    if not 3.0 < nominal <= 18.0:
+    """(lower, upper) deviation in mm of tolerance class ``cls`` at ``nominal`` mm (3 < d <= 50)."""
+    if not FIT_RANGE[0] < nominal <= FIT_RANGE[1]:
         raise ValueError(f"no ISO 286-2 row here for {nominal} mm")
     for top, (lo, hi) in DEVIATIONS[cls]:
         if nominal <= top:

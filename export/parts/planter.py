@@ -322,7 +322,7 @@ def _shaft_parts(d: PlanterDims, gear_tol: float) -> list[Part]:
                     f"housing bearings -> planet {k} -> arm {k}") for k in (1, 2)])
 
 
-def _arm_parts(cfg: PlanterConfig, d: PlanterDims, bore, duck) -> list[Part]:
+def _arm_parts(cfg: PlanterConfig, d: PlanterDims, gear_tol: float, duck) -> list[Part]:
     """The two arms (arm frame), planet bore to just above the beak's rear: the jaws turn
     between the fixing plates, the back one bolted to the arm's back face; holes for the
     follower's pivot pin and the plate's two bolts."""
@@ -330,9 +330,14 @@ def _arm_parts(cfg: PlanterConfig, d: PlanterDims, bore, duck) -> list[Part]:
     rear_c = 0.5 * (wedge[1] + wedge[2])
     up = (rear_c - wedge[0]) / np.linalg.norm(rear_c - wedge[0])      # up the beak axis
     end = rear_c + (0.5 * d.arm_w + ARM_END_CLEARANCE) * up
-    holes = [hole(c, dia) for c, dia in arm_holes(duck, cfg.design, cfg.case)]
-    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(end)], [d.arm_w / 2] * 2) - bore()
-                          - g2.union(holes))
+    drilled = arm_holes(duck, cfg.design, cfg.case)
+    holes = [hole(c, dia) for c, dia in drilled]
+    # the planet shaft's bore faceted outside its circle: the arm turns with the shaft at its
+    # own angle, so equal polygons (the frame's clamp) would overlap at their corners
+    # (0.091 mm^3 per arm); the clamp closes the chordal play (<= the gears' tolerance)
+    arm_prof = Profile.of(g2.hull_circles([(0.0, 0.0), tuple(end)], [d.arm_w / 2] * 2)
+                          - hole((0.0, 0.0), d.bore_d, gear_tol) - g2.union(holes),
+                          [(0.0, 0.0, 0.5 * d.bore_d)] + [(*c, 0.5 * dia) for c, dia in drilled])
     return [Part(f"planter.arm{k}", (Prism(arm_prof, *d.z[f"arm{k}"]),), plate=True, role="arm",
                  note=f"L2 = {cfg.design.L2:g} mm to the beak tip", color=COLORS["arm"])
             for k in (1, 2)]
@@ -371,7 +376,7 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
         cfg.duckbill, cfg.design, cfg.case, cfg.seedling)[0]
     parts = ([_frame_part(cfg, pp, d, bore), _housing_part(pp, d)]
              + _gear_parts(d, pair, sun_body, idler_body, bore)
-             + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, bore, duck))
+             + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, gear_tol, duck))
     # materials by part role from [parts.planter.materials] (names of the material table)
     parts = [replace(p, material=pp.material(p.role)) for p in parts]
     shapes = tuple(duckbill_parts(duck, d.run_bore_d, d.beak_depth, pp.material, d.z))

@@ -12,7 +12,7 @@ from export.formats.dxf import check_dxf
 from export.formats.fidelity import check_files
 from export.formats.flat_pattern import read_back_flat, write_flat_pattern
 from export.formats.folders import atomic_output_dir, check_output_dir
-from export.formats.gear_files import write_gear_dxf
+from export.formats.gear_files import gear_solid, write_gear_dxf
 from export.formats.json import write_json
 from export.formats.part_files import profile_pieces, write_profile
 from export.formats.stl import check_stl, write_stl
@@ -29,7 +29,8 @@ from linkage.duckbill import DuckbillDesign
 
 def _piece_profiles(profile):
     """The separate pieces of a profile, each a Profile (outer ring + its holes)."""
-    return [Profile((outer, *[h[::-1] for h in holes])) for outer, holes in profile_pieces(profile)]
+    return [Profile((outer, *[h[::-1] for h in holes]), profile.circles)
+            for outer, holes in profile_pieces(profile)]
 
 
 def _entry(path: Path, kind: str, part: str, material: str, thickness: float | None,
@@ -52,6 +53,12 @@ def _stl_files(part: Part, folder: Path, stem: str) -> list[dict]:
     """STL per body: one file, or one per identical plate, or one per separate piece."""
     def stl(path, prisms, count=1):
         solid = prisms[0].solid() if len(prisms) == 1 else part.solid()
+        if part.gear is not None and len(part.prisms) == 1:
+            # a cut gear: with its engraved phase mark, as `geargen gears` writes it
+            pr = part.prisms[0]
+            M = np.eye(4)
+            M[2, 3] = pr.z0
+            solid = kernel.transformed(gear_solid(part.gear, pr.z1 - pr.z0, part.bore), M)
         return _entry(write_stl(path, solid), "stl", part.name, part.material, None, count,
                       {"solid": solid, "prisms": tuple(prisms)})
 
@@ -76,7 +83,7 @@ def _dxf_files(part: Part, folder: Path, stem: str) -> list[dict]:
     def dxf(path, prism, count=1, reference=()):
         pieces = _piece_profiles(prism.profile)
         return [_entry(p, "dxf", part.name, part.material, _plate_thickness(prism), count,
-                       {"rings": prof.rings})
+                       {"rings": prof.drawn_rings()})
                 for p, prof in zip(write_profile(path, prism.profile, reference), pieces)]
 
     if part.plate and part.gear is not None:
@@ -151,7 +158,7 @@ def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float,
                                            for got, want in zip(back, bl)):
             raise RuntimeError(f"{q.name}: bend lines read back {back}, designed {bl}")
         out.append(_entry(q, "dxf", name, shape[name].material, d.spec.sheet_thickness,
-                          shape[name].quantity, {"rings": prof.rings}))
+                          shape[name].quantity, {"rings": prof.drawn_rings()}))
     return out
 
 
