@@ -194,9 +194,9 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
     ho = s["handover"]
     # every planter part (14 + the duckbill's 13 instances per beak: cam, roller, lever, two
     # jaws, two fixing plates, four stub hinge pins, pivot pin, roller axle) against every
-    # picker part (8), and the distributor's 10 (turntable, cups, floor, frame, 6 funnels)
-    # against both
-    planter, picker = 14 + 2 * 13, 8
+    # picker part (8 and the 6 joint pins A-F), and the distributor's 10 (turntable, cups,
+    # floor, frame, 6 funnels) against both
+    planter, picker = 14 + 2 * 13, 8 + 6
     assert ho["check"]["clean"] is True
     assert ho["check"]["pairs"] == planter * picker + 10 * (planter + picker)
     assert len(ho["pots"]) == 6 and all(p["ok"] for p in ho["pots"])

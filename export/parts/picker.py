@@ -255,8 +255,8 @@ def pin_spans(d: "PickerDims") -> dict:
     """z range of each joint's pin: through the layers of the two parts it joins (the block's
     pin F only to its back cheek: the rail slides past F in front of it)."""
     z = d.z
-    return {"A": (z["frame"][0], z["layer1"][1]), "D": (z["frame"][0], z["layer1"][1]),
-            "B": (z["layer1"][0], z["layer2"][1]), "C": (z["layer1"][0], z["layer2"][1]),
+    return {"A": (z["frame"][0], z["layer1"][1]), "B": (z["layer1"][0], z["layer2"][1]),
+            "C": (z["layer1"][0], z["layer2"][1]), "D": (z["frame"][0], z["layer1"][1]),
             "E": (z["layer1"][0], z["rail"][1]), "F": (z["frame"][0], z["block_back"][1])}
 
 
@@ -266,7 +266,9 @@ def _pin_parts(design: PickerDesign, d: PickerDims) -> list[Part]:
     fit = _fit(d, "fixed")
     sec = Profile.of(pin_section((0.0, 0.0), fit.pin_diameter))
     out = []
-    for j, (z0, z1) in pin_spans(d).items():
+    spans = pin_spans(d)
+    for j in PIN_JOINTS:                            # A .. F, the joints' order
+        z0, z1 = spans[j]
         held, turns = PIN_JOINTS[j]
         out.append(Part(f"picker.pin_{j}", (Prism(sec, z0, z1),), plate=False, role="pin",
                         color=COLORS["pin"],
