@@ -810,6 +810,7 @@ class PlanterMetrics:
     branch_clearance: np.ndarray
     depth: np.ndarray | None = None          # (N,) deepest tip point below the soil line (mm)
     depth_errors: np.ndarray | None = None   # (N, D) |depth - required| per depth requirement
+    grid: tuple | None = None                # Phi, arm angle (N, GRID_SAMPLES) from chi 0; the law
 
     @property
     def convexity(self) -> np.ndarray:
@@ -1037,8 +1038,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     depth_errors = np.stack([np.abs(depth - r.depth) for r in case.depths], axis=-1) \
         if case.depths else np.zeros((N, 0))
     return PlanterMetrics(
-        depth=depth, depth_errors=depth_errors,
-        A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y,
+        depth=depth, depth_errors=depth_errors, grid=(Phi, arm, law), A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y,
         branch_clearance=branch_clearance, deviations=deviations,
         deviation_sum=deviation_sum, position_errors=position_errors,
         coincidence_errors=coincidence_errors, height_margins=height_margins,

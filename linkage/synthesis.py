@@ -22,7 +22,9 @@ from pymoo.core.sampling import Sampling
 from pymoo.core.termination import Termination
 
 from geargen.config import ConfigError, Table
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, evaluate_planter
+from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, PlanterMetrics, evaluate_planter
+from linkage.release_check import ReleaseCheck, check_release
+from linkage.release_surrogate import EXIT_TARGET, ReleasePlan, SampledRelease, sampled_release
 
 OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
 ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
@@ -185,8 +187,9 @@ class PlanterProblem(Problem):
     settings : SynthesisConfig
     """
 
-    def __init__(self, case: PlanterCase, n_knots: int, settings: SynthesisConfig):
-        self.case, self.n, self.settings = case, n_knots, settings
+    def __init__(self, case: PlanterCase, n_knots: int, settings: SynthesisConfig,
+                 release: ReleasePlan | None = None):
+        self.case, self.n, self.settings, self.release = case, n_knots, settings, release
         self.objective_names = settings.objectives or default_objectives(case)
         check_objectives_have_requirements(self.objective_names, case)
         b = settings.bounds
@@ -244,12 +247,23 @@ class PlanterProblem(Problem):
                   for k, r in enumerate(c.depths) if r.role == "constraint"]
         table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
                       f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
+        if self.release is not None:
+            r = self.release.requirement
+            table += [(f"pot released at least {r.depth:g} mm deep (sampled)",
+                       lambda X, m: r.depth - m.release.depth),
+                      (f"release within {r.bottom_tolerance:g} mm of the path's lowest point "
+                       f"(sampled)", lambda X, m: m.release.above_bottom - r.bottom_tolerance),
+                      (f"open jaws clear the released pot by {r.margin:g} mm, better exit "
+                       f"(sampled)", lambda X, m: r.margin - m.release.best_clearance)]
         return table
 
-    def metrics(self, X: np.ndarray):
-        return evaluate_planter(self.case, batch_from_vectors(X, self.n),
-                                with_hole="hole_width" in self.objective_names,
-                                with_path=False, with_radius="rho_min" in self.objective_names)
+    def metrics(self, X: np.ndarray) -> "SynthesisMetrics":
+        designs = batch_from_vectors(X, self.n)
+        m = evaluate_planter(self.case, designs, with_hole="hole_width" in self.objective_names,
+                             with_path=False, with_radius="rho_min" in self.objective_names)
+        release = None if self.release is None else \
+            sampled_release(self.release, self.case, designs, *m.grid)
+        return SynthesisMetrics(m, release)
 
     def objectives_of(self, m) -> np.ndarray:
         """F columns (N, n_obj), minimised."""
@@ -293,6 +307,17 @@ class PlanterProblem(Problem):
         self.evaluations += len(X)
         out["F"] = np.where(np.isfinite(F), F, 1e9)
         out["G"] = self.constraints_of(X, m)
+
+
+@dataclass(frozen=True)
+class SynthesisMetrics:
+    """The planter's metrics and, with a release plan, the sampled release (attribute
+    look-ups fall through to the planter's metrics)."""
+    planter: PlanterMetrics
+    release: SampledRelease | None
+
+    def __getattr__(self, name):
+        return getattr(self.planter, name)
 
 
 class SortedKnots(Repair):
@@ -453,10 +478,44 @@ class SynthesisResult:
     generations: int
     evaluations: int
     seconds: float
+    release_checks: tuple[ReleaseCheck, ...] | None = None   # the exact check, per design
 
     @property
     def objective_names(self):
         return self.problem.objective_names
+
+    @property
+    def release_passed(self) -> np.ndarray:
+        """(P,) whether each design passes the exact release check (all, without a plan)."""
+        if self.release_checks is None:
+            return np.ones(len(self.X), bool)
+        return np.array([c.passes(self.problem.release) for c in self.release_checks], bool)
+
+    @property
+    def planned(self) -> bool:
+        """Feasible, and some design passes the exact release check."""
+        return self.feasible and bool(self.release_passed.any())
+
+    def exit_target(self, k: int | None = None) -> int | None:
+        """The target design ``k`` (the chosen one) leaves the soil by: its better exit."""
+        if self.release_checks is None:
+            return None
+        return EXIT_TARGET[self.release_checks[self.chosen if k is None else k].sense]
+
+    def release_misses(self) -> list[tuple[str, float]]:
+        """With no design passing the exact check: the design that misses least, each
+        release requirement it misses and by how much (mm)."""
+        if self.release_checks is None or self.release_passed.any():
+            return []
+        plan = self.problem.release
+        misses = [c.misses(plan) for c in self.release_checks]
+        best = min(range(len(misses)), key=lambda k: (sum(max(v, 0.0) for v in
+                                                          misses[k].values()), k))
+        names = {"depth": f"pot released at least {plan.requirement.depth:g} mm deep",
+                 "bottom": f"release within {plan.requirement.bottom_tolerance:g} mm of the "
+                           f"path's lowest point",
+                 "clearance": f"open jaws clear the released pot by {plan.requirement.margin:g} mm"}
+        return [(names[key], v) for key, v in misses[best].items() if v > 1e-9]
 
     def design(self, k: int | None = None) -> PlanterDesign:
         return design_from_vector(self.X[self.chosen if k is None else k], self.problem.n)
@@ -510,8 +569,12 @@ def select_design(F_min: np.ndarray, weights=None) -> int:
 
 
 def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
-                  progress_stream=None) -> SynthesisResult:
+                  progress_stream=None, release: ReleasePlan | None = None) -> SynthesisResult:
     """Run the GA; return the Pareto set and the chosen design.
+
+    With a ``release`` plan the GA's constraints include the sampled release, every
+    reported design is checked exactly (:func:`linkage.release_check.check_release`) and
+    the design is chosen among those that pass.
 
     No files are touched and no process setting is changed: a command line that wants
     the faster heap calls :func:`linkage.heap.keep_freed_memory` itself (``geargen`` does).
@@ -528,7 +591,7 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
         raise ConfigError("planter.synthesis.min_knot_gap", settings.min_knot_gap,
                           f"at most {span / (n_knots + 1):g} deg: {n_knots} knots must fit, "
                           f"spaced by it, within bounds.knots")
-    problem = PlanterProblem(case, n_knots, settings)
+    problem = PlanterProblem(case, n_knots, settings, release)
     algorithm = make_algorithm(settings, n_knots, problem.n_obj)
     termination = StallTermination(settings.gens, settings.stall)
     start = time.perf_counter()
@@ -558,15 +621,21 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
         X, F, G, CV, miss = X[keep], F[keep], G[keep], CV[keep], miss[keep]
     order = np.lexsort(tuple(X.T[::-1]) + (F[:, 0],))   # by objective 1, ties by design
     X, F, G, CV, miss = X[order], F[order], G[order], CV[order], miss[order]
-    if feasible:
-        # The choice is made among the designs that hit every target within the
-        # tolerance a workshop would accept; the knee of all of them otherwise.
-        hits = np.flatnonzero(miss <= settings.target_tolerance)
-        pool = hits if len(hits) else np.arange(len(X))
+    checks = None if release is None else \
+        tuple(check_release(release, case, design_from_vector(x, n_knots)) for x in X)
+    passed = np.ones(len(X), bool) if checks is None else \
+        np.array([c.passes(release) for c in checks], bool)
+    if feasible and passed.any():
+        # The choice is made among the designs that pass the exact release check and
+        # hit every target within the tolerance a workshop would accept; the knee of
+        # all that pass otherwise.
+        hits = np.flatnonzero((miss <= settings.target_tolerance) & passed)
+        pool = hits if len(hits) else np.flatnonzero(passed)
         chosen = int(pool[select_design(F[pool], settings.weights)])
     else:
         chosen = int(np.argmin(CV))
     sign = np.array([-1.0 if n in MAXIMISED else 1.0 for n in problem.objective_names])
     return SynthesisResult(problem=problem, X=X, F=F * sign, CV=CV, G=G, chosen=chosen,
                            feasible=feasible, generations=progress.generations,
-                           evaluations=problem.evaluations, seconds=seconds)
+                           evaluations=problem.evaluations, seconds=seconds,
+                           release_checks=checks)

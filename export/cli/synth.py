@@ -33,4 +33,4 @@ def run(args) -> int:
         print(f"wrote {out}/{', '.join(SYNTH_FILES)}")
     for line in unmet_lines(s):
         print(line, file=sys.stderr)
-    return 0 if s["feasible"] else 1
+    return 0 if s["feasible"] and s.get("release", {}).get("passed", 1) else 1

@@ -10,7 +10,8 @@ from export.config import build_config
 from export.errors import DesignFailure
 from export.formats.json import write_json
 from export.pipeline.context import BuildContext, StageResult
-from export.pipeline.synth import chosen_config, summary as synthesis_summary, synthesise, write_synthesis
+from export.pipeline.synth import (chosen_config, release_failure, summary as synthesis_summary,
+                                   synthesise, write_synthesis)
 from export.formats.folders import atomic_output_file, check_output_file
 from export.report.duckbill import duckbill_design, duckbill_summary
 from export.report.planter import missed_text, planter_summary
@@ -52,6 +53,9 @@ def _synthesise(ctx: BuildContext) -> dict:
     if not result.feasible:                          # exit 1: the design fails, not the input
         raise DesignFailure("synthesis found no design that meets every requirement: " +
                             "; ".join(f"{n} (smallest violation {v:.4g})" for n, v in result.unmet()))
+    failure = release_failure(result)
+    if failure:
+        raise DesignFailure(failure)
     ctx.chosen = chosen_config(ctx.config, result)
     return synthesis_summary(result, seconds=False)  # wall time would break byte-identity
 

@@ -13,6 +13,7 @@ from export.config import build_config, check_synthesis_reach
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.tables import dumps
 from linkage.planter_config import PlanterConfig, planter_config
+from linkage.release_surrogate import default_requirement, plan_release
 from linkage.synthesis import OBJECTIVE_COLUMNS, SynthesisResult, design_columns, run_synthesis
 from linkage.synthesis_config import synthesis_config
 
@@ -60,9 +61,32 @@ def summary(result: SynthesisResult, *, seconds: bool = True) -> dict:
         "unmet": [{"requirement": name, "smallest_violation": round(v, 6)}
                   for name, v in result.unmet()],
     }
+    if result.release_checks is not None:
+        out["release"] = release_summary(result)
     if seconds:
         out["seconds"] = round(result.seconds, 2)
     return out
+
+
+def release_summary(result: SynthesisResult) -> dict:
+    """The exact release check of the front: how many pass, the chosen design's figures,
+    and, when none passes, what the design that misses least misses by."""
+    check = result.release_checks[result.chosen]
+    return {"checked": len(result.release_checks), "passed": int(result.release_passed.sum()),
+            "chosen": {"depth_mm": round(check.depth, 6),
+                       "release_above_bottom_mm": round(check.above_bottom, 6),
+                       "released_pot_clearance_mm": round(check.best_clearance, 6),
+                       "exit_target": result.exit_target()},
+            "misses": [{"requirement": name, "missed_by_mm": round(v, 6)}
+                       for name, v in result.release_misses()]}
+
+
+def release_failure(result: SynthesisResult) -> str | None:
+    """The exit-1 line when no design of a feasible front passes the exact release check."""
+    if not result.feasible or result.planned:
+        return None
+    return ("no Pareto design passes the exact release check; the one that misses least: " +
+            "; ".join(f"{name} (missed by {v:.2f} mm)" for name, v in result.release_misses()))
 
 
 def write_synthesis(folder: Path, config: dict, cfg: PlanterConfig, result: SynthesisResult) -> list[str]:
@@ -87,7 +111,9 @@ def synthesise(config: dict, overrides: dict | None = None, stream=None
     if stream is not None:                      # one prefix on every progress line
         from export.progress import PrefixedStream
         stream = PrefixedStream(stream, "synth: ")
-    return cfg, run_synthesis(cfg.case, cfg.design.knots, settings, progress_stream=stream)
+    release = plan_release(cfg.duckbill, cfg.case, default_requirement(cfg.case))
+    return cfg, run_synthesis(cfg.case, cfg.design.knots, settings, progress_stream=stream,
+                              release=release)
 
 
 def synth_package(config: dict, out, overrides: dict | None = None, *, force: bool = False,

@@ -11,9 +11,13 @@ def synth_text(s: dict) -> str:
 
 
 def unmet_lines(s: dict) -> list[str]:
-    """One stderr line per requirement no design met (none when the synthesis is feasible)."""
+    """One stderr line per requirement no design met, or, when no design passes the exact
+    release check, per release requirement the best design misses (none otherwise)."""
     if s["feasible"]:
-        return []
+        release = s.get("release") or {}
+        return [f"geargen: no Pareto design passes the exact release check: {m['requirement']} "
+                f"missed by {m['missed_by_mm']:.2f} mm (the design that misses least)"
+                for m in release.get("misses", [])] if not release.get("passed", 1) else []
     return [f"geargen: requirement not met: {u['requirement']} "
             f"(smallest violation found: {u['smallest_violation']:g})" for u in s["unmet"]]
 
@@ -22,5 +26,17 @@ def synthesis_section(s: dict) -> str:
     """The ``## Synthesis`` section of report.md."""
     return ("## Synthesis\n\n"
             f"{s['pareto_size']} Pareto designs after {s['generations']} generations; "
-            "the chosen design (knee point) is used below.\n\n"
+            "the chosen design (knee point) is used below." + _release_line(s) + "\n\n"
             "![Pareto front](planter/synthesis/pareto.png)\n")
+
+
+def _release_line(s: dict) -> str:
+    r = s.get("release")
+    if r is None:
+        return ""
+    c = r["chosen"]
+    return (f" {r['passed']} of {r['checked']} pass the exact release check; the knee is chosen "
+            f"among them: pot released {c['depth_mm']:.2f} mm deep, "
+            f"{c['release_above_bottom_mm']:.2f} mm above the path's lowest point, the open "
+            f"jaws {c['released_pot_clearance_mm']:.2f} mm clear of it, leaving by target "
+            f"{c['exit_target']}.")
