@@ -263,9 +263,13 @@ def resolve_timing(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
         raise ConfigError(f"{key}.{name}", value, f"{need} (misses by {math.degrees(miss):.2f} deg of chi)")
 
     t = dict(zip(EVENTS, spec.timing))
-    if os_ < 0:
-        fail("open_start", t["open_start"], "closed until the planting point: open_start at or "
-             "after target 1 (chi = 0)", -os_)
+    # The pot is held until the opening reaches it (its release, judged by the planting
+    # process, SPEC 1c), so the jaws may start to part before target 1 -- but only after
+    # the pot has dropped in at the receiving point.
+    if os_ < recv - TWO_PI:
+        fail("open_start", t["open_start"], f"after the receiving point (target {recv_t}, "
+             f"{math.degrees(recv) - 360.0:.2f} deg before target 1): the pot drops in first",
+             recv - TWO_PI - os_)
     if not fo > os_:
         fail("fully_open", t["fully_open"], f"after open_start (chi = {math.degrees(os_):.2f} deg)",
              os_ - fo)

@@ -1,118 +1,80 @@
-"""The release of one design checked densely: the reference the surrogate is judged by.
+"""The exact check of a synthesised design's release: the process model on the planned timing.
 
-The same process as :mod:`linkage.release_surrogate` (release at the path's lowest
-point, the jaws opening with the rise law over the plan's rise of cam angle, the pot
-standing at its landing point), computed independently of it for one design at a
-time: the lowest point by a bounded scalar search, the window by a root of the tip's
-height, ``WINDOW_SAMPLES`` poses per exit and the exact distance between the pot's
-outline and both jaws' face sheets (:func:`geargen.planar.triangle_segment_distance`,
-0 where they meet).
+For one design, the duckbill the synthesis planned (:func:`planned_spec`: the opening
+that releases where :mod:`linkage.release_surrogate` placed it, in the carrier sense it
+kept) is designed by :func:`linkage.duckbill.design_duckbill` and its planting process
+judged by :func:`linkage.process.planting_process` and
+:func:`linkage.process.process_checks`, as ``geargen build`` will judge the chosen design.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
-import numpy as np
-from scipy.optimize import brentq, minimize_scalar
-
-from geargen.planar import triangle_segment_distance
-from geargen.transmission import TWO_PI
-from linkage.cam_laws import motion_law
-from linkage.duckbill import beak_frame
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose, soil_frame
-from linkage.release_surrogate import SENSES, TOP_MARGIN, ReleasePlan
-
-WINDOW_SAMPLES = 801
-TURN_SAMPLES = 2880
+from geargen.config import ConfigError
+from linkage.duckbill import DuckbillSpec, design_duckbill
+from linkage.planter import PlanterCase, PlanterDesign
+from linkage.process import PlantingProcess, ProcessCheck, planting_process, process_checks
+from linkage.release_surrogate import SENSES, SIGNS, ReleasePlan, planned_timing
 
 
 @dataclass(frozen=True)
 class ReleaseCheck:
-    """One design's release (mm, rad); clearance per exit in SENSES order."""
-    chi: float
-    depth: float
-    above_bottom: float
-    clearance: tuple[float, float]
+    """One design's exact release: the process and its checks, or why there is none."""
+    sense: str
+    timing: tuple[float, float] | None          # open_start, fully_open (deg after target 1)
+    process: PlantingProcess | None
+    checks: tuple[ProcessCheck, ...]
+    duckbill_failures: tuple[str, ...]          # the duckbill's own checks that fail
+    error: str | None = None                    # the planned timing cannot be realised
 
     @property
-    def sense(self) -> int:
-        return SENSES[0] if self.clearance[0] >= self.clearance[1] else SENSES[1]
+    def passes(self) -> bool:
+        return self.error is None and not self.duckbill_failures and \
+            all(c.passed for c in self.checks)
 
-    @property
-    def best_clearance(self) -> float:
-        return max(self.clearance)
+    def misses(self) -> list[tuple[str, float | None]]:
+        """Each failing check and by how much it misses (None: no figure)."""
+        if self.error is not None:
+            return [(self.error, None)]
+        out = [(text, None) for text in self.duckbill_failures]
+        for c in self.checks:
+            if not c.passed:
+                by = None if c.limit is None or not math.isfinite(c.value) else \
+                    abs(c.value - c.limit)
+                out.append((c.text, by))
+        return out
 
-    def misses(self, plan: ReleasePlan) -> dict[str, float]:
-        """Requirement -> how much it is missed by (mm; <= 0 met)."""
-        r = plan.requirement
-        return {"depth": r.depth - self.depth,
-                "bottom": self.above_bottom - r.bottom_tolerance,
-                "clearance": r.margin - self.best_clearance}
-
-    def passes(self, plan: ReleasePlan) -> bool:
-        return all(v <= 1e-9 for v in self.misses(plan).values())
-
-
-def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign) -> ReleaseCheck:
-    """The release of ``design``, densely."""
-    batch = DesignBatch.of(design)
-    law = batch.law()
-
-    def pose(c):
-        return planter_pose(batch, case.planting_point, np.atleast_1d(c), law)
-
-    def tip_y(c):
-        return pose(c).tip[0, :, 1]
-    grid = np.linspace(0.0, TWO_PI, TURN_SAMPLES, endpoint=False)
-    y = tip_y(grid)
-    k = int(np.argmin(y))
-    step = grid[1]
-    low = minimize_scalar(lambda c: float(tip_y(c)[0]), bounds=(grid[k] - step, grid[k] + step),
-                          method="bounded", options={"xatol": 1e-10})
-    chi_r = float(low.x) if low.fun <= y[k] else float(grid[k])
-    y_r = float(tip_y(chi_r)[0])
-    top = y_r + plan.pot.height + TOP_MARGIN
-    clearances = []
-    for s in SENSES:
-        # first chi in this sense where the tip is above the pot (half a turn at most)
-        far = chi_r + s * np.linspace(0.0, math.pi, 1441)
-        above = np.nonzero(tip_y(far) >= top)[0]
-        if above.size:
-            j = above[0]
-            end = brentq(lambda c: float(tip_y(c)[0]) - top, far[j - 1], far[j], xtol=1e-10)
-        else:
-            end = far[-1]
-        clearances.append(_window_clearance(plan, case, design, pose(np.linspace(
-            chi_r, end, WINDOW_SAMPLES)), s))
-    return ReleaseCheck(chi=chi_r, depth=case.soil_y - y_r, above_bottom=0.0,
-                        clearance=tuple(clearances))
+    def figure(self, name: str) -> float:
+        return float("nan") if self.process is None else float(getattr(self.process, name))
 
 
-def _window_clearance(plan, case, design, pose, sense) -> float:
-    """Smallest distance between the pot, standing where the tip is at the first pose, and
-    both jaws' face sheets over the poses."""
-    beta = pose.beta[0]
-    u = plan.release_fraction + sense * (beta - beta[0]) / plan.rise
-    delta = plan.jaw_open * motion_law(plan.rise_law, u)[0]
-    jaws = plan.jaws
-    ex, ey = beak_frame(design, case, pose.arm_angle[0])
-    inner = jaws.inner_face()
-    face = np.array([[0.0, 0.0], [0.5 * jaws.width, jaws.length], inner[1], inner[0]])
-    left = jaws.open_left(face, delta)
-    tips = soil_frame(pose.tip[0], pose.Phi[0], case.S0, case.travel_direction)
-    tris = []
-    for q in (left, left * np.array([-1.0, 1.0])):
-        w = tips[:, None, :] + q[..., :1] * ex[:, None, :] + q[..., 1:] * ey[:, None, :]
-        tris += [w[:, [0, 1, 2]], w[:, [0, 2, 3]]]
-    tri = np.concatenate(tris, axis=0)
-    land = tips[0]
-    p = plan.pot
-    box = land + np.array([[-0.5 * p.bottom, 0.0], [0.5 * p.bottom, 0.0],
-                           [0.5 * p.top, p.height], [-0.5 * p.top, p.height]])
-    best = math.inf
-    for k in range(4):
-        a = np.broadcast_to(box[k], (tri.shape[0], 2))
-        b = np.broadcast_to(box[(k + 1) % 4], (tri.shape[0], 2))
-        best = min(best, float(triangle_segment_distance(tri, a, b).min()))
-    return best
+def planned_spec(spec: DuckbillSpec, timing: tuple[float, float], plan: ReleasePlan) -> DuckbillSpec:
+    """The duckbill with the planned opening (numbers: deg of idler turn after target 1)
+    and jaw angle; its closing events as configured."""
+    return dataclasses.replace(spec, timing=(round(timing[0], 6), round(timing[1], 6)) +
+                               tuple(spec.timing[2:]),
+                               jaw_angle=round(math.degrees(plan.jaw_open), 6))
+
+
+def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, sense: str,
+                  chi_release: float,
+                  forward_speed: float | None = None) -> ReleaseCheck:
+    """The exact release of ``design`` in carrier ``sense``, released at ``chi_release``
+    (rad) by the planned opening."""
+    case = dataclasses.replace(case, carrier_sense=sense)
+    try:
+        timing = planned_timing(plan, design, sense, chi_release)
+    except ValueError:
+        return ReleaseCheck(sense, None, None, (), (), "the planned opening has no instant "
+                            "within half a turn of the release")
+    try:
+        duck = design_duckbill(planned_spec(plan.spec, timing, plan), design, case,
+                               seedling=plan.pot, sense=SIGNS[SENSES.index(sense)])
+    except ConfigError as e:
+        return ReleaseCheck(sense, timing, None, (), (), f"the planned duckbill timing cannot "
+                            f"be met: {e}")
+    process = planting_process(design, case, duck, plan.pot, forward_speed=forward_speed)
+    failures = tuple(name for name, ok in duck.checks.items() if not ok)
+    return ReleaseCheck(sense, timing, process, process_checks(process, case), failures)

@@ -1,34 +1,41 @@
 """The synthesis plans the planting process: a sampled release surrogate (SPEC §1c).
 
 For every design of a GA population, on a handful of poses, it estimates what the
-exact process model judges after the run: where the pot leaves the beak (the
-planting depth), how far above the path's lowest point that is, and how closely the
-opening jaws pass the pot standing at its landing point while the beak rises out
-past it.  Vectorised over the population and the samples: no per-design loop.
+exact process model (:mod:`linkage.process`) judges after the run: where the pot
+leaves the beak (the planting depth), how far above the path's lowest point that is,
+and how closely the opening jaws pass the pot standing at its landing point while the
+beak rises out past it.  Vectorised over the population and the samples: no loop over
+designs.
 
-The surrogate's process (one timing family the duckbill design can realise):
+The process it plans (a timing the duckbill can realise, written into the chosen
+design's ``[planter.duckbill]`` by :func:`planned_timing`):
 
-* Release at the path's lowest point, found on the evaluation's own grid of idler
-  angles (parabola through the three samples about the lowest one).
 * The jaws open with the duckbill's rise law over ``rise`` of cam angle
-  (gamma = beta(chi), SPEC §1b), the shortest rise whose cam keeps the pressure
-  angle and the pitch curve's convex radius within the limits; the release is the
-  instant the clear opening below the pot's rest height reaches its diameter plus
-  clearance, a fixed fraction ``release_fraction`` of that rise.
+  (gamma = beta(chi), SPEC §1b): the shortest rise whose cam keeps the pressure angle
+  and the pitch curve's convex radius within the limits, in either turning sense.  The
+  pot falls when the clear opening below its rest height reaches its top diameter plus
+  the clearance (:func:`linkage.process.release_opening`): a fixed fraction
+  ``release_fraction`` of the rise.
+* The release is at the path's lowest point (found on the evaluation's own grid of
+  idler angles, a parabola through the three samples about the lowest): the opening
+  starts where the cam needs it to, before target 1 if need be (the pot is held until
+  the opening reaches it).
 * The pot then stands upright at the tip's landing point (soil frame); from the
   release until the tip has risen the pot's height plus ``TOP_MARGIN`` above it,
-  ``SAMPLES`` poses per exit test both jaws' inner faces against it.
-* Both carrier senses from the one soil-frame curve: the beak leaves by target 2
-  (chi increasing after the release: geargen's sense so far) or by target 4 (the
-  same poses in reverse, chi decreasing: seed 000's Table 1); the better is kept.
+  ``SAMPLES`` poses of the grid test both jaws' inner faces against it.
+* Both carrier senses from the one soil-frame curve (:mod:`linkage.process`): "ccw"
+  (time runs with chi: the beak leaves by target ``in_soil[1]``) and "cw" (the same
+  poses in reverse, chi falling: it leaves by ``in_soil[0]``, seed 000's Table 1);
+  per design the one that violates least is kept.
 
-The signed clearance (negative where a jaw enters the pot) is a lower bound of the
-polygon distance wherever the nearest features are a jaw vertex and a pot corner
-region, and equal to it elsewhere; its error against the exact check is measured
-by ``bench/release.py``.
+The signed clearance (negative where a jaw reaches into the pot) is a lower bound of
+the polygon distance where the nearest features are a jaw's tip and a pot corner
+region, and equal to it elsewhere; its error against the exact check is measured by
+``bench/release.py``.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -38,45 +45,39 @@ from scipy.optimize import brentq
 from geargen.transmission import TWO_PI
 from linkage.cam_laws import CamProgram, motion_law
 from linkage.duckbill import CamGeometry, DuckbillSpec, JawGeometry, closed_lever_angle, jaw_geometry
-from linkage.planter import DesignBatch, PlanterCase, cos_sin, hinge_A0, planter_pose
+from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement, cos_sin,
+                             hinge_A0, planter_pose)
+from linkage.process import pot_rest_height, release_opening
+from linkage.seedling_config import Seedling
 
 #: Poses per exit, from the release until the tip is above the pot.
 SAMPLES = 16
 #: mm the tip rises above the standing pot's top before the jaws are past it.
 TOP_MARGIN = 5.0
-#: Exits: +1 leaves by target 2 (chi increasing), -1 by target 4 (chi decreasing).
-SENSES = (1, -1)
-EXIT_TARGET = {1: 2, -1: 4}
+#: The carrier senses (linkage.process), as the sign of time against chi.
+SENSES = ("ccw", "cw")
+SIGNS = (1, -1)
 #: A designed opening: the fully open jaw angle over the release angle (rounded up to
 #: 0.5 deg, within max_jaw_angle).  The pot then falls about the middle of the rise
 #: (u = 0.59 with a cycloidal law), where the jaws open fastest, and they open on by
 #: half as much again while the beak rises past it.
 OPENING_OVER_RELEASE = 1.5
+#: The planned rise over the shortest the cam limits allow (their exact check samples the
+#: cam turn differently: a pressure angle at the limit must not read as over it).
+RISE_MARGIN = 1.01
+#: Samples of the rise law's table (the surrogate interpolates it).
+LAW_SAMPLES = 2049
 #: The lowest point and the window are found on every second sample of the grid.
 LOW_STRIDE = 2
 
 
 @dataclass(frozen=True)
-class ReleaseRequirement:
-    """What the planting process must achieve (mm)."""
-    depth: float                      # the pot's bottom at least this deep at release
-    bottom_tolerance: float = 5.0     # release at most this far above the path's lowest point
-    margin: float = 1.0               # jaws at least this far from the released pot
-
-
-@dataclass(frozen=True)
-class Pot:
-    """The pot in the plane of motion (mm)."""
-    bottom: float
-    top: float
-    height: float
-
-
-@dataclass(frozen=True)
 class ReleasePlan:
     """Per-configuration constants of the surrogate (angles rad, lengths mm)."""
-    requirement: ReleaseRequirement
-    pot: Pot
+    depth: float | None               # required planting depth (None: no limit)
+    bottom_tolerance: float
+    margin: float                     # the jaws' clearance from the released pot
+    pot: Seedling
     jaws: JawGeometry
     rest_height: float                # pot bottom above the tip in the closed beak
     release_angle: float              # jaw angle at which the pot falls
@@ -84,104 +85,106 @@ class ReleasePlan:
     rise: float                       # cam angle of the opening rise
     release_fraction: float           # u of the rise at the release
     rise_law: str
-    jaw_ratio: float
+    spec: DuckbillSpec                # the duckbill as configured
+
+    @property
+    def to_release(self) -> float:
+        """Cam angle from the opening's start to the release (rad)."""
+        return self.release_fraction * self.rise
 
 
-def rest_height(jaws: JawGeometry, bottom: float) -> float:
-    """Height above the tip (mm) where the closed wedge's inner width is ``bottom``."""
-    y0 = jaws.inner_face()[0, 1]
-    return y0 + 0.5 * bottom / math.tan(jaws.half_angle)
-
-
-def inner_edge(jaws: JawGeometry, rest: float) -> np.ndarray:
-    """Left jaw's inner boundary below the pot's rest height, closed: tip, the face's
-    lower end, the face at the rest height (3, 2), beak frame."""
-    (x0, y0), (x1, y1) = jaws.inner_face()
-    return np.array([[0.0, 0.0], [x0, y0], [x0 + (x1 - x0) * (rest - y0) / (y1 - y0), rest]])
-
-
-def opening_below_rest(jaws: JawGeometry, rest: float, delta) -> np.ndarray:
-    """Clear opening (mm) between the jaws below the rest height at jaw angles ``delta``."""
-    x = jaws.open_left(inner_edge(jaws, rest), delta)[..., 0]
-    return 2.0 * np.maximum(x.min(axis=-1), 0.0)
-
-
-def shortest_rise(spec: DuckbillSpec, swing: float) -> float:
-    """Shortest rise (rad of cam angle) of the follower's ``swing`` (rad) within the cam
-    limits: pressure angle and convex pitch radius (both depend on the law's
-    derivatives in gamma only, not on where the rise sits)."""
+def _cam_within_limits(spec: DuckbillSpec, swing: float, rise: float, sign: int) -> bool:
+    """Whether an opening of ``swing`` over ``rise`` of cam angle keeps the cam within its
+    limits; ``sign`` -1: the cam turns backwards, so the opening is a geometric return."""
     pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
              spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
     alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
-    limit = math.radians(spec.pressure_angle_limit)
-    radius = spec.roller_radius + spec.curvature_margin
+    if not math.isfinite(alpha_c):
+        return False
+    if sign > 0:
+        prog, lo = CamProgram(0.0, rise, rise, TWO_PI, swing, spec.rise_law, spec.rise_law), 0.0
+    else:
+        prog, lo = CamProgram(0.0, math.pi, TWO_PI - rise, TWO_PI, swing, spec.rise_law,
+                              spec.rise_law), TWO_PI - rise
+    cam = CamGeometry(program=prog, pivot=pivot, lever=spec.lever_length,
+                      base_radius=spec.base_radius, roller_radius=spec.roller_radius,
+                      alpha_closed=alpha_c)
+    g = np.linspace(lo, lo + rise, 801)[1:-1]
+    return bool(cam.pressure_angle(g).max() <= math.radians(spec.pressure_angle_limit) and
+                not np.any(cam.pitch_curvature(g) * (spec.roller_radius + spec.curvature_margin)
+                           > 1.0))
 
-    def within(rise):
-        prog = CamProgram(0.0, rise, rise, TWO_PI, swing, spec.rise_law,
-                          spec.rise_law)
-        cam = CamGeometry(program=prog, pivot=pivot, lever=spec.lever_length,
-                          base_radius=spec.base_radius, roller_radius=spec.roller_radius,
-                          alpha_closed=alpha_c)
-        g = np.linspace(0.0, rise, 801)
-        k = cam.pitch_curvature(g)
-        return cam.pressure_angle(g).max() <= limit and not np.any(k > 1.0 / radius)
+
+def shortest_rise(spec: DuckbillSpec, swing: float) -> float:
+    """Shortest opening (rad of cam angle) of the follower's ``swing`` (rad) within the cam
+    limits, in both turning senses: pressure angle and convex pitch radius depend on
+    the law's derivatives in gamma only, not on where the opening sits."""
     lo, hi = math.radians(2.0), math.pi
-    if not math.isfinite(alpha_c) or not within(hi):
+    if not all(_cam_within_limits(spec, swing, hi, s) for s in SIGNS):
         return hi
     for _ in range(40):
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if within(mid) else (mid, hi)
+        lo, hi = (lo, mid) if all(_cam_within_limits(spec, swing, mid, s) for s in SIGNS) \
+            else (mid, hi)
     return hi
 
 
-def plan_release(spec: DuckbillSpec, case: PlanterCase, requirement: ReleaseRequirement,
-                 pot: Pot | None = None) -> ReleasePlan:
+def plan_release(spec: DuckbillSpec, case: PlanterCase, seedling: Seedling) -> ReleasePlan:
     """The surrogate's constants for one configuration (scalar work, once per run)."""
+    req = case.release if case.release is not None else ReleaseRequirement()
     jaws = jaw_geometry(spec, case)
-    pot = pot or Pot(spec.pot_diameter, spec.pot_diameter, spec.pot_height)
-    rest = rest_height(jaws, pot.bottom)
-    need = pot.bottom + spec.pot_clearance
+    rest = pot_rest_height(jaws, seedling)
+    need = seedling.top_diameter + spec.pot_clearance
     top = math.radians(max(spec.max_jaw_angle, 1.0))
-    f = lambda d: float(opening_below_rest(jaws, rest, d)) - need     # noqa: E731
+    f = lambda d: float(release_opening(jaws, rest, np.array([d]))[0]) - need   # noqa: E731
     release = brentq(f, 0.0, top, xtol=1e-12) if f(top) > 0 else float("nan")
     if spec.jaw_angle is not None:
         jaw_open = math.radians(spec.jaw_angle)
-    elif math.isfinite(release):     # designed: OPENING_OVER_RELEASE x the release angle
+    elif math.isfinite(release):
         jaw_open = min(top, math.radians(math.ceil(math.degrees(OPENING_OVER_RELEASE * release)
                                                    * 2.0 - 1e-9) / 2.0))
     else:
         jaw_open = top
     jaw_open = max(jaw_open, release) if math.isfinite(release) else jaw_open
-    rise = shortest_rise(spec, jaw_open / spec.jaw_ratio)
+    rise = RISE_MARGIN * shortest_rise(spec, jaw_open / spec.jaw_ratio)
     s = lambda u: float(motion_law(spec.rise_law, u)[0]) - release / jaw_open    # noqa: E731
     u_rel = brentq(s, 0.0, 1.0, xtol=1e-12) if math.isfinite(release) else 1.0
-    return ReleasePlan(requirement=requirement, pot=pot, jaws=jaws, rest_height=rest,
+    return ReleasePlan(depth=req.required_depth(case), bottom_tolerance=req.bottom_tolerance,
+                       margin=req.clearance, pot=seedling, jaws=jaws, rest_height=rest,
                        release_angle=release, jaw_open=jaw_open, rise=rise,
-                       release_fraction=u_rel, rise_law=spec.rise_law, jaw_ratio=spec.jaw_ratio)
+                       release_fraction=u_rel, rise_law=spec.rise_law, spec=spec)
 
 
 @dataclass(frozen=True)
 class SampledRelease:
-    """The surrogate's figures per design (N,) (mm, rad)."""
+    """The surrogate's figures per design and sense, (N, 2) in SENSES order (mm, rad)."""
     chi: np.ndarray                   # release instant (idler angle)
     depth: np.ndarray                 # tip depth below the soil line at the release
     above_bottom: np.ndarray          # release height above the path's lowest point
-    clearance: np.ndarray             # (N, 2) per exit, SENSES order
-    sense: np.ndarray                 # the better exit, +1 or -1
+    clearance: np.ndarray             # jaws to the released pot (negative: reaching in)
+    best: np.ndarray                  # (N,) index of the sense that violates least
+
+    def kept(self, name: str) -> np.ndarray:
+        """(N,) figure ``name`` for each design's kept sense."""
+        return np.take_along_axis(getattr(self, name), self.best[:, None], axis=1)[:, 0]
 
     @property
-    def best_clearance(self) -> np.ndarray:
-        return np.max(self.clearance, axis=1)
+    def sense(self) -> list[str]:
+        return [SENSES[k] for k in self.best]
+
+
+def violations(plan: ReleasePlan, depth, above, clearance) -> np.ndarray:
+    """Sum of the release requirements' violations (mm), elementwise."""
+    v = np.maximum(above - plan.bottom_tolerance, 0.0) + np.maximum(plan.margin - clearance, 0.0)
+    return v if plan.depth is None else v + np.maximum(plan.depth - depth, 0.0)
 
 
 def lowest_point(designs: DesignBatch, Phi: np.ndarray, arm: np.ndarray):
-    """The lowest tip sample on every ``LOW_STRIDE``-th sample of the evaluation's grid
-    (N, M) over a turn: its index in the grid, the idler angle of the lowest point
-    (parabola through the three samples about it) and the strided grid's tip heights
-    relative to A0 (N, M / LOW_STRIDE)."""
+    """The lowest tip on every ``LOW_STRIDE``-th sample of the evaluation's grid (N, M)
+    over a turn: the idler angle of the lowest point (parabola through the three
+    samples about it), its height and the strided grid's tip heights, relative to A0."""
     N, M = Phi.shape
     m = M // LOW_STRIDE
-    h = TWO_PI / m
     y = designs.L1[:, None] * np.sin((designs.psi_a[:, None] + Phi[:, ::LOW_STRIDE])
                                       .astype(np.float32))
     y += designs.L2[:, None] * np.sin(arm[:, ::LOW_STRIDE].astype(np.float32))
@@ -192,18 +195,8 @@ def lowest_point(designs: DesignBatch, Phi: np.ndarray, arm: np.ndarray):
     curv = y0 - 2.0 * y1 + y2
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(curv > 0, 0.5 * (y0 - y2) / np.where(curv > 0, curv, 1.0), 0.0)
-    return k * LOW_STRIDE, (k + np.clip(t, -1.0, 1.0)) * h, y
-
-
-def _window_steps(y: np.ndarray, k: np.ndarray, rise: float) -> tuple[np.ndarray, np.ndarray]:
-    """Strided grid steps (N,) from the lowest sample ``k`` of ``y`` (N, m), increasing
-    and decreasing chi, until the tip has risen ``rise`` (half a turn at most)."""
-    N, m = y.shape
-    ahead = (np.arange(m)[None, :] - k[:, None]) % m
-    up = y >= (y.ravel().take(np.arange(N) * m + k) + rise)[:, None]
-    forward = np.where(up, ahead, m // 2).min(axis=1)
-    np.subtract(m, ahead, out=ahead)
-    return forward, np.where(up & (ahead < m), ahead, m // 2).min(axis=1)
+        low = np.where(curv > 0, y1 - 0.125 * (y0 - y2) ** 2 / np.where(curv > 0, curv, 1.0), y1)
+    return (k + np.clip(t, -1.0, 1.0)) * (TWO_PI / m), low, y
 
 
 def sampled_release(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch,
@@ -213,93 +206,133 @@ def sampled_release(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch,
     the designs' transmission law (``PlanterMetrics.grid``)."""
     N, M = Phi.shape
     S = SAMPLES
-    k, chi_r, y = lowest_point(designs, Phi, arm)
-    kl = k // LOW_STRIDE
+    chi_b, y_b, y = lowest_point(designs, Phi, arm)
+    chi_b = np.where(chi_b > math.pi, chi_b - TWO_PI, chi_b)           # in (-pi, pi]
+    # the release: the lowest point, in either sense (the duckbill's opening is planned
+    # to reach the pot there, within the cam's limits)
+    chi_r = np.stack([chi_b, chi_b], axis=1)
+    at = planter_pose(designs, case.planting_point, chi_r, law)       # the two releases
     A0 = hinge_A0(designs, case.planting_point)
-    # the release: the one pose off the grid
-    at = planter_pose(designs, case.planting_point, chi_r[:, None], law)
-    tip_r, Phi_r, beta_r = at.tip[:, 0], at.Phi[:, 0], at.beta[:, 0]
-    y_low = np.minimum(A0[:, 1] + y.ravel().take(np.arange(N) * y.shape[1] + kl), tip_r[:, 1])
-    depth, above = case.soil_y - tip_r[:, 1], tip_r[:, 1] - y_low
+    y_low = np.minimum(A0[:, 1:] + y_b[:, None], at.tip[..., 1].min(axis=1, keepdims=True))
+    depth, above = case.soil_y - at.tip[..., 1], at.tip[..., 1] - y_low
     d = np.asarray(case.travel_direction, float)
     d = d / np.linalg.norm(d)
-    lx, ly = tip_r[:, 0] + (case.S0 / TWO_PI) * Phi_r * d[0], tip_r[:, 1] + (case.S0 / TWO_PI) * Phi_r * d[1]
+    travel = case.S0 / TWO_PI
+    land_x, land_y = at.tip[..., 0] + travel * at.Phi * d[0], at.tip[..., 1] + travel * at.Phi * d[1]
     # grid samples per exit, strided to span the window (the pot's height plus a margin)
+    m = y.shape[1]
     cols = []
-    for s, n in zip(SENSES, _window_steps(y, kl, plan.pot.height + TOP_MARGIN)):
+    for e, sign in enumerate(SIGNS):
+        kr = np.round(chi_r[:, e] / (TWO_PI / m)).astype(np.intp) % m
+        level = (at.tip[:, e, 1] - A0[:, 1]) + plan.pot.height + TOP_MARGIN
+        ahead = (sign * (np.arange(m)[None, :] - kr[:, None])) % m
+        n = np.where(y >= level[:, None], ahead, m // 2).min(axis=1)
         stride = np.maximum(-(-(n * LOW_STRIDE) // S), 1)
-        cols.append((k[:, None] + s * stride[:, None] * np.arange(1, S + 1)) % M)
+        cols.append((kr[:, None] * LOW_STRIDE + sign * stride[:, None] * np.arange(1, S + 1)) % M)
     at_grid = (np.concatenate(cols, axis=1) + (np.arange(N) * M)[:, None]).ravel()
-    # the release pose first, then each exit's samples: (N, 1 + 2 S)
-    P = np.concatenate([Phi_r[:, None], Phi.ravel().take(at_grid).reshape(N, 2 * S)], axis=1)
+    # per design: release (ccw), release (cw), then each exit's samples: (N, 2 + 2 S)
+    P = np.concatenate([at.Phi, Phi.ravel().take(at_grid).reshape(N, 2 * S)], axis=1)
     A = np.concatenate([at.arm_angle, arm.ravel().take(at_grid).reshape(N, 2 * S)], axis=1)
-    # unwrap the samples' turn next to the release (the window spans the seam at chi = 0)
-    P += TWO_PI * np.round((Phi_r[:, None] - P) / TWO_PI)
+    exit_of = np.repeat([0, 1, 0, 1], (1, 1, S, S))                   # the exit of each column
+    # unwrap the samples' turn next to their release (a window may span the seam at chi 0)
+    P += TWO_PI * np.round((at.Phi[:, exit_of] - P) / TWO_PI)
     cc, sc = cos_sin(designs.psi_a[:, None] + P)
     ca, sa = cos_sin(A)
-    tx = A0[:, :1] + designs.L1[:, None] * cc + designs.L2[:, None] * ca
-    ty = A0[:, 1:] + designs.L1[:, None] * sc + designs.L2[:, None] * sa
-    shift = (case.S0 / TWO_PI) * P
-    tx += shift * d[0] - lx[:, None]                   # soil frame, from the landing point
-    ty += shift * d[1] - ly[:, None]
-    # jaw angle: the rise law in cam angle from the release on (reversed: beta falls)
+    tx = A0[:, :1] + designs.L1[:, None] * cc + designs.L2[:, None] * ca + travel * P * d[0]
+    ty = A0[:, 1:] + designs.L1[:, None] * sc + designs.L2[:, None] * sa + travel * P * d[1]
+    tx -= land_x[:, exit_of]                           # soil frame, from the landing point
+    ty -= land_y[:, exit_of]
+    # jaw angle: the rise law in cam angle from the release on, in time (cw: beta falls)
     beta = designs.psi_b[:, None] + P - A
-    sense = np.repeat(np.array((0.0,) + SENSES, float), (1, S, S))[None, :]
-    u = plan.release_fraction + sense * (beta - beta_r[:, None]) / plan.rise
-    delta = plan.jaw_open * motion_law(plan.rise_law, u)[0]              # (N, 2 S)
-    # the left jaw's tip and inner face opened about the hinge (beak frame)
+    sign = np.array(SIGNS, float)[exit_of][None, :]
+    u = plan.release_fraction + sign * (beta - at.beta[:, exit_of]) / plan.rise
+    delta = plan.jaw_open * np.interp(u, *_law_table(plan.rise_law))
+    best = _signed_clearance(plan, case, designs, tx, ty, ca, sa, delta)
+    clearance = np.stack([np.minimum(best[:, 0], best[:, 2:2 + S].min(axis=1)),
+                          np.minimum(best[:, 1], best[:, 2 + S:].min(axis=1))], axis=1)
+    v = violations(plan, depth, above, clearance)
+    kept = np.where(v[:, 1] < v[:, 0], 1, np.where((v[:, 1] == v[:, 0]) &
+                                                   (clearance[:, 1] > clearance[:, 0]), 1, 0))
+    return SampledRelease(chi=chi_r, depth=depth, above_bottom=above, clearance=clearance,
+                          best=kept)
+
+
+@functools.lru_cache(maxsize=8)
+def _law_table(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """The rise law's displacement on LAW_SAMPLES points of [0, 1]: linear interpolation is
+    within 3e-7 of the lift (the law's curvature is at most 2 pi at this step)."""
+    u = np.linspace(0.0, 1.0, LAW_SAMPLES)
+    return u, motion_law(name, u)[0]
+
+
+def _signed_clearance(plan, case, designs, tx, ty, ca, sa, delta) -> np.ndarray:
+    """Signed clearance of both jaws from the pot, per pose: (N, K) arrays of the tip
+    (soil frame, from the landing point), the arm's direction and the jaw angle.
+
+    Each jaw's inner face is a line in the soil frame: the pot's (fixed) corners' signed
+    distances from it are two products each; a jaw's tip against the pot, the largest
+    of its distances beyond the pot's four edges' lines (single precision: millimetres
+    to 1e-4)."""
+    f32 = np.float32
     hx, hy = plan.jaws.hinge
     c, sn = cos_sin(delta)
-    pts = []
-    for x0, y0 in (inner_edge(plan.jaws, plan.rest_height)[0], plan.jaws.inner_face()[0],
-                   plan.jaws.inner_face()[1]):
-        pts.append((hx + c * (x0 - hx) - sn * (y0 - hy), hy + sn * (x0 - hx) + c * (y0 - hy)))
-    # beak frame axes in the soil frame (a rotation: the same as the machine frame's)
-    turn = math.radians(case.beak.attitude) - designs.psi_b[:, None]    # axis - arm angle
+    c, sn = c.astype(f32), sn.astype(f32)
+    (x0, y0), (x1, y1) = plan.jaws.inner_face()
+    length = math.hypot(x1 - x0, y1 - y0)
+
+    def opened(px, py):                               # the left jaw's point about the hinge
+        return hx + c * f32(px - hx) - sn * f32(py - hy), hy + sn * f32(px - hx) + c * f32(py - hy)
+    tipx, tipy = opened(0.0, 0.0)
+    fx, fy = opened(x0, y0)
+    ux, uy = (c * f32((x1 - x0) / length) - sn * f32((y1 - y0) / length),
+              sn * f32((x1 - x0) / length) + c * f32((y1 - y0) / length))   # along the face
+    # beak frame axes (x across, y up the axis) in the soil frame: a rotation of the arm's
+    turn = math.radians(case.beak.attitude) - designs.psi_b[:, None]   # axis - arm angle
     ct, st = np.cos(turn), np.sin(turn)
-    ax, ay = ca * ct - sa * st, sa * ct + ca * st                        # arm -> tip
-    exx, exy, eyx, eyy = -ay, ax, -ax, -ay
+    ax, ay = (ca * ct - sa * st).astype(f32), (sa * ct + ca * st).astype(f32)  # arm -> tip
+    tx, ty = tx.astype(f32), ty.astype(f32)
     pot = plan.pot
-    corners = ((-0.5 * pot.bottom, 0.0), (0.5 * pot.bottom, 0.0), (0.5 * pot.top, pot.height),
-               (-0.5 * pot.top, pot.height))
-    (fx0, fy0), (fx1, fy1) = pts[1], pts[2]
-    dx, dy = fx1 - fx0, fy1 - fy0
-    ll = dx * dx + dy * dy
-    norm = 1.0 / np.sqrt(ll)
-    best = np.full(delta.shape, np.inf)
-    for cx, cy in corners:                              # pot corners vs the inner faces
-        wx, wy = cx - tx, cy - ty
-        qx, qy = wx * exx + wy * exy, wx * eyx + wy * eyy                # beak frame
-        for mirror in (1.0, -1.0):                      # left jaw; the right one mirrored
-            vx, vy = mirror * qx - fx0, qy - fy0
-            t = (vx * dx + vy * dy) / ll
-            signed = (dx * vy - dy * vx) * norm
-            best = np.minimum(best, np.where((t >= 0) & (t <= 1), signed, np.inf))
-    px, py = pts[0]                                     # jaw tips vs the pot
-    for mirror in (1.0, -1.0):
-        vx = tx + mirror * px * exx + py * eyx
-        vy = ty + mirror * px * exy + py * eyy
-        best = np.minimum(best, _outside_pot(vx, vy, pot))
-    clearance = np.stack([best[:, :S + 1].min(axis=1),
-                          np.minimum(best[:, 0], best[:, S + 1:].min(axis=1))], axis=1)
-    better = np.where(clearance[:, 0] >= clearance[:, 1], SENSES[0], SENSES[1])
-    return SampledRelease(chi=chi_r, depth=depth, above_bottom=above, clearance=clearance,
-                          sense=better)
-
-
-def _outside_pot(x, y, pot: Pot) -> np.ndarray:
-    """Largest signed distance of points (pot frame: bottom centre at 0) beyond the pot's
-    edges' lines: negative inside, a lower bound of the distance outside."""
-    rb, rt, H = 0.5 * pot.bottom, 0.5 * pot.top, pot.height
+    rb, rt, H = 0.5 * pot.bottom_diameter, 0.5 * pot.top_diameter, pot.height
+    corners = ((-rb, 0.0), (rb, 0.0), (rt, H), (-rt, H))
     side = math.hypot(H, rt - rb)
-    nx, ny = H / side, -(rt - rb) / side              # right side's outward normal
-    right = (x - rb) * nx + y * ny
-    left = (-x - rb) * nx + y * ny
-    return np.maximum(np.maximum(-y, y - H), np.maximum(right, left))
+    nx, ny = H / side, -(rt - rb) / side                # the pot's right side's outward normal
+    best = np.full(delta.shape, np.inf, f32)
+    for mirror in (1.0, -1.0):                          # left jaw; the right one mirrored
+        # beak frame -> soil frame: x along ex = (-ay, ax) (mirrored), y along ey = -a
+        def soil(px, py):
+            mx = px if mirror > 0 else -px
+            return tx - mx * ay - py * ax, ty + mx * ax - py * ay
+        Fx, Fy = soil(fx, fy)
+        Ux, Uy = soil(ux, uy)
+        Ux -= tx
+        Uy -= ty
+        Nx, Ny = (-Uy, Ux) if mirror > 0 else (Uy, -Ux)  # towards the beak's axis
+        along0 = Fx * Ux + Fy * Uy
+        across0 = Fx * Nx + Fy * Ny
+        for cx, cy in corners:                          # pot corners vs the inner face
+            t = Ux * f32(cx) + Uy * f32(cy) - along0
+            d = Nx * f32(cx) + Ny * f32(cy) - across0
+            np.minimum(best, np.where((t >= 0) & (t <= length), d, np.inf), out=best)
+        vx, vy = soil(tipx, tipy)                       # the jaw's tip vs the pot's edges
+        out = np.maximum(-vy, vy - f32(H))
+        np.maximum(out, (vx - f32(rb)) * f32(nx) + vy * f32(ny), out=out)
+        np.maximum(out, (-vx - f32(rb)) * f32(nx) + vy * f32(ny), out=out)
+        np.minimum(best, out, out=best)
+    return best.astype(float)
 
 
-def default_requirement(case: PlanterCase) -> ReleaseRequirement:
-    """Until the config says otherwise: the pot released as deep as the planting point
-    (target 1) lies below the soil line (seed 000: 80 mm), within 5 mm of the path's
-    lowest point, the jaws 1 mm clear of it."""
-    return ReleaseRequirement(depth=case.soil_y - case.planting_point[1])
+def planned_timing(plan: ReleasePlan, design: PlanterDesign, sense: str, chi_release: float
+                   ) -> tuple[float, float]:
+    """open_start and fully_open (deg of idler turn after target 1 in time, the duckbill's
+    numeric timing) of the planned opening that releases at ``chi_release`` (rad)."""
+    law = design.law()
+    sign = SIGNS[SENSES.index(sense)]
+    beta_r = float(law.beta(np.array([chi_release]))[0])
+
+    def at_cam(gamma):                                 # time after target 1 where beta = gamma
+        f = lambda t: float(law.beta(np.array([sign * t]))[0]) - gamma     # noqa: E731
+        t_r = sign * chi_release
+        lo, hi = t_r - math.pi, t_r + math.pi
+        return math.degrees(brentq(lambda t: sign * f(t), lo, hi, xtol=1e-12))
+    start = beta_r - sign * plan.to_release
+    return at_cam(start), at_cam(start + sign * plan.rise)

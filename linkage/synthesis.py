@@ -24,7 +24,7 @@ from pymoo.core.termination import Termination
 from geargen.config import ConfigError, Table
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, PlanterMetrics, evaluate_planter
 from linkage.release_check import ReleaseCheck, check_release
-from linkage.release_surrogate import EXIT_TARGET, ReleasePlan, SampledRelease, sampled_release
+from linkage.release_surrogate import SENSES, ReleasePlan, SampledRelease, sampled_release
 
 OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
 ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
@@ -247,14 +247,16 @@ class PlanterProblem(Problem):
                   for k, r in enumerate(c.depths) if r.role == "constraint"]
         table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
                       f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
-        if self.release is not None:
-            r = self.release.requirement
-            table += [(f"pot released at least {r.depth:g} mm deep (sampled)",
-                       lambda X, m: r.depth - m.release.depth),
-                      (f"release within {r.bottom_tolerance:g} mm of the path's lowest point "
-                       f"(sampled)", lambda X, m: m.release.above_bottom - r.bottom_tolerance),
-                      (f"open jaws clear the released pot by {r.margin:g} mm, better exit "
-                       f"(sampled)", lambda X, m: r.margin - m.release.best_clearance)]
+        r = self.release
+        if r is not None:                 # each design's kept carrier sense (SampledRelease)
+            if r.depth is not None:
+                table.append((f"pot released at least {r.depth:g} mm deep (sampled)",
+                              lambda X, m: r.depth - m.release.kept("depth")))
+            table += [(f"release within {r.bottom_tolerance:g} mm of the path's lowest point "
+                       f"(sampled)", lambda X, m: m.release.kept("above_bottom") -
+                       r.bottom_tolerance),
+                      (f"open jaws clear the released pot by {r.margin:g} mm (sampled)",
+                       lambda X, m: r.margin - m.release.kept("clearance"))]
         return table
 
     def metrics(self, X: np.ndarray) -> "SynthesisMetrics":
@@ -489,33 +491,22 @@ class SynthesisResult:
         """(P,) whether each design passes the exact release check (all, without a plan)."""
         if self.release_checks is None:
             return np.ones(len(self.X), bool)
-        return np.array([c.passes(self.problem.release) for c in self.release_checks], bool)
+        return np.array([c.passes for c in self.release_checks], bool)
 
     @property
     def planned(self) -> bool:
         """Feasible, and some design passes the exact release check."""
         return self.feasible and bool(self.release_passed.any())
 
-    def exit_target(self, k: int | None = None) -> int | None:
-        """The target design ``k`` (the chosen one) leaves the soil by: its better exit."""
-        if self.release_checks is None:
-            return None
-        return EXIT_TARGET[self.release_checks[self.chosen if k is None else k].sense]
-
-    def release_misses(self) -> list[tuple[str, float]]:
-        """With no design passing the exact check: the design that misses least, each
-        release requirement it misses and by how much (mm)."""
+    def release_misses(self) -> list[tuple[str, float | None]]:
+        """With no design passing the exact check: what the design that misses least
+        misses, each with by how much (mm; None where the check has no figure)."""
         if self.release_checks is None or self.release_passed.any():
             return []
-        plan = self.problem.release
-        misses = [c.misses(plan) for c in self.release_checks]
-        best = min(range(len(misses)), key=lambda k: (sum(max(v, 0.0) for v in
-                                                          misses[k].values()), k))
-        names = {"depth": f"pot released at least {plan.requirement.depth:g} mm deep",
-                 "bottom": f"release within {plan.requirement.bottom_tolerance:g} mm of the "
-                           f"path's lowest point",
-                 "clearance": f"open jaws clear the released pot by {plan.requirement.margin:g} mm"}
-        return [(names[key], v) for key, v in misses[best].items() if v > 1e-9]
+        misses = [c.misses() for c in self.release_checks]
+        best = min(range(len(misses)), key=lambda k: (len(misses[k]), sum(
+            v if v is not None else 1e6 for _, v in misses[k]), k))
+        return misses[best]
 
     def design(self, k: int | None = None) -> PlanterDesign:
         return design_from_vector(self.X[self.chosen if k is None else k], self.problem.n)
@@ -551,6 +542,28 @@ def reevaluate(problem: PlanterProblem, X: np.ndarray
                if r.role == "objective"]
     miss = np.max(np.stack(errors, axis=1), axis=1) if errors else np.zeros(len(X))
     return F, G, miss
+
+
+def exact_release_checks(problem: PlanterProblem, X: np.ndarray) -> tuple[ReleaseCheck, ...]:
+    """The exact release check of each design (:func:`linkage.release_check.check_release`)
+    in the carrier sense its sampled release kept, and in the other one where that fails:
+    the passing (or the first) is kept."""
+    with np.errstate(all="ignore"):
+        sampled = problem.metrics(X).release
+    out = []
+    for k, x in enumerate(X):
+        design = design_from_vector(x, problem.n)
+        first = int(sampled.best[k])
+        check = None
+        for e in (first, 1 - first):
+            c = check_release(problem.release, problem.case, design, SENSES[e],
+                              float(sampled.chi[k, e]))
+            check = c if check is None else check
+            if c.passes:
+                check = c
+                break
+        out.append(check)
+    return tuple(out)
 
 
 def select_design(F_min: np.ndarray, weights=None) -> int:
@@ -621,10 +634,8 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
         X, F, G, CV, miss = X[keep], F[keep], G[keep], CV[keep], miss[keep]
     order = np.lexsort(tuple(X.T[::-1]) + (F[:, 0],))   # by objective 1, ties by design
     X, F, G, CV, miss = X[order], F[order], G[order], CV[order], miss[order]
-    checks = None if release is None else \
-        tuple(check_release(release, case, design_from_vector(x, n_knots)) for x in X)
-    passed = np.ones(len(X), bool) if checks is None else \
-        np.array([c.passes(release) for c in checks], bool)
+    checks = None if release is None else exact_release_checks(problem, X)
+    passed = np.ones(len(X), bool) if checks is None else np.array([c.passes for c in checks])
     if feasible and passed.any():
         # The choice is made among the designs that pass the exact release check and
         # hit every target within the tolerance a workshop would accept; the knee of

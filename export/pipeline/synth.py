@@ -13,7 +13,9 @@ from export.config import build_config, check_synthesis_reach
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.tables import dumps
 from linkage.planter_config import PlanterConfig, planter_config
-from linkage.release_surrogate import default_requirement, plan_release
+from export.formats.json import json_number
+from linkage.release_check import planned_spec
+from linkage.release_surrogate import plan_release
 from linkage.synthesis import OBJECTIVE_COLUMNS, SynthesisResult, design_columns, run_synthesis
 from linkage.synthesis_config import synthesis_config
 
@@ -26,10 +28,20 @@ def pareto_csv(result: SynthesisResult) -> str:
     n = result.problem.n
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(design_columns(n) + [OBJECTIVE_COLUMNS[o] for o in result.objective_names] + ["cv"])
-    for x, f, cv in zip(result.X, result.F, result.CV):
-        w.writerow([repr(float(v)) for v in x] + [repr(round(float(v), 6)) for v in f]
-                   + [repr(round(float(cv), 6))])
+    checks = result.release_checks
+    extra = [] if checks is None else ["carrier_sense", "depth_mm", "release_above_bottom_mm",
+                                       "released_pot_clearance_mm", "release_check"]
+    w.writerow(design_columns(n) + [OBJECTIVE_COLUMNS[o] for o in result.objective_names] + ["cv"]
+               + extra)
+    for k, (x, f, cv) in enumerate(zip(result.X, result.F, result.CV)):
+        row = [repr(float(v)) for v in x] + [repr(round(float(v), 6)) for v in f] + \
+            [repr(round(float(cv), 6))]
+        if checks is not None:
+            c = checks[k]
+            row += [c.sense] + [repr(round(c.figure(name), 6)) for name in
+                                ("depth", "release_above_bottom", "released_pot_clearance")] + \
+                ["pass" if c.passes else "fail"]
+        w.writerow(row)
     return buf.getvalue()
 
 
@@ -41,9 +53,18 @@ def design_table(result: SynthesisResult) -> dict:
 
 
 def chosen_config(config: dict, result: SynthesisResult) -> dict:
-    """The input config with ``[planter.design]`` replaced by the chosen design."""
+    """The input config with ``[planter.design]`` replaced by the chosen design; with the
+    release planned, also its carrier sense and the duckbill's planned opening (the
+    timing the exact check passed: open_start and fully_open in deg of idler turn after
+    target 1, and the jaw angle)."""
     out = copy.deepcopy(config)
     out["planter"]["design"] = design_table(result)
+    if result.release_checks is not None and result.release_passed.any():
+        check = result.release_checks[result.chosen]
+        out["planter"]["carrier_sense"] = check.sense
+        duck = out["planter"].setdefault("duckbill", {})
+        spec = planned_spec(result.problem.release.spec, check.timing, result.problem.release)
+        duck.update(open_start=spec.timing[0], fully_open=spec.timing[1], jaw_angle=spec.jaw_angle)
     return out
 
 
@@ -73,11 +94,13 @@ def release_summary(result: SynthesisResult) -> dict:
     and, when none passes, what the design that misses least misses by."""
     check = result.release_checks[result.chosen]
     return {"checked": len(result.release_checks), "passed": int(result.release_passed.sum()),
-            "chosen": {"depth_mm": round(check.depth, 6),
-                       "release_above_bottom_mm": round(check.above_bottom, 6),
-                       "released_pot_clearance_mm": round(check.best_clearance, 6),
-                       "exit_target": result.exit_target()},
-            "misses": [{"requirement": name, "missed_by_mm": round(v, 6)}
+            "chosen": {"carrier_sense": check.sense,
+                       **{key: json_number(check.figure(name)) for key, name in (
+                           ("depth_mm", "depth"),
+                           ("release_above_bottom_mm", "release_above_bottom"),
+                           ("released_pot_clearance_mm", "released_pot_clearance"))},
+                       "passes": check.passes},
+            "misses": [{"requirement": name, "missed_by_mm": None if v is None else round(v, 6)}
                        for name, v in result.release_misses()]}
 
 
@@ -86,7 +109,8 @@ def release_failure(result: SynthesisResult) -> str | None:
     if not result.feasible or result.planned:
         return None
     return ("no Pareto design passes the exact release check; the one that misses least: " +
-            "; ".join(f"{name} (missed by {v:.2f} mm)" for name, v in result.release_misses()))
+            "; ".join(name if v is None else f"{name}: missed by {v:.2f}"
+                      for name, v in result.release_misses()))
 
 
 def write_synthesis(folder: Path, config: dict, cfg: PlanterConfig, result: SynthesisResult) -> list[str]:
@@ -111,7 +135,7 @@ def synthesise(config: dict, overrides: dict | None = None, stream=None
     if stream is not None:                      # one prefix on every progress line
         from export.progress import PrefixedStream
         stream = PrefixedStream(stream, "synth: ")
-    release = plan_release(cfg.duckbill, cfg.case, default_requirement(cfg.case))
+    release = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     return cfg, run_synthesis(cfg.case, cfg.design.knots, settings, progress_stream=stream,
                               release=release)
 

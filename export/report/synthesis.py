@@ -15,8 +15,9 @@ def unmet_lines(s: dict) -> list[str]:
     release check, per release requirement the best design misses (none otherwise)."""
     if s["feasible"]:
         release = s.get("release") or {}
-        return [f"geargen: no Pareto design passes the exact release check: {m['requirement']} "
-                f"missed by {m['missed_by_mm']:.2f} mm (the design that misses least)"
+        return [f"geargen: no Pareto design passes the exact release check: {m['requirement']}"
+                + ("" if m["missed_by_mm"] is None else f" (missed by {m['missed_by_mm']:.2f})")
+                + " (the design that misses least)"
                 for m in release.get("misses", [])] if not release.get("passed", 1) else []
     return [f"geargen: requirement not met: {u['requirement']} "
             f"(smallest violation found: {u['smallest_violation']:g})" for u in s["unmet"]]
@@ -35,8 +36,8 @@ def _release_line(s: dict) -> str:
     if r is None:
         return ""
     c = r["chosen"]
-    return (f" {r['passed']} of {r['checked']} pass the exact release check; the knee is chosen "
-            f"among them: pot released {c['depth_mm']:.2f} mm deep, "
+    return (f" {r['passed']} of {r['checked']} pass the exact release check (the planting "
+            f"process on the planned duckbill opening); the knee is chosen among them: carrier "
+            f"{c['carrier_sense']}, pot released {c['depth_mm']:.2f} mm deep, "
             f"{c['release_above_bottom_mm']:.2f} mm above the path's lowest point, the open "
-            f"jaws {c['released_pot_clearance_mm']:.2f} mm clear of it, leaving by target "
-            f"{c['exit_target']}.")
+            f"jaws {c['released_pot_clearance_mm']:.2f} mm clear of it.")
