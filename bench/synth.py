@@ -13,7 +13,10 @@ Prints, in one process (the machine is noisy, so only ratios are meaningful):
      Each pair runs back to back, ``--repeat`` times (default 3), timed in CPU time
      of this process (wall time also shown); the last line is ``floor ratio X.XX``,
      the median of the pairs' ratios (goal <= 1.5).
-Run from the repository root:  python bench/synth.py [--no-full] [--repeat N]
+With the release planned (the synthesis's default since issue 22; ``--old``: without it).
+``--quality``: one default run with and one without the release, the fronts' hypervolume
+on the old objectives.
+Run from the repository root:  python bench/synth.py [--no-full] [--repeat N] [--old] [--quality]
 """
 from __future__ import annotations
 
@@ -31,6 +34,8 @@ from geargen.config import load_toml  # noqa: E402
 from geargen.planar import triangle_segment_distance  # noqa: E402
 from linkage import planter as P  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
+from linkage import synthesis  # noqa: E402
+from linkage.release_surrogate import plan_release  # noqa: E402
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,  # noqa: E402
                                VALIDITY_PENALTY, SynthesisConfig, make_algorithm, run_synthesis)
 from pymoo.core.problem import Problem  # noqa: E402
@@ -118,7 +123,7 @@ def rate(fn, count, repeat):
     return count / best
 
 
-def main(full: bool = True, repeat: int = 3) -> None:
+def main(full: bool = True, repeat: int = 3, release: bool = True) -> None:
     cfg = planter_config(load_toml(EXAMPLE))
     n = cfg.design.knots
     problem = PlanterProblem(cfg.case, n, SynthesisConfig())
@@ -154,8 +159,15 @@ def main(full: bool = True, repeat: int = 3) -> None:
     print(f"vectorised problem          {v:10.0f} evaluations/s")
     print(f"per-individual (scipy)      {s:10.0f} evaluations/s   ratio {v / s:6.1f}x  (goal >= 30x)")
     print(f"per-individual (own, N=1)   {o:10.0f} evaluations/s   ratio {v / o:6.1f}x")
+    planned = PlanterProblem(cfg.case, n, SynthesisConfig(),
+                             plan_release(cfg.duckbill, cfg.case, cfg.seedling))
+    with np.errstate(all="ignore"):
+        p = rate(lambda: planned._evaluate(X, {}), len(X), 5)
+    print(f"with the release surrogate  {p:10.0f} evaluations/s   its cost +{100 * (v / p - 1):.0f} % "
+          f"of the evaluation")
     if full:
-        floor(cfg, n, repeat)
+        floor(cfg, n, repeat, plan_release(cfg.duckbill, cfg.case, cfg.seedling) if release
+              else None)
 
 
 class ZeroCost(Problem):
@@ -175,17 +187,21 @@ class ZeroCost(Problem):
         out["G"] = np.tile(Z, 2)[:, :self.n_ieq_constr] - 0.9
 
 
-def floor(cfg, n, repeat):
+def floor(cfg, n, repeat, release=None):
     """Full default runs against pymoo's own cost, back to back in this process.
 
     Times are this process's CPU time (the runs are single-threaded): on a machine
     shared with other jobs, wall time measures the neighbours as much as the code.
-    Wall times are printed too.
+    Wall times are printed too.  With a ``release`` plan (the default: the synthesis
+    plans the planting process) the GA runs with the release constraints; the exact
+    release check of the front after the run is not the GA's loop and is skipped here
+    (``bench/release.py`` and ``--quality`` time it).
     """
     from pymoo.optimize import minimize
     settings = SynthesisConfig()
     spent = [0.0]
     evaluate = PlanterProblem._evaluate
+    exact = synthesis.exact_release_checks
 
     def timed(self, X, out, *args, **kwargs):        # CPU time spent inside the evaluation
         t = time.process_time()
@@ -195,13 +211,15 @@ def floor(cfg, n, repeat):
     for k in range(repeat):
         spent[0] = 0.0
         PlanterProblem._evaluate = timed
+        synthesis.exact_release_checks = lambda problem, X: None     # see the docstring
         try:
             t, w = time.process_time(), time.perf_counter()
-            r = run_synthesis(cfg.case, n, settings)
+            r = run_synthesis(cfg.case, n, settings, release=release)
             cpu, wall = time.process_time() - t, time.perf_counter() - w
         finally:
             PlanterProblem._evaluate = evaluate
-        like = PlanterProblem(cfg.case, n, settings)
+            synthesis.exact_release_checks = exact
+        like = PlanterProblem(cfg.case, n, settings, release)
         t, w = time.process_time(), time.perf_counter()
         minimize(ZeroCost(like), make_algorithm(settings, n, like.n_obj), ("n_gen", r.generations),
                  seed=settings.seed, verbose=False)
@@ -213,9 +231,42 @@ def floor(cfg, n, repeat):
               f"{r.evaluations / spent[0]:6.0f} evaluations/s, "
               f"{100 * spent[0] / cpu:4.1f} % of the run in evaluation", flush=True)
     print(f"floor ratio {float(np.median(ratios)):.2f}")
+    return r
+
+
+def quality(cfg, n):
+    """The default run's front with the release planned against the one without, on the
+    old objectives (deviation sum, -convexity, swing): hypervolume from a fixed reference
+    point, each front normalised by the same bounds (pymoo's HV indicator)."""
+    from pymoo.indicators.hv import HV
+    settings = SynthesisConfig()
+    fronts = {}
+    for name, plan in (("without the release", None), ("with the release", plan_release(
+            cfg.duckbill, cfg.case, cfg.seedling))):
+        t = time.process_time()
+        r = run_synthesis(cfg.case, n, settings, release=plan)
+        F = r.F * np.array([1.0, -1.0, 1.0])                   # minimised: -convexity
+        if plan is not None:
+            F = F[r.release_passed]
+            print(f"{r.release_passed.sum()} of {len(r.X)} pass the exact release check; the "
+                  f"run with it {time.process_time() - t:.1f} s CPU", flush=True)
+        fronts[name] = F
+    ref = np.array([2.0 * settings.max_deviation, -settings.min_convexity, 90.0])
+    ideal = np.min([F.min(axis=0) for F in fronts.values()], axis=0)
+    hv = HV(ref_point=np.ones(3))
+    for name, F in fronts.items():
+        Z = (F - ideal) / (ref - ideal)
+        best = F.min(axis=0)
+        print(f"front {name}: {len(F)} designs, best deviation {best[0]:.3f} mm, convexity "
+              f"{-best[1]:.3f}, swing {best[2]:.2f} deg; hypervolume {hv(Z):.4f} (reference "
+              f"deviation {ref[0]:g} mm, convexity {-ref[1]:g}, swing {ref[2]:g} deg)")
 
 
 if __name__ == "__main__":
     args = sys.argv[1:]
     repeat = int(args[args.index("--repeat") + 1]) if "--repeat" in args else 3
-    main(full="--no-full" not in args, repeat=repeat)
+    if "--quality" in args:
+        cfg = planter_config(load_toml(EXAMPLE))
+        quality(cfg, cfg.design.knots)
+    else:
+        main(full="--no-full" not in args, repeat=repeat, release="--old" not in args)

@@ -17,9 +17,11 @@ design's ``[planter.duckbill]`` by :func:`planned_timing`):
   the clearance (:func:`linkage.process.release_opening`): a fixed fraction
   ``release_fraction`` of the rise.
 * The release is at the path's lowest point (found on the evaluation's own grid of
-  idler angles, a parabola through the three samples about the lowest): the opening
-  starts where the cam needs it to, before target 1 if need be (the pot is held until
-  the opening reaches it).
+  idler angles, a parabola through the three samples about the lowest) where that comes
+  at or after target 1 in time, else at target 1: the pot is held down to the planting
+  point (SPEC §1b) and leaves as near the bottom as that allows (§1c).  The opening
+  starts where the cam needs it to, before target 1 if need be: the pot is held until
+  the opening reaches it.
 * The pot then stands upright at the tip's landing point (soil frame); from the
   release until the tip has risen the pot's height plus ``TOP_MARGIN`` above it,
   ``SAMPLES`` poses of the grid test both jaws' inner faces against it.
@@ -208,9 +210,9 @@ def sampled_release(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch,
     S = SAMPLES
     chi_b, y_b, y = lowest_point(designs, Phi, arm)
     chi_b = np.where(chi_b > math.pi, chi_b - TWO_PI, chi_b)           # in (-pi, pi]
-    # the release: the lowest point, in either sense (the duckbill's opening is planned
-    # to reach the pot there, within the cam's limits)
-    chi_r = np.stack([chi_b, chi_b], axis=1)
+    # the release: the lowest point where it comes at or after target 1 in time (the pot
+    # is held down to the planting point, SPEC 1b), else target 1
+    chi_r = np.stack([np.where(sign * chi_b >= 0.0, chi_b, 0.0) for sign in SIGNS], axis=1)
     at = planter_pose(designs, case.planting_point, chi_r, law)       # the two releases
     A0 = hinge_A0(designs, case.planting_point)
     y_low = np.minimum(A0[:, 1:] + y_b[:, None], at.tip[..., 1].min(axis=1, keepdims=True))

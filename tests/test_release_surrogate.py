@@ -63,11 +63,14 @@ def test_seed_design_surrogate_against_the_exact_check(cfg, plan):
         assert p.depth == pytest.approx(s.depth[0, e], abs=DEPTH_TOL)
         assert p.release_above_bottom == pytest.approx(s.above_bottom[0, e], abs=DEPTH_TOL)
         assert p.released_pot_clearance == pytest.approx(s.clearance[0, e], abs=CLEARANCE_TOL)
-    # the printed design's lowest point (98.74 mm deep, issue 22) is where the pot is
-    # planned to leave, in both senses; the beak is tilted there and the jaws reach into
-    # the pot either way
-    np.testing.assert_allclose(s.depth[0], 98.74, atol=0.01)
-    assert np.all(s.clearance[0] < 0.0)
+    # the printed design's lowest point (98.74 mm deep, issue 22) comes 35 deg of chi before
+    # target 1: turning ccw it is passed before the planting point, so the pot leaves at
+    # target 1 (80 mm deep, 18.74 mm above the bottom); turning cw it comes after it and
+    # the pot leaves there.  The beak is tilted at the bottom: the jaws reach into the pot.
+    assert s.chi[0, 0] == 0.0 and s.depth[0, 0] == pytest.approx(80.0, abs=1e-9)
+    assert s.above_bottom[0, 0] == pytest.approx(18.74, abs=0.01)
+    assert s.chi[0, 1] == pytest.approx(math.radians(-35.3), abs=0.01)
+    assert s.depth[0, 1] == pytest.approx(98.74, abs=0.01) and s.clearance[0, 1] < 0.0
 
 
 def test_surrogate_of_a_design_does_not_depend_on_its_batch(cfg, plan):

@@ -1,0 +1,81 @@
+"""The synthesis plans the release: the knee among the designs that pass the exact check,
+exit 1 naming what the least-missing design misses when none does, chosen.toml carrying
+the kept carrier sense and the planned opening."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from export.pipeline.synth import chosen_config, release_failure
+from export.report.synthesis import unmet_lines
+from linkage import synthesis
+from linkage.planter_config import planter_config
+from linkage.process import ProcessCheck
+from linkage.release_check import ReleaseCheck
+from linkage.release_surrogate import SENSES, plan_release
+from linkage.synthesis import SynthesisConfig, run_synthesis
+
+
+def _check(clearance: float, sense: str = "ccw") -> ReleaseCheck:
+    ok = clearance >= 1.0
+    c = ProcessCheck("planting.released_pot_clearance",
+                     f"open jaws clear the released pot by {clearance:.2f} mm (>= 1 mm)",
+                     clearance, 1.0, ok, "mm")
+    return ReleaseCheck(sense, (-20.0, 10.0), None, (c,), ())
+
+
+@pytest.fixture(scope="module")
+def small_run(planter_example):
+    """A short run with the release planned and the exact check replaced: design k of
+    the front passes exactly when k is odd (the choice is the synthesis's, not the model's)."""
+    cfg = planter_config(planter_example)
+    plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
+    real = synthesis.exact_release_checks
+    synthesis.exact_release_checks = lambda problem, X: tuple(
+        _check(2.0 if k % 2 else 0.5 - 0.01 * k, SENSES[k % 2]) for k in range(len(X)))
+    try:
+        yield cfg, run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=25),
+                                 release=plan)
+    finally:
+        synthesis.exact_release_checks = real
+
+
+def test_the_knee_is_chosen_among_the_designs_that_pass(small_run):
+    _, r = small_run
+    assert r.feasible and len(r.X) > 2
+    passed = r.release_passed
+    np.testing.assert_array_equal(passed, np.arange(len(r.X)) % 2 == 1)
+    assert passed[r.chosen]
+
+
+def test_chosen_config_carries_sense_and_planned_opening(small_run, planter_example):
+    _, r = small_run
+    out = chosen_config(planter_example, r)
+    check = r.release_checks[r.chosen]
+    assert out["planter"]["carrier_sense"] == check.sense == "cw"
+    duck = out["planter"]["duckbill"]
+    assert (duck["open_start"], duck["fully_open"]) == (-20.0, 10.0)
+    assert duck["jaw_angle"] == pytest.approx(np.degrees(r.problem.release.jaw_open))
+    planter_config(out)                                  # a config geargen reads back
+
+
+def test_no_design_passing_is_exit_1_naming_the_requirement_and_the_miss(planter_example):
+    cfg = planter_config(planter_example)
+    plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
+    real = synthesis.exact_release_checks
+    synthesis.exact_release_checks = lambda problem, X: tuple(
+        _check(0.25 + 0.001 * k) for k in range(len(X)))
+    try:
+        r = run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=25),
+                          release=plan)
+    finally:
+        synthesis.exact_release_checks = real
+    assert r.feasible and not r.planned
+    line = release_failure(r)
+    # the design that misses least: clearance 0.25 mm, missed by 0.75
+    assert "open jaws clear the released pot by 0.25 mm" in line and "missed by 0.75" in line
+    from export.pipeline.synth import summary
+    s = summary(r)
+    assert s["release"]["passed"] == 0
+    lines = unmet_lines(s)
+    assert len(lines) == 1 and "missed by 0.75" in lines[0]
