@@ -7,10 +7,12 @@ designs the release columns decide about); draws ``--designs`` of them (default 
 evenly over the run) and judges each by the surrogate (one vectorised call, as the GA
 does) and by :func:`linkage.release_check.check_release`, one design at a time.
 
-Prints the false-feasible and false-infeasible counts of each release requirement and
-of the three together, and the worst errors in mm (the clearance's where the exact
-check finds the jaws clear of the pot; where they touch it reports 0 and the surrogate
-a penetration, which is consistent whenever the surrogate is <= 0).
+Each design is checked exactly in the carrier sense the surrogate kept, released where it
+planned (:func:`linkage.release_check.check_release`: the planting process of
+linkage/process.py on the planned duckbill opening).  Prints the false-feasible and
+false-infeasible counts of each release requirement and of all the release checks
+together (the exact ones include the duckbill's own: cam limits, windows), and the
+errors in mm (both clearances are signed: negative where a jaw reaches into the pot).
 Run from the repository root:  python bench/release.py [--designs N] [--seed S]
 """
 from __future__ import annotations
@@ -24,13 +26,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from geargen.config import load_toml  # noqa: E402
+from linkage import synthesis  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
 from linkage.release_check import check_release  # noqa: E402
-from linkage.release_surrogate import default_requirement, plan_release  # noqa: E402
+from linkage.release_surrogate import SENSES, plan_release  # noqa: E402
 from linkage.synthesis import (PlanterProblem, SynthesisConfig, design_from_vector,  # noqa: E402
                                run_synthesis)
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "export" / "examples" / "planter.toml"
+EXAMPLE = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
 
 
 def collect(cfg, plan, settings):
@@ -43,22 +46,25 @@ def collect(cfg, plan, settings):
         seen_X.append(np.array(X))
         seen_G.append(np.array(out["G"]))
     PlanterProblem._evaluate = recording
+    exact = synthesis.exact_release_checks
+    synthesis.exact_release_checks = lambda problem, X: None      # the designs are checked below
     try:
         result = run_synthesis(cfg.case, cfg.design.knots, settings, release=plan)
     finally:
         PlanterProblem._evaluate = evaluate
+        synthesis.exact_release_checks = exact
     return result, np.concatenate(seen_X), np.concatenate(seen_G)
 
 
 def main(count: int = 2400, seed: int = 1) -> None:
     cfg = planter_config(load_toml(EXAMPLE))
-    plan = plan_release(cfg.duckbill, cfg.case, default_requirement(cfg.case))
+    plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     settings = SynthesisConfig(seed=seed)
     t = time.perf_counter()
     result, X, G = collect(cfg, plan, settings)
     problem = result.problem
-    release_cols = len(problem.constraint_names) - 3
-    others_ok = (G[:, :release_cols] <= 0).all(axis=1)
+    release_cols = sum(1 for name in problem.constraint_names if name.endswith("(sampled)"))
+    others_ok = (G[:, :-release_cols] <= 0).all(axis=1)
     X = X[others_ok]
     _, keep = np.unique(X, axis=0, return_index=True)
     X = X[np.sort(keep)]
@@ -67,41 +73,41 @@ def main(count: int = 2400, seed: int = 1) -> None:
     print(f"{len(pick)} designs (of {others_ok.sum()} evaluated that meet every other constraint) "
           f"from a {result.generations}-generation run, {time.perf_counter() - t:.0f} s")
     with np.errstate(all="ignore"):
-        sampled = problem.metrics(X).release
+        s = problem.metrics(X).release
     t = time.perf_counter()
-    checks = [check_release(plan, cfg.case, design_from_vector(x, problem.n)) for x in X]
-    print(f"exact check: {1e3 * (time.perf_counter() - t) / len(X):.1f} ms per design")
-    req = plan.requirement
-    exact = {"depth": np.array([c.depth for c in checks]),
-             "clearance": np.array([c.best_clearance for c in checks]),
-             "bottom": np.array([c.above_bottom for c in checks])}
-    surr = {"depth": sampled.depth, "clearance": sampled.best_clearance,
-            "bottom": sampled.above_bottom}
-    ok_exact = {"depth": exact["depth"] >= req.depth, "clearance": exact["clearance"] >= req.margin,
-                "bottom": exact["bottom"] <= req.bottom_tolerance}
-    ok_surr = {"depth": surr["depth"] >= req.depth, "clearance": surr["clearance"] >= req.margin,
-               "bottom": surr["bottom"] <= req.bottom_tolerance}
+    checks = [check_release(plan, cfg.case, design_from_vector(x, problem.n), SENSES[s.best[k]],
+                            float(s.chi[k, s.best[k]])) for k, x in enumerate(X)]
+    print(f"exact check: {(time.perf_counter() - t) / len(X):.3f} s per design (the kept sense)")
+    ok = np.array([c.error is None for c in checks])
+    print(f"{(~ok).sum()} planned openings the duckbill cannot realise (counted as failing)")
+    exact = {name: np.array([c.figure(key) for c in checks]) for name, key in (
+        ("depth", "depth"), ("bottom", "release_above_bottom"),
+        ("clearance", "released_pot_clearance"))}
+    surr = {"depth": s.kept("depth"), "bottom": s.kept("above_bottom"),
+            "clearance": s.kept("clearance")}
+    need = {"depth": plan.depth, "bottom": plan.bottom_tolerance, "clearance": plan.margin}
+    passes = np.array([c.passes for c in checks])
     for name in ("depth", "bottom", "clearance"):
-        ff = int((ok_surr[name] & ~ok_exact[name]).sum())
-        fi = int((~ok_surr[name] & ok_exact[name]).sum())
-        if name == "clearance":
-            clear = exact[name] > 0
-            err = surr[name][clear] - exact[name][clear]
-            inconsistent = int(((surr[name] > 0) & ~clear).sum())
-            worst = (f"surrogate - exact where the jaws clear the pot ({clear.sum()} designs): "
-                     f"{err.min():+.3f} .. {err.max():+.3f} mm; where they touch it the "
-                     f"surrogate is > 0 on {inconsistent}")
-        else:
-            err = surr[name] - exact[name]
-            worst = f"surrogate - exact {err.min():+.4f} .. {err.max():+.4f} mm"
-        print(f"{name:9s}: exact passes {ok_exact[name].sum():5d}, surrogate {ok_surr[name].sum():5d}; "
-              f"false-feasible {ff}, false-infeasible {fi}; {worst}")
-    all_e = ok_exact["depth"] & ok_exact["clearance"] & ok_exact["bottom"]
-    all_s = ok_surr["depth"] & ok_surr["clearance"] & ok_surr["bottom"]
-    sense_agree = float(np.mean(np.array([c.sense for c in checks]) == sampled.sense))
-    print(f"all three: exact passes {all_e.sum()}, surrogate {all_s.sum()}; false-feasible "
-          f"{int((all_s & ~all_e).sum())}, false-infeasible {int((~all_s & all_e).sum())}; "
-          f"better exit agrees on {100 * sense_agree:.1f} %")
+        if need[name] is None:
+            print(f"{name:9s}: no requirement")
+            continue
+        sign = -1.0 if name == "bottom" else 1.0             # bottom: at most the tolerance
+        ok_e = ok & (sign * (exact[name] - need[name]) >= 0)
+        ok_s = sign * (surr[name] - need[name]) >= 0
+        err = (surr[name] - exact[name])[ok]
+        print(f"{name:9s}: exact passes {ok_e.sum():5d}, surrogate {ok_s.sum():5d}; "
+              f"false-feasible {int((ok_s & ~ok_e).sum())}, false-infeasible "
+              f"{int((~ok_s & ok_e).sum())}; surrogate - exact {err.min():+.4f} .. "
+              f"{err.max():+.4f} mm (1st-99th percentile {np.percentile(err, 1):+.4f} .. "
+              f"{np.percentile(err, 99):+.4f})")
+    all_s = np.ones(len(X), bool)
+    for name in ("depth", "bottom", "clearance"):
+        if need[name] is not None:
+            sign = -1.0 if name == "bottom" else 1.0
+            all_s &= sign * (surr[name] - need[name]) >= 0
+    print(f"all release checks: exact passes {passes.sum()}, surrogate {all_s.sum()}; "
+          f"false-feasible {int((all_s & ~passes).sum())}, false-infeasible "
+          f"{int((~all_s & passes).sum())}")
 
 
 if __name__ == "__main__":

@@ -49,7 +49,7 @@ from linkage.cam_laws import CamProgram, motion_law
 from linkage.duckbill import CamGeometry, DuckbillSpec, JawGeometry, closed_lever_angle, jaw_geometry
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement, cos_sin,
                              hinge_A0, planter_pose)
-from linkage.process import pot_rest_height, release_opening
+from linkage.process import face_sheet, pot_rest_height, release_opening
 from linkage.seedling_config import Seedling
 
 #: Poses per exit, from the release until the tip is above the pot.
@@ -67,6 +67,10 @@ OPENING_OVER_RELEASE = 1.5
 #: The planned rise over the shortest the cam limits allow (their exact check samples the
 #: cam turn differently: a pressure angle at the limit must not read as over it).
 RISE_MARGIN = 1.01
+#: rad of idler turn: a release at target 1 is planned this little before it, where the
+#: rising tip is microns deeper, so that the planting point's own depth is not missed by
+#: rounding (a depth requirement is often exactly the planting point's).
+TARGET_1_LEAD = 1e-4
 #: Samples of the rise law's table (the surrogate interpolates it).
 LAW_SAMPLES = 2049
 #: The lowest point and the window are found on every second sample of the grid.
@@ -138,7 +142,7 @@ def plan_release(spec: DuckbillSpec, case: PlanterCase, seedling: Seedling) -> R
     rest = pot_rest_height(jaws, seedling)
     need = seedling.top_diameter + spec.pot_clearance
     top = math.radians(max(spec.max_jaw_angle, 1.0))
-    f = lambda d: float(release_opening(jaws, rest, np.array([d]))[0]) - need   # noqa: E731
+    f = lambda d: float(release_opening(jaws, rest, np.array([d]), spec.jaw_slit)[0]) - need  # noqa: E731
     release = brentq(f, 0.0, top, xtol=1e-12) if f(top) > 0 else float("nan")
     if spec.jaw_angle is not None:
         jaw_open = math.radians(spec.jaw_angle)
@@ -212,7 +216,8 @@ def sampled_release(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch,
     chi_b = np.where(chi_b > math.pi, chi_b - TWO_PI, chi_b)           # in (-pi, pi]
     # the release: the lowest point where it comes at or after target 1 in time (the pot
     # is held down to the planting point, SPEC 1b), else target 1
-    chi_r = np.stack([np.where(sign * chi_b >= 0.0, chi_b, 0.0) for sign in SIGNS], axis=1)
+    chi_r = np.stack([np.where(sign * chi_b >= 0.0, chi_b, -sign * TARGET_1_LEAD)
+                      for sign in SIGNS], axis=1)
     at = planter_pose(designs, case.planting_point, chi_r, law)       # the two releases
     A0 = hinge_A0(designs, case.planting_point)
     y_low = np.minimum(A0[:, 1:] + y_b[:, None], at.tip[..., 1].min(axis=1, keepdims=True))
@@ -279,12 +284,13 @@ def _signed_clearance(plan, case, designs, tx, ty, ca, sa, delta) -> np.ndarray:
     hx, hy = plan.jaws.hinge
     c, sn = cos_sin(delta)
     c, sn = c.astype(f32), sn.astype(f32)
-    (x0, y0), (x1, y1) = plan.jaws.inner_face()
+    sheet = face_sheet(plan.jaws, plan.spec.jaw_slit)    # tip, rear outer, rear inner, inner tip
+    (x0, y0), (x1, y1) = sheet[3], sheet[2]               # the inner face, tip end first
     length = math.hypot(x1 - x0, y1 - y0)
 
     def opened(px, py):                               # the left jaw's point about the hinge
         return hx + c * f32(px - hx) - sn * f32(py - hy), hy + sn * f32(px - hx) + c * f32(py - hy)
-    tipx, tipy = opened(0.0, 0.0)
+    tipx, tipy = opened(*sheet[0])
     fx, fy = opened(x0, y0)
     ux, uy = (c * f32((x1 - x0) / length) - sn * f32((y1 - y0) / length),
               sn * f32((x1 - x0) / length) + c * f32((y1 - y0) / length))   # along the face

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from export.pipeline.synth import chosen_config, release_failure
+from geargen.config import load_toml
 from export.report.synthesis import unmet_lines
 from linkage import synthesis
 from linkage.planter_config import planter_config
@@ -14,6 +15,7 @@ from linkage.process import ProcessCheck
 from linkage.release_check import ReleaseCheck
 from linkage.release_surrogate import SENSES, plan_release
 from linkage.synthesis import SynthesisConfig, run_synthesis
+from tests.helpers import EXAMPLES
 
 
 def _check(clearance: float, sense: str = "ccw") -> ReleaseCheck:
@@ -25,10 +27,15 @@ def _check(clearance: float, sense: str = "ccw") -> ReleaseCheck:
 
 
 @pytest.fixture(scope="module")
-def small_run(planter_example):
+def example():
+    return load_toml(EXAMPLES / "planter.toml")
+
+
+@pytest.fixture(scope="module")
+def small_run(example):
     """A short run with the release planned and the exact check replaced: design k of
     the front passes exactly when k is odd (the choice is the synthesis's, not the model's)."""
-    cfg = planter_config(planter_example)
+    cfg = planter_config(example)
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     real = synthesis.exact_release_checks
     synthesis.exact_release_checks = lambda problem, X: tuple(
@@ -48,9 +55,9 @@ def test_the_knee_is_chosen_among_the_designs_that_pass(small_run):
     assert passed[r.chosen]
 
 
-def test_chosen_config_carries_sense_and_planned_opening(small_run, planter_example):
+def test_chosen_config_carries_sense_and_planned_opening(small_run, example):
     _, r = small_run
-    out = chosen_config(planter_example, r)
+    out = chosen_config(example, r)
     check = r.release_checks[r.chosen]
     assert out["planter"]["carrier_sense"] == check.sense == "cw"
     duck = out["planter"]["duckbill"]
@@ -64,7 +71,7 @@ def test_no_design_passing_is_exit_1_naming_the_requirement_and_the_miss(planter
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     real = synthesis.exact_release_checks
     synthesis.exact_release_checks = lambda problem, X: tuple(
-        _check(0.25 + 0.001 * k) for k in range(len(X)))
+        _check(0.25 if k == 1 else 0.1) for k in range(len(X)))
     try:
         r = run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=25),
                           release=plan)
