@@ -71,7 +71,7 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
                             "within half a turn of the release")
     try:
         duck = design_duckbill(planned_spec(plan.spec, timing, plan), design, case,
-                               seedling=plan.pot, sense=SIGNS[SENSES.index(sense)])
+                               seedling=plan.pot, sense=SIGNS[SENSES.index(sense)], with_hole=False)
     except ConfigError as e:
         return ReleaseCheck(sense, timing, None, (), (), f"the planned duckbill timing cannot "
                             f"be met: {e}")
