@@ -16,7 +16,7 @@ from geargen.config import ConfigError
 from linkage.duckbill import DuckbillSpec, design_duckbill
 from linkage.planter import PlanterCase, PlanterDesign
 from linkage.process import PlantingProcess, ProcessCheck, planting_process, process_checks
-from linkage.release_surrogate import SENSES, SIGNS, ReleasePlan, planned_timing
+from linkage.release_surrogate import SENSES, SIGNS, ReleasePlan, SampledRelease, planned_timing
 
 
 @dataclass(frozen=True)
@@ -78,3 +78,30 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
     process = planting_process(design, case, duck, plan.pot, forward_speed=forward_speed)
     failures = tuple(name for name, ok in duck.checks.items() if not ok)
     return ReleaseCheck(sense, timing, process, process_checks(process, case), failures)
+
+
+def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesign],
+                sampled: SampledRelease) -> tuple[ReleaseCheck, ...]:
+    """The exact check of each design in the carrier sense its sampled release kept,
+    released where that planned, and in the other sense where that fails: the passing
+    one (else the first) is kept."""
+    out = []
+    for k, design in enumerate(designs):
+        first = int(sampled.best[k])
+        kept = None
+        for e in (first, 1 - first):
+            c = check_release(plan, case, design, SENSES[e], float(sampled.chi[k, e]))
+            kept = c if kept is None or c.passes else kept
+            if c.passes:
+                break
+        out.append(kept)
+    return tuple(out)
+
+
+def least_missing(checks) -> list[tuple[str, float | None]]:
+    """What the design that misses least misses (fewest failing checks, then the smallest
+    sum of misses; a check without a figure counts as large), each with by how much."""
+    misses = [c.misses() for c in checks]
+    best = min(range(len(misses)), key=lambda k: (len(misses[k]), sum(
+        v if v is not None else 1e6 for _, v in misses[k]), k))
+    return misses[best]

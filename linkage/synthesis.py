@@ -23,8 +23,8 @@ from pymoo.core.termination import Termination
 
 from geargen.config import ConfigError, Table
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, PlanterMetrics, evaluate_planter
-from linkage.release_check import ReleaseCheck, check_release
-from linkage.release_surrogate import SENSES, ReleasePlan, SampledRelease, sampled_release
+from linkage.release_check import ReleaseCheck, check_front, least_missing
+from linkage.release_surrogate import ReleasePlan, SampledRelease, sampled_release
 
 OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
 ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
@@ -500,13 +500,10 @@ class SynthesisResult:
 
     def release_misses(self) -> list[tuple[str, float | None]]:
         """With no design passing the exact check: what the design that misses least
-        misses, each with by how much (mm; None where the check has no figure)."""
+        misses, each with by how much (None where the check has no figure)."""
         if self.release_checks is None or self.release_passed.any():
             return []
-        misses = [c.misses() for c in self.release_checks]
-        best = min(range(len(misses)), key=lambda k: (len(misses[k]), sum(
-            v if v is not None else 1e6 for _, v in misses[k]), k))
-        return misses[best]
+        return least_missing(self.release_checks)
 
     def design(self, k: int | None = None) -> PlanterDesign:
         return design_from_vector(self.X[self.chosen if k is None else k], self.problem.n)
@@ -545,25 +542,11 @@ def reevaluate(problem: PlanterProblem, X: np.ndarray
 
 
 def exact_release_checks(problem: PlanterProblem, X: np.ndarray) -> tuple[ReleaseCheck, ...]:
-    """The exact release check of each design (:func:`linkage.release_check.check_release`)
-    in the carrier sense its sampled release kept, and in the other one where that fails:
-    the passing (or the first) is kept."""
+    """The exact release check of each design (:func:`linkage.release_check.check_front`)."""
     with np.errstate(all="ignore"):
         sampled = problem.metrics(X).release
-    out = []
-    for k, x in enumerate(X):
-        design = design_from_vector(x, problem.n)
-        first = int(sampled.best[k])
-        check = None
-        for e in (first, 1 - first):
-            c = check_release(problem.release, problem.case, design, SENSES[e],
-                              float(sampled.chi[k, e]))
-            check = c if check is None else check
-            if c.passes:
-                check = c
-                break
-        out.append(check)
-    return tuple(out)
+    return check_front(problem.release, problem.case,
+                       [design_from_vector(x, problem.n) for x in X], sampled)
 
 
 def select_design(F_min: np.ndarray, weights=None) -> int:
