@@ -276,7 +276,9 @@ def _spec(**kw):
 
 
 @pytest.mark.parametrize("timing, key, words", [
-    (("target 1 - 5", "target 1 + 25", "soil exit", "target 3 - 15"), "open_start",
+    # the jaws may start to part before target 1 (the pot is held until the opening
+    # reaches it), but not before the pot has dropped in at the receiving point
+    (("target 3 - 365", "target 1 + 25", "soil exit", "target 3 - 15"), "open_start",
      "misses by 5.00 deg"),
     (("target 1", "target 1 + 60", "soil exit + 10", "target 3 - 15"), "fully_open",
      "before it leaves"),
