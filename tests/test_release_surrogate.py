@@ -75,10 +75,14 @@ def test_seed_design_surrogate_against_the_exact_check(cfg, plan):
     assert s.depth[0, 1] == pytest.approx(98.74, abs=0.01) and s.clearance[0, 1] < 0.0
 
 
-def test_surrogate_of_a_design_does_not_depend_on_its_batch(cfg, plan):
+def _population(cfg, plan, size, seed):
     problem = PlanterProblem(cfg.case, 3, SynthesisConfig(), plan)
-    X = SortedKnots(3)._do(problem, NearIdentitySampling(3)._do(
-        problem, 64, random_state=np.random.default_rng(3)))
+    return SortedKnots(3)._do(problem, NearIdentitySampling(3)._do(
+        problem, size, random_state=np.random.default_rng(seed)))
+
+
+def test_surrogate_of_a_design_does_not_depend_on_its_batch(cfg, plan):
+    X = _population(cfg, plan, 64, 3)
     with np.errstate(all="ignore"):
         whole = _sampled(cfg, plan, batch_from_vectors(X, 3))
         for k in (0, 17, 63):
@@ -88,9 +92,7 @@ def test_surrogate_of_a_design_does_not_depend_on_its_batch(cfg, plan):
 
 
 def test_the_kept_sense_violates_least(cfg, plan):
-    problem = PlanterProblem(cfg.case, 3, SynthesisConfig(), plan)
-    X = SortedKnots(3)._do(problem, NearIdentitySampling(3)._do(
-        problem, 200, random_state=np.random.default_rng(5)))
+    X = _population(cfg, plan, 200, 5)
     with np.errstate(all="ignore"):
         s = _sampled(cfg, plan, batch_from_vectors(X, 3))
         v = violations(plan, s.depth, s.above_bottom, s.clearance)

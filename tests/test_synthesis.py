@@ -137,7 +137,12 @@ def test_default_run_beats_every_seed_claim(default_run, capsys):
     rows = _read_csv(out / "pareto.csv")
     assert list(rows[0])[:10] == ["L1", "L2", "psi_a", "psi_b", "phi_1", "phi_2", "phi_3",
                                   "chi_1", "chi_2", "chi_3"]
-    assert list(rows[0])[10:] == ["deviation_sum", "convexity", "swing_deg", "cv"]
+    assert list(rows[0])[10:] == ["deviation_sum", "convexity", "swing_deg", "cv", "carrier_sense",
+                                  "depth_mm", "release_above_bottom_mm",
+                                  "released_pot_clearance_mm", "release_check"]
+    # the synthesis plans the release: its knee passes the exact check (the planting
+    # process on the planned opening), and so do most of the front
+    assert sum(r["release_check"] == "pass" for r in rows) >= len(rows) // 2
     beating = [r for r in rows if float(r["deviation_sum"]) < SEED_DEVIATION
                and float(r["swing_deg"]) < SEED_SWING and float(r["convexity"]) > SEED_CONVEXITY
                and float(r["cv"]) == 0.0 and 100 <= float(r["L1"]) <= 130

@@ -86,3 +86,21 @@ def test_no_design_passing_is_exit_1_naming_the_requirement_and_the_miss(planter
     assert s["release"]["passed"] == 0
     lines = unmet_lines(s)
     assert len(lines) == 1 and "missed by 0.75" in lines[0]
+
+
+@pytest.mark.slow
+def test_a_real_run_plans_a_release_that_passes(example):
+    """A short real run: the exact check agrees with the surrogate on the front, and the
+    chosen design, built from chosen.toml's planned opening, plants as planned."""
+    from linkage.process import planting_process
+    from linkage.duckbill import design_duckbill
+    cfg = planter_config(example)
+    plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
+    r = run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=100, gens=60), release=plan)
+    assert r.planned
+    chosen = planter_config(chosen_config(example, r))
+    d = design_duckbill(chosen.duckbill, chosen.design, chosen.case, seedling=chosen.seedling)
+    p = planting_process(chosen.design, chosen.case, d, chosen.seedling)
+    c = r.release_checks[r.chosen]
+    assert p.released_pot_clearance == pytest.approx(c.process.released_pot_clearance, abs=1e-6)
+    assert p.depth == pytest.approx(c.process.depth, abs=1e-6) and p.sense == c.sense
