@@ -104,3 +104,17 @@ def test_a_real_run_plans_a_release_that_passes(example):
     c = r.release_checks[r.chosen]
     assert p.released_pot_clearance == pytest.approx(c.process.released_pot_clearance, abs=1e-6)
     assert p.depth == pytest.approx(c.process.depth, abs=1e-6) and p.sense == c.sense
+
+
+def test_a_clearance_no_design_can_give_is_exit_1_naming_it(tmp_path, capsys):
+    """5 mm from the released pot: the open jaws pass it with about 2.8 mm at best."""
+    from export.cli import main
+    cfg = tmp_path / "c.toml"
+    cfg.write_text((EXAMPLES / "seed.toml").read_text().replace(
+        "clearance = 1.0                   # {range}; open jaws", "clearance = 5.0  # open jaws"))
+    code = main(["synth", str(cfg), "-o", str(tmp_path / "out"), "--pop", "40", "--gens", "10",
+                 "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 1 and "Traceback" not in err
+    assert "requirement not met: open jaws clear the released pot by 5 mm (sampled) " \
+           "(smallest violation found:" in err
