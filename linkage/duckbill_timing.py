@@ -237,7 +237,8 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
         final = replace(spec, timing=(round(o, 6), round(f, 6)) + tuple(spec.timing[2:]),
                         jaw_angle=j)
         d, p, checks = _spec_only(final, design, case, seedling, sense, key, forward_speed)
-        m = [c.value - c.limit if c.id in ("planting.depth", "planting.released_pot_clearance")
+        m = [c.value - c.limit if c.id in ("planting.depth", "planting.released_pot_clearance",
+                                           "planting.held_to_target_1")
              else c.limit - c.value for c in checks if c.limit is not None]
         m = [v if math.isfinite(v) else -1e9 for v in m] + [0.0 if p.released else -1e9]
         exact.append(((d.ok, min(m)), (d, p, checks)))

@@ -55,6 +55,10 @@ from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseReq
                              planter_pose, soil_frame)
 
 SENSES = ("cw", "ccw")
+#: deg of idler turn: a release this little before target 1 still counts as at it (the
+#: synthesis plans a release at target 1 1e-4 rad = 0.0057 deg early, where the tip is
+#: microns deeper, so that rounding never misses the planting point's own depth).
+HELD_TOLERANCE_DEG = 0.01
 #: Seed 000 §4's field travel speed (mm/s), used when no ``[machine] forward_speed`` is given.
 DEFAULT_FORWARD_SPEED = 180.0
 #: Poses per degree of idler turn in the clearance sweep (then a bounded 1-D refinement).
@@ -370,6 +374,13 @@ def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[Process
     out = [ProcessCheck("planting.released", "the pot leaves the beak (clear opening below its "
                         f"rest height reaches {p.release_gap_needed:g} mm while the jaws open)",
                         p.release_after, None, p.released, "deg")]
+    # the jaws may start to part before target 1 (after the receiving point), but the pot
+    # is held down to the planting point: its release never comes before target 1 in time
+    out.append(ProcessCheck(
+        "planting.held_to_target_1", f"the pot held down to the planting point: released "
+        f"{p.release_after:.3f} deg of idler turn after target 1 (>= 0, within "
+        f"{HELD_TOLERANCE_DEG:g} deg)", p.release_after, -HELD_TOLERANCE_DEG,
+        fin(p.release_after) and p.release_after >= -HELD_TOLERANCE_DEG, "deg"))
     need = req.required_depth(case)
     if need is not None:
         out.append(ProcessCheck(

@@ -16,7 +16,8 @@ from geargen.config import ConfigError
 from linkage.duckbill import DuckbillSpec, design_duckbill
 from linkage.planter import PlanterCase, PlanterDesign
 from linkage.process import PlantingProcess, ProcessCheck, planting_process, process_checks
-from linkage.release_surrogate import SENSES, SIGNS, ReleasePlan, SampledRelease, planned_timing
+from linkage.release_surrogate import (SENSES, SIGNS, ReleasePlan, SampledRelease,
+                                       drive_to_release, planned_timing)
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,12 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
     (rad) by the planned opening."""
     case = dataclasses.replace(case, carrier_sense=sense)
     try:
-        timing = planned_timing(plan, design, sense, chi_release)
+        lead = drive_to_release(plan, design, case)
+    except ConfigError as e:
+        return ReleaseCheck(sense, None, None, (), (), f"the duckbill's drive cannot be "
+                            f"designed: {e}")
+    try:
+        timing = planned_timing(plan, design, sense, chi_release, lead)
     except ValueError:
         return ReleaseCheck(sense, None, None, (), (), "the planned opening has no instant "
                             "within half a turn of the release")

@@ -329,10 +329,35 @@ def _signed_clearance(plan, case, designs, tx, ty, ca, sa, delta) -> np.ndarray:
     return best.astype(float)
 
 
-def planned_timing(plan: ReleasePlan, design: PlanterDesign, sense: str, chi_release: float
-                   ) -> tuple[float, float]:
+def drive_to_release(plan: ReleasePlan, design: PlanterDesign, case: PlanterCase) -> float:
+    """Cam angle (rad) from the opening's start to the release through ``design``'s own
+    drive (linkage.duckbill_drive: the jaw angle is not quite proportional to the follower's
+    swing, 1.083-1.090 on the seed case), where the GA's surrogate takes the constant
+    ratio (:attr:`ReleasePlan.to_release`).  The exact check plans with this, so that
+    the pot leaves where the surrogate placed the release."""
+    from linkage.duckbill import duckbill_drive
+    spec = plan.spec
+    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
+             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
+    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    drive = duckbill_drive(spec, design, case, plan.jaws, pivot, alpha_c, plan.jaw_open)
+    if not math.isfinite(plan.release_angle):
+        return plan.to_release
+    swing = drive.swing_open
+    g = lambda x: float(drive.jaw_of_swing(np.array([x]))[0][0]) - plan.release_angle  # noqa: E731
+    if not g(0.0) < 0.0 < g(swing):
+        return plan.to_release
+    ratio = brentq(g, 0.0, swing, xtol=1e-13) / swing
+    u = brentq(lambda v: float(motion_law(plan.rise_law, v)[0]) - ratio, 0.0, 1.0, xtol=1e-12)
+    return u * plan.rise
+
+
+def planned_timing(plan: ReleasePlan, design: PlanterDesign, sense: str, chi_release: float,
+                   to_release: float | None = None) -> tuple[float, float]:
     """open_start and fully_open (deg of idler turn after target 1 in time, the duckbill's
-    numeric timing) of the planned opening that releases at ``chi_release`` (rad)."""
+    numeric timing) of the planned opening that releases at ``chi_release`` (rad);
+    ``to_release``: cam angle from its start to the release (default the plan's)."""
+    to_release = plan.to_release if to_release is None else to_release
     law = design.law()
     sign = SIGNS[SENSES.index(sense)]
     beta_r = float(law.beta(np.array([chi_release]))[0])
@@ -342,5 +367,5 @@ def planned_timing(plan: ReleasePlan, design: PlanterDesign, sense: str, chi_rel
         t_r = sign * chi_release
         lo, hi = t_r - math.pi, t_r + math.pi
         return math.degrees(brentq(lambda t: sign * f(t), lo, hi, xtol=1e-12))
-    start = beta_r - sign * plan.to_release
+    start = beta_r - sign * to_release
     return at_cam(start), at_cam(start + sign * plan.rise)
