@@ -234,3 +234,22 @@ def test_twenty_random_designs_against_the_independent_sweep(seed_cfg):
         _compare(cfg, d)                 # the assertions are there
         compared += 1
     assert compared == 20                # 20 valid designs were drawn, not fewer
+
+
+@pytest.mark.parametrize("sense", ["cw", "ccw"])
+def test_jaws_may_part_before_target_1_but_the_pot_is_held_down_to_it(seed_cfg, sense):
+    """The CEO's condition on the relaxed open_start (README, [planter.duckbill] timing):
+    the jaws may start to part before target 1, after the receiving point, but the release
+    instant (the gap at the pot's bottom reaching its diameter + clearance, SPEC 1c) never
+    comes before target 1 in time: a release before it fails planting.held_to_target_1."""
+    from linkage.process import HELD_TOLERANCE_DEG, process_checks
+    cfg = replace(seed_cfg, case=replace(seed_cfg.case, carrier_sense=sense))
+    early = _duckbill(cfg, ("target 1 - 40", "target 1 + 10", "soil exit", "target 3 - 15"))
+    assert early.timing.after[0] < 0.0                      # accepted: it parts before target 1
+    p = planting_process(cfg.design, cfg.case, early, cfg.seedling)
+    held = {c.id: c for c in process_checks(p, cfg.case)}["planting.held_to_target_1"]
+    assert p.released and p.release_after < -HELD_TOLERANCE_DEG and not held.passed
+    # the same opening started at target 1 holds the pot down to it
+    p = planting_process(cfg.design, cfg.case, _duckbill(cfg), cfg.seedling)
+    held = {c.id: c for c in process_checks(p, cfg.case)}["planting.held_to_target_1"]
+    assert p.release_after >= 0.0 and held.passed
