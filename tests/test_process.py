@@ -244,7 +244,7 @@ def test_jaws_may_part_before_target_1_but_the_pot_is_held_down_to_it(seed_cfg, 
     comes before target 1 in time: a release before it fails planting.held_to_target_1."""
     from linkage.process import HELD_TOLERANCE_DEG, process_checks
     cfg = replace(seed_cfg, case=replace(seed_cfg.case, carrier_sense=sense))
-    early = _duckbill(cfg, ("target 1 - 40", "target 1 + 10", "soil exit", "target 3 - 15"))
+    early = _duckbill(cfg, ("target 1 - 40", "target 1 - 5", "soil exit", "target 3 - 15"))
     assert early.timing.after[0] < 0.0                      # accepted: it parts before target 1
     p = planting_process(cfg.design, cfg.case, early, cfg.seedling)
     held = {c.id: c for c in process_checks(p, cfg.case)}["planting.held_to_target_1"]
