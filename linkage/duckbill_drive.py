@@ -73,8 +73,9 @@ def loop_derivatives(w, X1, X2, Z1, Z2):
     fxx = 2.0 * (_dot(X1, X1) - _dot(w, X2))
     fyy = 2.0 * (_dot(Z1, Z1) + _dot(w, Z2))
     fxy = -2.0 * _dot(X1, Z1)
-    d1 = -fx / fy
-    d2 = -(fxx + 2.0 * fxy * d1 + fyy * d1 ** 2) / fy
+    with np.errstate(divide="ignore", invalid="ignore"):   # a dead point: inf, nan
+        d1 = -fx / fy
+        d2 = -(fxx + 2.0 * fxy * d1 + fyy * d1 ** 2) / fy
     return d1, d2
 
 
@@ -169,7 +170,8 @@ class DuckbillDrive:
         """(delta, d delta/d alpha, d2 delta/d alpha2) at lever angles ``alpha``."""
         y, y1, y2 = self.yoke(alpha)
         dl, dy1, dy2 = self.jaw_of_yoke(y)
-        return dl, dy1 * y1, dy2 * y1 ** 2 + dy1 * y2
+        with np.errstate(invalid="ignore"):                    # inf at a dead point
+            return dl, dy1 * y1, dy2 * y1 ** 2 + dy1 * y2
 
     def jaw_of_swing(self, s):
         """Jaw angle at follower swing s (= alpha_closed - alpha) and d delta/ds."""
@@ -196,25 +198,30 @@ class DuckbillDrive:
         return float(self.jaw_angle(np.array([self.alpha_closed]))[0][0])
 
 
-def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: float, tip,
-                 beak_rot: float, hinge, jaw_open: float, pin_diameter: float,
-                 key: str = "planter.duckbill.drive") -> DuckbillDrive:
-    """The drive for a follower at ``pivot`` and jaws hinged at ``hinge`` opening ``jaw_open``.
+#: Why a drive cannot be built (design_drives' fault codes, 0: it can).
+FAULTS = {1: "the follower horn (jaw_ratio x jaw_horn) reaches past the yoke",
+          2: "the push rod meets the yoke's slide square to it: it cannot drive the yoke",
+          3: "the drive never opens the jaws to the jaw angle"}
+
+
+def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: float, tip,
+                  beak_rot, hinge, jaw_open: float) -> tuple[DuckbillDrive, np.ndarray]:
+    """The drive of each of N beaks (``tip`` (N, 2), ``beak_rot`` (N,)) for one follower at
+    ``pivot`` and jaws hinged at ``hinge`` opening ``jaw_open``, and (N,) whether it can be
+    built (:data:`FAULTS`: 0 where it can): a DuckbillDrive whose per-beak fields are (N, 1)
+    arrays, so that every method
+    broadcasts over the beaks and a trailing axis of lever angles.  Its ``swing_open`` is
+    bracketed on a grid and bisected (nan where the jaws never reach ``jaw_open``).
 
     Built at mid-stroke (see the module docstring); then shifted so delta = 0 exactly with
-    the lever on the base circle, and the swing for ``jaw_open`` found by the exact inverse.
-    ConfigError when the horns, yoke and links do not fit.
-    """
+    the lever on the base circle.  One implementation for the design of a drive and for
+    the synthesis's check of a population's drives."""
     e, H = hinge
     r2 = spec.jaw_horn
     r1 = jaw_ratio * r2
-    b = e - r2
-    if b < 0.5 * pin_diameter + 1.0:
-        raise ConfigError(f"{key}.jaw_horn", r2, f"a horn that leaves the yoke's link pins apart: "
-                          f"< hinge offset {e:.2f} - pin_diameter / 2 - 1 = "
-                          f"{e - 0.5 * pin_diameter - 1.0:.2f} mm")
-    ex, ey = _u(beak_rot), _u(beak_rot + 0.5 * math.pi)
-    T = np.asarray(tip, float)
+    T = np.atleast_2d(np.asarray(tip, float))
+    rot = np.atleast_1d(np.asarray(beak_rot, float))
+    ey = _u(rot + 0.5 * math.pi)
     P = np.asarray(pivot, float)
     s_mid = 0.5 * jaw_open / jaw_ratio
     a_mid = alpha_closed - s_mid
@@ -222,35 +229,71 @@ def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: floa
     phi0 = math.pi - d_mid                       # horn towards the axis at mid-stroke
     y_mid = H + spec.link_length + spec.yoke_offset
     S = T + y_mid * ey
-    dist = float(np.linalg.norm(S - P))
-    if not r1 < dist:
-        raise ConfigError(f"planter.duckbill.jaw_ratio", jaw_ratio,
-                          f"a follower horn (jaw_ratio x jaw_horn) shorter than the pivot's "
-                          f"distance to the yoke, {dist:.1f} mm")
-    base = math.atan2(*(S - P)[::-1])
-    best = None
-    for sign in (1.0, -1.0):
-        th = base + sign * math.acos(r1 / dist)
-        A = P + r1 * _u(th)
-        Lr = float(np.linalg.norm(S - A))
-        rod_root = 1.0 if float((S - A) @ ey) >= 0 else -1.0
-        y1, _ = loop_derivatives(S - A, r1 * _J(_u(th)), -r1 * _u(th), ey, np.zeros(2))
-        if y1 > 0:        # opening (alpha falling) must push the yoke towards the tip
-            best = (th, Lr, rod_root)
-    th, Lr, rod_root = best
-    drv = DuckbillDrive(spec=spec, pivot=tuple(P), tip=tuple(T), beak_rot=beak_rot,
-                        hinge=(e, H), r1=r1, horn_offset=th - a_mid, rod=Lr, r2=r2, phi0=phi0,
-                        b=b, c=spec.yoke_offset, link=spec.link_length, rod_root=rod_root,
-                        jaw_root=1.0, alpha_closed=alpha_closed, jaw_open=jaw_open,
-                        swing_open=float("nan"))
-    # the jaw loop's branch: the one through the mid-stroke pose
+    dist = np.linalg.norm(S - P, axis=-1)
+    fault = np.where(r1 < dist, 0, 1)
+    base = np.arctan2((S - P)[:, 1], (S - P)[:, 0])
+    pick = None
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for sign in (1.0, -1.0):                 # the later tangent wins where both push
+            th = base + sign * np.arccos(np.clip(r1 / dist, -1.0, 1.0))
+            u = _u(th)
+            A = P + r1 * u
+            y1, _ = loop_derivatives(S - A, r1 * _J(u), -r1 * u, ey, np.zeros_like(S))
+            # opening (alpha falling) must push the yoke towards the tip
+            this = (th, np.linalg.norm(S - A, axis=-1), np.where(_dot(S - A, ey) >= 0, 1.0, -1.0))
+            pushes = y1 > 0
+            pick = (this, pushes) if pick is None else \
+                (tuple(np.where(pushes, t, q) for t, q in zip(this, pick[0])), pushes | pick[1])
+    (th, Lr, rod_root), pushes = pick
+    fault = np.where((fault == 0) & ~pushes, 2, fault)
+    col = lambda v: np.asarray(v, float)[:, None]                         # noqa: E731
+    drv = DuckbillDrive(spec=spec, pivot=tuple(P), tip=T[:, None, :], beak_rot=col(rot),
+                        hinge=(e, H), r1=r1, horn_offset=col(th - a_mid), rod=col(Lr), r2=r2,
+                        phi0=phi0, b=e - r2, c=spec.yoke_offset, link=spec.link_length,
+                        rod_root=col(rod_root), jaw_root=1.0, alpha_closed=alpha_closed,
+                        jaw_open=jaw_open, swing_open=float("nan"))
+    # the jaw loop's branch (the beak frame's, the same for every beak): through mid-stroke
     for root in (1.0, -1.0):
         trial = _with(drv, jaw_root=root)
         if abs(float(trial.jaw_of_yoke(np.array([y_mid]))[0][0]) - d_mid) < 1e-9:
             drv = trial
             break
-    # closed exactly at the base circle: the jaw horn's zero is where the closed lever puts it
-    drv = _with(drv, phi0=drv.phi0 + drv.closed_error())
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # closed exactly at the base circle: the jaw horn's zero where the closed lever puts it
+        drv = _with(drv, phi0=drv.phi0 + drv.jaw_angle(np.array([alpha_closed]))[0])
+        swing = _bisect_swing(drv, jaw_open)
+    fault = np.where((fault == 0) & ~np.isfinite(swing), 3, fault)
+    return _with(drv, swing_open=swing[:, None]), fault
+
+
+def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: float, tip,
+                 beak_rot: float, hinge, jaw_open: float, pin_diameter: float,
+                 key: str = "planter.duckbill.drive") -> DuckbillDrive:
+    """The drive for a follower at ``pivot`` and jaws hinged at ``hinge`` opening
+    ``jaw_open`` (:func:`design_drives` for one beak, its swing refined by brentq).
+    ConfigError when the horns, yoke and links do not fit."""
+    e, H = hinge
+    r2 = spec.jaw_horn
+    if e - r2 < 0.5 * pin_diameter + 1.0:
+        raise ConfigError(f"{key}.jaw_horn", r2, f"a horn that leaves the yoke's link pins apart: "
+                          f"< hinge offset {e:.2f} - pin_diameter / 2 - 1 = "
+                          f"{e - 0.5 * pin_diameter - 1.0:.2f} mm")
+    ey = _u(beak_rot + 0.5 * math.pi)
+    S = np.asarray(tip, float) + (H + spec.link_length + spec.yoke_offset) * ey
+    dist = float(np.linalg.norm(S - np.asarray(pivot, float)))
+    if not jaw_ratio * r2 < dist:
+        raise ConfigError(f"planter.duckbill.jaw_ratio", jaw_ratio,
+                          f"a follower horn (jaw_ratio x jaw_horn) shorter than the pivot's "
+                          f"distance to the yoke, {dist:.1f} mm")
+    many, fault = design_drives(spec, jaw_ratio=jaw_ratio, pivot=pivot, alpha_closed=alpha_closed,
+                             tip=[tip], beak_rot=[beak_rot], hinge=hinge, jaw_open=jaw_open)
+    if fault[0] == 2:
+        raise ConfigError(f"{key}.jaw_horn", r2, "a push rod that drives the yoke along the beak "
+                          "axis: the rod from the follower meets the slide square to it")
+    one = lambda v: float(np.asarray(v).ravel()[0])                        # noqa: E731
+    drv = _with(many, tip=tuple(many.tip[0, 0]), beak_rot=one(many.beak_rot),
+                horn_offset=one(many.horn_offset), rod=one(many.rod), phi0=one(many.phi0),
+                rod_root=one(many.rod_root))
     swing = _inverse_swing(drv, jaw_open)
     if not math.isfinite(swing):
         raise ConfigError(f"{key}.jaw_horn", r2, f"a drive that reaches the jaw angle "
@@ -277,11 +320,30 @@ def _inverse_swing(d: DuckbillDrive, delta: float) -> float:
     return brentq(f, grid[k], grid[k + 1], xtol=1e-15)
 
 
+def _bisect_swing(d: DuckbillDrive, delta: float, steps: int = 60) -> np.ndarray:
+    """(N,) :func:`_inverse_swing` of a drive of N beaks: the first rise through ``delta`` on
+    the same grid, bisected ``steps`` times (nan where there is none)."""
+    hi = 4.0 * delta / max(d.r1 / d.r2, 1e-9)
+    grid = np.linspace(0.0, hi, 401)
+    vals = d.jaw_of_swing(grid)[0] - delta                      # (N, 401)
+    up = (vals[:, :-1] < 0) & (vals[:, 1:] >= 0)
+    k = np.argmax(up, axis=1)
+    lo, top = grid[k], grid[k + 1]
+    n = np.arange(len(k))
+    for _ in range(steps):
+        mid = 0.5 * (lo + top)
+        below = d.jaw_of_swing(mid[:, None])[0][n, 0] < delta
+        lo, top = np.where(below, mid, lo), np.where(below, top, mid)
+    return np.where(up.any(axis=1), 0.5 * (lo + top), np.nan)
+
+
 def drive_report(d: DuckbillDrive, samples: int = 401) -> dict:
-    """Transmission angles over the stroke (closed to fully open): minimum per joint (deg)."""
-    s = np.linspace(0.0, d.swing_open, samples)
+    """Transmission angles over the stroke (closed to fully open): minimum per joint (deg);
+    per beak ((N,) arrays) for a drive of :func:`design_drives`."""
+    s = np.asarray(d.swing_open) * np.linspace(0.0, 1.0, samples)
     mu = d.transmission_angles(d.alpha_closed - s)
-    return {k: float(np.degrees(v.min())) for k, v in mu.items()}
+    out = {k: np.degrees(v.min(axis=-1)) for k, v in mu.items()}
+    return {k: float(v) if np.ndim(v) == 0 else v for k, v in out.items()}
 
 
 def drive_spec_from_table(t) -> DriveSpec:

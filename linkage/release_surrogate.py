@@ -169,6 +169,7 @@ class SampledRelease:
     above_bottom: np.ndarray          # release height above the path's lowest point
     clearance: np.ndarray             # jaws to the released pot (negative: reaching in)
     best: np.ndarray                  # (N,) index of the sense that violates least
+    transmission: np.ndarray          # (N,) deg, the drive's smallest transmission angle
 
     def kept(self, name: str) -> np.ndarray:
         """(N,) figure ``name`` for each design's kept sense."""
@@ -261,7 +262,27 @@ def sampled_release(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch,
     kept = np.where(v[:, 1] < v[:, 0], 1, np.where((v[:, 1] == v[:, 0]) &
                                                    (clearance[:, 1] > clearance[:, 0]), 1, 0))
     return SampledRelease(chi=chi_r, depth=depth, above_bottom=above, clearance=clearance,
-                          best=kept)
+                          best=kept, transmission=drive_transmission(plan, case, designs))
+
+
+def drive_transmission(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch) -> np.ndarray:
+    """(N,) smallest transmission angle (deg) of each design's duckbill drive over its
+    stroke to the planned opening, 0 where the drive cannot be built: the exact drive
+    (:func:`linkage.duckbill_drive.design_drives`, the one the exact check designs, the
+    same in both senses) of every design at once.  The beak's direction in the arm decides
+    whether the push rod from the follower can drive the yoke along the beak's axis."""
+    from linkage.duckbill_drive import design_drives, drive_report
+    spec = plan.spec
+    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
+             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
+    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    tip = np.stack([designs.L2, np.zeros_like(designs.L2)], axis=1)
+    rot = math.radians(case.beak.attitude) - designs.psi_b + 0.5 * math.pi   # batch: rad
+    drives, fault = design_drives(spec.drive, jaw_ratio=spec.jaw_ratio, pivot=pivot,
+                                  alpha_closed=alpha_c, tip=tip, beak_rot=rot,
+                                  hinge=plan.jaws.hinge, jaw_open=plan.jaw_open)
+    worst = np.min(np.stack(list(drive_report(drives).values())), axis=0)
+    return np.where((fault == 0) & np.isfinite(worst), worst, 0.0)
 
 
 @functools.lru_cache(maxsize=8)

@@ -249,6 +249,9 @@ class PlanterProblem(Problem):
                       f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
         r = self.release
         if r is not None:                 # each design's kept carrier sense (SampledRelease)
+            lim = r.spec.drive.transmission_limit     # the drive's own (either sense)
+            table.append((f"duckbill drive transmission angles >= {lim:g} deg over the stroke",
+                          lambda X, m: lim - m.release.transmission))
             if r.depth is not None:
                 table.append((f"pot released at least {r.depth:g} mm deep (sampled)",
                               lambda X, m: r.depth - m.release.kept("depth")))

@@ -140,3 +140,33 @@ def test_bad_drive_input_names_its_key(seed):
     with pytest.raises(ConfigError) as e:
         _drive(seed, jaw_horn=11.0)
     assert e.value.key == "planter.duckbill.drive.jaw_horn"
+
+
+def test_a_population_of_drives_is_each_beak_s_drive(seed):
+    """design_drives (the synthesis's check of a whole population) against design_drive one
+    beak at a time: the same fault where one cannot be built, the same smallest
+    transmission angle (to 1e-9 deg) where it can, on 120 beak directions and arm lengths."""
+    from linkage.duckbill_drive import FAULTS, design_drives
+    cfg, d = seed
+    rng = np.random.default_rng(23)
+    n = 120
+    tips = np.stack([rng.uniform(150.0, 260.0, n), np.zeros(n)], axis=1)
+    rots = np.radians(rng.uniform(-180.0, 180.0, n)) + 0.5 * math.pi
+    common = dict(jaw_ratio=1.0, pivot=d.cam.pivot, alpha_closed=d.cam.alpha_closed,
+                  hinge=d.jaws.hinge, jaw_open=math.radians(12.5))
+    many, fault = design_drives(DriveSpec(), tip=tips, beak_rot=rots, **common)
+    worst = np.min(np.stack(list(drive_report(many).values())), axis=0)
+    built = 0
+    for k in range(n):
+        try:
+            one = design_drive(DriveSpec(), tip=tuple(tips[k]), beak_rot=rots[k], pin_diameter=6.0,
+                               **common)
+        except ConfigError:
+            assert fault[k] in FAULTS
+            continue
+        assert fault[k] == 0
+        assert min(drive_report(one).values()) == pytest.approx(worst[k], abs=1e-9)
+        assert float(many.swing_open[k, 0]) == pytest.approx(one.swing_open, abs=1e-12)
+        built += 1
+    assert 20 < built < n          # both kinds occur: a rod square to the slide is refused
+    assert (fault == 2).any()

@@ -118,3 +118,39 @@ def test_a_clearance_no_design_can_give_is_exit_1_naming_it(tmp_path, capsys):
     assert code == 1 and "Traceback" not in err
     assert "requirement not met: open jaws clear the released pot by 5 mm (sampled) " \
            "(smallest violation found:" in err
+
+
+def test_the_drive_column_is_each_design_s_own_drive(example):
+    """The synthesis's drive constraint (one call over the population) against the drive the
+    exact check designs for each design alone (linkage.duckbill.duckbill_drive): the same
+    smallest transmission angle to 1e-9 deg, 0 where it cannot be built; on 60 random
+    designs over the whole psi_b range, where both kinds occur."""
+    import math
+    from geargen.config import ConfigError
+    from linkage.duckbill import closed_lever_angle, duckbill_drive
+    from linkage.duckbill_drive import drive_report
+    from linkage.release_surrogate import drive_transmission
+    from linkage.synthesis import batch_from_vectors, design_from_vector
+    cfg = planter_config(example)
+    plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
+    d = cfg.design
+    rng = np.random.default_rng(22)
+    X = np.tile([d.L1, d.L2, d.psi_a, d.psi_b, *d.phi, *d.chi], (60, 1))
+    X[:, 1] = rng.uniform(180.0, 240.0, 60)
+    X[:, 3] = rng.uniform(-180.0, 180.0, 60)
+    got = drive_transmission(plan, cfg.case, batch_from_vectors(X, 3))
+    spec = plan.spec
+    a = math.radians(spec.pivot_angle)
+    pivot = (spec.pivot_distance * math.cos(a), spec.pivot_distance * math.sin(a))
+    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    kinds = set()
+    for x, g in zip(X, got):
+        try:
+            drv = duckbill_drive(spec, design_from_vector(x, 3), cfg.case, plan.jaws, pivot,
+                                 alpha_c, plan.jaw_open)
+            want = min(drive_report(drv).values())
+        except ConfigError:
+            want = 0.0
+        assert g == pytest.approx(want, abs=1e-9)
+        kinds.add(want >= spec.drive.transmission_limit)
+    assert kinds == {True, False}
