@@ -151,11 +151,9 @@ def test_default_run_beats_every_seed_claim(default_run, capsys):
 
     code = main(["analyze", str(out / "chosen.toml"), "--json"])
     s = json.loads(capsys.readouterr().out)
-    # the synthesis knows the planter's requirements; the duckbill and the planting process
-    # of the chosen design are judged on their own (analyze exits 1 exactly when one of
-    # their checks fails): until the synthesis plans the release (issue 22, branch
-    # issue22b-r), its knee misses the release rows (measured: near-bottom and clearance)
-    assert code == (0 if s["duckbill"]["ok"] and s["planting"]["ok"] else 1)
+    # the synthesis plans the release and the drive: the chosen design's duckbill and its
+    # planting process, judged on their own by analyze, pass
+    assert s["duckbill"]["ok"] and s["planting"]["ok"] and code == 0
     assert s["deviation_sum"] < SEED_DEVIATION and s["swing_deg"] < SEED_SWING
     assert min(s["convexity"].values()) > SEED_CONVEXITY
     assert s["height"] > 200 and all(r["met"] for r in s["requirements"] if r["role"] == "constraint")

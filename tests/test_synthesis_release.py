@@ -18,6 +18,11 @@ from linkage.synthesis import SynthesisConfig, run_synthesis
 from tests.helpers import EXAMPLES
 
 
+#: A short run that reaches feasible designs (with the drive constraint a 40 x 25 run does
+#: not: measured feasible at 100 x 30 for seed 1, not at 40 x 60 or 60 x 40).
+SMALL_RUN = SynthesisConfig(pop=100, gens=30, seed=1)
+
+
 def _check(clearance: float, sense: str = "ccw") -> ReleaseCheck:
     ok = clearance >= 1.0
     c = ProcessCheck("planting.released_pot_clearance",
@@ -41,7 +46,7 @@ def small_run(example):
     synthesis.exact_release_checks = lambda problem, X: tuple(
         _check(2.0 if k % 2 else 0.5 - 0.01 * k, SENSES[k % 2]) for k in range(len(X)))
     try:
-        yield cfg, run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=25),
+        yield cfg, run_synthesis(cfg.case, cfg.design.knots, SMALL_RUN,
                                  release=plan)
     finally:
         synthesis.exact_release_checks = real
@@ -73,7 +78,7 @@ def test_no_design_passing_is_exit_1_naming_the_requirement_and_the_miss(planter
     synthesis.exact_release_checks = lambda problem, X: tuple(
         _check(0.25 if k == 1 else 0.1) for k in range(len(X)))
     try:
-        r = run_synthesis(cfg.case, cfg.design.knots, SynthesisConfig(pop=40, gens=25),
+        r = run_synthesis(cfg.case, cfg.design.knots, SMALL_RUN,
                           release=plan)
     finally:
         synthesis.exact_release_checks = real
