@@ -356,6 +356,14 @@ def _outward(Qp: np.ndarray) -> np.ndarray:
     return np.stack([-t[:, 1], t[:, 0]], axis=-1)
 
 
+def follower_pivot(spec: "DuckbillSpec") -> tuple[tuple[float, float], float]:
+    """The follower lever's pivot (arm frame, mm) and its closed angle alpha_c (rad, NaN
+    where the lever cannot reach the base circle)."""
+    a = math.radians(spec.pivot_angle)
+    pivot = (spec.pivot_distance * math.cos(a), spec.pivot_distance * math.sin(a))
+    return pivot, closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+
+
 def closed_lever_angle(pivot, lever: float, base_radius: float) -> float:
     """alpha_c in (0, pi) placing the roller centre on the base circle; NaN if it cannot."""
     d = math.hypot(*pivot)
@@ -570,9 +578,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     jaw_deg = spec.jaw_angle if spec.jaw_angle is not None else \
         math.ceil(math.degrees(needed) * 2.0 - 1e-9) / 2.0
     timing = resolve_timing(spec, design, case, jaws, math.radians(jaw_deg), key, sense)
-    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
-             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
-    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    pivot, alpha_c = follower_pivot(spec)
     if not math.isfinite(alpha_c):
         raise ConfigError(f"{key}.base_radius", spec.base_radius,
                           f"a base circle the lever reaches: between |pivot_distance - "

@@ -282,7 +282,7 @@ def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: floa
     S = np.asarray(tip, float) + (H + spec.link_length + spec.yoke_offset) * ey
     dist = float(np.linalg.norm(S - np.asarray(pivot, float)))
     if not jaw_ratio * r2 < dist:
-        raise ConfigError(f"planter.duckbill.jaw_ratio", jaw_ratio,
+        raise ConfigError("planter.duckbill.jaw_ratio", jaw_ratio,
                           f"a follower horn (jaw_ratio x jaw_horn) shorter than the pivot's "
                           f"distance to the yoke, {dist:.1f} mm")
     many, fault = design_drives(spec, jaw_ratio=jaw_ratio, pivot=pivot, alpha_closed=alpha_closed,

@@ -35,7 +35,7 @@ from dataclasses import replace
 import numpy as np
 
 from geargen.config import ConfigError
-from linkage.duckbill import (CamGeometry, DuckbillSpec, closed_lever_angle, cam_program,
+from linkage.duckbill import (CamGeometry, DuckbillSpec, follower_pivot, cam_program,
                               check_pot_fits_beak, design_duckbill, duckbill_drive, jaw_geometry,
                               resolve_timing)
 from linkage.process import ProcessCheck, planting_process, process_checks, sense_sign
@@ -114,9 +114,7 @@ def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
         return None
     chi = (sense * os_, sense * fo) + base.chi[2:]
     timing = replace(base, chi=chi, gamma=tuple(float(v) for v in law.beta(np.array(chi))))
-    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
-             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
-    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    pivot, alpha_c = follower_pivot(spec)
     if not math.isfinite(alpha_c):
         return None
     drive_key = ("drive", jaw_deg)

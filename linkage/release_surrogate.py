@@ -46,7 +46,7 @@ from scipy.optimize import brentq
 
 from geargen.transmission import TWO_PI
 from linkage.cam_laws import CamProgram, motion_law
-from linkage.duckbill import CamGeometry, DuckbillSpec, JawGeometry, closed_lever_angle, jaw_geometry
+from linkage.duckbill import CamGeometry, DuckbillSpec, JawGeometry, follower_pivot, jaw_geometry
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement, cos_sin,
                              hinge_A0, planter_pose)
 from linkage.process import face_sheet, pot_rest_height, release_opening
@@ -102,9 +102,7 @@ class ReleasePlan:
 def _cam_within_limits(spec: DuckbillSpec, swing: float, rise: float, sign: int) -> bool:
     """Whether an opening of ``swing`` over ``rise`` of cam angle keeps the cam within its
     limits; ``sign`` -1: the cam turns backwards, so the opening is a geometric return."""
-    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
-             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
-    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    pivot, alpha_c = follower_pivot(spec)
     if not math.isfinite(alpha_c):
         return False
     if sign > 0:
@@ -273,9 +271,7 @@ def drive_transmission(plan: ReleasePlan, case: PlanterCase, designs: DesignBatc
     whether the push rod from the follower can drive the yoke along the beak's axis."""
     from linkage.duckbill_drive import design_drives, drive_report
     spec = plan.spec
-    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
-             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
-    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    pivot, alpha_c = follower_pivot(spec)
     tip = np.stack([designs.L2, np.zeros_like(designs.L2)], axis=1)
     rot = math.radians(case.beak.attitude) - designs.psi_b + 0.5 * math.pi   # batch: rad
     drives, fault = design_drives(spec.drive, jaw_ratio=spec.jaw_ratio, pivot=pivot,
@@ -358,9 +354,7 @@ def drive_to_release(plan: ReleasePlan, design: PlanterDesign, case: PlanterCase
     the pot leaves where the surrogate placed the release."""
     from linkage.duckbill import duckbill_drive
     spec = plan.spec
-    pivot = (spec.pivot_distance * math.cos(math.radians(spec.pivot_angle)),
-             spec.pivot_distance * math.sin(math.radians(spec.pivot_angle)))
-    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    pivot, alpha_c = follower_pivot(spec)
     drive = duckbill_drive(spec, design, case, plan.jaws, pivot, alpha_c, plan.jaw_open)
     if not math.isfinite(plan.release_angle):
         return plan.to_release

@@ -130,9 +130,8 @@ def test_the_drive_column_is_each_design_s_own_drive(example):
     exact check designs for each design alone (linkage.duckbill.duckbill_drive): the same
     smallest transmission angle to 1e-9 deg, 0 where it cannot be built; on 60 random
     designs over the whole psi_b range, where both kinds occur."""
-    import math
     from geargen.config import ConfigError
-    from linkage.duckbill import closed_lever_angle, duckbill_drive
+    from linkage.duckbill import duckbill_drive, follower_pivot
     from linkage.duckbill_drive import drive_report
     from linkage.release_surrogate import drive_transmission
     from linkage.synthesis import batch_from_vectors, design_from_vector
@@ -145,9 +144,7 @@ def test_the_drive_column_is_each_design_s_own_drive(example):
     X[:, 3] = rng.uniform(-180.0, 180.0, 60)
     got = drive_transmission(plan, cfg.case, batch_from_vectors(X, 3))
     spec = plan.spec
-    a = math.radians(spec.pivot_angle)
-    pivot = (spec.pivot_distance * math.cos(a), spec.pivot_distance * math.sin(a))
-    alpha_c = closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
+    pivot, alpha_c = follower_pivot(spec)
     kinds = set()
     for x, g in zip(X, got):
         try:
