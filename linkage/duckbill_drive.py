@@ -205,13 +205,15 @@ FAULTS = {1: "the follower horn (jaw_ratio x jaw_horn) reaches past the yoke",
 
 
 def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: float, tip,
-                  beak_rot, hinge, jaw_open: float) -> tuple[DuckbillDrive, np.ndarray]:
+                  beak_rot, hinge, jaw_open: float, grid: int = 401,
+                  steps: int = 60) -> tuple[DuckbillDrive, np.ndarray]:
     """The drive of each of N beaks (``tip`` (N, 2), ``beak_rot`` (N,)) for one follower at
     ``pivot`` and jaws hinged at ``hinge`` opening ``jaw_open``, and (N,) whether it can be
     built (:data:`FAULTS`: 0 where it can): a DuckbillDrive whose per-beak fields are (N, 1)
     arrays, so that every method
     broadcasts over the beaks and a trailing axis of lever angles.  Its ``swing_open`` is
-    bracketed on a grid and bisected (nan where the jaws never reach ``jaw_open``).
+    bracketed on a ``grid`` of swings and bisected ``steps`` times (nan where the jaws never
+    reach ``jaw_open``).
 
     Built at mid-stroke (see the module docstring); then shifted so delta = 0 exactly with
     the lever on the base circle.  One implementation for the design of a drive and for
@@ -261,7 +263,7 @@ def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: flo
     with np.errstate(divide="ignore", invalid="ignore"):
         # closed exactly at the base circle: the jaw horn's zero where the closed lever puts it
         drv = _with(drv, phi0=drv.phi0 + drv.jaw_angle(np.array([alpha_closed]))[0])
-        swing = _bisect_swing(drv, jaw_open)
+        swing = _bisect_swing(drv, jaw_open, grid, steps)
     fault = np.where((fault == 0) & ~np.isfinite(swing), 3, fault)
     return _with(drv, swing_open=swing[:, None]), fault
 
@@ -320,12 +322,12 @@ def _inverse_swing(d: DuckbillDrive, delta: float) -> float:
     return brentq(f, grid[k], grid[k + 1], xtol=1e-15)
 
 
-def _bisect_swing(d: DuckbillDrive, delta: float, steps: int = 60) -> np.ndarray:
+def _bisect_swing(d: DuckbillDrive, delta: float, grid: int, steps: int) -> np.ndarray:
     """(N,) :func:`_inverse_swing` of a drive of N beaks: the first rise through ``delta`` on
     the same grid, bisected ``steps`` times (nan where there is none)."""
     hi = 4.0 * delta / max(d.r1 / d.r2, 1e-9)
-    grid = np.linspace(0.0, hi, 401)
-    vals = d.jaw_of_swing(grid)[0] - delta                      # (N, 401)
+    grid = np.linspace(0.0, hi, grid)
+    vals = d.jaw_of_swing(grid)[0] - delta                      # (N, grid)
     up = (vals[:, :-1] < 0) & (vals[:, 1:] >= 0)
     k = np.argmax(up, axis=1)
     lo, top = grid[k], grid[k + 1]

@@ -128,7 +128,8 @@ def test_a_clearance_no_design_can_give_is_exit_1_naming_it(tmp_path, capsys):
 def test_the_drive_column_is_each_design_s_own_drive(example):
     """The synthesis's drive constraint (one call over the population) against the drive the
     exact check designs for each design alone (linkage.duckbill.duckbill_drive): the same
-    smallest transmission angle to 1e-9 deg, 0 where it cannot be built; on 60 random
+    smallest transmission angle to 1e-4 deg (sampled coarser: measured 2e-6 on 2000 random
+    beaks), 0 where it cannot be built; on 60 random
     designs over the whole psi_b range, where both kinds occur."""
     from geargen.config import ConfigError
     from linkage.duckbill import duckbill_drive, follower_pivot
@@ -153,6 +154,6 @@ def test_the_drive_column_is_each_design_s_own_drive(example):
             want = min(drive_report(drv).values())
         except ConfigError:
             want = 0.0
-        assert g == pytest.approx(want, abs=1e-9)
+        assert g == pytest.approx(want, abs=1e-4)
         kinds.add(want >= spec.drive.transmission_limit)
     assert kinds == {True, False}
