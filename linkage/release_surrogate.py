@@ -75,11 +75,10 @@ TARGET_1_LEAD = 1e-4
 LAW_SAMPLES = 2049
 #: The lowest point and the window are found on every second sample of the grid.
 LOW_STRIDE = 2
-#: The drive's swing bracketed on DRIVE_GRID swings and bisected DRIVE_STEPS times, its
-#: transmission angles on DRIVE_SAMPLES poses of the stroke (the exact check: 401, 60
-#: and 401): on 2000 random beaks within 2e-6 deg of the exact drive's smallest angle
-#: (its angles run monotonic over the stroke, so the ends decide), 12x cheaper.
-DRIVE_GRID, DRIVE_STEPS, DRIVE_SAMPLES = 21, 20, 9
+#: The drive's transmission angles on DRIVE_SAMPLES poses of its stroke (the exact check:
+#: 401): on 2000 random beaks within 2e-6 deg of the exact drive's smallest angle (they run
+#: monotonic over the stroke, so its ends decide).
+DRIVE_SAMPLES = 9
 
 
 @dataclass(frozen=True)
@@ -272,8 +271,9 @@ def drive_transmission(plan: ReleasePlan, case: PlanterCase, designs: DesignBatc
     """(N,) smallest transmission angle (deg) of each design's duckbill drive over its
     stroke to the planned opening, 0 where the drive cannot be built: the exact drive
     (:func:`linkage.duckbill_drive.design_drives`, the one the exact check designs, the
-    same in both senses, sampled coarser: DRIVE_GRID) of every design at once.  The beak's direction in the arm decides
-    whether the push rod from the follower can drive the yoke along the beak's axis."""
+    same in both senses, sampled coarser: DRIVE_SAMPLES) of every design at once.  The
+    beak's direction in the arm decides whether the push rod from the follower can drive
+    the yoke along the beak's axis."""
     from linkage.duckbill_drive import design_drives, drive_report
     spec = plan.spec
     pivot, alpha_c = follower_pivot(spec)
@@ -281,8 +281,7 @@ def drive_transmission(plan: ReleasePlan, case: PlanterCase, designs: DesignBatc
     rot = math.radians(case.beak.attitude) - designs.psi_b + 0.5 * math.pi   # batch: rad
     drives, fault = design_drives(spec.drive, jaw_ratio=spec.jaw_ratio, pivot=pivot,
                                   alpha_closed=alpha_c, tip=tip, beak_rot=rot,
-                                  hinge=plan.jaws.hinge, jaw_open=plan.jaw_open,
-                                  grid=DRIVE_GRID, steps=DRIVE_STEPS)
+                                  hinge=plan.jaws.hinge, jaw_open=plan.jaw_open)
     worst = np.min(np.stack(list(drive_report(drives, DRIVE_SAMPLES).values())), axis=0)
     return np.where((fault == 0) & np.isfinite(worst), worst, 0.0)
 

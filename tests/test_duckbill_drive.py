@@ -143,9 +143,11 @@ def test_bad_drive_input_names_its_key(seed):
 
 
 def test_a_population_of_drives_is_each_beak_s_drive(seed):
-    """design_drives (the synthesis's check of a whole population) against design_drive one
-    beak at a time: the same fault where one cannot be built, the same smallest
-    transmission angle (to 1e-9 deg) where it can, on 120 beak directions and arm lengths."""
+    """design_drives (the synthesis's check of a population's drives) against design_drive one
+    beak at a time, on 120 beak directions and arm lengths: where both build it, the same
+    swing (1e-12 rad) and smallest transmission angle (1e-9 deg); where the scalar design
+    alone builds it (a jaw loop that folds on the way, which Newton's iteration does not
+    cross), an angle below the transmission limit, so both refuse the design."""
     from linkage.duckbill_drive import FAULTS, design_drives
     cfg, d = seed
     rng = np.random.default_rng(23)
@@ -156,13 +158,17 @@ def test_a_population_of_drives_is_each_beak_s_drive(seed):
                   hinge=d.jaws.hinge, jaw_open=math.radians(12.5))
     many, fault = design_drives(DriveSpec(), tip=tips, beak_rot=rots, **common)
     worst = np.min(np.stack(list(drive_report(many).values())), axis=0)
-    built = 0
+    built = folded = 0
     for k in range(n):
         try:
             one = design_drive(DriveSpec(), tip=tuple(tips[k]), beak_rot=rots[k], pin_diameter=6.0,
                                **common)
         except ConfigError:
             assert fault[k] in FAULTS
+            continue
+        if fault[k] == 3:
+            folded += 1
+            assert min(drive_report(one).values()) < one.spec.transmission_limit
             continue
         assert fault[k] == 0
         assert min(drive_report(one).values()) == pytest.approx(worst[k], abs=1e-9)
