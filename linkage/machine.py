@@ -69,6 +69,9 @@ class MachineConfig:
     target_safety: float = 1.5
     samples: int = 720
     drop_height: float | None = None
+    # not a key: build --synth sets it, so that drop_height is a least value the synthesised
+    # planter may raise (the picker is placed from it; no other part depends on it)
+    drop_height_at_least: bool = False
     arrival_window: float = 0.05
     picker_D: tuple | None = None
     reach_tolerance: float = 1.0

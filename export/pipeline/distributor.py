@@ -8,6 +8,7 @@ phase error budget) and ``pots`` (the six paths, times and margins), one verdict
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -51,6 +52,11 @@ def plan_distributor(mech, mc, chain, dcfg, check, receive_target: int, closed) 
         need = design_distributor(dcfg, pot, claw_z, receive_point=(p3[0], p3[1], zc),
                                   beak_period=beak_period, floor_min=floor_min)[0]
         h_min = need.throw_pot_bottom + lift - float(p3[1])
+        if mc.drop_height_at_least:             # a synthesised planter stands higher
+            raised = math.ceil(h_min * 10.0) / 10.0
+            return plan_distributor(mech, replace(mc, drop_height=raised, drop_height_at_least=False), chain, dcfg, check,
+                                    receive_target, closed) | {"drop_height_raised_from":
+                                                               mc.drop_height}
         raise ConfigError("machine.drop_height", mc.drop_height,
                           f"at least {h_min:.1f} mm with the [distributor]: the claw tip at the "
                           f"throw above the beak opening must clear the guide over the "

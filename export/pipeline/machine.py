@@ -186,6 +186,11 @@ def plan_handover(mech, mc, chain):
     half = 0.5 * mc.guide_width
     top, who = sweep_top(planter, float(p3[0]), half, (zc - half, zc + half))
     h_min = top + mc.guide_clearance - float(p3[1])
+    if h < h_min and mc.drop_height_at_least:     # a synthesised planter stands higher
+        raised = plan_handover(mech, replace(mc, drop_height=math.ceil(h_min * 10.0) / 10.0,
+                                               drop_height_at_least=False),
+                               chain)
+        return raised | {"drop_height_raised_from": h}
     if h < h_min:
         raise ConfigError("machine.drop_height", h,
                           f"at least {h_min:.1f} mm: a lower drop point puts the seedling guide "
@@ -210,6 +215,7 @@ def plan_handover(mech, mc, chain):
 def handover_summary(ho: dict) -> dict:
     pl, ar, lay = ho["placement"], ho["arrival"], ho["layout"]
     return {"drop_height_mm": pl.drop_height, "drop_height_min_mm": json_number(ho["h_min"], 3),
+            "drop_height_raised_from_mm": ho.get("drop_height_raised_from"),
             "receive_point_mm": [json_number(v, 4) for v in pl.receive_point],
             "drop_point_mm": [json_number(v, 4) for v in pl.drop_point],
             "picker_D_mm": [json_number(v, 4) for v in pl.picker_origin], "picker_dz_mm": json_number(lay.dz, 4),
@@ -345,6 +351,7 @@ def _through_distributor(settings, mech, mc, ch, dcfg):
     ho = {"placement": replace(pl, receive_point=receive), "layout": lay, "receive_target": rt,
           "sweep_top": plan["floor_over"][0], "closed_turn": plan["closed_turn"], "plan": plan}
     s = {"drop_height_mm": json_number(plan["drop_height"], 4),
+         "drop_height_raised_from_mm": plan.get("drop_height_raised_from"),
          "receive_point_mm": [json_number(v, 4) for v in receive],
          "drop_point_mm": [json_number(v, 4) for v in pl.drop_point],
          "picker_D_mm": [json_number(v, 4) for v in pl.picker_origin],
@@ -371,6 +378,8 @@ def handover_plan(settings, mech, mc, ch):
 def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dict]:
     """Placement, arrival (direct or through the distributor), combined sweep and GLB;
     (result, verdicts)."""
+    if ctx.synth and mc.drop_height is not None:   # the config's was for the seed's planter
+        mc = replace(mc, drop_height_at_least=True)
     ho, s, verdicts = handover_plan(ctx.design_settings, mech, mc, ch)
     ctx.distributor = ho.get("plan")
     lay = ho["layout"]

@@ -26,7 +26,7 @@ def distributor_handover_section(h, sweep_block: str) -> str:
              "its own motor, locked to an encoder on the carrier by a controller whose "
              "following error must stay inside the budget below")
     return ("\n### Hand-over: guide and distributor\n\n"
-            f"The claws throw {len(s['pots'])} pots at once; a funnel under each claw (chute at "
+            f"{raised_text(s)}The claws throw {len(s['pots'])} pots at once; a funnel under each claw (chute at "
             f"least {d.cfg.chute_angle:g} deg, friction {d.cfg.friction:g}) takes its pot to one "
             f"of {d.cups} bottomless cups (bore {d.bore:g} mm) on a turntable of pitch radius "
             f"{d.radius:.1f} mm about a vertical axis at ({d.center[0]:.1f}, z {d.center[1]:.1f}) mm, "
@@ -54,3 +54,12 @@ def distributor_handover_section(h, sweep_block: str) -> str:
             + ("; the animation turns it at its speed ratios over one crank turn, the pots of "
                "this throw and the one before on their way:\n\n"
                "![the machine](machine/handover.gif)\n" if h.animation else ".\n"))
+
+
+def raised_text(s: dict) -> str:
+    """A sentence, when the hand-over's drop height was raised for a synthesised planter."""
+    was = s.get("drop_height_raised_from_mm")
+    return "" if was is None else (f"The drop height is {s['drop_height_mm']:.1f} mm, raised from "
+                                   f"the config's {was:g} mm: the synthesised planter stands "
+                                   f"higher, and build --synth takes [machine] drop_height as a "
+                                   f"least value. ")

@@ -2,7 +2,7 @@
 rendered from the machine stage's result (:mod:`export.pipeline.machine`)."""
 from __future__ import annotations
 
-from export.report.distributor import distributor_handover_section
+from export.report.distributor import distributor_handover_section, raised_text
 from export.report.duckbill_spring import duckbill_spring_block
 
 
@@ -153,7 +153,7 @@ def handover_section(h) -> str:
         return distributor_handover_section(h, _sweep_block(h.sweep, ho["layout"].ratio))
     ar, lay, rt = ho["arrival"], ho["layout"], ho["receive_target"]
     return ("\n### Hand-over\n\n"
-            f"The claw releases the seedling at the throw {s['drop_height_mm']:g} mm above the beak "
+            f"{raised_text(s)}The claw releases the seedling at the throw {s['drop_height_mm']:g} mm above the beak "
             f"opening at target {rt} ({s['receive_point_mm'][0]:.2f}, {s['receive_point_mm'][1]:.2f}) mm "
             f"(at least {s['drop_height_min_mm']:.1f} mm keeps the seedling guide out of the sweep of "
             f"{ho['sweep_top_part']}): the picker's D goes to ({s['picker_D_mm'][0]:.2f}, "
