@@ -101,6 +101,25 @@ def test_drop_point_inside_the_planter_sweep_is_refused(seed):
     assert f"short by {h_min - 50.0:.1f} mm" in text
 
 
+def test_a_synthesised_planter_raises_a_short_drop_height_to_the_least(seed):
+    """build --synth takes [machine] drop_height as a least value (the config's was chosen for
+    the seed's planter): short, it is raised to the least that clears the guide (0.1 mm up),
+    said in the plan; never lowered; and a user's own build still refuses it."""
+    from dataclasses import replace
+    from export.pipeline.machine import plan_handover
+    h_min = _plan(seed)["h_min"]
+    cfg, mech = seed
+    data = dict(cfg["machine"], drop_height=50.0)
+    mc = replace(machine_config_from_table(Table(data, "machine")), drop_height_at_least=True)
+    ch = speed_chain(mc.forward_speed, mech.planter.cfg.case.S0, mech.picker.design.claws,
+                     mech.picker.design.speed_rpm)
+    ho = plan_handover(mech, mc, ch)
+    assert ho["drop_height_raised_from"] == 50.0
+    assert ho["placement"].drop_height == pytest.approx(math.ceil(h_min * 10.0) / 10.0)
+    high = plan_handover(mech, replace(mc, drop_height=200.0), ch)
+    assert "drop_height_raised_from" not in high and high["placement"].drop_height == 200.0
+
+
 def test_picker_pivot_that_cannot_reach_the_drop_point_is_refused(seed):
     D = _plan(seed)["placement"].picker_origin
     ok = _plan(seed, picker_D=[D[0] + 0.5, D[1]])
