@@ -259,10 +259,17 @@ def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive
                        center[1] + R * np.sin(np.radians(ang))], axis=1)
         x_claw = float(xz[:, 0].mean())
         runs = np.hypot(xz[:, 0] - x_claw, xz[:, 1] - claw_z[order])
-        tops = outlet_top + runs * tan_min            # every chute at the least angle
-        # the back wall stands half a channel up-slope of the landing point: the highest edge
-        back = (0.5 * (pot.top_diameter + cfg.outlet_clearance) + FUNNEL_SHEET) * tan_min
-        mouth_y = float(tops.max()) + back + cfg.hopper_height
+        # the back wall stands half a channel up-slope of the landing point: the funnel's
+        # highest edge.  The longest chute at the least angle sets it (and so the throw
+        # height); every shorter chute is raised, steeper, until its back wall's rim is as
+        # high: its hopper then stands above the outer chutes converging under it (each at its
+        # own least angle, the seed's funnels 1/2 and 5/6 overlapped by 486 and 606 mm^3)
+        back = 0.5 * (pot.top_diameter + cfg.outlet_clearance) + FUNNEL_SHEET
+        rim = outlet_top + float(runs.max() + back) * tan_min
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tops = np.where(runs > 1e-9, (rim + back * outlet_top / runs) / (1.0 + back / runs),
+                            outlet_top)
+        mouth_y = rim + cfg.hopper_height
         lowest = mouth_y + cfg.mouth_gap
         pb = lowest if throw_pot_bottom is None else float(throw_pot_bottom)
         if pb < lowest - 1e-9:

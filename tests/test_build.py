@@ -199,6 +199,13 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
     planter, picker = 14 + 2 * 13, 8 + 6
     assert ho["check"]["clean"] is True
     assert ho["check"]["pairs"] == planter * picker + 10 * (planter + picker)
+    # check/check.json lists that sweep ("machine") and the distributor's parts against each
+    # other in 3-D ("distributor": 45 pairs of its 10 parts, the cups in the turntable joined)
+    check = json.loads((out / "check" / "check.json").read_text())
+    swept = [p["mechanism"] for p in check["pairs"]]
+    assert swept.count("machine") == ho["check"]["pairs"] and swept.count("distributor") == 44
+    assert {"machine", "distributor"} <= {s["mechanism"] for s in check["sweeps"]}
+    assert check["clean"] is True and not check["collisions"]
     assert len(ho["pots"]) == 6 and all(p["ok"] for p in ho["pots"])
     assert sorted(p["beak_pass"] for p in ho["pots"]) == list(range(1, 7))
     assert ho["drop_point_mm"][1] - ho["receive_point_mm"][1] == pytest.approx(510.0, abs=1e-3)

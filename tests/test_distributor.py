@@ -123,6 +123,35 @@ def test_parts_are_one_body_each_and_posed_rigidly():
         assert lo[2] == pytest.approx(z - 0.5 * d.cup_outer, abs=0.1)
 
 
+def test_the_distributor_check_puts_its_parts_against_each_other():
+    """The check stage's "distributor" sweep: every pair of the ten parts (turntable, cups,
+    floor, frame, six funnels) but the cups in the turntable, in 3-D; the design's gaps read
+    back from the solids (cups over the floor: floor_gap; outlets over the cups: outlet_gap;
+    the frame beside the turntable: FRAME_GAP) and the funnels clear of each other (with each
+    chute at its own least angle the seed's funnels 1/2 and 5/6 overlapped by 486 and
+    606 mm^3).  Outlets standing on the cups are a collision of each funnel with the cups."""
+    from export.interference.distributor import check_distributor
+    from export.parts.config import CheckConfig
+    from export.parts.distributor import FRAME_GAP
+    d, _ = _design()
+    r = check_distributor(d, file_parts(d, "steel S235"), CheckConfig())
+    assert len(r.pairs) == 44 and [(a, b) for a, b, _ in r.excluded] == \
+        [("distributor.turntable", "distributor.cups")]
+    gap = {(p.a, p.b): p.min_clearance for p in r.pairs}
+    assert gap["distributor.cups", "distributor.floor"] == pytest.approx(d.cfg.floor_gap, abs=1e-6)
+    assert gap["distributor.turntable", "distributor.frame"] == pytest.approx(FRAME_GAP, abs=0.01)
+    funnels = [f"distributor.funnel_{k}" for k in range(1, 7)]
+    for f in funnels:
+        assert gap["distributor.cups", f] == pytest.approx(d.cfg.outlet_gap, abs=1e-6)
+    between = [gap[a, b] for a, b in gap if a in funnels and b in funnels]
+    assert len(between) == 15 and min(between) > 3.0          # least 3.53 mm here (5 / 6)
+    assert r.clean
+    d0, _ = _design(outlet_gap=0.0)
+    r0 = check_distributor(d0, file_parts(d0, "steel S235"), CheckConfig())
+    assert not r0.clean
+    assert {(p.a, p.b) for p in r0.collisions} == {("distributor.cups", f) for f in funnels}
+
+
 def _seed():
     return parse_toml(example_text("seed"))
 

@@ -69,6 +69,8 @@ class SweepResult:
     stats: dict = field(default_factory=dict)
     angles: np.ndarray | None = None    # (K,) angles of the curves (deg), a subset of the sweep's
     curves: dict = field(default_factory=dict)         # tightest same-layer pair -> (K,) mm
+    resolution: str = ("exact (sweep outlines within sweep_tolerance) up to refine_below; "
+                       "pairs marked approximate to 5 %")
 
     @property
     def collisions(self) -> list:

@@ -198,6 +198,26 @@ def sweep_parts(d, parts: list[Part]) -> list[Part]:
     return out
 
 
+def revolved_envelopes(d, parts: list[Part]) -> list:
+    """(name, 3-D solid) of the distributor in the machine frame for its own interference
+    check: the turntable and the cups as the solids of their revolution about the axis (the
+    disc without its cup holes; the annulus the cups sweep, between their bottom and top), the
+    floor, the frame and the funnels as posed."""
+    cx, cz = d.center
+    r_in, r_out = d.radius - 0.5 * d.cup_outer, d.radius + 0.5 * d.cup_outer
+    disc = Profile((circle_ring((0.0, 0.0), disc_radius(d)),
+                    circle_ring((0.0, 0.0), 0.5 * SHAFT_BORE)[::-1]))
+    annulus = Profile((circle_ring((0.0, 0.0), r_out), circle_ring((0.0, 0.0), r_in)[::-1]))
+    turning = []
+    for name, profile, (y0, y1) in (("distributor.turntable", disc, d.turntable_y),
+                                    ("distributor.cups", annulus, (d.cup_bottom, d.cup_top))):
+        solid = Prism(profile, 0.0, y1 - y0).solid()
+        turning.append((name, kernel.transformed(solid, _axis_to_y(cx, y0, cz))))
+    fixed = [(n, s) for n, s, _ in posed_solids(d, parts, 0.0)
+             if n != "distributor.turntable" and not n.startswith("distributor.cup_")]
+    return turning + fixed
+
+
 def pot_part(d, k: int) -> Part:
     """Pot k for the animation: its side view (top diameter x height about its centre)."""
     r, h = 0.5 * d.pot.top_diameter, 0.5 * d.pot.height

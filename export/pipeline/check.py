@@ -65,8 +65,7 @@ class CheckReport:
                 "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
                             "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
                             "contact_tolerance": r.contact_tolerance,
-                            "resolution": "exact (sweep outlines within sweep_tolerance) up to "
-                                          "refine_below; pairs marked approximate to 5 %"}
+                            "resolution": r.resolution}
                            for r in self.results]}
 
     def text(self) -> str:
@@ -210,10 +209,20 @@ class CheckResult(StageResult):
 
 
 def stage_check(ctx: BuildContext) -> CheckResult:
-    """Interference: every pair of parts not joined, over a full cycle of each mechanism."""
+    """Interference: every pair of parts not joined, over a full cycle of each mechanism; the
+    guide and distributor's parts against each other (3-D, :mod:`export.interference.
+    distributor`); and the machine stage's sweep of the picker, the distributor and the planter
+    together over a crank turn, when it ran."""
     from export.plots import plot_clearances            # matplotlib: loaded only to draw
     report = check(ctx.mechanisms, ctx.poses, curves=True, gear_verification=ctx.gear_verification,
                    ahead=ctx.check_ahead)
+    if ctx.distributor is not None:
+        from export.interference.distributor import check_distributor
+        plan = ctx.distributor
+        report.results.append(check_distributor(plan["distributor"], plan["parts"],
+                                                ctx.mechanisms.check))
+    if ctx.machine_sweep is not None:
+        report.results.append(ctx.machine_sweep)
     data = untimed(report)
     write_json(ctx.register("check/check.json"), data)
     workers.in_background(plot_clearances, ctx.register("check/clearance.png"), report.results)

@@ -88,6 +88,7 @@ class BuildContext:
     gear_verification: object = None                # the gears stage's checks on the shipped
     #                    DXFs (tuple), or NotVerified (export.interference.checks), or None
     distributor: dict | None = None                 # the machine stage's distributor plan
+    machine_sweep: object = None                    # its combined sweep (SweepResult), in check/
     check_ahead: dict | None = None                 # the check's sweeps, started by the parts stage
     _mechanisms: Mechanisms | None = None
     _design_settings: BuildConfig | None = None

@@ -307,7 +307,8 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
 
 
 def _combined_sweep(mech, lay, s: dict):
-    """Both mechanisms together over a crank turn: (verdicts, (clean, poses, tightest))."""
+    """Both mechanisms together over a crank turn: (SweepResult, (clean, poses, tightest)).
+    Its verdict is the check stage's (check/check.json lists its pairs as "machine")."""
     res = check_machine(mech, lay, mech.check.poses)
     data = res.pairs
     tight = sorted(data, key=lambda p: p.min_clearance)[:8]
@@ -316,12 +317,7 @@ def _combined_sweep(mech, lay, s: dict):
                                 "crank_turn": json_number(p.angle, 4)} for p in tight],
                   "collisions": [{"a": p.a, "b": p.b, "ranges": [c.as_dict() for c in p.collisions]}
                                  for p in res.collisions]}
-    best = tight[0] if tight else None
-    who = "picker, distributor and planter" if lay.extra else "picker and planter"
-    verdicts = {f"no interference between {who} over a crank turn ({len(data)} pairs"
-                + (f"; smallest {best.min_clearance:.2f} mm, {best.a} / {best.b})" if best else ")"):
-                res.clean}
-    return verdicts, (res.clean, mech.check.poses, tuple(tight))
+    return res, (res.clean, mech.check.poses, tuple(tight))
 
 
 def _direct_drop(mech, mc, ch):
@@ -391,8 +387,7 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dic
         workers.in_background(handover_gif, ctx.register("machine/handover.gif"), mech, lay)
     sweep = None
     if mech.check.planter and mech.check.picker:
-        sweep_verdicts, sweep = _combined_sweep(mech, lay, s)
-        verdicts.update(sweep_verdicts)
+        ctx.machine_sweep, sweep = _combined_sweep(mech, lay, s)
     write_json(ctx.register("machine/handover.json"), s)
     return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep,
                           animation=ctx.animation), verdicts
