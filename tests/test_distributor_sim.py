@@ -197,3 +197,57 @@ def test_every_pot_lands_in_its_cup_and_every_cup_empties_into_a_closed_beak(mac
     print("\nsimulated margins: cup %.2f mm, beak %.2f mm in plane, %.2f across, closed %.1f deg"
           % (min(a["cup_margin"] for a in arr), min(a["inplane"] for a in arr),
              min(a["across"] for a in arr), min(a["closed"] for a in arr)))
+
+
+def _animated_layout(mech, plan):
+    """The machine layout the build's handover GIF draws (export.pipeline.machine)."""
+    from dataclasses import replace
+    from export.parts.distributor import sweep_parts
+    from export.pipeline.distributor import distributor_animation
+    plan = dict(plan, parts=file_parts(plan["distributor"], "steel S235"))
+    return replace(plan["layout"], extra=tuple(sweep_parts(plan["distributor"], plan["parts"])),
+                   **distributor_animation(mech, plan))
+
+
+def test_the_gif_shows_every_claws_pot_on_each_leg_of_its_way(machine):
+    """machine/handover.gif's frames (handover_gif's default count over one crank turn): every
+    claw's pot (this throw's or the one before) is shown at the claw above the funnel mouths,
+    in its funnel, resting in its cup, falling between the floor and the beak, and in the beak;
+    the pots are drawn over the parts they pass through (in depth order, the funnels and cups
+    hid them: 115 pot-coloured pixels against 1321 at crank 20 deg on the seed)."""
+    import inspect
+    from export.parts.distributor import POT_COLOR
+    from export.parts.machine_layout import machine_parts, machine_poses
+    from export.pipeline.animation import handover_gif
+    from export.plots.animation import handover_frames, side_view_frames
+    mech, _, plan = machine
+    d = plan["distributor"]
+    lay = _animated_layout(mech, plan)
+    frames = inspect.signature(handover_gif).parameters["frames"].default
+    T = lay.pot_pose(360.0 * np.arange(frames) / frames)
+    h2 = 0.5 * d.pot.height
+    n = len(plan["paths"])
+    for k in range(n):
+        y = np.concatenate([T[f"pot_{k}"][:, 1, 2], T[f"pot_{n + k}"][:, 1, 2]])
+        shown = np.concatenate([T[f"pot_{k}"][:, 2, 2], T[f"pot_{n + k}"][:, 2, 2]]) == 1.0
+        y = y[shown]
+        legs = {"at the claw": y - h2 > d.mouth_y,
+                "in its funnel": (y - h2 > d.cup_top) & (y - h2 < d.mouth_y),
+                "in its cup": np.isclose(y - h2, d.floor_top),
+                "falling to the beak": (y - h2 < d.floor_top - d.cfg.plate_thickness)
+                & (y - h2 > d.receive_point[1]),
+                "in the beak": y - h2 < d.receive_point[1]}
+        assert all(m.any() for m in legs.values()), (k, {leg: int(m.sum()) for leg, m in legs.items()})
+    # drawn over the funnels and cups: the pots in the funnels at crank 20 deg show
+    a = np.array([20.0])
+    parts = machine_parts(mech, lay) + list(lay.pot_parts)
+    Tm = machine_poses(mech, lay)(a)
+    soil = mech.planter.cfg.case.soil_y
+
+    def pot_pixels(frame):
+        return int((np.abs(frame[..., :3].astype(int) - np.array(POT_COLOR[:3])).max(axis=-1)
+                    <= 3).sum())
+    drawn = pot_pixels(handover_frames(parts, Tm, a, lay.carrier_turn(a), soil)[0])
+    in_depth = pot_pixels(side_view_frames(sorted(parts, key=lambda p: p.z_range[0]), Tm, [""],
+                                           soil)[0])
+    assert drawn > 1000 and drawn > 4 * in_depth

@@ -113,8 +113,9 @@ def handover_frames(parts, T: dict, crank_turns, carrier_turns,
                     soil_y: float | None = None) -> list[np.ndarray]:
     """Both mechanisms at the hand-over: ``parts`` posed by ``T`` at each crank turn (deg),
     titled with it and the carrier turn (deg) the speed ratio gives; the soil line
-    ``soil_y`` (planter frame)."""
-    order = sorted(parts, key=lambda p: p.z_range[0])
+    ``soil_y`` (planter frame).  The pots (``pot_k``) are drawn last, over the funnels, cups
+    and jaws they pass through, so their journey shows."""
+    order = sorted(parts, key=lambda p: (p.name.startswith("pot_"), p.z_range[0]))
     titles = [f"crank {a:.1f} deg from the throw, carrier {(c + 180) % 360 - 180:+.1f} deg "
               "from target 1" for a, c in zip(crank_turns, carrier_turns)]
     return side_view_frames(order, T, titles, soil_y)
