@@ -301,6 +301,14 @@ def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: floa
     return _with(drv, swing_open=swing)
 
 
+def _beaks(d: DuckbillDrive, keep: np.ndarray) -> DuckbillDrive:
+    """The drive of the beaks ``keep`` selects, of a drive of :func:`design_drives`."""
+    n = np.shape(d.horn_offset)[0]
+    return _with(d, **{f: v[keep] for f in ("tip", "beak_rot", "horn_offset", "rod",
+                                             "rod_root", "phi0", "swing_open")
+                       if np.ndim(v := getattr(d, f)) and np.shape(v)[0] == n})
+
+
 def _with(d: DuckbillDrive, **kw) -> DuckbillDrive:
     from dataclasses import replace
     return replace(d, **kw)
@@ -322,18 +330,28 @@ def _inverse_swing(d: DuckbillDrive, delta: float) -> float:
 
 def _newton_swing(d: DuckbillDrive, delta: float, steps: int = 12) -> np.ndarray:
     """(N,) follower swing opening the jaws of a drive of N beaks to ``delta``: Newton's
-    iteration on the drive's own d delta/ds from the linear ratio's swing (a dozen calls
-    of the drive over every beak).  Nan where it leaves (0, 4 delta / ratio] or has not
-    converged to 1e-12 rad: the jaw loop folds on the way (a horn angle wrapping past
+    iteration on the drive's own d delta/ds from the linear ratio's swing, at most a dozen
+    steps, each beak only while its step exceeds 1e-13 rad (of the synthesis's first 400
+    designs, 376 still move after one step, 72 after four, none after eight: 12.1 -> 9.6 ms
+    CPU for the drive column).  Nan where it leaves (0, 4 delta / ratio] or has
+    not converged to 1e-12 rad: the jaw loop folds on the way (a horn angle wrapping past
     +-pi), and such a drive is refused.  Measured on 3000 random beaks: of 2919 drives
     :func:`design_drive` builds, Newton missed 279, whose smallest transmission angle
     is at most 27.8 deg, all below the default limit of 40."""
     hi = 4.0 * delta / max(d.r1 / d.r2, 1e-9)
     s = np.full(np.shape(d.horn_offset)[0], delta * d.r2 / d.r1)
+    live, sub = np.arange(s.size), d
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for _ in range(steps):
-            dl, slope = d.jaw_of_swing(s[:, None])
-            s = np.clip(s - (dl[:, 0] - delta) / slope[:, 0], 0.0, hi)
+            # only the beaks still moving: most converge in 4 steps, a folding one never
+            dl, slope = sub.jaw_of_swing(s[live][:, None])
+            new = np.clip(s[live] - (dl[:, 0] - delta) / slope[:, 0], 0.0, hi)
+            moving = np.abs(new - s[live]) > 1e-13
+            s[live] = new
+            if not moving.all():
+                live, sub = live[moving], _beaks(sub, moving)
+            if not live.size:
+                break
         dl, _ = d.jaw_of_swing(s[:, None])
     good = np.isfinite(s) & (s > 0.0) & (np.abs(dl[:, 0] - delta) < 1e-12)
     return np.where(good, s, np.nan)
