@@ -32,8 +32,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from geargen.config import load_toml  # noqa: E402
 from geargen.planar import triangle_segment_distance  # noqa: E402
-from linkage import planter as P  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
+from linkage.planter_evaluation import GRID_SAMPLES  # noqa: E402
 from linkage import synthesis  # noqa: E402
 from linkage.release_surrogate import plan_release  # noqa: E402
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,  # noqa: E402
@@ -75,7 +75,7 @@ def straightforward_evaluation(x, case, n, settings):
     seg = np.linspace(knots[s - 1] - 2 * np.pi, knots[e - 1], 2001)
     arm = pb + Phi(seg) - beta(seg)
     swing = math.degrees(arm.max() - arm.min())
-    c = np.r_[np.linspace(0, 2 * np.pi, 4 * P.GRID_SAMPLES, endpoint=False), knots, knots - 1e-9]
+    c = np.r_[np.linspace(0, 2 * np.pi, 4 * GRID_SAMPLES, endpoint=False), knots, knots - 1e-9]
     i, di, ddi = 1 + g(np.mod(c, 2 * np.pi), 1), g(np.mod(c, 2 * np.pi), 2), g(np.mod(c, 2 * np.pi), 3)
     a = L1 / 2
     ks = []

@@ -61,7 +61,7 @@ class BoundRow:
 
 def bound_rows(case, bounds: PlanterBounds, metrics, k: int = 0) -> list[BoundRow]:
     """Every objective of ``case`` against its bound, for design ``k`` of ``metrics``
-    (:class:`linkage.planter.PlanterMetrics`); constraints have their own limits."""
+    (:class:`linkage.planter_evaluation.PlanterMetrics`); constraints have their own limits."""
     rows = []
     width = case.beak.width
     dev = bounds.deviation if bounds.deviation is not None else width / 2.0

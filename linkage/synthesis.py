@@ -1,7 +1,7 @@
 """Multi-objective synthesis of the planter under hybrid kinematic conditions (SPEC §1).
 
 A pymoo :class:`~pymoo.core.problem.Problem` that evaluates the whole
-population in one vectorised call of :func:`linkage.planter.evaluate_planter`
+population in one vectorised call of :func:`linkage.planter_evaluation.evaluate_planter`
 and writes the named arrays ``out["F"]`` and ``out["G"]`` (``G <= 0`` feasible).
 The design vector is ``[L1, L2, psi_a, psi_b, phi_1..phi_n, chi_1..chi_n]``
 in mm and degrees.  Requirements the config declares as objectives become
@@ -22,7 +22,8 @@ from pymoo.core.sampling import Sampling
 from pymoo.core.termination import Termination
 
 from geargen.config import ConfigError, Table
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, PlanterMetrics, evaluate_planter
+from linkage.planter import DesignBatch, PlanterCase, PlanterDesign
+from linkage.planter_evaluation import PlanterMetrics, evaluate_planter
 from linkage.release_check import ReleaseCheck, check_front, least_missing
 from linkage.release_surrogate import ReleasePlan, SampledRelease, sampled_release
 

@@ -40,7 +40,7 @@ def involute_deviation(xy, z, m, alpha_deg, phase_teeth=0.5):
 
 # --------------------------------------------------------------- the beak wedge, world frame
 # The synthesis takes the beak-arm clearance in the wedge's own frame
-# (linkage.planter._wedge_frame_values / _wedge_frame_distance); these put world-frame
+# (linkage.planter_clearance._wedge_frame_values / _wedge_frame_distance); these put world-frame
 # wedges (tip t, unit axis u from the arm towards the tip) and segments a-b into it.
 
 def in_wedge_frame(tx, ty, ux, uy, px, py):
@@ -52,7 +52,7 @@ def in_wedge_frame(tx, ty, ux, uy, px, py):
 
 def wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     """The exact wedge-segment distance, arrays of one shape."""
-    from linkage.planter import _wedge_frame_distance
+    from linkage.planter_clearance import _wedge_frame_distance
     return _wedge_frame_distance(*in_wedge_frame(tx, ty, ux, uy, ax, ay),
                                  *in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)
 
@@ -60,7 +60,7 @@ def wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
     """The screened smallest wedge-segment distance along axis 1, per design (N,); segment
     ends (N, M) or (N, 1) per-design constants."""
-    from linkage.planter import _wedge_frame_values
+    from linkage.planter_clearance import _wedge_frame_values
     return _wedge_frame_values(*in_wedge_frame(tx, ty, ux, uy, ax, ay),
                                *in_wedge_frame(tx, ty, ux, uy, bx, by), length, width)[0]
 

@@ -354,7 +354,8 @@ def test_twice_the_poses_finds_the_same_minima(seed_mech):
 def test_planter_model_branch_clearance_agrees_with_the_part_sweep(seed_report, seed_mech):
     # The synthesis's constraint (beak wedge to the other arm's centreline) and the
     # part sweep (beak solid to the arm solid) differ by the arm's half width.
-    from linkage.planter import DesignBatch, evaluate_planter
+    from linkage.planter import DesignBatch
+    from linkage.planter_evaluation import evaluate_planter
     model = seed_mech.planter
     from linkage.planter_config import planter_config
     cfg = planter_config(load_toml(SEED))

@@ -1,10 +1,10 @@
-"""The screened beak-arm clearance (linkage.planter._wedge_frame_values, on the
+"""The screened beak-arm clearance (linkage.planter_clearance._wedge_frame_values, on the
 synthesis's grid) against evaluating every sample."""
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from geargen.planar import triangle_segment_distance
-from linkage.planter import wedge_circle
+from linkage.planter_clearance import wedge_circle
 from tests.helpers import min_wedge_segment_distance, wedge_segment_distance
 
 

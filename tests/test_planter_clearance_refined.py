@@ -8,10 +8,11 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from geargen.pitch import turn_samples
-from linkage import planter as P
 from geargen.planar import triangle_segment_distance
-from linkage.planter import (beak_axis_angle, beak_corners, evaluate_planter, planter_pose,
-                             second_branch_chi)
+from geargen.transmission import second_branch_chi
+from linkage import planter_clearance as C
+from linkage.planter import beak_axis_angle, beak_corners, planter_pose
+from linkage.planter_evaluation import evaluate_planter
 from linkage.planter_config import planter_config
 from tests.helpers import in_wedge_frame
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
@@ -81,7 +82,7 @@ def test_grid_minimum_alone_misses_the_clearance(population, monkeypatch):
     """Without the refinement the same designs read far too much clearance: the
     refinement is what the test above measures."""
     cfg, batch, got, ref = population
-    monkeypatch.setattr(P, "_refined_clearance", lambda *a: np.inf)
+    monkeypatch.setattr(C, "_refined_clearance", lambda *a: np.inf)
     with np.errstate(all="ignore"):
         grid_only = evaluate_planter(cfg.case, batch, with_hole=False).branch_clearance
     assert np.all(got <= grid_only)
@@ -113,10 +114,10 @@ def test_row_estimates_find_a_v_s_corner_and_a_smooth_minimum(seed, step):
     s = centre[:, None, :] + np.arange(-2, 3)[None, :, None] * step     # (3, 5, 2)
     lw, rw, fl, st_ = (v[:, None, :] for v in (left, right, floor, star))
     v_row = fl + np.where(s < st_, lw * (st_ - s), rw * (s - st_))
-    _, kink = P._row_estimates(v_row, centre, step)
+    _, kink = C._row_estimates(v_row, centre, step)
     assert np.allclose(kink, star, rtol=0, atol=1e-9 * step + 1e-12)
     smooth = np.sqrt(fl ** 2 + (lw * (s - st_)) ** 2)
-    vertex, _ = P._row_estimates(smooth, centre, step)
+    vertex, _ = C._row_estimates(smooth, centre, step)
     assert np.allclose(vertex, star, rtol=0, atol=1e-9)
 
 
@@ -130,7 +131,7 @@ def test_arm_frame_puts_the_other_arm_where_the_world_frame_does(planter_example
                                              psi_a=-50.0, psi_b=-95.0, phi=(50, 160, 270),
                                              chi=(55, 150, 250)) for _ in range(4)))
     kappa = rng.uniform(-7, 7, (4, 1))
-    frame = P._ArmFrame.of(designs, cfg.case.beak, kappa)
+    frame = C._ArmFrame.of(designs, cfg.case.beak, kappa)
     rho1, rho2 = rng.uniform(-20, 20, (2, 4, 6))
     ends = frame.ends(rho1, rho1 - rho2)
     L1, L2, ell = designs.L1[:, None], designs.L2[:, None], cfg.case.beak.length

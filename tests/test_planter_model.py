@@ -11,9 +11,10 @@ from scipy.optimize import brentq
 from geargen.pitch import (idler_pitch_curve, pair_convexity, perimeter, sun_pitch_curve,
                            turn_samples)
 from geargen.transmission import TWO_PI, PeriodicSplineLaw
+from geargen.transmission import second_branch_chi
 from linkage import planter as P
-from linkage.planter import (DesignBatch, PlanterDesign, evaluate_planter, planter_pose,
-                             second_branch_chi)
+from linkage.planter import DesignBatch, PlanterDesign, planter_pose
+from linkage.planter_evaluation import evaluate_planter
 from linkage.planter_config import planter_config
 
 TOL = 0.02  # SPEC: a correct implementation reproduces the numbers to +-0.02 (mm, deg)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from geargen.config import load_toml
-from linkage.planter import DesignBatch, evaluate_planter
+from linkage.planter import DesignBatch
+from linkage.planter_evaluation import evaluate_planter
 from linkage.planter_config import planter_config
 from linkage.release_check import check_release
 from linkage.release_surrogate import (SENSES, SIGNS, plan_release, planned_timing,

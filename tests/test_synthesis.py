@@ -57,7 +57,7 @@ def test_the_problem_skips_only_metrics_it_does_not_read(planter_example, object
     """The synthesis leaves out the path's height and (unless an objective) the radii of
     curvature: F and G are bit for bit those of the full evaluation."""
     from dataclasses import replace
-    from linkage.planter import evaluate_planter
+    from linkage.planter_evaluation import evaluate_planter
     from linkage.synthesis import batch_from_vectors
     cfg = planter_config(planter_example)
     problem = PlanterProblem(cfg.case, cfg.design.knots,

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 from export.formats.json import json_number
-from linkage.planter import DesignBatch, PlanterMetrics, evaluate_planter
+from linkage.planter import DesignBatch
+from linkage.planter_evaluation import PlanterMetrics, evaluate_planter
 from linkage.planter_bounds import bound_rows
 from linkage.planter_config import PlanterConfig
 
