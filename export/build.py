@@ -94,9 +94,11 @@ def stages_to_run(config: dict, stages=None) -> list[tuple[str, Callable]]:
             if name not in STAGE_NEEDS or any(key in config for key in STAGE_NEEDS[name])]
 
 #: Each stage's usual share of a seed build's time, for the estimate of the time left
-#: (measured on the seed case, manifold3d 3.5 and 4.0, 2 cores: stage times of two builds).
-STAGE_WEIGHTS = {"planter": 0.03, "duckbill": 0.02, "picker": 0.02, "machine": 0.20,
-                 "parts": 0.14, "gears": 0.11, "assembly": 0.12, "interference check": 0.36}
+#: (the seed build of 08feb9a, manifold3d 4.0, 2 cores at load 9: 1.7, 18.4, 4.3, 67.0,
+#: 120.2, 41.9, 33.8 and 9.9 s; the check's sweeps run during the parts stage, so the
+#: check itself is short).
+STAGE_WEIGHTS = {"planter": 0.01, "duckbill": 0.06, "picker": 0.01, "machine": 0.23,
+                 "parts": 0.40, "gears": 0.14, "assembly": 0.11, "interference check": 0.03}
 
 
 def stage_weights(settings, synth: bool) -> dict:
