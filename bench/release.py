@@ -47,7 +47,7 @@ def collect(cfg, plan, settings):
         seen_G.append(np.array(out["G"]))
     PlanterProblem._evaluate = recording
     exact = synthesis.exact_release_checks
-    synthesis.exact_release_checks = lambda problem, X: None      # the designs are checked below
+    synthesis.exact_release_checks = lambda problem, X, **_: None      # the designs are checked below
     try:
         result = run_synthesis(cfg.case, cfg.design.knots, settings, release=plan)
     finally:

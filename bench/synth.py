@@ -211,7 +211,7 @@ def floor(cfg, n, repeat, release=None):
     for k in range(repeat):
         spent[0] = 0.0
         PlanterProblem._evaluate = timed
-        synthesis.exact_release_checks = lambda problem, X: None     # see the docstring
+        synthesis.exact_release_checks = lambda problem, X, **_: None     # see the docstring
         try:
             t, w = time.process_time(), time.perf_counter()
             r = run_synthesis(cfg.case, n, settings, release=release)

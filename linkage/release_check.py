@@ -87,21 +87,21 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
 
 
 def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesign],
-                sampled: SampledRelease) -> tuple[ReleaseCheck, ...]:
+                sampled: SampledRelease, map_fn=map) -> tuple[ReleaseCheck, ...]:
     """The exact check of each design in the carrier sense its sampled release kept,
     released where that planned, and in the other sense where that fails: the passing
-    one (else the first) is kept."""
-    out = []
-    for k, design in enumerate(designs):
+    one (else the first) is kept.  ``map_fn(fn, items)``: how the designs are spread
+    (the build passes its fork_map over both cores; each design's check is its own)."""
+    def one(k: int) -> ReleaseCheck:
         first = int(sampled.best[k])
         kept = None
         for e in (first, 1 - first):
-            c = check_release(plan, case, design, SENSES[e], float(sampled.chi[k, e]))
+            c = check_release(plan, case, designs[k], SENSES[e], float(sampled.chi[k, e]))
             kept = c if kept is None or c.passes else kept
             if c.passes:
                 break
-        out.append(kept)
-    return tuple(out)
+        return kept
+    return tuple(map_fn(one, range(len(designs))))
 
 
 def least_missing(checks) -> list[tuple[str, float | None]]:

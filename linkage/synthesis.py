@@ -545,12 +545,13 @@ def reevaluate(problem: PlanterProblem, X: np.ndarray
     return F, G, miss
 
 
-def exact_release_checks(problem: PlanterProblem, X: np.ndarray) -> tuple[ReleaseCheck, ...]:
+def exact_release_checks(problem: PlanterProblem, X: np.ndarray, map_fn=map
+                         ) -> tuple[ReleaseCheck, ...]:
     """The exact release check of each design (:func:`linkage.release_check.check_front`)."""
     with np.errstate(all="ignore"):
         sampled = problem.metrics(X).release
     return check_front(problem.release, problem.case,
-                       [design_from_vector(x, problem.n) for x in X], sampled)
+                       [design_from_vector(x, problem.n) for x in X], sampled, map_fn)
 
 
 def select_design(F_min: np.ndarray, weights=None) -> int:
@@ -569,12 +570,14 @@ def select_design(F_min: np.ndarray, weights=None) -> int:
 
 
 def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
-                  progress_stream=None, release: ReleasePlan | None = None) -> SynthesisResult:
+                  progress_stream=None, release: ReleasePlan | None = None,
+                  map_fn=map) -> SynthesisResult:
     """Run the GA; return the Pareto set and the chosen design.
 
     With a ``release`` plan the GA's constraints include the sampled release, every
     reported design is checked exactly (:func:`linkage.release_check.check_release`) and
-    the design is chosen among those that pass.
+    the design is chosen among those that pass; ``map_fn(fn, items)`` spreads those checks
+    (the command line's export.workers.fork_map: both cores).
 
     No files are touched and no process setting is changed: a command line that wants
     the faster heap calls :func:`linkage.heap.keep_freed_memory` itself (``geargen`` does).
@@ -621,7 +624,7 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
         X, F, G, CV, miss = X[keep], F[keep], G[keep], CV[keep], miss[keep]
     order = np.lexsort(tuple(X.T[::-1]) + (F[:, 0],))   # by objective 1, ties by design
     X, F, G, CV, miss = X[order], F[order], G[order], CV[order], miss[order]
-    checks = None if release is None else exact_release_checks(problem, X)
+    checks = None if release is None else exact_release_checks(problem, X, map_fn=map_fn)
     passed = np.ones(len(X), bool) if checks is None else np.array([c.passes for c in checks])
     if feasible and passed.any():
         # The choice is made among the designs that pass the exact release check and

@@ -43,7 +43,7 @@ def small_run(example):
     cfg = planter_config(example)
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     real = synthesis.exact_release_checks
-    synthesis.exact_release_checks = lambda problem, X: tuple(
+    synthesis.exact_release_checks = lambda problem, X, **_: tuple(
         _check(2.0 if k % 2 else 0.5 - 0.01 * k, SENSES[k % 2]) for k in range(len(X)))
     try:
         yield cfg, run_synthesis(cfg.case, cfg.design.knots, SMALL_RUN,
@@ -75,7 +75,7 @@ def test_no_design_passing_is_exit_1_naming_the_requirement_and_the_miss(planter
     cfg = planter_config(planter_example)
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     real = synthesis.exact_release_checks
-    synthesis.exact_release_checks = lambda problem, X: tuple(
+    synthesis.exact_release_checks = lambda problem, X, **_: tuple(
         _check(0.25 if k == 1 else 0.1) for k in range(len(X)))
     try:
         r = run_synthesis(cfg.case, cfg.design.knots, SMALL_RUN,

@@ -9,6 +9,7 @@ import csv
 import io
 from pathlib import Path
 
+from export import workers
 from export.config import build_config, check_synthesis_reach
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.tables import dumps
@@ -136,8 +137,9 @@ def synthesise(config: dict, overrides: dict | None = None, stream=None
         from export.progress import PrefixedStream
         stream = PrefixedStream(stream, "synth: ")
     release = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
+    # the front's exact release checks (0.4 s each, 400 designs) on the build's jobs
     return cfg, run_synthesis(cfg.case, cfg.design.knots, settings, progress_stream=stream,
-                              release=release)
+                              release=release, map_fn=workers.fork_map)
 
 
 def synth_package(config: dict, out, overrides: dict | None = None, *, force: bool = False,
@@ -147,7 +149,7 @@ def synth_package(config: dict, out, overrides: dict | None = None, *, force: bo
     check_synthesis_reach(build_config(config, need="planter"))   # all of it, before the GA
     synthesis_config(config, overrides)               # the command-line overrides too
     out = check_output_dir(out, force=force)
-    with atomic_output_dir(out, force=force) as tmp:
+    with atomic_output_dir(out, force=force) as tmp, workers.using(None):
         cfg, result = synthesise(config, overrides, stream)
         write_synthesis(tmp, config, cfg, result)
     return out, summary(result)
