@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     from export.pipeline.mechanisms import load_mechanisms
     from geargen.config import load_toml
     from linkage.gear_rating import planter_gear_ratings
-    from linkage.loads import planter_loads
+    from linkage.planter_loads import planter_loads
     from linkage.soil import PRESET_CONE_INDEX, soil_preset
 
     data = load_toml(args.config)

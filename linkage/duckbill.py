@@ -568,7 +568,8 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     is returned with ``ok`` False.
     """
     from scipy.optimize import minimize_scalar  # here: the validator imports the module
-    from linkage.process import pot_rest_height, release_opening, sense_sign
+    from linkage.planter import sense_sign
+    from linkage.process import pot_rest_height, release_opening
     from linkage.seedling_config import Seedling
     seedling = Seedling() if seedling is None else seedling
     sense = sense_sign(case.carrier_sense) if sense is None else sense

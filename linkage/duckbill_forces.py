@@ -2,7 +2,7 @@
 the cam's contact (SPEC §1b; the model is described in :mod:`linkage.duckbill_spring`).
 
 One degree of freedom relative to the arm, the lever angle alpha; the arm's motion is
-prescribed by the carrier (:func:`linkage.loads.planter_motions`).  Generalised forces on
+prescribed by the carrier (:func:`linkage.planter_motions.planter_motions`).  Generalised forces on
 alpha by virtual work, with absolute accelerations.  Units: m, kg, s, N (inputs in mm).
 """
 from __future__ import annotations
@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from geargen.planar import perp, rotate
-from linkage.loads import MM, PlanarMotion, _moving_in, carrier_rate, planter_motions
+from linkage.planar_dynamics import MM, PlanarMotion, moving_in
+from linkage.planter_motions import carrier_rate, planter_motions
 from linkage.machine import GRAVITY
 from linkage.soil import SoilParams, jaw_face_pressure, soil_preset
 
@@ -117,7 +118,7 @@ def relative_poses(duck, alpha) -> dict:
 
 def _motion(arm: PlanarMotion, rp: RelPose, a1, a2, speed) -> PlanarMotion:
     """Absolute motion of a body on the arm; a1, a2: d alpha/dPhi, d2 alpha/dPhi2."""
-    return _moving_in(arm, rp.theta, rp.theta1 * a1, rp.theta2 * a1 ** 2 + rp.theta1 * a2,
+    return moving_in(arm, rp.theta, rp.theta1 * a1, rp.theta2 * a1 ** 2 + rp.theta1 * a2,
                       rp.r * MM, rp.r1 * MM * a1[:, None],
                       (rp.r2 * (a1 ** 2)[:, None] + rp.r1 * a2[:, None]) * MM, speed)
 
@@ -234,7 +235,7 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
 
     ``inertia``: part name -> BodyInertia (the follower, roller and jaws of branch k from the
     solids); the drive's bars from :func:`drive_masses`.  ``soil``: the ``[soil]`` model the
-    beak works in (default the tilled sandy loam preset, as :func:`linkage.loads.planter_loads`).
+    beak works in (default the tilled sandy loam preset, as :func:`linkage.planter_loads.planter_loads`).
     """
     soil = soil if soil is not None else soil_preset("tilled sandy loam")
     speed = carrier_rate(case, carrier_rpm)          # dPhi/dt: negative for a cw carrier

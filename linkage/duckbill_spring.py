@@ -34,7 +34,7 @@ at 10^6 cycles unpeened (Table 10-10) to a Gerber endurance S_e, then Gerber's f
 (eq. 10-60/10-61); the coil diameter under wind-up D' = N_b D / (N_b + theta/2pi) (eq. 10-53)
 must clear the pin by 10 %.  E = 196.5 GPa (Table 10-5).
 
-Units inside: m, kg, s, N (inputs mm converted), like :mod:`linkage.loads`.
+Units inside: m, kg, s, N (inputs mm converted), like :mod:`linkage.planar_dynamics`.
 """
 from __future__ import annotations
 

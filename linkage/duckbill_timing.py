@@ -38,7 +38,8 @@ from geargen.config import ConfigError
 from linkage.duckbill import (CamGeometry, DuckbillSpec, follower_pivot, cam_program,
                               check_pot_fits_beak, design_duckbill, duckbill_drive, jaw_geometry,
                               resolve_timing)
-from linkage.process import ProcessCheck, planting_process, process_checks, sense_sign
+from linkage.planter import sense_sign
+from linkage.process import ProcessCheck, planting_process, process_checks
 
 SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
 #: Coarse grid (deg): open_start after target 1, rise length, jaw angle above the needed one.

@@ -3,7 +3,7 @@
 Collects, for each distinct gear (the sun, the planets, the idlers; the two
 planets and the two idlers are the same parts with the same loads half a turn
 apart), every contact of the cycle from the mesh loads of
-:func:`linkage.loads.planter_loads`: the pitch-curve radius of curvature of the
+:func:`linkage.planter_loads.planter_loads`: the pitch-curve radius of curvature of the
 gear and its mate at the contact, the normal tooth force and the tooth at the
 contact, and rates them with :func:`geargen.strength.rate_gear`.
 
@@ -106,7 +106,7 @@ def planter_gear_ratings(loads, pair, materials: dict, *, face: float, pressure_
 
     Parameters
     ----------
-    loads : linkage.loads.PlanterLoads
+    loads : linkage.planter_loads.PlanterLoads
     pair : geargen.gears.GearPair (sun = planet shape, idler)
     """
     z, pitch = pair.teeth, pair.cutter.pitch

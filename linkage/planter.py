@@ -26,6 +26,20 @@ from geargen.pitch import turn_samples
 from geargen.transmission import TWO_PI, within_turn, PeriodicSplineLaw
 
 DEG = math.pi / 180.0
+#: The carrier's turn: "ccw" (+1: time runs with the idler angle chi; the beak enters the
+#: soil at target ``in_soil[0]`` and leaves at ``in_soil[1]``) or "cw" (-1: time runs
+#: against chi; it enters at ``in_soil[1]`` and leaves at ``in_soil[0]``: seed 000's
+#: Table 1, target 2 entry, target 4 exit).  The soil-frame curve R + S0 Phi / 2 pi d is
+#: the same set of points either way (the machine travels along ``d`` for "ccw" and along
+#: -d for "cw"); only its order in time differs (linkage.process).
+SENSES = ("cw", "ccw")
+
+
+def sense_sign(sense: str) -> int:
+    """+1 for "ccw" (time runs with chi), -1 for "cw"."""
+    if sense not in SENSES:
+        raise ValueError(f"carrier sense {sense!r}: one of {SENSES}")
+    return 1 if sense == "ccw" else -1
 
 
 @dataclass(frozen=True)

@@ -13,10 +13,9 @@ from geargen.config import ConfigError, Table, record_range
 from geargen.transmission import PeriodicSplineLaw
 from linkage.duckbill import DuckbillSpec
 from linkage.planter_bounds import PlanterBounds, planter_bounds_from_table
-from linkage.process import SENSES
-from linkage.seedling_config import Seedling, seedling_config
-from linkage.planter import (AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
+from linkage.planter import (SENSES, AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
                              PlanterCase, PlanterDesign, PositionTarget, ReleaseRequirement, SwingLimit)
+from linkage.seedling_config import Seedling, seedling_config
 
 #: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
 OTHER_PLANTER_KEYS = ("synthesis",)

@@ -5,14 +5,8 @@ Pure math on one planter design, its duckbill (cam and jaws as designed by
 
 Public API (kept stable; the synthesis calls it per design)
 -----------------------------------------------------------
-``SENSES``, ``sense_sign(sense)``
-    The carrier's turn: ``"ccw"`` (+1: time runs with the idler angle chi; the
-    beak enters the soil at target ``in_soil[0]`` and leaves at ``in_soil[1]``,
-    geargen's former sense) or ``"cw"`` (-1: time runs against chi; it enters
-    at ``in_soil[1]`` and leaves at ``in_soil[0]``: seed 000's Table 1, target 2
-    entry, target 4 exit).  The soil-frame curve R + S0 Phi / 2 pi d is the same
-    set of points either way (the machine travels along ``d`` for "ccw" and
-    along -d for "cw"); only its order in time differs.
+The carrier's turn, ``"ccw"`` (+1) or ``"cw"`` (-1), is the case's
+(``PlanterCase.carrier_sense``, ``SENSES`` and ``sense_sign`` in :mod:`linkage.planter`).
 ``pot_rest_height(jaws, seedling)``
     Height (mm, along the beak axis above the tip) where the pot's bottom rests
     in the closed beak: the wedge's inner width equals the bottom diameter.
@@ -54,7 +48,6 @@ from linkage.cam_laws import TWO_PI
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,  # noqa: F401
                              planter_pose, soil_frame)
 
-SENSES = ("cw", "ccw")
 #: deg of idler turn: a release this little before target 1 still counts as at it (the
 #: synthesis plans a release at target 1 1e-4 rad = 0.0057 deg early, where the tip is
 #: microns deeper, so that rounding never misses the planting point's own depth).
@@ -65,13 +58,6 @@ DEFAULT_FORWARD_SPEED = 180.0
 SWEEP_PER_DEG = 4
 #: Samples of the in-soil segment for its lowest point (then refined).
 BOTTOM_SAMPLES = 1441
-
-
-def sense_sign(sense: str) -> int:
-    """+1 for "ccw" (time runs with chi), -1 for "cw"."""
-    if sense not in SENSES:
-        raise ValueError(f"carrier sense {sense!r}: one of {SENSES}")
-    return 1 if sense == "ccw" else -1
 
 
 # --------------------------------------------------------------------------- jaws and pot

@@ -16,7 +16,8 @@ from linkage.duckbill_forces import duckbill_forces, relative_poses
 from linkage.duckbill_spring import (WIRE_E, SpringSpec, analyse_duckbill_spring, coil_factor,
                                      gerber_safety, hertz_line, spring_margin, spring_of,
                                      wire_strength)
-from linkage.loads import PLANET_GROUP, BodyInertia, cross, moment_demand, planter_loads
+from linkage.planar_dynamics import BodyInertia, cross, moment_demand
+from linkage.planter_loads import PLANET_GROUP, planter_loads
 from linkage.machine import GRAVITY
 from tests.test_loads import force_demand, planter_case, with_sense  # noqa: F401  (seed planter, masses)
 
@@ -208,7 +209,7 @@ def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case, sense): 
     side of the outward speed's zero within the wetted part); the firm loam's cohesion and
     friction angle are what the jaws feel.  To 0.05 % of the peak (issue 25: a 24-point rule
     across the speed's zero was 1.33 % off in the cw sense, 9.7 % in the ccw)."""
-    from linkage.loads import carrier_rate, planter_motions
+    from linkage.planter_motions import carrier_rate, planter_motions
     from linkage.soil import jaw_face_pressure, soil_preset
     from geargen.planar import rotate
     model, inertia = planter_case

@@ -28,7 +28,7 @@ from scipy.interpolate import CubicSpline
 
 from export.parts.assembly import planter_transforms
 from linkage.duckbill_forces import relative_poses
-from linkage.loads import carrier_rate
+from linkage.planter_motions import carrier_rate
 from linkage.machine import GRAVITY
 from tests.test_duckbill_spring import RPM, spring_result  # noqa: F401  (the seed's spring)
 from tests.test_loads import planter_case  # noqa: F401  (the seed planter and its masses)

@@ -9,8 +9,9 @@ import pytest
 from export.parts.geometry import Prism, Profile, circle, polygon
 from export.parts.mass import solid_integrals
 from geargen.config import load_toml
-from linkage.loads import (PLANET_GROUP, BodyInertia, cross, mesh_force, moment_demand, picker_loads,
-                           planter_loads)
+from linkage.picker_loads import picker_loads
+from linkage.planar_dynamics import BodyInertia, cross, mesh_force, moment_demand
+from linkage.planter_loads import PLANET_GROUP, planter_loads
 from linkage.machine import GRAVITY
 from linkage.soil import beak_soil_force, soil_preset
 from linkage.picker import design_picker, picker_kinematics

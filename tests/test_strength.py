@@ -73,7 +73,7 @@ def test_replacement_cylinder_of_a_circular_pair_is_the_spur_gear():
     from geargen.teeth import RackCutter
     from geargen.transmission import CircularLaw
     from linkage.gear_rating import planter_gear_ratings
-    from linkage.loads import MeshLoad
+    from linkage.planter_loads import MeshLoad
     m, z = 2.0, 30
     pair = build_pair(CircularLaw(), m * z, RackCutter(m), verify=False)       # a = m z
     K = 90

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from geargen import solid_kernel as kernel
-from linkage.loads import BodyInertia
+from linkage.planar_dynamics import BodyInertia
 
 
 def solid_integrals(solid) -> tuple[float, np.ndarray, float]:

@@ -28,7 +28,8 @@ from export.pipeline.distributor import (distributor_animation, distributor_summ
 from geargen.config import ConfigError
 from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, placed_at, receiving_turn
-from linkage.loads import picker_loads, planter_loads
+from linkage.picker_loads import picker_loads
+from linkage.planter_loads import planter_loads
 from linkage.machine import speed_chain
 from linkage.soil import soil_preset
 from export.pipeline.soil_safety import (assessment_verdicts, safety_curve, soil_summary,

@@ -16,7 +16,7 @@ import numpy as np
 from export.formats.json import json_number
 from linkage.duckbill_spring import spring_margin
 from linkage.gear_rating import planter_gear_ratings
-from linkage.loads import planter_loads
+from linkage.planter_loads import planter_loads
 from linkage.soil import CONE_INDEX_RANGE, calibrate_cone_index
 
 #: cone indices of the curve (MPa): log-spaced over the documented range, the presets' included.
