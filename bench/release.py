@@ -30,8 +30,9 @@ from linkage import synthesis  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
 from linkage.release_check import check_release  # noqa: E402
 from linkage.release_surrogate import SENSES, plan_release  # noqa: E402
-from linkage.synthesis import (PlanterProblem, SynthesisConfig, design_from_vector,  # noqa: E402
-                               run_synthesis)
+from linkage.synthesis import PlanterProblem, run_synthesis  # noqa: E402
+from linkage.synthesis_config import SynthesisConfig  # noqa: E402
+from linkage.synthesis_vector import design_from_vector  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
 

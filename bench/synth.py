@@ -37,7 +37,9 @@ from linkage.planter_evaluation import GRID_SAMPLES  # noqa: E402
 from linkage import synthesis  # noqa: E402
 from linkage.release_surrogate import plan_release  # noqa: E402
 from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,  # noqa: E402
-                               VALIDITY_PENALTY, SynthesisConfig, make_algorithm, run_synthesis)
+                               make_algorithm, run_synthesis)
+from linkage.synthesis_config import SynthesisConfig  # noqa: E402
+from linkage.synthesis_criteria import VALIDITY_PENALTY  # noqa: E402
 from pymoo.core.problem import Problem  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "export" / "examples" / "planter.toml"

@@ -29,7 +29,7 @@ from linkage.planter_config import PlanterConfig, planter_config, planter_design
 from linkage.seedling_config import Seedling, seedling_config
 
 if TYPE_CHECKING:                   # pymoo behind it: imported only for a planter (below)
-    from linkage.synthesis import SynthesisConfig
+    from linkage.synthesis_config import SynthesisConfig
 
 #: The top-level tables a config may hold.
 KNOWN_TABLES = ("planter", "gears", "picker", "parts", "check", "machine", "materials", "soil",
@@ -214,7 +214,7 @@ def check_config(data: dict, *, need: str = "any") -> BuildConfig:
     seedling = found.run(seedling_config, data) or Seedling()
     if "planter" in data:
         # pymoo behind these: loaded only for a config with a planter
-        from linkage.synthesis import check_objectives_have_requirements
+        from linkage.synthesis_config import check_objectives_have_requirements
         from linkage.synthesis_config import synthesis_config
         planter = found.run(planter_config, data)
         synthesis = found.run(synthesis_config, data)

@@ -51,7 +51,7 @@ from export.formats.folders import OutputLock, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.synth import chosen_config, design_table, synthesise, write_synthesis
 from geargen.config import ConfigError, load_toml
-from linkage.synthesis import OBJECTIVE_COLUMNS
+from linkage.synthesis_config import OBJECTIVE_COLUMNS
 
 #: Objective columns of sweep.csv (the chosen design's; empty where a case has none).
 OBJECTIVES = ("deviation_sum", "convexity", "swing_deg")

@@ -1,18 +1,18 @@
 """Multi-objective synthesis of the planter under hybrid kinematic conditions (SPEC §1).
 
-A pymoo :class:`~pymoo.core.problem.Problem` that evaluates the whole
+A pymoo :class:`~pymoo.core.problem.Problem` (the one module that imports pymoo) that evaluates the whole
 population in one vectorised call of :func:`linkage.planter_evaluation.evaluate_planter`
 and writes the named arrays ``out["F"]`` and ``out["G"]`` (``G <= 0`` feasible).
 The design vector is ``[L1, L2, psi_a, psi_b, phi_1..phi_n, chi_1..chi_n]``
-in mm and degrees.  Requirements the config declares as objectives become
+in mm and degrees (:mod:`linkage.synthesis_vector`); the settings are
+``[planter.synthesis]`` (:mod:`linkage.synthesis_config`).  Requirements the config declares as objectives become
 columns of F; those declared as constraints, and the validity of a design
 (knot spacing, phi' > 0, rack-cuttable pitch curves), become columns of G.
 """
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
-from typing import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from pymoo.core.callback import Callback
@@ -21,162 +21,24 @@ from pymoo.core.repair import Repair
 from pymoo.core.sampling import Sampling
 from pymoo.core.termination import Termination
 
-from geargen.config import ConfigError, Table
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign
-from linkage.planter_evaluation import PlanterMetrics, evaluate_planter
+from geargen.config import ConfigError
+from linkage.planter import PlanterCase, PlanterDesign
+from linkage.planter_evaluation import evaluate_planter
 from linkage.release_check import ReleaseCheck, check_front, least_missing
-from linkage.release_surrogate import ReleasePlan, SampledRelease, sampled_release
+from linkage.release_surrogate import ReleasePlan, sampled_release
+from linkage.synthesis_config import (MAXIMISED, SynthesisConfig, check_objectives_have_requirements,
+                                      default_objectives)
+from linkage.synthesis_criteria import (VALIDITY_COLUMNS, VALIDITY_PENALTY, SynthesisMetrics,
+                                        constraint_columns, constraint_table, objective_columns)
+from linkage.synthesis_vector import batch_from_vectors, design_from_vector
 
-OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
-ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
-
-#: Human names for objective columns (as in pareto.csv) and how to read them back.
-OBJECTIVE_COLUMNS = {"deviation": "deviation_sum", "convexity": "convexity",
-                     "swing": "swing_deg", "attitude": "attitude_error_deg",
-                     "hole_width": "hole_width", "rho_min": "rho_min",
-                     "depth": "depth_error"}
-#: Objectives that are maximised (pymoo minimises their negative).
-MAXIMISED = ("convexity", "rho_min")
 #: How many of the least-violating designs a run with no feasible design reports.
 INFEASIBLE_REPORTED = 20
-#: The first G columns say whether a design is a valid mechanism (knot spacing, ratio).
-VALIDITY_COLUMNS = 3
-VALIDITY_PENALTY = 1e6
 #: deg: the smallest spacing the repair keeps between knots and from 0 and 360.
 KNOT_EPSILON = 1e-6
 
 
-@dataclass(frozen=True)
-class Bounds:
-    L1: tuple[float, float] = (100.0, 130.0)
-    L2: tuple[float, float] = (180.0, 240.0)
-    psi_a: tuple[float, float] = (-180.0, 180.0)
-    psi_b: tuple[float, float] = (-180.0, 180.0)
-    knots: tuple[float, float] = (0.0, 360.0)
-
-
-@dataclass(frozen=True)
-class SynthesisConfig:
-    """``[planter.synthesis]``: the search, its objectives and validity limits."""
-    algorithm: str = "nsga2"
-    pop: int = 400
-    gens: int = 150
-    stall: int = 40
-    seed: int = 1
-    objectives: tuple[str, ...] | None = None      # None: derived from the requirements
-    weights: tuple[float, ...] | None = None       # None: the knee point
-    min_convexity: float = 0.05
-    min_ratio: float = 0.05
-    min_knot_gap: float = 5.0
-    max_deviation: float = 10.0                    # mm per target; beyond it the target is missed
-    min_housing_clearance: float = 50.0            # mm of the carrier circle above the soil
-    target_tolerance: float = 2.5                  # mm per target, for choosing the design
-    min_branch_clearance: float = 25.0             # mm from a beak to the other arm's centreline
-    bounds: Bounds = field(default_factory=Bounds)
-
-
-def _interval(t: Table, name: str, default, lo=None, hi=None, unit="", lo_open=False
-              ) -> tuple[float, float]:
-    v = t.numbers(name, list(default), length=2, lo=lo, hi=hi, unit=unit, lo_open=lo_open)
-    if not v[0] < v[1]:
-        raise ConfigError(t.key(name), list(v), "[low, high] with low < high")
-    return v
-
-
-def synthesis_config_from_table(t: Table) -> SynthesisConfig:
-    """Read ``[planter.synthesis]`` (``t`` is that table; it may be empty)."""
-    b = t.table("bounds")
-    bounds = Bounds(L1=_interval(b, "L1", Bounds.L1, lo=0, lo_open=True, unit="mm"),
-                    L2=_interval(b, "L2", Bounds.L2, lo=0, lo_open=True, unit="mm"),
-                    psi_a=_interval(b, "psi_a", Bounds.psi_a, -360, 360, "deg"),
-                    psi_b=_interval(b, "psi_b", Bounds.psi_b, -360, 360, "deg"),
-                    knots=_interval(b, "knots", Bounds.knots, 0, 360, "deg"))
-    b.done()
-    objectives = t.raw("objectives", None)
-    if objectives is not None:
-        if (not isinstance(objectives, list) or not objectives or
-                any(o not in OBJECTIVES for o in objectives) or len(set(objectives)) != len(objectives)):
-            raise ConfigError(t.key("objectives"), objectives,
-                              "a list of distinct names from " + ", ".join(OBJECTIVES))
-        objectives = tuple(objectives)
-    weights = t.numbers("weights", None, lo=0)
-    if weights is not None and not any(w > 0 for w in weights):
-        raise ConfigError(t.key("weights"), list(weights), "weights >= 0, at least one > 0")
-    cfg = SynthesisConfig(
-        algorithm=t.string("algorithm", "nsga2", choices=ALGORITHMS),
-        pop=t.number("pop", 400, lo=8, hi=100000, integer=True),
-        gens=t.number("gens", 150, lo=1, hi=100000, integer=True),
-        stall=t.number("stall", 40, lo=1, hi=100000, integer=True),
-        seed=t.number("seed", 1, lo=0, hi=2**32 - 1, integer=True),
-        objectives=objectives, weights=weights,
-        min_convexity=t.number("min_convexity", 0.05, lo=-10, hi=1),
-        min_ratio=t.number("min_ratio", 0.05, lo=0, lo_open=True, hi=1),
-        min_knot_gap=t.number("min_knot_gap", 5.0, lo=0, lo_open=True, hi=60, unit="deg"),
-        max_deviation=t.number("max_deviation", 10.0, lo=0, lo_open=True, unit="mm"),
-        min_housing_clearance=t.number("min_housing_clearance", 50.0, unit="mm"),
-        target_tolerance=t.number("target_tolerance", 2.5, lo=0, unit="mm"),
-        min_branch_clearance=t.number("min_branch_clearance", 25.0, lo=0, unit="mm"),
-        bounds=bounds)
-    t.done()
-    return cfg
-
-
 # --------------------------------------------------------------------------- problem
-def default_objectives(case: PlanterCase) -> tuple[str, ...]:
-    """The seed's f1, f2, f3 where the requirements ask for them, plus any others declared."""
-    names = []
-    if any(r.role == "objective" for r in case.positions + case.coincidences):
-        names.append("deviation")
-    names.append("convexity")
-    if any(r.role == "objective" for r in case.swing_limits):
-        names.append("swing")
-    if any(r.role == "objective" for r in case.attitudes):
-        names.append("attitude")
-    if any(r.role == "objective" for r in case.depths):
-        names.append("depth")
-    return tuple(names)
-
-
-def check_objectives_have_requirements(names, case: PlanterCase) -> None:
-    """An objective that no requirement feeds would be a constant: refuse it."""
-    needs = {"deviation": (case.positions + case.coincidences, "a position or coincide"),
-             "swing": (case.swing_limits, "a swing"), "attitude": (case.attitudes, "an attitude"),
-             "depth": (case.depths, "a depth")}
-    for name in names:
-        if name in needs and not any(r.role == "objective" for r in needs[name][0]):
-            raise ConfigError("planter.synthesis.objectives", list(names),
-                              f'"{name}" needs {needs[name][1]} requirement with role = "objective"')
-
-
-def design_columns(n: int) -> list[str]:
-    return ["L1", "L2", "psi_a", "psi_b"] + [f"phi_{j}" for j in range(1, n + 1)] + \
-        [f"chi_{j}" for j in range(1, n + 1)]
-
-
-def batch_from_vectors(X: np.ndarray, n: int) -> DesignBatch:
-    """Design vectors (N, 4 + 2n) in mm/deg -> a batch in radians."""
-    return DesignBatch(L1=X[:, 0], L2=X[:, 1], psi_a=np.radians(X[:, 2]),
-                       psi_b=np.radians(X[:, 3]), phi=np.radians(X[:, 4:4 + n]),
-                       chi=np.radians(X[:, 4 + n:4 + 2 * n]))
-
-
-def design_from_vector(x: np.ndarray, n: int) -> PlanterDesign:
-    x = [float(v) for v in x]
-    return PlanterDesign(L1=x[0], L2=x[1], psi_a=x[2], psi_b=x[3],
-                         phi=tuple(x[4:4 + n]), chi=tuple(x[4 + n:4 + 2 * n]))
-
-
-def vector_from_design(d: PlanterDesign) -> np.ndarray:
-    return np.array([d.L1, d.L2, d.psi_a, d.psi_b, *d.phi, *d.chi], float)
-
-
-def _knot_gaps(knots: np.ndarray) -> np.ndarray:
-    """Smallest gap (deg) between consecutive knots of each row, 0 and 360 included."""
-    N = len(knots)
-    return np.diff(np.concatenate([np.zeros((N, 1)), knots, np.full((N, 1), 360.0)], axis=1),
-                   axis=1).min(axis=1)
-
-
 class PlanterProblem(Problem):
     """The planter synthesis as a pymoo problem, vectorised over the population.
 
@@ -196,74 +58,14 @@ class PlanterProblem(Problem):
         b = settings.bounds
         xl = [b.L1[0], b.L2[0], b.psi_a[0], b.psi_b[0]] + [b.knots[0]] * (2 * n_knots)
         xu = [b.L1[1], b.L2[1], b.psi_a[1], b.psi_b[1]] + [b.knots[1]] * (2 * n_knots)
-        self._constraints = self._constraint_table()
+        self._constraints = constraint_table(case, settings, n_knots, release)
         self.constraint_names = [name for name, _ in self._constraints]
         self.evaluations = 0
         super().__init__(n_var=4 + 2 * n_knots, n_obj=len(self.objective_names),
                          n_ieq_constr=len(self.constraint_names), xl=np.array(xl),
                          xu=np.array(xu))
 
-    def _constraint_table(self) -> list[tuple[str, Callable]]:
-        """(name, G column) of every constraint, in G's order: name and column side by side.
-
-        Each column is ``fn(X, metrics) -> (N,)``, feasible where <= 0.  The first
-        ``VALIDITY_COLUMNS`` say whether a design is a mechanism at all.
-        """
-        s, c, n = self.settings, self.case, self.n
-        limit = s.max_deviation
-
-        def column(values, k, bound):           # the k-th column of a metric minus its bound
-            return lambda X, m: getattr(m, values)[:, k] - bound
-
-        table = [("knot spacing of phi", lambda X, m: s.min_knot_gap - _knot_gaps(X[:, 4:4 + n])),
-                 ("knot spacing of chi", lambda X, m: s.min_knot_gap - _knot_gaps(X[:, 4 + n:])),
-                 ("ratio phi'(chi) > 0", lambda X, m: s.min_ratio - m.min_ratio),
-                 ("pitch curves convex enough for a rack cutter",
-                  lambda X, m: s.min_convexity - m.convexity),
-                 (f"carrier at least {s.min_housing_clearance:g} mm above the soil",
-                  lambda X, m: s.min_housing_clearance - m.housing_clearance)]
-        table += [(f"position target {r.target} reached within {limit:g} mm (max_deviation)",
-                   column("position_errors", k, limit))
-                  for k, r in enumerate(c.positions) if r.role == "objective"]
-        table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
-                   f"(max_deviation)", column("coincidence_errors", k, limit))
-                  for k, r in enumerate(c.coincidences) if r.role == "objective"]
-        table += [(f"height target {r.target} (y >= {r.y_min:g} mm)",
-                   (lambda k: lambda X, m: -m.height_margins[:, k])(k))
-                  for k, r in enumerate(c.heights)]
-        table += [(f"position target {r.target} within {r.tolerance:g} mm",
-                   column("position_errors", k, r.tolerance))
-                  for k, r in enumerate(c.positions) if r.role == "constraint"]
-        table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm",
-                   column("coincidence_errors", k, r.tolerance))
-                  for k, r in enumerate(c.coincidences) if r.role == "constraint"]
-        table += [(f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
-                   column("attitude_errors", k, r.tolerance))
-                  for k, r in enumerate(c.attitudes) if r.role == "constraint"]
-        table += [(f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
-                   column("swings", k, r.max))
-                  for k, r in enumerate(c.swing_limits) if r.role == "constraint"]
-        table += [(f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
-                   column("depth_errors", k, r.tolerance))
-                  for k, r in enumerate(c.depths) if r.role == "constraint"]
-        table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
-                      f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
-        r = self.release
-        if r is not None:                 # each design's kept carrier sense (SampledRelease)
-            lim = r.spec.drive.transmission_limit     # the drive's own (either sense)
-            table.append((f"duckbill drive transmission angles >= {lim:g} deg over the stroke",
-                          lambda X, m: lim - m.release.transmission))
-            if r.depth is not None:
-                table.append((f"pot released at least {r.depth:g} mm deep (sampled)",
-                              lambda X, m: r.depth - m.release.kept("depth")))
-            table += [(f"release within {r.bottom_tolerance:g} mm of the path's lowest point "
-                       f"(sampled)", lambda X, m: m.release.kept("above_bottom") -
-                       r.bottom_tolerance),
-                      (f"open jaws clear the released pot by {r.margin:g} mm (sampled)",
-                       lambda X, m: r.margin - m.release.kept("clearance"))]
-        return table
-
-    def metrics(self, X: np.ndarray) -> "SynthesisMetrics":
+    def metrics(self, X: np.ndarray) -> SynthesisMetrics:
         designs = batch_from_vectors(X, self.n)
         m = evaluate_planter(self.case, designs, with_hole="hole_width" in self.objective_names,
                              with_path=False, with_radius="rho_min" in self.objective_names)
@@ -271,40 +73,13 @@ class PlanterProblem(Problem):
             sampled_release(self.release, self.case, designs, *m.grid)
         return SynthesisMetrics(m, release)
 
-    def objectives_of(self, m) -> np.ndarray:
+    def objectives_of(self, m: SynthesisMetrics) -> np.ndarray:
         """F columns (N, n_obj), minimised."""
-        cols = []
-        for name in self.objective_names:
-            if name == "deviation":
-                cols.append(m.deviation_sum)
-            elif name == "convexity":
-                cols.append(-m.convexity)
-            elif name == "swing":
-                objective = [k for k, r in enumerate(self.case.swing_limits) if r.role == "objective"]
-                cols.append(m.swings[:, objective].sum(axis=1) if objective else m.swing)
-            elif name == "attitude":
-                objective = [k for k, r in enumerate(self.case.attitudes) if r.role == "objective"]
-                cols.append(m.attitude_errors[:, objective].sum(axis=1))
-            elif name == "depth":
-                objective = [k for k, r in enumerate(self.case.depths) if r.role == "objective"]
-                cols.append(m.depth_errors[:, objective].sum(axis=1))
-            elif name == "hole_width":
-                cols.append(m.hole_width)
-            else:
-                cols.append(-np.minimum(m.rho_min_sun, m.rho_min_idler))
-        return np.stack(cols, axis=1)
+        return objective_columns(self.objective_names, self.case, m)
 
-    def constraints_of(self, X: np.ndarray, m) -> np.ndarray:
+    def constraints_of(self, X: np.ndarray, m: SynthesisMetrics) -> np.ndarray:
         """G columns (N, n_constr); a design is feasible where all are <= 0."""
-        cols = [fn(X, m) for _, fn in self._constraints]
-        G = np.stack(cols, axis=1)
-        G = np.where(np.isfinite(G), G, VALIDITY_PENALTY)
-        # pymoo sums violations; a design that is no valid mechanism at all (knots
-        # crossing, ratio <= 0) must never win over one that merely misses a target.
-        G[:, :VALIDITY_COLUMNS] = np.where(G[:, :VALIDITY_COLUMNS] > 0,
-                                           VALIDITY_PENALTY + G[:, :VALIDITY_COLUMNS],
-                                           G[:, :VALIDITY_COLUMNS])
-        return G
+        return constraint_columns(self._constraints, X, m)
 
     def _evaluate(self, X, out, *args, **kwargs):
         with np.errstate(all="ignore"):
@@ -313,17 +88,6 @@ class PlanterProblem(Problem):
         self.evaluations += len(X)
         out["F"] = np.where(np.isfinite(F), F, 1e9)
         out["G"] = self.constraints_of(X, m)
-
-
-@dataclass(frozen=True)
-class SynthesisMetrics:
-    """The planter's metrics and, with a release plan, the sampled release (attribute
-    look-ups fall through to the planter's metrics)."""
-    planter: PlanterMetrics
-    release: SampledRelease | None
-
-    def __getattr__(self, name):
-        return getattr(self.planter, name)
 
 
 class SortedKnots(Repair):

@@ -233,7 +233,9 @@ def test_depth_requirement_missed(capsys, tmp_path):
 
 def test_depth_objective_and_constraint_drive_the_synthesis():
     from linkage.planter_config import planter_config
-    from linkage.synthesis import PlanterProblem, SynthesisConfig, default_objectives, vector_from_design
+    from linkage.synthesis import PlanterProblem
+    from linkage.synthesis_config import SynthesisConfig, default_objectives
+    from linkage.synthesis_vector import vector_from_design
     cfg = planter_config(parse_toml(PLANTER + DEPTH_REQ.format(d=80.0, t=5.0)
                                     + 'role = "objective"\n'))
     assert "depth" in default_objectives(cfg.case)

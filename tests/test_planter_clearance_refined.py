@@ -15,8 +15,9 @@ from linkage.planter import beak_axis_angle, beak_corners, planter_pose
 from linkage.planter_evaluation import evaluate_planter
 from linkage.planter_config import planter_config
 from tests.helpers import in_wedge_frame
-from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
-                               SynthesisConfig, batch_from_vectors)
+from linkage.synthesis import NearIdentitySampling, PlanterProblem, SortedKnots
+from linkage.synthesis_config import SynthesisConfig
+from linkage.synthesis_vector import batch_from_vectors
 
 
 def clearance_at(case, batch, law, chi):

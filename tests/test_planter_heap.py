@@ -18,7 +18,8 @@ import numpy as np
 from pathlib import Path
 from geargen.config import load_toml
 from linkage.planter_config import planter_config
-from linkage.synthesis import NearIdentitySampling, PlanterProblem, SortedKnots, SynthesisConfig
+from linkage.synthesis import NearIdentitySampling, PlanterProblem, SortedKnots
+from linkage.synthesis_config import SynthesisConfig
 from linkage.heap import keep_freed_memory
 cfg = planter_config(load_toml(Path(sys.argv[1])))
 n = cfg.design.knots

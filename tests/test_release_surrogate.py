@@ -15,8 +15,9 @@ from linkage.planter_config import planter_config
 from linkage.release_check import check_release
 from linkage.release_surrogate import (SENSES, SIGNS, plan_release, planned_timing,
                                        sampled_release, violations)
-from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
-                               SynthesisConfig, batch_from_vectors)
+from linkage.synthesis import NearIdentitySampling, PlanterProblem, SortedKnots
+from linkage.synthesis_config import SynthesisConfig
+from linkage.synthesis_vector import batch_from_vectors
 from tests.helpers import EXAMPLES
 
 #: Tolerances from bench/release.py's 2400 designs of a real run (see the README): the

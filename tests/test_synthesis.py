@@ -7,8 +7,8 @@ import pytest
 
 from export.cli import main
 from linkage.planter_config import planter_config
-from linkage.synthesis import (NearIdentitySampling, PlanterProblem, SortedKnots,
-                               SynthesisConfig, select_design)
+from linkage.synthesis import NearIdentitySampling, PlanterProblem, SortedKnots, select_design
+from linkage.synthesis_config import SynthesisConfig
 
 # The seed paper's claims (SPEC §1): a synthesised design must beat all of them at once.
 SEED_DEVIATION, SEED_SWING, SEED_CONVEXITY = 5.64, 45.9, 0.395
@@ -58,7 +58,7 @@ def test_the_problem_skips_only_metrics_it_does_not_read(planter_example, object
     curvature: F and G are bit for bit those of the full evaluation."""
     from dataclasses import replace
     from linkage.planter_evaluation import evaluate_planter
-    from linkage.synthesis import batch_from_vectors
+    from linkage.synthesis_vector import batch_from_vectors
     cfg = planter_config(planter_example)
     problem = PlanterProblem(cfg.case, cfg.design.knots,
                              replace(SynthesisConfig(), objectives=objectives))
@@ -85,7 +85,7 @@ def test_sampling_gives_sorted_mostly_valid_designs(problem):
 
 
 def test_constraint_values_of_the_seed_design(problem):
-    from linkage.synthesis import vector_from_design
+    from linkage.synthesis_vector import vector_from_design
     from tests.helpers import SEED_DESIGN
     out = {}
     problem._evaluate(vector_from_design(SEED_DESIGN)[None, :], out)

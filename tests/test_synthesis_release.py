@@ -14,7 +14,8 @@ from linkage.planter_config import planter_config
 from linkage.process import ProcessCheck
 from linkage.release_check import ReleaseCheck
 from linkage.release_surrogate import SENSES, plan_release
-from linkage.synthesis import SynthesisConfig, run_synthesis
+from linkage.synthesis import run_synthesis
+from linkage.synthesis_config import SynthesisConfig
 from tests.helpers import EXAMPLES
 
 
@@ -135,7 +136,7 @@ def test_the_drive_column_is_each_design_s_own_drive(example):
     from linkage.duckbill import duckbill_drive, follower_pivot
     from linkage.duckbill_drive import drive_report
     from linkage.release_surrogate import drive_transmission
-    from linkage.synthesis import batch_from_vectors, design_from_vector
+    from linkage.synthesis_vector import batch_from_vectors, design_from_vector
     cfg = planter_config(example)
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     d = cfg.design

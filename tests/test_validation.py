@@ -144,7 +144,7 @@ def test_no_design_within_the_bounds_plants_deeper_than_the_reach():
     synthesis's constraint) plant at most L2 - 50 mm deep, and the deepest come close."""
     import numpy as np
     from linkage.planter_evaluation import evaluate_planter
-    from linkage.synthesis import batch_from_vectors
+    from linkage.synthesis_vector import batch_from_vectors
     settings = build_config(parse_toml(_with_depth(100.0), source="seed"))
     case, b = settings.planter.case, settings.synthesis.bounds
     rng = np.random.default_rng(28)

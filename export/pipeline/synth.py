@@ -17,7 +17,9 @@ from linkage.planter_config import PlanterConfig, planter_config
 from export.formats.json import json_number
 from linkage.release_check import planned_spec
 from linkage.release_surrogate import plan_release
-from linkage.synthesis import OBJECTIVE_COLUMNS, SynthesisResult, design_columns, run_synthesis
+from linkage.synthesis import SynthesisResult, run_synthesis
+from linkage.synthesis_config import OBJECTIVE_COLUMNS
+from linkage.synthesis_vector import design_columns
 from linkage.synthesis_config import synthesis_config
 
 #: The files :func:`write_synthesis` writes, in order.

@@ -1,0 +1,136 @@
+"""What the synthesis asks of a design: its objectives (the F columns, minimised) and its
+constraints (the G columns, feasible where <= 0), computed from a batch's metrics.
+
+Requirements the config declares as objectives become columns of F; those declared as
+constraints, and the validity of a design (knot spacing, phi' > 0, rack-cuttable pitch
+curves), become columns of G, each with its name beside it (:func:`constraint_table`).
+The GA that searches them is :mod:`linkage.synthesis`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from linkage.planter import PlanterCase
+from linkage.planter_evaluation import PlanterMetrics
+from linkage.release_surrogate import ReleasePlan, SampledRelease
+from linkage.synthesis_config import SynthesisConfig
+from linkage.synthesis_vector import knot_gaps
+
+#: The first G columns say whether a design is a valid mechanism (knot spacing, ratio).
+VALIDITY_COLUMNS = 3
+VALIDITY_PENALTY = 1e6
+
+
+@dataclass(frozen=True)
+class SynthesisMetrics:
+    """The planter's metrics and, with a release plan, the sampled release (attribute
+    look-ups fall through to the planter's metrics)."""
+    planter: PlanterMetrics
+    release: SampledRelease | None
+
+    def __getattr__(self, name):
+        return getattr(self.planter, name)
+
+
+def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
+                     release: ReleasePlan | None = None) -> list[tuple[str, Callable]]:
+    """(name, G column) of every constraint, in G's order: name and column side by side.
+
+    Each column is ``fn(X, metrics) -> (N,)``, feasible where <= 0.  The first
+    ``VALIDITY_COLUMNS`` say whether a design is a mechanism at all.
+    """
+    s, c = settings, case
+    limit = s.max_deviation
+
+    def column(values, k, bound):           # the k-th column of a metric minus its bound
+        return lambda X, m: getattr(m, values)[:, k] - bound
+
+    table = [("knot spacing of phi", lambda X, m: s.min_knot_gap - knot_gaps(X[:, 4:4 + n])),
+             ("knot spacing of chi", lambda X, m: s.min_knot_gap - knot_gaps(X[:, 4 + n:])),
+             ("ratio phi'(chi) > 0", lambda X, m: s.min_ratio - m.min_ratio),
+             ("pitch curves convex enough for a rack cutter",
+              lambda X, m: s.min_convexity - m.convexity),
+             (f"carrier at least {s.min_housing_clearance:g} mm above the soil",
+              lambda X, m: s.min_housing_clearance - m.housing_clearance)]
+    table += [(f"position target {r.target} reached within {limit:g} mm (max_deviation)",
+               column("position_errors", k, limit))
+              for k, r in enumerate(c.positions) if r.role == "objective"]
+    table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
+               f"(max_deviation)", column("coincidence_errors", k, limit))
+              for k, r in enumerate(c.coincidences) if r.role == "objective"]
+    table += [(f"height target {r.target} (y >= {r.y_min:g} mm)",
+               (lambda k: lambda X, m: -m.height_margins[:, k])(k))
+              for k, r in enumerate(c.heights)]
+    table += [(f"position target {r.target} within {r.tolerance:g} mm",
+               column("position_errors", k, r.tolerance))
+              for k, r in enumerate(c.positions) if r.role == "constraint"]
+    table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm",
+               column("coincidence_errors", k, r.tolerance))
+              for k, r in enumerate(c.coincidences) if r.role == "constraint"]
+    table += [(f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
+               column("attitude_errors", k, r.tolerance))
+              for k, r in enumerate(c.attitudes) if r.role == "constraint"]
+    table += [(f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
+               column("swings", k, r.max))
+              for k, r in enumerate(c.swing_limits) if r.role == "constraint"]
+    table += [(f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
+               column("depth_errors", k, r.tolerance))
+              for k, r in enumerate(c.depths) if r.role == "constraint"]
+    table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
+                  f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
+    r = release
+    if r is not None:                 # each design's kept carrier sense (SampledRelease)
+        lim = r.spec.drive.transmission_limit     # the drive's own (either sense)
+        table.append((f"duckbill drive transmission angles >= {lim:g} deg over the stroke",
+                      lambda X, m: lim - m.release.transmission))
+        if r.depth is not None:
+            table.append((f"pot released at least {r.depth:g} mm deep (sampled)",
+                          lambda X, m: r.depth - m.release.kept("depth")))
+        table += [(f"release within {r.bottom_tolerance:g} mm of the path's lowest point "
+                   f"(sampled)", lambda X, m: m.release.kept("above_bottom") -
+                   r.bottom_tolerance),
+                  (f"open jaws clear the released pot by {r.margin:g} mm (sampled)",
+                   lambda X, m: r.margin - m.release.kept("clearance"))]
+    return table
+
+
+def objective_columns(names, case: PlanterCase, m: SynthesisMetrics) -> np.ndarray:
+    """F columns (N, n_obj) of the objectives ``names``, minimised."""
+    cols = []
+    for name in names:
+        if name == "deviation":
+            cols.append(m.deviation_sum)
+        elif name == "convexity":
+            cols.append(-m.convexity)
+        elif name == "swing":
+            objective = [k for k, r in enumerate(case.swing_limits) if r.role == "objective"]
+            cols.append(m.swings[:, objective].sum(axis=1) if objective else m.swing)
+        elif name == "attitude":
+            objective = [k for k, r in enumerate(case.attitudes) if r.role == "objective"]
+            cols.append(m.attitude_errors[:, objective].sum(axis=1))
+        elif name == "depth":
+            objective = [k for k, r in enumerate(case.depths) if r.role == "objective"]
+            cols.append(m.depth_errors[:, objective].sum(axis=1))
+        elif name == "hole_width":
+            cols.append(m.hole_width)
+        else:
+            cols.append(-np.minimum(m.rho_min_sun, m.rho_min_idler))
+    return np.stack(cols, axis=1)
+
+
+def constraint_columns(table: list[tuple[str, Callable]], X: np.ndarray, m: SynthesisMetrics
+                       ) -> np.ndarray:
+    """G columns (N, n_constr) of a :func:`constraint_table`; a design is feasible where all
+    are <= 0."""
+    cols = [fn(X, m) for _, fn in table]
+    G = np.stack(cols, axis=1)
+    G = np.where(np.isfinite(G), G, VALIDITY_PENALTY)
+    # pymoo sums violations; a design that is no valid mechanism at all (knots
+    # crossing, ratio <= 0) must never win over one that merely misses a target.
+    G[:, :VALIDITY_COLUMNS] = np.where(G[:, :VALIDITY_COLUMNS] > 0,
+                                       VALIDITY_PENALTY + G[:, :VALIDITY_COLUMNS],
+                                       G[:, :VALIDITY_COLUMNS])
+    return G
