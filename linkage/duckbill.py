@@ -1,5 +1,13 @@
 """The duckbill that opens: timing, plate cam, oscillating roller follower, jaws (SPEC §1b).
 
+:func:`design_duckbill` designs the whole duckbill for one planter design from its spec
+(``[planter.duckbill]``, :mod:`linkage.duckbill_config`): the jaws
+(:mod:`linkage.duckbill_jaws`), the four events in idler angle
+(:mod:`linkage.duckbill_events`), the cam and its follower (:mod:`linkage.duckbill_cam`),
+the drive from the follower to the jaws (:mod:`linkage.duckbill_drive`), and every check
+(:class:`DuckbillDesign`).  The search of the timing for the release is
+:mod:`linkage.duckbill_timing`.
+
 Frames and conventions
 ----------------------
 *Plate frame* (the beak fixing plate = the planting arm's frame, parts' ``arm``
@@ -13,367 +21,36 @@ housing, so the housing - and the cam - turn by +beta relative to the plate).
 *Cam frame*: fixed to the cam (and the housing), equal to the plate frame at
 gamma = 0; a plate-frame point p at cam angle gamma is ``R(-gamma) p`` in it.
 
-Follower: a lever pivoted at P on the plate, length ``l`` to the roller centre
-C = P + l u(alpha).  ``alpha = alpha_c - s(gamma)``: s is the follower's swing
-from closed (the motion law), positive when the roller moves away from O (the
-cam's lobe pushes it out against the spring).  The jaws turn by
-``delta(alpha)``: the push rod, yoke and links of :mod:`linkage.duckbill_drive`
-(``DuckbillDesign.drive.jaw_angle``), whose ratio at mid-stroke is ``jaw_ratio``.
-
-Jaws: the closed beak is the wedge of ``[planter.beak]`` (tip at R, width w at
-length h from the tip).  In the *beak frame* (origin at the tip, y along the
-axis towards the arm, x along the axis turned 90 deg clockwise... see
-:func:`beak_frame`) the left jaw is the half wedge at x > 0, hinged at
-(+e, H); it opens by turning +delta about its hinge, the right jaw mirrors it.
+Follower (:mod:`linkage.duckbill_cam`): a lever pivoted at P on the plate, its roller on
+the cam; ``alpha = alpha_c - s(gamma)``.  The jaws (:mod:`linkage.duckbill_jaws`, in the
+*beak frame*) turn by ``delta(alpha)``: the push rod, yoke and links of
+:mod:`linkage.duckbill_drive` (``DuckbillDesign.drive.jaw_angle``), whose ratio at
+mid-stroke is ``jaw_ratio``.
 
 All angles radians inside; the config and reports use degrees.
 """
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from geargen.config import ConfigError
-from geargen.planar import rotate, triangle_segment_distance
-from linkage.cam_laws import TWO_PI, CamProgram
-from linkage.duckbill_drive import DriveSpec, DuckbillDrive, design_drive, drive_report
-from linkage.duckbill_spring import SpringSpec
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose, soil_frame
+from linkage.cam_laws import TWO_PI
+from linkage.duckbill_cam import CamGeometry, cam_program, follower_pivot
+from linkage.duckbill_config import DuckbillSpec
+from linkage.duckbill_drive import DuckbillDrive, design_drive, drive_report
+from linkage.duckbill_events import DuckbillTiming, resolve_timing
+from linkage.duckbill_jaws import JawGeometry, jaw_angle_needed, jaw_geometry, jaw_polygons
+from linkage.planter import PlanterCase, PlanterDesign, sense_sign, soil_frame
+from linkage.process import pot_rest_height, release_opening
+from linkage.seedling_config import Seedling
 
-DEG = math.pi / 180.0
-EVENTS = ("open_start", "fully_open", "close_start", "closed")
 CYCLE_SAMPLES = 1440     # chi samples over the cycle (tables, plots, hole)
 CAM_SAMPLES = 2880       # cam-angle samples over a turn (pitch curve, checks)
 
-_TIMING_RE = re.compile(
-    r"^\s*(?:(?P<target>target\s+(?P<n>\d+))|(?P<exit>soil\s+exit)|"
-    r"(?P<depth>depth\s+(?P<d>\d+(?:\.\d*)?)))\s*(?:(?P<sign>[+-])\s*(?P<off>\d+(?:\.\d*)?))?\s*$")
-TIMING_FORMS = ('a number (idler angle chi, deg from target 1), "target N", "soil exit", '
-                '"depth D" (first chi after target 1 where the rising tip is D mm below the '
-                'soil line), each optionally followed by "+ X" or "- X" (deg of chi)')
 
-
-@dataclass(frozen=True)
-class DuckbillSpec:
-    """``[planter.duckbill]``, validated (lengths mm, angles deg as in the config)."""
-    timing: tuple = ("target 1", "target 1 + 40", "soil exit", "target 3 - 15")
-    receiving_target: int = 3
-    rise_law: str = "cycloidal"
-    return_law: str = "cycloidal"
-    pot_clearance: float = 3.0            # diametral, over the pot ([seedling]) at release
-    hinge_height: float | None = None     # from the tip along the axis; None: length - hinge_margin
-    hinge_offset: float | None = None     # from the axis; None: hinge_margin inside the outer edge
-    sheet_thickness: float = 1.0
-    max_jaw_angle: float = 30.0
-    jaw_angle: float | None = None        # None: the angle the pot needs, rounded up to 0.5 deg
-    jaw_ratio: float = 1.0                # the drive's ratio at mid-stroke (follower horn / jaw horn)
-    base_radius: float = 45.0
-    roller_radius: float = 6.0
-    pivot_distance: float = 51.5          # ~ sqrt(base^2 + lever^2): lever square to the radius when closed
-    pivot_angle: float = 0.0
-    lever_length: float = 25.0
-    pressure_angle_limit: float = 35.0
-    curvature_margin: float = 3.0
-    # parts (export/parts/duckbill.py)
-    pin_diameter: float = 6.0             # hinge pins, lever pivot and roller axle
-    hinge_margin: float = 8.0             # default hinge: this far inside the jaw's flange edges
-    cam_thickness: float = 8.0
-    lever_thickness: float = 5.0
-    lever_width: float = 14.0
-    fixing_hole_diameter: float = 5.5     # cam to housing, fixing plate to arm
-    jaw_slit: float = 0.5                 # gap between the closed jaws' flanges at the axis
-    drive: DriveSpec = DriveSpec()        # [planter.duckbill.drive]
-    spring: SpringSpec = SpringSpec()     # [planter.duckbill.spring] (linkage.duckbill_spring)
-    #: what linkage.duckbill_timing searches (open_start, fully_open, jaw_angle): the config
-    #: reader lists those the user left out; built in code, nothing is searched
-    search: tuple = ()
-
-
-# --------------------------------------------------------------------------- jaws
-@dataclass(frozen=True)
-class JawGeometry:
-    """The two jaws in the beak frame (mm): tip at the origin, y up the axis, x to the left jaw."""
-    width: float
-    length: float
-    hinge: tuple[float, float]     # left hinge (e, H); the right one is (-e, H)
-    thickness: float
-
-    @property
-    def half_angle(self) -> float:
-        return math.atan2(0.5 * self.width, self.length)
-
-    def left_outline(self) -> np.ndarray:
-        """Closed left jaw (outer outline of its half wedge): tip, rear corner, rear middle."""
-        return np.array([[0.0, 0.0], [0.5 * self.width, self.length], [0.0, self.length]])
-
-    def inner_face(self) -> np.ndarray:
-        """Left jaw's inner face (sheet thickness inside the outer edge): two end points."""
-        a = self.half_angle
-        y0 = self.thickness / math.sin(a)
-        return np.array([[0.0, y0], [(self.length - y0) * math.tan(a), self.length]])
-
-    def open_left(self, pts: np.ndarray, delta) -> np.ndarray:
-        """Left-jaw points (n, 2) turned by ``delta`` (...) about the hinge -> (..., n, 2)."""
-        delta = np.asarray(delta, float)[..., None]
-        h = np.asarray(self.hinge)
-        d = pts - h
-        c, s = np.cos(delta), np.sin(delta)
-        return np.stack([h[0] + c * d[:, 0] - s * d[:, 1], h[1] + s * d[:, 0] + c * d[:, 1]],
-                        axis=-1)
-
-    def tip_gap(self, delta) -> np.ndarray:
-        """Distance between the two jaws' tip points (mm)."""
-        return 2.0 * self.open_left(np.zeros((1, 2)), delta)[..., 0, 0]
-
-    def clear_opening(self, delta) -> np.ndarray:
-        """Narrowest passage between the inner faces (mm): the width the pot must pass.
-
-        The inner faces are straight and mirror images, so the narrowest place
-        is at one of their ends (tip end, or the rear once they open past parallel).
-        """
-        x = self.open_left(self.inner_face(), delta)[..., 0]
-        return 2.0 * np.maximum(x.min(axis=-1), 0.0)
-
-
-def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float, opening=None) -> float:
-    """Smallest jaw angle (rad) with ``opening(delta)`` (default: the clear opening over the
-    whole inner faces) >= ``gap``; NaN if not within max_angle."""
-    from scipy.optimize import brentq  # here: the validator imports the module
-    opening = jaws.clear_opening if opening is None else opening
-    f = lambda d: float(opening(np.array([d]))[0]) - gap      # noqa: E731
-    grid = np.linspace(0.0, max_angle, 721)
-    vals = opening(grid) - gap
-    ok = np.nonzero(vals >= 0)[0]
-    if not ok.size:
-        return float("nan")
-    k = ok[0]
-    return 0.0 if k == 0 else brentq(f, grid[k - 1], grid[k], xtol=1e-14)
-
-
-# --------------------------------------------------------------------------- timing
-@dataclass(frozen=True)
-class DuckbillTiming:
-    """The four events in idler angle chi (rad, 0 at target 1) and cam angle gamma (rad).
-
-    ``sense`` is the carrier's (:mod:`linkage.process`): +1 when time runs with chi
-    ("ccw"), -1 against it ("cw"); the events come in time order, so for "cw" their
-    chi fall from 0.  ``after`` gives them as the idler turn after target 1 in time.
-    """
-    chi: tuple[float, float, float, float]
-    gamma: tuple[float, float, float, float]
-    soil_exit: float          # chi where the open beak has left the soil after target 1
-    receiving: float          # chi of the receiving point (target receiving_target)
-    receiving_target: int
-    sense: int = 1
-
-    @property
-    def after(self) -> tuple[float, ...]:
-        """The events as the idler turn after target 1 in time (rad)."""
-        return tuple(self.sense * c for c in self.chi)
-
-
-def _tip_y(design: PlanterDesign, case: PlanterCase, chi) -> np.ndarray:
-    return planter_pose(DesignBatch.of(design), case.planting_point, np.atleast_1d(chi)).tip[0, :, 1]
-
-
-def _rising_crossing(f, level: float) -> float:
-    """First t in (0, 2 pi) after target 1 where ``f(t)`` rises through ``level``."""
-    from scipy.optimize import brentq  # here: the validator imports the module
-    chi = np.linspace(0.0, TWO_PI, 2881)
-    y = f(chi) - level
-    up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
-    if not up.size:
-        return float("nan")
-    k = up[0]
-    return brentq(lambda c: float(f(np.array([c]))[0] - level), chi[k], chi[k + 1], xtol=1e-13)
-
-
-def open_beak_bottom(design: PlanterDesign, case: PlanterCase, jaws: "JawGeometry",
-                     delta: float):
-    """chi -> lowest y of both jaws opened by ``delta`` (the open beak leaving the soil)."""
-    def f(chi):
-        chi = np.atleast_1d(chi)
-        L, R, _ = jaw_polygons(design, case, jaws, chi, np.full(chi.shape, delta))
-        return np.minimum(L[..., 1].min(axis=-1), R[..., 1].min(axis=-1))
-    return f
-
-
-def resolve_timing(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
-                   jaws: "JawGeometry", jaw_open: float,
-                   key: str = "planter.duckbill", sense: int = 1) -> DuckbillTiming:
-    """Events in chi from their design terms; ConfigError for any window that cannot be met.
-
-    The terms count in time after target 1 (``sense`` -1: against chi).  "soil
-    exit" is where the open beak (both jaws at ``jaw_open``, rad) has left the
-    soil entirely: the lowest jaw point rises through the soil line.
-    """
-    n_targets = design.knots + 1
-    knots = (0.0,) + tuple(math.radians(c) if sense > 0 else TWO_PI - math.radians(c)
-                           for c in design.chi)
-    y1 = float(_tip_y(design, case, 0.0)[0])
-    if not y1 < case.soil_y:
-        raise ConfigError("planter.soil_y", case.soil_y,
-                          f"a soil line above the planting point (tip y = {y1:.2f} mm at target 1)")
-    bottom = open_beak_bottom(design, case, jaws, jaw_open)
-    exit_ = _rising_crossing(lambda t: bottom(sense * t), case.soil_y)
-    if not math.isfinite(exit_):
-        top = float(np.max(_tip_y(design, case, np.linspace(0.0, TWO_PI, 721))))
-        if top < case.soil_y:        # the path never leaves the soil: the arms are too short
-            raise ConfigError("planter.design.L1", design.L1,
-                              f"a carrier arm that lifts the beak out of the soil (the tip path "
-                              f"tops out at y = {top:.2f} mm, below the soil line "
-                              f"planter.soil_y = {case.soil_y:g} mm)")
-        raise ConfigError("planter.soil_y", case.soil_y, "a soil line the tip rises through "
-                          "after target 1")
-    recv_t = spec.receiving_target
-    if not 2 <= recv_t <= n_targets:
-        raise ConfigError(f"{key}.receiving_target", recv_t, f"a target number in [2, {n_targets}]")
-    recv = knots[recv_t - 1]
-
-    def resolve(name, value):
-        k = f"{key}.{name}"
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return math.radians(float(value))
-        m = _TIMING_RE.match(value) if isinstance(value, str) else None
-        if m is None:
-            raise ConfigError(k, value, TIMING_FORMS)
-        if m["target"]:
-            n = int(m["n"])
-            if not 1 <= n <= n_targets:
-                raise ConfigError(k, value, f"a target number in [1, {n_targets}]")
-            base = knots[n - 1]
-        elif m["exit"]:
-            base = exit_
-        else:
-            depth = float(m["d"])
-            base = _rising_crossing(lambda t: _tip_y(design, case, sense * t), case.soil_y - depth)
-            if not math.isfinite(base) or depth > case.soil_y - y1:
-                raise ConfigError(k, value, f"a depth the tip rises through after target 1 "
-                                  f"(<= {case.soil_y - y1:.2f} mm, the depth of target 1)")
-        off = float(m["off"] or 0.0) * (-1.0 if m["sign"] == "-" else 1.0)
-        return base + math.radians(off)
-
-    chi = [resolve(name, v) for name, v in zip(EVENTS, spec.timing)]
-    os_, fo, cs, cl = chi
-
-    def fail(name, value, need, miss):
-        raise ConfigError(f"{key}.{name}", value, f"{need} (misses by {math.degrees(miss):.2f} deg of chi)")
-
-    t = dict(zip(EVENTS, spec.timing))
-    # The pot is held until the opening reaches it (its release, judged by the planting
-    # process, SPEC 1c), so the jaws may start to part before target 1 -- but only after
-    # the pot has dropped in at the receiving point.
-    if os_ < recv - TWO_PI:
-        fail("open_start", t["open_start"], f"after the receiving point (target {recv_t}, "
-             f"{math.degrees(recv) - 360.0:.2f} deg before target 1): the pot drops in first",
-             recv - TWO_PI - os_)
-    if not fo > os_:
-        fail("fully_open", t["fully_open"], f"after open_start (chi = {math.degrees(os_):.2f} deg)",
-             os_ - fo)
-    if not fo < exit_:
-        fail("fully_open", t["fully_open"], f"fully open while the tip is in the soil, before it "
-             f"leaves (soil exit at chi = {math.degrees(exit_):.2f} deg)", fo - exit_)
-    if cs < exit_:
-        fail("close_start", t["close_start"], f"open until the tip is out of the soil: close_start "
-             f"at or after the soil exit (chi = {math.degrees(exit_):.2f} deg)", exit_ - cs)
-    if not cs >= fo:
-        fail("close_start", t["close_start"], "at or after fully_open", fo - cs)
-    if not cl > cs:
-        fail("closed", t["closed"], f"after close_start (chi = {math.degrees(cs):.2f} deg)", cs - cl)
-    if cl > recv:
-        fail("closed", t["closed"], f"closed before the receiving point (target {recv_t}, chi = "
-             f"{math.degrees(recv):.2f} deg)", cl - recv)
-    law = design.law()
-    chi = [sense * t for t in chi]
-    gamma = tuple(float(v) for v in law.beta(np.array(chi)))
-    return DuckbillTiming(chi=tuple(chi), gamma=gamma, soil_exit=sense * exit_,
-                          receiving=sense * recv, receiving_target=recv_t, sense=sense)
-
-
-# --------------------------------------------------------------------------- cam
-@dataclass(frozen=True)
-class CamGeometry:
-    """Plate cam with an oscillating roller follower, in the plate frame (mm, rad)."""
-    program: CamProgram
-    pivot: tuple[float, float]
-    lever: float
-    base_radius: float
-    roller_radius: float
-    alpha_closed: float
-
-    def follower(self, gamma):
-        """(alpha, alpha', alpha'') of the lever at cam angles ``gamma``."""
-        s, v, a, _ = self.program.evaluate(gamma)
-        return self.alpha_closed - s, -v, -a
-
-    def roller_centre(self, alpha) -> np.ndarray:
-        """Roller centre in the plate frame, (..., 2)."""
-        alpha = np.asarray(alpha, float)
-        return np.stack([self.pivot[0] + self.lever * np.cos(alpha),
-                         self.pivot[1] + self.lever * np.sin(alpha)], axis=-1)
-
-    def pitch(self, gamma):
-        """Pitch curve point, first and second derivative in the cam frame, each (M, 2)."""
-        gamma = np.asarray(gamma, float)
-        al, d1, d2 = self.follower(gamma)
-        u = np.stack([np.cos(al), np.sin(al)], axis=-1)
-        Ju = np.stack([-u[:, 1], u[:, 0]], axis=-1)
-        C = self.roller_centre(al)
-        Cp = self.lever * d1[:, None] * Ju
-        Cpp = self.lever * (d2[:, None] * Ju - (d1 ** 2)[:, None] * u)
-        J = lambda v: np.stack([-v[:, 1], v[:, 0]], axis=-1)     # noqa: E731
-        # Q = R(-g) C:  Q' = R(-g)(C' - J C),  Q'' = R(-g)(C'' - 2 J C' - C)
-        return tuple(rotate(v, -gamma) for v in (C, Cp - J(C), Cpp - 2.0 * J(Cp) - C))
-
-    def profile(self, gamma) -> np.ndarray:
-        """Cam profile (roller-radius inner offset of the pitch curve), cam frame, (M, 2)."""
-        Q, Qp, _ = self.pitch(gamma)
-        return Q - self.roller_radius * _outward(Qp)
-
-    def pressure_angle(self, gamma) -> np.ndarray:
-        """From the law's derivative: tan mu = |l alpha' - l - P.u| / |(J P).u| (rad)."""
-        al, d1, _ = self.follower(gamma)
-        u = np.stack([np.cos(al), np.sin(al)], axis=-1)
-        P = np.asarray(self.pivot)
-        along = self.lever * d1 - self.lever - u @ P
-        across = u @ np.array([-P[1], P[0]])
-        return np.arctan2(np.abs(along), np.abs(across))
-
-    def pitch_curvature(self, gamma) -> np.ndarray:
-        """Signed curvature of the pitch curve (1/mm), positive where convex."""
-        _, Qp, Qpp = self.pitch(gamma)
-        cross = Qp[:, 0] * Qpp[:, 1] - Qp[:, 1] * Qpp[:, 0]
-        # the pitch curve runs clockwise in the cam frame: convex is a negative turn
-        return -cross / np.hypot(Qp[:, 0], Qp[:, 1]) ** 3
-
-
-def _outward(Qp: np.ndarray) -> np.ndarray:
-    """Outward unit normal of a clockwise curve from its tangent: J t."""
-    t = Qp / np.hypot(Qp[:, 0], Qp[:, 1])[:, None]
-    return np.stack([-t[:, 1], t[:, 0]], axis=-1)
-
-
-def follower_pivot(spec: "DuckbillSpec") -> tuple[tuple[float, float], float]:
-    """The follower lever's pivot (arm frame, mm) and its closed angle alpha_c (rad, NaN
-    where the lever cannot reach the base circle)."""
-    a = math.radians(spec.pivot_angle)
-    pivot = (spec.pivot_distance * math.cos(a), spec.pivot_distance * math.sin(a))
-    return pivot, closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
-
-
-def closed_lever_angle(pivot, lever: float, base_radius: float) -> float:
-    """alpha_c in (0, pi) placing the roller centre on the base circle; NaN if it cannot."""
-    d = math.hypot(*pivot)
-    c = (base_radius ** 2 - d ** 2 - lever ** 2) / (2.0 * d * lever)
-    if not -1.0 < c < 1.0:
-        return float("nan")
-    return math.atan2(pivot[1], pivot[0]) + math.acos(c)
-
-
-# --------------------------------------------------------------------------- the whole design
 @dataclass(frozen=True)
 class DuckbillDesign:
     """Timing, jaws, cam and every check (degrees and mm in the scalar fields).
@@ -454,38 +131,6 @@ class DuckbillDesign:
         return all(self.checks.values())
 
 
-def jaw_geometry(spec: DuckbillSpec, case: PlanterCase) -> JawGeometry:
-    b = case.beak
-    # default hinge: inside each jaw's side flange, hinge_margin from its rear and outer edges
-    H = spec.hinge_height if spec.hinge_height is not None else b.length - spec.hinge_margin
-    a = math.atan2(0.5 * b.width, b.length)
-    e = spec.hinge_offset if spec.hinge_offset is not None else \
-        0.5 * b.width * H / b.length - spec.hinge_margin / math.cos(a)
-    return JawGeometry(width=b.width, length=b.length, hinge=(e, H), thickness=spec.sheet_thickness)
-
-
-def beak_frame(design: PlanterDesign, case: PlanterCase, arm_angle) -> tuple[np.ndarray, np.ndarray]:
-    """Unit vectors (..., 2) of the beak frame's x and y axes in the machine frame."""
-    axis_angle = np.asarray(arm_angle) - math.radians(design.psi_b) + math.radians(case.beak.attitude)
-    a = np.stack([np.cos(axis_angle), np.sin(axis_angle)], axis=-1)      # arm -> tip
-    ey = -a
-    ex = np.stack([-a[..., 1], a[..., 0]], axis=-1)                       # ey turned -90 deg
-    return ex, ey
-
-
-def jaw_polygons(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry, chi, delta):
-    """Left and right jaw outlines (M, 3, 2) in the machine frame at idler angles ``chi``."""
-    pose = planter_pose(DesignBatch.of(design), case.planting_point, np.atleast_1d(chi))
-    tip = pose.tip[0]
-    ex, ey = beak_frame(design, case, pose.arm_angle[0])
-    left = jaws.open_left(jaws.left_outline(), delta)                      # (M, 3, 2)
-    right = left * np.array([-1.0, 1.0])
-
-    def world(p):
-        return tip[:, None, :] + p[..., :1] * ex[:, None, :] + p[..., 1:] * ey[:, None, :]
-    return world(left), world(right), pose
-
-
 def _soil_spans(polys, soil_x_shift, soil_y, line_only: bool = False):
     """Per sample: x range (soil frame) of what the polygons cut (lo, hi).
 
@@ -511,7 +156,6 @@ def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling,
                         key: str = "planter.duckbill") -> float:
     """The jaw angle (rad) the pot needs; ConfigError naming ``seedling.*`` and the beak's
     key when the closed beak cannot hold the pot or the open jaws cannot pass it."""
-    from linkage.process import pot_rest_height, release_opening
     jaws = jaw_geometry(spec, case)
     rest = pot_rest_height(jaws, seedling)
     if rest >= jaws.length:
@@ -547,15 +191,6 @@ def duckbill_drive(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
                         pin_diameter=spec.pin_diameter, key=f"{key}.drive")
 
 
-def cam_program(timing: DuckbillTiming, swing: float, spec: DuckbillSpec) -> CamProgram:
-    """The follower's program in increasing cam angle: for a carrier turning against chi
-    the cam turns backwards, so its geometric rise is the jaws' closing in time."""
-    g = timing.gamma
-    if timing.sense > 0:
-        return CamProgram(g[0], g[1], g[2], g[3], swing, spec.rise_law, spec.return_law)
-    return CamProgram(g[3], g[2], g[1], g[0], swing, spec.return_law, spec.rise_law)
-
-
 def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
                     key: str = "planter.duckbill", seedling=None,
                     sense: int | None = None, with_hole: bool = True) -> DuckbillDesign:
@@ -568,9 +203,6 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
     is returned with ``ok`` False.
     """
     from scipy.optimize import minimize_scalar  # here: the validator imports the module
-    from linkage.planter import sense_sign
-    from linkage.process import pot_rest_height, release_opening
-    from linkage.seedling_config import Seedling
     seedling = Seedling() if seedling is None else seedling
     sense = sense_sign(case.carrier_sense) if sense is None else sense
     jaws = jaw_geometry(spec, case)
@@ -650,4 +282,3 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
         hole_span=span(hchi == hchi, cut),
         exit_clear_depth=exit_clear,
         pot_top=seedling.top_diameter, pot_rest_height=rest)
-

@@ -1,15 +1,60 @@
-"""The ``[planter.duckbill]`` configuration table -> :class:`linkage.duckbill.DuckbillSpec`.
+"""The ``[planter.duckbill]`` configuration table -> :class:`DuckbillSpec` (the duckbill's
+spec, with its four ``EVENTS`` and the forms of their terms; designed by
+:func:`linkage.duckbill.design_duckbill`).
 
 Every key is validated here with its unit and range; errors name the dotted
 key.  The table is optional: without it the defaults design the duckbill.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from geargen.config import ConfigError, Table
 from linkage.cam_laws import LAWS
-from linkage.duckbill import EVENTS, TIMING_FORMS, DuckbillSpec
-from linkage.duckbill_drive import drive_spec_from_table
-from linkage.duckbill_spring import spring_spec_from_table
+from linkage.duckbill_drive import DriveSpec, drive_spec_from_table
+from linkage.duckbill_spring import SpringSpec, spring_spec_from_table
+
+EVENTS = ("open_start", "fully_open", "close_start", "closed")
+TIMING_FORMS = ('a number (idler angle chi, deg from target 1), "target N", "soil exit", '
+                '"depth D" (first chi after target 1 where the rising tip is D mm below the '
+                'soil line), each optionally followed by "+ X" or "- X" (deg of chi)')
+
+
+@dataclass(frozen=True)
+class DuckbillSpec:
+    """``[planter.duckbill]``, validated (lengths mm, angles deg as in the config)."""
+    timing: tuple = ("target 1", "target 1 + 40", "soil exit", "target 3 - 15")
+    receiving_target: int = 3
+    rise_law: str = "cycloidal"
+    return_law: str = "cycloidal"
+    pot_clearance: float = 3.0            # diametral, over the pot ([seedling]) at release
+    hinge_height: float | None = None     # from the tip along the axis; None: length - hinge_margin
+    hinge_offset: float | None = None     # from the axis; None: hinge_margin inside the outer edge
+    sheet_thickness: float = 1.0
+    max_jaw_angle: float = 30.0
+    jaw_angle: float | None = None        # None: the angle the pot needs, rounded up to 0.5 deg
+    jaw_ratio: float = 1.0                # the drive's ratio at mid-stroke (follower horn / jaw horn)
+    base_radius: float = 45.0
+    roller_radius: float = 6.0
+    pivot_distance: float = 51.5          # ~ sqrt(base^2 + lever^2): lever square to the radius when closed
+    pivot_angle: float = 0.0
+    lever_length: float = 25.0
+    pressure_angle_limit: float = 35.0
+    curvature_margin: float = 3.0
+    # parts (export/parts/duckbill.py)
+    pin_diameter: float = 6.0             # hinge pins, lever pivot and roller axle
+    hinge_margin: float = 8.0             # default hinge: this far inside the jaw's flange edges
+    cam_thickness: float = 8.0
+    lever_thickness: float = 5.0
+    lever_width: float = 14.0
+    fixing_hole_diameter: float = 5.5     # cam to housing, fixing plate to arm
+    jaw_slit: float = 0.5                 # gap between the closed jaws' flanges at the axis
+    drive: DriveSpec = DriveSpec()        # [planter.duckbill.drive]
+    spring: SpringSpec = SpringSpec()     # [planter.duckbill.spring] (linkage.duckbill_spring)
+    #: what linkage.duckbill_timing searches (open_start, fully_open, jaw_angle): the config
+    #: reader lists those the user left out; built in code, nothing is searched
+    search: tuple = ()
+
 
 _D = DuckbillSpec()
 

@@ -35,9 +35,11 @@ from dataclasses import replace
 import numpy as np
 
 from geargen.config import ConfigError
-from linkage.duckbill import (CamGeometry, DuckbillSpec, follower_pivot, cam_program,
-                              check_pot_fits_beak, design_duckbill, duckbill_drive, jaw_geometry,
-                              resolve_timing)
+from linkage.duckbill import check_pot_fits_beak, design_duckbill, duckbill_drive
+from linkage.duckbill_cam import CamGeometry, follower_pivot, cam_program
+from linkage.duckbill_config import DuckbillSpec
+from linkage.duckbill_events import resolve_timing
+from linkage.duckbill_jaws import jaw_geometry
 from linkage.planter import sense_sign
 from linkage.process import ProcessCheck, planting_process, process_checks
 
@@ -54,7 +56,7 @@ class _Grid:
     """Poses of one design on a grid of time after target 1 (shared by every candidate)."""
 
     def __init__(self, design, case, jaws, sense, step_deg=0.5, span_deg=240.0):
-        from linkage.duckbill import beak_frame
+        from linkage.duckbill_jaws import beak_frame
         from linkage.planter import DesignBatch, planter_pose, soil_frame
         self.tau = np.radians(np.arange(0.0, span_deg + 1e-9, step_deg))
         chi = sense * self.tau
@@ -148,7 +150,7 @@ def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
 def plan_planting(spec: DuckbillSpec, design, case, seedling, *, forward_speed=None,
                   sense: int | None = None, key: str = "planter.duckbill"):
     """(DuckbillDesign, PlantingProcess, checks) for one design and carrier sense (module doc)."""
-    from linkage.duckbill import EVENTS
+    from linkage.duckbill_config import EVENTS
     sense = sense_sign(case.carrier_sense) if sense is None else sense
     missed = []
     while True:

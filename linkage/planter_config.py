@@ -11,7 +11,7 @@ import numpy as np
 
 from geargen.config import ConfigError, Table, record_range
 from geargen.transmission import PeriodicSplineLaw
-from linkage.duckbill import DuckbillSpec
+from linkage.duckbill_config import DuckbillSpec
 from linkage.planter_bounds import PlanterBounds, planter_bounds_from_table
 from linkage.planter import (SENSES, AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
                              PlanterCase, PlanterDesign, PositionTarget, ReleaseRequirement, SwingLimit)

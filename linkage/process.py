@@ -45,6 +45,7 @@ import numpy as np
 
 from geargen.planar import convex_signed_distance
 from linkage.cam_laws import TWO_PI
+from linkage.duckbill_jaws import beak_frame, jaw_polygons
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,  # noqa: F401
                              planter_pose, soil_frame)
 
@@ -120,7 +121,6 @@ def face_sheet(jaws, slit: float = 0.0) -> np.ndarray:
 def jaw_faces(design: PlanterDesign, case: PlanterCase, jaws, chi, delta, soil: bool = True,
               pose=None, slit: float = 0.0):
     """Left and right face sheets (K, 4, 2) at idler angles ``chi`` (K,), jaws at ``delta``."""
-    from linkage.duckbill import beak_frame
     chi = np.atleast_1d(np.asarray(chi, float))
     pose = pose if pose is not None else planter_pose(DesignBatch.of(design), case.planting_point, chi)
     ex, ey = beak_frame(design, case, pose.arm_angle[0])
@@ -167,7 +167,6 @@ def pot_clearance(left: np.ndarray, right: np.ndarray, pot: np.ndarray) -> np.nd
 
 def _lowest_jaw_y(design, case, jaws, chi, delta) -> np.ndarray:
     """Lowest point of both jaws (their outlines) at ``chi`` (K,), (K,)."""
-    from linkage.duckbill import jaw_polygons
     L, R, _ = jaw_polygons(design, case, jaws, chi, delta)
     return np.minimum(L[..., 1].min(axis=-1), R[..., 1].min(axis=-1))
 

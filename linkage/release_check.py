@@ -13,7 +13,8 @@ import math
 from dataclasses import dataclass
 
 from geargen.config import ConfigError
-from linkage.duckbill import DuckbillSpec, design_duckbill
+from linkage.duckbill import design_duckbill
+from linkage.duckbill_config import DuckbillSpec
 from linkage.planter import PlanterCase, PlanterDesign
 from linkage.process import PlantingProcess, ProcessCheck, planting_process, process_checks
 from linkage.release_surrogate import (SENSES, SIGNS, ReleasePlan, SampledRelease,

@@ -46,7 +46,9 @@ from scipy.optimize import brentq
 
 from geargen.transmission import TWO_PI
 from linkage.cam_laws import CamProgram, motion_law
-from linkage.duckbill import CamGeometry, DuckbillSpec, JawGeometry, follower_pivot, jaw_geometry
+from linkage.duckbill_cam import CamGeometry, follower_pivot
+from linkage.duckbill_config import DuckbillSpec
+from linkage.duckbill_jaws import JawGeometry, jaw_geometry
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement, cos_sin,
                              hinge_A0, planter_pose)
 from linkage.process import face_sheet, pot_rest_height, release_opening

@@ -26,7 +26,7 @@ def mech():
 
 def test_beak_tips_follow_the_kinematic_model(mech):
     """The jaws' poses (opened by the cam) are the duckbill model's jaws at the same chi."""
-    from linkage.duckbill import jaw_polygons
+    from linkage.duckbill_jaws import jaw_polygons
     m = mech.planter
     d = m.duckbill
     T = planter_transforms(m, ANGLES)

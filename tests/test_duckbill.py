@@ -11,7 +11,9 @@ from scipy.spatial import cKDTree
 
 from geargen.config import ConfigError, Table
 from linkage.cam_laws import LAWS, CamProgram, motion_law
-from linkage.duckbill import (DuckbillSpec, JawGeometry, design_duckbill, jaw_polygons)
+from linkage.duckbill import design_duckbill
+from linkage.duckbill_config import DuckbillSpec
+from linkage.duckbill_jaws import JawGeometry, jaw_polygons
 from linkage.duckbill_config import duckbill_spec, duckbill_spec_from_table
 from linkage.planter import DesignBatch, planter_pose
 from linkage.planter_config import planter_config
@@ -232,7 +234,7 @@ def test_seed_design_meets_default_windows(seed):
     fully = (d.chi >= t.chi[1]) & (d.chi <= t.chi[2])
     assert np.allclose(np.degrees(d.jaw[fully]), d.jaw_angle, atol=1e-12)
     # the open beak is below the soil line before the exit, entirely above after it
-    from linkage.duckbill import open_beak_bottom
+    from linkage.duckbill_events import open_beak_bottom
     bottom = open_beak_bottom(cfg.design, cfg.case, d.jaws, math.radians(d.jaw_angle))
     assert bottom(np.array([t.chi[2] - 0.01]))[0] < cfg.case.soil_y < \
         bottom(np.array([t.chi[2] + 0.01]))[0]

@@ -10,7 +10,8 @@ from hypothesis import given, settings, strategies as st
 from scipy.optimize import fsolve
 
 from geargen.config import ConfigError, load_toml
-from linkage.duckbill import DuckbillSpec, design_duckbill
+from linkage.duckbill import design_duckbill
+from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_config import duckbill_spec
 from linkage.duckbill_drive import DriveSpec, design_drive, drive_report
 from linkage.planter_config import planter_config

@@ -167,7 +167,8 @@ def seed_cfg():
 
 
 def _duckbill(cfg, timing=("target 1", "target 1 + 40", "soil exit", "target 3 - 15")):
-    from linkage.duckbill import DuckbillSpec, design_duckbill
+    from linkage.duckbill import design_duckbill
+    from linkage.duckbill_config import DuckbillSpec
     return design_duckbill(DuckbillSpec(timing=timing), cfg.design, cfg.case, seedling=cfg.seedling)
 
 

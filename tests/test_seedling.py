@@ -133,7 +133,8 @@ def test_both_senses_trace_one_soil_frame_curve():
 
 def test_the_release_clearance_differs_between_the_senses():
     """The same curve, but the open jaws leave by the other side: the seed design's figures."""
-    from linkage.duckbill import DuckbillSpec, design_duckbill
+    from linkage.duckbill import design_duckbill
+    from linkage.duckbill_config import DuckbillSpec
     from linkage.process import planting_process
     b = build_config(default_config())
     cfg = b.planter

@@ -133,7 +133,8 @@ def test_the_drive_column_is_each_design_s_own_drive(example):
     beaks), 0 where it cannot be built; on 60 random
     designs over the whole psi_b range, where both kinds occur."""
     from geargen.config import ConfigError
-    from linkage.duckbill import duckbill_drive, follower_pivot
+    from linkage.duckbill import duckbill_drive
+    from linkage.duckbill_cam import follower_pivot
     from linkage.duckbill_drive import drive_report
     from linkage.release_surrogate import drive_transmission
     from linkage.synthesis_vector import batch_from_vectors, design_from_vector

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from export.plots.figure import REPORT_DPI, default_style, new_figure, save_png
-from linkage.duckbill import EVENTS, DuckbillDesign
+from linkage.duckbill import DuckbillDesign
+from linkage.duckbill_config import EVENTS
 
 
 @default_style

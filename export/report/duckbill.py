@@ -6,7 +6,8 @@ import math
 import numpy as np
 
 from export.formats.json import json_number
-from linkage.duckbill import EVENTS, DuckbillDesign
+from linkage.duckbill import DuckbillDesign
+from linkage.duckbill_config import EVENTS
 from linkage.planter_config import PlanterConfig
 
 
