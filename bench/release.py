@@ -84,8 +84,8 @@ def main(count: int = 2400, seed: int = 1) -> None:
     exact = {name: np.array([c.figure(key) for c in checks]) for name, key in (
         ("depth", "depth"), ("bottom", "release_above_bottom"),
         ("clearance", "released_pot_clearance"))}
-    surr = {"depth": s.kept("depth"), "bottom": s.kept("above_bottom"),
-            "clearance": s.kept("clearance")}
+    surr = {"depth": s.kept(s.depth), "bottom": s.kept(s.above_bottom),
+            "clearance": s.kept(s.clearance)}
     need = {"depth": plan.depth, "bottom": plan.bottom_tolerance, "clearance": plan.margin}
     passes = np.array([c.passes for c in checks])
     for name in ("depth", "bottom", "clearance"):

@@ -145,7 +145,7 @@ def main(full: bool = True, repeat: int = 3, release: bool = True) -> None:
             problem._evaluate(x, {})
 
     out = vectorised()
-    m = problem.metrics(X)
+    m = problem.metrics(X).planter
     valid = (m.min_ratio > problem.settings.min_ratio) & (m.convexity > 0)
     ref = plain()
     G = out["G"]

@@ -55,7 +55,8 @@ class BuildConfig:
 
     @property
     def mechanisms(self) -> tuple[str, ...]:
-        return tuple(k for k in ("planter", "picker") if getattr(self, k) is not None)
+        return tuple(k for k, v in (("planter", self.planter), ("picker", self.picker))
+                     if v is not None)
 
 
 def check_tables(data: dict) -> None:
@@ -140,8 +141,9 @@ def check_seedling_fits(seedling: Seedling, planter, picker, parts, check, machi
                               f"claws that grip inside the pot: less than seedling.height = {h:g} mm")
         kp = parts.picker
         if max(kp.claw_width, kp.claw_thickness) >= top:
-            key = "claw_width" if kp.claw_width >= kp.claw_thickness else "claw_thickness"
-            raise ConfigError(f"parts.picker.{key}", getattr(kp, key),
+            key, value = ("claw_width", kp.claw_width) if kp.claw_width >= kp.claw_thickness \
+                else ("claw_thickness", kp.claw_thickness)
+            raise ConfigError(f"parts.picker.{key}", value,
                               f"a claw finger that enters the pot: below seedling.top_diameter "
                               f"= {top:g} mm")
         pitch = check.tray_cell + check.tray_wall

@@ -218,7 +218,7 @@ def _check_case_config(config: dict, index: int, values: dict) -> None:
     try:
         check_synthesis_reach(build_config(config, need="none"))   # a planter case synthesises
     except ConfigError as exc:
-        first = getattr(exc, "errors", (exc,))[0]
+        first = exc.errors[0]
         raise ConfigError(first.key, first.value, f"{first.allowed} (in sweep case {index}: "
                           + ", ".join(f"{k} = {v!r}" for k, v in values.items()) + ")") from None
 

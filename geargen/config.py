@@ -47,6 +47,12 @@ class ConfigError(ValueError):
         text = f"{shown}: {allowed}" if value is _WHOLE_FILE else f"{shown} = {_show(value)}: {allowed}"
         super().__init__(text)
 
+    @property
+    def errors(self) -> tuple["ConfigError", ...]:
+        """Every error this one reports, in the order found: itself (:class:`ConfigErrors`:
+        all it holds)."""
+        return (self,)
+
     @classmethod
     def file(cls, path: str, problem: str) -> "ConfigError":
         """An error about a whole file (unreadable, not TOML, not CSV)."""
@@ -66,8 +72,12 @@ class ConfigErrors(ConfigError):
         errors = tuple(errors)[:MAX_ERRORS]
         first = errors[0]
         self.key, self.value, self.allowed = first.key, first.value, first.allowed
-        self.errors = errors
+        self._errors = errors
         ValueError.__init__(self, "; ".join(str(e) for e in errors))
+
+    @property
+    def errors(self) -> tuple[ConfigError, ...]:
+        return self._errors
 
 
 class ErrorCollector:
@@ -83,7 +93,7 @@ class ErrorCollector:
             return fn(*args, **kwargs)
         except ConfigError as exc:
             seen = {str(e) for e in self.errors}      # two readers of one table: one line
-            self.errors.extend(e for e in getattr(exc, "errors", (exc,)) if str(e) not in seen)
+            self.errors.extend(e for e in exc.errors if str(e) not in seen)
             return None
 
     def raise_any(self) -> None:

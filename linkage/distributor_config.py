@@ -24,7 +24,7 @@ def distributor_config_from_table(t: Table) -> DistributorConfig:
     for f in fields(DistributorConfig):
         if f.name in _RANGES:
             lo, hi, unit = _RANGES[f.name]
-            values[f.name] = t.number(f.name, getattr(_D, f.name), lo=lo, hi=hi, unit=unit)
+            values[f.name] = t.number(f.name, f.default, lo=lo, hi=hi, unit=unit)
     t.done()
     cfg = DistributorConfig(**values)
     if 0 < cfg.cups < 2:

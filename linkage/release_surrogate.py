@@ -175,9 +175,10 @@ class SampledRelease:
     best: np.ndarray                  # (N,) index of the sense that violates least
     transmission: np.ndarray          # (N,) deg, the drive's smallest transmission angle
 
-    def kept(self, name: str) -> np.ndarray:
-        """(N,) figure ``name`` for each design's kept sense."""
-        return np.take_along_axis(getattr(self, name), self.best[:, None], axis=1)[:, 0]
+    def kept(self, figure: np.ndarray) -> np.ndarray:
+        """(N,) of one of its (N, 2) figures (``depth``, ``above_bottom``, ``clearance``)
+        for each design's kept sense."""
+        return np.take_along_axis(figure, self.best[:, None], axis=1)[:, 0]
 
     @property
     def sense(self) -> list[str]:

@@ -143,9 +143,9 @@ def objectives_and_violations(pop) -> tuple[np.ndarray, np.ndarray]:
 class Progress(Callback):
     """Prints generation, best value of each objective among feasible designs, elapsed time."""
 
-    def __init__(self, names, stream, every: int = 10):
+    def __init__(self, names, stream, every: int = 10, total: int | None = None):
         super().__init__()
-        self.names, self.stream, self.every = names, stream, every
+        self.names, self.stream, self.every, self.total = names, stream, every, total
         self.start = time.perf_counter()
         self.generations = 0
 
@@ -164,9 +164,9 @@ class Progress(Callback):
             shown = f"no feasible design yet (smallest violation {cv.min():.3g})"
         elapsed = time.perf_counter() - self.start
         left = ""
-        if getattr(self, "total", None):   # at most total generations (a stall stops earlier)
+        if self.total:                     # at most total generations (a stall stops earlier)
             left = f", at most {elapsed / gen * max(self.total - gen, 0):.0f} s left"
-        print(f"gen {gen:4d}/{getattr(self, 'total', '?')}  {shown}  [{elapsed:.1f} s{left}]",
+        print(f"gen {gen:4d}/{'?' if self.total is None else self.total}  {shown}  [{elapsed:.1f} s{left}]",
               file=self.stream, flush=True)
 
 
@@ -302,8 +302,9 @@ def reevaluate(problem: PlanterProblem, X: np.ndarray
         m = problem.metrics(X)
         F = problem.objectives_of(m)
         G = problem.constraints_of(X, m)
-    errors = [m.position_errors[:, k] for k, r in enumerate(case.positions) if r.role == "objective"]
-    errors += [m.coincidence_errors[:, k] for k, r in enumerate(case.coincidences)
+    errors = [m.planter.position_errors[:, k] for k, r in enumerate(case.positions)
+              if r.role == "objective"]
+    errors += [m.planter.coincidence_errors[:, k] for k, r in enumerate(case.coincidences)
                if r.role == "objective"]
     miss = np.max(np.stack(errors, axis=1), axis=1) if errors else np.zeros(len(X))
     return F, G, miss
@@ -362,8 +363,7 @@ def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
     algorithm = make_algorithm(settings, n_knots, problem.n_obj)
     termination = StallTermination(settings.gens, settings.stall)
     start = time.perf_counter()
-    progress = Progress(problem.objective_names, progress_stream)
-    progress.total = settings.gens
+    progress = Progress(problem.objective_names, progress_stream, total=settings.gens)
     res = minimize(problem, algorithm, termination, seed=settings.seed, verbose=False,
                    callback=progress, copy_algorithm=False)
     seconds = time.perf_counter() - start

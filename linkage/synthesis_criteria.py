@@ -26,13 +26,9 @@ VALIDITY_PENALTY = 1e6
 
 @dataclass(frozen=True)
 class SynthesisMetrics:
-    """The planter's metrics and, with a release plan, the sampled release (attribute
-    look-ups fall through to the planter's metrics)."""
+    """The planter's metrics and, with a release plan, the sampled release."""
     planter: PlanterMetrics
     release: SampledRelease | None
-
-    def __getattr__(self, name):
-        return getattr(self.planter, name)
 
 
 def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
@@ -45,42 +41,43 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
     s, c = settings, case
     limit = s.max_deviation
 
-    def column(values, k, bound):           # the k-th column of a metric minus its bound
-        return lambda X, m: getattr(m, values)[:, k] - bound
+    def column(values: Callable[[PlanterMetrics], np.ndarray], k: int, bound: float) -> Callable:
+        """The k-th column of a planter metric (``values`` picks it) minus its bound."""
+        return lambda X, m: values(m.planter)[:, k] - bound
 
     table = [("knot spacing of phi", lambda X, m: s.min_knot_gap - knot_gaps(X[:, 4:4 + n])),
              ("knot spacing of chi", lambda X, m: s.min_knot_gap - knot_gaps(X[:, 4 + n:])),
-             ("ratio phi'(chi) > 0", lambda X, m: s.min_ratio - m.min_ratio),
+             ("ratio phi'(chi) > 0", lambda X, m: s.min_ratio - m.planter.min_ratio),
              ("pitch curves convex enough for a rack cutter",
-              lambda X, m: s.min_convexity - m.convexity),
+              lambda X, m: s.min_convexity - m.planter.convexity),
              (f"carrier at least {s.min_housing_clearance:g} mm above the soil",
-              lambda X, m: s.min_housing_clearance - m.housing_clearance)]
+              lambda X, m: s.min_housing_clearance - m.planter.housing_clearance)]
     table += [(f"position target {r.target} reached within {limit:g} mm (max_deviation)",
-               column("position_errors", k, limit))
+               column(lambda p: p.position_errors, k, limit))
               for k, r in enumerate(c.positions) if r.role == "objective"]
     table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
-               f"(max_deviation)", column("coincidence_errors", k, limit))
+               f"(max_deviation)", column(lambda p: p.coincidence_errors, k, limit))
               for k, r in enumerate(c.coincidences) if r.role == "objective"]
     table += [(f"height target {r.target} (y >= {r.y_min:g} mm)",
-               (lambda k: lambda X, m: -m.height_margins[:, k])(k))
+               (lambda k: lambda X, m: -m.planter.height_margins[:, k])(k))
               for k, r in enumerate(c.heights)]
     table += [(f"position target {r.target} within {r.tolerance:g} mm",
-               column("position_errors", k, r.tolerance))
+               column(lambda p: p.position_errors, k, r.tolerance))
               for k, r in enumerate(c.positions) if r.role == "constraint"]
     table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm",
-               column("coincidence_errors", k, r.tolerance))
+               column(lambda p: p.coincidence_errors, k, r.tolerance))
               for k, r in enumerate(c.coincidences) if r.role == "constraint"]
     table += [(f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
-               column("attitude_errors", k, r.tolerance))
+               column(lambda p: p.attitude_errors, k, r.tolerance))
               for k, r in enumerate(c.attitudes) if r.role == "constraint"]
     table += [(f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
-               column("swings", k, r.max))
+               column(lambda p: p.swings, k, r.max))
               for k, r in enumerate(c.swing_limits) if r.role == "constraint"]
     table += [(f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
-               column("depth_errors", k, r.tolerance))
+               column(lambda p: p.depth_errors, k, r.tolerance))
               for k, r in enumerate(c.depths) if r.role == "constraint"]
     table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
-                  f"centreline", lambda X, m: s.min_branch_clearance - m.branch_clearance))
+                  f"centreline", lambda X, m: s.min_branch_clearance - m.planter.branch_clearance))
     r = release
     if r is not None:                 # each design's kept carrier sense (SampledRelease)
         lim = r.spec.drive.transmission_limit     # the drive's own (either sense)
@@ -88,36 +85,37 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
                       lambda X, m: lim - m.release.transmission))
         if r.depth is not None:
             table.append((f"pot released at least {r.depth:g} mm deep (sampled)",
-                          lambda X, m: r.depth - m.release.kept("depth")))
+                          lambda X, m: r.depth - m.release.kept(m.release.depth)))
         table += [(f"release within {r.bottom_tolerance:g} mm of the path's lowest point "
-                   f"(sampled)", lambda X, m: m.release.kept("above_bottom") -
+                   f"(sampled)", lambda X, m: m.release.kept(m.release.above_bottom) -
                    r.bottom_tolerance),
                   (f"open jaws clear the released pot by {r.margin:g} mm (sampled)",
-                   lambda X, m: r.margin - m.release.kept("clearance"))]
+                   lambda X, m: r.margin - m.release.kept(m.release.clearance))]
     return table
 
 
 def objective_columns(names, case: PlanterCase, m: SynthesisMetrics) -> np.ndarray:
     """F columns (N, n_obj) of the objectives ``names``, minimised."""
+    p = m.planter
     cols = []
     for name in names:
         if name == "deviation":
-            cols.append(m.deviation_sum)
+            cols.append(p.deviation_sum)
         elif name == "convexity":
-            cols.append(-m.convexity)
+            cols.append(-p.convexity)
         elif name == "swing":
             objective = [k for k, r in enumerate(case.swing_limits) if r.role == "objective"]
-            cols.append(m.swings[:, objective].sum(axis=1) if objective else m.swing)
+            cols.append(p.swings[:, objective].sum(axis=1) if objective else p.swing)
         elif name == "attitude":
             objective = [k for k, r in enumerate(case.attitudes) if r.role == "objective"]
-            cols.append(m.attitude_errors[:, objective].sum(axis=1))
+            cols.append(p.attitude_errors[:, objective].sum(axis=1))
         elif name == "depth":
             objective = [k for k, r in enumerate(case.depths) if r.role == "objective"]
-            cols.append(m.depth_errors[:, objective].sum(axis=1))
+            cols.append(p.depth_errors[:, objective].sum(axis=1))
         elif name == "hole_width":
-            cols.append(m.hole_width)
+            cols.append(p.hole_width)
         else:
-            cols.append(-np.minimum(m.rho_min_sun, m.rho_min_idler))
+            cols.append(-np.minimum(p.rho_min_sun, p.rho_min_idler))
     return np.stack(cols, axis=1)
 
 

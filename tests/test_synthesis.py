@@ -42,7 +42,7 @@ def test_a_design_in_a_batch_has_the_same_bits_as_alone(problem):
     numbers: once one non-monotone Phi spoiled the half-turn search of every later
     row (a colliding design then read as 57 mm clear)."""
     X = population(problem, 600, seed=7)
-    ok = problem.metrics(X).min_ratio > 0
+    ok = problem.metrics(X).planter.min_ratio > 0
     assert 0 < ok.sum() < len(X)                     # both kinds in the batch
     out = {}
     problem._evaluate(X, out)
@@ -58,6 +58,7 @@ def test_the_problem_skips_only_metrics_it_does_not_read(planter_example, object
     curvature: F and G are bit for bit those of the full evaluation."""
     from dataclasses import replace
     from linkage.planter_evaluation import evaluate_planter
+    from linkage.synthesis_criteria import SynthesisMetrics
     from linkage.synthesis_vector import batch_from_vectors
     cfg = planter_config(planter_example)
     problem = PlanterProblem(cfg.case, cfg.design.knots,
@@ -66,12 +67,12 @@ def test_the_problem_skips_only_metrics_it_does_not_read(planter_example, object
     out = {}
     problem._evaluate(X, out)
     with np.errstate(all="ignore"):
-        full = evaluate_planter(cfg.case, batch_from_vectors(X, problem.n))
+        full = SynthesisMetrics(evaluate_planter(cfg.case, batch_from_vectors(X, problem.n)), None)
         F = problem.objectives_of(full)
-    assert full.height is not None and full.rho_min_sun is not None
+    assert full.planter.height is not None and full.planter.rho_min_sun is not None
     assert np.array_equal(out["F"], np.where(np.isfinite(F), F, 1e9))
     assert np.array_equal(out["G"], problem.constraints_of(X, full))
-    skipped = problem.metrics(X)
+    skipped = problem.metrics(X).planter
     assert skipped.height is None and skipped.hole_width is None
     assert (skipped.rho_min_sun is None) == (objectives is None)
 
@@ -81,7 +82,7 @@ def test_sampling_gives_sorted_mostly_valid_designs(problem):
     n = problem.n
     assert np.all(np.diff(X[:, 4:4 + n], axis=1) >= 0) and np.all(np.diff(X[:, 4 + n:], axis=1) >= 0)
     assert np.all((X >= problem.xl) & (X <= problem.xu))
-    assert (problem.metrics(X).min_ratio > 0).mean() > 0.5
+    assert (problem.metrics(X).planter.min_ratio > 0).mean() > 0.5
 
 
 def test_constraint_values_of_the_seed_design(problem):

@@ -22,7 +22,7 @@ def run_command(args) -> int:
     try:
         return int(args._run(args) or 0)
     except ConfigError as exc:
-        for error in getattr(exc, "errors", (exc,)):      # every error found, one line each
+        for error in exc.errors:                          # every error found, one line each
             _say(f"error: {error}")
         return EXIT_USAGE
     except DesignFailure as exc:

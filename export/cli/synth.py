@@ -23,7 +23,7 @@ def run(args) -> int:
     # the engines load only now: a user error or --help does not wait for them
     from export.pipeline.synth import SYNTH_FILES, synth_package
     from export.report.synthesis import synth_text, unmet_lines
-    overrides = {k: getattr(args, k) for k in ("seed", "pop", "gens")}
+    overrides = {"seed": args.seed, "pop": args.pop, "gens": args.gens}
     out, s = synth_package(data, args.output, overrides, force=args.force,
                            stream=None if args.quiet else sys.stderr)
     if args.json:

@@ -4,8 +4,8 @@ The writers, the assembly and the sweep need the same few things of a model:
 its name (``kind``), its parts, one cycle of input angles, the parts' poses at
 any angles, the pairs joined by design, and how to name the input angle.
 :class:`Mechanism` states them once; :class:`export.parts.planter.PlanterModel`
-and :class:`export.parts.picker.PickerModel` implement it, so no caller asks
-``getattr(model, "kind", ...)`` or copies an angle label.
+and :class:`export.parts.picker.PickerModel` implement it, so no caller probes a
+model for its kind or copies an angle label.
 """
 from __future__ import annotations
 

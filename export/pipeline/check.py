@@ -145,9 +145,10 @@ def check(mech: Mechanisms, poses: int | None = None, progress=None,
         say(f"picker: sweeping {poses or mech.check.poses} poses")
         rep.results.append(check_picker(mech.picker, mech.check, poses, curves=curves,
                                         swept=ahead.get("picker")))
-    rep.not_checked = [f"{kind} ([check].{kind} = false)"
-                       for kind, model in (("planter", mech.planter), ("picker", mech.picker))
-                       if model is not None and not getattr(mech.check, kind)]
+    rep.not_checked = [f"{kind} ([check].{kind} = false)" for kind, model, on in
+                       (("planter", mech.planter, mech.check.planter),
+                        ("picker", mech.picker, mech.check.picker))
+                       if model is not None and not on]
     rep.seconds = time.perf_counter() - t0
     return rep
 

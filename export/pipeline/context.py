@@ -140,9 +140,10 @@ class FileEntry:
 
     def as_dict(self) -> dict:
         d = {"path": self.path, "sha256": self.sha256, "kind": self.kind, "count": self.count}
-        for k in ("part", "material", "thickness"):
-            if getattr(self, k) is not None:
-                d[k] = getattr(self, k)
+        for k, v in (("part", self.part), ("material", self.material),
+                     ("thickness", self.thickness)):
+            if v is not None:
+                d[k] = v
         return d
 
 

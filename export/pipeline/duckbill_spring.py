@@ -8,16 +8,17 @@ import numpy as np
 
 from export.formats.json import json_number
 from export.parts.duckbill import LAYER_GAP
+from export.parts.planter import PlanterModel
 from linkage.duckbill_spring import analyse_duckbill_spring
 
 PLOT = "machine/duckbill_contact.png"
 
 
-def duckbill_spring_analysis(planter, inertia: dict, carrier_rpm: float, library: dict,
+def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: float, library: dict,
                              width_mm: float, samples: int, soil=None):
     """:class:`linkage.duckbill_spring.DuckbillSpringResult` of the planter's duckbill (None
     without one); the soil on the jaws from ``soil`` (linkage.soil.SoilParams, ``[soil]``)."""
-    duck = getattr(planter, "duckbill", None)
+    duck = planter.duckbill
     if duck is None:
         return None
     spec = duck.spec.spring

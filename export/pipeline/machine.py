@@ -17,6 +17,7 @@ from export.formats.assembly import write_assembly
 from export.formats.json import json_number, write_json
 from export.parts.machine_layout import MachineLayout, handover_solids, sweep_top
 from export.parts.mass import model_inertia
+from export.parts.planter import PlanterModel
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.check import check_machine
@@ -152,16 +153,16 @@ def write_loads_csv(path, res: dict) -> None:
     path.write_text("\n".join(rows) + "\n", encoding="utf-8")
 
 
-def receiving_target(planter) -> int:
+def receiving_target(planter: PlanterModel) -> int:
     """The target at which the beak receives the seedling: the duckbill's, else 3 (SPEC §4b)."""
-    duck = getattr(planter, "duckbill", None)
+    duck = planter.duckbill
     return 3 if duck is None else duck.timing.receiving_target
 
 
-def duckbill_closed_turns(planter):
+def duckbill_closed_turns(planter: PlanterModel):
     """(start, end) carrier turns (deg from target 1) over which the duckbill is closed:
     from its ``closed`` event to the next ``open_start``; None without a duckbill."""
-    duck = getattr(planter, "duckbill", None)
+    duck = planter.duckbill
     if duck is None:
         return None
     chi = duck.timing.chi                       # open_start, fully_open, close_start, closed (rad)

@@ -10,6 +10,7 @@ from matplotlib.patches import PathPatch
 from matplotlib.path import Path as MPath
 
 from export.parts.geometry import apply
+from export.parts.planter import PlanterModel
 from export.plots.figure import default_style, new_figure, rgba_frame
 
 #: The GIFs' resolution (dots per inch of the frame figure) and their width: every frame
@@ -103,9 +104,8 @@ def cycle_frames(model, frames: int = 36, extra=()) -> list[np.ndarray]:
     T = model.transforms(angles)
     parts = [p for p in list(model.parts) + list(extra) if p.name in T]
     order = sorted(parts, key=lambda p: p.z_range[0])
-    case = getattr(getattr(model, "cfg", None), "case", None)      # the planter's soil line
-    return side_view_frames(order, T, [f"{kind}: {label} {a:+.1f} deg" for a in angles],
-                            getattr(case, "soil_y", None))
+    soil_y = model.cfg.case.soil_y if isinstance(model, PlanterModel) else None
+    return side_view_frames(order, T, [f"{kind}: {label} {a:+.1f} deg" for a in angles], soil_y)
 
 
 @default_style
