@@ -46,7 +46,7 @@ import numpy as np
 from geargen.planar import convex_signed_distance
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_jaws import beak_frame, jaw_polygons
-from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,  # noqa: F401
+from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,
                              planter_pose, soil_frame)
 
 #: deg of idler turn: a release this little before target 1 still counts as at it (the
