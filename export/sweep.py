@@ -49,7 +49,6 @@ from export.build import build
 from export.errors import EnvironmentProblem
 from export.formats.folders import OutputLock, check_output_dir
 from export.formats.json import write_json
-from export.pipeline.synth import chosen_config, design_table, synthesise, write_synthesis
 from geargen.config import ConfigError, load_toml
 from linkage.synthesis_config import OBJECTIVE_COLUMNS
 
@@ -264,6 +263,10 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
     try:
         config = case.config
         if "planter" in config:
+            # here, not at the top: a sweep file's error is reported before the GA's engines
+            # (pymoo, scipy) load
+            from export.pipeline.synth import (chosen_config, design_table, synthesise,
+                                               write_synthesis)
             cfg, result = synthesise(config)
             write_synthesis(tmp, config, cfg, result)
             objectives = dict(zip((_column(o) for o in result.objective_names),
