@@ -229,8 +229,17 @@ def physical_bounds(lo, hi, unit: str):
     return lo, hi
 
 
-#: Set by :func:`recording_ranges`: dotted key (``a.b[2].c``) -> allowed text.
-_RANGES: dict | None = None
+class RecordedRanges(dict):
+    """Dotted key (``a.b[2].c``) -> allowed text, and ``defaults``: dotted key -> the
+    default the reader used where the key was absent or could have been."""
+
+    def __init__(self):
+        super().__init__()
+        self.defaults: dict = {}
+
+
+#: Set by :func:`recording_ranges`.
+_RANGES: RecordedRanges | None = None
 
 
 def record_range(key: str, allowed: str) -> None:
@@ -239,14 +248,16 @@ def record_range(key: str, allowed: str) -> None:
 
 
 class recording_ranges:
-    """``with recording_ranges() as ranges:`` collects what each validated key allows.
+    """``with recording_ranges() as ranges:`` collects what each validated key allows
+    (and its default, ``ranges.defaults``).
 
-    The example configs print these texts, so their comments are the validator's.
+    The example configs print these texts, so their comments are the validator's; so
+    does docs/config.md (:mod:`export.pipeline.config_docs`).
     """
 
-    def __enter__(self) -> dict:
+    def __enter__(self) -> RecordedRanges:
         global _RANGES
-        self._saved, _RANGES = _RANGES, {}
+        self._saved, _RANGES = _RANGES, RecordedRanges()
         return _RANGES
 
     def __exit__(self, *exc):
@@ -296,6 +307,8 @@ class Table:
 
     def raw(self, name: str, default: Any = _MISSING) -> Any:
         self._used.add(name)
+        if _RANGES is not None:
+            _RANGES.defaults.setdefault(self.key(name), default)
         if name not in self.data:
             if default is _MISSING:
                 raise ConfigError(self.key(name), _MISSING, "required")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError, Table, record_range
 from linkage.cam_laws import LAWS
 from linkage.duckbill_drive import DriveSpec, drive_spec_from_table
 from linkage.duckbill_spring import SpringSpec, spring_spec_from_table
@@ -71,6 +71,7 @@ def duckbill_spec_from_table(t: Table) -> DuckbillSpec:
                               f"the machine's [seedling] table; give {new} there")
     timing = []
     for name, default in zip(EVENTS, _D.timing):
+        record_range(t.key(name), TIMING_FORMS)
         value = t.raw(name, default)
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
             raise ConfigError(t.key(name), value, TIMING_FORMS)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 
-from geargen.config import ConfigError, Table
+from geargen.config import ConfigError, Table, record_range
 from geargen.gear_config import gears_of
 from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 
@@ -150,6 +150,8 @@ def _read_materials(t: Table, defaults: dict, library: dict) -> tuple:
     mt = t.table("materials")
     out = {}
     for role, name in defaults.items():
+        record_range(mt.key(role), "a material of the table (geargen/materials.py's, and "
+                                   "[materials] adds more)")
         out[role] = lookup(library, mt.raw(role, name), mt.key(role)).name
     mt.done()
     return tuple(out.items())
