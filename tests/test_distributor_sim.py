@@ -158,7 +158,9 @@ def simulate(mech, settings, plan):
             t_b = brentq(meet, t_rel, t_rel + 1.0, xtol=1e-12)
             o = beak_opening(design, case, np.radians([carrier(t_b) - 180.0 * beak]))[0]
             land = p0 + v * (t_b - t_rel)
-            phi = (carrier(t_b) - 180.0 * beak) % 360.0
+            # the carrier's angle taken from the closed interval's start (the interval is in
+            # the carrier's own signed turn: [-360, -186.7] deg turning cw on the seed)
+            phi = closed[0] + (carrier(t_b) - 180.0 * beak - closed[0]) % 360.0
             closed_margin = min(phi - closed[0], closed[1] - phi)
             arrivals.append({"cycle": m, "claw": k, "cup": cup, "t_cup": t_in + t_rim,
                              "t_release": t_rel, "t_beak": t_b, "beak": beak + 1,
