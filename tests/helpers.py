@@ -1,5 +1,6 @@
 """Shared test data and independent reference computations (tests import these, never each other)."""
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -72,3 +73,26 @@ def min_wedge_segment_distance(tx, ty, ux, uy, length, width, ax, ay, bx, by):
 SEED_CODE = 1
 #: The planting checks the seed case misses (stable ids, summary.json planting.checks).
 SEED_MISSED = ("planting.release_near_bottom", "planting.released_pot_clearance")
+
+
+def fast_config(tmp_path, handover=True, gears=True, **machine):
+    """The seed case without the sweeps (and without the hand-over, or with placeholder
+    gears: ``gears=False`` ships extruded pitch curves, so no gear is cut, drawn, read
+    back or mesh-checked), with [machine] overrides; the path of its TOML file.  For a
+    test that builds a package to read the verdicts of the stages it keeps."""
+    text = (EXAMPLES / "seed.toml").read_text()
+    if not handover:
+        text = re.sub(r"^drop_height = ", "# drop_height = ", text, flags=re.M)
+        text = re.sub(r"^\[distributor\]\n(?:[^\[#\n].*\n)*", "", text, flags=re.M)
+    if not gears:
+        text, n = re.subn(r'^gear_source = "teeth"', 'gear_source = "pitch"', text, flags=re.M)
+        assert n == 1, "gear_source"
+    for key in ("planter", "picker", "gear_mesh"):      # [check]'s switches: no sweep, no mesh
+        text, n = re.subn(rf"^{key} = true\b", f"{key} = false", text, count=1, flags=re.M)
+        assert n == 1, key                              # (a stale pattern made it a full build)
+    for k, v in machine.items():
+        text, n = re.subn(rf"^{k} = .*$", f"{k} = {v}", text, count=1, flags=re.M)
+        assert n == 1
+    cfg = tmp_path / "fast.toml"
+    cfg.write_text(text)
+    return cfg

@@ -1,7 +1,11 @@
-"""`geargen build`: the fabrication package, its manifest, determinism and atomicity."""
+"""`geargen build`: the fabrication package, its manifest and atomicity.
+
+The session's seed package is read here; the second seed build (the determinism test) is in
+tests/test_build_twice.py and the builds of variants that fail a verdict in
+tests/test_build_verdicts.py, so that pytest-xdist's --dist loadfile runs them on the other
+worker meanwhile."""
 import hashlib
 import math
-import re
 import json
 import os
 import signal
@@ -19,18 +23,16 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
-def two_builds(seed_package, tmp_path_factory):
-    """The session's seed package (the API's build) and a second build by the command line."""
+def package(seed_package):
+    """The session's seed package (the API's build), with the verdict the README states."""
     from tests.helpers import SEED_CODE
-    a, result = seed_package
+    out, result = seed_package
     assert result.clean == (SEED_CODE == 0)
-    b = tmp_path_factory.mktemp("build") / "b"
-    assert main(["build", "-o", str(b), "--quiet"]) == SEED_CODE
-    return a, b
+    return out
 
 
-def test_manifest_lists_every_file_with_its_sha256(two_builds):
-    out, _ = two_builds
+def test_manifest_lists_every_file_with_its_sha256(package):
+    out = package
     manifest = json.loads((out / "manifest.json").read_text())
     listed = {e["path"]: e for e in manifest["files"]}
     on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
@@ -42,13 +44,8 @@ def test_manifest_lists_every_file_with_its_sha256(two_builds):
         assert required in listed
 
 
-def test_two_runs_give_identical_manifests(two_builds):
-    a, b = two_builds
-    assert (a / "manifest.json").read_bytes() == (b / "manifest.json").read_bytes()
-
-
-def test_summary_carries_every_verdict(two_builds):
-    out, _ = two_builds
+def test_summary_carries_every_verdict(package):
+    out = package
     from tests.helpers import SEED_MISSED
     s = json.loads((out / "summary.json").read_text())
     # not clean on the planting rows alone (README: what the built-in case shows)
@@ -72,10 +69,10 @@ def test_existing_output_needs_force(tmp_path, capsys):
     assert (out / "keep.txt").read_text() == "mine"
 
 
-def test_a_previous_package_is_replaced_but_not_one_with_user_files(two_builds, tmp_path, capsys):
+def test_a_previous_package_is_replaced_but_not_one_with_user_files(package, tmp_path, capsys):
     import shutil
     out = tmp_path / "pkg"
-    shutil.copytree(two_builds[0], out)
+    shutil.copytree(package, out)
     picker = str(ROOT / "export" / "examples" / "picker.toml")  # a cheap package replaces it
     assert main(["build", picker, "-o", str(out), "--quiet"]) == 0      # our own output: replaced
     assert not (out / "planter").exists() and (out / "picker").is_dir()
@@ -122,9 +119,9 @@ def test_killed_build_leaves_the_target_untouched(tmp_path):
     assert not any(p.name.startswith(".target.partial-") for p in tmp_path.iterdir())
 
 
-def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
+def test_outputs_get_the_usual_permissions(package, tmp_path, capsys):
     import stat
-    out, _ = two_builds
+    out = package
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~mask
@@ -136,10 +133,10 @@ def test_outputs_get_the_usual_permissions(two_builds, tmp_path, capsys):
 
 
 @pytest.mark.slow          # a third build (about 40 s)
-def test_cheap_build_poses_and_no_animation(two_builds, tmp_path):
+def test_cheap_build_poses_and_no_animation(package, tmp_path):
     """`--poses 90 --no-animation`: the check sweeps 90 poses, no GIFs; the parts, gears
     and planter files are the default build's bytes."""
-    full, _ = two_builds
+    full = package
     out = tmp_path / "cheap"
     assert main(["build", "-o", str(out), "--quiet", "--poses", "90", "--no-animation"]) in (0, 1)
     files = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
@@ -162,9 +159,9 @@ def test_build_poses_out_of_range_is_one_line_exit_2(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_summary_has_the_machine_loads_and_strength(two_builds):
+def test_summary_has_the_machine_loads_and_strength(package):
     """SPEC §4b contract for scripts: machine, loads, strength (one entry per distinct gear)."""
-    out, _ = two_builds
+    out = package
     s = json.loads((out / "summary.json").read_text())
     m = s["machine"]
     # seed example: 135 mm/s at S0 = 180 mm -> 45 r/min, 90 plants/min; picker 6 x 15 = 90
@@ -214,82 +211,11 @@ def test_summary_has_the_machine_loads_and_strength(two_builds):
     assert lead < -1.0 and lag > 1.0
 
 
-def _fast_config(tmp_path, handover=True, **machine):
-    """The seed case without the sweep (and without the hand-over), with [machine] overrides."""
-    text = (ROOT / "export" / "examples" / "seed.toml").read_text()
-    if not handover:
-        text = re.sub(r"^drop_height = ", "# drop_height = ", text, flags=re.M)
-        text = re.sub(r"^\[distributor\]\n(?:[^\[#\n].*\n)*", "", text, flags=re.M)
-    for key in ("planter", "picker", "gear_mesh"):      # [check]'s switches: no sweep, no mesh
-        text, n = re.subn(rf"^{key} = true\b", f"{key} = false", text, count=1, flags=re.M)
-        assert n == 1, key                              # (a stale pattern made it a full build)
-    for k, v in machine.items():
-        text, n = re.subn(rf"^{k} = .*$", f"{k} = {v}", text, count=1, flags=re.M)
-        assert n == 1
-    cfg = tmp_path / "fast.toml"
-    cfg.write_text(text)
-    return cfg
-
-
-def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
-    cfg = _fast_config(tmp_path, handover=False, forward_speed=180.0)
-    out = tmp_path / "slow"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet", "--no-animation"]) == 1
-    line = capsys.readouterr().out.strip()
-    assert len(line.splitlines()) == 1
-    why = ("picker delivers 90.00 plants/min per row < planter plants 120.00 "
-           "(-0% buffer, at least 120.00): empty beaks; the crank needs 20.00 r/min")
-    assert "NOT CLEAN: " in line and why in line
-    s = json.loads((out / "summary.json").read_text())
-    assert s["machine"]["speed_chain_ok"] is False and s["machine"]["shortfall_per_min"] == 30.0
-    # besides the seed design's own planting rows (tests.helpers.SEED_MISSED)
-    failed = [f["why"] for f in s["failed"]]
-    from tests.helpers import SEED_MISSED
-    assert why in failed and len(failed) == 1 + len(SEED_MISSED)
-    assert "**FAIL**: picker delivers 90.00" in (out / "report.md").read_text()
-
-
-def test_over_supplying_picker_fails_the_build_naming_both_rates(tmp_path, capsys):
-    """Issue 28: a picker delivering 126 plants/min (6 claws x 21 r/min) into a planter
-    planting 50 (75 mm/s at S0 = 180 mm) is not clean: exit 1, both rates named."""
-    cfg = _fast_config(tmp_path, handover=False, forward_speed=75.0)
-    cfg.write_text(re.sub(r"^speed_rpm = 15.0", "speed_rpm = 21.0", cfg.read_text(), flags=re.M))
-    out = tmp_path / "over"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet", "--no-animation"]) == 1
-    line = capsys.readouterr().out.strip()
-    assert "picker delivers 126.00 plants/min per row > planter plants 50.00" in line
-    s = json.loads((out / "summary.json").read_text())
-    assert s["machine"]["excess_per_min"] == pytest.approx(76.0, rel=1e-9)
-
-
-def test_gear_of_a_material_not_rated_for_gears_is_refused(tmp_path, capsys):
-    cfg = _fast_config(tmp_path)
-    text, n = re.subn(r'^idler = "steel 18CrNiMo7-6 case hardened"', 'idler = "steel S235"',
-                      cfg.read_text(), flags=re.M)
-    assert n == 1
-    cfg.write_text(text)
-    out = tmp_path / "o"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "parts.planter.materials.idler" in err
-    assert "rated for gears" in err and '"POM-C"' in err
-    assert not out.exists()
-
-
-def test_drop_point_the_picker_cannot_use_is_one_line_exit_2(tmp_path, capsys):
-    cfg = _fast_config(tmp_path, drop_height=60.0)
-    out = tmp_path / "o"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "machine.drop_height = 60" in err and "short by" in err
-    assert not out.exists()
-
-
-def test_loads_csv_read_back_is_the_machine_loads(two_builds):
+def test_loads_csv_read_back_is_the_machine_loads(package):
     """machine/loads.csv, parsed from disk: its torque columns give the peaks and RMS that
     summary.json reports, its mesh forces the mesh peaks, in a full carrier turn (deg)."""
     import csv as csv_module
-    out, _ = two_builds
+    out = package
     with open(out / "machine" / "loads.csv", newline="", encoding="utf-8") as fh:
         rows = list(csv_module.DictReader(fh))
     col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
@@ -313,12 +239,12 @@ def test_loads_csv_read_back_is_the_machine_loads(two_builds):
     assert np.allclose(col["carrier_power_W"], T * omega, rtol=1e-4, atol=1e-4)
 
 
-def test_safety_curve_plot_is_the_summary_table(two_builds, tmp_path):
+def test_safety_curve_plot_is_the_summary_table(package, tmp_path):
     """machine/safety_vs_soil.png exists and is the drawing of summary.json's soil.safety_curve:
     redrawn from the rows as written, it has the same bytes; the curve spans the documented
     range and contains the build's own soil, whose row is the build's rating."""
     from export.plots.machine import plot_safety_curve, safety_curve_points
-    out, _ = two_builds
+    out = package
     s = json.loads((out / "summary.json").read_text())
     soil, rows = s["soil"], s["soil"]["safety_curve"]
     png = out / "machine" / "safety_vs_soil.png"
@@ -365,48 +291,3 @@ def test_safety_curve_plot_is_the_summary_table(two_builds, tmp_path):
     for g in s["strength"]:
         assert set(g) >= {"life_hours", "alternating_bending", "load_reversal_deg", "Y_M_min"}
         assert g["alternating_bending"] is True and g["load_reversal_deg"]
-
-
-@pytest.mark.slow
-def test_pom_gears_on_a_firm_soil_miss_their_strength_exit_1(tmp_path, capsys):
-    cfg = _fast_config(tmp_path, handover=False)
-    text = cfg.read_text()
-    text = text.replace('preset = "tilled sandy loam"', 'preset = "firm loam"')
-    text = re.sub(r'^(sun|idler|planet) = "steel 18CrNiMo7-6 case hardened"', r'\1 = "POM-C"', text,
-                  flags=re.M)
-    cfg.write_text(text)
-    out = tmp_path / "pom"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet"]) == 1
-    line = capsys.readouterr().out.strip()
-    assert len(line.splitlines()) == 1
-    s = json.loads((out / "summary.json").read_text())
-    idler = {g["name"]: g for g in s["strength"]}["idler"]
-    assert idler["material"] == "POM-C" and idler["ok"] is False
-    assert s["soil"]["model"]["name"] == "firm loam"
-    report = (out / "report.md").read_text()
-    row = re.search(r"^\| gear idler \(POM-C\): strength MISSED at tooth (\d+): S_F ([0-9.]+) .*\| \*\*FAIL\*\* \|$",
-                    report, flags=re.M)
-    assert row, report[:3000]
-    assert int(row.group(1)) == idler["weakest_tooth"]
-    assert float(row.group(2)) < 1.5
-    assert "life" in row.group(0) and "face width of" in row.group(0)
-def test_seed_at_300_mm_spacing_is_not_clean_naming_deviation_and_hole(tmp_path, capsys):
-    """Issue 28: S0 = 600 on the seed design built clean before; now exit 1 with the
-    deviation and hole rows named with their figures and bounds, on stdout, in report.md
-    and in summary.json's ``failed`` (the picker's 90 plants/min into 27 fails too)."""
-    cfg = _fast_config(tmp_path, handover=False)
-    cfg.write_text(cfg.read_text().replace("S0 = 180.0 ", "S0 = 600.0 ", 1))
-    out = tmp_path / "s600"
-    assert main(["build", str(cfg), "-o", str(out), "--quiet", "--no-animation"]) == 1
-    line = capsys.readouterr().out
-    for why in ("target 4 deviation 117.4 mm > bound 22.5 mm (half the beak width)",
-                "hole width 183.8 mm > bound 90 mm (2 x beak width 45 mm)",
-                "picker delivers 90.00 plants/min per row > planter plants 27.00"):
-        assert why in line
-        assert why in (out / "report.md").read_text()
-    s = json.loads((out / "summary.json").read_text())
-    failed = {f["check"]: f["why"] for f in s["failed"]}
-    assert failed["planter bound: hole width within 2 x the beak width"].startswith("hole width 183.8 mm")
-    assert failed["planter bound: target 4 within 22.5 mm of its soil-frame point"].startswith(
-        "target 4 deviation 117.4 mm")
-    assert s["clean"] is False and all(not s["verdicts"][k] for k in failed)

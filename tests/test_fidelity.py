@@ -306,6 +306,8 @@ def test_seed_without_gears_table_agrees_everywhere(tmp_path):
     out = tmp_path / "out"
     cfg = _config(gears=False, picker=False)
     cfg["check"]["planter"] = False         # the sweep is not what this test is about
+    for table in ("machine", "distributor", "soil"):   # nor the machine stage (loads, hand-over)
+        del cfg[table]
     res = build(cfg, out, animation=False)  # nor the GIFs
     gears = json.loads((out / "gears" / "gears.json").read_text(encoding="utf-8"))
     dims = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))[
@@ -324,8 +326,10 @@ def test_seed_without_gears_table_agrees_everywhere(tmp_path):
 
 def test_package_gear_dxfs_are_what_geargen_gears_writes(package, tmp_path):
     out, _ = package
+    cfg = _config()
+    cfg["gears"]["verify_poses_per_pitch"] = 1      # the files are compared, not the meshes
     cfg_path = tmp_path / "seed.toml"
-    cfg_path.write_text(dumps(_config()), encoding="utf-8")
+    cfg_path.write_text(dumps(cfg), encoding="utf-8")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     run = subprocess.run([sys.executable, "-m", "export.cli", "gears", str(cfg_path), "-o",
                           str(tmp_path / "g")], capture_output=True, text=True, env=env, cwd=tmp_path)

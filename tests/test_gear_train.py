@@ -242,6 +242,8 @@ def test_a_shipped_gear_dxf_that_is_not_its_gear_fails_the_build_s_gear_rows(tmp
                        _turned_half_a_tooth)
     config = default_config()
     config["check"]["poses"] = 36
+    for table in ("picker", "machine", "distributor", "soil"):  # the planter's rows alone
+        del config[table]
     res = build(config, tmp_path / "out", animation=False)
     assert not res.clean
     v = res.summary["verdicts"]
