@@ -46,6 +46,8 @@ class FileCheck:
     problems: tuple = ()
     extra: tuple = ()          # (name, value) pairs: areas, volumes, bodies
     fmt: object = field(default=None, compare=False, repr=False)   # its format check
+    #: a DXF's region as read (read_region at READBACK_STEP): the gear stage's read-back
+    region: tuple | None = field(default=None, compare=False, repr=False)
 
     def as_dict(self) -> dict:
         d = {"path": self.path, "kind": self.kind, "measure": self.measure,
@@ -70,8 +72,8 @@ def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
     """The DXF region against the design profile rings (outer CCW, holes CW)."""
     doc = ezdxf.readfile(str(path))          # read once from disk, for both checks
     fmt = check_dxf(path, doc)
-    outlines, holes, problems = read_region(path, doc=doc)
-    problems = list(fmt.problems) + problems
+    outlines, holes, region_problems = read_region(path, doc=doc)
+    problems = list(fmt.problems) + region_problems
     n_out = sum(1 for r in design_rings if polygon_area(r) > 0)
     n_hole = len(design_rings) - n_out
     if (len(outlines), len(holes)) != (n_out, n_hole):
@@ -88,7 +90,7 @@ def check_dxf_file(path, rel: str, design_rings) -> FileCheck:
                      "both ways (mm)", value=float(d), tolerance=limit, ok=not problems,
                      problems=tuple(problems),
                      extra=(("area", round(a_file, 6)), ("design_area", round(a_design, 6))),
-                     fmt=fmt)
+                     fmt=fmt, region=(outlines, holes, list(region_problems)))
 
 
 def _ring_segments(rings) -> np.ndarray:
@@ -156,8 +158,11 @@ class ReadbackError(ValueError):
     verified on it."""
 
 
-def readback_gear(gear, path, step: float = tol.READBACK_STEP):
+def readback_gear(gear, path, step: float = tol.READBACK_STEP, region=None):
     """The gear profile whose outline is the OUTLINE read back from a gear DXF.
+
+    ``region``: the file's :func:`read_region` at ``READBACK_STEP`` when it has been read
+    already (the parts stage's :attr:`FileCheck.region`), so it is not parsed twice.
 
     The read-back points (the written vertices plus points along fitted arcs)
     take the tooth-gap index, kind and arc length of the nearest design vertex,
@@ -168,7 +173,9 @@ def readback_gear(gear, path, step: float = tol.READBACK_STEP):
     ReadbackError
         When the file has not exactly one outline or it does not run along the design.
     """
-    outlines, _, problems = read_region(path, step)
+    if region is None or step != tol.READBACK_STEP:
+        region = read_region(path, step)
+    outlines, _, problems = region
     if len(outlines) != 1 or problems:
         raise ReadbackError(f"{Path(path).name}: {len(outlines)} outlines {problems}")
     pts = ccw(outlines[0])

@@ -90,6 +90,8 @@ class BuildContext:
     distributor: dict | None = None                 # the machine stage's distributor plan
     machine_sweep: object = None                    # its combined sweep (SweepResult), in check/
     check_ahead: dict | None = None                 # the check's sweeps, started by the parts stage
+    readback: dict = field(default_factory=dict)    # the parts stage's FileCheck per path
+    #                    under parts/ (export.formats.fidelity): the gears stage reuses its reads
     _mechanisms: Mechanisms | None = None
     _design_settings: BuildConfig | None = None
 

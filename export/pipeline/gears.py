@@ -219,8 +219,10 @@ def shipped_train(ctx: BuildContext):
         path = ctx.folder / "parts" / "planter" / f"{name}.dxf"
         if not path.exists():            # the parts stage writes every gear of a cut train
             raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
+        read = ctx.readback.get(f"planter/{name}.dxf")     # parsed once, by the parts stage
         try:
-            profiles[name] = readback_gear(train.profile(name), path)
+            profiles[name] = readback_gear(train.profile(name), path,
+                                           region=read.region if read is not None else None)
         except ReadbackError as exc:
             return train, None, str(exc)
     checks = verify_train(train, model.gears.config.verify_poses_per_pitch, profiles,

@@ -298,6 +298,7 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
     # verify what ships: every file re-read from disk against its part's design, its
     # format check on the same read (a file without a design gets the format check alone)
     fid = check_files(folder, designs)
+    ctx.readback = {f.path: f for f in fid}
     fmt = {folder / f.path: f.fmt for f in fid}
     stl = [fmt.get(p) or check_stl(p) for p in sorted(folder.rglob("*.stl"))]
     dxf = [fmt.get(p) or check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
