@@ -71,6 +71,20 @@ def invert(R: np.ndarray) -> np.ndarray:
     return relative(np.broadcast_to(np.eye(3), R.shape), R)
 
 
+def _centre_distances(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distances between points p and q (..., 2), broadcast together -> (...).
+
+    On x and y apart, in place: an einsum of the (..., 2) differences over the axis of
+    length 2 cost three times as much for the same bits (the two squares summed in the same
+    order); the sweeps take every pose's group distances here."""
+    dx = p[..., 0] - q[..., 0]
+    dy = p[..., 1] - q[..., 1]
+    dx *= dx
+    dy *= dy
+    dx += dy
+    return np.sqrt(dx, out=dx)
+
+
 # --------------------------------------------------------------------- the search
 class _Search:
     """One search's state: A (moved by ``R`` into B's frame), B, and the per-pose result.
@@ -105,8 +119,7 @@ class _Search:
     def groups(self) -> tuple[np.ndarray, np.ndarray]:
         """Centre distances (K, ga, gb) of every (pose, group A, group B) and radius sums (1, ga, gb)."""
         gc = apply(self.R, self.A.g_centre)                        # (K, ga, 2)
-        diff = gc[:, :, None, :] - self.B.g_centre[None, None, :, :]
-        D = np.sqrt(np.einsum("kijx,kijx->kij", diff, diff))
+        D = _centre_distances(gc[:, :, None, :], self.B.g_centre[None, None, :, :])
         return D, self.A.g_radius[None, :, None] + self.B.g_radius[None, None, :]
 
     def expand(self, kg, ig, jg, bound):
@@ -117,8 +130,7 @@ class _Search:
         """
         A, B = self.A, self.B
         cc = apply(self.R[kg], A.centre[A.members[ig]])
-        diff = cc[:, :, None, :] - B.centre[B.members[jg]][:, None, :, :]
-        lbc = (np.sqrt(np.einsum("tijx,tijx->tij", diff, diff))
+        lbc = (_centre_distances(cc[:, :, None, :], B.centre[B.members[jg]][:, None, :, :])
                - A.radius[A.members[ig]][:, :, None] - B.radius[B.members[jg]][:, None, :])
         t, a_, b_ = np.nonzero(lbc <= np.reshape(bound, (-1, 1, 1)))
         return kg[t], A.members[ig[t], a_], B.members[jg[t], b_], lbc[t, a_, b_]
