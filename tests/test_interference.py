@@ -218,15 +218,20 @@ def test_clearance_curves_are_the_true_clearance_at_every_angle(seed_report, see
 
 
 def test_coarse_poses_already_bracket_the_refined_minimum(seed_mech):
-    from export.interference.checks import check_planter
+    from export.interference.sweeper import sweep
     from dataclasses import replace
-    ck = replace(seed_mech.check, refine=False)
-    coarse = {(p.a, p.b): p.min_clearance for p in
-              check_planter(seed_mech.planter, ck, verify_3d=False, gear_mesh=False).pairs}
-    fine = {(p.a, p.b): p.min_clearance for p in
-            check_planter(seed_mech.planter, seed_mech.check, verify_3d=False, gear_mesh=False).pairs}
     k = ("planter.arm2", "planter.jaw_right1")
-    assert coarse[k] - fine[k] < 0.05                      # 0.5 deg poses already close
+    pm = seed_mech.planter
+
+    def clearance(ck):
+        # the pair alone, as the planter's check sweeps it (a pair's sweep does not depend on
+        # the others: 12.584996301875996 and 12.584756724437726 mm either way on the seed)
+        res = sweep(pm.kind, list(pm.parts), pm.transforms, [k], [], pm.cycle(ck.poses), check=ck,
+                    angle_name=pm.angle_label, verify_3d=False, refine_below=ck.refine_below)
+        return {(p.a, p.b): p.min_clearance for p in res.pairs}[k]
+    coarse = clearance(replace(seed_mech.check, refine=False))
+    fine = clearance(seed_mech.check)
+    assert coarse - fine < 0.05                            # 0.5 deg poses already close
 
 
 # ------------------------------------------------------------------ bad variants
