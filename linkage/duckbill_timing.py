@@ -26,10 +26,20 @@ spec's own timing is the answer.
 A timing the config fixes that this design cannot meet (a window missed by some degrees) is
 not an input error but the design's verdict: the timing is searched instead and a failed
 ``planting.timing`` check says which key misses by how much (exit 1, every figure kept).
+
+The search is a pure function of its arguments (about 4 s of CPU for the seed case): a
+process keeps the last PLANS_KEPT answers, keyed by the arguments' pickled bytes (exact:
+-0.0 and 0.0 are different keys), and hands out deep copies, so a caller that changes its
+answer changes no later one.  A build asks once; a process that asks again for the same
+planter (``geargen assemble`` after ``build`` in one process, a sweep worker whose cases
+vary other tables, the test suite) gets the same answer without the search.
 """
 from __future__ import annotations
 
+import copy
 import math
+import pickle
+import threading
 from dataclasses import replace
 
 import numpy as np
@@ -50,6 +60,9 @@ RISES = np.arange(10.0, 60.01, 5.0)
 JAW_EXTRA = (0.0, 1.0, 2.0, 4.0, 6.0)
 CAM_GRID = 720              # cam angles for the candidates' pressure angle and curvature
 EXACT_BEST = 3              # candidates checked exactly
+PLANS_KEPT = 16             # plan_planting answers a process keeps (module doc)
+_plans: dict[bytes, tuple] = {}
+_plans_lock = threading.Lock()
 
 
 class _Grid:
@@ -149,7 +162,21 @@ def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
 
 def plan_planting(spec: DuckbillSpec, design, case, seedling, *, forward_speed=None,
                   sense: int | None = None, key: str = "planter.duckbill"):
-    """(DuckbillDesign, PlantingProcess, checks) for one design and carrier sense (module doc)."""
+    """(DuckbillDesign, PlantingProcess, checks) for one design and carrier sense (module doc;
+    a repeated question is answered from the process's last PLANS_KEPT answers)."""
+    memo = pickle.dumps((spec, design, case, seedling, forward_speed, sense, key), protocol=5)
+    with _plans_lock:
+        answer = _plans.get(memo)
+    if answer is None:                      # (a ConfigError is raised again on every call)
+        answer = _plan_planting(spec, design, case, seedling, forward_speed, sense, key)
+        with _plans_lock:
+            while len(_plans) >= PLANS_KEPT:
+                del _plans[next(iter(_plans))]  # the oldest
+            _plans[memo] = answer
+    return copy.deepcopy(answer)
+
+
+def _plan_planting(spec, design, case, seedling, forward_speed, sense, key):
     from linkage.duckbill_config import EVENTS
     sense = sense_sign(case.carrier_sense) if sense is None else sense
     missed = []
