@@ -124,6 +124,66 @@ def test_fixing_plate_bolt_holes_line_up_with_the_arm(scenes):
                 assert min(r_arm, r_plate) >= 0.5 * dia - 1e-3
 
 
+def _free_spans(span, taken, gap=0.0):
+    """Parts of the interval ``span`` outside every interval of ``taken`` (widened by gap)."""
+    free = [span]
+    for lo, hi in taken:
+        lo, hi = lo - gap, hi + gap
+        free = [q for a, b in free for q in ((a, min(b, lo)), (max(a, hi), b)) if q[1] > q[0]]
+    return free
+
+
+def _spring_room(scenes, spring):
+    """The longest stretch of each beak's follower pivot pin (GLB) that no other part comes
+    within the spring's outer radius of, at every pose (mm), and the pin's diameter."""
+    outer = 0.5 * (spring["mean_diameter_mm"] + spring["wire_diameter_mm"])
+    room, pin_d = [], []
+    for parts in scenes.values():
+        for k in (1, 2):
+            v = parts[f"planter.pivot_pin{k}"]
+            axis, r_pin = _pin(v)
+            pin_d.append(2.0 * r_pin)
+            taken = []
+            for name, w in parts.items():
+                if name == f"planter.pivot_pin{k}":
+                    continue
+                near = w[np.hypot(*(w[:, :2] - axis).T) < outer]
+                if len(near):
+                    taken.append((near[:, 2].min(), near[:, 2].max()))
+            free = _free_spans((v[:, 2].min(), v[:, 2].max()), taken)
+            room.append(max((b - a for a, b in free), default=0.0))
+    return min(room), max(pin_d)
+
+
+def test_return_spring_wound_clears_its_pin(scenes, seed_package):
+    """The torsion spring of summary.json on the pivot pin of the GLB: its inside diameter at
+    the full wind-up (preload + stroke; Shigley eq. 10-53 from the file's figures) clears the
+    pin as posed (seed: 6.75 mm on the 6.0 mm pin)."""
+    import json
+    out, _ = seed_package
+    sp = json.loads((out / "summary.json").read_text())["duckbill_spring"]["spring"]
+    _, pin_d = _spring_room(scenes, sp)
+    turns = (sp["preload_angle_deg"] + sp["stroke_deg"]) / 360.0
+    wound = sp["body_turns"] * sp["mean_diameter_mm"] / (sp["body_turns"] + turns) \
+        - sp["wire_diameter_mm"]
+    assert wound == pytest.approx(sp["inner_diameter_wound_mm"], abs=1e-3)
+    assert wound > pin_d + 0.5, (wound, pin_d)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 23: the torsion spring (body 7.26 mm long, "
+                   "outside diameter 9.37 mm) has no room on the pivot pin: 3.0 mm between "
+                   "the lever and the arm; the drive and spring are not yet laid out in 3D")
+def test_return_spring_has_room_on_the_pivot_pin(scenes, seed_package):
+    """A stretch of the pivot pin as long as the spring's close-wound body (summary.json) plus
+    0.5 mm each end, with no other part of the GLB within the coil's outer radius of the
+    pin's axis at any pose."""
+    import json
+    out, _ = seed_package
+    sp = json.loads((out / "summary.json").read_text())["duckbill_spring"]["spring"]
+    room, _ = _spring_room(scenes, sp)
+    assert room >= sp["body_length_mm"] + 1.0, (room, sp["body_length_mm"])
+
+
 # ------------------------------------------------------------------- holes in the part files
 #: ISO 286-2 deviations at nominal sizes over 3 up to 6 mm (um), the table's own numbers:
 #: the drawn size of a hole or pin is the middle of its band.
