@@ -73,6 +73,9 @@ DEFAULT_MATERIALS: dict[str, Material] = {m.name: m for m in (
        "EN 10084; ISO 6336-5 MQ, 58-62 HRC case", "case-hardened"),
     _M("spring steel 51CrV4", 7850.0, 1200.0, None, None, 210000.0, 0.30,
        "EN 10089, hardened and tempered"),
+    _M("music wire EN 10270-1 SH", 7850.0, 1725.0, None, None, 196500.0, 0.30,
+       "spring wire (ASTM A228); yield 0.78 S_ut of a 1 mm wire, S_ut = 2211 / d^0.145 MPa "
+       "(Shigley Tables 10-4, 10-6): the spring's own check takes its wire's S_ut"),
     _M("stainless steel 1.4301", 7900.0, 210.0, None, None, 200000.0, 0.30,
        "EN 10088-2 sheet"),
     _M("aluminium 6061-T6", 2700.0, 240.0, None, None, 69000.0, 0.33, "EN 755-2"),

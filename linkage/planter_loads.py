@@ -95,7 +95,7 @@ class PlanterLoads:
 #: arm; with the spring given, the cam's reaction on the roller and the drive's bars enter
 #: the planet's moment balance too, see _duckbill_moment; without it they are left out).
 PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}", "follower{k}", "roller{k}",
-                "jaw_left{k}", "jaw_right{k}", "roller_axle{k}", "pivot_pin{k}",
+                "jaw_left{k}", "jaw_right{k}", "roller_axle{k}", "pivot_pin{k}", "return_spring{k}",
                 "fixing_plate_back{k}", "fixing_plate_front{k}", "hinge_pin_left_back{k}",
                 "hinge_pin_right_back{k}", "hinge_pin_left_front{k}", "hinge_pin_right_front{k}")
 IDLER_GROUP = ("idler{k}", "idler{k}_shaft")

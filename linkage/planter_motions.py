@@ -63,6 +63,7 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
         moving_in(arm, a, al1, al2, C, C1, C2, speed)       # the axle is held in the lever
     # held on the arm: the follower's pivot pin, the fixing plates and the stub hinge pins
     out[f"planter.pivot_pin{k}"] = moving_in(arm, zero, zero, zero, P, 0 * P, 0 * P, speed)
+    out[f"planter.return_spring{k}"] = out[f"planter.pivot_pin{k}"]     # its body on the pin
     # jaws: turned by delta about their hinge h in the beak frame (tip at (L2, 0) on the arm)
     d0, j1, j2 = duck.drive.jaw_angle(a)                     # the drive: delta(alpha)
     d1, d2 = j1 * al1, j2 * al1 ** 2 + j1 * al2

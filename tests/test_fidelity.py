@@ -261,10 +261,10 @@ def test_only_outline_and_holes_are_closed(package):
 def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
     out, res = package
     stls = sorted((out / "parts").rglob("*.stl"))
-    assert len(stls) == 50          # 25 of the mechanisms + the picker's 6 joint pins A-F +
-    #                                 the duckbill's 9 shapes (with the pivot pin and roller
-    #                                 axle) + the distributor's turntable, floor, cup, frame and
-    #                                 6 funnels
+    assert len(stls) == 51          # 25 of the mechanisms + the picker's 6 joint pins A-F +
+    #                                 the duckbill's 10 shapes (with the pivot pin, roller
+    #                                 axle and return spring) + the distributor's turntable,
+    #                                 floor, cup, frame and 6 funnels
     for path in stls:
         mesh = trimesh.load_mesh(str(path), file_type="stl")
         bodies = mesh.split(only_watertight=False)

@@ -131,10 +131,10 @@ def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
     d = seed_report.as_dict()
     planter = [p for p in d["pairs"] if p["mechanism"] == "planter"]
     picker = [p for p in d["pairs"] if p["mechanism"] == "picker"]
-    # 40 planter parts (14 + per beak: cam, roller, lever, two jaws, two fixing plates, four
-    # stub hinge pins, pivot pin, roller axle): 780 pairs - 55 joined - 4 in mesh = 721,
-    # + 40 against the seedling
-    assert len(planter) == 761
+    # 42 planter parts (14 + per beak: cam, roller, lever, two jaws, two fixing plates, four
+    # stub hinge pins, pivot pin, roller axle, return spring): 861 pairs - 55 joined - 4 in
+    # mesh = 802 (the springs joined to nothing), + 42 against the seedling
+    assert len(planter) == 844
     names = seed_mech.planter.names
     listed = {(p["a"], p["b"]) for p in planter}
     excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}
@@ -153,8 +153,9 @@ def test_seed_clearances_are_the_designed_gaps(seed_report, seed_mech):
     # axial gaps from [parts.planter]
     assert d[("planter.housing", "planter.sun")]["min_clearance"] == pytest.approx(1.0, abs=1e-9)
     assert d[("planter.frame", "planter.housing")]["min_clearance"] == pytest.approx(3.0, abs=1e-9)
-    # the jaws sit arm_gap (3) in front of the cam (8) + 1 + lever (5) stack on the housing
-    assert d[("planter.housing", "planter.jaw_right1")]["min_clearance"] == pytest.approx(17.0, abs=1e-9)
+    # the jaws sit the return spring's room (its 7.26 mm body + 0.5 each end, up to 8.3; more
+    # than arm_gap 3) in front of the cam (8) + 1 + lever (5) stack on the housing
+    assert d[("planter.housing", "planter.jaw_right1")]["min_clearance"] == pytest.approx(22.3, abs=1e-9)
     # in-plane: the other arm passes beak 1's right jaw at 12.6 mm (two branches: same number)
     a = d[("planter.arm2", "planter.jaw_right1")]
     b = d[("planter.arm1", "planter.jaw_right2")]
@@ -236,7 +237,8 @@ def test_coarse_poses_already_bracket_the_refined_minimum(seed_mech):
 
 # ------------------------------------------------------------------ bad variants
 def test_beak_reaching_back_into_the_housing_is_caught(tmp_path, capsys):
-    cfg = _variant(tmp_path, "bad", **{"beak_z_offset = 0.0": "beak_z_offset = -20.0",
+    # the beak's back face 21 mm above the housing's back (the arm at 46.3: 25.3 mm back)
+    cfg = _variant(tmp_path, "bad", **{"beak_z_offset = 0.0": "beak_z_offset = -25.3",
                                        "gear_mesh = true": "gear_mesh = false"})
     rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
     out = json.loads(capsys.readouterr().out)

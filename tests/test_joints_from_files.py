@@ -134,10 +134,12 @@ def _free_spans(span, taken, gap=0.0):
 
 
 def _spring_room(scenes, spring):
-    """The longest stretch of each beak's follower pivot pin (GLB) that no other part comes
-    within the spring's outer radius of, at every pose (mm), and the pin's diameter."""
+    """The longest stretch of each beak's follower pivot pin (GLB) that no other part (the
+    spring itself aside) comes within the spring's outer radius of, at every pose (mm), the
+    pin's diameter, and each spring node's (axis offset from the pin's, z span, inside and
+    outside radii) with the free stretch it lies in."""
     outer = 0.5 * (spring["mean_diameter_mm"] + spring["wire_diameter_mm"])
-    room, pin_d = [], []
+    room, pin_d, coils = [], [], []
     for parts in scenes.values():
         for k in (1, 2):
             v = parts[f"planter.pivot_pin{k}"]
@@ -145,14 +147,21 @@ def _spring_room(scenes, spring):
             pin_d.append(2.0 * r_pin)
             taken = []
             for name, w in parts.items():
-                if name == f"planter.pivot_pin{k}":
+                if name in (f"planter.pivot_pin{k}", f"planter.return_spring{k}"):
                     continue
                 near = w[np.hypot(*(w[:, :2] - axis).T) < outer]
                 if len(near):
                     taken.append((near[:, 2].min(), near[:, 2].max()))
             free = _free_spans((v[:, 2].min(), v[:, 2].max()), taken)
             room.append(max((b - a for a, b in free), default=0.0))
-    return min(room), max(pin_d)
+            c = parts.get(f"planter.return_spring{k}")
+            if c is not None:
+                r = np.hypot(*(c[:, :2] - axis).T)
+                span = (c[:, 2].min(), c[:, 2].max())
+                home = [f for f in free if f[0] <= span[0] + 1e-6 and span[1] <= f[1] + 1e-6]
+                coils.append((float(np.hypot(*(c[:, :2].mean(axis=0) - axis))), span,
+                              float(r.min()), float(r.max()), home))
+    return min(room), max(pin_d), coils
 
 
 def test_return_spring_wound_clears_its_pin(scenes, seed_package):
@@ -162,7 +171,7 @@ def test_return_spring_wound_clears_its_pin(scenes, seed_package):
     import json
     out, _ = seed_package
     sp = json.loads((out / "summary.json").read_text())["duckbill_spring"]["spring"]
-    _, pin_d = _spring_room(scenes, sp)
+    _, pin_d, _ = _spring_room(scenes, sp)
     turns = (sp["preload_angle_deg"] + sp["stroke_deg"]) / 360.0
     wound = sp["body_turns"] * sp["mean_diameter_mm"] / (sp["body_turns"] + turns) \
         - sp["wire_diameter_mm"]
@@ -170,18 +179,24 @@ def test_return_spring_wound_clears_its_pin(scenes, seed_package):
     assert wound > pin_d + 0.5, (wound, pin_d)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 23: the torsion spring (body 7.26 mm long, "
-                   "outside diameter 9.37 mm) has no room on the pivot pin: 3.0 mm between "
-                   "the lever and the arm; the drive and spring are not yet laid out in 3D")
 def test_return_spring_has_room_on_the_pivot_pin(scenes, seed_package):
     """A stretch of the pivot pin as long as the spring's close-wound body (summary.json) plus
     0.5 mm each end, with no other part of the GLB within the coil's outer radius of the
-    pin's axis at any pose."""
+    pin's axis at any pose; and the spring's own node (its body) on that stretch: concentric
+    with the pin within 0.01 mm, as long as the file's body, its inside clear of the pin."""
     import json
     out, _ = seed_package
     sp = json.loads((out / "summary.json").read_text())["duckbill_spring"]["spring"]
-    room, _ = _spring_room(scenes, sp)
+    room, pin_d, coils = _spring_room(scenes, sp)
     assert room >= sp["body_length_mm"] + 1.0, (room, sp["body_length_mm"])
+    assert len(coils) == 2 * len(ANGLES)
+    D, d = sp["mean_diameter_mm"], sp["wire_diameter_mm"]
+    for off, (z0, z1), r_in, r_out, home in coils:
+        assert off < 0.01
+        assert z1 - z0 == pytest.approx(sp["body_length_mm"], abs=1e-3)
+        # float32 metres: 1 um; the tube's inside is faceted inside its circle (0.01 mm chords)
+        assert r_out <= 0.5 * (D + d) + 1e-3 and r_in >= 0.5 * (D - d) - 0.011
+        assert r_in > 0.5 * pin_d and home, (r_in, pin_d, home)
 
 
 # ------------------------------------------------------------------- holes in the part files

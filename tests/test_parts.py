@@ -35,7 +35,7 @@ def written(mech, tmp_path_factory):
 DUCKBILL_INSTANCES = ("cam", "roller", "follower", "jaw_left", "jaw_right", "pivot_pin",
                       "roller_axle", "hinge_pin_left_back", "hinge_pin_right_back",
                       "hinge_pin_left_front", "hinge_pin_right_front", "fixing_plate_back",
-                      "fixing_plate_front")
+                      "fixing_plate_front", "return_spring")
 
 
 def test_seed_has_both_mechanisms_and_every_part(mech):
@@ -81,12 +81,14 @@ def test_every_stl_watertight_wound_positive(written):
     stls = sorted(out.rglob("*.stl"))
     # one body per file: the picker block is four plates (back and front cheek, two
     # side pieces), one file each; the six claws are one file with count 6; the
-    # duckbill adds its 9 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate,
-    # pivot pin, roller axle) in place of the two solid beaks; the picker's six joint pins
-    assert len(stls) == 40
+    # duckbill adds its 10 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate,
+    # pivot pin, roller axle, return spring) in place of the two solid beaks; the picker's
+    # six joint pins
+    assert len(stls) == 41
     counts = {e["path"]: e["count"] for e in manifest["files"] if e["kind"] == "stl"}
     assert counts["picker/claws.stl"] == 6 and counts["picker/block_sides_1.stl"] == 1
     assert counts["planter/jaw_left.stl"] == 2 and counts["planter/hinge_pin.stl"] == 8
+    assert counts["planter/return_spring.stl"] == 2
     for f in stls:
         info = check_stl(f)
         assert info.ok and info.watertight and info.winding_consistent and info.volume > 0, \

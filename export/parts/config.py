@@ -26,7 +26,7 @@ PLANTER_MATERIALS = {"frame": "steel S235", "housing": "aluminium 6061-T6",
                      # the duckbill (SPEC §1b)
                      "cam": "steel 42CrMo4 QT", "follower": "steel S235", "roller": "steel 42CrMo4 QT",
                      "jaw": "stainless steel 1.4301", "hinge_pin": "steel C45 normalised",
-                     "fixing_plate": "steel S235"}
+                     "fixing_plate": "steel S235", "spring": "music wire EN 10270-1 SH"}
 PICKER_MATERIALS = {"frame": "steel S235", "crank": "steel S235", "coupler": "aluminium 6061-T6",
                     "rocker": "steel S235", "rail": "steel S235", "block": "POM-C",
                     "claw_bar": "steel S235", "claws": "spring steel 51CrV4",

@@ -12,6 +12,7 @@ jaw_left/right    beak frame: origin the closed tip, y up the beak axis, x towar
                   the left jaw; the right jaw is the mirror image
 hinge_pin         pin axis
 fixing_plate      beak frame (holds both hinge pins; one plate each side of the jaws)
+return_spring     pivot pin axis (the torsion spring's close-wound body on the pin)
 ================  ==========================================================
 
 The jaws are sheet metal: a face strip along the wedge's outer edge and two
@@ -44,7 +45,7 @@ BEAKS = 2
 ROLES = {"planter.cam": "cam", "planter.follower": "follower", "planter.roller": "roller",
          "planter.jaw_left": "jaw", "planter.jaw_right": "jaw", "planter.hinge_pin": "hinge_pin",
          "planter.fixing_plate": "fixing_plate", "planter.pivot_pin": "hinge_pin",
-         "planter.roller_axle": "hinge_pin"}
+         "planter.roller_axle": "hinge_pin", "planter.return_spring": "spring"}
 
 
 def fits(d: DuckbillDesign) -> dict:
@@ -243,6 +244,40 @@ def _pin_parts(d: DuckbillDesign, z: dict) -> list[Part]:
     return out
 
 
+#: Axial play at each end of the return spring's body between the lever and the arm (mm).
+SPRING_END_GAP = 0.5
+
+
+def spring_room(spring) -> float:
+    """Axial room the return spring takes between the lever and the arm (mm): its
+    close-wound body (``spring``: linkage.duckbill_spring.TorsionSpring, or None: 0) and
+    :data:`SPRING_END_GAP` at each end, rounded up to 0.1 mm (a workshop's spacer)."""
+    if spring is None:
+        return 0.0
+    return math.ceil(10.0 * (spring.body_length + 2.0 * SPRING_END_GAP) - 1e-9) / 10.0
+
+
+def _spring_part(spring) -> Part:
+    """The torsion spring's close-wound body on the follower's pivot pin: the tube the coil
+    fills (wire outside and inside diameters at the free state, its body length).  Its two
+    legs (one on the lever, one on the arm) are in the note, not in the solid."""
+    D, d = spring.mean_diameter, spring.wire
+    tol = 0.01
+    tube = g2.circle((0.0, 0.0), 0.5 * (D + d), tol) - g2.circle((0.0, 0.0), 0.5 * (D - d), tol)
+    rate = spring.rate * math.pi / 180.0
+    return Part("planter.return_spring",
+                (Prism(Profile.of(tube, ((0.0, 0.0, 0.5 * (D - d)), (0.0, 0.0, 0.5 * (D + d)))),
+                       0.0, spring.body_length),),
+                plate=False,
+                note=f"helical torsion spring (music wire EN 10270-1 SH): wire {d:g} mm, mean "
+                     f"diameter {D:.3f} mm, {spring.body_turns:.2f} body turns, close wound "
+                     f"{spring.body_length:.2f} mm, legs {spring.leg_length:g} mm (one on the "
+                     f"lever, one on the arm, not in the solid), rate {rate:.4f} N mm/deg, "
+                     f"wound {math.degrees(spring.preload_angle):g} deg closed; on the follower "
+                     f"pivot pin (inside {spring.inner_diameter_wound:.2f} mm wound up)",
+                role=ROLES["planter.return_spring"], color=(170, 170, 40, 255), quantity=BEAKS)
+
+
 def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
     """Both jaws (bent sheet): the face strip over the depth, flanges at both ends."""
     t = d.jaws.thickness
@@ -287,13 +322,15 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
 
 
 def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material, z: dict,
-                   plate_thickness: float = PLATE_THICKNESS) -> list[Part]:
+                   plate_thickness: float = PLATE_THICKNESS, spring=None) -> list[Part]:
     """The duckbill's parts (one of each shape; its ``quantity`` says how many).
 
-    ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``.
+    ``material``: part role (:data:`ROLES`) -> material name, e.g. ``PlanterParts.material``;
+    ``spring``: the return spring (linkage.duckbill_spring.TorsionSpring), None for none.
     """
     parts = ([_cam_part(d, run_bore_d)] + _follower_parts(d) + _jaw_parts(d, depth)
-             + _hinge_parts(d, depth, plate_thickness) + _pin_parts(d, z))
+             + _hinge_parts(d, depth, plate_thickness) + _pin_parts(d, z)
+             + ([_spring_part(spring)] if spring is not None else []))
     return [replace(p, material=material(p.role)) for p in parts]
 
 
@@ -320,11 +357,16 @@ def duckbill_stack(spec) -> float:
     return spec.cam_thickness + LAYER_GAP + spec.lever_thickness
 
 
-def duckbill_layers(H: float, spec) -> dict:
-    """z ranges: cam on the housing front plate (z = H), roller in its plane, lever in front."""
+def duckbill_layers(H: float, spec, spring=None) -> dict:
+    """z ranges: cam on the housing front plate (z = H), roller in its plane, lever in front,
+    and the return spring's body (``spring``, when given) on the pivot pin in front of the
+    lever, :data:`SPRING_END_GAP` clear of it and of the arm."""
     c1 = H + spec.cam_thickness
-    return {"cam": (H, c1), "roller": (H + LAYER_GAP, c1),
-            "lever": (c1 + LAYER_GAP, c1 + LAYER_GAP + spec.lever_thickness)}
+    lever = (c1 + LAYER_GAP, c1 + LAYER_GAP + spec.lever_thickness)
+    out = {"cam": (H, c1), "roller": (H + LAYER_GAP, c1), "lever": lever}
+    if spring is not None:
+        out["spring"] = (lever[1] + SPRING_END_GAP, lever[1] + SPRING_END_GAP + spring.body_length)
+    return out
 
 
 def model_parts(shapes, z: dict) -> list[Part]:
@@ -349,7 +391,10 @@ def model_parts(shapes, z: dict) -> list[Part]:
                 ("hinge_pin_left_back", "hinge_pin", b0), ("hinge_pin_right_back", "hinge_pin", b0),
                 ("hinge_pin_left_front", "hinge_pin", front), ("hinge_pin_right_front", "hinge_pin", front),
                 ("fixing_plate_back", "fixing_plate", b0 - PLATE_THICKNESS),
-                ("fixing_plate_front", "fixing_plate", b1)):
+                ("fixing_plate_front", "fixing_plate", b1),
+                ("return_spring", "return_spring", z.get("spring", (0.0,))[0])):
+            if f"planter.{shape}" not in shapes:
+                continue                                # no spring designed (no [machine])
             src = shapes[f"planter.{shape}"]
             prisms = tuple(Prism(p.profile, p.z0 + z0, p.z1 + z0, p.label) for p in src.prisms)
             out.append(Part(f"planter.{name}{k}", prisms, plate=src.plate, material=src.material,
@@ -387,6 +432,7 @@ def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
         out[f"planter.pivot_pin{k}"] = T_arm @ rigid(np.zeros_like(alpha), np.full_like(alpha, P[0]),
                                                      np.full_like(alpha, P[1]))
         out[f"planter.roller_axle{k}"] = out[f"planter.roller{k}"]
+        out[f"planter.return_spring{k}"] = out[f"planter.pivot_pin{k}"]   # its body on the pin
         out[f"planter.fixing_plate_back{k}"] = out[f"planter.fixing_plate_front{k}"] = T_beak
         for name, sgn in (("jaw_left", 1.0), ("jaw_right", -1.0)):
             turn = rigid_about(sgn * delta, (sgn * e, Hh))      # the jaw about its hinge

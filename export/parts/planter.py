@@ -28,7 +28,9 @@ Layer stacking along z (mm, +z towards the viewer, the frame at the back)::
     housing front    [t + 2g + face, H]                   H = 2t + 2g + face
     cam, roller      [H, H + cam_thickness] (roller 1 mm off the housing plate)
     follower lever   [H + cam_thickness + 1, ... + lever_thickness]
-    arms             [H + S + arm_gap, ... + arm_thickness], S = the cam and lever stack (arm 2 one layer
+    return spring    [lever top + 0.5, ... + body length] on the pivot pin (with a spring)
+    arms             [H + S + max(arm_gap, spring room), ... + arm_thickness], S = the cam and
+                     lever stack, the spring room its body + 0.5 mm each end (arm 2 one layer
                      further out with ``arm_layers = "split"``)
     beaks (jaws)     [arm z0 + beak_z_offset, ... + beak_depth]: from the arm's back face
                      forward (a negative ``beak_z_offset`` reaches back into the housing's
@@ -50,7 +52,7 @@ import numpy as np
 from export.parts import geometry as g2
 from export.parts.assembly import planter_cycle, planter_transforms
 from export.parts.duckbill import (arm_holes, duckbill_joins, duckbill_layers, duckbill_parts, duckbill_stack,
-                                   model_parts)
+                                   model_parts, spring_room)
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.joints import hole
 from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
@@ -150,6 +152,9 @@ class PlanterModel(PartSet):
     train: PlanterTrain | None = None    # None for placeholder gears
     duckbill: DuckbillDesign | None = None  # cam, follower and jaws (SPEC §1b)
     duckbill_shapes: tuple[Part, ...] = ()  # the duckbill's parts, one of each shape (files)
+    #: the return spring's design (linkage.duckbill_spring.DuckbillSpringResult) whose spring
+    #: is a part of the model (export.pipeline.duckbill_spring.machine_spring), None without
+    spring: object = None
 
     joins: ClassVar[dict[tuple[str, str], str]] = PLANTER_JOINS
     cycle = staticmethod(planter_cycle)
@@ -217,7 +222,9 @@ def planter_gear_bore_face(config: dict, pair) -> tuple[float, float]:
 
 
 def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_body, idler_body,
-                 module, teeth, sizing) -> PlanterDims:
+                 module, teeth, sizing, spring=None) -> PlanterDims:
+    """``spring``: the return spring (linkage.duckbill_spring.TorsionSpring) the layers make
+    room for between the lever and the arm, None for none."""
     design, beak = cfg.design, cfg.case.beak
     a = design.center_distance
     r_sun = np.hypot(*sun_body.T)
@@ -231,7 +238,8 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     frame_w = pp.frame_width if pp.frame_width is not None else 2 * shaft_d + 40.0
     t, g = pp.plate_thickness, pp.axial_gap
     H = 2 * t + 2 * g + face
-    arm0 = H + duckbill_stack(cfg.duckbill) + pp.arm_gap    # the cam and lever sit in front of H
+    # the cam and lever sit in front of H, the spring's body between the lever and the arm
+    arm0 = H + duckbill_stack(cfg.duckbill) + max(pp.arm_gap, spring_room(spring))
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
          "housing_wall": (t, t + 2 * g + face), "housing_front": (t + 2 * g + face, H),
@@ -241,7 +249,7 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     for k in (1, 2):
         z0 = z[f"arm{k}"][0] + pp.beak_z_offset
         z[f"beak{k}"] = (z0, z0 + depth)
-    z.update(duckbill_layers(H, cfg.duckbill))
+    z.update(duckbill_layers(H, cfg.duckbill, spring))
     # beak wedge in the arm frame: its axis makes a fixed angle with the arm
     rel = math.radians(beak.attitude - design.psi_b)
     axis = np.array([math.cos(rel), math.sin(rel)])
@@ -356,14 +364,17 @@ def _frame_part(cfg: PlanterConfig, pp: PlanterParts, d: PlanterDims, bore) -> P
 
 def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
                   train: PlanterTrain | None = None,
-                  duckbill: DuckbillDesign | None = None) -> PlanterModel:
+                  duckbill: DuckbillDesign | None = None, spring=None) -> PlanterModel:
     """All planter parts from the design and the ``[parts.planter]`` settings
     (``train``: the five-gear train when already cut, else it is cut here;
-    ``duckbill``: the duckbill design when already made, else it is designed here)."""
+    ``duckbill``: the duckbill design when already made, else it is designed here;
+    ``spring``: the return spring's design, linkage.duckbill_spring.DuckbillSpringResult,
+    whose spring becomes a part on the follower's pivot pin, None for none)."""
+    coil = spring.spring if spring is not None else None
     sun_body, idler_body, train, module, teeth, sizing = _gear_outlines(cfg, gs, pp.gear_source,
                                                                         train)
     pair = train.pair if train is not None else None
-    d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing)
+    d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing, coil)
     _check_dims(d, pp)
     A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
     # shafts and the bores they are keyed or clamped in are one polygon, at the gears'
@@ -379,7 +390,8 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
              + _shaft_parts(d, gear_tol) + _arm_parts(cfg, d, gear_tol, duck))
     # materials by part role from [parts.planter.materials] (names of the material table)
     parts = [replace(p, material=pp.material(p.role)) for p in parts]
-    shapes = tuple(duckbill_parts(duck, d.run_bore_d, d.beak_depth, pp.material, d.z))
+    shapes = tuple(duckbill_parts(duck, d.run_bore_d, d.beak_depth, pp.material, d.z,
+                                  spring=coil))
     parts += model_parts(shapes, d.z)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
-                        A0=A0, train=train, duckbill=duck, duckbill_shapes=shapes)
+                        A0=A0, train=train, duckbill=duck, duckbill_shapes=shapes, spring=spring)

@@ -31,6 +31,55 @@ def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: 
                                    samples=samples, soil=soil)
 
 
+def machine_spring(settings, planter, picker=None):
+    """The return spring of ``planter`` (a PlanterModel) at the machine's speed and soil, as
+    the machine stage designs it (:func:`duckbill_spring_analysis`): None without a duckbill
+    or a ``[machine]`` table.  ``settings``: the validated config (export.config.BuildConfig);
+    ``picker``: its PickerModel (the speed chain's crank), None without."""
+    from export.parts.mass import model_inertia
+    from linkage.machine import speed_chain
+    from linkage.soil import soil_preset
+    mc = settings.machine
+    if mc is None or getattr(planter, "duckbill", None) is None:
+        return None
+    chain = speed_chain(mc.forward_speed, planter.cfg.case.S0,
+                        claws=picker.design.claws if picker else None,
+                        crank_rpm=picker.design.speed_rpm if picker else None,
+                        rows=mc.rows, speed_margin=mc.speed_margin)
+    lib = settings.parts.library
+    fixed = {"planter.frame", "planter.sun", "planter.sun_shaft"}
+    inertia = {k: v for k, v in model_inertia(planter, lib).items() if k not in fixed}
+    width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
+    soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
+    return duckbill_spring_analysis(planter, inertia, chain.carrier_rpm, lib, width,
+                                    mc.samples, soil)
+
+
+def with_return_spring(settings, planter, picker=None):
+    """``planter`` (a PlanterModel) with its return spring as a part (:func:`machine_spring`;
+    unchanged without one): the planter again, its train and duckbill kept (0.1 s), with
+    room for the spring between the lever and the arm.  The room moves the arms and jaws
+    along z, which changes their solids' mass properties in the last bits (1e-9 kg), and the
+    spring is the smallest that holds the roller (seed: 5.000 N at 1.5 x speed, no margin
+    over the allowed 5 N), so it is designed again on the laid-out model until its room
+    stays the same (once, for the seed): the spring in the model is the one the machine
+    stage judges on the same solids."""
+    from export.parts.duckbill import spring_room
+    from export.parts.planter import build_planter
+    spring = machine_spring(settings, planter, picker)
+    for _ in range(4):
+        if spring is None:
+            return planter
+        laid = build_planter(settings.planter, settings.parts.planter, settings.gear_settings,
+                             planter.train, planter.duckbill, spring)
+        again = machine_spring(settings, laid, picker)
+        if spring_room(again.spring) == spring_room(spring.spring):
+            return build_planter(settings.planter, settings.parts.planter,
+                                 settings.gear_settings, planter.train, planter.duckbill, again)
+        spring = again
+    raise RuntimeError(f"the return spring's room does not settle: {spring_room(spring.spring)} mm")
+
+
 def spring_summary(r) -> dict:
     """The ``duckbill_spring`` section of summary.json."""
     sp, sc, s, f = r.spring, r.spring_checks, r.spec, r.forces

@@ -70,8 +70,10 @@ def analyse_machine(settings, mech) -> dict:
     alpha = math.radians(mech.gears.config.cutter().pressure_angle) if mech.gears else math.radians(20)
     width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
     soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
-    spring = duckbill_spring_analysis(planter, inertia_p, chain.carrier_rpm, lib, width,
-                                      mc.samples, soil)
+    spring = planter.spring     # the model's return spring (a part) when designed for this soil
+    if spring is None or spring.forces.soil != soil or spring.carrier_rpm != chain.carrier_rpm:
+        spring = duckbill_spring_analysis(planter, inertia_p, chain.carrier_rpm, lib, width,
+                                          mc.samples, soil)
     loads_args = dict(design=design, case=case, inertia=inertia_p, carrier_rpm=chain.carrier_rpm,
                       samples=mc.samples, beak_width=width, seedling_mass=mc.seedling_mass,
                       receive_target=receiving_target(planter),

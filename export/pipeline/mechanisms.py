@@ -10,6 +10,7 @@ from export.parts.geometry import Part
 from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
 from export.parts.planter import PlanterModel, build_planter
+from export.pipeline.duckbill_spring import with_return_spring
 from geargen.config import ConfigError
 
 
@@ -69,6 +70,8 @@ def load_mechanisms(config, *, need: str = "any", train=None, duckbill=None) -> 
                                 train, duckbill)
     if settings.picker_design is not None:
         picker = build_picker(settings.picker_design, settings.parts.picker)
+    if planter is not None:
+        planter = with_return_spring(settings, planter, picker)
     if planter is None and picker is None or (need == "planter" and planter is None) or (
             need == "picker" and picker is None):
         what = "a [planter] or [picker] table" if need == "any" else f"a [{need}] table"
