@@ -134,8 +134,10 @@ def test_outputs_get_the_usual_permissions(package, tmp_path, capsys):
 
 @pytest.mark.slow          # a third build (about 40 s)
 def test_cheap_build_poses_and_no_animation(package, tmp_path):
-    """`--poses 90 --no-animation`: the check sweeps 90 poses, no GIFs; the parts, gears
-    and planter files are the default build's bytes."""
+    """`--poses 90 --no-animation`: the check sweeps 90 poses (the planter, the picker and
+    the machine's combined sweep; the distributor's 3-D check is one static pose of its
+    solids of revolution), no GIFs; the parts, gears and planter files are the default
+    build's bytes."""
     full = package
     out = tmp_path / "cheap"
     assert main(["build", "-o", str(out), "--quiet", "--poses", "90", "--no-animation"]) in (0, 1)
@@ -143,10 +145,13 @@ def test_cheap_build_poses_and_no_animation(package, tmp_path):
     assert not [f for f in files if f.endswith(".gif")]
     assert {"assembly/planter.gif", "assembly/picker.gif"} <= \
         {p.relative_to(full).as_posix() for p in full.rglob("*.gif")}
-    check = json.loads((out / "check" / "check.json").read_text())
-    assert {s["poses"] for s in check["sweeps"]} == {90}
-    assert {s["poses"] for s in json.loads((full / "check" / "check.json").read_text())["sweeps"]} \
-        != {90}
+    def poses(folder):
+        sweeps = json.loads((folder / "check" / "check.json").read_text())["sweeps"]
+        return {s["mechanism"]: s["poses"] for s in sweeps}
+    cheap, default = poses(out), poses(full)
+    assert set(cheap) == set(default) == {"planter", "picker", "machine", "distributor"}
+    assert cheap == {"planter": 90, "picker": 90, "machine": 90, "distributor": 1}
+    assert {default[k] for k in ("planter", "picker", "machine")} == {720}
     for f in files:
         if f.split("/")[0] in ("parts", "gears", "planter", "picker") or f.startswith("assembly/assembly"):
             assert (out / f).read_bytes() == (full / f).read_bytes(), f

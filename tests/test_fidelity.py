@@ -373,13 +373,18 @@ def _subprocess_build(tmp_path, name, env_extra):
 @pytest.mark.slow
 def test_c_locale_build_and_hash_seed_independent_bytes(tmp_path, package):
     # two builds at once: one in the C locale without UTF-8 mode, both with
-    # different string-hash seeds; both must succeed and write the same bytes
+    # different string-hash seeds; both must finish with the seed's verdict (exit 1, NOT
+    # CLEAN on its planting rows: the README's "what the built-in case shows") and write
+    # the same bytes
     p1 = _subprocess_build(tmp_path, "c", {"LC_ALL": "C", "PYTHONCOERCECLOCALE": "0",
                                            "PYTHONUTF8": "0", "PYTHONHASHSEED": "1"})
     p2 = _subprocess_build(tmp_path, "h", {"PYTHONHASHSEED": "4"})
     r1, r2 = p1.communicate(), p2.communicate()
-    assert p1.returncode == 0, r1[1].decode("utf-8", "replace")[-2000:]
-    assert p2.returncode == 0, r2[1].decode("utf-8", "replace")[-2000:]
+    assert p1.returncode == 1, r1[1].decode("utf-8", "replace")[-2000:]
+    assert p2.returncode == 1, r2[1].decode("utf-8", "replace")[-2000:]
+    for out, err in (r1, r2):                     # the planting rows, nothing else
+        said = (out + err).decode("utf-8", "replace")
+        assert "verdict: NOT CLEAN" in said and "released pot" in said, said[-2000:]
     assert (tmp_path / "c" / "report.md").read_text(encoding="utf-8").startswith(
         "# geargen fabrication package")
     m1 = (tmp_path / "c" / "manifest.json").read_bytes()

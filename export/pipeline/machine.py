@@ -310,10 +310,10 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
                          handover=handover, details=details)
 
 
-def _combined_sweep(mech, lay, s: dict):
+def _combined_sweep(mech, lay, s: dict, poses: int):
     """Both mechanisms together over a crank turn: (SweepResult, (clean, poses, tightest)).
     Its verdict is the check stage's (check/check.json lists its pairs as "machine")."""
-    res = check_machine(mech, lay, mech.check.poses)
+    res = check_machine(mech, lay, poses)
     data = res.pairs
     tight = sorted(data, key=lambda p: p.min_clearance)[:8]
     s["check"] = {"clean": res.clean, "pairs": len(data),
@@ -321,7 +321,7 @@ def _combined_sweep(mech, lay, s: dict):
                                 "crank_turn": json_number(p.angle, 4)} for p in tight],
                   "collisions": [{"a": p.a, "b": p.b, "ranges": [c.as_dict() for c in p.collisions]}
                                  for p in res.collisions]}
-    return res, (res.clean, mech.check.poses, tuple(tight))
+    return res, (res.clean, poses, tuple(tight))
 
 
 def _direct_drop(mech, mc, ch):
@@ -391,7 +391,8 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dic
         workers.in_background(handover_gif, ctx.register("machine/handover.gif"), mech, lay)
     sweep = None
     if mech.check.planter and mech.check.picker:
-        ctx.machine_sweep, sweep = _combined_sweep(mech, lay, s)
+        # --poses sets every swept check's poses, this one's too
+        ctx.machine_sweep, sweep = _combined_sweep(mech, lay, s, ctx.poses or mech.check.poses)
     write_json(ctx.register("machine/handover.json"), s)
     return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep,
                           animation=ctx.animation), verdicts
