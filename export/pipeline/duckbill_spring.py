@@ -31,28 +31,36 @@ def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: 
                                    samples=samples, soil=soil)
 
 
+def machine_inputs(settings, planter, picker, library):
+    """What the machine stage's loads and the spring's design start from: (speed chain,
+    moving parts' inertia, beak width in the soil, soil) for ``planter`` (a PlanterModel)
+    and ``picker`` (its PickerModel, None without) under ``settings.machine``."""
+    from export.parts.mass import model_inertia
+    from linkage.machine import speed_chain
+    from linkage.soil import soil_preset
+    mc = settings.machine
+    chain = speed_chain(mc.forward_speed, planter.cfg.case.S0,
+                        claws=picker.design.claws if picker else None,
+                        crank_rpm=picker.design.speed_rpm if picker else None,
+                        rows=mc.rows, speed_margin=mc.speed_margin)
+    fixed = {"planter.frame", "planter.sun", "planter.sun_shaft"}
+    inertia = {k: v for k, v in model_inertia(planter, library).items() if k not in fixed}
+    width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
+    soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
+    return chain, inertia, width, soil
+
+
 def machine_spring(settings, planter, picker=None):
     """The return spring of ``planter`` (a PlanterModel) at the machine's speed and soil, as
     the machine stage designs it (:func:`duckbill_spring_analysis`): None without a duckbill
     or a ``[machine]`` table.  ``settings``: the validated config (export.config.BuildConfig);
     ``picker``: its PickerModel (the speed chain's crank), None without."""
-    from export.parts.mass import model_inertia
-    from linkage.machine import speed_chain
-    from linkage.soil import soil_preset
-    mc = settings.machine
-    if mc is None or getattr(planter, "duckbill", None) is None:
+    if settings.machine is None or planter.duckbill is None:
         return None
-    chain = speed_chain(mc.forward_speed, planter.cfg.case.S0,
-                        claws=picker.design.claws if picker else None,
-                        crank_rpm=picker.design.speed_rpm if picker else None,
-                        rows=mc.rows, speed_margin=mc.speed_margin)
     lib = settings.parts.library
-    fixed = {"planter.frame", "planter.sun", "planter.sun_shaft"}
-    inertia = {k: v for k, v in model_inertia(planter, lib).items() if k not in fixed}
-    width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
-    soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
+    chain, inertia, width, soil = machine_inputs(settings, planter, picker, lib)
     return duckbill_spring_analysis(planter, inertia, chain.carrier_rpm, lib, width,
-                                    mc.samples, soil)
+                                    settings.machine.samples, soil)
 
 
 def with_return_spring(settings, planter, picker=None):

@@ -22,7 +22,8 @@ from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.check import check_machine
 from export.pipeline.duckbill_spring import PLOT as SPRING_PLOT
-from export.pipeline.duckbill_spring import duckbill_spring_analysis, spring_summary
+from export.pipeline.duckbill_spring import (duckbill_spring_analysis, machine_inputs,
+                                             spring_summary)
 from export.parts.distributor import file_parts, sweep_parts
 from export.pipeline.distributor import (distributor_animation, distributor_summary,
                                          distributor_verdicts, plan_distributor)
@@ -31,8 +32,6 @@ from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, placed_at, receiving_turn
 from linkage.picker_loads import picker_loads
 from linkage.planter_loads import planter_loads
-from linkage.machine import speed_chain
-from linkage.soil import soil_preset
 from export.pipeline.soil_safety import (assessment_verdicts, safety_curve, soil_summary,
                                         strength_rows, write_teeth_csv)
 
@@ -60,16 +59,9 @@ def analyse_machine(settings, mech) -> dict:
                                                 "at the planter's S0)")
     planter, picker = mech.planter, mech.picker
     case, design = planter.cfg.case, planter.cfg.design
-    chain = speed_chain(mc.forward_speed, case.S0,
-                        claws=picker.design.claws if picker else None,
-                        crank_rpm=picker.design.speed_rpm if picker else None,
-                        rows=mc.rows, speed_margin=mc.speed_margin)
     lib = mech.parts.library
-    fixed = {"planter.frame", "planter.sun", "planter.sun_shaft"}
-    inertia_p = {k: v for k, v in model_inertia(planter, lib).items() if k not in fixed}
+    chain, inertia_p, width, soil = machine_inputs(settings, planter, picker, lib)
     alpha = math.radians(mech.gears.config.cutter().pressure_angle) if mech.gears else math.radians(20)
-    width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
-    soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
     spring = planter.spring     # the model's return spring (a part) when designed for this soil
     if spring is None or spring.forces.soil != soil or spring.carrier_rpm != chain.carrier_rpm:
         spring = duckbill_spring_analysis(planter, inertia_p, chain.carrier_rpm, lib, width,
