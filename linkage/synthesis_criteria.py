@@ -52,30 +52,33 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
               lambda X, m: s.min_convexity - m.planter.convexity),
              (f"carrier at least {s.min_housing_clearance:g} mm above the soil",
               lambda X, m: s.min_housing_clearance - m.planter.housing_clearance)]
-    table += [(f"position target {r.target} reached within {limit:g} mm (max_deviation)",
-               column(lambda p: p.position_errors, k, limit))
-              for k, r in enumerate(c.positions) if r.role == "objective"]
-    table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
-               f"(max_deviation)", column(lambda p: p.coincidence_errors, k, limit))
-              for k, r in enumerate(c.coincidences) if r.role == "objective"]
-    table += [(f"height target {r.target} (y >= {r.y_min:g} mm)",
-               (lambda k: lambda X, m: -m.planter.height_margins[:, k])(k))
-              for k, r in enumerate(c.heights)]
-    table += [(f"position target {r.target} within {r.tolerance:g} mm",
-               column(lambda p: p.position_errors, k, r.tolerance))
-              for k, r in enumerate(c.positions) if r.role == "constraint"]
-    table += [(f"targets {r.targets[0]} and {r.targets[1]} coincide within {r.tolerance:g} mm",
-               column(lambda p: p.coincidence_errors, k, r.tolerance))
-              for k, r in enumerate(c.coincidences) if r.role == "constraint"]
-    table += [(f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
-               column(lambda p: p.attitude_errors, k, r.tolerance))
-              for k, r in enumerate(c.attitudes) if r.role == "constraint"]
-    table += [(f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
-               column(lambda p: p.swings, k, r.max))
-              for k, r in enumerate(c.swing_limits) if r.role == "constraint"]
-    table += [(f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
-               column(lambda p: p.depth_errors, k, r.tolerance))
-              for k, r in enumerate(c.depths) if r.role == "constraint"]
+    # (requirements, role kept (None: all), label, metric, bound), in G's order
+    kinds = [(c.positions, "objective",
+              lambda r: f"position target {r.target} reached within {limit:g} mm (max_deviation)",
+              lambda p: p.position_errors, lambda r: limit),
+             (c.coincidences, "objective",
+              lambda r: f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
+                        f"(max_deviation)", lambda p: p.coincidence_errors, lambda r: limit),
+             (c.heights, None, lambda r: f"height target {r.target} (y >= {r.y_min:g} mm)",
+              lambda p: -p.height_margins, lambda r: 0.0),
+             (c.positions, "constraint",
+              lambda r: f"position target {r.target} within {r.tolerance:g} mm",
+              lambda p: p.position_errors, lambda r: r.tolerance),
+             (c.coincidences, "constraint",
+              lambda r: f"targets {r.targets[0]} and {r.targets[1]} coincide within "
+                        f"{r.tolerance:g} mm", lambda p: p.coincidence_errors, lambda r: r.tolerance),
+             (c.attitudes, "constraint",
+              lambda r: f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
+              lambda p: p.attitude_errors, lambda r: r.tolerance),
+             (c.swing_limits, "constraint",
+              lambda r: f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
+              lambda p: p.swings, lambda r: r.max),
+             (c.depths, "constraint",
+              lambda r: f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
+              lambda p: p.depth_errors, lambda r: r.tolerance)]
+    table += [(label(r), column(values, k, bound(r)))
+              for reqs, role, label, values, bound in kinds
+              for k, r in enumerate(reqs) if role is None or r.role == role]
     table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
                   f"centreline", lambda X, m: s.min_branch_clearance - m.planter.branch_clearance))
     r = release
