@@ -161,25 +161,14 @@ def _wedge_frame_distance(a_xi, a_eta, b_xi, b_eta, length, width):
     np.minimum(d2, db, out=d2)
     touching |= inside_b
     ex, ey = b_xi - a_xi, b_eta - a_eta                  # the segment
-    e2 = ex * ex
-    e2 += ey * ey
-    np.maximum(e2, 1e-300, out=e2)
+    corners = ((0.0, 0.0), (L, hw), (L, -hw))
     sides = []
-    for vx, vy in ((0.0, 0.0), (L, hw), (L, -hw)):       # each corner to the segment
-        wx, wy = vx - a_xi, vy - a_eta
-        side = ex * wy
-        side -= ey * wx
+    for vx, vy in corners:                               # which side of the segment
+        side = ex * (vy - a_eta)
+        side -= ey * (vx - a_xi)
         sides.append(side)
-        t = wx * ex
-        t += wy * ey
-        t /= e2
-        np.clip(t, 0.0, 1.0, out=t)
-        wx -= t * ex
-        wy -= t * ey
-        wx *= wx
-        wy *= wy
-        wx += wy
-        np.minimum(d2, wx, out=d2)
+    cx, cy = (np.reshape([v[k] for v in corners], (3,) + (1,) * d2.ndim) for k in (0, 1))
+    np.minimum(d2, point_segment_sq_xy(cx, cy, a_xi, a_eta, b_xi, b_eta).min(axis=0), out=d2)
     c0, c1, c2 = sides
     # both ends outside: the segment crosses the edge between two corners it separates
     # when its ends lie on either side of that edge (tip -> upper, base, lower -> tip)
