@@ -29,7 +29,7 @@ from geargen.config import load_toml  # noqa: E402
 from linkage import synthesis  # noqa: E402
 from linkage.planter_config import planter_config  # noqa: E402
 from linkage.release_check import check_release  # noqa: E402
-from linkage.release_surrogate import SENSES, plan_release  # noqa: E402
+from linkage.release_surrogate import SENSE_COLUMNS, plan_release  # noqa: E402
 from linkage.synthesis import PlanterProblem, run_synthesis  # noqa: E402
 from linkage.synthesis_config import SynthesisConfig  # noqa: E402
 from linkage.synthesis_vector import design_from_vector  # noqa: E402
@@ -76,7 +76,7 @@ def main(count: int = 2400, seed: int = 1) -> None:
     with np.errstate(all="ignore"):
         s = problem.metrics(X).release
     t = time.perf_counter()
-    checks = [check_release(plan, cfg.case, design_from_vector(x, problem.n), SENSES[s.best[k]],
+    checks = [check_release(plan, cfg.case, design_from_vector(x, problem.n), SENSE_COLUMNS[s.best[k]],
                             float(s.chi[k, s.best[k]])) for k, x in enumerate(X)]
     print(f"exact check: {(time.perf_counter() - t) / len(X):.3f} s per design (the kept sense)")
     ok = np.array([c.error is None for c in checks])

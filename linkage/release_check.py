@@ -15,9 +15,9 @@ from dataclasses import dataclass
 from geargen.config import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
-from linkage.planter import PlanterCase, PlanterDesign
+from linkage.planter import PlanterCase, PlanterDesign, sense_sign
 from linkage.process import PlantingProcess, ProcessCheck, planting_process, process_checks
-from linkage.release_surrogate import (SENSES, SIGNS, ReleasePlan, SampledRelease,
+from linkage.release_surrogate import (SENSE_COLUMNS, ReleasePlan, SampledRelease,
                                        drive_to_release, planned_timing)
 
 
@@ -78,7 +78,7 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
                             "within half a turn of the release")
     try:
         duck = design_duckbill(planned_spec(plan.spec, timing, plan), design, case,
-                               seedling=plan.pot, sense=SIGNS[SENSES.index(sense)], with_hole=False)
+                               seedling=plan.pot, sense=sense_sign(sense), with_hole=False)
     except ConfigError as e:
         return ReleaseCheck(sense, timing, None, (), (), f"the planned duckbill timing cannot "
                             f"be met: {e}")
@@ -97,7 +97,7 @@ def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesig
         first = int(sampled.best[k])
         kept = None
         for e in (first, 1 - first):
-            c = check_release(plan, case, designs[k], SENSES[e], float(sampled.chi[k, e]))
+            c = check_release(plan, case, designs[k], SENSE_COLUMNS[e], float(sampled.chi[k, e]))
             kept = c if kept is None or c.passes else kept
             if c.passes:
                 break

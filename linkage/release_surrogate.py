@@ -50,7 +50,7 @@ from linkage.duckbill_cam import CamGeometry, follower_pivot
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_jaws import JawGeometry, jaw_geometry
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement, cos_sin,
-                             hinge_A0, planter_pose)
+                             SENSES, hinge_A0, planter_pose, sense_sign)
 from linkage.process import face_sheet, pot_rest_height, release_opening
 from linkage.seedling_config import Seedling
 
@@ -58,9 +58,11 @@ from linkage.seedling_config import Seedling
 SAMPLES = 16
 #: mm the tip rises above the standing pot's top before the jaws are past it.
 TOP_MARGIN = 5.0
-#: The carrier senses (linkage.process), as the sign of time against chi.
-SENSES = ("ccw", "cw")
-SIGNS = (1, -1)
+#: The surrogate's two columns per design: the carrier senses (linkage.planter.SENSES,
+#: linkage.process) by the sign of time against chi, +1 ("ccw") first; where both are
+#: equally good the first is kept (an argmin).
+SENSE_COLUMNS = tuple(sorted(SENSES, key=sense_sign, reverse=True))
+SIGNS = tuple(sense_sign(s) for s in SENSE_COLUMNS)
 #: A designed opening: the fully open jaw angle over the release angle (rounded up to
 #: 0.5 deg, within max_jaw_angle).  The pot then falls about the middle of the rise
 #: (u = 0.59 with a cycloidal law), where the jaws open fastest, and they open on by
@@ -167,7 +169,7 @@ def plan_release(spec: DuckbillSpec, case: PlanterCase, seedling: Seedling) -> R
 
 @dataclass(frozen=True)
 class SampledRelease:
-    """The surrogate's figures per design and sense, (N, 2) in SENSES order (mm, rad)."""
+    """The surrogate's figures per design and sense, (N, 2) in SENSE_COLUMNS order (mm, rad)."""
     chi: np.ndarray                   # release instant (idler angle)
     depth: np.ndarray                 # tip depth below the soil line at the release
     above_bottom: np.ndarray          # release height above the path's lowest point
@@ -182,7 +184,7 @@ class SampledRelease:
 
     @property
     def sense(self) -> list[str]:
-        return [SENSES[k] for k in self.best]
+        return [SENSE_COLUMNS[k] for k in self.best]
 
 
 def violations(plan: ReleasePlan, depth, above, clearance) -> np.ndarray:
@@ -382,7 +384,7 @@ def planned_timing(plan: ReleasePlan, design: PlanterDesign, sense: str, chi_rel
     ``to_release``: cam angle from its start to the release (default the plan's)."""
     to_release = plan.to_release if to_release is None else to_release
     law = design.law()
-    sign = SIGNS[SENSES.index(sense)]
+    sign = sense_sign(sense)
     beta_r = float(law.beta(np.array([chi_release]))[0])
 
     def at_cam(gamma):                                 # time after target 1 where beta = gamma

@@ -13,7 +13,7 @@ from linkage.planter import DesignBatch
 from linkage.planter_evaluation import evaluate_planter
 from linkage.planter_config import planter_config
 from linkage.release_check import check_release
-from linkage.release_surrogate import (SENSES, SIGNS, plan_release, planned_timing,
+from linkage.release_surrogate import (SENSE_COLUMNS, SIGNS, plan_release, planned_timing,
                                        sampled_release, violations)
 from linkage.synthesis import NearIdentitySampling, PlanterProblem, SortedKnots
 from linkage.synthesis_config import SynthesisConfig
@@ -57,7 +57,7 @@ def test_seed_design_surrogate_against_the_exact_check(cfg, plan):
     """Both senses of the printed design: the same release, depth and clearance."""
     designs = DesignBatch.of(cfg.design)
     s = _sampled(cfg, plan, designs)
-    for e, sense in enumerate(SENSES):
+    for e, sense in enumerate(SENSE_COLUMNS):
         c = check_release(plan, cfg.case, cfg.design, sense, float(s.chi[0, e]))
         assert c.error is None
         p = c.process
@@ -108,7 +108,7 @@ def test_planned_timing_releases_at_the_planned_instant(cfg, plan):
     """The opening's start and full opening, back in cam angle, are the plan's."""
     s = _sampled(cfg, plan, DesignBatch.of(cfg.design))
     law = cfg.design.law()
-    for e, (sense, sign) in enumerate(zip(SENSES, SIGNS)):
+    for e, (sense, sign) in enumerate(zip(SENSE_COLUMNS, SIGNS)):
         start, full = planned_timing(plan, cfg.design, sense, float(s.chi[0, e]))
         g = law.beta(np.radians([sign * start, sign * full, 0.0]))
         beta_r = float(law.beta(np.array([s.chi[0, e]]))[0])

@@ -13,7 +13,7 @@ from linkage import synthesis
 from linkage.planter_config import planter_config
 from linkage.process import ProcessCheck
 from linkage.release_check import ReleaseCheck
-from linkage.release_surrogate import SENSES, plan_release
+from linkage.release_surrogate import SENSE_COLUMNS, plan_release
 from linkage.synthesis import run_synthesis
 from linkage.synthesis_config import SynthesisConfig
 from tests.helpers import EXAMPLES
@@ -45,7 +45,7 @@ def small_run(example):
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)
     real = synthesis.exact_release_checks
     synthesis.exact_release_checks = lambda problem, X, **_: tuple(
-        _check(2.0 if k % 2 else 0.5 - 0.01 * k, SENSES[k % 2]) for k in range(len(X)))
+        _check(2.0 if k % 2 else 0.5 - 0.01 * k, SENSE_COLUMNS[k % 2]) for k in range(len(X)))
     try:
         yield cfg, run_synthesis(cfg.case, cfg.design.knots, SMALL_RUN,
                                  release=plan)
