@@ -168,6 +168,8 @@ def _clip_reference(P, ys):
     x1, y1 = np.roll(x, -1), np.roll(y, -1)
     cr = x * y1 - x1 * y
     A = cr.sum() / 2
+    if A == 0:              # the water line along an edge: a clip of no area has no centroid
+        return 0.0, None
     return abs(A), np.array([((x + x1) * cr).sum(), ((y + y1) * cr).sum()]) / (6 * A)
 
 
