@@ -239,7 +239,7 @@ def test_twenty_random_designs_against_the_independent_sweep(seed_cfg):
 
 @pytest.mark.parametrize("sense", ["cw", "ccw"])
 def test_jaws_may_part_before_target_1_but_the_pot_is_held_down_to_it(seed_cfg, sense):
-    """The CEO's condition on the relaxed open_start (README, [planter.duckbill] timing):
+    """The CEO's condition on the relaxed open_start (docs/planter.md, the duckbill timing):
     the jaws may start to part before target 1, after the receiving point, but the release
     instant (the gap at the pot's bottom reaching its diameter + clearance, SPEC 1c) never
     comes before target 1 in time: a release before it fails planting.held_to_target_1."""

@@ -28,3 +28,19 @@ def test_readme_gives_the_two_setup_commands():
     text = README.read_text()
     assert 'pip install -e ".[test,sweep]" && geargen build' in text
     assert "python -m pytest -q" in text
+
+
+def test_readme_is_a_five_minute_read_that_points_to_every_docs_page():
+    """At most 250 lines (issue 26; it was 1193 with the reference in it); every page of
+    docs/ is linked from it, and every relative link of the README and the docs pages
+    reaches a file of the repository."""
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 250
+    docs = README.parent / "docs"
+    pages = sorted(p.name for p in docs.glob("*.md"))
+    assert len(pages) >= 8
+    linked = set(re.findall(r"\]\(docs/([\w.-]+\.md)\)", text))
+    assert linked == set(pages), set(pages) ^ linked
+    for page in [README, *sorted(docs.glob("*.md"))]:
+        for target in re.findall(r"\]\(([^)#:\s]+)(?:#[^)]*)?\)", page.read_text(encoding="utf-8")):
+            assert (page.parent / target).exists(), (page.name, target)

@@ -20,7 +20,7 @@ from linkage.synthesis_config import SynthesisConfig
 from linkage.synthesis_vector import batch_from_vectors
 from tests.helpers import EXAMPLES
 
-#: Tolerances from bench/release.py's 2400 designs of a real run (see the README): the
+#: Tolerances from bench/release.py's 2400 designs of a real run (docs/benchmarks.md): the
 #: surrogate's release is the exact one's to the grid's refinement, its clearance
 #: within the stated band where the exact check finds the jaws clear of the pot.
 DEPTH_TOL = 0.05

@@ -81,7 +81,7 @@ def test_prandtl_reissner_factors_and_rankine_are_the_tabulated_values():
 @pytest.mark.parametrize("name, cone_index, cohesion", [("tilled sandy loam", 0.1, 2.46),
                                                          ("firm loam", 1.0, 27.07)])
 def test_cone_index_calibration_reproduces_the_stated_coefficients(name, cone_index, cohesion):
-    """README's soil table: c from the cone index by q_c = c N_c + gamma z_ref N_q."""
+    """docs/machine.md's soil table: c from the cone index by q_c = c N_c + gamma z_ref N_q."""
     texture = {"tilled sandy loam": SANDY_LOAM, "firm loam": FIRM_LOAM}[name]
     s = calibrate_cone_index(texture, cone_index)
     assert s.cohesion == pytest.approx(cohesion, abs=0.005)

@@ -241,10 +241,10 @@ def _connectable(port: int) -> bool:
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
-def test_the_readme_sweep_file_is_a_valid_sweep(tmp_path):
+def test_the_docs_sweep_file_is_a_valid_sweep(tmp_path):
     import re
-    text = (ROOT / "README.md").read_text()
-    block = re.search(r"### Sweeps.*?```toml\n(.*?)```", text, flags=re.S).group(1)
+    text = (ROOT / "docs" / "sweeps.md").read_text(encoding="utf-8")
+    block = re.search(r"```toml\n(# crops\.toml.*?)```", text, flags=re.S).group(1)
     (tmp_path / "planter.toml").write_text(EXAMPLE.read_text())
     (tmp_path / "crops.toml").write_text(block)
     spec = load_sweep(tmp_path / "crops.toml")
