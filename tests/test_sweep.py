@@ -82,7 +82,7 @@ def test_bad_sweep_files_name_the_key(tmp_path, body, key):
 
 
 def test_two_workers_give_the_same_bytes_as_one(tmp_path, monkeypatch):
-    import export.sweep as S
+    import export.sweep.cluster as S
     real, seen = S._client, []
 
     def counted(workers, scheduler):                 # the cluster really has that many
