@@ -22,12 +22,14 @@ from export.config import check_config, check_synthesis_reach, design_config
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
 from export.pipeline.context import (BuildContext, FileEntry, failed_checks,  # noqa: F401
-                                     is_geargen_package, manifest_entries, replaceable_package)
+                                     is_geargen_package, manifest_entries, replaceable_package,
+                                     verdict_records)
 from export.pipeline.examples import example_text
 from export.progress import StageClock
 from export.versions import software_versions
 from export.report.build import build_report
 from geargen.config import ConfigError, load_toml, parse_toml
+from geargen.verdict import Verdict, all_passed, duplicate_ids
 
 #: Where the main job writes when no -o is given.
 DEFAULT_OUTPUT = "geargen-out"
@@ -115,23 +117,24 @@ def stage_weights(settings, synth: bool) -> dict:
     return weights
 
 
-def run_stages(ctx: BuildContext, say) -> tuple[dict, dict, list, dict]:
-    """Every stage in order: (verdicts in order, summary sections, (name, result) pairs,
-    failed checks' details)."""
+def run_stages(ctx: BuildContext, say) -> tuple[tuple[Verdict, ...], dict, list]:
+    """Every stage in order: (verdicts in order, summary sections, (name, result) pairs)."""
     weights = stage_weights(ctx.settings, ctx.synth)
     stages = stages_to_run(ctx.config)
     clock = StageClock([(name, weights.get(name, 0.1)) for name, _ in stages], say)
-    verdicts, sections, results, details = {}, {}, [], {}
+    verdicts, sections, results = [], {}, []
     for k, (name, stage) in enumerate(stages):
         clock.begin(k)
         result = stage(ctx)
         clock.end(k)
         if result is not None:
-            verdicts.update(result.verdicts)
-            details.update(result.details)
+            verdicts += result.verdicts
             sections.update(result.sections)
             results.append((name, result))
-    return verdicts, sections, results, details
+    twice = duplicate_ids(verdicts)
+    if twice:                              # a script reads a verdict by its id: one each
+        raise AssertionError(f"verdict ids given twice: {', '.join(twice)}")
+    return tuple(verdicts), sections, results
 
 
 def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
@@ -167,14 +170,14 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
             workers.using(jobs):
         ctx = BuildContext(config=data, folder=tmp, synth=synth, seed=seed, poses=poses,
                            animation=animation, settings=settings)
-        verdicts, sections, results, details = run_stages(ctx, say)
-        clean = all(verdicts.values())
-        failed = failed_checks(verdicts, details)
+        verdicts, sections, results = run_stages(ctx, say)
+        clean = all_passed(verdicts)
+        failed = failed_checks(verdicts)
         # what failed, with figure and limit (no key when clean: the seed's bytes stay)
-        summary = {"clean": clean, "verdicts": verdicts, **({"failed": failed} if failed else {}),
-                   **sections}
+        summary = {"clean": clean, "verdicts": verdict_records(verdicts),
+                   **({"failed": failed} if failed else {}), **sections}
         write_json(ctx.register("summary.json"), summary)
-        ctx.register("report.md").write_text(build_report(verdicts, results, failed),
+        ctx.register("report.md").write_text(build_report(verdicts, results),
                                              encoding="utf-8")
         workers.finish()                   # the plots and GIFs drawn in the background
         entries = manifest_entries(ctx)

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen.config import ConfigError
+from geargen.verdict import Verdict
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_cam import CamGeometry, cam_program, follower_pivot
 from linkage.duckbill_config import DuckbillSpec
@@ -91,27 +92,38 @@ class DuckbillDesign:
     pot_rest_height: float            # mm above the tip, the pot's bottom in the closed beak
 
     @property
-    def checks(self) -> dict:
-        """Check name (with its figure) -> passed."""
+    def checks(self) -> tuple[Verdict, ...]:
+        """The duckbill's verdicts (stable ids ``duckbill.*``), each with its figure."""
         s = self.spec
         need = self.pot_top + s.pot_clearance
-        return {
-            f"duckbill pressure angle {self.max_pressure_angle:.2f} deg <= "
-            f"{s.pressure_angle_limit:g} deg over the cam turn":
-                self.max_pressure_angle <= s.pressure_angle_limit,
-            f"cam pitch curve convex radius of curvature {self.min_convex_radius:.2f} mm > roller "
-            f"{s.roller_radius:g} + margin {s.curvature_margin:g} mm (no undercut or cusp)":
-                self.min_convex_radius > s.roller_radius + s.curvature_margin,
-            f"duckbill clear opening below the pot's rest height {self.open_gap:.2f} mm >= pot "
-            f"top {self.pot_top:g} + clearance {s.pot_clearance:g} mm": self.open_gap >= need - 1e-9,
-            f"duckbill tip gap {self.gap_at_receiving:.3g} mm = 0 at the receiving point "
-            f"(target {self.timing.receiving_target})": self.gap_at_receiving == 0.0,
-            f"jaw angle {self.jaw_angle:.2f} deg <= hinge limit {s.max_jaw_angle:g} deg":
-                self.jaw_angle <= s.max_jaw_angle,
-            f"open jaws out of the soil when they start to close (lowest point "
-            f"{self.exit_clear_depth:.2f} mm above the soil line)": self.exit_clear_depth >= -1e-6,
-            **self.drive_checks,
-        }
+        return (
+            Verdict("duckbill.pressure_angle", self.max_pressure_angle <= s.pressure_angle_limit,
+                    f"duckbill pressure angle {self.max_pressure_angle:.2f} deg <= "
+                    f"{s.pressure_angle_limit:g} deg over the cam turn",
+                    self.max_pressure_angle, s.pressure_angle_limit, "deg"),
+            Verdict("duckbill.cam_curvature",
+                    self.min_convex_radius > s.roller_radius + s.curvature_margin,
+                    f"cam pitch curve convex radius of curvature {self.min_convex_radius:.2f} mm "
+                    f"> roller {s.roller_radius:g} + margin {s.curvature_margin:g} mm (no "
+                    "undercut or cusp)", self.min_convex_radius,
+                    s.roller_radius + s.curvature_margin, "mm"),
+            Verdict("duckbill.open_gap", self.open_gap >= need - 1e-9,
+                    f"duckbill clear opening below the pot's rest height {self.open_gap:.2f} mm "
+                    f">= pot top {self.pot_top:g} + clearance {s.pot_clearance:g} mm",
+                    self.open_gap, need, "mm"),
+            Verdict("duckbill.closed_at_receiving", self.gap_at_receiving == 0.0,
+                    f"duckbill tip gap {self.gap_at_receiving:.3g} mm = 0 at the receiving "
+                    f"point (target {self.timing.receiving_target})",
+                    self.gap_at_receiving, 0.0, "mm"),
+            Verdict("duckbill.jaw_angle", self.jaw_angle <= s.max_jaw_angle,
+                    f"jaw angle {self.jaw_angle:.2f} deg <= hinge limit {s.max_jaw_angle:g} deg",
+                    self.jaw_angle, s.max_jaw_angle, "deg"),
+            Verdict("duckbill.out_of_soil_before_closing", self.exit_clear_depth >= -1e-6,
+                    f"open jaws out of the soil when they start to close (lowest point "
+                    f"{self.exit_clear_depth:.2f} mm above the soil line)",
+                    self.exit_clear_depth, 0.0, "mm"),
+            self.drive_check,
+        )
 
     @property
     def transmission_angles(self) -> dict:
@@ -119,16 +131,17 @@ class DuckbillDesign:
         return drive_report(self.drive)
 
     @property
-    def drive_checks(self) -> dict:
+    def drive_check(self) -> Verdict:
         mu = self.transmission_angles
         worst = min(mu, key=mu.get)
         lim = self.drive.spec.transmission_limit
-        return {f"duckbill drive transmission angles >= {lim:g} deg over the stroke (smallest "
-                f"{mu[worst]:.2f} deg, {worst})": mu[worst] >= lim}
+        return Verdict("duckbill.drive_transmission_angle", mu[worst] >= lim,
+                       f"duckbill drive transmission angles >= {lim:g} deg over the stroke "
+                       f"(smallest {mu[worst]:.2f} deg, {worst})", mu[worst], lim, "deg")
 
     @property
     def ok(self) -> bool:
-        return all(self.checks.values())
+        return all(v.passed for v in self.checks)
 
 
 def _soil_spans(polys, soil_x_shift, soil_y, line_only: bool = False):

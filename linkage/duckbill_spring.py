@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen.planar import cross2, perp
+from geargen.verdict import Verdict
 from linkage.duckbill_forces import MM, DuckbillForces, duckbill_forces
 from linkage.machine import GRAVITY
 
@@ -285,29 +286,39 @@ class DuckbillSpringResult:
         return {k: float(np.max(v)) / (2.0 * area) for k, v in self.pin_forces.items()}
 
     @property
-    def checks(self) -> dict:
+    def checks(self) -> tuple[Verdict, ...]:
+        """The spring's and the roller's verdicts (stable ids), each with its figure."""
         s, sc = self.spec, self.spring_checks
         cmin, fmin = float(self.contact.min()), float(self.contact_fast.min())
         tau = max(self.pin_shear.values())
-        return {
-            f"duckbill roller stays on the cam: contact force min {fmin:.2f} N >= "
-            f"{s.min_contact_force:g} N at {s.speed_factor:g} x design speed "
-            f"({cmin:.2f} N at {self.carrier_rpm:.2f} r/min)": fmin >= s.min_contact_force - 1e-9,
-            f"duckbill jump speed {self.jump_factor:.2f} x design >= {s.speed_factor:g}":
-                self.jump_factor >= s.speed_factor,
-            f"duckbill spring stress {sc['stress_max_MPa']:.0f} MPa <= S_y {sc['S_y_MPa']:.0f} MPa "
-            f"(0.78 S_ut, Shigley eq. 10-57), fatigue safety {sc['fatigue_safety']:.2f} >= "
-            f"{s.fatigue_safety:g} (Gerber), wound ID {sc['inner_diameter_wound_mm']:.2f} mm on "
-            f"the {self.spring.pin_diameter:g} mm pin": bool(sc["ok"]),
-            f"roller-cam Hertz stress {self.hertz.max():.0f} MPa <= {self.cam_material} "
-            f"sigma_Hlim {self.hertz_limit:.0f} MPa": float(self.hertz.max()) <= self.hertz_limit,
-            f"duckbill pins: shear {tau:.1f} MPa <= {self.pin_shear_limit:.0f} MPa "
-            f"(double shear, yield / sqrt 3)": tau <= self.pin_shear_limit,
-        }
+        hertz = float(self.hertz.max())
+        return (
+            Verdict("duckbill.roller_contact", fmin >= s.min_contact_force - 1e-9,
+                    f"duckbill roller stays on the cam: contact force min {fmin:.2f} N >= "
+                    f"{s.min_contact_force:g} N at {s.speed_factor:g} x design speed "
+                    f"({cmin:.2f} N at {self.carrier_rpm:.2f} r/min)", fmin, s.min_contact_force,
+                    "N"),
+            Verdict("duckbill.jump_speed", self.jump_factor >= s.speed_factor,
+                    f"duckbill jump speed {self.jump_factor:.2f} x design >= {s.speed_factor:g}",
+                    self.jump_factor, s.speed_factor, "x design speed"),
+            # one row for the wire: the stress is its figure; fatigue and fit are in its text
+            Verdict("duckbill.spring_stress", bool(sc["ok"]),
+                    f"duckbill spring stress {sc['stress_max_MPa']:.0f} MPa <= S_y "
+                    f"{sc['S_y_MPa']:.0f} MPa (0.78 S_ut, Shigley eq. 10-57), fatigue safety "
+                    f"{sc['fatigue_safety']:.2f} >= {s.fatigue_safety:g} (Gerber), wound ID "
+                    f"{sc['inner_diameter_wound_mm']:.2f} mm on the {self.spring.pin_diameter:g} "
+                    "mm pin", sc["stress_max_MPa"], sc["S_y_MPa"], "MPa"),
+            Verdict("duckbill.roller_hertz", hertz <= self.hertz_limit,
+                    f"roller-cam Hertz stress {hertz:.0f} MPa <= {self.cam_material} "
+                    f"sigma_Hlim {self.hertz_limit:.0f} MPa", hertz, self.hertz_limit, "MPa"),
+            Verdict("duckbill.pin_shear", tau <= self.pin_shear_limit,
+                    f"duckbill pins: shear {tau:.1f} MPa <= {self.pin_shear_limit:.0f} MPa "
+                    "(double shear, yield / sqrt 3)", tau, self.pin_shear_limit, "MPa"),
+        )
 
     @property
     def ok(self) -> bool:
-        return all(self.checks.values())
+        return all(v.passed for v in self.checks)
 
 
 def pin_forces(f: DuckbillForces, contact, gravity: float = GRAVITY) -> dict:

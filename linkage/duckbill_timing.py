@@ -51,7 +51,8 @@ from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_events import resolve_timing
 from linkage.duckbill_jaws import jaw_geometry
 from linkage.planter import sense_sign
-from linkage.process import ProcessCheck, planting_process, process_checks
+from geargen.verdict import Verdict
+from linkage.process import planting_process, process_checks
 
 SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
 #: Coarse grid (deg): open_start after target 1, rise length, jaw angle above the needed one.
@@ -195,9 +196,9 @@ def _plan_planting(spec, design, case, seedling, forward_speed, sense, key):
             spec = replace(spec, timing=tuple(timing),
                            search=tuple(k for k in SEARCHABLE if k in spec.search or k == name
                                         or k != "jaw_angle"))
-            missed.append(ProcessCheck(f"planting.timing.{name}", f"{e} (the figures are for "
-                                       f"the default or searched term instead)", float("nan"),
-                                       None, False, "deg"))
+            missed.append(Verdict(f"planting.timing.{name}", False, f"{e} (the figures are "
+                                  f"for the default or searched term instead)", float("nan"),
+                                  None, "deg"))
 
 
 def _plan(spec, design, case, seedling, forward_speed, sense, key):
@@ -265,9 +266,9 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
         final = replace(spec, timing=(round(o, 6), round(f, 6)) + tuple(spec.timing[2:]),
                         jaw_angle=j)
         d, p, checks = _spec_only(final, design, case, seedling, sense, key, forward_speed)
-        m = [c.value - c.limit if c.id in ("planting.depth", "planting.released_pot_clearance",
+        m = [c.figure - c.limit if c.id in ("planting.depth", "planting.released_pot_clearance",
                                            "planting.held_to_target_1")
-             else c.limit - c.value for c in checks if c.limit is not None]
+             else c.limit - c.figure for c in checks if c.limit is not None]
         m = [v if math.isfinite(v) else -1e9 for v in m] + [0.0 if p.released else -1e9]
         exact.append(((d.ok, min(m)), (d, p, checks)))
     return max(exact, key=lambda e: e[0])[1]

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen.config import Table
+from geargen.verdict import Verdict
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,12 @@ class BoundRow:
     limit: float
     ok: bool
     why: str                    # what failed, with figure and limit ("" when ok)
+    id: str = ""                # stable: "planter.bound.target_4", ".hole_width", ...
+    unit: str = "mm"
+
+    def verdict(self) -> Verdict:
+        return Verdict(self.id, self.ok, f"planter bound: {self.check}", self.value, self.limit,
+                       self.unit, why=self.why or None)
 
     def as_dict(self) -> dict:
         return {"check": self.check, "value": float(self.value), "limit": float(self.limit),
@@ -73,7 +80,8 @@ def bound_rows(case, bounds: PlanterBounds, metrics, k: int = 0) -> list[BoundRo
         ok = bool(np.isfinite(e) and e <= dev)
         rows.append(BoundRow(f"target {r.target} within {dev:g} mm of its {r.frame}-frame point",
                              e, dev, ok, "" if ok else
-                             f"target {r.target} deviation {e:.1f} mm > bound {dev_src}"))
+                             f"target {r.target} deviation {e:.1f} mm > bound {dev_src}",
+                             f"planter.bound.target_{r.target}"))
     for j, r in enumerate(case.coincidences):
         if r.role != "objective":
             continue
@@ -81,15 +89,18 @@ def bound_rows(case, bounds: PlanterBounds, metrics, k: int = 0) -> list[BoundRo
         ok = bool(np.isfinite(e) and e <= dev)
         a, b = r.targets
         rows.append(BoundRow(f"targets {a} and {b} within {dev:g} mm of each other", e, dev, ok,
-                             "" if ok else f"targets {a} and {b} {e:.1f} mm apart > bound {dev_src}"))
+                             "" if ok else f"targets {a} and {b} {e:.1f} mm apart > bound {dev_src}",
+                             f"planter.bound.targets_{a}_{b}"))
     if metrics.hole_width is not None:
         h, limit = float(metrics.hole_width[k]), bounds.hole_width * width
         ok = bool(np.isfinite(h) and h <= limit)
         rows.append(BoundRow(f"hole width within {bounds.hole_width:g} x the beak width", h, limit,
                              ok, "" if ok else f"hole width {h:.1f} mm > bound {limit:g} mm "
-                             f"({bounds.hole_width:g} x beak width {width:g} mm)"))
+                             f"({bounds.hole_width:g} x beak width {width:g} mm)",
+                             "planter.bound.hole_width"))
     s = float(metrics.swing[k])                 # the in-soil swing, whether or not minimised
     ok = bool(np.isfinite(s) and s <= bounds.swing)
     rows.append(BoundRow(f"in-soil swing within {bounds.swing:g} deg", s, bounds.swing, ok,
-                             "" if ok else f"in-soil swing {s:.1f} deg > bound {bounds.swing:g} deg"))
+                             "" if ok else f"in-soil swing {s:.1f} deg > bound {bounds.swing:g} deg",
+                             "planter.bound.swing", "deg"))
     return rows

@@ -23,7 +23,7 @@ The carrier's turn, ``"ccw"`` (+1) or ``"cw"`` (-1), is the case's
     Both jaws' face sheets (K, 4, 2) each, in the soil (or machine) frame.
 ``pot_clearance(left, right, pot)``
     Signed clearance of face sheets from the pot (negative: how deep a jaw reaches in).
-``ReleaseRequirement`` (defined with the other requirements in linkage.planter), ``ProcessCheck``,
+``ReleaseRequirement`` (defined with the other requirements in linkage.planter),
 ``process_checks(process, case)``
     The release requirement's verdicts (stable ids ``planting.*``), its figures and limits.
 ``PlantingProcess`` (frozen dataclass) and
@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen.planar import convex_signed_distance
+from geargen.verdict import Verdict
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_jaws import beak_frame, jaw_polygons
 from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,
@@ -340,50 +341,44 @@ def planting_process(design: PlanterDesign, case: PlanterCase, duckbill, seedlin
 
 
 # --------------------------------------------------------------------------- verdicts
-@dataclass(frozen=True)
-class ProcessCheck:
-    """One verdict of the release requirement: stable ``id``, its figure and its limit."""
-    id: str
-    text: str
-    value: float
-    limit: float | None
-    passed: bool
-    unit: str
+def _check(id: str, text: str, figure: float, limit: float | None, passed: bool,
+           unit: str) -> Verdict:
+    return Verdict(id, passed, text, figure, limit, unit)
 
 
-def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[ProcessCheck, ...]:
+def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[Verdict, ...]:
     """The release requirement (``case.release`` or its defaults) judged on ``process``."""
     req = case.release if case.release is not None else ReleaseRequirement()
     p = process
     fin = math.isfinite
-    out = [ProcessCheck("planting.released", "the pot leaves the beak (clear opening below its "
+    out = [_check("planting.released", "the pot leaves the beak (clear opening below its "
                         f"rest height reaches {p.release_gap_needed:g} mm while the jaws open)",
                         p.release_after, None, p.released, "deg")]
     # the jaws may start to part before target 1 (after the receiving point), but the pot
     # is held down to the planting point: its release never comes before target 1 in time
-    out.append(ProcessCheck(
+    out.append(_check(
         "planting.held_to_target_1", f"the pot held down to the planting point: released "
         f"{p.release_after:.3f} deg of idler turn after target 1 (>= 0, within "
         f"{HELD_TOLERANCE_DEG:g} deg)", p.release_after, -HELD_TOLERANCE_DEG,
         fin(p.release_after) and p.release_after >= -HELD_TOLERANCE_DEG, "deg"))
     need = req.required_depth(case)
     if need is not None:
-        out.append(ProcessCheck(
+        out.append(_check(
             "planting.depth", f"planting depth (tip at release) {p.depth:.2f} mm >= {need:g} mm",
             p.depth, need, fin(p.depth) and p.depth >= need, "mm"))
-    out.append(ProcessCheck(
+    out.append(_check(
         "planting.release_near_bottom", f"release {p.release_above_bottom:.2f} mm above the "
         f"path's lowest point (<= {req.bottom_tolerance:g} mm)", p.release_above_bottom,
         req.bottom_tolerance, fin(p.release_above_bottom) and
         p.release_above_bottom <= req.bottom_tolerance, "mm"))
-    out.append(ProcessCheck(
+    out.append(_check(
         "planting.released_pot_clearance", f"open jaws clear the released pot by "
         f"{p.released_pot_clearance:.2f} mm (>= {req.clearance:g} mm; soil frame, pot upright "
         f"at its landing point, from the release until the jaws are out of the soil)",
         p.released_pot_clearance, req.clearance,
         fin(p.released_pot_clearance) and p.released_pot_clearance >= req.clearance, "mm"))
     if req.max_tip_speed is not None:
-        out.append(ProcessCheck(
+        out.append(_check(
             "planting.tip_soil_speed", f"tip's horizontal soil speed at release "
             f"{abs(p.tip_soil_speed):.1f} mm/s <= {req.max_tip_speed:g} mm/s",
             abs(p.tip_soil_speed), req.max_tip_speed,

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 from geargen.config import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
+from geargen.verdict import Verdict
 from linkage.planter import PlanterCase, PlanterDesign, sense_sign
-from linkage.process import PlantingProcess, ProcessCheck, planting_process, process_checks
+from linkage.process import PlantingProcess, planting_process, process_checks
 from linkage.release_surrogate import (SENSE_COLUMNS, ReleasePlan, SampledRelease,
                                        drive_to_release, planned_timing)
 
@@ -27,7 +28,7 @@ class ReleaseCheck:
     sense: str
     timing: tuple[float, float] | None          # open_start, fully_open (deg after target 1)
     process: PlantingProcess | None
-    checks: tuple[ProcessCheck, ...]
+    checks: tuple[Verdict, ...]
     duckbill_failures: tuple[str, ...]          # the duckbill's own checks that fail
     error: str | None = None                    # the planned timing cannot be realised
 
@@ -43,8 +44,8 @@ class ReleaseCheck:
         out = [(text, None) for text in self.duckbill_failures]
         for c in self.checks:
             if not c.passed:
-                by = None if c.limit is None or not math.isfinite(c.value) else \
-                    abs(c.value - c.limit)
+                by = None if c.limit is None or not math.isfinite(c.figure) else \
+                    abs(c.figure - c.limit)
                 out.append((c.text, by))
         return out
 
@@ -83,7 +84,7 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
         return ReleaseCheck(sense, timing, None, (), (), f"the planned duckbill timing cannot "
                             f"be met: {e}")
     process = planting_process(design, case, duck, plan.pot, forward_speed=forward_speed)
-    failures = tuple(name for name, ok in duck.checks.items() if not ok)
+    failures = tuple(v.text for v in duck.checks if not v.passed)
     return ReleaseCheck(sense, timing, process, process_checks(process, case), failures)
 
 

@@ -49,9 +49,9 @@ def test_summary_carries_every_verdict(package):
     from tests.helpers import SEED_MISSED
     s = json.loads((out / "summary.json").read_text())
     # not clean on the planting rows alone (README: what the built-in case shows)
-    planting = {c["check"]: c["id"] for c in s["planting"]["checks"]}
-    failed = [k for k, v in s["verdicts"].items() if not v]
-    assert s["clean"] is False and sorted(planting[k] for k in failed) == sorted(SEED_MISSED)
+    failed = [v["id"] for v in s["verdicts"] if not v["passed"]]
+    assert s["clean"] is False and sorted(failed) == sorted(SEED_MISSED)
+    assert [f["id"] for f in s["failed"]] == failed
     assert s["planter"]["swing_deg"] == pytest.approx(45.43, abs=0.02)
     for key in ("depth_mm", "required_depth_mm", "release_chi_deg", "release_above_bottom_mm",
                 "tip_soil_speed_at_release_mm_s", "released_pot_clearance_mm", "pot_rest_height_mm"):

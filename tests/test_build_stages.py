@@ -9,7 +9,7 @@ import pytest
 from export.config import build_config
 from export.pipeline.context import BuildContext
 from export.pipeline.examples import example_text
-from export.pipeline.planter import constraint_verdicts, stage_planter
+from export.pipeline.planter import stage_planter
 from export.report.build import planter_section
 from geargen.config import parse_toml
 
@@ -50,10 +50,12 @@ def test_the_report_renders_synthesis_then_planter_from_the_result(synthesised):
     assert md.startswith("## Synthesis\n\n")
     assert md.index("## Synthesis") < md.index("## Planter")
     assert f"L1 = {result.design.L1:.3f} mm" in md
-    assert result.verdicts == {"synthesis found a feasible design": True,
-                               **constraint_verdicts(result.sections["planter"])[0]}
+    ids = [v.id for v in result.verdicts]
+    assert ids[:2] == ["planter.synthesis_feasible", "planter.constraints"]
+    assert [v.text for v in result.verdicts[2:]] == \
+        [f"planter bound: {b['check']}" for b in result.sections["planter"]["bounds"]]
     assert len(result.verdicts) == 2 + len(result.sections["planter"]["bounds"])
-    assert all(result.verdicts.values())
+    assert all(v.passed for v in result.verdicts)
 
 
 @pytest.mark.parametrize("name, why", [
@@ -76,5 +78,8 @@ def test_the_report_renders_synthesis_then_planter_from_the_result(synthesised):
 def test_a_failed_row_without_details_reads_as_a_failure(name, why):
     """Issue 28: a failed check is not named by the condition it should have met."""
     from export.pipeline.context import failed_checks
-    assert failed_checks({name: False, "other": True}, {}) == [{"check": name, "why": why}]
-    assert failed_checks({name: False}, {name: "given"}) == [{"check": name, "why": "given"}]
+    from geargen.verdict import Verdict
+    assert failed_checks([Verdict("a", False, name), Verdict("b", True, "other")]) == \
+        [{"id": "a", "check": name, "why": why}]
+    assert failed_checks([Verdict("a", False, name, why="given")]) == \
+        [{"id": "a", "check": name, "why": "given"}]

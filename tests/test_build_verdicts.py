@@ -87,7 +87,8 @@ def test_pom_gears_on_a_firm_soil_miss_their_strength_exit_1(tmp_path, capsys):
     assert int(row.group(1)) == idler["weakest_tooth"]
     assert float(row.group(2)) < 1.5
     assert "life" in row.group(0) and "face width of" in row.group(0)
-def test_seed_at_300_mm_spacing_is_not_clean_naming_deviation_and_hole(tmp_path, capsys):
+def test_seed_at_300_mm_spacing_is_not_clean_naming_deviation_and_hole(tmp_path, capsys,
+                                                                       seed_package):
     """Issue 28: S0 = 600 on the seed design built clean before; now exit 1 with the
     deviation and hole rows named with their figures and bounds, on stdout, in report.md
     and in summary.json's ``failed`` (the picker's 90 plants/min into 27 fails too)."""
@@ -106,4 +107,26 @@ def test_seed_at_300_mm_spacing_is_not_clean_naming_deviation_and_hole(tmp_path,
     assert failed["planter bound: hole width within 2 x the beak width"].startswith("hole width 183.8 mm")
     assert failed["planter bound: target 4 within 22.5 mm of its soil-frame point"].startswith(
         "target 4 deviation 117.4 mm")
-    assert s["clean"] is False and all(not s["verdicts"][k] for k in failed)
+    passed = {v["text"]: v["passed"] for v in s["verdicts"]}
+    assert s["clean"] is False and all(not passed[k] for k in failed)
+    ids = {f["id"] for f in s["failed"]}
+    assert {"planter.bound.hole_width", "planter.bound.target_4", "speed_chain"} <= ids
+    # issue 26: a verdict is found by its id, whatever the figures: the same ids, in the same
+    # order, as the seed package's (this build leaves out the gear, strength, hand-over and
+    # sweep rows: placeholder gears, no distributor, no sweeps)
+    seed = json.loads((seed_package[0] / "summary.json").read_text())["verdicts"]
+    ids, seed_ids = [v["id"] for v in s["verdicts"]], [v["id"] for v in seed]
+    assert len(set(ids)) == len(ids) and len(set(seed_ids)) == len(seed_ids)
+    assert ids == [i for i in seed_ids if i in set(ids)]
+    assert set(seed_ids) - set(ids) == {"gears.mesh", "gears.undercut", "interference",
+                                        "distributor.phase_locked", "distributor.phase_budget",
+                                        *(f"distributor.pot_{k}" for k in range(1, 7)),
+                                        "strength.sun", "strength.planet", "strength.idler"}
+    by_id = {v["id"]: v for v in seed}
+    moved = {v["id"] for v in s["verdicts"] if v["figure"] != by_id[v["id"]]["figure"]}
+    assert {"planter.bound.target_4", "planter.bound.hole_width", "planting.depth"} <= moved
+    assert by_id["speed_chain"]["limit"] == [90.0, 90.0]       # the planter's rate moved
+    assert [v["limit"] for v in s["verdicts"] if v["id"] == "speed_chain"] == [[27.0, 27.0]]
+    for v in s["verdicts"]:                    # the record's fields, numbers as numbers
+        assert set(v) == {"id", "passed", "figure", "limit", "unit", "text"}
+        assert v["figure"] is None or isinstance(v["figure"], float), v

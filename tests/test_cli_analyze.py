@@ -156,6 +156,6 @@ def test_a_missed_constraint_is_named_by_what_failed():
     pos = {"kind": "position", "role": "constraint", "target": 2, "value": 7.34, "limit": 5.0,
            "unit": "mm", "met": False}
     assert missed_text(pos) == "target 2 error 7.3 mm > limit 5 mm"
-    verdicts, details = constraint_verdicts({"requirements": [depth, {**pos, "met": True}]})
-    (name, ok), = verdicts.items()
-    assert not ok and details[name] == "depth 62.1 mm < required 80 - 5 mm"
+    v, = constraint_verdicts({"requirements": [depth, {**pos, "met": True}]}, ())
+    assert v.id == "planter.constraints" and (v.figure, v.limit) == (1.0, 0.0)
+    assert not v.passed and v.failure == "depth 62.1 mm < required 80 - 5 mm"

@@ -321,11 +321,15 @@ def test_failing_design_is_returned_with_failed_checks(seed):
     d = design_duckbill(_spec(timing=("target 1", "target 1 + 8", "soil exit", "target 3 - 15")),
                         cfg.design, cfg.case)
     assert not d.ok
-    failed = [k for k, v in d.checks.items() if not v]
-    assert any("pressure angle" in k for k in failed)
+    failed = [v for v in d.checks if not v.passed]
+    assert "duckbill.pressure_angle" in [v.id for v in failed]
     assert d.max_pressure_angle > 35.0
+    v = next(v for v in failed if v.id == "duckbill.pressure_angle")
+    assert (v.figure, v.limit, v.unit) == (d.max_pressure_angle, 35.0, "deg")
     small_jaw = design_duckbill(_spec(jaw_angle=6.0), cfg.design, cfg.case)
-    assert [k for k, v in small_jaw.checks.items() if not v][0].startswith("duckbill clear opening")
+    first = [v for v in small_jaw.checks if not v.passed][0]
+    assert first.id == "duckbill.open_gap" and first.text.startswith("duckbill clear opening")
+    assert first.figure == small_jaw.open_gap < first.limit
 
 
 def test_config_reader_keys_and_errors():
@@ -536,10 +540,11 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png",
                  "duckbill_drive.png"):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    rows = [k for k in res.verdicts if "pressure angle" in k]
+    rows = [v.text for v in res.verdicts if "pressure angle" in v.text]
     assert rows == [f"duckbill pressure angle {data['max_pressure_angle_deg']:.2f} deg <= 35 deg "
                     "over the cam turn"] and data["max_pressure_angle_deg"] <= 35.0
-    assert data["ok"] and all(res.verdicts[c["check"]] for c in data["checks"])
+    passed = {v.text: v.passed for v in res.verdicts}
+    assert data["ok"] and all(passed[c["check"]] for c in data["checks"])
     assert [c["id"] for c in res.sections["planting"]["checks"]][0] == "planting.released"
     assert "## Duckbill" in duckbill_section(res) and "## Planting process" in duckbill_section(res)
 
@@ -558,8 +563,9 @@ def test_failing_duckbill_keeps_its_results_and_fails_the_build_verdict(tmp_path
     res = stage_duckbill(ctx)
     data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
     assert data["ok"] is False and data["max_pressure_angle_deg"] > 35.0
-    failed = [k for k, v in res.verdicts.items() if not v]
-    assert failed and failed[0].startswith("duckbill pressure angle")
+    failed = [v for v in res.verdicts if not v.passed]
+    assert failed and failed[0].id == "duckbill.pressure_angle"
+    assert failed[0].text.startswith("duckbill pressure angle")
     assert "**FAIL**" in duckbill_section(res)
 
 

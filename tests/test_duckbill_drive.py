@@ -111,7 +111,8 @@ def test_transmission_angles_over_the_stroke(seed):
     folded = 180.0 - angle if angle > 90.0 else angle
     assert folded == pytest.approx(math.degrees(
         dv.transmission_angles(np.array([dv.alpha_closed]))["follower horn - rod"][0]), abs=1e-9)
-    assert any("transmission angles" in k and v for k, v in d.checks.items())
+    assert d.drive_check.passed and "transmission angles" in d.drive_check.text
+    assert d.drive_check in d.checks and d.drive_check.id == "duckbill.drive_transmission_angle"
 
 
 @settings(max_examples=25, deadline=None)

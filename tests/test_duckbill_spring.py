@@ -279,7 +279,9 @@ def test_spring_margin_is_the_spring_checks_figures_and_a_firmer_soil_loads_the_
     assert m.contact_min_fast == pytest.approx(float(r.contact_fast.min()), rel=1e-12)
     assert m.jump_factor == pytest.approx(r.jump_factor, rel=1e-12)
     assert m.hertz_max == pytest.approx(float(r.hertz.max()), rel=1e-12)
-    assert m.ok is all(v for k, v in r.checks.items() if "roller" in k or "jump" in k or "Hertz" in k)
+    assert m.ok is all(v.passed for v in r.checks
+                       if v.id in ("duckbill.roller_contact", "duckbill.jump_speed",
+                                   "duckbill.roller_hertz"))
     model, inertia = planter_case
     firm = planter_loads(model.cfg.design, model.cfg.case, inertia, carrier_rpm=RPM,
                          duckbill=model.duckbill, spring=(r.spring, r.spec),

@@ -320,8 +320,10 @@ def test_seed_without_gears_table_agrees_everywhere(tmp_path):
         assert z == gears["teeth"], stem
         assert perim / (math.pi * z) == pytest.approx(gears["module"], rel=1e-4)
     # the mesh verdict is the one made on these gears (the strength rows judge the load)
-    assert res.summary["verdicts"]["gears mesh without overlap through a turn"] == \
-        gears["mesh_check"]["ok"]
+    mesh, = [v for v in res.summary["verdicts"] if v["id"] == "gears.mesh"]
+    assert mesh["text"] == "gears mesh without overlap through a turn"
+    assert mesh["passed"] == gears["mesh_check"]["ok"]
+    assert mesh["figure"] == pytest.approx(gears["mesh_check"]["max_overlap_area"], abs=1e-9)
 
 
 def test_package_gear_dxfs_are_what_geargen_gears_writes(package, tmp_path):

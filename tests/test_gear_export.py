@@ -92,15 +92,15 @@ def test_undercut_beyond_the_limit_fails_with_its_figure():
     names the share, the flank and the limit; module 1.5 (z = 38) passes."""
     bad = build_pair(SEED_LAW, 57.0, RackCutter(5.0, backlash=0.2), None, "keep-center",
                      verify=False)
-    verdicts, details = undercut_verdict(bad)
-    (name, ok), = verdicts.items()
-    assert not ok
-    assert "of a flank" in details[name] and "> limit 10%" in details[name]
-    assert f"{bad.sun.undercut_share_max:.1%}" in details[name] or \
-        f"{bad.idler.undercut_share_max:.1%}" in details[name]
+    v = undercut_verdict(bad)
+    assert not v.passed and v.id == "gears.undercut" and v.limit == 0.10
+    assert v.figure == max(bad.sun.undercut_share_max, bad.idler.undercut_share_max)
+    assert "of a flank" in v.why and "> limit 10%" in v.why
+    assert f"{v.figure:.1%}" in v.why
     good = build_pair(SEED_LAW, 57.0, RackCutter(1.5, backlash=0.1), None, "keep-center",
                       verify=False)
-    assert undercut_verdict(good) == ({name: True}, {})
+    ok = undercut_verdict(good)
+    assert ok.passed and ok.why is None and ok.text == v.text and ok.figure <= ok.limit
 
 
 LAWS = st.one_of(

@@ -246,7 +246,7 @@ def test_a_shipped_gear_dxf_that_is_not_its_gear_fails_the_build_s_gear_rows(tmp
         del config[table]
     res = build(config, tmp_path / "out", animation=False)
     assert not res.clean
-    v = res.summary["verdicts"]
+    v = {r["text"]: r["passed"] for r in res.summary["verdicts"]}
     gears_row = [k for k in v if k.startswith("gear meshes")]
     assert gears_row == [f"gear meshes NOT verified: {res.summary['gears']['mesh_check']['not_verified']}"]
     assert v[gears_row[0]] is False and "idler1.dxf" in gears_row[0]

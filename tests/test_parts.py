@@ -153,7 +153,7 @@ def test_placeholder_gears_are_not_verified_by_the_gears_stage(seed_config, tmp_
     section = res.sections["gears"]
     assert section["verified_on"] is None and section["mesh_check"]["meshes"] == []
     assert section["mesh_check"]["not_verified"] == PLACEHOLDER_GEARS
-    assert res.verdicts == {}                  # no row: "pass" would cover nothing
+    assert res.verdicts == ()                  # no row: "pass" would cover nothing
 
 
 def test_placeholder_gears_from_pitch_curves(seed_config):

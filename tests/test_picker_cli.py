@@ -125,16 +125,14 @@ def test_transmission_verdict_is_the_requirement_not_the_design_against_itself()
     summary = picker_summary(design, motion_of(design, cfg.samples))
     gmin = summary["transmission_angle"][0]
     assert cfg.gamma_min == 44.0 and gmin == pytest.approx(44.0, abs=1e-6)
-    verdicts, details = transmission_verdict(summary, cfg.gamma_min)
-    (name, ok), = verdicts.items()
-    assert ok and "44.00 deg" in name and "gamma_min 44 deg" in name and details == {}
-    verdicts, details = transmission_verdict(summary, gmin + 1.0)
-    (name, ok), = verdicts.items()
-    assert not ok and f"gamma_min {gmin + 1.0:g} deg" in name
-    assert details[name] == f"picker transmission angle 44.0 deg < gamma_min {gmin + 1.0:g} deg"
-    verdicts, _ = transmission_verdict(summary, None)       # a, b, c, d given: the 40 deg floor
-    (name, ok), = verdicts.items()
-    assert ok and "the transmission-angle floor 40 deg" in name
+    v = transmission_verdict(summary, cfg.gamma_min)
+    assert v.passed and "44.00 deg" in v.text and "gamma_min 44 deg" in v.text and v.why is None
+    assert v.id == "picker.transmission_angle" and (v.figure, v.limit) == (gmin, 44.0)
+    v = transmission_verdict(summary, gmin + 1.0)
+    assert not v.passed and f"gamma_min {gmin + 1.0:g} deg" in v.text
+    assert v.why == f"picker transmission angle 44.0 deg < gamma_min {gmin + 1.0:g} deg"
+    v = transmission_verdict(summary, None)       # a, b, c, d given: the 40 deg floor
+    assert v.passed and "the transmission-angle floor 40 deg" in v.text and v.limit == 40.0
 
 
 def test_a_picker_with_a_24_degree_transmission_angle_fails():
@@ -144,10 +142,9 @@ def test_a_picker_with_a_24_degree_transmission_angle_fails():
     from export.pipeline.picker import TRANSMISSION_ANGLE_MIN, transmission_verdict
     summary = {"transmission_angle": [24.0, 70.0], "transmission_angle_sampled": [24.0, 70.0]}
     for required in (None, 30.0):
-        verdicts, details = transmission_verdict(summary, required)
-        (name, ok), = verdicts.items()
-        assert not ok and TRANSMISSION_ANGLE_MIN == 40.0
-        assert details[name] == "picker transmission angle 24.0 deg < the transmission-angle floor 40 deg"
+        v = transmission_verdict(summary, required)
+        assert not v.passed and TRANSMISSION_ANGLE_MIN == 40.0 and (v.figure, v.limit) == (24.0, 40.0)
+        assert v.why == "picker transmission angle 24.0 deg < the transmission-angle floor 40 deg"
 
 
 def test_motion_csv_is_the_linkage_read_back(tmp_path):

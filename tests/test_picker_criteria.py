@@ -117,10 +117,11 @@ def test_a_tray_the_pots_tip_out_of_is_a_missed_row_naming_the_figure(tmp_path):
     """A tray whose loaded centre of gravity is high (seedlings 300 mm tall): it tips over its
     rod at 42 deg, below the 50 deg tray angle."""
     res = _stage(seed_cfg(tray_cog_height=[30.15, 125.0]), tmp_path)
-    rows = [k for k in res.verdicts if k.startswith("picker.tray_tilt")]
-    assert len(rows) == 1 and not res.verdicts[rows[0]]
-    assert "Fig. 8" in rows[0] and "MISSED" in rows[0]
+    rows = [v for v in res.verdicts if v.id == "picker.tray_tilt"]
+    assert len(rows) == 1 and not rows[0].passed
+    assert "Fig. 8" in rows[0].text and "MISSED" in rows[0].text
     c = res.sections["picker"]["criteria"]["tray_tilt"]
+    assert rows[0].figure == pytest.approx(50.0) and rows[0].limit == pytest.approx(c["tip_limit_deg"])
     assert c["tip_limit_deg"] < 50.0 and not c["ok"] and c["governing"].startswith("tipping")
     md = picker_section(res)
     assert "| picker.tray_tilt | seed 001 §2.1, Fig. 8 |" in md and "**MISSED**" in md
@@ -128,8 +129,12 @@ def test_a_tray_the_pots_tip_out_of_is_a_missed_row_naming_the_figure(tmp_path):
 
 def test_the_seed_meets_every_criterion(tmp_path):
     res = _stage(seed_cfg(), tmp_path)
-    crit = {k: v for k, v in res.verdicts.items() if k.startswith("picker.")}
-    assert len(crit) == 5 and all(crit.values())
+    crit = {v.id: v for v in res.verdicts if v.text.startswith("picker.")}
+    assert sorted(crit) == ["picker.grip_window", "picker.needle_insertion", "picker.rocker_e",
+                            "picker.throw_horizontal", "picker.tray_tilt"]
+    assert all(v.passed for v in crit.values())
+    lo, hi = crit["picker.needle_insertion"].limit
+    assert lo <= crit["picker.needle_insertion"].figure == 30.0 <= hi
     c = res.sections["picker"]["criteria"]
     assert c["needle_insertion"]["insertion_mm"] == 30.0
     assert c["grip_window"]["duration_s"] == pytest.approx(0.1955, abs=5e-4)

@@ -126,8 +126,11 @@ def test_pom_gears_on_firm_soil_give_a_missed_strength_row_naming_gear_tooth_and
     cfg["soil"] = {"preset": "firm loam"}
     res = analyse_machine(build_config(cfg), load_mechanisms(cfg))
     verdicts = assessment_verdicts(res["assessments"])
-    assert list(verdicts.values()) == [False, False, False]
-    for (text, _), g in zip(verdicts.items(), res["assessments"]):
+    assert [v.passed for v in verdicts] == [False, False, False]
+    for v, g in zip(verdicts, res["assessments"]):
+        text = v.text
+        assert v.id == f"strength.{g.name}" and v.limit == 1.5
+        assert v.figure == min(g.safety_bending, g.safety_contact)
         m = re.match(rf"gear {g.name} \(POM-C\): strength MISSED at tooth (\d+): S_F ([0-9.]+) "
                      r"\(Y_M ([0-9.]+)\), S_H ([0-9.]+) vs 1.5; life ", text)
         assert m, text

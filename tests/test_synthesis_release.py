@@ -11,7 +11,7 @@ from geargen.config import load_toml
 from export.report.synthesis import unmet_lines
 from linkage import synthesis
 from linkage.planter_config import planter_config
-from linkage.process import ProcessCheck
+from geargen.verdict import Verdict
 from linkage.release_check import ReleaseCheck
 from linkage.release_surrogate import SENSE_COLUMNS, plan_release
 from linkage.synthesis import run_synthesis
@@ -26,9 +26,9 @@ SMALL_RUN = SynthesisConfig(pop=100, gens=30, seed=1)
 
 def _check(clearance: float, sense: str = "ccw") -> ReleaseCheck:
     ok = clearance >= 1.0
-    c = ProcessCheck("planting.released_pot_clearance",
-                     f"open jaws clear the released pot by {clearance:.2f} mm (>= 1 mm)",
-                     clearance, 1.0, ok, "mm")
+    c = Verdict("planting.released_pot_clearance", ok,
+                f"open jaws clear the released pot by {clearance:.2f} mm (>= 1 mm)",
+                clearance, 1.0, "mm")
     return ReleaseCheck(sense, (-20.0, 10.0), None, (c,), ())
 
 

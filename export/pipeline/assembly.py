@@ -64,4 +64,4 @@ def stage_assembly(ctx: BuildContext) -> StageResult:
     names = write_assembly_package(ctx.mechanisms, ctx.path("assembly/x").parent, BUILD_ANGLE,
                                    animation=ctx.animation)
     files = [f"assembly/{n}" for n in names]
-    return StageResult(sections={"assembly": {"files": files, "angle": BUILD_ANGLE}}, verdicts={})
+    return StageResult(sections={"assembly": {"files": files, "angle": BUILD_ANGLE}}, verdicts=())

@@ -13,6 +13,7 @@ from export.interference.results import check_verdict
 from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms
+from geargen.verdict import Verdict
 
 
 def untimed(report) -> dict:
@@ -230,8 +231,10 @@ def stage_check(ctx: BuildContext) -> CheckResult:
     section = {"clean": report.clean, "pairs": len(data["pairs"]),
                "collisions": data["collisions"], "tight": data["tight"],
                "excluded": len(data["excluded"]), "checks": data["checks"]}
-    name = check_verdict_name(data)
-    return CheckResult(sections={"check": section},
-                       verdicts={name: report.clean} if report.results else {},
-                       details={} if report.clean else {name: interference_text(data)},
-                       data=data, clean=report.clean)
+    # figure: the colliding pairs (the gear meshes' own checks are in its text when failed)
+    verdicts = (Verdict("interference", report.clean, check_verdict_name(data),
+                        len(data["collisions"]), 0, "colliding pairs",
+                        why=None if report.clean else interference_text(data)),) \
+        if report.results else ()
+    return CheckResult(sections={"check": section}, verdicts=verdicts, data=data,
+                       clean=report.clean)

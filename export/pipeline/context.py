@@ -15,6 +15,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from export.config import BuildConfig, build_config
+from export.formats.json import json_number
+from geargen.verdict import Verdict
 from linkage.duckbill import DuckbillDesign
 
 if TYPE_CHECKING:
@@ -23,52 +25,36 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class StageResult:
-    """What a stage produced: its summary.json sections and its verdict rows.
+    """What a stage produced: its summary.json sections and its verdicts.
 
-    ``verdicts`` is ordered (check name -> passed): the report lists them in this order.
-    ``details``: for a failed check, what failed with its figure and limit (check name ->
-    e.g. "depth 62.1 mm < required 80 - 5 mm"); a failed check without one reads as its
-    check name made a failure (:func:`failure_text`).  Wall-clock times never enter a
-    result (the same config gives the same bytes).
+    ``verdicts`` (:class:`geargen.verdict.Verdict`, stable ids) are in the order the report
+    lists them; a failed one says what failed in its ``why`` (e.g. "depth 62.1 mm <
+    required 80 - 5 mm"), or its text reads as the failure (:attr:`Verdict.failure`).
+    Wall-clock times never enter a result (the same config gives the same bytes).
     """
     sections: dict
-    verdicts: dict
-    details: dict = field(default_factory=dict, kw_only=True)
+    verdicts: tuple[Verdict, ...]
 
 
-def failed_checks(verdicts: dict, details: dict) -> list[dict]:
-    """The failed checks in verdict order: ``{"check": name, "why": figure and limit}``
+def failed_checks(verdicts) -> list[dict]:
+    """The failed verdicts in order: ``{"id", "check": text, "why": figure and limit}``
     (summary.json's ``failed``; the command line and report.md say the ``why``)."""
-    return [{"check": name, "why": details.get(name) or failure_text(name)}
-            for name, ok in verdicts.items() if not ok]
+    return [{"id": v.id, "check": v.text, "why": v.failure} for v in verdicts if not v.passed]
 
 
-#: A check name's comparison and what it reads as when the check failed.
-NEGATED = {" >= ": " < ", " <= ": " > ", " > ": " <= ", " < ": " >= ", " = ": " != "}
-#: Words by which a check name already says it failed.
-FAILURE_WORDS = ("MISSED", "FAIL", "NOT ", "not met")
+def verdict_records(verdicts) -> list[dict]:
+    """summary.json's ``verdicts``: ``{id, passed, figure, limit, unit, text}`` each, the
+    figures as JSON numbers (NaN: null)."""
+    def one(x):
+        r = json_number(x, 9)
+        return None if r is None else r + 0.0              # no "-0.0"
 
-
-def failure_text(name: str) -> str:
-    """A failed check's name, which states the condition it should have met, read as the
-    failure: its one comparison outside brackets negated ("roller-cam Hertz stress 1159 MPa
-    <= ... 770 MPa" -> "... 1159 MPa > ... 770 MPa"); a name with none or several (which
-    part failed is not known here) gets "not met: " before it; a name that already says
-    it failed is kept."""
-    if any(w in name for w in FAILURE_WORDS):
-        return name
-    depth, found = 0, []
-    for i, ch in enumerate(name):
-        if ch in "([":
-            depth += 1
-        elif ch in ")]":
-            depth -= 1
-        elif depth == 0:
-            found += [(i, op) for op in NEGATED if name.startswith(op, i)]
-    if len(found) != 1:
-        return f"not met: {name}"
-    (i, op), = found
-    return name[:i] + NEGATED[op] + name[i + len(op):]
+    def num(x):
+        if x is None:
+            return None
+        return [one(y) for y in x] if isinstance(x, tuple) else one(x)
+    return [{"id": v.id, "passed": v.passed, "figure": num(v.figure), "limit": num(v.limit),
+             "unit": v.unit, "text": v.text} for v in verdicts]
 
 
 @dataclass

@@ -15,6 +15,7 @@ import numpy as np
 from export.formats.json import json_number
 from export.parts.machine_layout import MachineLayout, sweep_top
 from geargen.config import ConfigError
+from geargen.verdict import Verdict
 from export.parts.distributor import pot_part, pot_transforms, posed_solids
 from linkage.distributor import (beak_margins, cup_count, design_distributor,
                                  phase_budget, pot_centre, with_phase)
@@ -139,20 +140,29 @@ def pot_ok(plan: dict, k: int) -> bool:
                 and plan["closed_margin"][k] >= 0)
 
 
-def distributor_verdicts(plan: dict) -> dict:
+def distributor_verdicts(plan: dict) -> tuple[Verdict, ...]:
+    """Phase lock, each pot's path to its beak (figure: its smallest margin in mm; the
+    closed margin, deg, is in its text), and the phase error budget (figure: the smaller
+    of the lead and the lag, deg)."""
     d, paths = plan["distributor"], plan["paths"]
     lead, lag = plan["budget"]
-    out = {f"distributor phase-locked: one crank turn = {len(paths)} beak passes "
-           f"(turntable {d.rpm:.3f} r/min, {d.cups} cups)": plan["locked"]}
+    out = [Verdict("distributor.phase_locked", plan["locked"],
+                   f"distributor phase-locked: one crank turn = {len(paths)} beak passes "
+                   f"(turntable {d.rpm:.3f} r/min, {d.cups} cups)")]
     for k, q in enumerate(paths):
-        out[f"hand-over pot {q.claw + 1}: claw {q.claw + 1} -> funnel {q.claw + 1} -> cup {q.cup} "
+        out.append(Verdict(
+            f"distributor.pot_{q.claw + 1}", pot_ok(plan, k),
+            f"hand-over pot {q.claw + 1}: claw {q.claw + 1} -> funnel {q.claw + 1} -> cup {q.cup} "
             f"(in at {q.t_cup:.3f} s, margin {q.cup_margin:.2f} mm) -> beak {1 + q.pass_index % 2} "
             f"pass {q.pass_index + 1} (at {q.t_beak:.3f} s, margin {plan['beak_inplane'][k]:.2f} "
             f"mm in plane, {plan['beak_across'][k]:.2f} across, closed "
-            f"{plan['closed_margin'][k]:.1f} deg inside)"] = pot_ok(plan, k)
-    out[f"distributor phase error budget: the carrier may drift {lead:+.2f} .. {lag:+.2f} deg "
-        f"against the turntable before a pot misses"] = lead < 0 < lag
-    return out
+            f"{plan['closed_margin'][k]:.1f} deg inside)",
+            min(q.cup_margin, plan["beak_inplane"][k], plan["beak_across"][k]), 0.0, "mm"))
+    out.append(Verdict("distributor.phase_budget", lead < 0 < lag,
+                       f"distributor phase error budget: the carrier may drift {lead:+.2f} .. "
+                       f"{lag:+.2f} deg against the turntable before a pot misses",
+                       min(-lead, lag), 0.0, "deg"))
+    return tuple(out)
 
 
 def distributor_animation(mech, plan: dict) -> dict:

@@ -124,6 +124,6 @@ def spring_summary(r) -> dict:
                          "cohesion_kPa": json_number(f.soil.cohesion),
                          "creep_speed_mm_s": json_number(f.soil.creep_speed),
                          "moment_max_Nm": json_number(float(f.q_soil.max()), 5)},
-        "checks": [{"check": c, "passed": bool(v)} for c, v in r.checks.items()],
+        "checks": [{"check": v.text, "passed": v.passed} for v in r.checks],
         "ok": bool(r.ok),
     }

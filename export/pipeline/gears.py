@@ -24,6 +24,7 @@ from geargen.config import ConfigError
 from geargen import tolerances as tol
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig
+from geargen.verdict import Verdict
 from export.interference.checks import NotVerified
 from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
@@ -62,22 +63,24 @@ def _undercut_teeth(g) -> list[dict]:
             for t in range(g.teeth) if g.undercut[t, 1] or g.undercut[(t + 1) % g.teeth, 0]]
 
 
-def undercut_verdict(pair) -> tuple[dict, dict]:
-    """(verdicts, details): no flank of the sun or idler undercut beyond
-    :data:`geargen.tolerances.UNDERCUT_SHARE_LIMIT` of its height."""
+def undercut_verdict(pair) -> Verdict:
+    """No flank of the sun or idler undercut beyond
+    :data:`geargen.tolerances.UNDERCUT_SHARE_LIMIT` of its height (figure: the worst
+    flank's share)."""
     limit = tol.UNDERCUT_SHARE_LIMIT
     name = f"gear flanks undercut by at most {limit:.0%} of their height"
     worst = max((pair.sun, pair.idler), key=lambda g: g.undercut_share_max)
     share = worst.undercut_share_max
     if share <= limit:
-        return {name: True}, {}
+        return Verdict("gears.undercut", True, name, share, limit)
     gap, side = np.unravel_index(int(np.argmax(worst.undercut_share)), worst.undercut_share.shape)
     over = sum(int((g.undercut_share > limit).sum()) for g in (pair.sun, pair.idler))
     flanks = 2 * (pair.sun.teeth + pair.idler.teeth)
-    return {name: False}, {name: f"undercut {share:.1%} of a flank ({worst.name} gap {gap} "
-                                 f"{'left' if side == 0 else 'right'} flank; {over} of {flanks} flanks over) "
-                                 f"> limit {limit:.0%} (module {worst.module:.4g} mm, "
-                                 f"z = {worst.teeth})"}
+    return Verdict("gears.undercut", False, name, share, limit,
+                   why=f"undercut {share:.1%} of a flank ({worst.name} gap {gap} "
+                       f"{'left' if side == 0 else 'right'} flank; {over} of {flanks} flanks over) "
+                       f"> limit {limit:.0%} (module {worst.module:.4g} mm, "
+                       f"z = {worst.teeth})")
 
 
 def _gear_entry(g, qty: int, f: dict) -> dict:
@@ -158,12 +161,12 @@ def results(cfg: GearConfig, pair, train, files: dict, checks, source: str) -> d
         out["installation"] = train.installation()
     # clean: every mesh clear through a full turn, every gear's files pass their checks
     # and no flank is undercut beyond the limit
-    undercut, why = undercut_verdict(pair)
+    undercut = undercut_verdict(pair)
     out["undercut_limit"] = tol.UNDERCUT_SHARE_LIMIT
     out["clean"] = (out["mesh_check"]["ok"] and all(g["dxf_ok"] and g["stl_ok"] for g in gears)
-                    and all(undercut.values()))
-    if why:
-        out["failed"] = list(why.values())
+                    and undercut.passed)
+    if not undercut.passed:
+        out["failed"] = [undercut.why]
     return out
 
 
@@ -285,9 +288,8 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
                           f"law = {cfg.law}")
     section = gears_summary(cfg, pair, train, checks, source)
     write_json(ctx.register("gears/gears.json"), section)
-    verdicts = {verdict: bool(section["mesh_check"]["ok"])} if verdict else {}
-    details = {}
-    if verdict:                       # teeth are shipped (or cut for a [gears]-only build)
-        undercut, details = undercut_verdict(pair)
-        verdicts.update(undercut)
-    return StageResult(sections={"gears": section}, verdicts=verdicts, details=details)
+    mc = section["mesh_check"]
+    # teeth are shipped (or cut for a [gears]-only build); figure: the worst overlap area
+    verdicts = (Verdict("gears.mesh", mc["ok"], verdict, mc["max_overlap_area"],
+                        mc["overlap_tolerance"], "mm^2"), undercut_verdict(pair)) if verdict else ()
+    return StageResult(sections={"gears": section}, verdicts=verdicts)

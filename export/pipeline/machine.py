@@ -28,6 +28,7 @@ from export.parts.distributor import file_parts, sweep_parts
 from export.pipeline.distributor import (distributor_animation, distributor_summary,
                                          distributor_verdicts, plan_distributor)
 from geargen.config import ConfigError
+from geargen.verdict import Verdict
 from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, placed_at, receiving_turn
 from linkage.picker_loads import picker_loads
@@ -244,14 +245,18 @@ class MachineResult(StageResult):
     handover: HandoverResult | None = None
 
 
-def chain_verdicts(ch) -> tuple[dict, dict]:
-    """(verdicts, details): the picker's delivery against the planter's planting rate,
-    over and under both failing (:class:`linkage.machine.SpeedChain`)."""
+def chain_verdicts(ch) -> tuple[Verdict, ...]:
+    """The picker's delivery against the planter's planting rate, over and under both
+    failing (:class:`linkage.machine.SpeedChain`): its figure the picker's rate, its limit
+    the planter's (1 -+ margin)."""
     if ch.picker_plants_per_min_per_row is None:
-        return {}, {}
-    name = (f"speed chain: picker {ch.picker_plants_per_min_per_row:.2f} plants/min per row "
-            f"matches the planter's {ch.plants_per_min_per_row:.2f} within {ch.speed_margin:.0%}")
-    return {name: ch.ok}, ({} if ch.ok else {name: ch.mismatch()})
+        return ()
+    rate, m = ch.plants_per_min_per_row, ch.speed_margin
+    return (Verdict("speed_chain", ch.ok,
+                    f"speed chain: picker {ch.picker_plants_per_min_per_row:.2f} plants/min per "
+                    f"row matches the planter's {rate:.2f} within {m:.0%}",
+                    ch.picker_plants_per_min_per_row, ((1 - m) * rate, (1 + m) * rate),
+                    "plants/min per row", why=None if ch.ok else ch.mismatch()),)
 
 
 def stage_machine(ctx: BuildContext) -> MachineResult | None:
@@ -286,20 +291,20 @@ def stage_machine(ctx: BuildContext) -> MachineResult | None:
                               reference_depth=sm["reference_depth_mm"],
                               spring=sections.get("duckbill_spring"))
         images.append("![safety factors against soil strength](machine/safety_vs_soil.png)")
-    verdicts, details = chain_verdicts(ch)
+    verdicts = chain_verdicts(ch)
     if res["duckbill_spring"] is not None:
-        verdicts.update(res["duckbill_spring"].checks)
+        verdicts += res["duckbill_spring"].checks
         from export.plots.duckbill_spring import plot_contact
         workers.in_background(plot_contact, ctx.register(SPRING_PLOT), res["duckbill_spring"])
     handover = None
     if (mc.drop_height is not None or ctx.design_settings.distributor is not None) \
             and mech.picker is not None:
         handover, ho_verdicts = handover_stage(ctx, mech, mc, ch)
-        verdicts.update(ho_verdicts)
+        verdicts += ho_verdicts
         sections["handover"] = handover.summary
-    verdicts.update(assessment_verdicts(res["assessments"]))
+    verdicts += assessment_verdicts(res["assessments"])
     return MachineResult(sections=sections, verdicts=verdicts, analysis=res, images=tuple(images),
-                         handover=handover, details=details)
+                         handover=handover)
 
 
 def _combined_sweep(mech, lay, s: dict, poses: int):
@@ -321,14 +326,17 @@ def _direct_drop(mech, mc, ch):
     ho = plan_handover(mech, mc, ch)
     s = handover_summary(ho)
     ar = ho["arrival"]
-    verdicts = {f"hand-over: beak opening within {ar.capture_radius:g} mm of the receiving point "
-                f"for +-{ar.window:g} s around the seedling's arrival (moves {ar.drift:.1f} mm)":
-                ar.drift <= ar.capture_radius}
+    verdicts = (Verdict("handover.capture", ar.drift <= ar.capture_radius,
+                        f"hand-over: beak opening within {ar.capture_radius:g} mm of the receiving "
+                        f"point for +-{ar.window:g} s around the seedling's arrival (moves "
+                        f"{ar.drift:.1f} mm)", ar.drift, ar.capture_radius, "mm"),)
     if ar.closed_ok is not None:
-        verdicts[f"hand-over: duckbill closed over the arrival window (carrier "
-                 f"{ar.window_turn[0]:.1f} .. {ar.window_turn[1]:.1f} deg inside its closed "
-                 f"{ho['closed_turn'][0]:.1f} .. {ho['closed_turn'][1]:.1f} deg; outside by "
-                 f"{ar.closed_miss:.2f} deg)"] = bool(ar.closed_ok)
+        verdicts += (Verdict("handover.closed_over_arrival", ar.closed_ok,
+                             f"hand-over: duckbill closed over the arrival window (carrier "
+                             f"{ar.window_turn[0]:.1f} .. {ar.window_turn[1]:.1f} deg inside its "
+                             f"closed {ho['closed_turn'][0]:.1f} .. {ho['closed_turn'][1]:.1f} "
+                             f"deg; outside by {ar.closed_miss:.2f} deg)", ar.closed_miss, 0.0,
+                             "deg"),)
     return ho, s, verdicts
 
 
@@ -367,7 +375,7 @@ def handover_plan(settings, mech, mc, ch):
     return _through_distributor(settings, mech, mc, ch, settings.distributor)
 
 
-def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, dict]:
+def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, tuple[Verdict, ...]]:
     """Placement, arrival (direct or through the distributor), combined sweep and GLB;
     (result, verdicts)."""
     if ctx.synth and mc.drop_height is not None:   # the config's was for the seed's planter

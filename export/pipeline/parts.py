@@ -24,6 +24,7 @@ from export.pipeline.mechanisms import Mechanisms, load_mechanisms
 from export.workers import fork_map
 from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
+from geargen.verdict import Verdict
 from linkage.duckbill import DuckbillDesign
 
 
@@ -262,10 +263,11 @@ class PartsResult(StageResult):
     problems: tuple[str, ...] = ()
 
 
-def fidelity_verdicts(folder: Path, designs: dict, fid) -> dict:
-    """One verdict row per file kind: every shipped file within its tolerance of its design;
-    a shipped file with no design to compare with is a miss, not a silent pass."""
-    verdicts = {}
+def fidelity_verdicts(folder: Path, designs: dict, fid) -> list[Verdict]:
+    """One verdict row per file kind: every shipped file within its tolerance of its design
+    (figure: the worst file's distance, mm); a shipped file with no design to compare
+    with is a miss, not a silent pass."""
+    verdicts = []
     for kind, label, t in _FIDELITY:
         rows_k = [f for f in fid if f.kind == kind]
         shipped = sorted(q.relative_to(folder).as_posix() for q in folder.rglob(f"*.{kind}"))
@@ -277,7 +279,8 @@ def fidelity_verdicts(folder: Path, designs: dict, fid) -> dict:
         name = (f"{len(rows_k)} {label.format(t=t, v=tol.STL_VOLUME_RTOL)}: worst "
                 + (f"{worst.value:.2e} mm ({worst.path})" if worst else "-")
                 + (f"; MISSED: {', '.join(missed)}" if missed else ""))
-        verdicts[name] = not missed
+        verdicts.append(Verdict(f"files.{kind}_fidelity", not missed, name,
+                                worst.value if worst else None, t, "mm"))
     return verdicts
 
 
@@ -303,15 +306,18 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
     stl = [fmt.get(p) or check_stl(p) for p in sorted(folder.rglob("*.stl"))]
     dxf = [fmt.get(p) or check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
     bad = [Path(c.path).name + ": " + ", ".join(c.problems) for c in stl + dxf if not c.ok]
-    verdicts = {}                        # no row for no files: "pass" would say too much
-    if stl:
-        verdicts[f"{len(stl)} STL files watertight, consistently wound, positive volume"] = \
-            all(c.ok for c in stl)
+    verdicts = []                        # no row for no files: "pass" would say too much
+    if stl:                              # figure: the files that fail
+        verdicts.append(Verdict(
+            "files.stl_format", all(c.ok for c in stl), f"{len(stl)} STL files watertight, "
+            "consistently wound, positive volume", sum(not c.ok for c in stl), 0, "files"))
     if dxf:
-        verdicts[f"{len(dxf)} DXF files in mm with closed, simple outlines"] = all(c.ok for c in dxf)
-    verdicts.update(fidelity_verdicts(folder, designs, fid))
+        verdicts.append(Verdict(
+            "files.dxf_format", all(c.ok for c in dxf), f"{len(dxf)} DXF files in mm with "
+            "closed, simple outlines", sum(not c.ok for c in dxf), 0, "files"))
+    verdicts += fidelity_verdicts(folder, designs, fid)
     section = {"stl": len(stl), "dxf": len(dxf), "problems": bad,
                "parts": sorted({e["part"] for e in manifest["files"]}),
                "readback": [f.as_dict() for f in fid]}
-    return PartsResult(sections={"parts": section}, verdicts=verdicts,
+    return PartsResult(sections={"parts": section}, verdicts=tuple(verdicts),
                        entries=tuple(manifest["files"]), readback=tuple(fid), problems=tuple(bad))

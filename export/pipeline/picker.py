@@ -14,6 +14,7 @@ from export.pipeline.picker_criteria import (criteria_rows, criteria_summary, cr
                                              picker_criteria)
 from export.report.picker import picker_summary, write_motion_csv
 from geargen.config import ConfigError
+from geargen.verdict import Verdict
 from linkage.crank_rocker import BranchError
 from linkage.picker import cycle_crank_angles, design_picker, picker_kinematics
 from linkage.picker_config import picker_config
@@ -68,7 +69,7 @@ TRANSMISSION_ANGLE_MIN = 40.0
 GAMMA_SLACK = 1e-6
 
 
-def transmission_verdict(summary: dict, required: float | None) -> dict:
+def transmission_verdict(summary: dict, required: float | None) -> Verdict:
     """The transmission-angle row: the closed-form minimum over the cycle against the
     config's gamma_min when one is required (c, psi, K, gamma_min given); with a, b, c, d
     given directly nothing is required, and the row says what it checks instead (the
@@ -84,12 +85,10 @@ def transmission_verdict(summary: dict, required: float | None) -> dict:
     name = (f"picker transmission angle: minimum {gmin:.2f} deg over the cycle (sampled "
             f"{sampled:.2f}) >= {source} {limit:g} deg")
     ok = consistent and gmin >= limit - GAMMA_SLACK
-    if ok:
-        return {name: True}, {}
-    why = (f"picker transmission angle {gmin:.1f} deg < {source} {limit:g} deg"
-           if consistent else f"picker transmission angle sampled {sampled:.2f} deg below "
-           f"its closed-form minimum {gmin:.2f} deg")
-    return {name: False}, {name: why}
+    why = None if ok else (f"picker transmission angle {gmin:.1f} deg < {source} {limit:g} deg"
+                           if consistent else f"picker transmission angle sampled "
+                           f"{sampled:.2f} deg below its closed-form minimum {gmin:.2f} deg")
+    return Verdict("picker.transmission_angle", ok, name, gmin, limit, "deg", why=why)
 
 
 def stage_picker(ctx: BuildContext) -> StageResult | None:
@@ -108,8 +107,7 @@ def stage_picker(ctx: BuildContext) -> StageResult | None:
     ctx.register("picker/picker.json")
     write_picker_files(folder, design, motion, summary)
     rest = max(p["speed_G"] for p in summary["dead_points"].values())
-    verdicts = {"picker claw at rest at both dead points (|v_G| < 1e-9 mm/s)": rest < REST_SPEED}
-    angle, details = transmission_verdict(summary, cfg.gamma_min)
-    verdicts.update(angle)
-    verdicts.update(criteria_verdicts(rows))
-    return StageResult(sections={"picker": summary}, verdicts=verdicts, details=details)
+    verdicts = (Verdict("picker.claw_at_rest", rest < REST_SPEED, "picker claw at rest at both "
+                        "dead points (|v_G| < 1e-9 mm/s)", rest, REST_SPEED, "mm/s"),
+                transmission_verdict(summary, cfg.gamma_min)) + criteria_verdicts(rows)
+    return StageResult(sections={"picker": summary}, verdicts=verdicts)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from export.formats.json import json_number
+from geargen.verdict import Verdict
 from linkage.picker_criteria import (Insertion, grip_window, rocker_range, throw_motion,
                                      tray_tilt)
 
@@ -40,34 +41,44 @@ def _state(ok: bool) -> str:
 
 
 def criteria_rows(res: dict) -> list[dict]:
-    """One row per criterion: id, source, figure, limit, status, text."""
+    """One row per criterion: id, source, figure, limit, status, text; ``value``, ``bound``
+    and ``unit``: the judged number and its limit (the throw: the larger of |v_x| and |a_x|
+    as a share of its limit, both judged)."""
     t, e, th, g, ins = (res[k] for k in ("tray_tilt", "rocker_e", "throw", "grip", "insertion"))
+    throw_share = max(abs(th.vx) / th.speed_limit, abs(th.ax) / th.accel_limit)
     return [
         {"id": "picker.tray_tilt", "source": "seed 001 §2.1, Fig. 8",
          "figure": f"tray angle {t.tray_angle:.2f} deg",
          "limit": f"< {t.limit:.2f} deg (tipping {t.tip_limit:.2f}: alpha {t.alpha:.2f} at h "
                   f"{t.cog_height:.2f} mm; falling {t.fall_limit:.2f}: wall taper "
-                  f"{t.wall_taper:.2f})", "ok": t.ok},
+                  f"{t.wall_taper:.2f})", "ok": t.ok,
+         "value": t.tray_angle, "bound": t.limit, "unit": "deg"},
         {"id": "picker.rocker_e", "source": "seed 001 eq. 2, Fig. 10",
          "figure": f"e {e.e:.2f} mm",
-         "limit": f"{e.i:.2f} .. {e.k:.2f} mm (j {e.j:.2f}, m {e.m:.2f} mm)", "ok": e.ok},
+         "limit": f"{e.i:.2f} .. {e.k:.2f} mm (j {e.j:.2f}, m {e.m:.2f} mm)", "ok": e.ok,
+         "value": e.e, "bound": (e.i, e.k), "unit": "mm"},
         {"id": "picker.throw_horizontal", "source": "seed 001 §2.3, Fig. 13",
          "figure": f"v_x {th.vx:.3g} mm/s, a_x {th.ax:.1f} mm/s^2",
          "limit": f"|v_x| <= {th.speed_limit:g} mm/s, |a_x| <= {th.accel_limit:g} mm/s^2",
-         "ok": th.ok},
+         "ok": th.ok, "value": throw_share, "bound": 1.0, "unit": "share of limit"},
         {"id": "picker.grip_window", "source": "seed 001 §4.4",
          "figure": f"{g.duration:.4f} s within {g.tolerance:g} mm of the pick point",
-         "limit": f">= cylinder stroke {g.stroke_time:g} s", "ok": g.ok},
+         "limit": f">= cylinder stroke {g.stroke_time:g} s", "ok": g.ok,
+         "value": g.duration, "bound": g.stroke_time, "unit": "s"},
         {"id": "picker.needle_insertion", "source": "seed 001 §1.2, Fig. 3 (about 30 mm)",
          "figure": f"{ins.insertion:g} mm into a {ins.pot_height:g} mm pot",
          "limit": f">= {ins.min_fraction * ins.pot_height:g} mm and <= "
-                  f"{ins.pot_height - ins.floor_clearance:g} mm", "ok": ins.ok},
+                  f"{ins.pot_height - ins.floor_clearance:g} mm", "ok": ins.ok,
+         "value": ins.insertion,
+         "bound": (ins.min_fraction * ins.pot_height, ins.pot_height - ins.floor_clearance),
+         "unit": "mm"},
     ]
 
 
-def criteria_verdicts(rows: list[dict]) -> dict:
-    return {f"{r['id']} ({r['source']}): {r['figure']} {r['limit']}: {_state(r['ok'])}": r["ok"]
-            for r in rows}
+def criteria_verdicts(rows: list[dict]) -> tuple[Verdict, ...]:
+    return tuple(Verdict(r["id"], r["ok"], f"{r['id']} ({r['source']}): {r['figure']} "
+                         f"{r['limit']}: {_state(r['ok'])}", r["value"], r["bound"], r["unit"])
+                 for r in rows)
 
 
 def criteria_summary(res: dict, rows: list[dict]) -> dict:

@@ -13,9 +13,13 @@ from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.synth import (chosen_config, release_failure, summary as synthesis_summary,
                                    synthesise, write_synthesis)
 from export.formats.folders import atomic_output_file, check_output_file
-from export.report.duckbill import duckbill_design, duckbill_summary
+from export.pipeline.duckbill import duckbill_design
+from export.report.duckbill import duckbill_summary
 from export.report.planter import missed_text, planter_summary
-from linkage.planter import PlanterDesign
+from geargen.verdict import Verdict
+from linkage.planter import DesignBatch, PlanterDesign
+from linkage.planter_bounds import bound_rows
+from linkage.planter_evaluation import evaluate_planter
 
 
 def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
@@ -26,7 +30,7 @@ def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
     if plot:
         check_output_file(plot)
     summary = planter_summary(cfg)
-    d, planting = duckbill_design(cfg, config.machine.forward_speed if config.machine else None)
+    d, _, planting = duckbill_design(cfg, config.machine.forward_speed if config.machine else None)
     duck = duckbill_summary(d)                           # (ConfigError: contradictory windows)
     summary["duckbill"] = duck
     summary["planting"] = planting
@@ -60,40 +64,37 @@ def _synthesise(ctx: BuildContext) -> dict:
     return synthesis_summary(result, seconds=False)  # wall time would break byte-identity
 
 
-def constraint_verdicts(summary: dict) -> tuple[dict, dict]:
-    """(verdicts, details): one row for the constraints (objectives are minimised, never
-    "met"; none without any constraint) and one per objective's sanity bound."""
+def constraint_verdicts(summary: dict, bounds) -> list[Verdict]:
+    """One row for the constraints (objectives are minimised, never "met"; none without
+    any constraint; its figure: how many are missed) and one per objective's sanity bound
+    (``bounds``: :func:`linkage.planter_bounds.bound_rows`)."""
     constraints = [r for r in summary["requirements"] if r["role"] == "constraint"]
     n = len(constraints)
-    verdicts, details = {}, {}
+    out = []
     if n:                                # no row for nothing checked: "pass" would say too much
-        name = (f"planter constraints met ({n} constraint{'' if n == 1 else 's'}; objectives "
-                "are reported with their values)")
-        verdicts[name] = all(r["met"] for r in constraints)
         missed = [r for r in constraints if not r["met"]]
-        if missed:
-            details[name] = "; ".join(missed_text(r) for r in missed)
-    for b in summary.get("bounds", ()):
-        name = f"planter bound: {b['check']}"
-        verdicts[name] = b["ok"]
-        if not b["ok"]:
-            details[name] = b["why"]
-    return verdicts, details
+        out.append(Verdict(
+            "planter.constraints", not missed, f"planter constraints met ({n} constraint"
+            f"{'' if n == 1 else 's'}; objectives are reported with their values)",
+            float(len(missed)), 0.0, "constraints missed",
+            why="; ".join(missed_text(r) for r in missed) or None))
+    return out + [b.verdict() for b in bounds]
 
 
 def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     """Planter: optional synthesis, then the analysis of the design in use."""
     # runs only for a config with the tables export.build.STAGE_NEEDS names
-    sections, verdicts = {}, {}
+    sections, verdicts = {}, []
     if ctx.synth:
         sections["synthesis"] = _synthesise(ctx)
-        verdicts["synthesis found a feasible design"] = sections["synthesis"]["feasible"]
+        verdicts.append(Verdict("planter.synthesis_feasible", sections["synthesis"]["feasible"],
+                                "synthesis found a feasible design"))
     cfg = ctx.design_settings.planter
-    summary = planter_summary(cfg)
+    metrics = evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
+    summary = planter_summary(cfg, metrics)
     from export.plots import plot_planter                # matplotlib: loaded only to draw
     write_json(ctx.register("planter/analysis.json"), summary)
     workers.in_background(plot_planter, ctx.register("planter/trajectory.png"), cfg)
     sections["planter"] = summary
-    rows, details = constraint_verdicts(summary)
-    verdicts.update(rows)
-    return PlanterResult(sections=sections, verdicts=verdicts, design=cfg.design, details=details)
+    verdicts += constraint_verdicts(summary, bound_rows(cfg.case, cfg.bounds, metrics))
+    return PlanterResult(sections=sections, verdicts=tuple(verdicts), design=cfg.design)

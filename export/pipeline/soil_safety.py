@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from export.formats.json import json_number
+from geargen.verdict import Verdict
 from linkage.duckbill_spring import spring_margin
 from linkage.gear_rating import planter_gear_ratings
 from linkage.planter_loads import planter_loads
@@ -114,10 +115,11 @@ def strength_rows(assessments) -> list[dict]:
     return out
 
 
-def assessment_verdicts(assessments) -> dict:
+def assessment_verdicts(assessments) -> tuple[Verdict, ...]:
     """One row per gear: ``strength met`` or ``strength MISSED`` with the gear, the weakest
-    tooth and its figures against the target safety and the design hours."""
-    out = {}
+    tooth and its figures against the target safety and the design hours (figure: the
+    gear's smaller safety factor; its life is in the text)."""
+    out = []
     for g in assessments:
         r = g.rating
         t = g.weakest_tooth
@@ -133,8 +135,9 @@ def assessment_verdicts(assessments) -> dict:
             text += "; z_eq below 12, outside the Lewis table: not rated"
         if not g.ok:
             text += f"; a face width of {g.face_needed:.1f} mm would reach the safety target"
-        out[text] = g.ok
-    return out
+        out.append(Verdict(f"strength.{r.name}", g.ok, text,
+                           min(g.safety_bending, g.safety_contact), r.target_safety, ""))
+    return tuple(out)
 
 
 def write_teeth_csv(path, assessments) -> None:

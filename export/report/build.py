@@ -211,20 +211,20 @@ def verdict_line(failed) -> str:
     return "NOT CLEAN: " + "; ".join(f["why"] for f in failed) if failed else "clean"
 
 
-def build_report(verdicts: dict, results, failed=()) -> str:
+def build_report(verdicts, results) -> str:
     """report.md: the verdict, the verdict table, then each stage's section in order.
 
-    ``results`` are (stage name, result) pairs in stage order; ``failed``: the failed
-    checks with what failed (:func:`export.pipeline.context.failed_checks`).
+    ``verdicts``: every stage's :class:`geargen.verdict.Verdict` in order; ``results``
+    are (stage name, result) pairs in stage order.
     """
-    why = {f["check"]: f["why"] for f in failed}
+    failed = [v.failure for v in verdicts if not v.passed]
     verdict_rows = "\n".join(
-        md_row(name, "pass" if ok else "**FAIL**" + (f": {why[name]}" if why.get(name, name) != name
-                                                   else "")) for name, ok in verdicts.items())
-    clean = all(verdicts.values())
+        md_row(v.text, "pass" if v.passed else "**FAIL**" + (f": {v.failure}"
+                                                             if v.failure != v.text else ""))
+        for v in verdicts)
     head = ("# geargen fabrication package\n\n"
-            + ("Verdict: **clean**\n\n" if clean else
-               f"Verdict: **NOT CLEAN**: {'; '.join(why.values()) or 'see the failed rows'}\n\n")
+            + ("Verdict: **clean**\n\n" if not failed else
+               f"Verdict: **NOT CLEAN**: {'; '.join(failed)}\n\n")
             + f"| check | result |\n|---|---|\n{verdict_rows}\n")
     blocks = [SECTIONS[name](r) for name, r in results if name in SECTIONS]
     return head + "\n" + "\n".join(blocks) + \

@@ -8,20 +8,6 @@ import numpy as np
 from export.formats.json import json_number
 from linkage.duckbill import DuckbillDesign
 from linkage.duckbill_config import EVENTS
-from linkage.planter_config import PlanterConfig
-
-
-def duckbill_design(cfg: PlanterConfig, forward_speed=None) -> tuple[DuckbillDesign, dict]:
-    """The duckbill of a planter config, its timing designed for the planting process unless
-    the config fixes it, and summary.json's ``planting`` section (ConfigError for
-    contradictory inputs)."""
-    from export.report.planting import planting_summary
-    from linkage.duckbill_timing import plan_planting
-    from linkage.planter import ReleaseRequirement
-    d, p, checks = plan_planting(cfg.duckbill, cfg.design, cfg.case, cfg.seedling,
-                                 forward_speed=forward_speed)
-    req = cfg.case.release if cfg.case.release is not None else ReleaseRequirement()
-    return d, planting_summary(p, checks, req.required_depth(cfg.case))
 
 
 def duckbill_summary(d: DuckbillDesign) -> dict:
@@ -61,7 +47,7 @@ def duckbill_summary(d: DuckbillDesign) -> dict:
                 "closed_lever_angle_deg": json_number(math.degrees(d.cam.alpha_closed))},
         "jaws": {"hinge_mm": [json_number(v) for v in d.jaws.hinge], "sheet_thickness_mm": s.sheet_thickness},
         "drive": drive_summary(d),
-        "checks": [{"check": k, "passed": bool(v)} for k, v in d.checks.items()],
+        "checks": [{"check": v.text, "passed": v.passed} for v in d.checks],
         "ok": d.ok,
     }
 

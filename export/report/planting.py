@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 from export.formats.json import json_number
-from linkage.process import PlantingProcess, ProcessCheck
+from geargen.verdict import Verdict
+from linkage.process import PlantingProcess
 
 
-def planting_summary(p: PlantingProcess, checks: tuple[ProcessCheck, ...],
+def planting_summary(p: PlantingProcess, checks: tuple[Verdict, ...],
                      required_depth: float | None) -> dict:
     """JSON-ready: the contract keys first, then detail and the checks with their ids."""
     return {
@@ -26,7 +27,7 @@ def planting_summary(p: PlantingProcess, checks: tuple[ProcessCheck, ...],
         "landing_mm": [json_number(v) for v in p.landing],
         "out_of_soil_chi_deg": json_number(p.out_of_soil_chi),
         "clearance_chi_deg": json_number(p.clearance_chi),
-        "checks": [{"id": c.id, "check": c.text, "value": json_number(c.value),
+        "checks": [{"id": c.id, "check": c.text, "value": json_number(c.figure),
                     "limit": c.limit, "unit": c.unit, "passed": bool(c.passed)} for c in checks],
         "ok": all(c.passed for c in checks),
     }
