@@ -60,6 +60,28 @@ def test_summary_carries_every_verdict(package):
     assert "NOT CLEAN" in report and "planting.released_pot_clearance" in report
 
 
+def test_every_verdict_id_is_documented_once_with_its_unit(package):
+    """docs/checks.md's verdict-id table lists every id the seed package gives (``<n>``,
+    ``<gear>``, ... stand for a target, gear or pot), with the unit the record carries."""
+    import re
+    s = json.loads((package / "summary.json").read_text())
+    rows = re.findall(r"^\| `([^|]+)` \|(.*)\|$",
+                      (ROOT / "docs" / "checks.md").read_text(encoding="utf-8"), flags=re.M)
+    table = []
+    for ids, rest in rows:
+        unit = re.split(r"(?<!\\)\|", rest)[-1]     # the last cell ("\|" is a bar in a cell)
+        for one in ids.split("`, `"):
+            pattern = re.sub(r"<[a-z]+>", "[a-z0-9_]+", re.escape(one).replace(r"\<", "<")
+                             .replace(r"\>", ">"))
+            table.append((re.compile(pattern + "$"), unit.strip()))
+    ids = [v["id"] for v in s["verdicts"]]
+    assert len(ids) == len(set(ids)) == 48
+    for v in s["verdicts"]:
+        hits = [unit for p, unit in table if p.match(v["id"])]
+        assert len(hits) == 1, v["id"]
+        assert hits[0] == v["unit"], (v["id"], hits[0], v["unit"])
+
+
 def test_existing_output_needs_force(tmp_path, capsys):
     out = tmp_path / "o"
     out.mkdir()

@@ -158,8 +158,9 @@ def test_a_build_case_s_key_figures_for_the_catalogue():
                "machine": {"plants_per_min_per_row": 90.0}, "loads": {"power_W": 3.2},
                "strength": [{"safety_bending": 5.5, "safety_contact": 1.4},
                             {"safety_bending": 2.0, "safety_contact": 1.9}],
-               "failed": [{"check": "gear sun: safety", "why": "x"}, {"check": "hole", "why": "y"}]}
+               "failed": [{"id": "strength.sun", "check": "gear sun: safety", "why": "x"},
+                          {"id": "planter.bound.hole_width", "check": "hole", "why": "y"}]}
     assert key_figures(summary) == {"depth_mm": 98.7, "hole_width_mm": 75.7, "plants_per_min": 90.0,
                                     "power_W": 3.2, "min_safety": 1.4,
-                                    "failed": "gear sun: safety; hole"}
+                                    "failed": "strength.sun; planter.bound.hole_width"}
     assert set(key_figures({})) == set(FIGURES) and key_figures({})["failed"] == ""

@@ -76,7 +76,7 @@ def constraint_verdicts(summary: dict, bounds) -> list[Verdict]:
         out.append(Verdict(
             "planter.constraints", not missed, f"planter constraints met ({n} constraint"
             f"{'' if n == 1 else 's'}; objectives are reported with their values)",
-            float(len(missed)), 0.0, "constraints missed",
+            float(len(missed)), 0.0, "constraints",
             why="; ".join(missed_text(r) for r in missed) or None))
     return out + [b.verdict() for b in bounds]
 

@@ -75,7 +75,8 @@ def _case_row(case: Case, run: RunOptions, tmp: Path) -> dict:
 def key_figures(summary: dict) -> dict:
     """A build's figures for sweep.csv (:data:`FIGURES`; "" where the build has none):
     planting depth and hole width, plants/min per row, mean input power, the lowest gear
-    safety factor, and the failed checks (their names, "; "-separated)."""
+    safety factor, and the failed verdicts' ids ("; "-separated: an id stays the same
+    whatever the figures, so a catalogue can count cases by what failed)."""
     planter, machine, loads = (summary.get(k) or {} for k in ("planter", "machine", "loads"))
     safeties = [min(g[k] for k in ("safety_bending", "safety_contact") if g.get(k) is not None)
                 for g in summary.get("strength") or () if any(g.get(k) is not None for k in
@@ -83,7 +84,7 @@ def key_figures(summary: dict) -> dict:
     return {"depth_mm": planter.get("depth", ""), "hole_width_mm": planter.get("hole_width", ""),
             "plants_per_min": machine.get("plants_per_min_per_row", ""),
             "power_W": loads.get("power_W", ""), "min_safety": min(safeties) if safeties else "",
-            "failed": "; ".join(f["check"] for f in summary.get("failed", ()))}
+            "failed": "; ".join(f["id"] for f in summary.get("failed", ()))}
 
 
 def failed_row(case: Case, exc: BaseException) -> dict:
