@@ -11,7 +11,9 @@ import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Callable, Iterable, Literal, Sequence, TypeVar, overload
+
+_T = TypeVar("_T")
 
 _MISSING = object()
 _WHOLE_FILE = object()
@@ -315,8 +317,28 @@ class Table:
             return default
         return self.data[name]
 
-    def number(self, name: str, default: Any = _MISSING, *, lo=None, hi=None, lo_open=False,
-               hi_open=False, unit: str = "", integer: bool = False) -> float | int | None:
+    # The checker's view of number/numbers/string: a default of None is the only way to get
+    # None back (a missing key without a default raises); integer=True gives an int.
+    @overload
+    def number(self, name: str, default: None, *, lo: float | None = ..., hi: float | None = ...,
+               lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+               integer: Literal[True]) -> int | None: ...
+    @overload
+    def number(self, name: str, default: None, *, lo: float | None = ..., hi: float | None = ...,
+               lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+               integer: Literal[False] = ...) -> float | None: ...
+    @overload
+    def number(self, name: str, default: float = ..., *, lo: float | None = ...,
+               hi: float | None = ..., lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+               integer: Literal[True]) -> int: ...
+    @overload
+    def number(self, name: str, default: float = ..., *, lo: float | None = ...,
+               hi: float | None = ..., lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+               integer: Literal[False] = ...) -> float: ...
+
+    def number(self, name: str, default: Any = _MISSING, *, lo: float | None = None,
+               hi: float | None = None, lo_open: bool = False, hi_open: bool = False,
+               unit: str = "", integer: bool = False) -> float | int | None:
         lo, hi = physical_bounds(lo, hi, unit)
         what = "an integer" if integer else "a number"
         record_range(self.key(name), f"{what} {_range_text(lo, hi, lo_open, hi_open, unit)}".strip())
@@ -340,7 +362,15 @@ class Table:
             raise ConfigError(self.key(name), value, "true or false")
         return value
 
-    def string(self, name: str, default: Any = _MISSING, *, choices: Sequence[str] | None = None) -> str:
+    @overload
+    def string(self, name: str, default: None, *,
+               choices: Sequence[str] | None = ...) -> str | None: ...
+    @overload
+    def string(self, name: str, default: str = ..., *,
+               choices: Sequence[str] | None = ...) -> str: ...
+
+    def string(self, name: str, default: Any = _MISSING, *,
+               choices: Sequence[str] | None = None) -> str | None:
         if choices:
             record_range(self.key(name), "one of " + ", ".join(f'"{c}"' for c in choices))
         value = self.raw(name, default)
@@ -351,9 +381,32 @@ class Table:
             raise ConfigError(self.key(name), value, allowed)
         return value
 
+    @overload
+    def numbers(self, name: str, default: None, *, length: Literal[2],
+                min_length: int = ..., lo: float | None = ..., hi: float | None = ...,
+                lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+                increasing: bool = ...) -> tuple[float, float] | None: ...
+    @overload
+    def numbers(self, name: str, default: Sequence[float] = ..., *, length: Literal[2],
+                min_length: int = ..., lo: float | None = ..., hi: float | None = ...,
+                lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+                increasing: bool = ...) -> tuple[float, float]: ...
+    @overload
+    def numbers(self, name: str, default: None, *, length: int | None = ...,
+                min_length: int = ..., lo: float | None = ..., hi: float | None = ...,
+                lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+                increasing: bool = ...) -> tuple[float, ...] | None: ...
+    @overload
+    def numbers(self, name: str, default: Sequence[float] = ..., *, length: int | None = ...,
+                min_length: int = ..., lo: float | None = ..., hi: float | None = ...,
+                lo_open: bool = ..., hi_open: bool = ..., unit: str = ...,
+                increasing: bool = ...) -> tuple[float, ...]: ...
+
     def numbers(self, name: str, default: Any = _MISSING, *, length: int | None = None,
-                min_length: int = 0, lo=None, hi=None, lo_open=False, hi_open=False,
+                min_length: int = 0, lo: float | None = None, hi: float | None = None,
+                lo_open: bool = False, hi_open: bool = False,
                 unit: str = "", increasing: bool = False) -> tuple[float, ...] | None:
+        # (length=2 gives a pair, typed as one for the checker)
         """A list of numbers, optionally of fixed length, bounded, strictly increasing."""
         lo, hi = physical_bounds(lo, hi, unit)
         rng = _range_text(lo, hi, lo_open, hi_open, unit)

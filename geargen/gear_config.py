@@ -71,6 +71,8 @@ class GearConfig:
         if default is not None:
             return default
         # with teeth given, m z is the circular-equivalent start; keep-module rescales it exactly
+        if self.teeth is None:          # the reader rejects such a config (center_distance required)
+            raise ValueError("a center distance needs [gears] center_distance or teeth")
         return self.module * self.teeth
 
 
@@ -86,7 +88,8 @@ def gear_config_from_table(t: Table) -> GearConfig:
     law = t.string("law", "planter", choices=LAWS)
     ecc = t.number("eccentricity", 0.3, lo=0.0, hi=0.9, hi_open=True)
     lobes = t.number("lobes", 2, lo=1, hi=12, integer=True)
-    chi = phi = ()
+    chi: tuple[float, ...] = ()
+    phi: tuple[float, ...] = ()
     if law == "table":
         if isinstance(t.data.get("table"), str):
             # a CSV file of chi, phi rows (deg); load_toml made it relative to the config

@@ -25,6 +25,7 @@ Units: density kg/m^3, stresses and E in MPa (N/mm^2).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 from geargen.config import ConfigError, Table
 
@@ -106,7 +107,7 @@ def material_table(t: Table) -> dict[str, Material]:
     for name in sorted(t.data):
         sub = t.table(name)
         base = out.get(name)
-        values = {}
+        values: dict[str, Any] = {}     # Material's fields by name: numbers and life_class
         for key, (attr, lo, lo_open, hi, unit) in _KEYS.items():
             if base is None and key in ("density", "yield", "E"):
                 values[attr] = sub.number(key, lo=lo, lo_open=lo_open, hi=hi, unit=unit)

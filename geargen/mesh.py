@@ -274,16 +274,16 @@ def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, over
     window, play_window = window_pitches * p, play_window_pitches * p
     play_limit = tol.play_search_limit(gear_a.cutter.backlash, gear_a.cutter.module)
     rows = []
-    for chi, s_c, pa, pb, r_a in poses:
-        ca = pa.apply(local_chain(gear_a, s_c, window))
-        cb = pb.apply(local_chain(gear_b, s_c, window))
-        area = overlap_area(ca, pa.center, cb, pb.center)
+    for chi_i, s_i, pa, pb, r_i in poses:
+        ca = pa.apply(local_chain(gear_a, s_i, window))
+        cb = pb.apply(local_chain(gear_b, s_i, window))
+        area_i = overlap_area(ca, pa.center, cb, pb.center)
         # first contacts under rotation lie on the teeth next to the pitch point
         # (contact ratio < 3); a narrower chain keeps the pair search small
-        pa_chain = pa.apply(local_chain(gear_a, s_c, play_window))
-        pb_chain = pb.apply(local_chain(gear_b, s_c, play_window))
-        dp, dn = angular_play(pa_chain, pa.center, pb_chain, max_angle=play_limit / r_a)
-        rows.append((chi, area, dp, dn, r_a, s_c))
+        pa_chain = pa.apply(local_chain(gear_a, s_i, play_window))
+        pb_chain = pb.apply(local_chain(gear_b, s_i, play_window))
+        dp_i, dn_i = angular_play(pa_chain, pa.center, pb_chain, max_angle=play_limit / r_i)
+        rows.append((chi_i, area_i, dp_i, dn_i, r_i, s_i))
     chi, area, dp, dn, r_a, s_c = (np.array(v) for v in zip(*rows))
     ka = gear_a.curve.frame(s_c)[3]
     kb = gear_b.curve.frame(s_c)[3]

@@ -76,7 +76,7 @@ def segment_intersections(A: np.ndarray, B: np.ndarray, chunk: int = 256):
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     bmin, bmax = np.minimum(B[:-1], B[1:]), np.maximum(B[:-1], B[1:])
-    out = ([], [], [], [])
+    out: tuple[list[np.ndarray], ...] = ([], [], [], [])
     for start in range(0, max(len(A) - 1, 0), chunk):
         a = A[start:start + chunk + 1]
         amin, amax = np.minimum(a[:-1], a[1:]), np.maximum(a[:-1], a[1:])
@@ -112,19 +112,19 @@ def remove_loops(xy: np.ndarray, *extra: np.ndarray):
     xy : ndarray (K, 2), extras..., and the indices of the inserted crossing
     points (a list, one per loop removed).
     """
-    inserted = []
-    extra = list(extra)
+    inserted: list[int] = []
+    extras = list(extra)
     while True:
         i, j, ta, _ = segment_intersections(xy, xy)
         keep = j > i + 1
         i, j, ta = i[keep], j[keep], ta[keep]
         if i.size == 0:
-            return (xy, *extra, inserted)
+            return (xy, *extras, inserted)
         k = np.argmin(i * (len(xy) + 1) - j)       # earliest start, widest loop
         i0, j0, t0 = i[k], j[k], ta[k]
         p = xy[i0] + t0 * (xy[i0 + 1] - xy[i0])
         xy = np.concatenate([xy[:i0 + 1], p[None], xy[j0 + 1:]])
-        extra = [np.concatenate([e[:i0 + 1], e[j0:j0 + 1], e[j0 + 1:]]) for e in extra]
+        extras = [np.concatenate([e[:i0 + 1], e[j0:j0 + 1], e[j0 + 1:]]) for e in extras]
         inserted = [q if q <= i0 else q - (j0 - i0 - 1) for q in inserted if not i0 < q <= j0]
         inserted.append(i0 + 1)
 

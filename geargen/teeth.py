@@ -161,7 +161,7 @@ class GearProfile:
     mirror: bool
     tolerance: float
     warnings: tuple = ()
-    undercut_share: np.ndarray = field(default=None, repr=False)
+    undercut_share: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def undercut_share_max(self) -> float:

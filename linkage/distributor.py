@@ -316,7 +316,7 @@ def release_times(d: Distributor, cup: int, after: float) -> float:
 
 
 def beak_margins(d: Distributor, paths, opening, carrier_turn, closed, width: float, depth: float,
-                 drift: float = 0.0, iterations: int = 4):
+                 drift: float | np.ndarray = 0.0, iterations: int = 4):
     """Each pot's capture by the beak, its carrier ``drift`` (deg, scalar or array) added.
 
     ``opening(Phi_deg)`` -> (..., 2) beak-1 opening centre; ``carrier_turn(t)`` -> carrier turn
@@ -327,7 +327,7 @@ def beak_margins(d: Distributor, paths, opening, carrier_turn, closed, width: fl
     closed margin deg), each (pots, drifts): the pot's footprint inside the opening's
     width x depth, and the carrier turn inside the closed interval.
     """
-    drift = np.atleast_1d(np.asarray(drift, float))
+    drifts = np.atleast_1d(np.asarray(drift, float))
     w = math.radians(d.omega)
     inplane, across, shut = [], [], []
     for q in paths:
@@ -336,18 +336,18 @@ def beak_margins(d: Distributor, paths, opening, carrier_turn, closed, width: fl
         P = np.array([d.center[0] + d.radius * math.cos(a), d.center[1] + d.radius * math.sin(a)])
         V = w * d.radius * np.array([-math.sin(a), math.cos(a)])
         beak2 = 180.0 * (q.pass_index % 2)
-        t = np.full(drift.shape, q.t_beak)
+        t = np.full(drifts.shape, q.t_beak)
         for _ in range(iterations):
-            phi = carrier_turn(t) + drift - beak2
+            phi = carrier_turn(t) + drifts - beak2
             y = opening(phi)[..., 1]
             t = q.t_release + np.sqrt(2.0 * np.maximum(d.floor_top - y, 0.0) / G_MM)
-        phi = carrier_turn(t) + drift - beak2
+        phi = carrier_turn(t) + drifts - beak2
         o = opening(phi)
         land = P[None, :] + V[None, :] * (t - q.t_release)[:, None]
         inplane.append(0.5 * (width - d.pot.top_diameter) - np.abs(land[:, 0] - o[:, 0]))
         across.append(0.5 * (depth - d.pot.top_diameter) - np.abs(land[:, 1] - d.receive_point[2]))
         if closed is None:
-            shut.append(np.full(drift.shape, np.inf))
+            shut.append(np.full(drifts.shape, np.inf))
         else:
             lo, hi = closed
             rel = (phi - lo) % 360.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import fields
+from typing import Any
 
 from geargen.config import ConfigError, Table
 from linkage.distributor import DistributorConfig
@@ -20,11 +21,12 @@ _RANGES = {"cup_clearance": (0, 200, "mm"), "outlet_clearance": (0, 200, "mm"),
 
 
 def distributor_config_from_table(t: Table) -> DistributorConfig:
-    values = {"cups": t.number("cups", _D.cups, lo=0, hi=360, integer=True)}
+    values: dict[str, Any] = {"cups": t.number("cups", _D.cups, lo=0, hi=360, integer=True)}
     for f in fields(DistributorConfig):
         if f.name in _RANGES:
             lo, hi, unit = _RANGES[f.name]
-            values[f.name] = t.number(f.name, f.default, lo=lo, hi=hi, unit=unit)
+            # the field's default (the default config's value: every one here is a number)
+            values[f.name] = t.number(f.name, getattr(_D, f.name), lo=lo, hi=hi, unit=unit)
     t.done()
     cfg = DistributorConfig(**values)
     if 0 < cfg.cups < 2:

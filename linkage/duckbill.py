@@ -133,7 +133,7 @@ class DuckbillDesign:
     @property
     def drive_check(self) -> Verdict:
         mu = self.transmission_angles
-        worst = min(mu, key=mu.get)
+        worst = min(mu, key=lambda joint: mu[joint])
         lim = self.drive.spec.transmission_limit
         return Verdict("duckbill.drive_transmission_angle", mu[worst] >= lim,
                        f"duckbill drive transmission angles >= {lim:g} deg over the stroke "
@@ -231,7 +231,7 @@ def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase
                           f"lever_length| = {abs(spec.pivot_distance - spec.lever_length):g} and "
                           f"pivot_distance + lever_length = {spec.pivot_distance + spec.lever_length:g} mm")
     drive = duckbill_drive(spec, design, case, jaws, pivot, alpha_c, math.radians(jaw_deg), key)
-    program = cam_program(timing, drive.swing_open, spec)
+    program = cam_program(timing, float(drive.swing_open), spec)   # one drive: a number
     cam = CamGeometry(program=program, pivot=pivot, lever=spec.lever_length,
                       base_radius=spec.base_radius, roller_radius=spec.roller_radius,
                       alpha_closed=alpha_c)

@@ -90,22 +90,24 @@ class DuckbillDrive:
     """A designed drive (arm frame for the rod loop, beak frame for the jaw loop; mm, rad)."""
     spec: DriveSpec
     pivot: tuple[float, float]       # P, follower pivot (arm frame)
-    tip: tuple[float, float]         # T, beak tip (arm frame)
-    beak_rot: float                  # beak frame x axis angle in the arm frame
+    # tip, beak_rot, horn_offset, rod, phi0, rod_root, swing_open: one drive's numbers, or
+    # of design_drives' many beaks, arrays of one per beak (a column: (N, 1), tip (N, 1, 2))
+    tip: tuple[float, float] | np.ndarray   # T, beak tip (arm frame)
+    beak_rot: float | np.ndarray     # beak frame x axis angle in the arm frame
     hinge: tuple[float, float]       # left jaw hinge (beak frame)
     r1: float                        # follower horn
-    horn_offset: float               # follower horn angle - lever angle
-    rod: float                       # Lr
+    horn_offset: float | np.ndarray  # follower horn angle - lever angle
+    rod: float | np.ndarray          # Lr
     r2: float                        # jaw horn
-    phi0: float                      # left jaw horn angle at delta = 0 (beak frame)
+    phi0: float | np.ndarray         # left jaw horn angle at delta = 0 (beak frame)
     b: float                         # yoke link pins at x = +-b
     c: float                         # link pins c below the rod pin
     link: float                      # Ll
-    rod_root: float                  # +-1: branch of the rod loop
+    rod_root: float | np.ndarray     # +-1: branch of the rod loop
     jaw_root: float                  # +-1: branch of the jaw loop
     alpha_closed: float
     jaw_open: float                  # rad, jaw angle at full opening
-    swing_open: float                # rad, follower swing that gives it
+    swing_open: float | np.ndarray   # rad, follower swing that gives it
 
     # ---- frames
     @property
@@ -232,7 +234,7 @@ def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: flo
     dist = np.linalg.norm(S - P, axis=-1)
     fault = np.where(r1 < dist, 0, 1)
     base = np.arctan2((S - P)[:, 1], (S - P)[:, 0])
-    pick = None
+    pick: tuple[tuple[np.ndarray, ...], np.ndarray] | None = None
     with np.errstate(divide="ignore", invalid="ignore"):
         for sign in (1.0, -1.0):                 # the later tangent wins where both push
             th = base + sign * np.arccos(np.clip(r1 / dist, -1.0, 1.0))
@@ -244,6 +246,7 @@ def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: flo
             pushes = y1 > 0
             pick = (this, pushes) if pick is None else \
                 (tuple(np.where(pushes, t, q) for t, q in zip(this, pick[0])), pushes | pick[1])
+    assert pick is not None                      # (the loop above ran)
     (th, Lr, rod_root), pushes = pick
     fault = np.where((fault == 0) & ~pushes, 2, fault)
     col = lambda v: np.asarray(v, float)[:, None]                         # noqa: E731
@@ -291,7 +294,7 @@ def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: floa
         raise ConfigError(f"{key}.jaw_horn", r2, "a push rod that drives the yoke along the beak "
                           "axis: the rod from the follower meets the slide square to it")
     one = lambda v: float(np.asarray(v).ravel()[0])                        # noqa: E731
-    drv = _with(many, tip=tuple(many.tip[0, 0]), beak_rot=one(many.beak_rot),
+    drv = _with(many, tip=tuple(np.asarray(many.tip)[0, 0]), beak_rot=one(many.beak_rot),
                 horn_offset=one(many.horn_offset), rod=one(many.rod), phi0=one(many.phi0),
                 rod_root=one(many.rod_root))
     swing = _inverse_swing(drv, jaw_open)

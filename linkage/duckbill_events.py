@@ -157,6 +157,7 @@ def resolve_timing(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
              f"{math.degrees(recv):.2f} deg)", cl - recv)
     law = design.law()
     chi = [sense * t for t in chi]
-    gamma = tuple(float(v) for v in law.beta(np.array(chi)))
+    g = law.beta(np.array(chi))
+    gamma = (float(g[0]), float(g[1]), float(g[2]), float(g[3]))
     return DuckbillTiming(chi=tuple(chi), gamma=gamma, soil_exit=sense * exit_,
                           receiving=sense * recv, receiving_target=recv_t, sense=sense)

@@ -140,12 +140,12 @@ class DuckbillForces:
     contact_point: np.ndarray    # (K, 2) m, world
     roller_centre: np.ndarray    # (K, 2) m, world
     soil_forces: dict            # "jaw_left"/"jaw_right" -> ((K, 2) N resultant, (K, 2) m point)
-    soil: SoilParams = None      # the model the soil forces come from ([soil])
+    soil: SoilParams | None = None   # the model the soil forces come from ([soil])
     motions: dict = field(repr=False, default_factory=dict)
     partials: dict = field(repr=False, default_factory=dict)   # body -> dG/dalpha (K, 2) m
     inertia: dict = field(repr=False, default_factory=dict)    # body -> (mass, centroid, I)
-    rod_dir: np.ndarray = None   # (K, 2) unit rod axis A -> S, world
-    rod_gain: np.ndarray = None  # rod_dir . dS/dalpha (m)
+    rod_dir: np.ndarray | None = None    # (K, 2) unit rod axis A -> S, world
+    rod_gain: np.ndarray | None = None   # rod_dir . dS/dalpha (m)
 
     def contact_force(self, spring_torque, speed_factor: float = 1.0) -> np.ndarray:
         """Roller-cam normal force (N; negative: the roller would leave the cam)."""

@@ -193,6 +193,7 @@ def design_spring(forces: DuckbillForces, spec: SpringSpec, *, stroke: float,
         last = spring_of(d, rate, theta0, stroke, pin_diameter, spec.leg_length)
         if last.checks(spec.fatigue_safety)["ok"]:
             return last
+    assert last is not None                      # (wires: one given, or the whole series)
     return last
 
 

@@ -116,9 +116,10 @@ def planter_gear_ratings(loads, pair, materials: dict, *, face: float, pressure_
     for k in (1, 2):
         centre[f"idler{k}"] = mo[f"planter.idler{k}"].origin
         centre[f"planet{k}"] = mo[f"planter.planet{k}"].origin
-    per = {"sun": [], "planet": [], "idler": []}
+    # role -> (own and mate's radius of curvature, normal force, ..., mesh name) per mesh
+    per: dict[str, list[tuple]] = {"sun": [], "planet": [], "idler": []}
     deg = np.degrees(loads.Phi)
-    reversals = {"sun": [], "planet": [], "idler": []}
+    reversals: dict[str, list[tuple]] = {"sun": [], "planet": [], "idler": []}
     for mesh in loads.meshes:
         p = mesh.param_sun
         rho_s, s_s, t_s = _side(pair.sun.curve, p, pair.sun.phase, pitch, z)

@@ -136,7 +136,7 @@ class SpeedChain:
     def ok(self) -> bool:
         """The picker delivers what the planter plants, within (1 -+ margin)."""
         return (self.shortfall_per_min is not None and self.shortfall_per_min <= RATE_SLACK
-                and self.excess_per_min <= RATE_SLACK)
+                and self.excess_per_min is not None and self.excess_per_min <= RATE_SLACK)
 
     @property
     def over(self) -> bool:

@@ -173,8 +173,11 @@ def design_picker(cfg: PickerConfig) -> PickerDesign:
     # -- crank-rocker --------------------------------------------------------------
     try:
         if cfg.a is None:
+            # (the reader requires psi and gamma_min, K defaulted, when a, b, d are absent)
+            assert cfg.psi is not None and cfg.K is not None and cfg.gamma_min is not None
             a, b, d = synthesize_crank_rocker(cfg.c, cfg.psi * _DEG, cfg.K, cfg.gamma_min * _DEG)
         else:
+            assert cfg.b is not None and cfg.d is not None      # (given with a)
             a, b, d = cfg.a, cfg.b, cfg.d
         cr = CrankRocker(a, b, cfg.c, d, sgn)
         an = analyse_crank_rocker(cr)
@@ -199,6 +202,7 @@ def design_picker(cfg: PickerConfig) -> PickerDesign:
             rail = rail_from_f1(cfg.e, swing, cfg.f1, alpha2)
             source = f"f1 = {cfg.f1:g} mm"
         else:
+            assert cfg.F is not None        # (the reader requires one of alpha0, f1, F)
             rail = rail_from_DF(cfg.e, swing, math.hypot(*cfg.F), alpha2)
             source = f"F = [{cfg.F[0]:g}, {cfg.F[1]:g}]"
     except InfeasibleDesign as exc:
@@ -233,6 +237,7 @@ def design_picker(cfg: PickerConfig) -> PickerDesign:
                               f"gives a tray angle of {math.degrees(tray):.6g} deg; "
                               "it must be in (0, 90) deg")
     else:
+        assert cfg.tray_angle is not None   # (defaulted to 50 deg when F is not given)
         tray = cfg.tray_angle * _DEG
         d6p = math.pi / 2 + s * tray
         d5p = d6p - s * (math.pi - alpha2)

@@ -112,6 +112,11 @@ def picker_config_from_table(table: Table) -> PickerConfig:
     direct = [k for k in ("a", "b", "d") if t.has(k)]
     synth = [k for k in ("psi", "K", "gamma_min") if t.has(k)]
     c = t.number("c", lo=0, lo_open=True, unit="mm")
+    a: float | None
+    b: float | None
+    d: float | None
+    psi: float | None
+    K: float | None
     if direct:
         if synth:
             raise ConfigError(t.key(synth[0]), t.data[synth[0]],

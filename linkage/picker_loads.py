@@ -82,7 +82,7 @@ def picker_loads(design, inertia: dict, *, samples: int = 720, seedling_mass: fl
     m = design.claws * seedling_mass * seedling_carried(design, mo.t)
     vG, aG = mo.vG * MM, mo.aG * MM
     powers["seedlings"] = m * (np.einsum("ij,ij->i", aG, vG) + gravity * vG[:, 1])
-    power = sum(powers.values()) if powers else np.zeros(mo.delta1.size)
+    power = sum(powers.values(), np.zeros(mo.delta1.size))   # (0.0 + the first: its bits)
     return PickerLoads(crank_angle=mo.delta1, t=mo.t, omega1=design.omega1,
                        torque=power / design.omega1, power=power, load_powers=powers,
                        motions=motions)

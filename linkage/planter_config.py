@@ -87,6 +87,8 @@ def _role(t: Table, default: str) -> str:
 
 def _requirement(t: Table, n_targets: int, in_soil):
     kind = t.string("kind", choices=KINDS)
+    req: (PositionTarget | HeightTarget | CoincideTarget | AttitudeTarget | DepthTarget
+          | ReleaseRequirement | SwingLimit)
     if kind == "position":
         req = PositionTarget(
             target=_target(t, "target", n_targets, 2), x=t.number("x", unit="mm"),

@@ -111,8 +111,8 @@ def refined_extreme(values: np.ndarray, kind: str = "max", periodic: bool = True
     else:
         lo, hi = np.maximum(k - 1, 0), np.minimum(k + 1, m - 1)
     base = np.arange(flat.shape[0]) * m
-    flat = flat.ravel()
-    y0, y1, y2 = (sign * flat.take(base + j) for j in (lo, k, hi))
+    samples = flat.ravel()
+    y0, y1, y2 = (sign * samples.take(base + j) for j in (lo, k, hi))
     curv = y0 - 2.0 * y1 + y2
     interior = (curv < 0) & np.isfinite(curv) & (lo != k) & (hi != k)
     if refine is not None:
@@ -165,10 +165,10 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
         position_errors[:, k] = np.linalg.norm(where - np.array([req.x, req.y]), axis=-1)
         deviations[:, req.target - 1] = position_errors[:, k]
     coincidence_errors = np.zeros((N, len(case.coincidences)))
-    for k, req in enumerate(case.coincidences):
-        laps = req.laps or (None, None)
-        p = soil_tip(req.targets[0], laps[0])
-        q = soil_tip(req.targets[1], laps[1])
+    for k, pair in enumerate(case.coincidences):
+        laps = pair.laps or (None, None)
+        p = soil_tip(pair.targets[0], laps[0])
+        q = soil_tip(pair.targets[1], laps[1])
         coincidence_errors[:, k] = np.linalg.norm(p - q, axis=-1)
     deviation_sum = sum((position_errors[:, k] for k, r in enumerate(case.positions)
                          if r.role == "objective"), np.zeros(N))
@@ -248,7 +248,7 @@ def evaluate_planter(case: PlanterCase, designs: DesignBatch, with_hole: bool = 
     # planting depth: the lowest tip below the soil
     depth = None if y_low is None else case.soil_y - (A0[:, 1] + y_low)
     depth_errors = np.stack([np.abs(depth - r.depth) for r in case.depths], axis=-1) \
-        if case.depths else np.zeros((N, 0))
+        if case.depths and depth is not None else np.zeros((N, 0))   # (depths: y_low found)
     return PlanterMetrics(
         depth=depth, depth_errors=depth_errors, grid=(Phi, arm, law), A0=A0, tips=tips, housing_clearance=A0[:, 1] - designs.L1 - case.soil_y,
         branch_clearance=branch_clearance, deviations=deviations,

@@ -167,7 +167,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     if duckbill is not None and spring is not None:
         duck_forces = _duckbill_terms(design, case, inertia, duckbill, spring, Phi, carrier_rpm,
                                       beak_width, gravity, powers, soil)
-    power = sum(powers.values())
+    power = sum(powers.values(), np.zeros(Phi.size))     # (0.0 + the first: its bits)
     torque = power / speed                    # in the carrier's turning sense
 
     # ---- mesh forces: planet group about its centre, then the idler about its centre

@@ -41,7 +41,7 @@ class ReleaseCheck:
         """Each failing check and by how much it misses (None: no figure)."""
         if self.error is not None:
             return [(self.error, None)]
-        out = [(text, None) for text in self.duckbill_failures]
+        out: list[tuple[str, float | None]] = [(text, None) for text in self.duckbill_failures]
         for c in self.checks:
             if not c.passed:
                 by = None if c.limit is None or not math.isfinite(c.figure) else \
@@ -96,12 +96,13 @@ def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesig
     (the build passes its fork_map over both cores; each design's check is its own)."""
     def one(k: int) -> ReleaseCheck:
         first = int(sampled.best[k])
-        kept = None
+        kept: ReleaseCheck | None = None
         for e in (first, 1 - first):
             c = check_release(plan, case, designs[k], SENSE_COLUMNS[e], float(sampled.chi[k, e]))
             kept = c if kept is None or c.passes else kept
             if c.passes:
                 break
+        assert kept is not None                      # (both senses were tried)
         return kept
     return tuple(map_fn(one, range(len(designs))))
 

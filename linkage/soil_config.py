@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import replace
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -77,7 +78,7 @@ def soil_from_table(t: Table) -> SoilParams:
     """Read and validate ``[soil]`` (pass ``Table(data.get("soil", {}), "soil")``)."""
     name = t.string("preset", "tilled sandy loam", choices=tuple(PRESET_CONE_INDEX))
     base = soil_preset(name)
-    texture = {}
+    texture: dict[str, Any] = {}       # SoilParams' number fields by name
     for key, attr, lo, hi, unit in (("unit_weight", "unit_weight", 5.0, 25.0, "kN/m^3"),
                                     ("friction_angle", "friction_angle", 5.0, 50.0, "deg"),
                                     ("metal_friction_angle", "metal_friction_angle", 0.0, 45.0, "deg"),

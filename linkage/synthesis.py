@@ -69,6 +69,7 @@ class PlanterProblem(Problem):
         designs = batch_from_vectors(X, self.n)
         m = evaluate_planter(self.case, designs, with_hole="hole_width" in self.objective_names,
                              with_path=False, with_radius="rho_min" in self.objective_names)
+        assert m.grid is not None                    # (evaluate_planter always sets it)
         release = None if self.release is None else \
             sampled_release(self.release, self.case, designs, *m.grid)
         return SynthesisMetrics(m, release)
@@ -315,6 +316,8 @@ def exact_release_checks(problem: PlanterProblem, X: np.ndarray, map_fn=map
     """The exact release check of each design (:func:`linkage.release_check.check_front`)."""
     with np.errstate(all="ignore"):
         sampled = problem.metrics(X).release
+    if problem.release is None or sampled is None:
+        raise ValueError("exact release checks need a problem with a release requirement")
     return check_front(problem.release, problem.case,
                        [design_from_vector(x, problem.n) for x in X], sampled, map_fn)
 

@@ -34,9 +34,9 @@ def batch_from_vectors(X: np.ndarray, n: int) -> DesignBatch:
 
 
 def design_from_vector(x: np.ndarray, n: int) -> PlanterDesign:
-    x = [float(v) for v in x]
-    return PlanterDesign(L1=x[0], L2=x[1], psi_a=x[2], psi_b=x[3],
-                         phi=tuple(x[4:4 + n]), chi=tuple(x[4 + n:4 + 2 * n]))
+    xs = [float(v) for v in x]
+    return PlanterDesign(L1=xs[0], L2=xs[1], psi_a=xs[2], psi_b=xs[3],
+                         phi=tuple(xs[4:4 + n]), chi=tuple(xs[4 + n:4 + 2 * n]))
 
 
 def vector_from_design(d: PlanterDesign) -> np.ndarray:

@@ -1,0 +1,97 @@
+"""The type checker finds no errors: ``python -m mypy`` (mypy pinned in the test extra,
+configured by pyproject's ``[tool.mypy]``) on the packages and modules named there, and
+every public function of them annotated (parameters and return)."""
+from __future__ import annotations
+
+import ast
+import importlib.util
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["mypy"]
+
+
+def _mypy(*targets: str) -> str:
+    """mypy's report on ``targets`` (the configured ``files`` when none); fails with it."""
+    if importlib.util.find_spec("mypy") is None:
+        pytest.skip("mypy is not installed (pip install -e '.[test]')")
+    run = subprocess.run([sys.executable, "-m", "mypy", *targets], cwd=ROOT,
+                         capture_output=True, text=True)
+    report = run.stdout + run.stderr
+    assert run.returncode == 0, report
+    assert report.strip().splitlines()[-1].startswith("Success: no issues found in"), report
+    return report
+
+
+def test_mypy_finds_no_errors_in_the_checked_packages():
+    report = _mypy()
+    print(report)
+
+
+def _sources(target: str) -> list[Path]:
+    path = ROOT / target
+    return sorted(path.rglob("*.py")) if path.is_dir() else [path]
+
+
+def _unannotated(path: Path) -> list[str]:
+    """The public functions and methods of ``path`` missing a parameter or return annotation."""
+    out: list[str] = []
+
+    def visit(body: list[ast.stmt], prefix: str, in_class: bool) -> None:
+        for node in body:
+            if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+                visit(node.body, f"{prefix}{node.name}.", True)
+            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) \
+                    and not node.name.startswith("_"):
+                a = node.args
+                params = a.posonlyargs + a.args + a.kwonlyargs
+                static = any(isinstance(d, ast.Name) and d.id == "staticmethod"
+                             for d in node.decorator_list)
+                if in_class and not static and params:
+                    params = params[1:]                         # self, cls
+                params += [p for p in (a.vararg, a.kwarg) if p is not None]
+                bad = [p.arg for p in params if p.annotation is None]
+                bad += ["return"] if node.returns is None else []
+                if bad:
+                    out.append(f"{path.relative_to(ROOT)}:{node.lineno} {prefix}{node.name}: "
+                               + ", ".join(bad))
+
+    visit(ast.parse(path.read_text(encoding="utf-8")).body, "", False)
+    return out
+
+
+#: Checked modules whose public functions are not all annotated yet (each still has one
+#: missing: the list only shrinks).
+NOT_YET_ANNOTATED = {
+    "geargen/arcs.py", "geargen/compare.py", "geargen/config.py", "geargen/gears.py",
+    "geargen/materials.py", "geargen/mesh.py", "geargen/pitch.py", "geargen/planar.py",
+    "geargen/polyline.py", "geargen/rating.py", "geargen/solid_kernel.py", "geargen/strength.py",
+    "geargen/train.py", "geargen/transmission.py",
+    "linkage/cam_laws.py", "linkage/distributor.py", "linkage/duckbill.py",
+    "linkage/duckbill_cam.py", "linkage/duckbill_drive.py", "linkage/duckbill_events.py",
+    "linkage/duckbill_forces.py", "linkage/duckbill_jaws.py", "linkage/duckbill_spring.py",
+    "linkage/duckbill_timing.py", "linkage/gear_rating.py", "linkage/handover.py",
+    "linkage/machine.py", "linkage/picker_loads.py", "linkage/planar_dynamics.py",
+    "linkage/planter.py", "linkage/planter_bounds.py", "linkage/planter_clearance.py",
+    "linkage/planter_config.py", "linkage/planter_loads.py", "linkage/planter_motions.py",
+    "linkage/process.py", "linkage/release_check.py", "linkage/release_surrogate.py",
+    "linkage/seedling_config.py", "linkage/soil.py", "linkage/soil_config.py",
+    "linkage/synthesis.py", "linkage/synthesis_config.py", "linkage/synthesis_criteria.py",
+}
+
+
+def test_every_public_function_of_the_checked_packages_is_annotated():
+    missing: dict[str, list[str]] = {}
+    for target in CONFIG["files"]:
+        for path in _sources(target):
+            missing[path.relative_to(ROOT).as_posix()] = _unannotated(path)
+    unlisted = [m for name, found in missing.items() if name not in NOT_YET_ANNOTATED
+                for m in found]
+    assert not unlisted, "\n".join(unlisted)
+    done = sorted(name for name in NOT_YET_ANNOTATED if not missing.get(name))
+    assert not done, f"annotated now (or gone): take off NOT_YET_ANNOTATED: {done}"
