@@ -21,10 +21,15 @@ both ways (tested with hypothesis in ``tests/test_arcs.py``).
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen import tolerances as tol
+
+#: A point: (x, y) as a pair or a (2,) array.
+Point = np.ndarray | Sequence[float]
 
 #: Largest arc sweep of one fitted arc (rad); keeps the centre estimate well posed.
 MAX_SWEEP = 1.5 * math.pi
@@ -45,7 +50,7 @@ def turn_angles(pts: np.ndarray, closed: bool = True) -> np.ndarray:
     return t if closed else np.concatenate([[0.0], t, [0.0]])
 
 
-def circle3(p0, p1, p2):
+def circle3(p0: Point, p1: Point, p2: Point) -> tuple[np.ndarray, float] | None:
     """Centre and radius of the circle through three points (None if collinear)."""
     ax, ay = p0
     bx, by = p1
@@ -69,7 +74,7 @@ def _seg_dist(c, a, b):
     return np.hypot(q[:, 0] - c[0], q[:, 1] - c[1])
 
 
-def arc_deviation(pts: np.ndarray, centre, R: float) -> float:
+def arc_deviation(pts: np.ndarray, centre: np.ndarray, R: float) -> float:
     """Largest distance between the polyline ``pts`` and the circle (c, R), both ways."""
     d_v = np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1])
     d_s = _seg_dist(np.asarray(centre), pts[:-1], pts[1:])
@@ -141,7 +146,8 @@ def _may_start_arc(pts: np.ndarray, tolerance: float, max_radius: float) -> np.n
 
 def fit_arcs(outline: np.ndarray, fit_mask: np.ndarray | None = None,
              tolerance: float = tol.ARC_FIT_TOLERANCE, max_radius: float = 1e4,
-             corner_angle: float = tol.ARC_CORNER_ANGLE, closed: bool = True):
+             corner_angle: float = tol.ARC_CORNER_ANGLE, closed: bool = True
+             ) -> tuple[np.ndarray, np.ndarray]:
     """Reduce a polygon to vertices with bulges (LWPOLYLINE format).
 
     Parameters
@@ -225,7 +231,7 @@ def fit_arcs(outline: np.ndarray, fit_mask: np.ndarray | None = None,
     return np.array(out_v), np.array(out_b)
 
 
-def bulge_arc(p0, p1, b):
+def bulge_arc(p0: ArrayLike, p1: ArrayLike, b: float) -> tuple[np.ndarray, float, float]:
     """Centre, radius and included angle (rad, signed, CCW > 0) of a bulge segment."""
     p0 = np.asarray(p0, dtype=float)
     p1 = np.asarray(p1, dtype=float)

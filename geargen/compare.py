@@ -10,6 +10,7 @@ within ``resolution`` of the true value (or the true value, when it is larger),
 so a pass is never a false pass.
 """
 from __future__ import annotations
+from typing import Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -49,7 +50,7 @@ def _cover(a0, a1, B, tree, owner, k):
     return bound, ends
 
 
-def directed_distance(rings_a, rings_b, resolution: float = 1e-4, k: int = 8,
+def directed_distance(rings_a: Sequence[np.ndarray], rings_b: Sequence[np.ndarray], resolution: float = 1e-4, k: int = 8,
                       max_depth: int = 48) -> float:
     """Upper bound of ``max_{a in A} dist(a, B)`` (mm), within ``resolution`` of it."""
     return directed_segment_distance(_segments(rings_a), _segments(rings_b), resolution, k,
@@ -85,7 +86,7 @@ def directed_segment_distance(A: np.ndarray, B: np.ndarray, resolution: float = 
     return float(max(attained, upper, bound.max()))
 
 
-def boundary_distance(rings_a, rings_b, resolution: float = 1e-4) -> float:
+def boundary_distance(rings_a: Sequence[np.ndarray], rings_b: Sequence[np.ndarray], resolution: float = 1e-4) -> float:
     """Hausdorff distance between two boundaries (both ways), upper bound to ``resolution``."""
     return segment_set_distance(_segments(rings_a), _segments(rings_b), resolution)
 

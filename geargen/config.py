@@ -89,7 +89,7 @@ class ErrorCollector:
     def __init__(self):
         self.errors: list[ConfigError] = []
 
-    def run(self, fn, *args, **kwargs):
+    def run(self, fn: Callable[..., _T], *args: Any, **kwargs: Any) -> _T | None:
         """``fn(*args, **kwargs)``, or None when it raised a ConfigError (kept)."""
         try:
             return fn(*args, **kwargs)
@@ -158,7 +158,7 @@ def parse_toml(text: str, source: str = "config") -> dict:
     return data
 
 
-def check_shape(value, source: str = "config", key: str = "", depth: int = 0) -> None:
+def check_shape(value: Any, source: str = "config", key: str = "", depth: int = 0) -> None:
     """Refuse nesting deeper than MAX_NESTING and arrays longer than MAX_ARRAY."""
     if depth > MAX_NESTING:
         raise ConfigError.file(source, f"{key or 'a value'} is nested deeper than "
@@ -221,7 +221,8 @@ def _range_text(lo, hi, lo_open, hi_open, unit) -> str:
     return f"{text} {unit}".strip() if unit else text
 
 
-def physical_bounds(lo, hi, unit: str):
+def physical_bounds(lo: float | None, hi: float | None, unit: str
+                    ) -> tuple[float | None, float | None]:
     """Lengths (unit "mm...") without a bound get +-MAX_LENGTH: 1e12 mm is not a length."""
     if unit.startswith("mm"):
         if hi is None:
@@ -268,7 +269,8 @@ class recording_ranges:
         return False
 
 
-def check_range(key: str, value: float, lo=None, hi=None, lo_open=False, hi_open=False,
+def check_range(key: str, value: float, lo: float | None = None, hi: float | None = None,
+                lo_open: bool = False, hi_open: bool = False,
                 unit: str = "", what: str = "a number") -> float:
     """Raise ConfigError unless ``value`` is finite and inside the interval (an integer
     is shown as written, not as its float: ``18446744073709551615``, not ``1.84467e+19``)."""

@@ -163,7 +163,7 @@ class GearPair:
 
 
 def cut_pair(law: TransmissionLaw, sizing: Sizing, cutter: RackCutter,
-             tolerance: float = tol.CHORDAL_TOLERANCE):
+             tolerance: float = tol.CHORDAL_TOLERANCE) -> tuple[GearProfile, GearProfile]:
     """Sun (phase 0) and idler (phase p/2) profiles on the sized pitch curves."""
     a, z = sizing.center_distance, sizing.teeth
     sun = generate_gear(PitchCurve(law, a, "sun"), z, cutter, phase=0.0, tolerance=tolerance,
@@ -173,7 +173,8 @@ def cut_pair(law: TransmissionLaw, sizing: Sizing, cutter: RackCutter,
     return sun, idler
 
 
-def pair_poses(law: TransmissionLaw, sun: GearProfile, chi: np.ndarray):
+def pair_poses(law: TransmissionLaw, sun: GearProfile, chi: np.ndarray
+               ) -> list[tuple[float, float, Pose, Pose, float]]:
     """Carrier-frame poses of the pair at parameters ``chi`` (see module doc)."""
     a = sun.curve.center_distance
     phi = law.phi(chi)

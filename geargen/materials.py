@@ -124,7 +124,7 @@ def material_table(t: Table) -> dict[str, Material]:
     return out
 
 
-def lookup(table: dict[str, Material], name, key: str) -> Material:
+def lookup(table: dict[str, Material], name: Any, key: str) -> Material:
     """The material called ``name`` (ConfigError naming the key and the known names)."""
     if not isinstance(name, str) or name not in table:
         raise ConfigError(key, name, "a material of the table ([materials] adds more): "

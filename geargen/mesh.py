@@ -19,12 +19,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Iterable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
-from geargen.teeth import GearProfile
+from geargen.teeth import GearProfile, RackCutter
 
 TWO_PI = 2.0 * math.pi
 
@@ -68,7 +70,8 @@ def _sector(chain: np.ndarray, center) -> kernel.Section:
     return kernel.section([poly], "non_zero")
 
 
-def overlap_area(chain_a, center_a, chain_b, center_b) -> float:
+def overlap_area(chain_a: np.ndarray, center_a: ArrayLike, chain_b: np.ndarray,
+                 center_b: ArrayLike) -> float:
     """Intersection area (mm^2) of two local sectors (chain + own centre)."""
     return kernel.section_area(_sector(chain_a, center_a) ^ _sector(chain_b, center_b))
 
@@ -138,7 +141,8 @@ def _circle_hits(points, center, seg0, seg1, max_angle):
     return np.concatenate(out)
 
 
-def angular_play(chain_a, center_a, chain_b, max_angle: float) -> tuple[float, float]:
+def angular_play(chain_a: np.ndarray, center_a: ArrayLike, chain_b: np.ndarray, max_angle: float
+                 ) -> tuple[float, float]:
     """Smallest turns ``(delta+, delta-)`` of A about its centre that touch B.
 
     Both chains are open polylines in world coordinates.  Only contacts within
@@ -225,7 +229,7 @@ class MeshVerification:
                 "ok": self.ok}
 
 
-def mesh_summary(checks) -> dict:
+def mesh_summary(checks: Sequence[MeshVerification]) -> dict:
     """The worst values over a set of mesh verifications, and each mesh's own summary.
 
     ``checks``: a non-empty sequence of :class:`MeshVerification` (e.g. a train's
@@ -243,7 +247,8 @@ def mesh_summary(checks) -> dict:
     }
 
 
-def contact_ratio_estimate(kappa_a, kappa_b, cutter) -> np.ndarray:
+def contact_ratio_estimate(kappa_a: np.ndarray, kappa_b: np.ndarray, cutter: RackCutter
+                           ) -> np.ndarray:
     """Contact ratio of the equivalent spur pair of local pitch radii ``1/kappa``.
 
     ``eps = [sqrt(ra1^2 - rb1^2) + sqrt(ra2^2 - rb2^2) - (r1 + r2) sin a] / (pi m cos a)``
@@ -257,7 +262,8 @@ def contact_ratio_estimate(kappa_a, kappa_b, cutter) -> np.ndarray:
     return path / (math.pi * m * math.cos(a))
 
 
-def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile, poses, overlap_tolerance: float,
+def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile,
+                poses: Iterable[tuple[float, float, Pose, Pose, float]], overlap_tolerance: float,
                 window_pitches: float = 2.0, play_window_pitches: float = 1.0) -> MeshVerification:
     """Check a mesh at a sequence of poses.
 

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.transmission import TWO_PI, TransmissionLaw
 
@@ -54,7 +55,7 @@ class PolarCurve:
         return num / (s2 * np.sqrt(s2))
 
 
-def idler_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
+def idler_pitch_curve(law: TransmissionLaw, a: float | np.ndarray, chi: ArrayLike) -> PolarCurve:
     """The driver's (idler's) pitch curve at samples ``chi`` (rad); ``a`` in mm."""
     a = np.asarray(a, dtype=float)[..., None] if np.ndim(a) else float(a)
     i, di, ddi = (law.derivative(chi, k) for k in (1, 2, 3))
@@ -65,7 +66,7 @@ def idler_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
                       ddr=a * (ddi / one**2 - 2.0 * di * di / one**3))
 
 
-def sun_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
+def sun_pitch_curve(law: TransmissionLaw, a: float | np.ndarray, chi: ArrayLike) -> PolarCurve:
     """The driven gear's (sun's, planet's) pitch curve at samples ``chi`` (rad)."""
     a = np.asarray(a, dtype=float)[..., None] if np.ndim(a) else float(a)
     phi, i, di, ddi = (law.derivative(chi, k) for k in (0, 1, 2, 3))
@@ -75,7 +76,7 @@ def sun_pitch_curve(law: TransmissionLaw, a, chi) -> PolarCurve:
                       ddr=-a * (ddi / one**2 - 2.0 * di * di / one**3))
 
 
-def pair_convexity(i, di, ddi) -> tuple[np.ndarray, np.ndarray]:
+def pair_convexity(i: np.ndarray, di: np.ndarray, ddi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Convexity values k = curvature * a/2 of the sun's and the idler's pitch curves,
     from the ratio i = phi' and its derivatives i', i'' at the same idler angles.
 
@@ -124,7 +125,7 @@ def perimeter(curve: PolarCurve) -> np.ndarray:
     return curve.speed.sum(axis=-1) * (TWO_PI / m)
 
 
-def convexity(curve: PolarCurve, a) -> np.ndarray:
+def convexity(curve: PolarCurve, a: float | np.ndarray) -> np.ndarray:
     """Convexity value k = min(curvature) * a/2: 1 for circles, <= 0 if concave somewhere."""
     return curve.curvature.min(axis=-1) * (np.asarray(a, dtype=float) / 2.0)
 
@@ -194,11 +195,11 @@ class PitchCurve:
         #: Perimeter (mm).
         self.perimeter = float(self._s_nodes[-1])
 
-    def polar(self, chi) -> PolarCurve:
+    def polar(self, chi: ArrayLike) -> PolarCurve:
         """Polar samples at parameters ``chi`` (rad), shape ``(M,)``."""
         return _polar(self.law, self.center_distance, self.role, chi)
 
-    def arclength(self, chi) -> np.ndarray:
+    def arclength(self, chi: ArrayLike) -> np.ndarray:
         """Arc length ``s(chi)`` (mm), quasi-periodic: ``s(chi + 2 pi) = s + L``."""
         chi = np.asarray(chi, dtype=float)
         turns = np.floor(chi / TWO_PI)
@@ -210,7 +211,7 @@ class PitchCurve:
         speed = self.polar(nodes.reshape(-1)).speed.reshape(nodes.shape)
         return turns * self.perimeter + self._s_nodes[k] + (speed @ self._gw) * half
 
-    def chi_at(self, s) -> np.ndarray:
+    def chi_at(self, s: ArrayLike) -> np.ndarray:
         """Inverse of :meth:`arclength` (Newton from the tabulated guess)."""
         s = np.asarray(s, dtype=float)
         turns = np.floor(s / self.perimeter)
@@ -224,7 +225,7 @@ class PitchCurve:
                 break
         return chi + turns * TWO_PI
 
-    def frame(self, s):
+    def frame(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Point, unit tangent (CCW), outward unit normal and curvature at ``s``.
 
         Parameters
@@ -241,7 +242,8 @@ class PitchCurve:
         P, T, N, kappa, _ = self.frame_chi(self.chi_at(s), with_arclength=False)
         return P, T, N, kappa
 
-    def frame_chi(self, chi, with_arclength: bool = True):
+    def frame_chi(self, chi: ArrayLike, with_arclength: bool = True
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
         """Like :meth:`frame` at parameters ``chi``; also returns ``s(chi)`` (or None)."""
         chi = np.asarray(chi, dtype=float)
         c = self.polar(chi)

@@ -21,15 +21,18 @@ import numpy as np
 
 #: Floor of a squared segment length in a projection (a zero-length segment projects to t = 0).
 TINY = 1e-300
+#: A component argument: an array of one coordinate (any shape; broadcast together).
+Coord = np.ndarray
 
 
 # ------------------------------------------------------------------ component kernels
-def cross_xy(ox, oy, px, py, qx, qy):
+def cross_xy(ox: Coord, oy: Coord, px: Coord, py: Coord, qx: Coord, qy: Coord) -> Coord:
     """Orientation ``(p - o) x (q - o)``: > 0 when o, p, q turn counter-clockwise."""
     return (px - ox) * (qy - oy) - (py - oy) * (qx - ox)
 
 
-def point_segment_sq_xy(px, py, ax, ay, bx, by):
+def point_segment_sq_xy(px: Coord, py: Coord, ax: Coord, ay: Coord, bx: Coord, by: Coord
+                        ) -> Coord:
     """Squared distance from points p to segments a-b, all arrays broadcast together.
 
     Component arrays rather than (..., 2) stacks: reductions over an axis of length 2
@@ -60,7 +63,8 @@ def point_segment_sq_xy(px, py, ax, ay, bx, by):
     return np.add(wx, wy, out=wx)
 
 
-def triangle_segment_distance_xy(X, Y, ax, ay, bx, by) -> np.ndarray:
+def triangle_segment_distance_xy(X: np.ndarray, Y: np.ndarray, ax: Coord, ay: Coord, bx: Coord,
+                                 by: Coord) -> np.ndarray:
     """Distance between triangles and segments a-b; 0 where they meet.
 
     X, Y : (..., 3) vertex coordinates of the triangles (either orientation);
@@ -87,49 +91,51 @@ def triangle_segment_distance_xy(X, Y, ax, ay, bx, by) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ stacked kernels
-def perp(v):
+def perp(v: np.ndarray) -> np.ndarray:
     """Vectors (..., 2) turned by +90 degrees."""
     return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
-def rotate(v, angle):
+def rotate(v: np.ndarray, angle: float | np.ndarray) -> np.ndarray:
     """Points or vectors (..., 2) turned by ``angle`` (rad) about the origin; ``angle``
     broadcasts against ``v[..., 0]`` (one angle per point, or one for all)."""
     c, s = np.cos(angle), np.sin(angle)
     return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
 
 
-def cross2(u, v):
+def cross2(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """z component of the cross product of vectors u, v (..., 2) -> (...)."""
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def orientation(o, a, b):
+def orientation(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``(a - o) x (b - o)`` for points (..., 2) -> (...); > 0 counter-clockwise."""
     return cross_xy(o[..., 0], o[..., 1], a[..., 0], a[..., 1], b[..., 0], b[..., 1])
 
 
-def point_segment_distance(p, a, b):
+def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance from points p to segments a-b, (..., 2) broadcast -> (...)."""
     return np.sqrt(point_segment_sq_xy(p[..., 0], p[..., 1], a[..., 0], a[..., 1],
                                        b[..., 0], b[..., 1]))
 
 
-def segments_cross(p0, p1, q0, q1):
+def segments_cross(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
     """Do segments p0-p1 and q0-q1 cross properly (each strictly splits the other)? (...) bool."""
     d1, d2 = orientation(p0, p1, q0), orientation(p0, p1, q1)
     d3, d4 = orientation(q0, q1, p0), orientation(q0, q1, p1)
     return (d1 * d2 < 0) & (d3 * d4 < 0)
 
 
-def segment_distance(p0, p1, q0, q1):
+def segment_distance(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+                     ) -> np.ndarray:
     """Distance between segments p0-p1 and q0-q1, (..., 2) broadcast -> (...); 0 where they cross."""
     d = np.minimum(np.minimum(point_segment_distance(p0, q0, q1), point_segment_distance(p1, q0, q1)),
                    np.minimum(point_segment_distance(q0, p0, p1), point_segment_distance(q1, p0, p1)))
     return np.where(segments_cross(p0, p1, q0, q1), 0.0, d)
 
 
-def segment_intersection(a0, r, b0, s):
+def segment_intersection(a0: np.ndarray, r: np.ndarray, b0: np.ndarray, s: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Where segments ``a0 + ta r`` and ``b0 + tb s`` (ta, tb in [0, 1]) meet, (..., 2) -> (...).
 
     Returns ``(hit, ta, tb)``: ``hit`` where the segments are not parallel and
@@ -178,8 +184,8 @@ def point_edges_sq(p: np.ndarray, a: np.ndarray, ab: np.ndarray, L2: np.ndarray)
 
 def polylines_cross(pa: np.ndarray, pb: np.ndarray) -> np.ndarray:
     """Does any segment of polyline pa (T, V, 2) cross one of pb (T, W, 2)? (T,) bool."""
-    return segments_cross(pa[:, :-1, None], pa[:, 1:, None],
-                          pb[:, None, :-1], pb[:, None, 1:]).any(axis=(1, 2))
+    return np.asarray(segments_cross(pa[:, :-1, None], pa[:, 1:, None],     # (an array: a no-op)
+                                     pb[:, None, :-1], pb[:, None, 1:]).any(axis=(1, 2)))
 
 
 def points_inside(points: np.ndarray, edges: np.ndarray) -> np.ndarray:

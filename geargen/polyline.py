@@ -1,12 +1,15 @@
 """Small vectorised polyline tools: adaptive sampling, intersections, loops."""
 from __future__ import annotations
+from typing import Callable, Iterable
 
 import numpy as np
 
 from geargen.planar import segment_intersection
 
 
-def adaptive_sample(f, lo, hi, tol: float, n0: int = 8, max_rounds: int = 40):
+def adaptive_sample(f: Callable[[np.ndarray, np.ndarray], np.ndarray], lo: np.ndarray,
+                    hi: np.ndarray, tol: float, n0: int = 8, max_rounds: int = 40
+                    ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Sample a batch of parametric curves so every chord is within ``tol``.
 
     Parameters
@@ -59,7 +62,8 @@ def adaptive_sample(f, lo, hi, tol: float, n0: int = 8, max_rounds: int = 40):
     return [(t[cuts[k]:cuts[k + 1]], xy[cuts[k]:cuts[k + 1]]) for k in range(B)]
 
 
-def segment_intersections(A: np.ndarray, B: np.ndarray, chunk: int = 256):
+def segment_intersections(A: np.ndarray, B: np.ndarray, chunk: int = 256
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """All crossings of polyline ``A`` (n, 2) with polyline ``B`` (m, 2).
 
     Consecutive segments of ``A`` are tested in chunks against the segments of
@@ -97,10 +101,11 @@ def segment_intersections(A: np.ndarray, B: np.ndarray, chunk: int = 256):
     if not out[0]:
         e = np.zeros(0, dtype=int)
         return e, e, np.zeros(0), np.zeros(0)
-    return tuple(np.concatenate(v) for v in out)
+    i, j, ta, tb = (np.concatenate(v) for v in out)
+    return i, j, ta, tb
 
 
-def remove_loops(xy: np.ndarray, *extra: np.ndarray):
+def remove_loops(xy: np.ndarray, *extra: np.ndarray) -> tuple:
     """Cut the loops out of an open polyline (e.g. the swallowtail of an undercut).
 
     Wherever segment ``i`` crosses a later, non-adjacent segment ``j``, the
@@ -154,7 +159,7 @@ def polygon_area(xy: np.ndarray) -> float:
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
-def region_area(outlines, holes) -> float:
+def region_area(outlines: Iterable[np.ndarray], holes: Iterable[np.ndarray]) -> float:
     """Area of a region: its outlines' areas less its holes' (orientation ignored)."""
     return sum(abs(polygon_area(c)) for c in outlines) - sum(abs(polygon_area(c)) for c in holes)
 

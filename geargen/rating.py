@@ -23,24 +23,27 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 #: class -> {"F": ((N_static, factor), (N_knee, 1.0)), "H": ...} (see the module docstring).
-SN_CURVES = {
+SN_CURVES: dict[str, dict[str, SNCurve]] = {
     "through-hardened": {"F": ((1e4, 2.5), (3e6, 1.0)), "H": ((1e5, 1.6), (5e7, 1.0))},
     "case-hardened": {"F": ((1e3, 2.5), (3e6, 1.0)), "H": ((1e5, 1.6), (5e7, 1.0))},
     "plastic": {"F": ((1e4, 2.0), (1e7, 1.0)), "H": ((1e4, 2.0), (1e7, 1.0))},
 }
+#: An S-N curve: ((N_static, static factor), (N_knee, 1.0)).
+SNCurve = tuple[tuple[float, float], tuple[float, float]]
 #: ISO 6336-3 mean stress ratio M giving Y_M = 0.7 at R = -1.
 MEAN_STRESS_RATIO = 0.4
 
 
-def sn_exponent(curve) -> float:
+def sn_exponent(curve: SNCurve) -> float:
     """k of N = N_k (sigma_lim / sigma)^k on the sloped part."""
     (Ns, fs), (Nk, _) = curve
     return math.log(Nk / Ns) / math.log(fs)
 
 
-def cycles_to_failure(stress, limit, curve) -> np.ndarray:
+def cycles_to_failure(stress: ArrayLike, limit: float | np.ndarray, curve: SNCurve) -> np.ndarray:
     """N(sigma) of the S-N curve at endurance limit ``limit`` (inf below it, 1 above static)."""
     (Ns, fs), (Nk, _) = curve
     s = np.asarray(stress, float)
@@ -50,12 +53,13 @@ def cycles_to_failure(stress, limit, curve) -> np.ndarray:
     return np.where(s >= fs * limit, 1.0, N)
 
 
-def miner_damage(stress, cycles, limit, curve) -> np.ndarray:
+def miner_damage(stress: ArrayLike, cycles: ArrayLike, limit: float | np.ndarray, curve: SNCurve
+                 ) -> np.ndarray:
     """D = sum over the last axis of n_i / N(sigma_i)."""
     return np.sum(np.asarray(cycles, float) / cycles_to_failure(stress, limit, curve), axis=-1)
 
 
-def mean_stress_factor(ratio, M: float = MEAN_STRESS_RATIO) -> np.ndarray:
+def mean_stress_factor(ratio: ArrayLike, M: float = MEAN_STRESS_RATIO) -> np.ndarray:
     """Y_M for a stress ratio ``ratio`` = R in [-1, 0] (ISO 6336-3)."""
     R = np.clip(np.asarray(ratio, float), -1.0, 0.0)
     return 1.0 / (1.0 - R * (1.0 - M) / (1.0 + M))
@@ -144,7 +148,7 @@ def tooth_life(spectrum: ToothSpectrum, *, sigma_Flim: float, sigma_Hlim: float,
                      damage_bending=dF, damage_contact=dH, cycles_per_hour=cycles_per_hour)
 
 
-def reversal_ranges(angle_deg, torque) -> tuple[tuple[float, float], ...]:
+def reversal_ranges(angle_deg: ArrayLike, torque: ArrayLike) -> tuple[tuple[float, float], ...]:
     """Runs (from, to, deg) of samples whose torque has the sign opposite to the cycle's
     dominant one (by time), on a periodic sampling: where the teeth change flanks through
     the backlash.  Empty if the sign never changes."""

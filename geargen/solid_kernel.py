@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import functools
 from importlib import metadata
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:                   # the annotations' names; at run time see __getattr__
     from manifold3d import CrossSection as Section, Manifold as Solid
@@ -69,7 +70,7 @@ def _section_builders():
     }
 
 
-def section(rings, fill: str = "positive") -> Section:
+def section(rings: Iterable[ArrayLike], fill: str = "positive") -> Section:
     """The region of closed ``rings`` ((n, 2) arrays, first vertex not repeated) by ``fill``.
 
     ``positive``: filled where the winding number is > 0; ``non_zero``: where it is
@@ -82,13 +83,13 @@ def section(rings, fill: str = "positive") -> Section:
     return build([np.asarray(r, dtype=float) for r in rings])
 
 
-def union_sections(sections) -> Section:
+def union_sections(sections: Iterable[Section]) -> Section:
     """The union of plane regions."""
     m3d = _engine()
     return m3d.CrossSection.batch_boolean(list(sections), m3d.OpType.Add)
 
 
-def hull_sections(sections) -> Section:
+def hull_sections(sections: Iterable[Section]) -> Section:
     """The convex hull of plane regions."""
     return _engine().CrossSection.batch_hull(list(sections))
 
@@ -127,7 +128,7 @@ def extrude(region: Section, height: float, z0: float = 0.0) -> Solid:
     return region.extrude(height).translate((0.0, 0.0, z0))
 
 
-def union_solids(solids) -> Solid:
+def union_solids(solids: Iterable[Solid]) -> Solid:
     """The union of solids (one call, whatever their number)."""
     solids = list(solids)
     if len(solids) == 1:
@@ -176,5 +177,5 @@ def min_gap(a: Solid, b: Solid, search_length: float) -> float:
     return float(a.min_gap(b, search_length))
 
 
-def is_solid(obj) -> bool:
+def is_solid(obj: object) -> bool:
     return isinstance(obj, _engine().Manifold)

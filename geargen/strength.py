@@ -28,8 +28,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from geargen.materials import Material
 
 #: Lewis form factor Y, 20 deg full depth (Shigley Table 14-2): teeth -> Y.
 LEWIS_TABLE = ((12, 0.245), (13, 0.261), (14, 0.277), (15, 0.290), (16, 0.296), (17, 0.303),
@@ -40,7 +45,7 @@ LEWIS_TABLE = ((12, 0.245), (13, 0.261), (14, 0.277), (15, 0.290), (16, 0.296), 
 LEWIS_RACK = 0.485
 
 
-def lewis_form_factor(z) -> np.ndarray:
+def lewis_form_factor(z: ArrayLike) -> np.ndarray:
     """Y(z) for 20 deg full-depth teeth; interpolated in 1/z (the rack is 1/z = 0).
 
     Below 12 teeth (outside the table) the value at 12 is returned; callers flag it.
@@ -54,12 +59,14 @@ def lewis_form_factor(z) -> np.ndarray:
     return np.interp(np.minimum(inv, 1.0 / 12), x, y)
 
 
-def lewis_root_stress(F_t, face, module, z_eq, application_factor: float = 1.0) -> np.ndarray:
+def lewis_root_stress(F_t: ArrayLike, face: float, module: float, z_eq: ArrayLike,
+                      application_factor: float = 1.0) -> np.ndarray:
     """sigma_F = K_A F_t / (b m Y(z_eq)) (MPa; N, mm)."""
     return application_factor * np.asarray(F_t, float) / (face * module * lewis_form_factor(z_eq))
 
 
-def hertz_contact_stress(F_n, face, rho1, rho2, E1, nu1, E2, nu2,
+def hertz_contact_stress(F_n: ArrayLike, face: float, rho1: ArrayLike, rho2: ArrayLike, E1: float,
+                         nu1: float, E2: float | np.ndarray, nu2: float | np.ndarray,
                          application_factor: float = 1.0) -> np.ndarray:
     """Hertz line contact of two cylinders of radii rho1, rho2 (mm; negative = concave)."""
     compliance = (1 - nu1 ** 2) / E1 + (1 - nu2 ** 2) / E2
@@ -68,7 +75,8 @@ def hertz_contact_stress(F_n, face, rho1, rho2, E1, nu1, E2, nu2,
                    / (math.pi * face * compliance))
 
 
-def iso_contact_stress_circular(F_t, face, d1, u, pressure_angle, E1, nu1, E2, nu2) -> float:
+def iso_contact_stress_circular(F_t: float, face: float, d1: float, u: float, pressure_angle: float,
+                                E1: float, nu1: float, E2: float, nu2: float) -> float:
     """ISO 6336-2 nominal contact stress sigma_H0 of a spur pair (no profile shift)."""
     ZH = math.sqrt(2.0 / (math.cos(pressure_angle) ** 2 * math.tan(pressure_angle)))
     ZE = math.sqrt(1.0 / (math.pi * ((1 - nu1 ** 2) / E1 + (1 - nu2 ** 2) / E2)))
@@ -153,9 +161,11 @@ class GearRating:
 
 
 def rate_gear(name: str, contacts: Contacts, *, teeth: int, module: float, face: float,
-              pressure_angle: float, material, target_safety: float = 1.0,
+              pressure_angle: float, material: Material, target_safety: float = 1.0,
               application_factor: float = 1.0) -> GearRating:
     """Root and contact stress at every contact of one gear (material: geargen.materials.Material)."""
+    if material.sigma_Flim is None or material.sigma_Hlim is None:
+        raise ValueError(f"{material.name}: not rated for gears (no sigma_Flim, sigma_Hlim)")
     c = contacts
     z_eq = 2.0 * c.rho / module
     F_t = c.F_n * math.cos(pressure_angle)

@@ -36,12 +36,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from geargen import tolerances as tol
 from geargen.gears import GearPair, build_pair
-from geargen.mesh import Pose, verify_mesh
+from geargen.mesh import MeshVerification, Pose, verify_mesh
 from geargen.pitch import sun_pitch_curve
 from geargen.teeth import GearProfile, RackCutter
 from geargen.transmission import TWO_PI, TransmissionLaw, second_branch_chi
@@ -138,12 +139,12 @@ class PlanterTrain:
 
 
 def train_pose(law: TransmissionLaw, a: float, psi_a: float, chi: float,
-               origin=(0.0, 0.0)) -> TrainPose:
+               origin: tuple[float, float] = (0.0, 0.0)) -> TrainPose:
     """World poses of the five bodies at idler angle ``chi`` (see module doc)."""
     chi = float(chi)
     phi = float(law.phi(np.array([chi]))[0])
     chi2 = float(second_branch_chi(law, np.array([chi]))[0])
-    omega = law.omega
+    omega = float(law.omega)                        # (one law: a number)
     beta1 = float(law.beta(np.array([chi]))[0])
     beta2 = float(law.beta(np.array([chi2]))[0])
     th = psi_a + phi
@@ -160,7 +161,9 @@ def train_pose(law: TransmissionLaw, a: float, psi_a: float, chi: float,
 
 
 def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PER_PITCH,
-                 profiles: dict | None = None, mapper=None):
+                 profiles: dict[str, GearProfile] | None = None,
+                 mapper: Callable[[Callable, Sequence], Iterable] | None = None
+                 ) -> tuple[MeshVerification, ...]:
     """All four meshes through a full turn, outlines placed at their world poses.
 
     ``profiles`` (gear name -> GearProfile), when given, replaces the train's own
@@ -191,7 +194,8 @@ def verify_train(train: PlanterTrain, poses_per_pitch: int = tol.VERIFY_POSES_PE
 
 
 def build_train(law: TransmissionLaw, center_distance: float, cutter: RackCutter, psi_a: float,
-                teeth: int | None = None, size_mode: str = "keep-center", origin=(0.0, 0.0),
+                teeth: int | None = None, size_mode: str = "keep-center",
+                origin: tuple[float, float] = (0.0, 0.0),
                 tolerance: float = tol.CHORDAL_TOLERANCE, verify: bool = True,
                 poses_per_pitch: int = tol.VERIFY_POSES_PER_PITCH) -> PlanterTrain:
     """Size, cut and (optionally) verify the five-gear train.

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 TWO_PI = 2.0 * math.pi
 
@@ -30,7 +31,7 @@ def within_turn(chi: np.ndarray) -> np.ndarray:
     return np.subtract(chi, turns, out=turns)
 
 
-def second_branch_chi(law: "TransmissionLaw", chi) -> np.ndarray:
+def second_branch_chi(law: "TransmissionLaw", chi: ArrayLike) -> np.ndarray:
     """Branch-2 idler state chi2 when branch 1 is at ``chi``: Phi(chi2) = Phi(chi) + pi.
 
     The second idler meshes the sun on the opposite side, half a carrier turn on.
@@ -57,7 +58,7 @@ class TransmissionLaw:
             chi = np.broadcast_to(chi, (self.batch,) + chi.shape)
         return chi
 
-    def derivative(self, chi, order: int = 0) -> np.ndarray:
+    def derivative(self, chi: ArrayLike, order: int = 0) -> np.ndarray:
         """Phi (order 0) or its ``order``-th derivative at ``chi``.
 
         Parameters
@@ -82,7 +83,8 @@ class TransmissionLaw:
             return 1.0 + g
         return g
 
-    def derivatives(self, chi, orders=(0, 1, 2, 3)) -> tuple[np.ndarray, ...]:
+    def derivatives(self, chi: ArrayLike, orders: tuple[int, ...] = (0, 1, 2, 3)
+                    ) -> tuple[np.ndarray, ...]:
         """Several orders at once (the spline law finds its intervals only once)."""
         chi = np.asarray(chi, dtype=float)
         # mod before broadcasting: a batch shares one grid of (M,) angles
@@ -95,16 +97,16 @@ class TransmissionLaw:
     def _deviations(self, c, orders):
         return tuple(self._deviation(c, k) for k in orders)
 
-    def phi(self, chi) -> np.ndarray:
+    def phi(self, chi: ArrayLike) -> np.ndarray:
         """Sun angle Phi(chi) (rad), quasi-periodically extended."""
         return self.derivative(chi, 0)
 
-    def ratio(self, chi) -> np.ndarray:
+    def ratio(self, chi: ArrayLike) -> np.ndarray:
         """Ratio i(chi) = phi'(chi): sun speed over idler speed."""
         return self.derivative(chi, 1)
 
     @property
-    def omega(self):
+    def omega(self) -> float | np.ndarray:
         """omega = Phi(pi), the sun's turn while the idler makes half a turn.
 
         A float, or shape ``(N,)`` for a batch.
@@ -112,13 +114,13 @@ class TransmissionLaw:
         value = self.phi(np.array([math.pi]))[..., 0]
         return value if self.batch is not None else float(value)
 
-    def beta(self, chi) -> np.ndarray:
+    def beta(self, chi: ArrayLike) -> np.ndarray:
         """Planet turn relative to the carrier: beta(chi) = Phi(chi + pi) - omega."""
         chi = self._prepare(chi)
         return self.phi(chi + math.pi) - np.asarray(self.omega)[..., None] \
             if self.batch is not None else self.phi(chi + math.pi) - self.omega
 
-    def inverse(self, phi, iterations: int = 60) -> np.ndarray:
+    def inverse(self, phi: ArrayLike, iterations: int = 60) -> np.ndarray:
         """chi with Phi(chi) = phi, by safeguarded Newton steps (Phi is increasing).
 
         ``phi`` has the shape :meth:`derivative` returns; requires a valid law.
@@ -141,7 +143,7 @@ class TransmissionLaw:
             chi = chi_new
         return chi + laps * TWO_PI
 
-    def min_ratio(self, samples: int = 2048):
+    def min_ratio(self, samples: int = 2048) -> float | np.ndarray:
         """Smallest ratio over a turn (shape ``(N,)`` for a batch)."""
         chi = np.linspace(0.0, TWO_PI, samples, endpoint=False)
         return self.ratio(chi).min(axis=-1)
@@ -249,17 +251,17 @@ class PeriodicSplineLaw(TransmissionLaw):
         self._row_start = (np.arange(N) * K)[:, None]             # flat index of a row's piece 0
 
     @classmethod
-    def from_table(cls, chi, phi) -> "PeriodicSplineLaw":
+    def from_table(cls, chi: ArrayLike, phi: ArrayLike) -> "PeriodicSplineLaw":
         """A sampled law from a table of (chi, phi) over one turn (rad).
 
         The table is shifted so its first pair is (0, 0); pairs at the end of the
         turn (chi >= 2 pi) are dropped, as the closure supplies them.
         """
-        chi = np.asarray(chi, dtype=float)
-        phi = np.asarray(phi, dtype=float)
-        chi, phi = chi - chi[0], phi - phi[0]
-        keep = (chi > 0) & (chi < TWO_PI - 1e-12)
-        return cls(chi[keep], phi[keep])
+        c = np.asarray(chi, dtype=float)
+        p = np.asarray(phi, dtype=float)
+        c, p = c - c[0], p - p[0]
+        keep = (c > 0) & (c < TWO_PI - 1e-12)
+        return cls(c[keep], p[keep])
 
     def _deviation(self, c, order):
         return self._deviations(c, (order,))[0]

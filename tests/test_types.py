@@ -68,10 +68,6 @@ def _unannotated(path: Path) -> list[str]:
 #: Checked modules whose public functions are not all annotated yet (each still has one
 #: missing: the list only shrinks).
 NOT_YET_ANNOTATED = {
-    "geargen/arcs.py", "geargen/compare.py", "geargen/config.py", "geargen/gears.py",
-    "geargen/materials.py", "geargen/mesh.py", "geargen/pitch.py", "geargen/planar.py",
-    "geargen/polyline.py", "geargen/rating.py", "geargen/solid_kernel.py", "geargen/strength.py",
-    "geargen/train.py", "geargen/transmission.py",
     "linkage/cam_laws.py", "linkage/distributor.py", "linkage/duckbill.py",
     "linkage/duckbill_cam.py", "linkage/duckbill_drive.py", "linkage/duckbill_events.py",
     "linkage/duckbill_forces.py", "linkage/duckbill_jaws.py", "linkage/duckbill_spring.py",
