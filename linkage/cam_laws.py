@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 TWO_PI = 2.0 * math.pi
 LAWS = ("cycloidal", "3-4-5", "modified-sine")
@@ -75,7 +76,7 @@ def _modified_sine(u):
 _FUNCS = {"cycloidal": _cycloidal, "3-4-5": _poly345, "modified-sine": _modified_sine}
 
 
-def motion_law(name: str, u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def motion_law(name: str, u: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(s, s', s'', s''')`` of the normalised rise ``name`` at ``u`` (clipped to [0, 1])."""
     if name not in _FUNCS:
         raise ValueError(f"unknown motion law {name!r} (one of {', '.join(LAWS)})")
@@ -120,7 +121,7 @@ class CamProgram:
     def fall(self) -> float:
         return self.return_end - self.return_start
 
-    def evaluate(self, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, theta: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Displacement and its first three derivatives in the cam angle ``theta`` (rad).
 
         Dwells return exactly ``0`` or ``lift`` with zero derivatives.

@@ -165,7 +165,7 @@ def _soil_spans(polys, soil_x_shift, soil_y, line_only: bool = False):
     return lo, hi
 
 
-def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling,
+def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling: Seedling,
                         key: str = "planter.duckbill") -> float:
     """The jaw angle (rad) the pot needs; ConfigError naming ``seedling.*`` and the beak's
     key when the closed beak cannot hold the pot or the open jaws cannot pass it."""
@@ -194,7 +194,8 @@ def check_pot_fits_beak(spec: DuckbillSpec, case: PlanterCase, seedling,
     return needed
 
 
-def duckbill_drive(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase, jaws, pivot,
+def duckbill_drive(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase, jaws: JawGeometry,
+                   pivot: tuple[float, float],
                    alpha_c: float, jaw_open: float, key: str = "planter.duckbill") -> DuckbillDrive:
     """The drive (linkage.duckbill_drive) carrying the follower's swing to jaws opening
     ``jaw_open`` rad, for the lever at ``pivot`` closed at ``alpha_c``."""
@@ -205,7 +206,7 @@ def duckbill_drive(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
 
 
 def design_duckbill(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
-                    key: str = "planter.duckbill", seedling=None,
+                    key: str = "planter.duckbill", seedling: Seedling | None = None,
                     sense: int | None = None, with_hole: bool = True) -> DuckbillDesign:
     """Timing, jaw angle, cam and checks for one planter design.
 

@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import rotate
 from linkage.cam_laws import CamProgram
@@ -29,18 +30,18 @@ class CamGeometry:
     roller_radius: float
     alpha_closed: float
 
-    def follower(self, gamma):
+    def follower(self, gamma: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(alpha, alpha', alpha'') of the lever at cam angles ``gamma``."""
         s, v, a, _ = self.program.evaluate(gamma)
         return self.alpha_closed - s, -v, -a
 
-    def roller_centre(self, alpha) -> np.ndarray:
+    def roller_centre(self, alpha: ArrayLike) -> np.ndarray:
         """Roller centre in the plate frame, (..., 2)."""
         alpha = np.asarray(alpha, float)
         return np.stack([self.pivot[0] + self.lever * np.cos(alpha),
                          self.pivot[1] + self.lever * np.sin(alpha)], axis=-1)
 
-    def pitch(self, gamma):
+    def pitch(self, gamma: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pitch curve point, first and second derivative in the cam frame, each (M, 2)."""
         gamma = np.asarray(gamma, float)
         al, d1, d2 = self.follower(gamma)
@@ -51,14 +52,15 @@ class CamGeometry:
         Cpp = self.lever * (d2[:, None] * Ju - (d1 ** 2)[:, None] * u)
         J = lambda v: np.stack([-v[:, 1], v[:, 0]], axis=-1)     # noqa: E731
         # Q = R(-g) C:  Q' = R(-g)(C' - J C),  Q'' = R(-g)(C'' - 2 J C' - C)
-        return tuple(rotate(v, -gamma) for v in (C, Cp - J(C), Cpp - 2.0 * J(Cp) - C))
+        Q, Qp, Qpp = (rotate(v, -gamma) for v in (C, Cp - J(C), Cpp - 2.0 * J(Cp) - C))
+        return Q, Qp, Qpp
 
-    def profile(self, gamma) -> np.ndarray:
+    def profile(self, gamma: ArrayLike) -> np.ndarray:
         """Cam profile (roller-radius inner offset of the pitch curve), cam frame, (M, 2)."""
         Q, Qp, _ = self.pitch(gamma)
         return Q - self.roller_radius * _outward(Qp)
 
-    def pressure_angle(self, gamma) -> np.ndarray:
+    def pressure_angle(self, gamma: ArrayLike) -> np.ndarray:
         """From the law's derivative: tan mu = |l alpha' - l - P.u| / |(J P).u| (rad)."""
         al, d1, _ = self.follower(gamma)
         u = np.stack([np.cos(al), np.sin(al)], axis=-1)
@@ -67,7 +69,7 @@ class CamGeometry:
         across = u @ np.array([-P[1], P[0]])
         return np.arctan2(np.abs(along), np.abs(across))
 
-    def pitch_curvature(self, gamma) -> np.ndarray:
+    def pitch_curvature(self, gamma: ArrayLike) -> np.ndarray:
         """Signed curvature of the pitch curve (1/mm), positive where convex."""
         _, Qp, Qpp = self.pitch(gamma)
         cross = Qp[:, 0] * Qpp[:, 1] - Qp[:, 1] * Qpp[:, 0]
@@ -89,7 +91,7 @@ def follower_pivot(spec: DuckbillSpec) -> tuple[tuple[float, float], float]:
     return pivot, closed_lever_angle(pivot, spec.lever_length, spec.base_radius)
 
 
-def closed_lever_angle(pivot, lever: float, base_radius: float) -> float:
+def closed_lever_angle(pivot: tuple[float, float], lever: float, base_radius: float) -> float:
     """alpha_c in (0, pi) placing the roller centre on the base circle; NaN if it cannot."""
     d = math.hypot(*pivot)
     c = (base_radius ** 2 - d ** 2 - lever ** 2) / (2.0 * d * lever)

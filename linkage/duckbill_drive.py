@@ -37,8 +37,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from geargen.config import ConfigError
+from geargen.config import ConfigError, Table
 
 
 @dataclass(frozen=True)
@@ -66,7 +67,8 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def loop_derivatives(w, X1, X2, Z1, Z2):
+def loop_derivatives(w: np.ndarray, X1: np.ndarray, X2: np.ndarray, Z1: np.ndarray, Z2: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
     """d out/d in and d2 out/d in2 of |Z(out) - X(in)| = L (w = Z - X; 1, 2: derivatives)."""
     fx = -2.0 * _dot(w, X1)
     fy = 2.0 * _dot(w, Z1)
@@ -79,7 +81,7 @@ def loop_derivatives(w, X1, X2, Z1, Z2):
     return d1, d2
 
 
-def fold_angle(r, c) -> np.ndarray:
+def fold_angle(r: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Transmission angle (rad, in [0, pi/2]) between a link's radius ``r`` and its coupler ``c``."""
     cosang = np.abs(_dot(r, c)) / (np.linalg.norm(r, axis=-1) * np.linalg.norm(c, axis=-1))
     return np.arccos(np.clip(cosang, 0.0, 1.0))
@@ -119,13 +121,13 @@ class DuckbillDrive:
         return _u(self.beak_rot + 0.5 * math.pi)
 
     # ---- rod loop: lever angle -> yoke position y (beak frame, rod pin)
-    def horn_pin(self, alpha):
+    def horn_pin(self, alpha: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """A (..., 2) and its first and second alpha-derivatives, arm frame."""
         th = np.asarray(alpha, float) + self.horn_offset
         u = _u(th)
         return np.asarray(self.pivot) + self.r1 * u, self.r1 * _J(u), -self.r1 * u
 
-    def yoke(self, alpha):
+    def yoke(self, alpha: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(y, dy/dalpha, d2y/dalpha2) of the rod pin along the beak axis."""
         A, A1, A2 = self.horn_pin(alpha)
         d = A - np.asarray(self.tip)
@@ -137,21 +139,21 @@ class DuckbillDrive:
         y1, y2 = loop_derivatives(S - A, A1, A2, ey, np.zeros_like(S))
         return y, y1, y2
 
-    def rod_pin(self, y) -> np.ndarray:
+    def rod_pin(self, y: ArrayLike) -> np.ndarray:
         """S (..., 2), arm frame."""
         return np.asarray(self.tip) + np.asarray(y, float)[..., None] * self.ey
 
     # ---- jaw loop: yoke position -> jaw angle
-    def jaw_horn_pin(self, delta):
+    def jaw_horn_pin(self, delta: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Hp (..., 2) of the left jaw, beak frame, and its delta-derivatives."""
         u = _u(self.phi0 + np.asarray(delta, float))
         return np.asarray(self.hinge) + self.r2 * u, self.r2 * _J(u), -self.r2 * u
 
-    def link_pin(self, y) -> np.ndarray:
+    def link_pin(self, y: ArrayLike) -> np.ndarray:
         y = np.asarray(y, float)
         return np.stack([np.full(y.shape, self.b), y - self.c], axis=-1)
 
-    def jaw_of_yoke(self, y):
+    def jaw_of_yoke(self, y: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(delta, d delta/dy, d2 delta/dy2) of the left jaw (the right one turns -delta)."""
         Y = self.link_pin(y)
         d = Y - np.asarray(self.hinge)
@@ -168,19 +170,19 @@ class DuckbillDrive:
         return delta, d1, d2
 
     # ---- the whole drive
-    def jaw_angle(self, alpha):
+    def jaw_angle(self, alpha: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(delta, d delta/d alpha, d2 delta/d alpha2) at lever angles ``alpha``."""
         y, y1, y2 = self.yoke(alpha)
         dl, dy1, dy2 = self.jaw_of_yoke(y)
         with np.errstate(invalid="ignore"):                    # inf at a dead point
             return dl, dy1 * y1, dy2 * y1 ** 2 + dy1 * y2
 
-    def jaw_of_swing(self, s):
+    def jaw_of_swing(self, s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Jaw angle at follower swing s (= alpha_closed - alpha) and d delta/ds."""
         dl, d1, _ = self.jaw_angle(self.alpha_closed - np.asarray(s, float))
         return dl, -d1
 
-    def transmission_angles(self, alpha) -> dict:
+    def transmission_angles(self, alpha: ArrayLike) -> dict[str, np.ndarray]:
         """Transmission angle (rad) at each of the drive's four pin joints."""
         A, _, _ = self.horn_pin(alpha)
         y, _, _ = self.yoke(alpha)
@@ -206,8 +208,9 @@ FAULTS = {1: "the follower horn (jaw_ratio x jaw_horn) reaches past the yoke",
           3: "the drive's jaw loop folds before it opens the jaws to the jaw angle"}
 
 
-def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: float, tip,
-                  beak_rot, hinge, jaw_open: float) -> tuple[DuckbillDrive, np.ndarray]:
+def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot: tuple[float, float],
+                  alpha_closed: float, tip: ArrayLike, beak_rot: ArrayLike,
+                  hinge: tuple[float, float], jaw_open: float) -> tuple[DuckbillDrive, np.ndarray]:
     """The drive of each of N beaks (``tip`` (N, 2), ``beak_rot`` (N,)) for one follower at
     ``pivot`` and jaws hinged at ``hinge`` opening ``jaw_open``, and (N,) whether it can be
     built (:data:`FAULTS`: 0 where it can): a DuckbillDrive whose per-beak fields are (N, 1)
@@ -269,8 +272,9 @@ def design_drives(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: flo
     return _with(drv, swing_open=swing[:, None]), fault
 
 
-def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot, alpha_closed: float, tip,
-                 beak_rot: float, hinge, jaw_open: float, pin_diameter: float,
+def design_drive(spec: DriveSpec, *, jaw_ratio: float, pivot: tuple[float, float],
+                 alpha_closed: float, tip: tuple[float, float], beak_rot: float,
+                 hinge: tuple[float, float], jaw_open: float, pin_diameter: float,
                  key: str = "planter.duckbill.drive") -> DuckbillDrive:
     """The drive for a follower at ``pivot`` and jaws hinged at ``hinge`` opening
     ``jaw_open`` (:func:`design_drives` for one beak, its swing refined by brentq).
@@ -369,7 +373,7 @@ def drive_report(d: DuckbillDrive, samples: int = 401) -> dict:
     return {k: float(v) if np.ndim(v) == 0 else v for k, v in out.items()}
 
 
-def drive_spec_from_table(t) -> DriveSpec:
+def drive_spec_from_table(t: Table) -> DriveSpec:
     """Read ``[planter.duckbill.drive]`` (``t`` a geargen.config.Table)."""
     D = DriveSpec()
     spec = DriveSpec(

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -61,7 +62,7 @@ def _rising_crossing(f, level: float) -> float:
 
 
 def open_beak_bottom(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry,
-                     delta: float):
+                     delta: float) -> Callable[[float], float]:
     """chi -> lowest y of both jaws opened by ``delta`` (the open beak leaving the soil)."""
     def f(chi):
         chi = np.atleast_1d(chi)

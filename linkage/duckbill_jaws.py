@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from linkage.duckbill_config import DuckbillSpec
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose
+from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, PlanterPose, planter_pose
 
 
 @dataclass(frozen=True)
@@ -39,7 +41,7 @@ class JawGeometry:
         y0 = self.thickness / math.sin(a)
         return np.array([[0.0, y0], [(self.length - y0) * math.tan(a), self.length]])
 
-    def open_left(self, pts: np.ndarray, delta) -> np.ndarray:
+    def open_left(self, pts: np.ndarray, delta: ArrayLike) -> np.ndarray:
         """Left-jaw points (n, 2) turned by ``delta`` (...) about the hinge -> (..., n, 2)."""
         delta = np.asarray(delta, float)[..., None]
         h = np.asarray(self.hinge)
@@ -48,11 +50,11 @@ class JawGeometry:
         return np.stack([h[0] + c * d[:, 0] - s * d[:, 1], h[1] + s * d[:, 0] + c * d[:, 1]],
                         axis=-1)
 
-    def tip_gap(self, delta) -> np.ndarray:
+    def tip_gap(self, delta: ArrayLike) -> np.ndarray:
         """Distance between the two jaws' tip points (mm)."""
         return 2.0 * self.open_left(np.zeros((1, 2)), delta)[..., 0, 0]
 
-    def clear_opening(self, delta) -> np.ndarray:
+    def clear_opening(self, delta: ArrayLike) -> np.ndarray:
         """Narrowest passage between the inner faces (mm): the width the pot must pass.
 
         The inner faces are straight and mirror images, so the narrowest place
@@ -62,7 +64,8 @@ class JawGeometry:
         return 2.0 * np.maximum(x.min(axis=-1), 0.0)
 
 
-def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float, opening=None) -> float:
+def jaw_angle_needed(jaws: JawGeometry, gap: float, max_angle: float,
+                     opening: Callable[[np.ndarray], np.ndarray] | None = None) -> float:
     """Smallest jaw angle (rad) with ``opening(delta)`` (default: the clear opening over the
     whole inner faces) >= ``gap``; NaN if not within max_angle."""
     from scipy.optimize import brentq  # here: the validator imports the module
@@ -87,7 +90,7 @@ def jaw_geometry(spec: DuckbillSpec, case: PlanterCase) -> JawGeometry:
     return JawGeometry(width=b.width, length=b.length, hinge=(e, H), thickness=spec.sheet_thickness)
 
 
-def beak_frame(design: PlanterDesign, case: PlanterCase, arm_angle) -> tuple[np.ndarray, np.ndarray]:
+def beak_frame(design: PlanterDesign, case: PlanterCase, arm_angle: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Unit vectors (..., 2) of the beak frame's x and y axes in the machine frame."""
     axis_angle = np.asarray(arm_angle) - math.radians(design.psi_b) + math.radians(case.beak.attitude)
     a = np.stack([np.cos(axis_angle), np.sin(axis_angle)], axis=-1)      # arm -> tip
@@ -96,8 +99,10 @@ def beak_frame(design: PlanterDesign, case: PlanterCase, arm_angle) -> tuple[np.
     return ex, ey
 
 
-def jaw_polygons(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry, chi, delta):
-    """Left and right jaw outlines (M, 3, 2) in the machine frame at idler angles ``chi``."""
+def jaw_polygons(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry, chi: ArrayLike,
+                 delta: ArrayLike) -> tuple[np.ndarray, np.ndarray, PlanterPose]:
+    """Left and right jaw outlines (M, 3, 2) in the machine frame at idler angles ``chi``, and
+    the planter pose there."""
     pose = planter_pose(DesignBatch.of(design), case.planting_point, np.atleast_1d(chi))
     tip = pose.tip[0]
     ex, ey = beak_frame(design, case, pose.arm_angle[0])

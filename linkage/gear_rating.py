@@ -19,12 +19,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from geargen.planar import cross2
 from geargen.rating import ToothLife, ToothSpectrum, reversal_ranges, tooth_life
 from geargen.strength import Contacts, GearRating, rate_gear
+
+if TYPE_CHECKING:
+    from geargen.gears import GearPair
+    from geargen.materials import Material
+    from linkage.planter_loads import PlanterLoads
 
 
 def _side(curve, param, phase, pitch, teeth):
@@ -99,7 +105,8 @@ def _hours(h: float) -> str:
     return "infinite (below the endurance limits)" if not math.isfinite(h) else f"{h:.4g} h"
 
 
-def planter_gear_ratings(loads, pair, materials: dict, *, face: float, pressure_angle: float,
+def planter_gear_ratings(loads: PlanterLoads, pair: GearPair, materials: dict[str, Material], *,
+                         face: float, pressure_angle: float,
                          application_factor: float = 1.0, target_safety: float = 1.0,
                          design_hours: float = 2000.0) -> tuple:
     """GearAssessment of "sun", "planet" and "idler" (materials: role -> Material).
@@ -156,7 +163,7 @@ def planter_gear_ratings(loads, pair, materials: dict, *, face: float, pressure_
         # the two planets (idlers) are one part: rate one of them, its mesh(es) of branch 1
         branch = [i for i, r in enumerate(rows) if role == "sun" or r[7].endswith("1")]
         spectrum = _spectrum(rating, rows, n, branch, z)
-        life = tooth_life(spectrum, sigma_Flim=mat.sigma_Flim, sigma_Hlim=mat.sigma_Hlim,
+        life = tooth_life(spectrum, sigma_Flim=rating.sigma_Flim, sigma_Hlim=rating.sigma_Hlim,
                           life_class=mat.life_class or "through-hardened",
                           cycles_per_hour=cycles_per_hour)
         rev = tuple(r for r in reversals[role] if role == "sun" or r[0].endswith("1"))

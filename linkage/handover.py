@@ -21,12 +21,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.config import ConfigError
 from linkage.machine import GRAVITY
-from linkage.planter import DesignBatch, beak_corners, planter_pose
+from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, beak_corners, planter_pose
 
 
 def fall_time(drop_height_mm: float, gravity: float = GRAVITY) -> float:
@@ -34,7 +36,7 @@ def fall_time(drop_height_mm: float, gravity: float = GRAVITY) -> float:
     return math.sqrt(2.0 * drop_height_mm * 1e-3 / gravity)
 
 
-def beak_opening(design, case, Phi) -> np.ndarray:
+def beak_opening(design: PlanterDesign, case: PlanterCase, Phi: ArrayLike) -> np.ndarray:
     """Centre of the beak's opening (rear of the wedge) of beak 1 at carrier turns Phi (rad), (K, 2)."""
     law = design.law()
     batch = DesignBatch.of(design)
@@ -44,7 +46,7 @@ def beak_opening(design, case, Phi) -> np.ndarray:
     return 0.5 * (tri[:, 1] + tri[:, 2])
 
 
-def receiving_turn(design, receive_target: int = 3) -> float:
+def receiving_turn(design: PlanterDesign, receive_target: int = 3) -> float:
     """Carrier turn Phi (rad) from target 1 at which beak 1 reaches ``receive_target``."""
     law = design.law()
     return float(law.phi(np.array([math.radians(design.chi[receive_target - 2])]))[0])
@@ -60,7 +62,8 @@ class Placement:
     drop_height: float
 
 
-def place_picker(G_throw, receive_point, drop_height: float) -> Placement:
+def place_picker(G_throw: Sequence[float], receive_point: Sequence[float], drop_height: float
+                 ) -> Placement:
     """Translate the picker (D at its origin) so G_throw is ``drop_height`` above ``receive_point``."""
     drop = (float(receive_point[0]), float(receive_point[1]) + drop_height)
     D = (drop[0] - float(G_throw[0]), drop[1] - float(G_throw[1]))
@@ -68,7 +71,8 @@ def place_picker(G_throw, receive_point, drop_height: float) -> Placement:
                      drop_point=drop, picker_origin=D, drop_height=drop_height)
 
 
-def placed_at(placement: Placement, picker_D, tolerance: float, aim: str) -> Placement:
+def placed_at(placement: Placement, picker_D: Sequence[float] | None, tolerance: float, aim: str
+              ) -> Placement:
     """``placement`` with the picker's D where ``[machine] picker_D`` fixes it (None: as
     designed), after checking that D puts the claws within ``tolerance`` (mm) of their
     throw point; ``aim`` says where that point is, for the error."""
@@ -117,8 +121,9 @@ def _outside_interval(start: float, end: float, lo: float, hi: float) -> float:
     return (end - start) - inside
 
 
-def arrival_check(design, case, carrier_rpm: float, drop_height: float, *, window: float = 0.05,
-                  capture_radius: float | None = None, closed=None, receive_target: int = 3,
+def arrival_check(design: PlanterDesign, case: PlanterCase, carrier_rpm: float, drop_height: float,
+                  *, window: float = 0.05, capture_radius: float | None = None,
+                  closed: tuple[float, float] | None = None, receive_target: int = 3,
                   samples: int = 41, gravity: float = GRAVITY) -> ArrivalCheck:
     """Check the beak against the seedling's arrival at the receiving target.
 
@@ -149,7 +154,7 @@ def arrival_check(design, case, carrier_rpm: float, drop_height: float, *, windo
                         closed_miss=closed_miss)
 
 
-def carrier_turn_at(crank_turn_deg, *, ratio: float, arrival_turn: float, fall_time_s: float,
+def carrier_turn_at(crank_turn_deg: ArrayLike, *, ratio: float, arrival_turn: float, fall_time_s: float,
                     carrier_rpm: float) -> np.ndarray:
     """Carrier turn (deg) when the crank has turned ``crank_turn_deg`` from the throw.
 

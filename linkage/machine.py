@@ -17,8 +17,12 @@ chain reports what the design gives.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from geargen.config import ConfigError, Table
+
+if TYPE_CHECKING:
+    from linkage.seedling_config import Seedling
 
 #: plants/min: rounding allowed when the picker's rate is compared with the planter's.
 RATE_SLACK = 1e-9
@@ -81,7 +85,7 @@ class MachineConfig:
     distributor_phase: float = 0.0
 
 
-def machine_config_from_table(t: Table, seedling=None) -> MachineConfig:
+def machine_config_from_table(t: Table, seedling: Seedling | None = None) -> MachineConfig:
     """Read and validate ``[machine]`` (pass ``Table(data, "machine")``); the seedling's mass
     defaults to the pot of ``[seedling]``."""
     d = MachineConfig(forward_speed=0.0,

@@ -13,11 +13,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import perp
 from linkage.machine import GRAVITY
 from linkage.planar_dynamics import MM, PlanarMotion, bodies_load_powers
-from linkage.picker import picker_kinematics
+from linkage.picker import PickerDesign, PickerMotion, picker_kinematics
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,7 @@ class PickerLoads:
     motions: dict = field(repr=False, default_factory=dict)
 
 
-def picker_motions(design, mo) -> dict:
+def picker_motions(design: PickerDesign, mo: PickerMotion) -> dict[str, PlanarMotion]:
     """Planar motions of the picker's moving parts (assembly frames) from a PickerMotion."""
     K = mo.delta1.size
     zero = np.zeros((K, 2))
@@ -64,14 +65,15 @@ def picker_motions(design, mo) -> dict:
             "picker.block": body(mo.F, zero, zero, mo.delta6, mo.omega6, mo.eps6)}
 
 
-def seedling_carried(design, t) -> np.ndarray:
+def seedling_carried(design: PickerDesign, t: ArrayLike) -> np.ndarray:
     """1 where the claws hold seedlings: from the pick to the throw (t from the throw, s)."""
     tc = np.mod(np.asarray(t, float), design.period)
     return (tc >= design.pick_time - 1e-12).astype(float)
 
 
-def picker_loads(design, inertia: dict, *, samples: int = 720, seedling_mass: float = 0.03,
-                 gravity: float = GRAVITY, crank_angles=None) -> PickerLoads:
+def picker_loads(design: PickerDesign, inertia: dict, *, samples: int = 720,
+                 seedling_mass: float = 0.03, gravity: float = GRAVITY,
+                 crank_angles: ArrayLike | None = None) -> PickerLoads:
     """Crank torque and load powers over a crank turn (virtual work), seedlings from pick to throw."""
     sgn = 1.0 if design.omega1 > 0 else -1.0
     if crank_angles is None:

@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import cross2, perp, rotate
 from linkage.machine import GRAVITY
@@ -62,7 +64,7 @@ class PlanarMotion:
     omega: np.ndarray       # (K,) rad/s
     alpha: np.ndarray       # (K,) rad/s^2
 
-    def point(self, local_mm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def point(self, local_mm: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity, acceleration (SI) of a point fixed in the body (mm, body frame)."""
         rel = rotate(np.asarray(local_mm, float) * MM, self.angle)
         normal = perp(rel)
@@ -75,7 +77,8 @@ class PlanarMotion:
 cross = cross2          # z component of a x b for (..., 2) arrays
 
 
-def body_load_powers(body: BodyInertia, motion: PlanarMotion, gravity: float = GRAVITY):
+def body_load_powers(body: BodyInertia, motion: PlanarMotion, gravity: float = GRAVITY
+                     ) -> tuple[np.ndarray, np.ndarray]:
     """(inertia power, weight power) of one body (W, arrays (K,))."""
     _, v, a = motion.point(body.centroid)
     inertia = body.mass * np.einsum("ij,ij->i", a, v) + body.inertia * motion.alpha * motion.omega
@@ -93,7 +96,8 @@ def bodies_load_powers(inertia: dict, motions: dict, gravity: float = GRAVITY) -
                 body_load_powers(body, motions[name], gravity)
     return powers
 
-def moment_demand(bodies, motions, about, gravity: float = GRAVITY):
+def moment_demand(bodies: Sequence[BodyInertia], motions: Sequence[PlanarMotion], about: np.ndarray,
+                  gravity: float = GRAVITY) -> float | np.ndarray:
     """Moment (N m) the joints must supply about the moving point ``about`` (K, 2) m.
 
     sum (I alpha + (G - about) x m a_G) - sum (G - about) x m g: the net external
@@ -109,7 +113,8 @@ def moment_demand(bodies, motions, about, gravity: float = GRAVITY):
     return total
 
 
-def mesh_force(torque, P, O, t, pressure_angle: float):
+def mesh_force(torque: np.ndarray, P: np.ndarray, O: np.ndarray, t: np.ndarray,
+               pressure_angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Normal tooth force on a gear (centre O) needing ``torque`` about O from its mate at P.
 
     Parameters
@@ -137,7 +142,8 @@ def mesh_force(torque, P, O, t, pressure_angle: float):
     return F_n, F_n[:, None] * d, np.where(use_plus, 1.0, -1.0)
 
 
-def moving_in(parent: PlanarMotion, rel, rel1, rel2, r, r1, r2, speed: float) -> PlanarMotion:
+def moving_in(parent: PlanarMotion, rel: np.ndarray, rel1: np.ndarray, rel2: np.ndarray,
+              r: np.ndarray, r1: np.ndarray, r2: np.ndarray, speed: float) -> PlanarMotion:
     """A body moving in ``parent``: its angle there ``rel`` and origin ``r`` (m, parent
     frame), with their first and second derivatives with respect to the carrier turn."""
     R, Rd, Rdd = (rotate(v, parent.angle) for v in (r, r1, r2))

@@ -22,11 +22,16 @@ machine cannot work (MISSED with its figure and limit):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from geargen.config import Table
 from geargen.verdict import Verdict
+
+if TYPE_CHECKING:
+    from linkage.planter import PlanterCase
+    from linkage.planter_evaluation import PlanterMetrics
 
 
 @dataclass(frozen=True)
@@ -66,7 +71,8 @@ class BoundRow:
                 "ok": self.ok, **({"why": self.why} if not self.ok else {})}
 
 
-def bound_rows(case, bounds: PlanterBounds, metrics, k: int = 0) -> list[BoundRow]:
+def bound_rows(case: PlanterCase, bounds: PlanterBounds, metrics: PlanterMetrics, k: int = 0
+               ) -> list[BoundRow]:
     """Every objective of ``case`` against its bound, for design ``k`` of ``metrics``
     (:class:`linkage.planter_evaluation.PlanterMetrics`); constraints have their own limits."""
     rows = []
@@ -82,12 +88,12 @@ def bound_rows(case, bounds: PlanterBounds, metrics, k: int = 0) -> list[BoundRo
                              e, dev, ok, "" if ok else
                              f"target {r.target} deviation {e:.1f} mm > bound {dev_src}",
                              f"planter.bound.target_{r.target}"))
-    for j, r in enumerate(case.coincidences):
-        if r.role != "objective":
+    for j, pair in enumerate(case.coincidences):
+        if pair.role != "objective":
             continue
         e = float(metrics.coincidence_errors[k, j])
         ok = bool(np.isfinite(e) and e <= dev)
-        a, b = r.targets
+        a, b = pair.targets
         rows.append(BoundRow(f"targets {a} and {b} within {dev:g} mm of each other", e, dev, ok,
                              "" if ok else f"targets {a} and {b} {e:.1f} mm apart > bound {dev_src}",
                              f"planter.bound.targets_{a}_{b}"))

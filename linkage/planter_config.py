@@ -54,7 +54,7 @@ def planter_design_from_table(t: Table) -> PlanterDesign:
     return design
 
 
-def check_ratio_positive(law: PeriodicSplineLaw, key: str, value) -> None:
+def check_ratio_positive(law: PeriodicSplineLaw, key: str, value: object) -> None:
     """Refuse a law whose ratio phi'(chi) is not positive over the whole turn."""
     chi = np.linspace(0.0, 2.0 * math.pi, RATIO_SAMPLES, endpoint=False)
     ratio = law.ratio(chi)

@@ -40,15 +40,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import convex_signed_distance
 from geargen.verdict import Verdict
 from linkage.cam_laws import TWO_PI
-from linkage.duckbill_jaws import beak_frame, jaw_polygons
-from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement,
-                             planter_pose, soil_frame)
+from linkage.duckbill_jaws import JawGeometry, beak_frame, jaw_polygons
+from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, PlanterPose,
+                             ReleaseRequirement, planter_pose, soil_frame)
+from linkage.seedling_config import Seedling
+
+if TYPE_CHECKING:
+    from geargen.transmission import TransmissionLaw
+    from linkage.duckbill import DuckbillDesign
 
 #: deg of idler turn: a release this little before target 1 still counts as at it (the
 #: synthesis plans a release at target 1 1e-4 rad = 0.0057 deg early, where the tip is
@@ -63,7 +70,7 @@ BOTTOM_SAMPLES = 1441
 
 
 # --------------------------------------------------------------------------- jaws and pot
-def pot_rest_height(jaws, seedling) -> float:
+def pot_rest_height(jaws: JawGeometry, seedling: Seedling) -> float:
     """Height of the pot's bottom above the tip (mm) where the closed wedge's inner width
     (inner faces a sheet thickness inside the outer edges) equals the bottom diameter."""
     a = jaws.half_angle
@@ -79,7 +86,8 @@ def _inner_face(jaws, slit: float) -> np.ndarray:
     return np.array([[g, a[1] + g * (b[1] - a[1]) / (b[0] - a[0])], b])
 
 
-def release_opening(jaws, rest_height: float, delta, slit: float = 0.0) -> np.ndarray:
+def release_opening(jaws: JawGeometry, rest_height: float, delta: ArrayLike, slit: float = 0.0
+                    ) -> np.ndarray:
     """Clear opening (mm) between the inner faces below ``rest_height``, jaws at ``delta``.
 
     The opened left inner face is a straight segment; its part below the rest height
@@ -95,7 +103,7 @@ def release_opening(jaws, rest_height: float, delta, slit: float = 0.0) -> np.nd
     return 2.0 * np.maximum(np.minimum(x0, x_rest), 0.0)
 
 
-def jaw_opening(duckbill, law, chi) -> np.ndarray:
+def jaw_opening(duckbill: DuckbillDesign, law: TransmissionLaw, chi: ArrayLike) -> np.ndarray:
     """Jaw angle delta (rad) at idler angles ``chi``: the cam at beta(chi) through the drive
     (``duckbill.drive``, linkage.duckbill_drive)."""
     chi = np.asarray(chi, float)
@@ -103,14 +111,14 @@ def jaw_opening(duckbill, law, chi) -> np.ndarray:
     return np.asarray(delta, float).reshape(chi.shape)
 
 
-def pot_outline(seedling, landing) -> np.ndarray:
+def pot_outline(seedling: Seedling, landing: Sequence[float] | np.ndarray) -> np.ndarray:
     """Axial section of the upright pot, bottom centre at ``landing``: (4, 2), counter-clockwise."""
     x, y = float(landing[0]), float(landing[1])
     rb, rt, h = 0.5 * seedling.bottom_diameter, 0.5 * seedling.top_diameter, seedling.height
     return np.array([[x - rb, y], [x + rb, y], [x + rt, y + h], [x - rt, y + h]])
 
 
-def face_sheet(jaws, slit: float = 0.0) -> np.ndarray:
+def face_sheet(jaws: JawGeometry, slit: float = 0.0) -> np.ndarray:
     """Left jaw's face sheet in the beak frame (4, 2): tip, rear outer, rear inner, inner tip,
     cut at the slit as the part is (the side flanges lie beyond the pot across the row)."""
     inner = _inner_face(jaws, slit)
@@ -119,16 +127,17 @@ def face_sheet(jaws, slit: float = 0.0) -> np.ndarray:
                      inner[1], inner[0]])
 
 
-def jaw_faces(design: PlanterDesign, case: PlanterCase, jaws, chi, delta, soil: bool = True,
-              pose=None, slit: float = 0.0):
+def jaw_faces(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry, chi: ArrayLike,
+              delta: ArrayLike, soil: bool = True, pose: PlanterPose | None = None,
+              slit: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Left and right face sheets (K, 4, 2) at idler angles ``chi`` (K,), jaws at ``delta``."""
-    chi = np.atleast_1d(np.asarray(chi, float))
-    pose = pose if pose is not None else planter_pose(DesignBatch.of(design), case.planting_point, chi)
+    chis = np.atleast_1d(np.asarray(chi, float))
+    pose = pose if pose is not None else planter_pose(DesignBatch.of(design), case.planting_point, chis)
     ex, ey = beak_frame(design, case, pose.arm_angle[0])
     tip = pose.tip[0]
     if soil:
         tip = soil_frame(tip, pose.Phi[0], case.S0, case.travel_direction)
-    left = jaws.open_left(face_sheet(jaws, slit), np.broadcast_to(delta, chi.shape))
+    left = jaws.open_left(face_sheet(jaws, slit), np.broadcast_to(delta, chis.shape))
     out = []
     for q in (left, left * np.array([-1.0, 1.0])):
         out.append(tip[:, None, :] + q[..., :1] * ex[:, None, :] + q[..., 1:] * ey[:, None, :])
@@ -220,8 +229,8 @@ def _in_soil_bottom(design, case, law) -> tuple[float, float]:
     return (float(r.x), float(r.fun)) if r.fun < y[k] else (float(chi[k]), float(y[k]))
 
 
-def tip_soil_velocity(design: PlanterDesign, case: PlanterCase, chi, sign: int,
-                      forward_speed: float, law=None) -> np.ndarray:
+def tip_soil_velocity(design: PlanterDesign, case: PlanterCase, chi: ArrayLike, sign: int,
+                      forward_speed: float, law: TransmissionLaw | None = None) -> np.ndarray:
     """Tip velocity over the soil (mm/s), (K, 2), at idler angles ``chi`` (K,).
 
     d/dt of R(chi) + S0 Phi d / 2 pi with |dPhi/dt| = 2 pi v / S0 and dchi/dt of
@@ -229,11 +238,11 @@ def tip_soil_velocity(design: PlanterDesign, case: PlanterCase, chi, sign: int,
     dR/dchi = L1 J u(carrier) Phi' + L2 J u(arm) (Phi' - beta').
     """
     law = law if law is not None else design.law()
-    chi = np.atleast_1d(np.asarray(chi, float))
+    chis = np.atleast_1d(np.asarray(chi, float))
     batch = DesignBatch.of(design)
-    pose = planter_pose(batch, case.planting_point, chi, law)
-    i = law.ratio(chi)
-    di_beta = law.ratio(chi + math.pi)
+    pose = planter_pose(batch, case.planting_point, chis, law)
+    i = law.ratio(chis)
+    di_beta = law.ratio(chis + math.pi)
     carrier = batch.psi_a[0] + pose.Phi[0]
     arm = pose.arm_angle[0]
     J = lambda a: np.stack([-np.sin(a), np.cos(a)], axis=-1)       # noqa: E731
@@ -259,7 +268,8 @@ def _first_crossing(f, lo: float, hi: float, n: int) -> float:
     return brentq(g, t[k - 1], t[k], xtol=1e-12)
 
 
-def planting_process(design: PlanterDesign, case: PlanterCase, duckbill, seedling, *,
+def planting_process(design: PlanterDesign, case: PlanterCase, duckbill: DuckbillDesign,
+                     seedling: Seedling, *,
                      forward_speed: float | None = None) -> PlantingProcess:
     """The planting process of ``design`` with ``duckbill`` for ``seedling`` (SPEC §1c).
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Callable, Iterable
 
 from geargen.config import ConfigError
 from linkage.duckbill import design_duckbill
@@ -89,7 +90,8 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
 
 
 def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesign],
-                sampled: SampledRelease, map_fn=map) -> tuple[ReleaseCheck, ...]:
+                sampled: SampledRelease, map_fn: Callable[..., Iterable] = map
+                ) -> tuple[ReleaseCheck, ...]:
     """The exact check of each design in the carrier sense its sampled release kept,
     released where that planned, and in the other sense where that fails: the passing
     one (else the first) is kept.  ``map_fn(fn, items)``: how the designs are spread
@@ -107,7 +109,7 @@ def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesig
     return tuple(map_fn(one, range(len(designs))))
 
 
-def least_missing(checks) -> list[tuple[str, float | None]]:
+def least_missing(checks: Iterable[ReleaseCheck]) -> list[tuple[str, float | None]]:
     """What the design that misses least misses (fewest failing checks, then the smallest
     sum of misses; a check without a figure counts as large), each with by how much."""
     misses = [c.misses() for c in checks]

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.config import ConfigError, Table
 
@@ -39,7 +40,7 @@ class Seedling:
     plant_height: float = 100.0
     canopy_diameter: float = 20.0
 
-    def width_at(self, z):
+    def width_at(self, z: ArrayLike) -> np.ndarray:
         """Pot width (mm) at height ``z`` above its bottom (linear taper, clipped to the pot)."""
         f = np.clip(np.asarray(z, float) / self.height, 0.0, 1.0)
         return self.bottom_diameter + (self.top_diameter - self.bottom_diameter) * f

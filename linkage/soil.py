@@ -44,6 +44,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import perp
 
@@ -111,7 +112,7 @@ class SoilParams:
         """c_a, N/mm^2."""
         return self.adhesion_ratio * self.c
 
-    def bearing_pressure(self, depth) -> np.ndarray:
+    def bearing_pressure(self, depth: ArrayLike) -> np.ndarray:
         """q(z) = c N_c + gamma z N_q (MPa) at depth z (mm)."""
         return self.c * self.N_c + self.gamma * np.asarray(depth, float) * self.N_q
 
@@ -141,20 +142,20 @@ def calibrate_cone_index(base: SoilParams, cone_index: float, name: str | None =
     return replace(base, cohesion=c * 1e3, name=name or f"{base.name}, cone index {cone_index:g} MPa")
 
 
-def regularised(u, creep_speed: float) -> np.ndarray:
+def regularised(u: ArrayLike, creep_speed: float) -> np.ndarray:
     """s(u) = u / sqrt(u^2 + v_e^2): the sign of u, smoothed within the creep speed."""
     u = np.asarray(u, float)
     return u / np.sqrt(u * u + creep_speed ** 2)
 
 
-def passive_force(soil: SoilParams, depth, width) -> np.ndarray:
+def passive_force(soil: SoilParams, depth: ArrayLike, width: float | np.ndarray) -> np.ndarray:
     """Rankine passive force on a vertical face ``width`` wide reaching ``depth`` (N; mm):
     b (gamma d^2 K_p / 2 + 2 c d sqrt(K_p))."""
     d = np.maximum(np.asarray(depth, float), 0.0)
     return width * (0.5 * soil.gamma * d * d * soil.K_p + 2.0 * soil.c * d * math.sqrt(soil.K_p))
 
 
-def jaw_face_pressure(soil: SoilParams, depth, opening_speed) -> np.ndarray:
+def jaw_face_pressure(soil: SoilParams, depth: ArrayLike, opening_speed: ArrayLike) -> np.ndarray:
     """Earth pressure (N/mm^2) on a jaw's buried outer face at ``depth`` (mm below the soil
     line) moving outward into the soil at ``opening_speed`` (mm/s; <= 0: closing or still).
 
@@ -170,7 +171,8 @@ def jaw_face_pressure(soil: SoilParams, depth, opening_speed) -> np.ndarray:
     return np.where(z > 0, rest + s * rise, 0.0)
 
 
-def jaw_opening_force(soil: SoilParams, depth, width, opening_speed) -> np.ndarray:
+def jaw_opening_force(soil: SoilParams, depth: ArrayLike, width: float | np.ndarray,
+                      opening_speed: ArrayLike) -> np.ndarray:
     """Soil's resultant on one vertical jaw face ``width`` across the row, wetted down to
     ``depth`` (mm), opening at ``opening_speed`` (mm/s): :func:`jaw_face_pressure`
     integrated over the depth, N (>= 0, normal to the face, pushing it closed):
@@ -192,7 +194,7 @@ class WettedArea:
     width_across: np.ndarray    # extent of the wetted part across the axis
 
 
-def wetted_area(polygon, soil_y: float, axis) -> WettedArea:
+def wetted_area(polygon: np.ndarray, soil_y: float, axis: np.ndarray) -> WettedArea:
     """The wetted part of polygons (K, N, 2) (mm, any orientation) below y = soil_y.
 
     Area and first moments by Green's theorem over each edge's wetted sub-segment, with
@@ -246,7 +248,8 @@ class SoilForce:
     wetted: WettedArea
 
 
-def beak_soil_force(soil: SoilParams, wet: WettedArea, axis, velocity, soil_y: float,
+def beak_soil_force(soil: SoilParams, wet: WettedArea, axis: np.ndarray, velocity: np.ndarray,
+                    soil_y: float,
                     width: float) -> SoilForce:
     """Soil force on a beak: ``wet`` its :func:`wetted_area` (the silhouette in the plane of
     motion, mm), unit ``axis`` (K, 2) toward the tip, ``velocity`` (K, 2) mm/s of the wetted

@@ -30,7 +30,7 @@ from linkage.soil import (CONE_INDEX_RANGE, PRESET_CONE_INDEX, SoilParams, calib
 ROUTES = ("cone_index", "bin_table", "cohesion")
 
 
-def read_soil_bin(path) -> np.ndarray:
+def read_soil_bin(path: str | Path) -> np.ndarray:
     """(N, 3) depth mm, speed mm/s, force N from a CSV (optional header line; ``#`` comments)."""
     path = Path(path)
     try:

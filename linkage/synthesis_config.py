@@ -7,6 +7,7 @@ whole parsed config file; errors name the dotted key.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Iterable
 
 from geargen.config import ConfigError, Table
 from linkage.planter import PlanterCase
@@ -112,7 +113,7 @@ def default_objectives(case: PlanterCase) -> tuple[str, ...]:
     return tuple(names)
 
 
-def check_objectives_have_requirements(names, case: PlanterCase) -> None:
+def check_objectives_have_requirements(names: Iterable[str], case: PlanterCase) -> None:
     """An objective that no requirement feeds would be a constant: refuse it."""
     needs = {"deviation": (case.positions + case.coincidences, "a position or coincide"),
              "swing": (case.swing_limits, "a swing"), "attitude": (case.attitudes, "an attitude"),

@@ -68,16 +68,10 @@ def _unannotated(path: Path) -> list[str]:
 #: Checked modules whose public functions are not all annotated yet (each still has one
 #: missing: the list only shrinks).
 NOT_YET_ANNOTATED = {
-    "linkage/cam_laws.py", "linkage/distributor.py", "linkage/duckbill.py",
-    "linkage/duckbill_cam.py", "linkage/duckbill_drive.py", "linkage/duckbill_events.py",
-    "linkage/duckbill_forces.py", "linkage/duckbill_jaws.py", "linkage/duckbill_spring.py",
-    "linkage/duckbill_timing.py", "linkage/gear_rating.py", "linkage/handover.py",
-    "linkage/machine.py", "linkage/picker_loads.py", "linkage/planar_dynamics.py",
-    "linkage/planter.py", "linkage/planter_bounds.py", "linkage/planter_clearance.py",
-    "linkage/planter_config.py", "linkage/planter_loads.py", "linkage/planter_motions.py",
-    "linkage/process.py", "linkage/release_check.py", "linkage/release_surrogate.py",
-    "linkage/seedling_config.py", "linkage/soil.py", "linkage/soil_config.py",
-    "linkage/synthesis.py", "linkage/synthesis_config.py", "linkage/synthesis_criteria.py",
+    "linkage/distributor.py", "linkage/duckbill_forces.py", "linkage/duckbill_spring.py",
+    "linkage/duckbill_timing.py", "linkage/planter.py", "linkage/planter_clearance.py",
+    "linkage/planter_loads.py", "linkage/planter_motions.py", "linkage/release_surrogate.py",
+    "linkage/synthesis.py", "linkage/synthesis_criteria.py",
 }
 
 
