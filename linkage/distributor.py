@@ -27,8 +27,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Callable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from linkage.machine import GRAVITY
 from linkage.seedling_config import Seedling
@@ -155,10 +157,10 @@ class Distributor:
     def rpm(self) -> float:
         return self.omega / 6.0
 
-    def cup_angle(self, cup, t) -> np.ndarray:
+    def cup_angle(self, cup: ArrayLike, t: ArrayLike) -> np.ndarray:
         return self.theta0 + self.pitch * np.asarray(cup) + self.omega * np.asarray(t, float)
 
-    def cup_xz(self, cup, t) -> np.ndarray:
+    def cup_xz(self, cup: ArrayLike, t: ArrayLike) -> np.ndarray:
         th = np.radians(self.cup_angle(cup, t))
         return np.stack([self.center[0] + self.radius * np.cos(th),
                          self.center[1] + self.radius * np.sin(th)], axis=-1)
@@ -176,7 +178,8 @@ def cup_count(pot: Seedling, cfg: DistributorConfig, claws: int) -> tuple[int, f
     return n, chord / (2 * math.sin(math.pi / n))
 
 
-def chute_times(drop: float, angle: float, length: float, friction: float, g: float = G_MM):
+def chute_times(drop: float, angle: float, length: float, friction: float, g: float = G_MM
+                ) -> tuple[float, float, float]:
     """(t_fall onto the chute, t_slide, speed along the chute at its end) for a fall of ``drop``
     mm onto a chute at ``angle`` deg, ``length`` mm long: the velocity along it is kept."""
     lam = math.radians(angle)
@@ -212,8 +215,10 @@ def _entry(cfg: DistributorConfig, pot: Seedling, drop: float, rise: float, run:
     return ang, length, t_fall, t0, t0 + t_half, t0 + t_floor, t0 + t_rim, t0 + t_clear
 
 
-def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive_point, beak_period,
-                       floor_min, throw_pot_bottom=None):
+def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z: ArrayLike, *,
+                       receive_point: Sequence[float], beak_period: float, floor_min: float,
+                       throw_pot_bottom: float | None = None
+                       ) -> tuple[Distributor, tuple[PotPath, ...]]:
     """The guide and distributor for claws at ``claw_z`` (z of each claw, mm) over a beak whose
     opening is at ``receive_point`` (x, y, z) every ``beak_period`` s.  ``floor_min``: lowest
     allowed y of the floor's underside; ``throw_pot_bottom``: the pots' bottoms at the throw
@@ -225,8 +230,8 @@ def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive
     Returns (Distributor, paths by claw).  Raises ValueError with the reason when the pots'
     bottoms at the throw are too low or a chute is not steep enough.
     """
-    claw_z = np.asarray(claw_z, float)
-    n = claw_z.size
+    zs = np.asarray(claw_z, float)
+    n = zs.size
     cups, R = cup_count(pot, cfg, n)
     p = 360.0 / cups
     omega = p / beak_period
@@ -248,7 +253,7 @@ def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive
     hole = rel + math.degrees(0.5 * cfg.hole_clearance / R)
     # funnels: claws by z order into consecutive cups centred opposite the hole (theta = 180);
     # the lowest z (largest theta) is the first to reach the hole.  Cup of rank r: -r.
-    order = np.argsort(claw_z, kind="stable")
+    order = np.argsort(zs, kind="stable")
     fill = 180.0 + ((n - 1) / 2.0 - np.arange(n)) * p    # cup angle at entry, by rank
     cup_of = (-np.arange(n)) % cups
     outlet_top = cup_top + cfg.outlet_gap + cfg.outlet_length
@@ -258,7 +263,7 @@ def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive
         xz = np.stack([center[0] + R * np.cos(np.radians(ang)),
                        center[1] + R * np.sin(np.radians(ang))], axis=1)
         x_claw = float(xz[:, 0].mean())
-        runs = np.hypot(xz[:, 0] - x_claw, xz[:, 1] - claw_z[order])
+        runs = np.hypot(xz[:, 0] - x_claw, xz[:, 1] - zs[order])
         # the back wall stands half a channel up-slope of the landing point: the funnel's
         # highest edge.  The longest chute at the least angle sets it (and so the throw
         # height); every shorter chute is raised, steeper, until its back wall's rim is as
@@ -295,7 +300,7 @@ def design_distributor(cfg: DistributorConfig, pot: Seedling, claw_z, *, receive
         t_rel = release_times(d, int(cup_of[r]), t_floor)
         ts = np.linspace(t_rim, t_clear, 33)
         off = np.hypot(*(d.cup_xz(int(cup_of[r]), ts) - xz[r]).T).max()
-        funnels.append(Funnel(claw=int(k), mouth=(x_claw, float(tops[r]), float(claw_z[k])),
+        funnels.append(Funnel(claw=int(k), mouth=(x_claw, float(tops[r]), float(zs[k])),
                               outlet=(float(xz[r, 0]), outlet_top, float(xz[r, 1])),
                               outlet_bottom=outlet_top - cfg.outlet_length, chute_angle=a,
                               chute_length=length))
@@ -315,8 +320,11 @@ def release_times(d: Distributor, cup: int, after: float) -> float:
     return after + ((d.release_angle - a) % 360.0) / d.omega
 
 
-def beak_margins(d: Distributor, paths, opening, carrier_turn, closed, width: float, depth: float,
-                 drift: float | np.ndarray = 0.0, iterations: int = 4):
+def beak_margins(d: Distributor, paths: Sequence[PotPath], opening: Callable[[np.ndarray], np.ndarray],
+                 carrier_turn: Callable[[np.ndarray], np.ndarray],
+                 closed: tuple[float, float] | None, width: float, depth: float,
+                 drift: float | np.ndarray = 0.0, iterations: int = 4
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each pot's capture by the beak, its carrier ``drift`` (deg, scalar or array) added.
 
     ``opening(Phi_deg)`` -> (..., 2) beak-1 opening centre; ``carrier_turn(t)`` -> carrier turn
@@ -357,13 +365,15 @@ def beak_margins(d: Distributor, paths, opening, carrier_turn, closed, width: fl
     return np.array(inplane), np.array(across), np.array(shut)
 
 
-def phase_budget(d: Distributor, paths, opening, carrier_turn, closed, width, depth,
+def phase_budget(d: Distributor, paths: Sequence[PotPath], opening: Callable[[np.ndarray], np.ndarray],
+                 carrier_turn: Callable[[np.ndarray], np.ndarray],
+                 closed: tuple[float, float] | None, width: float, depth: float,
                  reach: float = 60.0, step: float = 0.01) -> tuple[float, float]:
     """(lead, lag) carrier degrees the carrier may drift against the turntable (negative,
     positive) before any pot misses the open beak's opening or meets it open."""
     drift = np.arange(-reach, reach + step / 2, step)
     a, b, c = beak_margins(d, paths, opening, carrier_turn, closed, width, depth, drift)
-    ok = (a >= 0).all(axis=0) & (b >= 0).all(axis=0) & (c >= 0).all(axis=0)
+    ok = np.asarray((a >= 0).all(axis=0) & (b >= 0).all(axis=0) & (c >= 0).all(axis=0))
     i0 = int(np.argmin(np.abs(drift)))
     if not ok[i0]:
         return 0.0, 0.0
@@ -376,7 +386,8 @@ def phase_budget(d: Distributor, paths, opening, carrier_turn, closed, width, de
     return float(drift[lo]), float(drift[hi])
 
 
-def with_phase(d: Distributor, paths, phase: float, first_beak: float):
+def with_phase(d: Distributor, paths: Sequence[PotPath], phase: float, first_beak: float
+               ) -> tuple[Distributor, tuple[PotPath, ...]]:
     """The distributor with its turntable ``phase`` deg ahead of the design and each pot's
     path re-timed (release, beak, pass, cup margin); the carrier stays phased to the
     design's first arrival ``first_beak``."""
@@ -395,56 +406,58 @@ def with_phase(d: Distributor, paths, phase: float, first_beak: float):
     return d2, tuple(out)
 
 
-def pot_centre(d: Distributor, q: PotPath, tau, opening=None, ride: float = 0.5) -> np.ndarray:
+def pot_centre(d: Distributor, q: PotPath, tau: ArrayLike,
+               opening: Callable[[np.ndarray], np.ndarray] | None = None, ride: float = 0.5
+               ) -> np.ndarray:
     """Centre (x, y, z) of pot ``q`` at ``tau`` s after its throw, by the design's model (NaN
     where it is not between the claw and ``ride`` s in the beak); ``opening(tau)`` -> (K, 2)
     the opening of the beak that takes it (None: not shown in the beak)."""
-    tau = np.atleast_1d(np.asarray(tau, float))
+    taus = np.atleast_1d(np.asarray(tau, float))
     f = next(f for f in d.funnels if f.claw == q.claw)
     h2 = 0.5 * d.pot.height
-    out = np.full((tau.size, 3), np.nan)
+    out = np.full((taus.size, 3), np.nan)
     mouth, outlet = np.array(f.mouth, float), np.array(f.outlet, float)
     # falling onto the chute
-    m = (tau >= 0) & (tau < q.t_chute)
+    m = (taus >= 0) & (taus < q.t_chute)
     if m.any():
         out[m] = np.column_stack([np.full(m.sum(), mouth[0]),
-                                  d.throw_pot_bottom + h2 - 0.5 * G_MM * tau[m] ** 2,
+                                  d.throw_pot_bottom + h2 - 0.5 * G_MM * taus[m] ** 2,
                                   np.full(m.sum(), mouth[2])])
     # sliding down the chute
-    m = (tau >= q.t_chute) & (tau < q.t_outlet)
+    m = (taus >= q.t_chute) & (taus < q.t_outlet)
     if m.any():
         lam = math.radians(f.chute_angle)
         u = G_MM * q.t_chute * math.sin(lam)
         a = G_MM * (math.sin(lam) - d.cfg.friction * math.cos(lam))
-        s = u * (tau[m] - q.t_chute) + 0.5 * a * (tau[m] - q.t_chute) ** 2
+        s = u * (taus[m] - q.t_chute) + 0.5 * a * (taus[m] - q.t_chute) ** 2
         frac = np.clip(s / f.chute_length, 0.0, 1.0)[:, None]
         out[m] = mouth + frac * (outlet - mouth) + [0.0, h2, 0.0]
     # down the outlet into the cup (its bottom reaches the floor at t_floor)
-    m = (tau >= q.t_outlet) & (tau < q.t_floor)
+    m = (taus >= q.t_outlet) & (taus < q.t_floor)
     if m.any():
-        k = (tau[m] - q.t_outlet) / (q.t_floor - q.t_outlet)
+        k = (taus[m] - q.t_outlet) / (q.t_floor - q.t_outlet)
         y = outlet[1] + k * (d.floor_top - outlet[1])
         out[m] = np.column_stack([np.full(k.size, outlet[0]), y + h2, np.full(k.size, outlet[2])])
     # riding in its cup, behind the cup's centre
-    m = (tau >= q.t_floor) & (tau < q.t_release)
+    m = (taus >= q.t_floor) & (taus < q.t_release)
     if m.any():
-        th = np.radians(d.cup_angle(q.cup, tau[m])) - 0.5 * d.cfg.cup_clearance / d.radius
+        th = np.radians(d.cup_angle(q.cup, taus[m])) - 0.5 * d.cfg.cup_clearance / d.radius
         out[m] = np.column_stack([d.center[0] + d.radius * np.cos(th),
                                   np.full(th.size, d.floor_top + h2),
                                   d.center[1] + d.radius * np.sin(th)])
     # falling into the beak with the cup's tangential speed
-    m = (tau >= q.t_release) & (tau < q.t_beak)
+    m = (taus >= q.t_release) & (taus < q.t_beak)
     if m.any():
         a0 = math.radians(float(d.cup_angle(q.cup, q.t_release))) - \
             0.5 * d.cfg.cup_clearance / d.radius
         v = math.radians(d.omega) * d.radius
-        dt = tau[m] - q.t_release
+        dt = taus[m] - q.t_release
         out[m] = np.column_stack([d.center[0] + d.radius * math.cos(a0) - v * math.sin(a0) * dt,
                                   d.floor_top + h2 - 0.5 * G_MM * dt ** 2,
                                   d.center[1] + d.radius * math.sin(a0) + v * math.cos(a0) * dt])
     if opening is not None:
-        m = (tau >= q.t_beak) & (tau < q.t_beak + ride)
+        m = (taus >= q.t_beak) & (taus < q.t_beak + ride)
         if m.any():
-            o = opening(tau[m])
+            o = opening(taus[m])
             out[m] = np.column_stack([o[:, 0], o[:, 1] - h2, np.full(o.shape[0], d.receive_point[2])])
     return out

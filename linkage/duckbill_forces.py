@@ -9,14 +9,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import perp, rotate
 from linkage.planar_dynamics import MM, PlanarMotion, moving_in
 from linkage.planter_motions import carrier_rate, planter_motions
 from linkage.machine import GRAVITY
 from linkage.soil import SoilParams, jaw_face_pressure, soil_preset
+
+if TYPE_CHECKING:
+    from linkage.duckbill import DuckbillDesign
+    from linkage.planter import PlanterCase, PlanterDesign
 
 
 # ------------------------------------------------------------------- bodies moving on the arm
@@ -41,7 +47,7 @@ def _angle(w, w1, w2):
     return np.arctan2(w[..., 1], w[..., 0]), d1, d2
 
 
-def drive_masses(duck) -> dict:
+def drive_masses(duck: DuckbillDesign) -> dict:
     """Analytic mass properties (kg, mm, kg m^2 about the centroid) of the drive's bars:
     ``name -> (mass, centroid in the body frame (mm), inertia)``.  Flat bars of the drive's
     ``bar_width`` x ``bar_thickness``; the yoke a plate spanning its three pins."""
@@ -62,7 +68,7 @@ def drive_masses(duck) -> dict:
     return out
 
 
-def relative_poses(duck, alpha) -> dict:
+def relative_poses(duck: DuckbillDesign, alpha: ArrayLike) -> dict:
     """Every duckbill body's frame on the arm against the lever angle ``alpha`` (K,):
     the follower, roller and jaws as :func:`export.parts.duckbill.duckbill_transforms` poses
     them, and the drive's horn, rod, yoke, links and jaw horns."""
@@ -147,12 +153,12 @@ class DuckbillForces:
     rod_dir: np.ndarray | None = None    # (K, 2) unit rod axis A -> S, world
     rod_gain: np.ndarray | None = None   # rod_dir . dS/dalpha (m)
 
-    def contact_force(self, spring_torque, speed_factor: float = 1.0) -> np.ndarray:
+    def contact_force(self, spring_torque: ArrayLike, speed_factor: float = 1.0) -> np.ndarray:
         """Roller-cam normal force (N; negative: the roller would leave the cam)."""
         return (spring_torque + self.q_soil + self.q_gravity
                 + speed_factor ** 2 * self.q_inertia) / self.lever_arm
 
-    def jump_speed_factor(self, spring_torque) -> float:
+    def jump_speed_factor(self, spring_torque: ArrayLike) -> float:
         """Multiple of the design speed at which the contact force first reaches zero."""
         static = spring_torque + self.q_soil + self.q_gravity
         neg = self.q_inertia < 0
@@ -161,7 +167,8 @@ class DuckbillForces:
         return float(np.sqrt(np.min(static[neg] / -self.q_inertia[neg])))
 
 
-def jaw_soil(duck, case, arm: PlanarMotion, rp: dict, rate, soil: SoilParams,
+def jaw_soil(duck: DuckbillDesign, case: PlanterCase, arm: PlanarMotion, rp: dict,
+             rate: np.ndarray, soil: SoilParams,
              width_mm: float, points: int = 24) -> dict:
     """Soil pressure on each jaw's buried outer face: (resultant N, point m) per jaw, world.
 
@@ -228,7 +235,8 @@ def jaw_soil(duck, case, arm: PlanarMotion, rp: dict, rate, soil: SoilParams,
     return out
 
 
-def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Phi,
+def duckbill_forces(duck: DuckbillDesign, design: PlanterDesign, case: PlanterCase, inertia: dict,
+                    *, carrier_rpm: float, Phi: ArrayLike,
                     width_mm: float, soil: SoilParams | None = None, k: int = 1,
                     gravity: float = GRAVITY) -> DuckbillForces:
     """Generalised forces on branch ``k``'s follower over carrier turns ``Phi`` (design speed).
@@ -306,7 +314,8 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
                           rod_gain=np.einsum("ij,ij->i", rod_dir, dS))
 
 
-def law_gamma(duck, design, mo, k: int):
+def law_gamma(duck: DuckbillDesign, design: PlanterDesign, mo: dict[str, Any], k: int
+              ) -> np.ndarray:
     """Cam angle of branch ``k`` at the motions' samples."""
     law = design.law()
     chi = mo[f"_chi{k}"]

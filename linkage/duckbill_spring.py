@@ -40,13 +40,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import cross2, perp
 from geargen.verdict import Verdict
 from linkage.duckbill_forces import MM, DuckbillForces, duckbill_forces
 from linkage.machine import GRAVITY
+
+if TYPE_CHECKING:
+    from geargen.config import Table
+    from linkage.duckbill import DuckbillDesign
+    from linkage.planter import PlanterCase, PlanterDesign
+    from linkage.soil import SoilParams
 
 #: Music wire ASTM A228 / EN 10270-1 SH (Shigley Tables 10-4, 10-5).
 WIRE_A, WIRE_M, WIRE_E = 2211.0, 0.145, 196500.0       # MPa mm^m, -, MPa
@@ -66,7 +74,7 @@ class SpringSpec:
     fatigue_safety: float = 1.2          # Gerber factor of safety required
 
 
-def spring_spec_from_table(t) -> SpringSpec:
+def spring_spec_from_table(t: Table) -> SpringSpec:
     D = SpringSpec()
     spec = SpringSpec(
         wire_diameter=t.number("wire_diameter", None, lo=0.3, hi=8.0, unit="mm"),
@@ -127,11 +135,11 @@ class TorsionSpring:
         """Close-wound body length (mm): d (N_b + 1)."""
         return self.wire * (self.body_turns + 1.0)
 
-    def torque(self, swing) -> np.ndarray:
+    def torque(self, swing: ArrayLike) -> np.ndarray:
         """Closing torque (N mm) at follower swing ``swing`` (rad)."""
         return self.rate * (self.preload_angle + np.asarray(swing, float))
 
-    def stress(self, torque) -> np.ndarray:
+    def stress(self, torque: ArrayLike) -> np.ndarray:
         return coil_factor(self.index) * 32.0 * np.asarray(torque) / (math.pi * self.wire ** 3)
 
     @property
@@ -223,7 +231,8 @@ class SpringMargin:
 
 
 def spring_margin(forces: DuckbillForces, spring: TorsionSpring, spec: SpringSpec,
-                  hertz_factor=None, hertz_limit: float | None = None) -> SpringMargin:
+                  hertz_factor: np.ndarray | None = None, hertz_limit: float | None = None
+                  ) -> SpringMargin:
     """The margin of ``spring`` (designed for some soil) against ``forces`` (any soil): the
     contact-force minima and the jump speed the spring's checks judge, and with
     ``hertz_factor`` (K,) (MPa per sqrt(N), :attr:`DuckbillSpringResult.hertz_factor`) the
@@ -241,7 +250,8 @@ def spring_margin(forces: DuckbillForces, spring: TorsionSpring, spec: SpringSpe
 
 
 # ------------------------------------------------------------------------------- contact
-def hertz_line(force, length: float, r1: float, curvature2, E1: float, nu1: float, E2: float,
+def hertz_line(force: ArrayLike, length: float, r1: float, curvature2: ArrayLike, E1: float,
+               nu1: float, E2: float,
                nu2: float) -> np.ndarray:
     """Peak line-contact pressure (MPa) of a roller (radius r1 mm) on a surface of signed
     curvature ``curvature2`` (1/mm, convex positive), contact ``length`` mm, load N
@@ -252,7 +262,7 @@ def hertz_line(force, length: float, r1: float, curvature2, E1: float, nu1: floa
     return np.sqrt(load * E_star * inv_R / math.pi)
 
 
-def profile_curvature(pitch_curvature, roller_radius: float) -> np.ndarray:
+def profile_curvature(pitch_curvature: ArrayLike, roller_radius: float) -> np.ndarray:
     """Signed curvature (1/mm, convex positive) of the cam profile, the roller's inner offset
     of the pitch curve: radius rho - r where the pitch curve's radius is rho."""
     k = np.asarray(pitch_curvature, float)
@@ -322,7 +332,8 @@ class DuckbillSpringResult:
         return all(v.passed for v in self.checks)
 
 
-def pin_forces(f: DuckbillForces, contact, gravity: float = GRAVITY) -> dict:
+def pin_forces(f: DuckbillForces, contact: np.ndarray, gravity: float = GRAVITY
+               ) -> dict[str, np.ndarray]:
     """Force (N, magnitudes over the cycle) at each pin joint of the duckbill."""
     g = np.array([0.0, -gravity])
     out = {"roller axle": np.abs(contact)}
@@ -362,10 +373,11 @@ def pin_forces(f: DuckbillForces, contact, gravity: float = GRAVITY) -> dict:
     return out
 
 
-def analyse_duckbill_spring(duck, design, case, inertia: dict, *, carrier_rpm: float,
+def analyse_duckbill_spring(duck: DuckbillDesign, design: PlanterDesign, case: PlanterCase,
+                            inertia: dict, *, carrier_rpm: float,
                             spec: SpringSpec, width_mm: float, materials: dict,
                             contact_length: float, samples: int = 720,
-                            soil=None) -> DuckbillSpringResult:
+                            soil: SoilParams | None = None) -> DuckbillSpringResult:
     """Design the spring for ``duck`` at ``carrier_rpm`` and check the duckbill's forces.
 
     ``materials``: role -> geargen.materials.Material for "cam", "roller", "hinge_pin";
@@ -396,7 +408,7 @@ def analyse_duckbill_spring(duck, design, case, inertia: dict, *, carrier_rpm: f
         pin_diameter=duck.spec.pin_diameter, pin_shear_limit=pin_m.yield_strength / math.sqrt(3.0))
 
 
-def law_gamma_of(duck, design, Phi):
+def law_gamma_of(duck: DuckbillDesign, design: PlanterDesign, Phi: ArrayLike) -> np.ndarray:
     """Cam angle of branch 1 at carrier turns ``Phi``."""
     law = design.law()
     chi = law.inverse(np.asarray(Phi, float))

@@ -41,6 +41,7 @@ import math
 import pickle
 import threading
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -52,7 +53,12 @@ from linkage.duckbill_events import resolve_timing
 from linkage.duckbill_jaws import jaw_geometry
 from linkage.planter import sense_sign
 from geargen.verdict import Verdict
-from linkage.process import planting_process, process_checks
+from linkage.process import PlantingProcess, planting_process, process_checks
+
+if TYPE_CHECKING:
+    from linkage.duckbill import DuckbillDesign
+    from linkage.planter import PlanterCase, PlanterDesign
+    from linkage.seedling_config import Seedling
 
 SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
 #: Coarse grid (deg): open_start after target 1, rise length, jaw angle above the needed one.
@@ -161,8 +167,10 @@ def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
     return d, p, process_checks(p, case)
 
 
-def plan_planting(spec: DuckbillSpec, design, case, seedling, *, forward_speed=None,
-                  sense: int | None = None, key: str = "planter.duckbill"):
+def plan_planting(spec: DuckbillSpec, design: PlanterDesign, case: PlanterCase,
+                  seedling: Seedling, *, forward_speed: float | None = None,
+                  sense: int | None = None, key: str = "planter.duckbill"
+                  ) -> tuple[DuckbillDesign, PlantingProcess, tuple[Verdict, ...]]:
     """(DuckbillDesign, PlantingProcess, checks) for one design and carrier sense (module doc;
     a repeated question is answered from the process's last PLANS_KEPT answers)."""
     memo = pickle.dumps((spec, design, case, seedling, forward_speed, sense, key), protocol=5)

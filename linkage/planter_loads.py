@@ -33,8 +33,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import perp, rotate
 from linkage.duckbill_forces import duckbill_forces
@@ -42,7 +44,12 @@ from linkage.machine import GRAVITY
 from linkage.planar_dynamics import (MM, BodyInertia, body_load_powers, bodies_load_powers, cross,
                                      mesh_force, moment_demand)
 from linkage.planter_motions import carrier_rate, carrier_sense, planter_motions
-from linkage.soil import beak_silhouette, beak_soil_force, soil_preset, wetted_area
+from linkage.soil import SoilParams, beak_silhouette, beak_soil_force, soil_preset, wetted_area
+
+if TYPE_CHECKING:
+    from linkage.duckbill import DuckbillDesign
+    from linkage.duckbill_spring import TorsionSpring
+    from linkage.planter import PlanterCase, PlanterDesign
 
 
 @dataclass(frozen=True)
@@ -101,11 +108,12 @@ PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}", "follower{k
 IDLER_GROUP = ("idler{k}", "idler{k}_shaft")
 
 
-def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: int = 720,
-                  soil=None, beak_width: float = 45.0,
+def planter_loads(design: PlanterDesign, case: PlanterCase, inertia: dict, *, carrier_rpm: float,
+                  samples: int = 720, soil: SoilParams | None = None, beak_width: float = 45.0,
                   seedling_mass: float = 0.03, receive_target: int = 3,
                   pressure_angle: float = math.radians(20.0), gravity: float = GRAVITY,
-                  Phi=None, duckbill=None, spring=None) -> PlanterLoads:
+                  Phi: ArrayLike | None = None, duckbill: DuckbillDesign | None = None,
+                  spring: TorsionSpring | None = None) -> PlanterLoads:
     """Input torque, load powers and the four mesh forces of the planter over a carrier turn.
 
     Parameters

@@ -10,12 +10,17 @@ square.  Units: m, rad, s (design lengths in mm are converted).  Pure math: no I
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.planar import perp, rotate
 from linkage.planar_dynamics import MM, PlanarMotion, moving_in
-from linkage.planter import DesignBatch, PlanterCase, hinge_A0, sense_sign
+from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, hinge_A0, sense_sign
+
+if TYPE_CHECKING:
+    from linkage.duckbill import DuckbillDesign
 
 
 def carrier_sense(case: PlanterCase) -> int:
@@ -88,7 +93,8 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
     return out
 
 
-def planter_motions(design, case, Phi, speed: float, duckbill=None):
+def planter_motions(design: PlanterDesign, case: PlanterCase, Phi: ArrayLike, speed: float,
+                    duckbill: DuckbillDesign | None = None) -> dict[str, Any]:
     """Planar motions of the planter's moving parts (assembly frames) at carrier turns Phi,
     the carrier turning at ``speed`` = dPhi/dt (rad/s; negative when it turns cw,
     :func:`carrier_rate`).

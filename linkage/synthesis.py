@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any, Callable, Iterable, TextIO
 
 import numpy as np
+from numpy.typing import ArrayLike
 from pymoo.core.callback import Callback
 from pymoo.core.problem import Problem
 from pymoo.core.repair import Repair
@@ -134,7 +136,7 @@ class NearIdentitySampling(Sampling):
         return X
 
 
-def objectives_and_violations(pop) -> tuple[np.ndarray, np.ndarray]:
+def objectives_and_violations(pop: Any) -> tuple[np.ndarray, np.ndarray]:
     """F (P, n_obj) and CV (P,) of a pymoo population, read from its individuals directly
     (the same arrays as ``pop.get``, which looks each key up by name on every individual:
     0.44 against 0.18 ms for 400, on every generation's stall check)."""
@@ -150,7 +152,7 @@ class Progress(Callback):
         self.start = time.perf_counter()
         self.generations = 0
 
-    def notify(self, algorithm):
+    def notify(self, algorithm: Any) -> None:
         gen = algorithm.n_gen
         self.generations = gen
         if self.stream is None or (gen % self.every and gen != 1):
@@ -203,7 +205,7 @@ class StallTermination(Termination):
         return min(1.0, gen / self.n_max_gen)
 
 
-def make_algorithm(settings: SynthesisConfig, n: int, n_obj: int):
+def make_algorithm(settings: SynthesisConfig, n: int, n_obj: int) -> Any:
     """The configured pymoo algorithm, with the knot-aware sampling and repair."""
     common = dict(pop_size=settings.pop, sampling=NearIdentitySampling(n), repair=SortedKnots(n),
                   eliminate_duplicates=True)
@@ -252,7 +254,7 @@ class SynthesisResult:
     release_checks: tuple[ReleaseCheck, ...] | None = None   # the exact check, per design
 
     @property
-    def objective_names(self):
+    def objective_names(self) -> tuple[str, ...]:
         return self.problem.objective_names
 
     @property
@@ -311,7 +313,8 @@ def reevaluate(problem: PlanterProblem, X: np.ndarray
     return F, G, miss
 
 
-def exact_release_checks(problem: PlanterProblem, X: np.ndarray, map_fn=map
+def exact_release_checks(problem: PlanterProblem, X: np.ndarray,
+                         map_fn: Callable[..., Iterable] = map
                          ) -> tuple[ReleaseCheck, ...]:
     """The exact release check of each design (:func:`linkage.release_check.check_front`)."""
     with np.errstate(all="ignore"):
@@ -322,7 +325,7 @@ def exact_release_checks(problem: PlanterProblem, X: np.ndarray, map_fn=map
                        [design_from_vector(x, problem.n) for x in X], sampled, map_fn)
 
 
-def select_design(F_min: np.ndarray, weights=None) -> int:
+def select_design(F_min: np.ndarray, weights: ArrayLike | None = None) -> int:
     """Index of the knee point (or the best weighted compromise) of a front.
 
     Objectives are normalised to [0, 1] over the front; the knee is the point
@@ -338,8 +341,8 @@ def select_design(F_min: np.ndarray, weights=None) -> int:
 
 
 def run_synthesis(case: PlanterCase, n_knots: int, settings: SynthesisConfig,
-                  progress_stream=None, release: ReleasePlan | None = None,
-                  map_fn=map) -> SynthesisResult:
+                  progress_stream: TextIO | None = None, release: ReleasePlan | None = None,
+                  map_fn: Callable[..., Iterable] = map) -> SynthesisResult:
     """Run the GA; return the Pareto set and the chosen design.
 
     With a ``release`` plan the GA's constraints include the sampled release, every

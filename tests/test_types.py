@@ -68,10 +68,9 @@ def _unannotated(path: Path) -> list[str]:
 #: Checked modules whose public functions are not all annotated yet (each still has one
 #: missing: the list only shrinks).
 NOT_YET_ANNOTATED = {
-    "linkage/distributor.py", "linkage/duckbill_forces.py", "linkage/duckbill_spring.py",
-    "linkage/duckbill_timing.py", "linkage/planter.py", "linkage/planter_clearance.py",
-    "linkage/planter_loads.py", "linkage/planter_motions.py", "linkage/release_surrogate.py",
-    "linkage/synthesis.py", "linkage/synthesis_criteria.py",
+    # reworked in the same issue (#26) by another change: annotated after it lands
+    "linkage/planter.py", "linkage/planter_clearance.py", "linkage/release_surrogate.py",
+    "linkage/synthesis_criteria.py",
 }
 
 
