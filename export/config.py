@@ -254,6 +254,7 @@ def check_config(data: dict, *, need: str = "any") -> BuildConfig:
         if machine is None or picker is None:
             distributor = None
     found.raise_any()
+    assert parts is not None and check is not None      # (else raise_any raised their errors)
     check_seedling_fits(seedling, planter, picker, parts, check, machine)
     if need in ("planter", "picker") and locals()[need] is None:
         raise ConfigError(need, None, f"a [{need}] table (see `geargen example seed`)")

@@ -49,7 +49,7 @@ class EnvironmentProblem(Exception):
                 errno.EROFS: "; choose a writable file system",
                 errno.ENOSPC: "; free some space or write elsewhere",
                 errno.EDQUOT: "; free some space or write elsewhere",
-                errno.EBUSY: "; choose another output path"}.get(exc.errno, "")
+                errno.EBUSY: "; choose another output path"}.get(exc.errno or 0, "")
         return cls(where, f"{cause}{hint}")
 
 

@@ -1,6 +1,7 @@
 """The type checker finds no errors: ``python -m mypy`` (mypy pinned in the test extra,
-configured by pyproject's ``[tool.mypy]``) on the packages and modules named there, and
-every public function of them annotated (parameters and return)."""
+configured by pyproject's ``[tool.mypy]``) on geargen/, linkage/ and export/, less the
+modules named in :data:`NOT_YET_CHECKED`; and every public function of geargen/ and
+linkage/ annotated (parameters and return), less :data:`NOT_YET_ANNOTATED`."""
 from __future__ import annotations
 
 import ast
@@ -28,9 +29,29 @@ def _mypy(*targets: str) -> str:
     return report
 
 
-def test_mypy_finds_no_errors_in_the_checked_packages():
-    report = _mypy()
-    print(report)
+#: Modules whose errors mypy does not report yet (pyproject's ignore_errors overrides):
+#: those being reworked in the same issue (#26) by other changes.  The list only shrinks.
+NOT_YET_CHECKED = {"linkage.planter_clearance", "linkage.synthesis_criteria", "export.build",
+                   "export.pipeline.*", "export.report.*", "export.sweep.*"}
+
+
+def test_the_not_yet_checked_modules_are_the_named_ones():
+    assert CONFIG["files"] == ["geargen", "linkage", "export"]
+    hidden = {m for o in CONFIG.get("overrides", []) if o.get("ignore_errors")
+              for m in o["module"]}
+    assert hidden == NOT_YET_CHECKED
+
+
+def test_mypy_finds_no_errors_in_geargen_and_linkage():
+    # the strictest set (every public function annotated); export/ imports are not followed
+    # from here (nothing below export/ imports it): about 10 s from a cold cache
+    print(_mypy("geargen", "linkage"))
+
+
+@pytest.mark.slow
+def test_mypy_finds_no_errors_in_all_configured_packages():
+    # geargen/, linkage/ and export/ (163 files): about 35 s from a cold cache
+    print(_mypy())
 
 
 def _sources(target: str) -> list[Path]:
@@ -74,9 +95,9 @@ NOT_YET_ANNOTATED = {
 }
 
 
-def test_every_public_function_of_the_checked_packages_is_annotated():
+def test_every_public_function_of_geargen_and_linkage_is_annotated():
     missing: dict[str, list[str]] = {}
-    for target in CONFIG["files"]:
+    for target in ("geargen", "linkage"):
         for path in _sources(target):
             missing[path.relative_to(ROOT).as_posix()] = _unannotated(path)
     unlisted = [m for name, found in missing.items() if name not in NOT_YET_ANNOTATED

@@ -40,8 +40,9 @@ def run_command(args) -> int:
     except KeyboardInterrupt as exc:         # Ctrl-C, or SIGTERM/SIGHUP (Terminated)
         return _stopped(getattr(exc, "signum", signal.SIGINT), getattr(exc, "kept", None))
     except Exception as exc:  # a bug: one line here, the traceback in a file
-        if received_signal() is not None:    # our Terminated, re-raised as something else
-            return _stopped(received_signal())
+        signum = received_signal()
+        if signum is not None:               # our Terminated, re-raised as something else
+            return _stopped(signum)
         text = traceback.format_exc()
         if getattr(args, "debug", False):
             sys.stderr.write(text)

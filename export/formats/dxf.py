@@ -66,7 +66,7 @@ def _add_chain(msp, layer: str, v: np.ndarray, b: np.ndarray):
         return
     start = int(arcs[0])
     order = [(start + k) % K for k in range(K)]
-    run = []
+    run: list[np.ndarray] = []
     for k in order:
         p0, p1 = v[k], v[(k + 1) % K]
         if b[k] == 0:
@@ -297,7 +297,8 @@ def _entity_points(e, max_step: float):
 
 def _chain(pieces, eps: float):
     """Join open point runs end to end (reversing as needed) into closed loops."""
-    loops, open_left = [], 0
+    loops: list[np.ndarray] = []
+    open_left = 0
     n = len(pieces)
     if n == 0:
         return loops, 0
@@ -337,7 +338,9 @@ def read_contours(path, layer: str, max_step: float = 0.01, eps: float = 1e-6, d
     their end points within ``eps`` mm), the document, and the count of pieces
     that do not close.  ``doc``: the drawing when already read from ``path``."""
     doc = doc if doc is not None else ezdxf.readfile(str(path))
-    contours, pieces, unsupported = [], [], 0
+    contours: list[np.ndarray] = []
+    pieces: list[np.ndarray] = []
+    unsupported = 0
     for e in doc.modelspace().query(f'*[layer=="{layer}"]'):
         got = _entity_points(e, max_step)
         if got is None:

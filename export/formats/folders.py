@@ -144,7 +144,7 @@ class OutputLock:
     def __init__(self, target: Path):
         self.target = Path(target)
         self.path = self.target.with_name(f".{self.target.name}.lock")
-        self.fd = None
+        self.fd: int | None = None
 
     def acquire(self) -> "OutputLock":
         import fcntl          # POSIX only: imported where the lock is taken

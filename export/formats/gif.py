@@ -19,7 +19,8 @@ def gif_bytes(frames, fps: int) -> bytes:
         f = np.ascontiguousarray(f, dtype=np.uint8)
         im = Image.frombuffer("RGBA", (f.shape[1], f.shape[0]), f.tobytes(), "raw", "RGBA", 0, 1)
         # an opaque frame goes through RGB, which Pillow maps to the GIF palette better
-        images.append(im if im.getextrema()[3][0] < 255 else im.convert("RGB"))
+        # (the alpha channel's minimum, read from the frame the image was made of)
+        images.append(im if int(f[..., 3].min()) < 255 else im.convert("RGB"))
     if not images:
         raise ValueError("a GIF needs at least one frame")
     buf = BytesIO()

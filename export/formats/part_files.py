@@ -22,7 +22,7 @@ def profile_pieces(profile: Profile) -> list[tuple[np.ndarray, list]]:
     """(outer ring, its holes) for each outer contour of a profile."""
     outers = list(profile.outer)
     holes = list(profile.holes)
-    pieces = [(o, []) for o in outers]
+    pieces: list[tuple[np.ndarray, list]] = [(o, []) for o in outers]
     for h in holes:
         for o, hs in pieces:
             if points_inside(h[:1], ring_edges(o))[0]:

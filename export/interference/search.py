@@ -268,7 +268,8 @@ class SharedBound:
         n_seed = min(SEED_GROUPS, ubg.size)
         seed = np.argpartition(ubg, n_seed - 1)[:n_seed]
         self.U = min(self.U, float(ubg[seed].min()))
-        k, i, j, lbs = s.expand(*np.unravel_index(seed, D.shape), np.inf)
+        kg, ig, jg = np.unravel_index(seed, D.shape)
+        k, i, j, lbs = s.expand(kg, ig, jg, np.inf)
         take = np.argsort(lbs)[:BATCH]
         self.found(s.evaluate(k[take], i[take], j[take], lbs[take]))
         return self.stop_at_zero and self.U == 0.0

@@ -99,9 +99,9 @@ class SweepShape:
     c_all: np.ndarray
     r_all: float
     profile: Profile
-    members: np.ndarray = None      # (ng, GROUP) chunk indices per group (padded by repeats)
-    g_centre: np.ndarray = None     # (ng, 2)
-    g_radius: np.ndarray = None     # (ng,)
+    members: np.ndarray             # (ng, GROUP) chunk indices per group (padded by repeats)
+    g_centre: np.ndarray            # (ng, 2)
+    g_radius: np.ndarray            # (ng,)
     r_cover: float = 0.0
 
     @classmethod

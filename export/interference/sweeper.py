@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -37,6 +38,7 @@ from export.interference.results import Collision, PairResult, SweepResult
 from export.interference.search import (PerPoseBound, SharedBound, distance, pose_lower_bounds,
                                         relative)
 from export.interference.shapes import SweepShape
+from export.parts.config import CheckConfig
 from export.parts.geometry import Profile, apply, place
 from export.progress import silent, tick
 from geargen import solid_kernel as kernel
@@ -353,10 +355,10 @@ class PendingSweep:
     mechanism: str
     sweeper: "Sweeper"
     parts: list
-    pose_fn: object
+    pose_fn: Callable
     excluded: list
     angles: np.ndarray
-    check: object
+    check: CheckConfig
     period: float
     angle_name: str
     verify_3d: bool

@@ -12,9 +12,10 @@ engine's other keys).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 from geargen.config import ConfigError, Table, record_range
-from geargen.gear_config import gears_of
+from geargen.gear_config import GearConfig, gears_of
 from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 
 #: Default material of each part role (names from :mod:`geargen.materials`);
@@ -139,9 +140,10 @@ def _read_numbers(t: Table, cls, spec: dict):
     values = {}
     for f in fields(cls):
         if f.name in spec:
-            kw = dict(hi=10000.0)
+            kw: dict[str, Any] = dict(hi=10000.0)
             kw.update(spec[f.name])
-            values[f.name] = t.number(f.name, f.default, unit="mm", **kw)
+            default: Any = f.default            # (a number: every field read here has one)
+            values[f.name] = t.number(f.name, default, unit="mm", **kw)
     return values
 
 
@@ -237,7 +239,7 @@ class GearSettings:
         parts derive them from the design).
     """
 
-    config: object
+    config: GearConfig
     face_width: float | None = None
     bore: float | None = None
 

@@ -70,7 +70,8 @@ def arm_holes(d: DuckbillDesign, design, case) -> list[tuple[tuple[float, float]
     ex = np.array([math.cos(rot), math.sin(rot)])
     ey = np.array([-ex[1], ex[0]])
     T = np.array([design.L2, 0.0])
-    out = [(tuple(float(v) for v in d.cam.pivot), fits(d)["fixed"].hole_diameter)]
+    px, py = d.cam.pivot
+    out = [((float(px), float(py)), fits(d)["fixed"].hole_diameter)]
     for x, y in bolt_centres(d):
         c = T + x * ex + y * ey
         out.append(((float(c[0]), float(c[1])), d.spec.fixing_hole_diameter))

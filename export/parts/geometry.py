@@ -114,9 +114,10 @@ class Profile:
         the ring's orientation), the other rings as they are."""
         out = []
         for r in self.rings:
-            c = self.round_hole(r)
-            if c is not None:
-                c = circle_ring(c[:2], c[2], tol)
+            hole = self.round_hole(r)
+            c = None
+            if hole is not None:
+                c = circle_ring(hole[:2], hole[2], tol)
                 c = c[::-1] if polygon_area(r) < 0 else c
             out.append(r if c is None else c)
         return tuple(out)

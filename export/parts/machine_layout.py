@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
@@ -32,8 +33,8 @@ class MachineLayout:
     carrier_rpm: float
     extra: tuple = ()           # static parts between them (the distributor's silhouettes)
     pot_parts: tuple = ()       # the pots, for the animation
-    pot_pose: object = None     # crank turns (deg) -> {pot name: (K, 3, 3)}
-    solids: object = None       # crank turn (deg) -> [(name, 3-D solid, rgba)] of the extra parts
+    pot_pose: Callable | None = None    # crank turns (deg) -> {pot name: (K, 3, 3)}
+    solids: Callable | None = None      # crank turn (deg) -> [(name, 3-D solid, rgba)] of the extra parts
 
     def carrier_turn(self, crank_turn_deg) -> np.ndarray:
         return carrier_turn_at(crank_turn_deg, ratio=self.ratio, arrival_turn=self.arrival_turn,

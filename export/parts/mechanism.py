@@ -40,7 +40,10 @@ class Mechanism(Protocol):
     angle_label: ClassVar[str]
     angle_title: ClassVar[str]
     joins: ClassVar[dict[tuple[str, str], str]]
-    parts: tuple[Part, ...]
+
+    @property
+    def parts(self) -> tuple[Part, ...]:
+        """Every part, in its own frame (a field of the frozen model: read-only)."""
 
     @property
     def names(self) -> list[str]:

@@ -56,9 +56,9 @@ COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
 class PickerDims:
     link_w: float
     pin_d: float
-    z: dict
+    z: dict[str, tuple[float, float]]
     row_z: np.ndarray          # claw z positions (mm)
-    rail_x: tuple              # rail extent along its own x (mm)
+    rail_x: tuple[float, float]  # rail extent along its own x (mm)
 
 
 #: Pairs joined to each other (never swept) and why.

@@ -100,7 +100,7 @@ class PlanterDims:
     arm_w: float
     beak_depth: float
     frame_w: float
-    z: dict
+    z: dict[str, tuple[float, float]]
     beak_local: np.ndarray
 
 
@@ -376,7 +376,8 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     pair = train.pair if train is not None else None
     d = planter_dims(cfg, pp, gs, sun_body, idler_body, module, teeth, sizing, coil)
     _check_dims(d, pp)
-    A0 = tuple(float(v) for v in hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0])
+    a0 = hinge_A0(DesignBatch.of(cfg.design), cfg.case.planting_point)[0]
+    A0 = (float(a0[0]), float(a0[1]))
     # shafts and the bores they are keyed or clamped in are one polygon, at the gears'
     # chordal tolerance (the gear DXF writes its bore as a CIRCLE; equal polygons keep
     # the unions of the assembly exact)

@@ -87,7 +87,8 @@ def side_view_frames(parts, T: dict, titles, soil_y: float | None = None) -> lis
         ax.axhline(soil_y, color="saddlebrown", lw=1.2)
         ax.text(hi[0], soil_y, " soil ", ha="right", va="bottom", fontsize=8,
                 color="saddlebrown")
-    frames, patches = [], []
+    frames: list[np.ndarray] = []
+    patches: list = []
     for k, title in enumerate(titles):
         for patch in patches:
             patch.remove()

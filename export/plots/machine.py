@@ -110,7 +110,7 @@ def plot_handover(path, mech, ho: dict) -> None:
 def safety_curve_points(rows: list) -> dict:
     """(gear, "S_F"/"S_H") -> (cone indices, safety factors) of the curve's rows: the points
     :func:`plot_safety_curve` draws, taken from the summary's table as written."""
-    out = {}
+    out: dict[tuple[str, str], tuple[list, list]] = {}
     for row in rows:
         for gear, v in row["gears"].items():
             for key, label in (("safety_bending", "S_F"), ("safety_contact", "S_H")):
@@ -158,7 +158,7 @@ def plot_safety_curve(path, rows: list, *, target: float, application_factor: fl
     ax.set_title(f"gear safety against soil strength (K_A = {application_factor:g})", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
-    if with_spring:
+    if with_spring and spring is not None:
         ax = axes[1]
         f, q_s = spring["speed_factor"], pts["cone_index_MPa"]
         ax.plot(q_s, pts["contact_force_min_N"], "-o", ms=3, color="tab:purple",

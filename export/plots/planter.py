@@ -36,9 +36,9 @@ def plot_planter(path, cfg: PlanterConfig, title: str = "planter") -> None:
         ax.annotate(str(j + 1), p, textcoords="offset points", xytext=(4, 4))
     for n, r in enumerate([r for r in case.positions if r.frame == "machine"]):
         ax.plot(r.x, r.y, "rx", ms=8, label="position target" if n == 0 else None)
-    for n, r in enumerate(case.heights):
-        ax.axhline(r.y_min, color="g", ls=":", lw=1,
-                   label=f"height target y >= {r.y_min:g} (target {r.target})")
+    for n, h in enumerate(case.heights):
+        ax.axhline(h.y_min, color="g", ls=":", lw=1,
+                   label=f"height target y >= {h.y_min:g} (target {h.target})")
     ax.axhline(case.soil_y, color="saddlebrown", lw=1, label="soil line")
     low = float(tip[:, 1].min())
     ax.axhline(low, color="saddlebrown", ls="--", lw=0.8,
@@ -80,11 +80,13 @@ def plot_pareto(path, names, F, chosen: int) -> None:
     fig = new_figure(4.6 * max(cols, 1), 4.4)
     pos = 1
     if k >= 3:
-        ax = fig.add_subplot(1, cols, pos, projection="3d")
-        ax.scatter(F[:, 0], F[:, 1], F[:, 2], s=8, c=F[:, 0], cmap="viridis")
-        ax.scatter(*F[chosen, :3], s=60, c="red", marker="*")
-        ax.set_xlabel(names[0]); ax.set_ylabel(names[1]); ax.set_zlabel(names[2])
-        ax.set_title("Pareto front")
+        from mpl_toolkits.mplot3d import Axes3D     # (what projection="3d" makes)
+        ax3 = fig.add_subplot(1, cols, pos, projection="3d")
+        assert isinstance(ax3, Axes3D)
+        ax3.scatter(F[:, 0], F[:, 1], F[:, 2], s=8, c=F[:, 0], cmap="viridis")
+        ax3.scatter(*F[chosen, :3], s=60, c="red", marker="*")
+        ax3.set_xlabel(names[0]); ax3.set_ylabel(names[1]); ax3.set_zlabel(names[2])
+        ax3.set_title("Pareto front")
         pos += 1
     for i, j in pairs:
         ax = fig.add_subplot(1, cols, pos)
