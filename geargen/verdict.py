@@ -9,6 +9,7 @@ every number, the id never does.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Iterable
 
 #: A limit: one number, a (low, high) range, or None for a check that has no figure to
 #: compare (e.g. "the pot leaves the beak", "synthesis found a feasible design").
@@ -40,13 +41,14 @@ class Verdict:
         return self.why or failure_text(self.text)
 
 
-def all_passed(verdicts) -> bool:
+def all_passed(verdicts: Iterable[Verdict]) -> bool:
     return all(v.passed for v in verdicts)
 
 
-def duplicate_ids(verdicts) -> list[str]:
+def duplicate_ids(verdicts: Iterable[Verdict]) -> list[str]:
     """Ids that occur more than once (sorted): a build whose verdicts share an id is a bug."""
-    seen, twice = set(), set()
+    seen: set[str] = set()
+    twice: set[str] = set()
     for v in verdicts:
         (twice if v.id in seen else seen).add(v.id)
     return sorted(twice)

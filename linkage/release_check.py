@@ -16,7 +16,7 @@ from typing import Callable, Iterable
 from geargen.config import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
-from geargen.verdict import Verdict
+from geargen.verdict import Limit, Verdict
 from linkage.planter import PlanterCase, PlanterDesign, sense_sign
 from linkage.process import PlantingProcess, planting_process, process_checks
 from linkage.release_surrogate import (SENSE_COLUMNS, ReleasePlan, SampledRelease,
@@ -45,9 +45,7 @@ class ReleaseCheck:
         out: list[tuple[str, float | None]] = [(text, None) for text in self.duckbill_failures]
         for c in self.checks:
             if not c.passed:
-                by = None if c.limit is None or not math.isfinite(c.figure) else \
-                    abs(c.figure - c.limit)
-                out.append((c.text, by))
+                out.append((c.text, _miss(c.figure, c.limit)))
         return out
 
     def figure(self, name: str) -> float:
@@ -87,6 +85,17 @@ def check_release(plan: ReleasePlan, case: PlanterCase, design: PlanterDesign, s
     process = planting_process(design, case, duck, plan.pot, forward_speed=forward_speed)
     failures = tuple(v.text for v in duck.checks if not v.passed)
     return ReleaseCheck(sense, timing, process, process_checks(process, case), failures)
+
+
+def _miss(figure: float | None, limit: Limit) -> float | None:
+    """By how much ``figure`` misses ``limit`` (a number, or a (low, high) range: the
+    distance outside it); None without a finite figure or a limit."""
+    if figure is None or limit is None or not math.isfinite(figure):
+        return None
+    if isinstance(limit, tuple):
+        lo, hi = limit
+        return max(lo - figure, figure - hi, 0.0)
+    return abs(figure - limit)
 
 
 def check_front(plan: ReleasePlan, case: PlanterCase, designs: list[PlanterDesign],
