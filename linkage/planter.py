@@ -21,9 +21,10 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from geargen.pitch import turn_samples
-from geargen.transmission import TWO_PI, within_turn, PeriodicSplineLaw
+from geargen.transmission import TWO_PI, PeriodicSplineLaw, TransmissionLaw, within_turn
 
 DEG = math.pi / 180.0
 #: The carrier's turn: "ccw" (+1: time runs with the idler angle chi; the beak enters the
@@ -249,7 +250,7 @@ def _u(theta):
     return np.stack([np.cos(theta), np.sin(theta)], axis=-1)
 
 
-def hinge_A0(designs: DesignBatch, planting_point) -> np.ndarray:
+def hinge_A0(designs: DesignBatch, planting_point: ArrayLike) -> np.ndarray:
     """Fixed hinge A0 (mm), shape (N, 2) (seed eq. 4)."""
     p1 = np.asarray(planting_point, float)
     return p1 - designs.L1[:, None] * _u(designs.psi_a) - designs.L2[:, None] * _u(designs.psi_b)
@@ -291,24 +292,26 @@ def _carrier_and_arm(designs: DesignBatch, chi, law):
     return chi, Phi, beta, carrier, arm
 
 
-def planter_pose(designs: DesignBatch, planting_point, chi, law=None) -> PlanterPose:
+def planter_pose(designs: DesignBatch, planting_point: ArrayLike, chi: ArrayLike,
+                 law: TransmissionLaw | None = None) -> PlanterPose:
     """Branch-1 pose at idler angles ``chi`` (rad), shape (M,) or (N, M) (seed eq. 5)."""
     law = law if law is not None else designs.law()
-    chi, Phi, beta, carrier, arm = _carrier_and_arm(designs, chi, law)
+    chis, Phi, beta, carrier, arm = _carrier_and_arm(designs, chi, law)
     a0 = hinge_A0(designs, planting_point)[:, None, :]
     planet = a0 + designs.L1[:, None, None] * _u(carrier)
     tip = planet + designs.L2[:, None, None] * _u(arm)
-    return PlanterPose(chi=chi, Phi=Phi, beta=beta, arm_angle=arm, planet=planet, tip=tip)
+    return PlanterPose(chi=chis, Phi=Phi, beta=beta, arm_angle=arm, planet=planet, tip=tip)
 
 
-def soil_frame(points, Phi, S0, travel_direction) -> np.ndarray:
+def soil_frame(points: np.ndarray, Phi: ArrayLike, S0: float, travel_direction: ArrayLike
+               ) -> np.ndarray:
     """Machine-frame points (..., 2) at carrier turns Phi (...) seen from the soil."""
     d = np.asarray(travel_direction, float)
     d = d / np.linalg.norm(d)
     return points + (S0 * np.asarray(Phi)[..., None] / TWO_PI) * d
 
 
-def segment_chi(designs: DesignBatch, segment, samples: int) -> np.ndarray:
+def segment_chi(designs: DesignBatch, segment: tuple[int, int], samples: int) -> np.ndarray:
     """Idler angles (N, samples) running from one target to another.
 
     Targets are numbered 1..n+1 with target 1 at chi = 0 and target j at knot
@@ -334,12 +337,13 @@ def beak_corners(designs: DesignBatch, beak: Beak, pose: PlanterPose) -> np.ndar
     return np.stack([pose.tip, rear + half, rear - half], axis=-2)
 
 
-def beak_axis_angle(designs: DesignBatch, beak: Beak, arm_angle) -> np.ndarray:
+def beak_axis_angle(designs: DesignBatch, beak: Beak, arm_angle: np.ndarray) -> np.ndarray:
     """Direction (rad) from the arm towards the tip; equals ``beak.attitude`` at target 1."""
     return arm_angle - designs.psi_b[:, None] + beak.attitude * np.pi / 180.0
 
 
-def hole_width(designs: DesignBatch, case: PlanterCase, samples: int = 1440, law=None) -> np.ndarray:
+def hole_width(designs: DesignBatch, case: PlanterCase, samples: int = 1440,
+               law: TransmissionLaw | None = None) -> np.ndarray:
     """Span along the soil line, in the soil frame, of all the beak cuts below it (mm), (N,).
 
     The wedge is clipped against the half-plane below the soil line at each
@@ -368,7 +372,7 @@ def hole_width(designs: DesignBatch, case: PlanterCase, samples: int = 1440, law
     lo, hi = cand_lo.min(axis=-1), cand_hi.max(axis=-1)
     return np.where(np.isfinite(lo) & np.isfinite(hi), hi - lo, 0.0)
 
-def wrap_angle(angle):
+def wrap_angle(angle: np.ndarray) -> np.ndarray:
     """Angles (rad) wrapped into [-pi, pi)."""
     return (angle + np.pi) % TWO_PI - np.pi
 

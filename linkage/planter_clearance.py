@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen.planar import point_segment_sq_xy
-from geargen.transmission import TWO_PI
+from geargen.transmission import TWO_PI, TransmissionLaw
 from linkage.planter import Beak, DesignBatch, PlanterCase, beak_axis_angle, cos_sin, wrap_angle
 
 
@@ -210,7 +210,8 @@ class _ArmFrame:
         return cls(kappa=kappa, turn=turn, two_L1=2.0 * designs.L1[:, None], L2_cos=L2_cos,
                    L2_sin=L2_sin, mount_a=L2_cos - beak.length, mount_b=-L2_sin)
 
-    def ends(self, rho1, D):
+    def ends(self, rho1: np.ndarray, D: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The other arm's ends a, b in the wedge's frame, (a_xi, a_eta, b_xi, b_eta), at
         arm angles rho1 (branch 1) and D = rho1 - rho2, (N, P) each."""
         P_ = rho1.shape[1]
@@ -337,7 +338,7 @@ def _refined_clearance(case: PlanterCase, law, grid, values, lead, frame) -> np.
                                      case.beak.length, case.beak.width)
 
     C = k.shape[1]
-    cands = (centre, l1, lead_slope, lead_curve)
+    cands: tuple[np.ndarray, ...] = (centre, l1, lead_slope, lead_curve)
     first = np.linspace(-1.0, 1.0, CLEARANCE_FIRST)
     # The grid's own samples (s = -1, 0, 1) steer the search with their values
     # (branch 2 interpolated there, or lower bounds); the states between are exact.
@@ -363,16 +364,16 @@ def _refined_clearance(case: PlanterCase, law, grid, values, lead, frame) -> np.
     # itself).  Last: the vertex and the kink that stage 2's five states point at.
     # (Few calls of `at`, each with more states: a call's fixed cost is as large as
     # its states'.)
-    step = 0.5 / (CLEARANCE_FIRST - 1)
-    d = at(np.concatenate([s + o * step for o in (-2.0, -1.0, 1.0, 2.0)], axis=1),
+    ds = 0.5 / (CLEARANCE_FIRST - 1)
+    d = at(np.concatenate([s + o * ds for o in (-2.0, -1.0, 1.0, 2.0)], axis=1),
            tuple(np.tile(v, 4) for v in cands)).reshape(N, 4, C)
-    row = np.concatenate([d[:, :2], best[:, None], d[:, 2:]], axis=1)   # by s, step apart
-    centre = _row_estimates(row, s, step)[0]
-    step /= CLEARANCE_NARROWING
-    row = at(np.concatenate([centre + o * step for o in (-2.0, -1.0, 0.0, 1.0, 2.0)], axis=1),
+    row = np.concatenate([d[:, :2], best[:, None], d[:, 2:]], axis=1)   # by s, ds apart
+    centre = _row_estimates(row, s, ds)[0]
+    ds /= CLEARANCE_NARROWING
+    row = at(np.concatenate([centre + o * ds for o in (-2.0, -1.0, 0.0, 1.0, 2.0)], axis=1),
              tuple(np.tile(v, 5) for v in cands)).reshape(N, 5, C)
     found = np.minimum(found, np.minimum(d.min(axis=(1, 2)), row.min(axis=(1, 2))))
-    last = np.concatenate(_row_estimates(row, centre, step), axis=1)
+    last = np.concatenate(_row_estimates(row, centre, ds), axis=1)
     return np.minimum(found, at(last, tuple(np.tile(v, 2) for v in cands)).min(axis=-1))
 
 
@@ -418,7 +419,8 @@ def _row_estimates(row, centre, step):
     return centre + vertex * step, centre + kink * step
 
 
-def planter_branch_clearance(case: PlanterCase, designs: DesignBatch, law, grid: np.ndarray,
+def planter_branch_clearance(case: PlanterCase, designs: DesignBatch, law: TransmissionLaw,
+                             grid: np.ndarray,
                              Phi: np.ndarray, Phi_half: np.ndarray) -> np.ndarray:
     """Smallest distance over the cycle between one beak's wedge and the other branch's
     planting arm (its centreline, planet centre to beak mount), mm, (N,).

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from geargen.transmission import TWO_PI
+from geargen.transmission import TWO_PI, TransmissionLaw
 from linkage.cam_laws import CamProgram, motion_law
 from linkage.duckbill_cam import CamGeometry, follower_pivot
 from linkage.duckbill_config import DuckbillSpec
@@ -187,13 +187,15 @@ class SampledRelease:
         return [SENSE_COLUMNS[k] for k in self.best]
 
 
-def violations(plan: ReleasePlan, depth, above, clearance) -> np.ndarray:
+def violations(plan: ReleasePlan, depth: np.ndarray, above: np.ndarray, clearance: np.ndarray
+               ) -> np.ndarray:
     """Sum of the release requirements' violations (mm), elementwise."""
     v = np.maximum(above - plan.bottom_tolerance, 0.0) + np.maximum(plan.margin - clearance, 0.0)
     return v if plan.depth is None else v + np.maximum(plan.depth - depth, 0.0)
 
 
-def lowest_point(designs: DesignBatch, Phi: np.ndarray, arm: np.ndarray):
+def lowest_point(designs: DesignBatch, Phi: np.ndarray, arm: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The lowest tip on every ``LOW_STRIDE``-th sample of the evaluation's grid (N, M)
     over a turn: the idler angle of the lowest point (parabola through the three
     samples about it), its height and the strided grid's tip heights, relative to A0."""
@@ -214,7 +216,7 @@ def lowest_point(designs: DesignBatch, Phi: np.ndarray, arm: np.ndarray):
 
 
 def sampled_release(plan: ReleasePlan, case: PlanterCase, designs: DesignBatch,
-                    Phi: np.ndarray, arm: np.ndarray, law) -> SampledRelease:
+                    Phi: np.ndarray, arm: np.ndarray, law: TransmissionLaw) -> SampledRelease:
     """The surrogate on ``designs``; ``Phi`` and ``arm`` (N, M) are the evaluation's grid
     over a turn (uniform from chi = 0), whose samples are the poses it tests, and ``law``
     the designs' transmission law (``PlanterMetrics.grid``)."""

@@ -9,7 +9,7 @@ The GA that searches them is :mod:`linkage.synthesis`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -97,7 +97,7 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
     return table
 
 
-def objective_columns(names, case: PlanterCase, m: SynthesisMetrics) -> np.ndarray:
+def objective_columns(names: Sequence[str], case: PlanterCase, m: SynthesisMetrics) -> np.ndarray:
     """F columns (N, n_obj) of the objectives ``names``, minimised."""
     p = m.planter
     cols = []

@@ -31,8 +31,8 @@ def _mypy(*targets: str) -> str:
 
 #: Modules whose errors mypy does not report yet (pyproject's ignore_errors overrides):
 #: those being reworked in the same issue (#26) by other changes.  The list only shrinks.
-NOT_YET_CHECKED = {"linkage.planter_clearance", "linkage.synthesis_criteria", "export.build",
-                   "export.pipeline.*", "export.report.*", "export.sweep.*"}
+NOT_YET_CHECKED = {"linkage.synthesis_criteria", "export.build", "export.pipeline.*",
+                   "export.report.*", "export.sweep.*"}
 
 
 def test_the_not_yet_checked_modules_are_the_named_ones():
@@ -86,13 +86,9 @@ def _unannotated(path: Path) -> list[str]:
     return out
 
 
-#: Checked modules whose public functions are not all annotated yet (each still has one
-#: missing: the list only shrinks).
-NOT_YET_ANNOTATED = {
-    # reworked in the same issue (#26) by another change: annotated after it lands
-    "linkage/planter.py", "linkage/planter_clearance.py", "linkage/release_surrogate.py",
-    "linkage/synthesis_criteria.py",
-}
+#: Modules of geargen/ and linkage/ whose public functions are not all annotated yet (each
+#: still has one missing: the set only shrinks).  None left.
+NOT_YET_ANNOTATED: set[str] = set()
 
 
 def test_every_public_function_of_geargen_and_linkage_is_annotated():
