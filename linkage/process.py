@@ -342,8 +342,10 @@ def planting_process(design: PlanterDesign, case: PlanterCase, duckbill, seedlin
 
 # --------------------------------------------------------------------------- verdicts
 def _check(id: str, text: str, figure: float, limit: float | None, passed: bool,
-           unit: str) -> Verdict:
-    return Verdict(id, passed, text, figure, limit, unit)
+           unit: str, why: str | None = None) -> Verdict:
+    """``why``: what a failure says with its figure and limit, where the text's own
+    comparison sits in brackets (:func:`geargen.verdict.failure_text` cannot negate it)."""
+    return Verdict(id, passed, text, figure, limit, unit, why=None if passed else why)
 
 
 def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[Verdict, ...]:
@@ -353,14 +355,18 @@ def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[Verdict
     fin = math.isfinite
     out = [_check("planting.released", "the pot leaves the beak (clear opening below its "
                         f"rest height reaches {p.release_gap_needed:g} mm while the jaws open)",
-                        p.release_after, None, p.released, "deg")]
+                        p.release_after, None, p.released, "deg",
+                        f"the pot never leaves the beak: the clear opening below its rest "
+                        f"height never reaches {p.release_gap_needed:g} mm")]
     # the jaws may start to part before target 1 (after the receiving point), but the pot
     # is held down to the planting point: its release never comes before target 1 in time
     out.append(_check(
         "planting.held_to_target_1", f"the pot held down to the planting point: released "
         f"{p.release_after:.3f} deg of idler turn after target 1 (>= 0, within "
         f"{HELD_TOLERANCE_DEG:g} deg)", p.release_after, -HELD_TOLERANCE_DEG,
-        fin(p.release_after) and p.release_after >= -HELD_TOLERANCE_DEG, "deg"))
+        fin(p.release_after) and p.release_after >= -HELD_TOLERANCE_DEG, "deg",
+        f"the pot released {-p.release_after:.3f} deg of idler turn before target 1 "
+        f"(> {HELD_TOLERANCE_DEG:g} deg early)"))
     need = req.required_depth(case)
     if need is not None:
         out.append(_check(
@@ -370,13 +376,18 @@ def process_checks(process: PlantingProcess, case: PlanterCase) -> tuple[Verdict
         "planting.release_near_bottom", f"release {p.release_above_bottom:.2f} mm above the "
         f"path's lowest point (<= {req.bottom_tolerance:g} mm)", p.release_above_bottom,
         req.bottom_tolerance, fin(p.release_above_bottom) and
-        p.release_above_bottom <= req.bottom_tolerance, "mm"))
+        p.release_above_bottom <= req.bottom_tolerance, "mm",
+        f"release {p.release_above_bottom:.2f} mm above the path's lowest point > "
+        f"{req.bottom_tolerance:g} mm"))
     out.append(_check(
         "planting.released_pot_clearance", f"open jaws clear the released pot by "
         f"{p.released_pot_clearance:.2f} mm (>= {req.clearance:g} mm; soil frame, pot upright "
         f"at its landing point, from the release until the jaws are out of the soil)",
         p.released_pot_clearance, req.clearance,
-        fin(p.released_pot_clearance) and p.released_pot_clearance >= req.clearance, "mm"))
+        fin(p.released_pot_clearance) and p.released_pot_clearance >= req.clearance, "mm",
+        f"open jaws clear the released pot by {p.released_pot_clearance:.2f} mm < "
+        f"{req.clearance:g} mm" + (" (they reach into it)" if p.released_pot_clearance < 0
+                                   else "")))
     if req.max_tip_speed is not None:
         out.append(_check(
             "planting.tip_soil_speed", f"tip's horizontal soil speed at release "

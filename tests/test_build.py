@@ -52,6 +52,12 @@ def test_summary_carries_every_verdict(package):
     failed = [v["id"] for v in s["verdicts"] if not v["passed"]]
     assert s["clean"] is False and sorted(failed) == sorted(SEED_MISSED)
     assert [f["id"] for f in s["failed"]] == failed
+    # what failed, with figure and limit (the texts' own comparisons sit in brackets)
+    why = {f["id"]: f["why"] for f in s["failed"]}
+    assert why == {"planting.release_near_bottom":
+                   "release 5.81 mm above the path's lowest point > 5 mm",
+                   "planting.released_pot_clearance":
+                   "open jaws clear the released pot by -0.85 mm < 1 mm (they reach into it)"}
     assert s["planter"]["swing_deg"] == pytest.approx(45.43, abs=0.02)
     for key in ("depth_mm", "required_depth_mm", "release_chi_deg", "release_above_bottom_mm",
                 "tip_soil_speed_at_release_mm_s", "released_pot_clearance_mm", "pot_rest_height_mm"):
