@@ -28,7 +28,8 @@ from export.pipeline.examples import example_text
 from export.progress import StageClock
 from export.versions import software_versions
 from export.report.build import build_report
-from geargen.config import ConfigError, load_toml, parse_toml
+from geargen.config import load_toml, parse_toml
+from geargen.errors import ConfigError
 from geargen.verdict import Verdict, all_passed, duplicate_ids
 
 #: Where the main job writes when no -o is given.

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING
 
 from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_settings,
                                  parts_and_check)
-from geargen.config import ConfigError, ErrorCollector, Table, load_toml
+from geargen.config import ErrorCollector, Table, load_toml
+from geargen.errors import ConfigError
 from geargen.gear_config import GearConfig, gears_of
 from linkage.distributor import DistributorConfig
 from linkage.distributor_config import distributor_config_from_table
@@ -209,7 +210,7 @@ def check_config(data: dict, *, need: str = "any") -> BuildConfig:
     """
     check_tables(data)
     # independent tables are each validated even when another fails: every error found
-    # is reported at once (at most geargen.config.MAX_ERRORS), not only the first
+    # is reported at once (at most geargen.errors.MAX_ERRORS), not only the first
     found = ErrorCollector()
     planter = synthesis = gears = gsettings = picker = None
     # a broken [seedling] is listed once; the defaults stand in until the errors are raised

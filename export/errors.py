@@ -1,6 +1,6 @@
 """Errors at the edge of the program, each with its own exit code (see ``geargen --help``).
 
-0 clean; 1 a design that fails a check; 2 a user error (:class:`geargen.config.ConfigError`);
+0 clean; 1 a design that fails a check; 2 a user error (:class:`geargen.errors.ConfigError`);
 3 an environment error (:class:`EnvironmentProblem`: permission, disk full, a busy or
 locked path); 70 an internal bug (the traceback goes to a file); 128 + N a signal.
 """
@@ -11,7 +11,7 @@ import os
 import signal
 import tempfile
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_ENVIRONMENT, EXIT_BUG = 0, 1, 2, 3, 70
 
@@ -39,6 +39,9 @@ class EnvironmentProblem(Exception):
         self.path, self.cause = str(path), cause
         super().__init__(f"{self.path}: {cause}")
 
+    def __reduce__(self):
+        return type(self), (self.path, self.cause)
+
     @classmethod
     def from_os_error(cls, exc: OSError, path=None) -> "EnvironmentProblem":
         where = path or exc.filename or "(unknown path)"
@@ -51,6 +54,11 @@ class EnvironmentProblem(Exception):
                 errno.EDQUOT: "; free some space or write elsewhere",
                 errno.EBUSY: "; choose another output path"}.get(exc.errno, "")
         return cls(where, f"{cause}{hint}")
+
+
+class ReadbackError(ValueError):
+    """A gear DXF whose outline cannot be taken for the gear's: the meshes cannot be
+    verified on it (``formats/fidelity.py``)."""
 
 
 class Terminated(KeyboardInterrupt):

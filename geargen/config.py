@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-_MISSING = object()
-_WHOLE_FILE = object()
+from geargen.errors import _MISSING, ConfigError, ConfigErrors
+
 
 #: Physical bounds for this machine class (a planter or picker fits in a few metres;
 #: a length beyond them is a typo, not a design).  Every length read with a unit of
@@ -26,58 +26,6 @@ MAX_NESTING = 8                 # tables/arrays inside each other
 MAX_ARRAY = 10000               # items in one array (table CSVs are read separately)
 #: Config keys that name files: resolved against the config file's folder.
 PATH_KEYS = (("gears", "table"), ("soil", "bin_table"))
-
-
-class ConfigError(ValueError):
-    """A user error in a configuration value.
-
-    Parameters
-    ----------
-    key : str
-        Dotted key, e.g. ``planter.design.L1``.
-    value : Any
-        The offending value (``None`` when missing).
-    allowed : str
-        What would be accepted, e.g. ``"a number > 0 (mm)"``.
-    """
-
-    def __init__(self, key: str, value: Any, allowed: str):
-        self.key, self.value, self.allowed = key, value, allowed
-        shown = key if key.isprintable() else repr(key)[1:-1]     # a key with a newline stays one line
-        text = f"{shown}: {allowed}" if value is _WHOLE_FILE else f"{shown} = {_show(value)}: {allowed}"
-        super().__init__(text)
-
-    @property
-    def errors(self) -> tuple["ConfigError", ...]:
-        """Every error this one reports, in the order found: itself (:class:`ConfigErrors`:
-        all it holds)."""
-        return (self,)
-
-    @classmethod
-    def file(cls, path: str, problem: str) -> "ConfigError":
-        """An error about a whole file (unreadable, not TOML, not CSV)."""
-        return cls(path, _WHOLE_FILE, problem)
-
-
-#: The most errors one validation lists (a runaway generator's config would list thousands).
-MAX_ERRORS = 20
-
-
-class ConfigErrors(ConfigError):
-    """Several user errors found in one validation, in the order found (at most
-    :data:`MAX_ERRORS`); ``key``/``value``/``allowed`` are the first one's, ``errors`` all
-    of them.  The command line prints one line per error."""
-
-    def __init__(self, errors):
-        errors = tuple(errors)[:MAX_ERRORS]
-        first = errors[0]
-        self.key, self.value, self.allowed = first.key, first.value, first.allowed
-        self._errors = errors
-        ValueError.__init__(self, "; ".join(str(e) for e in errors))
-
-    @property
-    def errors(self) -> tuple[ConfigError, ...]:
-        return self._errors
 
 
 class ErrorCollector:
@@ -101,15 +49,6 @@ class ErrorCollector:
             raise self.errors[0]
         if self.errors:
             raise ConfigErrors(self.errors)
-
-
-def _show(value: Any) -> str:
-    if value is _MISSING:
-        return "(missing)"
-    if isinstance(value, float):
-        return f"{value:g}"
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def load_toml(path: str | Path) -> dict:

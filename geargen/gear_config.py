@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from geargen import tolerances as tol
-from geargen.config import ConfigError, Table, read_table_csv, record_range
+from geargen.config import Table, read_table_csv, record_range
+from geargen.errors import ConfigError
 from geargen.gears import SIZE_MODES
 from geargen.teeth import RackCutter
 from geargen.transmission import CircularLaw, LobedLaw, PeriodicSplineLaw, TransmissionLaw

@@ -26,7 +26,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -19,33 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import BranchError, InfeasibleDesign
+
 __all__ = [
-    "InfeasibleDesign", "BranchError", "CrankRocker", "CrankRockerAnalysis", "FourBarMotion",
+    "CrankRocker", "CrankRockerAnalysis", "FourBarMotion",
     "theta_from_K", "K_from_theta", "grashof_check", "analyse_crank_rocker",
     "synthesize_crank_rocker", "synthesize_k1", "transmission_angle", "fourbar_kinematics",
 ]
-
-
-class InfeasibleDesign(ValueError):
-    """A requirement that no linkage can meet.
-
-    Parameters
-    ----------
-    param : str
-        Name of the offending input (``"gamma_min"``, ``"K"``, ``"a"``, ...).
-    value : float
-        Its value, in the unit the user gave (degrees for angles).
-    reason : str
-        What would be accepted and why.
-    """
-
-    def __init__(self, param: str, value, reason: str):
-        self.param, self.value, self.reason = param, value, reason
-        super().__init__(f"{param} = {value}: {reason}")
-
-
-class BranchError(ValueError):
-    """The linkage cannot be assembled, or would change assembly branch, at a sample."""
 
 
 def theta_from_K(K: float) -> float:

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.verdict import Verdict
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_cam import CamGeometry, cam_program, follower_pivot

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from geargen.config import ConfigError, Table, record_range
+from geargen.config import Table, record_range
+from geargen.errors import ConfigError
 from linkage.cam_laws import LAWS
 from linkage.duckbill_drive import DriveSpec, drive_spec_from_table
 from linkage.duckbill_spring import SpringSpec, spring_spec_from_table

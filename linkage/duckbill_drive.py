@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_config import EVENTS, TIMING_FORMS, DuckbillSpec
 from linkage.duckbill_jaws import JawGeometry, jaw_polygons

@@ -44,7 +44,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.duckbill import check_pot_fits_beak, design_duckbill, duckbill_drive
 from linkage.duckbill_cam import CamGeometry, follower_pivot, cam_program
 from linkage.duckbill_config import DuckbillSpec

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.machine import GRAVITY
 from linkage.planter import DesignBatch, beak_corners, planter_pose
 

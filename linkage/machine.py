@@ -18,7 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 
 #: plants/min: rounding allowed when the picker's rate is compared with the planter's.
 RATE_SLACK = 1e-9

@@ -30,10 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
-from .crank_rocker import (BranchError, CrankRocker, InfeasibleDesign, analyse_crank_rocker,
-                           fourbar_kinematics, synthesize_crank_rocker, transmission_angle)
+from .crank_rocker import (CrankRocker, analyse_crank_rocker, fourbar_kinematics,
+                           synthesize_crank_rocker, transmission_angle)
+from .errors import BranchError, InfeasibleDesign
 from .picker_config import PickerConfig
 from .rail import rail_from_alpha0, rail_from_DF, rail_from_f1
 

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError, Table, record_range
+from geargen.config import Table, record_range
+from geargen.errors import ConfigError
 from geargen.transmission import PeriodicSplineLaw
 from linkage.duckbill_config import DuckbillSpec
 from linkage.planter_bounds import PlanterBounds, planter_bounds_from_table

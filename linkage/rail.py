@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .crank_rocker import InfeasibleDesign
+from .errors import InfeasibleDesign
 
 __all__ = ["RailGeometry", "rail_from_alpha0", "rail_from_f1", "rail_from_DF"]
 

@@ -12,7 +12,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
 from geargen.verdict import Verdict

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from geargen.config import ConfigError, Table, record_range
+from geargen.config import Table, record_range
+from geargen.errors import ConfigError
 from linkage.soil import (CONE_INDEX_RANGE, PRESET_CONE_INDEX, SoilParams, calibrate_cone_index,
                           regularised, soil_preset)
 

@@ -21,7 +21,7 @@ from pymoo.core.repair import Repair
 from pymoo.core.sampling import Sampling
 from pymoo.core.termination import Termination
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.planter import PlanterCase, PlanterDesign
 from linkage.planter_evaluation import evaluate_planter
 from linkage.release_check import ReleaseCheck, check_front, least_missing

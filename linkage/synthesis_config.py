@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.planter import PlanterCase
 from linkage.synthesis_vector import Bounds
 

@@ -23,7 +23,8 @@ import pytest
 
 from export.cli import main
 from export.pipeline.examples import example_names, example_text
-from geargen.config import ConfigError, load_toml, parse_toml
+from geargen.config import load_toml, parse_toml
+from geargen.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parent.parent
 SEED = example_text("seed")

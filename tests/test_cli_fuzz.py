@@ -17,13 +17,14 @@ from pathlib import Path
 
 import pytest
 
-from geargen.config import MAX_ERRORS
+from geargen.errors import MAX_ERRORS
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from export.cli import main
 from export.pipeline.examples import example_text
 from export.config import build_config
-from geargen.config import ConfigError, parse_toml
+from geargen.config import parse_toml
+from geargen.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parent.parent
 SEED_TEXT = example_text("seed")

@@ -10,7 +10,7 @@ import pytest
 from export.cli import build_parser, main
 from export.errors import OutputExistsError
 from export.pipeline.examples import example_text
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -11,7 +11,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from export.cli import main
 from export.pipeline.examples import example_text
-from geargen.config import ConfigError, Table, parse_toml
+from geargen.config import Table, parse_toml
+from geargen.errors import ConfigError
 
 MALFORMED = Path(__file__).resolve().parent / "data" / "malformed"
 SEED = parse_toml(example_text("seed"))

@@ -11,7 +11,8 @@ from export.config import build_config
 from export.parts.distributor import file_parts, posed_solids
 from export.pipeline.examples import example_text
 from geargen import solid_kernel as kernel
-from geargen.config import ConfigError, parse_toml
+from geargen.config import parse_toml
+from geargen.errors import ConfigError
 from linkage.distributor import (DistributorConfig, chute_times, cup_count,
                                  design_distributor, fall_time, release_times, with_phase)
 from linkage.seedling_config import Seedling

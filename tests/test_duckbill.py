@@ -9,7 +9,8 @@ from hypothesis import given, settings, strategies as st
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.cam_laws import LAWS, CamProgram, motion_law
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec

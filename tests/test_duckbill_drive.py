@@ -9,7 +9,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import fsolve
 
-from geargen.config import ConfigError, load_toml
+from geargen.config import load_toml
+from geargen.errors import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_config import duckbill_spec

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.duckbill_config import duckbill_spec
 from linkage.duckbill_forces import duckbill_forces, relative_poses
 from linkage.duckbill_spring import (WIRE_E, SpringSpec, analyse_duckbill_spring, coil_factor,

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from export.cli import main
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from geargen.gear_config import gear_config_from_table
 from geargen.pitch import sun_pitch_curve, idler_pitch_curve
 from geargen.teeth import RackCutter

@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from geargen.config import ConfigError, Table, load_toml
+from geargen.config import Table, load_toml
+from geargen.errors import ConfigError
 from linkage.handover import (_outside_interval, arrival_check, beak_opening, carrier_turn_at,
                               fall_time, place_picker, receiving_turn)
 from linkage.machine import GRAVITY, machine_config_from_table, speed_chain

@@ -1,7 +1,8 @@
 """Speed chain (SPEC §4b): carrier r/min = 60 v / S0, plants/min = 2 x carrier, picker = claws x crank."""
 import pytest
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.machine import machine_config_from_table, speed_chain
 
 

@@ -5,7 +5,8 @@ import pytest
 
 from export.cli import main
 from export.parts.config import PICKER_MATERIALS, PLANTER_MATERIALS, parts_and_check
-from geargen.config import ConfigError, Table, load_toml
+from geargen.config import Table, load_toml
+from geargen.errors import ConfigError
 from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 
 SEED = Path(__file__).resolve().parent.parent / "export" / "examples" / "seed.toml"
@@ -81,7 +82,8 @@ def test_an_unrated_gear_material_is_refused_when_the_config_is_read(machine):
     validator, before any stage, whether or not [machine] asks for the gear rating."""
     from export.config import build_config
     from export.pipeline.examples import example_text
-    from geargen.config import ConfigError, parse_toml
+    from geargen.config import parse_toml
+    from geargen.errors import ConfigError
     data = parse_toml(example_text("seed"), source="seed")
     if not machine:
         del data["machine"]

@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from geargen.config import ConfigError, load_toml
+from geargen.config import load_toml
+from geargen.errors import ConfigError
 from export.formats.dxf import check_dxf
 from export.formats.stl import check_stl
 from export.pipeline.mechanisms import load_mechanisms

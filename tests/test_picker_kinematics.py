@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.picker import (claw_row, cycle_crank_angles, dead_points, design_picker,
                             pick_time, picker_kinematics, throughput)
 from linkage.picker_config import picker_config_from_table

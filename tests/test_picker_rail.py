@@ -4,8 +4,9 @@ import math
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from geargen.config import ConfigError, Table
-from linkage.crank_rocker import InfeasibleDesign
+from geargen.config import Table
+from geargen.errors import ConfigError
+from linkage.errors import InfeasibleDesign
 from linkage.picker import design_picker
 from linkage.picker_config import picker_config_from_table
 from linkage.rail import rail_from_alpha0, rail_from_DF, rail_from_f1

@@ -4,10 +4,11 @@ import math
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from geargen.config import ConfigError, Table
-from linkage.crank_rocker import (BranchError, CrankRocker, InfeasibleDesign, analyse_crank_rocker,
-                                  fourbar_kinematics, grashof_check, synthesize_crank_rocker,
-                                  synthesize_k1)
+from geargen.config import Table
+from geargen.errors import ConfigError
+from linkage.crank_rocker import (CrankRocker, analyse_crank_rocker, fourbar_kinematics,
+                                  grashof_check, synthesize_crank_rocker, synthesize_k1)
+from linkage.errors import BranchError, InfeasibleDesign
 from linkage.picker import design_picker
 from linkage.picker_config import picker_config_from_table
 

@@ -15,7 +15,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from geargen.config import ConfigError, load_toml
+from geargen.config import load_toml
+from geargen.errors import ConfigError
 from linkage.planter import DesignBatch, beak_axis_angle, planter_pose, soil_frame
 from linkage.planter_config import planter_config
 from linkage.process import planting_process, pot_outline

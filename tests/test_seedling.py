@@ -9,7 +9,8 @@ import pytest
 
 from export.build import default_config
 from export.config import build_config
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.seedling_config import Seedling, seedling_from_table
 
 

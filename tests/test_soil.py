@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.soil import (FIRM_LOAM, SANDY_LOAM, beak_silhouette, beak_soil_force,
                           calibrate_cone_index, jaw_face_pressure, jaw_opening_force,
                           passive_force, regularised, soil_preset, wetted_area)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 pytest.importorskip("distributed")
 

@@ -132,7 +132,7 @@ def test_the_drive_column_is_each_design_s_own_drive(example):
     smallest transmission angle to 1e-4 deg (sampled coarser: measured 2e-6 on 2000 random
     beaks), 0 where it cannot be built; on 60 random
     designs over the whole psi_b range, where both kinds occur."""
-    from geargen.config import ConfigError
+    from geargen.errors import ConfigError
     from linkage.duckbill import duckbill_drive
     from linkage.duckbill_cam import follower_pivot
     from linkage.duckbill_drive import drive_report

@@ -7,7 +7,8 @@ import pytest
 from export.cli import main
 from export.config import build_config
 from export.pipeline.examples import example_text
-from geargen.config import MAX_ERRORS, ConfigError, ConfigErrors, Table, parse_toml
+from geargen.config import Table, parse_toml
+from geargen.errors import ConfigError, ConfigErrors, MAX_ERRORS
 
 
 def _seed_text(**replace) -> str:

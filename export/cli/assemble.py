@@ -16,7 +16,7 @@ from .options import add_common, add_config
 from export.config import validated_config
 from export.formats import ASSEMBLY_FORMATS as FORMATS
 from export.formats.folders import check_output_file
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 #: deg: ten turns either way covers every pose; beyond, float turns lose precision.
 MAX_ANGLE = 3600.0

@@ -9,7 +9,7 @@ import traceback
 from export.errors import (EXIT_BUG, EXIT_ENVIRONMENT, EXIT_FAIL, EXIT_OK, EXIT_USAGE,
                            DesignFailure, EnvironmentProblem,
                            install_signal_handlers, received_signal, write_bug_report)
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 
 def _say(text: str) -> None:

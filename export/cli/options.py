@@ -5,7 +5,7 @@ import contextlib
 
 from export.formats.json import json_text
 from export.progress import reporting, stderr_line
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 #: The interference check's coarse poses per cycle, and the processes, a command line may ask for.
 POSES_RANGE, JOBS_RANGE = (36, 100000), (1, 256)

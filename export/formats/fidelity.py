@@ -22,6 +22,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
+from export.errors import ReadbackError
 from export.formats.dxf import check_dxf, read_contours
 from export.formats.json import json_number
 from export.formats.stl import check_stl
@@ -151,11 +152,6 @@ def check_files(folder, designs: dict) -> list[FileCheck]:
     return [read[rel] if rel in read else
             check_stl_file(folder / rel, rel, designs[rel]["solid"], designs[rel]["prisms"])
             for rel in rels]
-
-
-class ReadbackError(ValueError):
-    """A gear DXF whose outline cannot be taken for the gear's: the meshes cannot be
-    verified on it."""
 
 
 def readback_gear(gear, path, step: float = tol.READBACK_STEP, region=None):

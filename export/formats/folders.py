@@ -15,7 +15,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from export.errors import EnvironmentProblem, OutputExistsError
 
 

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 
-from geargen.config import ConfigError, Table, record_range
+from geargen.config import Table, record_range
+from geargen.errors import ConfigError
 from geargen.gear_config import gears_of
 from geargen.materials import DEFAULT_MATERIALS, lookup, material_table
 

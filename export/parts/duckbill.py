@@ -34,7 +34,7 @@ from export.parts import geometry as g2
 from export.parts.geometry import Part, Prism, Profile, rigid, rigid_about
 from export.parts.joints import Fit, hole, pin_section
 from geargen import solid_kernel as kernel
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.duckbill import DuckbillDesign
 
 K_FACTOR = 0.44

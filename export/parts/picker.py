@@ -42,7 +42,7 @@ from export.parts.assembly import PIN_JOINTS, picker_cycle, picker_transforms
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.joints import FIT_RANGE, Fit, hole, pin_section
 from export.parts.config import CheckConfig, PickerParts
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.picker import PickerDesign, claw_row
 
 COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),

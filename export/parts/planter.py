@@ -56,7 +56,7 @@ from export.parts.duckbill import (arm_holes, duckbill_joins, duckbill_layers, d
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.joints import hole
 from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
 from geargen.teeth import ConcavePitchCurveError

@@ -10,7 +10,7 @@ from export.formats.folders import atomic_output_file
 from export.parts.assembly import posed_solids
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms, load_checked
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 
 def assemble_file(data: dict, output, angle: float, mechanism: str = "all", frames: int = 36,

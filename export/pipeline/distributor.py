@@ -14,7 +14,7 @@ import numpy as np
 
 from export.formats.json import json_number
 from export.parts.machine_layout import MachineLayout, sweep_top
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.verdict import Verdict
 from export.parts.distributor import pot_part, pot_transforms, posed_solids
 from linkage.distributor import (beak_margins, cup_count, design_distributor,

@@ -11,7 +11,8 @@ import re
 from importlib import resources
 
 from export.config import build_config
-from geargen.config import ConfigError, parse_toml, recording_ranges
+from geargen.config import parse_toml, recording_ranges
+from geargen.errors import ConfigError
 
 _HEADER = re.compile(r"^\s*(#\s*)?(\[\[?)\s*([A-Za-z0-9_.]+)\s*\]\]?\s*(#.*)?$")
 _KEY = re.compile(r"^(#\s*)?([A-Za-z_][A-Za-z0-9_]*)\s*=\s*[^#]*")

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from export import workers
-from export.formats.fidelity import ReadbackError, readback_gear
+from export.errors import ReadbackError
+from export.formats.fidelity import readback_gear
 from export.config import gears_planter_design
 from export.formats.folders import atomic_output_dir
 from export.formats.gear_files import write_gear_files
@@ -20,7 +21,7 @@ from export.formats.json import json_number, write_json
 from export.parts.planter import planter_gear_bore_face
 from export.pipeline.context import BuildContext, StageResult
 from export.report.gears import report_text
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen import tolerances as tol
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig

@@ -27,7 +27,7 @@ from export.pipeline.duckbill_spring import (duckbill_spring_analysis, machine_i
 from export.parts.distributor import file_parts, sweep_parts
 from export.pipeline.distributor import (distributor_animation, distributor_summary,
                                          distributor_verdicts, plan_distributor)
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.verdict import Verdict
 from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, placed_at, receiving_turn

@@ -11,7 +11,7 @@ from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
 from export.parts.planter import PlanterModel, build_planter
 from export.pipeline.duckbill_spring import with_return_spring
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 
 @dataclass

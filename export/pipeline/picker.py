@@ -13,9 +13,9 @@ from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.picker_criteria import (criteria_rows, criteria_summary, criteria_verdicts,
                                              picker_criteria)
 from export.report.picker import picker_summary, write_motion_csv
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.verdict import Verdict
-from linkage.crank_rocker import BranchError
+from linkage.errors import BranchError
 from linkage.picker import cycle_crank_angles, design_picker, picker_kinematics
 from linkage.picker_config import picker_config
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from export.errors import EnvironmentProblem
 from export.sweep.case import failed_row, remove_leftovers, run_case
 from export.sweep.spec import SweepSpec
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 
 INSTALL_HINT = ('geargen sweep needs Dask: pip install "dask[distributed]" '
                 '(or pip install -e ".[sweep]")')

@@ -1,7 +1,7 @@
 """The sweep file: its cases (a grid or a list), each case's config, seed and input hash.
 
 Everything here is checked before any case runs: a bad sweep file, a grid key typo or a
-value out of range is a :class:`geargen.config.ConfigError` naming the key (exit 2).
+value out of range is a :class:`geargen.errors.ConfigError` naming the key (exit 2).
 """
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from geargen.config import ConfigError, load_toml
+from geargen.config import load_toml
+from geargen.errors import ConfigError
 
 #: Bumped when what a case writes changes, so old results are not reused.
 FORMAT = 2
