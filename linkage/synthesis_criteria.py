@@ -16,6 +16,7 @@ import numpy as np
 from linkage.planter import PlanterCase
 from linkage.planter_evaluation import PlanterMetrics
 from linkage.release_surrogate import ReleasePlan, SampledRelease
+from linkage.requirements import RequirementCheck, requirement_checks
 from linkage.synthesis_config import SynthesisConfig
 from linkage.synthesis_vector import knot_gaps
 
@@ -38,13 +39,8 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
     Each column is ``fn(X, metrics) -> (N,)``, feasible where <= 0.  The first
     ``VALIDITY_COLUMNS`` say whether a design is a mechanism at all.
     """
-    s, c = settings, case
+    s = settings
     limit = s.max_deviation
-
-    def column(values: Callable[[PlanterMetrics], np.ndarray], k: int, bound: float) -> Callable:
-        """The k-th column of a planter metric (``values`` picks it) minus its bound."""
-        return lambda X, m: values(m.planter)[:, k] - bound
-
     table = [("knot spacing of phi", lambda X, m: s.min_knot_gap - knot_gaps(X[:, 4:4 + n])),
              ("knot spacing of chi", lambda X, m: s.min_knot_gap - knot_gaps(X[:, 4 + n:])),
              ("ratio phi'(chi) > 0", lambda X, m: s.min_ratio - m.planter.min_ratio),
@@ -52,33 +48,32 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
               lambda X, m: s.min_convexity - m.planter.convexity),
              (f"carrier at least {s.min_housing_clearance:g} mm above the soil",
               lambda X, m: s.min_housing_clearance - m.planter.housing_clearance)]
-    # (requirements, role kept (None: all), label, metric, bound), in G's order
-    kinds = [(c.positions, "objective",
+    # each requirement's G column is its excess over its limit (linkage.requirements judges
+    # it, as the report does); the objective positions and coincidences are held within
+    # max_deviation.  (kind, role kept (None: all), label, limit (None: its own)), G's order
+    kinds = [("position", "objective",
               lambda r: f"position target {r.target} reached within {limit:g} mm (max_deviation)",
-              lambda p: p.position_errors, lambda r: limit),
-             (c.coincidences, "objective",
+              limit),
+             ("coincide", "objective",
               lambda r: f"targets {r.targets[0]} and {r.targets[1]} coincide within {limit:g} mm "
-                        f"(max_deviation)", lambda p: p.coincidence_errors, lambda r: limit),
-             (c.heights, None, lambda r: f"height target {r.target} (y >= {r.y_min:g} mm)",
-              lambda p: -p.height_margins, lambda r: 0.0),
-             (c.positions, "constraint",
-              lambda r: f"position target {r.target} within {r.tolerance:g} mm",
-              lambda p: p.position_errors, lambda r: r.tolerance),
-             (c.coincidences, "constraint",
+                        f"(max_deviation)", limit),
+             ("height", None, lambda r: f"height target {r.target} (y >= {r.y_min:g} mm)", None),
+             ("position", "constraint",
+              lambda r: f"position target {r.target} within {r.tolerance:g} mm", None),
+             ("coincide", "constraint",
               lambda r: f"targets {r.targets[0]} and {r.targets[1]} coincide within "
-                        f"{r.tolerance:g} mm", lambda p: p.coincidence_errors, lambda r: r.tolerance),
-             (c.attitudes, "constraint",
+                        f"{r.tolerance:g} mm", None),
+             ("attitude", "constraint",
               lambda r: f"attitude at target {r.target} within {r.tolerance:g} deg of {r.angle:g}",
-              lambda p: p.attitude_errors, lambda r: r.tolerance),
-             (c.swing_limits, "constraint",
-              lambda r: f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg",
-              lambda p: p.swings, lambda r: r.max),
-             (c.depths, "constraint",
-              lambda r: f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm",
-              lambda p: p.depth_errors, lambda r: r.tolerance)]
-    table += [(label(r), column(values, k, bound(r)))
-              for reqs, role, label, values, bound in kinds
-              for k, r in enumerate(reqs) if role is None or r.role == role]
+              None),
+             ("swing", "constraint",
+              lambda r: f"swing over targets {r.segment[0]}-{r.segment[1]} <= {r.max:g} deg", None),
+             ("depth", "constraint",
+              lambda r: f"planting depth within {r.tolerance:g} mm of {r.depth:g} mm", None)]
+    checks = requirement_checks(case)
+    table += [(label(c.requirement), _excess_column(c, bound))
+              for kind, role, label, bound in kinds
+              for c in checks if c.kind == kind and (role is None or c.role == role)]
     table.append((f"each beak at least {s.min_branch_clearance:g} mm from the other arm's "
                   f"centreline", lambda X, m: s.min_branch_clearance - m.planter.branch_clearance))
     r = release
@@ -95,6 +90,11 @@ def constraint_table(case: PlanterCase, settings: SynthesisConfig, n: int,
                   (f"open jaws clear the released pot by {r.margin:g} mm (sampled)",
                    lambda X, m: r.margin - m.release.kept(m.release.clearance))]
     return table
+
+
+def _excess_column(check: RequirementCheck, bound: float | None) -> Callable:
+    """The G column of a requirement: its excess over ``bound`` (None: its own limit)."""
+    return lambda X, m: check.excess(m.planter, bound)
 
 
 def objective_columns(names, case: PlanterCase, m: SynthesisMetrics) -> np.ndarray:

@@ -1,58 +1,46 @@
 """The planter's analysis as plain data (JSON) and as text for people."""
 from __future__ import annotations
 
-
-
 from export.formats.json import json_number
 from linkage.planter import DesignBatch
-from linkage.planter_evaluation import PlanterMetrics, evaluate_planter
 from linkage.planter_bounds import bound_rows
 from linkage.planter_config import PlanterConfig
+from linkage.planter_evaluation import PlanterMetrics, evaluate_planter
+from linkage.requirements import judge_requirements
 
 
 def requirement_rows(case, m: PlanterMetrics, k: int = 0) -> list[dict]:
-    """One row per requirement of ``case`` for design ``k`` of ``m``, with its status."""
-    requirements = []
-
-    def add(entry, role, value, limit, ok, unit):
-        """Status: "met"/"missed" for a constraint; "objective" (minimised) with its value
-        and, where it has a limit, whether it is within it.  ``met`` is None for objectives."""
-        entry.update(role=role, value=json_number(value), limit=limit, unit=unit)
-        if role == "constraint":
-            entry.update(status="met" if ok else "missed", met=bool(ok))
+    """One row per requirement of ``case`` for design ``k`` of ``m``, with its status as
+    :func:`linkage.requirements.judge_requirements` judges it (rendered here, not judged):
+    "met"/"missed" for a constraint; "objective" (minimised) with its value and, where it has
+    a limit, whether it is within it (``met`` is None for objectives)."""
+    rows = []
+    for j in judge_requirements(case, m, k):
+        c = j.check
+        row = _requirement_fields(c.kind, c.requirement, j.value, m, k)
+        row.update(role=c.role, value=json_number(j.value), limit=c.shown_limit, unit=c.unit)
+        if c.role == "constraint":
+            row.update(status="met" if j.met else "missed", met=j.met)
         else:
-            entry.update(status="objective", met=None,
-                         within_limit=None if limit is None else bool(ok))
-        requirements.append(entry)
+            row.update(status="objective", met=None, within_limit=j.within_limit)
+        rows.append(row)
+    return rows
 
-    for j, r in enumerate(case.positions):
-        e = m.position_errors[k, j]
-        add({"kind": "position", "target": r.target, "frame": r.frame, "error_mm": json_number(e)},
-            r.role, e, r.tolerance if r.role == "constraint" or r.tolerance > 0 else None,
-            e <= r.tolerance, "mm")
-    for j, r in enumerate(case.heights):
-        e = m.height_margins[k, j]
-        add({"kind": "height", "target": r.target, "y_min": r.y_min, "margin_mm": json_number(e)},
-            "constraint", e, 0.0, e >= 0, "mm")
-    for j, r in enumerate(case.coincidences):
-        e = m.coincidence_errors[k, j]
-        add({"kind": "coincide", "targets": list(r.targets), "error_mm": json_number(e)},
-            r.role, e, r.tolerance if r.role == "constraint" or r.tolerance > 0 else None,
-            e <= r.tolerance, "mm")
-    for j, r in enumerate(case.attitudes):
-        e = m.attitude_errors[k, j]
-        add({"kind": "attitude", "target": r.target, "error_deg": json_number(e)},
-            r.role, e, r.tolerance, e <= r.tolerance, "deg")
-    for j, r in enumerate(case.swing_limits):
-        e = m.swings[k, j]
-        add({"kind": "swing", "segment": list(r.segment), "swing_deg": json_number(e)},
-            r.role, e, r.max if r.role == "constraint" or r.max < 180 else None,
-            e <= r.max, "deg")
-    for j, r in enumerate(case.depths):
-        e = m.depth_errors[k, j]
-        add({"kind": "depth", "depth": r.depth, "depth_mm": json_number(m.depth[k]),
-             "error_mm": json_number(e)}, r.role, e, r.tolerance, e <= r.tolerance, "mm")
-    return requirements
+
+def _requirement_fields(kind: str, r, e, m: PlanterMetrics, k: int) -> dict:
+    """A requirement row's own fields: what it is about and its figure under its name."""
+    if kind == "position":
+        return {"kind": kind, "target": r.target, "frame": r.frame, "error_mm": json_number(e)}
+    if kind == "height":
+        return {"kind": kind, "target": r.target, "y_min": r.y_min, "margin_mm": json_number(e)}
+    if kind == "coincide":
+        return {"kind": kind, "targets": list(r.targets), "error_mm": json_number(e)}
+    if kind == "attitude":
+        return {"kind": kind, "target": r.target, "error_deg": json_number(e)}
+    if kind == "swing":
+        return {"kind": kind, "segment": list(r.segment), "swing_deg": json_number(e)}
+    return {"kind": kind, "depth": r.depth, "depth_mm": json_number(m.depth[k]),
+            "error_mm": json_number(e)}
 
 
 def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k: int = 0) -> dict:
