@@ -226,6 +226,10 @@ def test_both_models_are_mechanisms(mech):
         T = model.transforms(angles)
         assert set(model.names) <= set(T) and all(T[n].shape == (8, 3, 3) for n in model.names)
         assert {n for pair in model.joins for n in pair} <= set(model.names)
+        # the fixed parts are exactly those whose pose stays over the cycle (seed: the planter's
+        # frame, sun and sun shaft; the picker's frame and pins A, D, F)
+        still = {n for n in model.names if np.allclose(T[n], T[n][:1], rtol=0, atol=1e-9)}
+        assert model.fixed == still and len(still) == {"planter": 3, "picker": 4}[kind]
         assert model.angle_label.endswith("(deg)") and model.angle_label.startswith(model.angle_title)
 
 

@@ -14,36 +14,14 @@ from dataclasses import dataclass
 
 import itertools
 
-import numpy as np
-
 from export.interference.results import SweepResult
 from export.interference.sweeper import sweep
-from export.parts import geometry as g2
 from export.parts.config import CheckConfig
-from export.parts.geometry import Part, Prism, Profile
 from export.parts.mechanism import Mechanism
 from export.parts.picker import tray_part
-from export.parts.planter import COLORS, PLANTER_MESHES, PlanterModel
+from export.parts.planter import PLANTER_MESHES, PlanterModel, seedling_part
 from geargen.mesh import mesh_summary
 from geargen.train import verify_train
-
-
-def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
-    """The seedling planted one spacing earlier: the bounding box of its cylinder.
-
-    The cylinder (axis vertical, diameter d, from the planting point up by h)
-    sits on the mid-plane of beak 1.  Against beak 1, whose z range contains
-    the axis, the 3D clearance to the cylinder equals the clearance to this box
-    (the plane clearance to its side view), so it is exact; against parts in
-    other layers the box is conservative (never a larger clearance than the
-    cylinder's).
-    """
-    d, h = check.seedling_diameter, check.seedling_height
-    z0, z1 = model.dims.z["beak1"]
-    zc = 0.5 * (z0 + z1)
-    prof = Profile.of(g2.polygon(np.array([[-d / 2, 0.0], [d / 2, 0.0], [d / 2, h], [-d / 2, h]])))
-    return Part("planter.seedling", (Prism(prof, zc - d / 2, zc + d / 2),), plate=False,
-                note="check object: seedling planted one spacing earlier", color=COLORS["seedling"])
 
 
 def split_pairs(names, *reasons: dict) -> tuple[list, list]:
@@ -68,11 +46,11 @@ def planter_pairs(model: PlanterModel, check: CheckConfig):
     """(pairs to sweep, excluded pairs with reasons)."""
     names = model.names
     pairs, excluded = split_pairs(names, model.joins, PLANTER_MESHES)
-    branch2 = ("planter.jaw_left2", "planter.jaw_right2")
-    pairs += [(n, "planter.seedling") for n in names if n not in branch2]
-    excluded += [(n, "planter.seedling",
+    planted = model.planted_seedling
+    pairs += [(n, model.seedling) for n in names if n not in planted]
+    excluded += [(n, model.seedling,
                   "beak 2 planted this seedling; beak 2 against the seedling of beak 1 is "
-                  "the same geometry half a turn later") for n in branch2]
+                  "the same geometry half a turn later") for n in planted]
     return pairs, excluded
 
 

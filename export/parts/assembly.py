@@ -39,6 +39,8 @@ from linkage.picker import picker_kinematics
 from linkage.planter import DesignBatch, planter_pose
 
 DEG = math.pi / 180.0
+#: The check object "seedling planted one spacing earlier" that the planter's poses include.
+SEEDLING = "planter.seedling"
 
 
 def wrap_deg(x):
@@ -63,7 +65,7 @@ def planter_transforms(model, angles_deg) -> dict:
     Returns
     -------
     dict
-        Part name -> ndarray (K, 3, 3); also ``"planter.seedling"``: the
+        Part name -> ndarray (K, 3, 3); also :data:`SEEDLING`: the
         seedling planted one spacing earlier, placed where the soil frame puts it.
     """
     cfg = model.cfg
@@ -104,7 +106,7 @@ def planter_transforms(model, angles_deg) -> dict:
     Phi_w = np.radians(wrap_deg(np.degrees(Phi)))
     soil = np.asarray(case.planting_point) - 0.5 * case.S0 * d          # one spacing back
     xy = soil[None, :] - (case.S0 * Phi_w / (2 * math.pi))[:, None] * d[None, :]
-    T["planter.seedling"] = rigid(np.zeros(K), xy[:, 0], xy[:, 1])
+    T[SEEDLING] = rigid(np.zeros(K), xy[:, 0], xy[:, 1])
     return T
 
 

@@ -2,7 +2,8 @@
 
 The writers, the assembly and the sweep need the same few things of a model:
 its name (``kind``), its parts, one cycle of input angles, the parts' poses at
-any angles, the pairs joined by design, and how to name the input angle.
+any angles, the pairs joined by design, the parts that do not move, and how to
+name the input angle.
 :class:`Mechanism` states them once; :class:`export.parts.planter.PlanterModel`
 and :class:`export.parts.picker.PickerModel` implement it, so no caller probes a
 model for its kind or copies an angle label.
@@ -32,6 +33,9 @@ class Mechanism(Protocol):
         The same, short, for figure titles (no unit).
     joins : dict
         Pairs of part names joined by design (never swept) -> why.
+    fixed : frozenset of str
+        The parts that do not move (the frame and what it holds): no inertia,
+        no motion in the loads.
     parts : tuple of Part
         Every part, in its own frame.
     """
@@ -40,6 +44,7 @@ class Mechanism(Protocol):
     angle_label: ClassVar[str]
     angle_title: ClassVar[str]
     joins: ClassVar[dict[tuple[str, str], str]]
+    fixed: ClassVar[frozenset[str]]
     parts: tuple[Part, ...]
 
     @property

@@ -50,12 +50,12 @@ from typing import ClassVar
 import numpy as np
 
 from export.parts import geometry as g2
-from export.parts.assembly import planter_cycle, planter_transforms
+from export.parts.assembly import SEEDLING, planter_cycle, planter_transforms
 from export.parts.duckbill import (arm_holes, duckbill_joins, duckbill_layers, duckbill_parts, duckbill_stack,
                                    model_parts, spring_room)
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.joints import hole
-from export.parts.config import GearSettings, PlanterParts, gear_settings, parts_and_check
+from export.parts.config import CheckConfig, GearSettings, PlanterParts, gear_settings, parts_and_check
 from geargen.errors import ConfigError
 from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
@@ -157,6 +157,15 @@ class PlanterModel(PartSet):
     spring: object = None
 
     joins: ClassVar[dict[tuple[str, str], str]] = PLANTER_JOINS
+    #: the frame and the sun clamped in it on its shaft (the table above: "fixed")
+    fixed: ClassVar[frozenset[str]] = frozenset({"planter.frame", "planter.sun",
+                                                 "planter.sun_shaft"})
+    #: the check object the interference sweep adds (:func:`seedling_part`), posed by
+    #: :func:`export.parts.assembly.planter_transforms`
+    seedling: ClassVar[str] = SEEDLING
+    #: the parts that planted that seedling (beak 2's jaws): not swept against it, since beak 2
+    #: against the seedling of beak 1 is the same geometry half a turn later
+    planted_seedling: ClassVar[tuple[str, ...]] = ("planter.jaw_left2", "planter.jaw_right2")
     cycle = staticmethod(planter_cycle)
     transforms = planter_transforms
 
@@ -395,3 +404,21 @@ def build_planter(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings,
     parts += model_parts(shapes, d.z)
     return PlanterModel(cfg=cfg, settings=pp, gears=gs, dims=d, parts=tuple(parts), pair=pair,
                         A0=A0, train=train, duckbill=duck, duckbill_shapes=shapes, spring=spring)
+
+
+def seedling_part(model: PlanterModel, check: CheckConfig) -> Part:
+    """The seedling planted one spacing earlier: the bounding box of its cylinder.
+
+    The cylinder (axis vertical, diameter d, from the planting point up by h)
+    sits on the mid-plane of beak 1.  Against beak 1, whose z range contains
+    the axis, the 3D clearance to the cylinder equals the clearance to this box
+    (the plane clearance to its side view), so it is exact; against parts in
+    other layers the box is conservative (never a larger clearance than the
+    cylinder's).
+    """
+    d, h = check.seedling_diameter, check.seedling_height
+    z0, z1 = model.dims.z["beak1"]
+    zc = 0.5 * (z0 + z1)
+    prof = Profile.of(g2.polygon(np.array([[-d / 2, 0.0], [d / 2, 0.0], [d / 2, h], [-d / 2, h]])))
+    return Part(model.seedling, (Prism(prof, zc - d / 2, zc + d / 2),), plate=False,
+                note="check object: seedling planted one spacing earlier", color=COLORS["seedling"])

@@ -43,8 +43,7 @@ def machine_inputs(settings, planter, picker, library):
                         claws=picker.design.claws if picker else None,
                         crank_rpm=picker.design.speed_rpm if picker else None,
                         rows=mc.rows, speed_margin=mc.speed_margin)
-    fixed = {"planter.frame", "planter.sun", "planter.sun_shaft"}
-    inertia = {k: v for k, v in model_inertia(planter, library).items() if k not in fixed}
+    inertia = {k: v for k, v in model_inertia(planter, library).items() if k not in planter.fixed}
     width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
     soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
     return chain, inertia, width, soil

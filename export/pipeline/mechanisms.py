@@ -4,12 +4,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from export.config import BuildConfig, build_config
-from export.interference.checks import seedling_part
 from export.parts.config import CheckConfig, GearSettings, PartsConfig
 from export.parts.geometry import Part
 from export.parts.mechanism import Mechanism
 from export.parts.picker import PickerModel, build_picker, tray_part
-from export.parts.planter import PlanterModel, build_planter
+from export.parts.planter import PlanterModel, build_planter, seedling_part
 from export.pipeline.duckbill_spring import with_return_spring
 from geargen.errors import ConfigError
 
