@@ -233,7 +233,7 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
                     gravity: float = GRAVITY) -> DuckbillForces:
     """Generalised forces on branch ``k``'s follower over carrier turns ``Phi`` (design speed).
 
-    ``inertia``: part name -> BodyInertia (the follower, roller and jaws of branch k from the
+    ``inertia``: body name -> BodyInertia (the follower, roller and jaws of branch k from the
     solids); the drive's bars from :func:`drive_masses`.  ``soil``: the ``[soil]`` model the
     beak works in (default the tilled sandy loam preset, as :func:`linkage.planter_loads.planter_loads`).
     """
@@ -241,15 +241,15 @@ def duckbill_forces(duck, design, case, inertia: dict, *, carrier_rpm: float, Ph
     speed = carrier_rate(case, carrier_rpm)          # dPhi/dt: negative for a cw carrier
     Phi = np.asarray(Phi, float)
     mo = planter_motions(design, case, Phi, speed, duck)
-    arm = mo[f"planter.arm{k}"]
-    fol = mo[f"planter.follower{k}"]
+    arm = mo[f"arm{k}"]
+    fol = mo[f"follower{k}"]
     alpha = fol.angle - arm.angle
     a1 = (fol.omega - arm.omega) / speed
     a2 = (fol.alpha - arm.alpha) / speed ** 2
     rp = relative_poses(duck, alpha)
     bodies = {}
     for name in ("follower", "roller", "roller_axle", "jaw_left", "jaw_right"):
-        b = inertia.get(f"planter.{name}{k}")
+        b = inertia.get(f"{name}{k}")
         if b is not None:
             bodies[name] = (b.mass, tuple(b.centroid), b.inertia)
     bodies.update(drive_masses(duck))

@@ -112,10 +112,10 @@ def planter_gear_ratings(loads, pair, materials: dict, *, face: float, pressure_
     z, pitch = pair.teeth, pair.cutter.pitch
     m = pair.cutter.module
     mo = loads.motions
-    centre = {"sun": mo["planter.housing"].origin}
+    centre = {"sun": mo["housing"].origin}
     for k in (1, 2):
-        centre[f"idler{k}"] = mo[f"planter.idler{k}"].origin
-        centre[f"planet{k}"] = mo[f"planter.planet{k}"].origin
+        centre[f"idler{k}"] = mo[f"idler{k}"].origin
+        centre[f"planet{k}"] = mo[f"planet{k}"].origin
     per = {"sun": [], "planet": [], "idler": []}
     deg = np.degrees(loads.Phi)
     reversals = {"sun": [], "planet": [], "idler": []}

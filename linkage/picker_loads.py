@@ -34,7 +34,9 @@ class PickerLoads:
 
 
 def picker_motions(design, mo) -> dict:
-    """Planar motions of the picker's moving parts (assembly frames) from a PickerMotion."""
+    """Planar motions of the picker's moving parts (assembly frames) from a PickerMotion, keyed
+    by body name: ``crank``, ``coupler``, ``rocker``, ``rail``, ``claw_bar``, ``claws``,
+    ``block`` and the moving joints' pins ``pin_B``, ``pin_C``, ``pin_E``."""
     K = mo.delta1.size
     zero = np.zeros((K, 2))
 
@@ -54,14 +56,14 @@ def picker_motions(design, mo) -> dict:
     aB = design.a * (mo.eps1[:, None] * perp(u1) - (mo.omega1 ** 2)[:, None] * u1)
     # the moving joints' pins: frames on their axes, turning with the part that holds them
     # (B: crank; C, E: rocker)
-    return {"picker.crank": body(mo.A, zero, zero, mo.delta1, mo.omega1, mo.eps1),
-            "picker.pin_B": body(mo.B, vB, aB, mo.delta1, mo.omega1, mo.eps1),
-            "picker.coupler": body(mo.C, vC, aC, mo.delta2, mo.omega2, mo.eps2),
-            "picker.rocker": body(mo.D, zero, zero, mo.delta3, mo.omega3, mo.eps3),
-            "picker.pin_C": body(mo.C, vC, aC, mo.delta3, mo.omega3, mo.eps3),
-            "picker.pin_E": body(mo.E, vE, aE, mo.delta3, mo.omega3, mo.eps3),
-            "picker.rail": rail, "picker.claw_bar": rail, "picker.claws": rail,
-            "picker.block": body(mo.F, zero, zero, mo.delta6, mo.omega6, mo.eps6)}
+    return {"crank": body(mo.A, zero, zero, mo.delta1, mo.omega1, mo.eps1),
+            "pin_B": body(mo.B, vB, aB, mo.delta1, mo.omega1, mo.eps1),
+            "coupler": body(mo.C, vC, aC, mo.delta2, mo.omega2, mo.eps2),
+            "rocker": body(mo.D, zero, zero, mo.delta3, mo.omega3, mo.eps3),
+            "pin_C": body(mo.C, vC, aC, mo.delta3, mo.omega3, mo.eps3),
+            "pin_E": body(mo.E, vE, aE, mo.delta3, mo.omega3, mo.eps3),
+            "rail": rail, "claw_bar": rail, "claws": rail,
+            "block": body(mo.F, zero, zero, mo.delta6, mo.omega6, mo.eps6)}
 
 
 def seedling_carried(design, t) -> np.ndarray:
@@ -72,7 +74,8 @@ def seedling_carried(design, t) -> np.ndarray:
 
 def picker_loads(design, inertia: dict, *, samples: int = 720, seedling_mass: float = 0.03,
                  gravity: float = GRAVITY, crank_angles=None) -> PickerLoads:
-    """Crank torque and load powers over a crank turn (virtual work), seedlings from pick to throw."""
+    """Crank torque and load powers over a crank turn (virtual work), seedlings from pick to throw;
+    ``inertia``: body name (as :func:`picker_motions` keys them) -> BodyInertia."""
     sgn = 1.0 if design.omega1 > 0 else -1.0
     if crank_angles is None:
         crank_angles = design.crank_throw + sgn * 2 * math.pi * np.arange(samples) / samples

@@ -39,7 +39,7 @@ class BodyInertia:
 
     Attributes
     ----------
-    name : part name (e.g. ``"planter.arm1"``).
+    name : body name (e.g. ``"arm1"``).
     mass : kg.
     centroid : (x, y) in the part frame, mm.
     inertia : moment of inertia about the centroid, z axis, kg m^2.

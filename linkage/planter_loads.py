@@ -84,7 +84,7 @@ class PlanterLoads:
     meshes: tuple                   # MeshLoad x 4
     soil_force: np.ndarray          # (K, 2) N on beak 1 (branch 2 is this at Phi + pi)
     soil: object = field(repr=False, default=None)            # linkage.soil.SoilForce, beak 1
-    motions: dict = field(repr=False, default_factory=dict)   # part name -> PlanarMotion
+    motions: dict = field(repr=False, default_factory=dict)   # body name -> PlanarMotion
     tips: dict = field(repr=False, default_factory=dict)      # "beak1"/"beak2" -> (p, v, a)
     #: with the duckbill's spring: branch -> (DuckbillForces, cam contact force N (K,))
     duckbill: dict = field(repr=False, default_factory=dict)
@@ -111,7 +111,8 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     Parameters
     ----------
     design, case : linkage.planter.PlanterDesign, PlanterCase
-    inertia : dict part name -> BodyInertia (moving parts; missing parts are massless).
+    inertia : dict body name -> BodyInertia (moving bodies, named as
+        :func:`linkage.planter_motions.planter_motions` keys them; missing ones are massless).
     carrier_rpm : carrier speed (r/min, from the speed chain).
     soil : linkage.soil.SoilParams (default: the tilled sandy loam preset).
     beak_width : beak width across the row (mm).
@@ -145,7 +146,7 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     tips, soil_force, soil_point, seedling_bodies = {}, {}, {}, {}
     soil_terms = None
     for k in (1, 2):
-        arm = mo[f"planter.arm{k}"]
+        arm = mo[f"arm{k}"]
         p, v, acc = arm.point((design.L2, 0.0))
         tips[f"beak{k}"] = (p, v, acc)
         poly = (arm.origin[:, None, :] / MM + rotate(sil[None], arm.angle[:, None]))
@@ -175,17 +176,17 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
     ca = np.stack([np.cos(math.radians(design.psi_a) + Phi),
                    np.sin(math.radians(design.psi_a) + Phi)], axis=-1)
     a = design.center_distance
-    A0 = mo["planter.housing"].origin
+    A0 = mo["housing"].origin
     for k in (1, 2):
         sgn = 1.0 if k == 1 else -1.0
         u = sgn * ca                              # carrier direction of branch k
         chi = mo[f"_chi{k}"]
-        planet_mo = mo[f"planter.planet{k}"]
+        planet_mo = mo[f"planet{k}"]
         Op = planet_mo.origin
-        Oi = mo[f"planter.idler{k}"].origin
+        Oi = mo[f"idler{k}"].origin
         names = [n.format(k=k) for n in PLANET_GROUP]
-        bodies = [inertia[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
-        motions = [mo[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
+        bodies = [inertia[n] for n in names if n in inertia]
+        motions = [mo[n] for n in names if n in inertia]
         tau_p = moment_demand(bodies, motions, Op, gravity)
         p_tip, _, a_tip = tips[f"beak{k}"]
         r_tip = p_tip - Op
@@ -208,8 +209,8 @@ def planter_loads(design, case, inertia: dict, *, carrier_rpm: float, samples: i
                                point=P_pi, param_sun=chi + math.pi, param_idler=chi + math.pi))
         # idler: needs the sun's moment against the planet's reaction
         names = [n.format(k=k) for n in IDLER_GROUP]
-        bodies = [inertia[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
-        motions = [mo[f"planter.{n}"] for n in names if f"planter.{n}" in inertia]
+        bodies = [inertia[n] for n in names if n in inertia]
+        motions = [mo[n] for n in names if n in inertia]
         tau_i = moment_demand(bodies, motions, Oi, gravity) + cross(P_pi - Oi, f_on_planet)
         i_s, di_s = law.ratio(chi), law.derivative(chi, 2)
         r_s = a / (1 + i_s) * MM
@@ -237,10 +238,10 @@ def _duckbill_terms(design, case, inertia, duck, spring, Phi, rpm, width, gravit
                             width_mm=width, soil=soil, k=k, gravity=gravity)
         M = sp.torque(f.swing) * MM
         for name, (m, c, I) in f.inertia.items():
-            if f"planter.{name}{k}" in inertia:
+            if f"{name}{k}" in inertia:
                 continue                     # a part with its solid: already in the balance
-            b = BodyInertia(f"planter.{name}{k}", m, c, I)
-            powers[f"inertia planter.{name}{k}"], powers[f"weight planter.{name}{k}"] = \
+            b = BodyInertia(f"{name}{k}", m, c, I)
+            powers[f"inertia {name}{k}"], powers[f"weight {name}{k}"] = \
                 body_load_powers(b, f.motions[name], gravity)
         # the spring winds as the follower swings out (alpha falls): dE/dt = -M alpha'
         powers[f"spring duckbill{k}"] = -M * f.alpha_rate * rate
@@ -262,7 +263,7 @@ def _duckbill_moment(term, inertia, Op, gravity, k):
     f, Fc = term
     bodies, motions = [], []
     for name, (m, c, I) in f.inertia.items():
-        if f"planter.{name}{k}" in inertia:
+        if f"{name}{k}" in inertia:
             continue
         bodies.append(BodyInertia(name, m, c, I))
         motions.append(f.motions[name])

@@ -3,7 +3,9 @@
 The carrier turns about the fixed hinge A0; on each branch the idler, the planet and
 the planting arm with its beak (and, with a duckbill, its cam, follower, roller, pins
 and jaws, the jaws opened by the cam) move as :class:`linkage.planar_dynamics.PlanarMotion`
-frames keyed by the part names of :mod:`export.parts.planter` (the assembly's frames).
+frames keyed by linkage's own body names (``housing``, ``idler1``, ``idler1_shaft``, ``arm1``,
+``cam1``, ``jaw_left1`` ...: one per moving piece, several pieces sharing a frame); a
+mechanism model says which of its parts moves as which body (export's part models).
 Velocities are d/dPhi times the carrier's signed rate, accelerations d2/dPhi2 times its
 square.  Units: m, rad, s (design lengths in mm are converted).  Pure math: no I/O.
 """
@@ -51,19 +53,19 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
     sgn = 1.0 if k == 1 else -1.0
     centre = np.tile([sgn * design.L1 * MM, 0.0], (K, 1))
     rel = math.radians(design.psi_b - design.psi_a) + (0.0 if k == 1 else math.pi)
-    out[f"planter.cam{k}"] = moving_in(housing, rel * ones, zero, zero, centre, 0 * centre,
+    out[f"cam{k}"] = moving_in(housing, rel * ones, zero, zero, centre, 0 * centre,
                                         0 * centre, speed)
     P = np.tile(np.asarray(duck.cam.pivot, float) * MM, (K, 1))
-    out[f"planter.follower{k}"] = moving_in(arm, a, al1, al2, P, 0 * P, 0 * P, speed)
+    out[f"follower{k}"] = moving_in(arm, a, al1, al2, P, 0 * P, 0 * P, speed)
     u = np.stack([np.cos(a), np.sin(a)], axis=-1)
     lev = duck.cam.lever * MM
     C, C1 = P + lev * u, lev * al1[:, None] * perp(u)
     C2 = lev * (al2[:, None] * perp(u) - (al1 ** 2)[:, None] * u)
-    out[f"planter.roller{k}"] = out[f"planter.roller_axle{k}"] = \
+    out[f"roller{k}"] = out[f"roller_axle{k}"] = \
         moving_in(arm, a, al1, al2, C, C1, C2, speed)       # the axle is held in the lever
     # held on the arm: the follower's pivot pin, the fixing plates and the stub hinge pins
-    out[f"planter.pivot_pin{k}"] = moving_in(arm, zero, zero, zero, P, 0 * P, 0 * P, speed)
-    out[f"planter.return_spring{k}"] = out[f"planter.pivot_pin{k}"]     # its body on the pin
+    out[f"pivot_pin{k}"] = moving_in(arm, zero, zero, zero, P, 0 * P, 0 * P, speed)
+    out[f"return_spring{k}"] = out[f"pivot_pin{k}"]     # its body on the pin
     # jaws: turned by delta about their hinge h in the beak frame (tip at (L2, 0) on the arm)
     d0, j1, j2 = duck.drive.jaw_angle(a)                     # the drive: delta(alpha)
     d1, d2 = j1 * al1, j2 * al1 ** 2 + j1 * al2
@@ -71,11 +73,11 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
     e, H = duck.jaws.hinge
     tip = np.tile([design.L2 * MM, 0.0], (K, 1))
     beak = moving_in(arm, beak_rot * ones, zero, zero, tip, 0 * tip, 0 * tip, speed)
-    out[f"planter.fixing_plate_back{k}"] = out[f"planter.fixing_plate_front{k}"] = beak
+    out[f"fixing_plate_back{k}"] = out[f"fixing_plate_front{k}"] = beak
     for side, s in (("left", 1.0), ("right", -1.0)):
         at = tip + rotate(np.array([s * e, H]) * MM, beak_rot)
         pin = moving_in(arm, beak_rot * ones, zero, zero, at, 0 * at, 0 * at, speed)
-        out[f"planter.hinge_pin_{side}_back{k}"] = out[f"planter.hinge_pin_{side}_front{k}"] = pin
+        out[f"hinge_pin_{side}_back{k}"] = out[f"hinge_pin_{side}_front{k}"] = pin
     for name, s in (("jaw_left", 1.0), ("jaw_right", -1.0)):
         h = np.array([s * e, H]) * MM
         Rh = rotate(h, s * d0)                                 # R(s delta) h
@@ -83,7 +85,7 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
         q1 = -(s * d1)[:, None] * perp(Rh)
         q2 = -(s * d2)[:, None] * perp(Rh) + ((s * d1) ** 2)[:, None] * Rh
         r = np.array([design.L2 * MM, 0.0]) + rotate(q, beak_rot)
-        out[f"planter.{name}{k}"] = moving_in(arm, beak_rot + s * d0, s * d1, s * d2, r,
+        out[f"{name}{k}"] = moving_in(arm, beak_rot + s * d0, s * d1, s * d2, r,
                                               rotate(q1, beak_rot), rotate(q2, beak_rot), speed)
     return out
 
@@ -93,8 +95,9 @@ def planter_motions(design, case, Phi, speed: float, duckbill=None):
     the carrier turning at ``speed`` = dPhi/dt (rad/s; negative when it turns cw,
     :func:`carrier_rate`).
 
-    Returns a dict part name -> PlanarMotion, with names as in
-    :mod:`export.parts.planter`; the sun and the frame do not move.  With a
+    Returns a dict body name -> PlanarMotion: ``housing``; per branch k ``idler{k}``,
+    ``idler{k}_shaft``, ``planet{k}``, ``planet{k}_shaft``, ``arm{k}`` and ``beak{k}`` (and
+    ``_chi{k}``, the law parameter); the sun and the frame do not move.  With a
     ``duckbill`` (linkage.duckbill.DuckbillDesign) its cam, follower, roller and
     jaws too, the jaws opening by the cam.
     """
@@ -112,7 +115,7 @@ def planter_motions(design, case, Phi, speed: float, duckbill=None):
     def at(s):        # origin A0 + s u(c) and its Phi-derivatives
         return A0 + s * u, s * n, -s * u
 
-    out = {"planter.housing": _frame(c, np.ones(K), np.zeros(K), (A0 + zero, zero, zero), speed)}
+    out = {"housing": _frame(c, np.ones(K), np.zeros(K), (A0 + zero, zero, zero), speed)}
     omega = law.omega
     for k, shift in ((1, 0.0), (2, math.pi)):
         chi = law.inverse(Phi + shift)
@@ -129,13 +132,13 @@ def planter_motions(design, case, Phi, speed: float, duckbill=None):
         idler = _frame(idler_angle, 1.0 + d1, d2, at(sgn * a), speed)
         planet = _frame(planet_angle, planet1, planet2, at(sgn * L1), speed)
         arm = _frame(arm_angle, planet1, planet2, at(sgn * L1), speed)
-        out[f"planter.idler{k}"] = out[f"planter.idler{k}_shaft"] = idler
-        out[f"planter.planet{k}"] = out[f"planter.planet{k}_shaft"] = planet
-        out[f"planter.arm{k}"] = out[f"planter.beak{k}"] = arm
+        out[f"idler{k}"] = out[f"idler{k}_shaft"] = idler
+        out[f"planet{k}"] = out[f"planet{k}_shaft"] = planet
+        out[f"arm{k}"] = out[f"beak{k}"] = arm
         out[f"_chi{k}"] = chi
         if duckbill is not None:
             # cam angle = the planet's turn on the carrier, beta(chi), and its Phi-derivatives
             gamma = law.phi(chi + math.pi) - omega
-            out.update(_duckbill_motions(duckbill, design, case, arm, out["planter.housing"], k,
+            out.update(_duckbill_motions(duckbill, design, case, arm, out["housing"], k,
                                          gamma, 1.0 - planet1, -planet2, speed))
     return out

@@ -19,6 +19,7 @@ from linkage.duckbill_spring import (WIRE_E, SpringSpec, analyse_duckbill_spring
 from linkage.planar_dynamics import BodyInertia, cross, moment_demand
 from linkage.planter_loads import PLANET_GROUP, planter_loads
 from linkage.machine import GRAVITY
+from export.parts.mass import body_inertia
 from tests.test_loads import force_demand, planter_case, with_sense  # noqa: F401  (seed planter, masses)
 
 RPM = 45.0
@@ -27,6 +28,7 @@ RPM = 45.0
 @pytest.fixture(scope="module")
 def spring_result(planter_case):  # noqa: F811
     model, inertia = planter_case
+    inertia = body_inertia(model, inertia)          # by the loads' body names
     lib = _library()
     mats = {r: lib[model.settings.material(r)] for r in ("cam", "roller", "hinge_pin")}
     return analyse_duckbill_spring(model.duckbill, model.cfg.design, model.cfg.case, inertia,
@@ -49,23 +51,24 @@ def test_carrier_torque_with_cam_reaction_and_spring_matches_newton_euler(plante
     is sensitive to the contact force: 10 % on it moves the rebuild by ~5 % of the peak.  In
     both carrier senses (the torque about +z is the turning-sense torque times the sense)."""
     model, inertia = planter_case
+    inertia = body_inertia(model, inertia)          # by the loads' body names
     design, case = model.cfg.design, with_sense(model.cfg.case, sense)
     width = model.dims.beak_depth
     Phi = np.radians(np.arange(0, 360, 3.0) + 0.1)
     L = planter_loads(design, case, inertia, carrier_rpm=RPM, Phi=Phi, duckbill=model.duckbill,
                       spring=(spring_result.spring, spring_result.spec), beak_width=width)
     mo = L.motions
-    A0 = mo["planter.housing"].origin
-    carrier = [n for n in ("planter.housing", "planter.cam1", "planter.cam2") if n in inertia]
+    A0 = mo["housing"].origin
+    carrier = [n for n in ("housing", "cam1", "cam2") if n in inertia]
     mesh = {m.name: m for m in L.meshes}
 
     def rebuild(scale):
         T = moment_demand([inertia[n] for n in carrier], [mo[n] for n in carrier], A0)
         for k in (1, 2):
             f, Fc = L.duckbill[k]
-            names = [n for n in (f"planter.{n.format(k=k)}" for n in PLANET_GROUP) if n in inertia]
+            names = [n for n in (n.format(k=k) for n in PLANET_GROUP) if n in inertia]
             extra = [(BodyInertia(n, *f.inertia[n]), f.motions[n]) for n in f.inertia
-                     if f"planter.{n}{k}" not in inertia]
+                     if f"{n}{k}" not in inertia]
             _, _, a = L.tips[f"beak{k}"]
             m_s = np.where(L.load_powers[f"seedling beak{k}"] != 0, 0.03, 0.0)
             soil = L.soil_force if k == 1 else planter_loads(
@@ -76,17 +79,17 @@ def test_carrier_torque_with_cam_reaction_and_spring_matches_newton_euler(plante
             B_p = force_demand([inertia[n] for n in names] + [e[0] for e in extra],
                                [mo[n] for n in names] + [e[1] for e in extra]) \
                 + m_s[:, None] * (a + np.array([0, GRAVITY])) - f_p - soil - Fcam - Fsoil
-            nm = [f"planter.idler{k}", f"planter.idler{k}_shaft"]
+            nm = [f"idler{k}", f"idler{k}_shaft"]
             B_i = force_demand([inertia[n] for n in nm], [mo[n] for n in nm]) \
                 - mesh[f"sun-idler{k}"].force + f_p
-            Op, Oi = mo[f"planter.planet{k}"].origin, mo[f"planter.idler{k}"].origin
+            Op, Oi = mo[f"planet{k}"].origin, mo[f"idler{k}"].origin
             T = T + cross(Op - A0, B_p) + cross(Oi - A0, B_i) + cross(f.contact_point - A0, Fcam)
         return T
     peak = np.abs(L.torque).max()
     assert L.sense == (1 if sense == "ccw" else -1)
     assert np.abs(rebuild(1.0) - L.sense * L.torque).max() < 1e-9 * peak
     # the spring and the soil on the jaws are in the power balance
-    assert {"spring duckbill1", "soil jaws1", "inertia planter.rod1"} <= set(L.load_powers)
+    assert {"spring duckbill1", "soil jaws1", "inertia rod1"} <= set(L.load_powers)
     np.testing.assert_allclose(L.torque * L.carrier_speed, sum(L.load_powers.values()), rtol=1e-12)
     # the spring is conservative: no net work over a turn (rectangle rule on 120 samples)
     assert abs(L.load_powers["spring duckbill1"].mean()) < 1e-4 * np.abs(
@@ -116,6 +119,7 @@ def test_follower_inertia_force_against_world_frame_finite_differences(planter_c
     """q_inertia recomputed from centroid positions only: accelerations by differences in
     time of the posed centroids, virtual displacements by differences of the poses in alpha."""
     model, inertia = planter_case
+    inertia = body_inertia(model, inertia)          # by the loads' body names
     duck, design, case = model.duckbill, model.cfg.design, model.cfg.case
     Phi = np.radians(np.arange(0.0, 360.0, 7.5) + 0.3)
     speed = RPM * 2 * math.pi / 60
@@ -213,6 +217,7 @@ def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case, sense): 
     from linkage.soil import jaw_face_pressure, soil_preset
     from geargen.planar import rotate
     model, inertia = planter_case
+    inertia = body_inertia(model, inertia)          # by the loads' body names
     duck, design, case = model.duckbill, model.cfg.design, with_sense(model.cfg.case, sense)
     width = model.dims.beak_depth
     Phi = np.radians(np.arange(0.0, 360.0, 2.0) + 0.3)
@@ -221,7 +226,7 @@ def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case, sense): 
     firm = soil_preset("firm loam")
     runs = [duckbill_forces(duck, design, case, inertia, carrier_rpm=RPM, Phi=Phi + s * dt * speed,
                             width_mm=width, soil=firm) for s in (-1, 0, 1)]
-    arms = [planter_motions(design, case, Phi + s * dt * speed, speed, duck)["planter.arm1"]
+    arms = [planter_motions(design, case, Phi + s * dt * speed, speed, duck)["arm1"]
             for s in (-1, 0, 1)]
     j = duck.jaws
     corner = np.array([0.5 * j.width, j.length])
@@ -283,6 +288,7 @@ def test_spring_margin_is_the_spring_checks_figures_and_a_firmer_soil_loads_the_
                        if v.id in ("duckbill.roller_contact", "duckbill.jump_speed",
                                    "duckbill.roller_hertz"))
     model, inertia = planter_case
+    inertia = body_inertia(model, inertia)          # by the loads' body names
     firm = planter_loads(model.cfg.design, model.cfg.case, inertia, carrier_rpm=RPM,
                          duckbill=model.duckbill, spring=(r.spring, r.spec),
                          beak_width=model.dims.beak_depth, soil=soil_preset("firm loam"))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from export.parts.geometry import Prism, Profile, circle, polygon
-from export.parts.mass import solid_integrals
+from export.parts.mass import body_inertia, solid_integrals
 from geargen.config import load_toml
 from linkage.picker_loads import picker_loads
 from linkage.planar_dynamics import BodyInertia, cross, mesh_force, moment_demand
@@ -82,8 +82,8 @@ def _bodies():
     """Synthetic masses with off-axis centroids (so every term of the analysis is exercised)."""
     rng = np.random.default_rng(7)
     names = ["crank", "coupler", "rocker", "rail", "claw_bar", "claws", "block"]
-    return {f"picker.{n}": BodyInertia(f"picker.{n}", float(rng.uniform(0.2, 2.0)),
-                                       tuple(rng.uniform(-80, 200, 2)), float(rng.uniform(1e-4, 2e-2)))
+    return {n: BodyInertia(n, float(rng.uniform(0.2, 2.0)),
+                          tuple(rng.uniform(-80, 200, 2)), float(rng.uniform(1e-4, 2e-2)))
             for n in names}
 
 
@@ -121,7 +121,7 @@ def _newton_euler_crank_torque(design, bodies, seedling, delta1):
               "claw_bar": "rail", "claws": "rail", "block": "block"}
     groups = {"crank": [], "coupler": [], "rocker": [], "rail": [], "block": []}
     for name, b in bodies.items():
-        frame = frames[name.split(".")[1]]
+        frame = frames[name]
         p, d1_, d2_ = _fd(lambda x: point(x, frame, b.centroid), delta1, h)
         groups[frame].append((b.mass, b.inertia, p[:2], d2_[:2] * w1 ** 2, d2_[2] * w1 ** 2))
     mo = state(delta1)
@@ -187,13 +187,10 @@ def test_picker_virtual_work_torque_equals_newton_euler_at_12_crank_angles(picke
 @pytest.fixture(scope="module")
 def planter_case():
     from export.pipeline.mechanisms import load_mechanisms
-    from export.parts.mass import model_inertia
+    from export.parts.mass import moving_inertia
     cfg = load_toml(EXAMPLES / "seed.toml")
     mech = load_mechanisms(cfg)
-    inertia = model_inertia(mech.planter, mech.parts.library)
-    moving = {k: v for k, v in inertia.items() if k not in ("planter.frame", "planter.sun",
-                                                            "planter.sun_shaft")}
-    return mech.planter, moving
+    return mech.planter, moving_inertia(mech.planter, mech.parts.library)      # by part name
 
 
 def with_sense(case, sense: str):
@@ -218,11 +215,13 @@ def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(p
     Phi = np.radians(np.arange(0, 360, 7.5) + 0.3)
     width, m_s = 45.0, 0.03
     soil = soil_preset("firm loam")
-    L = planter_loads(design, case, inertia, carrier_rpm=rpm, soil=soil,
+    L = planter_loads(design, case, body_inertia(model, inertia), carrier_rpm=rpm, soil=soil,
                       beak_width=width, seedling_mass=m_s, Phi=Phi, duckbill=model.duckbill)
     L2 = planter_loads(design, case, {}, carrier_rpm=rpm, soil=soil, beak_width=width,
                        Phi=Phi + math.pi)
-    assert {"planter.jaw_left1", "planter.follower2", "planter.cam1"} <= set(L.motions) & set(inertia)
+    # every moving part (39 in the seed) moves as a body of the loads' motions: the model's
+    # bodies join its parts' poses (below) to linkage's motions
+    assert len(inertia) == 39 and {model.bodies[n] for n in inertia} <= set(L.motions)
     h = 1e-3
     T = [planter_transforms(model, np.degrees(Phi + k * h)) for k in (-2, -1, 0, 1, 2)]
 
@@ -287,7 +286,8 @@ def test_the_carrier_sense_mirrors_the_loads_in_time(planter_case):
     design = model.cfg.design
     Phi = np.radians(np.arange(0, 360, 1.5) + 0.2)
     none = dataclasses.replace(soil_preset("tilled sandy loam"), unit_weight=0.0, cohesion=0.0)
-    run = {s: planter_loads(design, with_sense(model.cfg.case, s), inertia, carrier_rpm=45.0,
+    run = {s: planter_loads(design, with_sense(model.cfg.case, s), body_inertia(model, inertia),
+                            carrier_rpm=45.0,
                             Phi=Phi, soil=none, duckbill=model.duckbill, seedling_mass=0.0)
            for s in ("ccw", "cw")}
     ccw, cw = run["ccw"], run["cw"]
@@ -297,7 +297,8 @@ def test_the_carrier_sense_mirrors_the_loads_in_time(planter_case):
         np.testing.assert_allclose(b.F_n, a.F_n, rtol=0, atol=1e-9 * a.F_n.max())
         np.testing.assert_allclose(b.torque, a.torque, rtol=0, atol=1e-9 * np.abs(a.torque).max())
     soil = soil_preset("firm loam")
-    run = {s: planter_loads(design, with_sense(model.cfg.case, s), inertia, carrier_rpm=45.0,
+    run = {s: planter_loads(design, with_sense(model.cfg.case, s), body_inertia(model, inertia),
+                            carrier_rpm=45.0,
                             Phi=Phi, soil=soil, duckbill=model.duckbill) for s in ("ccw", "cw")}
     ccw, cw = run["ccw"].soil, run["cw"].soil
     np.testing.assert_allclose(cw.lateral, -ccw.lateral, rtol=0, atol=1e-9 * np.abs(ccw.lateral).max())
@@ -319,14 +320,15 @@ def _beak_axis(model, arm_transform):
 def _carrier_newton_euler(model, inertia, duckbill, Phi):
     """(virtual-work torque, Newton-Euler torque on the carrier from the group bearing forces)."""
     design, case = model.cfg.design, model.cfg.case
+    inertia = body_inertia(model, inertia)
     L = planter_loads(design, case, inertia, carrier_rpm=45.0, Phi=Phi, duckbill=duckbill)
     mo = L.motions
-    A0 = mo["planter.housing"].origin
-    carrier = [n for n in ("planter.housing", "planter.cam1", "planter.cam2") if n in inertia]
+    A0 = mo["housing"].origin
+    carrier = [n for n in ("housing", "cam1", "cam2") if n in inertia]
     T = moment_demand([inertia[n] for n in carrier], [mo[n] for n in carrier], A0)
     mesh = {m.name: m for m in L.meshes}
     for k in (1, 2):
-        names = [f"planter.{n.format(k=k)}" for n in PLANET_GROUP]
+        names = [n.format(k=k) for n in PLANET_GROUP]
         names = [n for n in names if n in inertia]
         p, _, a = L.tips[f"beak{k}"]
         m_s = np.where(L.load_powers[f"seedling beak{k}"] != 0, 0.03, 0.0)
@@ -335,10 +337,10 @@ def _carrier_newton_euler(model, inertia, duckbill, Phi):
         f_p = mesh[f"idler{k}-planet{k}"].force
         B_p = force_demand([inertia[n] for n in names], [mo[n] for n in names]) \
             + m_s[:, None] * (a + np.array([0, GRAVITY])) - f_p - soil
-        names = [f"planter.idler{k}", f"planter.idler{k}_shaft"]
+        names = [f"idler{k}", f"idler{k}_shaft"]
         B_i = force_demand([inertia[n] for n in names], [mo[n] for n in names]) \
             - mesh[f"sun-idler{k}"].force + f_p
-        Op, Oi = mo[f"planter.planet{k}"].origin, mo[f"planter.idler{k}"].origin
+        Op, Oi = mo[f"planet{k}"].origin, mo[f"idler{k}"].origin
         T = T + cross(Op - A0, B_p) + cross(Oi - A0, B_i)
     return L, L.sense * T           # the moment about +z; L.torque is in the turning sense
 

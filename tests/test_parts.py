@@ -233,6 +233,31 @@ def test_both_models_are_mechanisms(mech):
         assert model.angle_label.endswith("(deg)") and model.angle_label.startswith(model.angle_title)
 
 
+def test_every_moving_part_moves_as_its_body_in_the_loads(mech):
+    """Mechanism.bodies joins each moving part to the body linkage's loads move it as
+    (export.parts.mass.body_inertia keys the masses by it): that body's motion (origin, angle)
+    is the part's pose from the model's own transforms at 8 input angles, for every part but
+    the fixed ones (seed: 39 planter parts, 10 picker parts)."""
+    from linkage.picker import picker_kinematics
+    from linkage.picker_loads import picker_motions
+    from linkage.planter_motions import planter_motions
+    pl, pk = mech.planter, mech.picker
+    des = pk.design
+    sgn = 1.0 if des.omega1 > 0 else -1.0
+    runs = ((pl, pl.cycle(8), lambda a: planter_motions(pl.cfg.design, pl.cfg.case, np.radians(a),
+                                                        1.0, pl.duckbill), 39),
+            (pk, pk.cycle(8), lambda a: picker_motions(des, picker_kinematics(
+                des, des.crank_throw + sgn * np.radians(a))), 10))
+    for model, angles, motions_at, moving in runs:
+        T, motions = model.transforms(angles), motions_at(angles)
+        assert set(model.bodies) == set(model.names) - model.fixed and len(model.bodies) == moving
+        for part, body in model.bodies.items():
+            m = motions[body]
+            np.testing.assert_allclose(m.origin * 1e3, T[part][:, :2, 2], rtol=0, atol=1e-6)
+            turn = m.angle - np.arctan2(T[part][:, 1, 0], T[part][:, 0, 0])
+            np.testing.assert_allclose(np.angle(np.exp(1j * turn)), 0.0, rtol=0, atol=1e-9)
+
+
 def test_a_mechanism_switched_off_is_named_and_nothing_swept_is_not_clean(tmp_path):
     """[check].picker = false: the report names the picker as not checked, and with
     nothing swept the verdict is "nothing checked", not "clean"."""

@@ -89,8 +89,8 @@ def test_replacement_cylinder_of_a_circular_pair_is_the_spur_gear():
     at_origin = SimpleNamespace(origin=np.zeros((K, 2)))
     L = SimpleNamespace(            # the fields the rating reads
         meshes=(mesh("idler1-planet1", "idler1", chi + math.pi), mesh("sun-idler1", "sun", chi)),
-        motions={n: at_origin for n in ("planter.housing", "planter.idler1", "planter.planet1",
-                                        "planter.idler2", "planter.planet2")},
+        motions={n: at_origin for n in ("housing", "idler1", "planet1", "idler2",
+                                        "planet2")},
         Phi=chi, carrier_speed=1.0)
 
     steel = DEFAULT_MATERIALS["steel C45 normalised"]

@@ -45,3 +45,15 @@ def part_inertia(part, library: dict) -> BodyInertia:
 def model_inertia(model, library: dict) -> dict:
     """Part name -> BodyInertia for every part of a mechanism model."""
     return {p.name: part_inertia(p, library) for p in model.parts}
+
+
+def moving_inertia(model, library: dict) -> dict:
+    """Part name -> BodyInertia for the parts of ``model`` that move (all but ``model.fixed``)."""
+    return {k: v for k, v in model_inertia(model, library).items() if k not in model.fixed}
+
+
+def body_inertia(model, inertia: dict) -> dict:
+    """``inertia`` (part name -> BodyInertia) keyed by the body each moving part moves as
+    (``model.bodies``: the names linkage's loads key their motions by); fixed parts left out."""
+    bodies = model.bodies
+    return {bodies[k]: v for k, v in inertia.items() if k in bodies}

@@ -2,8 +2,8 @@
 
 The writers, the assembly and the sweep need the same few things of a model:
 its name (``kind``), its parts, one cycle of input angles, the parts' poses at
-any angles, the pairs joined by design, the parts that do not move, and how to
-name the input angle.
+any angles, the pairs joined by design, the parts that do not move and what the others
+move as, and how to name the input angle.
 :class:`Mechanism` states them once; :class:`export.parts.planter.PlanterModel`
 and :class:`export.parts.picker.PickerModel` implement it, so no caller probes a
 model for its kind or copies an angle label.
@@ -59,6 +59,12 @@ class Mechanism(Protocol):
 
     def transforms(self, angles_deg) -> dict[str, np.ndarray]:
         """Part name -> planar transforms (K, 3, 3) at input angles ``angles_deg`` (K,)."""
+
+    @property
+    def bodies(self) -> dict[str, str]:
+        """Moving part name -> the body it moves as, by the name linkage's motions give it
+        (:func:`linkage.planter_motions.planter_motions`, :func:`linkage.picker_loads.picker_motions`);
+        every part but the ``fixed`` ones."""
 
     def dimensions(self) -> dict:
         """The derived dimensions a workshop reads (``parts.json``'s ``dimensions``)."""

@@ -108,6 +108,12 @@ class PickerModel(PartSet):
     cycle = staticmethod(picker_cycle)
     transforms = picker_transforms
 
+    @property
+    def bodies(self) -> dict[str, str]:
+        # linkage.picker_loads.picker_motions names each moving piece as the part is named
+        # here, without the "picker." prefix (test_parts checks every one against its pose)
+        return {n: n.removeprefix("picker.") for n in self.names if n not in self.fixed}
+
     def dimensions(self) -> dict:
         d = self.dims
         return {"link_width": d.link_w, "pin_diameter": d.pin_d,

@@ -169,6 +169,12 @@ class PlanterModel(PartSet):
     cycle = staticmethod(planter_cycle)
     transforms = planter_transforms
 
+    @property
+    def bodies(self) -> dict[str, str]:
+        # linkage.planter_motions names each moving piece as the part is named here, without
+        # the "planter." prefix (test_parts checks every one against the part's pose)
+        return {n: n.removeprefix("planter.") for n in self.names if n not in self.fixed}
+
     def dimensions(self) -> dict:
         d = self.dims
         return {"center_distance": d.a, "module": d.module, "teeth": d.teeth,

@@ -8,6 +8,7 @@ import numpy as np
 
 from export.formats.json import json_number
 from export.parts.duckbill import LAYER_GAP
+from export.parts.mass import body_inertia
 from export.parts.planter import PlanterModel
 from linkage.duckbill_spring import analyse_duckbill_spring
 
@@ -17,7 +18,8 @@ PLOT = "machine/duckbill_contact.png"
 def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: float, library: dict,
                              width_mm: float, samples: int, soil=None):
     """:class:`linkage.duckbill_spring.DuckbillSpringResult` of the planter's duckbill (None
-    without one); the soil on the jaws from ``soil`` (linkage.soil.SoilParams, ``[soil]``)."""
+    without one; ``inertia``: part name -> BodyInertia of its moving parts); the soil on the
+    jaws from ``soil`` (linkage.soil.SoilParams, ``[soil]``)."""
     duck = planter.duckbill
     if duck is None:
         return None
@@ -25,7 +27,8 @@ def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: 
     mats = {r: library[planter.settings.material(r)] for r in ("cam", "roller", "hinge_pin")}
     # the roller runs on the cam over its own width (its prism: cam thickness less the gap)
     contact = duck.spec.cam_thickness - LAYER_GAP
-    return analyse_duckbill_spring(duck, planter.cfg.design, planter.cfg.case, inertia,
+    return analyse_duckbill_spring(duck, planter.cfg.design, planter.cfg.case,
+                                   body_inertia(planter, inertia),
                                    carrier_rpm=carrier_rpm, spec=spec,
                                    width_mm=width_mm, materials=mats, contact_length=contact,
                                    samples=samples, soil=soil)
@@ -35,7 +38,7 @@ def machine_inputs(settings, planter, picker, library):
     """What the machine stage's loads and the spring's design start from: (speed chain,
     moving parts' inertia, beak width in the soil, soil) for ``planter`` (a PlanterModel)
     and ``picker`` (its PickerModel, None without) under ``settings.machine``."""
-    from export.parts.mass import model_inertia
+    from export.parts.mass import moving_inertia
     from linkage.machine import speed_chain
     from linkage.soil import soil_preset
     mc = settings.machine
@@ -43,7 +46,7 @@ def machine_inputs(settings, planter, picker, library):
                         claws=picker.design.claws if picker else None,
                         crank_rpm=picker.design.speed_rpm if picker else None,
                         rows=mc.rows, speed_margin=mc.speed_margin)
-    inertia = {k: v for k, v in model_inertia(planter, library).items() if k not in planter.fixed}
+    inertia = moving_inertia(planter, library)
     width = mc.beak_width if mc.beak_width is not None else planter.dims.beak_depth
     soil = settings.soil if settings.soil is not None else soil_preset("tilled sandy loam")
     return chain, inertia, width, soil

@@ -16,7 +16,7 @@ from export import workers
 from export.formats.assembly import write_assembly
 from export.formats.json import json_number, write_json
 from export.parts.machine_layout import MachineLayout, handover_solids, sweep_top
-from export.parts.mass import model_inertia
+from export.parts.mass import body_inertia, model_inertia
 from export.parts.planter import PlanterModel
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
@@ -67,7 +67,8 @@ def analyse_machine(settings, mech) -> dict:
     if spring is None or spring.forces.soil != soil or spring.carrier_rpm != chain.carrier_rpm:
         spring = duckbill_spring_analysis(planter, inertia_p, chain.carrier_rpm, lib, width,
                                           mc.samples, soil)
-    loads_args = dict(design=design, case=case, inertia=inertia_p, carrier_rpm=chain.carrier_rpm,
+    loads_args = dict(design=design, case=case, inertia=body_inertia(planter, inertia_p),
+                      carrier_rpm=chain.carrier_rpm,
                       samples=mc.samples, beak_width=width, seedling_mass=mc.seedling_mass,
                       receive_target=receiving_target(planter),
                       pressure_angle=alpha, duckbill=planter.duckbill,
@@ -75,7 +76,7 @@ def analyse_machine(settings, mech) -> dict:
     loads_p = planter_loads(soil=soil, **loads_args)
     loads_k = None
     if picker is not None:
-        inertia_k = {k: v for k, v in model_inertia(picker, lib).items() if k != "picker.frame"}
+        inertia_k = body_inertia(picker, model_inertia(picker, lib))
         loads_k = picker_loads(picker.design, inertia_k, samples=mc.samples,
                                seedling_mass=mc.seedling_mass)
     assessments, curve = (), []
