@@ -62,25 +62,34 @@ def resolve_config(config) -> dict:
     return load_toml(config)
 
 
-def _stage(name: str) -> Callable:
-    """``export.pipeline.<name>.stage_<name>``, imported when the stage runs: a user error
-    (the config is validated first) does not wait for the solid kernel, ezdxf and scipy."""
-    def run(ctx: BuildContext):
-        return getattr(importlib.import_module(f"export.pipeline.{name}"), f"stage_{name}")(ctx)
+def _stage(name: str, takes: tuple[str, ...] = ()) -> Callable:
+    """``export.pipeline.<name>.stage_<name>``, imported when the stage runs (a user error,
+    the config being validated first, does not wait for the solid kernel, ezdxf and
+    scipy), called with the records of the earlier stages it ``takes`` (by stage name,
+    None for a stage that did not run) as keyword arguments."""
+    def run(ctx: BuildContext, done: dict):
+        stage = getattr(importlib.import_module(f"export.pipeline.{name}"), f"stage_{name}")
+        return stage(ctx, **{k: done.get(k) for k in takes})
     run.__name__ = run.__qualname__ = f"stage_{name}"
     return run
 
 
-#: The stages of a build, in order: ``stage(ctx) -> StageResult | None``.
+#: The stages of a build, in order: ``stage(ctx, done) -> StageResult | None``, ``done``
+#: the earlier stages' records by name; each stage's ``takes`` are the records it reads.
+#: (The planter's and the duckbill's records also hand over the design in use, which every
+#: later stage reads through the context: BuildContext.adopt.)
 STAGES: list[tuple[str, Callable]] = [
     ("planter", _stage("planter")),
     ("duckbill", _stage("duckbill")),
     ("picker", _stage("picker")),
     ("machine", _stage("machine")),
-    ("parts", _stage("parts")),
-    ("gears", _stage("gears")),          # after the parts: verified on the shipped gear DXFs
+    ("parts", _stage("parts", takes=("machine",))),      # the distributor's parts
+    # after the parts: verified on the shipped gear DXFs (the parts' reads reused)
+    ("gears", _stage("gears", takes=("parts",))),
     ("assembly", _stage("assembly")),
-    ("interference check", _stage("check")),
+    # the parts' early sweeps, the gears' mesh verification, the distributor and the
+    # machine's combined sweep
+    ("interference check", _stage("check", takes=("parts", "gears", "machine"))),
 ]
 
 #: The config tables a stage needs (any one of them); a stage not listed always runs. A
@@ -123,12 +132,14 @@ def run_stages(ctx: BuildContext, say) -> tuple[tuple[Verdict, ...], dict, list]
     weights = stage_weights(ctx.settings, ctx.synth)
     stages = stages_to_run(ctx.config)
     clock = StageClock([(name, weights.get(name, 0.1)) for name, _ in stages], say)
-    verdicts, sections, results = [], {}, []
+    verdicts, sections, results, done = [], {}, [], {}
     for k, (name, stage) in enumerate(stages):
         clock.begin(k)
-        result = stage(ctx)
+        result = stage(ctx, done)
         clock.end(k)
         if result is not None:
+            done[name] = result
+            ctx.adopt(result)
             verdicts += result.verdicts
             sections.update(result.sections)
             results.append((name, result))

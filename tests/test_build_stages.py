@@ -26,7 +26,8 @@ def synthesised(tmp_path_factory):
 def test_synthesis_hands_over_the_chosen_design_and_leaves_the_input_alone(synthesised):
     before, ctx, result = synthesised
     assert ctx.config == before                              # the input is never changed
-    chosen = ctx.chosen["planter"]["design"]
+    assert ctx.chosen is None                    # the record hands it over (the runner adopts it)
+    chosen = result.chosen["planter"]["design"]
     assert chosen != before["planter"]["design"]
     # the analysis is of the chosen design, read back from the file the stage wrote
     analysis = json.loads((ctx.folder / "planter" / "analysis.json").read_text(encoding="utf-8"))

@@ -77,7 +77,7 @@ def test_picker_error_found_before_any_planter_work(monkeypatch, tmp_path):
     """An infeasible gamma_min is reported before the planter, synthesis or gears run."""
     import export.build as b
     ran = []
-    monkeypatch.setattr(b, "STAGES", [(n, lambda ctx, n=n: ran.append(n)) for n, _ in b.STAGES])
+    monkeypatch.setattr(b, "STAGES", [(n, lambda ctx, done, n=n: ran.append(n)) for n, _ in b.STAGES])
     bad = parse_toml(replace(SEED, "gamma_min = 44.0", "gamma_min = 89.0"))
     with pytest.raises(ConfigError) as exc:
         b.build(bad, tmp_path / "out", synth=True)
@@ -269,7 +269,7 @@ def test_output_dot_and_dotdot_refused_up_front(capsys, tmp_path, monkeypatch, t
     monkeypatch.chdir(tmp_path)
     (tmp_path / "sub").mkdir()
     import export.build as b
-    monkeypatch.setattr(b, "STAGES", [("x", lambda ctx: pytest.fail("computed first"))])
+    monkeypatch.setattr(b, "STAGES", [("x", lambda ctx, done: pytest.fail("computed first"))])
     code, _, err = run(capsys, "build", "-o", target, "--force")
     assert code == 2 and "geargen: error: output = " in one_line(err)
     code, _, err = run(capsys, "synth", write(tmp_path, PLANTER), "-o", target, "--force")
@@ -524,7 +524,7 @@ def test_progress_lines_have_an_eta(monkeypatch):
 
 def test_build_stage_lines_say_the_time_left(capsys, tmp_path, monkeypatch):
     import export.build as b
-    monkeypatch.setattr(b, "STAGES", [("a", lambda ctx: None), ("b", lambda ctx: None)])
+    monkeypatch.setattr(b, "STAGES", [("a", lambda ctx, done: None), ("b", lambda ctx, done: None)])
     monkeypatch.setattr(b, "STAGE_WEIGHTS", {"a": 2.0, "b": 3.0})
     code, out, err = run(capsys, "build", write(tmp_path, PICKER), "-o", tmp_path / "o")
     assert code == 0
@@ -685,7 +685,7 @@ def test_stage_numbers_count_only_the_stages_that_run(capsys, tmp_path, monkeypa
     "[1/8] planter done in 0.0 s" for a stage with nothing to do."""
     import export.build as b
     ran = []
-    monkeypatch.setattr(b, "STAGES", [(n, lambda ctx, n=n: ran.append(n)) for n, _ in b.STAGES])
+    monkeypatch.setattr(b, "STAGES", [(n, lambda ctx, done, n=n: ran.append(n)) for n, _ in b.STAGES])
     code, out, err = run(capsys, "build", write(tmp_path, PICKER), "-o", tmp_path / "o")
     assert code == 0
     assert ran == ["picker", "parts", "assembly", "interference check"]

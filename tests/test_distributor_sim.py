@@ -39,7 +39,7 @@ def machine(tmp_path_factory):
     cfg = parse_toml(example_text("seed"))
     settings = build_config(cfg)
     ctx = BuildContext(config=cfg, folder=tmp_path_factory.mktemp("sim"), settings=settings)
-    stage_duckbill(ctx)
+    ctx.adopt(stage_duckbill(ctx))
     mech = ctx.mechanisms
     mc = settings.machine
     chain = speed_chain(mc.forward_speed, mech.planter.cfg.case.S0, claws=mech.picker.design.claws,

@@ -537,7 +537,9 @@ def test_build_stage_writes_json_plots_and_verdicts(seed, tmp_path):
     res = stage_duckbill(ctx)
     data = json.loads((tmp_path / "planter" / "duckbill.json").read_text())
     assert data == res.sections["duckbill"]
-    assert ctx.duckbill is not None                  # handed to the parts
+    assert res.design is not None and ctx.duckbill is None    # its record hands it on
+    ctx.adopt(res)
+    assert ctx.duckbill is res.design
     for name in ("duckbill_opening.png", "duckbill_pressure.png", "duckbill_cam.png",
                  "duckbill_drive.png"):
         assert (tmp_path / "planter" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from export import workers
 from export.formats.json import write_json
@@ -14,6 +15,11 @@ from export.parts.machine_layout import MachineLayout, machine_parts, machine_po
 from export.pipeline.context import BuildContext, StageResult
 from export.pipeline.mechanisms import Mechanisms
 from geargen.verdict import Verdict
+
+if TYPE_CHECKING:
+    from export.pipeline.gears import GearsResult
+    from export.pipeline.machine import MachineResult
+    from export.pipeline.parts import PartsResult
 
 
 def untimed(report) -> dict:
@@ -210,21 +216,25 @@ class CheckResult(StageResult):
     clean: bool = True
 
 
-def stage_check(ctx: BuildContext) -> CheckResult:
+def stage_check(ctx: BuildContext, parts: PartsResult | None = None,
+                gears: GearsResult | None = None,
+                machine: MachineResult | None = None) -> CheckResult:
     """Interference: every pair of parts not joined, over a full cycle of each mechanism; the
     guide and distributor's parts against each other (3-D, :mod:`export.interference.
     distributor`); and the machine stage's sweep of the picker, the distributor and the planter
     together over a crank turn, when it ran."""
     from export.plots import plot_clearances            # matplotlib: loaded only to draw
-    report = check(ctx.mechanisms, ctx.poses, curves=True, gear_verification=ctx.gear_verification,
-                   ahead=ctx.check_ahead)
-    if ctx.distributor is not None:
+    report = check(ctx.mechanisms, ctx.poses, curves=True,
+                   gear_verification=None if gears is None else gears.verification,
+                   ahead=None if parts is None else parts.check_ahead)
+    plan = None if machine is None else machine.distributor
+    if plan is not None:
         from export.interference.distributor import check_distributor
-        plan = ctx.distributor
         report.results.append(check_distributor(plan["distributor"], plan["parts"],
                                                 ctx.mechanisms.check))
-    if ctx.machine_sweep is not None:
-        report.results.append(ctx.machine_sweep)
+    combined = None if machine is None or machine.handover is None else machine.handover.combined
+    if combined is not None:
+        report.results.append(combined)
     data = untimed(report)
     write_json(ctx.register("check/check.json"), data)
     workers.in_background(plot_clearances, ctx.register("check/clearance.png"), report.results)

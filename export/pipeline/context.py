@@ -1,10 +1,13 @@
 """What the stages of one build share: the inputs, the temporary folder, the file registry,
-the typed hand-overs between stages, and the manifest of what was written.
+the design in use, and the manifest of what was written.
 
-Every stage is ``stage(ctx) -> StageResult | None`` (None: nothing to do for this config).
-A stage reads its inputs from the context's typed fields and returns its summary
-sections, verdicts and files; it never renders markdown (that is :mod:`export.report.build`)
-and never changes the config (the synthesised design is :attr:`BuildContext.chosen`).
+Every stage is ``stage(ctx, **earlier records) -> StageResult | None`` (None: nothing to
+do for this config; :data:`export.build.STAGES` names the earlier records each takes).
+A stage returns one frozen record: its summary sections, its verdicts and what later
+stages read (the parts' read-backs, the gears' mesh verification, the distributor's
+plan); it never renders markdown (that is :mod:`export.report.build`) and never changes
+the config or the context.  The runner adopts the design in use from the planter's and
+the duckbill's records (:meth:`BuildContext.adopt`).
 """
 from __future__ import annotations
 
@@ -18,6 +21,7 @@ from export.config import BuildConfig, build_config
 from export.formats.json import json_number
 from geargen.verdict import Verdict
 from linkage.duckbill import DuckbillDesign
+from linkage.planter import PlanterDesign
 
 if TYPE_CHECKING:
     from export.pipeline.mechanisms import Mechanisms
@@ -34,6 +38,20 @@ class StageResult:
     """
     sections: dict
     verdicts: tuple[Verdict, ...]
+
+
+@dataclass(frozen=True)
+class PlanterResult(StageResult):
+    """The planter stage: ``synthesis`` (with ``--synth``) and ``planter`` sections."""
+    design: PlanterDesign | None = None    # the design in use (the chosen one with --synth)
+    chosen: dict | None = None             # --synth: the config with the chosen design
+    settings: BuildConfig | None = None    # --synth: ``chosen`` validated and read
+
+
+@dataclass(frozen=True)
+class DuckbillResult(StageResult):
+    """The duckbill stage: its design (cam, jaws, drive, timing), which the parts are cut to."""
+    design: DuckbillDesign | None = None
 
 
 def failed_checks(verdicts) -> list[dict]:
@@ -69,17 +87,21 @@ class BuildContext:
     animation: bool = True                          # the assembly's side-view GIFs
     settings: BuildConfig | None = None             # the whole config, validated first
     meta: dict = field(default_factory=dict)        # relative path -> manifest metadata
+    # the design in use, adopted from the planter's and the duckbill's records (:meth:`adopt`);
+    # everything else a stage hands on is a field of its record, an argument of the next
     chosen: dict | None = None                      # --synth: the config with the chosen design
-    duckbill: DuckbillDesign | None = None          # the duckbill stage's design (the parts use it)
-    gear_verification: object = None                # the gears stage's checks on the shipped
-    #                    DXFs (tuple), or NotVerified (export.interference.checks), or None
-    distributor: dict | None = None                 # the machine stage's distributor plan
-    machine_sweep: object = None                    # its combined sweep (SweepResult), in check/
-    check_ahead: dict | None = None                 # the check's sweeps, started by the parts stage
-    readback: dict = field(default_factory=dict)    # the parts stage's FileCheck per path
-    #                    under parts/ (export.formats.fidelity): the gears stage reuses its reads
+    duckbill: DuckbillDesign | None = None          # the parts are cut to it
     _mechanisms: Mechanisms | None = None
     _design_settings: BuildConfig | None = None
+
+    def adopt(self, result: StageResult) -> None:
+        """Take the design in use from the record that made it: the chosen config (a
+        ``--synth`` planter stage) and the duckbill design, which every later stage reads
+        through :attr:`design_settings` and :attr:`mechanisms`."""
+        if isinstance(result, PlanterResult) and result.chosen is not None:
+            self.chosen, self._design_settings = result.chosen, result.settings
+        elif isinstance(result, DuckbillResult):
+            self.duckbill = result.design
 
     @property
     def design_config(self) -> dict:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from export import workers
 from export.formats.json import write_json
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext, DuckbillResult
 from export.report.duckbill import duckbill_summary
 from export.report.planting import planting_summary
 from geargen.verdict import Verdict
@@ -25,21 +25,21 @@ def duckbill_design(cfg: PlanterConfig, forward_speed=None) -> tuple[DuckbillDes
     return d, checks, planting_summary(p, checks, req.required_depth(cfg.case))
 
 
-def stage_duckbill(ctx: BuildContext) -> StageResult | None:
+def stage_duckbill(ctx: BuildContext) -> DuckbillResult | None:
     """Duckbill: its JSON, plots and verdict rows (each with its figure).
 
     Runs after the planter stage, so with ``--synth`` it designs the duckbill of
-    the chosen design; the design is handed to the parts (``ctx.duckbill``).
+    the chosen design; its record hands the design to the parts.
     """
     # runs only for a config with the tables export.build.STAGE_NEEDS names
     machine = ctx.design_settings.machine
     d, planting, ps = duckbill_design(ctx.design_settings.planter,  # ConfigError: contradictory
                                       machine.forward_speed if machine else None)  # windows
-    ctx.duckbill = d
     s = duckbill_summary(d)
     write_json(ctx.register("planter/duckbill.json"), s)
     for name in PLOTS:
         ctx.register(f"planter/{name}")
     from export.plots.duckbill import plot_duckbill  # matplotlib: loaded only to draw
     workers.in_background(plot_duckbill, ctx.path("planter/x").parent, d)
-    return StageResult(sections={"duckbill": s, "planting": ps}, verdicts=d.checks + planting)
+    return DuckbillResult(sections={"duckbill": s, "planting": ps}, verdicts=d.checks + planting,
+                          design=d)

@@ -7,7 +7,9 @@ verified; otherwise a single pair (sun = driven, idler = driver).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +33,9 @@ from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
 from export.workers import fork_map
 from geargen.train import build_train, verify_train
+
+if TYPE_CHECKING:
+    from export.pipeline.parts import PartsResult
 
 
 def build(cfg: GearConfig, design=None, verify: bool = True):
@@ -209,9 +214,10 @@ PLACEHOLDER_GEARS = 'placeholder gears (gear_source = "pitch"): no teeth are shi
 GEAR_FILES = ("sun", "idler1", "planet1", "idler2", "planet2")
 
 
-def shipped_train(ctx: BuildContext):
+def shipped_train(ctx: BuildContext, parts: PartsResult | None):
     """(train, mesh verification, source text) for the planter's cut train, verified
-    on the outlines read back from ``parts/planter/<gear>.dxf``; None without one."""
+    on the outlines read back from ``parts/planter/<gear>.dxf`` (``parts``: the parts
+    stage's record, whose reads are reused); None without one."""
     if "planter" not in ctx.config:
         return None
     model = ctx.mechanisms.planter
@@ -223,7 +229,7 @@ def shipped_train(ctx: BuildContext):
         path = ctx.folder / "parts" / "planter" / f"{name}.dxf"
         if not path.exists():            # the parts stage writes every gear of a cut train
             raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
-        read = ctx.readback.get(f"planter/{name}.dxf")     # parsed once, by the parts stage
+        read = None if parts is None else parts.read(f"planter/{name}.dxf")  # parsed once
         try:
             profiles[name] = readback_gear(train.profile(name), path,
                                            region=read.region if read is not None else None)
@@ -251,7 +257,15 @@ def gears_summary(cfg: GearConfig, pair, train, checks, source: str) -> dict:
     return section
 
 
-def stage_gears(ctx: BuildContext) -> StageResult | None:
+@dataclass(frozen=True)
+class GearsResult(StageResult):
+    """The gears stage; ``verification``: the meshes checked on the shipped gear DXFs
+    (tuple of MeshVerification), NotVerified (export.interference.checks) when they could
+    not be read back as the gears, or None (no teeth shipped)."""
+    verification: object = None
+
+
+def stage_gears(ctx: BuildContext, parts: PartsResult | None = None) -> GearsResult | None:
     """Gears: the five-gear train (or the [gears] law) verified through a full turn.
 
     The gear DXF and STL files are written by the parts stage, one per gear in
@@ -262,17 +276,18 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     settings = ctx.design_settings
     cfg = settings.gears
     design = settings.planter.design if settings.planter is not None else None
-    shipped = shipped_train(ctx)
+    shipped = shipped_train(ctx, parts)
+    verification = None
     if shipped is not None:
         # the train the parts were cut from, verified on the outlines read back
         # from the shipped gear DXFs (one train per build)
         train, checks, source = shipped
         pair, law = train.pair, train.law
         if checks is None:
-            ctx.gear_verification = NotVerified(source)
+            verification = NotVerified(source)
             verdict = f"gear meshes NOT verified: {source}"
         else:
-            ctx.gear_verification = checks
+            verification = checks
             verdict = "gears mesh without overlap through a turn"
     elif settings.planter is not None:
         # placeholder gears (pitch curves, no teeth) are shipped: nothing to verify them
@@ -293,4 +308,4 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     # teeth are shipped (or cut for a [gears]-only build); figure: the worst overlap area
     verdicts = (Verdict("gears.mesh", mc["ok"], verdict, mc["max_overlap_area"],
                         mc["overlap_tolerance"], "mm^2"), undercut_verdict(pair)) if verdict else ()
-    return StageResult(sections={"gears": section}, verdicts=verdicts)
+    return GearsResult(sections={"gears": section}, verdicts=verdicts, verification=verification)

@@ -236,6 +236,8 @@ class HandoverResult:
     claws: int
     sweep: tuple | None = None                  # (clean, poses, tightest pairs)
     animation: bool = True                      # machine/handover.gif written
+    distributor: dict | None = None             # the distributor's plan (its parts are shipped)
+    combined: object = None                     # the combined sweep (SweepResult), in check/
 
 
 @dataclass(frozen=True)
@@ -244,6 +246,11 @@ class MachineResult(StageResult):
     analysis: dict | None = None
     images: tuple[str, ...] = ()
     handover: HandoverResult | None = None
+
+    @property
+    def distributor(self) -> dict | None:
+        """The distributor's plan, when the hand-over runs through one."""
+        return None if self.handover is None else self.handover.distributor
 
 
 def chain_verdicts(ch) -> tuple[Verdict, ...]:
@@ -382,7 +389,6 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, tup
     if ctx.synth and mc.drop_height is not None:   # the config's was for the seed's planter
         mc = replace(mc, drop_height_at_least=True)
     ho, s, verdicts = handover_plan(ctx.design_settings, mech, mc, ch)
-    ctx.distributor = ho.get("plan")
     lay = ho["layout"]
     from export.plots.machine import plot_handover  # matplotlib: loaded only to draw
     workers.in_background(plot_handover, ctx.register("machine/handover.png"), mech, ho)
@@ -390,10 +396,11 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, tup
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
     if ctx.animation:                       # --no-animation: no GIF anywhere in the package
         workers.in_background(handover_gif, ctx.register("machine/handover.gif"), mech, lay)
-    sweep = None
+    combined = sweep = None
     if mech.check.planter and mech.check.picker:
         # --poses sets every swept check's poses, this one's too
-        ctx.machine_sweep, sweep = _combined_sweep(mech, lay, s, ctx.poses or mech.check.poses)
+        combined, sweep = _combined_sweep(mech, lay, s, ctx.poses or mech.check.poses)
     write_json(ctx.register("machine/handover.json"), s)
     return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep,
-                          animation=ctx.animation), verdicts
+                          animation=ctx.animation, distributor=ho.get("plan"),
+                          combined=combined), verdicts

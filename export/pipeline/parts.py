@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
 from geargen.verdict import Verdict
 from linkage.duckbill import DuckbillDesign
+
+if TYPE_CHECKING:
+    from export.pipeline.machine import MachineResult
 
 
 def _piece_profiles(profile):
@@ -261,6 +265,11 @@ class PartsResult(StageResult):
     entries: tuple = ()
     readback: tuple = ()
     problems: tuple[str, ...] = ()
+    check_ahead: dict | None = None      # the check's plane sweeps, started on a free job
+
+    def read(self, path: str):
+        """The read-back of ``parts/<path>`` (FileCheck), or None: the gears stage reuses it."""
+        return next((f for f in self.readback if f.path == path), None)
 
 
 def fidelity_verdicts(folder: Path, designs: dict, fid) -> list[Verdict]:
@@ -284,14 +293,15 @@ def fidelity_verdicts(folder: Path, designs: dict, fid) -> list[Verdict]:
     return verdicts
 
 
-def stage_parts(ctx: BuildContext) -> PartsResult:
+def stage_parts(ctx: BuildContext, machine: MachineResult | None = None) -> PartsResult:
     """Parts: STL per part and DXF per plate, each file re-read and checked."""
     # the interference check's plane distances on a free job while this stage, the gears
     # and the assembly write their files (its solids' part stays for the check stage)
-    ctx.check_ahead = start_check(ctx.mechanisms, ctx.poses, curves=True)
+    ahead = start_check(ctx.mechanisms, ctx.poses, curves=True)
     folder = ctx.path("parts/x").parent
     designs = {}
-    extra = () if ctx.distributor is None else (("distributor", ctx.distributor["parts"]),)
+    plan = None if machine is None else machine.distributor
+    extra = () if plan is None else (("distributor", plan["parts"]),)
     manifest = write_parts(ctx.mechanisms, folder, designs, extra)
     ctx.meta["parts/parts.json"] = {"kind": "data"}
     for e in manifest["files"]:
@@ -301,7 +311,6 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
     # verify what ships: every file re-read from disk against its part's design, its
     # format check on the same read (a file without a design gets the format check alone)
     fid = check_files(folder, designs)
-    ctx.readback = {f.path: f for f in fid}
     fmt = {folder / f.path: f.fmt for f in fid}
     stl = [fmt.get(p) or check_stl(p) for p in sorted(folder.rglob("*.stl"))]
     dxf = [fmt.get(p) or check_dxf(p) for p in sorted(folder.rglob("*.dxf"))]
@@ -320,4 +329,5 @@ def stage_parts(ctx: BuildContext) -> PartsResult:
                "parts": sorted({e["part"] for e in manifest["files"]}),
                "readback": [f.as_dict() for f in fid]}
     return PartsResult(sections={"parts": section}, verdicts=tuple(verdicts),
-                       entries=tuple(manifest["files"]), readback=tuple(fid), problems=tuple(bad))
+                       entries=tuple(manifest["files"]), readback=tuple(fid), problems=tuple(bad),
+                       check_ahead=ahead)

@@ -3,13 +3,12 @@ and the build's planter stage (an optional synthesis first)."""
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
 from export import progress, workers
 from export.config import build_config
 from export.errors import DesignFailure
 from export.formats.json import write_json
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext, PlanterResult
 from export.pipeline.synth import (chosen_config, release_failure, summary as synthesis_summary,
                                    synthesise, write_synthesis)
 from export.formats.folders import atomic_output_file, check_output_file
@@ -17,7 +16,7 @@ from export.pipeline.duckbill import duckbill_design
 from export.report.duckbill import duckbill_summary
 from export.report.planter import missed_text, planter_summary
 from geargen.verdict import Verdict
-from linkage.planter import DesignBatch, PlanterDesign
+from linkage.planter import DesignBatch
 from linkage.planter_bounds import bound_rows
 from linkage.planter_evaluation import evaluate_planter
 
@@ -43,14 +42,9 @@ def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
     return summary, constraints_met and bounded and duck["ok"] and summary["planting"]["ok"]
 
 
-@dataclass(frozen=True)
-class PlanterResult(StageResult):
-    """The planter stage: ``synthesis`` (with ``--synth``) and ``planter`` sections."""
-    design: PlanterDesign | None = None             # the design in use (the chosen one with --synth)
-
-
-def _synthesise(ctx: BuildContext) -> dict:
-    """Run the synthesis into ``planter/synthesis/``; sets ``ctx.chosen``; its summary."""
+def _synthesise(ctx: BuildContext) -> tuple[dict, dict]:
+    """Run the synthesis into ``planter/synthesis/``: (its summary, the config with the
+    chosen design)."""
     stream = sys.stderr if progress.active() else None
     cfg, result = synthesise(ctx.config, {"seed": ctx.seed}, stream)
     write_synthesis(ctx.path("planter/synthesis/x").parent, ctx.config, cfg, result)
@@ -60,8 +54,8 @@ def _synthesise(ctx: BuildContext) -> dict:
     failure = release_failure(result)
     if failure:
         raise DesignFailure(failure)
-    ctx.chosen = chosen_config(ctx.config, result)
-    return synthesis_summary(result, seconds=False)  # wall time would break byte-identity
+    # wall time would break byte-identity
+    return synthesis_summary(result, seconds=False), chosen_config(ctx.config, result)
 
 
 def constraint_verdicts(summary: dict, bounds) -> list[Verdict]:
@@ -84,12 +78,14 @@ def constraint_verdicts(summary: dict, bounds) -> list[Verdict]:
 def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     """Planter: optional synthesis, then the analysis of the design in use."""
     # runs only for a config with the tables export.build.STAGE_NEEDS names
-    sections, verdicts = {}, []
+    sections, verdicts, chosen = {}, [], None
+    settings = ctx.settings if ctx.settings is not None else build_config(ctx.config)
     if ctx.synth:
-        sections["synthesis"] = _synthesise(ctx)
+        sections["synthesis"], chosen = _synthesise(ctx)
+        settings = build_config(chosen)
         verdicts.append(Verdict("planter.synthesis_feasible", sections["synthesis"]["feasible"],
                                 "synthesis found a feasible design"))
-    cfg = ctx.design_settings.planter
+    cfg = settings.planter
     metrics = evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
     summary = planter_summary(cfg, metrics)
     from export.plots import plot_planter                # matplotlib: loaded only to draw
@@ -97,4 +93,5 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     workers.in_background(plot_planter, ctx.register("planter/trajectory.png"), cfg)
     sections["planter"] = summary
     verdicts += constraint_verdicts(summary, bound_rows(cfg.case, cfg.bounds, metrics))
-    return PlanterResult(sections=sections, verdicts=tuple(verdicts), design=cfg.design)
+    return PlanterResult(sections=sections, verdicts=tuple(verdicts), design=cfg.design,
+                         chosen=chosen, settings=settings if chosen is not None else None)
