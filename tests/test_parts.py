@@ -226,6 +226,8 @@ def test_both_models_are_mechanisms(mech):
         T = model.transforms(angles)
         assert set(model.names) <= set(T) and all(T[n].shape == (8, 3, 3) for n in model.names)
         assert {n for pair in model.joins for n in pair} <= set(model.names)
+        assert {n for pair in model.meshes for n in pair} <= set(model.names)
+        assert len(model.meshes) == {"planter": 4, "picker": 0}[kind]     # sun-idler, idler-planet x 2
         # the fixed parts are exactly those whose pose stays over the cycle (seed: the planter's
         # frame, sun and sun shaft; the picker's frame and pins A, D, F)
         still = {n for n in model.names if np.allclose(T[n], T[n][:1], rtol=0, atol=1e-9)}

@@ -19,7 +19,7 @@ from export.interference.sweeper import sweep
 from export.parts.config import CheckConfig
 from export.parts.mechanism import Mechanism
 from export.parts.picker import tray_part
-from export.parts.planter import PLANTER_MESHES, PlanterModel, seedling_part
+from export.parts.planter import PlanterModel, seedling_part
 from geargen.mesh import mesh_summary
 from geargen.train import verify_train
 
@@ -45,7 +45,7 @@ def split_pairs(names, *reasons: dict) -> tuple[list, list]:
 def planter_pairs(model: PlanterModel, check: CheckConfig):
     """(pairs to sweep, excluded pairs with reasons)."""
     names = model.names
-    pairs, excluded = split_pairs(names, model.joins, PLANTER_MESHES)
+    pairs, excluded = split_pairs(names, model.joins, model.meshes)
     planted = model.planted_seedling
     pairs += [(n, model.seedling) for n in names if n not in planted]
     excluded += [(n, model.seedling,
@@ -117,7 +117,7 @@ def picker_sweep(model, check: CheckConfig, poses: int | None = None, verify_3d:
                  curves: bool = False, ahead: bool = False):
     """The picker's sweep (its parts and the tray); ``ahead``: prepared, not run."""
     parts = list(model.parts) + [tray_part(model, check)]
-    pairs, excluded = split_pairs([p.name for p in parts], model.joins)
+    pairs, excluded = split_pairs([p.name for p in parts], model.joins, model.meshes)
     return _sweep_model(model, parts, pairs, excluded, check, poses, verify_3d, curves, ahead)
 
 

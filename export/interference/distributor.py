@@ -14,12 +14,8 @@ import itertools
 import time
 
 from export.interference.results import Collision, PairResult, SweepResult
-from export.parts.distributor import revolved_envelopes
+from export.parts.distributor import DISTRIBUTOR_JOINS, revolved_envelopes
 from geargen import solid_kernel as kernel
-
-#: Joined pairs: never swept, listed with the reason.
-JOINED = {("distributor.turntable", "distributor.cups"):
-          "joined: the cups sit in the turntable's holes and turn with it"}
 
 
 def check_distributor(d, parts, check) -> SweepResult:
@@ -31,7 +27,7 @@ def check_distributor(d, parts, check) -> SweepResult:
     cap = max(check.refine_below, check.warn_clearance)
     pairs, excluded = [], []
     for (a, sa), (b, sb) in itertools.combinations(solids, 2):
-        why = JOINED.get((a, b)) or JOINED.get((b, a))
+        why = DISTRIBUTOR_JOINS.get((a, b)) or DISTRIBUTOR_JOINS.get((b, a))
         if why:
             excluded.append((a, b, why))
             continue

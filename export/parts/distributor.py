@@ -198,6 +198,11 @@ def sweep_parts(d, parts: list[Part]) -> list[Part]:
     return out
 
 
+#: Pairs of :func:`revolved_envelopes` joined by design (never swept) -> why.
+DISTRIBUTOR_JOINS = {("distributor.turntable", "distributor.cups"):
+                     "joined: the cups sit in the turntable's holes and turn with it"}
+
+
 def revolved_envelopes(d, parts: list[Part]) -> list:
     """(name, 3-D solid) of the distributor in the machine frame for its own interference
     check: the turntable and the cups as the solids of their revolution about the axis (the

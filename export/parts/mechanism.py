@@ -2,8 +2,8 @@
 
 The writers, the assembly and the sweep need the same few things of a model:
 its name (``kind``), its parts, one cycle of input angles, the parts' poses at
-any angles, the pairs joined by design, the parts that do not move and what the others
-move as, and how to name the input angle.
+any angles, the pairs joined by design and those in mesh, the parts that do not
+move and what the others move as, and how to name the input angle.
 :class:`Mechanism` states them once; :class:`export.parts.planter.PlanterModel`
 and :class:`export.parts.picker.PickerModel` implement it, so no caller probes a
 model for its kind or copies an angle label.
@@ -33,6 +33,9 @@ class Mechanism(Protocol):
         The same, short, for figure titles (no unit).
     joins : dict
         Pairs of part names joined by design (never swept) -> why.
+    meshes : dict
+        Pairs of part names in mesh (gears) -> why: checked by the gear engine in 2-D,
+        not swept as solids (none for the picker).
     fixed : frozenset of str
         The parts that do not move (the frame and what it holds): no inertia,
         no motion in the loads.
@@ -44,6 +47,7 @@ class Mechanism(Protocol):
     angle_label: ClassVar[str]
     angle_title: ClassVar[str]
     joins: ClassVar[dict[tuple[str, str], str]]
+    meshes: ClassVar[dict[tuple[str, str], str]]
     fixed: ClassVar[frozenset[str]]
     parts: tuple[Part, ...]
 

@@ -102,6 +102,7 @@ class PickerModel(PartSet):
     parts: tuple[Part, ...]
 
     joins: ClassVar[dict[tuple[str, str], str]] = PICKER_JOINS
+    meshes: ClassVar[dict[tuple[str, str], str]] = {}      # no gears
     #: the frame and the pins it holds (A, D, F: :data:`PIN_JOINTS`)
     fixed: ClassVar[frozenset[str]] = frozenset(
         {"picker.frame"} | {f"picker.pin_{j}" for j, (held, _) in PIN_JOINTS.items() if held == "frame"})

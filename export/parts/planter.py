@@ -157,6 +157,7 @@ class PlanterModel(PartSet):
     spring: object = None
 
     joins: ClassVar[dict[tuple[str, str], str]] = PLANTER_JOINS
+    meshes: ClassVar[dict[tuple[str, str], str]] = PLANTER_MESHES
     #: the frame and the sun clamped in it on its shaft (the table above: "fixed")
     fixed: ClassVar[frozenset[str]] = frozenset({"planter.frame", "planter.sun",
                                                  "planter.sun_shaft"})
