@@ -66,6 +66,16 @@ def test_summary_carries_every_verdict(package):
     assert "NOT CLEAN" in report and "planting.released_pot_clearance" in report
 
 
+def test_the_shipped_gears_have_their_designed_backlash(package):
+    """The play over the turn, measured on the gear DXFs read back (0.1012 to 0.1048 mm in
+    issue 23's check of the seed), against the designed 0.1 mm less two outline tolerances."""
+    s = json.loads((package / "summary.json").read_text())
+    v, = [v for v in s["verdicts"] if v["id"] == "gears.backlash"]
+    plays = [m["min_backlash"] for m in s["gears"]["mesh_check"]["meshes"]]
+    assert len(plays) == 4 and v["figure"] == pytest.approx(min(plays), abs=1e-9)
+    assert 0.100 <= v["figure"] <= 0.105 and v["limit"] == pytest.approx(0.096) and v["passed"]
+
+
 def test_every_verdict_id_is_documented_once_with_its_unit(package):
     """docs/checks.md's verdict-id table lists every id the seed package gives (``<n>``,
     ``<gear>``, ... stand for a target, gear or pot), with the unit the record carries."""
@@ -81,7 +91,7 @@ def test_every_verdict_id_is_documented_once_with_its_unit(package):
                              .replace(r"\>", ">"))
             table.append((re.compile(pattern + "$"), unit.strip()))
     ids = [v["id"] for v in s["verdicts"]]
-    assert len(ids) == len(set(ids)) == 48
+    assert len(ids) == len(set(ids)) == 49
     for v in s["verdicts"]:
         hits = [unit for p, unit in table if p.match(v["id"])]
         assert len(hits) == 1, v["id"]

@@ -118,7 +118,8 @@ def test_seed_at_300_mm_spacing_is_not_clean_naming_deviation_and_hole(tmp_path,
     ids, seed_ids = [v["id"] for v in s["verdicts"]], [v["id"] for v in seed]
     assert len(set(ids)) == len(ids) and len(set(seed_ids)) == len(seed_ids)
     assert ids == [i for i in seed_ids if i in set(ids)]
-    assert set(seed_ids) - set(ids) == {"gears.mesh", "gears.undercut", "interference",
+    assert set(seed_ids) - set(ids) == {"gears.mesh", "gears.undercut", "gears.backlash",
+                                        "interference",
                                         "distributor.phase_locked", "distributor.phase_budget",
                                         *(f"distributor.pot_{k}" for k in range(1, 7)),
                                         "strength.sun", "strength.planet", "strength.idler"}

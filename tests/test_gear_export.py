@@ -164,3 +164,16 @@ def test_gears_export_property(tmp_path_factory):
               f"{k} {sum(1 for law, _, _ in exported if law == k)}"
               for k in ("circular", "elliptical", "lobed", "planter")))
     assert len(exported) >= 200 and min(modules) < 1.0 and max(modules) > 9.0
+
+
+def test_backlash_verdict_allows_two_outline_tolerances_and_no_more():
+    """Designed 0.1 mm, outlines within 0.002 mm of the cut flanks: a play of 0.0961 mm
+    passes, 0.0959 mm fails with its figure and limit."""
+    from dataclasses import replace
+    from export.pipeline.gears import backlash_verdict
+    from geargen.gear_config import GearConfig
+    cfg = replace(GearConfig(), backlash=0.1, tolerance=0.002)
+    ok, tight = backlash_verdict(0.0961, cfg), backlash_verdict(0.0959, cfg)
+    assert ok.passed and not tight.passed and tight.limit == pytest.approx(0.096)
+    assert (tight.id, tight.figure, tight.unit) == ("gears.backlash", 0.0959, "mm")
+    assert tight.failure.startswith("gear backlash 0.0959 mm over the turn < designed 0.1 mm")

@@ -89,6 +89,18 @@ def undercut_verdict(pair) -> Verdict:
                        f"z = {worst.teeth})")
 
 
+def backlash_verdict(measured: float, cfg: GearConfig) -> Verdict:
+    """The smallest play over the turn (mm at the pitch point, from the outlines the meshes
+    were verified on) against the designed backlash: each flank's outline lies within its
+    chordal tolerance of the cut flank, so the play may fall short of the design by two
+    tolerances at most; more and the gears run tighter than designed (they jam when hot or
+    dirty: the backlash is the workshop's running clearance)."""
+    limit = cfg.backlash - 2.0 * cfg.tolerance
+    return Verdict("gears.backlash", measured >= limit,
+                   f"gear backlash {measured:.4f} mm over the turn >= designed {cfg.backlash:g} mm "
+                   f"- 2 x outline tolerance {cfg.tolerance:g} mm", measured, limit, "mm")
+
+
 def _gear_entry(g, qty: int, f: dict) -> dict:
     rmin, rmax = g.radii()
     return {"name": f["name"], "role": g.role, "quantity": qty, "teeth": g.teeth,
@@ -308,4 +320,6 @@ def stage_gears(ctx: BuildContext, parts: PartsResult | None = None) -> GearsRes
     # teeth are shipped (or cut for a [gears]-only build); figure: the worst overlap area
     verdicts = (Verdict("gears.mesh", mc["ok"], verdict, mc["max_overlap_area"],
                         mc["overlap_tolerance"], "mm^2"), undercut_verdict(pair)) if verdict else ()
+    if verdict and mc["min_backlash"] is not None:
+        verdicts += (backlash_verdict(mc["min_backlash"], cfg),)
     return GearsResult(sections={"gears": section}, verdicts=verdicts, verification=verification)
