@@ -6,7 +6,8 @@ import math
 from dataclasses import fields
 from typing import Any
 
-from geargen.config import ConfigError, Table
+from geargen.config import Table
+from geargen.errors import ConfigError
 from linkage.distributor import DistributorConfig
 
 _D = DistributorConfig()

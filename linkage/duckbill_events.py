@@ -12,7 +12,7 @@ from typing import Callable
 
 import numpy as np
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_config import EVENTS, TIMING_FORMS, DuckbillSpec
 from linkage.duckbill_jaws import JawGeometry, jaw_polygons

@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.machine import GRAVITY
 from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, beak_corners, planter_pose
 

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
 from geargen.verdict import Limit, Verdict

@@ -52,12 +52,28 @@ def test_summary_carries_every_verdict(package):
     failed = [v["id"] for v in s["verdicts"] if not v["passed"]]
     assert s["clean"] is False and sorted(failed) == sorted(SEED_MISSED)
     assert [f["id"] for f in s["failed"]] == failed
+    # what failed, with figure and limit (the texts' own comparisons sit in brackets)
+    why = {f["id"]: f["why"] for f in s["failed"]}
+    assert why == {"planting.release_near_bottom":
+                   "release 5.81 mm above the path's lowest point > 5 mm",
+                   "planting.released_pot_clearance":
+                   "open jaws clear the released pot by -0.85 mm < 1 mm (they reach into it)"}
     assert s["planter"]["swing_deg"] == pytest.approx(45.43, abs=0.02)
     for key in ("depth_mm", "required_depth_mm", "release_chi_deg", "release_above_bottom_mm",
                 "tip_soil_speed_at_release_mm_s", "released_pot_clearance_mm", "pot_rest_height_mm"):
         assert isinstance(s["planting"][key], float), key
     report = (out / "report.md").read_text()
     assert "NOT CLEAN" in report and "planting.released_pot_clearance" in report
+
+
+def test_the_shipped_gears_have_their_designed_backlash(package):
+    """The play over the turn, measured on the gear DXFs read back (0.1012 to 0.1048 mm in
+    issue 23's check of the seed), against the designed 0.1 mm less two outline tolerances."""
+    s = json.loads((package / "summary.json").read_text())
+    v, = [v for v in s["verdicts"] if v["id"] == "gears.backlash"]
+    plays = [m["min_backlash"] for m in s["gears"]["mesh_check"]["meshes"]]
+    assert len(plays) == 4 and v["figure"] == pytest.approx(min(plays), abs=1e-9)
+    assert 0.100 <= v["figure"] <= 0.105 and v["limit"] == pytest.approx(0.096) and v["passed"]
 
 
 def test_every_verdict_id_is_documented_once_with_its_unit(package):
@@ -75,7 +91,7 @@ def test_every_verdict_id_is_documented_once_with_its_unit(package):
                              .replace(r"\>", ">"))
             table.append((re.compile(pattern + "$"), unit.strip()))
     ids = [v["id"] for v in s["verdicts"]]
-    assert len(ids) == len(set(ids)) == 48
+    assert len(ids) == len(set(ids)) == 49
     for v in s["verdicts"]:
         hits = [unit for p, unit in table if p.match(v["id"])]
         assert len(hits) == 1, v["id"]

@@ -42,7 +42,7 @@ from export.parts.assembly import PIN_JOINTS, picker_cycle, picker_transforms
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.joints import FIT_RANGE, Fit, hole, pin_section
 from export.parts.config import CheckConfig, PickerParts
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from linkage.picker import PickerDesign, claw_row
 
 COLORS = {"frame": (120, 120, 130, 255), "crank": (200, 80, 60, 255),
@@ -102,8 +102,18 @@ class PickerModel(PartSet):
     parts: tuple[Part, ...]
 
     joins: ClassVar[dict[tuple[str, str], str]] = PICKER_JOINS
+    meshes: ClassVar[dict[tuple[str, str], str]] = {}      # no gears
+    #: the frame and the pins it holds (A, D, F: :data:`PIN_JOINTS`)
+    fixed: ClassVar[frozenset[str]] = frozenset(
+        {"picker.frame"} | {f"picker.pin_{j}" for j, (held, _) in PIN_JOINTS.items() if held == "frame"})
     cycle = staticmethod(picker_cycle)
     transforms = picker_transforms
+
+    @property
+    def bodies(self) -> dict[str, str]:
+        # linkage.picker_loads.picker_motions names each moving piece as the part is named
+        # here, without the "picker." prefix (test_parts checks every one against its pose)
+        return {n: n.removeprefix("picker.") for n in self.names if n not in self.fixed}
 
     def dimensions(self) -> dict:
         d = self.dims

@@ -7,12 +7,15 @@ verified; otherwise a single pair (sun = driven, idler = driver).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from export import workers
-from export.formats.fidelity import ReadbackError, readback_gear
+from export.errors import ReadbackError
+from export.formats.fidelity import readback_gear
 from export.config import gears_planter_design
 from export.formats.folders import atomic_output_dir
 from export.formats.gear_files import write_gear_files
@@ -20,7 +23,7 @@ from export.formats.json import json_number, write_json
 from export.parts.planter import planter_gear_bore_face
 from export.pipeline.context import BuildContext, StageResult
 from export.report.gears import report_text
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen import tolerances as tol
 from geargen.errors import BoreError, ConcavePitchCurveError, PointedToothError
 from geargen.gear_config import GearConfig
@@ -30,6 +33,9 @@ from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
 from export.workers import fork_map
 from geargen.train import build_train, verify_train
+
+if TYPE_CHECKING:
+    from export.pipeline.parts import PartsResult
 
 
 def build(cfg: GearConfig, design=None, verify: bool = True):
@@ -81,6 +87,18 @@ def undercut_verdict(pair) -> Verdict:
                        f"{'left' if side == 0 else 'right'} flank; {over} of {flanks} flanks over) "
                        f"> limit {limit:.0%} (module {worst.module:.4g} mm, "
                        f"z = {worst.teeth})")
+
+
+def backlash_verdict(measured: float, cfg: GearConfig) -> Verdict:
+    """The smallest play over the turn (mm at the pitch point, from the outlines the meshes
+    were verified on) against the designed backlash: each flank's outline lies within its
+    chordal tolerance of the cut flank, so the play may fall short of the design by two
+    tolerances at most; more and the gears run tighter than designed (they jam when hot or
+    dirty: the backlash is the workshop's running clearance)."""
+    limit = cfg.backlash - 2.0 * cfg.tolerance
+    return Verdict("gears.backlash", measured >= limit,
+                   f"gear backlash {measured:.4f} mm over the turn >= designed {cfg.backlash:g} mm "
+                   f"- 2 x outline tolerance {cfg.tolerance:g} mm", measured, limit, "mm")
 
 
 def _gear_entry(g, qty: int, f: dict) -> dict:
@@ -208,9 +226,10 @@ PLACEHOLDER_GEARS = 'placeholder gears (gear_source = "pitch"): no teeth are shi
 GEAR_FILES = ("sun", "idler1", "planet1", "idler2", "planet2")
 
 
-def shipped_train(ctx: BuildContext):
+def shipped_train(ctx: BuildContext, parts: PartsResult | None):
     """(train, mesh verification, source text) for the planter's cut train, verified
-    on the outlines read back from ``parts/planter/<gear>.dxf``; None without one."""
+    on the outlines read back from ``parts/planter/<gear>.dxf`` (``parts``: the parts
+    stage's record, whose reads are reused); None without one."""
     if "planter" not in ctx.config:
         return None
     model = ctx.mechanisms.planter
@@ -222,7 +241,7 @@ def shipped_train(ctx: BuildContext):
         path = ctx.folder / "parts" / "planter" / f"{name}.dxf"
         if not path.exists():            # the parts stage writes every gear of a cut train
             raise RuntimeError(f"{path.name} was not written: the train cannot be verified on it")
-        read = ctx.readback.get(f"planter/{name}.dxf")     # parsed once, by the parts stage
+        read = None if parts is None else parts.read(f"planter/{name}.dxf")  # parsed once
         try:
             profiles[name] = readback_gear(train.profile(name), path,
                                            region=read.region if read is not None else None)
@@ -250,7 +269,15 @@ def gears_summary(cfg: GearConfig, pair, train, checks, source: str) -> dict:
     return section
 
 
-def stage_gears(ctx: BuildContext) -> StageResult | None:
+@dataclass(frozen=True)
+class GearsResult(StageResult):
+    """The gears stage; ``verification``: the meshes checked on the shipped gear DXFs
+    (tuple of MeshVerification), NotVerified (export.interference.checks) when they could
+    not be read back as the gears, or None (no teeth shipped)."""
+    verification: object = None
+
+
+def stage_gears(ctx: BuildContext, parts: PartsResult | None = None) -> GearsResult | None:
     """Gears: the five-gear train (or the [gears] law) verified through a full turn.
 
     The gear DXF and STL files are written by the parts stage, one per gear in
@@ -261,17 +288,18 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     settings = ctx.design_settings
     cfg = settings.gears
     design = settings.planter.design if settings.planter is not None else None
-    shipped = shipped_train(ctx)
+    shipped = shipped_train(ctx, parts)
+    verification = None
     if shipped is not None:
         # the train the parts were cut from, verified on the outlines read back
         # from the shipped gear DXFs (one train per build)
         train, checks, source = shipped
         pair, law = train.pair, train.law
         if checks is None:
-            ctx.gear_verification = NotVerified(source)
+            verification = NotVerified(source)
             verdict = f"gear meshes NOT verified: {source}"
         else:
-            ctx.gear_verification = checks
+            verification = checks
             verdict = "gears mesh without overlap through a turn"
     elif settings.planter is not None:
         # placeholder gears (pitch curves, no teeth) are shipped: nothing to verify them
@@ -292,4 +320,6 @@ def stage_gears(ctx: BuildContext) -> StageResult | None:
     # teeth are shipped (or cut for a [gears]-only build); figure: the worst overlap area
     verdicts = (Verdict("gears.mesh", mc["ok"], verdict, mc["max_overlap_area"],
                         mc["overlap_tolerance"], "mm^2"), undercut_verdict(pair)) if verdict else ()
-    return StageResult(sections={"gears": section}, verdicts=verdicts)
+    if verdict and mc["min_backlash"] is not None:
+        verdicts += (backlash_verdict(mc["min_backlash"], cfg),)
+    return GearsResult(sections={"gears": section}, verdicts=verdicts, verification=verification)

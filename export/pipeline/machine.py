@@ -16,7 +16,7 @@ from export import workers
 from export.formats.assembly import write_assembly
 from export.formats.json import json_number, write_json
 from export.parts.machine_layout import MachineLayout, handover_solids, sweep_top
-from export.parts.mass import model_inertia
+from export.parts.mass import body_inertia, model_inertia
 from export.parts.planter import PlanterModel
 from export.pipeline.animation import handover_gif
 from export.pipeline.context import BuildContext, StageResult
@@ -27,7 +27,7 @@ from export.pipeline.duckbill_spring import (duckbill_spring_analysis, machine_i
 from export.parts.distributor import file_parts, sweep_parts
 from export.pipeline.distributor import (distributor_animation, distributor_summary,
                                          distributor_verdicts, plan_distributor)
-from geargen.config import ConfigError
+from geargen.errors import ConfigError
 from geargen.verdict import Verdict
 from linkage.gear_rating import planter_gear_ratings
 from linkage.handover import arrival_check, beak_opening, place_picker, placed_at, receiving_turn
@@ -67,7 +67,8 @@ def analyse_machine(settings, mech) -> dict:
     if spring is None or spring.forces.soil != soil or spring.carrier_rpm != chain.carrier_rpm:
         spring = duckbill_spring_analysis(planter, inertia_p, chain.carrier_rpm, lib, width,
                                           mc.samples, soil)
-    loads_args = dict(design=design, case=case, inertia=inertia_p, carrier_rpm=chain.carrier_rpm,
+    loads_args = dict(design=design, case=case, inertia=body_inertia(planter, inertia_p),
+                      carrier_rpm=chain.carrier_rpm,
                       samples=mc.samples, beak_width=width, seedling_mass=mc.seedling_mass,
                       receive_target=receiving_target(planter),
                       pressure_angle=alpha, duckbill=planter.duckbill,
@@ -75,7 +76,7 @@ def analyse_machine(settings, mech) -> dict:
     loads_p = planter_loads(soil=soil, **loads_args)
     loads_k = None
     if picker is not None:
-        inertia_k = {k: v for k, v in model_inertia(picker, lib).items() if k != "picker.frame"}
+        inertia_k = body_inertia(picker, model_inertia(picker, lib))
         loads_k = picker_loads(picker.design, inertia_k, samples=mc.samples,
                                seedling_mass=mc.seedling_mass)
     assessments, curve = (), []
@@ -235,6 +236,8 @@ class HandoverResult:
     claws: int
     sweep: tuple | None = None                  # (clean, poses, tightest pairs)
     animation: bool = True                      # machine/handover.gif written
+    distributor: dict | None = None             # the distributor's plan (its parts are shipped)
+    combined: object = None                     # the combined sweep (SweepResult), in check/
 
 
 @dataclass(frozen=True)
@@ -243,6 +246,11 @@ class MachineResult(StageResult):
     analysis: dict | None = None
     images: tuple[str, ...] = ()
     handover: HandoverResult | None = None
+
+    @property
+    def distributor(self) -> dict | None:
+        """The distributor's plan, when the hand-over runs through one."""
+        return None if self.handover is None else self.handover.distributor
 
 
 def chain_verdicts(ch) -> tuple[Verdict, ...]:
@@ -381,7 +389,6 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, tup
     if ctx.synth and mc.drop_height is not None:   # the config's was for the seed's planter
         mc = replace(mc, drop_height_at_least=True)
     ho, s, verdicts = handover_plan(ctx.design_settings, mech, mc, ch)
-    ctx.distributor = ho.get("plan")
     lay = ho["layout"]
     from export.plots.machine import plot_handover  # matplotlib: loaded only to draw
     workers.in_background(plot_handover, ctx.register("machine/handover.png"), mech, ho)
@@ -389,10 +396,11 @@ def handover_stage(ctx: BuildContext, mech, mc, ch) -> tuple[HandoverResult, tup
     write_assembly(ctx.register("machine/handover.glb"), handover_solids(mech, lay, arrival_crank), "glb")
     if ctx.animation:                       # --no-animation: no GIF anywhere in the package
         workers.in_background(handover_gif, ctx.register("machine/handover.gif"), mech, lay)
-    sweep = None
+    combined = sweep = None
     if mech.check.planter and mech.check.picker:
         # --poses sets every swept check's poses, this one's too
-        ctx.machine_sweep, sweep = _combined_sweep(mech, lay, s, ctx.poses or mech.check.poses)
+        combined, sweep = _combined_sweep(mech, lay, s, ctx.poses or mech.check.poses)
     write_json(ctx.register("machine/handover.json"), s)
     return HandoverResult(plan=ho, summary=s, claws=mech.picker.design.claws, sweep=sweep,
-                          animation=ctx.animation), verdicts
+                          animation=ctx.animation, distributor=ho.get("plan"),
+                          combined=combined), verdicts
