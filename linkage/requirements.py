@@ -22,12 +22,18 @@ from linkage.planter_evaluation import PlanterMetrics
 Requirement = Union[PositionTarget, HeightTarget, CoincideTarget, AttitudeTarget, SwingLimit,
                     DepthTarget]
 
+def _depth_errors(m: PlanterMetrics) -> np.ndarray:
+    if m.depth_errors is None:          # (evaluate_planter always fills it, (N, 0) without depths)
+        raise ValueError("these metrics have no depth errors")
+    return m.depth_errors
+
+
 #: Each kind's metric, (N designs, n requirements of the kind): an error or a swing that
 #: must stay at or below its limit, or (height) a margin that must stay at or above it.
 _METRICS: dict[str, Callable[[PlanterMetrics], np.ndarray]] = {
     "position": lambda m: m.position_errors, "height": lambda m: m.height_margins,
     "coincide": lambda m: m.coincidence_errors, "attitude": lambda m: m.attitude_errors,
-    "swing": lambda m: m.swings, "depth": lambda m: m.depth_errors}
+    "swing": lambda m: m.swings, "depth": _depth_errors}
 
 
 @dataclass(frozen=True)
@@ -52,7 +58,7 @@ class RequirementCheck:
         """The figure of every design of ``m`` (N,)."""
         return _METRICS[self.kind](m)[:, self.index]
 
-    def within(self, value) -> bool:
+    def within(self, value: float) -> bool:
         """The figure is on the passing side of (or at) the limit (NaN never is)."""
         return bool(value >= self.limit if self.at_least else value <= self.limit)
 
