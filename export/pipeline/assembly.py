@@ -8,7 +8,8 @@ from export import workers
 from export.formats.assembly import write_assembly
 from export.formats.folders import atomic_output_file
 from export.parts.assembly import posed_solids
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import StageResult
 from export.pipeline.mechanisms import Mechanisms, load_checked
 from geargen.errors import ConfigError
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 from export import workers
 from export.formats.json import write_json
@@ -12,14 +11,10 @@ from export.interference.checks import check_picker, check_planter, picker_sweep
 from export.interference.sweeper import start_sweeps, sweep
 from export.interference.results import check_verdict
 from export.parts.machine_layout import MachineLayout, machine_parts, machine_poses
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import CheckResult, GearsResult, MachineResult, PartsResult
 from export.pipeline.mechanisms import Mechanisms
 from geargen.verdict import Verdict
-
-if TYPE_CHECKING:
-    from export.pipeline.gears import GearsResult
-    from export.pipeline.machine import MachineResult
-    from export.pipeline.parts import PartsResult
 
 
 def untimed(report) -> dict:
@@ -207,13 +202,6 @@ def interference_text(data: dict) -> str:
             said.append(f"{name} {'NOT verified' if 'not_verified' in c else 'FAILED'}"
                         + (f" ({why})" if why else ""))
     return "interference: " + ("; ".join(said) or "see check/check.json")
-
-
-@dataclass(frozen=True)
-class CheckResult(StageResult):
-    """The interference check: ``data`` is check/check.json (the report's tables)."""
-    data: dict | None = None
-    clean: bool = True
 
 
 def stage_check(ctx: BuildContext, parts: PartsResult | None = None,

@@ -19,39 +19,11 @@ from typing import TYPE_CHECKING
 
 from export.config import BuildConfig, build_config
 from export.formats.json import json_number
-from geargen.verdict import Verdict
+from export.pipeline.records import DuckbillResult, PlanterResult, StageResult
 from linkage.duckbill import DuckbillDesign
-from linkage.planter import PlanterDesign
 
 if TYPE_CHECKING:
     from export.pipeline.mechanisms import Mechanisms
-
-
-@dataclass(frozen=True)
-class StageResult:
-    """What a stage produced: its summary.json sections and its verdicts.
-
-    ``verdicts`` (:class:`geargen.verdict.Verdict`, stable ids) are in the order the report
-    lists them; a failed one says what failed in its ``why`` (e.g. "depth 62.1 mm <
-    required 80 - 5 mm"), or its text reads as the failure (:attr:`Verdict.failure`).
-    Wall-clock times never enter a result (the same config gives the same bytes).
-    """
-    sections: dict
-    verdicts: tuple[Verdict, ...]
-
-
-@dataclass(frozen=True)
-class PlanterResult(StageResult):
-    """The planter stage: ``synthesis`` (with ``--synth``) and ``planter`` sections."""
-    design: PlanterDesign | None = None    # the design in use (the chosen one with --synth)
-    chosen: dict | None = None             # --synth: the config with the chosen design
-    settings: BuildConfig | None = None    # --synth: ``chosen`` validated and read
-
-
-@dataclass(frozen=True)
-class DuckbillResult(StageResult):
-    """The duckbill stage: its design (cam, jaws, drive, timing), which the parts are cut to."""
-    design: DuckbillDesign | None = None
 
 
 def failed_checks(verdicts) -> list[dict]:

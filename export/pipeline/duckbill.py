@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from export import workers
 from export.formats.json import write_json
-from export.pipeline.context import BuildContext, DuckbillResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import DuckbillResult
 from export.report.duckbill import duckbill_summary
 from export.report.planting import planting_summary
 from geargen.verdict import Verdict

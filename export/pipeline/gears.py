@@ -7,9 +7,7 @@ verified; otherwise a single pair (sun = driven, idler = driver).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,7 +19,8 @@ from export.formats.folders import atomic_output_dir
 from export.formats.gear_files import write_gear_files
 from export.formats.json import json_number, write_json
 from export.parts.planter import planter_gear_bore_face
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import GearsResult, PartsResult
 from export.report.gears import report_text
 from geargen.errors import ConfigError
 from geargen import tolerances as tol
@@ -33,9 +32,6 @@ from geargen.mesh import mesh_summary
 from geargen.gears import build_pair, verify_pair
 from export.workers import fork_map
 from geargen.train import build_train, verify_train
-
-if TYPE_CHECKING:
-    from export.pipeline.parts import PartsResult
 
 
 def build(cfg: GearConfig, design=None, verify: bool = True):
@@ -267,14 +263,6 @@ def gears_summary(cfg: GearConfig, pair, train, checks, source: str) -> dict:
     if train is not None:
         section["installation"] = train.installation()
     return section
-
-
-@dataclass(frozen=True)
-class GearsResult(StageResult):
-    """The gears stage; ``verification``: the meshes checked on the shipped gear DXFs
-    (tuple of MeshVerification), NotVerified (export.interference.checks) when they could
-    not be read back as the gears, or None (no teeth shipped)."""
-    verification: object = None
 
 
 def stage_gears(ctx: BuildContext, parts: PartsResult | None = None) -> GearsResult | None:

@@ -8,7 +8,7 @@ the verdict rows and the summary sections ``machine``, ``loads`` and ``strength`
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -19,7 +19,8 @@ from export.parts.machine_layout import MachineLayout, handover_solids, sweep_to
 from export.parts.mass import body_inertia, model_inertia
 from export.parts.planter import PlanterModel
 from export.pipeline.animation import handover_gif
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import HandoverResult, MachineResult
 from export.pipeline.check import check_machine
 from export.pipeline.duckbill_spring import PLOT as SPRING_PLOT
 from export.pipeline.duckbill_spring import (duckbill_spring_analysis, machine_inputs,
@@ -225,32 +226,6 @@ def handover_summary(ho: dict) -> dict:
             "closed_turn_deg": None if ho["closed_turn"] is None else [json_number(v, 4) for v in ho["closed_turn"]],
             "closed_miss_deg": None if ar.closed_miss is None else json_number(ar.closed_miss, 4),
             "speed_ratio": json_number(lay.ratio), "throw_carrier_turn_deg": json_number(float(lay.carrier_turn(0.0)), 4)}
-
-
-@dataclass(frozen=True)
-class HandoverResult:
-    """The hand-over: its plan (placement, arrival, layout), its summary section and, when
-    both mechanisms are checked, the combined sweep (clean, poses, tightest pairs)."""
-    plan: dict
-    summary: dict
-    claws: int
-    sweep: tuple | None = None                  # (clean, poses, tightest pairs)
-    animation: bool = True                      # machine/handover.gif written
-    distributor: dict | None = None             # the distributor's plan (its parts are shipped)
-    combined: object = None                     # the combined sweep (SweepResult), in check/
-
-
-@dataclass(frozen=True)
-class MachineResult(StageResult):
-    """The machine stage: ``analysis`` is :func:`analyse_machine`'s result (the report's figures)."""
-    analysis: dict | None = None
-    images: tuple[str, ...] = ()
-    handover: HandoverResult | None = None
-
-    @property
-    def distributor(self) -> dict | None:
-        """The distributor's plan, when the hand-over runs through one."""
-        return None if self.handover is None else self.handover.distributor
 
 
 def chain_verdicts(ch) -> tuple[Verdict, ...]:

@@ -2,9 +2,7 @@
 build's parts stage (each file re-read and compared with its design)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,16 +18,14 @@ from export.formats.stl import check_stl, write_stl
 from export.parts.duckbill import bend_note, jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
 from export.pipeline.check import start_check
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import MachineResult, PartsResult
 from export.pipeline.mechanisms import Mechanisms, load_mechanisms
 from export.workers import fork_map
 from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
 from geargen.verdict import Verdict
 from linkage.duckbill import DuckbillDesign
-
-if TYPE_CHECKING:
-    from export.pipeline.machine import MachineResult
 
 
 def _piece_profiles(profile):
@@ -256,20 +252,6 @@ _FIDELITY = (("dxf", "DXF region (OUTLINE minus HOLES) within {t} mm of the desi
               tol.DXF_FIDELITY_TOLERANCE),
              ("stl", "STL one body, volume within {v:g} rel. and mid-plate section within {t} mm "
                      "of the design", tol.STL_SECTION_TOLERANCE))
-
-
-@dataclass(frozen=True)
-class PartsResult(StageResult):
-    """The parts stage; ``entries`` are the parts manifest's file rows (the report's table),
-    ``readback`` each shipped file compared with its design."""
-    entries: tuple = ()
-    readback: tuple = ()
-    problems: tuple[str, ...] = ()
-    check_ahead: dict | None = None      # the check's plane sweeps, started on a free job
-
-    def read(self, path: str):
-        """The read-back of ``parts/<path>`` (FileCheck), or None: the gears stage reuses it."""
-        return next((f for f in self.readback if f.path == path), None)
 
 
 def fidelity_verdicts(folder: Path, designs: dict, fid) -> list[Verdict]:

@@ -9,7 +9,8 @@ from pathlib import Path
 from export import workers
 from export.formats.folders import atomic_output_dir, check_output_dir
 from export.formats.json import write_json
-from export.pipeline.context import BuildContext, StageResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import StageResult
 from export.pipeline.picker_criteria import (criteria_rows, criteria_summary, criteria_verdicts,
                                              picker_criteria)
 from export.report.picker import picker_summary, write_motion_csv

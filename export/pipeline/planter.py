@@ -8,7 +8,8 @@ from export import progress, workers
 from export.config import build_config
 from export.errors import DesignFailure
 from export.formats.json import write_json
-from export.pipeline.context import BuildContext, PlanterResult
+from export.pipeline.context import BuildContext
+from export.pipeline.records import PlanterResult
 from export.pipeline.synth import (chosen_config, release_failure, summary as synthesis_summary,
                                    synthesise, write_synthesis)
 from export.formats.folders import atomic_output_file, check_output_file
