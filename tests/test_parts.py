@@ -264,14 +264,14 @@ def test_a_mechanism_switched_off_is_named_and_nothing_swept_is_not_clean(tmp_pa
     """[check].picker = false: the report names the picker as not checked, and with
     nothing swept the verdict is "nothing checked", not "clean"."""
     from geargen.config import load_toml
-    from export.pipeline.check import check, check_verdict_name, untimed
+    from export.pipeline.check import check, check_verdict_name
     cfg = load_toml(EXAMPLES / "picker.toml")
     cfg["check"] = {**cfg.get("check", {}), "picker": False}
     report = check(load_mechanisms(cfg))
     assert not report.results and report.not_checked == ["picker ([check].picker = false)"]
     assert report.verdict == "nothing checked" and "verdict: clean" not in report.text()
     assert "NOT checked: picker ([check].picker = false)" in report.text()
-    data = untimed(report)
+    data = report.as_dict(times=False)
     assert data["not_checked"] == report.not_checked
     assert check_verdict_name(data).endswith("NOT checked: picker ([check].picker = false)")
 

@@ -122,7 +122,7 @@ def test_in_background_errors_are_raised_by_finish_and_a_dead_child_is_named(tmp
 def test_the_check_started_ahead_is_the_check():
     """start_check's plane distances on another process, the solids' part after: the same
     report (pairs, minima, poses, contacts, curves) as the check run in one go."""
-    from export.pipeline.check import check, start_check, untimed
+    from export.pipeline.check import check, start_check
     from export.pipeline.mechanisms import load_checked
     from geargen.config import load_toml
     mech = load_checked(load_toml(EXAMPLES / "picker.toml"))
@@ -130,7 +130,8 @@ def test_the_check_started_ahead_is_the_check():
     with workers.using(2):
         ahead = start_check(mech, 120, curves=True)
         late = check(mech, 120, curves=True, ahead=ahead)
-    assert untimed(late) == untimed(direct)
+    assert late.as_dict(times=False) == direct.as_dict(times=False)
+    assert all("seconds" in s for s in late.as_dict()["sweeps"])
     for a, b in zip(late.results, direct.results):
         assert a.evaluations == b.evaluations and a.stats == b.stats
         assert list(a.curves) == list(b.curves)

@@ -17,17 +17,6 @@ from export.pipeline.mechanisms import Mechanisms
 from geargen.verdict import Verdict
 
 
-def untimed(report) -> dict:
-    """``report.as_dict()`` without the sweeps' wall times (the same config, the same bytes).
-
-    :class:`CheckReport` records them for ``geargen check --json``.
-    """
-    data = report.as_dict()
-    if "sweeps" in data:
-        data["sweeps"] = [{k: v for k, v in s.items() if k != "seconds"} for s in data["sweeps"]]
-    return data
-
-
 @dataclass
 class CheckReport:
     """Sweep results of every mechanism in the config."""
@@ -44,7 +33,9 @@ class CheckReport:
     def exit_code(self) -> int:
         return 0 if self.clean else 1
 
-    def as_dict(self) -> dict:
+    def as_dict(self, *, times: bool = True) -> dict:
+        """The report as plain data; ``times``: each sweep's wall time (``geargen check
+        --json`` says it; a package's check.json does not: the same config, the same bytes)."""
         pairs, collisions, excluded, tight, extra = [], [], [], [], {}
         for r in self.results:
             for p in r.pairs:
@@ -65,7 +56,8 @@ class CheckReport:
         return {"clean": self.clean, "pairs": pairs, "collisions": collisions, "tight": tight,
                 "excluded": excluded, "checks": extra, "not_checked": list(self.not_checked),
                 "sweeps": [{"mechanism": r.mechanism, "angle": r.angle_name, "poses": r.poses,
-                            "evaluated_poses": r.evaluations, "seconds": round(r.seconds, 3),
+                            "evaluated_poses": r.evaluations,
+                            **({"seconds": round(r.seconds, 3)} if times else {}),
                             "contact_tolerance": r.contact_tolerance,
                             "resolution": r.resolution}
                            for r in self.results]}
@@ -223,7 +215,7 @@ def stage_check(ctx: BuildContext, parts: PartsResult | None = None,
     combined = None if machine is None or machine.handover is None else machine.handover.combined
     if combined is not None:
         report.results.append(combined)
-    data = untimed(report)
+    data = report.as_dict(times=False)
     write_json(ctx.register("check/check.json"), data)
     workers.in_background(plot_clearances, ctx.register("check/clearance.png"), report.results)
     section = {"clean": report.clean, "pairs": len(data["pairs"]),
