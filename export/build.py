@@ -25,6 +25,7 @@ from export.pipeline.context import (BuildContext, FileEntry, failed_checks,  # 
                                      is_geargen_package, manifest_entries, replaceable_package,
                                      verdict_records)
 from export.pipeline.examples import example_text
+from export.pipeline.records import StageResult
 from export.progress import StageClock
 from export.versions import software_versions
 from export.report.build import build_report
@@ -113,26 +114,30 @@ STAGE_WEIGHTS = {"planter": 0.01, "duckbill": 0.06, "picker": 0.01, "machine": 0
                  "parts": 0.40, "gears": 0.14, "assembly": 0.11, "interference check": 0.03}
 
 
-def stage_weights(settings, synth: bool) -> dict:
+def stage_weights(settings, synth: bool) -> dict[str, float]:
     """Shares of the time left: a synthesis is about as long as the rest of a build, and
     stages with nothing to do (a picker-only config) take none."""
     weights = dict(STAGE_WEIGHTS)
     if synth:
         weights["planter"] = 0.45
     if settings.planter is None:
-        weights.update(planter=0.0, gears=0.0 if settings.gears is None else weights.get("gears"),
+        weights.update(planter=0.0, gears=0.0 if settings.gears is None else weights["gears"],
                        picker=0.1)                  # the picker's own share of its package
     if settings.picker is None:
         weights["picker"] = 0.0
     return weights
 
 
-def run_stages(ctx: BuildContext, say) -> tuple[tuple[Verdict, ...], dict, list]:
+def run_stages(ctx: BuildContext, say) -> tuple[tuple[Verdict, ...], dict,
+                                                list[tuple[str, StageResult]]]:
     """Every stage in order: (verdicts in order, summary sections, (name, result) pairs)."""
     weights = stage_weights(ctx.settings, ctx.synth)
     stages = stages_to_run(ctx.config)
     clock = StageClock([(name, weights.get(name, 0.1)) for name, _ in stages], say)
-    verdicts, sections, results, done = [], {}, [], {}
+    verdicts: list[Verdict] = []
+    sections: dict = {}
+    results: list[tuple[str, StageResult]] = []
+    done: dict[str, StageResult] = {}       # the stages' records by stage name
     for k, (name, stage) in enumerate(stages):
         clock.begin(k)
         result = stage(ctx, done)
