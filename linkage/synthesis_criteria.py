@@ -114,10 +114,14 @@ def objective_columns(names: Sequence[str], case: PlanterCase, m: SynthesisMetri
             cols.append(p.attitude_errors[:, objective].sum(axis=1))
         elif name == "depth":
             objective = [k for k, r in enumerate(case.depths) if r.role == "objective"]
+            assert p.depth_errors is not None   # (evaluate_planter fills it: (N, 0) if none)
             cols.append(p.depth_errors[:, objective].sum(axis=1))
         elif name == "hole_width":
+            assert p.hole_width is not None     # (SynthesisProblem.metrics: with_hole for it)
             cols.append(p.hole_width)
-        else:
+        else:                                   # rho_min
+            # (SynthesisProblem.metrics: with_radius for this objective)
+            assert p.rho_min_sun is not None and p.rho_min_idler is not None
             cols.append(-np.minimum(p.rho_min_sun, p.rho_min_idler))
     return np.stack(cols, axis=1)
 
