@@ -39,13 +39,18 @@ def _requirement_fields(kind: str, r, e, m: PlanterMetrics, k: int) -> dict:
         return {"kind": kind, "target": r.target, "error_deg": json_number(e)}
     if kind == "swing":
         return {"kind": kind, "segment": list(r.segment), "swing_deg": json_number(e)}
+    assert m.depth is not None          # (a depth requirement: evaluate_planter finds the depth)
     return {"kind": kind, "depth": r.depth, "depth_mm": json_number(m.depth[k]),
             "error_mm": json_number(e)}
 
 
 def planter_summary(cfg: PlanterConfig, metrics: PlanterMetrics | None = None, k: int = 0) -> dict:
-    """JSON-ready summary of design ``k`` of ``metrics`` (evaluated if not given)."""
+    """JSON-ready summary of design ``k`` of ``metrics`` (evaluated if not given; given, they
+    are evaluate_planter's with its default path and radii, as export.pipeline.planter's)."""
     m = metrics if metrics is not None else evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
+    # (with_path and with_radius, evaluate_planter's defaults, fill these)
+    assert m.height is not None and m.depth is not None
+    assert m.rho_min_sun is not None and m.rho_min_idler is not None
     case, d = cfg.case, cfg.design
     return {
         "design": {"L1": d.L1, "L2": d.L2, "psi_a": d.psi_a, "psi_b": d.psi_b,
