@@ -11,6 +11,7 @@ import json
 import shutil
 import time
 from pathlib import Path
+from typing import Any
 
 from export.build import build
 from export.formats.folders import atomic_output_dir
@@ -42,7 +43,7 @@ def run_case(case: Case, run: RunOptions, cases_dir: str) -> dict:
 
 def _case_row(case: Case, run: RunOptions, tmp: Path) -> dict:
     """The case's synthesis and build into ``tmp``; its row (a failure is recorded)."""
-    row = {"status": "ok", "error": ""}
+    row: dict[str, Any] = {"status": "ok", "error": ""}    # sweep.csv's columns: str, float, ...
     try:
         config = case.config
         if "planter" in config:

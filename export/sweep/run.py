@@ -76,8 +76,9 @@ def sweep(sweep_file: str | Path | SweepSpec, out: str | Path, *, workers: int |
             return _sweep_locked(spec, out, workers, scheduler, progress or (lambda message: None))
         except KeyboardInterrupt as exc:      # Ctrl-C or SIGTERM: say what is kept
             kept = sum(1 for c in spec.cases if finished_result(out / "cases", c) is not None)
-            exc.kept = (f"{kept} of {len(spec.cases)} finished cases are kept in {out}/cases "
-                        f"(run the sweep again to resume); sweep.csv was not written")
+            # (an attribute of this one exception, read by export.cli.edge with getattr)
+            setattr(exc, "kept", f"{kept} of {len(spec.cases)} finished cases are kept in "
+                    f"{out}/cases (run the sweep again to resume); sweep.csv was not written")
             raise
         except (EnvironmentProblem, ModuleNotFoundError):
             # no scheduler, no Dask: a folder this sweep made and ran nothing into goes again

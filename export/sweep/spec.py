@@ -127,7 +127,8 @@ def _run_options(data: dict) -> RunOptions:
 
 def _cases(base_config: dict, values: list[dict], seed: int, run: RunOptions) -> tuple[Case, ...]:
     """Each case's config (the base with its keys set), seed and input hash; repeats refused."""
-    seen, cases = {}, []
+    seen: dict[str, int] = {}                   # input hash -> the case index that has it
+    cases: list[Case] = []
     for index, v in enumerate(values, 1):
         config = copy.deepcopy(base_config)
         for k, value in v.items():
