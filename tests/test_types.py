@@ -30,8 +30,8 @@ def _mypy(*targets: str) -> str:
 
 
 #: Modules whose errors mypy does not report yet (pyproject's ignore_errors overrides):
-#: those being reworked in the same issue (#26) by other changes.  The list only shrinks.
-NOT_YET_CHECKED = {"export.pipeline.*"}
+#: none left (#26 brought the last ones to zero errors).  The set only shrinks.
+NOT_YET_CHECKED: set[str] = set()
 
 
 def test_the_not_yet_checked_modules_are_the_named_ones():

@@ -23,9 +23,9 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from export.errors import ReadbackError
-from export.formats.dxf import check_dxf, read_contours
+from export.formats.dxf import DxfCheck, check_dxf, read_contours
 from export.formats.json import json_number
-from export.formats.stl import check_stl
+from export.formats.stl import StlCheck, check_stl
 from export.parts.geometry import ccw
 from geargen import solid_kernel as kernel
 from export.workers import fork_map
@@ -46,7 +46,8 @@ class FileCheck:
     ok: bool
     problems: tuple = ()
     extra: tuple = ()          # (name, value) pairs: areas, volumes, bodies
-    fmt: object = field(default=None, compare=False, repr=False)   # its format check
+    # its format check
+    fmt: DxfCheck | StlCheck | None = field(default=None, compare=False, repr=False)
     #: a DXF's region as read (read_region at READBACK_STEP): the gear stage's read-back
     region: tuple | None = field(default=None, compare=False, repr=False)
 

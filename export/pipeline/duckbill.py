@@ -34,7 +34,9 @@ def stage_duckbill(ctx: BuildContext) -> DuckbillResult | None:
     """
     # runs only for a config with the tables export.build.STAGE_NEEDS names
     machine = ctx.design_settings.machine
-    d, planting, ps = duckbill_design(ctx.design_settings.planter,  # ConfigError: contradictory
+    planter = ctx.design_settings.planter
+    assert planter is not None          # (the stage runs for a [planter] table: STAGE_NEEDS)
+    d, planting, ps = duckbill_design(planter,                      # ConfigError: contradictory
                                       machine.forward_speed if machine else None)  # windows
     s = duckbill_summary(d)
     write_json(ctx.register("planter/duckbill.json"), s)

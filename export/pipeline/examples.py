@@ -33,7 +33,8 @@ def key_lines(template: str):
     Commented-out table headers (``# [gears.table]``) are skipped with their
     commented-out keys.
     """
-    table, counts, skip = "", {}, False
+    table, skip = "", False
+    counts: dict[str, int] = {}                 # entries of each [[table]] seen so far
     for n, line in enumerate(template.splitlines()):
         h = _HEADER.match(line)
         if h and (h.group(1) is None or h.group(3).count(".") or h.group(2) == "[["):

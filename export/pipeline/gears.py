@@ -275,6 +275,8 @@ def stage_gears(ctx: BuildContext, parts: PartsResult | None = None) -> GearsRes
     # runs only for a config with the tables export.build.STAGE_NEEDS names
     settings = ctx.design_settings
     cfg = settings.gears
+    # (the stage runs for a [planter] or [gears] table: check_config reads [gears] for either)
+    assert cfg is not None
     design = settings.planter.design if settings.planter is not None else None
     shipped = shipped_train(ctx, parts)
     verification = None
@@ -306,8 +308,9 @@ def stage_gears(ctx: BuildContext, parts: PartsResult | None = None) -> GearsRes
     write_json(ctx.register("gears/gears.json"), section)
     mc = section["mesh_check"]
     # teeth are shipped (or cut for a [gears]-only build); figure: the worst overlap area
-    verdicts = (Verdict("gears.mesh", mc["ok"], verdict, mc["max_overlap_area"],
-                        mc["overlap_tolerance"], "mm^2"), undercut_verdict(pair)) if verdict else ()
+    verdicts: tuple[Verdict, ...] = (
+        Verdict("gears.mesh", mc["ok"], verdict, mc["max_overlap_area"], mc["overlap_tolerance"],
+                "mm^2"), undercut_verdict(pair)) if verdict else ()
     if verdict and mc["min_backlash"] is not None:
         verdicts += (backlash_verdict(mc["min_backlash"], cfg),)
     return GearsResult(sections={"gears": section}, verdicts=verdicts, verification=verification)

@@ -80,7 +80,8 @@ def analyse_machine(settings, mech) -> dict:
         inertia_k = body_inertia(picker, model_inertia(picker, lib))
         loads_k = picker_loads(picker.design, inertia_k, samples=mc.samples,
                                seedling_mass=mc.seedling_mass)
-    assessments, curve = (), []
+    assessments: tuple = ()             # (linkage.gear_rating.planter_gear_ratings)
+    curve: list[dict] = []
     if planter.pair is not None:
         rating_args = dict(pair=planter.pair, materials=gear_materials(planter, lib),
                            face=planter.dims.face, pressure_angle=alpha,

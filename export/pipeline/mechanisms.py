@@ -65,6 +65,8 @@ def load_mechanisms(config, *, need: str = "any", train=None, duckbill=None) -> 
     settings = config if isinstance(config, BuildConfig) else build_config(config)
     planter = picker = None
     if settings.planter is not None:
+        # (export.config.check_config reads the gear settings whenever there is a [planter])
+        assert settings.gear_settings is not None
         planter = build_planter(settings.planter, settings.parts.planter, settings.gear_settings,
                                 train, duckbill)
     if settings.picker_design is not None:

@@ -3,6 +3,7 @@ build's parts stage (each file re-read and compared with its design)."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -172,7 +173,7 @@ def _part_entry(p: Part, written: dict) -> dict:
 
 
 def parts_manifest(mech: Mechanisms, written: dict) -> dict:
-    out = {"units": "mm", "mechanisms": {}}
+    out: dict[str, Any] = {"units": "mm", "mechanisms": {}}     # parts.json: JSON, open
     for model in mech.models:
         out["mechanisms"][model.kind] = {
             "parts": [_part_entry(p, written) for p in model.parts],
@@ -202,11 +203,13 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None, extra=())
     distributor).
     """
     folder = Path(folder)
-    duck = mech.planter.duckbill if mech.planter is not None else None
+    planter = mech.planter
+    duck = planter.duckbill if planter is not None else None
     # every DXF first, on the build's jobs; the STLs (solids) here
     jobs = [(part, folder / model.kind) for model in mech.models for part in model.parts]
-    jobs += [(part, folder / "planter") for part in (mech.planter.duckbill_shapes
-                                                     if duck is not None else ())]
+    jobs += [(part, folder / "planter") for part in (planter.duckbill_shapes
+                                                     if planter is not None and duck is not None
+                                                     else ())]
     jobs += [(part, folder / kind) for kind, parts in extra for part in parts]
     dxf = iter(write_dxf_files(jobs))
     written = {}
@@ -218,11 +221,11 @@ def write_parts(mech: Mechanisms, folder, designs: dict | None = None, extra=())
                                              designs)
     manifest = parts_manifest(mech, written)
     manifest["files"] = [e for model in mech.models for p in model.parts for e in written[p.name]]
-    if duck is not None:
+    if planter is not None and duck is not None:      # (duck: the planter's duckbill)
         # the duckbill's shapes once each (instances in the model carry files = False)
-        shapes = mech.planter.duckbill_shapes
+        shapes = planter.duckbill_shapes
         entries = write_duckbill_parts(shapes, duck, folder / "planter",
-                                       mech.planter.dims.beak_depth,
+                                       planter.dims.beak_depth,
                                        [next(dxf) for _ in shapes])
         manifest["files"] += _file_paths(entries, "planter", designs)
     for kind, parts in extra:
@@ -281,7 +284,7 @@ def stage_parts(ctx: BuildContext, machine: MachineResult | None = None) -> Part
     # and the assembly write their files (its solids' part stays for the check stage)
     ahead = start_check(ctx.mechanisms, ctx.poses, curves=True)
     folder = ctx.path("parts/x").parent
-    designs = {}
+    designs: dict[str, object] = {}     # file path -> its design (write_part_files)
     plan = None if machine is None else machine.distributor
     extra = () if plan is None else (("distributor", plan["parts"]),)
     manifest = write_parts(ctx.mechanisms, folder, designs, extra)

@@ -97,6 +97,7 @@ def stage_picker(ctx: BuildContext) -> StageResult | None:
     # runs only for a config with the tables export.build.STAGE_NEEDS names
     if ctx.settings is not None and ctx.settings.picker_design is not None:
         cfg, design = ctx.settings.picker, ctx.settings.picker_design  # designed once, in validation
+        assert cfg is not None          # (export.config.design_config designs it from this)
         motion = motion_of(design, cfg.samples)
     else:
         cfg, design, motion = solve(ctx.config)

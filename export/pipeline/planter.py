@@ -27,6 +27,7 @@ def analyse(data: dict, plot: str | None = None) -> tuple[dict, bool]:
     with ``plot`` also draws trajectories, beak poses and ratio into that PNG."""
     config = build_config(data, need="planter")
     cfg = config.planter
+    assert cfg is not None              # (need="planter": build_config refuses a config without)
     if plot:
         check_output_file(plot)
     summary = planter_summary(cfg)
@@ -87,6 +88,7 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
         verdicts.append(Verdict("planter.synthesis_feasible", sections["synthesis"]["feasible"],
                                 "synthesis found a feasible design"))
     cfg = settings.planter
+    assert cfg is not None              # (the stage runs for a [planter] table: STAGE_NEEDS)
     metrics = evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
     summary = planter_summary(cfg, metrics)
     from export.plots import plot_planter                # matplotlib: loaded only to draw

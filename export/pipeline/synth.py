@@ -64,9 +64,13 @@ def chosen_config(config: dict, result: SynthesisResult) -> dict:
     out["planter"]["design"] = design_table(result)
     if result.release_checks is not None and result.release_passed.any():
         check = result.release_checks[result.chosen]
+        plan = result.problem.release
+        assert plan is not None         # (linkage.synthesis.exact_release_checks needs one)
+        if check.timing is None:        # (a feasible front's chosen design passes: timed)
+            raise ValueError(f"the chosen design has no planned release timing: {check.error}")
         out["planter"]["carrier_sense"] = check.sense
         duck = out["planter"].setdefault("duckbill", {})
-        spec = planned_spec(result.problem.release.spec, check.timing, result.problem.release)
+        spec = planned_spec(plan.spec, check.timing, plan)
         duck.update(open_start=spec.timing[0], fully_open=spec.timing[1], jaw_angle=spec.jaw_angle)
     return out
 
@@ -95,6 +99,8 @@ def summary(result: SynthesisResult, *, seconds: bool = True) -> dict:
 def release_summary(result: SynthesisResult) -> dict:
     """The exact release check of the front: how many pass, the chosen design's figures,
     and, when none passes, what the design that misses least misses by."""
+    if result.release_checks is None:   # (summary asks only with the exact checks made)
+        raise ValueError("no exact release checks: the synthesis had no release requirement")
     check = result.release_checks[result.chosen]
     return {"checked": len(result.release_checks), "passed": int(result.release_passed.sum()),
             "chosen": {"carrier_sense": check.sense,
