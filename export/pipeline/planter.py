@@ -49,13 +49,15 @@ def _synthesise(ctx: BuildContext) -> tuple[dict, dict]:
     chosen design)."""
     stream = sys.stderr if progress.active() else None
     cfg, result = synthesise(ctx.config, {"seed": ctx.seed}, stream)
-    write_synthesis(ctx.path("planter/synthesis/x").parent, ctx.config, cfg, result)
+    # judged before anything is written: the files of an infeasible front name a chosen
+    # design (its release timing) that such a front may not have
     if not result.feasible:                          # exit 1: the design fails, not the input
         raise DesignFailure("synthesis found no design that meets every requirement: " +
                             "; ".join(f"{n} (smallest violation {v:.4g})" for n, v in result.unmet()))
     failure = release_failure(result)
     if failure:
         raise DesignFailure(failure)
+    write_synthesis(ctx.path("planter/synthesis/x").parent, ctx.config, cfg, result)
     # wall time would break byte-identity
     return synthesis_summary(result, seconds=False), chosen_config(ctx.config, result)
 
