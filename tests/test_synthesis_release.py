@@ -72,6 +72,24 @@ def test_chosen_config_carries_sense_and_planned_opening(small_run, example):
     planter_config(out)                                  # a config geargen reads back
 
 
+def test_chosen_design_without_a_release_keeps_the_config_s_duckbill(small_run, example):
+    """An infeasible front chooses its least violating design, which may have no release to
+    plan while another design passes: chosen.toml names the design and keeps the input's
+    duckbill (it raised, and a sweep recorded such a case as failed)."""
+    import dataclasses
+    _, r = small_run
+    checks = list(r.release_checks)
+    checks[r.chosen] = ReleaseCheck("cw", None, None, (), (), "no instant within half a turn")
+    other = (r.chosen + 1) % len(checks)
+    checks[other] = _check(2.0)
+    bad = dataclasses.replace(r, release_checks=tuple(checks))
+    assert bad.release_passed.any() and not bad.release_passed[bad.chosen]
+    out = chosen_config(example, bad)
+    assert out["planter"]["design"] == chosen_config(example, r)["planter"]["design"]
+    assert out["planter"].get("duckbill") == example["planter"].get("duckbill")
+    assert out["planter"].get("carrier_sense") == example["planter"].get("carrier_sense")
+
+
 def test_no_design_passing_is_exit_1_naming_the_requirement_and_the_miss(planter_example):
     cfg = planter_config(planter_example)
     plan = plan_release(cfg.duckbill, cfg.case, cfg.seedling)

@@ -66,8 +66,11 @@ def chosen_config(config: dict, result: SynthesisResult) -> dict:
         check = result.release_checks[result.chosen]
         plan = result.problem.release
         assert plan is not None         # (linkage.synthesis.exact_release_checks needs one)
-        if check.timing is None:        # (a feasible front's chosen design passes: timed)
-            raise ValueError(f"the chosen design has no planned release timing: {check.error}")
+        if check.timing is None:
+            # an infeasible front's chosen design (the least violating) may have no release
+            # to plan though another design of it passes: it keeps the config's duckbill
+            # (a feasible front's chosen design passes, so it is always timed)
+            return out
         out["planter"]["carrier_sense"] = check.sense
         duck = out["planter"].setdefault("duckbill", {})
         spec = planned_spec(plan.spec, check.timing, plan)
