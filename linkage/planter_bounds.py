@@ -21,7 +21,7 @@ machine cannot work (MISSED with its figure and limit):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -109,4 +109,15 @@ def bound_rows(case: PlanterCase, bounds: PlanterBounds, metrics: PlanterMetrics
     rows.append(BoundRow(f"in-soil swing within {bounds.swing:g} deg", s, bounds.swing, ok,
                              "" if ok else f"in-soil swing {s:.1f} deg > bound {bounds.swing:g} deg",
                              "planter.bound.swing", "deg"))
-    return rows
+    return _unique_ids(rows)
+
+
+def _unique_ids(rows: list[BoundRow]) -> list[BoundRow]:
+    """Two objectives on one target (in two frames, say) would share an id: the second
+    gets ``_2``, the third ``_3``, in the config's order (a verdict id names one check)."""
+    seen: dict[str, int] = {}
+    out = []
+    for r in rows:
+        seen[r.id] = seen.get(r.id, 0) + 1
+        out.append(r if seen[r.id] == 1 else replace(r, id=f"{r.id}_{seen[r.id]}"))
+    return out

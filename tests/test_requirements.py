@@ -104,3 +104,18 @@ def test_every_requirement_is_checked_once_in_the_reports_order(seed_cfg):
     assert kinds == (["position"] * 4 + ["height"] * 2 + ["coincide"] * 2 + ["attitude"] * 2
                      + ["swing"] * 3 + ["depth"] * 2)
     assert [c.index for c in requirement_checks(case) if c.kind == "swing"] == [0, 1, 2]
+
+
+def test_two_objectives_on_one_target_get_two_bound_ids(seed_cfg):
+    """The seed's objectives plus a second one on target 4 (the machine frame): each bound
+    keeps its own verdict id (they were both planter.bound.target_4, which stops a build)."""
+    from linkage.planter_bounds import bound_rows
+    cfg = seed_cfg
+    case = cfg.case
+    four = next(r for r in case.positions if r.target == 4 and r.role == "objective")
+    case = replace(case, positions=case.positions + (
+        replace(four, frame="machine" if four.frame == "soil" else "soil"),))
+    m = evaluate_planter(case, DesignBatch.of(cfg.design))
+    ids = [r.id for r in bound_rows(case, cfg.bounds, m)]
+    assert len(ids) == len(set(ids))
+    assert "planter.bound.target_4" in ids and "planter.bound.target_4_2" in ids
