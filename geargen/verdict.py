@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 #: A limit: one number, a (low, high) range, or None for a check that has no figure to
-#: compare (e.g. "the pot leaves the beak", "synthesis found a feasible design").
+#: compare (e.g. "the pot leaves the beak", "distributor phase-locked").
 Limit = float | tuple[float, float] | None
 
 

@@ -52,10 +52,10 @@ def test_the_report_renders_synthesis_then_planter_from_the_result(synthesised):
     assert md.index("## Synthesis") < md.index("## Planter")
     assert f"L1 = {result.design.L1:.3f} mm" in md
     ids = [v.id for v in result.verdicts]
-    assert ids[:2] == ["planter.synthesis_feasible", "planter.constraints"]
-    assert [v.text for v in result.verdicts[2:]] == \
+    assert ids[0] == "planter.constraints" and result.sections["synthesis"]["feasible"]
+    assert [v.text for v in result.verdicts[1:]] == \
         [f"planter bound: {b['check']}" for b in result.sections["planter"]["bounds"]]
-    assert len(result.verdicts) == 2 + len(result.sections["planter"]["bounds"])
+    assert len(result.verdicts) == 1 + len(result.sections["planter"]["bounds"])
     assert all(v.passed for v in result.verdicts)
 
 

@@ -86,9 +86,7 @@ def stage_planter(ctx: BuildContext) -> PlanterResult | None:
     settings = ctx.settings if ctx.settings is not None else build_config(ctx.config)
     if ctx.synth:
         sections["synthesis"], chosen = _synthesise(ctx)
-        settings = build_config(chosen)
-        verdicts.append(Verdict("planter.synthesis_feasible", sections["synthesis"]["feasible"],
-                                "synthesis found a feasible design"))
+        settings = build_config(chosen)   # (an infeasible front is a DesignFailure: no row)
     cfg = settings.planter
     assert cfg is not None              # (the stage runs for a [planter] table: STAGE_NEEDS)
     metrics = evaluate_planter(cfg.case, DesignBatch.of(cfg.design))
