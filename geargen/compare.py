@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
-from geargen.planar import point_segment_distance
+from geargen.planar import point_segment_sq_xy
 
 
 def _segments(rings) -> np.ndarray:
@@ -35,19 +35,58 @@ def _split(segs: np.ndarray, max_len: float) -> np.ndarray:
     return np.stack([a + t0 * d, a + t1 * d], axis=1)
 
 
-def _cover(a0, a1, B, tree, owner, k):
-    """Per A segment: (bound on its largest distance to B, its ends' distances)."""
-    kk = min(k, len(owner))
-    i0 = owner[tree.query(a0, kk)[1].reshape(len(a0), -1)]
-    i1 = owner[tree.query(a1, kk)[1].reshape(len(a1), -1)]
-    cand = np.concatenate([i0, i1], axis=1)                          # (N, 2k) B segments
-    d0 = point_segment_distance(a0[:, None, :], B[cand, 0], B[cand, 1])
-    d1 = point_segment_distance(a1[:, None, :], B[cand, 0], B[cand, 1])
+class _Near:
+    """The B side of a directed distance: its segments by component and a tree of points
+    along them (every <= 0.5 mm) that finds each point's candidate B segments."""
+
+    def __init__(self, B: np.ndarray, k: int):
+        pieces = _split(B, 0.5)
+        L = np.hypot(*(B[:, 1] - B[:, 0]).T)
+        self.owner = np.repeat(np.arange(len(B)), np.maximum(np.ceil(L / 0.5).astype(int), 1))
+        self.tree = cKDTree(0.5 * (pieces[:, 0] + pieces[:, 1]))
+        self.k = min(k, len(self.owner))
+        self.b = [np.ascontiguousarray(B[:, e, c]) for e in (0, 1) for c in (0, 1)]
+
+    def candidates(self, pts: np.ndarray) -> np.ndarray:
+        """(N, k) B segments near each point (the owners of its k nearest pieces)."""
+        return self.owner[self.tree.query(pts, self.k)[1].reshape(len(pts), -1)]
+
+    def dist(self, pts: np.ndarray, cand: np.ndarray) -> np.ndarray:
+        """(N, k) distances from each point to its row of candidate segments."""
+        bx0, by0, bx1, by1 = (c[cand] for c in self.b)
+        return np.sqrt(point_segment_sq_xy(pts[:, 0, None], pts[:, 1, None], bx0, by0, bx1, by1))
+
+
+def _cover(near: _Near, a0, a1, i0, i1, e00, e11):
+    """Per A segment: (bound on its largest distance to B, its ends' distances).
+
+    ``i0``/``i1``: each end's candidate B segments; ``e00``/``e11``: each end's distances
+    to its own candidates (kept from the level that found them).  Each end is measured
+    against both ends' candidates."""
+    e01, e10 = near.dist(a0, i1), near.dist(a1, i0)
     # distance to one segment is convex along a segment: both ends within d of
     # the same B segment put the whole A segment within d of B
-    bound = np.min(np.maximum(d0, d1), axis=1)
-    ends = np.maximum(d0.min(axis=1), d1.min(axis=1))
+    bound = np.minimum(np.maximum(e00, e10).min(axis=1), np.maximum(e01, e11).min(axis=1))
+    ends = np.maximum(np.minimum(e00.min(axis=1), e01.min(axis=1)),
+                      np.minimum(e10.min(axis=1), e11.min(axis=1)))
     return bound, ends
+
+
+def _first_level(near: _Near, a0, a1):
+    """Candidates and own distances of both ends of every A segment; an end that is the
+    next segment's start (the segments of a ring) is looked up once."""
+    i0 = near.candidates(a0)
+    e00 = near.dist(a0, i0)
+    same = np.zeros(len(a0), bool)
+    same[:-1] = np.all(a1[:-1] == a0[1:], axis=1)
+    i1 = np.empty_like(i0)
+    e11 = np.empty_like(e00)
+    i1[same], e11[same] = i0[1:][same[:-1]], e00[1:][same[:-1]]
+    rest = ~same
+    if np.any(rest):
+        i1[rest] = near.candidates(a1[rest])
+        e11[rest] = near.dist(a1[rest], i1[rest])
+    return i0, i1, e00, e11
 
 
 def directed_distance(rings_a: Sequence[np.ndarray], rings_b: Sequence[np.ndarray], resolution: float = 1e-4, k: int = 8,
@@ -64,25 +103,27 @@ def directed_segment_distance(A: np.ndarray, B: np.ndarray, resolution: float = 
     B = np.asarray(B, dtype=float)
     if len(A) == 0 or len(B) == 0:
         return float("inf")
-    # candidate B segments are found through points along them (every <= 0.5 mm)
-    pieces = _split(B, 0.5)
-    L = np.hypot(*(B[:, 1] - B[:, 0]).T)
-    owner = np.repeat(np.arange(len(B)), np.maximum(np.ceil(L / 0.5).astype(int), 1))
-    tree = cKDTree(0.5 * (pieces[:, 0] + pieces[:, 1]))
+    near = _Near(B, k)
     attained, upper = 0.0, 0.0      # largest end distance seen; largest settled bound
     a0, a1 = A[:, 0], A[:, 1]
+    i0, i1, e00, e11 = _first_level(near, a0, a1)
     for _ in range(max_depth):
-        bound, ends = _cover(a0, a1, B, tree, owner, k)
+        bound, ends = _cover(near, a0, a1, i0, i1, e00, e11)
         attained = max(attained, float(ends.max()))
         open_ = bound > attained + resolution
         if np.any(~open_):
             upper = max(upper, float(bound[~open_].max()))
         if not np.any(open_):
             return max(attained, upper)
-        a0, a1 = a0[open_], a1[open_]
-        m = 0.5 * (a0 + a1)
+        a0, a1, i0, i1 = a0[open_], a1[open_], i0[open_], i1[open_]
+        e00, e11 = e00[open_], e11[open_]
+        m = 0.5 * (a0 + a1)        # halves: only the midpoints are new ends
+        im = near.candidates(m)
+        emm = near.dist(m, im)
         a0, a1 = np.concatenate([a0, m]), np.concatenate([m, a1])
-    bound, _ = _cover(a0, a1, B, tree, owner, k)
+        i0, i1 = np.concatenate([i0, im]), np.concatenate([im, i1])
+        e00, e11 = np.concatenate([e00, emm]), np.concatenate([emm, e11])
+    bound, _ = _cover(near, a0, a1, i0, i1, e00, e11)
     return float(max(attained, upper, bound.max()))
 
 
