@@ -95,27 +95,16 @@ def _circle_hits(points, center, seg0, seg1, max_angle):
     pc = e0 + tc[:, None] * d
     rmin2 = np.einsum("ij,ij->i", pc, pc)
     rmax2 = np.maximum(r0, r1)
-    # candidate pairs by sorting: segments whose rmin^2 lies in [R^2 - span, R^2],
-    # span the widest radial range of the "short" segments; the few long ones
-    # (over 8x the median range) are paired with every point
-    rng = rmax2 - rmin2
-    long_seg = rng > 8.0 * np.median(rng)
-    short = np.nonzero(~long_seg)[0]
-    order = short[np.argsort(rmin2[short])]
-    rs = rmin2[order]
-    span = float(np.max(rng[short], initial=0.0))
-    lo = np.searchsorted(rs, R2 - span, side="left")
-    hi = np.searchsorted(rs, R2, side="right")
-    counts = hi - lo
-    i = np.repeat(np.arange(R2.size), counts)
-    offs = np.arange(i.size) - np.repeat(np.cumsum(counts) - counts, counts)
-    j = order[np.repeat(lo, counts) + offs]
-    big = np.nonzero(long_seg)[0]
-    if big.size:
-        ib, jb = np.meshgrid(np.arange(R2.size), big, indexing="ij")
-        i, j = np.concatenate([i, ib.ravel()]), np.concatenate([j, jb.ravel()])
-    keep = (rmax2[j] >= R2[i]) & (rmin2[j] <= R2[i])
-    i, j = i[keep], j[keep]
+    # the pairs whose circle meets the segment's radial range, rmin^2 <= R^2 <= rmax^2:
+    # with the points sorted by R^2, each segment's points are one run of them
+    order = np.argsort(R2, kind="stable")
+    rs = R2[order]
+    lo = np.searchsorted(rs, rmin2, side="left")
+    counts = np.searchsorted(rs, rmax2, side="right") - lo
+    counts = np.maximum(counts, 0)
+    j = np.repeat(np.arange(rmin2.size), counts)
+    offs = np.arange(j.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    i = order[np.repeat(lo, counts) + offs]
     # cheap angular prune before the exact solve: the segment must come within
     # max_angle of the point's polar angle (half its own angular extent allowed)
     mid = 0.5 * (e0 + e1)
