@@ -28,7 +28,6 @@ from export.pipeline.examples import example_text
 from export.pipeline.records import StageResult
 from export.progress import StageClock
 from export.versions import software_versions
-from export.report.build import build_report
 from geargen.config import load_toml, parse_toml
 from geargen.errors import ConfigError
 from geargen.verdict import Verdict, all_passed, duplicate_ids
@@ -180,6 +179,7 @@ def build(config=None, out: str | Path = DEFAULT_OUTPUT, *, synth: bool = False,
         check_synthesis_reach(checked)
     out = check_output_dir(out, force=force, replaceable=replaceable_package)
     settings = design_config(checked)      # ... and the picker's design (scipy) after -o
+    from export.report.build import build_report    # (the report's engines: after both)
     say = progress or (lambda message: None)
     if synth and settings.planter is None:
         raise ConfigError("planter", None, "a [planter] table (--synth synthesises the planter)")

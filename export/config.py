@@ -5,9 +5,11 @@
 the picker reader and its closed-form design, ``export.parts.config``) and
 returns a frozen :class:`BuildConfig`.  Unknown top-level tables are errors, so a
 typo such as ``[chek]`` cannot silently fall back to the defaults; a user error
-anywhere is found in well under a second, before the planter, the synthesis or
-the gears do any work: :func:`check_config` holds the rules that need no computation,
-:func:`design_config` the one that does (the picker's closed-form design, scipy).
+anywhere is found before the planter, the synthesis or the gears do any work, and
+before numpy loads unless a rule that computes runs first (the planter law's ratio, a
+table law, a soil-bin fit: they import it themselves): :func:`check_config` holds the
+rules that need no engine, :func:`design_config` the ones that do (the beak's jaw angle and
+the picker's closed-form design, scipy).
 """
 from __future__ import annotations
 
@@ -19,17 +21,16 @@ from export.parts.config import (CheckConfig, GearSettings, PartsConfig, gear_se
 from geargen.config import ErrorCollector, Table, load_toml
 from geargen.errors import ConfigError
 from geargen.gear_config import GearConfig, gears_of
-from linkage.distributor import DistributorConfig
-from linkage.distributor_config import distributor_config_from_table
+from linkage.distributor_config import DistributorConfig, distributor_config_from_table
 from linkage.machine import MachineConfig, machine_config_from_table
-from linkage.soil import SoilParams
+from linkage.soil_params import SoilParams
 from linkage.soil_config import soil_from_table
-from linkage.picker import PickerDesign, design_picker
 from linkage.picker_config import PickerConfig, picker_config
 from linkage.planter_config import PlanterConfig, planter_config, planter_design_from_table
 from linkage.seedling_config import Seedling, seedling_config
 
-if TYPE_CHECKING:                   # pymoo behind it: imported only for a planter (below)
+if TYPE_CHECKING:
+    from linkage.picker import PickerDesign           # numpy, scipy: design_config imports it
     from linkage.synthesis_config import SynthesisConfig
 
 #: The top-level tables a config may hold.
@@ -163,7 +164,7 @@ def validated_config(path, need: str = "any", synthesis: bool = False) -> dict:
     """The config file parsed and put through every rule that needs no computation
     (:func:`check_config`; with ``synthesis`` :func:`check_synthesis_reach` too): what a
     command does before its own option checks and before it imports its engine, so a user
-    error costs numpy's import, not scipy's, trimesh's or the solid kernel's (the pipeline
+    error costs no engine's import (numpy only where a rule computes; the pipeline
     validates again: a few milliseconds)."""
     data = load_toml(path)
     checked = check_config(data, need=need)
@@ -188,6 +189,7 @@ def design_config(checked: BuildConfig) -> BuildConfig:
                             seedling_config(checked.data))
     if checked.picker is None:
         return checked
+    from linkage.picker import design_picker
     return replace(checked, picker_design=design_picker(checked.picker))
 
 

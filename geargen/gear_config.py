@@ -6,18 +6,21 @@ module (as in gear standards); ``backlash`` is mm.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from geargen import tolerances as tol
 from geargen.config import Table, read_table_csv, record_range
 from geargen.errors import ConfigError
-from geargen.gears import SIZE_MODES
-from geargen.teeth import RackCutter
-from geargen.transmission import CircularLaw, LobedLaw, PeriodicSplineLaw, TransmissionLaw
+from geargen.rack import RackCutter
+
+if TYPE_CHECKING:         # numpy behind it: loaded when a law is built (law = "table" checks one)
+    from geargen.transmission import TransmissionLaw
 
 LAWS = ("planter", "circular", "elliptical", "lobed", "table")
+#: How a gear pair is sized (:func:`geargen.gears.size_pair`).
+SIZE_MODES = ("keep-module", "keep-center")
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,8 @@ class GearConfig:
 
     def builtin_law(self) -> TransmissionLaw:
         """The law for every ``law`` except ``"planter"`` (radians)."""
+        import numpy as np
+        from geargen.transmission import CircularLaw, LobedLaw, PeriodicSplineLaw
         if self.law == "circular":
             return CircularLaw()
         if self.law == "elliptical":
@@ -133,7 +138,7 @@ def gear_config_from_table(t: Table) -> GearConfig:
                      verify_poses_per_pitch=poses)
     # cross-key rules name the key that is wrong: the backlash is judged against the
     # module's pitch before the rack is built, so it is never blamed on the fillet
-    quarter = np.pi * module / 4
+    quarter = math.pi * module / 4
     if backlash >= quarter:
         raise ConfigError(t.key("backlash"), backlash,
                           f"in [0, {quarter:.4g}) mm: less than a quarter pitch "

@@ -22,6 +22,7 @@ from geargen import tolerances as tol
 from geargen.mesh import MeshVerification, Pose, verify_mesh
 from geargen.pitch import PitchCurve, convexity, idler_pitch_curve, sun_pitch_curve, turn_samples, \
     min_radius_of_curvature
+from geargen.gear_config import SIZE_MODES
 from geargen.teeth import GearProfile, RackCutter, generate_gear
 from geargen.transmission import TransmissionLaw
 
@@ -31,7 +32,6 @@ STANDARD_MODULES_I = (0.1, 0.12, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 
 STANDARD_MODULES_II = (0.11, 0.14, 0.18, 0.22, 0.28, 0.35, 0.45, 0.55, 0.7, 0.9, 1.125, 1.375,
                        1.75, 2.25, 2.75, 3.5, 4.5, 5.5, 7.0, 9.0, 11.0, 14.0, 18.0, 22.0, 28.0,
                        36.0, 45.0)
-SIZE_MODES = ("keep-module", "keep-center")
 
 
 def nearest_standard_module(m: float) -> float:

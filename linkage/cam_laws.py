@@ -27,8 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from linkage.duckbill_config import LAWS
+
 TWO_PI = 2.0 * math.pi
-LAWS = ("cycloidal", "3-4-5", "modified-sine")
 
 #: Modified sine: peak acceleration 4 pi^2 / (pi + 4) makes s(1/2) = 1/2.
 _MS_A = 4.0 * math.pi ** 2 / (math.pi + 4.0)

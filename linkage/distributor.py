@@ -32,58 +32,13 @@ from typing import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from linkage.distributor_config import DistributorConfig
 from linkage.machine import GRAVITY
 from linkage.seedling_config import Seedling
 
 G_MM = GRAVITY * 1e3                           # mm/s^2
 #: Sheet of the funnels (mm): their walls (export.parts.distributor) and their height here.
 FUNNEL_SHEET = 2.0
-
-
-@dataclass(frozen=True)
-class DistributorConfig:
-    """``[distributor]`` (mm, deg, s).
-
-    Attributes
-    ----------
-    cups : cups on the turntable; 0 = the fewest whose pitch keeps ``cup_gap`` between cups
-        with the pitch radius at least ``min_radius``.
-    cup_clearance : cup bore minus the pot's top diameter.
-    outlet_clearance : the funnel outlet's bore minus the pot's diameter (< cup_clearance).
-    hole_clearance : the floor's drop hole minus the pot's diameter.
-    cup_wall, cup_gap : cup tube wall; least gap between neighbouring cups.
-    cup_extra_height : cup height above the pot's.
-    min_radius : least pitch radius of the cups.
-    plate_thickness : turntable and floor plates.
-    floor_gap : cups' bottoms above the floor.
-    outlet_gap : funnel outlets' bottoms above the cups' tops.
-    outlet_length : vertical outlet tube of each funnel.
-    hopper_height : each funnel's side walls above its chute floor (the hopper under the claw).
-    mouth_gap : the pot's bottom at the throw above the funnel mouth.
-    chute_angle : least chute inclination to the horizontal.
-    friction : Coulomb friction of the pot on the chute (peat plug on HDPE / stainless sheet,
-        0.4-0.6 in plug-seedling handling studies; measure it for your substrate).
-    clearance_below : the floor's underside above the highest point the planter's parts reach
-        under the distributor.
-    """
-
-    cups: int = 0
-    cup_clearance: float = 14.0
-    outlet_clearance: float = 6.0
-    hole_clearance: float = 6.0
-    cup_wall: float = 3.0
-    cup_gap: float = 10.0
-    cup_extra_height: float = 10.0
-    min_radius: float = 120.0
-    plate_thickness: float = 6.0
-    floor_gap: float = 1.0
-    outlet_gap: float = 5.0
-    outlet_length: float = 20.0
-    hopper_height: float = 45.0
-    mouth_gap: float = 10.0
-    chute_angle: float = 55.0
-    friction: float = 0.5
-    clearance_below: float = 10.0
 
 
 @dataclass(frozen=True)

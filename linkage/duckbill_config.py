@@ -11,14 +11,36 @@ from dataclasses import dataclass
 
 from geargen.config import Table, record_range
 from geargen.errors import ConfigError
-from linkage.cam_laws import LAWS
-from linkage.duckbill_drive import DriveSpec, drive_spec_from_table
-from linkage.duckbill_spring import SpringSpec, spring_spec_from_table
 
+#: The cam's motion laws by name (:mod:`linkage.cam_laws` computes them).
+LAWS = ("cycloidal", "3-4-5", "modified-sine")
 EVENTS = ("open_start", "fully_open", "close_start", "closed")
 TIMING_FORMS = ('a number (idler angle chi, deg from target 1), "target N", "soil exit", '
                 '"depth D" (first chi after target 1 where the rising tip is D mm below the '
                 'soil line), each optionally followed by "+ X" or "- X" (deg of chi)')
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """``[planter.duckbill.drive]``, validated (mm)."""
+    jaw_horn: float = 7.0          # r2: hinge to the horn pin on each jaw
+    link_length: float = 16.0      # Ll: yoke link pin to jaw horn pin
+    yoke_offset: float = 10.0      # c: rod pin above the link pins on the yoke (beak axis)
+    transmission_limit: float = 40.0   # deg, smallest transmission angle allowed
+    bar_width: float = 10.0        # rod, links and horns: flat bar width ...
+    bar_thickness: float = 4.0     # ... and thickness (mass and parts)
+    density: float = 7850.0        # kg/m^3, steel bar (the drive's links' masses)
+
+
+@dataclass(frozen=True)
+class SpringSpec:
+    """``[planter.duckbill.spring]``, validated."""
+    wire_diameter: float | None = None   # mm; None: the smallest of WIRE_SERIES that passes
+    preload_angle: float = 90.0          # deg of wind-up with the jaws closed
+    leg_length: float = 15.0             # mm, each leg (one on the lever, one on a pin in the arm)
+    min_contact_force: float = 5.0       # N, smallest roller-cam force allowed ...
+    speed_factor: float = 1.5            # ... at this multiple of the design speed
+    fatigue_safety: float = 1.2          # Gerber factor of safety required
 
 
 @dataclass(frozen=True)
@@ -129,3 +151,33 @@ def duckbill_spec(config: dict) -> DuckbillSpec:
     root = Table(config)
     planter = Table(root.raw("planter", {}), "planter")
     return duckbill_spec_from_table(planter.table("duckbill"))
+
+
+def drive_spec_from_table(t: Table) -> DriveSpec:
+    """Read ``[planter.duckbill.drive]`` (``t`` a geargen.config.Table)."""
+    D = DriveSpec()
+    spec = DriveSpec(
+        jaw_horn=t.number("jaw_horn", D.jaw_horn, lo=2.0, hi=50.0, unit="mm"),
+        link_length=t.number("link_length", D.link_length, lo=5.0, hi=100.0, unit="mm"),
+        yoke_offset=t.number("yoke_offset", D.yoke_offset, lo=5.0, hi=50.0, unit="mm"),
+        transmission_limit=t.number("transmission_limit", D.transmission_limit, lo=0, hi=90,
+                                    unit="deg"),
+        bar_width=t.number("bar_width", D.bar_width, lo=3.0, hi=40.0, unit="mm"),
+        bar_thickness=t.number("bar_thickness", D.bar_thickness, lo=1.0, hi=20.0, unit="mm"),
+        density=t.number("density", D.density, lo=500.0, hi=20000.0, unit="kg/m^3"))
+    t.done()
+    return spec
+
+
+def spring_spec_from_table(t: Table) -> SpringSpec:
+    D = SpringSpec()
+    spec = SpringSpec(
+        wire_diameter=t.number("wire_diameter", None, lo=0.3, hi=8.0, unit="mm"),
+        preload_angle=t.number("preload_angle", D.preload_angle, lo=5.0, hi=360.0, unit="deg"),
+        leg_length=t.number("leg_length", D.leg_length, lo=3.0, hi=100.0, unit="mm"),
+        min_contact_force=t.number("min_contact_force", D.min_contact_force, lo=0.0, hi=1000.0,
+                                   unit="N"),
+        speed_factor=t.number("speed_factor", D.speed_factor, lo=1.0, hi=5.0, unit=""),
+        fatigue_safety=t.number("fatigue_safety", D.fatigue_safety, lo=1.0, hi=5.0, unit=""))
+    t.done()
+    return spec

@@ -39,20 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from geargen.config import Table
 from geargen.errors import ConfigError
-
-
-@dataclass(frozen=True)
-class DriveSpec:
-    """``[planter.duckbill.drive]``, validated (mm)."""
-    jaw_horn: float = 7.0          # r2: hinge to the horn pin on each jaw
-    link_length: float = 16.0      # Ll: yoke link pin to jaw horn pin
-    yoke_offset: float = 10.0      # c: rod pin above the link pins on the yoke (beak axis)
-    transmission_limit: float = 40.0   # deg, smallest transmission angle allowed
-    bar_width: float = 10.0        # rod, links and horns: flat bar width ...
-    bar_thickness: float = 4.0     # ... and thickness (mass and parts)
-    density: float = 7850.0        # kg/m^3, steel bar (the drive's links' masses)
+from linkage.duckbill_config import DriveSpec
 
 
 def _u(a):
@@ -372,19 +360,3 @@ def drive_report(d: DuckbillDrive, samples: int = 401) -> dict:
     mu = d.transmission_angles(d.alpha_closed - s)
     out = {k: np.degrees(v.min(axis=-1)) for k, v in mu.items()}
     return {k: float(v) if np.ndim(v) == 0 else v for k, v in out.items()}
-
-
-def drive_spec_from_table(t: Table) -> DriveSpec:
-    """Read ``[planter.duckbill.drive]`` (``t`` a geargen.config.Table)."""
-    D = DriveSpec()
-    spec = DriveSpec(
-        jaw_horn=t.number("jaw_horn", D.jaw_horn, lo=2.0, hi=50.0, unit="mm"),
-        link_length=t.number("link_length", D.link_length, lo=5.0, hi=100.0, unit="mm"),
-        yoke_offset=t.number("yoke_offset", D.yoke_offset, lo=5.0, hi=50.0, unit="mm"),
-        transmission_limit=t.number("transmission_limit", D.transmission_limit, lo=0, hi=90,
-                                    unit="deg"),
-        bar_width=t.number("bar_width", D.bar_width, lo=3.0, hi=40.0, unit="mm"),
-        bar_thickness=t.number("bar_thickness", D.bar_thickness, lo=1.0, hi=20.0, unit="mm"),
-        density=t.number("density", D.density, lo=500.0, hi=20000.0, unit="kg/m^3"))
-    t.done()
-    return spec

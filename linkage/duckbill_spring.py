@@ -47,11 +47,11 @@ from numpy.typing import ArrayLike
 
 from geargen.planar import cross2, perp
 from geargen.verdict import Verdict
+from linkage.duckbill_config import SpringSpec
 from linkage.duckbill_forces import MM, DuckbillForces, duckbill_forces
 from linkage.machine import GRAVITY
 
 if TYPE_CHECKING:
-    from geargen.config import Table
     from linkage.duckbill import DuckbillDesign
     from linkage.planter import PlanterCase, PlanterDesign
     from linkage.soil import SoilParams
@@ -61,33 +61,6 @@ WIRE_A, WIRE_M, WIRE_E = 2211.0, 0.145, 196500.0       # MPa mm^m, -, MPa
 #: Preferred wire diameters (mm), EN 10270-1 / ISO 22034 series.
 WIRE_SERIES = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.6, 1.8, 2.0, 2.2, 2.5, 2.8, 3.0,
                3.2, 3.5, 4.0, 4.5, 5.0)
-
-
-@dataclass(frozen=True)
-class SpringSpec:
-    """``[planter.duckbill.spring]``, validated."""
-    wire_diameter: float | None = None   # mm; None: the smallest of WIRE_SERIES that passes
-    preload_angle: float = 90.0          # deg of wind-up with the jaws closed
-    leg_length: float = 15.0             # mm, each leg (one on the lever, one on a pin in the arm)
-    min_contact_force: float = 5.0       # N, smallest roller-cam force allowed ...
-    speed_factor: float = 1.5            # ... at this multiple of the design speed
-    fatigue_safety: float = 1.2          # Gerber factor of safety required
-
-
-def spring_spec_from_table(t: Table) -> SpringSpec:
-    D = SpringSpec()
-    spec = SpringSpec(
-        wire_diameter=t.number("wire_diameter", None, lo=0.3, hi=8.0, unit="mm"),
-        preload_angle=t.number("preload_angle", D.preload_angle, lo=5.0, hi=360.0, unit="deg"),
-        leg_length=t.number("leg_length", D.leg_length, lo=3.0, hi=100.0, unit="mm"),
-        min_contact_force=t.number("min_contact_force", D.min_contact_force, lo=0.0, hi=1000.0,
-                                   unit="N"),
-        speed_factor=t.number("speed_factor", D.speed_factor, lo=1.0, hi=5.0, unit=""),
-        fatigue_safety=t.number("fatigue_safety", D.fatigue_safety, lo=1.0, hi=5.0, unit=""))
-    t.done()
-    return spec
-
-
 
 
 # ------------------------------------------------------------------------------- spring

@@ -24,8 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from geargen.config import Table
 from geargen.verdict import Verdict
 
@@ -75,6 +73,7 @@ def bound_rows(case: PlanterCase, bounds: PlanterBounds, metrics: PlanterMetrics
                ) -> list[BoundRow]:
     """Every objective of ``case`` against its bound, for design ``k`` of ``metrics``
     (:class:`linkage.planter_evaluation.PlanterMetrics`); constraints have their own limits."""
+    import numpy as np        # here: the [planter.bounds] reader above needs none
     rows = []
     width = case.beak.width
     dev = bounds.deviation if bounds.deviation is not None else width / 2.0

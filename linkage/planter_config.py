@@ -6,17 +6,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from geargen.config import Table, record_range
 from geargen.errors import ConfigError
-from geargen.transmission import PeriodicSplineLaw
 from linkage.duckbill_config import DuckbillSpec
 from linkage.planter_bounds import PlanterBounds, planter_bounds_from_table
-from linkage.planter import (SENSES, AttitudeTarget, Beak, CoincideTarget, DepthTarget, HeightTarget,
-                             PlanterCase, PlanterDesign, PositionTarget, ReleaseRequirement, SwingLimit)
+from linkage.planter_case import (SENSES, AttitudeTarget, Beak, CoincideTarget, DepthTarget,
+                                  HeightTarget, PlanterCase, PlanterDesign, PositionTarget,
+                                  ReleaseRequirement, SwingLimit)
 from linkage.seedling_config import Seedling, seedling_config
+
+if TYPE_CHECKING:     # numpy behind it: the ratio check (below) is the one rule that needs it
+    from geargen.transmission import PeriodicSplineLaw
 
 #: Keys of ``[planter]`` read by other layers (the synthesis reads ``synthesis``).
 OTHER_PLANTER_KEYS = ("synthesis",)
@@ -57,6 +59,7 @@ def planter_design_from_table(t: Table) -> PlanterDesign:
 
 def check_ratio_positive(law: PeriodicSplineLaw, key: str, value: object) -> None:
     """Refuse a law whose ratio phi'(chi) is not positive over the whole turn."""
+    import numpy as np
     chi = np.linspace(0.0, 2.0 * math.pi, RATIO_SAMPLES, endpoint=False)
     ratio = law.ratio(chi)
     k = int(np.argmin(ratio))

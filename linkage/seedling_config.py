@@ -16,12 +16,14 @@ They are documented inputs, not measurements: measure the tray in use.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
-from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
 
 from geargen.config import Table
 from geargen.errors import ConfigError
+
+if TYPE_CHECKING:     # numpy: only width_at (arrays of heights) needs it, not the reader
+    import numpy as np
+    from numpy.typing import ArrayLike
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,7 @@ class Seedling:
 
     def width_at(self, z: ArrayLike) -> np.ndarray:
         """Pot width (mm) at height ``z`` above its bottom (linear taper, clipped to the pot)."""
+        import numpy as np
         f = np.clip(np.asarray(z, float) / self.height, 0.0, 1.0)
         return self.bottom_diameter + (self.top_diameter - self.bottom_diameter) * f
 

@@ -20,13 +20,15 @@ import math
 from dataclasses import replace
 from typing import Any
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from geargen.config import Table, record_range
 from geargen.errors import ConfigError
-from linkage.soil import (CONE_INDEX_RANGE, PRESET_CONE_INDEX, SoilParams, calibrate_cone_index,
-                          regularised, soil_preset)
+from linkage.soil_params import (CONE_INDEX_RANGE, PRESET_CONE_INDEX, SoilParams,
+                                 calibrate_cone_index, soil_preset)
+
+if TYPE_CHECKING:     # numpy: loaded only to read and fit a soil-bin table
+    import numpy as np
 
 ROUTES = ("cone_index", "bin_table", "cohesion")
 
@@ -56,6 +58,7 @@ def read_soil_bin(path: str | Path) -> np.ndarray:
         out.append(vals)
     if len(out) < 2 or len({r[0] for r in out}) < 2:
         raise ConfigError.file(str(path), "needs rows at two depths at least (depth, speed, force)")
+    import numpy as np
     return np.array(out)
 
 
@@ -63,6 +66,8 @@ def fit_soil_bin(base: SoilParams, table: np.ndarray, blade_width: float) -> Soi
     """Cohesion and friction angle from a drag table: F / (b s(v)) = A d^2 + B d with
     A = gamma K_p / 2, B = 2 c sqrt(K_p) (the lateral term of :mod:`linkage.soil` on a blade
     too thin for side friction), by linear least squares; then K_p = 2 A / gamma."""
+    import numpy as np
+    from linkage.soil import regularised
     d, v, F = table[:, 0], table[:, 1], table[:, 2]
     y = F / (blade_width * regularised(v, base.creep_speed))
     (A, B), *_ = np.linalg.lstsq(np.column_stack([d * d, d]), y, rcond=None)

@@ -11,8 +11,7 @@ from typing import Iterable
 
 from geargen.config import Table
 from geargen.errors import ConfigError
-from linkage.planter import PlanterCase
-from linkage.synthesis_vector import Bounds
+from linkage.planter_case import PlanterCase
 
 OBJECTIVES = ("deviation", "convexity", "swing", "attitude", "hole_width", "rho_min", "depth")
 ALGORITHMS = ("nsga2", "nsga3", "unsga3", "spea2", "smsemoa")
@@ -24,6 +23,17 @@ OBJECTIVE_COLUMNS = {"deviation": "deviation_sum", "convexity": "convexity",
                      "depth": "depth_error"}
 #: Objectives that are maximised (pymoo minimises their negative).
 MAXIMISED = ("convexity", "rho_min")
+
+
+#: ``[planter.synthesis.bounds]``: the design vector's bounds (mm, deg;
+#: :mod:`linkage.synthesis_vector`).
+@dataclass(frozen=True)
+class Bounds:
+    L1: tuple[float, float] = (100.0, 130.0)
+    L2: tuple[float, float] = (180.0, 240.0)
+    psi_a: tuple[float, float] = (-180.0, 180.0)
+    psi_b: tuple[float, float] = (-180.0, 180.0)
+    knots: tuple[float, float] = (0.0, 360.0)
 
 
 @dataclass(frozen=True)

@@ -5,20 +5,10 @@ config units; :class:`linkage.planter.DesignBatch`, a batch in radians).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from linkage.planter import DesignBatch, PlanterDesign
-
-
-@dataclass(frozen=True)
-class Bounds:
-    L1: tuple[float, float] = (100.0, 130.0)
-    L2: tuple[float, float] = (180.0, 240.0)
-    psi_a: tuple[float, float] = (-180.0, 180.0)
-    psi_b: tuple[float, float] = (-180.0, 180.0)
-    knots: tuple[float, float] = (0.0, 360.0)
+from linkage.synthesis_config import Bounds  # noqa: F401  (the vector's bounds, read there)
 
 
 def design_columns(n: int) -> list[str]:

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from export.build import DEFAULT_OUTPUT, build
-from export.report.build import verdict_line
 from .options import (add_common, add_config, add_poses, checked_jobs, checked_poses,
                       print_json, progress_lines)
 
@@ -33,6 +32,7 @@ def run(args) -> int:
         result = build(args.config, args.output, synth=args.synth, seed=args.seed,
                        force=args.force, progress=progress, poses=poses,
                        animation=not args.no_animation, jobs=jobs)
+    from export.report.build import verdict_line       # loaded after the config's checks
     if args.json:
         print_json({"out": str(result.out), "clean": result.clean,
                     "verdicts": result.summary["verdicts"],

@@ -20,9 +20,9 @@ from typing import TYPE_CHECKING
 from export.config import BuildConfig, build_config
 from export.formats.json import json_number
 from export.pipeline.records import DuckbillResult, PlanterResult, StageResult
-from linkage.duckbill import DuckbillDesign
 
 if TYPE_CHECKING:
+    from linkage.duckbill import DuckbillDesign
     from export.pipeline.mechanisms import Mechanisms
 
 

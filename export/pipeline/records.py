@@ -10,10 +10,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from geargen.verdict import Verdict
-from linkage.duckbill import DuckbillDesign
-from linkage.planter import PlanterDesign
 
 if TYPE_CHECKING:
+    from linkage.duckbill import DuckbillDesign
+    from linkage.planter import PlanterDesign
     from export.config import BuildConfig
 
 
