@@ -22,11 +22,10 @@ from .edge import run_command  # noqa: E402
 COMMANDS = ["build", "analyze", "synth", "gears", "picker", "parts", "assemble", "check", "sweep", "example"]
 
 
-def version() -> str:
-    return geargen_version()
-
-
 class _Parser(argparse.ArgumentParser):
+    # what --version prints, looked up when asked (importlib.metadata: ~30 ms of start-up)
+    version = property(lambda self: f"geargen {geargen_version()}")
+
     def error(self, message):  # one line, exit 2, like every other user error
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
@@ -36,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
         "Design planetary non-circular gear planting mechanisms and crank-rocker "
         "seedling pickers, and write the files a workshop machines."),
         epilog=EXIT_CODES_TEXT, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=f"geargen {version()}")
+    parser.add_argument("--version", action="version")      # prints parser.version
     parser.add_argument("--debug", action="store_true",
                         help="on an internal error, print the traceback instead of filing it")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
