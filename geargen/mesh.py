@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 
 from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
+from geargen.planar import point_segment_distance, segment_distance
 from geargen.teeth import GearProfile, RackCutter
 
 TWO_PI = 2.0 * math.pi
@@ -70,9 +71,123 @@ def _sector(chain: np.ndarray, center) -> kernel.Section:
     return kernel.section([poly], "non_zero")
 
 
+#: Boundaries this far apart (mm) give two sectors that are apart for the solid kernel too
+#: (Clipper2 rounds their vertices to 1e-8 mm): their intersection is empty, area 0.
+APART = 1e-6
+#: Lower bounds at most this are measured exactly (2 x APART: the bounds' own rounding).
+_OPEN = 2.0 * APART
+#: Segments per chunk of the chains' bounding circles; poses per block of :func:`sectors_apart`.
+_CHUNK = 16
+_POSE_BLOCK = 64
+
+
+def _chunks(chains: np.ndarray):
+    """Open chains (K, L, 2): their segments in chunks (K, C, _CHUNK, 2) (starts, ends; the
+    last chunk padded with copies of the last segment), each segment's middle and half
+    length (its bounding circle) and each chunk's bounding circle (K, C)."""
+    a, b = chains[:, :-1], chains[:, 1:]
+    pad = -a.shape[1] % _CHUNK
+    if pad:
+        a = np.concatenate([a, np.repeat(a[:, -1:], pad, axis=1)], axis=1)
+        b = np.concatenate([b, np.repeat(b[:, -1:], pad, axis=1)], axis=1)
+    K = a.shape[0]
+    a, b = a.reshape(K, -1, _CHUNK, 2), b.reshape(K, -1, _CHUNK, 2)
+    m = 0.5 * (a + b)
+    h = 0.5 * np.hypot(b[..., 0] - a[..., 0], b[..., 1] - a[..., 1])
+    pts = np.concatenate([a, b], axis=2)
+    c = 0.5 * (pts.min(axis=2) + pts.max(axis=2))
+    r = np.hypot(pts[..., 0] - c[..., None, 0], pts[..., 1] - c[..., None, 1]).max(axis=2)
+    return a, b, m, h, c, r
+
+
+def _winding(points: np.ndarray, rings: np.ndarray) -> np.ndarray:
+    """Winding numbers (K,) of closed rings (K, n, 2) about points (K, 2) not on them."""
+    a, b = rings, np.roll(rings, -1, axis=1)
+    px, py = points[:, None, 0], points[:, None, 1]
+    side = (b[..., 0] - a[..., 0]) * (py - a[..., 1]) - (px - a[..., 0]) * (b[..., 1] - a[..., 1])
+    up = (a[..., 1] <= py) & (b[..., 1] > py) & (side > 0)
+    down = (a[..., 1] > py) & (b[..., 1] <= py) & (side < 0)
+    return np.count_nonzero(up, axis=1) - np.count_nonzero(down, axis=1)
+
+
+def _chains_near(P, Q, near: np.ndarray) -> None:
+    """Mark in ``near`` (K,) the poses where two chunked chains come within
+    :data:`APART`: chunk circles, then segment circles, then the exact distance."""
+    ap, bp, mp, hp, cp, rp = P
+    aq, bq, mq, hq, cq, rq = Q
+    k, i, j = np.nonzero(np.hypot(cp[:, :, None, 0] - cq[:, None, :, 0],
+                                  cp[:, :, None, 1] - cq[:, None, :, 1])
+                         - rp[:, :, None] - rq[:, None, :] <= _OPEN)
+    if not k.size:
+        return
+    lb = (np.hypot(mp[k, i][:, :, None, 0] - mq[k, j][:, None, :, 0],
+                   mp[k, i][:, :, None, 1] - mq[k, j][:, None, :, 1])
+          - hp[k, i][:, :, None] - hq[k, j][:, None, :])                # (n, CHUNK, CHUNK)
+    t, u, v = np.nonzero(lb <= _OPEN)
+    if t.size:
+        kt, it, jt = k[t], i[t], j[t]
+        d = segment_distance(ap[kt, it, u], bp[kt, it, u], aq[kt, jt, v], bq[kt, jt, v])
+        near[kt[d <= APART]] = True
+
+
+def _sides_near(seg_a: np.ndarray, seg_b: np.ndarray, Q, near: np.ndarray) -> None:
+    """Mark in ``near`` (K,) the poses where a chunked chain comes within :data:`APART` of
+    one of the segments ``seg_a``-``seg_b`` (K, S, 2) (the other sector's radial sides)."""
+    a, b, m, h, c, r = Q
+    k, s, i = np.nonzero(point_segment_distance(c[:, None], seg_a[:, :, None], seg_b[:, :, None])
+                         - r[:, None] <= _OPEN)
+    if not k.size:
+        return
+    lb = point_segment_distance(m[k, i], seg_a[k, s][:, None], seg_b[k, s][:, None]) - h[k, i]
+    t, u = np.nonzero(lb <= _OPEN)
+    if t.size:
+        kt, st, it = k[t], s[t], i[t]
+        d = segment_distance(seg_a[kt, st], seg_b[kt, st], a[kt, it, u], b[kt, it, u])
+        near[kt[d <= APART]] = True
+
+
+def _padded(chains: Sequence[np.ndarray]) -> np.ndarray:
+    """Chains of different lengths as one (K, L, 2) array, each padded with copies of its
+    last vertex (zero-length segments: the same boundary)."""
+    L = max(len(c) for c in chains)
+    return np.stack([np.concatenate([c, np.repeat(c[-1:], L - len(c), axis=0)]) for c in chains])
+
+
+def sectors_apart(centers_a: np.ndarray, chains_a: Sequence[np.ndarray], centers_b: np.ndarray,
+                  chains_b: Sequence[np.ndarray]) -> np.ndarray:
+    """(K,) bool: are the sectors (closed rings centre + chain, non-zero regions) of each
+    pose certainly disjoint, their boundaries more than :data:`APART` apart?
+
+    Boundaries that do not meet leave each ring in one face of the other's complement,
+    where the other's winding number is constant; both zero (tested at one vertex) means
+    neither region reaches into the other.  The boundary distance is bounded below by
+    the chains' chunk and segment circles and measured exactly where those do not settle
+    it; each sector's two radial sides are measured against the other's chain and sides.
+    """
+    K = len(chains_a)
+    out = np.zeros(K, bool)
+    for s in range(0, K, _POSE_BLOCK):
+        sl = slice(s, s + _POSE_BLOCK)
+        ca, cb = _padded(chains_a[sl]), _padded(chains_b[sl])
+        oa, ob = np.asarray(centers_a[sl], float), np.asarray(centers_b[sl], float)
+        P, Q = _chunks(ca), _chunks(cb)
+        side_a0, side_a1 = np.stack([oa, oa], axis=1), ca[:, [0, -1]]
+        side_b0, side_b1 = np.stack([ob, ob], axis=1), cb[:, [0, -1]]
+        near = segment_distance(side_a0[:, :, None], side_a1[:, :, None], side_b0[:, None],
+                                side_b1[:, None]).min(axis=(1, 2)) <= APART
+        _chains_near(P, Q, near)
+        _sides_near(side_a0, side_a1, Q, near)
+        _sides_near(side_b0, side_b1, P, near)
+        ring_a = np.concatenate([oa[:, None], ca], axis=1)
+        ring_b = np.concatenate([ob[:, None], cb], axis=1)
+        out[sl] = ~near & (_winding(ob, ring_a) == 0) & (_winding(oa, ring_b) == 0)
+    return out
+
+
 def overlap_area(chain_a: np.ndarray, center_a: ArrayLike, chain_b: np.ndarray,
                  center_b: ArrayLike) -> float:
-    """Intersection area (mm^2) of two local sectors (chain + own centre)."""
+    """Intersection area (mm^2) of two local sectors (chain + own centre), by the solid
+    kernel.  (:func:`verify_mesh` skips the poses :func:`sectors_apart` settles: 0.)"""
     return kernel.section_area(_sector(chain_a, center_a) ^ _sector(chain_b, center_b))
 
 
@@ -268,18 +383,25 @@ def verify_mesh(name: str, gear_a: GearProfile, gear_b: GearProfile,
     p = gear_a.cutter.pitch
     window, play_window = window_pitches * p, play_window_pitches * p
     play_limit = tol.play_search_limit(gear_a.cutter.backlash, gear_a.cutter.module)
-    rows = []
+    poses = list(poses)
+    rows, wide = [], []
     for chi_i, s_i, pa, pb, r_i in poses:
-        ca = pa.apply(local_chain(gear_a, s_i, window))
-        cb = pb.apply(local_chain(gear_b, s_i, window))
-        area_i = overlap_area(ca, pa.center, cb, pb.center)
+        wide.append((pa.apply(local_chain(gear_a, s_i, window)),
+                     pb.apply(local_chain(gear_b, s_i, window))))
         # first contacts under rotation lie on the teeth next to the pitch point
         # (contact ratio < 3); a narrower chain keeps the pair search small
         pa_chain = pa.apply(local_chain(gear_a, s_i, play_window))
         pb_chain = pb.apply(local_chain(gear_b, s_i, play_window))
         dp_i, dn_i = angular_play(pa_chain, pa.center, pb_chain, max_angle=play_limit / r_i)
-        rows.append((chi_i, area_i, dp_i, dn_i, r_i, s_i))
-    chi, area, dp, dn, r_a, s_c = (np.array(v) for v in zip(*rows))
+        rows.append((chi_i, dp_i, dn_i, r_i, s_i))
+    centers = [(pa.center, pb.center) for _, _, pa, pb, _ in poses]
+    apart = sectors_apart(np.array([c[0] for c in centers], float), [w[0] for w in wide],
+                          np.array([c[1] for c in centers], float), [w[1] for w in wide])
+    # sectors certainly apart overlap by nothing; the kernel measures the others
+    areas = [0.0 if ok else overlap_area(ca, ctr[0], cb, ctr[1])
+             for ok, (ca, cb), ctr in zip(apart, wide, centers)]
+    table = [(row[0], area) + row[1:] for row, area in zip(rows, areas)]
+    chi, area, dp, dn, r_a, s_c = (np.array(v) for v in zip(*table))
     ka = gear_a.curve.frame(s_c)[3]
     kb = gear_b.curve.frame(s_c)[3]
     return MeshVerification(name=name, chi=chi, overlap=area, play_pos=dp, play_neg=dn,
