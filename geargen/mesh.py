@@ -84,7 +84,9 @@ _POSE_BLOCK = 64
 def _chunks(chains: np.ndarray):
     """Open chains (K, L, 2): their segments in chunks (K, C, _CHUNK, 2) (starts, ends; the
     last chunk padded with copies of the last segment), each segment's middle and half
-    length (its bounding circle) and each chunk's bounding circle (K, C)."""
+    length (its bounding circle) and each chunk's bounding circle: centre x, y and
+    radius (K, C) (about the middle of the box of the chunk's starts and last end, which
+    are all its segments' ends)."""
     a, b = chains[:, :-1], chains[:, 1:]
     pad = -a.shape[1] % _CHUNK
     if pad:
@@ -94,10 +96,13 @@ def _chunks(chains: np.ndarray):
     a, b = a.reshape(K, -1, _CHUNK, 2), b.reshape(K, -1, _CHUNK, 2)
     m = 0.5 * (a + b)
     h = 0.5 * np.hypot(b[..., 0] - a[..., 0], b[..., 1] - a[..., 1])
-    pts = np.concatenate([a, b], axis=2)
-    c = 0.5 * (pts.min(axis=2) + pts.max(axis=2))
-    r = np.hypot(pts[..., 0] - c[..., None, 0], pts[..., 1] - c[..., None, 1]).max(axis=2)
-    return a, b, m, h, c, r
+    ax, ay = np.ascontiguousarray(a[..., 0]), np.ascontiguousarray(a[..., 1])
+    ex, ey = b[:, :, -1, 0], b[:, :, -1, 1]
+    cx = 0.5 * (np.minimum(ax.min(axis=2), ex) + np.maximum(ax.max(axis=2), ex))
+    cy = 0.5 * (np.minimum(ay.min(axis=2), ey) + np.maximum(ay.max(axis=2), ey))
+    r = np.maximum(np.hypot(ax - cx[..., None], ay - cy[..., None]).max(axis=2),
+                   np.hypot(ex - cx, ey - cy))
+    return a, b, m, h, (cx, cy), r
 
 
 def _winding(points: np.ndarray, rings: np.ndarray) -> np.ndarray:
@@ -115,8 +120,8 @@ def _chains_near(P, Q, near: np.ndarray) -> None:
     :data:`APART`: chunk circles, then segment circles, then the exact distance."""
     ap, bp, mp, hp, cp, rp = P
     aq, bq, mq, hq, cq, rq = Q
-    k, i, j = np.nonzero(np.hypot(cp[:, :, None, 0] - cq[:, None, :, 0],
-                                  cp[:, :, None, 1] - cq[:, None, :, 1])
+    k, i, j = np.nonzero(np.hypot(cp[0][:, :, None] - cq[0][:, None, :],
+                                  cp[1][:, :, None] - cq[1][:, None, :])
                          - rp[:, :, None] - rq[:, None, :] <= _OPEN)
     if not k.size:
         return
@@ -134,8 +139,8 @@ def _sides_near(seg_a: np.ndarray, seg_b: np.ndarray, Q, near: np.ndarray) -> No
     """Mark in ``near`` (K,) the poses where a chunked chain comes within :data:`APART` of
     one of the segments ``seg_a``-``seg_b`` (K, S, 2) (the other sector's radial sides)."""
     a, b, m, h, c, r = Q
-    k, s, i = np.nonzero(point_segment_distance(c[:, None], seg_a[:, :, None], seg_b[:, :, None])
-                         - r[:, None] <= _OPEN)
+    k, s, i = np.nonzero(point_segment_distance(np.stack(c, axis=-1)[:, None], seg_a[:, :, None],
+                                                seg_b[:, :, None]) - r[:, None] <= _OPEN)
     if not k.size:
         return
     lb = point_segment_distance(m[k, i], seg_a[k, s][:, None], seg_b[k, s][:, None]) - h[k, i]
