@@ -70,6 +70,7 @@ EXACT_BEST = 3              # candidates checked exactly
 PLANS_KEPT = 16             # plan_planting answers a process keeps (module doc)
 _plans: dict[bytes, tuple] = {}
 _plans_lock = threading.Lock()
+_BOUND = True               # False: every candidate scored (the exhaustive reference of the tests)
 
 
 class _Grid:
@@ -89,18 +90,24 @@ class _Grid:
         self.sense = sense
 
 
-def _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam, timing, drive, forward_speed):
-    """Cheap estimate of a candidate's process margins on the shared grid (see _margins)."""
-    from linkage.process import face_sheet, pot_clearance, pot_outline, release_opening
+def _release_index(grid, spec, jaws, seedling, rest, cam, timing, drive):
+    """(jaw angles on the grid, index of the estimated release) of a candidate: the first
+    pose at or after the opening start where the clear opening takes the pot; None if none."""
+    from linkage.process import release_opening
     delta = drive.jaw_angle(cam.follower(grid.beta)[0])[0]
-    t = grid.tau
     t_os = grid.sense * timing.chi[0]
     need = seedling.top_diameter + spec.pot_clearance
-    open_ = (release_opening(jaws, rest, delta, spec.jaw_slit) >= need) & (t >= t_os - 1e-12)
+    open_ = (release_opening(jaws, rest, delta, spec.jaw_slit) >= need) & (grid.tau >= t_os - 1e-12)
     if not open_.any():
         return None
-    k = int(np.argmax(open_))
-    tip = grid.tip[k]
+    return delta, int(np.argmax(open_))
+
+
+def _released_clearance(grid, spec, jaws, case, seedling, delta, k):
+    """Cheap estimate of the released pot's clearance (mm) from the release (grid index k)
+    until the open jaws are out of the soil."""
+    from linkage.process import face_sheet, pot_clearance, pot_outline
+    t = grid.tau
     landing = grid.soil_tip[k]
     left = jaws.open_left(face_sheet(jaws, spec.jaw_slit), delta)            # (J, 4, 2)
     outline = jaws.open_left(jaws.left_outline(), delta)
@@ -114,8 +121,7 @@ def _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam, timing, drive, 
     sl = slice(k, end)
     L = world(left[sl], grid.soil_tip, sl)
     R = world(left[sl] * np.array([-1.0, 1.0]), grid.soil_tip, sl)
-    clear = float(pot_clearance(L, R, pot_outline(seedling, landing)).min())
-    return (case.soil_y - float(tip[1]), float(tip[1]) - bottom_y, clear)
+    return float(pot_clearance(L, R, pot_outline(seedling, landing)).min())
 
 
 def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
@@ -131,7 +137,7 @@ def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
     base = cache[jaw_deg]
     if base is None:
         return None
-    law = design.law()
+    law = cache["law"]          # the design's, built once per search
     os_, fo = math.radians(os_deg), math.radians(fo_deg)
     if not (0 <= os_ < fo < sense * base.soil_exit):
         return None
@@ -236,7 +242,7 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
     rest = pot_rest_height(jaws, seedling)
     bottom_y = _in_soil_bottom(design, case, design.law())[1]
     grid = _Grid(design, case, jaws, sense)
-    cache: dict = {}
+    cache: dict = {"law": grid.law}
     scores: dict = {}
 
     def candidates(starts, rises, jaws_deg):
@@ -245,6 +251,8 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
                 for r in ([None] if fo_fixed is not None else rises):
                     yield (float(o), float(fo_fixed if r is None else o + r), float(j))
 
+    top: list = []              # the EXACT_BEST best scores so far, best first
+
     def score(cands):
         for c in cands:
             if c in scores:
@@ -252,15 +260,25 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
             cam = _cam(spec, design, case, jaws, sense, *c, key, cache)
             if cam is None:
                 continue
-            est = _fast(grid, spec, jaws, case, seedling, rest, bottom_y, cam[1], cam[2], cam[3],
-                        forward_speed)
-            if est is None:
+            if _BOUND and len(top) == EXACT_BEST and (cam[0] >= 0.0, math.inf) < top[-1][:2]:
+                continue                # outside the cam limits, behind EXACT_BEST within them
+            rel = _release_index(grid, spec, jaws, seedling, rest, cam[1], cam[2], cam[3])
+            if rel is None:
                 continue
-            depth, above, clear = est
-            m = [req.bottom_tolerance - above, clear - req.clearance]
-            if need_depth is not None:
-                m.append(depth - need_depth)
-            scores[c] = (cam[0] >= 0.0, min(m), -c[0], -c[1], -c[2])
+            tip_y = float(grid.tip[rel[1], 1])
+            above = [req.bottom_tolerance - (tip_y - bottom_y)]
+            deep = [] if need_depth is None else [(case.soil_y - tip_y) - need_depth]
+            # min(margins) <= min(the two cheap ones): a candidate that cannot reach the
+            # EXACT_BEST best even so is never chosen nor checked exactly, so its clearance
+            # (most of a candidate's cost) is not estimated; the answer is the exhaustive one
+            ceiling = (cam[0] >= 0.0, min(above + deep), -c[0], -c[1], -c[2])
+            if _BOUND and len(top) == EXACT_BEST and all(map(math.isfinite, above + deep)) \
+                    and ceiling < top[-1]:
+                continue
+            clear = _released_clearance(grid, spec, jaws, case, seedling, *rel)
+            scores[c] = (cam[0] >= 0.0, min(above + [clear - req.clearance] + deep),
+                         -c[0], -c[1], -c[2])
+            top[:] = sorted(top + [scores[c]], reverse=True)[:EXACT_BEST]
     score(candidates(OPEN_STARTS, RISES, jaw_list))
     if not scores:
         return _spec_only(spec, design, case, seedling, sense, key, forward_speed)

@@ -1,8 +1,10 @@
 """linkage.duckbill_timing.plan_planting keeps its last answers (module doc): a repeated
 question gets the answer the search gives, as a copy no caller can spoil."""
 import pickle
+from dataclasses import replace
 
 import numpy as np
+import pytest
 
 import linkage.duckbill_timing as timing
 from geargen.config import load_toml
@@ -16,8 +18,11 @@ def test_a_repeated_question_gets_the_search_s_answer_as_a_fresh_copy(monkeypatc
     timing._plans.clear()
     first = timing.plan_planting(*args, forward_speed=135.0)
     assert len(timing._plans) == 1
-    # the search itself, not asked through the memo: the same bytes
+    # the search itself, not asked through the memo, and exhaustive (every candidate's
+    # clearance estimated, none passed over by the bound): the same bytes
+    monkeypatch.setattr(timing, "_BOUND", False)
     fresh = timing._plan_planting(*args, 135.0, None, "planter.duckbill")
+    monkeypatch.setattr(timing, "_BOUND", True)
     assert pickle.dumps(first) == pickle.dumps(fresh)
     keep = pickle.dumps(first)
     # a caller that changes its answer in place changes no later one
@@ -42,3 +47,19 @@ def test_a_repeated_question_gets_the_search_s_answer_as_a_fresh_copy(monkeypatc
     assert [str(v) for v in asked] == [str(float(v)) for v in range(timing.PLANS_KEPT - 1)] + ["-0.0"]
     assert len(timing._plans) == timing.PLANS_KEPT
     timing._plans.clear()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sense, forward_speed, edit", [
+    (1, 135.0, {}), (None, None, {}), (None, 135.0, {"jaw_angle": 14.0, "search": ("open_start", "fully_open")}),
+    (-1, 90.0, {"base_radius": 36.0}), (1, 135.0, {"lever_length": 30.0})])
+def test_the_bounded_search_gives_the_exhaustive_answer(monkeypatch, sense, forward_speed, edit):
+    """The search passes over candidates whose two cheap margins already rank them behind
+    EXACT_BEST scored ones: the answer is the exhaustive search's, byte for byte, in either
+    sense, with or without a travel speed, and on other duckbills."""
+    cfg = planter_config(load_toml(EXAMPLES / "seed.toml"))
+    spec = replace(cfg.duckbill, **edit)
+    args = (spec, cfg.design, cfg.case, cfg.seedling, forward_speed, sense, "planter.duckbill")
+    bounded = timing._plan_planting(*args)
+    monkeypatch.setattr(timing, "_BOUND", False)
+    assert pickle.dumps(timing._plan_planting(*args)) == pickle.dumps(bounded)
