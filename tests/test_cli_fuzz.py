@@ -137,11 +137,29 @@ def _check_outcome(code, err):
                                all(line.startswith("geargen: error: ") for line in lines)), err
 
 
-@settings(max_examples=600, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
-                                 HealthCheck.data_too_large])
+#: Cases in the default suite and in the slow tier (issue 21: 600 in-process analyses are
+#: about a minute of one worker; the default suite's 150 draw every mutation kind).
+FUZZ_QUICK, FUZZ_SLOW = 150, 600
+FUZZ_SETTINGS = dict(deadline=None, derandomize=True,
+                     suppress_health_check=[HealthCheck.too_slow,
+                                            HealthCheck.function_scoped_fixture,
+                                            HealthCheck.data_too_large])
+
+
+@settings(max_examples=FUZZ_QUICK, **FUZZ_SETTINGS)
 @given(data=mutated())
 def test_fuzzed_seed_config_never_tracebacks(data, tmp_path_factory, capsys):
+    _fuzz_one(data, tmp_path_factory, capsys)
+
+
+@pytest.mark.slow
+@settings(max_examples=FUZZ_SLOW, **FUZZ_SETTINGS)
+@given(data=mutated())
+def test_fuzzed_seed_config_never_tracebacks_many(data, tmp_path_factory, capsys):
+    _fuzz_one(data, tmp_path_factory, capsys)
+
+
+def _fuzz_one(data, tmp_path_factory, capsys):
     text = dumps(data)
     folder = tmp_path_factory.mktemp("fz", numbered=True)
     path = folder / "c.toml"
