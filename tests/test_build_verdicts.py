@@ -28,9 +28,11 @@ def test_too_slow_picker_fails_the_build_with_the_shortfall(tmp_path, capsys):
     assert "**FAIL**: picker delivers 90.00" in (out / "report.md").read_text()
 
 
+@pytest.mark.slow          # the default suite builds an over-supply below (S0 = 600: 90 into 27)
 def test_over_supplying_picker_fails_the_build_naming_both_rates(tmp_path, capsys):
     """Issue 28: a picker delivering 126 plants/min (6 claws x 21 r/min) into a planter
-    planting 50 (75 mm/s at S0 = 180 mm) is not clean: exit 1, both rates named."""
+    planting 50 (75 mm/s at S0 = 180 mm) is not clean: exit 1, both rates named (the speed
+    chain's own test: tests/test_machine_speed.py)."""
     cfg = fast_config(tmp_path, handover=False, gears=False, forward_speed=75.0)
     cfg.write_text(re.sub(r"^speed_rpm = 15.0", "speed_rpm = 21.0", cfg.read_text(), flags=re.M))
     out = tmp_path / "over"
@@ -87,6 +89,8 @@ def test_pom_gears_on_a_firm_soil_miss_their_strength_exit_1(tmp_path, capsys):
     assert int(row.group(1)) == idler["weakest_tooth"]
     assert float(row.group(2)) < 1.5
     assert "life" in row.group(0) and "face width of" in row.group(0)
+
+
 def test_seed_at_300_mm_spacing_is_not_clean_naming_deviation_and_hole(tmp_path, capsys,
                                                                        seed_package):
     """Issue 28: S0 = 600 on the seed design built clean before; now exit 1 with the
