@@ -41,9 +41,10 @@ def dense_clearance(case, batch, samples):
     return np.minimum(d.min(axis=-1), clearance_at(case, batch, law, local).min(axis=-1))
 
 
-# two seeds in the default suite, all four in the slow tier (each is 600 designs against a
-# 5760-sample exact reference)
-@pytest.fixture(scope="module", params=[3, 100, pytest.param(101, marks=pytest.mark.slow),
+# one seed in the default suite, the other three in the slow tier (each is 600 designs
+# against a 5760-sample exact reference: half a minute of a worker)
+@pytest.fixture(scope="module", params=[3, pytest.param(100, marks=pytest.mark.slow),
+                                        pytest.param(101, marks=pytest.mark.slow),
                                         pytest.param(102, marks=pytest.mark.slow)])
 def population(request):
     from geargen.config import load_toml
