@@ -306,7 +306,9 @@ def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
 def test_seedling_too_wide_is_hit_by_the_next_beak(tmp_path, capsys):
     cfg = _variant(tmp_path, "seedling", **{"# seedling_diameter = 20.0 #": "seedling_diameter = 150.0 #",
                                             "gear_mesh = true": "gear_mesh = false"})
-    rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
+    # 2 deg poses: the same 12 colliding pairs and ranges as 720 poses (the 150 mm stem is
+    # in the next beak over tens of degrees; 12.5 against 15.9 s CPU)
+    rc = main(["check", str(cfg), "--json", "--mechanism", "planter", "--poses", "180"])
     out = json.loads(capsys.readouterr().out)
     assert rc == 1
     hits = [(c["a"], c["b"]) for c in out["collisions"]]
