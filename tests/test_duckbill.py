@@ -505,24 +505,33 @@ def test_jaw_flat_pattern_bend_lines_and_length(part_files):
     # the lines sit at the bend zones' centres: BA / 2 - (R + t) outside the face's flat ends
     ba = bend_allowance(1.0)
     assert b0[1] - a0[1] == pytest.approx(45.0 - 2 * bd - 2 * (0.5 * ba - 2.0), abs=1e-9)
-    # the bend lines are as long as the jaw's outer edge from the slit to the rear corner
+    # the bend lines run where the flange is at least R + t = 2 wide: from the slit end
+    # (the edge meets the slit at the half angle a, tan a = w / 2h) 2 / tan a along the
+    # edge, to 2 tan a short of the flange's top (the hinge's height, 90 deg - a to the edge)
     j = d.jaws
     g = 0.5 * d.spec.jaw_slit
-    edge = math.hypot(0.5 * j.width - g, j.length - g * 2 * j.length / j.width)
-    assert math.hypot(*np.subtract(back["bends"][0][1], back["bends"][0][0])) == pytest.approx(edge)
+    k = 2 * j.length / j.width
+    tan_a = 0.5 * j.width / j.length
+    to_top = math.hypot(j.hinge[1] / k - g, j.hinge[1] - g * k)
+    (u0, _), (u1, _) = back["bends"][0]
+    assert sorted((u0, u1)) == pytest.approx([2.0 / tan_a, to_top - 2.0 * tan_a], abs=1e-9)
 
 
 def test_bent_jaw_volume_equals_its_sheet(part_files):
-    """Bent STL volume = face strip x depth + two flanges x thickness (sharp-corner model)."""
+    """Bent STL volume = face strip x depth less the four reliefs + two flanges x thickness
+    (sharp-corner model)."""
     import trimesh
-    from export.parts.duckbill import _flange_section, _strip_section
+    from export.parts.duckbill import _flange_section, _strip_section, relief_depth
     d, folder, _ = part_files
     t = d.jaws.thickness
     strip = _strip_section(d).area()
     flange = _flange_section(d).area()
+    # the reliefs: t x t of the face's section, relief_depth (R + 2t = 3 mm) at each end
+    relieved = strip - _strip_section(d, relieved=True).area()
+    assert relieved == pytest.approx(2 * t * t, rel=1e-9) and relief_depth(t) == 3.0 * t
     # flanges overlap the strip in the corners: count that overlap once
     overlap = (_strip_section(d) ^ _flange_section(d)).area()
-    expected = strip * 45.0 + 2 * t * (flange - overlap)
+    expected = strip * 45.0 - 2 * relief_depth(t) * relieved + 2 * t * (flange - overlap)
     mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"), file_type="stl")
     assert mesh.volume == pytest.approx(expected, rel=1e-6)
 
@@ -634,3 +643,81 @@ def test_jaw_bent_from_its_flat_pattern_on_a_press_brake(part_files):
     # the hinge's distance from the face's outer line in the beak frame (the plate's hole)
     v_plate = abs(e * math.cos(a) - H * math.sin(a))
     assert v_flat == pytest.approx(v_plate, abs=0.05)
+
+
+def _crossings(segments, origin, along, across, c):
+    """u (along ``along`` from ``origin``) where 2D segments (n, 2, 2) cross the line at
+    ``across`` distance c, sorted."""
+    v = (segments - origin) @ across
+    u = (segments - origin) @ along
+    hit = (v[:, 0] - c) * (v[:, 1] - c) < 0
+    f = (c - v[hit, 0]) / (v[hit, 1] - v[hit, 0])
+    return np.sort(u[hit, 0] + f * (u[hit, 1] - u[hit, 0]))
+
+
+def _ring_segments(ring):
+    r = np.asarray(ring, float)
+    return np.stack([r, np.roll(r, -1, axis=0)], axis=1)
+
+
+def test_jaw_flat_pattern_has_bend_reliefs_and_flanges_a_brake_can_form(part_files):
+    """From the shipped flat pattern (R, K, t from its BEND note): every flange is at least
+    R + t wide all along its bend line; at each end of each line a relief, no sheet one
+    thickness wide from the flange's tangent line to one thickness past the face's; and the
+    flat folded up (its u along the face edge kept) matches the bent STL: the flange's span
+    and the reliefs' edges (sliced through the back flange) within 0.05 mm."""
+    import re
+    import trimesh
+    from matplotlib.path import Path as MPath
+    from export.formats.dxf import read_contours
+    from export.formats.flat_pattern import read_back_flat
+    d, folder, _ = part_files
+    path = folder / "jaw_left_flat.dxf"
+    back = read_back_flat(path)
+    m = re.search(r"INSIDE R ([0-9.]+), K ([0-9.]+), SHEET ([0-9.]+)", back["notes"][0])
+    R, K, t = (float(v) for v in m.groups())
+    ba = 0.5 * math.pi * (R + K * t)
+    _, outlines, _ = read_contours(path, "OUTLINE")
+    assert len(outlines) == 1
+    ring = np.asarray(outlines[0], float)
+    inside = MPath(ring).contains_points
+    lines = sorted(back["bends"], key=lambda ln: ln[0][1])
+    edges = []
+    for (p0, p1), s in zip(lines, (-1.0, 1.0)):         # the lower flange lies below its line
+        assert p0[1] == pytest.approx(p1[1], abs=1e-12)
+        u0, u1 = sorted((p0[0], p1[0]))
+        yb = p0[1]
+        y_flange, y_face = yb + s * 0.5 * ba, yb - s * 0.5 * ba        # the tangent lines
+        mould = y_flange - s * (R + t)                   # the face's outer mould line
+        # the flange: sheet from the mould line out to R + t all along the line
+        uu = np.linspace(u0 + 1e-3, u1 - 1e-3, 400)
+        rr = np.linspace(1e-3, R + t - 1e-3, 40)
+        pts = np.array([(u, mould + s * r) for u in uu for r in rr])
+        assert inside(pts).all(), "a flange narrower than R + t"
+        # the reliefs: beside each end, through the bend zone and t into the face
+        for a, b in ((u0 - t, u0), (u1, u1 + t)):
+            ua = np.linspace(a + 1e-3, b - 1e-3, 20)
+            ya = np.linspace(y_flange - s * 1e-3, y_face - s * (t - 1e-3), 40)
+            assert not inside(np.array([(u, y) for u in ua for y in ya])).any(), (a, b)
+        edges.append(_crossings(_ring_segments(ring), np.zeros(2), np.array([1.0, 0.0]),
+                                np.array([0.0, 1.0]), yb))
+    # both flanges alike; in the flat, along the bend line: tab, relief, flange, relief, tab
+    assert len(edges[0]) == 6 and np.allclose(edges[0], edges[1], atol=1e-9)
+    flat_edges = edges[0][1:-1]
+    # the bent STL sliced through the back flange (z = t/2), in the beak frame: along the
+    # face edge from its slit end (the design's edge; the flat's u is this length)
+    j = d.jaws
+    E = np.array([0.5 * d.spec.jaw_slit, 0.5 * d.spec.jaw_slit * 2.0 * j.length / j.width])
+    B = np.array([0.5 * j.width, j.length])
+    e_hat = (B - E) / np.linalg.norm(B - E)
+    n_in = np.array([-e_hat[1], e_hat[0]])
+    mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"))
+    seg = trimesh.intersections.mesh_plane(mesh, [0, 0, 1.0], [0, 0, 0.5 * t])[:, :, :2]
+    # inside the face's thickness: the face, cut by the two reliefs
+    in_face = _crossings(seg, E, e_hat, n_in, 0.5 * t)
+    assert len(in_face) == 6
+    assert np.allclose(in_face[1:-1], flat_edges, atol=0.05), (in_face, flat_edges)
+    # in the bend zone beyond the face: the flange alone, from line end to line end
+    in_bend = _crossings(seg, E, e_hat, n_in, t + 0.5 * R)
+    assert len(in_bend) == 2
+    assert np.allclose(in_bend, sorted((lines[0][0][0], lines[0][1][0])), atol=0.05), in_bend

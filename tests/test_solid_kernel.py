@@ -103,3 +103,23 @@ def test_mesh_faces_start_at_their_least_vertex_whatever_the_kernel_returns():
         assert key[f[0]] == min(key[i] for i in f)
         k = list(r).index(f[0])
         assert list(np.roll(r, -k)) == list(f)             # a rotation: the winding kept
+
+
+def test_vertices_of_one_position_are_welded_when_a_triangle_collapses():
+    """What manifold3d 3.0 left on a seam of a union (a jaw's relieved face end on its
+    middle): a vertex twice, under two indices, with a zero-area triangle between the
+    copies.  A tetrahedron with its apex split so (face 3 uses the copy, and the sliver
+    (0, 4, 1) joins them): welded, the sliver is dropped, the copy's face takes vertex 0
+    and every edge has two faces again.  Copies that no triangle collapses (two solids
+    touching at a point) are left as they are."""
+    from collections import Counter
+    verts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]])
+    faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3], [0, 4, 1]])
+    faces[2] = [4, 3, 2]
+    got = kernel._welded(verts, faces)
+    assert got.tolist() == [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    edges = Counter(tuple(sorted(e)) for f in got for e in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0])))
+    assert set(edges.values()) == {2}
+    # a copy no triangle collapses: the faces as they were
+    touching = faces[:4].copy()
+    assert kernel._welded(verts, touching) is touching

@@ -15,13 +15,7 @@ fixing_plate      beak frame (holds both hinge pins; one plate each side of the 
 return_spring     pivot pin axis (the torsion spring's close-wound body on the pin)
 ================  ==========================================================
 
-The jaws are sheet metal: a face strip along the wedge's outer edge and two
-side flanges bent at 90 deg, each carrying the hinge hole.  The flat pattern
-uses an inside bend radius equal to the sheet thickness and a K-factor of
-0.44: each bend takes the bend deduction ``BD = 2 (R + t) - pi/2 (R + K t)``
-off the face, so the flat's total length equals the bent sheet's neutral length.
-Bend lines are open LINE entities on their own layer ``BEND`` (never cut); the flat
-pattern files are written by :mod:`export.formats.flat_pattern`.
+The jaws' sheet metal (flanges, bend reliefs, flat patterns) is in :mod:`export.parts.jaws`.
 """
 from __future__ import annotations
 
@@ -32,12 +26,14 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.geometry import Part, Prism, Profile, rigid, rigid_about
+from export.parts.jaws import (K_FACTOR, _flange_circles, _flange_section, _strip_section,  # noqa: F401
+                               bend_allowance, bend_deduction, bend_note, jaw_flat_pattern,
+                               jaw_flat_patterns, mirror_x, relief_depth)
 from export.parts.joints import Fit, hole, pin_section
 from geargen import solid_kernel as kernel
 from geargen.errors import ConfigError
 from linkage.duckbill import DuckbillDesign
 
-K_FACTOR = 0.44
 #: Beaks on one planter (one per branch): each has a cam, a follower with its roller and
 #: two jaws; two hinge pins and two fixing plates (each part's ``quantity``).
 BEAKS = 2
@@ -76,89 +72,6 @@ def arm_holes(d: DuckbillDesign, design, case) -> list[tuple[tuple[float, float]
         c = T + x * ex + y * ey
         out.append(((float(c[0]), float(c[1])), d.spec.fixing_hole_diameter))
     return out
-
-
-def bend_allowance(t: float) -> float:
-    """Length of the neutral fibre through a 90 deg bend with inside radius t, K = 0.44 (mm)."""
-    return 0.5 * math.pi * (t + K_FACTOR * t)
-
-
-def bend_note(t: float) -> str:
-    """What the press brake needs, written beside each bend line on layer BEND."""
-    return (f"BEND UP 90 DEG, INSIDE R {t:g}, K {K_FACTOR:g}, SHEET {t:g} "
-            f"(LINE AT THE BEND ZONE CENTRE, ALLOWANCE {bend_allowance(t):.4f})")
-
-
-def bend_deduction(t: float) -> float:
-    """Bend deduction of a 90 deg bend with inside radius t and K = 0.44 (mm)."""
-    R = t
-    return 2.0 * (R + t) - 0.5 * math.pi * (R + K_FACTOR * t)
-
-
-def _flange_section(d: DuckbillDesign):
-    """Left jaw's side flange in the beak frame: the half wedge (slit at the axis) up to the
-    hinge's height, and an ear round the hinge hole.
-
-    Nothing of the flange lies above the hinge near the axis: such material would swing
-    inwards, into the other jaw, as the jaws open.
-    """
-    j, s = d.jaws, d.spec
-    w, h, g = j.width, j.length, 0.5 * s.jaw_slit
-    e, H = j.hinge
-    k = 2.0 * h / w                                   # outer edge: y = k x
-    top = min(H, h)
-    tri = g2.polygon(np.array([[g, g * k], [top / k, top], [g, top]]))
-    ear = g2.circle((e, H), 0.5 * s.pin_diameter + 4.0)
-    return g2.union([tri, ear]) - hole((e, H), fits(d)["running"].hole_diameter)
-
-
-def _flange_circles(d: DuckbillDesign) -> tuple:
-    """The left flange's round hole (beak frame): the hinge, at the running fit."""
-    return ((*d.jaws.hinge, 0.5 * fits(d)["running"].hole_diameter),)
-
-
-def _strip_section(d: DuckbillDesign):
-    """Left jaw's face (the sheet along the wedge's outer edge), in the beak frame."""
-    j, s = d.jaws, d.spec
-    w, h, t, g = j.width, j.length, j.thickness, 0.5 * s.jaw_slit
-    a = j.half_angle
-    k = 2.0 * h / w
-    return g2.polygon(np.array([[g, g * k], [0.5 * w, h], [0.5 * w - t / math.cos(a), h],
-                                [g, t / math.sin(a) + g * k]]))
-
-
-def jaw_flat_pattern(d: DuckbillDesign, depth: float):
-    """(flat profile, bend lines [(p0, p1), ...]) of the left jaw (the right one is its mirror)."""
-    j, s = d.jaws, d.spec
-    w, h, t, g = j.width, j.length, j.thickness, 0.5 * s.jaw_slit
-    E = np.array([g, g * 2.0 * h / w])                  # face edge start (slit) ...
-    B = np.array([0.5 * w, h])                          # ... to the rear corner
-    L = float(np.hypot(*(B - E)))
-    e_hat = (B - E) / L
-    n_in = np.array([-e_hat[1], e_hat[0]])              # towards the axis (the flange side)
-    if np.dot(n_in, np.array([g, h]) - E) < 0:
-        n_in = -n_in
-    D = depth - 2.0 * bend_deduction(t)                 # the face between the two bends
-    face = g2.polygon(np.array([[0.0, 0.0], [L, 0.0], [L, D], [0.0, D]]))
-    pieces = [face]
-    circles = []
-    for side in (-1.0, 1.0):
-        for cx, cy, cr in _flange_circles(d):
-            u, v = (np.array([cx, cy]) - E) @ e_hat, (np.array([cx, cy]) - E) @ n_in
-            circles.append((float(u), float(-v if side < 0 else D + v), cr))
-        rings = []
-        for ring in kernel.section_rings(_flange_section(d)):
-            r = ring - E
-            u, v = r @ e_hat, r @ n_in
-            y = -v if side < 0 else D + v
-            rings.append(np.column_stack([u, y]))
-        pieces.append(kernel.section(rings, "even_odd"))
-    flat = g2.union(pieces)
-    # each bend zone (its allowance long) starts R + t from the bent flange's outer face line:
-    # the line is drawn at its centre
-    yb = 0.5 * bend_allowance(t) - 2.0 * t
-    bends = [((0.0, yb), (L, yb)), ((0.0, D - yb), (L, D - yb))]
-    return Profile.of(flat, circles), bends
 
 
 KEY = "planter.duckbill"
@@ -282,14 +195,20 @@ def _spring_part(spring) -> Part:
 def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
     """Both jaws (bent sheet): the face strip over the depth, flanges at both ends."""
     t = d.jaws.thickness
+    zr = relief_depth(t)
     flange = Profile.of(_flange_section(d), _flange_circles(d))
     strip = Profile.of(_strip_section(d))
-    return [Part(name, (Prism(st, 0.0, depth, "face"), Prism(fl, 0.0, t, "back flange"),
+    cut = Profile.of(_strip_section(d, relieved=True))       # the face beside its reliefs
+    return [Part(name, (Prism(ct, 0.0, zr, "face relieved"), Prism(st, zr, depth - zr, "face"),
+                        Prism(ct, depth - zr, depth, "face relieved"),
+                        Prism(fl, 0.0, t, "back flange"),
                         Prism(fl, depth - t, depth, "front flange")), plate=False,
-                 note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND",
+                 note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND, "
+                      f"bend reliefs {t:g} x {zr:g} mm",
                  role=ROLES[name], color=(80, 170, 90, 255), quantity=BEAKS)
-            for name, fl, st in (("planter.jaw_left", flange, strip),
-                                 ("planter.jaw_right", mirror_x(flange), mirror_x(strip)))]
+            for name, fl, st, ct in (("planter.jaw_left", flange, strip, cut),
+                                     ("planter.jaw_right", mirror_x(flange), mirror_x(strip),
+                                      mirror_x(cut)))]
 
 
 def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> list[Part]:
@@ -333,19 +252,6 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
              + _hinge_parts(d, depth, plate_thickness) + _pin_parts(d, z)
              + ([_spring_part(spring)] if spring is not None else []))
     return [replace(p, material=material(p.role)) for p in parts]
-
-
-def mirror_x(profile: Profile) -> Profile:
-    """The profile mirrored in the y axis (x -> -x), rings kept counter-clockwise outside."""
-    return Profile(tuple(r[::-1] * np.array([-1.0, 1.0]) for r in profile.rings),
-                   tuple((-x, y, r) for x, y, r in profile.circles))
-
-
-def jaw_flat_patterns(d: DuckbillDesign, depth: float) -> list[tuple[str, Profile, list]]:
-    """(part name, flat profile, bend lines) of both jaws: the right one is the left's mirror."""
-    flat, bends = jaw_flat_pattern(d, depth)
-    mbends = [((-a[0], a[1]), (-b[0], b[1])) for a, b in bends]
-    return [("planter.jaw_left", flat, bends), ("planter.jaw_right", mirror_x(flat), mbends)]
 
 
 # ------------------------------------------------------------------------------ in the machine
