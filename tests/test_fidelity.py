@@ -108,7 +108,8 @@ def _area(ring):
 def _duckbill_designs(mech):
     """Stem -> rings of the duckbill's plate shapes and the jaws' flat patterns, as drawn
     (round holes their true circles)."""
-    from export.parts.duckbill import duckbill_parts, jaw_flat_pattern
+    from export.parts.duckbill import duckbill_parts
+    from export.parts.jaws import jaw_flat_pattern
     pm = mech.planter
     shapes = duckbill_parts(pm.duckbill, pm.dims.run_bore_d, pm.dims.beak_depth, pm.settings.material,
                             pm.dims.z)
@@ -222,8 +223,9 @@ def test_only_outline_and_holes_are_closed(package):
         ends, other = [], []
         for e in doc.modelspace():
             if e.dxftype() == "TEXT":
-                # the flat patterns' bend notes: text on BEND, no geometry a reader joins
-                assert e.dxf.layer == "BEND", (path.name, e.dxf.layer)
+                # the flat patterns' notes: the bends' on BEND, the tip end's grinding on
+                # NOTES; text, no geometry a reader joins
+                assert e.dxf.layer in ("BEND", "NOTES"), (path.name, e.dxf.layer)
                 continue
             pts = _endpoints(e)
             ends.append(pts)

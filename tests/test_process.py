@@ -31,7 +31,7 @@ DENSE = 0.02            # deg, reference sweep step
 
 
 def _strip(d) -> np.ndarray:
-    from export.parts.duckbill import _strip_section
+    from export.parts.jaws import _strip_section
     rings = [np.asarray(r, float) for r in _strip_section(d).to_polygons()]
     assert len(rings) == 1
     return rings[0]

@@ -14,11 +14,14 @@ from export.parts.geometry import Profile
 from geargen.polyline import region_area
 
 BEND_LAYER = "BEND"
+#: Layer of the workshop's notes that are not bends (TEXT only, never cut).
+NOTE_LAYER = "NOTES"
 
 
-def flat_pattern_bytes(profile: Profile, bends, note: str = "") -> bytes:
+def flat_pattern_bytes(profile: Profile, bends, note: str = "", notes=()) -> bytes:
     """Flat pattern DXF bytes: the part writer's outline and holes (one piece), plus open
-    bend LINEs on BEND with ``note`` (radius, K-factor, angle, direction) as TEXT beside each."""
+    bend LINEs on BEND with ``note`` (radius, K-factor, angle, direction) as TEXT beside each;
+    ``notes``: (text, (x, y)) written as TEXT at (x, y) on NOTES (an edge to finish)."""
     (data,) = profile_dxf_pieces(_start_off_the_bends(profile, bends))
     with fixed_metadata():
         doc = ezdxf.read(io.StringIO(data.decode("utf-8")))
@@ -32,6 +35,11 @@ def flat_pattern_bytes(profile: Profile, bends, note: str = "") -> bytes:
         if note:
             mid = (0.5 * (float(p0[0]) + float(p1[0])), 0.5 * (float(p0[1]) + float(p1[1])) + 0.5)
             msp.add_text(note, height=1.5, dxfattribs={"layer": BEND_LAYER, "insert": mid})
+    if notes and NOTE_LAYER not in doc.layers:
+        doc.layers.add(NOTE_LAYER, color=2)
+    for text, (x, y) in notes:
+        msp.add_text(text, height=1.5, dxfattribs={"layer": NOTE_LAYER,
+                                                   "insert": (float(x), float(y))})
     return doc_bytes(doc)
 
 
@@ -51,20 +59,22 @@ def _start_off_the_bends(profile: Profile, bends) -> Profile:
     return Profile(tuple(rings), profile.circles)
 
 
-def write_flat_pattern(path, profile: Profile, bends, note: str = "") -> Path:
+def write_flat_pattern(path, profile: Profile, bends, note: str = "", notes=()) -> Path:
     """Write :func:`flat_pattern_bytes` to ``path``."""
     path = Path(path)
-    path.write_bytes(flat_pattern_bytes(profile, bends, note))
+    path.write_bytes(flat_pattern_bytes(profile, bends, note, notes))
     return path
 
 
 def read_back_flat(path) -> dict:
-    """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND)."""
+    """What a flat-pattern DXF holds: outline area, hole count, bend lines (open, on BEND),
+    the bend notes (TEXT on BEND) and the other notes (TEXT on NOTES)."""
     doc, outlines, _ = read_contours(path, "OUTLINE")         # the one read from disk
     _, holes, _ = read_contours(path, "HOLES", doc=doc)
     lines = [((e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y))
              for e in doc.modelspace().query(f'LINE[layer=="{BEND_LAYER}"]')]
     notes = [e.dxf.text for e in doc.modelspace().query(f'TEXT[layer=="{BEND_LAYER}"]')]
+    other = [e.dxf.text for e in doc.modelspace().query(f'TEXT[layer=="{NOTE_LAYER}"]')]
     area = region_area(outlines, holes)
     return {"area": area, "outlines": len(outlines), "holes": len(holes), "bends": lines,
-            "notes": notes}
+            "notes": notes, "edge_notes": other}

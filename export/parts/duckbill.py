@@ -26,11 +26,9 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.geometry import Part, Prism, Profile, rigid, rigid_about
-from export.parts.jaws import (K_FACTOR, _flange_circles, _flange_section, _strip_section,  # noqa: F401
-                               bend_allowance, bend_deduction, bend_note, jaw_flat_pattern,
-                               jaw_flat_patterns, mirror_x, relief_depth)
+from export.parts.jaws import (_flange_circles, _flange_section, _strip_section, mirror_x,
+                               relief_depth)
 from export.parts.joints import Fit, hole, pin_section
-from geargen import solid_kernel as kernel
 from geargen.errors import ConfigError
 from linkage.duckbill import DuckbillDesign
 
@@ -193,7 +191,9 @@ def _spring_part(spring) -> Part:
 
 
 def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
-    """Both jaws (bent sheet): the face strip over the depth, flanges at both ends."""
+    """Both jaws (bent sheet, sharp corners: the bent STL's mould lines): the face over the
+    depth, its ends less the reliefs over :func:`export.parts.jaws.relief_depth`, flanges
+    at both ends."""
     t = d.jaws.thickness
     zr = relief_depth(t)
     flange = Profile.of(_flange_section(d), _flange_circles(d))

@@ -16,7 +16,7 @@ from export.formats.gear_files import gear_solid, write_gear_dxf
 from export.formats.json import write_json
 from export.formats.part_files import profile_pieces, write_profile
 from export.formats.stl import check_stl, write_stl
-from export.parts.duckbill import bend_note, jaw_flat_patterns
+from export.parts.jaws import bend_note, jaw_flat_patterns
 from export.parts.geometry import Part, Prism, Profile
 from export.pipeline.check import start_check
 from export.pipeline.context import BuildContext
@@ -152,9 +152,9 @@ def write_duckbill_parts(shapes, d: DuckbillDesign, folder, depth: float,
     out = [e for part, dx in zip(shapes, dxf) for e in write_part_files(part, folder, dx)]
     shape = {p.name: p for p in shapes}
     # sheet-metal jaws: flat patterns (the right jaw's is the mirror image)
-    for name, prof, bl in jaw_flat_patterns(d, depth):
+    for name, prof, bl, notes in jaw_flat_patterns(d, depth):
         q = write_flat_pattern(folder / f"{name.split('.', 1)[1]}_flat.dxf", prof, bl,
-                               bend_note(d.jaws.thickness))
+                               bend_note(d.jaws.thickness), notes)
         back = read_back_flat(q)["bends"]
         if len(back) != len(bl) or not all(np.allclose(np.array(got), np.array(want), atol=1e-9)
                                            for got, want in zip(back, bl)):
