@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from geargen.gears import build_pair  # noqa: E402
 from geargen.pitch import PitchCurve  # noqa: E402
-from geargen.teeth import RackCutter  # noqa: E402
+from geargen.rack import RackCutter  # noqa: E402
 from geargen.transmission import EllipticalLaw  # noqa: E402
 
 E, M, Z = 0.3, 1.0, 31

@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     from geargen.config import load_toml
     from linkage.gear_rating import planter_gear_ratings
     from linkage.planter_loads import planter_loads
-    from linkage.soil import PRESET_CONE_INDEX, soil_preset
+    from linkage.soil_params import PRESET_CONE_INDEX, soil_preset
 
     data = load_toml(args.config)
     mech = load_mechanisms(data)

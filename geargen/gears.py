@@ -23,7 +23,8 @@ from geargen.mesh import MeshVerification, Pose, verify_mesh
 from geargen.pitch import PitchCurve, convexity, idler_pitch_curve, sun_pitch_curve, turn_samples, \
     min_radius_of_curvature
 from geargen.gear_config import SIZE_MODES
-from geargen.teeth import GearProfile, RackCutter, generate_gear
+from geargen.teeth import GearProfile, generate_gear
+from geargen.rack import RackCutter
 from geargen.transmission import TransmissionLaw
 
 #: ISO 54 modules, series I (preferred) and II (mm).

@@ -27,7 +27,8 @@ from numpy.typing import ArrayLike
 from geargen import solid_kernel as kernel
 from geargen import tolerances as tol
 from geargen.planar import point_segment_distance, segment_distance
-from geargen.teeth import GearProfile, RackCutter
+from geargen.teeth import GearProfile
+from geargen.rack import RackCutter
 
 TWO_PI = 2.0 * math.pi
 

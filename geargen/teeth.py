@@ -33,7 +33,7 @@ from functools import cached_property
 import numpy as np
 
 from geargen import tolerances as tol
-from geargen.errors import ConcavePitchCurveError, PointedToothError  # noqa: F401  (re-exported)
+from geargen.errors import ConcavePitchCurveError, PointedToothError
 from geargen.pitch import PitchCurve
 from geargen.polyline import (adaptive_sample, polygon_area, remove_loops, segment_intersections,
                               short_edge_mask)

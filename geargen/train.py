@@ -44,7 +44,8 @@ from geargen import tolerances as tol
 from geargen.gears import GearPair, build_pair
 from geargen.mesh import MeshVerification, Pose, verify_mesh
 from geargen.pitch import sun_pitch_curve
-from geargen.teeth import GearProfile, RackCutter
+from geargen.teeth import GearProfile
+from geargen.rack import RackCutter
 from geargen.transmission import TWO_PI, TransmissionLaw, second_branch_chi
 
 GEAR_NAMES = ("sun", "idler1", "planet1", "idler2", "planet2")

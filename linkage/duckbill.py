@@ -44,7 +44,8 @@ from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_drive import DuckbillDrive, design_drive, drive_report
 from linkage.duckbill_events import DuckbillTiming, resolve_timing
 from linkage.duckbill_jaws import JawGeometry, jaw_angle_needed, jaw_geometry, jaw_polygons
-from linkage.planter import PlanterCase, PlanterDesign, sense_sign, soil_frame
+from linkage.planter import soil_frame
+from linkage.planter_case import PlanterCase, PlanterDesign, sense_sign
 from linkage.process import pot_rest_height, release_opening
 from linkage.seedling_config import Seedling
 

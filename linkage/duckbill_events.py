@@ -16,7 +16,8 @@ from geargen.errors import ConfigError
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_config import EVENTS, TIMING_FORMS, DuckbillSpec
 from linkage.duckbill_jaws import JawGeometry, jaw_polygons
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, planter_pose
+from linkage.planter import DesignBatch, planter_pose
+from linkage.planter_case import PlanterCase, PlanterDesign
 
 #: One event's design term (the forms of TIMING_FORMS).
 TIMING_TERM = re.compile(

@@ -18,11 +18,12 @@ from geargen.planar import perp, rotate
 from linkage.planar_dynamics import MM, PlanarMotion, moving_in
 from linkage.planter_motions import carrier_rate, planter_motions
 from linkage.machine import GRAVITY
-from linkage.soil import SoilParams, jaw_face_pressure, soil_preset
+from linkage.soil import jaw_face_pressure
+from linkage.soil_params import SoilParams, soil_preset
 
 if TYPE_CHECKING:
     from linkage.duckbill import DuckbillDesign
-    from linkage.planter import PlanterCase, PlanterDesign
+    from linkage.planter_case import PlanterCase, PlanterDesign
 
 
 # ------------------------------------------------------------------- bodies moving on the arm

@@ -16,7 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from linkage.duckbill_config import DuckbillSpec
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, PlanterPose, planter_pose
+from linkage.planter import DesignBatch, PlanterPose, planter_pose
+from linkage.planter_case import PlanterCase, PlanterDesign
 
 
 @dataclass(frozen=True)

@@ -48,13 +48,14 @@ from numpy.typing import ArrayLike
 from geargen.planar import cross2, perp
 from geargen.verdict import Verdict
 from linkage.duckbill_config import SpringSpec
-from linkage.duckbill_forces import MM, DuckbillForces, duckbill_forces
+from linkage.duckbill_forces import DuckbillForces, duckbill_forces
+from linkage.planar_dynamics import MM
 from linkage.machine import GRAVITY
 
 if TYPE_CHECKING:
     from linkage.duckbill import DuckbillDesign
-    from linkage.planter import PlanterCase, PlanterDesign
-    from linkage.soil import SoilParams
+    from linkage.planter_case import PlanterCase, PlanterDesign
+    from linkage.soil_params import SoilParams
 
 #: Music wire ASTM A228 / EN 10270-1 SH (Shigley Tables 10-4, 10-5).
 WIRE_A, WIRE_M, WIRE_E = 2211.0, 0.145, 196500.0       # MPa mm^m, -, MPa
@@ -354,7 +355,7 @@ def analyse_duckbill_spring(duck: DuckbillDesign, design: PlanterDesign, case: P
     """Design the spring for ``duck`` at ``carrier_rpm`` and check the duckbill's forces.
 
     ``materials``: role -> geargen.materials.Material for "cam", "roller", "hinge_pin";
-    ``soil``: linkage.soil.SoilParams of ``[soil]`` (default the tilled sandy loam preset).
+    ``soil``: linkage.soil_params.SoilParams of ``[soil]`` (default the tilled sandy loam preset).
     """
     Phi = 2.0 * math.pi * np.arange(samples) / samples
     f = duckbill_forces(duck, design, case, inertia, carrier_rpm=carrier_rpm, Phi=Phi,

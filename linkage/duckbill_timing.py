@@ -51,13 +51,13 @@ from linkage.duckbill_cam import CamGeometry, follower_pivot, cam_program
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_events import resolve_timing
 from linkage.duckbill_jaws import jaw_geometry
-from linkage.planter import sense_sign
+from linkage.planter_case import sense_sign
 from geargen.verdict import Verdict
 from linkage.process import PlantingProcess, planting_process, process_checks
 
 if TYPE_CHECKING:
     from linkage.duckbill import DuckbillDesign
-    from linkage.planter import PlanterCase, PlanterDesign
+    from linkage.planter_case import PlanterCase, PlanterDesign
     from linkage.seedling_config import Seedling
 
 SEARCHABLE = ("open_start", "fully_open", "jaw_angle")
@@ -216,7 +216,7 @@ def _plan_planting(spec, design, case, seedling, forward_speed, sense, key):
 
 
 def _plan(spec, design, case, seedling, forward_speed, sense, key):
-    from linkage.planter import ReleaseRequirement
+    from linkage.planter_case import ReleaseRequirement
     from linkage.process import _in_soil_bottom, pot_rest_height
     search = tuple(spec.search)
     if not search:

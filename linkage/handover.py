@@ -28,7 +28,8 @@ from numpy.typing import ArrayLike
 
 from geargen.errors import ConfigError
 from linkage.machine import GRAVITY
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, beak_corners, planter_pose
+from linkage.planter import DesignBatch, beak_corners, planter_pose
+from linkage.planter_case import PlanterCase, PlanterDesign
 
 
 def fall_time(drop_height_mm: float, gravity: float = GRAVITY) -> float:

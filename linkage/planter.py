@@ -26,10 +26,7 @@ from numpy.typing import ArrayLike
 from geargen.pitch import turn_samples
 from geargen.transmission import TWO_PI, PeriodicSplineLaw, TransmissionLaw, within_turn
 # the design and the requirements, numpy-free for the config readers (re-exported here)
-from linkage.planter_case import (DEG, SENSES, AttitudeTarget, Beak,  # noqa: F401
-                                  CoincideTarget, DepthTarget, HeightTarget, PlanterCase,
-                                  PlanterDesign, PositionTarget, ReleaseRequirement, SwingLimit,
-                                  sense_sign)
+from linkage.planter_case import Beak, PlanterCase, PlanterDesign
 
 @dataclass(frozen=True)
 class DesignBatch:

@@ -28,7 +28,7 @@ from geargen.config import Table
 from geargen.verdict import Verdict
 
 if TYPE_CHECKING:
-    from linkage.planter import PlanterCase
+    from linkage.planter_case import PlanterCase
     from linkage.planter_evaluation import PlanterMetrics
 
 

@@ -18,7 +18,8 @@ import numpy as np
 
 from geargen.planar import point_segment_sq_xy
 from geargen.transmission import TWO_PI, TransmissionLaw
-from linkage.planter import Beak, DesignBatch, PlanterCase, beak_axis_angle, cos_sin, wrap_angle
+from linkage.planter import DesignBatch, beak_axis_angle, cos_sin, wrap_angle
+from linkage.planter_case import Beak, PlanterCase
 
 
 def _grid_states_half_a_carrier_turn_later(Phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

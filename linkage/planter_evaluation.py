@@ -14,8 +14,9 @@ import numpy as np
 
 from geargen.pitch import pair_convexity, turn_samples
 from geargen.transmission import TWO_PI
-from linkage.planter import (DesignBatch, PlanterCase, beak_axis_angle, hinge_A0, hole_width,
-                             planter_pose, soil_frame, wrap_angle)
+from linkage.planter import (DesignBatch, beak_axis_angle, hinge_A0, hole_width, planter_pose,
+                             soil_frame, wrap_angle)
+from linkage.planter_case import PlanterCase
 from linkage.planter_clearance import planter_branch_clearance
 
 

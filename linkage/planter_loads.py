@@ -44,12 +44,13 @@ from linkage.machine import GRAVITY
 from linkage.planar_dynamics import (MM, BodyInertia, body_load_powers, bodies_load_powers, cross,
                                      mesh_force, moment_demand)
 from linkage.planter_motions import carrier_rate, carrier_sense, planter_motions
-from linkage.soil import SoilParams, beak_silhouette, beak_soil_force, soil_preset, wetted_area
+from linkage.soil import beak_silhouette, beak_soil_force, wetted_area
+from linkage.soil_params import SoilParams, soil_preset
 
 if TYPE_CHECKING:
     from linkage.duckbill import DuckbillDesign
     from linkage.duckbill_spring import TorsionSpring
-    from linkage.planter import PlanterCase, PlanterDesign
+    from linkage.planter_case import PlanterCase, PlanterDesign
 
 
 @dataclass(frozen=True)
@@ -118,11 +119,11 @@ def planter_loads(design: PlanterDesign, case: PlanterCase, inertia: dict, *, ca
 
     Parameters
     ----------
-    design, case : linkage.planter.PlanterDesign, PlanterCase
+    design, case : linkage.planter_case.PlanterDesign, PlanterCase
     inertia : dict body name -> BodyInertia (moving bodies, named as
         :func:`linkage.planter_motions.planter_motions` keys them; missing ones are massless).
     carrier_rpm : carrier speed (r/min, from the speed chain).
-    soil : linkage.soil.SoilParams (default: the tilled sandy loam preset).
+    soil : linkage.soil_params.SoilParams (default: the tilled sandy loam preset).
     beak_width : beak width across the row (mm).
     seedling_mass : kg, carried from ``receive_target`` to target 1 (in time: with chi for a
         ccw carrier, against it for cw).

@@ -19,7 +19,8 @@ from numpy.typing import ArrayLike
 
 from geargen.planar import perp, rotate
 from linkage.planar_dynamics import MM, PlanarMotion, moving_in
-from linkage.planter import DesignBatch, PlanterCase, PlanterDesign, hinge_A0, sense_sign
+from linkage.planter import DesignBatch, hinge_A0
+from linkage.planter_case import PlanterCase, PlanterDesign, sense_sign
 
 if TYPE_CHECKING:
     from linkage.duckbill import DuckbillDesign

@@ -49,8 +49,8 @@ from geargen.planar import convex_signed_distance
 from geargen.verdict import Verdict
 from linkage.cam_laws import TWO_PI
 from linkage.duckbill_jaws import JawGeometry, beak_frame, jaw_polygons
-from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, PlanterPose,
-                             ReleaseRequirement, planter_pose, soil_frame)
+from linkage.planter import DesignBatch, PlanterPose, planter_pose, soil_frame
+from linkage.planter_case import PlanterCase, PlanterDesign, ReleaseRequirement
 from linkage.seedling_config import Seedling
 
 if TYPE_CHECKING:

@@ -17,7 +17,7 @@ from geargen.errors import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
 from geargen.verdict import Limit, Verdict
-from linkage.planter import PlanterCase, PlanterDesign, sense_sign
+from linkage.planter_case import PlanterCase, PlanterDesign, sense_sign
 from linkage.process import PlantingProcess, planting_process, process_checks
 from linkage.release_surrogate import (SENSE_COLUMNS, ReleasePlan, SampledRelease,
                                        drive_to_release, planned_timing)

@@ -49,8 +49,8 @@ from linkage.cam_laws import CamProgram, motion_law
 from linkage.duckbill_cam import CamGeometry, follower_pivot
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_jaws import JawGeometry, jaw_geometry
-from linkage.planter import (DesignBatch, PlanterCase, PlanterDesign, ReleaseRequirement, cos_sin,
-                             SENSES, hinge_A0, planter_pose, sense_sign)
+from linkage.planter import DesignBatch, cos_sin, hinge_A0, planter_pose
+from linkage.planter_case import PlanterCase, PlanterDesign, ReleaseRequirement, SENSES, sense_sign
 from linkage.process import face_sheet, pot_rest_height, release_opening
 from linkage.seedling_config import Seedling
 
@@ -58,7 +58,7 @@ from linkage.seedling_config import Seedling
 SAMPLES = 16
 #: mm the tip rises above the standing pot's top before the jaws are past it.
 TOP_MARGIN = 5.0
-#: The surrogate's two columns per design: the carrier senses (linkage.planter.SENSES,
+#: The surrogate's two columns per design: the carrier senses (linkage.planter_case.SENSES,
 #: linkage.process) by the sign of time against chi, +1 ("ccw") first; where both are
 #: equally good the first is kept (an argmin).
 SENSE_COLUMNS = tuple(sorted(SENSES, key=sense_sign, reverse=True))

@@ -15,8 +15,8 @@ from typing import Callable, Union
 
 import numpy as np
 
-from linkage.planter import (AttitudeTarget, CoincideTarget, DepthTarget, HeightTarget,
-                             PlanterCase, PositionTarget, SwingLimit)
+from linkage.planter_case import (AttitudeTarget, CoincideTarget, DepthTarget, HeightTarget,
+                                  PlanterCase, PositionTarget, SwingLimit)
 from linkage.planter_evaluation import PlanterMetrics
 
 Requirement = Union[PositionTarget, HeightTarget, CoincideTarget, AttitudeTarget, SwingLimit,

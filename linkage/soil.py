@@ -47,8 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from geargen.planar import perp
-from linkage.soil_params import (CONE_INDEX_RANGE, FIRM_LOAM, PRESET_CONE_INDEX,  # noqa: F401
-                                 SANDY_LOAM, SoilParams, calibrate_cone_index, soil_preset)
+from linkage.soil_params import SoilParams
 
 
 def regularised(u: ArrayLike, creep_speed: float) -> np.ndarray:

@@ -24,7 +24,7 @@ from pymoo.core.sampling import Sampling
 from pymoo.core.termination import Termination
 
 from geargen.errors import ConfigError
-from linkage.planter import PlanterCase, PlanterDesign
+from linkage.planter_case import PlanterCase, PlanterDesign
 from linkage.planter_evaluation import evaluate_planter
 from linkage.release_check import ReleaseCheck, check_front, least_missing
 from linkage.release_surrogate import ReleasePlan, sampled_release

@@ -13,7 +13,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from linkage.planter import PlanterCase
+from linkage.planter_case import PlanterCase
 from linkage.planter_evaluation import PlanterMetrics
 from linkage.release_surrogate import ReleasePlan, SampledRelease
 from linkage.requirements import RequirementCheck, requirement_checks

@@ -1,14 +1,14 @@
 """The synthesis's design vector: ``[L1, L2, psi_a, psi_b, phi_1..phi_n, chi_1..chi_n]``
 in mm and degrees, its bounds (``[planter.synthesis.bounds]``), its columns and its
-conversions to and from designs (:class:`linkage.planter.PlanterDesign`, one design in
+conversions to and from designs (:class:`linkage.planter_case.PlanterDesign`, one design in
 config units; :class:`linkage.planter.DesignBatch`, a batch in radians).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from linkage.planter import DesignBatch, PlanterDesign
-from linkage.synthesis_config import Bounds  # noqa: F401  (the vector's bounds, read there)
+from linkage.planter import DesignBatch
+from linkage.planter_case import PlanterDesign
 
 
 def design_columns(n: int) -> list[str]:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from linkage.planter import PlanterDesign
+from linkage.planter_case import PlanterDesign
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "export" / "examples"
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from export.pipeline.config_docs import config_reference, recorded_keys
 from export.pipeline.examples import example_names, key_lines
-from linkage.duckbill_drive import DriveSpec
+from linkage.duckbill_config import DriveSpec
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -13,8 +13,9 @@ from export.pipeline.examples import example_text
 from geargen import solid_kernel as kernel
 from geargen.config import parse_toml
 from geargen.errors import ConfigError
-from linkage.distributor import (DistributorConfig, chute_times, cup_count,
-                                 design_distributor, fall_time, release_times, with_phase)
+from linkage.distributor import (chute_times, cup_count, design_distributor, fall_time,
+                                 release_times, with_phase)
+from linkage.distributor_config import DistributorConfig
 from linkage.seedling_config import Seedling
 
 CLAWS = np.array([-225.0, -135.0, -45.0, 45.0, 135.0, 225.0])

@@ -11,7 +11,8 @@ from scipy.spatial import cKDTree
 
 from geargen.config import Table
 from geargen.errors import ConfigError
-from linkage.cam_laws import LAWS, CamProgram, motion_law
+from linkage.cam_laws import CamProgram, motion_law
+from linkage.duckbill_config import LAWS
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_jaws import JawGeometry, jaw_polygons

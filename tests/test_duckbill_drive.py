@@ -14,7 +14,8 @@ from geargen.errors import ConfigError
 from linkage.duckbill import design_duckbill
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_config import duckbill_spec
-from linkage.duckbill_drive import DriveSpec, design_drive, drive_report
+from linkage.duckbill_drive import design_drive, drive_report
+from linkage.duckbill_config import DriveSpec
 from linkage.planter_config import planter_config
 from tests.helpers import EXAMPLES
 

@@ -13,9 +13,9 @@ from hypothesis import given, settings, strategies as st
 from geargen.errors import ConfigError
 from linkage.duckbill_config import duckbill_spec
 from linkage.duckbill_forces import duckbill_forces, relative_poses
-from linkage.duckbill_spring import (WIRE_E, SpringSpec, analyse_duckbill_spring, coil_factor,
-                                     gerber_safety, hertz_line, spring_margin, spring_of,
-                                     wire_strength)
+from linkage.duckbill_spring import (WIRE_E, analyse_duckbill_spring, coil_factor, gerber_safety,
+                                     hertz_line, spring_margin, spring_of, wire_strength)
+from linkage.duckbill_config import SpringSpec
 from linkage.planar_dynamics import BodyInertia, cross, moment_demand
 from linkage.planter_loads import PLANET_GROUP, planter_loads
 from linkage.machine import GRAVITY
@@ -214,7 +214,8 @@ def test_soil_on_the_jaws_is_the_soil_model_of_soil_table(planter_case, sense): 
     friction angle are what the jaws feel.  To 0.05 % of the peak (issue 25: a 24-point rule
     across the speed's zero was 1.33 % off in the cw sense, 9.7 % in the ccw)."""
     from linkage.planter_motions import carrier_rate, planter_motions
-    from linkage.soil import jaw_face_pressure, soil_preset
+    from linkage.soil import jaw_face_pressure
+    from linkage.soil_params import soil_preset
     from geargen.planar import rotate
     model, inertia = planter_case
     inertia = body_inertia(model, inertia)          # by the loads' body names
@@ -277,7 +278,7 @@ def test_spring_margin_is_the_spring_checks_figures_and_a_firmer_soil_loads_the_
     jump speed and Hertz peak; the same spring in the firm loam's loads (the curve's other end,
     from planter_loads' duckbill forces): the soil on the jaws presses them closed, so the
     least contact force (out of the soil) stays and the peak (opening in the soil) rises."""
-    from linkage.soil import soil_preset
+    from linkage.soil_params import soil_preset
     r = spring_result
     m = spring_margin(r.forces, r.spring, r.spec, r.hertz_factor, r.hertz_limit)
     assert m.contact_min == pytest.approx(float(r.contact.min()), rel=1e-12)

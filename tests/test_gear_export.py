@@ -23,7 +23,8 @@ from geargen.compare import segment_set_distance
 from geargen.errors import ConcavePitchCurveError, PointedToothError
 from geargen.gears import build_pair, cut_pair, size_pair
 from geargen.polyline import region_area
-from geargen.teeth import RackCutter, generate_gear, undercut_share
+from geargen.teeth import generate_gear, undercut_share
+from geargen.rack import RackCutter
 from geargen.pitch import PitchCurve
 from geargen.transmission import CircularLaw, LobedLaw
 from linkage.planter_config import planter_design_from_table

@@ -9,7 +9,8 @@ from export.formats.dxf import check_dxf, fit_arcs, read_contours, write_profile
 from export.formats.gear_files import write_gear_dxf, write_gear_files, write_gear_stl
 from export.formats.stl import check_stl
 from geargen.pitch import PitchCurve
-from geargen.teeth import JOIN, RackCutter, generate_gear
+from geargen.teeth import JOIN, generate_gear
+from geargen.rack import RackCutter
 from geargen.transmission import CircularLaw, EllipticalLaw
 from tests.helpers import involute_deviation
 

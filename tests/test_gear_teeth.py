@@ -8,7 +8,9 @@ from hypothesis import given, settings, strategies as st
 from geargen.gears import build_pair, size_pair, nearest_standard_module
 from geargen.pitch import PitchCurve
 from geargen.polyline import is_simple, polygon_area
-from geargen.teeth import FLANK, ConcavePitchCurveError, RackCutter, generate_gear
+from geargen.errors import ConcavePitchCurveError
+from geargen.teeth import FLANK, generate_gear
+from geargen.rack import RackCutter
 from geargen.transmission import CircularLaw, EllipticalLaw, LobedLaw
 from tests.helpers import involute_deviation
 

@@ -10,7 +10,7 @@ from geargen.config import Table
 from geargen.errors import ConfigError
 from geargen.gear_config import gear_config_from_table
 from geargen.pitch import sun_pitch_curve, idler_pitch_curve
-from geargen.teeth import RackCutter
+from geargen.rack import RackCutter
 from geargen.train import build_train
 from linkage.planter import DesignBatch, planter_pose
 

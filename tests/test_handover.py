@@ -34,7 +34,7 @@ def test_placement_puts_the_claw_h_above_the_opening():
 
 
 def test_receiving_point_is_target_3(seed_design):
-    from linkage.planter import PlanterCase
+    from linkage.planter_case import PlanterCase
     case = PlanterCase()
     phi3 = receiving_turn(seed_design)
     assert math.degrees(phi3) == pytest.approx(155.61, abs=1e-9)      # the knot phi_2
@@ -44,7 +44,7 @@ def test_receiving_point_is_target_3(seed_design):
 
 
 def test_arrival_window_and_closed_interval(seed_design):
-    from linkage.planter import PlanterCase
+    from linkage.planter_case import PlanterCase
     case = PlanterCase()
     a0 = arrival_check(seed_design, case, 45.0, 200.0, window=0.0)
     assert a0.drift == pytest.approx(0.0, abs=1e-9) and a0.ok and a0.closed_ok is None
@@ -149,7 +149,8 @@ def test_arrival_drift_against_an_independent_dense_sweep(seed_design):
     """The opening's drift over the window, recomputed from the kinematic model directly
     (tip, then the beak length back along the beak axis at each carrier turn), 4001 samples
     densely over +-0.05 s (+-13.5 deg of carrier turn at 45 r/min)."""
-    from linkage.planter import DesignBatch, PlanterCase, beak_axis_angle, planter_pose
+    from linkage.planter import DesignBatch, beak_axis_angle, planter_pose
+    from linkage.planter_case import PlanterCase
     case = PlanterCase()
     a = arrival_check(seed_design, case, 45.0, 200.0, window=0.05)
     law, batch = seed_design.law(), DesignBatch.of(seed_design)

@@ -190,7 +190,8 @@ def seed_picker_runs():
 @pytest.mark.slow
 def test_the_seed_planter_sweep_is_the_same_with_and_without_the_broad_phase():
     from export.build import default_config
-    from export.interference.checks import planter_pairs, seedling_part
+    from export.interference.checks import planter_pairs
+    from export.parts.planter import seedling_part
     from export.pipeline.mechanisms import load_mechanisms
     mech = load_mechanisms(default_config())
     m, check = mech.planter, mech.check

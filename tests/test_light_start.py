@@ -91,21 +91,3 @@ def test_control_a_valid_planter_config_does_load_numpy(tmp_path):
     assert r["code"] == 2 and r["err"].startswith("geargen: error: picker.claws = 6.5")
     assert "numpy" in r["loaded"] and "geargen.transmission" in r["loaded"]
     assert "scipy" not in r["loaded"] and "manifold3d" not in r["loaded"]
-
-
-def test_moved_names_are_the_same_objects_where_they_were():
-    """The numpy-free config pieces moved to their own modules; the old import paths give
-    the same objects (every caller and test keeps its imports)."""
-    from geargen import rack, teeth
-    from linkage import (cam_laws, distributor, distributor_config, duckbill_config,
-                         duckbill_drive, duckbill_spring, planter, planter_case, soil,
-                         soil_params, synthesis_config, synthesis_vector)
-    assert teeth.RackCutter is rack.RackCutter
-    assert planter.PlanterCase is planter_case.PlanterCase
-    assert planter.PlanterDesign is planter_case.PlanterDesign
-    assert soil.SoilParams is soil_params.SoilParams and soil.soil_preset is soil_params.soil_preset
-    assert distributor.DistributorConfig is distributor_config.DistributorConfig
-    assert duckbill_drive.DriveSpec is duckbill_config.DriveSpec
-    assert duckbill_spring.SpringSpec is duckbill_config.SpringSpec
-    assert synthesis_vector.Bounds is synthesis_config.Bounds
-    assert cam_laws.LAWS == duckbill_config.LAWS == tuple(cam_laws._FUNCS)

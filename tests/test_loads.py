@@ -13,7 +13,8 @@ from linkage.picker_loads import picker_loads
 from linkage.planar_dynamics import BodyInertia, cross, mesh_force, moment_demand
 from linkage.planter_loads import PLANET_GROUP, planter_loads
 from linkage.machine import GRAVITY
-from linkage.soil import beak_soil_force, soil_preset
+from linkage.soil import beak_soil_force
+from linkage.soil_params import soil_preset
 from linkage.picker import design_picker, picker_kinematics
 from linkage.picker_config import picker_config_from_table
 from geargen.config import Table

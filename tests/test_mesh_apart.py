@@ -14,7 +14,7 @@ import numpy as np
 from geargen import solid_kernel as kernel
 from geargen.gears import build_pair, pair_poses
 from geargen.mesh import Pose, local_chain, sectors_apart, verify_mesh, _sector
-from geargen.teeth import RackCutter
+from geargen.rack import RackCutter
 from geargen.transmission import EllipticalLaw
 
 

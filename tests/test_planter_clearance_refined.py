@@ -126,7 +126,8 @@ def test_row_estimates_find_a_v_s_corner_and_a_smooth_minimum(seed, step):
 def test_arm_frame_puts_the_other_arm_where_the_world_frame_does(planter_example):
     """The wedge-frame ends of the other arm (rotations cancelled) against the same
     points placed in the carrier frame and taken into the wedge's frame directly."""
-    from linkage.planter import DesignBatch, PlanterDesign, beak_axis_angle
+    from linkage.planter import DesignBatch, beak_axis_angle
+    from linkage.planter_case import PlanterDesign
     cfg = planter_config(planter_example)
     rng = np.random.default_rng(9)
     designs = DesignBatch.of(*(PlanterDesign(L1=rng.uniform(80, 160), L2=rng.uniform(150, 260),

@@ -13,7 +13,8 @@ from geargen.pitch import (idler_pitch_curve, pair_convexity, perimeter, sun_pit
 from geargen.transmission import TWO_PI, PeriodicSplineLaw
 from geargen.transmission import second_branch_chi
 from linkage import planter as P
-from linkage.planter import DesignBatch, PlanterDesign, planter_pose
+from linkage.planter import DesignBatch, planter_pose
+from linkage.planter_case import PlanterDesign
 from linkage.planter_evaluation import evaluate_planter
 from linkage.planter_config import planter_config
 

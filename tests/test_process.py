@@ -208,7 +208,7 @@ def test_a_clearing_timing_against_the_independent_sweep(seed_cfg):
 
 
 def _random_designs(cfg, n, rng):
-    from linkage.planter import PlanterDesign
+    from linkage.planter_case import PlanterDesign
     from linkage.planter_config import check_ratio_positive
     d0 = cfg.design
     out = []

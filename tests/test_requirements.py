@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from export.report.planter import requirement_rows
-from linkage.planter import (AttitudeTarget, CoincideTarget, DepthTarget, DesignBatch,
-                             HeightTarget, PositionTarget, SwingLimit)
+from linkage.planter import DesignBatch
+from linkage.planter_case import (AttitudeTarget, CoincideTarget, DepthTarget, HeightTarget,
+                                  PositionTarget, SwingLimit)
 from linkage.planter_config import planter_config
 from linkage.planter_evaluation import evaluate_planter
 from linkage.requirements import judge_requirements, requirement_checks

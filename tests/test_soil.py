@@ -7,9 +7,9 @@ from hypothesis import given, settings, strategies as st
 
 from geargen.config import Table
 from geargen.errors import ConfigError
-from linkage.soil import (FIRM_LOAM, SANDY_LOAM, beak_silhouette, beak_soil_force,
-                          calibrate_cone_index, jaw_face_pressure, jaw_opening_force,
-                          passive_force, regularised, soil_preset, wetted_area)
+from linkage.soil import (beak_silhouette, beak_soil_force, jaw_face_pressure, jaw_opening_force,
+                          passive_force, regularised, wetted_area)
+from linkage.soil_params import FIRM_LOAM, SANDY_LOAM, calibrate_cone_index, soil_preset
 from linkage.soil_config import fit_soil_bin, soil_from_table
 
 SOIL = soil_preset("tilled sandy loam")

@@ -70,7 +70,7 @@ def test_weakest_tooth_is_the_most_loaded():
 def test_replacement_cylinder_of_a_circular_pair_is_the_spur_gear():
     """The planter rating on circular pitch curves: z_eq = z, Lewis and Hertz of the spur pair."""
     from geargen.gears import build_pair
-    from geargen.teeth import RackCutter
+    from geargen.rack import RackCutter
     from geargen.transmission import CircularLaw
     from linkage.gear_rating import planter_gear_ratings
     from linkage.planter_loads import MeshLoad

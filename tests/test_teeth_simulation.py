@@ -14,7 +14,8 @@ import pytest
 
 from geargen.gears import size_pair
 from geargen.pitch import PitchCurve
-from geargen.teeth import RackCutter, _rack_offsets, generate_gear
+from geargen.teeth import _rack_offsets, generate_gear
+from geargen.rack import RackCutter
 from geargen.transmission import CircularLaw, EllipticalLaw
 
 

@@ -59,7 +59,7 @@ from export.parts.config import CheckConfig, GearSettings, PlanterParts, gear_se
 from geargen.errors import ConfigError
 from geargen.gears import GearPair
 from geargen.pitch import idler_pitch_curve, sun_pitch_curve, turn_samples
-from geargen.teeth import ConcavePitchCurveError
+from geargen.errors import ConcavePitchCurveError
 from geargen.train import PlanterTrain, build_train
 from linkage.duckbill import DuckbillDesign
 from linkage.duckbill_timing import plan_planting

@@ -13,7 +13,8 @@ from importlib import resources
 
 from export.config import build_config
 from export.pipeline.examples import example_names
-from geargen.config import _MISSING, parse_toml, recording_ranges
+from geargen.config import parse_toml, recording_ranges
+from geargen.errors import _MISSING
 
 HEADER = """# Configuration reference
 

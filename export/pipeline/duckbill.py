@@ -19,7 +19,7 @@ def duckbill_design(cfg: PlanterConfig, forward_speed=None) -> tuple[DuckbillDes
     the config fixes it: (design, the planting process's verdicts, summary.json's
     ``planting`` section); ConfigError for contradictory inputs."""
     from linkage.duckbill_timing import plan_planting
-    from linkage.planter import ReleaseRequirement
+    from linkage.planter_case import ReleaseRequirement
     d, p, checks = plan_planting(cfg.duckbill, cfg.design, cfg.case, cfg.seedling,
                                  forward_speed=forward_speed)
     req = cfg.case.release if cfg.case.release is not None else ReleaseRequirement()

@@ -19,7 +19,7 @@ def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: 
                              width_mm: float, samples: int, soil=None):
     """:class:`linkage.duckbill_spring.DuckbillSpringResult` of the planter's duckbill (None
     without one; ``inertia``: part name -> BodyInertia of its moving parts); the soil on the
-    jaws from ``soil`` (linkage.soil.SoilParams, ``[soil]``)."""
+    jaws from ``soil`` (linkage.soil_params.SoilParams, ``[soil]``)."""
     duck = planter.duckbill
     if duck is None:
         return None
@@ -40,7 +40,7 @@ def machine_inputs(settings, planter, picker, library):
     and ``picker`` (its PickerModel, None without) under ``settings.machine``."""
     from export.parts.mass import moving_inertia
     from linkage.machine import speed_chain
-    from linkage.soil import soil_preset
+    from linkage.soil_params import soil_preset
     mc = settings.machine
     chain = speed_chain(mc.forward_speed, planter.cfg.case.S0,
                         claws=picker.design.claws if picker else None,

@@ -36,7 +36,7 @@ from geargen.train import build_train, verify_train
 
 def build(cfg: GearConfig, design=None, verify: bool = True):
     """(pair, train or None, law) for a validated config; ``design`` is the planter's
-    (:class:`linkage.planter.PlanterDesign`, for ``law = "planter"``); ``verify=False``
+    (:class:`linkage.planter_case.PlanterDesign`, for ``law = "planter"``); ``verify=False``
     leaves the meshes to be verified on the written files (:func:`verify_files`)."""
     try:
         if cfg.law == "planter":

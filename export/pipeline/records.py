@@ -13,7 +13,7 @@ from geargen.verdict import Verdict
 
 if TYPE_CHECKING:
     from linkage.duckbill import DuckbillDesign
-    from linkage.planter import PlanterDesign
+    from linkage.planter_case import PlanterDesign
     from export.config import BuildConfig
 
 

@@ -2,7 +2,7 @@
 the ``soil`` and ``strength`` sections of summary.json.
 
 The curve: the build's soil texture calibrated to cone indices across
-:data:`linkage.soil.CONE_INDEX_RANGE`, the loads and the gear rating redone at each; per
+:data:`linkage.soil_params.CONE_INDEX_RANGE`, the loads and the gear rating redone at each; per
 gear the smallest bending (Y_M included) and contact safety factors and the life; with a
 duckbill, the spring designed for the build's soil judged at each: its roller-cam contact
 force minima and jump speed (:func:`linkage.duckbill_spring.spring_margin`).
@@ -18,7 +18,7 @@ from geargen.verdict import Verdict
 from linkage.duckbill_spring import spring_margin
 from linkage.gear_rating import planter_gear_ratings
 from linkage.planter_loads import planter_loads
-from linkage.soil import CONE_INDEX_RANGE, calibrate_cone_index
+from linkage.soil_params import CONE_INDEX_RANGE, calibrate_cone_index
 
 #: cone indices of the curve (MPa): log-spaced over the documented range, the presets' included.
 CURVE_POINTS = 9
