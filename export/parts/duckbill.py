@@ -300,7 +300,7 @@ def model_parts(shapes, z: dict) -> list[Part]:
                 ("fixing_plate_back", "fixing_plate", b0 - PLATE_THICKNESS),
                 ("fixing_plate_front", "fixing_plate", b1),
                 ("return_spring", "return_spring", z.get("spring", (0.0,))[0])):
-            if f"planter.{shape}" not in shapes:
+            if shape == "return_spring" and f"planter.{shape}" not in shapes:
                 continue                                # no spring designed (no [machine])
             src = shapes[f"planter.{shape}"]
             prisms = tuple(Prism(p.profile, p.z0 + z0, p.z1 + z0, p.label) for p in src.prisms)
