@@ -61,7 +61,8 @@ def test_the_seed_designs_requirements_as_judged(seed_cfg):
     m = evaluate_planter(seed_cfg.case, DesignBatch.of(seed_cfg.design))
     judged = {(j.check.kind, j.check.role): j for j in judge_requirements(seed_cfg.case, m)}
     # the seed tip clears target 3's floor (y >= -68 mm) by 1.32 mm; it plants 98.74 mm
-    # deep, 8.74 mm off the 90 mm asked, within the 10 mm tolerance (docs/planter.md)
+    # deep, 8.74 mm off the 90 mm asked, within the 10 mm tolerance (`geargen analyze` of the
+    # seed prints both: "margin above y_min 1.321 mm", "error 8.741 mm, depth 98.741 mm")
     height, depth = judged["height", "constraint"], judged["depth", "constraint"]
     assert height.value == pytest.approx(1.32, abs=0.01) and height.met is True
     assert depth.value == pytest.approx(8.74, abs=0.01) and depth.met is True
