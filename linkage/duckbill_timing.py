@@ -21,13 +21,18 @@ limits first, then the largest smallest margin (a maximin: everything met where 
 A finer grid (1 deg, 0.5 deg of jaw) about the best, then the exact
 :func:`linkage.process.planting_process` of the best EXACT_BEST decides (the tip-speed limit
 counts there).  Candidates whose windows cannot be met are skipped; if none is left, the
-spec's own timing is the answer.
+spec's own timing is the answer.  The estimates are made for many candidates at once
+(:mod:`linkage.duckbill_search`: one jaw angle's cam programs on (candidates, samples)
+arrays); the released-pot clearance, most of the cost, is found at the release for every
+candidate, then over the rest of its time in the soil best ceiling first (the cheap
+margins and the clearance at the release bound a score from above), until EXACT_BEST
+scores beat every ceiling left: the answer is the exhaustive search's (``_BOUND = False``).
 
 A timing the config fixes that this design cannot meet (a window missed by some degrees) is
 not an input error but the design's verdict: the timing is searched instead and a failed
 ``planting.timing`` check says which key misses by how much (exit 1, every figure kept).
 
-The search is a pure function of its arguments (about 4 s of CPU for the seed case): a
+The search is a pure function of its arguments (about 0.6 s of CPU for the seed case): a
 process keeps the last PLANS_KEPT answers, keyed by the arguments' pickled bytes (exact:
 -0.0 and 0.0 are different keys), and hands out deep copies, so a caller that changes its
 answer changes no later one.  A build asks once; a process that asks again for the same
@@ -47,9 +52,11 @@ import numpy as np
 
 from geargen.errors import ConfigError
 from linkage.duckbill import check_pot_fits_beak, design_duckbill, duckbill_drive
-from linkage.duckbill_cam import CamGeometry, follower_pivot, cam_program
+from linkage.duckbill_cam import CamGeometry, cam_program, follower_pivot
 from linkage.duckbill_config import DuckbillSpec
 from linkage.duckbill_events import resolve_timing
+from linkage.duckbill_search import (Grid, cam_margins, release_indices, released_clearances,
+                                     soil_exits)
 from linkage.duckbill_jaws import jaw_geometry
 from linkage.planter_case import sense_sign
 from geargen.verdict import Verdict
@@ -67,104 +74,67 @@ RISES = np.arange(10.0, 60.01, 5.0)
 JAW_EXTRA = (0.0, 1.0, 2.0, 4.0, 6.0)
 CAM_GRID = 720              # cam angles for the candidates' pressure angle and curvature
 EXACT_BEST = 3              # candidates checked exactly
+CLEAR_BATCH = 8             # candidates whose released-pot clearance is estimated at once
 PLANS_KEPT = 16             # plan_planting answers a process keeps (module doc)
 _plans: dict[bytes, tuple] = {}
 _plans_lock = threading.Lock()
 _BOUND = True               # False: every candidate scored (the exhaustive reference of the tests)
 
 
-class _Grid:
-    """Poses of one design on a grid of time after target 1 (shared by every candidate)."""
-
-    def __init__(self, design, case, jaws, sense, step_deg=0.5, span_deg=240.0):
-        from linkage.duckbill_jaws import beak_frame
-        from linkage.planter import DesignBatch, planter_pose, soil_frame
-        self.tau = np.radians(np.arange(0.0, span_deg + 1e-9, step_deg))
-        chi = sense * self.tau
-        self.law = design.law()
-        pose = planter_pose(DesignBatch.of(design), case.planting_point, chi, self.law)
-        self.tip = pose.tip[0]
-        self.soil_tip = soil_frame(self.tip, pose.Phi[0], case.S0, case.travel_direction)
-        self.ex, self.ey = beak_frame(design, case, pose.arm_angle[0])
-        self.beta = self.law.beta(chi)
-        self.sense = sense
-
-
-def _release_index(grid, spec, jaws, seedling, rest, cam, timing, drive):
-    """(jaw angles on the grid, index of the estimated release) of a candidate: the first
-    pose at or after the opening start where the clear opening takes the pot; None if none."""
-    from linkage.process import release_opening
-    delta = drive.jaw_angle(cam.follower(grid.beta)[0])[0]
-    t_os = grid.sense * timing.chi[0]
-    need = seedling.top_diameter + spec.pot_clearance
-    open_ = (release_opening(jaws, rest, delta, spec.jaw_slit) >= need) & (grid.tau >= t_os - 1e-12)
-    if not open_.any():
-        return None
-    return delta, int(np.argmax(open_))
-
-
-def _released_clearance(grid, spec, jaws, case, seedling, delta, k):
-    """Cheap estimate of the released pot's clearance (mm) from the release (grid index k)
-    until the open jaws are out of the soil."""
-    from linkage.process import face_sheet, pot_clearance, pot_outline
-    t = grid.tau
-    landing = grid.soil_tip[k]
-    left = jaws.open_left(face_sheet(jaws, spec.jaw_slit), delta)            # (J, 4, 2)
-    outline = jaws.open_left(jaws.left_outline(), delta)
-    def world(q, base, sl=slice(None)):
-        return (base[sl, None, :] + q[..., :1] * grid.ex[sl, None, :]
-                + q[..., 1:] * grid.ey[sl, None, :])
-    low = np.minimum(world(outline, grid.tip)[..., 1].min(-1),
-                     world(outline * np.array([-1.0, 1.0]), grid.tip)[..., 1].min(-1))
-    out = np.nonzero((low >= case.soil_y) & (np.arange(t.size) > k))[0]
-    end = out[0] + 1 if out.size else t.size
-    sl = slice(k, end)
-    L = world(left[sl], grid.soil_tip, sl)
-    R = world(left[sl] * np.array([-1.0, 1.0]), grid.soil_tip, sl)
-    return float(pot_clearance(L, R, pot_outline(seedling, landing)).min())
-
-
-def _cam(spec, design, case, jaws, sense, os_deg, fo_deg, jaw_deg, key, cache):
-    """(cam margin, cam, timing, drive) of a candidate on CAM_GRID samples; None where its
-    windows cannot be met."""
-    jaw_open = math.radians(jaw_deg)
-    if jaw_deg not in cache:
-        try:
-            cache[jaw_deg] = resolve_timing(replace(spec, timing=(0.0, 1.0) + tuple(spec.timing[2:])),
-                                            design, case, jaws, jaw_open, key, sense)
-        except ConfigError:
-            cache[jaw_deg] = None
-    base = cache[jaw_deg]
-    if base is None:
-        return None
+def _estimates(spec, design, case, jaws, sense, cands, key, cache, grid, opening, need):
+    """[(candidate, within the cam limits, jaw angles on the grid, index of the estimated
+    release)] of the candidates whose windows can be met and whose jaws release the pot,
+    in their order; the cam and the release of one jaw angle's candidates at once
+    (:mod:`linkage.duckbill_search`)."""
+    groups: dict = {}
+    for c in cands:
+        groups.setdefault(c[2], []).append(c)
     law = cache["law"]          # the design's, built once per search
-    os_, fo = math.radians(os_deg), math.radians(fo_deg)
-    if not (0 <= os_ < fo < sense * base.soil_exit):
-        return None
-    chi = (sense * os_, sense * fo) + base.chi[2:]
-    timing = replace(base, chi=chi, gamma=tuple(float(v) for v in law.beta(np.array(chi))))
     pivot, alpha_c = follower_pivot(spec)
-    if not math.isfinite(alpha_c):
-        return None
-    drive_key = ("drive", jaw_deg)
-    if drive_key not in cache:
-        try:
-            cache[drive_key] = duckbill_drive(spec, design, case, jaws, pivot, alpha_c, jaw_open, key)
-        except ConfigError:
-            cache[drive_key] = None
-    drive = cache[drive_key]
-    if drive is None:
-        return None
-    program = cam_program(timing, drive.swing_open, spec)
-    cam = CamGeometry(program=program, pivot=pivot, lever=spec.lever_length,
-                      base_radius=spec.base_radius, roller_radius=spec.roller_radius,
-                      alpha_closed=alpha_c)
-    g = np.linspace(0.0, 2.0 * math.pi, CAM_GRID, endpoint=False)
-    pressure = math.degrees(float(cam.pressure_angle(g).max()))
-    kmax = float(cam.pitch_curvature(g).max())
-    rho = 1.0 / kmax if kmax > 0 else 1e9
-    return (min(spec.pressure_angle_limit - pressure,
-                rho - spec.roller_radius - spec.curvature_margin), cam, timing, drive)
+    found = {}
+    for jaw_deg, group in groups.items():
+        jaw_open = math.radians(jaw_deg)
+        if jaw_deg not in cache:
+            try:
+                cache[jaw_deg] = resolve_timing(
+                    replace(spec, timing=(0.0, 1.0) + tuple(spec.timing[2:])),
+                    design, case, jaws, jaw_open, key, sense)
+            except ConfigError:
+                cache[jaw_deg] = None
+        base = cache[jaw_deg]
+        if base is None:
+            continue
+        met = [c for c in group
+               if 0 <= math.radians(c[0]) < math.radians(c[1]) < sense * base.soil_exit]
+        if not met or not math.isfinite(alpha_c):
+            continue
+        drive_key = ("drive", jaw_deg)
+        if drive_key not in cache:
+            try:
+                cache[drive_key] = duckbill_drive(spec, design, case, jaws, pivot, alpha_c,
+                                                  jaw_open, key)
+            except ConfigError:
+                cache[drive_key] = None
+        drive = cache[drive_key]
+        if drive is None:
+            continue
+        chis = [(sense * math.radians(c[0]), sense * math.radians(c[1])) + base.chi[2:]
+                for c in met]
+        gammas = law.beta(np.array(chis).ravel()).reshape(len(met), -1)
+        programs, t_os = [], []
+        for chi, gamma in zip(chis, gammas):
+            timing = replace(base, chi=chi, gamma=tuple(float(v) for v in gamma))
+            programs.append(cam_program(timing, drive.swing_open, spec))
+            t_os.append(grid.sense * timing.chi[0])
+        cam = CamGeometry(program=programs[0], pivot=pivot, lever=spec.lever_length,
+                          base_radius=spec.base_radius, roller_radius=spec.roller_radius,
+                          alpha_closed=alpha_c)
+        margin = cam_margins(spec, programs, cam, CAM_GRID)
+        delta, k = release_indices(grid, programs, cam, drive, np.array(t_os), need, opening)
+        for i, c in enumerate(met):
+            if k[i] >= 0:
+                found[c] = (bool(margin[i] >= 0.0), delta[i], int(k[i]))
+    return [(c,) + found[c] for c in cands if c in found]
 
 
 def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
@@ -217,7 +187,7 @@ def _plan_planting(spec, design, case, seedling, forward_speed, sense, key):
 
 def _plan(spec, design, case, seedling, forward_speed, sense, key):
     from linkage.planter_case import ReleaseRequirement
-    from linkage.process import _in_soil_bottom, pot_rest_height
+    from linkage.process import _in_soil_bottom, pot_rest_height, release_opening
     search = tuple(spec.search)
     if not search:
         return _spec_only(spec, design, case, seedling, sense, key, forward_speed)
@@ -241,7 +211,7 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
     need_depth = req.required_depth(case)
     rest = pot_rest_height(jaws, seedling)
     bottom_y = _in_soil_bottom(design, case, design.law())[1]
-    grid = _Grid(design, case, jaws, sense)
+    grid = Grid(design, case, jaws, sense)
     cache: dict = {"law": grid.law}
     scores: dict = {}
 
@@ -252,33 +222,56 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
                     yield (float(o), float(fo_fixed if r is None else o + r), float(j))
 
     top: list = []              # the EXACT_BEST best scores so far, best first
+    need = seedling.top_diameter + spec.pot_clearance
+
+    def opening(delta):
+        return release_opening(jaws, rest, delta, spec.jaw_slit)
 
     def score(cands):
-        for c in cands:
-            if c in scores:
-                continue
-            cam = _cam(spec, design, case, jaws, sense, *c, key, cache)
-            if cam is None:
-                continue
-            if _BOUND and len(top) == EXACT_BEST and (cam[0] >= 0.0, math.inf) < top[-1][:2]:
-                continue                # outside the cam limits, behind EXACT_BEST within them
-            rel = _release_index(grid, spec, jaws, seedling, rest, cam[1], cam[2], cam[3])
-            if rel is None:
-                continue
-            tip_y = float(grid.tip[rel[1], 1])
-            above = [req.bottom_tolerance - (tip_y - bottom_y)]
-            deep = [] if need_depth is None else [(case.soil_y - tip_y) - need_depth]
-            # min(margins) <= min(the two cheap ones): a candidate that cannot reach the
-            # EXACT_BEST best even so is never chosen nor checked exactly, so its clearance
-            # (most of a candidate's cost) is not estimated; the answer is the exhaustive one
-            ceiling = (cam[0] >= 0.0, min(above + deep), -c[0], -c[1], -c[2])
-            if _BOUND and len(top) == EXACT_BEST and all(map(math.isfinite, above + deep)) \
-                    and ceiling < top[-1]:
-                continue
-            clear = _released_clearance(grid, spec, jaws, case, seedling, *rel)
-            scores[c] = (cam[0] >= 0.0, min(above + [clear - req.clearance] + deep),
-                         -c[0], -c[1], -c[2])
-            top[:] = sorted(top + [scores[c]], reverse=True)[:EXACT_BEST]
+        fresh = [c for c in dict.fromkeys(cands) if c not in scores]
+        found = _estimates(spec, design, case, jaws, sense, fresh, key, cache, grid, opening,
+                           need)
+        if not found:
+            return
+        delta = np.stack([f[2] for f in found])
+        k = np.array([f[3] for f in found])
+        # the clearance at the release: a ceiling of each score (min(margins) <= min(these))
+        at_release = released_clearances(grid, spec, jaws, case, seedling, delta, k, k, k + 1)
+        odd, rows = [], []
+        for i, (c, ok, _, _) in enumerate(found):
+            tip_y = float(grid.tip[k[i], 1])
+            cheap = [req.bottom_tolerance - (tip_y - bottom_y),
+                     float(at_release[i]) - req.clearance]
+            if need_depth is not None:
+                cheap.append((case.soil_y - tip_y) - need_depth)
+            row = ((ok, min(cheap), -c[0], -c[1], -c[2]), i, cheap)
+            (rows if all(map(math.isfinite, cheap)) else odd).append(row)
+        # best ceiling first: once EXACT_BEST scores beat the next ceiling, no candidate
+        # left can be chosen nor checked exactly, so the rest of their clearance (most of a
+        # candidate's cost) is not estimated; the answer is the exhaustive one
+        rows.sort(key=lambda r: r[0], reverse=True)
+        rows = odd + rows
+        new, bound = {}, _BOUND
+        done = 0
+        while done < len(rows):
+            batch = rows[done:done + CLEAR_BATCH]
+            if bound and len(top) == EXACT_BEST:   # (a prefix: odd ones, then falling ceilings)
+                batch = [r for r in batch if not all(map(math.isfinite, r[2]))
+                         or not r[0] < top[-1]]
+                if not batch:
+                    break
+            done += len(batch)
+            i = np.array([r[1] for r in batch])
+            rest = released_clearances(grid, spec, jaws, case, seedling, delta[i], k[i],
+                                       k[i] + 1, soil_exits(grid, jaws, case, delta[i], k[i]))
+            for (ceiling, j, cheap), cl in zip(batch, np.minimum(at_release[i], rest)):
+                c = found[j][0]
+                new[c] = (ceiling[0], min(cheap[:1] + [float(cl) - req.clearance] + cheap[2:]),
+                          -c[0], -c[1], -c[2])
+                top[:] = sorted(top + [new[c]], reverse=True)[:EXACT_BEST]
+                # a nan after the release is no ceiling's: every candidate scored then
+                bound = bound and not (math.isnan(cl) and math.isfinite(cheap[1]))
+        scores.update((c, new[c]) for c in fresh if c in new)     # in the candidates' order
     score(candidates(OPEN_STARTS, RISES, jaw_list))
     if not scores:
         return _spec_only(spec, design, case, seedling, sense, key, forward_speed)

@@ -54,9 +54,9 @@ def test_a_repeated_question_gets_the_search_s_answer_as_a_fresh_copy(monkeypatc
     (1, 135.0, {}), (None, None, {}), (None, 135.0, {"jaw_angle": 14.0, "search": ("open_start", "fully_open")}),
     (-1, 90.0, {"base_radius": 36.0}), (1, 135.0, {"lever_length": 30.0})])
 def test_the_bounded_search_gives_the_exhaustive_answer(monkeypatch, sense, forward_speed, edit):
-    """The search passes over candidates whose two cheap margins already rank them behind
-    EXACT_BEST scored ones: the answer is the exhaustive search's, byte for byte, in either
-    sense, with or without a travel speed, and on other duckbills."""
+    """The search passes over candidates whose cheap margins (and clearance at the release)
+    already rank them behind EXACT_BEST scored ones: the answer is the exhaustive search's,
+    byte for byte, in either sense, with or without a travel speed, and on other duckbills."""
     cfg = planter_config(load_toml(EXAMPLES / "seed.toml"))
     spec = replace(cfg.duckbill, **edit)
     args = (spec, cfg.design, cfg.case, cfg.seedling, forward_speed, sense, "planter.duckbill")
