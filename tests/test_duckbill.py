@@ -150,6 +150,7 @@ def test_independent_contact_check(seed):
     r, l = cam.roller_radius, cam.lever
     lo_a, hi_a = cam.alpha_closed - 0.6, cam.alpha_closed + 0.25
     worst = 0.0
+    tree = cKDTree(ring)                       # the profile's, in its own (cam) frame
     for g in np.linspace(0.0, 2 * math.pi, 360, endpoint=False):
         c, s = math.cos(g), math.sin(g)
         # plate-frame point p -> cam frame R(-g) p
@@ -157,7 +158,6 @@ def test_independent_contact_check(seed):
             p = P + l * np.array([math.cos(alpha), math.sin(alpha)])
             q = np.array([c * p[0] + s * p[1], -s * p[0] + c * p[1]])
             return _signed_distance(tree, ring, q) - r
-        tree = cKDTree(ring)
         scan = np.linspace(lo_a, hi_a, 60)
         vals = np.array([gap(a) for a in scan])
         # roller moves outwards as alpha decreases: contact = the sign change nearest
