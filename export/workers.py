@@ -22,6 +22,7 @@ the caller alone.
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing
 import os
 import pickle
@@ -85,7 +86,7 @@ def in_background(fn, *args, **kwargs) -> None:
     ctx = multiprocessing.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_background_child, args=(fn, args, kwargs, send), daemon=True)
-    proc.start()
+    _start(proc)
     send.close()
     block["started"] = block.get("started", 0) + 1
     block["running"].append((proc, receive, getattr(fn, "__name__", "a background task"),
@@ -132,7 +133,7 @@ def submit(fn, *args, **kwargs) -> Pending:
     ctx = multiprocessing.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_value_child, args=(fn, args, kwargs, send), daemon=True)
-    proc.start()
+    _start(proc)
     send.close()
     pending = Pending(proc=proc, receive=receive, label=getattr(fn, "__name__", "a task"))
     block["pending"].append(pending)
@@ -201,6 +202,16 @@ def _background_child(fn, args, kwargs, send) -> None:
         os._exit(0)
 
 
+def _start(proc) -> None:
+    """Fork ``proc`` with the collector's objects frozen: the child's collections then
+    never walk (and so never copy) the pages of the objects it inherited."""
+    gc.freeze()
+    try:
+        proc.start()
+    finally:
+        gc.unfreeze()
+
+
 def _can_fork() -> bool:
     return hasattr(os, "fork") and not multiprocessing.current_process().daemon
 
@@ -241,7 +252,7 @@ def fork_map(fn, items, *, after_each=None) -> list:
     children = []
     for _ in range(n - 1):
         p = ctx.Process(target=_child, args=(work, results), daemon=True)
-        p.start()
+        _start(p)
         children.append(p)
     got = {}
     finished = [0]
