@@ -334,13 +334,41 @@ def _flat(folder):
 
 
 def _tip_bevel(folder):
-    """(angle deg, length mm) of the tip end's grinding, from the flat's NOTES."""
+    """(angle off square deg, angle to the outside face deg, length off the inside mm) of
+    the tip end's grinding, from the flat's NOTES."""
     from export.formats.flat_pattern import read_back_flat
     (text,) = read_back_flat(folder / "jaw_left_flat.dxf")["edge_notes"]
-    m = re.search(r"TIP END: GRIND TO THE SLIT PLANE, BEVEL ([0-9.]+) DEG OFF SQUARE, "
-                  r"([0-9.]+) OFF THE INSIDE", text)
+    m = re.search(r"TIP END: GRIND TO THE SLIT PLANE, BEVEL ([0-9.]+) DEG OFF SQUARE "
+                  r"\(([0-9.]+) DEG TO THE OUTSIDE FACE\), ([0-9.]+) OFF THE INSIDE", text)
     assert m, text
-    return float(m.group(1)), float(m.group(2))
+    return float(m.group(1)), float(m.group(2)), float(m.group(3))
+
+
+def _stl_tip(mesh):
+    """The bent STL's tip end, measured from its section at half depth (the face strip
+    alone: a quadrilateral, the flanges lie at the ends of the depth): (outside corner P0,
+    inside corner P1, unit vector along the outside face from P0, unit normal into the
+    sheet).  P0 is the sharp corner (the smallest angle); of its two edges the long one is
+    the outside face, the short one the tip end."""
+    import trimesh
+    zs = mesh.vertices[:, 2]
+    seg = trimesh.intersections.mesh_plane(mesh, [0, 0, 1.0], [0, 0, 0.5 * (zs.min() + zs.max())])
+    pts = np.unique(np.round(np.asarray(seg, float)[:, :, :2].reshape(-1, 2), 9), axis=0)
+    from scipy.spatial import ConvexHull
+    hull = pts[ConvexHull(pts).vertices]
+    # drop hull points on a straight edge: the corners are where the direction turns
+    prev, nxt = np.roll(hull, 1, axis=0) - hull, np.roll(hull, -1, axis=0) - hull
+    cross = np.abs(prev[:, 0] * nxt[:, 1] - prev[:, 1] * nxt[:, 0])
+    corners = hull[cross > 1e-6 * np.hypot(*prev.T) * np.hypot(*nxt.T)]
+    assert len(corners) == 4, corners
+    a, b = np.roll(corners, 1, axis=0) - corners, np.roll(corners, -1, axis=0) - corners
+    ang = np.arccos(np.clip((a * b).sum(1) / np.hypot(*a.T) / np.hypot(*b.T), -1, 1))
+    i = int(np.argmin(ang))
+    p0, q, r = corners[i], corners[i - 1], corners[(i + 1) % 4]
+    (far, p1) = (q, r) if np.hypot(*(q - p0)) > np.hypot(*(r - p0)) else (r, q)
+    e = (far - p0) / np.hypot(*(far - p0))
+    n = np.array([-e[1], e[0]])
+    return p0, p1, e, (n if (p1 - p0) @ n > 0 else -n)
 
 
 def _in_sheet(ring, holes, pts, tol):
@@ -365,15 +393,12 @@ def test_jaw_flat_pattern_folded_by_hand_is_the_bent_stl(part_files):
     lies on the bent STL's surface within 0.05 mm; and every vertex of the STL but the
     sharp corners of its bends (the mould lines the STL draws there) unfolds onto the
     sheet of the flat within 0.05 mm.  The outer depth too.  The tip end ground as its
-    NOTES say (the bevel's length off the inside, its angle: t / tan(angle) = length)."""
+    NOTES say off the inside (:func:`test_jaw_tip_note_is_the_stl_tip` checks the note)."""
     import trimesh
     d, folder, _ = part_files
     (way, angle, R, K, t), lines, ring, holes = _flat(folder)
     assert (way, angle) == ("UP", 90.0)
-    bevel, off = _tip_bevel(folder)
-    # the angle written to 0.01 deg: t / sin^2(a) x 0.005 deg = 0.0015 mm on the length
-    assert off == pytest.approx(t / math.tan(math.radians(bevel)), abs=0.002)
-    assert bevel == pytest.approx(math.degrees(d.jaws.half_angle), abs=0.005)
+    _, _, off = _tip_bevel(folder)
     fold = _Fold(lines, R, K, t, _edge(d))
     mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"), file_type="stl")
     assert fold.depth == pytest.approx(float(np.ptp(mesh.vertices[:, 2])), abs=0.05)
@@ -427,6 +452,38 @@ def test_jaw_hinge_holes_fold_onto_the_fixing_plates(part_files):
         ring = pts[np.hypot(*(pts - xy).T) < 0.5 * d.spec.pin_diameter + 1.0]
         assert len(ring) >= 24
         assert float(np.hypot(*(ring.mean(axis=0) - xy))) <= 0.05
+
+
+def test_jaw_tip_note_is_the_stl_tip(part_files):
+    """The flat's tip-end note against the bent STL's tip, measured from its mesh
+    (:func:`_stl_tip`): the ground end lies on the slit plane (x = jaw_slit / 2, beak
+    frame); its angle off square (off the outside face's normal) and to the outside face,
+    and how far its inside corner lies along the face from the square end through the
+    outside corner, are the note's (written to 0.01 deg and 0.001 mm: abs 0.005 deg,
+    0.0005 mm); the flanges bend to the side the note calls the inside.  Seed: the end
+    runs from (0.25, 1.0) to (0.25, 5.123), 4.000 mm along the face (slope 4) and 1.000 mm
+    across it: atan(4) = 75.96 deg off square, 14.04 deg to the outside face."""
+    import trimesh
+    d, folder, _ = part_files
+    (_, _, _, _, t), _, _, _ = _flat(folder)
+    bevel, to_face, off = _tip_bevel(folder)
+    mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"), file_type="stl")
+    p0, p1, e, n = _stl_tip(mesh)
+    g = 0.5 * d.spec.jaw_slit
+    assert p0[0] == pytest.approx(g, abs=1e-6) and p1[0] == pytest.approx(g, abs=1e-6)
+    along, across = float((p1 - p0) @ e), float((p1 - p0) @ n)
+    assert across == pytest.approx(t, abs=1e-6)                 # the sheet, square to its face
+    assert bevel == pytest.approx(math.degrees(math.atan2(along, across)), abs=0.005)
+    assert to_face == pytest.approx(math.degrees(math.atan2(across, along)), abs=0.005)
+    assert off == pytest.approx(along, abs=0.0005)
+    assert (bevel, to_face, off) == pytest.approx((75.96, 14.04, 4.0), abs=1e-9)
+    # the inside: the flanges (the STL's vertices in the first and last t of the depth, the
+    # tip's tab aside) lie on the n side of the outside face
+    v = np.asarray(mesh.vertices, float)
+    z = v[:, 2] - v[:, 2].min()
+    fl = v[(np.minimum(z, np.ptp(v[:, 2]) - z) <= t + 1e-9) & ((v[:, :2] - p0) @ e > off + t), :2]
+    assert len(fl) > 20 and float(((fl - p0) @ n).max()) > 2.0 * t
+    assert float(((fl - p0) @ n).min()) >= -1e-6
 
 
 @pytest.mark.parametrize("stem", ["jaw_left", "jaw_right"])

@@ -3,7 +3,7 @@ and face sections in the beak frame, and the flat pattern a press brake bends.
 
 The jaws are sheet metal: a face strip along the wedge's outer edge and two
 side flanges bent at 90 deg, each carrying the hinge hole.  The flat pattern
-uses an inside bend radius equal to the sheet thickness and a K-factor of
+uses an inside bend radius equal to the sheet thickness (:func:`bend_radius`) and a K-factor of
 0.44: each bend takes the bend deduction ``BD = 2 (R + t) - pi/2 (R + K t)``
 off the face, so the flat's total length equals the bent sheet's neutral length.
 Bend lines are open LINE entities on their own layer ``BEND`` (never cut); the flat
@@ -39,21 +39,28 @@ def _hinge_hole(d: DuckbillDesign) -> float:
     return Fit(d.spec.pin_diameter, "running").hole_diameter
 
 
+def bend_radius(t: float) -> float:
+    """Inside bend radius of the jaws' sheet: one thickness (the one definition every bend
+    figure here uses)."""
+    return t
+
+
 def bend_allowance(t: float) -> float:
-    """Length of the neutral fibre through a 90 deg bend with inside radius t, K = 0.44 (mm)."""
-    return 0.5 * math.pi * (t + K_FACTOR * t)
+    """Length of the neutral fibre through a 90 deg bend with inside radius
+    :func:`bend_radius`, K = 0.44 (mm)."""
+    return 0.5 * math.pi * (bend_radius(t) + K_FACTOR * t)
 
 
 def bend_note(t: float) -> str:
     """What the press brake needs, written beside each bend line on layer BEND."""
-    return (f"BEND UP 90 DEG, INSIDE R {t:g}, K {K_FACTOR:g}, SHEET {t:g} "
+    return (f"BEND UP 90 DEG, INSIDE R {bend_radius(t):g}, K {K_FACTOR:g}, SHEET {t:g} "
             f"(LINE AT THE BEND ZONE CENTRE, ALLOWANCE {bend_allowance(t):.4f}; "
             f"RELIEFS {t:g} WIDE AT THE LINE'S ENDS)")
 
 
 def bend_deduction(t: float) -> float:
-    """Bend deduction of a 90 deg bend with inside radius t and K = 0.44 (mm)."""
-    R = t
+    """Bend deduction of a 90 deg bend with inside radius :func:`bend_radius` and K = 0.44 (mm)."""
+    R = bend_radius(t)
     return 2.0 * (R + t) - 0.5 * math.pi * (R + K_FACTOR * t)
 
 
@@ -100,11 +107,6 @@ def flange_span(d: DuckbillDesign) -> tuple[float, float]:
     at_top = math.acos(float(e_hat[0]))                # edge vs the flange's top (y = const)
     w = flange_end_width(t)
     return w / math.tan(at_slit), u_top - w / math.tan(at_top)
-
-
-def bend_radius(t: float) -> float:
-    """Inside bend radius of the jaws' sheet: one thickness."""
-    return t
 
 
 def _flange_uv(d: DuckbillDesign):
@@ -191,16 +193,21 @@ def face_ends(d: DuckbillDesign) -> tuple[float, float]:
 
 
 def tip_bevel(d: DuckbillDesign) -> tuple[float, float]:
-    """(angle deg, length mm): the face's tip end ground from square to the slit plane, the
-    half angle off square, taking t / tan a off the sheet's inside along the edge."""
+    """(angle deg, length mm): the face's tip end ground from square to the slit plane.
+    The square end runs along the face's normal, the slit plane at the half angle a to the
+    face edge: the bevel is 90 deg - a off square (a to the outside face; seed 75.96 and
+    14.04 deg), taking t tan(90 deg - a) = t / tan a off the sheet's inside along the edge
+    (seed 4.000 mm of a 1 mm sheet), nothing off the outside corner."""
     j = d.jaws
-    return math.degrees(j.half_angle), j.thickness / math.tan(j.half_angle)
+    return 90.0 - math.degrees(j.half_angle), j.thickness / math.tan(j.half_angle)
 
 
 def tip_note(d: DuckbillDesign) -> str:
-    """What the workshop does to the face's tip end after cutting, written beside it."""
+    """What the workshop does to the face's tip end after cutting, written beside it: the
+    bevel off square and, the same face, its angle to the outside face (the sharp tip's)."""
     angle, length = tip_bevel(d)
-    return (f"TIP END: GRIND TO THE SLIT PLANE, BEVEL {angle:.2f} DEG OFF SQUARE, "
+    return (f"TIP END: GRIND TO THE SLIT PLANE, BEVEL {angle:.2f} DEG OFF SQUARE "
+            f"({90.0 - angle:.2f} DEG TO THE OUTSIDE FACE), "
             f"{length:.3f} OFF THE INSIDE (THE SIDE THE FLANGES BEND TO)")
 
 
