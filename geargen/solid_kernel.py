@@ -151,13 +151,13 @@ def mesh_arrays(solid: Solid) -> tuple[np.ndarray, np.ndarray]:
     but some of them from another start vertex from run to run (193 of the seed
     assembly's 76276), so the STL bytes changed between two builds of one config.
 
-    A mesh with triangles whose corners coincide is welded (:func:`_welded`): the same
-    solid, as its STL reads back.
+    A triangle with two corners at one position under two indices (no area) is welded
+    away (:func:`_welded`): the same solid, as its STL reads back.
     """
     mesh = solid.to_mesh()
     verts = np.asarray(mesh.vert_properties, dtype=float)[:, :3]
     faces = np.asarray(mesh.tri_verts, dtype=np.int64).reshape(-1, 3)
-    faces = _welded(verts, faces)
+    verts, faces = _welded(verts, faces)
     if len(faces):
         rank = np.empty(len(verts), dtype=np.int64)
         rank[np.lexsort((verts[:, 2], verts[:, 1], verts[:, 0]))] = np.arange(len(verts))
@@ -166,30 +166,49 @@ def mesh_arrays(solid: Solid) -> tuple[np.ndarray, np.ndarray]:
     return verts, faces
 
 
-def _welded(verts: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """``faces`` with the vertices of one position made one, the triangles that collapse
-    (two corners at one position: no area) dropped; unchanged when no triangle has two
-    corners at one position.
+def _welded(verts: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(verts, faces)`` with the vertices a collapsed triangle joins made one: a
+    triangle with two (or three) corners at one position under different indices has no
+    area; the indices it joins so are merged (into the least of them, through chains of
+    such triangles), the collapsed triangles dropped and the vertices no face uses left
+    out (the rest keep their order).  Vertices at one position that no collapsed
+    triangle joins (two bodies touching at a point or along an edge) stay apart.  The
+    arrays themselves are returned when no triangle collapses.
 
     Why: where two operands' faces meet on a seam (a prism's end on another's side, the
     relieved end of a jaw's face on its middle), manifold3d 3.0's union leaves vertices at
     one position under two indices with zero-area triangles between them (4.0 merges
     them).  Manifold by its indices, the mesh is not by its positions, and an STL holds
     positions only: read back (vertices merged), those triangles made edges of four faces
-    and the part's STL was not watertight.  Welding is that read-back done here; with the
-    collapsed triangles dropped every edge of the jaws has its two faces again on 3.0
+    and the part's STL was not watertight.  With those copies merged and the collapsed
+    triangles dropped every edge of the jaws has its two faces again on 3.0
     (tests/test_jaws.py), the surface and the volume the same.
     """
     if not len(faces):
-        return faces
+        return verts, faces
     p = verts[faces]
-    if not ((p[:, 0] == p[:, 1]).all(axis=1) | (p[:, 1] == p[:, 2]).all(axis=1)
-            | (p[:, 2] == p[:, 0]).all(axis=1)).any():
-        return faces                                       # 4.0, and 3.0 off such seams
-    _, first, same = np.unique(verts, axis=0, return_index=True, return_inverse=True)
-    one = first[np.asarray(same).reshape(-1)][faces]      # each corner: its position's first vertex
-    collapsed = (one[:, 0] == one[:, 1]) | (one[:, 1] == one[:, 2]) | (one[:, 2] == one[:, 0])
-    return one[~collapsed]
+    same = np.stack([(p[:, 0] == p[:, 1]).all(axis=1), (p[:, 1] == p[:, 2]).all(axis=1),
+                     (p[:, 2] == p[:, 0]).all(axis=1)], axis=1)       # corners (0,1), (1,2), (2,0)
+    collapsed = same.any(axis=1)
+    if not collapsed.any():
+        return verts, faces                                # 4.0, and 3.0 off such seams
+    root = np.arange(len(verts))
+
+    def find(i: int) -> int:
+        while root[i] != i:
+            root[i] = root[root[i]]
+            i = int(root[i])
+        return i
+
+    for t, c in zip(*np.nonzero(same)):                     # the pairs collapsed triangles join
+        a, b = find(int(faces[t, c])), find(int(faces[t, (c + 1) % 3]))
+        if a != b:
+            root[max(a, b)] = min(a, b)                    # each class keeps its least index
+    while (root[root] != root).any():                      # every index to its class's least
+        root = root[root]
+    one = root[faces[~collapsed]]
+    kept = np.unique(one)                                  # the vertices left, in index order
+    return verts[kept], np.searchsorted(kept, one).astype(np.int64)
 
 
 def volume(solid: Solid) -> float:

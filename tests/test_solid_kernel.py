@@ -105,21 +105,56 @@ def test_mesh_faces_start_at_their_least_vertex_whatever_the_kernel_returns():
         assert list(np.roll(r, -k)) == list(f)             # a rotation: the winding kept
 
 
+TETRA = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+TETRA_FACES = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])    # outward
+
+
+def edge_faces(faces):
+    from collections import Counter
+    return Counter(tuple(sorted(e)) for f in faces for e in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0])))
+
+
+def split_apex(base=0):
+    """A tetrahedron (vertices base..base+3) with vertex ``base`` split as manifold3d 3.0
+    left a union's seam: face 2 uses a copy (index base+4) and the sliver (base, base+4,
+    base+1) joins the two."""
+    faces = TETRA_FACES + base
+    faces[2, 0] = base + 4
+    return np.vstack([TETRA, TETRA[:1]]), np.vstack([faces, [[base, base + 4, base + 1]]])
+
+
 def test_vertices_of_one_position_are_welded_when_a_triangle_collapses():
     """What manifold3d 3.0 left on a seam of a union (a jaw's relieved face end on its
     middle): a vertex twice, under two indices, with a zero-area triangle between the
-    copies.  A tetrahedron with its apex split so (face 3 uses the copy, and the sliver
-    (0, 4, 1) joins them): welded, the sliver is dropped, the copy's face takes vertex 0
-    and every edge has two faces again.  Copies that no triangle collapses (two solids
-    touching at a point) are left as they are."""
-    from collections import Counter
-    verts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]])
-    faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3], [0, 4, 1]])
-    faces[2] = [4, 3, 2]
-    got = kernel._welded(verts, faces)
-    assert got.tolist() == [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
-    edges = Counter(tuple(sorted(e)) for f in got for e in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0])))
-    assert set(edges.values()) == {2}
-    # a copy no triangle collapses: the faces as they were
-    touching = faces[:4].copy()
-    assert kernel._welded(verts, touching) is touching
+    copies.  Welded: the sliver is dropped, the copy's face takes vertex 0, the copy
+    leaves the vertices and every edge has two faces again.  A mesh no triangle of
+    which collapses is returned as it is."""
+    verts, faces = split_apex()
+    got_v, got_f = kernel._welded(verts, faces)
+    assert got_v.tolist() == TETRA.tolist() and got_f.tolist() == TETRA_FACES.tolist()
+    assert set(edge_faces(got_f).values()) == {2}
+    v, f = TETRA.copy(), TETRA_FACES.copy()
+    assert all(a is b for a, b in zip(kernel._welded(v, f), (v, f)))
+
+
+@pytest.mark.parametrize("turn, shift, shared", [
+    ((1, 1, 1), (0.0, 0.0, -1.0), 1),    # the second body's vertex 3 on the first's vertex 0
+    ((1, -1, -1), (0.0, 0.0, 0.0), 2),   # turned half about x: its edge 0-1 on the first's
+])
+def test_a_weld_merges_only_what_a_collapsed_triangle_joins(turn, shift, shared):
+    """Two bodies touching at a vertex, or along an edge, with a sliver in the first
+    (its vertex 0 split): only the sliver's two copies are merged; the second body's
+    vertices at the first's positions keep their own indices, so every edge (by index)
+    has its two faces, none four, and each body is the closed tetrahedron it was."""
+    v1, f1 = split_apex()
+    second = TETRA * np.array(turn, float) + np.array(shift)
+    verts, faces = np.vstack([v1, second]), np.vstack([f1, TETRA_FACES + 5])
+    key = {tuple(x) for x in TETRA}
+    assert sum(tuple(x) in key for x in second) == shared        # the bodies do touch there
+    got_v, got_f = kernel._welded(verts, faces)
+    assert got_v.tolist() == TETRA.tolist() + second.tolist()    # the copy out, order kept
+    assert got_f.tolist() == TETRA_FACES.tolist() + (TETRA_FACES + 4).tolist()
+    assert set(edge_faces(got_f).values()) == {2}
+    # by position the meeting is the bodies' own: 2 + 2 faces on a shared edge, or none shared
+    by_pos = edge_faces([[tuple(got_v[i]) for i in f] for f in got_f])
+    assert max(by_pos.values()) == (4 if shared == 2 else 2)
