@@ -6,13 +6,18 @@ Public API
 ----------
 ``Grid(design, case, jaws, sense)``: the design's poses on a 0.5 deg grid of time after
 target 1, shared by every candidate.
-``cam_margins(programs, cam, samples) -> (C,)``: each program's smallest cam margin (deg of
-pressure angle under its limit, mm of the pitch curve's convex radius over roller + margin).
+``evaluate_programs(programs, theta) -> (s, s', s'')``: C programs sharing their laws at
+cam angles ``theta`` (M,), each (C, M).
+``cam_margins(spec, programs, cam, samples) -> (C,)``: each program's smallest cam margin (deg
+of pressure angle under its limit, mm of the pitch curve's convex radius over roller + margin).
 ``release_indices(grid, programs, cam, drive, t_os, need, opening) -> (delta, k)``: jaw angles
 (C, poses) and the first pose at or after each opening start where ``opening(delta)`` takes
 ``need`` (-1: none).
-``released_clearance(grid, spec, jaws, case, seedling, delta, k)``: one candidate's estimated
-released-pot clearance (mm).
+``soil_exits(grid, jaws, case, delta, k) -> (C,)``: the index past each candidate's first pose
+after its release where the jaws are out of the soil.
+``released_clearances(grid, spec, jaws, case, seedling, delta, k, first, end) -> (C,)``: each
+candidate's estimated released-pot clearance (mm), the smallest over its poses ``first`` to
+``end`` (excluded), by :func:`linkage.process.pot_clearances` (a pot per pose).
 
 The arithmetic is :class:`linkage.cam_laws.CamProgram`'s and
 :class:`linkage.duckbill_cam.CamGeometry`'s, element by element (tests compare them).
@@ -143,7 +148,7 @@ def released_clearances(grid: Grid, spec: DuckbillSpec, jaws: JawGeometry, case:
     ``delta`` (C, poses), the pot released (landed) at grid index ``k``; the smallest over
     the poses ``first`` to ``end`` (excluded) of each, inf where there are none; every
     candidate's poses in one :func:`pot_clearances`."""
-    from linkage.process import face_sheet, pot_outline
+    from linkage.process import face_sheet, pot_clearances, pot_outline
     count = np.maximum(end - first, 0)
     out = np.full(k.size, math.inf)
     if not count.any():
@@ -167,29 +172,3 @@ def _world(grid, q, base, at):
     """Beak-frame points q (..., poses, n, 2) at grid poses ``at`` on ``base``'s tips."""
     return base[at, None, :] + q[..., :1] * grid.ex[at, None, :] \
         + q[..., 1:] * grid.ey[at, None, :]
-
-
-def pot_clearances(left: np.ndarray, right: np.ndarray, pot: np.ndarray) -> np.ndarray:
-    """:func:`linkage.process.pot_clearance` with a pot per pose: face sheets (K, 4, 2),
-    pots (K, 4, 2) -> (K,) signed clearance (mm)."""
-    from geargen.planar import convex_signed_distance
-    edge = np.roll(pot, -1, axis=-2) - pot
-    normal = np.stack([edge[..., 1], -edge[..., 0]], axis=-1)              # outward (ccw)
-    normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
-    axis = 0.5 * (left[:, 3] + right[:, 3])                            # between the inner tips
-    out = []
-    for face in (left, right):
-        gap = convex_signed_distance(face, pot)
-        inside = np.einsum("kvj,kej->kve", face, normal) \
-            - np.einsum("kej,kej->ke", pot, normal)[:, None, :]
-        depth = np.maximum(-inside.max(axis=-1), 0.0).max(axis=-1)   # deepest sheet vertex
-        a, b = face[:, 3], face[:, 2]                                  # inner face: tip -> rear
-        ab = b - a
-        n = np.stack([-ab[:, 1], ab[:, 0]], axis=-1) / np.linalg.norm(ab, axis=-1)[:, None]
-        n *= -np.sign(np.einsum("kj,kj->k", axis - a, n))[:, None]     # away from the axis
-        rel = pot - a[:, None, :]
-        t = np.einsum("kvj,kj->kv", rel, ab) / np.einsum("kj,kj->k", ab, ab)[:, None]
-        beyond = np.where((t >= 0) & (t <= 1), np.einsum("kvj,kj->kv", rel, n), 0.0)
-        depth = np.maximum(depth, beyond.max(axis=-1))
-        out.append(np.where(gap < 0.0, -depth, gap))
-    return np.minimum(out[0], out[1])

@@ -9,8 +9,8 @@ length ``L2`` ending at the beak tip R::
     R(x) = A0 + L1 u(psi_a + Phi(x)) + L2 u(psi_b + Phi(x) - beta(x))
 
 Everything is vectorised over ``N`` designs (a :class:`DesignBatch`) and ``M``
-idler angles.  This module holds the kinematics and re-exports the design and the case (the
-requirements) of :mod:`linkage.planter_case`; :mod:`linkage.planter_evaluation` judges a batch
+idler angles.  This module holds the kinematics; the design and the case (the requirements)
+live in :mod:`linkage.planter_case`; :mod:`linkage.planter_evaluation` judges a batch
 of designs against a case in one vectorised pass, and :mod:`linkage.planter_clearance` is its
 beak-to-arm clearance between the two branches.  Lengths are mm; the design dataclass holds degrees (the config's
 units) and the batch radians (the maths' units).
@@ -25,8 +25,9 @@ from numpy.typing import ArrayLike
 
 from geargen.pitch import turn_samples
 from geargen.transmission import TWO_PI, PeriodicSplineLaw, TransmissionLaw, within_turn
-# the design and the requirements, numpy-free for the config readers (re-exported here)
+# the design and the requirements, numpy-free for the config readers (their home)
 from linkage.planter_case import Beak, PlanterCase, PlanterDesign
+
 
 @dataclass(frozen=True)
 class DesignBatch:

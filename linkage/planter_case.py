@@ -3,7 +3,8 @@
 
 Plain numbers and frozen dataclasses, no numpy at import: the config readers
 (:mod:`linkage.planter_config`) build them before any computation, so a user error costs no
-numeric import. The kinematics are :mod:`linkage.planter`, which re-exports every name here.
+numeric import. The kinematics are :mod:`linkage.planter`; every name here is imported from
+this module, its one home.
 """
 from __future__ import annotations
 

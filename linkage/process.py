@@ -21,8 +21,9 @@ The carrier's turn, ``"ccw"`` (+1) or ``"cw"`` (-1), is the case's
     The left jaw's face sheet (4, 2) in the beak frame, cut at the slit as the part is.
 ``jaw_faces(design, case, jaws, chi, delta, soil=True, slit=0)``
     Both jaws' face sheets (K, 4, 2) each, in the soil (or machine) frame.
-``pot_clearance(left, right, pot)``
-    Signed clearance of face sheets from the pot (negative: how deep a jaw reaches in).
+``pot_clearance(left, right, pot)``, ``pot_clearances(left, right, pots)``
+    Signed clearance of face sheets from the pot, or from a pot per pose (negative: how
+    deep a jaw reaches in).
 ``ReleaseRequirement`` (defined with the other requirements in linkage.planter),
 ``process_checks(process, case)``
     The release requirement's verdicts (stable ids ``planting.*``), its figures and limits.
@@ -145,7 +146,14 @@ def jaw_faces(design: PlanterDesign, case: PlanterCase, jaws: JawGeometry, chi: 
 
 
 def pot_clearance(left: np.ndarray, right: np.ndarray, pot: np.ndarray) -> np.ndarray:
-    """Signed clearance (mm) of both jaws' face sheets (K, 4, 2) from the pot (4, 2), (K,).
+    """Signed clearance (mm) of both jaws' face sheets (K, 4, 2) from the pot (4, 2), (K,):
+    :func:`pot_clearances` with the one pot at every pose."""
+    return pot_clearances(left, right, np.broadcast_to(pot, left.shape[:1] + np.shape(pot)))
+
+
+def pot_clearances(left: np.ndarray, right: np.ndarray, pot: np.ndarray) -> np.ndarray:
+    """Signed clearance (mm) of both jaws' face sheets (K, 4, 2) from a pot per pose
+    (K, 4, 2), (K,).
 
     Apart: the smallest distance of either sheet from the pot.  Overlapping: minus
     how far a jaw reaches into the pot: the deepest sheet vertex inside the pot, or
@@ -154,20 +162,21 @@ def pot_clearance(left: np.ndarray, right: np.ndarray, pot: np.ndarray) -> np.nd
     sheet's separating translation is at most its thickness, so it would not say
     how far a jaw reaches in.)
     """
-    edge = np.roll(pot, -1, axis=0) - pot
-    normal = np.stack([edge[:, 1], -edge[:, 0]], axis=-1)              # outward (pot is ccw)
+    edge = np.roll(pot, -1, axis=-2) - pot
+    normal = np.stack([edge[..., 1], -edge[..., 0]], axis=-1)              # outward (pot is ccw)
     normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
     axis = 0.5 * (left[:, 3] + right[:, 3])                            # between the inner tips
     out = []
     for face in (left, right):
         gap = convex_signed_distance(face, pot)
-        inside = np.einsum("kvj,ej->kve", face, normal) - np.einsum("ej,ej->e", pot, normal)
+        inside = np.einsum("kvj,kej->kve", face, normal) \
+            - np.einsum("kej,kej->ke", pot, normal)[:, None, :]
         depth = np.maximum(-inside.max(axis=-1), 0.0).max(axis=-1)   # deepest sheet vertex
         a, b = face[:, 3], face[:, 2]                                  # inner face: tip -> rear
         ab = b - a
         n = np.stack([-ab[:, 1], ab[:, 0]], axis=-1) / np.linalg.norm(ab, axis=-1)[:, None]
         n *= -np.sign(np.einsum("kj,kj->k", axis - a, n))[:, None]     # away from the axis
-        rel = pot[None, :, :] - a[:, None, :]
+        rel = pot - a[:, None, :]
         t = np.einsum("kvj,kj->kv", rel, ab) / np.einsum("kj,kj->k", ab, ab)[:, None]
         beyond = np.where((t >= 0) & (t <= 1), np.einsum("kvj,kj->kv", rel, n), 0.0)
         depth = np.maximum(depth, beyond.max(axis=-1))

@@ -1,7 +1,8 @@
 """The soil's state, its presets and the cone-index calibration (SPEC §4b; the model is
 :mod:`linkage.soil`'s docstring). Plain numbers: the ``[soil]`` reader validates and
 calibrates a soil without loading numpy, which only :meth:`SoilParams.bearing_pressure` uses
-(for arrays of depths). :mod:`linkage.soil` re-exports every name here.
+(for arrays of depths). The model is :mod:`linkage.soil`; every name here is imported from
+this module, its one home.
 """
 from __future__ import annotations
 
