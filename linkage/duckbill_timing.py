@@ -137,6 +137,12 @@ def _estimates(spec, design, case, jaws, sense, cands, key, cache, grid, opening
     return [(c,) + found[c] for c in cands if c in found]
 
 
+def _least(margins: list[float]) -> float:
+    """The smallest margin, an undefined (nan) one counting as the worst: so a score is never
+    above its ceiling (python's min passes over a nan unless it comes first)."""
+    return min(-math.inf if math.isnan(v) else v for v in margins)
+
+
 def _spec_only(spec, design, case, seedling, sense, key, forward_speed):
     d = design_duckbill(spec, design, case, key, seedling=seedling, sense=sense)
     p = planting_process(design, case, d, seedling, forward_speed=forward_speed)
@@ -237,40 +243,33 @@ def _plan(spec, design, case, seedling, forward_speed, sense, key):
         k = np.array([f[3] for f in found])
         # the clearance at the release: a ceiling of each score (min(margins) <= min(these))
         at_release = released_clearances(grid, spec, jaws, case, seedling, delta, k, k, k + 1)
-        odd, rows = [], []
+        rows = []
         for i, (c, ok, _, _) in enumerate(found):
             tip_y = float(grid.tip[k[i], 1])
             cheap = [req.bottom_tolerance - (tip_y - bottom_y),
                      float(at_release[i]) - req.clearance]
             if need_depth is not None:
                 cheap.append((case.soil_y - tip_y) - need_depth)
-            row = ((ok, min(cheap), -c[0], -c[1], -c[2]), i, cheap)
-            (rows if all(map(math.isfinite, cheap)) else odd).append(row)
+            rows.append(((ok, _least(cheap), -c[0], -c[1], -c[2]), i, cheap))
         # best ceiling first: once EXACT_BEST scores beat the next ceiling, no candidate
         # left can be chosen nor checked exactly, so the rest of their clearance (most of a
         # candidate's cost) is not estimated; the answer is the exhaustive one
         rows.sort(key=lambda r: r[0], reverse=True)
-        rows = odd + rows
-        new, bound = {}, _BOUND
+        new = {}
         done = 0
         while done < len(rows):
+            if _BOUND and len(top) == EXACT_BEST and rows[done][0] < top[-1]:
+                break                   # (the ceilings fall: none after this one can do better)
             batch = rows[done:done + CLEAR_BATCH]
-            if bound and len(top) == EXACT_BEST:   # (a prefix: odd ones, then falling ceilings)
-                batch = [r for r in batch if not all(map(math.isfinite, r[2]))
-                         or not r[0] < top[-1]]
-                if not batch:
-                    break
             done += len(batch)
             i = np.array([r[1] for r in batch])
             rest = released_clearances(grid, spec, jaws, case, seedling, delta[i], k[i],
                                        k[i] + 1, soil_exits(grid, jaws, case, delta[i], k[i]))
             for (ceiling, j, cheap), cl in zip(batch, np.minimum(at_release[i], rest)):
                 c = found[j][0]
-                new[c] = (ceiling[0], min(cheap[:1] + [float(cl) - req.clearance] + cheap[2:]),
+                new[c] = (ceiling[0], _least(cheap[:1] + [float(cl) - req.clearance] + cheap[2:]),
                           -c[0], -c[1], -c[2])
                 top[:] = sorted(top + [new[c]], reverse=True)[:EXACT_BEST]
-                # a nan after the release is no ceiling's: every candidate scored then
-                bound = bound and not (math.isnan(cl) and math.isfinite(cheap[1]))
         scores.update((c, new[c]) for c in fresh if c in new)     # in the candidates' order
     score(candidates(OPEN_STARTS, RISES, jaw_list))
     if not scores:

@@ -63,3 +63,26 @@ def test_the_bounded_search_gives_the_exhaustive_answer(monkeypatch, sense, forw
     bounded = timing._plan_planting(*args)
     monkeypatch.setattr(timing, "_BOUND", False)
     assert pickle.dumps(timing._plan_planting(*args)) == pickle.dumps(bounded)
+
+
+@pytest.mark.parametrize("lost", [(108, 111), (12, 13), (200, 216)])
+def test_an_undefined_clearance_estimate_ranks_last_and_the_bound_stays_exact(monkeypatch, lost):
+    """A nan estimate of the released pot's clearance (a drive out of its range, say) counts
+    as the worst margin, in the ceiling and in the score alike: python's min passes over a
+    nan that is not first, so such a candidate used to score above its ceiling, and the
+    bounded search sent other candidates to the exact check than the exhaustive one (review
+    of the change: nan after the release at grid indices 108-111 of the seed gave (0, 28) /
+    19 deg bounded against (25, 60) / 12.5 deg exhaustive). Here the estimate after the
+    release is made nan wherever the pot lands at grid indices ``lost``."""
+    real = timing.released_clearances
+
+    def losing(grid, spec, jaws, case, seedling, delta, k, first, end):
+        out = real(grid, spec, jaws, case, seedling, delta, k, first, end)
+        after = np.asarray(first) > np.asarray(k)            # the rest, not the release pose
+        return np.where(after & (k >= lost[0]) & (k <= lost[1]), np.nan, out)
+    monkeypatch.setattr(timing, "released_clearances", losing)
+    cfg = planter_config(load_toml(EXAMPLES / "seed.toml"))
+    args = (cfg.duckbill, cfg.design, cfg.case, cfg.seedling, 135.0, None, "planter.duckbill")
+    bounded = timing._plan_planting(*args)
+    monkeypatch.setattr(timing, "_BOUND", False)
+    assert pickle.dumps(timing._plan_planting(*args)) == pickle.dumps(bounded)
