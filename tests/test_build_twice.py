@@ -23,7 +23,8 @@ def _manifest(folder):
 def test_a_cheap_build_on_one_job_writes_the_session_package_s_parts(tmp_path, request):
     """The cheap build (--poses 90 --no-animation, one job, the command line) against the
     session's package (the default build, a job per CPU, the API): every file but what the
-    poses and the GIFs make is the same, byte for byte (107 of the seed's 115)."""
+    poses and the GIFs make is the same, byte for byte (107 of the seed's 115), and those
+    five do differ (the test sees the poses)."""
     b = tmp_path / "b"
     assert main(["build", "-o", str(b), "--quiet", "--jobs", "1", "--poses", "90",
                  "--no-animation"]) == SEED_CODE
@@ -31,8 +32,7 @@ def test_a_cheap_build_on_one_job_writes_the_session_package_s_parts(tmp_path, r
     full, cheap = _manifest(a), _manifest(b)
     assert set(full) - set(cheap) == GIFS and set(cheap) <= set(full)
     differ = {p for p in cheap if cheap[p] != full[p]}
-    assert differ <= FROM_POSES, differ - FROM_POSES
-    assert len(cheap) - len(differ) >= 100
+    assert differ == FROM_POSES, differ ^ FROM_POSES      # each of them does quote the poses
 
 
 @pytest.mark.slow          # a second default build: about a minute on one job
