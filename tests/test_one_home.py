@@ -35,22 +35,34 @@ def defined(path: Path) -> frozenset[str]:
     return frozenset(names)
 
 
+def absolute(node: ast.ImportFrom, path: Path) -> str | None:
+    """The dotted module a from-import of the file at ``path`` (relative to the root) names,
+    a relative one (``from .rail import x``) resolved against the file's package."""
+    if node.level == 0:
+        return node.module
+    package = list(path.with_suffix("").parts)[:-1]      # a module's, or an __init__'s own
+    base = package[:len(package) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else [])) or None
+
+
 def second_hand_imports(root: Path = ROOT, packages: tuple[str, ...] = PACKAGES) -> list[str]:
     bad = []
     for package in packages:
         for f in sorted((root / package).rglob("*.py")):
             for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
-                if not (isinstance(node, ast.ImportFrom) and node.level == 0 and node.module
-                        and node.module.split(".")[0] in packages):
+                if not isinstance(node, ast.ImportFrom):
                     continue
-                source = module_file(node.module, root)
+                module = absolute(node, f.relative_to(root))
+                if not (module and module.split(".")[0] in packages):
+                    continue
+                source = module_file(module, root)
                 if source is None or source.name == "__init__.py":
                     continue
                 for alias in node.names:
                     if alias.name not in defined(source) and \
-                            module_file(f"{node.module}.{alias.name}", root) is None:
+                            module_file(f"{module}.{alias.name}", root) is None:
                         bad.append(f"{f.relative_to(root).as_posix()}:{node.lineno}: "
-                                   f"{alias.name} from {node.module}")
+                                   f"{alias.name} from {module}")
     return bad
 
 
@@ -59,6 +71,7 @@ def test_every_name_is_imported_from_its_home():
 
 
 def test_the_rule_finds_a_re_export_and_passes_the_home_and_a_package(tmp_path):
+    """Absolute and relative imports alike."""
     pkg = tmp_path / "pkg"
     (pkg / "sub").mkdir(parents=True)
     (pkg / "__init__.py").write_text("from pkg.home import X\n")
@@ -67,4 +80,7 @@ def test_the_rule_finds_a_re_export_and_passes_the_home_and_a_package(tmp_path):
     (pkg / "middle.py").write_text("from pkg.home import X, f\n")          # its own use
     (pkg / "user.py").write_text("from pkg.home import X\nfrom pkg import X as Y\n"
                                  "from pkg import sub\nfrom pkg.middle import f\n")
-    assert second_hand_imports(tmp_path, ("pkg",)) == ["pkg/user.py:4: f from pkg.middle"]
+    (pkg / "sub" / "near.py").write_text("from ..home import f\nfrom ..middle import X\n"
+                                         "from . import near\n")
+    assert second_hand_imports(tmp_path, ("pkg",)) == ["pkg/sub/near.py:2: X from pkg.middle",
+                                                       "pkg/user.py:4: f from pkg.middle"]
