@@ -182,6 +182,26 @@ def point_edges_sq(p: np.ndarray, a: np.ndarray, ab: np.ndarray, L2: np.ndarray)
     return wx
 
 
+#: Rows of :func:`point_edges_least_sq` per pass: the (rows, V, E) temporaries of a
+#: block stay in the cache (a 4096-row batch of 9 x 8 took twice the CPU in one pass).
+LEAST_BLOCK = 512
+
+
+def point_edges_least_sq(p: np.ndarray, a: np.ndarray, ab: np.ndarray,
+                         L2: np.ndarray) -> np.ndarray:
+    """The least of :func:`point_edges_sq` per batch row, (T,): the same numbers (each
+    element's arithmetic is the same, the least is exact), computed ``LEAST_BLOCK``
+    rows at a time."""
+    T = p.shape[0]
+    if T <= LEAST_BLOCK:
+        return point_edges_sq(p, a, ab, L2).min(axis=(1, 2))
+    out = np.empty(T)
+    for s in range(0, T, LEAST_BLOCK):
+        e = s + LEAST_BLOCK
+        out[s:e] = point_edges_sq(p[s:e], a[s:e], ab[s:e], L2[s:e]).min(axis=(1, 2))
+    return out
+
+
 def polylines_cross(pa: np.ndarray, pb: np.ndarray) -> np.ndarray:
     """Does any segment of polyline pa (T, V, 2) cross one of pb (T, W, 2)? (T,) bool."""
     return np.asarray(segments_cross(pa[:, :-1, None], pa[:, 1:, None],     # (an array: a no-op)

@@ -183,6 +183,25 @@ def test_batched_vertex_edge_kernel_equals_point_segment(seed):
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
 
 
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1), st.integers(1, 3 * planar.LEAST_BLOCK + 7))
+def test_blocked_least_vertex_edge_equals_the_whole_batch_least(seed, T):
+    """The blocked least is the whole batch's least bit for bit (T over one, two and
+    three blocks and a ragged end; one zero-length edge, one row of nan)."""
+    rng = np.random.default_rng(seed)
+    V, E = 9, 8
+    p = rng.uniform(-20, 20, (T, V, 2))
+    a = rng.uniform(-20, 20, (T, E, 2))
+    ab = rng.uniform(-20, 20, (T, E, 2))
+    ab[0, 0] = 0.0
+    p[T // 2, 3, 0] = np.nan
+    L2 = np.einsum("tei,tei->te", ab, ab)
+    got = planar.point_edges_least_sq(p, a, ab, L2)
+    ref = planar.point_edges_sq(p, a, ab, L2).min(axis=(1, 2))
+    assert got.shape == (T,) and np.isnan(got[T // 2])
+    np.testing.assert_array_equal(got, ref)
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2 ** 31 - 1))
 def test_polylines_cross_is_any_segment_crossing(seed):

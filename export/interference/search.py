@@ -41,7 +41,7 @@ import numpy as np
 
 from export.interference.shapes import CHUNK, SweepShape
 from export.parts.geometry import apply
-from geargen.planar import point_edges_sq, points_inside, polylines_cross
+from geargen.planar import point_edges_least_sq, points_inside, polylines_cross
 
 #: Clearances above ``far`` are resolved to this fraction of their value (shared bound).
 FAR_RELATIVE = 0.05
@@ -143,8 +143,8 @@ class _Search:
             kk, ii, jj, ll = k[s:s + BATCH], i[s:s + BATCH], j[s:s + BATCH], lbs[s:s + BATCH]
             pa = apply(self.R[kk], A.pts[ii])                       # A's vertices in B's frame
             pb = apply(self.Rinv[kk], B.pts[jj])                    # B's vertices in A's frame
-            d2 = np.minimum(point_edges_sq(pa, B.pts[jj, :-1], B.ab[jj], B.L2[jj]).min(axis=(1, 2)),
-                            point_edges_sq(pb, A.pts[ii, :-1], A.ab[ii], A.L2[ii]).min(axis=(1, 2)))
+            d2 = np.minimum(point_edges_least_sq(pa, B.pts[jj, :-1], B.ab[jj], B.L2[jj]),
+                            point_edges_least_sq(pb, A.pts[ii, :-1], A.ab[ii], A.L2[ii]))
             dm = np.sqrt(d2)
             t = np.nonzero(ll <= 0.0)[0]                            # circles touch: edges may cross
             if t.size:
