@@ -182,24 +182,48 @@ def point_edges_sq(p: np.ndarray, a: np.ndarray, ab: np.ndarray, L2: np.ndarray)
     return wx
 
 
-#: Rows of :func:`point_edges_least_sq` per pass: the (rows, V, E) temporaries of a
-#: block stay in the cache (a 4096-row batch of 9 x 8 took twice the CPU in one pass).
-LEAST_BLOCK = 512
+#: Rows of :func:`point_edges_least_sq` per pass: the temporaries of a block stay in the cache.
+LEAST_BLOCK = 1024
 
 
 def point_edges_least_sq(p: np.ndarray, a: np.ndarray, ab: np.ndarray,
                          L2: np.ndarray) -> np.ndarray:
-    """The least of :func:`point_edges_sq` per batch row, (T,): the same numbers (each
-    element's arithmetic is the same, the least is exact), computed ``LEAST_BLOCK``
-    rows at a time."""
+    """The least of :func:`point_edges_sq` per batch row, (T,): the same numbers.
+
+    Each element's arithmetic is that of :func:`point_edges_sq` (the same operations in
+    the same order; the clip as a maximum then a minimum) and the least is exact, but the
+    batch axis is innermost, (V, E, T), so that numpy's loops run along it (over the
+    edge axis, of length 8, they were mostly loop overhead), ``LEAST_BLOCK`` rows at a
+    time (the temporaries stay in the cache).
+    """
     T = p.shape[0]
     if T <= LEAST_BLOCK:
-        return point_edges_sq(p, a, ab, L2).min(axis=(1, 2))
+        return _least_block(p, a, ab, L2)
     out = np.empty(T)
     for s in range(0, T, LEAST_BLOCK):
         e = s + LEAST_BLOCK
-        out[s:e] = point_edges_sq(p[s:e], a[s:e], ab[s:e], L2[s:e]).min(axis=(1, 2))
+        out[s:e] = _least_block(p[s:e], a[s:e], ab[s:e], L2[s:e])
     return out
+
+
+def _least_block(p, a, ab, L2) -> np.ndarray:
+    px = np.ascontiguousarray(p[:, :, 0].T)[:, None, :]            # (V, 1, T)
+    py = np.ascontiguousarray(p[:, :, 1].T)[:, None, :]
+    abx = np.ascontiguousarray(ab[:, :, 0].T)                      # (E, T)
+    aby = np.ascontiguousarray(ab[:, :, 1].T)
+    wx = px - np.ascontiguousarray(a[:, :, 0].T)                   # (V, E, T)
+    wy = py - np.ascontiguousarray(a[:, :, 1].T)
+    t = wx * abx
+    t += wy * aby
+    t /= np.maximum(L2, TINY).T
+    np.maximum(t, 0.0, out=t)
+    np.minimum(t, 1.0, out=t)
+    wx -= t * abx
+    wy -= t * aby
+    wx *= wx
+    wy *= wy
+    wx += wy
+    return wx.reshape(-1, wx.shape[2]).min(axis=0)
 
 
 def polylines_cross(pa: np.ndarray, pb: np.ndarray) -> np.ndarray:
