@@ -25,23 +25,31 @@ FRAME_MARGINS = dict(left=0.1, right=0.98, bottom=0.07, top=0.95)
 SOIL_BAND = 40.0
 
 
-def draw_parts(ax, parts, T: dict, k: int) -> list:
-    """Side view of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3));
-    returns the patches added."""
-    added = []
+def part_paths(parts, T: dict, k: int) -> list:
+    """The outlines of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3)),
+    one closed path per drawn prism, in drawing order (with :func:`draw_parts`)."""
+    paths = []
     for p in parts:
-        rgba = np.asarray(p.color, float) / 255.0
         for pr in p.prisms[:1] if len(p.prisms) > 3 else p.prisms:
             verts, codes = [], []
             for ring in pr.profile.rings:
                 r = apply(T[p.name][k], ring)
-                verts += list(r) + [r[0]]
+                verts += [r, r[:1]]
                 codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
-            # add_artist, not add_patch: the caller fixes the limits, and add_patch's
-            # data-limit update costs more than the drawing
-            added.append(ax.add_artist(PathPatch(MPath(np.array(verts), codes), facecolor=rgba,
-                                                 edgecolor="k", linewidth=0.3, alpha=0.85)))
-    return added
+            paths.append(MPath(np.concatenate(verts), codes))
+    return paths
+
+
+def draw_parts(ax, parts, T: dict, k: int) -> list:
+    """Side view of ``parts`` at pose ``k`` of their transforms ``T`` (name -> (K, 3, 3));
+    returns the patches added (one per path of :func:`part_paths`)."""
+    colors = [np.asarray(p.color, float) / 255.0
+              for p in parts for _ in (p.prisms[:1] if len(p.prisms) > 3 else p.prisms)]
+    # add_artist, not add_patch: the caller fixes the limits, and add_patch's
+    # data-limit update costs more than the drawing
+    return [ax.add_artist(PathPatch(path, facecolor=rgba, edgecolor="k", linewidth=0.3,
+                                    alpha=0.85))
+            for path, rgba in zip(part_paths(parts, T, k), colors)]
 
 
 def frame_size(lo, hi) -> tuple[float, float]:
@@ -62,9 +70,9 @@ def side_view_frames(parts, T: dict, titles, soil_y: float | None = None) -> lis
     line ``soil_y`` with a band of soil below it when given), FRAME_WIDTH pixels wide,
     the machine filling it; axes in mm.
 
-    The axes (limits, labels, ticks, soil) are set up once and only the patches and the
-    title change between frames (clearing the axes rebuilt its ticks every frame, most
-    of a frame's cost; the pixels are the same)."""
+    The axes (limits, labels, ticks, soil) and the parts' patches are set up once and only
+    the patches' paths and the title change between frames (clearing the axes rebuilt its
+    ticks every frame, most of a frame's cost; the pixels are the same)."""
     allp = np.concatenate([apply(T[p.name], ring).reshape(-1, 2)
                            for p in parts for pr in p.prisms for ring in pr.profile.rings])
     lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -90,10 +98,12 @@ def side_view_frames(parts, T: dict, titles, soil_y: float | None = None) -> lis
     frames: list[np.ndarray] = []
     patches: list = []
     for k, title in enumerate(titles):
-        for patch in patches:
-            patch.remove()
         ax.set_title(title, fontsize=10)
-        patches = draw_parts(ax, parts, T, k)
+        if not patches:
+            patches = draw_parts(ax, parts, T, k)
+        else:                    # the same patches, moved: making them was a third of a frame
+            for patch, path in zip(patches, part_paths(parts, T, k)):
+                patch.set_path(path)
         frames.append(rgba_frame(fig))
     return frames
 
