@@ -238,12 +238,14 @@ def points_inside(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
     The region is the even-odd union of its closed rings (edges in any order and
     orientation: holes are edges too).  Points exactly on an edge may go either way.
     """
-    a, b = edges[None, :, 0], edges[None, :, 1]
-    px, py = points[:, None, 0], points[:, None, 1]
-    straddle = (a[..., 1] > py) != (b[..., 1] > py)
+    a, b = edges[:, 0], edges[:, 1]
+    # the crossing's x only for the (point, edge) pairs that straddle the point's height
+    # (a few edges of each ring): the same arithmetic per pair as over every pair
+    k, s = np.nonzero((a[None, :, 1] > points[:, None, 1]) != (b[None, :, 1] > points[:, None, 1]))
+    a, b = a[s], b[s]
     with np.errstate(divide="ignore", invalid="ignore"):
-        x = a[..., 0] + (py - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
-    return (np.count_nonzero(straddle & (px < x), axis=1) % 2) == 1
+        x = a[:, 0] + (points[k, 1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return (np.bincount(k[points[k, 0] < x], minlength=len(points)) % 2) == 1
 
 
 def ring_edges(ring: np.ndarray) -> np.ndarray:

@@ -170,6 +170,30 @@ def test_kernels_broadcast_over_leading_axes():
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 2 ** 31 - 1))
+def test_points_inside_equals_the_every_pair_crossing_count(seed):
+    """The crossings counted only where an edge straddles the point's height give the
+    answer of the count over every (point, edge) pair, point for point: a ring of 60
+    vertices on a 0.5 grid (horizontal edges, points level with vertices and on edges)
+    and a hole, points on the same grid and off it."""
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, 60))
+    ring = np.round(np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(4, 10, (60, 1)) * 2) / 2
+    hole = np.round(np.c_[np.cos(ang[::6]), np.sin(ang[::6])] * 4) / 2
+    edges = np.concatenate([planar.ring_edges(ring), planar.ring_edges(hole[::-1])])
+    pts = np.concatenate([np.round(rng.uniform(-11, 11, (200, 2)) * 2) / 2,
+                          rng.uniform(-11, 11, (200, 2)), ring[:20], 0.5 * (ring[:20] + ring[1:21])])
+    a, b = edges[None, :, 0], edges[None, :, 1]
+    px, py = pts[:, None, 0], pts[:, None, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = a[..., 0] + (py - a[..., 1]) * (b[..., 0] - a[..., 0]) / (b[..., 1] - a[..., 1])
+    ref = (np.count_nonzero(((a[..., 1] > py) != (b[..., 1] > py)) & (px < x), axis=1) % 2) == 1
+    got = planar.points_inside(pts, edges)
+    assert got.dtype == bool and 0 < got.sum() < len(pts)
+    np.testing.assert_array_equal(got, ref)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1))
 def test_batched_vertex_edge_kernel_equals_point_segment(seed):
     rng = np.random.default_rng(seed)
     T, V, E = 3, 5, 4
