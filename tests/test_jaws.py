@@ -305,6 +305,42 @@ def _closest_on_triangles(p, tri):
     return np.sqrt(((q - p) ** 2).sum(-1)).min(axis=1)
 
 
+def _nearest_on_triangles(p, tri, chunk=128, cell=5.0):
+    """:func:`_closest_on_triangles`, the same numbers, with the triangles that cannot be
+    nearest left out.  Each point's distance to the triangle of the nearest centroid
+    bounds its distance to the nearest triangle; the points go in chunks of neighbours
+    (sorted by ``cell`` mm cubes), and a chunk is measured against only the triangles whose
+    bounding box comes within ``U`` of the chunk's, ``U`` the chunk's largest bound: a
+    triangle farther than ``U`` from the whole chunk is nearer to none of its points than
+    the bound, so the minimum is the brute force's (test below: equal on random points)."""
+    from scipy.spatial import cKDTree
+    p, tri = np.asarray(p, float), np.asarray(tri, float)
+    _, j = cKDTree(tri.mean(axis=1)).query(p)
+    bound = np.empty(len(p))
+    for t in np.unique(j):
+        bound[j == t] = _closest_on_triangles(p[j == t], tri[t:t + 1])
+    order = np.lexsort(np.floor(p / cell).T[::-1])
+    tlo, thi = tri.min(axis=1), tri.max(axis=1)
+    out = np.empty(len(p))
+    for k in range(0, len(p), chunk):
+        idx = order[k:k + chunk]
+        q = p[idx]
+        lo, hi, U = q.min(axis=0), q.max(axis=0), bound[idx].max()
+        gap = np.maximum(np.maximum(tlo - hi, lo - thi), 0.0)        # box to box, per axis
+        near = np.sqrt((gap ** 2).sum(axis=1)) <= U + 1e-9            # (more is only slower)
+        out[idx] = _closest_on_triangles(q, tri[near])
+    return out
+
+
+def test_nearest_on_triangles_is_the_brute_force():
+    rng = np.random.default_rng(5)
+    centres = rng.uniform(-50, 50, (300, 1, 3))
+    tri = centres + rng.normal(0, 4, (300, 3, 3))
+    p = rng.uniform(-60, 60, (2000, 3))
+    p = p[np.lexsort(np.round(p[:, :2] / 10).T)]          # neighbours in chunks, as a grid
+    assert np.array_equal(_nearest_on_triangles(p, tri, chunk=64), _closest_on_triangles(p, tri))
+
+
 def test_closest_on_triangles_against_hand_values():
     tri = np.array([[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]]])
     p = np.array([[0.5, 0.5, 3.0],      # over the face: its height
@@ -372,7 +408,9 @@ def _stl_tip(mesh):
 
 
 def _in_sheet(ring, holes, pts, tol):
-    """Points inside the outline and outside the holes, or within ``tol`` of a boundary."""
+    """Points inside the outline and outside the holes, or within ``tol`` of a boundary;
+    and each point's distance to the boundary, measured only where it decides (the points
+    not inside; nan for the others)."""
     from matplotlib.path import Path as MPath
     inside = MPath(ring).contains_points(pts)
     for h in holes:
@@ -381,8 +419,10 @@ def _in_sheet(ring, holes, pts, tol):
     s = np.concatenate(segs)
     s = s[np.hypot(*(s[:, 1] - s[:, 0]).T) > 0]           # a ring's repeated closing point
     a, b = s[None, :, 0], s[None, :, 1]
-    f = np.clip((((pts[:, None] - a) * (b - a)).sum(-1)) / ((b - a) ** 2).sum(-1), 0.0, 1.0)
-    near = np.sqrt(((a + f[..., None] * (b - a) - pts[:, None]) ** 2).sum(-1)).min(axis=1)
+    out = pts[~inside][:, None]
+    f = np.clip((((out - a) * (b - a)).sum(-1)) / ((b - a) ** 2).sum(-1), 0.0, 1.0)
+    near = np.full(len(pts), np.nan)
+    near[~inside] = np.sqrt(((a + f[..., None] * (b - a) - out) ** 2).sum(-1)).min(axis=1)
     return inside | (near <= tol), near
 
 
@@ -411,7 +451,7 @@ def test_jaw_flat_pattern_folded_by_hand_is_the_bent_stl(part_files):
     assert len(pts) > 1500
     tri = np.asarray(mesh.triangles, float)
     tip = ring[:, 0].min()                    # the tip end, ground off the inside
-    worst = max(float(_closest_on_triangles(fold.at(p[:, 0], p[:, 1], w), tri).max())
+    worst = max(float(_nearest_on_triangles(fold.at(p[:, 0], p[:, 1], w), tri).max())
                 for w, p in ((0.0, pts), (t, pts[pts[:, 0] >= tip + off])))
     assert worst <= 0.05, worst
     # the converse: the STL's vertices unfolded onto the flat's sheet
