@@ -3,9 +3,15 @@ import os
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parent.parent / "README.md"
 
 
+# a whole cheap build, about 23 s CPU: the default tier builds the same config (90 poses,
+# no GIFs) from the command line in test_build_twice and the API's default in the session's
+# seed package (tests/conftest.py); CI runs this one in the slow tier
+@pytest.mark.slow
 def test_readme_python_example_runs(tmp_path, capsys):
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     assert blocks, "README has no python example"
@@ -22,6 +28,27 @@ def test_readme_python_example_runs(tmp_path, capsys):
     printed = capsys.readouterr().out.splitlines()
     assert printed[0] == f"False {len(result.files)}"
     assert printed[1].startswith("parts/") and ".dxf" in printed[1]
+
+
+def test_readme_python_example_names_what_exists():
+    """The default tier's share of the example above: it compiles, and every name it imports
+    is there, with build()'s keywords."""
+    import ast
+    import importlib
+    import inspect
+    (block, *_) = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    tree = ast.parse(compile(block, "README.md", "exec", ast.PyCF_ONLY_AST))
+    imports = [n for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    assert imports
+    for node in imports:
+        module = importlib.import_module(node.module)
+        for alias in node.names:
+            assert hasattr(module, alias.name), (node.module, alias.name)
+    from export.build import build
+    params = inspect.signature(build).parameters
+    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
+             and isinstance(n.func, ast.Name) and n.func.id == "build"]
+    assert calls and all(k.arg in params for c in calls for k in c.keywords)
 
 
 def test_readme_gives_the_two_setup_commands():

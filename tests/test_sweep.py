@@ -81,6 +81,9 @@ def test_bad_sweep_files_name_the_key(tmp_path, body, key):
     assert e.value.key == key
 
 
+# two local clusters and eight cases, about 30 s CPU; the default tier's sweep is the resumed
+# one below (cases run on a local cluster, their files, resume and rerun)
+@pytest.mark.slow
 def test_two_workers_give_the_same_bytes_as_one(tmp_path, monkeypatch):
     import export.sweep.cluster as S
     real, seen = S._client, []
