@@ -240,7 +240,9 @@ def test_beak_reaching_back_into_the_housing_is_caught(tmp_path, capsys):
     # the beak's back face 21 mm above the housing's back (the arm at 46.3: 25.3 mm back)
     cfg = _variant(tmp_path, "bad", **{"beak_z_offset = 0.0": "beak_z_offset = -25.3",
                                        "gear_mesh = true": "gear_mesh = false"})
-    rc = main(["check", str(cfg), "--json", "--mechanism", "planter"])
+    # 2 deg poses: the same 33 colliding pairs, this range to 0.004 deg (110.797 to -173.828,
+    # refined) and the same 1045.4 mm^3 as 720 poses (about 5 s less CPU)
+    rc = main(["check", str(cfg), "--json", "--mechanism", "planter", "--poses", "180"])
     out = json.loads(capsys.readouterr().out)
     assert rc == 1 and out["clean"] is False
     hits = {(c["a"], c["b"]): c for c in out["collisions"]}
@@ -285,7 +287,9 @@ def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
         "gear_mesh = true", "gear_mesh = false")
     ok = tmp_path / "gap05.toml"
     ok.write_text(text)
-    rc = main(["check", str(ok), "--json", "--mechanism", "planter"])
+    # 2 deg poses, refined: 0.5005 mm at 160.94 deg (720 poses: 0.5000 at 160.93), and the
+    # wider arm's overlap 159.21 to 163.59 deg either way (about 5 s less CPU)
+    rc = main(["check", str(ok), "--json", "--mechanism", "planter", "--poses", "180"])
     out = json.loads(capsys.readouterr().out)
     pair = next(p for p in out["pairs"] if (p["a"], p["b"]) == ("planter.arm2", "planter.jaw_right1"))
     assert rc == 0 and out["clean"]
@@ -295,7 +299,7 @@ def test_half_millimetre_gap_is_not_flagged_and_overlap_is(tmp_path, capsys):
     # 1 mm wider on each side: the arm now sweeps through the other beak
     bad = tmp_path / "gap-05.toml"
     bad.write_text(text.replace(f"arm_width = {w:.6f}", f"arm_width = {w + 2.0:.6f}"))
-    rc = main(["check", str(bad), "--json", "--mechanism", "planter"])
+    rc = main(["check", str(bad), "--json", "--mechanism", "planter", "--poses", "180"])
     out = json.loads(capsys.readouterr().out)
     hits = {(c["a"], c["b"]) for c in out["collisions"]}
     assert rc == 1 and ("planter.arm2", "planter.jaw_right1") in hits
