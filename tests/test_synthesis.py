@@ -175,7 +175,10 @@ def test_default_run_writes_plots(default_run):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
 
 
-SMALL = ["--pop", "40", "--gens", "8", "--quiet"]
+# the smallest run that still makes a front of several designs (16 of 16, 3 generations as
+# the sweep's cases): same seed, same bytes does not depend on the run's size (about 1 s
+# CPU less per run than pop 40 for 8 generations)
+SMALL = ["--pop", "16", "--gens", "3", "--quiet"]
 
 
 def test_same_seed_same_bytes(tmp_path, planter_example_path):
