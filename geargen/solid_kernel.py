@@ -211,6 +211,15 @@ def _welded(verts: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return verts[kept], np.searchsorted(kept, one).astype(np.int64)
 
 
+def solid_of_mesh(verts: ArrayLike, faces: ArrayLike) -> Solid:
+    """The solid a closed triangle mesh bounds (vertices (N, 3) mm, faces (M, 3) indices,
+    outward wound): a file's mesh read back, for booleans on what the file holds."""
+    m3d = _engine()
+    mesh = m3d.Mesh(vert_properties=np.asarray(verts, dtype=np.float32),
+                    tri_verts=np.asarray(faces, dtype=np.uint32))
+    return m3d.Manifold(mesh)
+
+
 def volume(solid: Solid) -> float:
     """Volume (mm^3)."""
     return float(solid.volume())

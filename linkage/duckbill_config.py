@@ -27,9 +27,13 @@ class DriveSpec:
     link_length: float = 16.0      # Ll: yoke link pin to jaw horn pin
     yoke_offset: float = 10.0      # c: rod pin above the link pins on the yoke (beak axis)
     transmission_limit: float = 40.0   # deg, smallest transmission angle allowed
-    bar_width: float = 10.0        # rod, links and horns: flat bar width ...
+    bar_width: float = 8.0         # rod, links and horns: flat bar width (the 4 mm pins' eyes) ...
     bar_thickness: float = 4.0     # ... and thickness (mass and parts)
     density: float = 7850.0        # kg/m^3, steel bar (the drive's links' masses)
+    #: the drive's pins (ISO 2338 m6), mm: the follower horn sits jaw_ratio x jaw_horn from
+    #: the Ø pin_diameter pivot, and a 6 mm horn pin would leave 0.98 mm of lever between
+    #: the holes on the seed (4 mm: 1.98 mm)
+    pin_diameter: float = 4.0
 
 
 @dataclass(frozen=True)
@@ -164,7 +168,8 @@ def drive_spec_from_table(t: Table) -> DriveSpec:
                                     unit="deg"),
         bar_width=t.number("bar_width", D.bar_width, lo=3.0, hi=40.0, unit="mm"),
         bar_thickness=t.number("bar_thickness", D.bar_thickness, lo=1.0, hi=20.0, unit="mm"),
-        density=t.number("density", D.density, lo=500.0, hi=20000.0, unit="kg/m^3"))
+        density=t.number("density", D.density, lo=500.0, hi=20000.0, unit="kg/m^3"),
+        pin_diameter=t.number("pin_diameter", D.pin_diameter, lo=4.0, hi=12.0, unit="mm"))
     t.done()
     return spec
 

@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from geargen.planar import perp, rotate
-from linkage.planar_dynamics import MM, PlanarMotion, moving_in
+from linkage.planar_dynamics import MM, PlanarMotion
+from linkage.duckbill_poses import body_poses, drive_poses, motion_on_arm, relative_poses
 from linkage.planter_motions import carrier_rate, planter_motions
 from linkage.machine import GRAVITY
 from linkage.soil import jaw_face_pressure
@@ -27,27 +28,6 @@ if TYPE_CHECKING:
 
 
 # ------------------------------------------------------------------- bodies moving on the arm
-@dataclass(frozen=True)
-class RelPose:
-    """A body's frame on the arm (mm, rad) and its first two derivatives in alpha."""
-    theta: np.ndarray
-    theta1: np.ndarray
-    theta2: np.ndarray
-    r: np.ndarray          # (K, 2)
-    r1: np.ndarray
-    r2: np.ndarray
-
-
-def _angle(w, w1, w2):
-    """Direction angle of w (..., 2) and its derivatives."""
-    n2 = np.einsum("...i,...i->...", w, w)
-    c1 = w[..., 0] * w1[..., 1] - w[..., 1] * w1[..., 0]
-    c2 = w[..., 0] * w2[..., 1] - w[..., 1] * w2[..., 0]
-    d1 = c1 / n2
-    d2 = c2 / n2 - 2.0 * c1 * np.einsum("...i,...i->...", w, w1) / n2 ** 2
-    return np.arctan2(w[..., 1], w[..., 0]), d1, d2
-
-
 def drive_masses(duck: DuckbillDesign) -> dict:
     """Analytic mass properties (kg, mm, kg m^2 about the centroid) of the drive's bars:
     ``name -> (mass, centroid in the body frame (mm), inertia)``.  Flat bars of the drive's
@@ -67,67 +47,6 @@ def drive_masses(duck: DuckbillDesign) -> dict:
            "link_left": bar(dv.link), "link_right": bar(dv.link),
            "jaw_horn_left": bar(dv.r2), "jaw_horn_right": bar(dv.r2)}
     return out
-
-
-def relative_poses(duck: DuckbillDesign, alpha: ArrayLike) -> dict:
-    """Every duckbill body's frame on the arm against the lever angle ``alpha`` (K,):
-    the follower, roller and jaws as :func:`export.parts.duckbill.duckbill_transforms` poses
-    them, and the drive's horn, rod, yoke, links and jaw horns."""
-    dv = duck.drive
-    alpha = np.asarray(alpha, float)
-    K = alpha.size
-    zero, one = np.zeros(K), np.ones(K)
-    z2 = np.zeros((K, 2))
-    P = np.tile(np.asarray(duck.cam.pivot, float), (K, 1))
-    u = np.stack([np.cos(alpha), np.sin(alpha)], axis=-1)
-    lev = duck.cam.lever
-    out = {"follower": RelPose(alpha, one, zero, P, z2, z2),
-           "roller": RelPose(alpha, one, zero, P + lev * u, lev * perp(u), -lev * u)}
-    out["roller_axle"] = out["roller"]                  # held in the lever, on the roller's axis
-    A, A1, A2 = dv.horn_pin(alpha)
-    out["follower_horn"] = RelPose(alpha + dv.horn_offset, one, zero, P, z2, z2)
-    y, y1, y2 = dv.yoke(alpha)
-    ey = dv.ey
-    S, S1, S2 = dv.rod_pin(y), y1[:, None] * ey, y2[:, None] * ey
-    th, t1, t2 = _angle(S - A, S1 - A1, S2 - A2)
-    out["rod"] = RelPose(th, t1, t2, A, A1, A2)
-    rot = dv.beak_rot
-    T = np.asarray(dv.tip, float)
-
-    def arm(p):           # beak-frame point / vector -> arm frame
-        return rotate(p, np.full(K, rot))
-    out["yoke"] = RelPose(np.full(K, rot), zero, zero, S, S1, S2)
-    delta, dy1, dy2 = dv.jaw_of_yoke(y)
-    d1 = dy1 * y1
-    d2 = dy2 * y1 ** 2 + dy1 * y2
-    Hp, Hd, Hdd = dv.jaw_horn_pin(delta)
-    H1, H2 = Hd * d1[:, None], Hdd * (d1 ** 2)[:, None] + Hd * d2[:, None]
-    Y = dv.link_pin(y)
-    Y1 = np.stack([zero, y1], axis=-1)
-    Y2 = np.stack([zero, y2], axis=-1)
-    h = np.asarray(duck.jaws.hinge, float)
-    for side, sg in (("left", 1.0), ("right", -1.0)):
-        m = np.array([sg, 1.0])                     # the right side mirrors x
-        lt, l1, l2 = _angle((Hp - Y) * m, (H1 - Y1) * m, (H2 - Y2) * m)
-        out[f"link_{side}"] = RelPose(lt + rot, l1, l2, T + arm(Y * m), arm(Y1 * m), arm(Y2 * m))
-        ht = dv.phi0 + delta if sg > 0 else math.pi - dv.phi0 - delta
-        out[f"jaw_horn_{side}"] = RelPose(ht + rot, sg * d1, sg * d2,
-                                          np.tile(T + arm(h[None] * m)[0], (K, 1)), z2, z2)
-        # the jaw: beak frame turned by sg delta about its hinge (duckbill_transforms)
-        hs = h * m
-        Rh = rotate(hs, sg * delta)
-        q, q1 = hs - Rh, -(sg * d1)[:, None] * perp(Rh)
-        q2 = -(sg * d2)[:, None] * perp(Rh) + ((sg * d1) ** 2)[:, None] * Rh
-        out[f"jaw_{side}"] = RelPose(rot + sg * delta, sg * d1, sg * d2, T + arm(q), arm(q1),
-                                     arm(q2))
-    return out
-
-
-def _motion(arm: PlanarMotion, rp: RelPose, a1, a2, speed) -> PlanarMotion:
-    """Absolute motion of a body on the arm; a1, a2: d alpha/dPhi, d2 alpha/dPhi2."""
-    return moving_in(arm, rp.theta, rp.theta1 * a1, rp.theta2 * a1 ** 2 + rp.theta1 * a2,
-                      rp.r * MM, rp.r1 * MM * a1[:, None],
-                      (rp.r2 * (a1 ** 2)[:, None] + rp.r1 * a2[:, None]) * MM, speed)
 
 
 # ------------------------------------------------------------------------------ the forces
@@ -243,7 +162,8 @@ def duckbill_forces(duck: DuckbillDesign, design: PlanterDesign, case: PlanterCa
     """Generalised forces on branch ``k``'s follower over carrier turns ``Phi`` (design speed).
 
     ``inertia``: body name -> BodyInertia (the follower, roller and jaws of branch k from the
-    solids); the drive's bars from :func:`drive_masses`.  ``soil``: the ``[soil]`` model the
+    solids, and the drive's rod, yoke, links and pins when the model has them as parts);
+    without the drive's parts its bars from :func:`drive_masses`.  ``soil``: the ``[soil]`` model the
     beak works in (default the tilled sandy loam preset, as :func:`linkage.planter_loads.planter_loads`).
     """
     soil = soil if soil is not None else soil_preset("tilled sandy loam")
@@ -261,16 +181,27 @@ def duckbill_forces(duck: DuckbillDesign, design: PlanterDesign, case: PlanterCa
         b = inertia.get(f"{name}{k}")
         if b is not None:
             bodies[name] = (b.mass, tuple(b.centroid), b.inertia)
-    bodies.update(drive_masses(duck))
+    # the drive's parts from their solids where the model has them (the horns are then lobes
+    # of the lever and the jaws), else its bars' analytic masses
+    solids = [n for n in drive_poses(duck, alpha[:1]) if f"{n}{k}" in inertia]
+    if solids:
+        rp = body_poses(duck, alpha)
+        for name in solids:
+            b = inertia[f"{name}{k}"]
+            bodies[name] = (b.mass, tuple(b.centroid), b.inertia)
+    else:
+        bodies.update(drive_masses(duck))
     q_in = np.zeros(Phi.size)
     q_g = np.zeros(Phi.size)
     q_side_in = np.zeros(Phi.size)
     motions, partials = {}, {}
+    # what the rod drives: the yoke and everything it carries, the links, the jaws
     jaw_side = ("yoke", "link_left", "link_right", "jaw_left", "jaw_right", "jaw_horn_left",
-                "jaw_horn_right")
+                "jaw_horn_right", "rod_pin", "link_pin_left", "link_pin_right", "guide_stud_left",
+                "guide_stud_right", "jaw_horn_pin_left", "jaw_horn_pin_right")
     for name, (m, g, I) in bodies.items():
         pose = rp[name]
-        motion = _motion(arm, pose, a1, a2, speed)
+        motion = motion_on_arm(arm, pose, a1, a2, speed)
         motions[name] = motion
         _, _, acc = motion.point(g)
         rel = rotate(np.asarray(g, float), pose.theta)
@@ -282,6 +213,10 @@ def duckbill_forces(duck: DuckbillDesign, design: PlanterDesign, case: PlanterCa
         q_g += qg
         if name in jaw_side:
             q_side_in += qi + qg
+    # the drive's joints' frames, for the pin forces, also where their mass is in a solid
+    for name in ("follower_horn", "jaw_horn_left", "jaw_horn_right", "link_left", "link_right"):
+        if name not in motions:
+            motions[name] = motion_on_arm(arm, rp[name], a1, a2, speed)
     # soil on the jaws: the face moves into the soil while the jaws open (alpha falling)
     on_jaws = jaw_soil(duck, case, arm, rp, a1 * speed, soil, width_mm)
     q_soil = np.zeros(Phi.size)

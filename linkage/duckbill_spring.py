@@ -264,11 +264,15 @@ class DuckbillSpringResult:
     pin_forces: dict                 # joint -> (K,) N
     pin_diameter: float
     pin_shear_limit: float           # MPa, yield / sqrt(3) of the pin material
+    drive_pin_diameter: float = 0.0  # the drive's pins (push rod, links); 0: pin_diameter
 
     @property
     def pin_shear(self) -> dict:
-        area = math.pi * self.pin_diameter ** 2 / 4.0
-        return {k: float(np.max(v)) / (2.0 * area) for k, v in self.pin_forces.items()}
+        def area(joint):
+            d = self.drive_pin_diameter if joint in DRIVE_JOINTS and self.drive_pin_diameter \
+                else self.pin_diameter
+            return math.pi * d ** 2 / 4.0
+        return {k: float(np.max(v)) / (2.0 * area(k)) for k, v in self.pin_forces.items()}
 
     @property
     def checks(self) -> tuple[Verdict, ...]:
@@ -306,6 +310,11 @@ class DuckbillSpringResult:
         return all(v.passed for v in self.checks)
 
 
+#: The joints of :func:`pin_forces` that are the drive's pins (``[planter.duckbill.drive]
+#: pin_diameter``); the others are the duckbill's (``pin_diameter``).
+DRIVE_JOINTS = ("push rod pins", "link pins")
+
+
 def pin_forces(f: DuckbillForces, contact: np.ndarray, gravity: float = GRAVITY
                ) -> dict[str, np.ndarray]:
     """Force (N, magnitudes over the cycle) at each pin joint of the duckbill."""
@@ -314,7 +323,7 @@ def pin_forces(f: DuckbillForces, contact: np.ndarray, gravity: float = GRAVITY
     rod = -f.q_jaw_side / f.rod_gain                  # N, compression positive
     out["push rod pins"] = np.abs(rod)
     net = np.zeros_like(f.normal)
-    for name in ("follower", "roller", "follower_horn"):
+    for name in ("follower", "roller", "follower_horn", "horn_pin"):
         if name in f.inertia:
             m, c, _ = f.inertia[name]
             net += m * (f.motions[name].point(c)[2] - g)
@@ -336,7 +345,10 @@ def pin_forces(f: DuckbillForces, contact: np.ndarray, gravity: float = GRAVITY
             net += m * (a - g)
         F, P = f.soil_forces[f"jaw_{side}"]
         Q += cross2(P - hinge, F)
-        Hp = horn.point((f.inertia[f"jaw_horn_{side}"][1][0] * 2.0, 0.0))[0]
+        # the horn pin: the drive's part where the model has it, else the bar's end
+        pin = f.motions.get(f"jaw_horn_pin_{side}")
+        Hp = pin.origin if pin is not None else \
+            horn.point((f.inertia[f"jaw_horn_{side}"][1][0] * 2.0, 0.0))[0]
         lhat = link.origin - Hp
         lhat /= np.linalg.norm(lhat, axis=1)[:, None]
         FL = -Q / np.einsum("ij,ij->i", lhat, perp(Hp - hinge))
@@ -379,7 +391,8 @@ def analyse_duckbill_spring(duck: DuckbillDesign, design: PlanterDesign, case: P
         hertz_limit=float(cam_m.sigma_Hlim if cam_m.sigma_Hlim is not None
                           else 2.0 * cam_m.yield_strength),
         cam_material=cam_m.name, pin_forces=pin_forces(f, contact),
-        pin_diameter=duck.spec.pin_diameter, pin_shear_limit=pin_m.yield_strength / math.sqrt(3.0))
+        pin_diameter=duck.spec.pin_diameter, pin_shear_limit=pin_m.yield_strength / math.sqrt(3.0),
+        drive_pin_diameter=duck.spec.drive.pin_diameter)
 
 
 def law_gamma_of(duck: DuckbillDesign, design: PlanterDesign, Phi: ArrayLike) -> np.ndarray:

@@ -105,7 +105,10 @@ class PlanterLoads:
 PLANET_GROUP = ("planet{k}", "planet{k}_shaft", "arm{k}", "beak{k}", "follower{k}", "roller{k}",
                 "jaw_left{k}", "jaw_right{k}", "roller_axle{k}", "pivot_pin{k}", "return_spring{k}",
                 "fixing_plate_back{k}", "fixing_plate_front{k}", "hinge_pin_left_back{k}",
-                "hinge_pin_right_back{k}", "hinge_pin_left_front{k}", "hinge_pin_right_front{k}")
+                "hinge_pin_right_back{k}", "hinge_pin_left_front{k}", "hinge_pin_right_front{k}",
+                "push_rod{k}", "yoke{k}", "link_left{k}", "link_right{k}", "horn_pin{k}",
+                "rod_pin{k}", "link_pin_left{k}", "link_pin_right{k}", "guide_stud_left{k}",
+                "guide_stud_right{k}", "jaw_horn_pin_left{k}", "jaw_horn_pin_right{k}")
 IDLER_GROUP = ("idler{k}", "idler{k}_shaft")
 
 

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from geargen.planar import perp, rotate
+from linkage.duckbill_poses import drive_poses, motion_on_arm
 from linkage.planar_dynamics import MM, PlanarMotion, moving_in
 from linkage.planter import DesignBatch, hinge_A0
 from linkage.planter_case import PlanterCase, PlanterDesign, sense_sign
@@ -93,6 +94,9 @@ def _duckbill_motions(duck, design, case, arm: PlanarMotion, housing: PlanarMoti
         r = np.array([design.L2 * MM, 0.0]) + rotate(q, beak_rot)
         out[f"{name}{k}"] = moving_in(arm, beak_rot + s * d0, s * d1, s * d2, r,
                                               rotate(q1, beak_rot), rotate(q2, beak_rot), speed)
+    # the drive's rod, yoke, links and pins
+    for name, pose in drive_poses(duck, a).items():
+        out[f"{name}{k}"] = motion_on_arm(arm, pose, al1, al2, speed)
     return out
 
 

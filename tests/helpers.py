@@ -96,3 +96,17 @@ def fast_config(tmp_path, handover=True, gears=True, **machine):
     cfg = tmp_path / "fast.toml"
     cfg.write_text(text)
     return cfg
+
+
+def duckbill_layers_for_files(d):
+    """The duckbill's z layers as the planter lays them, with an arm and a beak in front of
+    the lever (the pins' and the drive's lengths reach them): for tests that write the
+    duckbill's part files without a whole planter."""
+    from export.parts.drive import drive_layers
+    from export.parts.duckbill import PLATE_THICKNESS, duckbill_layers
+    z = duckbill_layers(0.0, d.spec)
+    arm0 = z["lever"][1] + 9.0                  # room for the back fixing plate and the yoke
+    z["arm1"] = (arm0, arm0 + 8.0)
+    z["beak1"] = z["beak2"] = (arm0, arm0 + 45.0)
+    z.update(drive_layers(z, PLATE_THICKNESS, d.spec.drive.bar_thickness))
+    return z

@@ -120,9 +120,10 @@ def test_assembly_files(tmp_path, capsys):
     glb = tmp_path / "seed.glb"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(glb)]) == 0
     scene = trimesh.load(str(glb))
-    # planter parts (beaks: cam, roller, lever, return spring, 2 jaws, 2 plates, 6 pins each),
-    # picker parts (with the six joint pins), seedling and tray
-    assert len(scene.geometry) == 42 + 14 + 2
+    # planter parts (beaks: cam, roller, lever, return spring, 2 jaws, 2 plates, 6 pins each,
+    # and the drive: rod, yoke, 2 links, 8 pins), picker parts (with the six joint pins),
+    # seedling and tray
+    assert len(scene.geometry) == 66 + 14 + 2
     assert {"planter.return_spring1", "planter.return_spring2"} <= set(scene.geometry)
     stl = tmp_path / "seed.stl"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(stl)]) == 0
@@ -130,10 +131,10 @@ def test_assembly_files(tmp_path, capsys):
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     three = tmp_path / "seed.3mf"
     assert main(["assemble", str(SEED), "--angle", "30", "-o", str(three)]) == 0
-    assert ": 3MF, 58 parts" in capsys.readouterr().out
+    assert ": 3MF, 82 parts" in capsys.readouterr().out
     import zipfile
     model = zipfile.ZipFile(three).read("3D/3dmodel.model").decode()
-    assert model.count("<object ") == 42 + 14 + 2 and 'unit="millimeter"' in model
+    assert model.count("<object ") == 66 + 14 + 2 and 'unit="millimeter"' in model
     # same pose, same bytes
     again = tmp_path / "again.glb"
     main(["assemble", str(SEED), "--angle", "30", "-o", str(again)])

@@ -232,11 +232,12 @@ def test_summary_has_the_machine_loads_and_strength(package):
               "machine/handover.gif"):
         assert (out / f).is_file()
     ho = s["handover"]
-    # every planter part (14 + the duckbill's 14 instances per beak: cam, roller, lever, two
-    # jaws, two fixing plates, four stub hinge pins, pivot pin, roller axle, return spring) against every
+    # every planter part (14 + the duckbill's 26 instances per beak: cam, roller, lever, two
+    # jaws, two fixing plates, four stub hinge pins, pivot pin, roller axle, return spring,
+    # and the drive's rod, yoke, two links and eight pins) against every
     # picker part (8 and the 6 joint pins A-F), and the distributor's 10 (turntable, cups,
     # floor, frame, 6 funnels) against both
-    planter, picker = 14 + 2 * 14, 8 + 6
+    planter, picker = 14 + 2 * 26, 8 + 6
     assert ho["check"]["clean"] is True
     assert ho["check"]["pairs"] == planter * picker + 10 * (planter + picker)
     # check/check.json lists that sweep ("machine") and the distributor's parts against each

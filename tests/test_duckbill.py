@@ -428,13 +428,13 @@ def test_analyze_exit_1_for_a_cam_over_the_pressure_limit(capsys, tmp_path, plan
 @pytest.fixture(scope="module")
 def part_files(seed, tmp_path_factory):
     from export.parts.config import PlanterParts
-    from export.parts.duckbill import duckbill_layers, duckbill_parts
+    from export.parts.duckbill import duckbill_parts
+    from tests.helpers import duckbill_layers_for_files
     from export.pipeline.parts import write_duckbill_parts
     _, d = seed
     folder = tmp_path_factory.mktemp("duckbill_parts")
     material = PlanterParts().material
-    z = duckbill_layers(0.0, d.spec)
-    z["arm1"] = (z["lever"][1] + 1.0, z["lever"][1] + 9.0)      # the pins' lengths reach an arm
+    z = duckbill_layers_for_files(d)
     shapes = duckbill_parts(d, 14.0, 45.0, material, z)
     return d, folder, write_duckbill_parts(shapes, d, folder, 45.0)
 
@@ -554,12 +554,18 @@ def test_build_exit_2_and_nothing_written_for_a_malformed_timing(tmp_path, capsy
 
 def test_part_files_count_what_one_planter_needs(part_files):
     """Two beaks: a cam, a follower, a roller and two jaws each; four stub hinge pins, two
-    fixing plates, a pivot pin and a roller axle each (the parts' quantity, carried into every file's count)."""
+    fixing plates (front and back), a pivot pin, a roller axle and the drive each (the parts' quantity, carried into every file's count)."""
     _, _, entries = part_files
     counts = {}
     for e in entries:
         counts.setdefault(e["part"], set()).add(e["count"])
     assert counts == {"planter.cam": {2}, "planter.follower": {2}, "planter.roller": {2},
                       "planter.jaw_left": {2}, "planter.jaw_right": {2},
-                      "planter.hinge_pin": {8}, "planter.fixing_plate": {4},
-                      "planter.pivot_pin": {2}, "planter.roller_axle": {2}}
+                      "planter.hinge_pin": {8}, "planter.fixing_plate": {2},
+                      "planter.fixing_plate_back": {2},
+                      "planter.pivot_pin": {2}, "planter.roller_axle": {2},
+                      # the drive (export.parts.drive): a rod, a yoke and two links per beak,
+                      # a horn pin and a rod pin, two link pins, guide studs and jaw horn pins
+                      "planter.push_rod": {2}, "planter.yoke": {2}, "planter.link": {4},
+                      "planter.horn_pin": {2}, "planter.rod_pin": {2}, "planter.link_pin": {4},
+                      "planter.guide_stud": {4}, "planter.jaw_horn_pin": {4}}

@@ -12,7 +12,8 @@ from hypothesis import given, settings, strategies as st
 
 from geargen.errors import ConfigError
 from linkage.duckbill_config import duckbill_spec
-from linkage.duckbill_forces import duckbill_forces, relative_poses
+from linkage.duckbill_forces import duckbill_forces
+from linkage.duckbill_poses import body_poses
 from linkage.duckbill_spring import (WIRE_E, analyse_duckbill_spring, coil_factor, gerber_safety,
                                      hertz_line, spring_margin, spring_of, wire_strength)
 from linkage.duckbill_config import SpringSpec
@@ -89,7 +90,7 @@ def test_carrier_torque_with_cam_reaction_and_spring_matches_newton_euler(plante
     assert L.sense == (1 if sense == "ccw" else -1)
     assert np.abs(rebuild(1.0) - L.sense * L.torque).max() < 1e-9 * peak
     # the spring and the soil on the jaws are in the power balance
-    assert {"spring duckbill1", "soil jaws1", "inertia rod1"} <= set(L.load_powers)
+    assert {"spring duckbill1", "soil jaws1", "inertia push_rod1"} <= set(L.load_powers)
     np.testing.assert_allclose(L.torque * L.carrier_speed, sum(L.load_powers.values()), rtol=1e-12)
     # the spring is conservative: no net work over a turn (rectangle rule on 120 samples)
     assert abs(L.load_powers["spring duckbill1"].mean()) < 1e-4 * np.abs(
@@ -103,7 +104,8 @@ def test_relative_pose_derivatives_by_finite_differences(planter_case):  # noqa:
     duck = model.duckbill
     alpha = duck.cam.alpha_closed - np.linspace(0.0, duck.cam.program.lift, 7)
     h = 1e-5
-    p0, pp, pm = (relative_poses(duck, alpha + d) for d in (0.0, h, -h))
+    # the drive's parts too: a pin's pose is its holder's, offset (duckbill_poses.offset)
+    p0, pp, pm = (body_poses(duck, alpha + d) for d in (0.0, h, -h))
     for name, b in p0.items():
         np.testing.assert_allclose(b.theta1, (pp[name].theta - pm[name].theta) / (2 * h),
                                    rtol=1e-6, atol=1e-9, err_msg=name)
@@ -138,7 +140,7 @@ def test_follower_inertia_force_against_world_frame_finite_differences(planter_c
         eps = (th[2] - 2 * th[1] + th[0]) / dt ** 2
         # virtual displacement: the body's pose on the arm at alpha +- ea, placed by the arm
         arm = f.motions["follower"]                    # any body: the arm's frame is common
-        rp = [relative_poses(duck, f.alpha + s * ea)[name] for s in (-1, 1)]
+        rp = [body_poses(duck, f.alpha + s * ea)[name] for s in (-1, 1)]
         arm_angle = arm.angle - f.alpha                # the follower turns alpha on the arm
         from geargen.planar import rotate
         Gw = [rotate(p.r + rotate(np.asarray(c, float), p.theta), arm_angle) * 1e-3 for p in rp]

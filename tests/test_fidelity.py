@@ -169,9 +169,10 @@ def test_every_dxf_region_is_its_part_profile(package):
     mech = load_mechanisms(_config())
     parts = json.loads((out / "parts" / "parts.json").read_text(encoding="utf-8"))
     dxfs = [e for e in parts["files"] if e["kind"] == "dxf"]
-    # 21 plates of the mechanisms + the duckbill's cam, follower, roller, fixing plate and
-    # the two jaws' flat patterns + the distributor's turntable, floor and frame
-    assert len(dxfs) == len(list((out / "parts").rglob("*.dxf"))) == 30
+    # 21 plates of the mechanisms + the duckbill's cam, follower, roller, two fixing plates
+    # (front, back), the drive's rod, yoke and link and the two jaws' flat patterns + the
+    # distributor's turntable, floor and frame
+    assert len(dxfs) == len(list((out / "parts").rglob("*.dxf"))) == 34
     worst = 0.0
     designs = _part_designs(mech)
     for e in dxfs:
@@ -263,9 +264,10 @@ def test_only_outline_and_holes_are_closed(package):
 def test_every_stl_is_one_watertight_body_and_the_glb_is_in_metres(package):
     out, res = package
     stls = sorted((out / "parts").rglob("*.stl"))
-    assert len(stls) == 51          # 25 of the mechanisms + the picker's 6 joint pins A-F +
-    #                                 the duckbill's 10 shapes (with the pivot pin, roller
-    #                                 axle and return spring) + the distributor's turntable,
+    assert len(stls) == 60          # 25 of the mechanisms + the picker's 6 joint pins A-F +
+    #                                 the duckbill's 11 shapes (with the pivot pin, roller
+    #                                 axle, return spring and back fixing plate) + the
+    #                                 drive's 8 (rod, yoke, link, 5 pins) + the distributor's turntable,
     #                                 floor, cup, frame and 6 funnels
     for path in stls:
         mesh = trimesh.load_mesh(str(path), file_type="stl")

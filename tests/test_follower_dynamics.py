@@ -27,7 +27,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from export.parts.assembly import planter_transforms
-from linkage.duckbill_forces import relative_poses
+from linkage.duckbill_poses import body_poses
 from linkage.planter_motions import carrier_rate
 from linkage.machine import GRAVITY
 from tests.test_duckbill_spring import RPM, spring_result  # noqa: F401  (the seed's spring)
@@ -81,7 +81,7 @@ class Follower:
         # each body's centroid and angle on the arm against alpha: positions only
         a_cam = ac + np.angle(np.exp(1j * (rel - ac)))
         alpha = np.linspace(a_cam.min() - 0.05, a_cam.max() + 0.05, 2001)
-        rp = relative_poses(duck, alpha)
+        rp = body_poses(duck, alpha)
         names = sorted(f.inertia)
         self.m = np.array([f.inertia[n][0] for n in names])
         self.I = np.array([f.inertia[n][2] for n in names])

@@ -131,10 +131,11 @@ def test_seed_checks_clean_and_lists_every_pair(seed_report, seed_mech):
     d = seed_report.as_dict()
     planter = [p for p in d["pairs"] if p["mechanism"] == "planter"]
     picker = [p for p in d["pairs"] if p["mechanism"] == "picker"]
-    # 42 planter parts (14 + per beak: cam, roller, lever, two jaws, two fixing plates, four
-    # stub hinge pins, pivot pin, roller axle, return spring): 861 pairs - 55 joined - 4 in
-    # mesh = 802 (the springs joined to nothing), + 42 against the seedling
-    assert len(planter) == 844
+    # 66 planter parts (14 + per beak: cam, roller, lever, two jaws, two fixing plates, four
+    # stub hinge pins, pivot pin, roller axle, return spring, and the drive's rod, yoke, two
+    # links and eight pins): 2145 pairs - 55 - 2 x 16 (the drive's) joined - 4 in mesh = 2054
+    # (the springs joined to nothing), + 66 against the seedling
+    assert len(planter) == 2120
     names = seed_mech.planter.names
     listed = {(p["a"], p["b"]) for p in planter}
     excluded = {(e["a"], e["b"]) for e in d["excluded"] if e["mechanism"] == "planter"}

@@ -20,7 +20,8 @@ def part_files(tmp_path_factory):
     """The seed duckbill's part files, as the build writes them (45 mm beak depth)."""
     from dataclasses import replace
     from export.parts.config import PlanterParts
-    from export.parts.duckbill import duckbill_layers, duckbill_parts
+    from export.parts.duckbill import duckbill_parts
+    from tests.helpers import duckbill_layers_for_files
     from export.pipeline.parts import write_duckbill_parts
     from geargen.config import load_toml
     from tests.helpers import EXAMPLES
@@ -28,8 +29,7 @@ def part_files(tmp_path_factory):
     cfg = replace(cfg, case=replace(cfg.case, carrier_sense="ccw"))
     d = design_duckbill(DuckbillSpec(), cfg.design, cfg.case)
     folder = tmp_path_factory.mktemp("jaw_parts")
-    z = duckbill_layers(0.0, d.spec)
-    z["arm1"] = (z["lever"][1] + 1.0, z["lever"][1] + 9.0)      # the pins' lengths reach an arm
+    z = duckbill_layers_for_files(d)
     shapes = duckbill_parts(d, 14.0, 45.0, PlanterParts().material, z)
     return d, folder, write_duckbill_parts(shapes, d, folder, 45.0)
 
@@ -40,7 +40,7 @@ def test_jaw_flat_pattern_bend_lines_and_length(part_files):
     import ezdxf
     d, folder, _ = part_files
     back = read_back_flat(folder / "jaw_left_flat.dxf")
-    assert back["outlines"] == 1 and back["holes"] == 2 and len(back["bends"]) == 2
+    assert back["outlines"] == 1 and back["holes"] == 3 and len(back["bends"]) == 2
     doc = ezdxf.readfile(str(folder / "jaw_left_flat.dxf"))
     bend = doc.modelspace().query(f'*[layer=="{BEND_LAYER}"]')
     # open lines (never cut) and, beside each, what the press brake needs
@@ -76,13 +76,15 @@ def test_bent_jaw_volume_equals_its_sheet(part_files):
     t = d.jaws.thickness
     strip = _strip_section(d).area()
     flange = _flange_section(d).area()
+    back = _flange_section(d, horn=True).area()           # with the drive's horn ear
     # the reliefs: t x t of the face's section, relief_depth (R + 2t = 3 mm) at each end;
     # to 1e-7 mm^2: manifold3d 3.0 puts the cut's corners on Clipper2's 1e-8 mm grid
     relieved = strip - _strip_section(d, relieved=True).area()
     assert relieved == pytest.approx(2 * t * t, abs=1e-7) and relief_depth(t) == 3.0 * t
     # flanges overlap the strip in the corners: count that overlap once
     overlap = (_strip_section(d) ^ _flange_section(d)).area()
-    expected = strip * 45.0 - 2 * relief_depth(t) * relieved + 2 * t * (flange - overlap)
+    assert (_strip_section(d) ^ _flange_section(d, horn=True)).area() == pytest.approx(overlap)
+    expected = strip * 45.0 - 2 * relief_depth(t) * relieved + t * (flange + back - 2 * overlap)
     mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"), file_type="stl")
     assert mesh.volume == pytest.approx(expected, rel=1e-6)
 
@@ -109,7 +111,12 @@ def test_jaw_bent_from_its_flat_pattern_on_a_press_brake(part_files):
     # the hinge hole of the lower flange: its centre's distance below the lower line, on the
     # flange bent up, is its distance from the face's outer surface
     _, holes, _ = read_contours(folder / "jaw_left_flat.dxf", "HOLES")
-    centres = sorted((np.asarray(h, float).mean(axis=0) for h in holes), key=lambda c: c[1])
+    # the hinge holes (the drive's 4 mm horn hole on the lower flange aside)
+    hinge = [np.asarray(h, float) for h in holes
+             if np.hypot(*(np.asarray(h, float) - np.asarray(h, float).mean(axis=0)).T).min()
+             > 0.25 * (d.spec.pin_diameter + 4.0)]
+    assert len(hinge) == 2
+    centres = sorted((h.mean(axis=0) for h in hinge), key=lambda c: c[1])
     v_flat = (y_lo - 0.5 * ba) - centres[0][1] + (R + t)
     e, H = d.jaws.hinge
     a = d.jaws.half_angle
@@ -364,7 +371,8 @@ def _flat(folder):
     assert m and all(n == back["notes"][0] for n in back["notes"])
     doc, outlines, open_out = read_contours(path, "OUTLINE")
     _, holes, open_holes = read_contours(path, "HOLES", doc=doc)
-    assert len(outlines) == 1 and len(holes) == 2 and open_out == open_holes == 0
+    # two hinge holes and the drive's horn hole (the back flange's)
+    assert len(outlines) == 1 and len(holes) == 3 and open_out == open_holes == 0
     return (m.group(1), float(m.group(2)), *(float(v) for v in m.groups()[2:])), \
         back["bends"], np.asarray(outlines[0], float), [np.asarray(h, float) for h in holes]
 
@@ -477,21 +485,34 @@ def test_jaw_hinge_holes_fold_onto_the_fixing_plates(part_files):
     _, plate_holes, _ = read_contours(folder / "fixing_plate.dxf", "HOLES")
     plate = [np.asarray(h, float).mean(axis=0) for h in plate_holes]
     mesh = trimesh.load_mesh(str(folder / "jaw_left.stl"), file_type="stl")
+    from export.parts.drive import jaw_horn
+    PIN_DIAMETER = d.spec.drive.pin_diameter
+    horns = 0
     for h in holes:
         c = h.mean(axis=0)
         ends = np.vstack([fold.at([c[0]], [c[1]], w) for w in (0.0, t)])
         assert np.ptp(ends[:, 2]) == pytest.approx(t, abs=1e-9)      # across a flange
         xy = ends[0, :2]
         assert np.allclose(ends[1, :2], xy, atol=1e-9)
-        # the plate's hole on this side (the left jaw's: x > 0)
-        target = min(plate, key=lambda p: float(np.hypot(*(p - xy))))
-        assert target[0] > 0 and float(np.hypot(*(target - xy))) <= 0.05, (target, xy)
+        size = 2.0 * float(np.hypot(*(h - c).T).min())
+        if size < 0.5 * (PIN_DIAMETER + d.spec.pin_diameter):
+            # the drive's horn hole: on the back flange (z = 0 side), at the jaw horn pin
+            horns += 1
+            assert ends[:, 2].max() <= t + 1e-9
+            assert float(np.hypot(*(np.asarray(jaw_horn(d)) - xy))) <= 0.05, (jaw_horn(d), xy)
+            r_look = 0.5 * PIN_DIAMETER + 1.0
+        else:
+            # the plate's hole on this side (the left jaw's: x > 0)
+            target = min(plate, key=lambda p: float(np.hypot(*(p - xy))))
+            assert target[0] > 0 and float(np.hypot(*(target - xy))) <= 0.05, (target, xy)
+            r_look = 0.5 * d.spec.pin_diameter + 1.0
         # the STL's hole through this flange
         seg = trimesh.intersections.mesh_plane(mesh, [0, 0, 1.0], [0, 0, ends[:, 2].mean()])
         pts = np.asarray(seg, float)[:, :, :2].reshape(-1, 2)
-        ring = pts[np.hypot(*(pts - xy).T) < 0.5 * d.spec.pin_diameter + 1.0]
+        ring = pts[np.hypot(*(pts - xy).T) < r_look]
         assert len(ring) >= 24
         assert float(np.hypot(*(ring.mean(axis=0) - xy))) <= 0.05
+    assert horns == 1 and len(holes) == 3
 
 
 def test_jaw_tip_note_is_the_stl_tip(part_files):

@@ -20,6 +20,14 @@ JOINTS = [("pivot_pin{k}", [("arm{k}", "fixed"), ("follower{k}", "running")]),
           ("roller_axle{k}", [("follower{k}", "fixed"), ("roller{k}", "running")])] + [
     (f"hinge_pin_{s}_{p}{{k}}", [(f"fixing_plate_{p}{{k}}", "fixed"), (f"jaw_{s}{{k}}", "running")])
     for s in ("left", "right") for p in ("back", "front")]
+#: The drive's pins (export.parts.drive): the part that holds each, the part that turns on it.
+DRIVE_JOINTS = [("horn_pin{k}", [("follower{k}", "fixed"), ("push_rod{k}", "running")]),
+                ("rod_pin{k}", [("yoke{k}", "fixed"), ("push_rod{k}", "running")])] + [
+    (f"{pin}_{s}{{k}}", [(held, "fixed"), (turns, "running")])
+    for s in ("left", "right")
+    for pin, held, turns in (("link_pin", "yoke{k}", f"link_{s}{{k}}"),
+                             ("jaw_horn_pin", f"link_{s}{{k}}", f"jaw_{s}{{k}}"))] + [
+    (f"guide_stud_{s}{{k}}", [("yoke{k}", "fixed")]) for s in ("left", "right")]
 
 
 @pytest.fixture(scope="module")
@@ -63,11 +71,12 @@ def _hole(v, axis, r_max):
 
 
 def test_every_duckbill_joint_is_concentric_and_fits(scenes):
-    from tests.helpers import EXAMPLES as _  # noqa: F401
+    """Every pin of the duckbill and its drive, concentric with both its holes at three
+    poses, each with its stated fit; the guide studs in the yoke (their slots below)."""
     checked = 0
     for a, parts in scenes.items():
         for k in (1, 2):
-            for pin, holes in JOINTS:
+            for pin, holes in JOINTS + DRIVE_JOINTS:
                 pin = f"planter.{pin.format(k=k)}"
                 axis, r_pin = _pin(parts[pin])
                 for part, kind in holes:
@@ -80,7 +89,34 @@ def test_every_duckbill_joint_is_concentric_and_fits(scenes):
                     # the meshes are float32 metres: 1 um of play either side
                     assert lo - 1e-3 <= clearance <= hi + 1e-3, (a, pin, part, clearance, fit.label)
                     checked += 1
-    assert checked == len(ANGLES) * 2 * (2 + 2 + 4 * 2)
+    assert checked == len(ANGLES) * 2 * (2 + 2 + 4 * 2 + 2 * 2 + 2 * 2 * 2 + 2)
+
+
+def _slot_walls(v, axis, half_width):
+    """Distances from ``axis`` to the walls of the slot a pin stands in: the posed plate's
+    vertices on its face within 3 pin widths, their least distance (mm)."""
+    face = v[np.abs(v[:, 2] - v[:, 2].min()) < 1e-3][:, :2]
+    d = np.hypot(*(face - axis).T)
+    return float(d[d < 6.0 * half_width].min())
+
+
+def test_guide_studs_and_jaw_horn_pins_stand_clear_in_their_slots(scenes):
+    """The back fixing plate from the GLB: each guide stud in its straight slot with the
+    running fit's play at least (E8/m6 across it), each jaw horn pin in its arc slot with the
+    arc slot's play (export.parts.drive.ARC_SLOT_PLAY) at every pose, never touching."""
+    from export.parts.drive import ARC_SLOT_PLAY
+    lo = Fit(4.0, "running").clearance[0]
+    for a, parts in scenes.items():
+        for k in (1, 2):
+            plate = parts[f"planter.fixing_plate_back{k}"]
+            for s in ("left", "right"):
+                for pin, play in ((f"guide_stud_{s}{k}", 0.5 * lo),
+                                  (f"jaw_horn_pin_{s}{k}", ARC_SLOT_PLAY)):
+                    axis, r_pin = _pin(parts[f"planter.{pin}"])
+                    wall = _slot_walls(plate, axis, r_pin)
+                    # the slots are drawn about the pin's nominal 4 mm (float32 metres: 1 um)
+                    assert wall - 2.0 >= play - 1e-3, (a, pin, wall - 2.0)
+                    assert wall > r_pin, (a, pin)          # the m6 pin never touches
 
 
 def test_every_picker_joint_is_concentric_and_fits(scenes):
@@ -106,6 +142,7 @@ def test_fixing_plate_bolt_holes_line_up_with_the_arm(scenes):
     """The design says only where to look (its transforms); each hole's centre and size are
     measured in the arm's and the plate's meshes and compared with each other."""
     from export.parts.assembly import planter_transforms
+    from export.parts.drive import TAP_DRILL_M5
     from export.parts.duckbill import bolt_centres
     from export.pipeline.mechanisms import load_mechanisms
     from geargen.config import load_toml
@@ -120,8 +157,10 @@ def test_fixing_plate_bolt_holes_line_up_with_the_arm(scenes):
                 c_arm, r_arm = _hole(parts[f"planter.arm{k}"], seed, r)
                 c_plate, r_plate = _hole(parts[f"planter.fixing_plate_back{k}"], seed, r)
                 assert np.hypot(*(c_arm - c_plate)) < 0.01, (a, k, x, y)
-                # clearance holes for M5 (ISO 273 medium 5.5 mm): at least their size
-                assert min(r_arm, r_plate) >= 0.5 * dia - 1e-3
+                # the arm's: clearance holes for M5 (ISO 273 medium 5.5 mm), at least their
+                # size; the back plate's: tapped M5, the 4.2 mm tap drill (ISO 2306)
+                assert r_arm >= 0.5 * dia - 1e-3 and r_plate >= 0.5 * TAP_DRILL_M5 - 1e-3
+                assert r_plate < 0.5 * 4.5                     # M5's major diameter: it holds
 
 
 def _free_spans(span, taken, gap=0.0):
@@ -206,9 +245,27 @@ ISO286_3_6 = {"H7": (0, 12), "E8": (20, 38), "m6": (4, 12)}
 MID = {k: 6.0 + 0.5e-3 * (lo + hi) for k, (lo, hi) in ISO286_3_6.items()}
 #: Round holes of the duckbill's plate drawings and the arm: (file stem, diameters drawn):
 #: pins held H7, turning E8, the fixing plate's M5 bolts in 5.5 mm (ISO 273 medium).
+#: The drive's (export.parts.drive) at 4 mm: "H7/4", "E8/4"; the back fixing plate's screws
+#: in tapped M5 holes (4.2 mm tap drill, ISO 2306).
 ROUND_HOLES = {"arm1": ["H7", 5.5, 5.5], "fixing_plate": ["H7", "H7", 5.5, 5.5],
-               "follower": ["E8", "H7"], "roller": ["E8"], "jaw_left_flat": ["E8", "E8"],
-               "jaw_right_flat": ["E8", "E8"], "cam": [5.5, 5.5, 5.5]}
+               "fixing_plate_back": ["H7", "H7", 4.2, 4.2],
+               "follower": ["E8", "H7", "H7/4"], "roller": ["E8"],
+               "jaw_left_flat": ["E8", "E8", "E8/4"], "jaw_right_flat": ["E8", "E8", "E8/4"],
+               "cam": [5.5, 5.5, 5.5], "push_rod": ["E8/4", "E8/4"], "link": ["E8/4", "H7/4"],
+               "yoke": ["H7/4"] * 5}
+
+
+#: Drawings with slots on the HOLES layer besides their round holes (closed outlines).
+SLOTS = {"fixing_plate_back": 4}
+
+
+def _drawn(w):
+    """A hole's drawn diameter: its class's band middle ("E8", at 6 mm; "E8/4" at 4 mm, the
+    same ISO 286-2 row) or a plain size."""
+    if not isinstance(w, str):
+        return w
+    cls, _, nominal = w.partition("/")
+    return MID[cls] - 6.0 + float(nominal or 6.0)
 
 
 def _circles(path, layer):
@@ -237,11 +294,12 @@ def test_round_holes_are_circles_in_the_dxf_and_at_least_their_size_in_the_stl(s
     folder = out / "parts" / "planter"
     for stem, want in ROUND_HOLES.items():
         ents, circles = _circles(folder / f"{stem}.dxf", "HOLES")
-        sizes = sorted(MID[w] if isinstance(w, str) else w for w in want)
+        sizes = sorted(_drawn(w) for w in want)
         if stem in ("arm1", "cam"):          # and the planet shaft's bore / its clearance bore
             assert len(circles) == len(want) + 1, stem
             circles = [c for c in circles if np.hypot(*c[0]) > 1e-9]
-        assert all(e.dxftype() == "CIRCLE" for e in ents), stem
+        # the back fixing plate's four slots (two straight, two arcs) are not round holes
+        assert sum(e.dxftype() != "CIRCLE" for e in ents) == SLOTS.get(stem, 0), stem
         assert sorted(round(d, 6) for _, d in circles) == pytest.approx(sizes, abs=1e-9), stem
         if stem.endswith("_flat"):
             continue                          # the STL is the bent jaw (its hinge below)
@@ -276,10 +334,12 @@ def test_pins_are_their_iso_2338_m6_size_and_the_roller_runs_on_a_circle(seed_pa
     from geargen.config import load_toml
     out, _ = seed_package
     folder = out / "parts" / "planter"
-    for stem in ("pivot_pin", "roller_axle", "hinge_pin"):
+    for stem, nominal in (("pivot_pin", 6.0), ("roller_axle", 6.0), ("hinge_pin", 6.0),
+                          ("horn_pin", 4.0), ("rod_pin", 4.0), ("link_pin", 4.0),
+                          ("guide_stud", 4.0), ("jaw_horn_pin", 4.0)):
         v = np.asarray(trimesh.load_mesh(str(folder / f"{stem}.stl")).vertices, float)
         r = np.hypot(*v[:, :2].T)
-        assert r.max() == pytest.approx(0.5 * MID["m6"], abs=1e-5), stem
+        assert r.max() == pytest.approx(0.5 * (MID["m6"] - 6.0 + nominal), abs=1e-5), stem
     ents, circles = _circles(folder / "roller.dxf", "OUTLINE")
     assert len(ents) == 1 and len(circles) == 1
     (c, d), = circles

@@ -220,9 +220,9 @@ def test_planter_input_power_is_the_sum_of_load_powers_from_the_assembly_poses(p
                       beak_width=width, seedling_mass=m_s, Phi=Phi, duckbill=model.duckbill)
     L2 = planter_loads(design, case, {}, carrier_rpm=rpm, soil=soil, beak_width=width,
                        Phi=Phi + math.pi)
-    # every moving part (39 in the seed) moves as a body of the loads' motions: the model's
-    # bodies join its parts' poses (below) to linkage's motions
-    assert len(inertia) == 39 and {model.bodies[n] for n in inertia} <= set(L.motions)
+    # every moving part (63 in the seed, the drive's 24 among them) moves as a body of the
+    # loads' motions: the model's bodies join its parts' poses (below) to linkage's motions
+    assert len(inertia) == 63 and {model.bodies[n] for n in inertia} <= set(L.motions)
     h = 1e-3
     T = [planter_transforms(model, np.degrees(Phi + k * h)) for k in (-2, -1, 0, 1, 2)]
 

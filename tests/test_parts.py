@@ -36,7 +36,11 @@ def written(mech, tmp_path_factory):
 DUCKBILL_INSTANCES = ("cam", "roller", "follower", "jaw_left", "jaw_right", "pivot_pin",
                       "roller_axle", "hinge_pin_left_back", "hinge_pin_right_back",
                       "hinge_pin_left_front", "hinge_pin_right_front", "fixing_plate_back",
-                      "fixing_plate_front", "return_spring")
+                      "fixing_plate_front", "return_spring",
+                      # the drive (export.parts.drive.drive_instances)
+                      "push_rod", "yoke", "link_left", "link_right", "horn_pin", "rod_pin",
+                      "link_pin_left", "guide_stud_left", "jaw_horn_pin_left",
+                      "link_pin_right", "guide_stud_right", "jaw_horn_pin_right")
 
 
 def test_seed_has_both_mechanisms_and_every_part(mech):
@@ -84,8 +88,9 @@ def test_every_stl_watertight_wound_positive(written):
     # side pieces), one file each; the six claws are one file with count 6; the
     # duckbill adds its 10 shapes (cam, follower, roller, two jaws, hinge pin, fixing plate,
     # pivot pin, roller axle, return spring) in place of the two solid beaks; the picker's
-    # six joint pins
-    assert len(stls) == 41
+    # six joint pins; the duckbill drive's 8 shapes (push rod, yoke, link, horn pin, rod
+    # pin, link pin, guide stud, jaw horn pin) and the back fixing plate
+    assert len(stls) == 50
     counts = {e["path"]: e["count"] for e in manifest["files"] if e["kind"] == "stl"}
     assert counts["picker/claws.stl"] == 6 and counts["picker/block_sides_1.stl"] == 1
     assert counts["planter/jaw_left.stl"] == 2 and counts["planter/hinge_pin.stl"] == 8
@@ -239,7 +244,7 @@ def test_every_moving_part_moves_as_its_body_in_the_loads(mech):
     """Mechanism.bodies joins each moving part to the body linkage's loads move it as
     (export.parts.mass.body_inertia keys the masses by it): that body's motion (origin, angle)
     is the part's pose from the model's own transforms at 8 input angles, for every part but
-    the fixed ones (seed: 39 planter parts, 10 picker parts)."""
+    the fixed ones (seed: 63 planter parts, the drive's 24 among them; 10 picker parts)."""
     from linkage.picker import picker_kinematics
     from linkage.picker_loads import picker_motions
     from linkage.planter_motions import planter_motions
@@ -247,7 +252,7 @@ def test_every_moving_part_moves_as_its_body_in_the_loads(mech):
     des = pk.design
     sgn = 1.0 if des.omega1 > 0 else -1.0
     runs = ((pl, pl.cycle(8), lambda a: planter_motions(pl.cfg.design, pl.cfg.case, np.radians(a),
-                                                        1.0, pl.duckbill), 39),
+                                                        1.0, pl.duckbill), 63),
             (pk, pk.cycle(8), lambda a: picker_motions(des, picker_kinematics(
                 des, des.crank_throw + sgn * np.radians(a))), 10))
     for model, angles, motions_at, moving in runs:

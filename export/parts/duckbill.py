@@ -26,6 +26,7 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.geometry import Part, Prism, Profile, rigid, rigid_about
+from export.parts import drive
 from export.parts.jaws import (_flange_circles, _flange_section, _strip_section, mirror_x,
                                relief_depth)
 from export.parts.joints import Fit, hole, pin_section
@@ -39,7 +40,8 @@ BEAKS = 2
 ROLES = {"planter.cam": "cam", "planter.follower": "follower", "planter.roller": "roller",
          "planter.jaw_left": "jaw", "planter.jaw_right": "jaw", "planter.hinge_pin": "hinge_pin",
          "planter.fixing_plate": "fixing_plate", "planter.pivot_pin": "hinge_pin",
-         "planter.roller_axle": "hinge_pin", "planter.return_spring": "spring"}
+         "planter.roller_axle": "hinge_pin", "planter.return_spring": "spring",
+         "planter.fixing_plate_back": "fixing_plate", **drive.ROLES}
 
 
 def fits(d: DuckbillDesign) -> dict:
@@ -106,8 +108,12 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
     pin = 0.5 * s.pin_diameter
     run, fix = fits(d)["running"], fits(d)["fixed"]
     # the lever turns on its pivot pin (held in the arm) and holds the roller's axle
-    lever = g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)], [0.5 * s.lever_width] * 2) - \
-        hole((0.0, 0.0), run.hole_diameter) - hole((s.lever_length, 0.0), fix.hole_diameter)
+    # and holds the drive's horn pin in a lobe beside the pivot
+    lobe, horn_hole, horn_circle = drive.lever_lobe(d)
+    lever = g2.union([g2.hull_circles([(0.0, 0.0), (s.lever_length, 0.0)],
+                                      [0.5 * s.lever_width] * 2), lobe]) - \
+        hole((0.0, 0.0), run.hole_diameter) - hole((s.lever_length, 0.0), fix.hole_diameter) - \
+        horn_hole
     if s.roller_radius <= pin + 1.5:
         raise ConfigError(f"{KEY}.roller_radius", s.roller_radius,
                           f"> pin_diameter / 2 + 1.5 mm ({pin + 1.5:g} mm) to carry its axle")
@@ -116,10 +122,10 @@ def _follower_parts(d: DuckbillDesign) -> list[Part]:
     roller = g2.circle((0.0, 0.0), s.roller_radius, ROLLER_TOLERANCE) - \
         hole((0.0, 0.0), run.hole_diameter)
     lever_holes = ((0.0, 0.0, 0.5 * run.hole_diameter),
-                   (s.lever_length, 0.0, 0.5 * fix.hole_diameter))
+                   (s.lever_length, 0.0, 0.5 * fix.hole_diameter), horn_circle)
     return [Part("planter.follower", (Prism(Profile.of(lever, lever_holes), 0.0,
                                             s.lever_thickness),),
-                 plate=True, note="oscillating follower lever (pivot, roller axle)",
+                 plate=True, note="oscillating follower lever (pivot, roller axle, drive horn)",
                  role=ROLES["planter.follower"], color=(90, 90, 200, 255), quantity=BEAKS),
             # in the cam's plane, clear of the housing plate by the layer gap
             Part("planter.roller", (Prism(Profile.of(roller, ((0.0, 0.0, 0.5 * run.hole_diameter),
@@ -196,19 +202,21 @@ def _jaw_parts(d: DuckbillDesign, depth: float) -> list[Part]:
     at both ends."""
     t = d.jaws.thickness
     zr = relief_depth(t)
+    back = Profile.of(_flange_section(d, horn=True), _flange_circles(d, horn=True))
     flange = Profile.of(_flange_section(d), _flange_circles(d))
     strip = Profile.of(_strip_section(d))
     cut = Profile.of(_strip_section(d, relieved=True))       # the face beside its reliefs
     return [Part(name, (Prism(ct, 0.0, zr, "face relieved"), Prism(st, zr, depth - zr, "face"),
                         Prism(ct, depth - zr, depth, "face relieved"),
-                        Prism(fl, 0.0, t, "back flange"),
+                        Prism(bk, 0.0, t, "back flange"),
                         Prism(fl, depth - t, depth, "front flange")), plate=False,
                  note=f"sheet {t:g} mm, bent; flat pattern with bend lines on layer BEND, "
-                      f"bend reliefs {t:g} x {zr:g} mm",
+                      f"bend reliefs {t:g} x {zr:g} mm; the back flange carries the drive's "
+                      f"horn pin hole",
                  role=ROLES[name], color=(80, 170, 90, 255), quantity=BEAKS)
-            for name, fl, st, ct in (("planter.jaw_left", flange, strip, cut),
-                                     ("planter.jaw_right", mirror_x(flange), mirror_x(strip),
-                                      mirror_x(cut)))]
+            for name, bk, fl, st, ct in (("planter.jaw_left", back, flange, strip, cut),
+                                         ("planter.jaw_right", mirror_x(back), mirror_x(flange),
+                                          mirror_x(strip), mirror_x(cut)))]
 
 
 def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> list[Part]:
@@ -219,9 +227,16 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
     pin_sec = pin_section((0.0, 0.0), fix.pin_diameter)
     e, H = j.hinge
     top, low = bolt_centres(d)
-    plate = g2.hull_circles([(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]) - \
-        hole((e, H), fix.hole_diameter) - hole((-e, H), fix.hole_diameter) - \
+    hull_c, hull_r = [(e, H), (-e, H), top], [pin + 6.0, pin + 6.0, pin + 8.0]
+    pins = g2.union([hole((e, H), fix.hole_diameter), hole((-e, H), fix.hole_diameter)])
+    plate = g2.hull_circles(hull_c, hull_r) - pins - \
         hole(top, s.fixing_hole_diameter) - hole(low, s.fixing_hole_diameter)
+    # the back plate guides the drive's yoke and lets the jaw horn pins through; its screws
+    # come from the arm's front face into tapped holes (no head in the yoke's layer)
+    grow, _, cuts = drive.plate_features(d)
+    tap = drive.TAP_DRILL_M5
+    back = g2.hull_circles(hull_c + [c for c, _ in grow], hull_r + [r for _, r in grow]) - \
+        pins - hole(top, tap) - hole(low, tap) - cuts
     # a stub pin through each fixing plate and the jaw's flange beside it: a pin across the
     # whole beak would stand in the pot's path (the hinges are 24.5 mm apart, the pot 30 mm)
     return [Part("planter.hinge_pin", (Prism(Profile.of(pin_sec), -plate_thickness,
@@ -234,11 +249,20 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
                 (e, H, 0.5 * fix.hole_diameter), (-e, H, 0.5 * fix.hole_diameter),
                 (*top, 0.5 * s.fixing_hole_diameter), (*low, 0.5 * s.fixing_hole_diameter))),
                 0.0, plate_thickness),),
-                 plate=True, note=f"beak fixing plate: hinge pin holes, two ISO 4762 M5 screws "
-                                  f"to the arm in {s.fixing_hole_diameter:g} mm clearance holes "
-                                  f"(ISO 273 medium)",
+                 plate=True, note=f"beak fixing plate, front: hinge pin holes, two "
+                                  f"{s.fixing_hole_diameter:g} mm holes (ISO 273 medium for M5)",
                  role=ROLES["planter.fixing_plate"], color=(120, 120, 130, 255),
-                 quantity=2 * BEAKS)]
+                 quantity=BEAKS),
+            Part("planter.fixing_plate_back", (Prism(Profile.of(back, (
+                (e, H, 0.5 * fix.hole_diameter), (-e, H, 0.5 * fix.hole_diameter),
+                (*top, 0.5 * tap), (*low, 0.5 * tap))), 0.0, plate_thickness),),
+                 plate=True, note=f"beak fixing plate, back (on the arm): hinge pin holes, two "
+                                  f"ISO 4762 M5 x 12 screws from the arm's front face into "
+                                  f"tapped M5 holes (tap drill {tap:g} mm, ISO 2306), the "
+                                  f"yoke's two guide slots and the jaw horn pins' arc slots "
+                                  f"({drive.ARC_SLOT_PLAY:g} mm play)",
+                 role=ROLES["planter.fixing_plate_back"], color=(120, 120, 130, 255),
+                 quantity=BEAKS)]
 
 
 def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material, z: dict,
@@ -250,7 +274,8 @@ def duckbill_parts(d: DuckbillDesign, run_bore_d: float, depth: float, material,
     """
     parts = ([_cam_part(d, run_bore_d)] + _follower_parts(d) + _jaw_parts(d, depth)
              + _hinge_parts(d, depth, plate_thickness) + _pin_parts(d, z)
-             + ([_spring_part(spring)] if spring is not None else []))
+             + ([_spring_part(spring)] if spring is not None else [])
+             + drive.drive_parts(d, z, plate_thickness, d.jaws.thickness))
     return [replace(p, material=material(p.role)) for p in parts]
 
 
@@ -297,9 +322,10 @@ def model_parts(shapes, z: dict) -> list[Part]:
                 ("roller_axle", "roller_axle", spans["roller_axle"][0]),
                 ("hinge_pin_left_back", "hinge_pin", b0), ("hinge_pin_right_back", "hinge_pin", b0),
                 ("hinge_pin_left_front", "hinge_pin", front), ("hinge_pin_right_front", "hinge_pin", front),
-                ("fixing_plate_back", "fixing_plate", b0 - PLATE_THICKNESS),
+                ("fixing_plate_back", "fixing_plate_back", b0 - PLATE_THICKNESS),
                 ("fixing_plate_front", "fixing_plate", b1),
-                ("return_spring", "return_spring", z.get("spring", (0.0,))[0])):
+                ("return_spring", "return_spring", z.get("spring", (0.0,))[0]),
+                *drive.drive_instances(shapes, z, k)):
             if shape == "return_spring" and f"planter.{shape}" not in shapes:
                 continue                                # no spring designed (no [machine])
             src = shapes[f"planter.{shape}"]
@@ -348,6 +374,7 @@ def duckbill_transforms(model, law, chi1, chi2, p1, p2, carrier) -> dict:
             at = T_beak @ rigid(np.zeros_like(alpha), np.full_like(alpha, sgn * e),
                                 np.full_like(alpha, Hh))
             out[f"planter.hinge_pin_{side}_back{k}"] = out[f"planter.hinge_pin_{side}_front{k}"] = at
+        out.update(drive.drive_transforms(d, alpha, T_arm, k))
     return out
 
 
@@ -373,4 +400,5 @@ def duckbill_joins() -> dict:
                 j[(f"planter.fixing_plate_{plate}{k}", pin)] = f"hinge pin held in the plate ({fix})"
                 j[(f"planter.fixing_plate_{plate}{k}", f"planter.jaw_{side}{k}")] = \
                     "jaw flange turns against the fixing plate's face (the hinge)"
+        j.update(drive.drive_joins(k))
     return j

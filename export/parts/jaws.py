@@ -109,7 +109,7 @@ def flange_span(d: DuckbillDesign) -> tuple[float, float]:
     return w / math.tan(at_slit), u_top - w / math.tan(at_top)
 
 
-def _flange_uv(d: DuckbillDesign):
+def _flange_uv(d: DuckbillDesign, horn: bool = False):
     """Left jaw's side flange in the edge frame (u along the face edge from its slit end,
     v from the face's outer mould line into the jaw): the half wedge up to the hinge's
     height where it is wider than R + t (:func:`flange_span`, square ends), and an ear
@@ -118,6 +118,9 @@ def _flange_uv(d: DuckbillDesign):
     Nothing of the flange lies above the hinge near the axis: such material would swing
     inwards, into the other jaw, as the jaws open.  The flat pattern takes this section as
     it is (v = 0 exactly on the face's end), the bent jaw turned into the beak frame.
+    ``horn``: the back flange, with the drive's horn ear and hole
+    (:func:`export.parts.drive.flange_horn`; its ear lies at the hinge's height, towards the
+    axis, and swings down and out as the jaw opens).
     """
     j, s = d.jaws, d.spec
     t = j.thickness
@@ -137,7 +140,11 @@ def _flange_uv(d: DuckbillDesign):
     keep = g2.polygon(np.array([[-far, w], [far, w], [far, far], [-far, far]]))
     hinge = uv(j.hinge)
     ear = g2.circle(hinge, 0.5 * s.pin_diameter + 4.0) ^ keep       # intersection
-    return g2.union([wedge, ear]) - hole(hinge, _hinge_hole(d))
+    if not horn:
+        return g2.union([wedge, ear]) - hole(hinge, _hinge_hole(d))
+    from export.parts.drive import flange_horn
+    horn_ear, horn_hole, _ = flange_horn(d, uv)
+    return g2.union([wedge, ear, horn_ear ^ keep]) - hole(hinge, _hinge_hole(d)) - horn_hole
 
 
 def _to_beak(d: DuckbillDesign, region):
@@ -147,9 +154,9 @@ def _to_beak(d: DuckbillDesign, region):
     return kernel.section(rings, "even_odd")
 
 
-def _flange_section(d: DuckbillDesign):
+def _flange_section(d: DuckbillDesign, horn: bool = False):
     """Left jaw's side flange in the beak frame (:func:`_flange_uv` turned into it)."""
-    return _to_beak(d, _flange_uv(d))
+    return _to_beak(d, _flange_uv(d, horn))
 
 
 def relief_depth(t: float) -> float:
@@ -176,9 +183,14 @@ def _along(d: DuckbillDesign, a: float, b: float):
                                 E + b * e_hat + far * n_in, E + a * e_hat + far * n_in]))
 
 
-def _flange_circles(d: DuckbillDesign) -> tuple:
-    """The left flange's round hole (beak frame): the hinge, at the running fit."""
-    return ((*d.jaws.hinge, 0.5 * _hinge_hole(d)),)
+def _flange_circles(d: DuckbillDesign, horn: bool = False) -> tuple:
+    """The left flange's round holes (beak frame): the hinge, at the running fit, and on the
+    back flange (``horn``) the drive's horn pin hole."""
+    out = ((*d.jaws.hinge, 0.5 * _hinge_hole(d)),)
+    if horn:
+        from export.parts.drive import flange_horn
+        out += (flange_horn(d, lambda p: p)[2],)
+    return out
 
 
 def face_ends(d: DuckbillDesign) -> tuple[float, float]:
@@ -258,13 +270,13 @@ def jaw_flat_pattern(d: DuckbillDesign, depth: float):
               for a, b in relief_spans(d)]
     pieces = [g2.union([face] + tabs) - g2.union(slots)]
     circles = []
-    for side in (-1.0, 1.0):
-        for cx, cy, cr in _flange_circles(d):
+    for side in (-1.0, 1.0):                    # -1: the back flange (z = 0), with the horn
+        for cx, cy, cr in _flange_circles(d, horn=side < 0):
             u, v = (np.array([cx, cy]) - E) @ e_hat, (np.array([cx, cy]) - E) @ n_in
             circles.append((float(u), float(-v if side < 0 else D + v), cr))
         # the flange laid out from the face's end (v = 0 on y = 0 or y = D, exactly)
         rings = [np.column_stack([r[:, 0], -r[:, 1] if side < 0 else D + r[:, 1]])
-                 for r in kernel.section_rings(_flange_uv(d))]
+                 for r in kernel.section_rings(_flange_uv(d, horn=side < 0))]
         pieces.append(kernel.section(rings, "even_odd"))
     flat = g2.union(pieces)
     # each bend zone (its allowance long) starts R + t from the bent flange's outer face line:

@@ -51,8 +51,9 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.assembly import SEEDLING, planter_cycle, planter_transforms
-from export.parts.duckbill import (arm_holes, duckbill_joins, duckbill_layers, duckbill_parts, duckbill_stack,
-                                   model_parts, spring_room)
+from export.parts.drive import drive_layers
+from export.parts.duckbill import (PLATE_THICKNESS, arm_holes, duckbill_joins, duckbill_layers,
+                                   duckbill_parts, duckbill_stack, model_parts, spring_room)
 from export.parts.geometry import Part, PartSet, Prism, Profile
 from export.parts.joints import hole
 from export.parts.config import CheckConfig, GearSettings, PlanterParts, gear_settings, parts_and_check
@@ -266,6 +267,7 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
         z0 = z[f"arm{k}"][0] + pp.beak_z_offset
         z[f"beak{k}"] = (z0, z0 + depth)
     z.update(duckbill_layers(H, cfg.duckbill, spring))
+    z.update(drive_layers(z, PLATE_THICKNESS, cfg.duckbill.drive.bar_thickness))
     # beak wedge in the arm frame: its axis makes a fixed angle with the arm
     rel = math.radians(beak.attitude - design.psi_b)
     axis = np.array([math.cos(rel), math.sin(rel)])
