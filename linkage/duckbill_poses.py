@@ -103,17 +103,18 @@ def motion_on_arm(arm: PlanarMotion, rp: RelPose, a1: np.ndarray, a2: np.ndarray
                       (rp.r2 * (a1 ** 2)[:, None] + rp.r1 * a2[:, None]) * MM, speed)
 
 
-#: The yoke's guide studs, (x, y) from its rod pin (mm, beak frame axes; one each side, x
-#: mirrored): clear of the rod pin and link pins' eyes, beside the fixing plate's screws.
-GUIDE_STUD = (8.0, 4.0)
+#: The yoke's guide studs, (x, y) from its rod pin (mm, beak frame axes): clear of the rod
+#: pin's and the link pins' eyes and beside the fixing plate's screws, and 12 mm apart along
+#: the slide, so the two straight slots take the yoke's turning (side by side, at one y, they
+#: would let it rock about their midpoint by the running play: 1.8-3.7 deg at 8 mm).
+GUIDE_STUDS = {"left": (8.0, 0.0), "right": (-8.0, 12.0)}
 
 
 def yoke_pins(duck: DuckbillDesign) -> dict:
     """The pins the yoke holds, in its frame (origin the rod pin, the beak frame's axes)."""
     dv = duck.drive
-    gx, gy = GUIDE_STUD
     return {"rod_pin": (0.0, 0.0), "link_pin_left": (dv.b, -dv.c), "link_pin_right": (-dv.b, -dv.c),
-            "guide_stud_left": (gx, gy), "guide_stud_right": (-gx, gy)}
+            **{f"guide_stud_{side}": c for side, c in GUIDE_STUDS.items()}}
 
 
 def offset(rp: RelPose, c: ArrayLike) -> RelPose:

@@ -39,7 +39,7 @@ Units inside: m, kg, s, N (inputs mm converted), like :mod:`linkage.planar_dynam
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -265,14 +265,29 @@ class DuckbillSpringResult:
     pin_diameter: float
     pin_shear_limit: float           # MPa, yield / sqrt(3) of the pin material
     drive_pin_diameter: float = 0.0  # the drive's pins (push rod, links); 0: pin_diameter
+    #: joint of DRIVE_JOINTS -> the longest bending arm of its pins (mm): from the face of
+    #: the part that holds the pin to the middle of the part that turns on it; empty: no check
+    drive_pin_arms: dict = field(default_factory=dict)
+
+    def _diameter(self, joint: str) -> float:
+        return self.drive_pin_diameter if joint in DRIVE_JOINTS and self.drive_pin_diameter \
+            else self.pin_diameter
 
     @property
     def pin_shear(self) -> dict:
-        def area(joint):
-            d = self.drive_pin_diameter if joint in DRIVE_JOINTS and self.drive_pin_diameter \
-                else self.pin_diameter
-            return math.pi * d ** 2 / 4.0
-        return {k: float(np.max(v)) / (2.0 * area(k)) for k, v in self.pin_forces.items()}
+        """Shear stress (MPa) at each joint's peak force: the duckbill's pins in double shear
+        (a fork each side), the drive's in single shear (lap joints, one part each side)."""
+        def planes(joint):
+            return 1.0 if joint in DRIVE_JOINTS else 2.0
+        return {k: float(np.max(v)) / (planes(k) * math.pi * self._diameter(k) ** 2 / 4.0)
+                for k, v in self.pin_forces.items()}
+
+    @property
+    def pin_bending(self) -> dict:
+        """Bending stress (MPa) of the drive's cantilevered pins at their holder's face:
+        32 F a / (pi d^3), F the joint's peak force, a its arm (:attr:`drive_pin_arms`)."""
+        return {k: 32.0 * float(np.max(self.pin_forces[k])) * a / (math.pi * self._diameter(k) ** 3)
+                for k, a in self.drive_pin_arms.items()}
 
     @property
     def checks(self) -> tuple[Verdict, ...]:
@@ -302,8 +317,19 @@ class DuckbillSpringResult:
                     f"sigma_Hlim {self.hertz_limit:.0f} MPa", hertz, self.hertz_limit, "MPa"),
             Verdict("duckbill.pin_shear", tau <= self.pin_shear_limit,
                     f"duckbill pins: shear {tau:.1f} MPa <= {self.pin_shear_limit:.0f} MPa "
-                    "(double shear, yield / sqrt 3)", tau, self.pin_shear_limit, "MPa"),
-        )
+                    "(yield / sqrt 3; the drive's pins in single shear)", tau,
+                    self.pin_shear_limit, "MPa"),
+        ) + self._bending_checks()
+
+    def _bending_checks(self) -> tuple[Verdict, ...]:
+        if not self.drive_pin_arms:
+            return ()
+        (joint, sigma), = sorted(self.pin_bending.items(), key=lambda kv: -kv[1])[:1]
+        limit = self.pin_shear_limit * math.sqrt(3.0)
+        return (Verdict("duckbill.drive_pin_bending", sigma <= limit,
+                        f"duckbill drive pins: bending {sigma:.0f} MPa <= {limit:.0f} MPa (yield; "
+                        f"{joint}, {self.drive_pin_arms[joint]:.1f} mm from the holder's face)",
+                        sigma, limit, "MPa"),)
 
     @property
     def ok(self) -> bool:
@@ -363,11 +389,14 @@ def analyse_duckbill_spring(duck: DuckbillDesign, design: PlanterDesign, case: P
                             inertia: dict, *, carrier_rpm: float,
                             spec: SpringSpec, width_mm: float, materials: dict,
                             contact_length: float, samples: int = 720,
-                            soil: SoilParams | None = None) -> DuckbillSpringResult:
+                            soil: SoilParams | None = None,
+                            drive_pin_arms: dict | None = None) -> DuckbillSpringResult:
     """Design the spring for ``duck`` at ``carrier_rpm`` and check the duckbill's forces.
 
     ``materials``: role -> geargen.materials.Material for "cam", "roller", "hinge_pin";
-    ``soil``: linkage.soil_params.SoilParams of ``[soil]`` (default the tilled sandy loam preset).
+    ``soil``: linkage.soil_params.SoilParams of ``[soil]`` (default the tilled sandy loam preset);
+    ``drive_pin_arms``: the drive's pins' bending arms (mm, per joint of :data:`DRIVE_JOINTS`)
+    from the parts' layers, None: no bending check.
     """
     Phi = 2.0 * math.pi * np.arange(samples) / samples
     f = duckbill_forces(duck, design, case, inertia, carrier_rpm=carrier_rpm, Phi=Phi,
@@ -392,7 +421,7 @@ def analyse_duckbill_spring(duck: DuckbillDesign, design: PlanterDesign, case: P
                           else 2.0 * cam_m.yield_strength),
         cam_material=cam_m.name, pin_forces=pin_forces(f, contact),
         pin_diameter=duck.spec.pin_diameter, pin_shear_limit=pin_m.yield_strength / math.sqrt(3.0),
-        drive_pin_diameter=duck.spec.drive.pin_diameter)
+        drive_pin_diameter=duck.spec.drive.pin_diameter, drive_pin_arms=dict(drive_pin_arms or {}))
 
 
 def law_gamma_of(duck: DuckbillDesign, design: PlanterDesign, Phi: ArrayLike) -> np.ndarray:

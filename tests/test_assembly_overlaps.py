@@ -33,9 +33,10 @@ def _posed_meshes(glb):
     return out
 
 
-def _held_overlap_limit(nominal: float, length: float) -> float:
+def _held_overlap_limit(diameter: float, length: float) -> float:
     """The most a pin held H7/m6 can overlap its hole (mm^3): the fit's largest
     interference (ISO 286-2) on the radius, round the pin, over ``length``."""
+    nominal = float(round(diameter))
     lo, _ = Fit(nominal, "fixed").clearance
     return math.pi * nominal * max(-lo, 0.0) * 0.5 * length
 
@@ -61,14 +62,24 @@ def test_no_two_parts_of_the_shipped_assembly_overlap(seed_package):
     for i, j in zip(ii, jj):
         a, b = names[i], names[j]
         v = kernel.volume(solid(a) ^ solid(b))
-        (held if frozenset((a, b)) in joined else free).append((v, a, b))
+        why = joined.get(frozenset((a, b)))
+        if why is None:
+            free.append((v, a, b))
+            continue
+        limit = TOUCH
+        if "H7/m6" in why and "held" in why:
+            # the pin is the slimmer of the two: its diameter and length from its mesh
+            pin = min((a, b), key=lambda n: float(np.ptp(meshes[n][0][:, :2], axis=0).max()))
+            ext = np.ptp(meshes[pin][0], axis=0)
+            limit += _held_overlap_limit(float(ext[:2].max()), float(ext[2]))
+        held.append((v - limit, v, a, b, why))
     # the joined pairs meet (a pin in its hole, a plate on its face; seed: 102 of the 112 in
     # the file, the others joined by a pin across a layer gap), and others come near (27)
     in_file = {p for p in joined if p <= set(names)}
     assert len(held) >= 0.9 * len(in_file) and len(free) > 10, (len(held), len(in_file), len(free))
     free.sort(reverse=True)
     assert free[0][0] <= TOUCH, free[:5]
-    # a held pin overlaps its hole by the transition fit's interference at most (the
-    # longest pin of the machine, 30 mm, at 11 mm: the picker's)
+    # a joined pair touches; a pin held H7/m6 overlaps its hole by its own transition fit's
+    # interference at most (seed: every joined pair 0 to 1e-5 mm^3)
     held.sort(reverse=True)
-    assert held[0][0] <= _held_overlap_limit(11.0, 30.0) + TOUCH, held[:5]
+    assert held[0][0] <= 0.0, held[:5]

@@ -302,3 +302,33 @@ def test_spring_margin_is_the_spring_checks_figures_and_a_firmer_soil_loads_the_
     assert mf.hertz_max == pytest.approx(float(np.max(r.hertz_factor * np.sqrt(np.maximum(contact, 0)))),
                                          rel=1e-12)
     assert mf.hertz_safety < m.hertz_safety
+
+
+def test_drive_pin_bending_from_the_files(seed_package):
+    """summary.json's bending stress of the drive's pins against 32 F a / (pi d^3) with the
+    arms measured in the shipped GLB (each pin's holder's face to the middle of the part that
+    turns on it) and the pin diameter from the pin's STL."""
+    import json
+    import trimesh
+    out, _ = seed_package
+    s = json.loads((out / "summary.json").read_text())["duckbill_spring"]
+    sc = trimesh.load(str(out / "assembly" / "assembly.glb"))
+
+    def zspan(node):
+        T, geom = sc.graph[node]
+        v = np.asarray(sc.geometry[geom].vertices, float) @ T[:3, :3].T + T[:3, 3]
+        return float(v[:, 2].min() * 1e3), float(v[:, 2].max() * 1e3)
+    mid = lambda r: 0.5 * (r[0] + r[1])                                    # noqa: E731
+    rod, yoke, lever = zspan("planter.push_rod1"), zspan("planter.yoke1"), zspan("planter.follower1")
+    link, jaw = zspan("planter.link_left1"), zspan("planter.jaw_left1")
+    arms = {"push rod pins": max(lever[0] - mid(rod), yoke[0] - mid(rod)),
+            "link pins": max(mid(link) - yoke[1], jaw[0] + 0.5 - link[1])}   # the 1 mm flange
+    pin = trimesh.load_mesh(str(out / "parts" / "planter" / "rod_pin.stl"))
+    d = 2.0 * float(np.hypot(*np.asarray(pin.vertices)[:, :2].T).max())
+    for joint, a in arms.items():
+        F = s["pin_force_max_N"][joint]
+        assert s["pin_bending_arm_mm"][joint] == pytest.approx(a, abs=1e-3)
+        assert s["pin_bending_max_MPa"][joint] == pytest.approx(32 * F * a / (math.pi * d ** 3),
+                                                               rel=1e-2)
+        # single shear on the same pins
+        assert s["pin_shear_max_MPa"][joint] == pytest.approx(F / (math.pi * d ** 2 / 4), rel=1e-2)

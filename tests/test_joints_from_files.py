@@ -31,14 +31,19 @@ DRIVE_JOINTS = [("horn_pin{k}", [("follower{k}", "fixed"), ("push_rod{k}", "runn
 
 
 @pytest.fixture(scope="module")
-def scenes(tmp_path_factory):
+def scene_files(tmp_path_factory):
     out = {}
     base = tmp_path_factory.mktemp("joints")
     for a in ANGLES:
         glb = base / f"seed_{a:g}.glb"
         assert main(["assemble", str(SEED), "--angle", f"{a:g}", "-o", str(glb)]) == 0
-        out[a] = _posed_vertices(glb)
+        out[a] = glb
     return out
+
+
+@pytest.fixture(scope="module")
+def scenes(scene_files):
+    return {a: _posed_vertices(glb) for a, glb in scene_files.items()}
 
 
 def _posed_vertices(glb):
@@ -92,28 +97,36 @@ def test_every_duckbill_joint_is_concentric_and_fits(scenes):
     assert checked == len(ANGLES) * 2 * (2 + 2 + 4 * 2 + 2 * 2 + 2 * 2 * 2 + 2)
 
 
-def _slot_walls(v, axis, half_width):
-    """Distances from ``axis`` to the walls of the slot a pin stands in: the posed plate's
-    vertices on its face within 3 pin widths, their least distance (mm)."""
-    face = v[np.abs(v[:, 2] - v[:, 2].min()) < 1e-3][:, :2]
-    d = np.hypot(*(face - axis).T)
-    return float(d[d < 6.0 * half_width].min())
+def _slot_walls(v, faces, axis):
+    """Distance from ``axis`` to the walls of the slot a pin stands in: the least distance
+    to the edges of the posed plate's back-face triangles (the slot is empty of them, so the
+    nearest edge point is on its wall; edges, not vertices: a straight wall has vertices at
+    its ends only)."""
+    z = v[:, 2]
+    tri = faces[np.all(np.abs(z[faces] - z.min()) < 1e-3, axis=1)]
+    a = v[tri][:, :, :2].reshape(-1, 2)
+    b = v[np.roll(tri, -1, axis=1)][:, :, :2].reshape(-1, 2)
+    ab, ap = b - a, axis - a
+    t = np.clip(np.einsum("ij,ij->i", ap, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
+    return float(np.hypot(*(a + t[:, None] * ab - axis).T).min())
 
 
-def test_guide_studs_and_jaw_horn_pins_stand_clear_in_their_slots(scenes):
+def test_guide_studs_and_jaw_horn_pins_stand_clear_in_their_slots(scenes, scene_files):
     """The back fixing plate from the GLB: each guide stud in its straight slot with the
     running fit's play at least (E8/m6 across it), each jaw horn pin in its arc slot with the
-    arc slot's play (export.parts.drive.ARC_SLOT_PLAY) at every pose, never touching."""
+    arc slot's play (export.parts.drive.ARC_SLOT_PLAY) at three poses, never touching."""
     from export.parts.drive import ARC_SLOT_PLAY
     lo = Fit(4.0, "running").clearance[0]
     for a, parts in scenes.items():
+        sc = trimesh.load(str(scene_files[a]))
         for k in (1, 2):
             plate = parts[f"planter.fixing_plate_back{k}"]
+            faces = np.asarray(sc.geometry[sc.graph[f"planter.fixing_plate_back{k}"][1]].faces)
             for s in ("left", "right"):
                 for pin, play in ((f"guide_stud_{s}{k}", 0.5 * lo),
                                   (f"jaw_horn_pin_{s}{k}", ARC_SLOT_PLAY)):
                     axis, r_pin = _pin(parts[f"planter.{pin}"])
-                    wall = _slot_walls(plate, axis, r_pin)
+                    wall = _slot_walls(plate, faces, axis)
                     # the slots are drawn about the pin's nominal 4 mm (float32 metres: 1 um)
                     assert wall - 2.0 >= play - 1e-3, (a, pin, wall - 2.0)
                     assert wall > r_pin, (a, pin)          # the m6 pin never touches
@@ -349,3 +362,29 @@ def test_pins_are_their_iso_2338_m6_size_and_the_roller_runs_on_a_circle(seed_pa
     r = np.hypot(*v[:, :2].T)
     outer = r[r > 0.5 * R + 1.0]
     assert outer.max() <= R + 1e-5 and outer.min() >= R - ROLLER_TOLERANCE - 1e-5
+
+
+def test_the_yoke_slides_without_rocking(scenes):
+    """The yoke's slide from the GLB: the slide runs square to the line of the two hinge
+    pins (the beak axis), the yoke's rod pin moves along it relative to them, and its two
+    guide studs sit apart along it, so the studs' running play (E8/m6, 0.017 mm a side at
+    most) lets the yoke turn 2 x 0.017 / spacing at most: under 0.2 deg.  Studs side by side
+    (no spacing along the slide) would let it rock freely."""
+    lo, hi = Fit(4.0, "running").clearance
+    for k in (1, 2):
+        rel = []
+        for parts in scenes.values():
+            hl = _pin(parts[f"planter.hinge_pin_left_back{k}"])[0]
+            hr = _pin(parts[f"planter.hinge_pin_right_back{k}"])[0]
+            ex = (hl - hr) / np.hypot(*(hl - hr))
+            ey = np.array([-ex[1], ex[0]])
+            s = _pin(parts[f"planter.rod_pin{k}"])[0] - 0.5 * (hl + hr)
+            rel.append((float(s @ ex), float(s @ ey)))
+            left = _pin(parts[f"planter.guide_stud_left{k}"])[0]
+            right = _pin(parts[f"planter.guide_stud_right{k}"])[0]
+            spacing = abs(float((left - right) @ ey))
+            rock = math.degrees(2.0 * 0.5 * hi / spacing)
+            assert spacing >= 10.0 and rock < 0.2, (k, spacing, rock)
+        x, y = np.array(rel).T
+        # on the axis at every pose, and it moved along it (the poses open the jaws apart)
+        assert np.abs(x).max() < 1e-3 and np.ptp(y) > 0.1, (k, x, y)

@@ -30,14 +30,20 @@ import numpy as np
 from export.parts import geometry as g2
 from export.parts.geometry import Part, Prism, Profile, rigid
 from export.parts.joints import Fit, hole, pin_section
+from geargen.errors import ConfigError
 from geargen import solid_kernel as kernel
 from linkage.duckbill import DuckbillDesign
-from linkage.duckbill_poses import GUIDE_STUD, drive_poses, yoke_pins
+from linkage.duckbill_poses import GUIDE_STUDS, drive_poses, yoke_pins
 
 #: Radial play of a jaw horn pin in the back fixing plate's arc slot, each side (mm).
 ARC_SLOT_PLAY = 0.5
 #: Axial gap between the drive's layers, and between them and their neighbours (mm).
 DRIVE_GAP = 1.0
+#: How far a pin stands out of the part that turns on it, for a circlip (DIN 6799 E-clip
+#: groove and clip on a 4 mm pin: about 1.5 mm).
+CLIP_ROOM = 1.5
+#: Least web (mm) left between two holes of a drive part or round a hole in a bar.
+MIN_WEB = 1.0
 #: Tap drill of the back fixing plate's M5 screw holes (ISO 2306, M5 x 0.8: 4.2 mm).
 TAP_DRILL_M5 = 4.2
 #: Material role of each drive part (``[parts.planter.materials]``).
@@ -77,15 +83,16 @@ def strokes(d: DuckbillDesign, samples: int = 721) -> tuple[tuple[float, float],
 
 
 def drive_layers(z: dict, plate_thickness: float, bar_thickness: float) -> dict:
-    """z ranges of the drive's layers for branch 1 and 2: the yoke behind the back fixing
-    plate, the links behind it, the rod behind the follower lever and the yoke (the links
-    may share its layer: the rod leaves the yoke away from them)."""
+    """z ranges of the drive's layers for branch 1 and 2: the links right behind the back
+    fixing plate (their jaw horn pins the shortest reach to the flanges), the yoke behind
+    them, the rod behind the follower lever and the yoke: each pin reaches from the part that
+    holds it to the next layer only, so its bending arm is a layer's gap and half a bar."""
     out = {}
     t, g = bar_thickness, DRIVE_GAP
     for k in (1, 2):
         top = z[f"beak{k}"][0] - plate_thickness - g
-        out[f"yoke{k}"] = (top - t, top)
-        out[f"links{k}"] = (top - 2.0 * t - g, top - t - g)
+        out[f"links{k}"] = (top - t, top)
+        out[f"yoke{k}"] = (top - 2.0 * t - g, top - t - g)
     # the rod's eye lies over the lever's horn and over the yoke's rod pin: behind both
     top = min(z["lever"][0], out["yoke1"][0], out["yoke2"][0]) - g
     out["rod"] = (top - t, top)
@@ -133,10 +140,9 @@ def plate_features(d: DuckbillDesign) -> tuple[list, list, object]:
     jaw horn pins' two arc slots."""
     (y0, y1), (d0, d1) = strokes(d)
     run = drive_fits(d)["running"]
-    gx, gy = GUIDE_STUD
     cuts, grow = [], []
-    for s in (1.0, -1.0):
-        a, b = (s * gx, y0 + gy), (s * gx, y1 + gy)
+    for gx, gy in GUIDE_STUDS.values():
+        a, b = (gx, y0 + gy), (gx, y1 + gy)
         cuts.append(kernel.hull_sections([hole(a, run.hole_diameter), hole(b, run.hole_diameter)]))
         grow += [(a, 0.5 * run.hole_diameter + 3.0), (b, 0.5 * run.hole_diameter + 3.0)]
     e, H = d.jaws.hinge
@@ -155,31 +161,73 @@ def _bar(length: float, w: float, hole_a: float, hole_b: float):
     return Profile.of(sec, ((0.0, 0.0, 0.5 * hole_a), (length, 0.0, 0.5 * hole_b)))
 
 
+def drive_spans(z: dict, k: int, flange_t: float) -> dict:
+    """(z0, z1) of each of branch ``k``'s drive instances (:func:`drive_layers`' ``z``; the
+    jaws' sheet ``flange_t``): the bars in their layers; each pin from the part that holds it
+    to the part that turns on it, standing :data:`CLIP_ROOM` out of it for its circlip where
+    nothing else keeps that part on."""
+    yk, lk, rod = z[f"yoke{k}"], z[f"links{k}"], z["rod"]
+    b0, lever1 = z[f"beak{k}"][0], z["lever"][1]
+    out = {"push_rod": rod, "yoke": yk, "link_left": lk, "link_right": lk,
+           # the horn pin stops short of the lever's front face, where the spring starts
+           "horn_pin": (rod[0] - CLIP_ROOM, lever1 - 0.5 * DRIVE_GAP),
+           "rod_pin": (rod[0] - CLIP_ROOM, yk[1])}
+    for side in ("left", "right"):
+        out[f"link_pin_{side}"] = (yk[0], lk[1])        # the back fixing plate keeps the link on
+        out[f"guide_stud_{side}"] = (yk[0], b0 - DRIVE_GAP)        # short of the arm's face
+        out[f"jaw_horn_pin_{side}"] = (lk[0], b0 + flange_t + 1.0)
+    return out
+
+
+def pin_arms(z: dict, flange_t: float) -> dict:
+    """The drive's pins' longest bending arms (mm) per joint of
+    :data:`linkage.duckbill_spring.DRIVE_JOINTS`: from the face of the part that holds a pin
+    to the middle of the part that turns on it (branch 1; both branches' layers are alike)."""
+    yk, lk, rod = z["yoke1"], z["links1"], z["rod"]
+    mid = lambda r: 0.5 * (r[0] + r[1])                                    # noqa: E731
+    flange = z["beak1"][0] + 0.5 * flange_t
+    return {"push rod pins": max(z["lever"][0] - mid(rod), yk[0] - mid(rod)),
+            "link pins": max(mid(lk) - yk[1], flange - lk[1])}
+
+
+#: Each drive instance's shape (one file each).
+SHAPES = {"push_rod": "push_rod", "yoke": "yoke", "link_left": "link", "link_right": "link",
+          "horn_pin": "horn_pin", "rod_pin": "rod_pin",
+          **{f"{p}_{s}": p for s in ("left", "right")
+             for p in ("link_pin", "guide_stud", "jaw_horn_pin")}}
+NOTES = {"horn_pin": "follower horn: held in the lever, the rod turns on it",
+         "rod_pin": "rod pin: held in the yoke, the rod turns on it",
+         "link_pin": "link pin: held in the yoke, the link turns on it (the back fixing plate "
+                     "keeps the link on)",
+         "guide_stud": "guide stud: held in the yoke, slides in the back fixing plate's "
+                       "straight slot",
+         "jaw_horn_pin": "jaw horn pin: held in the link, turns in the jaw's back flange, "
+                         "through the back fixing plate's arc slot"}
+
+
 def drive_parts(d: DuckbillDesign, z: dict, plate_thickness: float, flange_t: float) -> list[Part]:
     """The drive's shapes: rod, yoke, link (two per beak) and its five pins (their lengths
     from the layers ``z``, :func:`drive_layers`)."""
     dv, s = d.drive, d.spec.drive
     w, t = s.bar_width, s.bar_thickness
     run, fix = drive_fits(d)["running"], drive_fits(d)["fixed"]
+    key = "planter.duckbill.drive"
+    pivot = Fit(d.spec.pin_diameter, "running").hole_diameter
+    web = dv.r1 - 0.5 * pivot - 0.5 * fix.hole_diameter
+    if web < MIN_WEB:
+        raise ConfigError(f"{key}.pin_diameter", s.pin_diameter,
+                          f"a horn pin that leaves {MIN_WEB:g} mm of lever beside the pivot's hole "
+                          f"(the horn is {dv.r1:g} mm from it: <= "
+                          f"{2.0 * (dv.r1 - 0.5 * pivot - MIN_WEB):.2f} mm)")
+    if 0.5 * (w - run.hole_diameter) < MIN_WEB:
+        raise ConfigError(f"{key}.bar_width", w, f"bars that leave {MIN_WEB:g} mm round their "
+                          f"{s.pin_diameter:g} mm pins' holes: >= {run.hole_diameter + 2 * MIN_WEB:.2f} mm")
     pins = yoke_pins(d)
     yoke = g2.hull_circles(list(pins.values()), [0.5 * w] * len(pins)) - \
         g2.union([hole(c, fix.hole_diameter) for c in pins.values()])
     yoke_p = Profile.of(yoke, tuple((*c, 0.5 * fix.hole_diameter) for c in pins.values()))
-    yk, lk, rod = z["yoke1"], z["links1"], z["rod"]
-    b0 = z["beak1"][0]
-    lever1 = z["lever"][1]
+    spans = drive_spans(z, 1, flange_t)
     sec = Profile.of(pin_section((0.0, 0.0), fix.pin_diameter))
-    # the horn pin stops short of the lever's front face, where the spring's body starts, and
-    # the guide studs short of the arm's back face: both by the layers' gap
-    spans = {"horn_pin": (rod[0], lever1 - 0.5 * DRIVE_GAP,
-                          "follower horn: held in the lever, the rod turns on it"),
-             "rod_pin": (rod[0], yk[1], "rod pin: held in the yoke, the rod turns on it"),
-             "link_pin": (lk[0], yk[1], "link pin: held in the yoke, the link turns on it"),
-             "guide_stud": (yk[0], b0 - DRIVE_GAP, "guide stud: held in the yoke, slides in the back "
-                                             "fixing plate's straight slot"),
-             "jaw_horn_pin": (lk[0], b0 + flange_t + 1.0, "jaw horn pin: held in the link, turns "
-                                                         "in the jaw's back flange, through the "
-                                                         "back fixing plate's arc slot")}
     count = {"horn_pin": 1, "rod_pin": 1, "link_pin": 2, "guide_stud": 2, "jaw_horn_pin": 2}
     std = f"ISO 2338 {fix.nominal:g} {fix.pin_class} parallel pin, circlips; fits {run.label}, {fix.label}"
     out = [Part("planter.push_rod", (Prism(_bar(float(dv.rod), w, run.hole_diameter,
@@ -193,7 +241,8 @@ def drive_parts(d: DuckbillDesign, z: dict, plate_thickness: float, flange_t: fl
                                        0.0, t),), plate=True,
                 note=f"link, yoke to jaw horn: {dv.link:g} mm between pins",
                 role=ROLES["planter.link"], color=(150, 90, 200, 255), quantity=4)]
-    for name, (z0, z1, note) in spans.items():
+    for name, note in NOTES.items():
+        z0, z1 = spans[name if name in spans else f"{name}_left"]
         out.append(Part(f"planter.{name}", (Prism(sec, 0.0, z1 - z0),), plate=False,
                         note=f"{note}: {std}", role=ROLES[f"planter.{name}"],
                         color=(60, 60, 60, 255), quantity=2 * count[name]))
@@ -201,14 +250,18 @@ def drive_parts(d: DuckbillDesign, z: dict, plate_thickness: float, flange_t: fl
 
 
 def drive_instances(shapes: dict, z: dict, k: int) -> list[tuple[str, str, float]]:
-    """(instance, shape, z0) of branch ``k``'s drive parts."""
-    yk, lk, rod = z[f"yoke{k}"], z[f"links{k}"], z["rod"]
-    out = [("push_rod", "push_rod", rod[0]), ("yoke", "yoke", yk[0]),
-           ("link_left", "link", lk[0]), ("link_right", "link", lk[0]),
-           ("horn_pin", "horn_pin", rod[0]), ("rod_pin", "rod_pin", rod[0])]
-    for side in ("left", "right"):
-        out += [(f"link_pin_{side}", "link_pin", lk[0]), (f"guide_stud_{side}", "guide_stud", yk[0]),
-                (f"jaw_horn_pin_{side}", "jaw_horn_pin", lk[0])]
+    """(instance, shape, z0) of branch ``k``'s drive parts.  ConfigError where a pin of
+    branch k would need another length than its shape's (arms in two layers)."""
+    spans = drive_spans(z, k, 0.0)
+    out = []
+    for name, shape in SHAPES.items():
+        z0, z1 = spans[name]
+        src = shapes[f"planter.{shape}"].prisms[0]
+        if not name.startswith("jaw_horn_pin") and abs((z1 - z0) - (src.z1 - src.z0)) > 1e-9:
+            raise ConfigError("parts.planter.arm_layers", "split",
+                              '"same" with the duckbill\'s drive: its rod and pins are laid out '
+                              "for both arms in one layer")
+        out.append((name, shape, z0))
     return out
 
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from export.formats.json import json_number
+from export.parts.drive import pin_arms
 from export.parts.duckbill import LAYER_GAP
 from export.parts.mass import body_inertia
 from export.parts.planter import PlanterModel
@@ -31,7 +32,8 @@ def duckbill_spring_analysis(planter: PlanterModel, inertia: dict, carrier_rpm: 
                                    body_inertia(planter, inertia),
                                    carrier_rpm=carrier_rpm, spec=spec,
                                    width_mm=width_mm, materials=mats, contact_length=contact,
-                                   samples=samples, soil=soil)
+                                   samples=samples, soil=soil,
+                                   drive_pin_arms=pin_arms(planter.dims.z, duck.jaws.thickness))
 
 
 def machine_inputs(settings, planter, picker, library):
@@ -121,6 +123,8 @@ def spring_summary(r) -> dict:
         "pin_force_max_N": {k2: json_number(float(v.max()), 5) for k2, v in r.pin_forces.items()},
         "pin_shear_max_MPa": {k2: json_number(v, 5) for k2, v in r.pin_shear.items()},
         "pin_shear_limit_MPa": json_number(r.pin_shear_limit, 5),
+        "pin_bending_max_MPa": {k2: json_number(v, 5) for k2, v in r.pin_bending.items()},
+        "pin_bending_arm_mm": {k2: json_number(v, 5) for k2, v in r.drive_pin_arms.items()},
         "soil_on_jaws": {"soil": f.soil.name, "unit_weight_kN_m3": json_number(f.soil.unit_weight),
                          "friction_angle_deg": json_number(f.soil.friction_angle),
                          "cohesion_kPa": json_number(f.soil.cohesion),

@@ -6,7 +6,9 @@ def duckbill_spring_block(s: dict | None) -> str:
     if s is None:
         return ""
     sp = s["spring"]
-    pins = "\n".join(f"| {k} | {v:.1f} | {s['pin_shear_max_MPa'][k]:.1f} |"
+    bend = s.get("pin_bending_max_MPa", {})
+    pins = "\n".join(f"| {k} | {v:.1f} | {s['pin_shear_max_MPa'][k]:.1f} | "
+                     + (f"{bend[k]:.0f} ({s['pin_bending_arm_mm'][k]:.1f} mm) |" if k in bend else "- |")
                      for k, v in s["pin_force_max_N"].items())
     soil = s["soil_on_jaws"]
     return (
@@ -31,5 +33,6 @@ def duckbill_spring_block(s: dict | None) -> str:
         f"{soil['friction_angle_deg']:g} deg, c {soil['cohesion_kPa']:.3g} kPa: up to {soil['moment_max_Nm']:.2f} N m on the follower. "
         "The cam's reaction, the spring and the soil on the jaws are in the carrier torque and "
         "the mesh forces above.\n\n"
-        "| joint | peak force (N) | pin shear, double (MPa) |\n|---|---|---|\n" + pins + "\n\n"
+        "| joint | peak force (N) | pin shear (MPa; double, the drive's single) | drive pin "
+        "bending (MPa, arm) |\n|---|---|---|---|\n" + pins + "\n\n"
         "![duckbill contact force](machine/duckbill_contact.png)\n\n")
