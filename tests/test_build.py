@@ -91,7 +91,7 @@ def test_every_verdict_id_is_documented_once_with_its_unit(package):
                              .replace(r"\>", ">"))
             table.append((re.compile(pattern + "$"), unit.strip()))
     ids = [v["id"] for v in s["verdicts"]]
-    assert len(ids) == len(set(ids)) == 49
+    assert len(ids) == len(set(ids)) == 50                  # duckbill.drive_pin_bending the 50th
     for v in s["verdicts"]:
         hits = [unit for p, unit in table if p.match(v["id"])]
         assert len(hits) == 1, v["id"]

@@ -99,6 +99,13 @@ def drive_layers(z: dict, plate_thickness: float, bar_thickness: float) -> dict:
     return out
 
 
+def drive_room(bar_thickness: float, plate_thickness: float) -> float:
+    """Axial room (mm) the drive needs from the housing's front face to the beak's back face:
+    a layer gap, the pins' circlip room behind the rod, the rod, yoke and links with a gap
+    after each, the back fixing plate (:func:`drive_layers`)."""
+    return 4.0 * DRIVE_GAP + CLIP_ROOM + 3.0 * bar_thickness + plate_thickness
+
+
 def lever_lobe(d: DuckbillDesign):
     """(material, hole, circle) the horn adds to the follower lever (lever frame)."""
     c = follower_horn(d)

@@ -186,7 +186,7 @@ def _along(d: DuckbillDesign, a: float, b: float):
 def _flange_circles(d: DuckbillDesign, horn: bool = False) -> tuple:
     """The left flange's round holes (beak frame): the hinge, at the running fit, and on the
     back flange (``horn``) the drive's horn pin hole."""
-    out = ((*d.jaws.hinge, 0.5 * _hinge_hole(d)),)
+    out: tuple = ((*d.jaws.hinge, 0.5 * _hinge_hole(d)),)
     if horn:
         from export.parts.drive import flange_horn
         out += (flange_horn(d, lambda p: p)[2],)

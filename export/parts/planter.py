@@ -51,7 +51,7 @@ import numpy as np
 
 from export.parts import geometry as g2
 from export.parts.assembly import SEEDLING, planter_cycle, planter_transforms
-from export.parts.drive import drive_layers
+from export.parts.drive import drive_layers, drive_room
 from export.parts.duckbill import (PLATE_THICKNESS, arm_holes, duckbill_joins, duckbill_layers,
                                    duckbill_parts, duckbill_stack, model_parts, spring_room)
 from export.parts.geometry import Part, PartSet, Prism, Profile
@@ -257,6 +257,9 @@ def planter_dims(cfg: PlanterConfig, pp: PlanterParts, gs: GearSettings, sun_bod
     H = 2 * t + 2 * g + face
     # the cam and lever sit in front of H, the spring's body between the lever and the arm
     arm0 = H + duckbill_stack(cfg.duckbill) + max(pp.arm_gap, spring_room(spring))
+    # and the duckbill's drive between the housing and the back fixing plate (seed: 22.3 mm
+    # there, 21.5 needed)
+    arm0 = max(arm0, H + drive_room(cfg.duckbill.drive.bar_thickness, PLATE_THICKNESS))
     z = {"frame": (-pp.frame_gap - pp.frame_thickness, -pp.frame_gap),
          "housing_back": (0.0, t), "gears": (t + g, t + g + face),
          "housing_wall": (t, t + 2 * g + face), "housing_front": (t + 2 * g + face, H),
