@@ -141,10 +141,9 @@ def _arc_slot(centre, radius: float, a0: float, a1: float, width: float):
     return g2.union([g2.polygon(ring)] + ends)
 
 
-def plate_features(d: DuckbillDesign) -> tuple[list, list, object]:
+def plate_features(d: DuckbillDesign) -> tuple[list, object]:
     """What the drive adds to the back fixing plate (beak frame): (hull circles [(c, r)],
-    round holes [(x, y, r)] none, cut region): the guide studs' two straight slots and the
-    jaw horn pins' two arc slots."""
+    cut region): the guide studs' two straight slots and the jaw horn pins' two arc slots."""
     (y0, y1), (d0, d1) = strokes(d)
     run = drive_fits(d)["running"]
     cuts, grow = [], []
@@ -159,7 +158,7 @@ def plate_features(d: DuckbillDesign) -> tuple[list, list, object]:
     phi = (float(dv.phi0) + d0 - pad, float(dv.phi0) + d1 + pad)
     cuts.append(_arc_slot((e, H), dv.r2, *phi, width))
     cuts.append(_arc_slot((-e, H), dv.r2, math.pi - phi[1], math.pi - phi[0], width))
-    return grow, [], g2.union(cuts)
+    return grow, g2.union(cuts)
 
 
 def _bar(length: float, w: float, hole_a: float, hole_b: float):

@@ -233,7 +233,7 @@ def _hinge_parts(d: DuckbillDesign, depth: float, plate_thickness: float) -> lis
         hole(top, s.fixing_hole_diameter) - hole(low, s.fixing_hole_diameter)
     # the back plate guides the drive's yoke and lets the jaw horn pins through; its screws
     # come from the arm's front face into tapped holes (no head in the yoke's layer)
-    grow, _, cuts = drive.plate_features(d)
+    grow, cuts = drive.plate_features(d)
     tap = drive.TAP_DRILL_M5
     back = g2.hull_circles(hull_c + [c for c, _ in grow], hull_r + [r for _, r in grow]) - \
         pins - hole(top, tap) - hole(low, tap) - cuts

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from export.parts import geometry as g2
+from export.parts.drive import flange_horn
 from export.parts.geometry import Profile
 from export.parts.joints import Fit, hole
 from geargen import solid_kernel as kernel
@@ -142,7 +143,6 @@ def _flange_uv(d: DuckbillDesign, horn: bool = False):
     ear = g2.circle(hinge, 0.5 * s.pin_diameter + 4.0) ^ keep       # intersection
     if not horn:
         return g2.union([wedge, ear]) - hole(hinge, _hinge_hole(d))
-    from export.parts.drive import flange_horn
     horn_ear, horn_hole, _ = flange_horn(d, uv)
     return g2.union([wedge, ear, horn_ear ^ keep]) - hole(hinge, _hinge_hole(d)) - horn_hole
 
@@ -188,7 +188,6 @@ def _flange_circles(d: DuckbillDesign, horn: bool = False) -> tuple:
     back flange (``horn``) the drive's horn pin hole."""
     out: tuple = ((*d.jaws.hinge, 0.5 * _hinge_hole(d)),)
     if horn:
-        from export.parts.drive import flange_horn
         out += (flange_horn(d, lambda p: p)[2],)
     return out
 
